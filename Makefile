@@ -1,0 +1,42 @@
+# vigil — every target does its own set-up on a fresh Debian machine (venv, pip
+# packages, and the Mesa/EGL libraries the off-screen renderer needs).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.setup-stamp
+OUT ?= out
+EGL_PKGS := libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 libgles2 libgl1
+
+.PHONY: setup test lint demo bench-speed clean
+
+$(STAMP): pyproject.toml
+	@missing=""; for p in $(EGL_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "installing Debian packages for off-screen rendering:$$missing"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	  else echo "please install:$$missing (needed for off-screen rendering)"; fi; \
+	fi
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e ".[dev]"
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+test: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/python -m pytest
+
+demo: $(STAMP)
+	$(BIN)/vigil generate pets-s1 --out $(OUT)/pets-s1 --force
+
+bench-speed: $(STAMP)
+	$(BIN)/python bench/speed_generate.py
+
+clean:
+	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache *.egg-info

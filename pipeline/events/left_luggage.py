@@ -1,0 +1,386 @@
+"""Left-luggage detection on ground-plane tracks (paper §3.2): drop-off and abandon models.
+
+Pipeline, per recording (frames at ``GroundTracks.fps``, positions in ground-plane
+metres, world frame):
+
+1. every track is median-smoothed and put on one frame grid
+   (:func:`pipeline.events.tracks.grid_tracks`);
+2. **drop-off D** (Eq. 4), for every luggage–human pair and frame f, with
+   E1 = "the luggage track did not exist ``lag_s`` (0.1 s) ago", E2 = "the luggage
+   exists now", E3 = person–luggage distance (m), true when <= ``d_dropoff_m``
+   (1.5 m); P(D) = 0.5, P(E_i | D) = 0.99, P(E_i | ¬D) = 0.5. The first frame at
+   which some pair's posterior exceeds ``drop_off_threshold`` is the drop-off; the
+   closest of the persons above the threshold is the owner. With all three pieces
+   of evidence true the posterior is 0.99³/(0.99³ + 0.5³) ≈ 0.886, with one false
+   at most ≈ 0.80, so the default threshold 0.8 requires all three. Before the
+   start of the recording E1 is unknown (missing evidence), so luggage already
+   present in the first frame gets no drop-off;
+3. **contextual rule**: only drop-off pairs, from their drop-off frame, go on to
+   abandon. With ``contextual_rule=False`` (the paper's Table 2 ablation) every
+   luggage–human pair does, from the luggage's first frame;
+4. **abandon A** (Eq. 4), per pair, per level (warning d = 2 m, alarm d = 3 m) and
+   frame f, with E1 = attendance distance ``lag_s`` ago, true when <= d, and
+   E2 = attendance distance now, true when > d; P(A) = 0.5, P(E_i | A) = 0.99,
+   P(E_i | ¬A) = 0.5 (both true: ≈ 0.797; one false: ≈ 0.038). The *attendance
+   distance* is the owner–luggage distance, or 0 on frames where a second party
+   attends the luggage (:func:`pipeline.events.pets_rules.second_party_attendance`)
+   — an extension of the paper's E1/E2 (owner distance only) so that the onset
+   after a second party leaves is detected too;
+5. **temporal rule**: a frame with abandon posterior above ``abandon_threshold``
+   is an onset; its separation run starts just after the last attended frame
+   within the lag window. The event fires at s + round(30 · fps) if the luggage
+   stays unattended (and present) throughout — otherwise that onset is discarded
+   (the paper: a high-probability frame is discarded when a later one follows
+   within 30 s). Exactly the rule of :mod:`pipeline.events.pets_rules`, which
+   defines the truth; each event type fires at most once per (luggage, owner)
+   pair unless ``refire=True`` (then once per completed 30 s run);
+6. **persons involved**: the owner plus every other person within
+   ``involved_radius_m`` (3 m) of the luggage between its start frame and its
+   first alarm (or the luggage's last frame without alarm), united over all pairs
+   that went to abandon; **luggage location**: the median of its smoothed
+   positions from its start frame on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from pipeline.events.distributions import Threshold
+from pipeline.events.features import pairwise_distance
+from pipeline.events.model_file import EventModel
+from pipeline.events.pets_rules import frames_for, run_completes, second_party_attendance
+from pipeline.events.tracks import GroundTracks, TrackGrid, grid_tracks
+
+__all__ = [
+    "LeftLuggageConfig",
+    "LeftLuggageResult",
+    "abandon_model",
+    "detect_left_luggage",
+    "drop_off_model",
+]
+
+LEVELS = ("warning", "alarm")
+
+
+@dataclass(frozen=True)
+class LeftLuggageConfig:
+    """Parameters of the left-luggage models (distances in metres, times in seconds)."""
+
+    smoothing_frames: int = 5  #: median-filter window (odd, samples; 1 = off)
+    lag_s: float = 0.1  #: "a small time ago" for E1 of both models
+    d_dropoff_m: float = 1.5  #: E3 of drop-off
+    prior: float = 0.5  #: P(D) and P(A)
+    p_evidence_given_h: float = 0.99  #: P(E_i | D) and P(E_i | A)
+    p_evidence_given_not_h: float = 0.5  #: P(E_i | ¬D) and P(E_i | ¬A)
+    drop_off_threshold: float = 0.8  #: posterior above which a drop-off is detected
+    abandon_threshold: float = 0.5  #: posterior above which an abandon onset is detected
+    warning_distance_m: float = 2.0
+    alarm_distance_m: float = 3.0
+    unattended_s: float = 30.0  #: temporal rule
+    attend_radius_m: float = 1.0  #: second-party attendance radius
+    attend_min_s: float = 2.0  #: second-party attendance minimum duration
+    involved_radius_m: float = 3.0  #: persons-involved radius
+    contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
+    refire: bool = False  #: fire again after an interruption and a new full run
+
+    def __post_init__(self) -> None:
+        if self.smoothing_frames < 1 or self.smoothing_frames % 2 == 0:
+            raise ValueError(
+                f"smoothing_frames must be a positive odd integer, got {self.smoothing_frames}"
+            )
+        for name in (
+            "lag_s",
+            "d_dropoff_m",
+            "warning_distance_m",
+            "alarm_distance_m",
+            "unattended_s",
+            "attend_radius_m",
+            "attend_min_s",
+            "involved_radius_m",
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        for name in (
+            "prior",
+            "p_evidence_given_h",
+            "p_evidence_given_not_h",
+            "drop_off_threshold",
+            "abandon_threshold",
+        ):
+            value = getattr(self, name)
+            if not 0.0 < value < 1.0:
+                raise ValueError(f"{name} must be in (0, 1), got {value!r}")
+        for name, n_evidence in (("drop_off_threshold", 3), ("abandon_threshold", 2)):
+            best = self.max_posterior(n_evidence)
+            if getattr(self, name) >= best:
+                raise ValueError(
+                    f"{name} = {getattr(self, name)} can never be exceeded: with all "
+                    f"{n_evidence} pieces of evidence true the posterior is {best:.4f}"
+                )
+
+    def max_posterior(self, n_evidence: int) -> float:
+        """Eq. 4 posterior when all ``n_evidence`` pieces of evidence are true."""
+        a = self.p_evidence_given_h**n_evidence * self.prior
+        b = self.p_evidence_given_not_h**n_evidence * (1.0 - self.prior)
+        return a / (a + b)
+
+    def replace(self, **changes: Any) -> LeftLuggageConfig:
+        """A copy with some fields changed."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return LeftLuggageConfig(**values)
+
+
+def drop_off_model(cfg: LeftLuggageConfig) -> EventModel:
+    """Drop-off D vs ¬D. Evidence: E1 ∈ {0, 1} (1 = luggage absent ``lag_s`` ago),
+    E2 ∈ {0, 1} (1 = luggage present now), E3 = person–luggage distance (m)."""
+    p, q = cfg.p_evidence_given_h, cfg.p_evidence_given_not_h
+    return EventModel.single(
+        "drop_off",
+        {
+            "E1": Threshold(0.5, p),
+            "E2": Threshold(0.5, p),
+            "E3": Threshold(cfg.d_dropoff_m, 1.0 - p),  # true = distance <= d
+        },
+        prior=cfg.prior,
+        negation={
+            "E1": Threshold(0.5, q),
+            "E2": Threshold(0.5, q),
+            "E3": Threshold(cfg.d_dropoff_m, 1.0 - q),
+        },
+        description="Luggage drop-off (paper §3.2)",
+    )
+
+
+def abandon_model(cfg: LeftLuggageConfig, distance_m: float) -> EventModel:
+    """Abandon A vs ¬A at threshold ``distance_m``. Evidence: E1 = attendance distance
+    ``lag_s`` ago (m, true when <= d), E2 = attendance distance now (m, true when > d)."""
+    p, q = cfg.p_evidence_given_h, cfg.p_evidence_given_not_h
+    return EventModel.single(
+        "abandon",
+        {"E1": Threshold(distance_m, 1.0 - p), "E2": Threshold(distance_m, p)},
+        prior=cfg.prior,
+        negation={"E1": Threshold(distance_m, 1.0 - q), "E2": Threshold(distance_m, q)},
+        description=f"Luggage abandoned at {distance_m} m (paper §3.2)",
+    )
+
+
+@dataclass
+class LeftLuggageResult:
+    """Output of :func:`detect_left_luggage`.
+
+    ``events``, ``luggage``, ``persons_involved``, ``drop_offs``: the report
+    (:meth:`to_dict`), frames are video frame numbers. ``frames``: (F,) frame
+    numbers of the posterior arrays. ``drop_off_posterior[(luggage_id, human_id)]``:
+    (F,) P(D | E). ``abandon_posterior[(level, luggage_id, owner_id)]``: (F,)
+    P(A | E), NaN where not evaluated (before start + lag, after the luggage ends).
+    """
+
+    events: list[dict[str, Any]]
+    luggage: list[dict[str, Any]]
+    persons_involved: int
+    drop_offs: list[dict[str, Any]]
+    frames: np.ndarray
+    drop_off_posterior: dict[tuple[int, int], np.ndarray] = field(default_factory=dict)
+    abandon_posterior: dict[tuple[str, int, int], np.ndarray] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"events": [...], "luggage": [...], "persons_involved": int, "drop_offs": [...]}``."""
+        return {
+            "events": [dict(e) for e in self.events],
+            "luggage": [dict(lug) for lug in self.luggage],
+            "persons_involved": int(self.persons_involved),
+            "drop_offs": [dict(d) for d in self.drop_offs],
+        }
+
+
+def _lagged(values: np.ndarray, lag: int, fill: float) -> np.ndarray:
+    """``values`` delayed by ``lag`` frames: out[f] = values[f - lag], ``fill`` for f < lag."""
+    out = np.full(values.shape, fill, dtype=float)
+    if values.size > lag:
+        out[lag:] = values[:-lag]
+    return out
+
+
+def _drop_offs(
+    grid: TrackGrid,
+    dist: np.ndarray,
+    humans: np.ndarray,
+    luggage: np.ndarray,
+    cfg: LeftLuggageConfig,
+    lag: int,
+) -> tuple[list[dict[str, Any]], dict[tuple[int, int], np.ndarray], dict[int, tuple[int, int]]]:
+    """Drop-off posteriors of every pair; drop-off records; luggage row → (owner row, frame)."""
+    model = drop_off_model(cfg)
+    records: list[dict[str, Any]] = []
+    posteriors: dict[tuple[int, int], np.ndarray] = {}
+    found: dict[int, tuple[int, int]] = {}
+    for li, lrow in enumerate(luggage):
+        present = grid.present[lrow].astype(float)
+        e1 = 1.0 - _lagged(present, lag, np.nan)  # NaN before the recording: unknown
+        post = np.zeros((humans.size, grid.frames.size))  # (H, F)
+        for hi in range(humans.size):
+            post[hi] = model.posterior({"E1": e1, "E2": present, "E3": dist[li, hi]})["drop_off"]
+        for hi, hrow in enumerate(humans):
+            posteriors[(int(grid.ids[lrow]), int(grid.ids[hrow]))] = post[hi]
+        high = post > cfg.drop_off_threshold
+        cols = np.flatnonzero(high.any(axis=0))
+        if cols.size == 0:
+            continue
+        f = int(cols[0])
+        candidates = np.flatnonzero(high[:, f])
+        owner = int(candidates[np.argmin(dist[li, candidates, f])])
+        found[int(lrow)] = (int(humans[owner]), f)
+        records.append(
+            {
+                "luggage_id": int(grid.ids[lrow]),
+                "owner_id": int(grid.ids[humans[owner]]),
+                "frame": int(grid.frames[f]),
+                "posterior": float(post[owner, f]),
+            }
+        )
+    return records, posteriors, found
+
+
+def _abandon_events(
+    a_dist: np.ndarray,
+    attended: np.ndarray,
+    start: int,
+    stop: int,
+    model: EventModel,
+    cfg: LeftLuggageConfig,
+    lag: int,
+    n_frames: int,
+) -> tuple[np.ndarray, list[int]]:
+    """Abandon posterior (F,) and event frame indices for one pair at one level."""
+    f_all = a_dist.size
+    post = np.full(f_all, np.nan)
+    lo = start + lag
+    if lo <= stop:
+        now = a_dist[lo : stop + 1]
+        before = a_dist[lo - lag : stop + 1 - lag]
+        post[lo : stop + 1] = model.posterior({"E1": before, "E2": now})["abandon"]
+    with np.errstate(invalid="ignore"):
+        onsets = np.flatnonzero(post > cfg.abandon_threshold)
+    events: list[int] = []
+    last_s = -1
+    for f in onsets:
+        window = np.flatnonzero(attended[f - lag : f])
+        if window.size == 0:  # only possible with a threshold below the E1-false posterior
+            continue
+        s = int(f - lag + window[-1] + 1)  # just after the last attended frame
+        if s == last_s:
+            continue
+        last_s = s
+        if run_completes(attended, s, n_frames, stop):
+            events.append(s + n_frames)
+            if not cfg.refire:
+                break
+    return post, events
+
+
+def detect_left_luggage(
+    tracks: GroundTracks | TrackGrid, config: LeftLuggageConfig | None = None
+) -> LeftLuggageResult:
+    """Run the drop-off and abandon models on ground-plane tracks.
+
+    ``tracks``: a :class:`GroundTracks` (smoothed here with
+    ``config.smoothing_frames``) or an already built :class:`TrackGrid`.
+    """
+    cfg = config if config is not None else LeftLuggageConfig()
+    grid = tracks if isinstance(tracks, TrackGrid) else grid_tracks(tracks, cfg.smoothing_frames)
+    fps = grid.fps
+    lag = max(1, frames_for(cfg.lag_s, fps))
+    n_frames = frames_for(cfg.unattended_s, fps)
+    humans = grid.rows("human")
+    luggage = grid.rows("luggage")
+    n_f = grid.frames.size
+
+    # (L, H, F) luggage–human distances, +inf where either is absent
+    dist = np.full((luggage.size, humans.size, n_f), np.inf)
+    for li, lrow in enumerate(luggage):
+        for hi, hrow in enumerate(humans):
+            dist[li, hi] = pairwise_distance(grid.xy[lrow], grid.xy[hrow])
+
+    drop_offs, drop_post, found = _drop_offs(grid, dist, humans, luggage, cfg, lag)
+
+    # candidate (luggage index, owner index, start frame index) triples for abandon
+    candidates: list[tuple[int, int, int]] = []
+    for li, lrow in enumerate(luggage):
+        if cfg.contextual_rule:
+            if int(lrow) in found:
+                owner_row, f = found[int(lrow)]
+                candidates.append((li, int(np.flatnonzero(humans == owner_row)[0]), f))
+        else:
+            first, _ = grid.span(int(lrow))
+            candidates.extend((li, hi, first) for hi in range(humans.size))
+
+    models = {
+        "warning": abandon_model(cfg, cfg.warning_distance_m),
+        "alarm": abandon_model(cfg, cfg.alarm_distance_m),
+    }
+    thresholds = {"warning": cfg.warning_distance_m, "alarm": cfg.alarm_distance_m}
+    # second-party attendance masks per luggage: (H, F)
+    attend = {
+        li: second_party_attendance(dist[li], fps, cfg.attend_radius_m, cfg.attend_min_s)
+        for li in {c[0] for c in candidates}
+    }
+
+    events: list[dict[str, Any]] = []
+    abandon_post: dict[tuple[str, int, int], np.ndarray] = {}
+    involved: set[int] = set()
+    luggage_start: dict[int, int] = {}
+    for li, hi, start in candidates:
+        lrow = int(luggage[li])
+        _, stop = grid.span(lrow)
+        lid, oid = int(grid.ids[lrow]), int(grid.ids[humans[hi]])
+        luggage_start[li] = min(start, luggage_start.get(li, start))
+        others = np.delete(attend[li], hi, axis=0)
+        second = others.any(axis=0) if others.size else np.zeros(n_f, dtype=bool)
+        owner_d = dist[li, hi]
+        a_dist = np.where(second, 0.0, owner_d)
+        first_alarm: int | None = None
+        for level in LEVELS:
+            attended = a_dist <= thresholds[level]
+            post, idx = _abandon_events(
+                a_dist, attended, start, stop, models[level], cfg, lag, n_frames
+            )
+            abandon_post[(level, lid, oid)] = post
+            for e in idx:
+                events.append(
+                    {
+                        "type": level,
+                        "frame": int(grid.frames[e]),
+                        "luggage_id": lid,
+                        "owner_id": oid,
+                    }
+                )
+            if level == "alarm" and idx:
+                first_alarm = idx[0]
+        end = first_alarm if first_alarm is not None else stop
+        near = (dist[li, :, start : end + 1] <= cfg.involved_radius_m).any(axis=1)
+        near[hi] = True
+        involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
+
+    luggage_out = []
+    for li in sorted(luggage_start):
+        lrow = int(luggage[li])
+        _, stop = grid.span(lrow)
+        xy = np.median(grid.xy[lrow, luggage_start[li] : stop + 1], axis=0)
+        luggage_out.append({"id": int(grid.ids[lrow]), "xy": [float(xy[0]), float(xy[1])]})
+
+    events.sort(key=lambda e: (e["frame"], LEVELS.index(e["type"]), e["luggage_id"], e["owner_id"]))
+    return LeftLuggageResult(
+        events=events,
+        luggage=luggage_out,
+        persons_involved=len(involved),
+        drop_offs=drop_offs,
+        frames=grid.frames.copy(),
+        drop_off_posterior=drop_post,
+        abandon_posterior=abandon_post,
+    )

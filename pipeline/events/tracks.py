@@ -1,0 +1,195 @@
+"""Ground-plane tracks: the input of the event layer, and their dense per-frame grid.
+
+:class:`GroundTracks` is the long ("one row per object per frame") form the
+trackers produce and ``truth/trajectories.parquet`` stores. :func:`grid_tracks`
+turns it into a :class:`TrackGrid` — one row per track on a contiguous frame axis,
+median-smoothed, with detection gaps inside a track linearly interpolated.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.events.features import median_smooth
+
+__all__ = ["KINDS", "GroundTracks", "TrackGrid", "grid_tracks", "read_ground_tracks"]
+
+#: object kinds the left-luggage models distinguish
+KINDS = ("human", "luggage")
+_KIND_ALIASES = {"human": "human", "person": "human", "luggage": "luggage"}
+
+
+@dataclass(frozen=True)
+class GroundTracks:
+    """Tracks on the ground plane, one row per object per frame (all arrays shape (N,)).
+
+    ``frame``: int video frame index; ``t``: time in seconds; ``id``: int track id;
+    ``kind``: "human" or "luggage" ("person" is accepted and stored as "human");
+    ``x``, ``y``: ground-plane position in metres, world frame; ``fps``: frame rate
+    of the ``frame`` axis (frames per second). Each (id, frame) appears at most once
+    and each id has a single kind.
+    """
+
+    frame: np.ndarray
+    t: np.ndarray
+    id: np.ndarray
+    kind: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    fps: float = 25.0
+
+    def __post_init__(self) -> None:
+        cols = {
+            "frame": np.asarray(self.frame),
+            "t": np.asarray(self.t, dtype=float),
+            "id": np.asarray(self.id),
+            "kind": np.asarray(self.kind).astype(str),
+            "x": np.asarray(self.x, dtype=float),
+            "y": np.asarray(self.y, dtype=float),
+        }
+        for name, arr in cols.items():
+            if arr.ndim != 1:
+                raise ValueError(f"GroundTracks.{name} must be 1-D, got shape {arr.shape}")
+        lengths = {name: arr.size for name, arr in cols.items()}
+        if len(set(lengths.values())) > 1:
+            raise ValueError(f"GroundTracks columns must have equal length, got {lengths}")
+        for name in ("frame", "id"):
+            arr = cols[name]
+            if arr.size and not np.all(np.equal(np.mod(arr, 1), 0)):
+                raise ValueError(f"GroundTracks.{name} must hold integers")
+            cols[name] = arr.astype(np.int64)
+        for name in ("t", "x", "y"):
+            if not np.all(np.isfinite(cols[name])):
+                raise ValueError(f"GroundTracks.{name} must be finite")
+        bad = sorted(set(cols["kind"]) - set(_KIND_ALIASES))
+        if bad:
+            raise ValueError(f"GroundTracks.kind must be 'human' or 'luggage', got {bad}")
+        cols["kind"] = np.array([_KIND_ALIASES[k] for k in cols["kind"]], dtype=str)
+        if not (np.isfinite(self.fps) and self.fps > 0):
+            raise ValueError(f"fps must be > 0, got {self.fps!r}")
+        if cols["id"].size:
+            pairs = np.stack([cols["id"], cols["frame"]], axis=1)
+            if np.unique(pairs, axis=0).shape[0] != pairs.shape[0]:
+                raise ValueError("GroundTracks has duplicate (id, frame) rows")
+            ids, inverse = np.unique(cols["id"], return_inverse=True)
+            for k, tid in enumerate(ids):
+                kinds = set(cols["kind"][inverse == k])
+                if len(kinds) > 1:
+                    raise ValueError(f"track {tid} has several kinds {sorted(kinds)}")
+        for name, arr in cols.items():
+            object.__setattr__(self, name, arr)
+        object.__setattr__(self, "fps", float(self.fps))
+
+    @classmethod
+    def from_table(cls, table: Any, fps: float = 25.0) -> GroundTracks:
+        """From a column mapping or a pyarrow Table with ``frame, t, id, x, y`` and
+        ``kind`` (or ``type``, as in ``truth/trajectories.parquet``)."""
+        if hasattr(table, "to_pydict"):
+            table = table.to_pydict()
+        if not isinstance(table, Mapping):
+            raise TypeError("table must be a mapping of columns or a pyarrow Table")
+        kind_col = "kind" if "kind" in table else "type"
+        missing = [c for c in ("frame", "t", "id", "x", "y", kind_col) if c not in table]
+        if missing:
+            raise ValueError(f"table lacks columns {missing}")
+        return cls(
+            frame=np.asarray(table["frame"]),
+            t=np.asarray(table["t"]),
+            id=np.asarray(table["id"]),
+            kind=np.asarray(table[kind_col]),
+            x=np.asarray(table["x"]),
+            y=np.asarray(table["y"]),
+            fps=fps,
+        )
+
+    def __len__(self) -> int:
+        return int(self.frame.size)
+
+    def ids(self, kind: str | None = None) -> np.ndarray:
+        """Sorted unique track ids, optionally of one kind."""
+        ids = self.id if kind is None else self.id[self.kind == _KIND_ALIASES[kind]]
+        return np.unique(ids)
+
+
+def read_ground_tracks(path: str | Path, fps: float = 25.0) -> GroundTracks:
+    """Read a trajectories table (``.parquet`` via pyarrow, or ``.csv``)."""
+    path = Path(path)
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        return GroundTracks.from_table(pq.read_table(path), fps=fps)
+    if path.suffix == ".csv":
+        import pyarrow.csv as pcsv
+
+        return GroundTracks.from_table(pcsv.read_csv(path), fps=fps)
+    raise ValueError(f"unsupported trajectories file {path} (want .parquet or .csv)")
+
+
+@dataclass(frozen=True)
+class TrackGrid:
+    """Tracks resampled on a contiguous frame axis.
+
+    ``frames``: (F,) consecutive frame numbers; ``ids``: (K,) track ids;
+    ``kinds``: (K,) "human"/"luggage"; ``xy``: (K, F, 2) smoothed ground-plane
+    positions in metres (world frame), NaN outside a track's lifetime;
+    ``present``: (K, F) bool, True from a track's first to its last frame
+    (a track exists over its whole lifetime; gaps are interpolated).
+    """
+
+    frames: np.ndarray
+    ids: np.ndarray
+    kinds: np.ndarray
+    xy: np.ndarray
+    present: np.ndarray
+    fps: float
+
+    def row(self, track_id: int) -> int:
+        """Row index of ``track_id``; KeyError if absent."""
+        hits = np.flatnonzero(self.ids == track_id)
+        if hits.size == 0:
+            raise KeyError(f"no track {track_id}")
+        return int(hits[0])
+
+    def rows(self, kind: str) -> np.ndarray:
+        """Row indices of the tracks of ``kind``."""
+        return np.flatnonzero(self.kinds == _KIND_ALIASES[kind])
+
+    def span(self, row: int) -> tuple[int, int]:
+        """(first, last) frame index (into ``frames``) of track ``row``, inclusive."""
+        idx = np.flatnonzero(self.present[row])
+        return int(idx[0]), int(idx[-1])
+
+
+def grid_tracks(tracks: GroundTracks, smoothing_frames: int = 5) -> TrackGrid:
+    """Smooth each track with a median filter of ``smoothing_frames`` samples (odd,
+    1 = off) and place it on the contiguous frame grid of the whole recording.
+
+    Smoothing runs over each track's own samples in frame order (edges use the
+    nearest sample, see :func:`pipeline.events.features.median_smooth`); frames
+    missing inside a track are then linearly interpolated.
+    """
+    if len(tracks) == 0:
+        raise ValueError("GroundTracks is empty")
+    f0, f1 = int(tracks.frame.min()), int(tracks.frame.max())
+    frames = np.arange(f0, f1 + 1)
+    ids = tracks.ids()
+    xy = np.full((ids.size, frames.size, 2), np.nan)
+    present = np.zeros((ids.size, frames.size), dtype=bool)
+    kinds = np.empty(ids.size, dtype=object)
+    for k, tid in enumerate(ids):
+        sel = np.flatnonzero(tracks.id == tid)
+        sel = sel[np.argsort(tracks.frame[sel], kind="stable")]
+        fr = tracks.frame[sel]
+        pos = median_smooth(np.stack([tracks.x[sel], tracks.y[sel]], axis=1), smoothing_frames)
+        kinds[k] = tracks.kind[sel[0]]
+        span = np.arange(fr[0], fr[-1] + 1)
+        cols = span - f0
+        xy[k, cols, 0] = np.interp(span, fr, pos[:, 0])
+        xy[k, cols, 1] = np.interp(span, fr, pos[:, 1])
+        present[k, cols] = True
+    return TrackGrid(frames, ids, kinds.astype(str), xy, present, tracks.fps)

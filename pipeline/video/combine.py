@@ -1,0 +1,196 @@
+"""Combination of the blob tracker and the human tracker (paper §2.3).
+
+"If one trajectory from the human tracker largely overlaps one trajectory
+from the blob tracker, the first trajectory supersedes the second one"; the
+blob tracker adds the objects the human tracker misses (luggage, and people
+the detector does not fire on).
+
+Rules implemented by :func:`combine_trajectories` (offline, over whole
+trajectories, because "largely overlaps" is a property of trajectories):
+
+1. *Supersede.* Blob trajectory ``b`` is superseded by the human trajectory
+   ``h`` with the highest mean IoU over their common frames, if that mean IoU
+   is at least ``supersede_iou`` and they share at least ``min_common_frames``
+   frames. The frames of ``b`` not covered by ``h`` fill the gaps of ``h``
+   under the human identity (``fill_gaps``).
+2. *Merged groups.* A remaining non-luggage blob box is dropped in a frame
+   where it contains a human box (``Area(∩) / Area(human) ≥ contain_fraction``):
+   the human tracker has separated the people of that merged blob.
+3. *Luggage and missed people.* Other blob boxes are output with kind
+   ``"luggage"`` if the blob track is luggage, else ``"human"`` (mobile, or
+   static but too young to call). A luggage box that coincides with a human
+   box (IoU ≥ ``supersede_iou``) is dropped. Blob-only tracks left with fewer
+   than ``min_blob_frames`` frames are dropped as noise.
+
+Output identities are renumbered 1, 2, … in order of first appearance
+(human tracks first on ties); :attr:`CombinedTracks.sources` maps them back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Literal, NamedTuple
+
+import numpy as np
+
+from pipeline.video.boxes import Box, intersection_matrix, iou_matrix, paired_iou
+from pipeline.video.trajectory import Trajectory
+
+__all__ = [
+    "CombineConfig",
+    "CombinedObject",
+    "CombinedTracks",
+    "combine_trajectories",
+    "mean_iou",
+]
+
+CombinedKind = Literal["human", "luggage"]
+
+
+class CombinedObject(NamedTuple):
+    """One output object in one frame: ``(track_id, kind, box)``, box (x, y, w, h) px."""
+
+    track_id: int
+    kind: CombinedKind
+    box: Box
+
+
+@dataclass(frozen=True)
+class CombineConfig:
+    """Thresholds of :func:`combine_trajectories`.
+
+    Attributes:
+        supersede_iou: mean IoU over common frames for a human trajectory to
+            supersede a blob trajectory.
+        min_common_frames: minimum number of common frames for superseding.
+        contain_fraction: fraction of a human box inside a blob box for the
+            blob box to be explained by the human tracker in that frame.
+        fill_gaps: give a superseded blob's extra frames to the human track.
+        min_blob_frames: blob-only tracks with fewer output frames are dropped (noise).
+    """
+
+    supersede_iou: float = 0.5
+    min_common_frames: int = 5
+    contain_fraction: float = 0.8
+    fill_gaps: bool = True
+    min_blob_frames: int = 5
+
+
+@dataclass
+class CombinedTracks:
+    """Result of the combination.
+
+    Attributes:
+        frames: frame index → objects in that frame (sorted by track id).
+        sources: combined track id → ("human" | "blob", original track id).
+        superseded: blob track id → human track id that superseded it.
+    """
+
+    frames: dict[int, list[CombinedObject]] = field(default_factory=dict)
+    sources: dict[int, tuple[str, int]] = field(default_factory=dict)
+    superseded: dict[int, int] = field(default_factory=dict)
+
+    def trajectories(self) -> dict[int, Trajectory]:
+        """Per-track view of :attr:`frames` (kind = the track's last kind)."""
+        out: dict[int, Trajectory] = {}
+        for f in sorted(self.frames):
+            for obj in self.frames[f]:
+                traj = out.setdefault(obj.track_id, Trajectory(obj.track_id))
+                traj.add(f, obj.box)
+                traj.kind = obj.kind
+        return out
+
+
+def mean_iou(a: Trajectory, b: Trajectory) -> tuple[float, int]:
+    """Mean IoU of two trajectories over their common frames, and the number of those frames
+    (0.0, 0 when they never coexist)."""
+    common = sorted(set(a.boxes) & set(b.boxes))
+    if not common:
+        return 0.0, 0
+    ba = np.array([a.boxes[f] for f in common])
+    bb = np.array([b.boxes[f] for f in common])
+    return float(np.mean(paired_iou(ba, bb))), len(common)
+
+
+def combine_trajectories(
+    human: Mapping[int, Trajectory],
+    blob: Mapping[int, Trajectory],
+    config: CombineConfig | None = None,
+) -> CombinedTracks:
+    """Combine human and blob trajectories (see module docstring).
+
+    Args:
+        human: human-tracker trajectories by id (e.g. ``HumanTracker.history``).
+        blob: blob-tracker trajectories by id (e.g. ``BlobTracker.history``);
+            ``Trajectory.kind == "luggage"`` marks luggage.
+        config: thresholds.
+
+    Returns:
+        Per-frame combined objects with renumbered identities.
+    """
+    cfg = config or CombineConfig()
+    # 1) supersede
+    superseded: dict[int, int] = {}
+    for bid, btraj in blob.items():
+        best, best_iou = None, -1.0
+        for hid, htraj in human.items():
+            miou, n = mean_iou(btraj, htraj)
+            if n >= cfg.min_common_frames and miou >= cfg.supersede_iou and miou > best_iou:
+                best, best_iou = hid, miou
+        if best is not None:
+            superseded[bid] = best
+
+    human_boxes: dict[int, dict[int, Box]] = {hid: dict(t.boxes) for hid, t in human.items()}
+    if cfg.fill_gaps:
+        for bid in sorted(superseded):
+            boxes = human_boxes[superseded[bid]]
+            for f, box in blob[bid].boxes.items():
+                boxes.setdefault(f, box)
+
+    per_frame_humans: dict[int, list[Box]] = {}
+    for boxes in human_boxes.values():
+        for f, box in boxes.items():
+            per_frame_humans.setdefault(f, []).append(box)
+
+    # 2) + 3) remaining blob tracks
+    kept_blob: dict[int, dict[int, Box]] = {}
+    for bid, btraj in blob.items():
+        if bid in superseded:
+            continue
+        luggage = btraj.kind == "luggage"
+        boxes: dict[int, Box] = {}
+        for f, box in btraj.boxes.items():
+            hs = per_frame_humans.get(f)
+            if hs:
+                if luggage:
+                    if iou_matrix([box], hs).max() >= cfg.supersede_iou:
+                        continue
+                else:
+                    inter = intersection_matrix(hs, [box])[:, 0]
+                    areas = np.array([max(h[2] * h[3], 1e-9) for h in hs])
+                    if np.any(inter / areas >= cfg.contain_fraction):
+                        continue
+            boxes[f] = box
+        if len(boxes) >= max(cfg.min_blob_frames, 1):
+            kept_blob[bid] = boxes
+
+    # renumber by first appearance
+    entries: list[tuple[int, int, str, int, dict[int, Box], CombinedKind]] = []
+    for hid, boxes in human_boxes.items():
+        if boxes:
+            entries.append((min(boxes), 0, "human", hid, boxes, "human"))
+    for bid, boxes in kept_blob.items():
+        kind: CombinedKind = "luggage" if blob[bid].kind == "luggage" else "human"
+        entries.append((min(boxes), 1, "blob", bid, boxes, kind))
+    entries.sort(key=lambda e: (e[0], e[1], e[3]))
+
+    out = CombinedTracks(superseded=superseded)
+    for new_id, (_, _, src, oid, boxes, kind) in enumerate(entries, start=1):
+        out.sources[new_id] = (src, oid)
+        for f, box in boxes.items():
+            out.frames.setdefault(f, []).append(CombinedObject(new_id, kind, box))
+    for f in out.frames:
+        out.frames[f].sort(key=lambda o: o.track_id)
+    out.frames = dict(sorted(out.frames.items()))
+    return out

@@ -1,0 +1,466 @@
+"""Detection-based human tracker with InitConf / EndConf and a mean-shift fallback (§2.2.2).
+
+Per frame, detections are associated to tracks by an affinity combining
+position, size and colour (:class:`Affinity`), with the Hungarian algorithm.
+
+* **Initialisation.** Unassociated detections start *hypotheses*. Once a
+  hypothesis has ``T`` consecutive responses, ``InitConf`` is the mean affinity
+  of its ``T − 1`` consecutive response pairs (colour, shape and position
+  cues). If ``InitConf > θ_init`` the hypothesis becomes a track (its ``T``
+  boxes are written to the track's history); otherwise its oldest response is
+  dropped and it keeps trying. A hypothesis that misses a frame is discarded.
+* **Tracking.** A track associated with a detection is corrected by it
+  (constant-velocity Kalman filter on the box). When the detector misses, a
+  colour mean-shift tracker follows the person: the track's hue–saturation
+  histogram is back-projected (``cv2.calcBackProject``) in a search window
+  around the predicted box and ``cv2.meanShift`` moves the box.
+* **Termination.** Once a track has been lost by the detector for ``T``
+  frames, ``EndConf = 1 − mean(s)`` over those last ``T`` frames, ``s`` being
+  the Bhattacharyya similarity between the track's colour model and the
+  mean-shift window. ``EndConf > θ_end`` (the fallback no longer sees the
+  person), more than ``max_lost`` lost frames, or leaving the image ends it.
+
+Boxes are ``(x, y, w, h)`` full-frame px; frames ``(H, W, 3)`` uint8 BGR.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
+from pipeline.video.blobs import HistogramSpec
+from pipeline.video.boxes import Box, clip_box, iou_matrix
+from pipeline.video.detector import Detection
+from pipeline.video.kalman import BoxKalman, BoxKalmanParams
+from pipeline.video.trajectory import Trajectory
+
+__all__ = [
+    "Affinity",
+    "ColourModel",
+    "HumanTrack",
+    "HumanTracker",
+    "HumanTrackerConfig",
+    "bhattacharyya",
+]
+
+TrackSource = Literal["detector", "meanshift"]
+
+
+def bhattacharyya(p: NDArray[np.float32], q: NDArray[np.float32]) -> float:
+    """Bhattacharyya coefficient Σ sqrt(p·q) of two histograms normalised to sum 1, in [0, 1]."""
+    return float(np.sqrt(np.clip(p, 0, None) * np.clip(q, 0, None)).sum())
+
+
+@dataclass(frozen=True)
+class ColourModel:
+    """How a box's colour histogram is taken (hue–saturation, OpenCV HSV).
+
+    Attributes:
+        spec: histogram binning.
+        min_saturation, min_value: pixels below either are ignored (hue is
+            unreliable for grey or dark pixels).
+        inner_width: central fraction of the box width used (cuts background at the sides).
+    """
+
+    spec: HistogramSpec = field(default_factory=HistogramSpec)
+    min_saturation: int = 40
+    min_value: int = 30
+    inner_width: float = 0.6
+
+    def pixel_mask(self, hsv: NDArray[np.uint8]) -> NDArray[np.uint8]:
+        """(h, w) uint8 mask (255 = usable pixel) of an (h, w, 3) HSV image."""
+        lo = np.array([0, self.min_saturation, self.min_value], np.uint8)
+        hi = np.array([180, 255, 255], np.uint8)
+        return cv2.inRange(hsv, lo, hi)
+
+    def histogram(
+        self, hsv: NDArray[np.uint8], box: Box, fg: NDArray[np.uint8] | None = None
+    ) -> NDArray[np.float32]:
+        """(h_bins, s_bins) histogram (sum 1, or all 0) of ``box`` in a full-frame HSV image."""
+        fh, fw = hsv.shape[:2]
+        x, y, w, h = box
+        cx = x + w / 2.0
+        iw = w * self.inner_width
+        bx, by, bw, bh = clip_box((cx - iw / 2.0, y, iw, h), fw, fh)
+        x0, y0 = int(bx), int(by)
+        x1, y1 = math.ceil(bx + bw), math.ceil(by + bh)
+        spec = self.spec
+        if x1 <= x0 or y1 <= y0:
+            return np.zeros(spec.shape, np.float32)
+        crop = hsv[y0:y1, x0:x1]
+        mask = self.pixel_mask(crop)
+        if fg is not None:
+            mask = cv2.bitwise_and(mask, fg[y0:y1, x0:x1])
+        hist = cv2.calcHist([crop], [0, 1], mask, list(spec.shape), [0, 180, 0, 256])
+        total = float(hist.sum())
+        if total > 0:
+            hist /= total
+        return hist.astype(np.float32)
+
+
+@dataclass(frozen=True)
+class Affinity:
+    """Affinity in [0, 1] between two boxes (and optionally their colour histograms).
+
+    ``A = A_pos · A_size · A_colour`` with
+    ``A_pos = exp(−½ (d / (pos_sigma · h̄))²)`` (d centre distance, h̄ mean height),
+    ``A_size = exp(−½ (ln(h_a / h_b) / size_sigma)²)`` and
+    ``A_colour = BC(p, q) ** colour_weight`` (Bhattacharyya coefficient; 1 without histograms).
+    """
+
+    pos_sigma: float = 0.5
+    size_sigma: float = 0.3
+    colour_weight: float = 1.0
+
+    def __call__(
+        self,
+        a: Box,
+        b: Box,
+        hist_a: NDArray[np.float32] | None = None,
+        hist_b: NDArray[np.float32] | None = None,
+    ) -> float:
+        ax, ay, aw, ah = a
+        bx, by, bw, bh = b
+        d = math.hypot(ax + aw / 2.0 - bx - bw / 2.0, ay + ah / 2.0 - by - bh / 2.0)
+        hbar = max((ah + bh) / 2.0, 1.0)
+        a_pos = math.exp(-0.5 * (d / (self.pos_sigma * hbar)) ** 2)
+        ratio = math.log(max(ah, 1.0) / max(bh, 1.0))
+        a_size = math.exp(-0.5 * (ratio / self.size_sigma) ** 2)
+        a_col = 1.0
+        if hist_a is not None and hist_b is not None and hist_a.sum() > 0 and hist_b.sum() > 0:
+            a_col = bhattacharyya(hist_a, hist_b) ** self.colour_weight
+        return a_pos * a_size * a_col
+
+
+@dataclass(frozen=True)
+class HumanTrackerConfig:
+    """Parameters of :class:`HumanTracker` (times in frames, sizes in px).
+
+    Attributes:
+        window: T — responses needed for InitConf and lost frames before EndConf.
+        theta_init: θ_init, InitConf threshold in [0, 1].
+        theta_end: θ_end, EndConf threshold in [0, 1].
+        gate: minimum affinity for a detection to be associated.
+        duplicate_iou: a leftover detection overlapping a track by more than this
+            IoU does not start a hypothesis.
+        max_lost: hard limit on consecutive frames followed by mean shift only.
+        min_visible: a track whose box has less than this fraction inside the
+            image is ended.
+        hist_rate: exponential update rate of a track's colour model.
+        search_margin: mean-shift search window = box grown by this fraction of
+            its size on every side.
+        meanshift_iters: mean-shift iteration cap (epsilon 1 px).
+        meanshift_r_scale: measurement-noise multiplier for mean-shift boxes.
+        affinity: association / InitConf affinity.
+        colour: colour-model parameters.
+        kalman: Kalman noise parameters.
+    """
+
+    window: int = 5
+    theta_init: float = 0.5
+    theta_end: float = 0.5
+    gate: float = 0.2
+    duplicate_iou: float = 0.5
+    max_lost: int = 250
+    min_visible: float = 0.3
+    hist_rate: float = 0.1
+    search_margin: float = 0.5
+    meanshift_iters: int = 10
+    meanshift_r_scale: float = 1.0
+    affinity: Affinity = field(default_factory=Affinity)
+    colour: ColourModel = field(default_factory=ColourModel)
+    kalman: BoxKalmanParams = field(default_factory=BoxKalmanParams)
+
+    def __post_init__(self) -> None:
+        if self.window < 2:
+            raise ValueError("window (T) must be ≥ 2")
+        for name in ("theta_init", "theta_end", "gate"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"{name} must be in [0, 1]")
+
+
+@dataclass(frozen=True)
+class HumanTrack:
+    """Per-frame snapshot of a confirmed human track.
+
+    Attributes:
+        track_id: identity (≥ 1, assigned when the track starts).
+        box: filtered box (x, y, w, h), px.
+        source: "detector" (associated this frame) or "meanshift" (fallback).
+        score: score of the last associated detection.
+        lost: consecutive frames without a detection (0 when detected).
+        init_conf: InitConf with which the track started.
+        end_conf: latest EndConf (NaN until the track has been lost for T frames).
+        age: frames since the track started.
+    """
+
+    track_id: int
+    box: Box
+    source: TrackSource
+    score: float
+    lost: int
+    init_conf: float
+    end_conf: float
+    age: int
+
+
+@dataclass
+class _Hypothesis:
+    frames: list[int]
+    boxes: list[Box]
+    hists: list[NDArray[np.float32]]
+    scores: list[float]
+    updated: bool = True
+
+    def predicted(self) -> Box:
+        if len(self.boxes) < 2:
+            return self.boxes[-1]
+        (x0, y0, _, _), (x1, y1, w1, h1) = self.boxes[-2], self.boxes[-1]
+        return (2 * x1 - x0, 2 * y1 - y0, w1, h1)
+
+
+class _Track:
+    def __init__(
+        self, track_id: int, hyp: _Hypothesis, init_conf: float, cfg: HumanTrackerConfig
+    ) -> None:
+        self.track_id = track_id
+        self.kf = BoxKalman(hyp.boxes[0], cfg.kalman)
+        for b in hyp.boxes[1:]:
+            self.kf.predict()
+            self.kf.update(b)
+        hist = np.mean(np.stack(hyp.hists), axis=0).astype(np.float32)
+        self.hist = hist
+        self.init_conf = init_conf
+        self.end_conf = math.nan
+        self.score = hyp.scores[-1]
+        self.lost = 0
+        self.similarities: list[float] = []
+        self.age = 0
+        self.source: TrackSource = "detector"
+        self.predicted: Box = self.kf.box
+
+
+class HumanTracker:
+    """Tracks people from per-frame detections; per-frame entry point :meth:`update`.
+
+    Example::
+
+        tracker = HumanTracker()
+        for frame in frames:
+            dets = region_detector(frame, [b.box for b in blobs])
+            people = tracker.update(dets, frame)   # list[HumanTrack]
+
+    ``history`` holds the trajectory of every track, including its ``T``
+    initialising frames.
+    """
+
+    def __init__(self, config: HumanTrackerConfig | None = None) -> None:
+        self.config = config or HumanTrackerConfig()
+        self._tracks: list[_Track] = []
+        self._hyps: list[_Hypothesis] = []
+        self._next_id = 1
+        self._frame = -1
+        self.history: dict[int, Trajectory] = {}
+
+    @property
+    def frame_index(self) -> int:
+        """Index of the last processed frame (−1 before the first update)."""
+        return self._frame
+
+    def update(
+        self,
+        detections: Sequence[Detection],
+        frame: NDArray[np.uint8],
+        frame_index: int | None = None,
+        fg_mask: NDArray[np.uint8] | None = None,
+    ) -> list[HumanTrack]:
+        """Process one frame.
+
+        Args:
+            detections: this frame's person detections (full-frame px).
+            frame: (H, W, 3) uint8 BGR image (colour cues and mean shift).
+            frame_index: frame index; defaults to the previous index + 1.
+            fg_mask: optional (H, W) uint8 foreground mask (non-zero = foreground);
+                restricts colour models and back-projection to foreground pixels.
+
+        Returns:
+            Confirmed, live tracks sorted by ``track_id``.
+        """
+        self._frame = self._frame + 1 if frame_index is None else int(frame_index)
+        cfg = self.config
+        hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
+        fg = None if fg_mask is None else np.where(fg_mask > 0, np.uint8(255), np.uint8(0))
+        det_hists = [cfg.colour.histogram(hsv, d.box, fg) for d in detections]
+
+        for t in self._tracks:
+            t.predicted = t.kf.predict()
+            t.age += 1
+
+        # 1) confirmed tracks ↔ detections
+        free = list(range(len(detections)))
+        pairs = self._associate(
+            [(t.predicted, t.hist) for t in self._tracks], detections, det_hists, free
+        )
+        matched_tracks = set()
+        for ti, di in pairs:
+            self._correct(self._tracks[ti], detections[di], det_hists[di])
+            matched_tracks.add(ti)
+            free.remove(di)
+        survivors = []
+        for ti, t in enumerate(self._tracks):
+            if ti not in matched_tracks:
+                self._fallback(t, hsv, fg)
+            if not self._should_end(t, frame.shape):
+                survivors.append(t)
+        self._tracks = survivors
+
+        # 2) hypotheses ↔ remaining detections
+        for h in self._hyps:
+            h.updated = False
+        pairs = self._associate(
+            [(h.predicted(), h.hists[-1]) for h in self._hyps], detections, det_hists, free
+        )
+        for hi, di in pairs:
+            h = self._hyps[hi]
+            d = detections[di]
+            h.frames.append(self._frame)
+            h.boxes.append(d.box)
+            h.hists.append(det_hists[di])
+            h.scores.append(d.score)
+            h.updated = True
+            free.remove(di)
+        self._hyps = [h for h in self._hyps if h.updated]
+
+        # 3) new hypotheses from the rest (not duplicates of live tracks)
+        track_boxes = [t.kf.box for t in self._tracks]
+        for di in free:
+            d = detections[di]
+            if track_boxes and iou_matrix([d.box], track_boxes).max() > cfg.duplicate_iou:
+                continue
+            self._hyps.append(_Hypothesis([self._frame], [d.box], [det_hists[di]], [d.score]))
+
+        # 4) InitConf
+        remaining = []
+        for h in self._hyps:
+            if len(h.boxes) >= cfg.window:
+                conf = self.init_conf(h.boxes[-cfg.window :], h.hists[-cfg.window :])
+                if conf > cfg.theta_init:
+                    self._start_track(h, conf)
+                    continue
+                for lst in (h.frames, h.boxes, h.hists, h.scores):
+                    del lst[0]
+            remaining.append(h)
+        self._hyps = remaining
+        return self._report()
+
+    # ------------------------------------------------------------------ pieces
+    def init_conf(self, boxes: Sequence[Box], hists: Sequence[NDArray[np.float32]]) -> float:
+        """InitConf of consecutive responses: mean affinity of successive pairs, in [0, 1]."""
+        aff = self.config.affinity
+        vals = [aff(boxes[k], boxes[k + 1], hists[k], hists[k + 1]) for k in range(len(boxes) - 1)]
+        return float(np.mean(vals)) if vals else 0.0
+
+    def _associate(
+        self,
+        items: list[tuple[Box, NDArray[np.float32]]],
+        detections: Sequence[Detection],
+        det_hists: list[NDArray[np.float32]],
+        free: list[int],
+    ) -> list[tuple[int, int]]:
+        if not items or not free:
+            return []
+        aff = self.config.affinity
+        a = np.array(
+            [[aff(box, detections[d].box, hist, det_hists[d]) for d in free] for box, hist in items]
+        )
+        cost = np.where(a >= self.config.gate, 1.0 - a, 1e6)
+        rows, cols = linear_sum_assignment(cost)
+        return [(int(r), free[int(c)]) for r, c in zip(rows, cols, strict=True) if cost[r, c] < 1e6]
+
+    def _correct(self, t: _Track, det: Detection, hist: NDArray[np.float32]) -> None:
+        t.kf.update(det.box)
+        if hist.sum() > 0:
+            rate = self.config.hist_rate
+            t.hist = ((1 - rate) * t.hist + rate * hist).astype(np.float32)
+        t.score = det.score
+        t.lost = 0
+        t.similarities = []
+        t.end_conf = math.nan
+        t.source = "detector"
+
+    def _fallback(self, t: _Track, hsv: NDArray[np.uint8], fg: NDArray[np.uint8] | None) -> None:
+        """Mean-shift the predicted box on the back-projected colour model."""
+        cfg = self.config
+        t.lost += 1
+        t.source = "meanshift"
+        fh, fw = hsv.shape[:2]
+        x, y, w, h = t.predicted
+        m = cfg.search_margin
+        sx, sy, sw, sh = clip_box((x - m * w, y - m * h, w * (1 + 2 * m), h * (1 + 2 * m)), fw, fh)
+        x0, y0 = int(sx), int(sy)
+        x1, y1 = math.ceil(sx + sw), math.ceil(sy + sh)
+        sim = 0.0
+        if x1 - x0 >= 2 and y1 - y0 >= 2 and t.hist.max() > 0:
+            crop = hsv[y0:y1, x0:x1]
+            model = (t.hist * (255.0 / t.hist.max())).astype(np.float32)
+            bp = cv2.calcBackProject([crop], [0, 1], model, [0, 180, 0, 256], 1)
+            bp = cv2.bitwise_and(bp, cfg.colour.pixel_mask(crop))
+            if fg is not None:
+                bp = cv2.bitwise_and(bp, fg[y0:y1, x0:x1])
+            ww = max(1, min(round(w), x1 - x0))
+            wh = max(1, min(round(h), y1 - y0))
+            wx = int(np.clip(round(x) - x0, 0, x1 - x0 - ww))
+            wy = int(np.clip(round(y) - y0, 0, y1 - y0 - wh))
+            crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, cfg.meanshift_iters, 1.0)
+            _, (nx, ny, _, _) = cv2.meanShift(bp, (wx, wy, ww, wh), crit)
+            moved = (nx + x0 + (ww - w) / 2.0, ny + y0 + (wh - h) / 2.0, w, h)
+            t.kf.update(moved, r_scale=cfg.meanshift_r_scale)
+            hist = cfg.colour.histogram(hsv, t.kf.box, fg)
+            sim = bhattacharyya(t.hist, hist) if hist.sum() > 0 else 0.0
+        t.similarities.append(sim)
+        if t.lost >= cfg.window:
+            t.end_conf = 1.0 - float(np.mean(t.similarities[-cfg.window :]))
+
+    def _should_end(self, t: _Track, shape: tuple[int, ...]) -> bool:
+        cfg = self.config
+        if t.lost >= cfg.window and t.end_conf > cfg.theta_end:
+            return True
+        if t.lost > cfg.max_lost:
+            return True
+        x, y, w, h = t.kf.box
+        vis = clip_box((x, y, w, h), shape[1], shape[0])
+        return vis[2] * vis[3] < cfg.min_visible * max(w * h, 1.0)
+
+    def _start_track(self, h: _Hypothesis, conf: float) -> None:
+        t = _Track(self._next_id, h, conf, self.config)
+        self._next_id += 1
+        self._tracks.append(t)
+        traj = self.history[t.track_id] = Trajectory(t.track_id, kind="human")
+        for f, b in zip(h.frames[:-1], h.boxes[:-1], strict=True):
+            traj.add(f, b)
+
+    def _report(self) -> list[HumanTrack]:
+        out = []
+        for t in self._tracks:
+            self.history[t.track_id].add(self._frame, t.kf.box)
+            out.append(
+                HumanTrack(
+                    track_id=t.track_id,
+                    box=t.kf.box,
+                    source=t.source,
+                    score=t.score,
+                    lost=t.lost,
+                    init_conf=t.init_conf,
+                    end_conf=t.end_conf,
+                    age=t.age,
+                )
+            )
+        out.sort(key=lambda h: h.track_id)
+        return out

@@ -1,0 +1,40 @@
+"""Registered scenarios: every ``scenarios/specs/*.yaml`` not starting with ``_``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from scenarios.spec import ScenarioSpec, load_spec
+from sim.errors import VigilError
+
+SPEC_DIR = Path(__file__).resolve().parent / "specs"
+
+
+def registered() -> dict[str, Path]:
+    """Scenario name → spec file."""
+    return {p.stem: p for p in sorted(SPEC_DIR.glob("*.yaml")) if not p.name.startswith("_")}
+
+
+def describe(path: Path) -> str:
+    """The one-line description of a registered spec (without full validation)."""
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError:
+        return "(invalid YAML)"
+    return str(data.get("description", "")).strip()
+
+
+def resolve(name_or_path: str) -> tuple[ScenarioSpec, Path]:
+    """Load a scenario by registered name or by spec file path."""
+    reg = registered()
+    if name_or_path in reg:
+        return load_spec(reg[name_or_path]), reg[name_or_path]
+    p = Path(name_or_path)
+    if p.suffix.lower() in (".yaml", ".yml") or p.exists():
+        return load_spec(p), p.resolve()
+    known = ", ".join(reg)
+    raise VigilError(
+        f"unknown scenario {name_or_path!r}; registered: {known}; or give a spec file path"
+    )

@@ -1,0 +1,41 @@
+# Shared layout of the PETS-2006-like railway concourse and its camera 3.
+# World frame: metres, z up; the origin lies where PETS 2006 put its ground-plane
+# origin, so that luggage locations compare with Table 1 of the left-luggage paper.
+duration: 120
+tick_hz: 25
+canonical_seed: 0
+environment:
+  name: concourse
+  floor: {x_min: -12, y_min: -10, x_max: 12, y_max: 10, tile_m: 0.6,
+          colors: [[186, 178, 166], [148, 142, 134]]}
+  wall_height: 4.5
+  wall_color: [208, 202, 190]
+  props:
+    - {kind: pillar, center: [3.5, 1.5], size: [0.7, 0.7, 4.5], color: [196, 190, 182]}
+    - {kind: pillar, center: [-5.0, -1.0], size: [0.7, 0.7, 4.5], color: [196, 190, 182]}
+    - {kind: pillar, center: [-2.0, 7.0], size: [0.7, 0.7, 4.5], color: [196, 190, 182]}
+    - {kind: pillar, center: [6.0, 6.0], size: [0.7, 0.7, 4.5], color: [196, 190, 182]}
+    - {kind: bench, center: [-3.0, -4.5], size: [2.0, 0.5, 0.45], color: [92, 70, 52]}
+    - {kind: bench, center: [1.5, 4.5], size: [2.0, 0.5, 0.45], yaw_deg: 90, color: [92, 70, 52]}
+    - {kind: kiosk, center: [-8.0, 7.5], size: [1.0, 0.6, 1.8], color: [60, 80, 140]}
+    - {kind: kiosk, center: [8.5, 8.0], size: [2.4, 1.2, 2.4], color: [150, 52, 48]}
+lighting:
+  direction: [-0.35, 0.45, -1.0]
+  intensity: 2.4
+  ambient: 0.3
+  shadow_strength: 0.45
+  shadow_blur_px: 5
+sensors:
+  cameras:
+    # Like PETS camera 3: elevated, looking across the concourse at the luggage area.
+    - name: cam3
+      width: 720
+      height: 576
+      fps: 25
+      fx: 900
+      fy: 900
+      position: [7.0, -7.0, 5.5]
+      look_at: [-1.0, 1.5, 0.0]
+      noise_sigma: 2.5
+      jpeg_quality: 85
+jitter: {position_m: 0.15, time_s: 0.6, speed_frac: 0.05}

@@ -1,0 +1,257 @@
+"""Articulated human mannequins: body parts, appearance and the walking gait.
+
+A mannequin is a set of rigid convex parts (ellipsoids, capsules, spheres and
+boxes). :func:`pose_parts` returns each part's pose for a given root state,
+gait phase and posture. The same part list drives both the trimesh meshes
+the renderer draws and the pybullet collision shapes the lasers hit, so the
+two views always agree.
+
+Person frame: origin on the floor between the feet, ``x`` forward, ``y`` left,
+``z`` up, metres. Poses are (4, 4) homogeneous part→world transforms.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Stride length (one full gait cycle) as a fraction of body height.
+STRIDE_PER_HEIGHT = 0.8
+
+
+@dataclass(frozen=True)
+class PartShape:
+    """A convex part in its own frame; the joint (pivot) is at the part origin.
+
+    kind: "ellipsoid" (radii = half extents), "capsule" (radius, length along -z from
+    the joint), "sphere" (radius), "box" (half extents).
+    """
+
+    name: str
+    kind: str
+    dims: tuple[float, ...]
+    color: tuple[int, int, int]
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # part centre relative to joint
+
+
+@dataclass(frozen=True)
+class Appearance:
+    """Clothing and skin colours (RGB 0–255), height (m) and build (width scale)."""
+
+    shirt: tuple[int, int, int]
+    trousers: tuple[int, int, int]
+    skin: tuple[int, int, int]
+    hair: tuple[int, int, int]
+    height: float
+    build: float
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "shirt": list(self.shirt),
+            "trousers": list(self.trousers),
+            "skin": list(self.skin),
+            "hair": list(self.hair),
+            "height": round(self.height, 4),
+            "build": round(self.build, 4),
+        }
+
+
+_SHIRTS = [
+    (30, 40, 90),
+    (150, 30, 30),
+    (40, 110, 60),
+    (200, 190, 170),
+    (60, 60, 60),
+    (230, 230, 225),
+    (120, 80, 140),
+    (200, 140, 40),
+    (40, 120, 160),
+    (90, 60, 40),
+]
+_TROUSERS = [
+    (35, 35, 45),
+    (60, 70, 110),
+    (110, 100, 80),
+    (25, 25, 25),
+    (80, 80, 85),
+    (140, 120, 90),
+]
+_SKINS = [(236, 200, 170), (210, 165, 130), (170, 120, 85), (120, 80, 55), (245, 215, 190)]
+_HAIRS = [(30, 25, 20), (80, 55, 30), (160, 130, 80), (120, 120, 120), (20, 20, 20)]
+
+
+def random_appearance(
+    rng: np.random.Generator,
+    spec: object | None = None,
+    height: float | None = None,
+    build: float | None = None,
+) -> Appearance:
+    """Draw an appearance, keeping any colour fixed by ``spec`` (a spec ``Appearance``)."""
+
+    def pick(options: list[tuple[int, int, int]], fixed: object) -> tuple[int, int, int]:
+        base = options[int(rng.integers(len(options)))]
+        jitter = rng.integers(-12, 13, 3)
+        drawn = tuple(int(np.clip(c + j, 0, 255)) for c, j in zip(base, jitter, strict=True))
+        return tuple(int(c) for c in fixed) if fixed is not None else drawn  # type: ignore[return-value]
+
+    shirt = pick(_SHIRTS, getattr(spec, "shirt", None))
+    trousers = pick(_TROUSERS, getattr(spec, "trousers", None))
+    skin = pick(_SKINS, getattr(spec, "skin", None))
+    hair = pick(_HAIRS, getattr(spec, "hair", None))
+    h = float(np.clip(rng.normal(1.74, 0.08), 1.55, 1.95))
+    b = float(np.clip(rng.normal(1.0, 0.08), 0.85, 1.2))
+    return Appearance(
+        shirt,
+        trousers,
+        skin,
+        hair,
+        height if height is not None else h,
+        build if build is not None else b,
+    )
+
+
+def body_parts(a: Appearance) -> list[PartShape]:
+    """The parts of a mannequin of appearance ``a`` (sizes scale with height and build)."""
+    H, b = a.height, a.build
+    s = H / 1.75
+    leg_r, arm_r = 0.068 * s * b, 0.042 * s * b
+    thigh, shin = 0.245 * H, 0.235 * H
+    upper, fore = 0.17 * H, 0.165 * H
+    return [
+        PartShape("pelvis", "ellipsoid", (0.12 * s * b, 0.175 * s * b, 0.10 * s), a.trousers),
+        PartShape("torso", "ellipsoid", (0.13 * s * b, 0.2 * s * b, 0.19 * s), a.shirt),
+        PartShape("neck", "capsule", (0.05 * s, 0.06 * s), a.skin),
+        PartShape("head", "ellipsoid", (0.095 * s, 0.085 * s, 0.115 * s), a.skin),
+        PartShape("hair", "ellipsoid", (0.1 * s, 0.09 * s, 0.07 * s), a.hair),
+        PartShape("thigh_l", "capsule", (leg_r, thigh), a.trousers),
+        PartShape("thigh_r", "capsule", (leg_r, thigh), a.trousers),
+        PartShape("shin_l", "capsule", (leg_r * 0.8, shin), a.trousers),
+        PartShape("shin_r", "capsule", (leg_r * 0.8, shin), a.trousers),
+        PartShape(
+            "foot_l", "box", (0.12 * s, 0.045 * s, 0.035 * s), (30, 28, 26), (0.05 * s, 0, 0)
+        ),
+        PartShape(
+            "foot_r", "box", (0.12 * s, 0.045 * s, 0.035 * s), (30, 28, 26), (0.05 * s, 0, 0)
+        ),
+        PartShape("upper_arm_l", "capsule", (arm_r, upper), a.shirt),
+        PartShape("upper_arm_r", "capsule", (arm_r, upper), a.shirt),
+        PartShape("forearm_l", "capsule", (arm_r * 0.85, fore), a.skin),
+        PartShape("forearm_r", "capsule", (arm_r * 0.85, fore), a.skin),
+    ]
+
+
+def _rot_y(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def _rot_z(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def _T(R: np.ndarray, p: np.ndarray | tuple[float, float, float]) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = p
+    return T
+
+
+def gait_amplitude(speed: float) -> float:
+    """Hip swing amplitude (rad) for walking speed ``speed`` (m/s); 0 when standing."""
+    return float(np.clip(0.33 * speed / 1.3, 0.0, 0.45))
+
+
+def pose_parts(
+    a: Appearance,
+    x: float,
+    y: float,
+    heading: float,
+    phase: float,
+    speed: float,
+    posture: str = "stand",
+    seat_height: float = 0.45,
+) -> np.ndarray:
+    """Part→world poses (P, 4, 4) in the order of :func:`body_parts`.
+
+    Args:
+        a: appearance (sizes).
+        x, y: root position on the floor, m (world frame).
+        heading: facing direction, rad from world +x.
+        phase: gait phase, rad (advances 2π per stride).
+        speed: ground speed, m/s (sets the swing amplitude).
+        posture: "stand" (walking or standing) or "sit".
+    """
+    H, b = a.height, a.build
+    s = H / 1.75
+    thigh, shin = 0.245 * H, 0.235 * H
+    upper = 0.17 * H
+    amp = gait_amplitude(speed) if posture != "sit" else 0.0
+    hip_z = thigh + shin + 0.035 * s
+    bob = 0.012 * s * abs(math.sin(phase)) * (amp / 0.33) if amp > 0 else 0.0
+    sitting = posture == "sit"
+    if sitting:
+        hip_z = seat_height + 0.06 * s
+    root = _T(_rot_z(heading), (x, y, 0.0))
+    parts: list[np.ndarray] = []
+    pelvis_z = hip_z + 0.03 * s + bob
+    torso_z = pelvis_z + 0.25 * s
+    shoulder_z = torso_z + 0.14 * s
+    pelvis = _T(np.eye(3), (0.0, 0.0, pelvis_z))
+    torso = _T(np.eye(3), (0.0 if not sitting else -0.02, 0.0, torso_z))
+    neck = _T(np.eye(3), (0.0, 0.0, shoulder_z + 0.08 * s))
+    head = _T(np.eye(3), (0.01 * s, 0.0, shoulder_z + 0.2 * s))
+    hair = _T(np.eye(3), (-0.005 * s, 0.0, shoulder_z + 0.26 * s))
+    parts += [pelvis, torso, neck, head, hair]
+    hip_y = 0.09 * s * b
+    legs = []
+    for side, sgn in (("l", 1.0), ("r", -1.0)):
+        ph = phase + (0.0 if side == "l" else math.pi)
+        if sitting:
+            hip_a = -math.pi / 2  # thigh forward (rotation about y: -90 deg points -z to +x)
+            knee = math.pi / 2
+        else:
+            hip_a = -amp * math.sin(ph)
+            knee = (1.6 * amp) * max(0.0, math.sin(ph + math.pi / 2)) if amp > 0 else 0.0
+        hip = np.array([0.0, sgn * hip_y, hip_z + bob])
+        R_t = _rot_y(hip_a)
+        thigh_T = _T(R_t, hip)
+        knee_p = hip + R_t @ np.array([0.0, 0.0, -thigh])
+        R_s = _rot_y(hip_a + knee)
+        shin_T = _T(R_s, knee_p)
+        ankle = knee_p + R_s @ np.array([0.0, 0.0, -shin])
+        foot_T = _T(np.eye(3), ankle)
+        legs.append((thigh_T, shin_T, foot_T))
+    parts += [legs[0][0], legs[1][0], legs[0][1], legs[1][1], legs[0][2], legs[1][2]]
+    sh_y = 0.215 * s * b
+    arms = []
+    for side, sgn in (("l", 1.0), ("r", -1.0)):
+        ph = phase + (math.pi if side == "l" else 0.0)  # arms swing against the legs
+        if sitting:
+            sw, elbow = -0.35, -1.1
+        else:
+            sw = -0.9 * amp * math.sin(ph)
+            elbow = -0.25 - 0.5 * amp
+        shoulder = np.array([0.0, sgn * sh_y, shoulder_z])
+        R_u = _rot_y(sw) @ np.array(
+            [
+                [1, 0, 0],
+                [0, math.cos(0.06), -sgn * math.sin(0.06)],
+                [0, sgn * math.sin(0.06), math.cos(0.06)],
+            ]
+        )
+        up_T = _T(R_u, shoulder)
+        elbow_p = shoulder + R_u @ np.array([0.0, 0.0, -upper])
+        fore_T = _T(R_u @ _rot_y(elbow), elbow_p)
+        arms.append((up_T, fore_T))
+    parts += [arms[0][0], arms[1][0], arms[0][1], arms[1][1]]
+    return np.stack([root @ p for p in parts])
+
+
+def hand_position(poses: np.ndarray, a: Appearance, side: str = "r") -> np.ndarray:
+    """World position (3,) of a hand (end of the forearm), m."""
+    i = 14 if side == "r" else 13
+    fore = 0.165 * a.height
+    return (poses[i] @ np.array([0.0, 0.0, -fore, 1.0]))[:3]

@@ -1,0 +1,378 @@
+"""Off-screen camera rendering with pyrender on the CPU (EGL + Mesa llvmpipe).
+
+Speed comes from splitting the scene. The static environment (tiled floor,
+walls, props, their shading and shadows) is rendered **once** per camera with
+directional shadows. Each frame then renders only the people, the luggage and
+the props that can occlude them, and composites that over the static image by
+depth: a pixel whose per-frame depth equals the static depth belongs to an
+occluding prop and keeps the static colour. People's shadows are cast onto the
+floor by projecting every convex body part along the light direction (planar
+shadows), blurred for a soft penumbra. Sensor noise (Gaussian, from the
+simulation's sensor generator) and JPEG compression finish the frame.
+
+A second, segmentation pass gives exact instance masks: pixel value = object
+id (0 = background); a carried bag takes its carrier's id.
+
+Image conventions: (H, W, 3) uint8 RGB, row 0 at the top.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sim.camera import PinholeCamera
+from sim.environment import static_boxes
+from sim.errors import VigilError
+from sim.geometry import box_mesh, part_mesh, tiled_floor_mesh
+from sim.simulate import Simulation, TickState
+
+_RENDER_HINT = (
+    "off-screen rendering needs EGL with Mesa: on Debian/Ubuntu run "
+    "'apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri libgles2' "
+    "(the README's setup does this), or pass --no-render for truth only"
+)
+
+
+def import_pyrender() -> Any:
+    """Import pyrender for headless EGL rendering, with a helpful error if it cannot work."""
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    try:
+        import pyrender
+    except ImportError as exc:  # pragma: no cover - depends on the machine
+        raise VigilError(f"cannot import pyrender ({exc}); {_RENDER_HINT}") from None
+    except Exception as exc:  # pragma: no cover - e.g. missing libEGL raises at import
+        raise VigilError(f"cannot load the OpenGL/EGL libraries ({exc}); {_RENDER_HINT}") from None
+    return pyrender
+
+
+@dataclass
+class RenderedFrame:
+    """One camera frame: the image and its exact instance mask."""
+
+    rgb: np.ndarray  # (H, W, 3) uint8, after noise (before JPEG)
+    mask: np.ndarray  # (H, W) uint16 object ids, 0 = background
+
+
+class CameraRenderer:
+    """Renders one camera of a simulation.
+
+    Args:
+        cam: calibrated camera.
+        sim: the simulation (geometry, appearances, lighting, sensor generator).
+        noise: add sensor noise (``cam`` spec's ``noise_sigma``).
+    """
+
+    def __init__(
+        self,
+        cam: PinholeCamera,
+        sim: Simulation,
+        noise_sigma: float = 2.5,
+        rng: np.random.Generator | None = None,
+    ):
+        self.pyrender = pr = import_pyrender()
+        self.cam = cam
+        self.sim = sim
+        spec = sim.spec
+        light = spec.lighting
+        self.light_dir = np.asarray(light.direction, dtype=float)
+        self.light_dir /= np.linalg.norm(self.light_dir)
+        self.shadow_strength = light.shadow_strength
+        self.shadow_blur = light.shadow_blur_px
+        W, H = cam.width, cam.height
+        try:
+            self.renderer = pr.OffscreenRenderer(W, H)
+        except Exception as exc:  # pragma: no cover - depends on the machine
+            raise VigilError(
+                f"cannot create an off-screen renderer ({exc}); {_RENDER_HINT}"
+            ) from None
+        K = cam.K
+        # pyrender's IntrinsicsCamera maps pixel-centre coordinates like OpenCV.
+        self.pr_cam = pr.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2], K[1, 2], znear=0.2, zfar=200.0)
+        cam_pose = cam.opengl_pose()
+        light_pose = self._light_pose()
+        amb = [light.ambient] * 3
+
+        # --- static scene, rendered once with shadows -----------------------------------
+        env = spec.environment
+        f = env.floor
+        static = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
+        static.add(
+            pr.Mesh.from_trimesh(
+                tiled_floor_mesh(f.x_min, f.y_min, f.x_max, f.y_max, f.tile_m, f.colors),
+                smooth=False,
+            )
+        )
+        boxes = static_boxes(env)
+        for b in boxes:
+            static.add(
+                pr.Mesh.from_trimesh(box_mesh(b.size, b.color), smooth=False), pose=b.transform()
+            )
+        static.add(self.pr_cam, pose=cam_pose)
+        static.add(
+            pr.DirectionalLight(color=np.ones(3), intensity=light.intensity), pose=light_pose
+        )
+        color, depth = self.renderer.render(static, flags=pr.RenderFlags.SHADOWS_DIRECTIONAL)
+        self.bg_rgb = np.ascontiguousarray(color[:, :, :3])
+        self.bg_depth = depth.astype(np.float32)
+        self.floor_px = self._floor_pixels()
+
+        # --- dynamic scene: only people and luggage; static occlusion by depth test --------
+        self.scene = scene = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
+        scene.add(self.pr_cam, pose=cam_pose)
+        scene.add(pr.DirectionalLight(color=np.ones(3), intensity=light.intensity), pose=light_pose)
+        self.seg_map: dict[Any, Any] = {}
+        self.person_meshes: dict[int, _SkinnedMesh] = {}
+        self.part_vertices: dict[int, list[np.ndarray]] = {}
+        for aid, parts in sim.parts.items():
+            meshes = [part_mesh(p) for p in parts]
+            sk = _SkinnedMesh(pr, meshes)
+            sk.node = scene.add(sk.mesh, pose=np.eye(4))
+            self.seg_map[sk.node] = _id_color(aid)
+            self.person_meshes[aid] = sk
+            self.part_vertices[aid] = [np.asarray(m.convex_hull.vertices) for m in meshes]
+        self.luggage_nodes: dict[int, Any] = {}
+        self.luggage_vertices: dict[int, np.ndarray] = {}
+        for lid, lt in sim.luggage_type.items():
+            tm = box_mesh(lt.size, sim.luggage_color[lid])
+            mesh = pr.Mesh.from_trimesh(tm, smooth=False)
+            mesh.is_visible = False
+            self.luggage_nodes[lid] = scene.add(mesh, pose=np.eye(4))
+            self.luggage_vertices[lid] = np.asarray(tm.vertices)
+
+        # --- sensor noise bank (deterministic from the sensor generator) -----------------
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.noise_sigma = noise_sigma
+        if noise_sigma > 0:
+            self.noise_bank = np.clip(
+                np.round(self.rng.normal(0.0, noise_sigma, (4, H, W, 3))), -127, 127
+            ).astype(np.int16)
+        self._maps = self._distortion_maps() if cam.has_distortion else None
+
+    # -- setup helpers ---------------------------------------------------------------------
+
+    def _light_pose(self) -> np.ndarray:
+        """Pose whose -z axis points along the light direction (pyrender convention)."""
+        z = -self.light_dir
+        x = np.cross([0.0, 0.0, 1.0], z)
+        if np.linalg.norm(x) < 1e-6:
+            x = np.array([1.0, 0.0, 0.0])
+        x /= np.linalg.norm(x)
+        y = np.cross(z, x)
+        T = np.eye(4)
+        T[:3, :3] = np.stack([x, y, z], axis=1)
+        return T
+
+    def _floor_pixels(self) -> np.ndarray:
+        """(H, W) bool: the static image shows the floor (z ≈ 0) at this pixel."""
+        H, W = self.bg_depth.shape
+        v, u = np.mgrid[0:H, 0:W]
+        uv = np.stack([u.ravel() + 0.5, v.ravel() + 0.5], axis=1).astype(float)
+        ground = self.cam.pixel_to_ground(uv)
+        c = self.cam.center
+        rng_floor = np.sqrt(((ground - c[:2]) ** 2).sum(1) + c[2] ** 2)
+        # depth is along the optical axis: compare the floor point's camera z with it
+        X = np.concatenate([ground, np.zeros((len(ground), 1))], axis=1)
+        zc = self.cam.world_to_camera(np.nan_to_num(X))[:, 2]
+        d = self.bg_depth.ravel()
+        ok = np.isfinite(rng_floor) & (d > 0) & (np.abs(zc - d) < 0.05 * np.maximum(d, 1.0))
+        return ok.reshape(H, W)
+
+    def _distortion_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        """cv2.remap maps: for each distorted output pixel, where to sample the pinhole image."""
+        import cv2
+
+        H, W = self.cam.height, self.cam.width
+        v, u = np.mgrid[0:H, 0:W].astype(np.float64)
+        pts = np.stack([u.ravel(), v.ravel()], axis=1)
+        n = cv2.undistortPoints(pts.reshape(-1, 1, 2), self.cam.K, self.cam.dist).reshape(-1, 2)
+        K = self.cam.K
+        mx = (n[:, 0] * K[0, 0] + K[0, 2]).reshape(H, W).astype(np.float32)
+        my = (n[:, 1] * K[1, 1] + K[1, 2]).reshape(H, W).astype(np.float32)
+        return mx, my
+
+    # -- per frame ---------------------------------------------------------------------------
+
+    def _pose_scene(self, state: TickState) -> None:
+        present = {p.id: p for p in state.persons}
+        for aid, sk in self.person_meshes.items():
+            p = present.get(aid)
+            sk.mesh.is_visible = p is not None
+            if p is not None and p.poses is not None:
+                sk.update(p.poses)
+        lug = {lg.id: lg for lg in state.luggage}
+        for lid, node in self.luggage_nodes.items():
+            lg = lug.get(lid)
+            node.mesh.is_visible = lg is not None
+            if lg is not None:
+                self.scene.set_pose(node, lg.pose)
+                carrier = lg.carried_by if lg.carried_by is not None else lid
+                self.seg_map[node] = _id_color(carrier)
+            else:
+                self.seg_map.pop(node, None)
+
+    def _shadow_mask(self, state: TickState) -> np.ndarray:
+        """(H, W) float32 in [0, 1]: soft planar shadow of people and bags on the floor."""
+        import cv2
+
+        H, W = self.cam.height, self.cam.width
+        s = 2  # rasterise at half resolution
+        mask = np.zeros((H // s, W // s), np.uint8)
+        L = self.light_dir
+        polys: list[np.ndarray] = []
+        for p in state.persons:
+            if p.poses is None:
+                continue
+            for k, verts in enumerate(self.part_vertices[p.id]):
+                polys.append(_transform(p.poses[k], verts))
+        for lg in state.luggage:
+            polys.append(_transform(lg.pose, self.luggage_vertices[lg.id]))
+        for P in polys:
+            z = P[:, 2:3]
+            ground = P - z / L[2] * L  # slide each vertex along the light ray to z = 0
+            ground[:, 2] = 0.0
+            uv, front = self.cam.project(ground, distort=False)
+            if not front.all():
+                continue
+            hull = cv2.convexHull((uv / s).astype(np.float32)).astype(np.int32)
+            cv2.fillConvexPoly(mask, hull, 255)
+        if self.shadow_blur > 0:
+            k = int(2 * round(self.shadow_blur) + 1)
+            mask = cv2.GaussianBlur(mask, (k, k), 0)
+        full = cv2.resize(mask, (W, H), interpolation=cv2.INTER_LINEAR)
+        return full.astype(np.float32) / 255.0
+
+    def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
+        """Render the scene state ``state`` as camera frame ``frame_index``."""
+        import cv2
+
+        pr = self.pyrender
+        self._pose_scene(state)
+        for sk in self.person_meshes.values():
+            sk.upload()
+        color, depth = self.renderer.render(self.scene)
+        dyn = self._in_front(depth)
+        out = self.bg_rgb.copy()
+        if self.shadow_strength > 0 and (state.persons or state.luggage):
+            shade = self._shadow_mask(state)
+            shade *= self.floor_px
+            factor = 1.0 - self.shadow_strength * shade
+            out = (out.astype(np.float32) * factor[:, :, None]).astype(np.uint8)
+        out[dyn] = color[dyn, :3]
+        if self._maps is not None:
+            out = cv2.remap(out, self._maps[0], self._maps[1], cv2.INTER_LINEAR)
+        if self.noise_sigma > 0:
+            n = self.noise_bank[int(self.rng.integers(len(self.noise_bank)))]
+            shift = int(self.rng.integers(0, n.shape[1]))
+            n = np.roll(n, shift, axis=1)
+            out = np.clip(out.astype(np.int16) + n, 0, 255).astype(np.uint8)
+        mask = np.zeros(out.shape[:2], np.uint16)
+        if with_mask and (state.persons or state.luggage):
+            seg, seg_depth = self.renderer.render(
+                self.scene, flags=pr.RenderFlags.SEG, seg_node_map=self.seg_map
+            )
+            mask = seg[:, :, 0].astype(np.uint16) | (seg[:, :, 1].astype(np.uint16) << 8)
+            mask[~self._in_front(seg_depth)] = 0
+            if self._maps is not None:
+                mask = cv2.remap(mask, self._maps[0], self._maps[1], cv2.INTER_NEAREST)
+        return RenderedFrame(out, mask)
+
+    def _in_front(self, depth: np.ndarray) -> np.ndarray:
+        """(H, W) bool: a dynamic surface is drawn here and lies in front of the static scene."""
+        return (depth > 0) & ((self.bg_depth <= 0) | (depth < self.bg_depth - 0.005))
+
+    def close(self) -> None:
+        self.renderer.delete()
+
+
+class _SkinnedMesh:
+    """All rigid parts of one mannequin in a single pyrender mesh (one draw call).
+
+    Part vertices and normals are transformed on the CPU each frame and written
+    into the primitive's interleaved vertex buffer (position, normal, colour) in
+    place, which is far cheaper in pyrender than one node per part.
+    """
+
+    def __init__(self, pr: Any, meshes: list[Any]):
+        self.base_v = [np.asarray(m.vertices, np.float64) for m in meshes]
+        self.base_n = [np.asarray(m.vertex_normals, np.float64) for m in meshes]
+        faces, off = [], 0
+        for m in meshes:
+            faces.append(np.asarray(m.faces) + off)
+            off += len(m.vertices)
+        colors = np.concatenate([np.asarray(m.visual.vertex_colors) for m in meshes])
+        mat = pr.MetallicRoughnessMaterial(
+            alphaMode="OPAQUE",
+            baseColorFactor=[1.0, 1.0, 1.0, 1.0],
+            metallicFactor=0.2,
+            roughnessFactor=0.8,
+        )
+        self.prim = pr.Primitive(
+            positions=np.concatenate(self.base_v),
+            normals=np.concatenate(self.base_n),
+            color_0=colors,
+            indices=np.concatenate(faces),
+            material=mat,
+            mode=4,
+        )
+        self.mesh = pr.Mesh([self.prim], is_visible=False)
+        self.node: Any = None
+        self._pending: np.ndarray | None = None
+
+    def update(self, poses: np.ndarray) -> None:
+        """Pose the parts: ``poses`` (P, 4, 4) part→world."""
+        vs, ns = [], []
+        for T, v, n in zip(poses, self.base_v, self.base_n, strict=True):
+            R = T[:3, :3]
+            vs.append(v @ R.T + T[:3, 3])
+            ns.append(n @ R.T)
+        data = np.hstack([np.concatenate(vs), np.concatenate(ns), self.prim.color_0])
+        self._pending = np.ascontiguousarray(data, dtype=np.float32)
+
+    def upload(self) -> None:
+        """Write the pending vertices into the GL buffer (or into the primitive before its
+        first upload); call with the renderer's context current."""
+        if self._pending is None:
+            return
+        data = self._pending
+        self._pending = None
+        if self.prim._vaid is None:  # not yet in the GL context: pyrender uploads it
+            self.prim.positions = data[:, :3].copy()
+            self.prim.normals = data[:, 3:6].copy()
+            return
+        from OpenGL.GL import GL_ARRAY_BUFFER, glBindBuffer, glBufferSubData
+
+        glBindBuffer(GL_ARRAY_BUFFER, self.prim._buffers[0])
+        glBufferSubData(GL_ARRAY_BUFFER, 0, data.nbytes, data)
+        glBindBuffer(GL_ARRAY_BUFFER, 0)
+
+
+def _id_color(object_id: int) -> np.ndarray:
+    """Segmentation colour encoding an object id in R (low byte) and G (high byte)."""
+    return np.array([object_id & 255, (object_id >> 8) & 255, 0], dtype=float)
+
+
+def _transform(T: np.ndarray, verts: np.ndarray) -> np.ndarray:
+    return verts @ T[:3, :3].T + T[:3, 3]
+
+
+def encode_jpeg(rgb: np.ndarray, quality: int) -> bytes:
+    """JPEG bytes of an RGB image (baseline, 4:2:0 like PETS' MJPEG)."""
+    import cv2
+
+    ok, buf = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
+    if not ok:  # pragma: no cover
+        raise VigilError("JPEG encoding failed")
+    return buf.tobytes()
+
+
+def encode_png(img: np.ndarray) -> bytes:
+    import cv2
+
+    ok, buf = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_COMPRESSION, 1])
+    if not ok:  # pragma: no cover
+        raise VigilError("PNG encoding failed")
+    return buf.tobytes()

@@ -1,0 +1,245 @@
+"""The pybullet world (DIRECT mode): static environment, kinematic people, physical luggage.
+
+People are kinematic: each body part is a massless pybullet body moved with
+``resetBasePositionAndOrientation`` from the scripted motion. Luggage is
+dynamic once set down and settles on the floor under gravity; while carried
+it is parked out of the world (its pose then comes from the carrier).
+People and luggage do not collide with each other (collision filter), so a
+passer-by never kicks a bag; rays still hit both.
+
+Frames: world frame, metres, z up. Orientations are pybullet quaternions (x, y, z, w).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sim._quiet import quiet_stdout
+
+with quiet_stdout():  # pybullet prints its build time on stdout at import
+    import pybullet as pb
+
+from scenarios.spec import Environment
+from sim.environment import static_boxes
+from sim.luggage import LuggageType
+from sim.mannequin import PartShape
+
+PHYSICS_HZ = 250.0
+_PARK_Z = -50.0
+# collision groups (bit masks)
+_G_STATIC, _G_PERSON, _G_LUGGAGE = 1, 2, 4
+
+
+def _quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
+    """Rotation matrix (3, 3) → quaternion (x, y, z, w)."""
+    m = R
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        w, x, y, z = (
+            0.25 * s,
+            (m[2, 1] - m[1, 2]) / s,
+            (m[0, 2] - m[2, 0]) / s,
+            (m[1, 0] - m[0, 1]) / s,
+        )
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        w, x, y, z = (
+            (m[2, 1] - m[1, 2]) / s,
+            0.25 * s,
+            (m[0, 1] + m[1, 0]) / s,
+            (m[0, 2] + m[2, 0]) / s,
+        )
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        w, x, y, z = (
+            (m[0, 2] - m[2, 0]) / s,
+            (m[0, 1] + m[1, 0]) / s,
+            0.25 * s,
+            (m[1, 2] + m[2, 1]) / s,
+        )
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        w, x, y, z = (
+            (m[1, 0] - m[0, 1]) / s,
+            (m[0, 2] + m[2, 0]) / s,
+            (m[1, 2] + m[2, 1]) / s,
+            0.25 * s,
+        )
+    return (x, y, z, w)
+
+
+class World:
+    """One pybullet client holding the environment, the people and the luggage.
+
+    Args:
+        env: environment layout from the spec.
+        tick_hz: simulation tick rate (Hz); physics substeps at :data:`PHYSICS_HZ`.
+        with_people: create collision bodies for people (needed by lasers, not by
+            truth-only camera scenes).
+    """
+
+    def __init__(self, env: Environment, tick_hz: float, with_people: bool = True):
+        self.client = pb.connect(pb.DIRECT)
+        self.tick_hz = tick_hz
+        self.with_people = with_people
+        c = self.client
+        pb.setGravity(0, 0, -9.81, physicsClientId=c)
+        self.substeps = max(1, round(PHYSICS_HZ / tick_hz))
+        pb.setTimeStep(1.0 / (tick_hz * self.substeps), physicsClientId=c)
+        #: pybullet body uid → object id (0 = background)
+        self.body_label: dict[int, int] = {}
+        f = env.floor
+        half = ((f.x_max - f.x_min) / 2 + 1, (f.y_max - f.y_min) / 2 + 1, 0.05)
+        floor = self._static_box(
+            ((f.x_min + f.x_max) / 2, (f.y_min + f.y_max) / 2, -0.05), half, 0.0
+        )
+        pb.changeDynamics(floor, -1, lateralFriction=0.9, physicsClientId=c)
+        for b in static_boxes(env):
+            self._static_box(b.center, tuple(s / 2 for s in b.size), b.yaw)
+        self.person_bodies: dict[int, list[int]] = {}
+        self.luggage_bodies: dict[int, int] = {}
+        self.luggage_types: dict[int, LuggageType] = {}
+        self._luggage_free: dict[int, bool] = {}
+
+    def _static_box(self, center: tuple[float, ...], half: tuple[float, ...], yaw: float) -> int:
+        c = self.client
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        uid = pb.createMultiBody(
+            0, col, -1, center, pb.getQuaternionFromEuler((0, 0, yaw)), physicsClientId=c
+        )
+        pb.setCollisionFilterGroupMask(uid, -1, _G_STATIC, _G_LUGGAGE, physicsClientId=c)
+        self.body_label[uid] = 0
+        return uid
+
+    # -- people ---------------------------------------------------------------------------
+
+    def add_person(self, pid: int, parts: list[PartShape]) -> None:
+        if not self.with_people:
+            return
+        c = self.client
+        uids = []
+        for part in parts:
+            if part.kind == "capsule":
+                r, length = part.dims
+                col = pb.createCollisionShape(
+                    pb.GEOM_CAPSULE,
+                    radius=r,
+                    height=length,
+                    collisionFramePosition=(0, 0, -length / 2),
+                    physicsClientId=c,
+                )
+            elif part.kind == "box":
+                col = pb.createCollisionShape(
+                    pb.GEOM_BOX,
+                    halfExtents=part.dims,
+                    collisionFramePosition=part.offset,
+                    physicsClientId=c,
+                )
+            elif part.kind == "sphere":
+                col = pb.createCollisionShape(
+                    pb.GEOM_SPHERE, radius=part.dims[0], physicsClientId=c
+                )
+            else:  # ellipsoid: convex hull of a sampled ellipsoid surface
+                u = np.linspace(0, 2 * np.pi, 14)
+                v = np.linspace(0, np.pi, 8)
+                uu, vv = np.meshgrid(u, v)
+                pts = np.stack([np.cos(uu) * np.sin(vv), np.sin(uu) * np.sin(vv), np.cos(vv)], -1)
+                pts = (pts.reshape(-1, 3) * np.asarray(part.dims)).tolist()
+                col = pb.createCollisionShape(pb.GEOM_MESH, vertices=pts, physicsClientId=c)
+            uid = pb.createMultiBody(0, col, -1, (0, 0, _PARK_Z), physicsClientId=c)
+            pb.setCollisionFilterGroupMask(uid, -1, _G_PERSON, 0, physicsClientId=c)
+            self.body_label[uid] = pid
+            uids.append(uid)
+        self.person_bodies[pid] = uids
+
+    def set_person(self, pid: int, poses: np.ndarray | None) -> None:
+        """Move person ``pid``'s parts to ``poses`` (P, 4, 4), or park them (``None``)."""
+        uids = self.person_bodies.get(pid)
+        if uids is None:
+            return
+        c = self.client
+        for k, uid in enumerate(uids):
+            if poses is None:
+                pb.resetBasePositionAndOrientation(
+                    uid, (0, 0, _PARK_Z - k), (0, 0, 0, 1), physicsClientId=c
+                )
+            else:
+                T = poses[k]
+                pb.resetBasePositionAndOrientation(
+                    uid, T[:3, 3].tolist(), _quat_from_matrix(T[:3, :3]), physicsClientId=c
+                )
+
+    # -- luggage ---------------------------------------------------------------------------
+
+    def add_luggage(self, lid: int, lt: LuggageType) -> None:
+        c = self.client
+        col = pb.createCollisionShape(
+            pb.GEOM_BOX, halfExtents=[s / 2 for s in lt.size], physicsClientId=c
+        )
+        uid = pb.createMultiBody(lt.mass, col, -1, (lid * 3.0, 0, _PARK_Z), physicsClientId=c)
+        pb.changeDynamics(
+            uid,
+            -1,
+            lateralFriction=0.8,
+            restitution=0.0,
+            linearDamping=0.2,
+            angularDamping=0.4,
+            physicsClientId=c,
+        )
+        pb.setCollisionFilterGroupMask(uid, -1, _G_LUGGAGE, _G_STATIC, physicsClientId=c)
+        self.body_label[uid] = lid
+        self.luggage_bodies[lid] = uid
+        self.luggage_types[lid] = lt
+        self._luggage_free[lid] = False
+        self._park(lid)
+
+    def _park(self, lid: int) -> None:
+        uid = self.luggage_bodies[lid]
+        pb.resetBasePositionAndOrientation(
+            uid, (lid * 3.0, 0, _PARK_Z), (0, 0, 0, 1), physicsClientId=self.client
+        )
+        pb.resetBaseVelocity(uid, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+        pb.changeDynamics(uid, -1, mass=0.0, physicsClientId=self.client)
+
+    def release_luggage(self, lid: int, x: float, y: float, yaw: float) -> None:
+        """Set a carried bag down: it appears just above the floor at (x, y) and settles."""
+        uid = self.luggage_bodies[lid]
+        lt = self.luggage_types[lid]
+        pb.changeDynamics(uid, -1, mass=lt.mass, physicsClientId=self.client)
+        pb.resetBasePositionAndOrientation(
+            uid,
+            (x, y, lt.size[2] / 2 + 0.004),
+            pb.getQuaternionFromEuler((0, 0, yaw)),
+            physicsClientId=self.client,
+        )
+        pb.resetBaseVelocity(uid, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+        self._luggage_free[lid] = True
+
+    def hold_luggage(self, lid: int) -> None:
+        """A bag is picked up: take it out of the physics world."""
+        self._luggage_free[lid] = False
+        self._park(lid)
+
+    def luggage_pose(self, lid: int) -> np.ndarray:
+        """Bag→world pose (4, 4) of a free bag."""
+        pos, q = pb.getBasePositionAndOrientation(
+            self.luggage_bodies[lid], physicsClientId=self.client
+        )
+        T = np.eye(4)
+        T[:3, :3] = np.asarray(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
+        T[:3, 3] = pos
+        return T
+
+    def step(self) -> None:
+        """Advance one tick (``substeps`` physics steps) if any bag is free."""
+        if any(self._luggage_free.values()):
+            for _ in range(self.substeps):
+                pb.stepSimulation(physicsClientId=self.client)
+
+    def close(self) -> None:
+        if self.client is not None and pb.isConnected(self.client):
+            pb.disconnect(self.client)
+        self.client = None  # type: ignore[assignment]

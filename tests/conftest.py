@@ -1,0 +1,65 @@
+"""Shared fixtures: small hand-written specs on an empty floor."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+BASE: dict[str, Any] = {
+    "name": "tiny",
+    "description": "a tiny test scene",
+    "duration": 20.0,
+    "tick_hz": 25,
+    "environment": {
+        "name": "box-room",
+        "floor": {"x_min": -5, "y_min": -5, "x_max": 5, "y_max": 5},
+        "props": [{"kind": "pillar", "center": [3.0, 3.0], "size": [0.5, 0.5, 3.0]}],
+    },
+    "luggage": [{"id": 101, "kind": "suitcase"}],
+    "actors": [
+        {
+            "id": 1,
+            "role": "owner",
+            "carries": [101],
+            "timeline": [
+                {"enter": {"point": [-4.0, 0.0], "at": 1.0}},
+                {"walk": {"to": [[0.0, 0.0]], "speed": 1.0}},
+                {"set_down": {"luggage": 101, "point": [0.5, 0.0]}},
+                {"stand": {"duration": 2.0}},
+                {"leave": {"via": [[-4.5, 0.0]], "speed": 1.0}},
+            ],
+        }
+    ],
+    "sensors": {
+        "cameras": [
+            {
+                "name": "cam",
+                "width": 160,
+                "height": 128,
+                "fx": 150,
+                "fy": 150,
+                "position": [0.0, -4.8, 4.0],
+                "look_at": [0.0, 0.0, 0.0],
+            }
+        ]
+    },
+}
+
+
+@pytest.fixture
+def base_spec() -> dict[str, Any]:
+    return copy.deepcopy(BASE)
+
+
+@pytest.fixture
+def write_spec(tmp_path: Path):
+    def _write(data: dict[str, Any], name: str = "spec.yaml") -> Path:
+        p = tmp_path / name
+        p.write_text(yaml.safe_dump(data))
+        return p
+
+    return _write

@@ -1,0 +1,158 @@
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.video.detector import Detection
+from pipeline.video.human_tracker import Affinity, HumanTracker, HumanTrackerConfig
+from pipeline.video.synthetic import MovingRect, render_frame
+
+GREEN = (30, 200, 40)
+T = 5
+
+
+def _frames(background, rects, n, seed=0):
+    rng = np.random.default_rng(seed)
+    return [render_frame(background, rects, f, rng=rng) for f in range(n)]
+
+
+def _centre(box):
+    x, y, w, h = box
+    return np.array([x + w / 2, y + h / 2])
+
+
+def test_track_starts_after_exactly_t_consistent_responses(background_image) -> None:
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
+    frames = _frames(background_image, [person], 12)
+    tracker = HumanTracker(HumanTrackerConfig(window=T))
+    outs = [tracker.update([Detection(person.box_at(f), 1.0)], frames[f]) for f in range(12)]
+    assert [len(o) for o in outs[: T - 1]] == [0] * (T - 1)
+    assert [o[0].track_id for o in outs[T - 1 :]] == [1] * (12 - T + 1)
+    assert outs[T - 1][0].init_conf > 0.9
+    # The T initialising frames are in the history.
+    assert tracker.history[1].frames == list(range(12))
+
+
+def test_fewer_than_t_responses_never_start_a_track(background_image) -> None:
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
+    frames = _frames(background_image, [person], 20)
+    tracker = HumanTracker(HumanTrackerConfig(window=T))
+    for f in range(20):
+        dets = [Detection(person.box_at(f), 1.0)] if f % T != T - 1 else []  # gap every T
+        assert tracker.update(dets, frames[f]) == []
+
+
+@pytest.mark.parametrize(("theta_init", "starts"), [(0.3, True), (0.97, False)])
+def test_init_conf_threshold(background_image, theta_init: float, starts: bool) -> None:
+    """Jittery responses (size ±15 %) give InitConf ≈ 0.6–0.8: above 0.3, below 0.97."""
+    person = MovingRect((20, 40, 16, 36), (2, 0.0), GREEN)
+    frames = _frames(background_image, [person], 10)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, theta_init=theta_init))
+    started = False
+    for f in range(10):
+        x, y, w, h = person.box_at(f)
+        s = 1.15 if f % 2 else 0.87
+        det = Detection((x, y, w * s, h * s), 1.0)
+        started |= bool(tracker.update([det], frames[f]))
+    assert started is starts
+
+
+def test_meanshift_follows_the_patch_when_detections_stop(background_image) -> None:
+    # Detected for 10 frames moving right; then undetected, it turns and moves down-left.
+    n = 30
+    boxes = []
+    for f in range(n):
+        if f < 10:
+            boxes.append((20 + 3 * f, 30, 16, 30))
+        else:
+            boxes.append((47 - 2 * (f - 9), 30 + 2 * (f - 9), 16, 30))
+    rng = np.random.default_rng(1)
+    tracker = HumanTracker(HumanTrackerConfig(window=T))
+    errs = []
+    for f, b in enumerate(boxes):
+        frame = render_frame(background_image, [MovingRect(b, colour=GREEN)], 0, rng=rng)
+        out = tracker.update([Detection(b, 1.0)] if f < 10 else [], frame)
+        if f >= 10:
+            (t,) = out
+            assert t.source == "meanshift" and t.lost == f - 9
+            errs.append(np.linalg.norm(_centre(t.box) - _centre(b)))
+    assert max(errs) < 4.0
+    # A pure constant-velocity prediction would be far off by now.
+    assert np.linalg.norm(_centre(boxes[-1]) - _centre((47 + 3 * 20, 30, 16, 30))) > 50
+
+
+def test_end_conf_terminates_after_t_lost_frames_when_the_person_vanishes(
+    background_image,
+) -> None:
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN, end=14)
+    frames = _frames(background_image, [person], 30)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, theta_end=0.5))
+    alive = []
+    for f in range(30):
+        dets = [Detection(person.box_at(f), 1.0)] if f < 10 else []
+        out = tracker.update(dets, frames[f])
+        alive.append(len(out))
+        if 10 <= f < 10 + T - 1:
+            assert math.isnan(out[0].end_conf)  # not computed before T lost frames
+        if f == 13:
+            assert out[0].source == "meanshift"
+    # Frames 10–14: the patch is still there → mean shift keeps the track (EndConf low).
+    assert alive[: T - 1] == [0] * (T - 1)
+    assert all(a == 1 for a in alive[T - 1 : 15])
+    # It vanishes at frame 15; EndConf averages the last T similarities, so it crosses 0.5
+    # after about T/2 frames without the patch and well before T + 1.
+    assert alive[15 + T + 1 :] == [0] * (30 - 15 - T - 1)
+    assert tracker.history[1].last_frame < 15 + T + 1
+
+
+def test_end_conf_is_low_while_the_fallback_sees_the_person(background_image) -> None:
+    person = MovingRect((20, 40, 16, 36), (1, 0.5), GREEN)
+    frames = _frames(background_image, [person], 40)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, max_lost=100))
+    for f in range(40):
+        out = tracker.update([Detection(person.box_at(f), 1.0)] if f < 10 else [], frames[f])
+    (t,) = out
+    assert t.lost == 30 and t.end_conf < 0.2
+
+
+def test_max_lost_ends_a_track_even_if_colour_matches(background_image) -> None:
+    person = MovingRect((40, 40, 16, 36), (0, 0), GREEN)
+    frames = _frames(background_image, [person], 25)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, max_lost=8))
+    alive = [
+        len(tracker.update([Detection(person.box_at(f), 1.0)] if f < 10 else [], frames[f]))
+        for f in range(25)
+    ]
+    assert alive[10:18] == [1] * 8 and alive[18:] == [0] * 7
+
+
+def test_two_people_keep_their_identities(background_image) -> None:
+    a = MovingRect((10, 20, 16, 36), (3, 0), GREEN)
+    b = MovingRect((130, 50, 16, 36), (-3, 0), (200, 40, 40))  # passes a (boxes overlap)
+    frames = _frames(background_image, [a, b], 40)
+    tracker = HumanTracker()
+    id_of_a = []
+    for f in range(40):
+        dets = [Detection(b.box_at(f), 1.0), Detection(a.box_at(f), 1.0)]
+        out = tracker.update(dets, frames[f])
+        ca = _centre(a.box_at(f))
+        id_of_a.append([t.track_id for t in out if np.linalg.norm(_centre(t.box) - ca) < 2])
+    assert len(out) == 2
+    assert all(ids == id_of_a[-1] for ids in id_of_a[T - 1 :]) and len(id_of_a[-1]) == 1
+
+
+def test_affinity_closed_form() -> None:
+    aff = Affinity(pos_sigma=0.5, size_sigma=0.3)
+    assert aff((0, 0, 10, 20), (0, 0, 10, 20)) == pytest.approx(1.0)
+    # centre distance 10 px, mean height 20 → d / (0.5·20) = 1 → exp(−½)
+    assert aff((0, 0, 10, 20), (10, 0, 10, 20)) == pytest.approx(math.exp(-0.5))
+    p = np.array([[1.0, 0.0]], np.float32)
+    q = np.array([[0.0, 1.0]], np.float32)
+    assert aff((0, 0, 10, 20), (0, 0, 10, 20), p, q) == 0.0
+
+
+def test_config_validation() -> None:
+    with pytest.raises(ValueError):
+        HumanTrackerConfig(window=1)
+    with pytest.raises(ValueError):
+        HumanTrackerConfig(theta_init=1.5)
