@@ -46,6 +46,9 @@ def generate_cmd(
     duration: Annotated[float | None, typer.Option(help="override the scenario length, s")] = None,
     no_render: Annotated[bool, typer.Option("--no-render", help="write truth only (fast)")] = False,
     force: Annotated[bool, typer.Option(help="replace an existing dataset")] = False,
+    workers: Annotated[
+        int, typer.Option(help="camera rendering processes (output does not depend on it)")
+    ] = 2,
 ) -> None:
     """Simulate a scenario and write a dataset with exact ground truth."""
     from scenarios.registry import resolve
@@ -77,6 +80,7 @@ def generate_cmd(
             force=force,
             spec_source=str(src),
             progress=cb,
+            workers=workers,
         )
     ev = summary["events"]
     tm = summary["timing"]
@@ -113,6 +117,91 @@ def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]
 
     read_manifest(dataset)
     out.print_json(json.dumps(json.loads((dataset / "truth" / "events.json").read_text())))
+
+
+@app.command("run")
+def run_cmd(
+    dataset: Annotated[Path, typer.Argument(help="dataset directory")],
+    out_dir: Annotated[Path, typer.Option("--out", help="run directory to write")],
+    force: Annotated[bool, typer.Option(help="replace a previous run in --out")] = False,
+    from_truth: Annotated[
+        bool,
+        typer.Option(
+            "--from-truth",
+            help="oracle: feed the truth trajectories (visibility-filtered) as tracks "
+            "to the event layer (upper bound)",
+        ),
+    ] = False,
+    config: Annotated[
+        Path | None, typer.Option(help="JSON file of pipeline config overrides")
+    ] = None,
+) -> None:
+    """Run the pipeline(s) that fit the dataset's sensors and write RUNDIR."""
+    from pipeline.run import run_dataset
+
+    cfg = None
+    if config is not None:
+        from pipeline.config import override
+        from pipeline.video.run import VideoPipelineConfig
+
+        try:
+            changes = json.loads(config.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise VigilError(f"cannot read config ({exc})", file=config) from None
+        cfg = override(VideoPipelineConfig(), changes)
+    if from_truth:
+        from bench.oracle import run_from_truth
+
+        doc = run_from_truth(dataset, out_dir, force=force, config=cfg)
+    else:
+        doc = run_dataset(dataset, out_dir, force=force, config=cfg)
+    gaps = doc.get("n_gaps", 0)
+    ev = doc.get("events", {})
+    out.print(f"run written to {out_dir} ({doc.get('pipeline')} pipeline)")
+    out.print(
+        f"  {ev.get('n', 0)} events, {ev.get('persons_involved', 0)} persons involved"
+        + (f"; {gaps} unreadable frames skipped (listed in run.json)" if gaps else "")
+    )
+
+
+@app.command("score")
+def score_cmd(run_dir: Annotated[Path, typer.Argument(help="run directory")]) -> None:
+    """Score a run against its dataset's truth: write RUNDIR/scores.json and print a table."""
+    from bench.score import score_run
+
+    s = score_run(run_dir)
+
+    def fmt(v: object, nd: int = 3) -> str:
+        if v is None:
+            return "—"
+        if isinstance(v, float):
+            return f"{v:.{nd}f}"
+        return str(v)
+
+    ev = s["events"]
+    table = Table("metric", "value", title=f"{s['scenario']} ({run_dir})", box=None)
+    for m in ev["matched"]:
+        table.add_row(
+            f"{m['type']} frame", f"{m['frame']} (truth {m['gt_frame']}, {m['error_frames']:+d})"
+        )
+    table.add_row("events missed / false", f"{ev['missed']} / {ev['false']}")
+    table.add_row("luggage xy error (m)", fmt(s["luggage_xy_error_m"]))
+    pi = s["persons_involved"]
+    table.add_row("persons involved", f"{pi['detected']} (truth {pi['truth']})")
+    tr = s.get("tracking", {})
+    for view in ("ground", "image"):
+        v = tr.get(view)
+        if isinstance(v, dict) and "MOTA" in v:
+            table.add_row(
+                f"{view} MOTA / IDF1 / MOTP",
+                f"{fmt(v['MOTA'])} / {fmt(v['IDF1'])} / {fmt(v['MOTP'])}",
+            )
+            table.add_row(f"{view} FP / FN / IDSW", f"{v['FP']} / {v['FN']} / {v['IDSW']}")
+    fps = s.get("timing", {}).get("frames_per_s")
+    if fps:
+        table.add_row("pipeline frames/s", fmt(fps, 1))
+    out.print(table)
+    out.print(f"scores written to {Path(run_dir) / 'scores.json'}")
 
 
 def main() -> None:

@@ -26,7 +26,7 @@ import numpy as np
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--frames", type=int, default=150, help="frames to render per measurement")
-    ap.add_argument("--clip", type=float, default=12.0, help="seconds of pets-s7 to generate")
+    ap.add_argument("--clip", type=float, default=20.0, help="seconds of pets-s7 to generate")
     ap.add_argument("--json", type=Path, default=None, help="also write the results here")
     args = ap.parse_args()
 
@@ -44,14 +44,15 @@ def main() -> None:
         dt = time.perf_counter() - t0
         results["truth_only_pets_s1_s"] = dt
         results["truth_only_realtime_factor"] = spec.duration / dt
-        print(f"truth-only pets-s1 ({spec.duration:.0f} s simulated): {dt:.2f} s wall, "
-              f"{spec.duration / dt:.0f}x real time")
+        print(
+            f"truth-only pets-s1 ({spec.duration:.0f} s simulated): {dt:.2f} s wall, "
+            f"{spec.duration / dt:.0f}x real time"
+        )
 
         spec7, _ = resolve("pets-s7")
         sim = Simulation(spec7, seed=0)
         cam = PinholeCamera.from_spec(spec7.sensors.cameras[0])
-        r = CameraRenderer(cam, sim, noise_sigma=spec7.sensors.cameras[0].noise_sigma,
-                           rng=np.random.default_rng(0))
+        r = CameraRenderer(cam, sim, noise_sigma=spec7.sensors.cameras[0].noise_sigma)
         start = int(78 * spec7.tick_hz)  # the busiest stretch: owner, passers-by, group
         states = [s for s in sim.ticks() if start <= s.tick < start + args.frames]
         n_people = np.mean([len(s.persons) for s in states])
@@ -73,18 +74,35 @@ def main() -> None:
             encode_png(fr.mask)
         full = len(states) / (time.perf_counter() - t0)
         r.close()
-        results.update({"render_lit_noise_fps": lit, "render_plus_jpeg_fps": lit_jpeg,
-                        "render_jpeg_masks_fps": full, "people_in_view": float(n_people)})
+        results.update(
+            {
+                "render_lit_noise_fps": lit,
+                "render_plus_jpeg_fps": lit_jpeg,
+                "render_jpeg_masks_fps": full,
+                "people_in_view": float(n_people),
+            }
+        )
         print(f"render 720x576, {n_people:.1f} people, lighting+shadows+noise: {lit:.1f} frames/s")
         print(f"  + JPEG encoding: {lit_jpeg:.1f} frames/s")
         print(f"  + segmentation pass and mask PNG: {full:.1f} frames/s")
 
-        t0 = time.perf_counter()
-        _, summary = generate(spec7, Path(tmp) / "s7", seed=0, render=True, duration=args.clip)
-        dt = time.perf_counter() - t0
-        n = summary["frames"][0]
-        results["generate_rendered_fps"] = n / dt
-        print(f"rendered generation of pets-s7 ({n} frames): {n / dt:.1f} frames/s end to end")
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            _, summary = generate(
+                spec7,
+                Path(tmp) / f"s7w{workers}",
+                seed=0,
+                render=True,
+                duration=args.clip,
+                workers=workers,
+            )
+            dt = time.perf_counter() - t0
+            n = summary["frames"][0]
+            results[f"generate_rendered_fps_workers{workers}"] = n / dt
+            print(
+                f"rendered generation of pets-s7 ({n} frames, {workers} render process"
+                f"{'es' if workers > 1 else ''}): {n / dt:.1f} frames/s end to end"
+            )
     results["cpu_count"] = float(os.cpu_count() or 0)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")

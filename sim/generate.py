@@ -124,84 +124,6 @@ class _Trajectories:
                 c[k].append(v)
 
 
-def _person_boxes(
-    cam: PinholeCamera,
-    renderer: Any,
-    state: TickState,
-    frame: int,
-    mask: np.ndarray,
-    rows: dict[str, list[Any]],
-) -> None:
-    """Append the box truth of every object visible in ``mask``."""
-    import cv2
-
-    W, H = cam.width, cam.height
-    ids, counts = np.unique(mask, return_counts=True)
-    visible = {int(i): int(n) for i, n in zip(ids, counts, strict=True) if i != 0}
-    objs: list[tuple[int, str, list[np.ndarray]]] = []
-    for p in state.persons:
-        if p.poses is not None:
-            verts = [
-                v @ p.poses[k][:3, :3].T + p.poses[k][:3, 3]
-                for k, v in enumerate(renderer.part_vertices[p.id])
-            ]
-            for lg in state.luggage:
-                if lg.carried_by == p.id:
-                    verts.append(
-                        renderer.luggage_vertices[lg.id] @ lg.pose[:3, :3].T + lg.pose[:3, 3]
-                    )
-            objs.append((p.id, "person", verts))
-    for lg in state.luggage:
-        if lg.carried_by is None:
-            objs.append(
-                (
-                    lg.id,
-                    "luggage",
-                    [renderer.luggage_vertices[lg.id] @ lg.pose[:3, :3].T + lg.pose[:3, 3]],
-                )
-            )
-    for oid, kind, parts in objs:
-        sil = np.zeros((H, W), np.uint8)
-        allp = []
-        for P in parts:
-            uv, front = cam.project(P)
-            if not front.all():
-                continue
-            allp.append(uv)
-            cv2.fillConvexPoly(sil, cv2.convexHull(uv.astype(np.float32)).astype(np.int32), 1)
-        if not allp:
-            continue
-        uv = np.concatenate(allp)
-        x0, y0 = np.clip(uv.min(0), 0, [W, H])
-        x1, y1 = np.clip(uv.max(0), 0, [W, H])
-        if x1 <= x0 or y1 <= y0:
-            continue  # entirely outside the image
-        n_vis = visible.get(oid, 0)
-        if n_vis:
-            ys, xs = np.nonzero(mask == oid)
-            vb = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
-        else:
-            vb = (0, 0, 0, 0)
-        n_sil = int(sil.sum())
-        for k, v in (
-            ("frame", frame),
-            ("id", oid),
-            ("type", kind),
-            ("full_x0", x0),
-            ("full_y0", y0),
-            ("full_x1", x1),
-            ("full_y1", y1),
-            ("vis_x0", vb[0]),
-            ("vis_y0", vb[1]),
-            ("vis_x1", vb[2]),
-            ("vis_y1", vb[3]),
-            ("visible_px", n_vis),
-            ("silhouette_px", n_sil),
-            ("visible_fraction", min(1.0, n_vis / n_sil) if n_sil else 0.0),
-        ):
-            rows[k].append(v)
-
-
 def generate(
     spec: ScenarioSpec,
     out: str | Path,
@@ -211,8 +133,12 @@ def generate(
     force: bool = False,
     spec_source: str = "",
     progress: ProgressFn | None = None,
+    workers: int = 1,
 ) -> tuple[Path, dict[str, Any]]:
     """Simulate ``spec`` with ``seed`` and write the dataset to ``out`` atomically.
+
+    ``workers`` camera-rendering processes (1 = in this process); the output does not
+    depend on it.
 
     Returns:
         (dataset path, timing/summary dict).
@@ -223,48 +149,34 @@ def generate(
     fps = cams[0].fps if cams else spec.tick_hz
     timing: dict[str, float] = {"simulate_s": 0.0, "render_s": 0.0, "encode_s": 0.0}
     with DatasetWriter(out, force=force) as w:
-        renderers = []
-        if render:
-            from sim.render import CameraRenderer, encode_jpeg, encode_png
+        pool = None
+        if render and cams:
+            from sim.camera_job import CameraPool
 
-            for cam_spec, cam in zip(spec.sensors.cameras, cams, strict=True):
-                rng = np.random.default_rng(sim.rng_sensors.integers(2**63))
-                renderers.append(
-                    CameraRenderer(cam, sim, noise_sigma=cam_spec.noise_sigma, rng=rng)
-                )
-        box_rows = [{f.name: [] for f in BOX_SCHEMA} for _ in cams]
-        frames_done = [0 for _ in cams]
+            pool = CameraPool(spec, seed, duration, w.tmp, workers=workers)
         traj = _Trajectories()
         owner = sim.compiled.initial_carrier
         n = sim.n_ticks
         t0 = time.perf_counter()
-        for state in sim.ticks():
-            frame = round(state.t * fps)
-            traj.add(state, frame, owner)
-            t1 = time.perf_counter()
-            timing["simulate_s"] += t1 - t0
-            for ci, r in enumerate(renderers):
-                cam = cams[ci]
-                fidx = round(state.t * cam.fps)
-                if abs(fidx / cam.fps - state.t) > 0.5 / spec.tick_hz or fidx < frames_done[ci]:
-                    continue
-                ta = time.perf_counter()
-                fr = r.render(state, fidx)
-                tb = time.perf_counter()
-                w.write_bytes(
-                    f"{cam.name}/frames/{fidx:06d}.jpg",
-                    encode_jpeg(fr.rgb, spec.sensors.cameras[ci].jpeg_quality),
-                )
-                w.write_bytes(f"{cam.name}/masks/{fidx:06d}.png", encode_png(fr.mask))
-                _person_boxes(cam, r, state, fidx, fr.mask, box_rows[ci])
-                frames_done[ci] = fidx + 1
-                timing["render_s"] += tb - ta
-                timing["encode_s"] += time.perf_counter() - tb
-            if progress is not None:
-                progress(state.tick + 1, n)
-            t0 = time.perf_counter()
-        for r in renderers:
-            r.close()
+        try:
+            for state in sim.ticks():
+                frame = round(state.t * fps)
+                traj.add(state, frame, owner)
+                timing["simulate_s"] += time.perf_counter() - t0
+                if pool is not None:
+                    pool.submit(state)
+                if progress is not None:
+                    progress(state.tick + 1, n)
+                t0 = time.perf_counter()
+            if pool is not None:
+                pool.finish()
+                timing.update(pool.timing)
+        except BaseException:
+            if pool is not None:
+                pool.abort()
+            raise
+        box_rows = pool.rows if pool is not None else [{} for _ in cams]
+        frames_done = pool.frames_done if pool is not None else [0 for _ in cams]
 
         cols = traj.cols
         write_parquet(w, "truth/trajectories.parquet", cols, TRAJ_SCHEMA)

@@ -63,7 +63,9 @@ class CameraRenderer:
     Args:
         cam: calibrated camera.
         sim: the simulation (geometry, appearances, lighting, sensor generator).
-        noise: add sensor noise (``cam`` spec's ``noise_sigma``).
+        noise_sigma: Gaussian sensor noise, grey levels (0 disables it).
+        noise_seed: seed of the noise; frame ``k`` draws its noise from (noise_seed, k), so
+            frames do not depend on which process renders them or in which order.
     """
 
     def __init__(
@@ -71,7 +73,7 @@ class CameraRenderer:
         cam: PinholeCamera,
         sim: Simulation,
         noise_sigma: float = 2.5,
-        rng: np.random.Generator | None = None,
+        noise_seed: int = 0,
     ):
         self.pyrender = pr = import_pyrender()
         self.cam = cam
@@ -121,6 +123,10 @@ class CameraRenderer:
         self.floor_px = self._floor_pixels()
 
         # --- dynamic scene: only people and luggage; static occlusion by depth test --------
+        # People and bags are lit on the CPU (per-vertex Lambert + ambient, matched to the
+        # static scene's PBR look) and drawn with RenderFlags.FLAT: llvmpipe's PBR fragment
+        # shader costs about 4x more than the flat one.
+        self.shading = _Shading(-self.light_dir, light.ambient, 0.8 * light.intensity / np.pi)
         self.scene = scene = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
         scene.add(self.pr_cam, pose=cam_pose)
         scene.add(pr.DirectionalLight(color=np.ones(3), intensity=light.intensity), pose=light_pose)
@@ -129,26 +135,31 @@ class CameraRenderer:
         self.part_vertices: dict[int, list[np.ndarray]] = {}
         for aid, parts in sim.parts.items():
             meshes = [part_mesh(p) for p in parts]
-            sk = _SkinnedMesh(pr, meshes)
+            sk = _SkinnedMesh(pr, meshes, self.shading)
             sk.node = scene.add(sk.mesh, pose=np.eye(4))
             self.seg_map[sk.node] = _id_color(aid)
             self.person_meshes[aid] = sk
             self.part_vertices[aid] = [np.asarray(m.convex_hull.vertices) for m in meshes]
         self.luggage_nodes: dict[int, Any] = {}
         self.luggage_vertices: dict[int, np.ndarray] = {}
+        self.luggage_meshes: dict[int, _SkinnedMesh] = {}
         for lid, lt in sim.luggage_type.items():
             tm = box_mesh(lt.size, sim.luggage_color[lid])
-            mesh = pr.Mesh.from_trimesh(tm, smooth=False)
-            mesh.is_visible = False
-            self.luggage_nodes[lid] = scene.add(mesh, pose=np.eye(4))
             self.luggage_vertices[lid] = np.asarray(tm.vertices)
+            flat = tm.copy()
+            flat.unmerge_vertices()  # per-face normals: a box is shaded face by face
+            sk = _SkinnedMesh(pr, [flat], self.shading, face_normals=True)
+            sk.node = scene.add(sk.mesh, pose=np.eye(4))
+            self.luggage_meshes[lid] = sk
+            self.luggage_nodes[lid] = sk.node
 
-        # --- sensor noise bank (deterministic from the sensor generator) -----------------
-        self.rng = rng if rng is not None else np.random.default_rng(0)
+        # --- sensor noise bank; per-frame choices are keyed by (noise_seed, frame index) ----
+        self.noise_seed = int(noise_seed)
         self.noise_sigma = noise_sigma
         if noise_sigma > 0:
+            bank_rng = np.random.default_rng([self.noise_seed, 0xB0A7])
             self.noise_bank = np.clip(
-                np.round(self.rng.normal(0.0, noise_sigma, (4, H, W, 3))), -127, 127
+                np.round(bank_rng.normal(0.0, noise_sigma, (4, H, W, 3))), -127, 127
             ).astype(np.int16)
         self._maps = self._distortion_maps() if cam.has_distortion else None
 
@@ -208,14 +219,19 @@ class CameraRenderer:
             lg = lug.get(lid)
             node.mesh.is_visible = lg is not None
             if lg is not None:
-                self.scene.set_pose(node, lg.pose)
+                self.luggage_meshes[lid].update(lg.pose[None])
                 carrier = lg.carried_by if lg.carried_by is not None else lid
                 self.seg_map[node] = _id_color(carrier)
             else:
                 self.seg_map.pop(node, None)
 
-    def _shadow_mask(self, state: TickState) -> np.ndarray:
-        """(H, W) float32 in [0, 1]: soft planar shadow of people and bags on the floor."""
+    def _shadow_mask(self, state: TickState) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
+        """Soft planar shadow of people and bags on the floor.
+
+        Returns:
+            (mask, (y0, y1, x0, x1)): the shadow darkness in [0, 1] (float32) over the
+            full-resolution window where it is non-zero, or None without any shadow.
+        """
         import cv2
 
         H, W = self.cam.height, self.cam.width
@@ -224,26 +240,34 @@ class CameraRenderer:
         L = self.light_dir
         polys: list[np.ndarray] = []
         for p in state.persons:
-            if p.poses is None:
-                continue
-            for k, verts in enumerate(self.part_vertices[p.id]):
-                polys.append(_transform(p.poses[k], verts))
+            if p.poses is not None:
+                polys += [_transform(p.poses[k], v) for k, v in enumerate(self.part_vertices[p.id])]
         for lg in state.luggage:
             polys.append(_transform(lg.pose, self.luggage_vertices[lg.id]))
-        for P in polys:
-            z = P[:, 2:3]
-            ground = P - z / L[2] * L  # slide each vertex along the light ray to z = 0
-            ground[:, 2] = 0.0
-            uv, front = self.cam.project(ground, distort=False)
-            if not front.all():
-                continue
-            hull = cv2.convexHull((uv / s).astype(np.float32)).astype(np.int32)
-            cv2.fillConvexPoly(mask, hull, 255)
+        if not polys:
+            return None
+        sizes = [len(P) for P in polys]
+        P = np.concatenate(polys)
+        ground = P - (P[:, 2:3] / L[2]) * L  # slide each vertex along the light ray to z = 0
+        ground[:, 2] = 0.0
+        uv, front = self.cam.project(ground, distort=False)
+        uv = (uv / s).astype(np.float32)
+        start = 0
+        for n in sizes:
+            if front[start : start + n].all():
+                hull = cv2.convexHull(uv[start : start + n]).astype(np.int32)
+                cv2.fillConvexPoly(mask, hull, 255)
+            start += n
         if self.shadow_blur > 0:
             k = int(2 * round(self.shadow_blur) + 1)
             mask = cv2.GaussianBlur(mask, (k, k), 0)
-        full = cv2.resize(mask, (W, H), interpolation=cv2.INTER_LINEAR)
-        return full.astype(np.float32) / 255.0
+        ys, xs = np.nonzero(mask)
+        if len(ys) == 0:
+            return None
+        y0, y1 = max(0, int(ys.min()) - 1) * s, min(H, (int(ys.max()) + 2) * s)
+        x0, x1 = max(0, int(xs.min()) - 1) * s, min(W, (int(xs.max()) + 2) * s)
+        full = cv2.resize(mask, (W, H), interpolation=cv2.INTER_LINEAR)[y0:y1, x0:x1]
+        return full.astype(np.float32) / 255.0, (y0, y1, x0, x1)
 
     def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
         """Render the scene state ``state`` as camera frame ``frame_index``."""
@@ -251,22 +275,25 @@ class CameraRenderer:
 
         pr = self.pyrender
         self._pose_scene(state)
-        for sk in self.person_meshes.values():
+        for sk in (*self.person_meshes.values(), *self.luggage_meshes.values()):
             sk.upload()
-        color, depth = self.renderer.render(self.scene)
+        color, depth = self.renderer.render(self.scene, flags=pr.RenderFlags.FLAT)
         dyn = self._in_front(depth)
         out = self.bg_rgb.copy()
-        if self.shadow_strength > 0 and (state.persons or state.luggage):
-            shade = self._shadow_mask(state)
-            shade *= self.floor_px
+        shadow = self._shadow_mask(state) if self.shadow_strength > 0 else None
+        if shadow is not None:
+            shade, (y0, y1, x0, x1) = shadow
+            shade *= self.floor_px[y0:y1, x0:x1]
             factor = 1.0 - self.shadow_strength * shade
-            out = (out.astype(np.float32) * factor[:, :, None]).astype(np.uint8)
-        out[dyn] = color[dyn, :3]
+            win = out[y0:y1, x0:x1]
+            win[:] = (win.astype(np.float32) * factor[:, :, None]).astype(np.uint8)
+        np.copyto(out, color[:, :, :3], where=dyn[:, :, None])
         if self._maps is not None:
             out = cv2.remap(out, self._maps[0], self._maps[1], cv2.INTER_LINEAR)
         if self.noise_sigma > 0:
-            n = self.noise_bank[int(self.rng.integers(len(self.noise_bank)))]
-            shift = int(self.rng.integers(0, n.shape[1]))
+            rng = np.random.default_rng([self.noise_seed, int(frame_index)])
+            n = self.noise_bank[int(rng.integers(len(self.noise_bank)))]
+            shift = int(rng.integers(0, n.shape[1]))
             n = np.roll(n, shift, axis=1)
             out = np.clip(out.astype(np.int16) + n, 0, 255).astype(np.uint8)
         mask = np.zeros(out.shape[:2], np.uint16)
@@ -288,6 +315,24 @@ class CameraRenderer:
         self.renderer.delete()
 
 
+@dataclass(frozen=True)
+class _Shading:
+    """Per-vertex lighting: ``albedo * (ambient + diffuse * max(0, n . to_light))``.
+
+    ``to_light`` (3,) unit vector towards the light, world frame.
+    """
+
+    to_light: np.ndarray
+    ambient: float
+    diffuse: float
+
+    def shade(self, albedo: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """(V, 3) albedo in [0, 1] and (V, 3) world normals → (V, 3) lit colour."""
+        ndl = np.clip(normals @ self.to_light, 0.0, None)
+        k = self.ambient + self.diffuse * ndl
+        return np.clip(albedo * k[:, None], 0.0, 1.0).astype(np.float32)
+
+
 class _SkinnedMesh:
     """All rigid parts of one mannequin in a single pyrender mesh (one draw call).
 
@@ -296,14 +341,21 @@ class _SkinnedMesh:
     place, which is far cheaper in pyrender than one node per part.
     """
 
-    def __init__(self, pr: Any, meshes: list[Any]):
+    def __init__(self, pr: Any, meshes: list[Any], shading: _Shading, face_normals: bool = False):
+        self.shading = shading
         self.base_v = [np.asarray(m.vertices, np.float64) for m in meshes]
-        self.base_n = [np.asarray(m.vertex_normals, np.float64) for m in meshes]
+        if face_normals:
+            self.base_n = [
+                np.repeat(np.asarray(m.face_normals, np.float64), 3, axis=0) for m in meshes
+            ]
+        else:
+            self.base_n = [np.asarray(m.vertex_normals, np.float64) for m in meshes]
         faces, off = [], 0
         for m in meshes:
             faces.append(np.asarray(m.faces) + off)
             off += len(m.vertices)
         colors = np.concatenate([np.asarray(m.visual.vertex_colors) for m in meshes])
+        self.albedo = colors[:, :3].astype(np.float32) / 255.0
         mat = pr.MetallicRoughnessMaterial(
             alphaMode="OPAQUE",
             baseColorFactor=[1.0, 1.0, 1.0, 1.0],
@@ -329,7 +381,10 @@ class _SkinnedMesh:
             R = T[:3, :3]
             vs.append(v @ R.T + T[:3, 3])
             ns.append(n @ R.T)
-        data = np.hstack([np.concatenate(vs), np.concatenate(ns), self.prim.color_0])
+        n = np.concatenate(ns)
+        lit = self.shading.shade(self.albedo, n)
+        rgba = np.concatenate([lit, np.ones((len(lit), 1), np.float32)], axis=1)
+        data = np.hstack([np.concatenate(vs), n, rgba])
         self._pending = np.ascontiguousarray(data, dtype=np.float32)
 
     def upload(self) -> None:

@@ -55,3 +55,11 @@ def test_same_seed_identical_frames(small_spec, tmp_path):
             hashlib.sha256((a / sub).read_bytes()).digest()
             == hashlib.sha256((b / sub).read_bytes()).digest()
         ), sub
+
+
+def test_frames_do_not_depend_on_worker_count(small_spec, tmp_path):
+    a, _ = generate(small_spec, tmp_path / "a", seed=4, render=True, duration=1.0, workers=1)
+    b, _ = generate(small_spec, tmp_path / "b", seed=4, render=True, duration=1.0, workers=2)
+    ma = json.loads((a / "manifest.json").read_text())["files"]
+    mb = json.loads((b / "manifest.json").read_text())["files"]
+    assert ma == mb
