@@ -7,6 +7,7 @@ Every command prints one clear line and exits non-zero on bad input
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -202,6 +203,33 @@ def score_cmd(run_dir: Annotated[Path, typer.Argument(help="run directory")]) ->
         table.add_row("pipeline frames/s", fmt(fps, 1))
     out.print(table)
     out.print(f"scores written to {Path(run_dir) / 'scores.json'}")
+
+
+@app.command("view")
+def view_cmd(
+    path: Annotated[Path, typer.Argument(help="dataset or run directory")],
+    rrd: Annotated[Path, typer.Option("--rrd", help="recording file to write")],
+    stride: Annotated[int, typer.Option(help="log every N-th camera image")] = 1,
+    max_frames: Annotated[int | None, typer.Option(help="log at most this many images")] = None,
+    spawn: Annotated[bool, typer.Option(help="open the rerun viewer on the recording")] = False,
+) -> None:
+    """Write a rerun recording of a dataset (and of a run's outputs) for inspection."""
+    from bench.rerun_view import write_recording
+
+    if stride < 1:
+        raise VigilError(f"must be at least 1 (got {stride})", field="--stride")
+    summary = write_recording(path, rrd, stride=stride, max_frames=max_frames)
+    out.print(f"recording written to {rrd} ({summary['frames_logged']} images, "
+              f"{len(summary['entities'])} entity groups)")
+    if spawn:
+        import shutil
+        import subprocess
+
+        viewer = shutil.which("rerun")
+        if viewer is None or not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            out.print("no display here: open it elsewhere with `rerun " + str(rrd) + "`")
+        else:
+            subprocess.Popen([viewer, str(rrd)])
 
 
 def main() -> None:

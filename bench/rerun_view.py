@@ -1,0 +1,289 @@
+"""Write a rerun recording (.rrd) of a dataset, and of a run directory's outputs if given.
+
+Entity layout (one entity per track — rerun has no track-id component):
+
+* ``world`` — z-up world frame; ``world/env`` floor outline and props (static).
+* ``world/<cam>`` — the calibrated camera (Transform3D + Pinhole, static);
+  ``world/<cam>/image`` the JPEG frames, ``…/image/truth/<id>`` truth boxes (visible
+  extent) and ``…/image/pipeline/<id>`` pipeline boxes, coloured by class through an
+  AnnotationContext (1 person, 2 luggage).
+* ``world/truth/<id>`` ground-plane positions over time and ``world/truth_paths/<id>``
+  each whole path; ``world/pipeline/<id>`` the pipeline's ground tracks.
+* ``world/luggage/<id>/rings`` the 2 m and 3 m rings around a left bag;
+  ``plots/owner_distance/<id>`` the owner's distance to it (scalar plot);
+  ``plots/<model>/<pair>`` pipeline drop-off and abandon probabilities when present.
+* ``events`` — truth (and pipeline) warnings/alarms and activity segments as text logs.
+
+Bulk data (positions, scalars, frames) goes through ``rr.send_columns``.
+Timelines: ``frame`` (camera frame index) and ``time`` (seconds).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from sim.errors import VigilError
+
+CLASS_PERSON, CLASS_LUGGAGE = 1, 2
+_COLORS = {CLASS_PERSON: (60, 140, 255), CLASS_LUGGAGE: (255, 170, 30)}
+
+
+def _circle(center: tuple[float, float], r: float, n: int = 72) -> np.ndarray:
+    a = np.linspace(0, 2 * np.pi, n)
+    return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a), np.zeros(n)], axis=1)
+
+
+def _blueprint(cams: list[str], has_plots: bool) -> Any:
+    import rerun.blueprint as rrb
+
+    left = [rrb.Spatial2DView(origin=f"world/{c}/image", name=c) for c in cams]
+    right: list[Any] = [rrb.Spatial3DView(origin="world", name="world (3D)")]
+    if has_plots:
+        right.append(rrb.TimeSeriesView(origin="plots", name="distances and probabilities"))
+    right.append(rrb.TextLogView(origin="events", name="events"))
+    if left:
+        return rrb.Blueprint(rrb.Horizontal(rrb.Vertical(*left), rrb.Vertical(*right)),
+                             collapse_panels=True)
+    return rrb.Blueprint(rrb.Vertical(*right), collapse_panels=True)
+
+
+def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
+                    max_frames: int | None = None) -> dict[str, Any]:
+    """Write ``rrd`` for a dataset directory or a run directory (``run.json`` names its dataset).
+
+    Args:
+        stride: log every ``stride``-th camera frame image (boxes and tracks: every frame).
+        max_frames: stop logging images after this many.
+
+    Returns:
+        a summary: entity paths logged and counts.
+    """
+    import rerun as rr
+
+    from sim.dataset import read_manifest
+
+    root = Path(path)
+    run_dir: Path | None = None
+    if (root / "run.json").is_file():
+        run_dir = root
+        info = json.loads((root / "run.json").read_text())
+        root = Path(info.get("dataset", ""))
+    manifest = read_manifest(root)
+    fps = float(manifest["sensors"][0]["fps"]) if manifest["sensors"] else float(
+        manifest.get("tick_hz", 25.0))
+    cams = [s["name"] for s in manifest["sensors"] if s.get("type") == "camera"]
+    rec = rr.RecordingStream("vigil", recording_id=f"{manifest['scenario']}-{manifest['seed']}")
+    summary: dict[str, Any] = {"entities": [], "frames_logged": 0}
+
+    def note(entity: str) -> None:
+        if entity not in summary["entities"]:
+            summary["entities"].append(entity)
+
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    rec.log("/", rr.AnnotationContext([(CLASS_PERSON, "person", _COLORS[CLASS_PERSON]),
+                                       (CLASS_LUGGAGE, "luggage", _COLORS[CLASS_LUGGAGE])]),
+            static=True)
+    spec = json.loads((root / "spec.json").read_text())
+    _log_environment(rec, spec)
+    note("world/env")
+
+    # --- cameras -----------------------------------------------------------------------
+    for cam in cams:
+        calib = json.loads((root / cam / "calibration.json").read_text())
+        R = np.asarray(calib["R"])
+        rec.log(f"world/{cam}", rr.Transform3D(translation=calib["center_world"], mat3x3=R.T),
+                static=True)
+        rec.log(f"world/{cam}", rr.Pinhole(image_from_camera=calib["K"],
+                                           resolution=[calib["width"], calib["height"]],
+                                           camera_xyz=rr.ViewCoordinates.RDF,
+                                           image_plane_distance=1.5), static=True)
+        note(f"world/{cam}")
+        frames = sorted((root / cam / "frames").glob("*.jpg"))[::stride]
+        if max_frames is not None:
+            frames = frames[:max_frames]
+        if frames:
+            idx = [int(f.stem) for f in frames]
+            rec.send_columns(
+                f"world/{cam}/image",
+                indexes=[rr.TimeColumn("frame", sequence=idx),
+                         rr.TimeColumn("time", duration=np.asarray(idx) / fps)],
+                columns=rr.EncodedImage.columns(blob=[f.read_bytes() for f in frames],
+                                                media_type=["image/jpeg"] * len(frames)),
+            )
+            summary["frames_logged"] += len(frames)
+            note(f"world/{cam}/image")
+        boxes = root / "truth" / f"boxes_{cam}.parquet"
+        if boxes.is_file():
+            t = pq.read_table(boxes).to_pandas()
+            t = t[t.visible_px > 0]
+            for oid, g in t.groupby("id"):
+                cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
+                _send_boxes(rec, f"world/{cam}/image/truth/{oid}", g.frame.to_numpy(), fps,
+                            g[["vis_x0", "vis_y0", "vis_x1", "vis_y1"]].to_numpy(float), cls)
+            note(f"world/{cam}/image/truth")
+        if run_dir is not None and (run_dir / cam / "tracks.txt").is_file():
+            _log_mot(rec, run_dir / cam / "tracks.txt", f"world/{cam}/image/pipeline", fps,
+                     run_dir)
+            note(f"world/{cam}/image/pipeline")
+
+    # --- ground-plane truth --------------------------------------------------------------
+    traj = pq.read_table(root / "truth" / "trajectories.parquet").to_pandas()
+    for oid, g in traj.groupby("id"):
+        kind = g["type"].iloc[0]
+        if kind == "luggage":
+            g = g[g.carried_by.isna()]
+            if g.empty:
+                continue
+        cls = CLASS_PERSON if kind == "person" else CLASS_LUGGAGE
+        pos = np.stack([g.x, g.y, np.full(len(g), 0.05)], axis=1)
+        rec.send_columns(
+            f"world/truth/{oid}",
+            indexes=[rr.TimeColumn("frame", sequence=g.frame.to_numpy()),
+                     rr.TimeColumn("time", duration=g.t.to_numpy())],
+            columns=[*rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
+                     *rr.Points3D.columns(class_ids=np.full(len(pos), cls)),
+                     *rr.Points3D.columns(radii=np.full(len(pos), 0.18 if cls == 1 else 0.25))],
+        )
+        rec.log(f"world/truth_paths/{oid}", rr.LineStrips3D([pos], class_ids=[cls], radii=0.02),
+                static=True)
+    note("world/truth")
+
+    # --- luggage rings, owner distance, events --------------------------------------------
+    events = json.loads((root / "truth" / "events.json").read_text())
+    has_plots = False
+    persons = traj[traj.type == "person"]
+    for lug in events.get("luggage", []):
+        lid, xy, owner = lug["id"], tuple(lug["xy"]), lug.get("owner_id")
+        drop = int(lug.get("drop_frame") or 0)
+        rec.set_time("frame", sequence=drop)
+        rec.log(f"world/luggage/{lid}/rings",
+                rr.LineStrips3D([_circle(xy, 2.0), _circle(xy, 3.0)],
+                                colors=[(255, 200, 0), (255, 60, 40)],
+                                labels=["2 m warning", "3 m alarm"], radii=0.03))
+        note(f"world/luggage/{lid}/rings")
+        if owner is not None:
+            o = persons[(persons.id == owner) & (persons.frame >= drop)]
+            if not o.empty:
+                d = np.hypot(o.x.to_numpy() - xy[0], o.y.to_numpy() - xy[1])
+                rec.send_columns(f"plots/owner_distance/{lid}",
+                                 indexes=[rr.TimeColumn("frame", sequence=o.frame.to_numpy())],
+                                 columns=rr.Scalars.columns(scalars=d))
+                has_plots = True
+                note(f"plots/owner_distance/{lid}")
+    for ev in events.get("events", []):
+        rec.set_time("frame", sequence=int(ev["frame"]))
+        rec.log("events", rr.TextLog(f"truth {ev['type']}: luggage {ev['luggage_id']} "
+                                     f"(owner {ev['owner_id']})", level="WARN"))
+    acts = root / "truth" / "activities.json"
+    if acts.is_file():
+        for a in json.loads(acts.read_text()).get("activities", []):
+            rec.set_time("frame", sequence=round(a["t_start"] * fps))
+            rec.log("events", rr.TextLog(f"person {a['id']}: {a['label']} "
+                                         f"{a['t_start']:.1f}–{a['t_end']:.1f} s", level="INFO"))
+    note("events")
+    if run_dir is not None:
+        has_plots |= _log_run(rec, run_dir, fps, note)
+    rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
+    summary["rrd"] = str(rrd)
+    return summary
+
+
+def _send_boxes(rec: Any, entity: str, frames: np.ndarray, fps: float, xyxy: np.ndarray,
+                cls: int) -> None:
+    import rerun as rr
+
+    centers = (xyxy[:, :2] + xyxy[:, 2:]) / 2
+    half = (xyxy[:, 2:] - xyxy[:, :2]) / 2
+    rec.send_columns(
+        entity,
+        indexes=[rr.TimeColumn("frame", sequence=frames),
+                 rr.TimeColumn("time", duration=frames / fps)],
+        columns=rr.Boxes2D.columns(centers=centers, half_sizes=half,
+                                   class_ids=np.full(len(frames), cls)),
+    )
+
+
+def _log_mot(rec: Any, path: Path, entity: str, fps: float, run_dir: Path) -> None:
+    """Pipeline boxes from a MOTChallenge file (1-based frames)."""
+    rows = np.loadtxt(path, delimiter=",", ndmin=2)
+    if rows.size == 0:
+        return
+    kinds: dict[int, int] = {}
+    ground = run_dir / "tracks_ground.parquet"
+    if ground.is_file():
+        g = pq.read_table(ground).to_pandas()
+        kinds = {int(i): (CLASS_LUGGAGE if str(k) == "luggage" else CLASS_PERSON)
+                 for i, k in zip(g["id"], g["type"], strict=True)}
+    for tid in np.unique(rows[:, 1]).astype(int):
+        r = rows[rows[:, 1] == tid]
+        xyxy = np.stack([r[:, 2], r[:, 3], r[:, 2] + r[:, 4], r[:, 3] + r[:, 5]], axis=1)
+        _send_boxes(rec, f"{entity}/{tid}", r[:, 0].astype(int) - 1, fps, xyxy,
+                    kinds.get(tid, CLASS_PERSON))
+
+
+def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
+    """Pipeline ground tracks, events and probabilities of a run directory."""
+    import rerun as rr
+
+    plots = False
+    ground = run_dir / "tracks_ground.parquet"
+    if ground.is_file():
+        g = pq.read_table(ground).to_pandas()
+        for tid, tr in g.groupby("id"):
+            cls = CLASS_LUGGAGE if str(tr["type"].iloc[0]) == "luggage" else CLASS_PERSON
+            pos = np.stack([tr.x, tr.y, np.full(len(tr), 0.1)], axis=1)
+            rec.send_columns(
+                f"world/pipeline/{tid}",
+                indexes=[rr.TimeColumn("frame", sequence=tr.frame.to_numpy())],
+                columns=[*rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
+                         *rr.Points3D.columns(class_ids=np.full(len(pos), cls))],
+            )
+        note("world/pipeline")
+    ev_path = run_dir / "events.json"
+    if ev_path.is_file():
+        for ev in json.loads(ev_path.read_text()).get("events", []):
+            rec.set_time("frame", sequence=int(ev["frame"]))
+            rec.log("events", rr.TextLog(f"pipeline {ev['type']}: luggage {ev['luggage_id']}",
+                                         level="ERROR"))
+    for name in ("posteriors.parquet",):
+        p = run_dir / name
+        if not p.is_file():
+            continue
+        t = pq.read_table(p).to_pandas()
+        if not {"frame", "model", "key", "p"} <= set(t.columns):
+            continue
+        for (model, key), grp in t.groupby(["model", "key"]):
+            rec.send_columns(f"plots/{model}/{key}",
+                             indexes=[rr.TimeColumn("frame", sequence=grp.frame.to_numpy())],
+                             columns=rr.Scalars.columns(scalars=grp.p.to_numpy(float)))
+            plots = True
+        note("plots")
+    return plots
+
+
+def _log_environment(rec: Any, spec: dict[str, Any]) -> None:
+    import rerun as rr
+
+    env = spec.get("environment")
+    if not env:
+        raise VigilError("spec.json has no environment", field="environment")
+    f = env["floor"]
+    outline = np.array([[f["x_min"], f["y_min"], 0], [f["x_max"], f["y_min"], 0],
+                        [f["x_max"], f["y_max"], 0], [f["x_min"], f["y_max"], 0],
+                        [f["x_min"], f["y_min"], 0]], float)
+    rec.log("world/env/floor", rr.LineStrips3D([outline], colors=[(150, 150, 150)]), static=True)
+    props = env.get("props", [])
+    if props:
+        centers = [[p["center"][0], p["center"][1], p.get("elevation", 0) + p["size"][2] / 2]
+                   for p in props]
+        rec.log("world/env/props",
+                rr.Boxes3D(centers=centers, sizes=[p["size"] for p in props],
+                           rotation_axis_angles=[rr.RotationAxisAngle(
+                               axis=[0, 0, 1], degrees=p.get("yaw_deg", 0.0)) for p in props],
+                           colors=[p.get("color", (170, 170, 170)) for p in props],
+                           labels=[p["kind"] for p in props]), static=True)
