@@ -33,7 +33,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 demo: $(STAMP)
-	$(BIN)/vigil generate pets-s1 --out $(OUT)/pets-s1 --force
+	$(BIN)/vigil demo --out $(OUT)/demo
 
 bench-speed: $(STAMP)
 	$(BIN)/python bench/speed_generate.py

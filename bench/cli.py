@@ -10,7 +10,7 @@ import json
 import os
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
@@ -50,6 +50,12 @@ def generate_cmd(
     workers: Annotated[
         int, typer.Option(help="camera rendering processes (output does not depend on it)")
     ] = 2,
+    no_lasers: Annotated[
+        bool,
+        typer.Option(
+            "--no-lasers", help="skip laser scans (they are written even with --no-render)"
+        ),
+    ] = False,
 ) -> None:
     """Simulate a scenario and write a dataset with exact ground truth."""
     from scenarios.registry import resolve
@@ -82,6 +88,7 @@ def generate_cmd(
             spec_source=str(src),
             progress=cb,
             workers=workers,
+            lasers=not no_lasers,
         )
     ev = summary["events"]
     tm = summary["timing"]
@@ -142,27 +149,30 @@ def run_cmd(
 
     cfg = None
     if config is not None:
+        try:
+            cfg = json.loads(config.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise VigilError(f"cannot read config ({exc})", file=config) from None
+        if not isinstance(cfg, dict):
+            raise VigilError("a config file holds a JSON object of overrides", file=config)
+    if from_truth:
+        from bench.oracle import run_from_truth
         from pipeline.config import override
         from pipeline.video.run import VideoPipelineConfig
 
-        try:
-            changes = json.loads(config.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise VigilError(f"cannot read config ({exc})", file=config) from None
-        cfg = override(VideoPipelineConfig(), changes)
-    if from_truth:
-        from bench.oracle import run_from_truth
-
-        doc = run_from_truth(dataset, out_dir, force=force, config=cfg)
+        vcfg = override(VideoPipelineConfig(), cfg) if cfg is not None else None
+        doc = run_from_truth(dataset, out_dir, force=force, config=vcfg)
     else:
         doc = run_dataset(dataset, out_dir, force=force, config=cfg)
     gaps = doc.get("n_gaps", 0)
-    ev = doc.get("events", {})
-    out.print(f"run written to {out_dir} ({doc.get('pipeline')} pipeline)")
-    out.print(
-        f"  {ev.get('n', 0)} events, {ev.get('persons_involved', 0)} persons involved"
-        + (f"; {gaps} unreadable frames skipped (listed in run.json)" if gaps else "")
-    )
+    ev = doc.get("events")
+    out.print(f"run written to {out_dir} ({doc.get('pipeline')} pipeline)", soft_wrap=True)
+    if isinstance(ev, dict) and "n" in ev:
+        out.print(
+            f"  {ev['n']} events, {ev.get('persons_involved', 0)} persons involved"
+            + (f"; {gaps} unreadable frames skipped (listed in run.json)" if gaps else ""),
+            soft_wrap=True,
+        )
 
 
 @app.command("score")
@@ -202,7 +212,102 @@ def score_cmd(run_dir: Annotated[Path, typer.Argument(help="run directory")]) ->
     if fps:
         table.add_row("pipeline frames/s", fmt(fps, 1))
     out.print(table)
-    out.print(f"scores written to {Path(run_dir) / 'scores.json'}")
+    out.print(f"scores written to {Path(run_dir) / 'scores.json'}", soft_wrap=True)
+
+
+@app.command("bench")
+def bench_cmd(
+    suite_name: Annotated[str, typer.Argument(metavar="SUITE", help="built-in suite or file")],
+    out_dir: Annotated[Path, typer.Option("--out", help="bench directory (resumable)")],
+    workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
+    ray: Annotated[
+        str | None, typer.Option("--ray", help="run on a Ray cluster: ADDRESS, 'auto' or 'local'")
+    ] = None,
+) -> None:
+    """Generate, run, score and aggregate a benchmark suite; write report.md/.html."""
+    from bench.report import write_report
+    from bench.suite import expand, load_suite, run_suite
+
+    suite, _ = load_suite(suite_name)
+    if workers < 1:
+        raise VigilError(f"must be at least 1 (got {workers})", field="--workers")
+    n = len(expand(suite))
+    with Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total} cells"),
+        TimeElapsedColumn(),
+        console=console,
+        disable=not console.is_terminal,
+    ) as prog:
+        task = prog.add_task(f"bench {suite.name}", total=n)
+
+        def cb(done: int, total: int, cell: str) -> None:
+            prog.update(task, completed=done, description=f"bench {suite.name}: {cell}")
+
+        res = run_suite(suite, out_dir, workers=workers, ray_address=ray, progress=cb)
+    md, html_path = write_report(out_dir)
+    out.print(f"{len(res.records)} cells done, {len(res.failures)} failed in {res.wall_s:.0f} s")
+    for f in res.failures:
+        out.print(f"  failed: {f['cell']}: {f['error']}")
+    out.print(f"results: {Path(out_dir) / 'results.json'}")
+    out.print(f"report:  {md} and {html_path}")
+    if res.failures:
+        raise typer.Exit(1)
+
+
+def _f3(v: object) -> str:
+    return f"{v:.3f}" if isinstance(v, float) else "—"
+
+
+@app.command("demo")
+def demo_cmd(
+    out_dir: Annotated[Path, typer.Option("--out", help="where everything goes")] = Path(
+        "out/demo"
+    ),
+    workers: Annotated[int, typer.Option(help="worker processes")] = 2,
+) -> None:
+    """The main job: a PETS scenario and a laser lab scene, generated, run, scored,
+    reported and recorded for rerun."""
+    from bench.demo import run_demo
+
+    with Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total}"),
+        TimeElapsedColumn(),
+        console=console,
+    ) as prog:
+        tasks: dict[str, Any] = {}
+
+        def cb(stage: str, done: int, total: int) -> None:
+            key = stage.split(" ")[0]
+            if key not in tasks:
+                tasks[key] = prog.add_task(stage, total=total)
+            prog.update(tasks[key], completed=done, total=total, description=stage)
+
+        res = run_demo(out_dir, workers=workers, progress=cb)
+    for rec in res["records"]:
+        s = rec["scores"]
+        tr = s.get("tracking") or (s.get("laser") or {}).get("tracking") or {}
+        ev = s.get("events") or {}
+        line = f"{rec['scenario']}: MOTA {_f3(tr.get('MOTA'))}, IDF1 {_f3(tr.get('IDF1'))}"
+        if ev.get("matched") or ev.get("missed"):
+            errs = [m["error_frames"] for m in ev.get("matched", [])]
+            line += (
+                f"; events matched {len(errs)} (frame errors {errs}), "
+                f"missed {ev.get('missed')}, false {ev.get('false')}"
+            )
+        out.print(line)
+    out.print(f"results:    {res['results']}")
+    out.print(f"report:     {res['report_md']} and {res['report_html']}")
+    for r in res["recordings"]:
+        out.print(f"recording:  {r}   (open with: rerun {r})")
+    out.print(f"done in {res['wall_s']:.0f} s")
+    if res["failures"]:
+        for f in res["failures"]:
+            out.print(f"failed: {f['cell']}: {f['error']}")
+        raise typer.Exit(1)
 
 
 @app.command("view")
@@ -219,8 +324,10 @@ def view_cmd(
     if stride < 1:
         raise VigilError(f"must be at least 1 (got {stride})", field="--stride")
     summary = write_recording(path, rrd, stride=stride, max_frames=max_frames)
-    out.print(f"recording written to {rrd} ({summary['frames_logged']} images, "
-              f"{len(summary['entities'])} entity groups)")
+    out.print(
+        f"recording written to {rrd} ({summary['frames_logged']} images, "
+        f"{len(summary['entities'])} entity groups)"
+    )
     if spawn:
         import shutil
         import subprocess

@@ -47,13 +47,15 @@ def _blueprint(cams: list[str], has_plots: bool) -> Any:
         right.append(rrb.TimeSeriesView(origin="plots", name="distances and probabilities"))
     right.append(rrb.TextLogView(origin="events", name="events"))
     if left:
-        return rrb.Blueprint(rrb.Horizontal(rrb.Vertical(*left), rrb.Vertical(*right)),
-                             collapse_panels=True)
+        return rrb.Blueprint(
+            rrb.Horizontal(rrb.Vertical(*left), rrb.Vertical(*right)), collapse_panels=True
+        )
     return rrb.Blueprint(rrb.Vertical(*right), collapse_panels=True)
 
 
-def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
-                    max_frames: int | None = None) -> dict[str, Any]:
+def write_recording(
+    path: str | Path, rrd: str | Path, stride: int = 1, max_frames: int | None = None
+) -> dict[str, Any]:
     """Write ``rrd`` for a dataset directory or a run directory (``run.json`` names its dataset).
 
     Args:
@@ -74,9 +76,10 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
         info = json.loads((root / "run.json").read_text())
         root = Path(info.get("dataset", ""))
     manifest = read_manifest(root)
-    fps = float(manifest["sensors"][0]["fps"]) if manifest["sensors"] else float(
-        manifest.get("tick_hz", 25.0))
     cams = [s["name"] for s in manifest["sensors"] if s.get("type") == "camera"]
+    lasers = [s for s in manifest["sensors"] if s.get("type") == "laser"]
+    cam_fps = [float(s["fps"]) for s in manifest["sensors"] if s.get("type") == "camera"]
+    fps = cam_fps[0] if cam_fps else float(manifest.get("tick_hz", 25.0))
     rec = rr.RecordingStream("vigil", recording_id=f"{manifest['scenario']}-{manifest['seed']}")
     summary: dict[str, Any] = {"entities": [], "frames_logged": 0}
 
@@ -85,9 +88,16 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
             summary["entities"].append(entity)
 
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    rec.log("/", rr.AnnotationContext([(CLASS_PERSON, "person", _COLORS[CLASS_PERSON]),
-                                       (CLASS_LUGGAGE, "luggage", _COLORS[CLASS_LUGGAGE])]),
-            static=True)
+    rec.log(
+        "/",
+        rr.AnnotationContext(
+            [
+                (CLASS_PERSON, "person", _COLORS[CLASS_PERSON]),
+                (CLASS_LUGGAGE, "luggage", _COLORS[CLASS_LUGGAGE]),
+            ]
+        ),
+        static=True,
+    )
     spec = json.loads((root / "spec.json").read_text())
     _log_environment(rec, spec)
     note("world/env")
@@ -96,12 +106,21 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
     for cam in cams:
         calib = json.loads((root / cam / "calibration.json").read_text())
         R = np.asarray(calib["R"])
-        rec.log(f"world/{cam}", rr.Transform3D(translation=calib["center_world"], mat3x3=R.T),
-                static=True)
-        rec.log(f"world/{cam}", rr.Pinhole(image_from_camera=calib["K"],
-                                           resolution=[calib["width"], calib["height"]],
-                                           camera_xyz=rr.ViewCoordinates.RDF,
-                                           image_plane_distance=1.5), static=True)
+        rec.log(
+            f"world/{cam}",
+            rr.Transform3D(translation=calib["center_world"], mat3x3=R.T),
+            static=True,
+        )
+        rec.log(
+            f"world/{cam}",
+            rr.Pinhole(
+                image_from_camera=calib["K"],
+                resolution=[calib["width"], calib["height"]],
+                camera_xyz=rr.ViewCoordinates.RDF,
+                image_plane_distance=1.5,
+            ),
+            static=True,
+        )
         note(f"world/{cam}")
         frames = sorted((root / cam / "frames").glob("*.jpg"))[::stride]
         if max_frames is not None:
@@ -110,10 +129,13 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
             idx = [int(f.stem) for f in frames]
             rec.send_columns(
                 f"world/{cam}/image",
-                indexes=[rr.TimeColumn("frame", sequence=idx),
-                         rr.TimeColumn("time", duration=np.asarray(idx) / fps)],
-                columns=rr.EncodedImage.columns(blob=[f.read_bytes() for f in frames],
-                                                media_type=["image/jpeg"] * len(frames)),
+                indexes=[
+                    rr.TimeColumn("frame", sequence=idx),
+                    rr.TimeColumn("time", duration=np.asarray(idx) / fps),
+                ],
+                columns=rr.EncodedImage.columns(
+                    blob=[f.read_bytes() for f in frames], media_type=["image/jpeg"] * len(frames)
+                ),
             )
             summary["frames_logged"] += len(frames)
             note(f"world/{cam}/image")
@@ -123,13 +145,25 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
             t = t[t.visible_px > 0]
             for oid, g in t.groupby("id"):
                 cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
-                _send_boxes(rec, f"world/{cam}/image/truth/{oid}", g.frame.to_numpy(), fps,
-                            g[["vis_x0", "vis_y0", "vis_x1", "vis_y1"]].to_numpy(float), cls)
+                _send_boxes(
+                    rec,
+                    f"world/{cam}/image/truth/{oid}",
+                    g.frame.to_numpy(),
+                    fps,
+                    g[["vis_x0", "vis_y0", "vis_x1", "vis_y1"]].to_numpy(float),
+                    cls,
+                )
             note(f"world/{cam}/image/truth")
         if run_dir is not None and (run_dir / cam / "tracks.txt").is_file():
-            _log_mot(rec, run_dir / cam / "tracks.txt", f"world/{cam}/image/pipeline", fps,
-                     run_dir)
+            _log_mot(rec, run_dir / cam / "tracks.txt", f"world/{cam}/image/pipeline", fps, run_dir)
             note(f"world/{cam}/image/pipeline")
+
+    # --- lasers ----------------------------------------------------------------------------
+    for las in lasers:
+        n = _log_laser(rec, root, las, fps, max_scans=3000 if max_frames is None else max_frames)
+        summary.setdefault("scans_logged", 0)
+        summary["scans_logged"] += n
+        note(f"world/lasers/{las['name']}")
 
     # --- ground-plane truth --------------------------------------------------------------
     traj = pq.read_table(root / "truth" / "trajectories.parquet").to_pandas()
@@ -143,14 +177,21 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
         pos = np.stack([g.x, g.y, np.full(len(g), 0.05)], axis=1)
         rec.send_columns(
             f"world/truth/{oid}",
-            indexes=[rr.TimeColumn("frame", sequence=g.frame.to_numpy()),
-                     rr.TimeColumn("time", duration=g.t.to_numpy())],
-            columns=[*rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
-                     *rr.Points3D.columns(class_ids=np.full(len(pos), cls)),
-                     *rr.Points3D.columns(radii=np.full(len(pos), 0.18 if cls == 1 else 0.25))],
+            indexes=[
+                rr.TimeColumn("frame", sequence=g.frame.to_numpy()),
+                rr.TimeColumn("time", duration=g.t.to_numpy()),
+            ],
+            columns=[
+                *rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
+                *rr.Points3D.columns(class_ids=np.full(len(pos), cls)),
+                *rr.Points3D.columns(radii=np.full(len(pos), 0.18 if cls == 1 else 0.25)),
+            ],
         )
-        rec.log(f"world/truth_paths/{oid}", rr.LineStrips3D([pos], class_ids=[cls], radii=0.02),
-                static=True)
+        rec.log(
+            f"world/truth_paths/{oid}",
+            rr.LineStrips3D([pos], class_ids=[cls], radii=0.02),
+            static=True,
+        )
     note("world/truth")
 
     # --- luggage rings, owner distance, events --------------------------------------------
@@ -161,30 +202,47 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
         lid, xy, owner = lug["id"], tuple(lug["xy"]), lug.get("owner_id")
         drop = int(lug.get("drop_frame") or 0)
         rec.set_time("frame", sequence=drop)
-        rec.log(f"world/luggage/{lid}/rings",
-                rr.LineStrips3D([_circle(xy, 2.0), _circle(xy, 3.0)],
-                                colors=[(255, 200, 0), (255, 60, 40)],
-                                labels=["2 m warning", "3 m alarm"], radii=0.03))
+        rec.log(
+            f"world/luggage/{lid}/rings",
+            rr.LineStrips3D(
+                [_circle(xy, 2.0), _circle(xy, 3.0)],
+                colors=[(255, 200, 0), (255, 60, 40)],
+                labels=["2 m warning", "3 m alarm"],
+                radii=0.03,
+            ),
+        )
         note(f"world/luggage/{lid}/rings")
         if owner is not None:
             o = persons[(persons.id == owner) & (persons.frame >= drop)]
             if not o.empty:
                 d = np.hypot(o.x.to_numpy() - xy[0], o.y.to_numpy() - xy[1])
-                rec.send_columns(f"plots/owner_distance/{lid}",
-                                 indexes=[rr.TimeColumn("frame", sequence=o.frame.to_numpy())],
-                                 columns=rr.Scalars.columns(scalars=d))
+                rec.send_columns(
+                    f"plots/owner_distance/{lid}",
+                    indexes=[rr.TimeColumn("frame", sequence=o.frame.to_numpy())],
+                    columns=rr.Scalars.columns(scalars=d),
+                )
                 has_plots = True
                 note(f"plots/owner_distance/{lid}")
     for ev in events.get("events", []):
         rec.set_time("frame", sequence=int(ev["frame"]))
-        rec.log("events", rr.TextLog(f"truth {ev['type']}: luggage {ev['luggage_id']} "
-                                     f"(owner {ev['owner_id']})", level="WARN"))
+        rec.log(
+            "events",
+            rr.TextLog(
+                f"truth {ev['type']}: luggage {ev['luggage_id']} (owner {ev['owner_id']})",
+                level="WARN",
+            ),
+        )
     acts = root / "truth" / "activities.json"
     if acts.is_file():
         for a in json.loads(acts.read_text()).get("activities", []):
             rec.set_time("frame", sequence=round(a["t_start"] * fps))
-            rec.log("events", rr.TextLog(f"person {a['id']}: {a['label']} "
-                                         f"{a['t_start']:.1f}–{a['t_end']:.1f} s", level="INFO"))
+            rec.log(
+                "events",
+                rr.TextLog(
+                    f"person {a['id']}: {a['label']} {a['t_start']:.1f}–{a['t_end']:.1f} s",
+                    level="INFO",
+                ),
+            )
     note("events")
     if run_dir is not None:
         has_plots |= _log_run(rec, run_dir, fps, note)
@@ -193,18 +251,98 @@ def write_recording(path: str | Path, rrd: str | Path, stride: int = 1,
     return summary
 
 
-def _send_boxes(rec: Any, entity: str, frames: np.ndarray, fps: float, xyxy: np.ndarray,
-                cls: int) -> None:
+def _label_colors(hit: np.ndarray) -> np.ndarray:
+    """(N,) hit ids → (N, 3) uint8: background grey, nothing dark, each person its own hue."""
+    out = np.empty((len(hit), 3), np.uint8)
+    out[:] = (150, 150, 150)
+    people = hit > 0
+    hue = (hit[people].astype(np.int64) * 0.618034) % 1.0
+    import colorsys
+
+    lut = {h: colorsys.hsv_to_rgb(h, 0.85, 1.0) for h in np.unique(hue)}
+    out[people] = np.array([lut[h] for h in hue]) * 255 if people.any() else out[people]
+    return out
+
+
+def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans: int) -> int:
+    """Scans in the world frame, coloured by the per-beam truth label (subsampled in time so a
+    3.5-h session stays a manageable recording); returns the number of scans logged."""
+    import rerun as rr
+
+    meta = json.loads((root / las.get("meta", f"{las['name']}/meta.json")).read_text())
+    pose = meta["pose"]
+    n_total = int(meta.get("scans", las.get("scans", 0)) or 0)
+    step = max(1, int(np.ceil(n_total / max_scans))) if n_total else 1
+    angles = meta["angle_min"] + meta["angle_increment"] * np.arange(meta["n_beams"])
+    c, s_ = np.cos(angles + pose["yaw"]), np.sin(angles + pose["yaw"])
+    ts, pts, cols, lens = [], [], [], []
+    k = 0
+    for chunk in meta["chunks"]:
+        with np.load(root / las["name"] / chunk["file"]) as z:
+            t, ranges = z["t"], z["ranges"]
+            hit = z["hit_id"] if "hit_id" in z else np.zeros(ranges.shape, np.int32)
+        for i in range(len(t)):
+            if (k + i) % step:
+                continue
+            r = ranges[i]
+            ok = np.isfinite(r)
+            xy = np.stack(
+                [
+                    pose["x"] + r[ok] * c[ok],
+                    pose["y"] + r[ok] * s_[ok],
+                    np.full(int(ok.sum()), pose["z"]),
+                ],
+                axis=1,
+            )
+            ts.append(float(t[i]))
+            pts.append(xy)
+            cols.append(_label_colors(hit[i][ok]))
+            lens.append(len(xy))
+        k += len(t)
+    if not ts:
+        return 0
+    tt = np.asarray(ts)
+    rec.log(
+        f"world/lasers/{las['name']}/device",
+        rr.Points3D(
+            [[pose["x"], pose["y"], pose["z"]]],
+            radii=0.08,
+            colors=[(255, 0, 255)],
+            labels=[las["name"]],
+        ),
+        static=True,
+    )
+    rec.send_columns(
+        f"world/lasers/{las['name']}/scan",
+        indexes=[
+            rr.TimeColumn("frame", sequence=np.round(tt * fps).astype(np.int64)),
+            rr.TimeColumn("time", duration=tt),
+        ],
+        columns=[
+            *rr.Points3D.columns(
+                positions=np.concatenate(pts), colors=np.concatenate(cols)
+            ).partition(lens)
+        ],
+    )
+    return len(ts)
+
+
+def _send_boxes(
+    rec: Any, entity: str, frames: np.ndarray, fps: float, xyxy: np.ndarray, cls: int
+) -> None:
     import rerun as rr
 
     centers = (xyxy[:, :2] + xyxy[:, 2:]) / 2
     half = (xyxy[:, 2:] - xyxy[:, :2]) / 2
     rec.send_columns(
         entity,
-        indexes=[rr.TimeColumn("frame", sequence=frames),
-                 rr.TimeColumn("time", duration=frames / fps)],
-        columns=rr.Boxes2D.columns(centers=centers, half_sizes=half,
-                                   class_ids=np.full(len(frames), cls)),
+        indexes=[
+            rr.TimeColumn("frame", sequence=frames),
+            rr.TimeColumn("time", duration=frames / fps),
+        ],
+        columns=rr.Boxes2D.columns(
+            centers=centers, half_sizes=half, class_ids=np.full(len(frames), cls)
+        ),
     )
 
 
@@ -217,13 +355,16 @@ def _log_mot(rec: Any, path: Path, entity: str, fps: float, run_dir: Path) -> No
     ground = run_dir / "tracks_ground.parquet"
     if ground.is_file():
         g = pq.read_table(ground).to_pandas()
-        kinds = {int(i): (CLASS_LUGGAGE if str(k) == "luggage" else CLASS_PERSON)
-                 for i, k in zip(g["id"], g["type"], strict=True)}
+        kinds = {
+            int(i): (CLASS_LUGGAGE if str(k) == "luggage" else CLASS_PERSON)
+            for i, k in zip(g["id"], g["type"], strict=True)
+        }
     for tid in np.unique(rows[:, 1]).astype(int):
         r = rows[rows[:, 1] == tid]
         xyxy = np.stack([r[:, 2], r[:, 3], r[:, 2] + r[:, 4], r[:, 3] + r[:, 5]], axis=1)
-        _send_boxes(rec, f"{entity}/{tid}", r[:, 0].astype(int) - 1, fps, xyxy,
-                    kinds.get(tid, CLASS_PERSON))
+        _send_boxes(
+            rec, f"{entity}/{tid}", r[:, 0].astype(int) - 1, fps, xyxy, kinds.get(tid, CLASS_PERSON)
+        )
 
 
 def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
@@ -240,16 +381,20 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
             rec.send_columns(
                 f"world/pipeline/{tid}",
                 indexes=[rr.TimeColumn("frame", sequence=tr.frame.to_numpy())],
-                columns=[*rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
-                         *rr.Points3D.columns(class_ids=np.full(len(pos), cls))],
+                columns=[
+                    *rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
+                    *rr.Points3D.columns(class_ids=np.full(len(pos), cls)),
+                ],
             )
         note("world/pipeline")
     ev_path = run_dir / "events.json"
     if ev_path.is_file():
         for ev in json.loads(ev_path.read_text()).get("events", []):
             rec.set_time("frame", sequence=int(ev["frame"]))
-            rec.log("events", rr.TextLog(f"pipeline {ev['type']}: luggage {ev['luggage_id']}",
-                                         level="ERROR"))
+            rec.log(
+                "events",
+                rr.TextLog(f"pipeline {ev['type']}: luggage {ev['luggage_id']}", level="ERROR"),
+            )
     for name in ("posteriors.parquet",):
         p = run_dir / name
         if not p.is_file():
@@ -258,9 +403,11 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
         if not {"frame", "model", "key", "p"} <= set(t.columns):
             continue
         for (model, key), grp in t.groupby(["model", "key"]):
-            rec.send_columns(f"plots/{model}/{key}",
-                             indexes=[rr.TimeColumn("frame", sequence=grp.frame.to_numpy())],
-                             columns=rr.Scalars.columns(scalars=grp.p.to_numpy(float)))
+            rec.send_columns(
+                f"plots/{model}/{key}",
+                indexes=[rr.TimeColumn("frame", sequence=grp.frame.to_numpy())],
+                columns=rr.Scalars.columns(scalars=grp.p.to_numpy(float)),
+            )
             plots = True
         note("plots")
     return plots
@@ -273,17 +420,34 @@ def _log_environment(rec: Any, spec: dict[str, Any]) -> None:
     if not env:
         raise VigilError("spec.json has no environment", field="environment")
     f = env["floor"]
-    outline = np.array([[f["x_min"], f["y_min"], 0], [f["x_max"], f["y_min"], 0],
-                        [f["x_max"], f["y_max"], 0], [f["x_min"], f["y_max"], 0],
-                        [f["x_min"], f["y_min"], 0]], float)
+    outline = np.array(
+        [
+            [f["x_min"], f["y_min"], 0],
+            [f["x_max"], f["y_min"], 0],
+            [f["x_max"], f["y_max"], 0],
+            [f["x_min"], f["y_max"], 0],
+            [f["x_min"], f["y_min"], 0],
+        ],
+        float,
+    )
     rec.log("world/env/floor", rr.LineStrips3D([outline], colors=[(150, 150, 150)]), static=True)
     props = env.get("props", [])
     if props:
-        centers = [[p["center"][0], p["center"][1], p.get("elevation", 0) + p["size"][2] / 2]
-                   for p in props]
-        rec.log("world/env/props",
-                rr.Boxes3D(centers=centers, sizes=[p["size"] for p in props],
-                           rotation_axis_angles=[rr.RotationAxisAngle(
-                               axis=[0, 0, 1], degrees=p.get("yaw_deg", 0.0)) for p in props],
-                           colors=[p.get("color", (170, 170, 170)) for p in props],
-                           labels=[p["kind"] for p in props]), static=True)
+        centers = [
+            [p["center"][0], p["center"][1], p.get("elevation", 0) + p["size"][2] / 2]
+            for p in props
+        ]
+        rec.log(
+            "world/env/props",
+            rr.Boxes3D(
+                centers=centers,
+                sizes=[p["size"] for p in props],
+                rotation_axis_angles=[
+                    rr.RotationAxisAngle(axis=[0, 0, 1], degrees=p.get("yaw_deg", 0.0))
+                    for p in props
+                ],
+                colors=[p.get("color", (170, 170, 170)) for p in props],
+                labels=[p["kind"] for p in props],
+            ),
+            static=True,
+        )

@@ -1,7 +1,8 @@
 """The behaviour library: compile actor timelines into continuous motion.
 
 Each behaviour of a timeline (enter, walk, wander, stand, sit, set_down,
-pick_up, meet, walk_with, leave) is turned into keyframes of a piecewise-linear
+pick_up, meet, walk_with, leave, wait, talk, play_pingpong, fetch, follow) is
+turned into keyframes of a piecewise-linear
 ground-plane path, posture intervals, activity intervals and luggage events.
 :class:`ActorTrack` then samples that motion at any times.
 
@@ -13,6 +14,7 @@ Compilation is deterministic given the ``np.random.Generator`` it is handed
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -21,14 +23,19 @@ import numpy as np
 from scenarios.spec import (
     Actor,
     Enter,
+    Fetch,
     Floor,
+    Follow,
     Leave,
     Meet,
     PickUp,
+    PlayPingpong,
     ScenarioSpec,
     SetDown,
     Sit,
     Stand,
+    Talk,
+    Wait,
     Walk,
     WalkWith,
     Wander,
@@ -82,6 +89,8 @@ class ActorTrack:
         activities: (t0, t1, label) covering the presence interval.
         faces: (t0, t1, heading) intervals where the actor faces a fixed heading.
         luggage_events: set-down / pick-up events made by this actor.
+        interactions: (t0, t1, kind, other actor id) — ``walking_together``,
+            ``following``, ``pingpong``, ``conversation``.
     """
 
     actor_id: int
@@ -94,6 +103,7 @@ class ActorTrack:
     faces: list[tuple[float, float, float]] = field(default_factory=list)
     luggage_events: list[LuggageEvent] = field(default_factory=list)
     initial_heading: float = 0.0
+    interactions: list[tuple[float, float, str, int]] = field(default_factory=list)
 
     # -- sampling ---------------------------------------------------------------------------
 
@@ -117,17 +127,28 @@ class ActorTrack:
         t = np.asarray(t, dtype=float)
         return (t >= self.t_enter - _EPS) & (t < self.t_exit - _EPS)
 
-    def posture(self, t: float) -> str:
-        for t0, t1, p in self.postures:
-            if t0 - _EPS <= t < t1 - _EPS:
-                return p
+    @staticmethod
+    def _lookup(intervals: list[tuple[float, float, str]], t: float, cache: dict) -> str:
+        # Intervals are appended in time order and do not overlap: bisect on the starts
+        # (cached; rebuilt when the list grows) instead of a linear scan per tick.
+        if cache.get("n") != len(intervals):
+            cache["n"] = len(intervals)
+            cache["t0"] = [iv[0] - _EPS for iv in intervals]
+        i = bisect.bisect_right(cache["t0"], t) - 1
+        while i >= 0:
+            t0, t1, label = intervals[i]
+            if t < t1 - _EPS:
+                return label
+            if i == 0 or intervals[i - 1][1] <= t0 + _EPS:
+                break
+            i -= 1
         return "stand"
 
+    def posture(self, t: float) -> str:
+        return self._lookup(self.postures, t, self.__dict__.setdefault("_pc", {}))
+
     def activity(self, t: float) -> str:
-        for t0, t1, label in self.activities:
-            if t0 - _EPS <= t < t1 - _EPS:
-                return label
-        return "stand"
+        return self._lookup(self.activities, t, self.__dict__.setdefault("_ac", {}))
 
     def heading(self, t: np.ndarray, dt: float) -> np.ndarray:
         """Headings (N,), rad, from the direction of motion; held while stationary."""
@@ -206,7 +227,11 @@ def _step_dependencies(actor: Actor, carrier_of: dict[int, int]) -> set[int]:
     deps: set[int] = set()
     for raw in actor.timeline:
         for name, params in raw.items():
-            if name in ("meet", "walk_with") and isinstance(params, dict) and "actor" in params:
+            if (
+                name in ("meet", "walk_with", "follow")
+                and isinstance(params, dict)
+                and "actor" in params
+            ):
                 deps.add(int(params["actor"]))
             if name == "pick_up" and isinstance(params, dict) and "luggage" in params:
                 c = carrier_of.get(int(params["luggage"]))
@@ -436,9 +461,133 @@ class _Builder:
 
     def do_sit(self, s: Sit) -> None:
         self.wait_until(s.at)
+        seat = self.xy
         t0, t1 = self._hold(s.duration, s.until, "sit")
         self.track.postures.append((t0, t1, "sit"))
         self._face(t0, t1, s.face)
+        if s.fidget_m > 0 and t1 - t0 > 2.0:
+            # Replace the single hold keyframe by small seated shifts about the seat.
+            self.track.key_t.pop()
+            self.track.key_xy.pop()
+            t, move = t0, 0.6
+            while True:
+                t_next = t + float(self.rng.exponential(s.fidget_s)) + 0.5
+                if t_next + move > t1 - 0.5:
+                    break
+                r = s.fidget_m * math.sqrt(float(self.rng.uniform()))
+                a = float(self.rng.uniform(-math.pi, math.pi))
+                p = (seat[0] + r * math.cos(a), seat[1] + r * math.sin(a))
+                self.key(t_next, self.xy)
+                self.key(t_next + move, p)
+                t = t_next + move
+            self.key(t1 - 0.25 if self.t < t1 - 0.25 else self.t, self.xy)
+            self.key(t1, seat)
+
+    def _hold_labelled(self, s: Wait | Talk, label: str) -> tuple[float, float]:
+        self.wait_until(s.at)
+        t0, t1 = self._hold(s.duration, s.until, label)
+        self._face(t0, t1, s.face)
+        return t0, t1
+
+    def do_wait(self, s: Wait) -> None:
+        self._hold_labelled(s, "wait")
+
+    def do_talk(self, s: Talk) -> None:
+        t0, t1 = self._hold_labelled(s, "talk")
+        for other in s.partners:
+            if other != self.actor.id:
+                self.track.interactions.append((t0, t1, "conversation", other))
+
+    def do_play_pingpong(self, s: PlayPingpong) -> None:
+        self.wait_until(s.at)
+        x0, y0, x1, y1 = s.area
+        if x1 <= x0 or y1 <= y0:
+            raise self.fail("area must be (x_min, y_min, x_max, y_max) with max > min", ".area")
+        for corner in ((x0, y0), (x1, y1)):
+            self.check_on_floor(corner, ".area")
+        home = s.home if s.home is not None else ((x0 + x1) / 2, (y0 + y1) / 2)
+        if not (x0 <= home[0] <= x1 and y0 <= home[1] <= y1):
+            raise self.fail("home must lie inside the area", ".home")
+        if (s.duration is None) == (s.until is None):
+            raise self.fail("give exactly one of 'duration' or 'until'")
+        t_start = self.t
+        t_end = self.t + s.duration if s.duration is not None else float(s.until)  # type: ignore[arg-type]
+        if t_end < self.t - 1e-6:
+            raise self.fail(
+                f"'until' is {t_end:.2f} s but the actor is busy until {self.t:.2f} s", ".until"
+            )
+        v_max = s.speed[1]
+        self.walk_to(home, v_max, "play")
+        while True:
+            a = float(self.rng.uniform(-math.pi, math.pi))
+            d = float(self.rng.uniform(*sorted(s.step_m)))
+            p = (
+                float(np.clip(self.xy[0] + d * math.cos(a), x0, x1)),
+                float(np.clip(self.xy[1] + d * math.sin(a), y0, y1)),
+            )
+            v = float(self.rng.uniform(*sorted(s.speed)))
+            pause = float(self.rng.exponential(s.pause_s)) if s.pause_s > 0 else 0.0
+            back = math.dist(p, home) / v_max
+            if self.t + math.dist(self.xy, p) / v + pause + back > t_end:
+                break
+            self.key(self.t + math.dist(self.xy, p) / v, p)
+            if pause > 0:
+                self.key(self.t + pause, p)
+        if self.t + math.dist(self.xy, home) / v_max <= t_end:
+            self.walk_to(home, v_max, "play")
+        self.key(max(t_end, self.t), self.xy)
+        self.track.activities = [a for a in self.track.activities if a[0] < t_start - _EPS]
+        self.activity(t_start, self.t, "play")
+        h = math.atan2(s.face[1] - home[1], s.face[0] - home[0])
+        self.track.faces.append((t_start, self.t, h))
+        self.heading = h
+        if s.partner is not None:
+            self.track.interactions.append((t_start, self.t, "pingpong", s.partner))
+
+    def do_fetch(self, s: Fetch) -> None:
+        self.wait_until(s.at)
+        start = self.xy
+        p = (float(s.to[0]), float(s.to[1]))
+        self.check_on_floor(p, ".to")
+        t0 = self.t
+        self.walk_to(p, s.speed, "fetch")
+        if s.pause_s > 0:
+            self.key(self.t + s.pause_s, self.xy)
+        if s.back:
+            self.walk_to(start, s.speed, "fetch")
+        self.track.activities = [a for a in self.track.activities if a[0] < t0 - _EPS]
+        self.activity(t0, self.t, "fetch")
+
+    def do_follow(self, s: Follow) -> None:
+        self.wait_until(s.at)
+        leader = self._other(s.actor)
+        delay = s.distance / s.speed
+        t_end = leader.t_exit + delay if s.duration is None else self.t + s.duration
+        if not math.isfinite(t_end):
+            t_end = max(leader.key_t[-1] + delay, self.t) if s.duration is None else t_end
+        if t_end <= self.t:
+            raise self.fail(f"actor {s.actor} has already left at {self.t:.2f} s", ".actor")
+        # Join the leader's path at the point it passed `delay` s ago.
+        target = tuple(leader.position(np.array([self.t + 1.0 - delay]))[0])
+        if math.dist(self.xy, target) > MAX_JOIN_M:
+            raise self.fail(
+                f"actor {self.actor.id} is {math.dist(self.xy, target):.1f} m behind actor "
+                f"{s.actor}'s path; walk closer (within {MAX_JOIN_M:.0f} m) before follow",
+                ".actor",
+            )
+        t0 = self.t
+        kt = np.asarray(leader.key_t, dtype=float) + delay
+        kxy = np.asarray(leader.key_xy, dtype=float).reshape(-1, 2)
+        t_join = self.t + 1.0
+        self.key(t_join, target)
+        sel = (kt > t_join + 1e-6) & (kt < t_end - 1e-6)
+        for ti, (x, y) in zip(kt[sel], kxy[sel], strict=True):
+            self.key(float(ti), (float(x), float(y)))
+        self.key(t_end, tuple(leader.position(np.array([t_end - delay]))[0]))
+        self.activity(t0, self.t, "follow")
+        self.track.interactions.append((t0, self.t, "following", s.actor))
+        if s.duration is None and math.isfinite(leader.t_exit):
+            self.track.t_exit = t_end
 
     def do_set_down(self, s: SetDown) -> None:
         self.wait_until(s.at)
@@ -560,6 +709,7 @@ class _Builder:
             )
             self.key(float(ti), p)
         self.activity(t0, self.t, "group")
+        self.track.interactions.append((t0, self.t, "walking_together", s.actor))
         if s.duration is None and math.isfinite(leader.t_exit):
             self.track.t_exit = leader.t_exit
 
@@ -607,13 +757,21 @@ def compile_scenario(
                 )
             carrier_of[lid] = a.id
     jit = _Jitterer(spec, rng, jitter)
+    no_jit = _Jitterer(spec, rng, False)
     index = {a.id: i for i, a in enumerate(spec.actors)}
     tracks: dict[int, ActorTrack] = {}
     luggage_state: dict[int, list[LuggageEvent]] = {}
     for aid in _order_actors(spec, carrier_of):
         actor = spec.actors[index[aid]]
         tracks[aid] = _Builder(
-            spec, actor, index[aid], tracks, luggage_state, carrier_of, jit, rng
+            spec,
+            actor,
+            index[aid],
+            tracks,
+            luggage_state,
+            carrier_of,
+            jit if actor.jitter else no_jit,
+            rng,
         ).run()
     events = sorted(
         (e for t in tracks.values() for e in t.luggage_events), key=lambda e: (e.t, e.luggage_id)

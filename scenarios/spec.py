@@ -81,13 +81,35 @@ class Prop(_Strict):
     ``elevation`` lifts it.
     """
 
-    kind: Literal["pillar", "bench", "wall", "desk", "chair", "table", "box", "kiosk", "door"]
+    kind: Literal[
+        "pillar",
+        "bench",
+        "wall",
+        "desk",
+        "chair",
+        "table",
+        "box",
+        "kiosk",
+        "door",
+        "cabinet",
+        "pingpong_table",
+    ]
     center: Vec2
     size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
     yaw_deg: float = 0.0
     elevation: NonNegFloat = 0.0
     color: RGB = (170, 170, 175)
     solid: bool = True
+    #: furniture on legs (desk, table, chair; a ``pingpong_table`` always is): ``size[2]`` is
+    #: the height of the top surface, the top is a slab of ``top_m`` on four square legs of
+    #: side ``leg_m`` (see :mod:`sim.furniture`). A waist-height laser passes over such a
+    #: top and sees only what reaches its height (backrests, nets, people).
+    legs: bool = False
+    top_m: Annotated[float, Field(gt=0, le=0.2)] = 0.03
+    leg_m: Annotated[float, Field(gt=0, le=0.3)] = 0.05
+    #: chairs: height of the backrest above the seat, on the prop's local -x side
+    #: (the sitter faces local +x).
+    backrest_m: NonNegFloat = 0.0
 
 
 class Environment(_Strict):
@@ -151,12 +173,76 @@ class Stand(_Step):
 
 
 class Sit(_Step):
-    """Sit at a point (on a chair) for ``duration`` s or until ``until``; small fidgets."""
+    """Sit at a point (on a chair) for ``duration`` s or until ``until``.
+
+    ``fidget_m`` > 0 adds small seated shifts (uniform within that radius of the seat,
+    one about every ``fidget_s`` s, each taking 0.6 s), as people shuffle on a chair.
+    """
 
     duration: PositiveFloat | None = None
     until: NonNegFloat | None = None
     face: Vec2 | None = None
     seat_height: PositiveFloat = 0.45
+    fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.0
+    fidget_s: PositiveFloat = 8.0
+
+
+class Wait(_Step):
+    """Wait standing (e.g. by a door, or for a partner) for ``duration`` s or ``until``."""
+
+    duration: PositiveFloat | None = None
+    until: NonNegFloat | None = None
+    face: Vec2 | None = None
+
+
+class Talk(_Step):
+    """Stand and talk with ``partners`` (actor ids) for ``duration`` s or ``until``.
+
+    Recorded as a ``conversation`` interaction with every partner.
+    """
+
+    partners: list[Annotated[int, Field(ge=1, le=65535)]] = Field(min_length=1)
+    duration: PositiveFloat | None = None
+    until: NonNegFloat | None = None
+    face: Vec2 | None = None
+
+
+class PlayPingpong(_Step):
+    """Play table tennis at one end of a table: quick moves in every direction inside
+    ``area`` (x_min, y_min, x_max, y_max), always facing ``face`` (the table centre).
+
+    The player starts and ends at ``home`` (default: the area centre), so blocks can be
+    chained; recorded as a ``pingpong`` interaction with ``partner``.
+    """
+
+    area: tuple[float, float, float, float]
+    face: Vec2
+    home: Vec2 | None = None
+    partner: Annotated[int, Field(ge=1, le=65535)] | None = None
+    duration: PositiveFloat | None = None
+    until: NonNegFloat | None = None
+    step_m: tuple[PositiveFloat, PositiveFloat] = (0.15, 0.7)
+    speed: tuple[PositiveFloat, PositiveFloat] = (0.8, 2.0)
+    pause_s: NonNegFloat = 0.35
+
+
+class Fetch(_Step):
+    """Walk to ``to`` (a ball that got away), stoop ``pause_s`` s, and walk back."""
+
+    to: Vec2
+    speed: PositiveFloat = 1.4
+    pause_s: NonNegFloat = 1.5
+    back: bool = True
+
+
+class Follow(_Step):
+    """Follow another actor ``distance`` m behind along the same path (a time-delayed copy
+    of its motion) until it leaves or for ``duration`` s; a ``following`` interaction."""
+
+    actor: int
+    distance: PositiveFloat = 2.0
+    speed: PositiveFloat = 1.3
+    duration: PositiveFloat | None = None
 
 
 class SetDown(_Step):
@@ -209,6 +295,11 @@ STEP_TYPES: dict[str, type[_Step]] = {
     "meet": Meet,
     "walk_with": WalkWith,
     "leave": Leave,
+    "wait": Wait,
+    "talk": Talk,
+    "play_pingpong": PlayPingpong,
+    "fetch": Fetch,
+    "follow": Follow,
 }
 
 
@@ -234,6 +325,9 @@ class Actor(_Strict):
     appearance: Appearance = Appearance()
     carries: list[int] = []
     timeline: list[dict[str, dict[str, Any]]] = Field(min_length=1)
+    #: apply the spec's per-seed jitter to this actor (generated actors carry their own
+    #: seeded randomness and set this to false)
+    jitter: bool = True
 
 
 # ----------------------------------------------------------------------------- sensors
@@ -270,8 +364,36 @@ class Lighting(_Strict):
     shadow_blur_px: NonNegFloat = 5.0
 
 
+class Laser(_Strict):
+    """A 2D scanning laser rangefinder (SICK-LMS-like defaults), mounted level.
+
+    ``position`` is the mount on the floor plan, ``height`` the scan plane above the
+    floor, ``yaw_deg`` the bearing of the central beam (deg from world +x, CCW). Beams
+    span ``yaw ± fov/2`` every ``resolution_deg`` (180°/0.5° → 361 beams). Ranges are
+    reported as in ROS REP 117: +inf no return within ``range_max``, -inf closer than
+    ``range_min``, NaN a dropout (invalid reading).
+    """
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
+    position: Vec2
+    height: Annotated[float, Field(gt=0, le=3.0)] = 0.9
+    yaw_deg: float = 0.0
+    fov_deg: Annotated[float, Field(gt=0, le=360)] = 180.0
+    resolution_deg: Annotated[float, Field(ge=0.05, le=10)] = 0.5
+    range_min: NonNegFloat = 0.05
+    range_max: Annotated[float, Field(gt=0, le=200)] = 30.0
+    rate_hz: Annotated[float, Field(gt=0, le=100)] = 10.0
+    noise_sigma_m: Annotated[float, Field(ge=0, le=1)] = 0.01
+    dropout_prob: Annotated[float, Field(ge=0, lt=1)] = 0.002
+
+
 class Sensors(_Strict):
     cameras: list[Camera] = []
+    lasers: list[Laser] = []
+    #: ray caster of the lasers: ``pybullet`` (rayTestBatch against the pybullet world) or
+    #: ``analytic`` (exact vectorised ray/shape intersection in numpy, same geometry,
+    #: faster; see :mod:`sim.laser_cast`)
+    laser_caster: Literal["pybullet", "analytic"] = "pybullet"
 
 
 class Jitter(_Strict):
@@ -293,6 +415,123 @@ class Targets(_Strict):
     luggage: int | None = None
 
 
+# ----------------------------------------------------------------------------- population
+
+
+class Route(_Strict):
+    """A path through the scene (first point: where people appear, last: where they go)."""
+
+    name: str
+    path: list[Vec2] = Field(min_length=2)
+    #: arrivals per minute of a Poisson process (``poisson_routes``) or a relative
+    #: weight (``burst``)
+    rate_per_min: NonNegFloat = 1.0
+    #: wait (min, max) s at the last point before going through it (e.g. by a door)
+    wait_s: tuple[NonNegFloat, NonNegFloat] | None = None
+
+
+class PoissonRoutes(_Strict):
+    """People crossing the scene on routes, arriving as independent Poisson processes.
+
+    Some arrivals are small groups (side by side), some a pair following each other, and
+    some groups stop on the way for a conversation (``talk_prob``).
+    """
+
+    kind: Literal["poisson_routes"]
+    routes: list[Route] = Field(min_length=1)
+    t_start: NonNegFloat = 0.0
+    t_end: PositiveFloat | None = None
+    speed: tuple[PositiveFloat, NonNegFloat] = (1.3, 0.15)
+    lateral_m: NonNegFloat = 0.25
+    group_prob: Annotated[float, Field(ge=0, le=1)] = 0.1
+    group_size: tuple[Annotated[int, Field(ge=2, le=6)], Annotated[int, Field(ge=2, le=6)]] = (
+        2,
+        3,
+    )
+    follow_prob: Annotated[float, Field(ge=0, le=1)] = 0.0
+    follow_m: tuple[PositiveFloat, PositiveFloat] = (1.2, 2.5)
+    talk_prob: Annotated[float, Field(ge=0, le=1)] = 0.0
+    talk_s: tuple[PositiveFloat, PositiveFloat] = (30.0, 150.0)
+
+
+class Burst(_Strict):
+    """An anomalous burst: ``count`` people appear within [at, at + duration) on
+    ``routes`` (chosen by weight) — e.g. a class letting out. Written to
+    ``truth/anomalies.json``."""
+
+    kind: Literal["burst"]
+    label: str = "burst"
+    at: NonNegFloat
+    duration: PositiveFloat = 300.0
+    count: Annotated[int, Field(ge=1, le=500)] = 30
+    routes: list[Route] = Field(min_length=1)
+    speed: tuple[PositiveFloat, NonNegFloat] = (1.25, 0.15)
+    lateral_m: NonNegFloat = 0.4
+    group_prob: Annotated[float, Field(ge=0, le=1)] = 0.3
+    group_size: tuple[Annotated[int, Field(ge=2, le=6)], Annotated[int, Field(ge=2, le=6)]] = (
+        2,
+        3,
+    )
+
+
+class Seat(_Strict):
+    """A chair: ``point`` where the sitter is, ``face`` what they look at (the desk)."""
+
+    point: Vec2
+    face: Vec2
+
+
+class DeskWorkers(_Strict):
+    """Lab regulars: each comes in through a door, walks along the ``aisle`` loop to a
+    seat, sits (fidgeting), leaves after a while and comes back later."""
+
+    kind: Literal["desk_workers"]
+    count: Annotated[int, Field(ge=1, le=50)]
+    seats: list[Seat] = Field(min_length=1)
+    doors: list[Vec2] = Field(min_length=1)
+    aisle: list[Vec2] = Field(min_length=3)
+    t_start: NonNegFloat = 0.0
+    first_arrival_s: PositiveFloat = 300.0
+    stay_s: PositiveFloat = 1500.0
+    away_s: PositiveFloat = 900.0
+    min_stay_s: PositiveFloat = 120.0
+    fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.05
+    speed: tuple[PositiveFloat, NonNegFloat] = (1.1, 0.1)
+
+
+class Pingpong(_Strict):
+    """Two players at the ends of a table: rallies, now and then one fetches the ball
+    while the other waits; optionally a third person sits at ``spectator_seat``."""
+
+    kind: Literal["pingpong"]
+    table: Vec2
+    areas: tuple[
+        tuple[float, float, float, float], tuple[float, float, float, float]
+    ]  # the two players' zones (x_min, y_min, x_max, y_max)
+    doors: list[Vec2] = Field(min_length=1)
+    aisle: list[Vec2] = Field(min_length=3)
+    t_start: NonNegFloat = 20.0
+    rally_s: tuple[PositiveFloat, PositiveFloat] = (40.0, 200.0)
+    fetch_prob: Annotated[float, Field(ge=0, le=1)] = 0.6
+    fetch_m: tuple[PositiveFloat, PositiveFloat] = (1.5, 3.5)
+    serve_s: NonNegFloat = 2.0
+    spectator_seat: Seat | None = None
+    fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.05
+
+
+Generator = Annotated[PoissonRoutes | Burst | DeskWorkers | Pingpong, Field(discriminator="kind")]
+
+
+class Crowd(_Strict):
+    """Social-force collision avoidance between walking people (see :mod:`sim.crowd`)."""
+
+    enabled: bool = True
+    rate_hz: PositiveFloat = 10.0
+    radius_m: PositiveFloat = 0.25
+    strength: NonNegFloat = 2.0
+    range_m: PositiveFloat = 0.35
+
+
 class ScenarioSpec(_Strict):
     name: str
     description: str
@@ -306,6 +545,10 @@ class ScenarioSpec(_Strict):
     sensors: Sensors = Sensors()
     jitter: Jitter = Jitter()
     targets: Targets | None = None
+    #: generators of seeded activity that expand into actors for the session length
+    #: (see :mod:`scenarios.population`)
+    population: list[Generator] = []
+    crowd: Crowd | None = None
 
 
 # ----------------------------------------------------------------------------- loading

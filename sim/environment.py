@@ -9,7 +9,19 @@ from sim.geometry import StaticBox
 
 WALL_THICKNESS_M = 0.2
 #: Prop kinds tall enough to hide a person from an elevated camera.
-OCCLUDING_KINDS = {"pillar", "kiosk", "wall", "door", "bench", "desk", "table", "chair", "box"}
+OCCLUDING_KINDS = {
+    "pillar",
+    "kiosk",
+    "wall",
+    "door",
+    "bench",
+    "desk",
+    "table",
+    "chair",
+    "box",
+    "cabinet",
+    "pingpong_table",
+}
 
 
 def static_boxes(env: Environment) -> list[StaticBox]:
@@ -25,7 +37,12 @@ def static_boxes(env: Environment) -> list[StaticBox]:
         StaticBox("wall", (f.x_max + w / 2, cy, h / 2), (w, ly, h), 0.0, col, False),
         StaticBox("wall", (f.x_min - w / 2, cy, h / 2), (w, ly, h), 0.0, col, False),
     ]
+    from sim.furniture import furniture_boxes, is_legged
+
     for p in env.props:
+        if is_legged(p):
+            boxes.extend(furniture_boxes(p))
+            continue
         z = p.elevation + p.size[2] / 2
         boxes.append(
             StaticBox(

@@ -152,10 +152,15 @@ def _rot_z(a: float) -> np.ndarray:
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
+_I3 = np.eye(3)
+_I3.flags.writeable = False
+
+
 def _T(R: np.ndarray, p: np.ndarray | tuple[float, float, float]) -> np.ndarray:
-    T = np.eye(4)
+    T = np.zeros((4, 4))
     T[:3, :3] = R
     T[:3, 3] = p
+    T[3, 3] = 1.0
     return T
 
 
@@ -199,11 +204,11 @@ def pose_parts(
     pelvis_z = hip_z + 0.03 * s + bob
     torso_z = pelvis_z + 0.25 * s
     shoulder_z = torso_z + 0.14 * s
-    pelvis = _T(np.eye(3), (0.0, 0.0, pelvis_z))
-    torso = _T(np.eye(3), (0.0 if not sitting else -0.02, 0.0, torso_z))
-    neck = _T(np.eye(3), (0.0, 0.0, shoulder_z + 0.08 * s))
-    head = _T(np.eye(3), (0.01 * s, 0.0, shoulder_z + 0.2 * s))
-    hair = _T(np.eye(3), (-0.005 * s, 0.0, shoulder_z + 0.26 * s))
+    pelvis = _T(_I3, (0.0, 0.0, pelvis_z))
+    torso = _T(_I3, (0.0 if not sitting else -0.02, 0.0, torso_z))
+    neck = _T(_I3, (0.0, 0.0, shoulder_z + 0.08 * s))
+    head = _T(_I3, (0.01 * s, 0.0, shoulder_z + 0.2 * s))
+    hair = _T(_I3, (-0.005 * s, 0.0, shoulder_z + 0.26 * s))
     parts += [pelvis, torso, neck, head, hair]
     hip_y = 0.09 * s * b
     legs = []
@@ -222,7 +227,7 @@ def pose_parts(
         R_s = _rot_y(hip_a + knee)
         shin_T = _T(R_s, knee_p)
         ankle = knee_p + R_s @ np.array([0.0, 0.0, -shin])
-        foot_T = _T(np.eye(3), ankle)
+        foot_T = _T(_I3, ankle)
         legs.append((thigh_T, shin_T, foot_T))
     parts += [legs[0][0], legs[1][0], legs[0][1], legs[1][1], legs[0][2], legs[1][2]]
     sh_y = 0.215 * s * b

@@ -30,6 +30,10 @@ PHYSICS_HZ = 250.0
 _PARK_Z = -50.0
 # collision groups (bit masks)
 _G_STATIC, _G_PERSON, _G_LUGGAGE = 1, 2, 4
+# Rays (rayTest/rayTestBatch) carry Bullet's default filter group 1: a body is hit only
+# if its mask has that bit, so every mask includes it (static-static pairs are never
+# tested by Bullet, and people still collide with nothing: 2 & mask == 0 everywhere).
+_G_RAY = 1
 
 
 def _quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
@@ -110,14 +114,14 @@ class World:
         uid = pb.createMultiBody(
             0, col, -1, center, pb.getQuaternionFromEuler((0, 0, yaw)), physicsClientId=c
         )
-        pb.setCollisionFilterGroupMask(uid, -1, _G_STATIC, _G_LUGGAGE, physicsClientId=c)
+        pb.setCollisionFilterGroupMask(uid, -1, _G_STATIC, _G_LUGGAGE | _G_RAY, physicsClientId=c)
         self.body_label[uid] = 0
         return uid
 
     # -- people ---------------------------------------------------------------------------
 
     def add_person(self, pid: int, parts: list[PartShape]) -> None:
-        if not self.with_people:
+        if not self.with_people or pid in self.person_bodies:
             return
         c = self.client
         uids = []
@@ -150,10 +154,16 @@ class World:
                 pts = (pts.reshape(-1, 3) * np.asarray(part.dims)).tolist()
                 col = pb.createCollisionShape(pb.GEOM_MESH, vertices=pts, physicsClientId=c)
             uid = pb.createMultiBody(0, col, -1, (0, 0, _PARK_Z), physicsClientId=c)
-            pb.setCollisionFilterGroupMask(uid, -1, _G_PERSON, 0, physicsClientId=c)
+            pb.setCollisionFilterGroupMask(uid, -1, _G_PERSON, _G_RAY, physicsClientId=c)
             self.body_label[uid] = pid
             uids.append(uid)
         self.person_bodies[pid] = uids
+
+    def remove_person(self, pid: int) -> None:
+        """Delete person ``pid``'s bodies (it has left the scene); a no-op if it has none."""
+        for uid in self.person_bodies.pop(pid, []):
+            pb.removeBody(uid, physicsClientId=self.client)
+            self.body_label.pop(uid, None)
 
     def set_person(self, pid: int, poses: np.ndarray | None) -> None:
         """Move person ``pid``'s parts to ``poses`` (P, 4, 4), or park them (``None``)."""

@@ -63,3 +63,18 @@ def write_spec(tmp_path: Path):
         return p
 
     return _write
+
+
+@pytest.fixture(scope="session")
+def tiny_clip(tmp_path_factory) -> Path:
+    """A rendered 12 s clip of :data:`BASE` (160×128 camera): one person walks in, sets a
+    suitcase down at (0.5, 0), stands 2 s and leaves. Generated once per session."""
+    from scenarios.spec import spec_from_dict
+    from sim.generate import generate
+
+    spec = copy.deepcopy(BASE)
+    spec["duration"] = 12.0
+    out, _ = generate(
+        spec_from_dict(spec), tmp_path_factory.mktemp("clip") / "tiny", seed=0, render=True
+    )
+    return out

@@ -62,4 +62,5 @@ def test_frames_do_not_depend_on_worker_count(small_spec, tmp_path):
     b, _ = generate(small_spec, tmp_path / "b", seed=4, render=True, duration=1.0, workers=2)
     ma = json.loads((a / "manifest.json").read_text())["files"]
     mb = json.loads((b / "manifest.json").read_text())["files"]
-    assert ma == mb
+    differ = sorted(f for f in set(ma) | set(mb) if ma.get(f) != mb.get(f))
+    assert not differ, differ

@@ -1,0 +1,544 @@
+"""Score a laser run against its dataset's truth: ``score_laser_run(RUNDIR)`` → ``scores["laser"]``.
+
+Reads ``RUNDIR/run.json`` (→ the dataset), ``RUNDIR/tracks_ground.parquet``,
+``RUNDIR/activity.json``, ``RUNDIR/registration.json`` and the dataset's truth
+(``truth/trajectories.parquet``, ``truth/activities.json``, ``truth/interactions.json``,
+``truth/anomalies.json``, and the per-beam ``hit_id`` of the scans for visibility).
+
+Blocks of the result (times in seconds, distances in metres):
+
+* ``tracking`` — CLEAR-MOT / identity metrics (motmetrics, own Euclidean distance
+  matrices; a pair matches within :data:`TRACK_RADIUS_M` = 0.5 m) over every scan step.
+  Truth objects per step: the persons present in ``truth/trajectories.parquet`` at that
+  time; a person hit by fewer than :data:`MIN_VISIBLE_BEAMS` beams of all lasers together
+  is *don't-care* (hypotheses on it are neither credited nor penalised).
+* ``segmentation`` — change points of the activity segmentation vs truth activity
+  changes (:func:`truth_change_points`). Primary truth: changes of *motion class*
+  (:data:`MOTION_CLASSES`: moving / stationary / playing — labels such as ``walk`` and
+  ``leave`` give the same displacement distribution and no method on positions can
+  separate them) after absorbing activities shorter than :data:`MIN_ACTIVITY_S` (the
+  segmenter's minimum segment, 10 symbols = 5 s); ``*_raw_labels`` blocks use every
+  change of the raw label instead. Each
+  pipeline track is mapped to the truth person it is matched to most often (per-step
+  Hungarian matching within 0.5 m); a track's change points are attributed to its
+  person, those of unmapped tracks are all false positives. Only truth change points
+  inside the spans covered by that person's tracks can be found; the others are
+  reported as ``uncovered`` and not counted. Matching is one-to-one within
+  :data:`BOUNDARY_TOLERANCE_S` = ±5 s (10 resampled steps). Reported for whole sessions
+  and for the ping-pong stretch (the two players, inside the truth ``pingpong``
+  intervals), per person and pooled: TP, FP, FN, precision, recall, F1.
+* ``interactions`` — ranked (non-stationary) interacting track pairs mapped to person
+  pairs: a detected pair is correct if the truth has an interaction of those persons
+  overlapping a detected interval; precision over detected pairs, recall over truth
+  interaction entries; whether the top-ranked pair is the ping-pong pair; count of
+  stationary-pair candidates (the paper's known false positives).
+* ``anomaly`` — flagged 5-minute windows vs truth anomalous windows: ``hits`` (truth
+  windows overlapped by a flagged window), ``false_flags`` (flagged windows
+  overlapping none), ``false_flags_per_hour``.
+* ``prediction`` — the run's next-interaction recall/precision per history length.
+* ``registration`` — pose errors of the background scan matching.
+
+The same segmentation / interaction / anomaly blocks are computed for the truth-input
+upper bound (``activity.json["truth"]``) under ``upper_bound``; there every truth person
+maps to itself.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+from scipy.optimize import linear_sum_assignment
+
+from sim.errors import VigilError
+
+__all__ = [
+    "BOUNDARY_TOLERANCE_S",
+    "MIN_VISIBLE_BEAMS",
+    "TRACK_RADIUS_M",
+    "match_boundaries",
+    "prf",
+    "score_laser_run",
+    "truth_change_points",
+]
+
+TRACK_RADIUS_M = 0.5
+BOUNDARY_TOLERANCE_S = 5.0
+MIN_VISIBLE_BEAMS = 3
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise VigilError("missing file", file=path)
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise VigilError(f"invalid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
+
+
+def prf(tp: int, fp: int, fn: int) -> dict[str, Any]:
+    """Counts with precision, recall and F1 (None when undefined)."""
+    p = tp / (tp + fp) if tp + fp else None
+    r = tp / (tp + fn) if tp + fn else None
+    f = 2 * tp / (2 * tp + fp + fn) if tp + fp + fn else None
+    return {"TP": tp, "FP": fp, "FN": fn, "precision": p, "recall": r, "F1": f}
+
+
+def match_boundaries(
+    truth: Sequence[float], pred: Sequence[float], tol: float = BOUNDARY_TOLERANCE_S
+) -> tuple[int, int, int]:
+    """One-to-one matching of change times within ``±tol`` s (max matches, then min error).
+
+    Returns:
+        ``(TP, FP, FN)``.
+    """
+    a = np.asarray(truth, dtype=float)
+    b = np.asarray(pred, dtype=float)
+    if a.size == 0 or b.size == 0:
+        return 0, int(b.size), int(a.size)
+    d = np.abs(a[:, None] - b[None, :])
+    cost = np.where(d <= tol, d, 1e6)
+    r, c = linear_sum_assignment(cost)
+    tp = int((d[r, c] <= tol).sum())
+    return tp, int(b.size) - tp, int(a.size) - tp
+
+
+MOTION_CLASSES: dict[str, str] = {
+    "walk": "moving",
+    "leave": "moving",
+    "enter": "moving",
+    "fetch": "moving",
+    "group": "moving",
+    "follow": "moving",
+    "wait": "stationary",
+    "sit": "stationary",
+    "stand": "stationary",
+    "talk": "stationary",
+    "play": "play",
+}
+"""Truth activity label → motion class (labels a displacement distribution can tell apart)."""
+
+MIN_ACTIVITY_S = 5.0
+"""Interior truth activities shorter than this are absorbed (= the segmenter's 10-symbol
+minimum segment)."""
+
+
+def truth_change_points(
+    activities: Sequence[Mapping[str, Any]],
+    *,
+    classes: Mapping[str, str] | None = None,
+    min_duration_s: float = 0.0,
+) -> dict[int, list[float]]:
+    """Per person, the times at which the truth activity changes.
+
+    Args:
+        activities: ``truth/activities.json`` entries ``{id, label, t_start, t_end}``.
+        classes: optional label → class map (unknown labels are their own class);
+            contiguous activities of the same class are one.
+        min_duration_s: *interior* activities (not the first or last of a contiguous
+            run: those are cut short by the person entering or leaving) shorter than
+            this are absorbed, shortest first, by the following neighbour if it has
+            the same class and the previous does not, else by the previous one;
+            contiguous equal classes are then merged again.
+
+    Returns:
+        ``{person id: [change times]}`` — the start of every activity but the first of
+        each contiguous run of activities.
+    """
+    by: dict[int, list[Mapping[str, Any]]] = {}
+    for a in activities:
+        by.setdefault(int(a["id"]), []).append(a)
+    out: dict[int, list[float]] = {}
+    for pid, acts in by.items():
+        acts = sorted(acts, key=lambda a: a["t_start"])
+        cps: list[float] = []
+        # contiguous runs
+        runs: list[list[list[Any]]] = []
+        for a in acts:
+            lab = classes.get(a["label"], a["label"]) if classes else a["label"]
+            item = [float(a["t_start"]), float(a["t_end"]), lab]
+            if runs and abs(runs[-1][-1][1] - item[0]) < 1e-3:
+                runs[-1].append(item)
+            else:
+                runs.append([item])
+        for run in runs:
+            segs = _merge_same(run)
+            while len(segs) > 2:
+                dur = [b - a for a, b, _ in segs[1:-1]]
+                k = 1 + int(np.argmin(dur))
+                if dur[k - 1] >= min_duration_s:
+                    break
+                prev, nxt = segs[k - 1], segs[k + 1]
+                if nxt[2] == segs[k][2] != prev[2]:
+                    nxt[0] = segs[k][0]
+                else:
+                    prev[1] = segs[k][1]
+                del segs[k]
+                segs = _merge_same(segs)
+            cps.extend(a for a, _, _ in segs[1:])
+        out[pid] = cps
+    return out
+
+
+def _merge_same(segs: list[list[Any]]) -> list[list[Any]]:
+    out: list[list[Any]] = []
+    for a, b, lab in segs:
+        if out and out[-1][2] == lab:
+            out[-1][1] = b
+        else:
+            out.append([a, b, lab])
+    return out
+
+
+# ---------------------------------------------------------------------------- truth input
+
+
+def _truth_table(dataset: Path) -> dict[str, np.ndarray]:
+    table = pq.read_table(
+        dataset / "truth" / "trajectories.parquet", columns=["t", "id", "type", "x", "y"]
+    )
+    typ = np.asarray(table.column("type").to_pylist())
+    sel = typ == "person"
+    return {k: table.column(k).to_numpy()[sel] for k in ("t", "id", "x", "y")}
+
+
+def _visibility(dataset: Path) -> tuple[np.ndarray, dict[int, dict[int, int]]]:
+    """Scan step times and, per step index, {person id: beams hitting it}."""
+    from pipeline.laser.scans import laser_infos
+
+    infos = laser_infos(dataset)
+    hits: dict[float, dict[int, int]] = {}
+    for info in infos:
+        for name in info.chunks:
+            with np.load(info.root / name) as z:
+                t, h = z["t"], z["hit_id"]
+            si, bi = np.nonzero(h > 0)
+            if si.size == 0:
+                for tt in t.tolist():
+                    hits.setdefault(round(tt, 6), {})
+                continue
+            key = si.astype(np.int64) * (int(h.max()) + 1) + h[si, bi]
+            u, c = np.unique(key, return_counts=True)
+            s_of, id_of = np.divmod(u, int(h.max()) + 1)
+            for tt in t.tolist():
+                hits.setdefault(round(tt, 6), {})
+            for s, pid, n in zip(s_of.tolist(), id_of.tolist(), c.tolist(), strict=True):
+                d = hits[round(float(t[s]), 6)]
+                d[pid] = d.get(pid, 0) + n
+    times = np.array(sorted(hits))
+    return times, {i: hits[round(float(tt), 6)] for i, tt in enumerate(times)}
+
+
+def _dist(max_d: float):
+    def f(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        a = np.asarray(a, dtype=float).reshape(-1, 2)
+        b = np.asarray(b, dtype=float).reshape(-1, 2)
+        d = np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=-1))
+        d[d > max_d] = np.nan
+        return d
+
+    return f
+
+
+def _tracking(run: Path, dataset: Path) -> tuple[dict[str, Any], dict[int, int], dict]:
+    """Tracking metrics, track → person map, and per-person covered spans."""
+    from bench.score import tracking_metrics
+
+    times, vis = _visibility(dataset)
+    tt = _truth_table(dataset)
+    t_key = np.round(tt["t"], 6)
+    step_of = {float(k): i for i, k in enumerate(times.tolist())}
+    truth: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    ignored: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    steps = np.array([step_of.get(float(k), -1) for k in t_key.tolist()])
+    ok = steps >= 0
+    order = np.argsort(steps[ok], kind="stable")
+    s_ok = steps[ok][order]
+    ids_ok = tt["id"][ok][order]
+    xy_ok = np.stack([tt["x"][ok][order], tt["y"][ok][order]], axis=1)
+    cuts = np.flatnonzero(np.diff(s_ok)) + 1
+    for seg in np.split(np.arange(s_ok.size), cuts):
+        if seg.size == 0:
+            continue
+        s = int(s_ok[seg[0]])
+        seen = vis.get(s, {})
+        v = np.array([seen.get(int(i), 0) >= MIN_VISIBLE_BEAMS for i in ids_ok[seg]])
+        truth[s] = (ids_ok[seg][v], xy_ok[seg][v])
+        ignored[s] = (ids_ok[seg][~v], xy_ok[seg][~v])
+
+    table = pq.read_table(run / "tracks_ground.parquet")
+    h_t = np.round(table.column("t").to_numpy(), 6)
+    h_id = table.column("id").to_numpy().astype(np.int64)
+    h_xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
+    h_step = np.array([step_of.get(float(k), -1) for k in h_t.tolist()], dtype=np.int64)
+    hyp: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    if h_step.size:
+        order = np.argsort(h_step, kind="stable")
+        hs = h_step[order]
+        for seg in np.split(order, np.flatnonzero(np.diff(hs)) + 1):
+            hyp[int(h_step[seg[0]])] = (h_id[seg], h_xy[seg])
+    dist = _dist(TRACK_RADIUS_M)
+    metrics = tracking_metrics(truth, hyp, range(times.size), dist, ignored)
+    metrics["threshold_m"] = TRACK_RADIUS_M
+    metrics["min_visible_beams"] = MIN_VISIBLE_BEAMS
+
+    # track → person by per-step Hungarian co-occurrence (all present persons)
+    co: dict[tuple[int, int], int] = {}
+    for s, (hid, hxy) in hyp.items():
+        a_ids = np.concatenate([truth.get(s, (np.zeros(0),))[0], ignored.get(s, (np.zeros(0),))[0]])
+        a_xy = np.concatenate(
+            [truth.get(s, (None, np.zeros((0, 2))))[1], ignored.get(s, (None, np.zeros((0, 2))))[1]]
+        )
+        if a_ids.size == 0:
+            continue
+        d = dist(a_xy, hxy)
+        cost = np.where(np.isnan(d), 1e6, d)
+        r, c = linear_sum_assignment(cost)
+        for i, j in zip(r.tolist(), c.tolist(), strict=True):
+            if cost[i, j] < 1e6:
+                key = (int(hid[j]), int(a_ids[i]))
+                co[key] = co.get(key, 0) + 1
+    best: dict[int, tuple[int, int]] = {}
+    for (tid, pid), n in co.items():
+        if n > best.get(tid, (-1, 0))[1]:
+            best[tid] = (pid, n)
+    track_rows = {int(i): int(n) for i, n in zip(*np.unique(h_id, return_counts=True), strict=True)}
+    mapping = {tid: pid for tid, (pid, n) in best.items() if n >= 0.5 * track_rows.get(tid, 1)}
+    spans: dict[int, list[tuple[float, float]]] = {}
+    for tid in np.unique(h_id).tolist():
+        if tid in mapping:
+            m = h_id == tid
+            spans.setdefault(mapping[tid], []).append((float(h_t[m].min()), float(h_t[m].max())))
+    metrics["n_tracks_mapped_to_persons"] = len(mapping)
+    return metrics, mapping, spans
+
+
+# ---------------------------------------------------------------------------- activity
+
+
+def _inside(t: float, spans: Sequence[tuple[float, float]]) -> bool:
+    return any(a <= t <= b for a, b in spans)
+
+
+def _segmentation(
+    act: Mapping[str, Any],
+    mapping: Mapping[int, int],
+    spans: Mapping[int, list[tuple[float, float]]],
+    truth_cps: Mapping[int, list[float]],
+    window: Mapping[int, list[tuple[float, float]]] | None,
+    exclude: frozenset[int] = frozenset(),
+) -> dict[str, Any]:
+    """Change-point scores; ``window`` restricts to persons and time spans, ``exclude``
+    leaves persons out (their tracks' change points too)."""
+    pred: dict[int, list[float]] = {}
+    unmapped_fp = 0
+    for tid, info in act.get("tracks", {}).items():
+        cps = [float(c) for c in info.get("change_times", [])]
+        pid = mapping.get(int(tid))
+        if pid is None:
+            if window is None:
+                unmapped_fp += len(cps)
+            continue
+        pred.setdefault(pid, []).extend(cps)
+    everyone = (set(truth_cps) | set(pred)) - exclude
+    persons = sorted(everyone) if window is None else sorted(window)
+    per: dict[str, Any] = {}
+    tot = [0, 0, 0]
+    uncovered = 0
+    for pid in persons:
+        cov = spans.get(pid, [])
+        tc = [c for c in truth_cps.get(pid, []) if _inside(c, cov)]
+        uncovered += len(truth_cps.get(pid, [])) - len(tc)
+        pc = sorted(pred.get(pid, []))
+        if window is not None:
+            w = window[pid]
+            tc = [c for c in tc if _inside(c, w)]
+            pc = [c for c in pc if _inside(c, w)]
+        tp, fp, fn = match_boundaries(tc, pc)
+        if tc or pc:
+            per[str(pid)] = prf(tp, fp, fn)
+        tot[0] += tp
+        tot[1] += fp
+        tot[2] += fn
+    tot[1] += unmapped_fp
+    out = prf(*tot)
+    out.update(
+        tolerance_s=BOUNDARY_TOLERANCE_S,
+        unmapped_track_FP=unmapped_fp,
+        uncovered_truth=uncovered,
+        per_person=per,
+    )
+    return out
+
+
+def _overlaps(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]]) -> bool:
+    return any(x0 < y1 and y0 < x1 for x0, x1 in a for y0, y1 in b)
+
+
+def _interactions(
+    act: Mapping[str, Any], mapping: Mapping[int, int], truth: Sequence[Mapping[str, Any]]
+) -> dict[str, Any]:
+    inter = act.get("interactions") or {}
+    ranked = inter.get("ranked_pairs", [])
+    truth_pairs = {}
+    for e in truth:
+        truth_pairs.setdefault(tuple(sorted(e["ids"])), []).append(e)
+    pp = [e for e in truth if e.get("kind") == "pingpong"]
+    pingpong = tuple(sorted(pp[0]["ids"])) if pp else None
+    found: set[int] = set()
+    correct = 0
+    detected = []
+    for p in ranked:
+        a, b = (mapping.get(int(i)) for i in p["ids"])
+        person_pair = tuple(sorted((a, b))) if a is not None and b is not None else None
+        ok = False
+        if person_pair is not None and a != b:
+            for k, e in enumerate(truth):
+                if tuple(sorted(e["ids"])) == person_pair and _overlaps(
+                    p["intervals"], e["intervals"]
+                ):
+                    ok = True
+                    found.add(k)
+        correct += ok
+        detected.append(
+            {
+                "tracks": p["ids"],
+                "persons": list(person_pair) if person_pair else None,
+                "score_bits": p["score_bits"],
+                "correct": ok,
+            }
+        )
+    top = detected[0]["persons"] if detected else None
+    return {
+        "n_detected_pairs": len(ranked),
+        "n_truth": len(truth),
+        "precision": correct / len(ranked) if ranked else None,
+        "recall": len(found) / len(truth) if truth else None,
+        "truth_pingpong_pair": list(pingpong) if pingpong else None,
+        "top_pair": top,
+        "top_pair_is_pingpong": (
+            bool(top is not None and pingpong is not None and tuple(top) == pingpong)
+            if pingpong
+            else None
+        ),
+        "stationary_candidates": inter.get("n_stationary_candidates"),
+        "stationary_false_positive_pairs": len(inter.get("stationary_false_positive_pairs", [])),
+        "detected": detected[:20],
+    }
+
+
+def _anomaly(act: Mapping[str, Any], truth: Sequence[Mapping[str, Any]], hours: float) -> dict:
+    an = act.get("anomaly") or {}
+    flagged = an.get("flagged", [])
+    tw = [(float(a["t_start"]), float(a["t_end"])) for a in truth]
+    hits = sum(1 for a in tw if any(f["t_start"] < a[1] and a[0] < f["t_end"] for f in flagged))
+    false = [f for f in flagged if not any(f["t_start"] < b and a < f["t_end"] for a, b in tw)]
+    return {
+        "n_windows": len(an.get("windows", [])),
+        "n_flagged": len(flagged),
+        "truth_windows": len(tw),
+        "hits": hits,
+        "false_flags": len(false),
+        "false_flags_per_hour": len(false) / hours if hours > 0 else None,
+        "flagged_t_start": [f["t_start"] for f in flagged],
+        "session_hours": hours,
+    }
+
+
+def _activity_blocks(
+    act: Mapping[str, Any],
+    mapping: Mapping[int, int],
+    spans: Mapping[int, list[tuple[float, float]]],
+    dataset: Path,
+    hours: float,
+) -> dict[str, Any]:
+    acts = _read_json(dataset / "truth" / "activities.json").get("activities", [])
+    inter_truth = _read_json(dataset / "truth" / "interactions.json").get("interactions", [])
+    anom_path = dataset / "truth" / "anomalies.json"
+    anomalies = _read_json(anom_path).get("anomalies", []) if anom_path.is_file() else []
+    cps = truth_change_points(acts, classes=MOTION_CLASSES, min_duration_s=MIN_ACTIVITY_S)
+    raw = truth_change_points(acts)
+    pp = [e for e in inter_truth if e.get("kind") == "pingpong"]
+    seg: dict[str, Any] = {
+        "truth": f"motion-class changes, interior activities < {MIN_ACTIVITY_S:g} s absorbed",
+        "session": _segmentation(act, mapping, spans, cps, None),
+        "session_raw_labels": _segmentation(act, mapping, spans, raw, None),
+    }
+    if pp:
+        window = {int(i): [tuple(iv) for iv in pp[0]["intervals"]] for i in pp[0]["ids"]}
+        players = frozenset(int(i) for i in pp[0]["ids"])
+        seg["pingpong"] = _segmentation(act, mapping, spans, cps, window)
+        seg["pingpong_raw_labels"] = _segmentation(act, mapping, spans, raw, window)
+        seg["non_players"] = _segmentation(act, mapping, spans, cps, None, players)
+    out: dict[str, Any] = {"segmentation": seg}
+    out["interactions"] = _interactions(act, mapping, inter_truth)
+    out["anomaly"] = _anomaly(act, anomalies, hours)
+    out["prediction"] = act.get("prediction")
+    return out
+
+
+def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
+    """The ``laser`` block of ``scores.json`` for a laser run directory (see module doc).
+
+    Raises:
+        VigilError: not a laser run, dataset or outputs missing.
+    """
+    run = Path(run_dir)
+    doc = _read_json(run / "run.json")
+    if doc.get("pipeline") != "laser":
+        raise VigilError("not a laser run (run.json pipeline != 'laser')", file=run / "run.json")
+    dataset = Path(doc.get("dataset", ""))
+    if not (dataset / "manifest.json").is_file():
+        raise VigilError("dataset of the run not found", file=dataset)
+    if not (run / "tracks_ground.parquet").is_file():
+        raise VigilError("missing tracks", file=run / "tracks_ground.parquet")
+    tracking, mapping, spans = _tracking(run, dataset)
+    span = doc.get("t_span") or [0.0, 0.0]
+    hours = (span[1] - span[0]) / 3600.0
+    out: dict[str, Any] = {"tracking": tracking}
+    act_path = run / "activity.json"
+    if act_path.is_file():
+        act = _read_json(act_path)
+        if "tracks" in act:
+            out.update(_activity_blocks(act["tracks"], mapping, spans, dataset, hours))
+        if "truth" in act:
+            ids = {int(k) for k in act["truth"].get("tracks", {})}
+            t_map = {i: i for i in ids}
+            t_spans = {
+                i: [(v["t_start"], v["t_end"])]
+                for i, v in ((int(k), v) for k, v in act["truth"]["tracks"].items())
+            }
+            out["upper_bound"] = _activity_blocks(act["truth"], t_map, t_spans, dataset, hours)
+    reg_path = run / "registration.json"
+    if reg_path.is_file():
+        reg = _read_json(reg_path)
+        out["registration"] = {
+            "max_translation_error_m": reg.get("max_translation_error_m"),
+            "max_yaw_error_deg": reg.get("max_yaw_error_deg"),
+            "lasers": [
+                {k: la[k] for k in ("name", "translation_error_m", "yaw_error_deg")}
+                for la in reg.get("lasers", [])
+            ],
+            "used_for_tracking": reg.get("used_for_tracking"),
+        }
+    timing_path = run / "timing.json"
+    if timing_path.is_file():
+        out["timing"] = _read_json(timing_path)
+    return _clean(out)
+
+
+def _clean(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_clean(x) for x in v]
+    if isinstance(v, float | np.floating):
+        return float(v) if math.isfinite(float(v)) else None
+    if isinstance(v, np.integer):
+        return int(v)
+    return v

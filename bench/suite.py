@@ -1,0 +1,395 @@
+"""Benchmark suites: scenarios × seeds × variants × pipeline configs → scores → report.
+
+A suite is a YAML file (``bench/suites/<name>.yaml`` for the built-in ones)::
+
+    name: smoke
+    description: tiny suite for CI
+    scenarios: [pets-s1]
+    seeds: [0]
+    duration: 20            # optional: override every scenario's length (s)
+    render: true            # optional: camera frames (default true)
+    variants:               # difficulty knobs (bench/variants.py); default: one plain variant
+      - {name: default}
+      - {name: noisy, knobs: {noise_sigma: 8}}
+    pipelines:              # pipeline configs (overrides of the default config)
+      - {name: default}
+
+``vigil bench SUITE --out DIR`` runs every cell: it generates the dataset (cached
+under ``DIR/datasets/<hash>`` by a content hash of the resolved spec, the seed,
+the duration and the code version), runs the pipeline into ``DIR/cells/<cell>``,
+scores it and finally aggregates ``DIR/results.json`` and the report. A cell is
+done once its ``scores.json`` exists, so an interrupted bench resumes without
+recomputing finished cells. Cells run in a local process pool (``--workers``) or
+on a Ray cluster (``--ray ADDRESS|auto``); both give identical results because a
+cell depends only on its inputs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from sim.errors import VigilError
+
+SUITE_DIR = Path(__file__).resolve().parent / "suites"
+_CODE_DIRS = ("sim", "scenarios")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Variant(_Strict):
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    knobs: dict[str, Any] = {}
+
+
+class PipelineSpec(_Strict):
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    config: dict[str, Any] = {}
+    from_truth: bool = False
+
+
+class ScenarioEntry(_Strict):
+    """A scenario of a suite with its own length (s), overriding the suite's ``duration``."""
+
+    name: str
+    duration: float | None = Field(default=None, gt=0)
+
+
+class Suite(_Strict):
+    name: str
+    description: str = ""
+    scenarios: list[str | ScenarioEntry] = Field(min_length=1)
+    seeds: list[int] = Field(default=[0], min_length=1)
+    duration: float | None = Field(default=None, gt=0)
+    render: bool = True
+    variants: list[Variant] = [Variant(name="default")]
+    pipelines: list[PipelineSpec] = [PipelineSpec(name="default")]
+
+
+def load_suite(name_or_path: str) -> tuple[Suite, Path]:
+    """Load a built-in suite by name or a suite file by path (validated)."""
+    from scenarios.spec import _from_validation
+
+    p = SUITE_DIR / f"{name_or_path}.yaml"
+    if not p.is_file():
+        p = Path(name_or_path)
+    if not p.is_file():
+        known = ", ".join(sorted(q.stem for q in SUITE_DIR.glob("*.yaml")))
+        raise VigilError(f"unknown suite {name_or_path!r}; built-in: {known}; or give a file path")
+    try:
+        data = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as exc:
+        raise VigilError(f"invalid YAML: {getattr(exc, 'problem', exc)}", file=p) from None
+    if not isinstance(data, dict):
+        raise VigilError("a suite must be a YAML mapping", file=p)
+    try:
+        suite = Suite.model_validate(data)
+    except ValidationError as exc:
+        raise _from_validation(exc).with_file(p) from None
+    for field_name, values in (("variants", suite.variants), ("pipelines", suite.pipelines)):
+        names = [v.name for v in values]
+        if len(set(names)) != len(names):
+            raise VigilError("names must be unique", file=p, field=field_name)
+    return suite, p
+
+
+def code_version() -> str:
+    """Hash of the simulator's source (sim/, scenarios/ incl. specs): part of the cache key."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for d in _CODE_DIRS:
+        for f in sorted((root / d).rglob("*")):
+            if f.suffix in (".py", ".yaml", ".json") and "__pycache__" not in f.parts:
+                h.update(f.relative_to(root).as_posix().encode())
+                h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One unit of work: a scenario variant, a seed and a pipeline."""
+
+    scenario: str
+    seed: int
+    variant: Variant
+    pipeline: PipelineSpec
+    duration: float | None
+    render: bool
+
+    @property
+    def cell_id(self) -> str:
+        return f"{self.scenario}__s{self.seed}__{self.variant.name}__{self.pipeline.name}"
+
+
+def expand(suite: Suite) -> list[Cell]:
+    """Every (scenario, variant, seed, pipeline) cell of the suite."""
+    entries = [
+        e if isinstance(e, ScenarioEntry) else ScenarioEntry(name=e) for e in suite.scenarios
+    ]
+    return [
+        Cell(e.name, seed, v, p, e.duration or suite.duration, suite.render)
+        for e in entries
+        for v in suite.variants
+        for seed in suite.seeds
+        for p in suite.pipelines
+    ]
+
+
+def dataset_key(
+    spec_dict: dict[str, Any], seed: int, duration: float | None, render: bool, version: str
+) -> str:
+    blob = json.dumps(
+        {"spec": spec_dict, "seed": seed, "duration": duration, "render": render, "code": version},
+        sort_keys=True,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, float]:
+    """Generate the cell's dataset unless the cache has it; returns (path, key, seconds)."""
+    from bench.variants import apply_knobs
+    from scenarios.registry import resolve
+    from sim.generate import generate
+
+    t0 = time.perf_counter()
+    spec, _ = resolve(cell.scenario)
+    spec = apply_knobs(spec, cell.variant.knobs)
+    key = dataset_key(spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version)
+    ds = Path(out_dir) / "datasets" / key
+    if not (ds / "manifest.json").is_file():
+        generate(
+            spec,
+            ds,
+            seed=cell.seed,
+            duration=cell.duration,
+            render=cell.render,
+            force=True,
+            workers=1,
+        )
+    return ds, key, time.perf_counter() - t0
+
+
+def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
+    """Generate (or reuse) the dataset, run the pipeline, score; returns the cell record.
+
+    Safe to run in any process or Ray worker: it builds its own simulator and renderer.
+    """
+    out = Path(out_dir)
+    cell_dir = out / "cells" / cell.cell_id
+    scores_path = cell_dir / "scores.json"
+    if scores_path.is_file():
+        return _record(cell, json.loads(scores_path.read_text()), cached=True)
+    ds, key, gen_s = prepare_dataset(cell, out_dir, version)
+    timing: dict[str, float] = {"generate_s": gen_s}
+    t1 = time.perf_counter()
+    run_dir = cell_dir / "run"
+    cfg = None
+    if cell.pipeline.config:
+        from pipeline.config import override
+        from pipeline.video.run import VideoPipelineConfig
+
+        cfg = override(VideoPipelineConfig(), cell.pipeline.config, where="pipelines.config")
+    if cell.pipeline.from_truth:
+        from bench.oracle import run_from_truth
+
+        run_from_truth(ds, run_dir, force=True, config=cfg)
+    else:
+        from pipeline.run import run_dataset
+
+        run_dataset(ds, run_dir, force=True, config=cfg)
+    timing["run_s"] = time.perf_counter() - t1
+    from bench.score import score_run
+
+    scores = score_run(run_dir)
+    scores["cell"] = {"id": cell.cell_id, "dataset": str(ds), "dataset_key": key, "timing": timing}
+    cell_dir.mkdir(parents=True, exist_ok=True)
+    tmp = scores_path.with_suffix(".json.partial")
+    tmp.write_text(json.dumps(scores, indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, scores_path)  # written last: the cell counts as done only now
+    return _record(cell, scores, cached=False)
+
+
+def _record(cell: Cell, scores: dict[str, Any], cached: bool) -> dict[str, Any]:
+    return {
+        "cell": cell.cell_id,
+        "scenario": cell.scenario,
+        "seed": cell.seed,
+        "variant": cell.variant.name,
+        "knobs": cell.variant.knobs,
+        "pipeline": cell.pipeline.name,
+        "cached": cached,
+        "scores": scores,
+    }
+
+
+@dataclass
+class BenchResult:
+    suite: Suite
+    out: Path
+    records: list[dict[str, Any]] = field(default_factory=list)
+    failures: list[dict[str, str]] = field(default_factory=list)
+    wall_s: float = 0.0
+
+
+def run_suite(
+    suite: Suite,
+    out: str | Path,
+    workers: int = 1,
+    ray_address: str | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
+) -> BenchResult:
+    """Run every cell of ``suite`` into ``out`` and aggregate ``results.json``."""
+    out = Path(out).absolute()
+    out.mkdir(parents=True, exist_ok=True)
+    cells = expand(suite)
+    version = code_version()
+    res = BenchResult(suite, out)
+    t0 = time.perf_counter()
+    done = 0
+
+    def finished(cell: Cell, rec: dict[str, Any] | None, err: str | None) -> None:
+        nonlocal done
+        done += 1
+        if rec is not None:
+            res.records.append(rec)
+        else:
+            res.failures.append({"cell": cell.cell_id, "error": err or "failed"})
+        if progress is not None:
+            progress(done, len(cells), cell.cell_id)
+
+    clean_partials(out)
+    # Phase 1: each distinct dataset once (cells that share one never race to write it).
+    todo = [c for c in cells if not (out / "cells" / c.cell_id / "scores.json").is_file()]
+    firsts: dict[tuple[str, int, str, float | None], Cell] = {}
+    for c in todo:
+        firsts.setdefault((c.scenario, c.seed, c.variant.name, c.duration), c)
+    _map(_prepare_task, list(firsts.values()), str(out), version, workers, ray_address)
+    # Phase 2: run and score every cell.
+    if ray_address is not None:
+        for cell, rec, err in _run_ray(cells, str(out), version, ray_address):
+            finished(cell, rec, err)
+    elif workers <= 1:
+        for cell in cells:
+            try:
+                finished(cell, run_cell(cell, str(out), version), None)
+            except VigilError as exc:
+                finished(cell, None, exc.message)
+    else:
+        import multiprocessing as mp
+
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as ex:
+            futs = {ex.submit(run_cell, c, str(out), version): c for c in cells}
+            for fut in as_completed(futs):
+                try:
+                    finished(futs[fut], fut.result(), None)
+                except VigilError as exc:
+                    finished(futs[fut], None, exc.message)
+    res.records.sort(key=lambda r: r["cell"])
+    res.wall_s = time.perf_counter() - t0
+    doc = {
+        "suite": suite.model_dump(mode="json"),
+        "code_version": version,
+        "cells": res.records,
+        "failures": res.failures,
+        "wall_s": res.wall_s,
+        "workers": workers if ray_address is None else f"ray:{ray_address}",
+    }
+    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    return res
+
+
+def _prepare_task(cell: Cell, out: str, version: str) -> tuple[dict[str, Any] | None, str | None]:
+    try:
+        prepare_dataset(cell, out, version)
+        return {}, None
+    except VigilError as exc:
+        return None, exc.message
+
+
+def _map(
+    fn: Callable[..., Any],
+    cells: list[Cell],
+    out: str,
+    version: str,
+    workers: int,
+    ray_address: str | None,
+) -> None:
+    """Run ``fn(cell, out, version)`` over cells (errors surface later, in phase 2)."""
+    if not cells:
+        return
+    if ray_address is not None:
+        for _ in _run_ray(cells, out, version, ray_address, fn=fn):
+            pass
+    elif workers <= 1 or len(cells) == 1:
+        for c in cells:
+            fn(c, out, version)
+    else:
+        import multiprocessing as mp
+
+        with ProcessPoolExecutor(
+            min(workers, len(cells)), mp_context=mp.get_context("spawn")
+        ) as ex:
+            list(ex.map(fn, cells, [out] * len(cells), [version] * len(cells)))
+
+
+def _run_ray(
+    cells: Iterable[Cell],
+    out: str,
+    version: str,
+    address: str,
+    fn: Callable[..., Any] | None = None,
+) -> Iterable[tuple[Cell, dict[str, Any] | None, str | None]]:
+    try:
+        import ray
+    except ImportError:
+        raise VigilError("--ray needs the 'ray' package: pip install 'vigil[ray]'") from None
+    started = False
+    if not ray.is_initialized():
+        ray.init(
+            address=None if address == "local" else address,
+            include_dashboard=False,
+            log_to_driver=False,
+            runtime_env={"env_vars": {"PYOPENGL_PLATFORM": "egl"}},
+        )
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1)(fn or _ray_cell)
+        refs = {remote.remote(c, out, version): c for c in cells}
+        pending = list(refs)
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            cell = refs[ready[0]]
+            rec, err = ray.get(ready[0])
+            yield cell, rec, err
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _ray_cell(cell: Cell, out: str, version: str) -> tuple[dict[str, Any] | None, str | None]:
+    try:
+        return run_cell(cell, out, version), None
+    except VigilError as exc:
+        return None, exc.message
+
+
+def clean_partials(out: Path) -> None:
+    """Remove half-written cell files left by a killed bench (datasets clean themselves)."""
+    for p in (out / "cells").glob("*/scores.json.partial"):
+        p.unlink(missing_ok=True)
+    for p in (out / "cells").glob("*/run"):
+        if not (p.parent / "scores.json").is_file():
+            shutil.rmtree(p, ignore_errors=True)

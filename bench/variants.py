@@ -1,0 +1,161 @@
+"""Difficulty knobs: transformations of a scenario spec for benchmark sweeps.
+
+Each knob maps a validated :class:`~scenarios.spec.ScenarioSpec` and a value to a
+new spec (validated again, so a knob can never produce an invalid scene).
+Knobs that add things (crowd, clutter) draw from a generator seeded by the
+scenario name, the knob and its value, so a variant is the same on every
+machine and for every seed of the scenario.
+
+==================  =====================================================  ==========
+knob                meaning                                                unit
+==================  =====================================================  ==========
+``crowd``           extra background walkers crossing the scene            people
+``lighting``        scale of key-light intensity and ambient light         factor
+``noise_sigma``     camera sensor noise                                    grey levels
+``camera_height``   height of every camera (look-at point unchanged)       m
+``clutter``         extra occluding pillars away from scripted paths       pillars
+``laser_noise``     laser range noise                                      m
+``n_lasers``        keep only the first N lasers                           lasers
+==================  =====================================================  ==========
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from scenarios.spec import ScenarioSpec, spec_from_dict
+from sim.errors import VigilError
+
+KnobFn = Callable[[dict[str, Any], Any, np.random.Generator], None]
+
+
+def _rng(spec: ScenarioSpec, knob: str, value: Any) -> np.random.Generator:
+    h = hashlib.sha256(f"{spec.name}/{knob}/{value}".encode()).digest()
+    return np.random.default_rng(int.from_bytes(h[:8], "little"))
+
+
+def _floor(d: dict[str, Any]) -> dict[str, float]:
+    return d["environment"]["floor"]
+
+
+def _crowd(d: dict[str, Any], n: int, rng: np.random.Generator) -> None:
+    f = _floor(d)
+    used = {a["id"] for a in d.get("actors", [])} | {lg["id"] for lg in d.get("luggage", [])}
+    next_id = 200
+    for _ in range(int(n)):
+        while next_id in used:
+            next_id += 1
+        used.add(next_id)
+        # cross from one side wall to the other along the far half of the floor
+        y0 = float(rng.uniform(f["y_min"] + 0.6 * (f["y_max"] - f["y_min"]), f["y_max"] - 0.6))
+        y1 = float(np.clip(y0 + rng.normal(0, 0.8), f["y_min"] + 0.6, f["y_max"] - 0.6))
+        left = bool(rng.integers(2))
+        xa, xb = (
+            (f["x_min"] + 0.5, f["x_max"] - 0.5) if left else (f["x_max"] - 0.5, f["x_min"] + 0.5)
+        )
+        start = float(rng.uniform(0, max(1.0, d["duration"] - 20)))
+        d.setdefault("actors", []).append(
+            {
+                "id": next_id,
+                "role": "background",
+                "timeline": [
+                    {"enter": {"point": [xa, y0], "at": round(start, 2)}},
+                    {"leave": {"via": [[xb, y1]], "speed": round(float(rng.uniform(1.0, 1.5)), 2)}},
+                ],
+            }
+        )
+
+
+def _lighting(d: dict[str, Any], scale: float, _rng: np.random.Generator) -> None:
+    light = d.setdefault("lighting", {})
+    light["intensity"] = float(light.get("intensity", 3.2)) * float(scale)
+    light["ambient"] = min(1.0, float(light.get("ambient", 0.38)) * float(scale))
+
+
+def _noise(d: dict[str, Any], sigma: float, _rng: np.random.Generator) -> None:
+    for cam in d.get("sensors", {}).get("cameras", []):
+        cam["noise_sigma"] = float(sigma)
+
+
+def _camera_height(d: dict[str, Any], z: float, _rng: np.random.Generator) -> None:
+    for cam in d.get("sensors", {}).get("cameras", []):
+        cam["position"] = [cam["position"][0], cam["position"][1], float(z)]
+
+
+def _clutter(d: dict[str, Any], n: int, rng: np.random.Generator) -> None:
+    """Pillars at least 1.2 m from every scripted path and 2 m from every camera."""
+    from scenarios.behaviours import compile_scenario
+
+    f = _floor(d)
+    spec = spec_from_dict(d)
+    compiled = compile_scenario(spec, np.random.default_rng(spec.canonical_seed), jitter=False)
+    t = np.arange(0.0, spec.duration, 0.25)
+    paths = [tr.position(t)[tr.present(t)] for tr in compiled.tracks.values()]
+    pts = np.concatenate(paths) if paths else np.zeros((0, 2))
+    cams = [(c["position"][0], c["position"][1]) for c in d.get("sensors", {}).get("cameras", [])]
+    props = d["environment"].setdefault("props", [])
+    placed = 0
+    for _ in range(2000):
+        if placed >= int(n):
+            break
+        p = (
+            float(rng.uniform(f["x_min"] + 1, f["x_max"] - 1)),
+            float(rng.uniform(f["y_min"] + 1, f["y_max"] - 1)),
+        )
+        if len(pts) and np.min(np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])) < 1.2:
+            continue
+        if any(math.dist(p, c) < 2.0 for c in cams):
+            continue
+        props.append(
+            {"kind": "pillar", "center": list(p), "size": [0.6, 0.6, 3.5], "color": [190, 186, 178]}
+        )
+        placed += 1
+
+
+def _laser_noise(d: dict[str, Any], sigma: float, _rng: np.random.Generator) -> None:
+    for las in d.get("sensors", {}).get("lasers", []):
+        las["noise_sigma_m"] = float(sigma)
+
+
+def _n_lasers(d: dict[str, Any], n: int, _rng: np.random.Generator) -> None:
+    lasers = d.get("sensors", {}).get("lasers", [])
+    if int(n) < 1 or int(n) > len(lasers):
+        raise VigilError(f"n_lasers must be between 1 and {len(lasers)} (got {n})")
+    d["sensors"]["lasers"] = lasers[: int(n)]
+
+
+KNOBS: dict[str, KnobFn] = {
+    "crowd": _crowd,
+    "lighting": _lighting,
+    "noise_sigma": _noise,
+    "camera_height": _camera_height,
+    "clutter": _clutter,
+    "laser_noise": _laser_noise,
+    "n_lasers": _n_lasers,
+}
+
+
+def apply_knobs(spec: ScenarioSpec, knobs: dict[str, Any]) -> ScenarioSpec:
+    """Return ``spec`` with every knob applied, validated again.
+
+    Raises:
+        VigilError: an unknown knob, or a knob value that makes the spec invalid.
+    """
+    d = spec.model_dump(mode="json")
+    for name in knobs:
+        if name not in KNOBS:
+            raise VigilError(
+                f"unknown knob {name!r} (known: {', '.join(KNOBS)})", field=f"knobs.{name}"
+            )
+    for name, fn in KNOBS.items():  # fixed order: walkers exist before clutter avoids them
+        if name in knobs:
+            fn(d, knobs[name], _rng(spec, name, knobs[name]))
+    try:
+        return spec_from_dict(d, file=f"<{spec.name} with {knobs}>")
+    except VigilError as exc:
+        raise VigilError(f"knobs {knobs} make the scenario invalid: {exc.message}") from None

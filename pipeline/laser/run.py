@@ -1,0 +1,378 @@
+"""Laser pipeline on a dataset directory: ``run_laser(DATASET, RUNDIR, config)``.
+
+Reads only the dataset's laser files (``manifest.json``, ``<laser>/meta.json``, the
+``t`` and ``ranges`` arrays of the scan chunks) — never the per-beam truth in the same
+chunks; ``truth/`` only for the optional oracle upper bound below — and writes:
+
+* ``RUNDIR/tracks_ground.parquet`` — one row per live track per step: ``frame`` (step
+  index of the merged scan timeline), ``t`` (s), ``id``, ``type`` (``"human"``),
+  ``x``, ``y`` (world m), ``observed`` (False = carried by the kinematic model);
+* ``RUNDIR/registration.json`` — laser poses estimated from the static background vs
+  the stored poses (:mod:`.registration`);
+* ``RUNDIR/activity.json`` — activity modelling (:func:`pipeline.activity.run.run_activity`)
+  of the tracks (key ``tracks``) and, as the upper bound, of the truth trajectories
+  (key ``truth``; the only place truth is read, clearly an oracle);
+* ``RUNDIR/timing.json`` — seconds per stage; ``RUNDIR/run.json`` — what ran on what.
+
+Steps: (1) per-laser background (:class:`.background.BackgroundModel`) from scans spread
+evenly over the whole session (offline, as the paper's analysis); (2) pose estimation
+from the background points; (3) per step, foreground readings of every laser mapped to
+the world with the chosen poses (``stored`` or ``estimated``), blobs at 10 cm, and
+:class:`.tracker.LaserTracker`; (4) track clean-up: the unobserved tail of each track
+(coasting after the person left the view) is cut, and tracks observed in fewer than
+``min_track_observed`` steps are dropped as spurious.
+
+Scans of several lasers at the same time (within 1 µs) form one step; lasers at
+different rates simply contribute to the steps at which they scan.
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+from numpy.typing import NDArray
+
+from sim.errors import VigilError
+
+from .background import BackgroundModel, training_indices
+from .blobs import BLOB_GAP_M, make_blobs
+from .registration import registration_report
+from .scans import LaserInfo, Pose2D, iter_chunks, laser_infos, transform_points
+from .tracker import LaserTracker, TrackerConfig
+
+__all__ = ["LaserPipelineConfig", "read_tracks", "run_laser", "track_laser_dataset"]
+
+
+@dataclass(frozen=True)
+class LaserPipelineConfig:
+    """Laser pipeline parameters (metres, seconds).
+
+    Attributes:
+        poses: laser poses used to merge the lasers: ``"stored"`` (dataset metadata) or
+            ``"estimated"`` (scan matching of the backgrounds, laser 0 anchored).
+        background_scans: training scans per laser, spread evenly over the session.
+        background_chunks: the training scans come from at most this many scan chunks
+            (spread evenly), to keep the extra decompression small.
+        background_percentile: per-beam percentile taken as the background range.
+        foreground_margin_m: a reading is foreground if this much shorter.
+        blob_gap_m: blob grouping gap (paper: 0.10 m).
+        body_radius_m: push-back of surface points to the body centre.
+        min_blob_points: smaller blobs are noise.
+        tracker: particle-filter tracker parameters.
+        min_track_observed: tracks observed in fewer steps are dropped.
+        registration_starts: yaw starts of the global scan matching.
+        activity: run the activity modelling (``pipeline.activity.run``).
+        activity_truth_upper_bound: also run it on the truth trajectories (an oracle,
+            stored separately under ``activity.json["truth"]``).
+        activity_config: overrides for :class:`pipeline.activity.run.ActivityConfig`.
+    """
+
+    poses: Literal["stored", "estimated"] = "stored"
+    background_scans: int = 2000
+    background_chunks: int = 24
+    background_percentile: float = 90.0
+    foreground_margin_m: float = 0.15
+    blob_gap_m: float = BLOB_GAP_M
+    body_radius_m: float = 0.12
+    min_blob_points: int = 2
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    min_track_observed: int = 15
+    registration_starts: int = 12
+    activity: bool = True
+    activity_truth_upper_bound: bool = True
+    activity_config: dict[str, Any] = field(default_factory=dict)
+
+
+def _fit_backgrounds(infos: list[LaserInfo], cfg: LaserPipelineConfig) -> list[BackgroundModel]:
+    """Per-laser background from ``background_scans`` scans: evenly spaced scans of at
+    most ``background_chunks`` chunks spread evenly over the session (so a long session
+    is not decompressed twice)."""
+    out = []
+    for info in infos:
+        n_chunks = len(info.chunks)
+        use = set(training_indices(n_chunks, cfg.background_chunks).tolist())
+        sub = LaserInfo(
+            info.name,
+            info.root,
+            info.bearings,
+            info.range_min,
+            info.range_max,
+            info.pose,
+            info.rate_hz,
+            tuple(c for k, c in enumerate(info.chunks) if k in use),
+            info.n_scans,
+        )
+        rows = [r for _, r in iter_chunks(sub)]
+        if not rows:
+            raise VigilError(f"laser {info.name} has no scans", file=info.root / "meta.json")
+        scans = np.concatenate(rows)
+        scans = scans[training_indices(scans.shape[0], cfg.background_scans)]
+        out.append(
+            BackgroundModel.fit(
+                scans,
+                percentile=cfg.background_percentile,
+                margin_m=cfg.foreground_margin_m,
+                range_min=info.range_min,
+            )
+        )
+    return out
+
+
+def _foreground_stream(
+    info: LaserInfo, bg: BackgroundModel, pose: Pose2D, k: int
+) -> Iterator[tuple[float, int, NDArray[np.float64]]]:
+    """``(t, laser index, world points (n, 2))`` per scan of one laser."""
+    cos_b, sin_b = np.cos(info.bearings), np.sin(info.bearings)
+    for t, r in iter_chunks(info):
+        fg = bg.foreground(r)
+        si, bi = np.nonzero(fg)
+        rr = r[si, bi].astype(np.float64)
+        local = np.stack([rr * cos_b[bi], rr * sin_b[bi]], axis=1)
+        world = transform_points(local, pose)
+        cuts = np.searchsorted(si, np.arange(r.shape[0] + 1))
+        for s in range(r.shape[0]):
+            yield float(t[s]), k, world[cuts[s] : cuts[s + 1]]
+
+
+def track_laser_dataset(
+    infos: list[LaserInfo],
+    backgrounds: list[BackgroundModel],
+    poses: list[Pose2D],
+    cfg: LaserPipelineConfig,
+) -> dict[str, NDArray]:
+    """Run blobs + tracker over the merged scan timeline.
+
+    Returns:
+        Columns ``frame, t, id, x, y, observed`` (one row per live track per step),
+        after the clean-up described in the module docstring; plus ``n_steps``
+        (0-d) and ``t_steps`` (step times).
+    """
+    streams = [
+        _foreground_stream(info, bg, pose, k)
+        for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
+    ]
+    origins = [np.array([p.x, p.y]) for p in poses]
+    tracker = LaserTracker(cfg.tracker)
+    cols: dict[str, list] = {"frame": [], "t": [], "id": [], "x": [], "y": [], "observed": []}
+    t_steps: list[float] = []
+    empty_o = np.zeros((0, 2))
+    cur_t: float | None = None
+    pts: list[NDArray[np.float64]] = []
+    org: list[NDArray[np.float64]] = []
+
+    def flush() -> None:
+        assert cur_t is not None
+        frame = len(t_steps)
+        t_steps.append(cur_t)
+        n = sum(p.shape[0] for p in pts)
+        if n:
+            p = np.concatenate(pts)
+            o = np.concatenate(org)
+            blobs = make_blobs(
+                p,
+                o,
+                gap_m=cfg.blob_gap_m,
+                body_radius_m=cfg.body_radius_m,
+                min_points=cfg.min_blob_points,
+            )
+        else:
+            blobs = []
+        if not blobs and not tracker.tracks and not tracker.candidates:
+            tracker.t = cur_t
+            return
+        for tr in tracker.update(cur_t, blobs):
+            cols["frame"].append(frame)
+            cols["t"].append(cur_t)
+            cols["id"].append(tr.id)
+            cols["x"].append(tr.x)
+            cols["y"].append(tr.y)
+            cols["observed"].append(tr.observed)
+
+    for t, k, w in heapq.merge(*streams, key=lambda item: (item[0], item[1])):
+        if cur_t is not None and abs(t - cur_t) > 1e-6:
+            flush()
+            pts, org = [], []
+        cur_t = t
+        if w.shape[0]:
+            pts.append(w)
+            org.append(np.broadcast_to(origins[k], w.shape) if w.shape[0] else empty_o)
+    if cur_t is not None:
+        flush()
+
+    out = {
+        "frame": np.asarray(cols["frame"], dtype=np.int64),
+        "t": np.asarray(cols["t"], dtype=np.float64),
+        "id": np.asarray(cols["id"], dtype=np.int64),
+        "x": np.asarray(cols["x"], dtype=np.float64),
+        "y": np.asarray(cols["y"], dtype=np.float64),
+        "observed": np.asarray(cols["observed"], dtype=bool),
+    }
+    out = _clean_tracks(out, cfg.min_track_observed)
+    out["t_steps"] = np.asarray(t_steps)
+    return out
+
+
+def _clean_tracks(cols: dict[str, NDArray], min_observed: int) -> dict[str, NDArray]:
+    """Cut each track's unobserved tail; drop tracks with too few observed steps."""
+    ids, obs, frame = cols["id"], cols["observed"], cols["frame"]
+    keep = np.zeros(ids.size, dtype=bool)
+    if ids.size == 0:
+        return cols
+    order = np.lexsort((frame, ids))
+    sid = ids[order]
+    cuts = np.flatnonzero(np.diff(sid)) + 1
+    for seg in np.split(order, cuts):
+        o = obs[seg]
+        if o.sum() < min_observed:
+            continue
+        last = int(np.flatnonzero(o)[-1])
+        keep[seg[: last + 1]] = True
+    sel = np.flatnonzero(keep)
+    sel = sel[np.lexsort((ids[sel], frame[sel]))]
+    return {k: v[sel] for k, v in cols.items()}
+
+
+def read_tracks(path: str | Path) -> dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """Tracks of a ``tracks_ground.parquet``: ``{id: (t (N,), xy (N, 2))}`` in time order."""
+    table = pq.read_table(path)
+    t = table.column("t").to_numpy()
+    ids = table.column("id").to_numpy()
+    xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
+    out = {}
+    for i in np.unique(ids):
+        m = ids == i
+        o = np.argsort(t[m], kind="stable")
+        out[int(i)] = (t[m][o], xy[m][o])
+    return out
+
+
+def _config_from(config: Any) -> LaserPipelineConfig:
+    if config is None:
+        return LaserPipelineConfig()
+    if isinstance(config, LaserPipelineConfig):
+        return config
+    if isinstance(config, dict):
+        from pipeline.config import override
+
+        return override(LaserPipelineConfig(), config, "laser")
+    raise VigilError(f"not a laser pipeline config: {type(config).__name__}")
+
+
+def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) -> dict[str, Any]:
+    """Run the laser pipeline (see module docstring); returns the ``run.json`` document.
+
+    Args:
+        dataset_dir: vigil laser dataset directory.
+        run_dir: output directory (created; see :func:`pipeline.run.prepare_run_dir`).
+        config: a :class:`LaserPipelineConfig`, a dict of overrides, or None.
+    """
+    from pipeline.config import config_to_dict
+
+    cfg = _config_from(config)
+    ds = Path(dataset_dir).absolute()
+    out = Path(run_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    timing: dict[str, float] = {}
+    t_all = time.perf_counter()
+
+    t0 = time.perf_counter()
+    infos = laser_infos(ds)
+    backgrounds = _fit_backgrounds(infos, cfg)
+    timing["background_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    stored = [info.pose for info in infos]
+    bg_points = [
+        bg.background_points(info.bearings) for bg, info in zip(backgrounds, infos, strict=True)
+    ]
+    estimated, reg = registration_report(
+        bg_points,
+        stored,
+        [i.name for i in infos],
+        n_starts=cfg.registration_starts,
+        scans=[(i.bearings, bg.ranges) for i, bg in zip(infos, backgrounds, strict=True)],
+    )
+    reg["used_for_tracking"] = cfg.poses
+    (out / "registration.json").write_text(json.dumps(reg, indent=2))
+    timing["registration_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    poses = stored if cfg.poses == "stored" else estimated
+    cols = track_laser_dataset(infos, backgrounds, poses, cfg)
+    t_steps = cols.pop("t_steps")
+    timing["tracking_s"] = time.perf_counter() - t0
+
+    table = pa.table(
+        {
+            "frame": pa.array(cols["frame"], pa.int64()),
+            "t": pa.array(cols["t"], pa.float64()),
+            "id": pa.array(cols["id"], pa.int64()),
+            "type": pa.array(["human"] * cols["id"].size, pa.string()),
+            "x": pa.array(cols["x"], pa.float64()),
+            "y": pa.array(cols["y"], pa.float64()),
+            "observed": pa.array(cols["observed"], pa.bool_()),
+        }
+    )
+    pq.write_table(table, out / "tracks_ground.parquet")
+
+    activity_doc: dict[str, Any] | None = None
+    if cfg.activity:
+        from pipeline.activity.run import activity_config, environment_kind, run_activity
+
+        t0 = time.perf_counter()
+        acfg = activity_config(cfg.activity_config)
+        env = environment_kind(ds, acfg)
+        tracks = read_tracks(out / "tracks_ground.parquet")
+        span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
+        activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
+        activity_doc["tracks"]["source"] = "tracks_ground.parquet"
+        if cfg.activity_truth_upper_bound:
+            from pipeline.activity.run import truth_tracks
+
+            truth = run_activity(truth_tracks(ds), acfg, environment=env, session=span)
+            truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
+            activity_doc["truth"] = truth
+        (out / "activity.json").write_text(json.dumps(activity_doc, indent=2))
+        timing["activity_s"] = time.perf_counter() - t0
+
+    timing["total_s"] = time.perf_counter() - t_all
+    n_steps = int(t_steps.size)
+    timing_doc = {
+        "frames": n_steps,
+        "total_s": timing["total_s"],
+        "frames_per_s": n_steps / timing["total_s"] if timing["total_s"] > 0 else None,
+        "stages_s": timing,
+        "stages_ms_per_frame": {
+            k: 1e3 * v / n_steps for k, v in timing.items() if n_steps and k != "total_s"
+        },
+    }
+    (out / "timing.json").write_text(json.dumps(timing_doc, indent=2))
+    manifest = json.loads((ds / "manifest.json").read_text())
+    doc = {
+        "pipeline": "laser",
+        "dataset": str(ds),
+        "scenario": manifest.get("scenario"),
+        "seed": manifest.get("seed"),
+        "lasers": [
+            {"name": i.name, "beams": i.n_beams, "scans": i.n_scans, "rate_hz": i.rate_hz}
+            for i in infos
+        ],
+        "steps": n_steps,
+        "t_span": [float(t_steps[0]), float(t_steps[-1])] if n_steps else None,
+        "n_tracks": int(np.unique(cols["id"]).size),
+        "poses": cfg.poses,
+        "config": config_to_dict(cfg),
+        "outputs": ["tracks_ground.parquet", "registration.json", "timing.json"]
+        + (["activity.json"] if activity_doc is not None else []),
+    }
+    (out / "run.json").write_text(json.dumps(doc, indent=2))
+    return doc

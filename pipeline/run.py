@@ -1,0 +1,91 @@
+"""Run the pipeline(s) that fit a dataset's sensors: ``vigil run DATASET --out RUNDIR``.
+
+* cameras → :func:`pipeline.video.run.run_video` (tracking + left-luggage events);
+* lasers (and no camera) → ``pipeline.laser.run.run_laser`` when that module exists,
+  else :class:`~sim.errors.VigilError` "no pipeline for laser datasets yet".
+
+A run directory is recognised by its ``run.json``. :func:`prepare_run_dir` refuses
+to write into an existing non-empty directory unless ``force`` is given, and even
+then only replaces a directory that is empty or is a previous run.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import Any
+
+from sim.errors import VigilError
+
+__all__ = ["prepare_run_dir", "run_dataset", "sensor_types"]
+
+
+def sensor_types(manifest: dict[str, Any]) -> set[str]:
+    """The sensor types (``camera``, ``laser``, …) a manifest lists."""
+    return {str(s.get("type", "camera")) for s in manifest.get("sensors", [])}
+
+
+def prepare_run_dir(run_dir: str | Path, force: bool = False) -> Path:
+    """Create ``run_dir`` (or empty a previous run there when ``force``)."""
+    out = Path(run_dir)
+    if out.exists():
+        if not out.is_dir():
+            raise VigilError("exists and is not a directory", file=out)
+        if any(out.iterdir()):
+            if not force:
+                raise VigilError("run directory exists and is not empty (use --force)", file=out)
+            if not (out / "run.json").is_file():
+                raise VigilError(
+                    "refusing to replace a directory that is not a vigil run (no run.json)",
+                    file=out,
+                )
+            shutil.rmtree(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def run_dataset(
+    dataset_dir: str | Path,
+    run_dir: str | Path,
+    force: bool = False,
+    config: Any = None,
+) -> dict[str, Any]:
+    """Dispatch on the dataset's sensors and run; returns the ``run.json`` document.
+
+    Args:
+        dataset_dir: vigil dataset directory.
+        run_dir: output run directory.
+        force: replace a previous run in ``run_dir``.
+        config: pipeline config — for camera datasets a
+            :class:`~pipeline.video.run.VideoPipelineConfig` or a dict of overrides of
+            its defaults; for laser datasets whatever ``run_laser`` accepts; None =
+            defaults.
+    """
+    from sim.dataset import read_manifest
+
+    manifest = read_manifest(dataset_dir)
+    types = sensor_types(manifest)
+    if "camera" in types:
+        from pipeline.video.run import VideoPipelineConfig, run_video
+
+        if isinstance(config, dict):
+            from pipeline.config import override
+
+            config = override(VideoPipelineConfig(), config)
+        out = prepare_run_dir(run_dir, force)
+        return run_video(dataset_dir, out, config)
+    if "laser" in types:
+        import importlib.util
+
+        if importlib.util.find_spec("pipeline.laser.run") is None:
+            raise VigilError(
+                "no pipeline for laser datasets yet", file=Path(dataset_dir) / "manifest.json"
+            )
+        from pipeline.laser import run as laser_run  # type: ignore[attr-defined]
+
+        out = prepare_run_dir(run_dir, force)
+        return laser_run.run_laser(dataset_dir, out, config)  # type: ignore[no-any-return]
+    raise VigilError(
+        f"no pipeline for sensors {sorted(types) or 'none'}",
+        file=Path(dataset_dir) / "manifest.json",
+    )

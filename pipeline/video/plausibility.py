@@ -1,0 +1,378 @@
+"""Geometric plausibility of combined human boxes, using the camera model.
+
+The blob tracker reports every foreground component it can follow; some human
+tracks are pieces of a person (a head, legs split off by clothes that resemble
+the floor) or ghost boxes whose Kalman size ran away. With a calibrated camera a
+person standing at the ground point under a box's bottom-centre has a known
+image height ``H_exp`` (project the foot point and a point ``person_height_m``
+above it), so per frame and per human box:
+
+* **size**: the box is dropped if its height is below ``min_height_ratio ·
+  H_exp`` (a fragment, or a person mostly hidden — then the bottom-centre is not
+  the feet either, and the ground point would be wrong) or above
+  ``max_height_ratio · H_exp`` (a ghost);
+* **growth**: a box whose area exceeds ``max_area_growth`` × the median box area of
+  its track is dropped (a Kalman prediction coasting with a runaway size rate);
+* **containment**: a human box that lies for at least ``contain_fraction`` of
+  its area inside a larger human box of another track in the same frame is a
+  fragment of that person and is dropped; of two human boxes overlapping by IoU ≥
+  ``duplicate_iou`` (the same person followed twice) the one from the human tracker
+  survives (the paper: shape-based tracks are more reliable), else the larger.
+
+Luggage boxes are never touched. Tracks left with fewer than ``min_frames``
+frames are removed. Boxes are (x, y, w, h) px; heights in metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.video.boxes import as_boxes, intersection_matrix
+from pipeline.video.combine import CombinedObject, CombinedTracks
+from pipeline.video.ground_plane import GroundPlaneMapper
+from pipeline.video.trajectory import Trajectory
+
+__all__ = [
+    "LuggageConfig",
+    "PlausibilityConfig",
+    "StitchConfig",
+    "classify_luggage",
+    "expected_person_heights",
+    "filter_implausible",
+    "stitch_tracks",
+]
+
+
+@dataclass(frozen=True)
+class PlausibilityConfig:
+    """Thresholds of :func:`filter_implausible` (``enabled=False`` keeps everything)."""
+
+    enabled: bool = True
+    person_height_m: float = 1.75
+    min_height_ratio: float = 0.45
+    max_height_ratio: float = 1.5
+    max_area_growth: float = 2.5
+    contain_fraction: float = 0.6
+    duplicate_iou: float = 0.4
+    min_frames: int = 10
+
+
+@dataclass(frozen=True)
+class LuggageConfig:
+    """Luggage from blob trajectories: static, bag-sized stretches (:func:`classify_luggage`).
+
+    Attributes:
+        enabled: False keeps the blob tracker's own ``kind`` and identities.
+        window: half-width (frames) of the sliding window of the static test.
+        max_mobility: a frame is static when every box centre within ``± window``
+            frames lies within this × the box size ``sqrt(w·h)`` of its own centre;
+            a whole stretch must also stay within it of the stretch's median centre.
+        max_height_ratio: bag-sized = box height at most this × the height ``H_exp``
+            of a person standing at the same ground point (bags are ≤ 0.62 m tall;
+            people, even sitting, are not that small).
+        min_frames: shortest static, bag-sized stretch that is luggage.
+        backtrack_contain: a luggage stretch is extended back in time over the frames
+            in which some blob box contains at least this fraction of the bag's median
+            box (the bag was already there, merged into its carrier's blob); 0 = off.
+    """
+
+    enabled: bool = True
+    window: int = 12
+    max_mobility: float = 0.3
+    max_height_ratio: float = 0.6
+    min_frames: int = 25
+    backtrack_contain: float = 0.9
+    backtrack_skip: int = 25
+
+
+def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
+    """Index ranges [a, b) of static, bag-sized stretches of one trajectory's boxes (T, 4)."""
+    n = len(boxes)
+    if n < cfg.min_frames:
+        return []
+    c = boxes[:, :2] + boxes[:, 2:] / 2.0
+    size = np.sqrt(np.maximum(boxes[:, 2] * boxes[:, 3], 1.0))
+    w = cfg.window
+    pad = np.concatenate([np.repeat(c[:1], w, 0), c, np.repeat(c[-1:], w, 0)])
+    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * w + 1, axis=0)  # (T, 2, 2w+1)
+    spread = np.linalg.norm(win - c[:, :, None], axis=1).max(axis=1)
+    small = np.isfinite(h_exp) & (boxes[:, 3] <= cfg.max_height_ratio * h_exp)
+    ok = (spread <= cfg.max_mobility * size) & small
+    runs = []
+    k = 0
+    while k < n:
+        if not ok[k]:
+            k += 1
+            continue
+        j = k
+        while j < n and ok[j]:
+            j += 1
+        if j - k >= cfg.min_frames:
+            med = np.median(c[k:j], axis=0)
+            if np.all(np.linalg.norm(c[k:j] - med, axis=1) <= cfg.max_mobility * size[k:j]):
+                runs.append((k, j))
+        k = j
+    return runs
+
+
+def classify_luggage(
+    trajectories: dict[int, Trajectory],
+    mapper: GroundPlaneMapper,
+    config: LuggageConfig,
+    person_height_m: float = 1.75,
+) -> dict[int, Trajectory]:
+    """Blob trajectories with luggage split out ("a luggage seldom moves after the start of
+    its track", paper §2.1).
+
+    Every static, bag-sized stretch (:class:`LuggageConfig`) of a blob trajectory becomes
+    a trajectory of its own with ``kind == "luggage"``; the rest of the trajectory keeps
+    its id with ``kind == "mobile"``. This covers both ways a left bag shows up in the
+    blob tracker: as a new track that starts when the bag's blob splits off its carrier
+    (its first frames may still include the carrier's feet), and as the *old* track of
+    the carrier + bag blob that stays on the bag when the carrier walks away (the
+    carrier then gets a new track). New ids start above the largest input id.
+
+    Until the carrier walks away the bag is part of the carrier's blob, so a luggage
+    stretch is then extended back over the frames in which some blob box still
+    contains the bag's median box (``backtrack_contain``), with that median box: the
+    luggage track starts when the bag was put down, next to its owner.
+    """
+    if not config.enabled:
+        return dict(trajectories)
+    by_frame: dict[int, list[tuple[float, ...]]] = {}
+    for traj in trajectories.values():
+        for f, bx in traj.boxes.items():
+            by_frame.setdefault(int(f), []).append(bx)
+    out: dict[int, Trajectory] = {}
+    next_id = max(trajectories, default=0) + 1
+    for tid in sorted(trajectories):
+        traj = trajectories[tid]
+        frames, boxes = traj.as_arrays()
+        h_exp = expected_person_heights(mapper, boxes, person_height_m)
+        runs = _static_runs(boxes, h_exp, config)
+        rest = np.ones(len(frames), dtype=bool)
+        for a, b in runs:
+            rest[a:b] = False
+            seg = {int(f): tuple(bx) for f, bx in zip(frames[a:b], boxes[a:b], strict=True)}
+            _backtrack(seg, by_frame, config.backtrack_contain, config.backtrack_skip)
+            lid = tid if (a, b) == (0, len(frames)) else next_id
+            out[lid] = Trajectory(lid, seg, "luggage")  # type: ignore[arg-type]
+            if lid == next_id:
+                next_id += 1
+        if rest.any():
+            out[tid] = Trajectory(
+                tid,
+                {int(f): tuple(bx) for f, bx in zip(frames[rest], boxes[rest], strict=True)},
+                "mobile",
+            )
+    return out
+
+
+def _backtrack(
+    seg: dict[int, tuple[float, ...]],
+    by_frame: dict[int, list[tuple[float, ...]]],
+    frac: float,
+    max_skip: int,
+) -> None:
+    """Extend a luggage stretch ``seg`` (frame → box) back in time, in place: back to the
+    earliest frame of a chain of containing frames with gaps of at most ``max_skip``."""
+    if frac <= 0:
+        return
+    med = np.median(np.array(list(seg.values())), axis=0)
+    area = max(float(med[2] * med[3]), 1e-9)
+    start = min(seg)
+    earliest = start
+    f = start - 1
+    while f >= 0 and f >= earliest - max_skip - 1:
+        boxes = by_frame.get(f)
+        if boxes and intersection_matrix([med], boxes)[0].max() >= frac * area:
+            earliest = f
+        f -= 1
+    box = tuple(float(v) for v in med)
+    for g in range(earliest, start):
+        seg[g] = box
+
+
+def expected_person_heights(mapper: GroundPlaneMapper, boxes: np.ndarray, height_m: float):
+    """(N,) image height (px) of a ``height_m`` person standing at each box's ground point;
+    NaN where the bottom-centre does not hit the ground."""
+    b = as_boxes(boxes)
+    if len(b) == 0:
+        return np.zeros(0)
+    foot = mapper.boxes_to_ground(b)  # (N, 2) m
+    ok = np.all(np.isfinite(foot), axis=1)
+    out = np.full(len(b), np.nan)
+    if ok.any():
+        feet = np.concatenate([foot[ok], np.zeros((ok.sum(), 1))], axis=1)
+        heads = feet.copy()
+        heads[:, 2] = height_m
+        pf = mapper.world_to_image(feet)
+        ph = mapper.world_to_image(heads)
+        out[ok] = np.abs(pf[:, 1] - ph[:, 1])
+    return out
+
+
+def filter_implausible(
+    combined: CombinedTracks, mapper: GroundPlaneMapper, config: PlausibilityConfig
+) -> tuple[CombinedTracks, dict[str, int]]:
+    """Drop implausible human boxes (see module docstring); returns the filtered tracks
+    and counts ``{"too_small", "too_large", "grown", "contained", "tracks_removed"}``."""
+    stats = {"too_small": 0, "too_large": 0, "grown": 0, "contained": 0, "tracks_removed": 0}
+    if not config.enabled:
+        return combined, stats
+    areas: dict[int, list[float]] = {}
+    for objs in combined.frames.values():
+        for o in objs:
+            areas.setdefault(o.track_id, []).append(o.box[2] * o.box[3])
+    median_area = {tid: float(np.median(a)) for tid, a in areas.items()}
+    kept: dict[int, list[CombinedObject]] = {}
+    for f, objs in combined.frames.items():
+        humans = []
+        for o in objs:
+            if o.kind != "human":
+                continue
+            if o.box[2] * o.box[3] > config.max_area_growth * median_area[o.track_id]:
+                stats["grown"] += 1
+                continue
+            humans.append(o)
+        keep_h = set(range(len(humans)))
+        if humans:
+            boxes = as_boxes([o.box for o in humans])
+            h_exp = expected_person_heights(mapper, boxes, config.person_height_m)
+            for k, (box, he) in enumerate(zip(boxes, h_exp, strict=True)):
+                if not np.isfinite(he):
+                    continue
+                if box[3] < config.min_height_ratio * he:
+                    keep_h.discard(k)
+                    stats["too_small"] += 1
+                elif box[3] > config.max_height_ratio * he:
+                    keep_h.discard(k)
+                    stats["too_large"] += 1
+            idx = sorted(keep_h)
+            if len(idx) > 1:
+                sub = boxes[idx]
+                inter = intersection_matrix(sub, sub)
+                area = sub[:, 2] * sub[:, 3]
+                rank = [  # which of two duplicates survives: human-tracker tracks, then larger
+                    (combined.sources.get(humans[k].track_id, ("blob", 0))[0] == "human", area[i])
+                    for i, k in enumerate(idx)
+                ]
+                for a in range(len(idx)):
+                    for b in range(len(idx)):
+                        if a == b or idx[b] not in keep_h:
+                            continue
+                        iou = inter[a, b] / max(area[a] + area[b] - inter[a, b], 1e-9)
+                        inside = inter[a, b] >= config.contain_fraction * max(area[a], 1e-9)
+                        if (inside and area[b] >= area[a]) or (
+                            iou >= config.duplicate_iou and rank[b] > rank[a]
+                        ):
+                            keep_h.discard(idx[a])
+                            stats["contained"] += 1
+                            break
+        out = [o for o in objs if o.kind != "human"]
+        out += [humans[k] for k in sorted(keep_h)]
+        if out:
+            kept[f] = sorted(out, key=lambda o: o.track_id)
+    counts: dict[int, int] = {}
+    for objs in kept.values():
+        for o in objs:
+            counts[o.track_id] = counts.get(o.track_id, 0) + 1
+    short = {tid for tid, n in counts.items() if n < config.min_frames}
+    before = {o.track_id for objs in combined.frames.values() for o in objs}
+    frames = {}
+    for f, objs in kept.items():
+        objs = [o for o in objs if o.track_id not in short]
+        if objs:
+            frames[f] = objs
+    after = {o.track_id for objs in frames.values() for o in objs}
+    stats["tracks_removed"] = len(before - after)
+    out = CombinedTracks(
+        frames=frames,
+        sources={k: v for k, v in combined.sources.items() if k in after},
+        superseded=dict(combined.superseded),
+    )
+    return out, stats
+
+
+@dataclass(frozen=True)
+class StitchConfig:
+    """Joining track fragments of one object (:func:`stitch_tracks`).
+
+    Attributes:
+        enabled: False keeps every identity.
+        max_gap_frames: a track may continue another that ended at most this many
+            frames before it starts (negative overlap down to ``-max_overlap_frames``).
+        max_overlap_frames: frames both fragments may share (the old one coasting).
+        max_dist_m: ground distance between the end of one and the start of the other.
+    """
+
+    enabled: bool = True
+    max_gap_frames: int = 25
+    max_overlap_frames: int = 10
+    max_dist_m: float = 0.75
+
+
+def stitch_tracks(
+    combined: CombinedTracks, mapper: GroundPlaneMapper, config: StitchConfig
+) -> tuple[CombinedTracks, dict[int, int]]:
+    """Relabel human tracks that continue one another on the ground plane.
+
+    A human track B continues A when B starts between ``max_overlap_frames`` before and
+    ``max_gap_frames`` after A's last frame and B's first ground point is within
+    ``max_dist_m`` of A's last one (bottom-centres mapped to z = 0); closest first, each
+    track continued at most once. Shared frames keep A's box. Returns the relabelled
+    tracks and the mapping {B: A} (chains resolved to their first id).
+    """
+    if not config.enabled:
+        return combined, {}
+    trajs = combined.trajectories()
+    ends: dict[int, tuple[int, int, np.ndarray, np.ndarray]] = {}
+    for tid, tr in trajs.items():
+        if tr.kind != "human" or len(tr) < 2:
+            continue
+        fr, bx = tr.as_arrays()
+        xy = mapper.boxes_to_ground(bx[[0, -1]])
+        if not np.all(np.isfinite(xy)):
+            continue
+        ends[tid] = (int(fr[0]), int(fr[-1]), xy[0], xy[1])
+    cands = []
+    for b, (b0, _, b_start, _) in ends.items():
+        for a, (a0, a1, _, a_end) in ends.items():
+            if a == b or a0 >= b0:
+                continue
+            gap = b0 - a1
+            if -config.max_overlap_frames <= gap <= config.max_gap_frames:
+                d = float(np.linalg.norm(b_start - a_end))
+                if d <= config.max_dist_m:
+                    cands.append((d, a, b))
+    parent: dict[int, int] = {}
+    used_a: set[int] = set()
+    for _, a, b in sorted(cands):
+        if b in parent or a in used_a:
+            continue
+        parent[b] = a
+        used_a.add(a)
+
+    def root(t: int) -> int:
+        while t in parent:
+            t = parent[t]
+        return t
+
+    mapping = {b: root(b) for b in parent}
+    if not mapping:
+        return combined, {}
+    frames: dict[int, list[CombinedObject]] = {}
+    for f, objs in combined.frames.items():
+        seen: set[int] = set()
+        out = []
+        for o in sorted(objs, key=lambda o: (mapping.get(o.track_id, o.track_id), o.track_id)):
+            tid = mapping.get(o.track_id, o.track_id)
+            if tid in seen:
+                continue
+            seen.add(tid)
+            out.append(CombinedObject(tid, o.kind, o.box))
+        frames[f] = sorted(out, key=lambda o: o.track_id)
+    sources = {k: v for k, v in combined.sources.items() if k not in mapping}
+    return CombinedTracks(frames, sources, dict(combined.superseded)), mapping

@@ -1,0 +1,531 @@
+"""The video pipeline end to end on one dataset directory (left-luggage paper §2–3).
+
+:func:`run_video` reads only the dataset directory — ``manifest.json``, each
+camera's ``calibration.json`` and ``frames/NNNNNN.jpg`` — never the truth, so it
+would run unchanged on real recordings in the same layout. Per camera:
+
+1. **background** (:class:`~pipeline.video.background.MedianBackground`) learned from
+   ``background.max_samples`` frames evenly spread over the first ``n_background``
+   frames (paper: 500; capped at the number of frames), then frozen and applied to
+   every frame from frame 0 (offline, so the training frames are tracked too);
+   foreground with cast shadows removed;
+2. **blobs** (connected components, ``min_blob_area`` px at full resolution);
+3. **blob tracker** (Kalman, Eq. 1 cases 1–5, luggage by mobility) on every frame;
+4. **human detector** (multi-view HOG on upscaled crops around blobs) on every
+   ``detect_every``-th frame and the **human tracker** (InitConf / EndConf /
+   mean shift) on those frames; its boxes are linearly interpolated in between.
+   All frame counts in :class:`~pipeline.video.human_tracker.HumanTrackerConfig`
+   therefore count *detector* frames;
+5. **combination** of both trackers (human tracks supersede overlapping blob tracks),
+   then a **plausibility** filter: human boxes too small or too large for a person
+   standing at their ground point, or lying inside another human box, are dropped,
+   and human fragments that continue one another on the ground are joined;
+6. **ground plane**: bottom-centre of every box through the camera model onto
+   z = 0, per-track median filter (``smoothing_frames``); tracks shorter than
+   ``min_track_frames`` are dropped.
+
+Then the event layer (:func:`pipeline.events.run.run_events`) runs on the ground
+tracks of ``ground_camera``. Files written into the run directory::
+
+    RUNDIR/<cam>/tracks.txt        MOTChallenge boxes (1-based frames) of the combined tracks
+    RUNDIR/tracks_ground.parquet   frame, t, id, type (human|luggage), x, y (m, world frame)
+    RUNDIR/events.json, events_no_context.json, posteriors.parquet
+    RUNDIR/timing.json             per-stage wall time (s and ms per frame), frames/s
+    RUNDIR/run.json                dataset path, config, versions, frame gaps
+
+A missing or undecodable frame is a gap: it is skipped (the trackers coast over
+it), listed in ``run.json`` and counted; a camera with no usable frame is an error.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import itertools
+import json
+import platform
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from pipeline.events.left_luggage import LeftLuggageConfig
+from pipeline.events.run import run_events
+from pipeline.events.tracks import GroundTracks
+from pipeline.video.background import BackgroundConfig, MedianBackground
+from pipeline.video.blob_tracker import BlobTracker, BlobTrackerConfig
+from pipeline.video.blobs import BlobExtractor
+from pipeline.video.combine import CombineConfig, CombinedTracks, combine_trajectories
+from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, RegionDetector
+from pipeline.video.frames import FrameSource
+from pipeline.video.ground_plane import GroundPlaneMapper, smooth_track
+from pipeline.video.human_tracker import HumanTracker, HumanTrackerConfig
+from pipeline.video.mot_io import rows_from_frames, write_mot
+from pipeline.video.plausibility import (
+    LuggageConfig,
+    PlausibilityConfig,
+    StitchConfig,
+    classify_luggage,
+    filter_implausible,
+    stitch_tracks,
+)
+from pipeline.video.trajectory import Trajectory
+from sim.errors import VigilError
+
+__all__ = [
+    "DetectorConfig",
+    "VideoPipelineConfig",
+    "camera_sensors",
+    "ground_tracks_from_combined",
+    "interpolate_trajectory",
+    "run_video",
+    "write_ground_tracks",
+]
+
+GROUND_SCHEMA = pa.schema(
+    [
+        ("frame", pa.int64()),
+        ("t", pa.float64()),
+        ("id", pa.int64()),
+        ("type", pa.string()),
+        ("x", pa.float64()),
+        ("y", pa.float64()),
+    ]
+)
+
+
+@dataclass(frozen=True)
+class DetectorConfig:
+    """Region HOG detector settings (see :class:`~pipeline.video.detector.RegionDetector`).
+
+    Attributes:
+        hit_threshold: HOG SVM margin threshold.
+        win_stride: HOG scan stride, px (of the upscaled crop).
+        scale: HOG pyramid step.
+        use_flip: also scan the mirrored crop (the paper's flipped profile view).
+        target_height: crops are upscaled so the blob is about this tall, px.
+        max_scale: upscaling cap.
+        margin: crop margin as a fraction of the blob size.
+        min_region_height: blobs lower than this (px) are not scanned.
+    """
+
+    hit_threshold: float = 0.0
+    win_stride: tuple[int, int] = (8, 8)
+    scale: float = 1.05
+    use_flip: bool = True
+    target_height: float = 140.0
+    max_scale: float = 4.0
+    margin: float = 0.25
+    min_region_height: float = 24.0
+
+    def build(self) -> RegionDetector:
+        base = HogPeopleDetector(
+            hit_threshold=self.hit_threshold, win_stride=self.win_stride, scale=self.scale
+        )
+        return RegionDetector(
+            MultiViewDetector(base, use_flip=self.use_flip),
+            target_height=self.target_height,
+            margin=self.margin,
+            max_scale=self.max_scale,
+            min_region_height=self.min_region_height,
+        )
+
+
+@dataclass(frozen=True)
+class VideoPipelineConfig:
+    """All parameters of the video pipeline (frames are video frames, px full-frame pixels).
+
+    Attributes:
+        n_background: frames at the start the background is learned from (paper: 500;
+            capped at the number of frames available).
+        background: background model (``n_train`` is set from ``n_background``;
+            ``max_samples`` frames are actually read). The shadow test is stricter than
+            :class:`BackgroundConfig`'s own defaults (brightness ratio ≥ 0.5,
+            chromaticity distortion ≤ 0.03): the simulated shadows only scale the floor
+            by ≥ 0.55, and grey clothes were otherwise taken for shadow (tuned on
+            pets-s7 seed 1: ground MOTA −2.0 → −0.13 on a 40 s clip).
+        bridge_size: (width, height) px of a morphological closing applied to the
+            full-resolution foreground mask before the blobs are taken; a tall kernel
+            reconnects the pieces of a person split by clothes that resemble the
+            floor or its shadow (head / torso / legs); (0, 0) = off.
+        min_blob_area: smallest foreground component kept as a blob, px.
+        blob_tracker: Kalman blob tracker.
+        detect_every: run the HOG detector + human tracker on every k-th frame
+            (0 = human detector off: blob tracker only).
+        detector: region HOG detector.
+        human_tracker: human tracker (its frame counts are detector frames).
+        luggage: luggage classification of whole blob trajectories (static after
+            settling, bag-sized; :func:`~pipeline.video.plausibility.classify_luggage`),
+            replacing the blob tracker's online mobility label.
+        combine: blob/human combination thresholds.
+        plausibility: drop human boxes whose size does not fit a person standing at
+            their ground point, and fragments inside another human box
+            (:mod:`pipeline.video.plausibility`).
+        stitch: join human track fragments that continue one another on the ground
+            plane (:func:`~pipeline.video.plausibility.stitch_tracks`).
+        smoothing_frames: median filter window on the ground-plane tracks (odd).
+        luggage_offset_m: a luggage box's bottom-centre is the near edge of the bag's
+            footprint, not its centre; luggage ground points are moved this far (m)
+            away from the camera, horizontally (0.1 m = half a typical bag depth, a
+            prior from the luggage sizes, not fitted).
+        min_track_frames: combined tracks with fewer frames are dropped.
+        max_frames: process only the first N frames (None = all).
+        ground_camera: camera whose ground tracks feed the event layer (None = first).
+        events: left-luggage event models.
+    """
+
+    n_background: int = 500
+    background: BackgroundConfig = field(
+        default_factory=lambda: BackgroundConfig(shadow_ratio_min=0.5, shadow_chroma_max=0.03)
+    )
+    bridge_size: tuple[int, int] = (5, 15)
+    min_blob_area: int = 60
+    blob_tracker: BlobTrackerConfig = field(default_factory=BlobTrackerConfig)
+    detect_every: int = 5
+    detector: DetectorConfig = field(default_factory=DetectorConfig)
+    human_tracker: HumanTrackerConfig = field(default_factory=HumanTrackerConfig)
+    combine: CombineConfig = field(default_factory=CombineConfig)
+    luggage: LuggageConfig = field(default_factory=LuggageConfig)
+    plausibility: PlausibilityConfig = field(default_factory=PlausibilityConfig)
+    stitch: StitchConfig = field(default_factory=StitchConfig)
+    smoothing_frames: int = 5
+    luggage_offset_m: float = 0.1
+    min_track_frames: int = 10
+    max_frames: int | None = None
+    ground_camera: str | None = None
+    events: LeftLuggageConfig = field(default_factory=LeftLuggageConfig)
+
+    def __post_init__(self) -> None:
+        if self.n_background < 1:
+            raise ValueError("n_background must be ≥ 1")
+        if self.detect_every < 0:
+            raise ValueError("detect_every must be ≥ 0")
+        if self.smoothing_frames < 1 or self.smoothing_frames % 2 == 0:
+            raise ValueError("smoothing_frames must be a positive odd integer")
+
+
+def camera_sensors(manifest: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The camera entries of a manifest's ``sensors`` list."""
+    return [dict(s) for s in manifest.get("sensors", []) if s.get("type", "camera") == "camera"]
+
+
+def interpolate_trajectory(traj: Trajectory, max_gap: int) -> Trajectory:
+    """Copy of ``traj`` with gaps of at most ``max_gap`` frames filled by linear interpolation
+    of the boxes (px)."""
+    out = Trajectory(traj.track_id, dict(traj.boxes), traj.kind)
+    frames = traj.frames
+    for a, b in itertools.pairwise(frames):
+        if 1 < b - a <= max_gap:
+            ba, bb = np.asarray(traj.boxes[a]), np.asarray(traj.boxes[b])
+            for f in range(a + 1, b):
+                w = (f - a) / (b - a)
+                out.add(f, tuple((1 - w) * ba + w * bb))
+    return out
+
+
+def ground_tracks_from_combined(
+    combined: CombinedTracks,
+    mapper: GroundPlaneMapper,
+    fps: float,
+    smoothing_frames: int = 5,
+    min_track_frames: int = 1,
+    luggage_offset_m: float = 0.0,
+) -> GroundTracks:
+    """Ground-plane tracks of combined image tracks: bottom-centre of each box mapped to
+    z = 0 (m, world frame), per-track median filter over the track's samples; samples
+    that do not hit the ground (above the horizon) are dropped. Luggage points are moved
+    ``luggage_offset_m`` away from the camera (horizontally)."""
+    cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
+    for tid, traj in sorted(combined.trajectories().items()):
+        frames, boxes = traj.as_arrays()
+        xy = mapper.boxes_to_ground(boxes)
+        ok = np.all(np.isfinite(xy), axis=1)
+        frames, xy = frames[ok], xy[ok]
+        if frames.size < max(min_track_frames, 1):
+            continue
+        xy = smooth_track(xy, smoothing_frames)
+        kind = "luggage" if traj.kind == "luggage" else "human"
+        if kind == "luggage" and luggage_offset_m:
+            away = xy - mapper.centre[None, :2]
+            norm = np.linalg.norm(away, axis=1, keepdims=True)
+            xy = xy + luggage_offset_m * away / np.maximum(norm, 1e-9)
+        cols["frame"].extend(frames.tolist())
+        cols["t"].extend((frames / fps).tolist())
+        cols["id"].extend([tid] * frames.size)
+        cols["kind"].extend([kind] * frames.size)
+        cols["x"].extend(xy[:, 0].tolist())
+        cols["y"].extend(xy[:, 1].tolist())
+    return GroundTracks(
+        frame=np.asarray(cols["frame"], dtype=np.int64),
+        t=np.asarray(cols["t"], dtype=float),
+        id=np.asarray(cols["id"], dtype=np.int64),
+        kind=np.asarray(cols["kind"], dtype=str),
+        x=np.asarray(cols["x"], dtype=float),
+        y=np.asarray(cols["y"], dtype=float),
+        fps=fps,
+    )
+
+
+def write_ground_tracks(tracks: GroundTracks, path: str | Path) -> None:
+    """Write ``tracks_ground.parquet``: frame, t, id, type (human|luggage), x, y (m)."""
+    table = pa.table(
+        {
+            "frame": tracks.frame.astype(np.int64),
+            "t": tracks.t.astype(float),
+            "id": tracks.id.astype(np.int64),
+            "type": tracks.kind.astype(str).tolist(),
+            "x": tracks.x.astype(float),
+            "y": tracks.y.astype(float),
+        },
+        schema=GROUND_SCHEMA,
+    )
+    pq.write_table(table, path)
+
+
+def _versions() -> dict[str, str]:
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for name in ("vigil", "numpy", "opencv-python-headless", "scipy", "filterpy", "pyarrow"):
+        with contextlib.suppress(metadata.PackageNotFoundError):
+            out[name] = metadata.version(name)
+    return out
+
+
+class _Timer:
+    def __init__(self) -> None:
+        self.s: dict[str, float] = {}
+
+    def add(self, stage: str, seconds: float) -> None:
+        self.s[stage] = self.s.get(stage, 0.0) + seconds
+
+
+def _load_calibration(dataset: Path, cam: Mapping[str, Any]) -> dict[str, Any]:
+    rel = cam.get("calibration", f"{cam['name']}/calibration.json")
+    path = dataset / rel
+    if not path.is_file():
+        raise VigilError("camera calibration is missing", file=path)
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise VigilError(f"invalid JSON ({exc.msg})", file=path) from None
+
+
+def _train_background(
+    source: FrameSource, n_avail: int, cfg: VideoPipelineConfig, timer: _Timer
+) -> MedianBackground:
+    n = max(1, min(cfg.n_background, n_avail))
+    k = max(1, min(cfg.background.max_samples, n))
+    idx = np.unique(np.linspace(0, n - 1, k).round().astype(int))
+    t0 = time.perf_counter()
+    frames = [img for img in (source.get(int(i)) for i in idx) if img is not None]
+    timer.add("read", time.perf_counter() - t0)
+    if not frames:
+        raise VigilError(
+            f"none of the first {n} frames can be read for the background model",
+            file=source.camera_dir / "frames",
+        )
+    bcfg = dataclasses.replace(cfg.background, n_train=len(frames), max_samples=len(frames))
+    t0 = time.perf_counter()
+    bg = MedianBackground(bcfg).fit(frames)
+    timer.add("background_train", time.perf_counter() - t0)
+    return bg
+
+
+def _track_camera(
+    dataset: Path,
+    cam: Mapping[str, Any],
+    cfg: VideoPipelineConfig,
+    timer: _Timer,
+    mapper: GroundPlaneMapper,
+) -> tuple[CombinedTracks, dict[str, Any]]:
+    """Run stages 1–5 on one camera; returns the combined tracks and the camera's report."""
+    name = cam["name"]
+    cam_dir = dataset / name
+    if not (cam_dir / "frames").is_dir():
+        raise VigilError("no frames directory (dataset generated with --no-render?)", file=cam_dir)
+    n_frames = int(cam.get("frames", 0))
+    if n_frames <= 0:
+        raise VigilError(
+            "camera has no frames (dataset generated with --no-render?)",
+            file=dataset / "manifest.json",
+            field=f"sensors[{name}].frames",
+        )
+    if cfg.max_frames is not None:
+        n_frames = min(n_frames, int(cfg.max_frames))
+    shape = (int(cam["height"]), int(cam["width"])) if "height" in cam else None
+    source = FrameSource(cam_dir, n_frames, shape=shape)
+    bg = _train_background(source, n_frames, cfg, timer)
+    extractor = BlobExtractor(min_area=cfg.min_blob_area)
+    blob_tracker = BlobTracker(cfg.blob_tracker)
+    k = cfg.detect_every
+    detector = cfg.detector.build() if k > 0 else None
+    human_tracker = HumanTracker(cfg.human_tracker)
+    bw, bh = cfg.bridge_size
+    bridge = np.ones((bh, bw), np.uint8) if bw > 0 and bh > 0 else None
+    processed = 0
+    clock = time.perf_counter
+    t_read = clock()
+    for f, img in source:
+        t0 = clock()
+        timer.add("read", t0 - t_read)
+        if img is None:
+            t_read = clock()
+            continue
+        fg = bg.apply(img)
+        mask = fg.mask
+        if bridge is not None:
+            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, bridge)
+        t1 = clock()
+        blobs = extractor(mask, img)
+        t2 = clock()
+        blob_tracker.update(blobs, frame=f)
+        t3 = clock()
+        timer.add("background", t1 - t0)
+        timer.add("blobs", t2 - t1)
+        timer.add("blob_tracker", t3 - t2)
+        if detector is not None and f % k == 0:
+            dets = detector(img, [b.box for b in blobs])
+            t4 = clock()
+            human_tracker.update(dets, img, frame_index=f, fg_mask=mask)
+            timer.add("detector", t4 - t3)
+            timer.add("human_tracker", clock() - t4)
+        processed += 1
+        t_read = clock()
+    if processed == 0:
+        raise VigilError("no frame could be read", file=cam_dir / "frames")
+    t0 = clock()
+    human = {
+        tid: interpolate_trajectory(tr, max(k, 1)) for tid, tr in human_tracker.history.items()
+    }
+    blob = classify_luggage(blob_tracker.history, mapper, cfg.luggage)
+    combined = combine_trajectories(human, blob, cfg.combine)
+    n_combined = len(combined.sources)
+    combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
+    combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
+    timer.add("combine", clock() - t0)
+    report = {
+        "name": name,
+        "frames": n_frames,
+        "processed": processed,
+        "gaps": [{"frame": g.frame, "problem": g.problem} for g in source.gaps],
+        "n_gaps": len(source.gaps),
+        "blob_tracks": len(blob_tracker.history),
+        "human_tracks": len(human_tracker.history),
+        "combined_tracks": n_combined,
+        "plausibility_dropped": dropped,
+        "stitched": {str(k): v for k, v in sorted(stitched.items())},
+        "output_tracks": len(combined.sources),
+        "track_sources": {str(k): list(v) for k, v in combined.sources.items()},
+    }
+    return combined, report
+
+
+def run_video(
+    dataset_dir: str | Path,
+    run_dir: str | Path,
+    config: VideoPipelineConfig | None = None,
+) -> dict[str, Any]:
+    """Run the video pipeline and the event layer on a dataset (see module docstring).
+
+    Args:
+        dataset_dir: a vigil dataset with at least one rendered camera.
+        run_dir: output directory (created; existing files are overwritten).
+        config: pipeline parameters (defaults: :class:`VideoPipelineConfig`).
+
+    Returns:
+        The ``run.json`` document.
+
+    Raises:
+        VigilError: not a dataset, no camera, no frames, bad calibration.
+    """
+    from sim.dataset import read_manifest
+
+    cfg = config or VideoPipelineConfig()
+    dataset = Path(dataset_dir).resolve()
+    manifest = read_manifest(dataset)
+    cams = camera_sensors(manifest)
+    if not cams:
+        raise VigilError("the dataset has no camera", file=dataset / "manifest.json")
+    out = Path(run_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    timer = _Timer()
+    t_start = time.perf_counter()
+    ground_name = cfg.ground_camera or cams[0]["name"]
+    if ground_name not in {c["name"] for c in cams}:
+        raise VigilError(f"no camera named {ground_name!r}", field="config.ground_camera")
+    reports = []
+    ground: GroundTracks | None = None
+    n_processed = 0
+    for cam in cams:
+        calib = _load_calibration(dataset, cam)
+        try:
+            mapper = GroundPlaneMapper(calib)
+        except (KeyError, ValueError) as exc:
+            raise VigilError(
+                f"bad calibration ({exc})", file=dataset / f"{cam['name']}/calibration.json"
+            ) from None
+        combined, report = _track_camera(dataset, cam, cfg, timer, mapper)
+        n_processed += report["processed"]
+        t0 = time.perf_counter()
+        write_mot(out / cam["name"] / "tracks.txt", rows_from_frames(combined.frames))
+        timer.add("write", time.perf_counter() - t0)
+        if cam["name"] == ground_name:
+            t0 = time.perf_counter()
+            fps = float(calib.get("fps", cam.get("fps", 25.0)))
+            ground = ground_tracks_from_combined(
+                combined,
+                mapper,
+                fps,
+                cfg.smoothing_frames,
+                cfg.min_track_frames,
+                cfg.luggage_offset_m,
+            )
+            timer.add("ground_plane", time.perf_counter() - t0)
+        reports.append(report)
+    assert ground is not None
+    t0 = time.perf_counter()
+    write_ground_tracks(ground, out / "tracks_ground.parquet")
+    timer.add("write", time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    events = run_events(ground, out, cfg.events)
+    timer.add("events", time.perf_counter() - t0)
+    total = time.perf_counter() - t_start
+    per_frame = {k: 1000.0 * v / max(n_processed, 1) for k, v in timer.s.items()}
+    timing = {
+        "frames": n_processed,
+        "total_s": total,
+        "frames_per_s": n_processed / total if total > 0 else None,
+        "stages_s": timer.s,
+        "stages_ms_per_frame": per_frame,
+        "per_frame_stages": [
+            "read",
+            "background",
+            "blobs",
+            "blob_tracker",
+            "detector",
+            "human_tracker",
+        ],
+    }
+    (out / "timing.json").write_text(json.dumps(timing, indent=2))
+    doc = {
+        "pipeline": "video",
+        "dataset": str(dataset),
+        "scenario": manifest.get("scenario"),
+        "seed": manifest.get("seed"),
+        "config": dataclasses.asdict(cfg),
+        "versions": _versions(),
+        "cameras": reports,
+        "ground_camera": ground_name,
+        "n_gaps": sum(r["n_gaps"] for r in reports),
+        "events": {"n": len(events["events"]), "persons_involved": events["persons_involved"]},
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+    (out / "run.json").write_text(json.dumps(doc, indent=2))
+    return doc

@@ -1,0 +1,562 @@
+"""Generators of seeded activity: ``population:`` blocks that expand into actors.
+
+A long session (up to 3.5 h) cannot be scripted by hand, so a spec may declare
+generators that expand, deterministically from the seed and the session length,
+into ordinary actors with ordinary timelines (compiled by
+:mod:`scenarios.behaviours` like any hand-written actor):
+
+* ``poisson_routes`` — people crossing on routes, each route an independent
+  Poisson process; some arrivals are side-by-side groups (``walk_with``), some a
+  pair following each other (``follow``), some groups stop to talk (``talk``),
+  routes may end with a wait by a door (``wait``).
+* ``burst`` — ``count`` people within a window (a class letting out): the
+  anomalous window of the session, written to ``truth/anomalies.json``.
+* ``desk_workers`` — lab regulars who come in through a door, walk the aisle
+  loop to their seat, sit (fidgeting), leave, and come back later. Each visit is
+  a new actor id (a tracker sees a new track) with the worker's fixed appearance.
+* ``pingpong`` — two players who play rallies at the ends of a table; after a
+  rally one of them now and then fetches the ball while the other waits; an
+  optional spectator sits at a desk next to one player for the whole session.
+
+Generated actors carry ``jitter: false``: their randomness is the generator's
+own (a stream spawned from the seed), so the per-seed jitter of hand-written
+scripts does not apply twice. World frame, metres, seconds.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from scenarios.spec import (
+    Actor,
+    Appearance,
+    Burst,
+    DeskWorkers,
+    Pingpong,
+    PoissonRoutes,
+    Route,
+    ScenarioSpec,
+)
+from sim.errors import VigilError
+
+#: spawn key of the population's random stream (distinct from the simulation's children)
+POPULATION_STREAM = 0x706F70
+#: side-by-side offsets (m, leader frame: x forward, y left) of group members
+GROUP_OFFSETS = ((0.0, 0.6), (0.0, -0.6), (-0.8, 0.3), (-0.8, -0.3), (-0.8, 0.9))
+#: margin (m) kept from the floor edges when jittering route points
+EDGE_MARGIN_M = 0.12
+
+
+@dataclass
+class Expansion:
+    """Actors generated for one session plus the anomalous windows they contain."""
+
+    actors: list[Actor] = field(default_factory=list)
+    anomalies: list[dict[str, Any]] = field(default_factory=list)
+
+
+def _path_length(points: list[tuple[float, float]]) -> float:
+    return float(sum(math.dist(a, b) for a, b in itertools.pairwise(points)))
+
+
+def _point_at(points: list[tuple[float, float]], frac: float) -> tuple[int, tuple[float, float]]:
+    """Split a polyline at ``frac`` of its length: (index of the next vertex, point)."""
+    target = frac * _path_length(points)
+    acc = 0.0
+    for i in range(1, len(points)):
+        seg = math.dist(points[i - 1], points[i])
+        if acc + seg >= target and seg > 0:
+            f = (target - acc) / seg
+            a, b = points[i - 1], points[i]
+            return i, (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
+        acc += seg
+    return len(points) - 1, points[-1]
+
+
+def _ring_path(
+    aisle: list[tuple[float, float]], a: tuple[float, float], b: tuple[float, float]
+) -> list[tuple[float, float]]:
+    """Waypoints from ``a`` to ``b`` along the closed ``aisle`` loop (shorter way round)."""
+    n = len(aisle)
+    ia = min(range(n), key=lambda i: math.dist(aisle[i], a))
+    ib = min(range(n), key=lambda i: math.dist(aisle[i], b))
+    fwd = [aisle[(ia + k) % n] for k in range((ib - ia) % n + 1)]
+    bwd = [aisle[(ia - k) % n] for k in range((ia - ib) % n + 1)]
+    best = min((fwd, bwd), key=lambda p: _path_length([a, *p, b]))
+    return [*best, b]
+
+
+class _Gen:
+    def __init__(self, spec: ScenarioSpec, rng: np.random.Generator, duration: float):
+        self.spec = spec
+        self.rng = rng
+        self.duration = duration
+        self.floor = spec.environment.floor
+        used = [a.id for a in spec.actors] + [g.id for g in spec.luggage]
+        self.next_id = max(used, default=0) + 1
+        self.out = Expansion()
+
+    # -- helpers ----------------------------------------------------------------------------
+
+    def new_id(self) -> int:
+        i = self.next_id
+        if i > 65535:
+            raise VigilError(
+                "the population generates more than 65535 objects; shorten the session "
+                "or lower the rates",
+                field="population",
+            )
+        self.next_id += 1
+        return i
+
+    def clip(self, p: tuple[float, float]) -> tuple[float, float]:
+        f, m = self.floor, EDGE_MARGIN_M
+        return (
+            float(np.clip(p[0], f.x_min + m, f.x_max - m)),
+            float(np.clip(p[1], f.y_min + m, f.y_max - m)),
+        )
+
+    def free(self, p: tuple[float, float], margin: float = 0.3) -> bool:
+        from scenarios.behaviours import _inside_prop
+
+        return not any(
+            q.solid and q.elevation == 0 and _inside_prop(p, q, margin)
+            for q in self.spec.environment.props
+        )
+
+    def jitter_path(self, route: Route, sigma: float) -> list[tuple[float, float]]:
+        """The route with every point moved by N(0, sigma²) (kept on the floor and clear
+        of solid props; a point that cannot be moved stays where it is)."""
+        pts = [(float(p[0]), float(p[1])) for p in route.path]
+        if sigma <= 0:
+            return pts
+        out = []
+        for p in pts:
+            q = p
+            for _ in range(10):
+                dx, dy = self.rng.normal(0.0, sigma, 2)
+                cand = self.clip((p[0] + dx, p[1] + dy))
+                if self.free(cand):
+                    q = cand
+                    break
+            out.append(q)
+        return out
+
+    def speed(self, ms: tuple[float, float]) -> float:
+        return float(np.clip(self.rng.normal(ms[0], ms[1]), 0.6, 2.0))
+
+    def add(self, aid: int, role: str, timeline: list[dict[str, Any]], **kw: Any) -> None:
+        self.out.actors.append(
+            Actor(id=aid, role=role, timeline=timeline, jitter=False, **kw)  # type: ignore[arg-type]
+        )
+
+    def appearance(self) -> dict[str, Any]:
+        from sim.mannequin import random_appearance
+
+        a = random_appearance(self.rng)
+        return {
+            "appearance": Appearance(shirt=a.shirt, trousers=a.trousers, skin=a.skin, hair=a.hair),
+            "height": a.height,
+            "build": a.build,
+        }
+
+    def side_offset(self, path: list[tuple[float, float]], k: int) -> tuple[float, float]:
+        """Offset of the k-th group member, on the side with more room for a pair."""
+        off = GROUP_OFFSETS[k % len(GROUP_OFFSETS)]
+        if k == 0:
+            _, mid = _point_at(path, 0.5)
+            i, _ = _point_at(path, 0.5)
+            a, b = path[i - 1], path[i]
+            h = math.atan2(b[1] - a[1], b[0] - a[0])
+            left = (mid[0] - 0.6 * math.sin(h), mid[1] + 0.6 * math.cos(h))
+            right = (mid[0] + 0.6 * math.sin(h), mid[1] - 0.6 * math.cos(h))
+            f = self.floor
+
+            def room(p: tuple[float, float]) -> float:
+                return min(p[0] - f.x_min, f.x_max - p[0], p[1] - f.y_min, f.y_max - p[1])
+
+            if room(right) > room(left):
+                off = (0.0, -0.6)
+        return off
+
+    # -- crossings --------------------------------------------------------------------------
+
+    def party(
+        self,
+        t: float,
+        route: Route,
+        size: int,
+        speed: tuple[float, float],
+        lateral: float,
+        role: str,
+        talk_s: float | None = None,
+        follow_m: float | None = None,
+    ) -> list[int]:
+        """One arrival on ``route`` at ``t``: a person, a group, or a following pair."""
+        path = self.jitter_path(route, lateral)
+        v = self.speed(speed)
+        leader = self.new_id()
+        ids = [leader]
+        p0 = path[0]
+        h0 = math.degrees(math.atan2(path[1][1] - p0[1], path[1][0] - p0[0]))
+        members = [self.new_id() for _ in range(size - 1)]
+        tl: list[dict[str, Any]] = [{"enter": {"point": list(p0), "at": t, "heading_deg": h0}}]
+        t_talk0 = t_talk1 = None
+        talk_q = p0
+        if talk_s is not None and members:
+            i, q = _point_at(path, float(self.rng.uniform(0.35, 0.65)))
+            talk_q = q
+            first = [*path[1:i], q]
+            rest = path[i:]
+            tl.append({"walk": {"to": [list(p) for p in first], "speed": v}})
+            t_talk0 = t + _path_length([p0, *first]) / v
+            t_talk1 = t_talk0 + talk_s
+            a = path[i - 1]
+            h = math.atan2(q[1] - a[1], q[0] - a[0])
+            offs = [self.side_offset(path, k) for k in range(len(members))]
+            pts = [
+                (
+                    q[0] + ox * math.cos(h) - oy * math.sin(h),
+                    q[1] + ox * math.sin(h) + oy * math.cos(h),
+                )
+                for ox, oy in offs
+            ]
+            centre = (float(np.mean([p[0] for p in pts])), float(np.mean([p[1] for p in pts])))
+            tl.append({"talk": {"partners": members, "duration": talk_s, "face": list(centre)}})
+            tl.append({"leave": {"via": [list(p) for p in rest], "speed": v}})
+        elif route.wait_s is not None:
+            if len(path) > 2:
+                tl.append({"walk": {"to": [list(p) for p in path[1:-1]], "speed": v}})
+            last = path[-1]
+            before = path[-2]
+            d = math.dist(before, last)
+            stop = last
+            if d > 0.5:  # wait 0.5 m in front of the door, facing it
+                f = (d - 0.5) / d
+                stop = (
+                    before[0] + f * (last[0] - before[0]),
+                    before[1] + f * (last[1] - before[1]),
+                )
+            tl.append({"walk": {"to": [list(stop)], "speed": v}})
+            w = float(self.rng.uniform(*sorted(route.wait_s)))
+            tl.append({"wait": {"duration": max(w, 0.5), "face": list(last)}})
+            tl.append({"leave": {"via": [list(last)], "speed": 0.8}})
+        else:
+            tl.append({"leave": {"via": [list(p) for p in path[1:]], "speed": v}})
+        look = self.appearance()
+        self.add(leader, role, tl, **look)
+        for k, mid in enumerate(members):
+            ids.append(mid)
+            if follow_m is not None:
+                delay = follow_m / v
+                mtl: list[dict[str, Any]] = [
+                    {
+                        "enter": {
+                            "point": list(p0),
+                            "at": t + max(0.0, delay - 1.0),
+                            "heading_deg": h0,
+                        }
+                    },
+                    {"follow": {"actor": leader, "distance": follow_m, "speed": v}},
+                ]
+            else:
+                off = self.side_offset(path, k)
+                h = math.radians(h0)
+                pm = self.clip(
+                    (
+                        p0[0] + off[0] * math.cos(h) - off[1] * math.sin(h),
+                        p0[1] + off[0] * math.sin(h) + off[1] * math.cos(h),
+                    )
+                )
+                mtl = [{"enter": {"point": list(pm), "at": t, "heading_deg": h0}}]
+                if t_talk0 is not None and t_talk1 is not None:
+                    others = [leader, *[m for m in members if m != mid]]
+                    mtl += [
+                        {
+                            "walk_with": {
+                                "actor": leader,
+                                "offset": list(off),
+                                "duration": t_talk0 - t,
+                            }
+                        },
+                        {"talk": {"partners": others, "until": t_talk1, "face": list(talk_q)}},
+                        {"walk_with": {"actor": leader, "offset": list(off)}},
+                    ]
+                else:
+                    mtl.append({"walk_with": {"actor": leader, "offset": list(off)}})
+            self.add(mid, role, mtl, **self.appearance())
+        return ids
+
+    def poisson_routes(self, g: PoissonRoutes) -> None:
+        t_end = min(g.t_end if g.t_end is not None else math.inf, self.duration)
+        arrivals: list[tuple[float, int, Route]] = []
+        for ri, route in enumerate(g.routes):
+            if route.rate_per_min <= 0:
+                continue
+            mean = 60.0 / route.rate_per_min
+            t = g.t_start + float(self.rng.exponential(mean))
+            while t < t_end:
+                arrivals.append((t, ri, route))
+                t += float(self.rng.exponential(mean))
+        arrivals.sort(key=lambda a: (a[0], a[1]))
+        for t, _ri, route in arrivals:
+            u = float(self.rng.uniform())
+            if u < g.group_prob:
+                size = int(self.rng.integers(g.group_size[0], max(g.group_size) + 1))
+                talk = None
+                if float(self.rng.uniform()) < g.talk_prob and route.wait_s is None:
+                    talk = float(self.rng.uniform(*sorted(g.talk_s)))
+                self.party(t, route, size, g.speed, g.lateral_m, "passerby", talk_s=talk)
+            elif u < g.group_prob + g.follow_prob and route.wait_s is None:
+                fm = float(self.rng.uniform(*sorted(g.follow_m)))
+                self.party(t, route, 2, g.speed, g.lateral_m, "passerby", follow_m=fm)
+            else:
+                self.party(t, route, 1, g.speed, g.lateral_m, "passerby")
+
+    def burst(self, g: Burst) -> None:
+        if g.at >= self.duration:
+            return
+        weights = np.array([r.rate_per_min for r in g.routes], dtype=float)
+        if weights.sum() <= 0:
+            weights = np.ones(len(g.routes))
+        weights /= weights.sum()
+        sizes = []
+        left = g.count
+        while left > 0:
+            n = 1
+            if float(self.rng.uniform()) < g.group_prob:
+                n = int(self.rng.integers(g.group_size[0], max(g.group_size) + 1))
+            n = min(n, left)
+            sizes.append(n)
+            left -= n
+        times = np.sort(self.rng.uniform(g.at, g.at + g.duration, len(sizes)))
+        ids: list[int] = []
+        for t, n in zip(times, sizes, strict=True):
+            route = g.routes[int(self.rng.choice(len(g.routes), p=weights))]
+            if t >= self.duration:
+                continue
+            ids += self.party(float(t), route, n, g.speed, g.lateral_m, "burst")
+        self.out.anomalies.append(
+            {
+                "label": g.label,
+                "t_start": float(g.at),
+                "t_end": float(g.at + g.duration),
+                "count": g.count,
+                "generated": len(ids),
+                "truncated": g.at + g.duration > self.duration,
+                "ids": ids,
+            }
+        )
+
+    # -- the lab ----------------------------------------------------------------------------
+
+    def desk_workers(self, g: DeskWorkers) -> None:
+        aisle = [(float(p[0]), float(p[1])) for p in g.aisle]
+        for w in range(g.count):
+            seat = g.seats[w % len(g.seats)]
+            sp = (float(seat.point[0]), float(seat.point[1]))
+            look = self.appearance()
+            v = self.speed(g.speed)
+            t = g.t_start + float(self.rng.exponential(g.first_arrival_s))
+            while t < self.duration:
+                door_in = g.doors[int(self.rng.integers(len(g.doors)))]
+                door_out = g.doors[int(self.rng.integers(len(g.doors)))]
+                a = (float(door_in[0]), float(door_in[1]))
+                b = (float(door_out[0]), float(door_out[1]))
+                way_in = _ring_path(aisle, a, sp)
+                t_sit = t + _path_length([a, *way_in]) / v
+                stay = max(g.min_stay_s, float(self.rng.exponential(g.stay_s)))
+                t_up = t_sit + stay
+                way_out = _ring_path(aisle, sp, b)
+                aid = self.new_id()
+                tl: list[dict[str, Any]] = [
+                    {"enter": {"point": list(a), "at": t}},
+                    {"walk": {"to": [list(p) for p in way_in], "speed": v}},
+                    {
+                        "sit": {
+                            "until": t_up,
+                            "face": list(seat.face),
+                            "fidget_m": g.fidget_m,
+                        }
+                    },
+                    {"leave": {"via": [list(p) for p in way_out], "speed": v}},
+                ]
+                self.add(aid, f"desk_worker_{w + 1}", tl, **look)
+                t_exit = t_up + _path_length([sp, *way_out]) / v
+                t = t_exit + max(30.0, float(self.rng.exponential(g.away_s)))
+
+    def pingpong(self, g: Pingpong) -> None:
+        aisle = [(float(p[0]), float(p[1])) for p in g.aisle]
+        table = (float(g.table[0]), float(g.table[1]))
+        homes = [((a[0] + a[2]) / 2, (a[1] + a[3]) / 2) for a in g.areas]
+        players = [self.new_id(), self.new_id()]
+        v = 1.2
+        tls: list[list[dict[str, Any]]] = []
+        t_ready = []
+        for k in range(2):
+            door = g.doors[k % len(g.doors)]
+            a = (float(door[0]), float(door[1]))
+            way = _ring_path(aisle, a, homes[k])
+            t0 = g.t_start + 4.0 * k
+            tls.append(
+                [
+                    {"enter": {"point": list(a), "at": t0}},
+                    {"walk": {"to": [list(p) for p in way], "speed": v}},
+                ]
+            )
+            t_ready.append(t0 + _path_length([a, *way]) / v)
+        t = max(t_ready) + g.serve_s
+        for k in range(2):
+            tls[k].append({"wait": {"until": t, "face": list(table)}})
+        while t < self.duration:
+            t_end = min(t + float(self.rng.uniform(*sorted(g.rally_s))), self.duration)
+            for k in range(2):
+                tls[k].append(
+                    {
+                        "play_pingpong": {
+                            "area": list(g.areas[k]),
+                            "face": list(table),
+                            "home": list(homes[k]),
+                            "partner": players[1 - k],
+                            "until": t_end,
+                        }
+                    }
+                )
+            if t_end >= self.duration:
+                break
+            t = t_end
+            if float(self.rng.uniform()) < g.fetch_prob:
+                f = int(self.rng.integers(2))
+                ball = self.ball_spot(homes[f], table, g.fetch_m)
+                speed, pause = 1.4, 1.5
+                back = t + 2 * math.dist(homes[f], ball) / speed + pause
+                tls[f].append({"fetch": {"to": list(ball), "speed": speed, "pause_s": pause}})
+                tls[1 - f].append({"wait": {"until": back, "face": list(homes[f])}})
+                t = back
+            t_next = t + g.serve_s
+            for k in range(2):
+                tls[k].append({"wait": {"until": t_next, "face": list(table)}})
+            t = t_next
+        for k in range(2):
+            self.add(players[k], f"pingpong_player_{k + 1}", tls[k], **self.appearance())
+        if g.spectator_seat is not None:
+            seat = g.spectator_seat
+            door = g.doors[-1]
+            a = (float(door[0]), float(door[1]))
+            sp = (float(seat.point[0]), float(seat.point[1]))
+            way = _ring_path(aisle, a, sp)
+            t0 = g.t_start + 30.0
+            if t0 < self.duration:
+                t_sit = t0 + _path_length([a, *way]) / v
+                tl: list[dict[str, Any]] = [
+                    {"enter": {"point": list(a), "at": t0}},
+                    {"walk": {"to": [list(p) for p in way], "speed": v}},
+                ]
+                if t_sit + 1.0 < self.duration:
+                    tl.append(
+                        {
+                            "sit": {
+                                "until": self.duration,
+                                "face": list(seat.face),
+                                "fidget_m": g.fidget_m,
+                            }
+                        }
+                    )
+                self.add(self.new_id(), "spectator", tl, **self.appearance())
+
+    def ball_spot(
+        self, home: tuple[float, float], table: tuple[float, float], dist: tuple[float, float]
+    ) -> tuple[float, float]:
+        """Where the ball went: ``dist`` m from ``home``, away from the table (so the fetch
+        does not cross it), on the floor and clear of solid props."""
+        away = math.atan2(home[1] - table[1], home[0] - table[0])
+        for _ in range(200):
+            a = away + float(self.rng.uniform(-1.6, 1.6))
+            d = float(self.rng.uniform(*sorted(dist)))
+            p = (home[0] + d * math.cos(a), home[1] + d * math.sin(a))
+            if self.floor.contains(p, 0.4) and self.free(p, 0.35):
+                return p
+        return home
+
+
+def expand_population(spec: ScenarioSpec, seed: int, duration: float) -> Expansion:
+    """Expand every ``population`` generator of ``spec`` for a session of ``duration`` s.
+
+    Deterministic in (spec, seed, duration). Ids continue after the largest id of the
+    spec's own actors and luggage, in generator order.
+    """
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(POPULATION_STREAM,)))
+    gen = _Gen(spec, rng, float(duration))
+    for g in spec.population:
+        getattr(gen, g.kind)(g)
+    return gen.out
+
+
+def with_population(
+    spec: ScenarioSpec, seed: int, duration: float
+) -> tuple[ScenarioSpec, Expansion]:
+    """``spec`` with the generated actors appended (a copy; the input is unchanged)."""
+    if not spec.population:
+        return spec, Expansion()
+    exp = expand_population(spec, seed, duration)
+    return spec.model_copy(update={"actors": [*spec.actors, *exp.actors]}), exp
+
+
+def check_population(spec: ScenarioSpec) -> None:
+    """Semantic checks of the ``population`` block (raise :class:`VigilError`)."""
+    from scenarios.behaviours import _inside_prop
+
+    floor = spec.environment.floor
+
+    def point(p: tuple[float, float], where: str, props: bool = True) -> None:
+        if not floor.contains(p):
+            raise VigilError(
+                f"point ({p[0]:.2f}, {p[1]:.2f}) is off the floor (x in [{floor.x_min}, "
+                f"{floor.x_max}], y in [{floor.y_min}, {floor.y_max}])",
+                field=where,
+            )
+        if props:
+            for k, prop in enumerate(spec.environment.props):
+                if prop.solid and prop.elevation == 0 and _inside_prop(p, prop):
+                    raise VigilError(
+                        f"point ({p[0]:.2f}, {p[1]:.2f}) is inside environment.props[{k}] "
+                        f"({prop.kind})",
+                        field=where,
+                    )
+
+    for i, g in enumerate(spec.population):
+        w = f"population[{i}]"
+        if isinstance(g, PoissonRoutes | Burst):
+            for j, r in enumerate(g.routes):
+                for k, p in enumerate(r.path):
+                    point(p, f"{w}.routes[{j}].path[{k}]")
+        if isinstance(g, PoissonRoutes) and g.t_end is not None and g.t_end <= g.t_start:
+            raise VigilError("must be greater than t_start", field=f"{w}.t_end")
+        if isinstance(g, DeskWorkers | Pingpong):
+            for k, p in enumerate(g.doors):
+                point(p, f"{w}.doors[{k}]")
+            for k, p in enumerate(g.aisle):
+                point(p, f"{w}.aisle[{k}]")
+        if isinstance(g, DeskWorkers):
+            if g.count > len(g.seats):
+                raise VigilError(
+                    f"{g.count} workers but only {len(g.seats)} seats", field=f"{w}.count"
+                )
+            for k, s in enumerate(g.seats):
+                point(s.point, f"{w}.seats[{k}].point")
+        if isinstance(g, Pingpong):
+            for k, a in enumerate(g.areas):
+                if a[2] <= a[0] or a[3] <= a[1]:
+                    raise VigilError(
+                        "area must be (x_min, y_min, x_max, y_max) with max > min",
+                        field=f"{w}.areas[{k}]",
+                    )
+                point((a[0], a[1]), f"{w}.areas[{k}]")
+                point((a[2], a[3]), f"{w}.areas[{k}]")
+            if g.spectator_seat is not None:
+                point(g.spectator_seat.point, f"{w}.spectator_seat.point")

@@ -1,0 +1,184 @@
+"""Crowd collision avoidance: a small vectorised, deterministic social-force model.
+
+Scripted tracks say where each person *means* to go; when several walk through
+the same door or cross paths they would overlap. This pass runs a guided
+social-force model (Helbing & Molnár 1995, with the anisotropy of Helbing et
+al. 2000) over the compiled tracks and writes the deflected paths back:
+
+* each walking person is driven along its scripted path: velocity = the
+  script's velocity + (script position − own position) / ``TAU_S`` (so without
+  neighbours the error decays and the path *is* the script);
+* every other present person within ``CUTOFF_M`` pushes with
+  ``strength · exp((2r − d) / range) · w(φ)``, ``w = λ + (1 − λ)(1 + cos φ)/2``
+  (people react more to those in front), capped at ``MAX_SPEED``; members of
+  the same group, a following pair, a conversation or a ping-pong pair do not
+  push each other (their formation is scripted);
+* stationary people (sitting, standing, talking, playing, waiting) are
+  obstacles but are not moved; the deflection fades in and out over
+  ``TAPER_S`` at the ends of every walking interval, so entries, exits, seats
+  and meeting points stay exactly where the script put them.
+
+Why not ``pysocialforce`` (PyPI 1.1.2, 2020)? It simulates a fixed set of agents
+with static goals (state array fixed at construction: no one enters or leaves,
+no moving scripted targets), needs numba + llvmlite (~50 MB, seconds of JIT
+warm-up per process) and a toml config, and is unmaintained; adapting it to
+thousands of people entering and leaving along scripted paths would mean
+rewriting its scene handling. The model here is ~100 lines of numpy over only
+the people present, fully deterministic (no randomness at all), and costs a
+few seconds for a 3.5-h courtyard session.
+
+Frames: world ground plane, metres, seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from scenarios.behaviours import CompiledScenario
+from scenarios.spec import ScenarioSpec
+
+#: activity labels during which a person is steered (others are fixed obstacles)
+MOBILE = frozenset({"walk", "leave", "wander", "meet", "group", "follow", "fetch"})
+TAU_S = 0.6
+TAPER_S = 1.0
+CUTOFF_M = 2.5
+LAMBDA = 0.35
+MAX_SPEED = 2.2
+#: deflections smaller than this (m) leave a track untouched
+MIN_CHANGE_M = 0.01
+
+
+def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration: float) -> int:
+    """Deflect walking people around each other; rewrites tracks in place.
+
+    Returns:
+        the number of tracks changed.
+    """
+    cfg = spec.crowd
+    assert cfg is not None
+    dt = 1.0 / cfg.rate_hz
+    n_steps = int(np.floor(duration * cfg.rate_hz + 1e-9)) + 1
+    grid = np.arange(n_steps) * dt
+    ids = list(compiled.tracks)
+    # per person: window on the grid, scripted positions, mobile mask, taper weights
+    win: dict[int, tuple[int, int]] = {}
+    script: dict[int, np.ndarray] = {}
+    mobile: dict[int, np.ndarray] = {}
+    for aid in ids:
+        tr = compiled.tracks[aid]
+        k0 = int(np.searchsorted(grid, tr.t_enter - 1e-9, side="left"))
+        k1 = int(np.searchsorted(grid, min(tr.t_exit, duration + dt) - 1e-9, side="left"))
+        if k1 <= k0:
+            continue
+        ts = grid[k0:k1]
+        win[aid] = (k0, k1)
+        script[aid] = tr.position(ts)
+        mobile[aid] = np.fromiter((tr.activity(float(t)) in MOBILE for t in ts), bool, len(ts))
+    exempt: set[tuple[int, int]] = set()
+    for aid, tr in compiled.tracks.items():
+        for _t0, _t1, _kind, other in tr.interactions:
+            exempt.add((min(aid, other), max(aid, other)))
+    if not any(m.any() for m in mobile.values()):
+        return 0
+    # events
+    starts: dict[int, list[int]] = {}
+    for aid, (k0, _k1) in win.items():
+        starts.setdefault(k0, []).append(aid)
+    pos: dict[int, np.ndarray] = {}
+    out: dict[int, np.ndarray] = {aid: script[aid].copy() for aid in win}
+    active: list[int] = []
+    r2 = 2 * cfg.radius_m
+    f = spec.environment.floor
+    lo = np.array([f.x_min + 0.15, f.y_min + 0.15])
+    hi = np.array([f.x_max - 0.15, f.y_max - 0.15])
+    for k in range(n_steps):
+        for aid in starts.get(k, []):
+            active.append(aid)
+            pos[aid] = script[aid][0].copy()
+        active = [a for a in active if win[a][1] > k]
+        if not active:
+            continue
+        if len(active) == 1:  # alone: no one to avoid, the tracking error just decays
+            a = active[0]
+            i = k - win[a][0]
+            sa = script[a]
+            s_next = sa[min(i + 1, len(sa) - 1)]
+            if mobile[a][i]:
+                x = pos[a]
+                out[a][i] = x
+                pos[a] = x + (s_next - sa[i]) + (sa[i] - x) * (dt / TAU_S)
+            else:
+                pos[a] = s_next.copy()
+            continue
+        n = len(active)
+        j = np.array([k - win[a][0] for a in active])
+        X = np.stack([pos[a] for a in active])
+        S = np.stack([script[a][i] for a, i in zip(active, j, strict=True)])
+        mob = np.array([mobile[a][i] for a, i in zip(active, j, strict=True)])
+        S_next = np.stack(
+            [script[a][min(i + 1, len(script[a]) - 1)] for a, i in zip(active, j, strict=True)]
+        )
+        X = np.where(mob[:, None], X, S)  # stationary people sit where the script says
+        v_script = (S_next - S) / dt
+        v = v_script + (S - X) / TAU_S
+        if n > 1 and mob.any():
+            diff = X[:, None, :] - X[None, :, :]  # (n, n, 2) from j to i
+            dist = np.sqrt((diff**2).sum(axis=2)) + np.eye(n)
+            # two people on the same spot (a follower entering where its leader did):
+            # push apart along a fixed direction instead of dividing by zero
+            same = dist < 1e-6
+            dist = np.where(same, 1e-6, dist)
+            nrm = np.where(same[..., None], np.array([0.0, 1.0]), diff / dist[..., None])
+            heading = v_script / np.maximum(np.linalg.norm(v_script, axis=1), 1e-6)[:, None]
+            cos_phi = -(nrm * heading[:, None, :]).sum(axis=2)
+            w = LAMBDA + (1 - LAMBDA) * (1 + cos_phi) / 2
+            mag = cfg.strength * np.exp((r2 - dist) / cfg.range_m) * w
+            mag[dist > CUTOFF_M] = 0.0
+            np.fill_diagonal(mag, 0.0)
+            if exempt:
+                for a_i, a in enumerate(active):
+                    for b_i in range(a_i + 1, n):
+                        b = active[b_i]
+                        if (min(a, b), max(a, b)) in exempt:
+                            mag[a_i, b_i] = mag[b_i, a_i] = 0.0
+            v = v + (mag[..., None] * nrm).sum(axis=1)
+        speed = np.linalg.norm(v, axis=1)
+        cap = np.maximum(MAX_SPEED, 1.2 * np.linalg.norm(v_script, axis=1))
+        v = v * np.minimum(1.0, cap / np.maximum(speed, 1e-9))[:, None]
+        X_new = np.clip(X + v * dt, lo, hi)
+        for i, a in enumerate(active):
+            out[a][j[i]] = X[i] if mob[i] else S[i]
+            pos[a] = X_new[i] if mob[i] else S_next[i]
+    changed = 0
+    for aid in win:
+        k0, _k1 = win[aid]
+        m = mobile[aid]
+        if not m.any():
+            continue
+        # taper: weight rises from 0 to 1 over TAPER_S away from any non-mobile sample
+        # or window edge, so stationary intervals and entry/exit points are exact
+        idx = np.arange(len(m))
+        fixed = np.flatnonzero(~m)
+        edges = np.concatenate([[-1, len(m)], fixed])
+        edges.sort()
+        pos_e = np.searchsorted(edges, idx)
+        gap = np.minimum(idx - edges[pos_e - 1], edges[np.minimum(pos_e, len(edges) - 1)] - idx)
+        wgt = np.clip((gap - 1) * dt / TAPER_S, 0.0, 1.0)
+        wgt[~m] = 0.0
+        off = (out[aid] - script[aid]) * wgt[:, None]
+        if np.abs(off).max() < MIN_CHANGE_M:
+            continue
+        tr = compiled.tracks[aid]
+        ts = grid[k0 : k0 + len(m)]
+        kt = np.asarray(tr.key_t, float)
+        kxy = np.asarray(tr.key_xy, float).reshape(-1, 2)
+        w_at_keys = np.interp(kt, ts, wgt, left=0.0, right=0.0)
+        keep = w_at_keys <= 0.0
+        samp = wgt > 0
+        new_t = np.concatenate([kt[keep], ts[samp]])
+        new_xy = np.concatenate([kxy[keep], (script[aid] + off)[samp]])
+        order = np.argsort(new_t, kind="stable")
+        tr.key_t = [float(x) for x in new_t[order]]
+        tr.key_xy = [(float(x), float(y)) for x, y in new_xy[order]]
+        changed += 1
+    return changed

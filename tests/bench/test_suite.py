@@ -1,0 +1,102 @@
+"""Benchmark suites: expansion, caching, resume, identical local and Ray results, report."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import yaml
+
+from bench.report import write_report
+from bench.suite import Suite, dataset_key, expand, load_suite, run_suite
+from bench.variants import apply_knobs
+from scenarios.registry import resolve
+from sim.errors import VigilError
+
+
+def test_builtin_suites_load_and_expand():
+    for name in ("smoke", "pets", "stress", "laser", "laser-stress", "demo"):
+        suite, _ = load_suite(name)
+        cells = expand(suite)
+        assert len(cells) == (
+            len(suite.scenarios) * len(suite.seeds) * len(suite.variants) * len(suite.pipelines)
+        )
+        assert len({c.cell_id for c in cells}) == len(cells)
+
+
+def test_bad_suite_names_field(tmp_path):
+    p = tmp_path / "s.yaml"
+    p.write_text(
+        yaml.safe_dump(
+            {"name": "x", "scenarios": ["pets-s1"], "seeds": [], "variants": [{"name": "a"}]}
+        )
+    )
+    with pytest.raises(VigilError) as info:
+        load_suite(str(p))
+    assert info.value.file == str(p) and info.value.field == "seeds"
+
+
+def test_knobs_apply_and_validate():
+    spec, _ = resolve("pets-s7")
+    crowded = apply_knobs(spec, {"crowd": 5, "clutter": 3, "noise_sigma": 7.0})
+    assert len(crowded.actors) == len(spec.actors) + 5
+    assert len(crowded.environment.props) == len(spec.environment.props) + 3
+    assert crowded.sensors.cameras[0].noise_sigma == 7.0
+    # the same variant is the same everywhere (seeded by scenario, knob and value)
+    again = apply_knobs(spec, {"crowd": 5, "clutter": 3, "noise_sigma": 7.0})
+    assert again == crowded
+    with pytest.raises(VigilError, match="unknown knob"):
+        apply_knobs(spec, {"rain": 1})
+
+
+def test_dataset_key_changes_with_inputs():
+    spec, _ = resolve("pets-s1")
+    d = spec.model_dump(mode="json")
+    k = dataset_key(d, 0, None, True, "v1")
+    assert k == dataset_key(d, 0, None, True, "v1")
+    assert (
+        len(
+            {
+                k,
+                dataset_key(d, 1, None, True, "v1"),
+                dataset_key(d, 0, 5.0, True, "v1"),
+                dataset_key(d, 0, None, True, "v2"),
+            }
+        )
+        == 4
+    )
+
+
+def _tiny_suite() -> Suite:
+    return Suite(
+        name="tiny",
+        scenarios=["pets-s3"],
+        seeds=[0, 1],
+        duration=3.0,
+        render=True,
+        pipelines=[{"name": "oracle", "from_truth": True}],
+    )
+
+
+def test_run_resume_and_report(tmp_path):
+    res = run_suite(_tiny_suite(), tmp_path / "b")
+    assert len(res.records) == 2 and not res.failures
+    assert not any(r["cached"] for r in res.records)
+    again = run_suite(_tiny_suite(), tmp_path / "b")
+    assert all(r["cached"] for r in again.records)  # resumed: nothing recomputed
+    md, html = write_report(tmp_path / "b")
+    assert "## Tracking" in md.read_text() and html.read_text().startswith("<!doctype html>")
+
+
+def test_ray_matches_local(tmp_path):
+    pytest.importorskip("ray")
+    local = run_suite(_tiny_suite(), tmp_path / "local")
+    remote = run_suite(_tiny_suite(), tmp_path / "ray", ray_address="local")
+
+    def strip(rec):
+        s = dict(rec["scores"])
+        s.pop("cell", None)
+        s.pop("timing", None)
+        return rec["cell"], json.dumps(s, sort_keys=True, default=str)
+
+    assert sorted(map(strip, local.records)) == sorted(map(strip, remote.records))
