@@ -395,21 +395,19 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
                 "events",
                 rr.TextLog(f"pipeline {ev['type']}: luggage {ev['luggage_id']}", level="ERROR"),
             )
-    for name in ("posteriors.parquet",):
-        p = run_dir / name
-        if not p.is_file():
-            continue
-        t = pq.read_table(p).to_pandas()
-        if not {"frame", "model", "key", "p"} <= set(t.columns):
-            continue
-        for (model, key), grp in t.groupby(["model", "key"]):
-            rec.send_columns(
-                f"plots/{model}/{key}",
-                indexes=[rr.TimeColumn("frame", sequence=grp.frame.to_numpy())],
-                columns=rr.Scalars.columns(scalars=grp.p.to_numpy(float)),
-            )
-            plots = True
-        note("plots")
+    post = run_dir / "posteriors.parquet"
+    if post.is_file():
+        t = pq.read_table(post).to_pandas()
+        if {"frame", "model", "luggage_id", "human_id", "posterior"} <= set(t.columns):
+            for (model, lid, hid), grp in t.groupby(["model", "luggage_id", "human_id"]):
+                grp = grp.sort_values("frame")
+                rec.send_columns(
+                    f"plots/{model}/luggage_{lid}_person_{hid}",
+                    indexes=[rr.TimeColumn("frame", sequence=grp.frame.to_numpy())],
+                    columns=rr.Scalars.columns(scalars=grp.posterior.to_numpy(float)),
+                )
+                plots = True
+            note("plots")
     return plots
 
 

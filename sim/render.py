@@ -40,6 +40,10 @@ _RENDER_HINT = (
 def import_pyrender() -> Any:
     """Import pyrender for headless EGL rendering, with a helpful error if it cannot work."""
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    # One llvmpipe raster thread per renderer: the per-frame pass is small, so extra
+    # threads cost more than they give, and parallel render processes (--workers) would
+    # otherwise oversubscribe the cores. Set LP_NUM_THREADS yourself to override.
+    os.environ.setdefault("LP_NUM_THREADS", "1")
     try:
         import pyrender
     except ImportError as exc:  # pragma: no cover - depends on the machine
