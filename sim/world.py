@@ -155,6 +155,10 @@ class World:
                 col = pb.createCollisionShape(pb.GEOM_MESH, vertices=pts, physicsClientId=c)
             uid = pb.createMultiBody(0, col, -1, (0, 0, _PARK_Z), physicsClientId=c)
             pb.setCollisionFilterGroupMask(uid, -1, _G_PERSON, _G_RAY, physicsClientId=c)
+            # belt and braces: people never push bags (the group/mask filter alone let a
+            # standing owner's limbs shove a freshly set-down bag)
+            for lug in self.luggage_bodies.values():
+                pb.setCollisionFilterPair(uid, lug, -1, -1, 0, physicsClientId=c)
             self.body_label[uid] = pid
             uids.append(uid)
         self.person_bodies[pid] = uids
@@ -190,6 +194,9 @@ class World:
             pb.GEOM_BOX, halfExtents=[s / 2 for s in lt.size], physicsClientId=c
         )
         uid = pb.createMultiBody(lt.mass, col, -1, (lid * 3.0, 0, _PARK_Z), physicsClientId=c)
+        for parts in self.person_bodies.values():
+            for part in parts:
+                pb.setCollisionFilterPair(uid, part, -1, -1, 0, physicsClientId=c)
         pb.changeDynamics(
             uid,
             -1,

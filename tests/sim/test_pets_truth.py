@@ -66,3 +66,21 @@ def test_other_seed_varies_and_says_so(tmp_path):
     else:
         assert check["deviations"]
     assert check["warning_frame"]["error_frames"] is not None
+
+
+def test_rendered_mode_does_not_move_the_bag():
+    """Posing people for rendering (pybullet bodies) must not change the physics truth:
+    people never push bags, so a rendered dataset has the same truth as --no-render."""
+    from sim.simulate import Simulation
+
+    spec, _ = resolve("pets-s6")
+    ends = []
+    for pose in (False, True):
+        last = None
+        for st in Simulation(spec, seed=0, pose_people=pose).ticks():
+            for lg in st.luggage:
+                if lg.carried_by is None:
+                    last = lg.pose[:3, 3].copy()
+        ends.append(last)
+    assert ends[0] is not None
+    assert abs(ends[0] - ends[1]).max() < 1e-9
