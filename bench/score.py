@@ -45,6 +45,7 @@ from scipy.optimize import linear_sum_assignment
 
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
 from pipeline.events.scoring import score_left_luggage
+from sim.dataset import read_json as _read_json
 from sim.errors import VigilError
 
 __all__ = [
@@ -205,15 +206,6 @@ def _truth_frames(t: TruthObjects, ground: bool) -> tuple[dict[int, tuple], dict
         _group(t.frame[keep], t.id[keep], vals[keep]),
         _group(t.frame[~keep], t.id[~keep], vals[~keep]),
     )
-
-
-def _read_json(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
-    try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise VigilError(f"invalid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
 
 
 def _image_tracking(

@@ -45,7 +45,6 @@ maps to itself.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -55,6 +54,7 @@ import numpy as np
 import pyarrow.parquet as pq
 from scipy.optimize import linear_sum_assignment
 
+from sim.dataset import read_json as _read_json
 from sim.errors import VigilError
 
 __all__ = [
@@ -70,15 +70,6 @@ __all__ = [
 TRACK_RADIUS_M = 0.5
 BOUNDARY_TOLERANCE_S = 5.0
 MIN_VISIBLE_BEAMS = 3
-
-
-def _read_json(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
-    try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise VigilError(f"invalid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
 
 
 def prf(tp: int, fp: int, fn: int) -> dict[str, Any]:

@@ -126,6 +126,24 @@ class DatasetWriter:
         shutil.rmtree(self.tmp, ignore_errors=True)
 
 
+def read_json(path: str | Path) -> dict[str, Any]:
+    """Read a JSON object file.
+
+    Raises:
+        VigilError: the file is missing, is not valid JSON, or is not a JSON object.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise VigilError("missing file", file=path)
+    try:
+        doc = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise VigilError(f"invalid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
+    if not isinstance(doc, dict):
+        raise VigilError("expected a JSON object", file=path)
+    return doc
+
+
 def read_manifest(dataset: str | Path) -> dict[str, Any]:
     """Read and check a dataset's manifest.
 
@@ -138,10 +156,7 @@ def read_manifest(dataset: str | Path) -> dict[str, Any]:
         raise VigilError("not a directory", file=root)
     if not m.is_file():
         raise VigilError("no manifest.json: not a complete vigil dataset", file=root)
-    try:
-        doc = json.loads(m.read_text())
-    except json.JSONDecodeError as exc:
-        raise VigilError(f"invalid JSON ({exc.msg}, line {exc.lineno})", file=m) from None
+    doc = read_json(m)
     if doc.get("format_version") != FORMAT_VERSION:
         raise VigilError(
             f"unsupported format {doc.get('format_version')!r} (expected {FORMAT_VERSION!r})",

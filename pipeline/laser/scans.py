@@ -15,15 +15,14 @@ maps laser-frame points ``p`` to world points ``R(yaw) p + (x, y)``.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sim.dataset import read_json as _read_json
 from sim.errors import VigilError
 
 __all__ = [
@@ -112,18 +111,6 @@ class LaserInfo:
         r = np.asarray(ranges, dtype=np.float64)
         r = np.where(np.isfinite(r), r, np.nan)
         return np.stack([r * np.cos(self.bearings), r * np.sin(self.bearings)], axis=-1)
-
-
-def _read_json(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
-    try:
-        doc = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise VigilError(f"invalid JSON ({exc.msg})", file=path) from None
-    if not isinstance(doc, dict):
-        raise VigilError("expected a JSON object", file=path)
-    return doc
 
 
 def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
