@@ -36,7 +36,7 @@ demo: $(STAMP)
 	$(BIN)/vigil demo --out $(OUT)/demo
 
 bench-speed: $(STAMP)
-	$(BIN)/python bench/speed_generate.py
+	$(BIN)/python bench/speed.py --out $(OUT)/speed.json $(SPEED_ARGS)
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache *.egg-info

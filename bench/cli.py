@@ -14,6 +14,7 @@ from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
@@ -62,7 +63,7 @@ def generate_cmd(
     from sim.generate import generate
 
     spec, src = resolve(scenario)
-    if duration is not None and duration <= 0:
+    if duration is not None and not 0 < duration < float("inf"):  # also rejects nan
         raise VigilError(f"must be positive (got {duration})", field="--duration")
     with Progress(
         TextColumn("[bold]{task.description}"),
@@ -173,6 +174,8 @@ def run_cmd(
             + (f"; {gaps} unreadable frames skipped (listed in run.json)" if gaps else ""),
             soft_wrap=True,
         )
+    elif doc.get("pipeline") == "laser" and gaps:
+        out.print(f"  {gaps} laser scans missing or unreadable, skipped (listed in run.json)")
 
 
 @app.command("score")
@@ -249,7 +252,7 @@ def bench_cmd(
     md, html_path = write_report(out_dir)
     out.print(f"{len(res.records)} cells done, {len(res.failures)} failed in {res.wall_s:.0f} s")
     for f in res.failures:
-        out.print(f"  failed: {f['cell']}: {f['error']}")
+        out.print(f"  failed: {f['cell']}: {escape(f['error'])}")
     out.print(f"results: {Path(out_dir) / 'results.json'}")
     out.print(f"report:  {md} and {html_path}")
     if res.failures:
@@ -306,7 +309,7 @@ def demo_cmd(
     out.print(f"done in {res['wall_s']:.0f} s")
     if res["failures"]:
         for f in res["failures"]:
-            out.print(f"failed: {f['cell']}: {f['error']}")
+            out.print(f"failed: {f['cell']}: {escape(f['error'])}")
         raise typer.Exit(1)
 
 
@@ -344,7 +347,8 @@ def main() -> None:
     try:
         app(standalone_mode=False)
     except VigilError as exc:
-        console.print(f"[red]error:[/red] {exc.message}", highlight=False, soft_wrap=True)
+        # escape: a spec's own text ("[/x]" as a key) must not be read as rich markup
+        console.print(f"[red]error:[/red] {escape(exc.message)}", highlight=False, soft_wrap=True)
         sys.exit(2)
     except typer.Exit as exc:
         sys.exit(exc.exit_code)

@@ -277,10 +277,20 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     c, s_ = np.cos(angles + pose["yaw"]), np.sin(angles + pose["yaw"])
     ts, pts, cols, lens = [], [], [], []
     k = 0
+    from sim.dataset import read_npz
+    from sim.errors import VigilError
+
     for chunk in meta["chunks"]:
-        with np.load(root / las["name"] / chunk["file"]) as z:
-            t, ranges = z["t"], z["ranges"]
-            hit = z["hit_id"] if "hit_id" in z else np.zeros(ranges.shape, np.int32)
+        path = root / las["name"] / chunk["file"]
+        try:
+            z = read_npz(path, ("t", "ranges"))
+        except VigilError:
+            continue  # a missing or corrupt chunk (`vigil run` lists it): show the rest
+        t, ranges = z["t"], z["ranges"]
+        try:
+            hit = read_npz(path, ("hit_id",))["hit_id"]
+        except VigilError:
+            hit = np.zeros(ranges.shape, np.int32)
         for i in range(len(t)):
             if (k + i) % step:
                 continue

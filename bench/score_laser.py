@@ -131,11 +131,13 @@ def truth_change_points(
         activities: ``truth/activities.json`` entries ``{id, label, t_start, t_end}``.
         classes: optional label → class map (unknown labels are their own class);
             contiguous activities of the same class are one.
-        min_duration_s: *interior* activities (not the first or last of a contiguous
-            run: those are cut short by the person entering or leaving) shorter than
-            this are absorbed, shortest first, by the following neighbour if it has
-            the same class and the previous does not, else by the previous one;
-            contiguous equal classes are then merged again.
+        min_duration_s: every maximal stretch of consecutive *interior* activities
+            (not the first or last of a contiguous run: those are cut short by the
+            person entering or leaving) each shorter than this is a transition and
+            joins the activity after it (the change is dated at the end of the one
+            before);
+            if the activities on both sides have the same class, all three become one
+            (no change). Contiguous equal classes are then merged again.
 
     Returns:
         ``{person id: [change times]}`` — the start of every activity but the first of
@@ -158,22 +160,36 @@ def truth_change_points(
             else:
                 runs.append([item])
         for run in runs:
-            segs = _merge_same(run)
-            while len(segs) > 2:
-                dur = [b - a for a, b, _ in segs[1:-1]]
-                k = 1 + int(np.argmin(dur))
-                if dur[k - 1] >= min_duration_s:
-                    break
-                prev, nxt = segs[k - 1], segs[k + 1]
-                if nxt[2] == segs[k][2] != prev[2]:
-                    nxt[0] = segs[k][0]
-                else:
-                    prev[1] = segs[k][1]
-                del segs[k]
-                segs = _merge_same(segs)
+            segs = _dissolve_short(_merge_same(run), min_duration_s)
             cps.extend(a for a, _, _ in segs[1:])
         out[pid] = cps
     return out
+
+
+def _dissolve_short(segs: list[list[Any]], min_s: float) -> list[list[Any]]:
+    """Dissolve every maximal stretch of consecutive *interior* segments shorter than
+    ``min_s`` (a transition: walking 2 s to a rest spot, a 2-s serve): it joins the
+    segment after it, so the change is dated at the end of the activity before the
+    transition; if the activities on both sides have the same class the stretch and
+    both sides become one segment (no change)."""
+    if len(segs) <= 2 or min_s <= 0:
+        return segs
+    short = [0 < i < len(segs) - 1 and b - a < min_s for i, (a, b, _) in enumerate(segs)]
+    out: list[list[Any]] = []
+    i = 0
+    while i < len(segs):
+        if not short[i]:
+            out.append(list(segs[i]))
+            i += 1
+            continue
+        j = i
+        while short[j]:
+            j += 1
+        # segs[i:j] are short, out[-1] is the long segment before, segs[j] the one after:
+        # the stretch joins segs[j], so the change is at the end of out[-1]
+        out.append([segs[i][0], segs[j][1], segs[j][2]])
+        i = j + 1
+    return _merge_same(out)
 
 
 def _merge_same(segs: list[list[Any]]) -> list[list[Any]]:
@@ -201,13 +217,22 @@ def _truth_table(dataset: Path) -> dict[str, np.ndarray]:
 def _visibility(dataset: Path) -> tuple[np.ndarray, dict[int, dict[int, int]]]:
     """Scan step times and, per step index, {person id: beams hitting it}."""
     from pipeline.laser.scans import laser_infos
+    from sim.dataset import read_npz
+    from sim.errors import VigilError
 
     infos = laser_infos(dataset)
     hits: dict[float, dict[int, int]] = {}
     for info in infos:
         for name in info.chunks:
-            with np.load(info.root / name) as z:
-                t, h = z["t"], z["hit_id"]
+            try:
+                z = read_npz(info.root / name, ("t", "hit_id"))
+            except VigilError:
+                continue  # a lost chunk (listed in run.json): its beams show nobody
+            t, h = z["t"], z["hit_id"]
+            if h.ndim != 2 or h.shape[0] != t.shape[0]:
+                continue
+            fin = np.isfinite(t)  # scans with a broken time stamp are lost too
+            t, h = t[fin], h[fin]
             si, bi = np.nonzero(h > 0)
             if si.size == 0:
                 for tt in t.tolist():

@@ -1,4 +1,4 @@
-"""Speed benchmark of dataset generation (run: ``make bench-speed``).
+"""Speed benchmark of dataset generation (part of ``make bench-speed``: ``bench/speed.py``).
 
 Prints, in one run:
 
@@ -16,11 +16,106 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+__all__ = ["generation_speed", "render_speed", "truth_only_speed"]
+
+
+def truth_only_speed(scenario: str = "pets-s1") -> dict[str, float]:
+    """Truth-only generation (``--no-render``) of the whole scenario: wall s, ×real time."""
+    from scenarios.registry import resolve
+    from sim.generate import generate
+
+    spec, _ = resolve(scenario)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        generate(spec, Path(tmp) / "ds", seed=0, render=False)
+        dt = time.perf_counter() - t0
+    return {"duration_s": spec.duration, "wall_s": dt, "x_real_time": spec.duration / dt}
+
+
+def render_speed(
+    frames: int = 150, scenario: str = "pets-s7", start_s: float = 78.0
+) -> dict[str, Any]:
+    """Frames/s of one camera's :class:`~sim.render.CameraRenderer` (the generator's render
+    path) over ``frames`` consecutive frames from ``start_s`` (pets-s7 at 78 s: the busiest
+    stretch, owner, passers-by and a group): lit + soft shadows + noise, then + JPEG
+    encoding, then + the segmentation pass and the mask PNG. Set-up is not counted."""
+    from scenarios.registry import resolve
+    from sim.camera import PinholeCamera
+    from sim.render import CameraRenderer, encode_jpeg, encode_png
+    from sim.simulate import Simulation
+
+    spec, _ = resolve(scenario)
+    sim = Simulation(spec, seed=0, duration=start_s + frames / spec.tick_hz + 1.0)
+    cs = spec.sensors.cameras[0]
+    cam = PinholeCamera.from_spec(cs)
+    r = CameraRenderer(cam, sim, noise_sigma=cs.noise_sigma)
+    start = int(start_s * spec.tick_hz)
+    states = [s for s in sim.ticks() if start <= s.tick < start + frames]
+    n_people = float(np.mean([len(s.persons) for s in states]))
+    for s in states[:5]:
+        r.render(s, s.tick, with_mask=False)
+
+    def timed(mask: bool, jpeg: bool) -> float:
+        t0 = time.perf_counter()
+        for s in states:
+            fr = r.render(s, s.tick, with_mask=mask)
+            if jpeg:
+                encode_jpeg(fr.rgb, cs.jpeg_quality)
+            if mask:
+                encode_png(fr.mask)
+        return len(states) / (time.perf_counter() - t0)
+
+    out = {
+        "scenario": scenario,
+        "start_s": start_s,
+        "frames": len(states),
+        "resolution": [cam.width, cam.height],
+        "people_in_view": n_people,
+        "lp_num_threads": os.environ.get("LP_NUM_THREADS"),
+        "render_lit_noise_fps": timed(False, False),
+        "render_plus_jpeg_fps": timed(False, True),
+        "render_jpeg_masks_fps": timed(True, True),
+    }
+    r.close()
+    return out
+
+
+def generation_speed(
+    scenario: str = "pets-s7", clip: float = 20.0, workers: int = 1, out: Path | None = None
+) -> dict[str, Any]:
+    """Full rendered generation (simulate + render + masks + box truth + write) of the first
+    ``clip`` s with ``workers`` render processes; the dataset is kept in ``out`` if given."""
+    from scenarios.registry import resolve
+    from sim.generate import generate
+
+    spec, _ = resolve(scenario)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        _, summary = generate(
+            spec,
+            out if out is not None else Path(tmp) / "ds",
+            seed=0,
+            render=True,
+            duration=clip,
+            workers=workers,
+            force=True,
+        )
+        dt = time.perf_counter() - t0
+    n = summary["frames"][0]
+    return {"scenario": scenario, "duration_s": clip, "frames": n, "workers": workers,
+            "wall_s": dt, "frames_per_s": n / dt}  # fmt: skip
 
 
 def main() -> None:
@@ -30,79 +125,29 @@ def main() -> None:
     ap.add_argument("--json", type=Path, default=None, help="also write the results here")
     args = ap.parse_args()
 
-    from scenarios.registry import resolve
-    from sim.camera import PinholeCamera
-    from sim.generate import generate
-    from sim.render import CameraRenderer, encode_jpeg, encode_png
-    from sim.simulate import Simulation
-
     results: dict[str, float] = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        spec, _ = resolve("pets-s1")
-        t0 = time.perf_counter()
-        generate(spec, Path(tmp) / "s1", seed=0, render=False)
-        dt = time.perf_counter() - t0
-        results["truth_only_pets_s1_s"] = dt
-        results["truth_only_realtime_factor"] = spec.duration / dt
+    t = truth_only_speed("pets-s1")
+    results["truth_only_pets_s1_s"] = t["wall_s"]
+    results["truth_only_realtime_factor"] = t["x_real_time"]
+    print(
+        f"truth-only pets-s1 ({t['duration_s']:.0f} s simulated): {t['wall_s']:.2f} s wall, "
+        f"{t['x_real_time']:.0f}x real time"
+    )
+    r = render_speed(args.frames)
+    for k in ("render_lit_noise_fps", "render_plus_jpeg_fps", "render_jpeg_masks_fps"):
+        results[k] = r[k]
+    results["people_in_view"] = r["people_in_view"]
+    n_people, lit = r["people_in_view"], r["render_lit_noise_fps"]
+    print(f"render 720x576, {n_people:.1f} people, lighting+shadows+noise: {lit:.1f} frames/s")
+    print(f"  + JPEG encoding: {r['render_plus_jpeg_fps']:.1f} frames/s")
+    print(f"  + segmentation pass and mask PNG: {r['render_jpeg_masks_fps']:.1f} frames/s")
+    for workers in (1, 2):
+        g = generation_speed("pets-s7", args.clip, workers)
+        results[f"generate_rendered_fps_workers{workers}"] = g["frames_per_s"]
         print(
-            f"truth-only pets-s1 ({spec.duration:.0f} s simulated): {dt:.2f} s wall, "
-            f"{spec.duration / dt:.0f}x real time"
+            f"rendered generation of pets-s7 ({g['frames']} frames, {workers} render process"
+            f"{'es' if workers > 1 else ''}): {g['frames_per_s']:.1f} frames/s end to end"
         )
-
-        spec7, _ = resolve("pets-s7")
-        sim = Simulation(spec7, seed=0)
-        cam = PinholeCamera.from_spec(spec7.sensors.cameras[0])
-        r = CameraRenderer(cam, sim, noise_sigma=spec7.sensors.cameras[0].noise_sigma)
-        start = int(78 * spec7.tick_hz)  # the busiest stretch: owner, passers-by, group
-        states = [s for s in sim.ticks() if start <= s.tick < start + args.frames]
-        n_people = np.mean([len(s.persons) for s in states])
-        for s in states[:5]:
-            r.render(s, s.tick, with_mask=False)
-        t0 = time.perf_counter()
-        for s in states:
-            fr = r.render(s, s.tick, with_mask=False)
-        lit = len(states) / (time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        for s in states:
-            fr = r.render(s, s.tick, with_mask=False)
-            encode_jpeg(fr.rgb, 85)
-        lit_jpeg = len(states) / (time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        for s in states:
-            fr = r.render(s, s.tick, with_mask=True)
-            encode_jpeg(fr.rgb, 85)
-            encode_png(fr.mask)
-        full = len(states) / (time.perf_counter() - t0)
-        r.close()
-        results.update(
-            {
-                "render_lit_noise_fps": lit,
-                "render_plus_jpeg_fps": lit_jpeg,
-                "render_jpeg_masks_fps": full,
-                "people_in_view": float(n_people),
-            }
-        )
-        print(f"render 720x576, {n_people:.1f} people, lighting+shadows+noise: {lit:.1f} frames/s")
-        print(f"  + JPEG encoding: {lit_jpeg:.1f} frames/s")
-        print(f"  + segmentation pass and mask PNG: {full:.1f} frames/s")
-
-        for workers in (1, 2):
-            t0 = time.perf_counter()
-            _, summary = generate(
-                spec7,
-                Path(tmp) / f"s7w{workers}",
-                seed=0,
-                render=True,
-                duration=args.clip,
-                workers=workers,
-            )
-            dt = time.perf_counter() - t0
-            n = summary["frames"][0]
-            results[f"generate_rendered_fps_workers{workers}"] = n / dt
-            print(
-                f"rendered generation of pets-s7 ({n} frames, {workers} render process"
-                f"{'es' if workers > 1 else ''}): {n / dt:.1f} frames/s end to end"
-            )
     results["cpu_count"] = float(os.cpu_count() or 0)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")

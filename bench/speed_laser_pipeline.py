@@ -21,9 +21,47 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+__all__ = ["main", "measure"]
 
 TARGET_S = 60.0
 SESSION_S = 12_600.0
+
+
+def measure(dataset: Path, out: Path | None = None) -> dict[str, Any]:
+    """Time :func:`pipeline.laser.run.run_laser` on ``dataset`` (run directory ``out``, else a
+    temporary one); wall and CPU s, per stage, ×real time, and the 3.5-h extrapolation."""
+    from pipeline.laser.run import run_laser
+
+    out = out or Path(tempfile.mkdtemp(prefix="vigil-speed-laser-"))
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    doc = run_laser(dataset, out, {"activity_truth_upper_bound": False})
+    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+    timing = json.loads((out / "timing.json").read_text())
+    span = doc["t_span"][1] - doc["t_span"][0] if doc.get("t_span") else 0.0
+    scale = SESSION_S / span if span > 0 else float("nan")
+    report = {
+        "dataset": str(Path(dataset).absolute()),
+        "session_s": span,
+        "steps": doc["steps"],
+        "tracks": doc["n_tracks"],
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "x_real_time": span / wall if wall > 0 else None,
+        "stages_s": timing["stages_s"],
+        "target_s": TARGET_S,
+        "extrapolated": span < SESSION_S - 1.0,
+        "wall_s_for_3_5_h": wall * scale,
+        "cpu_s_for_3_5_h": cpu * scale,
+    }
+    report["met_wall"] = report["wall_s_for_3_5_h"] < TARGET_S
+    report["met_cpu"] = report["cpu_s_for_3_5_h"] < TARGET_S
+    return report
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -51,30 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         ap.error("give DATASET or --generate DIR")
 
-    from pipeline.laser.run import run_laser
-
-    out = args.out or Path(tempfile.mkdtemp(prefix="vigil-speed-laser-"))
-    cpu0, wall0 = time.process_time(), time.perf_counter()
-    doc = run_laser(dataset, out, {"activity_truth_upper_bound": False})
-    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
-    timing = json.loads((out / "timing.json").read_text())
-    span = doc["t_span"][1] - doc["t_span"][0] if doc.get("t_span") else 0.0
-    scale = SESSION_S / span if span > 0 else float("nan")
-    report = {
-        "dataset": str(Path(dataset).absolute()),
-        "session_s": span,
-        "steps": doc["steps"],
-        "tracks": doc["n_tracks"],
-        "wall_s": wall,
-        "cpu_s": cpu,
-        "stages_s": timing["stages_s"],
-        "target_s": TARGET_S,
-        "extrapolated": span < SESSION_S - 1.0,
-        "wall_s_for_3_5_h": wall * scale,
-        "cpu_s_for_3_5_h": cpu * scale,
-    }
-    report["met_wall"] = report["wall_s_for_3_5_h"] < TARGET_S
-    report["met_cpu"] = report["cpu_s_for_3_5_h"] < TARGET_S
+    report = measure(dataset, args.out)
     text = json.dumps(report, indent=2)
     print(text)
     if args.json is not None:

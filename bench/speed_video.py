@@ -33,14 +33,18 @@ __all__ = ["main", "measure"]
 TARGET_FPS = 50.0
 
 
-def measure(dataset: Path, frames: int | None, every: list[int]) -> dict[str, Any]:
-    """Run once per detector interval; returns the report dict."""
+def measure(
+    dataset: Path, frames: int | None, every: list[int], keep: Path | None = None
+) -> dict[str, Any]:
+    """Run once per detector interval; returns the report dict. With ``keep`` the run
+    directories are kept as ``keep/k<every>``."""
     rows = []
     manifest = json.loads((dataset / "manifest.json").read_text())
     cam = next(s for s in manifest["sensors"] if s.get("type", "camera") == "camera")
     for k in every:
         cfg = dataclasses.replace(VideoPipelineConfig(), detect_every=k, max_frames=frames)
-        with tempfile.TemporaryDirectory() as tmp:
+        with tempfile.TemporaryDirectory() as tmp_dir:
+            tmp = str(keep / f"k{k}") if keep is not None else tmp_dir
             load = os.getloadavg()[0]
             run_video(dataset, tmp, cfg)
             timing = json.loads((Path(tmp) / "timing.json").read_text())

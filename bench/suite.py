@@ -32,10 +32,10 @@ import os
 import shutil
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -47,7 +47,11 @@ _CODE_DIRS = ("sim", "scenarios")
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+#: a suite's (or a scenario entry's) length override, s (at most the spec limit)
+Duration = Annotated[float, Field(gt=0, le=1e6)]
 
 
 class Variant(_Strict):
@@ -65,18 +69,18 @@ class ScenarioEntry(_Strict):
     """A scenario of a suite with its own length (s), overriding the suite's ``duration``."""
 
     name: str
-    duration: float | None = Field(default=None, gt=0)
+    duration: Duration | None = None
 
 
 class Suite(_Strict):
     name: str
     description: str = ""
     scenarios: list[str | ScenarioEntry] = Field(min_length=1)
-    seeds: list[int] = Field(default=[0], min_length=1)
-    duration: float | None = Field(default=None, gt=0)
+    seeds: list[Annotated[int, Field(ge=0)]] = Field(default=[0], min_length=1)
+    duration: Duration | None = None
     render: bool = True
-    variants: list[Variant] = [Variant(name="default")]
-    pipelines: list[PipelineSpec] = [PipelineSpec(name="default")]
+    variants: list[Variant] = Field(default=[Variant(name="default")], min_length=1)
+    pipelines: list[PipelineSpec] = Field(default=[PipelineSpec(name="default")], min_length=1)
 
 
 def load_suite(name_or_path: str) -> tuple[Suite, Path]:
@@ -90,20 +94,84 @@ def load_suite(name_or_path: str) -> tuple[Suite, Path]:
         known = ", ".join(sorted(q.stem for q in SUITE_DIR.glob("*.yaml")))
         raise VigilError(f"unknown suite {name_or_path!r}; built-in: {known}; or give a file path")
     try:
-        data = yaml.safe_load(p.read_text())
+        data = yaml.safe_load(p.read_bytes().decode("utf-8"))
+    except OSError as exc:
+        raise VigilError(f"cannot read file: {exc.strerror}", file=p) from None
+    except UnicodeDecodeError as exc:
+        raise VigilError(f"not UTF-8 text (offset {exc.start})", file=p) from None
     except yaml.YAMLError as exc:
-        raise VigilError(f"invalid YAML: {getattr(exc, 'problem', exc)}", file=p) from None
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else None
+        problem = getattr(exc, "problem", None) or "not valid YAML"
+        raise VigilError(f"invalid YAML: {problem}", file=p, field=where) from None
+    except RecursionError:  # PyYAML composes nested collections recursively
+        raise VigilError("invalid YAML: nested too deeply", file=p) from None
     if not isinstance(data, dict):
         raise VigilError("a suite must be a YAML mapping", file=p)
     try:
         suite = Suite.model_validate(data)
     except ValidationError as exc:
         raise _from_validation(exc).with_file(p) from None
-    for field_name, values in (("variants", suite.variants), ("pipelines", suite.pipelines)):
-        names = [v.name for v in values]
-        if len(set(names)) != len(names):
-            raise VigilError("names must be unique", file=p, field=field_name)
+    try:
+        check_suite(suite)
+    except VigilError as exc:
+        raise VigilError(exc.problem, file=p, field=exc.field) from None
     return suite, p
+
+
+def check_suite(suite: Suite) -> None:
+    """Check what a suite refers to before any cell runs, so that a typo fails at once
+    (not hours later in a worker): unique names, scenarios that resolve, knobs that
+    apply to every scenario, pipeline overrides that name real options.
+
+    Raises:
+        VigilError: naming the suite field (``scenarios[1]``, ``variants[2].knobs``, ...).
+    """
+    from bench.variants import apply_knobs, check_knob
+    from scenarios.registry import resolve
+
+    entries = [e if isinstance(e, str) else e.name for e in suite.scenarios]
+    for field_name, names in (
+        ("scenarios", entries),
+        ("seeds", suite.seeds),
+        ("variants", [v.name for v in suite.variants]),
+        ("pipelines", [v.name for v in suite.pipelines]),
+    ):
+        if len(set(names)) != len(names):
+            raise VigilError("names must be unique", field=field_name)
+    ids = [c.cell_id for c in expand(suite)]
+    if len(set(ids)) != len(ids):
+        dup = next(i for i in ids if ids.count(i) > 1)
+        raise VigilError(
+            f"two cells would share the directory {dup!r}; avoid '__' in variant and "
+            "pipeline names",
+            field="variants",
+        )
+    specs = []
+    for i, name in enumerate(entries):
+        try:
+            specs.append(resolve(name)[0])
+        except VigilError as exc:
+            raise VigilError(exc.message, field=f"scenarios[{i}]") from None
+    for i, v in enumerate(suite.variants):
+        for name, value in v.knobs.items():
+            try:
+                check_knob(name, value)
+            except VigilError as exc:
+                raise VigilError(exc.problem, field=f"variants[{i}].{exc.field}") from None
+        if not v.knobs:
+            continue
+        for spec in specs:
+            try:
+                apply_knobs(spec, v.knobs)
+            except VigilError as exc:
+                raise VigilError(exc.message, field=f"variants[{i}].knobs") from None
+    for i, pl in enumerate(suite.pipelines):
+        if pl.config:
+            from pipeline.config import override
+            from pipeline.video.run import VideoPipelineConfig
+
+            override(VideoPipelineConfig(), pl.config, where=f"pipelines[{i}].config")
 
 
 def code_version() -> str:
@@ -288,9 +356,9 @@ def run_suite(
             except VigilError as exc:
                 finished(cell, None, exc.message)
     else:
-        import multiprocessing as mp
+        from sim.worker_lifetime import process_pool
 
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as ex:
+        with process_pool(workers) as ex:  # spawn workers that die with this process
             futs = {ex.submit(run_cell, c, str(out), version): c for c in cells}
             for fut in as_completed(futs):
                 try:
@@ -337,11 +405,9 @@ def _map(
         for c in cells:
             fn(c, out, version)
     else:
-        import multiprocessing as mp
+        from sim.worker_lifetime import process_pool
 
-        with ProcessPoolExecutor(
-            min(workers, len(cells)), mp_context=mp.get_context("spawn")
-        ) as ex:
+        with process_pool(min(workers, len(cells))) as ex:
             list(ex.map(fn, cells, [out] * len(cells), [version] * len(cells)))
 
 

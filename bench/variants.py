@@ -140,18 +140,50 @@ KNOBS: dict[str, KnobFn] = {
 }
 
 
+#: knob → (integer?, smallest, largest value): checked before a knob touches the spec
+KNOB_RANGES: dict[str, tuple[bool, float, float]] = {
+    "crowd": (True, 0, 200),
+    "lighting": (False, 0.01, 10.0),
+    "noise_sigma": (False, 0.0, 100.0),
+    "camera_height": (False, 0.5, 50.0),
+    "clutter": (True, 0, 100),
+    "laser_noise": (False, 0.0, 1.0),
+    "n_lasers": (True, 1, 64),
+}
+
+
+def check_knob(name: str, value: Any) -> float | int:
+    """``value`` of knob ``name`` as a number in its range.
+
+    Raises:
+        VigilError: an unknown knob, a value that is not a number (or not a whole number
+            for a counting knob), or one outside the knob's range (field ``knobs.<name>``).
+    """
+    if name not in KNOBS:
+        raise VigilError(
+            f"unknown knob {name!r} (known: {', '.join(KNOBS)})", field=f"knobs.{name}"
+        )
+    integer, lo, hi = KNOB_RANGES[name]
+    where = f"knobs.{name}"
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise VigilError(f"must be a finite number (got {value!r:.60})", field=where)
+    if integer and value != int(value):
+        raise VigilError(f"must be a whole number (got {value!r})", field=where)
+    if not lo <= value <= hi:
+        raise VigilError(f"must be between {lo:g} and {hi:g} (got {value!r})", field=where)
+    return int(value) if integer else float(value)
+
+
 def apply_knobs(spec: ScenarioSpec, knobs: dict[str, Any]) -> ScenarioSpec:
     """Return ``spec`` with every knob applied, validated again.
 
     Raises:
-        VigilError: an unknown knob, or a knob value that makes the spec invalid.
+        VigilError: an unknown knob, a knob value of the wrong type or out of range
+            (:func:`check_knob`), or a knob value that makes the spec invalid.
     """
     d = spec.model_dump(mode="json")
-    for name in knobs:
-        if name not in KNOBS:
-            raise VigilError(
-                f"unknown knob {name!r} (known: {', '.join(KNOBS)})", field=f"knobs.{name}"
-            )
+    for name, value in knobs.items():
+        check_knob(name, value)
     for name, fn in KNOBS.items():  # fixed order: walkers exist before clutter avoids them
         if name in knobs:
             fn(d, knobs[name], _rng(spec, name, knobs[name]))

@@ -223,18 +223,29 @@ class _Jitterer:
 # ----------------------------------------------------------------------------- compilation
 
 
+def _ref(params: object, key: str) -> int | None:
+    """The integer id ``params[key]`` of a not yet validated step, or None if it is not one
+    (the step's own validation then reports the bad value with its field path)."""
+    if not isinstance(params, dict):
+        return None
+    v = params.get(key)
+    if isinstance(v, bool) or not isinstance(v, int | float | str):
+        return None
+    try:
+        f = float(v)
+        return int(f) if f.is_integer() else None
+    except (ValueError, OverflowError):
+        return None
+
+
 def _step_dependencies(actor: Actor, carrier_of: dict[int, int]) -> set[int]:
     deps: set[int] = set()
     for raw in actor.timeline:
         for name, params in raw.items():
-            if (
-                name in ("meet", "walk_with", "follow")
-                and isinstance(params, dict)
-                and "actor" in params
-            ):
-                deps.add(int(params["actor"]))
-            if name == "pick_up" and isinstance(params, dict) and "luggage" in params:
-                c = carrier_of.get(int(params["luggage"]))
+            if name in ("meet", "walk_with", "follow") and (d := _ref(params, "actor")) is not None:
+                deps.add(d)
+            if name == "pick_up" and (lid := _ref(params, "luggage")) is not None:
+                c = carrier_of.get(lid)
                 if c is not None:
                     deps.add(c)
     deps.discard(actor.id)
@@ -549,12 +560,17 @@ class _Builder:
         start = self.xy
         p = (float(s.to[0]), float(s.to[1]))
         self.check_on_floor(p, ".to")
+        via = [(float(q[0]), float(q[1])) for q in s.via]
+        for i, q in enumerate(via):
+            self.check_on_floor(q, f".via[{i}]")
         t0 = self.t
-        self.walk_to(p, s.speed, "fetch")
+        for q in [*via, p]:
+            self.walk_to(q, s.speed, "fetch")
         if s.pause_s > 0:
             self.key(self.t + s.pause_s, self.xy)
         if s.back:
-            self.walk_to(start, s.speed, "fetch")
+            for q in [*via[::-1], start]:
+                self.walk_to(q, s.speed, "fetch")
         self.track.activities = [a for a in self.track.activities if a[0] < t0 - _EPS]
         self.activity(t0, self.t, "fetch")
 

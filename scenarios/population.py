@@ -91,6 +91,84 @@ def _ring_path(
     return [*best, b]
 
 
+def _to_box(p: tuple[float, float], box: tuple[float, float, float, float, float]):
+    cx, cy, _, _, yaw = box
+    c, s = math.cos(yaw), math.sin(yaw)
+    dx, dy = p[0] - cx, p[1] - cy
+    return (c * dx + s * dy, -s * dx + c * dy)
+
+
+def _hits_box(
+    a: tuple[float, float],
+    b: tuple[float, float],
+    box: tuple[float, float, float, float, float],
+    clearance: float,
+) -> bool:
+    """Whether the segment ``a``–``b`` enters the (rotated) box ``(cx, cy, half_x, half_y,
+    yaw)`` grown by ``clearance`` (Liang–Barsky clipping in the box frame)."""
+    hx, hy = box[2] + clearance - 1e-6, box[3] + clearance - 1e-6
+    if hx <= 0 or hy <= 0:
+        return False
+    p, q = _to_box(a, box), _to_box(b, box)
+    d = (q[0] - p[0], q[1] - p[1])
+    t0, t1 = 0.0, 1.0
+    for pk, qk in ((-d[0], p[0] + hx), (d[0], hx - p[0]), (-d[1], p[1] + hy), (d[1], hy - p[1])):
+        if abs(pk) < 1e-12:
+            if qk < 0:
+                return False
+            continue
+        r = qk / pk
+        if pk < 0:
+            t0 = max(t0, r)
+        else:
+            t1 = min(t1, r)
+        if t0 > t1:
+            return False
+    return True
+
+
+def _route(
+    a: tuple[float, float],
+    b: tuple[float, float],
+    box: tuple[float, float, float, float, float],
+    clearance: float,
+) -> list[tuple[float, float]]:
+    """Shortest walk ``[a, …, b]`` around the box (via its corners grown by
+    ``clearance``; a visibility graph of four corners, so at most two are used)."""
+    if not _hits_box(a, b, box, clearance):
+        return [a, b]
+    cx, cy, hx, hy, yaw = box
+    c, s = math.cos(yaw), math.sin(yaw)
+    m = clearance + 0.02
+    corners = []
+    for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
+        lx, ly = sx * (hx + m), sy * (hy + m)
+        corners.append((cx + c * lx - s * ly, cy + s * lx + c * ly))
+    nodes = [a, b, *corners]
+    n = len(nodes)
+    best = [math.inf] * n
+    prev = [-1] * n
+    best[0] = 0.0
+    todo = set(range(n))
+    while todo:
+        u = min(todo, key=lambda i: best[i])
+        todo.discard(u)
+        if u == 1 or best[u] == math.inf:
+            break
+        for w in todo:
+            if not _hits_box(nodes[u], nodes[w], box, clearance):
+                d = best[u] + math.dist(nodes[u], nodes[w])
+                if d < best[w]:
+                    best[w], prev[w] = d, u
+    if best[1] == math.inf:
+        return [a, b]
+    path, i = [], 1
+    while i != -1:
+        path.append(nodes[i])
+        i = prev[i]
+    return path[::-1]
+
+
 class _Gen:
     def __init__(self, spec: ScenarioSpec, rng: np.random.Generator, duration: float):
         self.spec = spec
@@ -390,12 +468,40 @@ class _Gen:
                 t_exit = t_up + _path_length([sp, *way_out]) / v
                 t = t_exit + max(30.0, float(self.rng.exponential(g.away_s)))
 
+    def seat_points(self) -> list[tuple[float, float]]:
+        """Every seat of the population's desk workers and spectators (world m)."""
+        out = []
+        for g in self.spec.population:
+            if isinstance(g, DeskWorkers):
+                out += [(float(s.point[0]), float(s.point[1])) for s in g.seats]
+            if isinstance(g, Pingpong) and g.spectator_seat is not None:
+                sp = g.spectator_seat.point
+                out.append((float(sp[0]), float(sp[1])))
+        return out
+
+    def table_box(self, centre: tuple[float, float]) -> tuple[float, float, float, float, float]:
+        """``(cx, cy, half_x, half_y, yaw rad)`` of the ``pingpong_table`` prop nearest
+        ``centre`` (a zero box there if the environment has none)."""
+        tables = [q for q in self.spec.environment.props if q.kind == "pingpong_table"]
+        if not tables:
+            return (centre[0], centre[1], 0.0, 0.0, 0.0)
+        q = min(tables, key=lambda q: math.dist(q.center, centre))
+        return (
+            float(q.center[0]),
+            float(q.center[1]),
+            q.size[0] / 2,
+            q.size[1] / 2,
+            math.radians(q.yaw_deg),
+        )
+
     def pingpong(self, g: Pingpong) -> None:
         aisle = [(float(p[0]), float(p[1])) for p in g.aisle]
         table = (float(g.table[0]), float(g.table[1]))
+        box = self.table_box(table)
         homes = [((a[0] + a[2]) / 2, (a[1] + a[3]) / 2) for a in g.areas]
         players = [self.new_id(), self.new_id()]
-        v = 1.2
+        seats = self.seat_points()
+        v = g.walk_speed
         tls: list[list[dict[str, Any]]] = []
         t_ready = []
         for k in range(2):
@@ -410,18 +516,22 @@ class _Gen:
                 ]
             )
             t_ready.append(t0 + _path_length([a, *way]) / v)
+        end = [0, 1]  # the end of the table each player is at
         t = max(t_ready) + g.serve_s
         for k in range(2):
             tls[k].append({"wait": {"until": t, "face": list(table)}})
+        lo, hi = sorted(g.rallies_per_game)
+        left = int(self.rng.integers(lo, hi + 1))
         while t < self.duration:
             t_end = min(t + float(self.rng.uniform(*sorted(g.rally_s))), self.duration)
             for k in range(2):
+                e = end[k]
                 tls[k].append(
                     {
                         "play_pingpong": {
-                            "area": list(g.areas[k]),
+                            "area": list(g.areas[e]),
                             "face": list(table),
-                            "home": list(homes[k]),
+                            "home": list(homes[e]),
                             "partner": players[1 - k],
                             "until": t_end,
                         }
@@ -430,14 +540,45 @@ class _Gen:
             if t_end >= self.duration:
                 break
             t = t_end
-            if float(self.rng.uniform()) < g.fetch_prob:
+            left -= 1
+            if left == 0 and g.rest_spots is not None:
+                # end of a game: rest beside the table, then (usually) change ends
+                new_end = [1 - e for e in end] if g.swap_ends else list(end)
+                outs, backs = [], []
+                for k in range(2):
+                    spot = (float(g.rest_spots[end[k]][0]), float(g.rest_spots[end[k]][1]))
+                    outs.append(_route(homes[end[k]], spot, box, g.clearance_m))
+                    backs.append(_route(spot, homes[new_end[k]], box, g.clearance_m))
+                t_stand = t + max(_path_length(w) for w in outs) / v
+                t_go = t_stand + float(self.rng.uniform(*sorted(g.rest_s)))
+                for k in range(2):
+                    tls[k].append({"walk": {"to": [list(p) for p in outs[k][1:]], "speed": v}})
+                    tls[k].append({"stand": {"until": t_go, "face": list(table)}})
+                    tls[k].append({"walk": {"to": [list(p) for p in backs[k][1:]], "speed": v}})
+                t = t_go + max(_path_length(w) for w in backs) / v
+                end = new_end
+                left = int(self.rng.integers(lo, hi + 1))
+            elif left > 0 and float(self.rng.uniform()) < g.fetch_prob:
                 f = int(self.rng.integers(2))
-                ball = self.ball_spot(homes[f], table, g.fetch_m)
-                speed, pause = 1.4, 1.5
-                back = t + 2 * math.dist(homes[f], ball) / speed + pause
-                tls[f].append({"fetch": {"to": list(ball), "speed": speed, "pause_s": pause}})
-                tls[1 - f].append({"wait": {"until": back, "face": list(homes[f])}})
+                home = homes[end[f]]
+                way = self.ball_way(home, g.fetch_m, box, g.clearance_m, seats,
+                                    g.seat_clearance_m)  # fmt: skip
+                pause = float(self.rng.uniform(*sorted(g.fetch_pause_s)))
+                back = t + 2 * _path_length(way) / g.fetch_speed + pause
+                tls[f].append(
+                    {
+                        "fetch": {
+                            "to": list(way[-1]),
+                            "via": [list(q) for q in way[1:-1]],
+                            "speed": g.fetch_speed,
+                            "pause_s": pause,
+                        }
+                    }
+                )
+                tls[1 - f].append({"wait": {"until": back, "face": list(home)}})
                 t = back
+            elif left == 0:
+                left = int(self.rng.integers(lo, hi + 1))
             t_next = t + g.serve_s
             for k in range(2):
                 tls[k].append({"wait": {"until": t_next, "face": list(table)}})
@@ -469,19 +610,44 @@ class _Gen:
                     )
                 self.add(self.new_id(), "spectator", tl, **self.appearance())
 
-    def ball_spot(
-        self, home: tuple[float, float], table: tuple[float, float], dist: tuple[float, float]
-    ) -> tuple[float, float]:
-        """Where the ball went: ``dist`` m from ``home``, away from the table (so the fetch
-        does not cross it), on the floor and clear of solid props."""
-        away = math.atan2(home[1] - table[1], home[0] - table[0])
-        for _ in range(200):
-            a = away + float(self.rng.uniform(-1.6, 1.6))
-            d = float(self.rng.uniform(*sorted(dist)))
-            p = (home[0] + d * math.cos(a), home[1] + d * math.sin(a))
-            if self.floor.contains(p, 0.4) and self.free(p, 0.35):
-                return p
-        return home
+    def ball_way(
+        self,
+        home: tuple[float, float],
+        dist: tuple[float, float],
+        box: tuple[float, float, float, float, float],
+        clearance: float,
+        seats: list[tuple[float, float]],
+        seat_clearance: float,
+    ) -> list[tuple[float, float]]:
+        """Where the ball went and the way there: ``[home, …, spot]``, the spot ``dist``
+        m (walking, around the table ``box`` with ``clearance``) from ``home`` in any
+        direction, on the floor, clear of solid props and ``seat_clearance`` m from every
+        seat; the way keeps 0.25 m from solid props and ``0.6·seat_clearance`` from seats.
+        Falls back to shorter distances, then to staying at ``home``."""
+        lo, hi = sorted(dist)
+        for shrink in (1.0, 0.8, 0.6, 0.4):
+            for _ in range(200):
+                a = float(self.rng.uniform(-math.pi, math.pi))
+                d = shrink * float(self.rng.uniform(lo, hi))
+                p = (home[0] + d * math.cos(a), home[1] + d * math.sin(a))
+                if not (self.floor.contains(p, 0.4) and self.free(p, 0.35)):
+                    continue
+                if any(math.dist(p, s) < seat_clearance for s in seats):
+                    continue
+                way = _route(home, p, box, clearance)
+                if _path_length(way) > hi * 1.25:
+                    continue
+                pts = [
+                    (u[0] + f * (w[0] - u[0]), u[1] + f * (w[1] - u[1]))
+                    for u, w in itertools.pairwise(way)
+                    for f in np.linspace(0.0, 1.0, 8)
+                ]
+                if any(not self.free(q, 0.25) for q in pts) or any(
+                    math.dist(q, s) < 0.6 * seat_clearance for q in pts for s in seats
+                ):
+                    continue
+                return way
+        return [home, home]
 
 
 def expand_population(spec: ScenarioSpec, seed: int, duration: float) -> Expansion:

@@ -34,7 +34,9 @@ NonNegFloat = Annotated[float, Field(ge=0)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and ±inf are never meaningful in a scene (an infinite duration or tick rate
+    # would hang the simulator, a NaN coordinate passes every range check)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 # ----------------------------------------------------------------------------- environment
@@ -227,9 +229,11 @@ class PlayPingpong(_Step):
 
 
 class Fetch(_Step):
-    """Walk to ``to`` (a ball that got away), stoop ``pause_s`` s, and walk back."""
+    """Walk to ``to`` (a ball that got away) through the ``via`` waypoints, stoop
+    ``pause_s`` s, and walk back the same way."""
 
     to: Vec2
+    via: list[Vec2] = Field(default_factory=list)
     speed: PositiveFloat = 1.4
     pause_s: NonNegFloat = 1.5
     back: bool = True
@@ -424,8 +428,8 @@ class Route(_Strict):
     name: str
     path: list[Vec2] = Field(min_length=2)
     #: arrivals per minute of a Poisson process (``poisson_routes``) or a relative
-    #: weight (``burst``)
-    rate_per_min: NonNegFloat = 1.0
+    #: weight (``burst``); at most one a second (more would expand into an unbounded crowd)
+    rate_per_min: Annotated[float, Field(ge=0, le=60)] = 1.0
     #: wait (min, max) s at the last point before going through it (e.g. by a door)
     wait_s: tuple[NonNegFloat, NonNegFloat] | None = None
 
@@ -500,8 +504,16 @@ class DeskWorkers(_Strict):
 
 
 class Pingpong(_Strict):
-    """Two players at the ends of a table: rallies, now and then one fetches the ball
-    while the other waits; optionally a third person sits at ``spectator_seat``."""
+    """Two players at the ends of a table, in games of ``rallies_per_game`` stretches of
+    play (``rally_s`` s each). Between stretches of a game, with ``fetch_prob``, the ball
+    went far: one player walks ``fetch_m`` m to it (``fetch_speed``), searches/stoops
+    ``fetch_pause_s`` s and walks back while the other waits at the table; otherwise
+    play resumes after the ``serve_s`` pause. After each game (if ``rest_spots`` are
+    given, one per end) both walk to the rest spot beside their end, stand ``rest_s`` s
+    (towel, drink), and — with ``swap_ends``, as the rules require — walk to the other
+    end. Walks go around the table (``clearance_m`` from its edges); ball spots keep
+    ``seat_clearance_m`` from every seat of the population. Optionally a third person
+    sits at ``spectator_seat`` for the whole session."""
 
     kind: Literal["pingpong"]
     table: Vec2
@@ -512,9 +524,18 @@ class Pingpong(_Strict):
     aisle: list[Vec2] = Field(min_length=3)
     t_start: NonNegFloat = 20.0
     rally_s: tuple[PositiveFloat, PositiveFloat] = (40.0, 200.0)
+    rallies_per_game: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] = (2, 4)
     fetch_prob: Annotated[float, Field(ge=0, le=1)] = 0.6
     fetch_m: tuple[PositiveFloat, PositiveFloat] = (1.5, 3.5)
+    fetch_speed: PositiveFloat = 1.4
+    fetch_pause_s: tuple[NonNegFloat, NonNegFloat] = (1.5, 1.5)
     serve_s: NonNegFloat = 2.0
+    rest_spots: tuple[Vec2, Vec2] | None = None
+    rest_s: tuple[PositiveFloat, PositiveFloat] = (15.0, 40.0)
+    swap_ends: bool = True
+    walk_speed: PositiveFloat = 1.1
+    clearance_m: NonNegFloat = 0.45
+    seat_clearance_m: NonNegFloat = 1.0
     spectator_seat: Seat | None = None
     fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.05
 
@@ -532,12 +553,19 @@ class Crowd(_Strict):
     range_m: PositiveFloat = 0.35
 
 
+#: longest scenario (s): 11.6 days; a longer one is a typo that would never finish
+MAX_DURATION_S = 1e6
+#: fastest simulation rate (Hz)
+MAX_TICK_HZ = 1000.0
+
+
 class ScenarioSpec(_Strict):
     name: str
     description: str
-    duration: PositiveFloat
-    tick_hz: PositiveFloat = 25.0
-    canonical_seed: int = 0
+    duration: Annotated[float, Field(gt=0, le=MAX_DURATION_S)]
+    tick_hz: Annotated[float, Field(gt=0, le=MAX_TICK_HZ)] = 25.0
+    #: seeds seed numpy's generators, which take non-negative integers only
+    canonical_seed: Annotated[int, Field(ge=0)] = 0
     environment: Environment
     lighting: Lighting = Lighting()
     luggage: list[Luggage] = []
@@ -575,13 +603,20 @@ def parse_step(raw: dict[str, Any], where: str) -> tuple[str, _Step]:
         raise _from_validation(exc, prefix=f"{where}.{name}") from None
 
 
+def _key_str(part: Any) -> str:
+    """A mapping key as shown in a field path: quoted when it is empty, has spaces at its
+    ends or unprintable characters (a newline in a key must not split the error line)."""
+    s = str(part)
+    return s if s and s.isprintable() and s.strip() == s else repr(s)
+
+
 def _loc_to_str(loc: tuple[Any, ...]) -> str:
     out = ""
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
         else:
-            out += ("." if out else "") + str(part)
+            out += ("." if out else "") + _key_str(part)
     return out
 
 
@@ -616,11 +651,18 @@ def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
     if path in seen:
         raise VigilError("circular 'extends'", file=path, field="extends")
     try:
-        text = path.read_text()
+        text = path.read_bytes().decode("utf-8")
     except FileNotFoundError:
         raise VigilError("file not found", file=path) from None
+    except IsADirectoryError:
+        raise VigilError("is a directory, not a spec file", file=path) from None
     except OSError as exc:
         raise VigilError(f"cannot read file: {exc.strerror}", file=path) from None
+    except UnicodeDecodeError as exc:
+        raise VigilError(
+            f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start})",
+            file=path,
+        ) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -628,13 +670,28 @@ def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
         where = f"line {mark.line + 1}" if mark is not None else None
         problem = getattr(exc, "problem", None) or "not valid YAML"
         raise VigilError(f"invalid YAML: {problem}", file=path, field=where) from None
+    except RecursionError:  # PyYAML composes nested collections recursively
+        raise VigilError("invalid YAML: nested too deeply", file=path) from None
     if not isinstance(data, dict):
         raise VigilError("a scenario spec must be a YAML mapping", file=path)
     parent = data.pop("extends", None)
     if parent is not None:
-        if not isinstance(parent, str):
+        if not isinstance(parent, str) or not parent.strip():
             raise VigilError("must be a relative file path", file=path, field="extends")
-        base = _read_yaml((path.parent / parent).resolve(), (*seen, path))
+        try:
+            base_path = (path.parent / parent).resolve()
+            found = base_path.is_file()
+        except (OSError, ValueError):  # a NUL byte, a name too long, ...
+            raise VigilError(
+                f"not a usable file path: {parent[:60]!r}", file=path, field="extends"
+            ) from None
+        if not found:
+            raise VigilError(
+                f"base spec {parent!r} not found (looked for {base_path})",
+                file=path,
+                field="extends",
+            )
+        base = _read_yaml(base_path, (*seen, path))
         data = _deep_merge(base, data)
     return data
 

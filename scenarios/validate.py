@@ -76,6 +76,15 @@ def check_semantics(spec: ScenarioSpec) -> None:
     from scenarios.behaviours import compile_scenario
 
     compile_scenario(spec, np.random.default_rng(spec.canonical_seed), jitter=False)
+    # (after the dry run, which names a set_down by a non-carrier more precisely)
+    carried = {lid for actor in spec.actors for lid in actor.carries}
+    for i, lug in enumerate(spec.luggage):
+        if lug.id not in carried:
+            # a bag enters the scene only with its carrier (there is no 'placed at')
+            raise VigilError(
+                f"luggage {lug.id} is carried in by no actor (add it to an actor's 'carries')",
+                field=f"luggage[{i}].id",
+            )
     if spec.population:
         # ... and the population generators, over a short session.
         from scenarios.population import with_population

@@ -6,6 +6,9 @@ runs that many spawned processes, each with its own pyrender context (EGL
 renderers are per process), writing frames straight into the partial dataset
 directory. Sensor noise is keyed by (camera seed, frame index), so the frames
 are byte-identical whatever the number of workers.
+
+With a :class:`FrameSink` the frames go to a queue instead of the disk (the
+streaming end-to-end path of ``bench/stream.py``); the box truth is still written.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import time
 from collections import deque
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,20 +32,82 @@ BOX_FIELDS = (
 )  # fmt: skip
 
 
+def due_frame(t: float, fps: float, tick_hz: float) -> int | None:
+    """Index of the camera frame due at simulation time ``t`` (s), or None when no frame
+    of a ``fps`` camera falls within half a tick of it."""
+    fidx = round(t * fps)
+    return fidx if abs(fidx / fps - t) <= 0.5 / tick_hz else None
+
+
+def frame_count(n_ticks: int, tick_hz: float, fps: float) -> int:
+    """Frames a ``fps`` camera records over ``n_ticks`` simulation ticks (the
+    :attr:`CameraPool.frames_done` of a full run)."""
+    times = np.arange(n_ticks) * (1.0 / tick_hz)  # as Simulation.times
+    due = [f for t in times if (f := due_frame(float(t), fps, tick_hz)) is not None]
+    return max(due) + 1 if due else 0
+
+
 def camera_noise_seeds(sim: Simulation, n: int) -> list[int]:
     """One noise seed per camera, drawn from the simulation's sensor generator."""
     ss = np.random.SeedSequence(int(sim.rng_sensors.integers(2**63)))
     return [int(c.generate_state(1, np.uint64)[0]) for c in ss.spawn(n)]
 
 
-class FrameRenderer:
-    """Renders the frames of every camera of one simulation (one per process)."""
+@dataclass(frozen=True)
+class FrameSink:
+    """Hand rendered frames to a consumer instead of writing ``frames/`` and ``masks/``.
 
-    def __init__(self, spec: ScenarioSpec, seed: int, duration: float | None, root: Path):
+    Every frame is put on ``queue`` as ``(camera index, frame index, payload)``: with
+    ``encoding="jpeg"`` the JPEG bytes the dataset would hold (same quality, so a
+    consumer decodes exactly the dataset's frame), with ``"raw"`` the (H, W, 3) uint8
+    BGR image (no compression, no JPEG artefacts). With ``masks`` the segmentation
+    pass still runs and the box truth is exact; without it (about twice as fast)
+    the box truth comes from the projection (:func:`box_truth` without a mask).
+
+    Attributes:
+        queue: a multiprocessing queue (bounded, so a slow consumer holds the renderer).
+        encoding: "jpeg" or "raw".
+        masks: render the segmentation pass for exact visible-box truth.
+        timeout_s: give up when the consumer has not taken a frame for this long.
+    """
+
+    queue: Any
+    encoding: str = "jpeg"
+    masks: bool = False
+    timeout_s: float = 600.0
+
+    def __post_init__(self) -> None:
+        if self.encoding not in ("jpeg", "raw"):
+            raise ValueError(f"encoding must be 'jpeg' or 'raw', not {self.encoding!r}")
+
+    def put(self, ci: int, fidx: int, rgb: np.ndarray, jpeg_quality: int) -> None:
+        """Queue one rendered (H, W, 3) uint8 RGB frame."""
+        from sim.render import encode_jpeg
+
+        if self.encoding == "jpeg":
+            payload: Any = encode_jpeg(rgb, jpeg_quality)
+        else:
+            payload = np.ascontiguousarray(rgb[:, :, ::-1])
+        self.queue.put((ci, fidx, payload), timeout=self.timeout_s)
+
+
+class FrameRenderer:
+    """Renders the frames of every camera of one simulation (one per process); they are
+    written into ``root`` or, with a ``sink``, handed to it."""
+
+    def __init__(
+        self,
+        spec: ScenarioSpec,
+        seed: int,
+        duration: float | None,
+        root: Path,
+        sink: FrameSink | None = None,
+    ):
         from sim.render import CameraRenderer
 
         self.sim = Simulation(spec, seed=seed, duration=duration, pose_people=True)
         self.root = Path(root)
+        self.sink = sink
         self.specs = spec.sensors.cameras
         self.cams = [PinholeCamera.from_spec(c) for c in self.specs]
         seeds = camera_noise_seeds(self.sim, len(self.cams))
@@ -56,17 +122,22 @@ class FrameRenderer:
         from sim.render import encode_jpeg, encode_png
 
         cam, r = self.cams[ci], self.renderers[ci]
+        with_mask = self.sink is None or self.sink.masks
         ta = time.perf_counter()
-        fr = r.render(state, fidx)
+        fr = r.render(state, fidx, with_mask=with_mask)
         tb = time.perf_counter()
-        frames = self.root / cam.name / "frames"
-        masks = self.root / cam.name / "masks"
-        frames.mkdir(parents=True, exist_ok=True)
-        masks.mkdir(parents=True, exist_ok=True)
-        (frames / f"{fidx:06d}.jpg").write_bytes(encode_jpeg(fr.rgb, self.specs[ci].jpeg_quality))
-        (masks / f"{fidx:06d}.png").write_bytes(encode_png(fr.mask))
+        if self.sink is not None:
+            self.sink.put(ci, fidx, fr.rgb, self.specs[ci].jpeg_quality)
+        else:
+            frames = self.root / cam.name / "frames"
+            masks = self.root / cam.name / "masks"
+            frames.mkdir(parents=True, exist_ok=True)
+            masks.mkdir(parents=True, exist_ok=True)
+            jpeg = encode_jpeg(fr.rgb, self.specs[ci].jpeg_quality)
+            (frames / f"{fidx:06d}.jpg").write_bytes(jpeg)
+            (masks / f"{fidx:06d}.png").write_bytes(encode_png(fr.mask))
         rows: dict[str, list[Any]] = {k: [] for k in BOX_FIELDS}
-        box_truth(cam, r, state, fidx, fr.mask, rows)
+        box_truth(cam, r, state, fidx, fr.mask if with_mask else None, rows)
         return ci, rows, tb - ta, time.perf_counter() - tb
 
     def close(self) -> None:
@@ -79,16 +150,22 @@ def box_truth(
     renderer: Any,
     state: TickState,
     frame: int,
-    mask: np.ndarray,
+    mask: np.ndarray | None,
     rows: dict[str, list[Any]],
 ) -> None:
     """Append the box truth of every object in view: full-extent box (projection of the
     whole body, clipped to the image), visible box and pixel count from the instance
-    mask, silhouette pixel count (unoccluded projection) and the visible fraction."""
+    mask, silhouette pixel count (unoccluded projection) and the visible fraction.
+
+    Without a mask (frames streamed without the segmentation pass) the visible pixels
+    are the silhouette pixels not behind the static scene (the renderer's static depth
+    against the object's centre depth, 0.3 m of slack for the body's own depth) and the
+    visible box is their bounding box: occlusion by props is seen, occlusion by other
+    people and bags is not."""
     import cv2
 
     W, H = cam.width, cam.height
-    counts = np.bincount(mask.ravel(), minlength=1)
+    counts = np.bincount(mask.ravel(), minlength=1) if mask is not None else None
     objs: list[tuple[int, str, list[np.ndarray]]] = []
     for p in state.persons:
         if p.poses is None:
@@ -106,11 +183,13 @@ def box_truth(
             verts = [renderer.luggage_vertices[lg.id] @ lg.pose[:3, :3].T + lg.pose[:3, 3]]
             objs.append((lg.id, "luggage", verts))
     for oid, kind, parts in objs:
-        projected = []
-        for P in parts:
-            uv, front = cam.project(P)
-            if front.all():
-                projected.append(uv)
+        uv_all, front_all = cam.project(np.concatenate(parts))  # one projection per object
+        cuts = np.cumsum([len(P) for P in parts])[:-1]
+        projected = [
+            uv
+            for uv, front in zip(np.split(uv_all, cuts), np.split(front_all, cuts), strict=True)
+            if front.all()
+        ]
         if not projected:
             continue
         uv = np.concatenate(projected)
@@ -126,9 +205,17 @@ def box_truth(
             hull = cv2.convexHull((q - [ix0, iy0]).astype(np.float32)).astype(np.int32)
             cv2.fillConvexPoly(sil, hull, 1)
         n_sil = int(sil.sum())
-        n_vis = int(counts[oid]) if oid < len(counts) else 0
+        if mask is None or counts is None:
+            z = float(cam.world_to_camera(np.concatenate(parts).mean(0, keepdims=True))[0, 2])
+            bg = renderer.bg_depth[iy0:iy1, ix0:ix1]
+            ys, xs = np.nonzero(sil.astype(bool) & ((bg <= 0) | (bg > z - 0.3)))
+            ys, xs = ys + iy0, xs + ix0
+            n_vis = int(ys.size)
+        else:
+            n_vis = int(counts[oid]) if oid < len(counts) else 0
+            if n_vis:
+                ys, xs = np.nonzero(mask == oid)
         if n_vis:
-            ys, xs = np.nonzero(mask == oid)
             vb = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
         else:
             vb = (0, 0, 0, 0)
@@ -154,10 +241,16 @@ def box_truth(
 _WORKER: FrameRenderer | None = None
 
 
-def _init_worker(spec_data: dict[str, Any], seed: int, duration: float | None, root: str) -> None:
+def _init_worker(
+    spec_data: dict[str, Any],
+    seed: int,
+    duration: float | None,
+    root: str,
+    sink: FrameSink | None = None,
+) -> None:
     global _WORKER
     spec = ScenarioSpec.model_validate(spec_data)
-    _WORKER = FrameRenderer(spec, seed, duration, Path(root))
+    _WORKER = FrameRenderer(spec, seed, duration, Path(root), sink)
     # release the EGL context before interpreter teardown (PyOpenGL complains otherwise)
     mp.util.Finalize(None, _WORKER.close, exitpriority=10)
 
@@ -174,12 +267,19 @@ class CameraPool:
         spec, seed, duration: the simulation being run (workers rebuild its geometry).
         root: the partial dataset directory frames are written into.
         workers: processes; 1 renders in the calling process.
+        sink: hand the frames to this consumer instead of writing them.
     """
 
     MAX_IN_FLIGHT = 48
 
     def __init__(
-        self, spec: ScenarioSpec, seed: int, duration: float | None, root: Path, workers: int = 1
+        self,
+        spec: ScenarioSpec,
+        seed: int,
+        duration: float | None,
+        root: Path,
+        workers: int = 1,
+        sink: FrameSink | None = None,
     ):
         self.spec = spec
         self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
@@ -189,23 +289,25 @@ class CameraPool:
         self.workers = max(1, int(workers))
         self._pending: deque[Any] = deque()
         if self.workers == 1:
-            self._local: FrameRenderer | None = FrameRenderer(spec, seed, duration, root)
+            self._local: FrameRenderer | None = FrameRenderer(spec, seed, duration, root, sink)
             self._pool = None
         else:
             self._local = None
-            ctx = mp.get_context("spawn")
-            self._pool = ctx.Pool(
+            from sim.worker_lifetime import spawn_pool
+
+            # spawned renderers that end with this process (a SIGKILLed generate leaves
+            # no orphans rendering into its partial directory)
+            self._pool = spawn_pool(
                 self.workers,
-                initializer=_init_worker,
-                initargs=(spec.model_dump(mode="json"), seed, duration, str(root)),
+                _init_worker,
+                (spec.model_dump(mode="json"), seed, duration, str(root), sink),
             )
 
     def submit(self, state: TickState) -> None:
         """Queue the frames of every camera that are due at this tick."""
         for ci, cam in enumerate(self.cams):
-            fidx = round(state.t * cam.fps)
-            due = abs(fidx / cam.fps - state.t) <= 0.5 / self.spec.tick_hz
-            if not due or fidx < self.frames_done[ci]:
+            fidx = due_frame(state.t, cam.fps, self.spec.tick_hz)
+            if fidx is None or fidx < self.frames_done[ci]:
                 continue
             self.frames_done[ci] = fidx + 1
             if self._local is not None:

@@ -20,8 +20,12 @@ import hashlib
 import json
 import os
 import shutil
+import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from sim.errors import VigilError
 
@@ -142,6 +146,32 @@ def read_json(path: str | Path) -> dict[str, Any]:
     if not isinstance(doc, dict):
         raise VigilError("expected a JSON object", file=path)
     return doc
+
+
+def read_npz(path: str | Path, members: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """Read the arrays ``members`` of an ``.npz`` file (no pickles).
+
+    A truncated or overwritten archive, a missing member, or a file that is not an
+    ``.npz`` at all are reported, never raised as zip/zlib/numpy internals.
+
+    Raises:
+        VigilError: ``missing file`` or ``corrupt (...)`` naming the file.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise VigilError("missing file", file=path)
+    try:
+        obj = np.load(path, allow_pickle=False)
+        if not isinstance(obj, np.lib.npyio.NpzFile):
+            raise ValueError("not an .npz archive")
+        with obj as z:
+            absent = [m for m in members if m not in z.files]
+            if absent:
+                raise ValueError(f"no array {absent[0]!r}")
+            return {m: np.asarray(z[m]) for m in members}
+    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+        detail = " ".join(str(exc).split()) or type(exc).__name__
+        raise VigilError(f"corrupt ({detail[:120]})", file=path) from None
 
 
 def read_manifest(dataset: str | Path) -> dict[str, Any]:

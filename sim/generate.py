@@ -167,12 +167,16 @@ def generate(
     workers: int = 1,
     lasers: bool = True,
     laser_caster: str | None = None,
+    frame_sink: Any = None,
 ) -> tuple[Path, dict[str, Any]]:
     """Simulate ``spec`` with ``seed`` and write the dataset to ``out`` atomically.
 
     ``workers`` camera-rendering processes (1 = in this process); the output does not
     depend on it. ``lasers`` writes the spec's laser scans (also when ``render`` is
-    off); ``laser_caster`` overrides ``spec.sensors.laser_caster``.
+    off); ``laser_caster`` overrides ``spec.sensors.laser_caster``. With ``frame_sink``
+    (a :class:`sim.camera_job.FrameSink`) rendered frames go to it instead of into the
+    dataset, whose camera entries then say ``"streamed": true`` and how the box truth
+    was made (``"box_truth"``: "mask" or "projected").
 
     Returns:
         (dataset path, timing/summary dict).
@@ -187,7 +191,7 @@ def generate(
         if render and cams:
             from sim.camera_job import CameraPool
 
-            pool = CameraPool(spec, seed, duration, w.tmp, workers=workers)
+            pool = CameraPool(spec, seed, duration, w.tmp, workers=workers, sink=frame_sink)
         rig = None
         if lasers and spec.sensors.lasers:
             from sim.laser import LaserRig
@@ -251,6 +255,11 @@ def generate(
                 "fps": c.fps,
                 "frames": frames_done[i] if render else 0,
                 "calibration": f"{c.name}/calibration.json",
+                **(
+                    {"streamed": True, "box_truth": "mask" if frame_sink.masks else "projected"}
+                    if frame_sink is not None and render
+                    else {}
+                ),
             }
             for i, c in enumerate(cams)
         ]

@@ -158,14 +158,27 @@ class CameraRenderer:
             self.luggage_nodes[lid] = sk.node
 
         # --- sensor noise bank; per-frame choices are keyed by (noise_seed, frame index) ----
+        # Kept as its positive and negative parts (uint8) so a frame adds it with two
+        # saturating OpenCV operations: clip(img + n, 0, 255) without int16 temporaries.
         self.noise_seed = int(noise_seed)
         self.noise_sigma = noise_sigma
         if noise_sigma > 0:
             bank_rng = np.random.default_rng([self.noise_seed, 0xB0A7])
-            self.noise_bank = np.clip(
+            bank = np.clip(
                 np.round(bank_rng.normal(0.0, noise_sigma, (4, H, W, 3))), -127, 127
             ).astype(np.int16)
+            self.noise_pos = np.clip(bank, 0, None).astype(np.uint8)
+            self.noise_neg = np.clip(-bank, 0, None).astype(np.uint8)
         self._maps = self._distortion_maps() if cam.has_distortion else None
+
+        # --- per-frame read-back of only the windows people and bags can cover ------------
+        # pyrender reads (and linearises) the whole 720x576 colour + depth buffer after
+        # every pass, which was about half of a frame's time on llvmpipe. During the
+        # per-frame pass its read-back is replaced by _read_windows (see there).
+        self._windows: list[tuple[int, int, int, int]] | None = None
+        gl_renderer = self.renderer._renderer
+        self._pyrender_read = gl_renderer._read_main_framebuffer
+        gl_renderer._read_main_framebuffer = self._read_windows
 
     # -- setup helpers ---------------------------------------------------------------------
 
@@ -273,6 +286,94 @@ class CameraRenderer:
         full = cv2.resize(mask, (W, H), interpolation=cv2.INTER_LINEAR)[y0:y1, x0:x1]
         return full.astype(np.float32) / 255.0, (y0, y1, x0, x1)
 
+    def _dynamic_windows(self) -> list[tuple[int, int, int, int]]:
+        """Image windows ``(y0, y1, x0, x1)`` (px, row 0 at the top, ends exclusive) that
+        contain every pixel the per-frame pass can draw: the bounding box of each visible
+        mesh's projected vertices plus a 2-px margin, clipped to the image; windows that
+        overlap or nearly touch are merged. The whole image when a mesh reaches the near
+        plane (its projection is then not bounded by its vertices) or was never posed."""
+        H, W = self.cam.height, self.cam.width
+        R, t, K = self.cam.R, self.cam.t, self.cam.K
+        boxes: list[tuple[int, int, int, int]] = []
+        for sk in (*self.person_meshes.values(), *self.luggage_meshes.values()):
+            if not sk.mesh.is_visible:
+                continue
+            if sk.positions is None:
+                return [(0, H, 0, W)]
+            Xc = sk.positions @ R.T + t
+            z = Xc[:, 2]
+            if z.min() <= 1.01 * self.pr_cam.znear:
+                return [(0, H, 0, W)]
+            u = K[0, 0] * Xc[:, 0] / z + K[0, 2]
+            v = K[1, 1] * Xc[:, 1] / z + K[1, 2]
+            x0, x1 = max(0, int(np.floor(u.min())) - 2), min(W, int(np.ceil(u.max())) + 3)
+            y0, y1 = max(0, int(np.floor(v.min())) - 2), min(H, int(np.ceil(v.max())) + 3)
+            if x1 > x0 and y1 > y0:
+                boxes.append((y0, y1, x0, x1))
+        return _merge_windows(boxes)
+
+    def _read_windows(self, scene: Any, flags: Any) -> Any:
+        """Stand-in for pyrender's ``Renderer._read_main_framebuffer``.
+
+        Outside the per-frame pass it defers to pyrender. During it, it resolves the
+        multisampled buffer and reads colour and raw window depth only inside
+        ``self._windows``, and returns ``[(window, colour (h, w, 3) uint8, raw depth
+        (h, w) float32 in [0, 1], 1 = nothing drawn)]``, rows top-down like pyrender's
+        images. Pixels outside the windows are never drawn, so nothing is lost.
+        """
+        if self._windows is None:
+            return self._pyrender_read(scene, flags)
+        from OpenGL.GL import (
+            GL_COLOR_BUFFER_BIT,
+            GL_DEPTH_BUFFER_BIT,
+            GL_DEPTH_COMPONENT,
+            GL_DRAW_FRAMEBUFFER,
+            GL_FLOAT,
+            GL_LINEAR,
+            GL_NEAREST,
+            GL_READ_FRAMEBUFFER,
+            GL_RGB,
+            GL_UNSIGNED_BYTE,
+            glBindFramebuffer,
+            glBlitFramebuffer,
+            glReadPixels,
+        )
+
+        gl = self.renderer._renderer
+        H = self.cam.height
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, gl._main_fb_ms)
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, gl._main_fb)
+        for y0, y1, x0, x1 in self._windows:  # GL rows count from the bottom
+            box = (x0, H - y1, x1, H - y0)
+            glBlitFramebuffer(*box, *box, GL_COLOR_BUFFER_BIT, GL_LINEAR)
+            glBlitFramebuffer(*box, *box, GL_DEPTH_BUFFER_BIT, GL_NEAREST)
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, gl._main_fb)
+        out = []
+        for win in self._windows:
+            y0, y1, x0, x1 = win
+            h, w = y1 - y0, x1 - x0
+            d = glReadPixels(x0, H - y1, w, h, GL_DEPTH_COMPONENT, GL_FLOAT)
+            c = glReadPixels(x0, H - y1, w, h, GL_RGB, GL_UNSIGNED_BYTE)
+            depth = np.frombuffer(d, dtype=np.float32).reshape(h, w)[::-1]
+            color = np.frombuffer(c, dtype=np.uint8).reshape(h, w, 3)[::-1]
+            out.append((win, color, depth))
+        return out
+
+    def _in_front_raw(self, raw: np.ndarray, win: tuple[int, int, int, int]) -> np.ndarray:
+        """:meth:`_in_front` of a window from its raw depth (``_read_windows``), with
+        pyrender's own float32 linearisation, so the mask is bit-identical to the
+        full-frame test; only drawn pixels are linearised."""
+        y0, _, x0, _ = win
+        ys, xs = np.nonzero(raw < 1.0)
+        zn, zf = self.pr_cam.znear, self.pr_cam.zfar
+        d = 2.0 * raw[ys, xs] - 1.0
+        z = (2.0 * zn * zf) / (zf + zn - d * (zf - zn))
+        bg = self.bg_depth[ys + y0, xs + x0]
+        ok = (bg <= 0) | (z < bg - 0.005)
+        mask = np.zeros(raw.shape, dtype=bool)
+        mask[ys[ok], xs[ok]] = True
+        return mask
+
     def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
         """Render the scene state ``state`` as camera frame ``frame_index``."""
         import cv2
@@ -281,8 +382,14 @@ class CameraRenderer:
         self._pose_scene(state)
         for sk in (*self.person_meshes.values(), *self.luggage_meshes.values()):
             sk.upload()
-        color, depth = self.renderer.render(self.scene, flags=pr.RenderFlags.FLAT)
-        dyn = self._in_front(depth)
+        windows = self._dynamic_windows()
+        layers: list[Any] = []
+        if windows:  # nothing dynamic in view: no pass at all
+            self._windows = windows
+            try:
+                layers = self.renderer.render(self.scene, flags=pr.RenderFlags.FLAT)
+            finally:
+                self._windows = None
         out = self.bg_rgb.copy()
         shadow = self._shadow_mask(state) if self.shadow_strength > 0 else None
         if shadow is not None:
@@ -291,15 +398,24 @@ class CameraRenderer:
             factor = 1.0 - self.shadow_strength * shade
             win = out[y0:y1, x0:x1]
             win[:] = (win.astype(np.float32) * factor[:, :, None]).astype(np.uint8)
-        np.copyto(out, color[:, :, :3], where=dyn[:, :, None])
+        for win, color, raw in layers:
+            y0, y1, x0, x1 = win
+            dyn = self._in_front_raw(raw, win)
+            np.copyto(out[y0:y1, x0:x1], color, where=dyn[:, :, None])
         if self._maps is not None:
             out = cv2.remap(out, self._maps[0], self._maps[1], cv2.INTER_LINEAR)
         if self.noise_sigma > 0:
             rng = np.random.default_rng([self.noise_seed, int(frame_index)])
-            n = self.noise_bank[int(rng.integers(len(self.noise_bank)))]
-            shift = int(rng.integers(0, n.shape[1]))
-            n = np.roll(n, shift, axis=1)
-            out = np.clip(out.astype(np.int16) + n, 0, 255).astype(np.uint8)
+            k = int(rng.integers(len(self.noise_pos)))
+            W = out.shape[1]
+            shift = int(rng.integers(0, W))
+            # out + roll(noise, shift, axis=1), saturated: columns [shift, W) take noise
+            # columns [0, W - shift), columns [0, shift) take [W - shift, W)
+            pos, neg = self.noise_pos[k], self.noise_neg[k]
+            for dst, a, b in ((out[:, shift:], 0, W - shift), (out[:, :shift], W - shift, W)):
+                if b > a:
+                    cv2.add(dst, pos[:, a:b], dst=dst)
+                    cv2.subtract(dst, neg[:, a:b], dst=dst)
         mask = np.zeros(out.shape[:2], np.uint16)
         if with_mask and (state.persons or state.luggage):
             seg, seg_depth = self.renderer.render(
@@ -377,6 +493,7 @@ class _SkinnedMesh:
         self.mesh = pr.Mesh([self.prim], is_visible=False)
         self.node: Any = None
         self._pending: np.ndarray | None = None
+        self.positions: np.ndarray | None = None  # (V, 3) world vertices of the last pose
 
     def update(self, poses: np.ndarray) -> None:
         """Pose the parts: ``poses`` (P, 4, 4) part→world."""
@@ -390,6 +507,7 @@ class _SkinnedMesh:
         rgba = np.concatenate([lit, np.ones((len(lit), 1), np.float32)], axis=1)
         data = np.hstack([np.concatenate(vs), n, rgba])
         self._pending = np.ascontiguousarray(data, dtype=np.float32)
+        self.positions = self._pending[:, :3]
 
     def upload(self) -> None:
         """Write the pending vertices into the GL buffer (or into the primitive before its
@@ -407,6 +525,34 @@ class _SkinnedMesh:
         glBindBuffer(GL_ARRAY_BUFFER, self.prim._buffers[0])
         glBufferSubData(GL_ARRAY_BUFFER, 0, data.nbytes, data)
         glBindBuffer(GL_ARRAY_BUFFER, 0)
+
+
+def _merge_windows(
+    boxes: list[tuple[int, int, int, int]], slack_px: int = 4096
+) -> list[tuple[int, int, int, int]]:
+    """Merge windows ``(y0, y1, x0, x1)`` while the union of two costs at most
+    ``slack_px`` more pixels than the two apart (overlapping ones always merge)."""
+
+    def area(b: tuple[int, int, int, int]) -> int:
+        return (b[1] - b[0]) * (b[3] - b[2])
+
+    out = list(boxes)
+    merged = True
+    while merged and len(out) > 1:
+        merged = False
+        for i in range(len(out)):
+            for j in range(i + 1, len(out)):
+                a, b = out[i], out[j]
+                u = (min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3]))
+                overlap = min(a[1], b[1]) > max(a[0], b[0]) and min(a[3], b[3]) > max(a[2], b[2])
+                if overlap or area(u) <= area(a) + area(b) + slack_px:
+                    out[j] = u
+                    del out[i]
+                    merged = True
+                    break
+            if merged:
+                break
+    return out
 
 
 def _id_color(object_id: int) -> np.ndarray:

@@ -18,6 +18,7 @@ import numpy as np
 
 from scenarios.behaviours import CompiledScenario, compile_scenario
 from scenarios.spec import ScenarioSpec
+from sim.errors import VigilError
 from sim.luggage import LUGGAGE_TYPES, LuggageType, carried_pose
 from sim.mannequin import (
     STRIDE_PER_HEIGHT,
@@ -107,7 +108,13 @@ class Simulation:
     ):
         self.spec = spec
         self.seed = int(seed)
+        if self.seed < 0:  # numpy's seed sequences take non-negative integers only
+            raise VigilError(f"must be a non-negative integer (got {seed})", field="seed")
         self.duration = float(duration if duration is not None else spec.duration)
+        if not 0 < self.duration < math.inf:
+            raise VigilError(
+                f"must be a positive, finite number of seconds (got {duration})", field="duration"
+            )
         ss = np.random.SeedSequence(self.seed)
         motion_ss, look_ss, sensor_ss = ss.spawn(3)
         self.rng_motion = np.random.default_rng(motion_ss)

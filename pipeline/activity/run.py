@@ -5,7 +5,12 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
 
 1. **resample** every track longer than ``min_track_s`` at 0.5 s (3-point LSQ lines),
    **symbols** (nine canonical displacements), **segmentation** (recursive JS with the
-   Bernaola-Galván stop at ``confidence``, segments ≥ ``min_segment_symbols``);
+   Bernaola-Galván stop at ``confidence``, segments ≥ ``min_segment_symbols``). With
+   ``segmentation="auto"`` (default) a track longer than ``sliding_window`` symbols is
+   segmented with the paper's sliding-window variant instead (at
+   ``sliding_confidence``), because on long tracks that alternate between activities
+   the first recursive split is masked (:func:`.segmentation.segment_sliding`);
+   ``"offline"`` / ``"sliding"`` force one method for every track;
 2. **clustering** of all segments: indoors by symmetric KL of their Witten–Bell
    distributions (``indoor_clusters``, paper: 15), outdoors by mean point distance of
    20-point spline resamples of the segment's positions (``outdoor_clusters``, paper: 20);
@@ -50,7 +55,7 @@ from .interactions import (
 )
 from .markov import fit_markov_model
 from .resample import RESAMPLE_STEP_S, resample_trajectory
-from .segmentation import segment
+from .segmentation import Segmentation, segment, segment_sliding
 from .symbols import STATIONARY_THRESHOLD_M, trajectory_symbols
 
 __all__ = [
@@ -75,6 +80,9 @@ class ActivityConfig:
     min_track_s: float = 3.0
     confidence: float = 0.9
     min_segment_symbols: int = 10
+    segmentation: Literal["auto", "offline", "sliding"] = "auto"
+    sliding_window: int = 400
+    sliding_confidence: float = 0.999
     indoor_clusters: int = 15
     outdoor_clusters: int = 20
     interaction_kl_bits: float = 0.5
@@ -144,6 +152,20 @@ class _Seg:
     xy: NDArray[np.float64]
 
 
+def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
+    method = config.segmentation
+    if method == "offline" or (method == "auto" and sym.size <= config.sliding_window):
+        return segment(sym, confidence=config.confidence, min_len=config.min_segment_symbols)
+    if method not in ("auto", "sliding"):
+        raise ValueError(f"segmentation must be auto, offline or sliding, got {method!r}")
+    return segment_sliding(
+        sym,
+        config.sliding_window,
+        min_len=config.min_segment_symbols,
+        confidence=config.sliding_confidence,
+    )
+
+
 def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], dict[int, Any]]:
     """Resample, symbolise and segment every long-enough track.
 
@@ -162,7 +184,7 @@ def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], 
         sym = trajectory_symbols(pr, config.stationary_m)
         if sym.size == 0:
             continue
-        seg = segment(sym, confidence=config.confidence, min_len=config.min_segment_symbols)
+        seg = _segment(sym, config)
         for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
             segs.append(_Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy()))
         info[tid] = {

@@ -35,8 +35,9 @@ metres, world frame):
    defines the truth; each event type fires at most once per (luggage, owner)
    pair unless ``refire=True`` (then once per completed 30 s run);
 6. **persons involved**: the owner plus every other person within
-   ``involved_radius_m`` (3 m) of the luggage between its start frame and its
-   first alarm (or the luggage's last frame without alarm), united over all pairs
+   ``involved_radius_m`` (3 m) of the luggage for at least ``involved_min_s`` (1 s)
+   between its start frame and its first alarm (or the luggage's last frame without
+   alarm), united over all pairs
    that went to abandon; **luggage location**: the median of its smoothed
    positions from its start frame on.
 """
@@ -84,6 +85,9 @@ class LeftLuggageConfig:
     attend_radius_m: float = 1.0  #: second-party attendance radius
     attend_min_s: float = 2.0  #: second-party attendance minimum duration
     involved_radius_m: float = 3.0  #: persons-involved radius
+    #: a person is involved only after this long (s, in total) within the radius: track
+    #: fragments of a few frames are not people (the truth, without fragments, uses 0)
+    involved_min_s: float = 1.0
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 
@@ -105,6 +109,10 @@ class LeftLuggageConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if not (math.isfinite(self.involved_min_s) and self.involved_min_s >= 0):
+            raise ValueError(
+                f"involved_min_s must be a finite number >= 0, got {self.involved_min_s!r}"
+            )
         for name in (
             "prior",
             "p_evidence_given_h",
@@ -363,7 +371,8 @@ def detect_left_luggage(
             if level == "alarm" and idx:
                 first_alarm = idx[0]
         end = first_alarm if first_alarm is not None else stop
-        near = (dist[li, :, start : end + 1] <= cfg.involved_radius_m).any(axis=1)
+        min_frames = max(1, frames_for(cfg.involved_min_s, fps)) if cfg.involved_min_s else 1
+        near = (dist[li, :, start : end + 1] <= cfg.involved_radius_m).sum(axis=1) >= min_frames
         near[hi] = True
         involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
 

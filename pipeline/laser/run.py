@@ -24,10 +24,17 @@ the world with the chosen poses (``stored`` or ``estimated``), blobs at 10 cm, a
 
 Scans of several lasers at the same time (within 1 µs) form one step; lasers at
 different rates simply contribute to the steps at which they scan.
+
+Damaged recordings: scan chunks that are missing, truncated or corrupt, and scans missing
+inside a chunk, are skipped (the tracker coasts over the gap, the other lasers still
+scan) and listed per laser in ``run.json`` (``lasers[i].gaps``: file, scan index range,
+time range, problem; ``n_gaps``: scans lost in all). A laser with no readable scan at
+all is left out (``lasers[i].used`` false); only when no laser is left is it an error.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import json
 import time
@@ -46,7 +53,7 @@ from sim.errors import VigilError
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
 from .registration import registration_report
-from .scans import LaserInfo, Pose2D, iter_chunks, laser_infos, transform_points
+from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
 from .tracker import LaserTracker, TrackerConfig
 
 __all__ = ["LaserPipelineConfig", "read_tracks", "run_laser", "track_laser_dataset"]
@@ -92,28 +99,33 @@ class LaserPipelineConfig:
     activity_config: dict[str, Any] = field(default_factory=dict)
 
 
-def _fit_backgrounds(infos: list[LaserInfo], cfg: LaserPipelineConfig) -> list[BackgroundModel]:
+def _subset(info: LaserInfo, use: set[int]) -> LaserInfo:
+    """``info`` restricted to the chunks with index in ``use``."""
+    return dataclasses.replace(
+        info,
+        chunks=tuple(c for k, c in enumerate(info.chunks) if k in use),
+        chunk_info=tuple(c for k, c in enumerate(info.chunk_info) if k in use),
+    )
+
+
+def _fit_backgrounds(
+    infos: list[LaserInfo], cfg: LaserPipelineConfig
+) -> list[BackgroundModel | None]:
     """Per-laser background from ``background_scans`` scans: evenly spaced scans of at
     most ``background_chunks`` chunks spread evenly over the session (so a long session
-    is not decompressed twice)."""
-    out = []
+    is not decompressed twice). Unreadable chunks are skipped (the tracking pass reports
+    them); if none of the chosen chunks can be read, every chunk is tried; None for a
+    laser without a single readable scan."""
+    out: list[BackgroundModel | None] = []
     for info in infos:
         n_chunks = len(info.chunks)
         use = set(training_indices(n_chunks, cfg.background_chunks).tolist())
-        sub = LaserInfo(
-            info.name,
-            info.root,
-            info.bearings,
-            info.range_min,
-            info.range_max,
-            info.pose,
-            info.rate_hz,
-            tuple(c for k, c in enumerate(info.chunks) if k in use),
-            info.n_scans,
-        )
-        rows = [r for _, r in iter_chunks(sub)]
+        rows = [r for _, r in iter_chunks(_subset(info, use), gaps=[])]
+        if not rows and len(use) < n_chunks:
+            rows = [r for _, r in iter_chunks(info, gaps=[])]
         if not rows:
-            raise VigilError(f"laser {info.name} has no scans", file=info.root / "meta.json")
+            out.append(None)
+            continue
         scans = np.concatenate(rows)
         scans = scans[training_indices(scans.shape[0], cfg.background_scans)]
         out.append(
@@ -128,11 +140,16 @@ def _fit_backgrounds(infos: list[LaserInfo], cfg: LaserPipelineConfig) -> list[B
 
 
 def _foreground_stream(
-    info: LaserInfo, bg: BackgroundModel, pose: Pose2D, k: int
+    info: LaserInfo,
+    bg: BackgroundModel,
+    pose: Pose2D,
+    k: int,
+    gaps: list[ScanGap] | None = None,
 ) -> Iterator[tuple[float, int, NDArray[np.float64]]]:
-    """``(t, laser index, world points (n, 2))`` per scan of one laser."""
+    """``(t, laser index, world points (n, 2))`` per scan of one laser; unreadable scans
+    are skipped and recorded in ``gaps`` (see :func:`.scans.iter_chunks`)."""
     cos_b, sin_b = np.cos(info.bearings), np.sin(info.bearings)
-    for t, r in iter_chunks(info):
+    for t, r in iter_chunks(info, gaps if gaps is not None else []):
         fg = bg.foreground(r)
         si, bi = np.nonzero(fg)
         rr = r[si, bi].astype(np.float64)
@@ -148,16 +165,23 @@ def track_laser_dataset(
     backgrounds: list[BackgroundModel],
     poses: list[Pose2D],
     cfg: LaserPipelineConfig,
+    gaps: list[list[ScanGap]] | None = None,
 ) -> dict[str, NDArray]:
     """Run blobs + tracker over the merged scan timeline.
+
+    Args:
+        gaps: if given, one list per laser that receives the scans that could not be
+            read (missing or corrupt chunks, missing scans); they are skipped.
 
     Returns:
         Columns ``frame, t, id, x, y, observed`` (one row per live track per step),
         after the clean-up described in the module docstring; plus ``n_steps``
         (0-d) and ``t_steps`` (step times).
     """
+    if gaps is None:
+        gaps = [[] for _ in infos]
     streams = [
-        _foreground_stream(info, bg, pose, k)
+        _foreground_stream(info, bg, pose, k, gaps[k])
         for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
     ]
     origins = [np.array([p.x, p.y]) for p in poses]
@@ -267,6 +291,26 @@ def _config_from(config: Any) -> LaserPipelineConfig:
     raise VigilError(f"not a laser pipeline config: {type(config).__name__}")
 
 
+def _laser_report(info: LaserInfo, gaps: list[ScanGap] | None) -> dict[str, Any]:
+    """``run.json`` entry of one laser; ``gaps`` None = the laser had no readable scan."""
+    doc: dict[str, Any] = {
+        "name": info.name,
+        "beams": info.n_beams,
+        "scans": info.n_scans,
+        "rate_hz": info.rate_hz,
+        "used": gaps is not None,
+    }
+    if gaps is None:
+        doc["gaps"] = [{"file": None, "scans": [0, info.n_scans - 1] if info.n_scans else None,
+                        "n_scans": info.n_scans, "t": None,
+                        "problem": "no readable scan in any chunk; laser not used"}]  # fmt: skip
+        doc["scans_read"] = 0
+    else:
+        doc["gaps"] = [g.as_dict() for g in gaps]
+        doc["scans_read"] = info.n_scans - sum(g.n_scans for g in gaps)
+    return doc
+
+
 def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) -> dict[str, Any]:
     """Run the laser pipeline (see module docstring); returns the ``run.json`` document.
 
@@ -285,8 +329,15 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     t_all = time.perf_counter()
 
     t0 = time.perf_counter()
-    infos = laser_infos(ds)
-    backgrounds = _fit_backgrounds(infos, cfg)
+    all_infos = laser_infos(ds)
+    fitted = _fit_backgrounds(all_infos, cfg)
+    infos = [i for i, bg in zip(all_infos, fitted, strict=True) if bg is not None]
+    backgrounds = [bg for bg in fitted if bg is not None]
+    if not infos:
+        raise VigilError(
+            "no laser has a single readable scan (every scan chunk is missing or corrupt)",
+            file=ds,
+        )
     timing["background_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -307,7 +358,9 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
 
     t0 = time.perf_counter()
     poses = stored if cfg.poses == "stored" else estimated
-    cols = track_laser_dataset(infos, backgrounds, poses, cfg)
+    gaps: list[list[ScanGap]] = [[] for _ in infos]
+    cols = track_laser_dataset(infos, backgrounds, poses, cfg, gaps)
+    gaps_of = {i.name: g for i, g in zip(infos, gaps, strict=True)}
     t_steps = cols.pop("t_steps")
     timing["tracking_s"] = time.perf_counter() - t0
 
@@ -362,10 +415,9 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         "dataset": str(ds),
         "scenario": manifest.get("scenario"),
         "seed": manifest.get("seed"),
-        "lasers": [
-            {"name": i.name, "beams": i.n_beams, "scans": i.n_scans, "rate_hz": i.rate_hz}
-            for i in infos
-        ],
+        "lasers": [_laser_report(i, gaps_of.get(i.name)) for i in all_infos],
+        "n_gaps": sum(g.n_scans for gl in gaps for g in gl)
+        + sum(i.n_scans for i in all_infos if i.name not in gaps_of),
         "steps": n_steps,
         "t_span": [float(t_steps[0]), float(t_steps[-1])] if n_steps else None,
         "n_tracks": int(np.unique(cols["id"]).size),

@@ -8,6 +8,12 @@ and the chunk list) and ``scans-NNNN.npz`` chunks with ``t (S,)`` seconds and
 ``NaN`` invalid). The chunks also carry per-beam truth (``true_range``, ``hit_id``);
 this module never reads those: the pipeline sees only what a real laser reports.
 
+Damaged recordings: a chunk file that is missing, truncated or corrupt, and scans missing
+inside a readable chunk, are *gaps*: :func:`iter_chunks` skips them and, given a list,
+records each as a :class:`ScanGap` (file, scan index range, time range, problem), so a
+pipeline carries on over the rest and reports what it could not use — as the video
+pipeline does for unreadable frames.
+
 Frames: a *laser frame* has x along the central beam, y to its left (CCW bearings,
 radians); the *world frame* is the ground plane, metres. A 2-D pose ``(x, y, yaw)``
 maps laser-frame points ``p`` to world points ``R(yaw) p + (x, y)``.
@@ -15,6 +21,7 @@ maps laser-frame points ``p`` to world points ``R(yaw) p + (x, y)``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,11 +30,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sim.dataset import read_json as _read_json
+from sim.dataset import read_npz
 from sim.errors import VigilError
 
 __all__ = [
+    "ChunkInfo",
     "LaserInfo",
     "Pose2D",
+    "ScanGap",
     "compose",
     "invert",
     "iter_chunks",
@@ -78,6 +88,51 @@ def transform_points(points: ArrayLike, pose: Pose2D) -> NDArray[np.float64]:
 
 
 @dataclass(frozen=True)
+class ChunkInfo:
+    """One scan chunk as ``meta.json`` lists it: scans ``first_scan … first_scan + n_scans
+    − 1`` (0-based index over the laser's whole session) taken ``t_first … t_last`` s."""
+
+    file: str
+    first_scan: int
+    n_scans: int
+    t_first: float | None = None
+    t_last: float | None = None
+
+
+@dataclass(frozen=True)
+class ScanGap:
+    """Scans of one laser that could not be used: ``first_scan … last_scan`` (inclusive,
+    session scan indices) of chunk ``file``, taken ``t_first … t_last`` s (None when the
+    metadata does not say), and the ``problem`` (``missing``, ``corrupt (...)``,
+    ``missing scans ...``)."""
+
+    laser: str
+    file: str
+    first_scan: int
+    last_scan: int
+    t_first: float | None
+    t_last: float | None
+    problem: str
+
+    @property
+    def n_scans(self) -> int:
+        """Scans lost (0 = unknown: the metadata does not say how many the chunk held)."""
+        return max(0, self.last_scan - self.first_scan + 1)
+
+    def as_dict(self) -> dict[str, object]:
+        t = None
+        if self.t_first is not None and self.t_last is not None:
+            t = [round(self.t_first, 6), round(self.t_last, 6)]
+        return {
+            "file": self.file,
+            "scans": [self.first_scan, self.last_scan] if self.n_scans else None,
+            "n_scans": self.n_scans,
+            "t": t,
+            "problem": self.problem,
+        }
+
+
+@dataclass(frozen=True)
 class LaserInfo:
     """Metadata of one laser (from ``meta.json``).
 
@@ -90,6 +145,7 @@ class LaserInfo:
         rate_hz: scan rate.
         chunks: chunk file names in scan order.
         n_scans: total number of scans.
+        chunk_info: what ``meta.json`` says of each chunk (same order as ``chunks``).
     """
 
     name: str
@@ -101,10 +157,18 @@ class LaserInfo:
     rate_hz: float
     chunks: tuple[str, ...]
     n_scans: int
+    chunk_info: tuple[ChunkInfo, ...] = ()
 
     @property
     def n_beams(self) -> int:
         return int(self.bearings.size)
+
+    def chunk(self, k: int) -> ChunkInfo:
+        """Metadata of chunk ``k`` (file name only, scan count 0 = unknown, when the
+        info was built without ``chunk_info``)."""
+        if k < len(self.chunk_info):
+            return self.chunk_info[k]
+        return ChunkInfo(self.chunks[k], 0, 0)
 
     def to_local(self, ranges: ArrayLike) -> NDArray[np.float64]:
         """Laser-frame points ``(..., B, 2)`` of ranges ``(..., B)``; non-finite → NaN."""
@@ -131,6 +195,20 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
             n = int(meta["n_beams"])
             bearings = float(meta["angle_min"]) + np.arange(n) * float(meta["angle_increment"])
             pose = meta["pose"]
+            chunk_info, first = [], 0
+            for c in meta.get("chunks", []):
+                n_c = int(c.get("n_scans", 0))
+                t0, t1 = c.get("t_first"), c.get("t_last")
+                chunk_info.append(
+                    ChunkInfo(
+                        str(c["file"]),
+                        int(c.get("first_scan", first)),
+                        n_c,
+                        None if t0 is None else float(t0),
+                        None if t1 is None else float(t1),
+                    )
+                )
+                first = chunk_info[-1].first_scan + n_c
             info = LaserInfo(
                 name=str(meta.get("name", s["name"])),
                 root=meta_path.parent,
@@ -141,6 +219,7 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
                 rate_hz=float(meta.get("rate_hz", 1.0 / float(meta.get("scan_time", 0.1)))),
                 chunks=tuple(str(c["file"]) for c in meta.get("chunks", [])),
                 n_scans=int(meta.get("scans", sum(c["n_scans"] for c in meta.get("chunks", [])))),
+                chunk_info=tuple(chunk_info),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise VigilError(f"malformed laser metadata ({exc!r})", file=meta_path) from None
@@ -150,14 +229,87 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
     return out
 
 
-def iter_chunks(info: LaserInfo) -> Iterator[tuple[NDArray[np.float64], NDArray[np.float32]]]:
-    """Yield ``(t (S,), ranges (S, B))`` chunk by chunk (only the sensor readings)."""
-    for name in info.chunks:
-        path = info.root / name
-        if not path.is_file():
-            raise VigilError("missing scan chunk", file=path)
-        with np.load(path) as z:
-            yield np.asarray(z["t"], dtype=np.float64), np.asarray(z["ranges"], dtype=np.float32)
+def _read_chunk(
+    info: LaserInfo, k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float32]] | str:
+    """Chunk ``k``'s ``(t (S,), ranges (S, B))``, or the problem that makes it unusable."""
+    path = info.root / info.chunks[k]
+    try:
+        z = read_npz(path, ("t", "ranges"))
+    except VigilError as exc:
+        return exc.problem
+    t, r = z["t"], z["ranges"]
+    B = info.n_beams
+    if t.ndim != 1 or r.ndim != 2 or r.shape != (t.shape[0], B):
+        return f"corrupt (t {t.shape}, ranges {r.shape}; expected (S,) and (S, {B}))"
+    if not (np.issubdtype(t.dtype, np.number) and np.issubdtype(r.dtype, np.number)):
+        return f"corrupt (t is {t.dtype}, ranges {r.dtype}; expected numbers)"
+    return t.astype(np.float64), r.astype(np.float32, copy=False)
+
+
+def _index_runs(idx: NDArray[np.int64]) -> list[tuple[int, int]]:
+    """Sorted integer indices → inclusive ``(first, last)`` runs."""
+    if idx.size == 0:
+        return []
+    cuts = np.flatnonzero(np.diff(idx) != 1) + 1
+    return [(int(g[0]), int(g[-1])) for g in np.split(idx, cuts)]
+
+
+def iter_chunks(
+    info: LaserInfo, gaps: list[ScanGap] | None = None
+) -> Iterator[tuple[NDArray[np.float64], NDArray[np.float32]]]:
+    """Yield ``(t (S,), ranges (S, B))`` chunk by chunk (only the sensor readings).
+
+    Scans come out in strictly increasing time. With ``gaps=None`` an unreadable chunk
+    raises :class:`VigilError`; with a list, unreadable chunks are skipped, and they and
+    the scans missing from readable chunks (found from the chunk's ``first_scan``,
+    ``n_scans`` and ``t_first`` in ``meta.json`` at ``rate_hz``; rows with a non-finite
+    or out-of-order time count as missing) are appended to ``gaps`` as :class:`ScanGap`.
+    """
+    period = 1.0 / info.rate_hz if info.rate_hz > 0 else None
+    t_prev = -np.inf
+    for k, name in enumerate(info.chunks):
+        c = info.chunk(k)
+        got = _read_chunk(info, k)
+        if isinstance(got, str):
+            if gaps is None:
+                raise VigilError(f"unreadable scan chunk: {got}", file=info.root / name)
+            gaps.append(
+                ScanGap(info.name, name, c.first_scan, c.first_scan + c.n_scans - 1,
+                        c.t_first, c.t_last, got)
+            )  # fmt: skip
+            continue
+        t, r = got
+        # keep the rows that advance in time (the stream stays strictly increasing); the
+        # others (non-finite or out-of-order times) are reported below as missing scans
+        tt = np.where(np.isfinite(t), t, -np.inf)
+        before = np.maximum.accumulate(np.concatenate([[t_prev], tt]))[:-1]
+        ok = tt > before
+        t, r = t[ok], r[ok]
+        step = period
+        if c.n_scans > 1 and c.t_first is not None and c.t_last is not None:
+            step = (c.t_last - c.t_first) / (c.n_scans - 1)  # the chunk's own scan period
+        t_first = c.t_first
+        if (
+            gaps is not None
+            and c.n_scans > 0
+            and t_first is not None
+            and step is not None
+            and math.isfinite(t_first)
+            and math.isfinite(step)
+            and step > 0
+        ):
+            seen = np.rint((t - t_first) / step).astype(np.int64)
+            missing = np.setdiff1d(np.arange(c.n_scans), seen)
+            for a, b in _index_runs(missing):
+                gaps.append(
+                    ScanGap(info.name, name, c.first_scan + a, c.first_scan + b,
+                            t_first + a * step, t_first + b * step,
+                            f"missing scans (chunk holds {t.size} of {c.n_scans})")
+                )  # fmt: skip
+        if t.size:
+            t_prev = float(t[-1])
+            yield t, r
 
 
 def read_ranges(info: LaserInfo) -> tuple[NDArray[np.float64], NDArray[np.float32]]:

@@ -13,7 +13,8 @@ position, size and colour (:class:`Affinity`), with the Hungarian algorithm.
   (constant-velocity Kalman filter on the box). When the detector misses, a
   colour mean-shift tracker follows the person: the track's hue–saturation
   histogram is back-projected (``cv2.calcBackProject``) in a search window
-  around the predicted box and ``cv2.meanShift`` moves the box.
+  around the predicted centre, with the last detected size, and ``cv2.meanShift``
+  moves the box (position only: its size stays the last detected one).
 * **Termination.** Once a track has been lost by the detector for ``T``
   frames, ``EndConf = 1 − mean(s)`` over those last ``T`` frames, ``s`` being
   the Bhattacharyya similarity between the track's colour model and the
@@ -245,6 +246,7 @@ class _Track:
         self.age = 0
         self.source: TrackSource = "detector"
         self.predicted: Box = self.kf.box
+        self.size: tuple[float, float] = (float(hyp.boxes[-1][2]), float(hyp.boxes[-1][3]))
 
 
 class HumanTracker:
@@ -386,6 +388,7 @@ class HumanTracker:
 
     def _correct(self, t: _Track, det: Detection, hist: NDArray[np.float32]) -> None:
         t.kf.update(det.box)
+        t.size = (float(det.box[2]), float(det.box[3]))
         if hist.sum() > 0:
             rate = self.config.hist_rate
             t.hist = ((1 - rate) * t.hist + rate * hist).astype(np.float32)
@@ -401,7 +404,12 @@ class HumanTracker:
         t.lost += 1
         t.source = "meanshift"
         fh, fw = hsv.shape[:2]
-        x, y, w, h = t.predicted
+        # Mean shift moves a window but does not measure size: the window (and the
+        # measurement) keep the last detected size around the predicted centre, so that
+        # the Kalman size rate cannot run away while the detector is silent.
+        px, py, pw, ph = t.predicted
+        w, h = t.size
+        x, y = px + (pw - w) / 2.0, py + (ph - h) / 2.0
         m = cfg.search_margin
         sx, sy, sw, sh = clip_box((x - m * w, y - m * h, w * (1 + 2 * m), h * (1 + 2 * m)), fw, fh)
         x0, y0 = int(sx), int(sy)

@@ -13,14 +13,24 @@ above it), so per frame and per human box:
   ``max_height_ratio · H_exp`` (a ghost);
 * **growth**: a box whose area exceeds ``max_area_growth`` × the median box area of
   its track is dropped (a Kalman prediction coasting with a runaway size rate);
+* **on a bag**: a blob-tracker human box whose ground point is within
+  ``on_luggage_m`` of a luggage box's ground point in the same frame is dropped —
+  nobody stands on a bag's footprint; such a box is the bag plus a fragment of the
+  person next to it (the blob tracker's appearance split of a person + bag blob),
+  and after the person leaves it would linger on the bag as a ghost attendant.
+  Human-tracker boxes (shape-verified by the detector) are exempt;
 * **containment**: a human box that lies for at least ``contain_fraction`` of
   its area inside a larger human box of another track in the same frame is a
   fragment of that person and is dropped; of two human boxes overlapping by IoU ≥
   ``duplicate_iou`` (the same person followed twice) the one from the human tracker
   survives (the paper: shape-based tracks are more reliable), else the larger.
 
-Luggage boxes are never touched. Tracks left with fewer than ``min_frames``
-frames are removed. Boxes are (x, y, w, h) px; heights in metres.
+A luggage box is dropped in a frame where at least ``contain_fraction`` of it lies
+inside a human box and its bottom edge is more than ``luggage_float`` × that box's
+height above the human box's bottom: bags stand on the floor, and a static, bag-sized
+piece floating at a standing person's waist is the upper body split off legs that
+resemble the floor. Tracks left with fewer than ``min_frames`` frames are removed.
+Boxes are (x, y, w, h) px; heights in metres.
 """
 
 from __future__ import annotations
@@ -41,6 +51,8 @@ __all__ = [
     "classify_luggage",
     "expected_person_heights",
     "filter_implausible",
+    "merge_colocated_luggage",
+    "merge_duplicates",
     "stitch_tracks",
 ]
 
@@ -56,6 +68,8 @@ class PlausibilityConfig:
     max_area_growth: float = 2.5
     contain_fraction: float = 0.6
     duplicate_iou: float = 0.4
+    on_luggage_m: float = 0.3
+    luggage_float: float = 0.2
     min_frames: int = 10
 
 
@@ -76,6 +90,11 @@ class LuggageConfig:
         backtrack_contain: a luggage stretch is extended back in time over the frames
             in which some blob box contains at least this fraction of the bag's median
             box (the bag was already there, merged into its carrier's blob); 0 = off.
+        backtrack_skip: frames without a containing box the backtracking may jump.
+        merge_iou: luggage stretches whose median boxes overlap by at least this IoU
+            are one bag (a bag does not move, so the same place is the same bag) and
+            become one track: the blob tracker loses and re-creates the bag's track
+            whenever a person's blob touches it; 0 = off.
     """
 
     enabled: bool = True
@@ -85,6 +104,7 @@ class LuggageConfig:
     min_frames: int = 25
     backtrack_contain: float = 0.9
     backtrack_skip: int = 25
+    merge_iou: float = 0.5
 
 
 def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
@@ -167,7 +187,45 @@ def classify_luggage(
                 {int(f): tuple(bx) for f, bx in zip(frames[rest], boxes[rest], strict=True)},
                 "mobile",
             )
-    return out
+    return merge_colocated_luggage(out, config.merge_iou)
+
+
+def merge_colocated_luggage(
+    trajectories: dict[int, Trajectory], min_iou: float
+) -> dict[int, Trajectory]:
+    """Join luggage trajectories whose median boxes (px) overlap by IoU ≥ ``min_iou`` into
+    the one with the smallest id (transitively); in frames both have, the box of the smaller id
+    is kept. Other trajectories pass through unchanged; ``min_iou <= 0`` = off."""
+    lug = sorted(t for t, tr in trajectories.items() if tr.kind == "luggage")
+    if min_iou <= 0 or len(lug) < 2:
+        return trajectories
+    med = as_boxes([np.median(trajectories[t].as_arrays()[1], axis=0) for t in lug])
+    inter = intersection_matrix(med, med)
+    area = med[:, 2] * med[:, 3]
+    iou = inter / np.maximum(area[:, None] + area[None, :] - inter, 1e-9)
+    root = list(range(len(lug)))
+
+    def find(i: int) -> int:
+        while root[i] != i:
+            i = root[i]
+        return i
+
+    for i in range(len(lug)):
+        for j in range(i + 1, len(lug)):
+            if iou[i, j] >= min_iou:
+                a, b = find(i), find(j)
+                root[max(a, b)] = min(a, b)
+    out = {t: tr for t, tr in trajectories.items() if tr.kind != "luggage"}
+    for i, tid in enumerate(lug):
+        keep = lug[find(i)]
+        if keep not in out:
+            out[keep] = Trajectory(keep, {}, "luggage")
+        for f, bx in trajectories[tid].boxes.items():
+            out[keep].boxes.setdefault(f, bx)
+    for tid in lug:
+        if tid in out:
+            out[tid] = Trajectory(tid, dict(sorted(out[tid].boxes.items())), "luggage")
+    return dict(sorted(out.items()))
 
 
 def _backtrack(
@@ -219,7 +277,15 @@ def filter_implausible(
 ) -> tuple[CombinedTracks, dict[str, int]]:
     """Drop implausible human boxes (see module docstring); returns the filtered tracks
     and counts ``{"too_small", "too_large", "grown", "contained", "tracks_removed"}``."""
-    stats = {"too_small": 0, "too_large": 0, "grown": 0, "contained": 0, "tracks_removed": 0}
+    stats = {
+        "too_small": 0,
+        "too_large": 0,
+        "grown": 0,
+        "on_luggage": 0,
+        "floating_luggage": 0,
+        "contained": 0,
+        "tracks_removed": 0,
+    }
     if not config.enabled:
         return combined, stats
     areas: dict[int, list[float]] = {}
@@ -237,6 +303,21 @@ def filter_implausible(
                 stats["grown"] += 1
                 continue
             humans.append(o)
+        bags = [o.box for o in objs if o.kind == "luggage"]
+        if bags and humans and config.on_luggage_m > 0:
+            blob_made = [
+                k
+                for k, o in enumerate(humans)
+                if combined.sources.get(o.track_id, ("blob", 0))[0] != "human"
+            ]
+            if blob_made:
+                g_h = mapper.boxes_to_ground([humans[k].box for k in blob_made])
+                g_b = mapper.boxes_to_ground(bags)
+                d = np.linalg.norm(g_h[:, None, :] - g_b[None, :, :], axis=2)
+                near = np.any(d <= config.on_luggage_m, axis=1)  # NaN (no ground) → False
+                drop = {blob_made[k] for k in np.flatnonzero(near)}
+                stats["on_luggage"] += len(drop)
+                humans = [o for k, o in enumerate(humans) if k not in drop]
         keep_h = set(range(len(humans)))
         if humans:
             boxes = as_boxes([o.box for o in humans])
@@ -271,8 +352,10 @@ def filter_implausible(
                             keep_h.discard(idx[a])
                             stats["contained"] += 1
                             break
-        out = [o for o in objs if o.kind != "human"]
-        out += [humans[k] for k in sorted(keep_h)]
+        kept_h = [humans[k] for k in sorted(keep_h)]
+        out = [o for o in objs if o.kind != "human" and not _floating(o, kept_h, config)]
+        stats["floating_luggage"] += sum(o.kind == "luggage" for o in objs) - len(out)
+        out += kept_h
         if out:
             kept[f] = sorted(out, key=lambda o: o.track_id)
     counts: dict[int, int] = {}
@@ -296,6 +379,18 @@ def filter_implausible(
     return out, stats
 
 
+def _floating(bag: CombinedObject, humans: list[CombinedObject], cfg: PlausibilityConfig) -> bool:
+    """True when luggage box ``bag`` lies inside a human box but well above its bottom."""
+    if bag.kind != "luggage" or not humans or cfg.luggage_float <= 0:
+        return False
+    hb = as_boxes([o.box for o in humans])
+    inside = intersection_matrix([bag.box], hb)[0] >= cfg.contain_fraction * max(
+        bag.box[2] * bag.box[3], 1e-9
+    )
+    lift = (hb[:, 1] + hb[:, 3]) - (bag.box[1] + bag.box[3])
+    return bool(np.any(inside & (lift > cfg.luggage_float * hb[:, 3])))
+
+
 @dataclass(frozen=True)
 class StitchConfig:
     """Joining track fragments of one object (:func:`stitch_tracks`).
@@ -305,13 +400,89 @@ class StitchConfig:
         max_gap_frames: a track may continue another that ended at most this many
             frames before it starts (negative overlap down to ``-max_overlap_frames``).
         max_overlap_frames: frames both fragments may share (the old one coasting).
-        max_dist_m: ground distance between the end of one and the start of the other.
+        max_dist_m: ground distance between the end of one and the start of the other,
+            each extrapolated over half the gap with its own velocity (a person walking
+            behind a pillar keeps going).
+        velocity_frames: the velocity of a fragment end (m/frame) is the mean over its
+            last (first) this many frames; 0 = no extrapolation.
+        duplicate_iou, duplicate_max_m, duplicate_min_frames: two human tracks that
+            coexist for at least ``duplicate_min_frames`` frames with a mean box IoU of
+            at least ``duplicate_iou`` and a median ground distance of at most
+            ``duplicate_max_m`` over those frames follow one person
+            (:func:`merge_duplicates`); ``duplicate_iou > 1`` = off.
     """
 
     enabled: bool = True
     max_gap_frames: int = 25
     max_overlap_frames: int = 10
     max_dist_m: float = 0.75
+    velocity_frames: int = 10
+    duplicate_iou: float = 0.5
+    duplicate_max_m: float = 0.3
+    duplicate_min_frames: int = 10
+
+
+def merge_duplicates(
+    combined: CombinedTracks, mapper: GroundPlaneMapper, config: StitchConfig
+) -> tuple[CombinedTracks, dict[int, int]]:
+    """Give one identity to human tracks that follow the same person at the same time.
+
+    The human tracker sometimes starts a second track on a person it already follows
+    (a detection it failed to associate), and the two then alternate or coexist; per
+    frame the plausibility filter keeps one box, but the identity flips, and an event
+    layer that picked one of them as the luggage owner loses the owner when that one
+    ends. Pairs that pass the duplicate test (:class:`StitchConfig`) are joined, the
+    older (smaller) id kept, transitively; in common frames a human-tracker box is kept
+    over a blob-tracker one, then the longer track's. Returns the relabelled tracks and
+    the mapping {merged id: kept id}.
+    """
+    if not config.enabled or config.duplicate_iou > 1.0:
+        return combined, {}
+    trajs = {t: tr for t, tr in combined.trajectories().items() if tr.kind == "human"}
+    ids = sorted(trajs)
+    root = {t: t for t in ids}
+
+    def find(t: int) -> int:
+        while root[t] != t:
+            t = root[t]
+        return t
+
+    for i, a in enumerate(ids):
+        for b in ids[i + 1 :]:
+            common = sorted(set(trajs[a].boxes) & set(trajs[b].boxes))
+            if len(common) < config.duplicate_min_frames:
+                continue
+            ba = as_boxes([trajs[a].boxes[f] for f in common])
+            bb = as_boxes([trajs[b].boxes[f] for f in common])
+            inter = np.diag(intersection_matrix(ba, bb))
+            union = ba[:, 2] * ba[:, 3] + bb[:, 2] * bb[:, 3] - inter
+            if np.mean(inter / np.maximum(union, 1e-9)) < config.duplicate_iou:
+                continue
+            d = np.linalg.norm(mapper.boxes_to_ground(ba) - mapper.boxes_to_ground(bb), axis=1)
+            d = d[np.isfinite(d)]
+            if d.size and np.median(d) <= config.duplicate_max_m:
+                ra, rb = find(a), find(b)
+                root[max(ra, rb)] = min(ra, rb)
+    mapping = {t: find(t) for t in ids if find(t) != t}
+    if not mapping:
+        return combined, {}
+
+    def rank(tid: int) -> tuple[bool, int]:
+        return (combined.sources.get(tid, ("blob", 0))[0] == "human", len(trajs[tid]))
+
+    frames: dict[int, list[CombinedObject]] = {}
+    for f, objs in combined.frames.items():
+        best: dict[int, CombinedObject] = {}
+        for o in objs:
+            key = mapping.get(o.track_id, o.track_id)
+            cur = best.get(key)
+            if cur is None or (o.kind == "human" and rank(o.track_id) > rank(cur.track_id)):
+                best[key] = o
+        frames[f] = sorted(
+            (CombinedObject(k, o.kind, o.box) for k, o in best.items()), key=lambda o: o.track_id
+        )
+    sources = {k: v for k, v in combined.sources.items() if k not in mapping}
+    return CombinedTracks(frames, sources, dict(combined.superseded)), mapping
 
 
 def stitch_tracks(
@@ -320,31 +491,38 @@ def stitch_tracks(
     """Relabel human tracks that continue one another on the ground plane.
 
     A human track B continues A when B starts between ``max_overlap_frames`` before and
-    ``max_gap_frames`` after A's last frame and B's first ground point is within
-    ``max_dist_m`` of A's last one (bottom-centres mapped to z = 0); closest first, each
-    track continued at most once. Shared frames keep A's box. Returns the relabelled
+    ``max_gap_frames`` after A's last frame and, A's last ground point moved forward and
+    B's first one moved back over half the gap each with their end velocities, they are
+    within ``max_dist_m`` (bottom-centres mapped to z = 0); closest first, each track
+    continued at most once. Shared frames keep A's box. Returns the relabelled
     tracks and the mapping {B: A} (chains resolved to their first id).
     """
     if not config.enabled:
         return combined, {}
     trajs = combined.trajectories()
-    ends: dict[int, tuple[int, int, np.ndarray, np.ndarray]] = {}
+    ends: dict[int, tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+    k = max(int(config.velocity_frames), 0)
     for tid, tr in trajs.items():
         if tr.kind != "human" or len(tr) < 2:
             continue
         fr, bx = tr.as_arrays()
-        xy = mapper.boxes_to_ground(bx[[0, -1]])
+        n = min(k, len(fr) - 1)
+        idx = [0, n, len(fr) - 1 - n, len(fr) - 1]
+        xy = mapper.boxes_to_ground(bx[idx])
         if not np.all(np.isfinite(xy)):
             continue
-        ends[tid] = (int(fr[0]), int(fr[-1]), xy[0], xy[1])
+        v_start = (xy[1] - xy[0]) / max(int(fr[n] - fr[0]), 1) if n else np.zeros(2)
+        v_end = (xy[3] - xy[2]) / max(int(fr[-1] - fr[-1 - n]), 1) if n else np.zeros(2)
+        ends[tid] = (int(fr[0]), int(fr[-1]), xy[0], xy[3], v_start, v_end)
     cands = []
-    for b, (b0, _, b_start, _) in ends.items():
-        for a, (a0, a1, _, a_end) in ends.items():
+    for b, (b0, _, b_start, _, vb, _) in ends.items():
+        for a, (a0, a1, _, a_end, _, va) in ends.items():
             if a == b or a0 >= b0:
                 continue
             gap = b0 - a1
             if -config.max_overlap_frames <= gap <= config.max_gap_frames:
-                d = float(np.linalg.norm(b_start - a_end))
+                half = max(gap, 0) / 2.0
+                d = float(np.linalg.norm((b_start - vb * half) - (a_end + va * half)))
                 if d <= config.max_dist_m:
                     cands.append((d, a, b))
     parent: dict[int, int] = {}

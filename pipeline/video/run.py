@@ -12,11 +12,13 @@ would run unchanged on real recordings in the same layout. Per camera:
 2. **blobs** (connected components, ``min_blob_area`` px at full resolution);
 3. **blob tracker** (Kalman, Eq. 1 cases 1–5, luggage by mobility) on every frame;
 4. **human detector** (multi-view HOG on upscaled crops around blobs) on every
-   ``detect_every``-th frame and the **human tracker** (InitConf / EndConf /
+   ``detect_every``-th frame, its boxes snapped to the silhouette's top and bottom
+   in the foreground mask, and the **human tracker** (InitConf / EndConf /
    mean shift) on those frames; its boxes are linearly interpolated in between.
    All frame counts in :class:`~pipeline.video.human_tracker.HumanTrackerConfig`
    therefore count *detector* frames;
-5. **combination** of both trackers (human tracks supersede overlapping blob tracks),
+5. **snapping** of human boxes to single-person blob boxes, then **combination** of
+   both trackers (human tracks supersede overlapping blob tracks),
    then a **plausibility** filter: human boxes too small or too large for a person
    standing at their ground point, or lying inside another human box, are dropped,
    and human fragments that continue one another on the ground are joined;
@@ -61,6 +63,7 @@ from pipeline.events.tracks import GroundTracks
 from pipeline.video.background import BackgroundConfig, MedianBackground
 from pipeline.video.blob_tracker import BlobTracker, BlobTrackerConfig
 from pipeline.video.blobs import BlobExtractor
+from pipeline.video.box_refine import RefineConfig, refine_to_foreground
 from pipeline.video.combine import CombineConfig, CombinedTracks, combine_trajectories
 from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, RegionDetector
 from pipeline.video.frames import FrameSource
@@ -73,19 +76,28 @@ from pipeline.video.plausibility import (
     StitchConfig,
     classify_luggage,
     filter_implausible,
+    merge_duplicates,
     stitch_tracks,
 )
+from pipeline.video.snap import SnapConfig, snap_to_blobs
 from pipeline.video.trajectory import Trajectory
 from sim.errors import VigilError
 
 __all__ = [
+    "CameraRun",
+    "CameraTracker",
     "DetectorConfig",
+    "StageTimer",
     "VideoPipelineConfig",
+    "background_sample_frames",
     "camera_sensors",
+    "fit_background",
+    "ground_mapper",
     "ground_tracks_from_combined",
     "interpolate_trajectory",
     "run_video",
     "write_ground_tracks",
+    "write_run",
 ]
 
 GROUND_SCHEMA = pa.schema(
@@ -159,10 +171,15 @@ class VideoPipelineConfig:
         detect_every: run the HOG detector + human tracker on every k-th frame
             (0 = human detector off: blob tracker only).
         detector: region HOG detector.
+        refine: detections snapped to the foreground silhouette's vertical extent
+            (:mod:`pipeline.video.box_refine`) before they reach the human tracker.
         human_tracker: human tracker (its frame counts are detector frames).
         luggage: luggage classification of whole blob trajectories (static after
             settling, bag-sized; :func:`~pipeline.video.plausibility.classify_luggage`),
             replacing the blob tracker's online mobility label.
+        snap: human-tracker boxes replaced by the blob box of the same person where
+            that blob is one standing person's silhouette (:mod:`pipeline.video.snap`):
+            the blob is measured every frame, the detector every ``detect_every``-th.
         combine: blob/human combination thresholds.
         plausibility: drop human boxes whose size does not fit a person standing at
             their ground point, and fragments inside another human box
@@ -189,7 +206,9 @@ class VideoPipelineConfig:
     blob_tracker: BlobTrackerConfig = field(default_factory=BlobTrackerConfig)
     detect_every: int = 5
     detector: DetectorConfig = field(default_factory=DetectorConfig)
+    refine: RefineConfig = field(default_factory=RefineConfig)
     human_tracker: HumanTrackerConfig = field(default_factory=HumanTrackerConfig)
+    snap: SnapConfig = field(default_factory=SnapConfig)
     combine: CombineConfig = field(default_factory=CombineConfig)
     luggage: LuggageConfig = field(default_factory=LuggageConfig)
     plausibility: PlausibilityConfig = field(default_factory=PlausibilityConfig)
@@ -298,12 +317,17 @@ def _versions() -> dict[str, str]:
     return out
 
 
-class _Timer:
+class StageTimer:
+    """Wall time per pipeline stage, s (``s``: stage name → accumulated seconds)."""
+
     def __init__(self) -> None:
         self.s: dict[str, float] = {}
 
     def add(self, stage: str, seconds: float) -> None:
         self.s[stage] = self.s.get(stage, 0.0) + seconds
+
+
+_Timer = StageTimer
 
 
 def _load_calibration(dataset: Path, cam: Mapping[str, Any]) -> dict[str, Any]:
@@ -317,20 +341,22 @@ def _load_calibration(dataset: Path, cam: Mapping[str, Any]) -> dict[str, Any]:
         raise VigilError(f"invalid JSON ({exc.msg})", file=path) from None
 
 
-def _train_background(
-    source: FrameSource, n_avail: int, cfg: VideoPipelineConfig, timer: _Timer
-) -> MedianBackground:
+def background_sample_frames(n_avail: int, cfg: VideoPipelineConfig) -> np.ndarray:
+    """Indices (ascending, int) of the frames the background is learned from:
+    ``background.max_samples`` frames evenly spread over the first
+    ``min(n_background, n_avail)`` frames."""
     n = max(1, min(cfg.n_background, n_avail))
     k = max(1, min(cfg.background.max_samples, n))
-    idx = np.unique(np.linspace(0, n - 1, k).round().astype(int))
-    t0 = time.perf_counter()
-    frames = [img for img in (source.get(int(i)) for i in idx) if img is not None]
-    timer.add("read", time.perf_counter() - t0)
+    return np.unique(np.linspace(0, n - 1, k).round().astype(int))
+
+
+def fit_background(
+    frames: list[np.ndarray], cfg: VideoPipelineConfig, timer: StageTimer, where: Path
+) -> MedianBackground:
+    """Stage 1: the frozen background model of the sample frames (BGR); ``where`` names
+    the frames in the error raised when there is none."""
     if not frames:
-        raise VigilError(
-            f"none of the first {n} frames can be read for the background model",
-            file=source.camera_dir / "frames",
-        )
+        raise VigilError("none of the background model's sample frames can be read", file=where)
     bcfg = dataclasses.replace(cfg.background, n_train=len(frames), max_samples=len(frames))
     t0 = time.perf_counter()
     bg = MedianBackground(bcfg).fit(frames)
@@ -338,11 +364,113 @@ def _train_background(
     return bg
 
 
+def _train_background(
+    source: FrameSource, n_avail: int, cfg: VideoPipelineConfig, timer: StageTimer
+) -> MedianBackground:
+    idx = background_sample_frames(n_avail, cfg)
+    t0 = time.perf_counter()
+    frames = [img for img in (source.get(int(i)) for i in idx) if img is not None]
+    timer.add("read", time.perf_counter() - t0)
+    if not frames:
+        raise VigilError(
+            f"none of the first {int(idx[-1]) + 1} frames can be read for the background model",
+            file=source.camera_dir / "frames",
+        )
+    return fit_background(frames, cfg, timer, source.camera_dir / "frames")
+
+
+class CameraTracker:
+    """Stages 2–5 of one camera, fed one frame at a time: the per-frame entry point
+    shared by the offline run (:func:`run_video`) and the streaming run
+    (:mod:`pipeline.video.stream`).
+
+    Args:
+        cfg: pipeline parameters.
+        background: the trained, frozen background model (stage 1).
+        timer: accumulates per-stage wall time (a new one if None).
+    """
+
+    def __init__(
+        self,
+        cfg: VideoPipelineConfig,
+        background: MedianBackground,
+        timer: StageTimer | None = None,
+    ) -> None:
+        self.cfg = cfg
+        self.background = background
+        self.timer = timer if timer is not None else StageTimer()
+        self.extractor = BlobExtractor(min_area=cfg.min_blob_area)
+        self.blob_tracker = BlobTracker(cfg.blob_tracker)
+        self.detector = cfg.detector.build() if cfg.detect_every > 0 else None
+        self.human_tracker = HumanTracker(cfg.human_tracker)
+        bw, bh = cfg.bridge_size
+        self._bridge = np.ones((bh, bw), np.uint8) if bw > 0 and bh > 0 else None
+        self.processed = 0
+
+    def update(self, frame: int, img: np.ndarray) -> None:
+        """Stages 2–4 on video frame ``frame`` (0-based; increasing, gaps allowed),
+        ``img`` (H, W, 3) uint8 BGR."""
+        cfg, timer, clock = self.cfg, self.timer, time.perf_counter
+        t0 = clock()
+        fg = self.background.apply(img)
+        mask = fg.mask
+        if self._bridge is not None:
+            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self._bridge)
+        t1 = clock()
+        blobs = self.extractor(mask, img)
+        t2 = clock()
+        self.blob_tracker.update(blobs, frame=frame)
+        t3 = clock()
+        timer.add("background", t1 - t0)
+        timer.add("blobs", t2 - t1)
+        timer.add("blob_tracker", t3 - t2)
+        if self.detector is not None and frame % cfg.detect_every == 0:
+            dets = [
+                dataclasses.replace(d, box=refine_to_foreground(d.box, mask, cfg.refine))
+                for d in self.detector(img, [b.box for b in blobs])
+            ]
+            t4 = clock()
+            self.human_tracker.update(dets, img, frame_index=frame, fg_mask=mask)
+            timer.add("detector", t4 - t3)
+            timer.add("human_tracker", clock() - t4)
+        self.processed += 1
+
+    def finish(self, mapper: GroundPlaneMapper) -> tuple[CombinedTracks, dict[str, Any]]:
+        """Stage 5 on the whole history: the combined tracks and the counts of the
+        camera's report (processed frames, tracks per source, dropped, stitched)."""
+        cfg = self.cfg
+        t0 = time.perf_counter()
+        k = max(cfg.detect_every, 1)
+        human = {
+            tid: interpolate_trajectory(tr, k) for tid, tr in self.human_tracker.history.items()
+        }
+        blob = classify_luggage(self.blob_tracker.history, mapper, cfg.luggage)
+        human, n_snapped = snap_to_blobs(human, blob, mapper, cfg.snap)
+        combined = combine_trajectories(human, blob, cfg.combine)
+        n_combined = len(combined.sources)
+        combined, duplicates = merge_duplicates(combined, mapper, cfg.stitch)
+        combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
+        combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
+        self.timer.add("combine", time.perf_counter() - t0)
+        counts = {
+            "blob_tracks": len(self.blob_tracker.history),
+            "human_tracks": len(self.human_tracker.history),
+            "snapped_boxes": n_snapped,
+            "combined_tracks": n_combined,
+            "duplicates_merged": {str(i): v for i, v in sorted(duplicates.items())},
+            "plausibility_dropped": dropped,
+            "stitched": {str(i): v for i, v in sorted(stitched.items())},
+            "output_tracks": len(combined.sources),
+            "track_sources": {str(i): list(v) for i, v in combined.sources.items()},
+        }
+        return combined, counts
+
+
 def _track_camera(
     dataset: Path,
     cam: Mapping[str, Any],
     cfg: VideoPipelineConfig,
-    timer: _Timer,
+    timer: StageTimer,
     mapper: GroundPlaneMapper,
 ) -> tuple[CombinedTracks, dict[str, Any]]:
     """Run stages 1–5 on one camera; returns the combined tracks and the camera's report."""
@@ -361,135 +489,87 @@ def _track_camera(
         n_frames = min(n_frames, int(cfg.max_frames))
     shape = (int(cam["height"]), int(cam["width"])) if "height" in cam else None
     source = FrameSource(cam_dir, n_frames, shape=shape)
-    bg = _train_background(source, n_frames, cfg, timer)
-    extractor = BlobExtractor(min_area=cfg.min_blob_area)
-    blob_tracker = BlobTracker(cfg.blob_tracker)
-    k = cfg.detect_every
-    detector = cfg.detector.build() if k > 0 else None
-    human_tracker = HumanTracker(cfg.human_tracker)
-    bw, bh = cfg.bridge_size
-    bridge = np.ones((bh, bw), np.uint8) if bw > 0 and bh > 0 else None
-    processed = 0
+    tracker = CameraTracker(cfg, _train_background(source, n_frames, cfg, timer), timer)
     clock = time.perf_counter
     t_read = clock()
     for f, img in source:
-        t0 = clock()
-        timer.add("read", t0 - t_read)
-        if img is None:
-            t_read = clock()
-            continue
-        fg = bg.apply(img)
-        mask = fg.mask
-        if bridge is not None:
-            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, bridge)
-        t1 = clock()
-        blobs = extractor(mask, img)
-        t2 = clock()
-        blob_tracker.update(blobs, frame=f)
-        t3 = clock()
-        timer.add("background", t1 - t0)
-        timer.add("blobs", t2 - t1)
-        timer.add("blob_tracker", t3 - t2)
-        if detector is not None and f % k == 0:
-            dets = detector(img, [b.box for b in blobs])
-            t4 = clock()
-            human_tracker.update(dets, img, frame_index=f, fg_mask=mask)
-            timer.add("detector", t4 - t3)
-            timer.add("human_tracker", clock() - t4)
-        processed += 1
+        timer.add("read", clock() - t_read)
+        if img is not None:
+            tracker.update(f, img)
         t_read = clock()
-    if processed == 0:
+    if tracker.processed == 0:
         raise VigilError("no frame could be read", file=cam_dir / "frames")
-    t0 = clock()
-    human = {
-        tid: interpolate_trajectory(tr, max(k, 1)) for tid, tr in human_tracker.history.items()
-    }
-    blob = classify_luggage(blob_tracker.history, mapper, cfg.luggage)
-    combined = combine_trajectories(human, blob, cfg.combine)
-    n_combined = len(combined.sources)
-    combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
-    combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
-    timer.add("combine", clock() - t0)
+    combined, counts = tracker.finish(mapper)
     report = {
         "name": name,
         "frames": n_frames,
-        "processed": processed,
+        "processed": tracker.processed,
         "gaps": [{"frame": g.frame, "problem": g.problem} for g in source.gaps],
         "n_gaps": len(source.gaps),
-        "blob_tracks": len(blob_tracker.history),
-        "human_tracks": len(human_tracker.history),
-        "combined_tracks": n_combined,
-        "plausibility_dropped": dropped,
-        "stitched": {str(k): v for k, v in sorted(stitched.items())},
-        "output_tracks": len(combined.sources),
-        "track_sources": {str(k): list(v) for k, v in combined.sources.items()},
+        **counts,
     }
     return combined, report
 
 
-def run_video(
-    dataset_dir: str | Path,
-    run_dir: str | Path,
-    config: VideoPipelineConfig | None = None,
-) -> dict[str, Any]:
-    """Run the video pipeline and the event layer on a dataset (see module docstring).
+def ground_mapper(calib: Mapping[str, Any], where: Path) -> GroundPlaneMapper:
+    """The ground-plane mapper of a camera calibration (``where`` names it in errors)."""
+    try:
+        return GroundPlaneMapper(calib)
+    except (KeyError, ValueError) as exc:
+        raise VigilError(f"bad calibration ({exc})", file=where) from None
 
-    Args:
-        dataset_dir: a vigil dataset with at least one rendered camera.
-        run_dir: output directory (created; existing files are overwritten).
-        config: pipeline parameters (defaults: :class:`VideoPipelineConfig`).
+
+@dataclass
+class CameraRun:
+    """One camera's result as :func:`write_run` takes it: the manifest's camera entry,
+    its calibration, ground mapper, combined tracks and the camera's report."""
+
+    cam: Mapping[str, Any]
+    calibration: Mapping[str, Any]
+    mapper: GroundPlaneMapper
+    combined: CombinedTracks
+    report: dict[str, Any]
+
+
+def write_run(
+    out: Path,
+    dataset: Path,
+    manifest: Mapping[str, Any],
+    cfg: VideoPipelineConfig,
+    cameras: list[CameraRun],
+    timer: StageTimer,
+    t_start: float,
+    extra: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Stage 6 and the event layer, then the run directory's files (module docstring):
+    MOT boxes per camera, ground tracks of the ground camera, events, ``timing.json``
+    (wall time since ``t_start``) and ``run.json`` (updated with ``extra``).
 
     Returns:
         The ``run.json`` document.
-
-    Raises:
-        VigilError: not a dataset, no camera, no frames, bad calibration.
     """
-    from sim.dataset import read_manifest
-
-    cfg = config or VideoPipelineConfig()
-    dataset = Path(dataset_dir).resolve()
-    manifest = read_manifest(dataset)
-    cams = camera_sensors(manifest)
-    if not cams:
-        raise VigilError("the dataset has no camera", file=dataset / "manifest.json")
-    out = Path(run_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    timer = _Timer()
-    t_start = time.perf_counter()
-    ground_name = cfg.ground_camera or cams[0]["name"]
-    if ground_name not in {c["name"] for c in cams}:
-        raise VigilError(f"no camera named {ground_name!r}", field="config.ground_camera")
-    reports = []
+    ground_name = cfg.ground_camera or cameras[0].cam["name"]
     ground: GroundTracks | None = None
-    n_processed = 0
-    for cam in cams:
-        calib = _load_calibration(dataset, cam)
-        try:
-            mapper = GroundPlaneMapper(calib)
-        except (KeyError, ValueError) as exc:
-            raise VigilError(
-                f"bad calibration ({exc})", file=dataset / f"{cam['name']}/calibration.json"
-            ) from None
-        combined, report = _track_camera(dataset, cam, cfg, timer, mapper)
-        n_processed += report["processed"]
+    for c in cameras:
         t0 = time.perf_counter()
-        write_mot(out / cam["name"] / "tracks.txt", rows_from_frames(combined.frames))
+        write_mot(out / c.cam["name"] / "tracks.txt", rows_from_frames(c.combined.frames))
         timer.add("write", time.perf_counter() - t0)
-        if cam["name"] == ground_name:
+        if c.cam["name"] == ground_name:
             t0 = time.perf_counter()
-            fps = float(calib.get("fps", cam.get("fps", 25.0)))
+            fps = float(c.calibration.get("fps", c.cam.get("fps", 25.0)))
             ground = ground_tracks_from_combined(
-                combined,
-                mapper,
+                c.combined,
+                c.mapper,
                 fps,
                 cfg.smoothing_frames,
                 cfg.min_track_frames,
                 cfg.luggage_offset_m,
             )
             timer.add("ground_plane", time.perf_counter() - t0)
-        reports.append(report)
-    assert ground is not None
+    if ground is None:
+        raise VigilError(f"no camera named {ground_name!r}", field="config.ground_camera")
+    reports = [c.report for c in cameras]
+    n_processed = sum(r["processed"] for r in reports)
     t0 = time.perf_counter()
     write_ground_tracks(ground, out / "tracks_ground.parquet")
     timer.add("write", time.perf_counter() - t0)
@@ -526,6 +606,49 @@ def run_video(
         "n_gaps": sum(r["n_gaps"] for r in reports),
         "events": {"n": len(events["events"]), "persons_involved": events["persons_involved"]},
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        **(extra or {}),
     }
     (out / "run.json").write_text(json.dumps(doc, indent=2))
     return doc
+
+
+def run_video(
+    dataset_dir: str | Path,
+    run_dir: str | Path,
+    config: VideoPipelineConfig | None = None,
+) -> dict[str, Any]:
+    """Run the video pipeline and the event layer on a dataset (see module docstring).
+
+    Args:
+        dataset_dir: a vigil dataset with at least one rendered camera.
+        run_dir: output directory (created; existing files are overwritten).
+        config: pipeline parameters (defaults: :class:`VideoPipelineConfig`).
+
+    Returns:
+        The ``run.json`` document.
+
+    Raises:
+        VigilError: not a dataset, no camera, no frames, bad calibration.
+    """
+    from sim.dataset import read_manifest
+
+    cfg = config or VideoPipelineConfig()
+    dataset = Path(dataset_dir).resolve()
+    manifest = read_manifest(dataset)
+    cams = camera_sensors(manifest)
+    if not cams:
+        raise VigilError("the dataset has no camera", file=dataset / "manifest.json")
+    out = Path(run_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    timer = StageTimer()
+    t_start = time.perf_counter()
+    ground_name = cfg.ground_camera or cams[0]["name"]
+    if ground_name not in {c["name"] for c in cams}:
+        raise VigilError(f"no camera named {ground_name!r}", field="config.ground_camera")
+    runs = []
+    for cam in cams:
+        calib = _load_calibration(dataset, cam)
+        mapper = ground_mapper(calib, dataset / f"{cam['name']}/calibration.json")
+        combined, report = _track_camera(dataset, cam, cfg, timer, mapper)
+        runs.append(CameraRun(cam, calib, mapper, combined, report))
+    return write_run(out, dataset, manifest, cfg, runs, timer, t_start)

@@ -1,8 +1,9 @@
 name: lab-pingpong
 description: >-
   Open-plan laboratory (8 x 8 m): desks along the walls, a ping-pong table in the middle, two
-  doors, three waist-height lasers; desk workers come and go, two people play ping-pong (one
-  now and then fetches the ball), a third sits at a desk next to a player (0-7 people).
+  doors, three waist-height lasers; desk workers come and go, two people play ping-pong in
+  games (one now and then fetches the ball while the other waits; between games both rest
+  beside the table and change ends), a third sits at a desk next to a player (0-7 people).
 duration: 10800
 tick_hz: 20
 environment:
@@ -54,6 +55,17 @@ population:
                    [3.2, -1.95], [2.5, -1.95], [0.0, -1.95], [-1.25, -1.95], [-3.2, -1.95],
                    [-3.2, 0.0]]
     t_start: 20
+    # games of 2-4 stretches of play; between them the ball may fly 3.5-6 m away and
+    # one player fetches it while the other waits; after a game both rest beside their
+    # end of the table for 15-40 s and change ends
+    rally_s: [30, 120]
+    rallies_per_game: [2, 4]
+    fetch_prob: 0.6
+    fetch_m: [3.5, 6.0]
+    fetch_speed: 1.0
+    fetch_pause_s: [1.0, 2.5]
+    rest_spots: [[-1.0, 1.35], [1.0, -1.35]]
+    rest_s: [15, 40]
     spectator_seat: {point: [-2.95, -2.4], face: [-3.6, -2.4]}
   - kind: desk_workers
     count: 4

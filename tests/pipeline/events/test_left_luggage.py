@@ -125,6 +125,18 @@ def test_passer_by_within_one_metre(make_tracks, pw, speed: float, interrupts: b
     assert result.persons_involved == 2
 
 
+@pytest.mark.parametrize(("n_near", "min_s", "involved"), [(20, 1.0, 1), (25, 1.0, 2), (1, 0.0, 2)])
+def test_persons_involved_need_a_minimum_time_near_the_bag(
+    make_tracks, pw, n_near: int, min_s: float, involved: int
+) -> None:
+    # a fragment track 2 m from the bag for n_near frames (1 s = 25 frames at 25 fps)
+    f = np.arange(300, 300 + n_near)
+    frag = ("human", f, np.tile([2.0, 0.0], (n_near, 1)))
+    cfg = LeftLuggageConfig(involved_min_s=min_s)
+    result = detect_left_luggage(scene(make_tracks, {2: frag}, pw=pw), cfg)
+    assert result.persons_involved == involved
+
+
 def test_second_party_standing_at_half_a_metre_for_5_s(make_tracks, pw) -> None:
     # second party walks up along +y at 1 m/s from 10.02 m (frame 600), stands at 0.5 m
     # from 838 to 963, then walks away: within 1 m on frames 826..975 (6 s)

@@ -81,6 +81,21 @@ def test_meanshift_follows_the_patch_when_detections_stop(background_image) -> N
     assert np.linalg.norm(_centre(boxes[-1]) - _centre((47 + 3 * 20, 30, 16, 30))) > 50
 
 
+def test_meanshift_keeps_the_detected_size_when_detections_stop(background_image) -> None:
+    # Detected for 10 frames while growing 1 px/frame (walking towards the camera), then
+    # undetected for 30 frames at a constant size: the box must keep the last detected size
+    # instead of extrapolating the growth (which would reach 30 + 9 + 30 = 69 px).
+    rng = np.random.default_rng(2)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, max_lost=40, theta_end=1.0))
+    for f in range(40):
+        b = (40, 20, 16, 21 + min(f, 9))
+        frame = render_frame(background_image, [MovingRect(b, colour=GREEN)], 0, rng=rng)
+        out = tracker.update([Detection(b, 1.0)] if f < 10 else [], frame)
+    (t,) = out
+    assert t.source == "meanshift"
+    assert abs(t.box[3] - 30) < 3.0 and abs(t.box[2] - 16) < 2.0
+
+
 def test_end_conf_terminates_after_t_lost_frames_when_the_person_vanishes(
     background_image,
 ) -> None:

@@ -1,0 +1,347 @@
+"""The testbed's speed benchmark in one command (``make bench-speed``): a table and a JSON file.
+
+Usage::
+
+    .venv/bin/python bench/speed.py [--quick] [--out bench/results/speed.json] [--keep DIR]
+
+Measures, on shortened scenes so that it finishes in a few minutes (durations are in
+the output; ``--quick`` shortens them further):
+
+1. **render** frames/s of one 720×576 camera on the generator's render path (lit, soft
+   shadows, sensor noise), then + JPEG, then + segmentation pass and mask PNG
+   (:func:`bench.speed_generate.render_speed`, pets-s7's busiest stretch);
+2. **offline generation** of a pets-s1 clip with two render processes (simulate, render,
+   masks, box truth, JPEG/PNG to disk; :func:`bench.speed_generate.generation_speed`);
+3. **video pipeline** frames/s on that dataset (:func:`bench.speed_video.measure`, HOG
+   every 5th frame, reading the JPEGs included);
+4. **laser rays/s**: generation of a short ``courtyard`` session with the numpy
+   caster and with pybullet ``rayTestBatch`` (:func:`bench.speed_laser.run_generate`), and
+   raw ``rayTestBatch`` throughput (:func:`bench.speed_laser.raw_raytest`);
+5. **laser pipeline** real-time factor: tracking + activity modelling on the numpy-caster
+   session (:func:`bench.speed_laser_pipeline.measure`);
+6. **end to end** frames/s for one camera, streaming: simulate + render in one process
+   (or two render processes), video pipeline in another, then events and scoring
+   (:func:`bench.stream.stream_end_to_end`), wall clock including start-up; its tracks
+   are compared with the offline run of 3 on the same frames.
+
+The 1-minute load average is recorded before and after every measurement: the
+machine may be shared, and the numbers are only comparable at similar load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+__all__ = ["main", "run_all"]
+
+#: scene lengths: (default, --quick)
+SETTINGS = {
+    "render_frames": (150, 50),
+    "camera_clip_s": (30.0, 12.0),
+    "laser_session_s": (300.0, 120.0),
+    # end-to-end variants: render processes, and ":raw" = frames sent uncompressed
+    "e2e": (["1", "2"], ["1"]),
+}
+
+
+def _load() -> float:
+    return round(os.getloadavg()[0], 2)
+
+
+class _Bench:
+    """Collects the table rows and the JSON parts, printing progress as it goes."""
+
+    def __init__(self) -> None:
+        self.rows: list[dict[str, Any]] = []
+        self.parts: dict[str, Any] = {}
+
+    def part(self, key: str, label: str, fn: Any, *args: Any, **kw: Any) -> Any:
+        print(f"[speed] {label} …", file=sys.stderr, flush=True)
+        l0, t0 = _load(), time.perf_counter()
+        res = fn(*args, **kw)
+        meta = {"load_start": l0, "load_end": _load(), "bench_s": time.perf_counter() - t0}
+        self.parts[key] = {"result": res, **meta}
+        return res, meta
+
+    def row(self, what: str, setting: str, value: float | None, unit: str, meta: dict) -> None:
+        self.rows.append(
+            {
+                "what": what,
+                "setting": setting,
+                "value": value,
+                "unit": unit,
+                "load": [meta["load_start"], meta["load_end"]],
+            }
+        )
+
+
+def _same_tracks(a: Path, b: Path) -> dict[str, Any]:
+    """Do two run directories hold the same tracks? (MOT boxes and ground tracks)"""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    ga, gb = (pq.read_table(d / "tracks_ground.parquet").to_pandas() for d in (a, b))
+    same_mot = all(
+        (a / c / "tracks.txt").read_text() == (b / c / "tracks.txt").read_text()
+        for c in (p.name for p in a.iterdir() if (p / "tracks.txt").is_file())
+    )
+    out: dict[str, Any] = {"mot_identical": same_mot, "ground_identical": ga.equals(gb)}
+    if not out["ground_identical"] and len(ga) == len(gb):
+        out["ground_max_abs_diff_m"] = float(
+            np.abs(ga[["x", "y"]].to_numpy() - gb[["x", "y"]].to_numpy()).max()
+        )
+    out["rows"] = [len(ga), len(gb)]
+    return out
+
+
+def _top(prof: Path, n: int = 15) -> list[dict[str, Any]]:
+    """The ``n`` functions with the most own time in a cProfile file."""
+    import pstats
+
+    st = pstats.Stats(str(prof))
+    rows = sorted(st.stats.items(), key=lambda kv: -kv[1][2])[:n]  # type: ignore[attr-defined]
+    total = sum(v[2] for v in st.stats.values()) or 1.0  # type: ignore[attr-defined]
+    return [
+        {
+            "function": f"{Path(f).name}:{line}({name})",
+            "calls": nc,
+            "tottime_s": tt,
+            "share": tt / total,
+            "cumtime_s": ct,
+        }
+        for (f, line, name), (_, nc, tt, ct, _) in rows
+    ]
+
+
+def run_all(
+    quick: bool, work: Path, profile: bool = False, e2e: list[str] | None = None
+) -> dict[str, Any]:
+    """Run every measurement (module docstring) with scratch data under ``work``; with
+    ``profile`` the end-to-end runs are profiled (cProfile, both processes)."""
+    from bench import speed_generate, speed_laser, speed_laser_pipeline, speed_video
+    from bench.stream import stream_end_to_end
+
+    q = 1 if quick else 0
+    cfg = {k: v[q] for k, v in SETTINGS.items()}
+    if e2e:
+        cfg["e2e"] = e2e
+    b = _Bench()
+
+    r, m = b.part("render", "render", speed_generate.render_speed, cfg["render_frames"])
+    setting = (
+        f"{r['scenario']} from {r['start_s']:.0f} s, {r['frames']} frames, "
+        f"{r['resolution'][0]}×{r['resolution'][1]}, {r['people_in_view']:.1f} people"
+    )
+    b.row("render: lit + shadows + noise", setting, r["render_lit_noise_fps"], "frames/s", m)
+    b.row("render + JPEG", setting, r["render_plus_jpeg_fps"], "frames/s", m)
+    b.row(
+        "render + JPEG + segmentation + mask PNG",
+        setting,
+        r["render_jpeg_masks_fps"],
+        "frames/s",
+        m,
+    )
+
+    clip = cfg["camera_clip_s"]
+    ds = work / "pets-s1"
+    g, m = b.part(
+        "generate", "offline generation", speed_generate.generation_speed, "pets-s1", clip, 2, ds
+    )
+    b.row(
+        "offline generation to disk (2 render processes)",
+        f"pets-s1 first {clip:.0f} s, {g['frames']} frames",
+        g["frames_per_s"],
+        "frames/s",
+        m,
+    )
+
+    v, m = b.part(
+        "video_pipeline", "video pipeline", speed_video.measure, ds, None, [5], work / "video"
+    )
+    vr = v["runs"][0]
+    b.row(
+        "video pipeline on the dataset (offline)",
+        f"pets-s1 {vr['frames']} frames, HOG every 5th",
+        vr["frames_per_s"],
+        "frames/s",
+        m,
+    )
+
+    session = cfg["laser_session_s"]
+    for caster in ("analytic", "pybullet"):
+        lz, m = b.part(
+            f"laser_{caster}",
+            f"laser generation ({caster})",
+            speed_laser.run_generate,
+            "courtyard",
+            session,
+            caster,
+            work / f"courtyard-{caster}",
+        )
+        name = "numpy caster (sim/laser_cast.py)" if caster == "analytic" else "pybullet caster"
+        b.row(
+            f"laser rays/s, {name}",
+            f"courtyard {session:.0f} s, casting time only",
+            lz["rays_per_s"] / 1e6,
+            "M rays/s",
+            m,
+        )
+        b.row(
+            f"laser generation, {name}",
+            f"courtyard {session:.0f} s, whole run",
+            lz["x_real_time"],
+            "× real time",
+            m,
+        )
+    raw, m = b.part(
+        "raytest_raw", "raw rayTestBatch", speed_laser.raw_raytest, "courtyard", session
+    )
+    for threads in (1, 2):
+        b.row(
+            f"raw rayTestBatch, numThreads={threads}",
+            f"courtyard, {raw['people']:.0f} people, 16,383 rays a call",
+            raw[f"rays_per_s_16383_threads{threads}"] / 1e6,
+            "M rays/s",
+            m,
+        )
+
+    lp, m = b.part(
+        "laser_pipeline",
+        "laser pipeline",
+        speed_laser_pipeline.measure,
+        work / "courtyard-analytic",
+        work / "laser-run",
+    )
+    b.row(
+        "laser pipeline (tracking + activity)",
+        f"courtyard {lp['session_s']:.0f} s",
+        lp["x_real_time"],
+        "× real time",
+        m,
+    )
+
+    offline_run = work / "video" / "k5"
+    for variant in cfg["e2e"]:
+        w_s, _, enc = variant.partition(":")
+        w, enc = int(w_s), enc or "jpeg"
+        key = f"e2e-w{w}-{enc}"
+        e, m = b.part(
+            key.replace("-", "_"),
+            f"end to end, {w} render process(es), {enc} frames",
+            stream_end_to_end,
+            "pets-s1",
+            work / key,
+            duration=clip,
+            render_workers=w,
+            encoding=enc,
+            profile_dir=work / f"{key}-profile" if profile else None,
+        )
+        if profile:
+            e["profile_top"] = {
+                k: _top(work / f"{key}-profile" / f"{k}.prof") for k in ("producer", "consumer")
+            }
+        e["same_tracks_as_offline"] = _same_tracks(offline_run, Path(e["run_dir"]))
+        b.row(
+            f"end to end, streaming ({enc}): sim + render ({w} process{'es' if w > 1 else ''}) "
+            "→ video pipeline → events → score",
+            f"pets-s1 first {clip:.0f} s, {e['frames']} frames, wall clock incl. "
+            f"{e['startup_s']:.1f} s start-up",
+            e["frames_per_s"],
+            "frames/s",
+            m,
+        )
+        b.row("  same, first to last frame received", "", e["stream_frames_per_s"], "frames/s", m)
+    return {
+        "settings": cfg,
+        "quick": quick,
+        "machine": {
+            "cpu_count": os.cpu_count(),
+            "platform": platform.platform(),
+            "python": platform.python_version(),
+            "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS"),
+        },
+        "rows": b.rows,
+        "parts": b.parts,
+    }
+
+
+def _print_table(report: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(
+        title=f"vigil speed ({report['machine']['cpu_count']} cores; load = 1-min average "
+        "before → after)"
+    )
+    for col, kw in (
+        ("measurement", {}),
+        ("setting", {}),
+        ("result", {"justify": "right"}),
+        ("unit", {}),
+        ("load", {"justify": "right"}),
+    ):
+        t.add_column(col, **kw)
+    for r in report["rows"]:
+        v = r["value"]
+        val = "—" if v is None else (f"{v:.3f}" if v < 1 else f"{v:.1f}")
+        t.add_row(
+            r["what"], r["setting"], val, r["unit"], f"{r['load'][0]:.1f} → {r['load'][1]:.1f}"
+        )
+    Console(width=None if sys.stdout.isatty() else 170).print(t)
+    for key, part in report["parts"].items():
+        same = part["result"].get("same_tracks_as_offline") if key.startswith("e2e") else None
+        if same is not None:
+            print(
+                f"{key}: streamed tracks identical to the offline run: "
+                f"MOT {same['mot_identical']}, ground {same['ground_identical']}"
+            )
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="shorter scenes (about a minute)")
+    ap.add_argument("--out", type=Path, default=Path("bench/results/speed.json"))
+    ap.add_argument("--keep", type=Path, help="keep the scratch datasets and runs here")
+    ap.add_argument(
+        "--profile", action="store_true", help="profile the end-to-end runs (JSON: profile_top)"
+    )
+    ap.add_argument(
+        "--e2e",
+        nargs="+",
+        metavar="WORKERS[:raw]",
+        help="end-to-end variants (default: 1 2; --quick: 1): render processes, ':raw' sends "
+        "frames uncompressed instead of as the dataset's JPEG",
+    )
+    args = ap.parse_args(argv)
+    work = args.keep or Path(tempfile.mkdtemp(prefix="vigil-speed-"))
+    work.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    try:
+        report = run_all(args.quick, work, args.profile, args.e2e)
+    finally:
+        if args.keep is None:
+            shutil.rmtree(work, ignore_errors=True)
+    report["started"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(t0))
+    report["total_s"] = time.time() - t0
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(report, indent=2, default=str) + "\n")
+    _print_table(report)
+    print(f"total {report['total_s']:.0f} s; JSON: {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,179 @@
+"""Luggage classification, co-located luggage merging and the plausibility filter."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.video.combine import CombinedObject, CombinedTracks
+from pipeline.video.ground_plane import GroundPlaneMapper
+from pipeline.video.plausibility import (
+    LuggageConfig,
+    PlausibilityConfig,
+    StitchConfig,
+    classify_luggage,
+    filter_implausible,
+    merge_colocated_luggage,
+    merge_duplicates,
+    stitch_tracks,
+)
+from pipeline.video.trajectory import Trajectory
+
+
+def _mapper() -> GroundPlaneMapper:
+    """Camera at (1, −8, 4) m looking at (0, 2, 0), no distortion."""
+    c = np.array([1.0, -8.0, 4.0])
+    z = np.array([0.0, 2.0, 0.0]) - c
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    r = np.stack([x, np.cross(z, x), z])
+    return GroundPlaneMapper(
+        {"K": [[800, 0, 360], [0, 800, 288], [0, 0, 1]], "R": r.tolist(), "t": (-r @ c).tolist()}
+    )
+
+
+def _box(mapper: GroundPlaneMapper, x: float, y: float, height_m: float, width_px: float):
+    """Image box (x, y, w, h) px whose bottom-centre is the image of ground point (x, y) and
+    whose top is the image of the point ``height_m`` above it."""
+    foot, head = mapper.world_to_image(np.array([[x, y, 0.0], [x, y, height_m]]))
+    h = float(foot[1] - head[1])
+    return (float(foot[0] - width_px / 2), float(head[1]), float(width_px), h)
+
+
+def test_merge_colocated_luggage_joins_the_same_place_only() -> None:
+    bag = (100.0, 200.0, 20.0, 30.0)
+    moved = (101.0, 201.0, 20.0, 30.0)  # IoU ≈ 0.87 with ``bag``
+    elsewhere = (300.0, 200.0, 20.0, 30.0)
+    trajs = {
+        4: Trajectory(4, {f: bag for f in range(10, 20)}, "luggage"),
+        7: Trajectory(7, {f: moved for f in range(15, 40)}, "luggage"),
+        9: Trajectory(9, {f: elsewhere for f in range(0, 5)}, "luggage"),
+        2: Trajectory(2, {f: bag for f in range(0, 5)}, "mobile"),
+    }
+    out = merge_colocated_luggage(trajs, 0.5)
+    assert sorted(out) == [2, 4, 9]
+    assert out[4].frames == list(range(10, 40))
+    assert out[4].boxes[15] == bag and out[4].boxes[30] == moved  # smaller id wins overlaps
+    assert out[9].frames == list(range(5)) and out[2].kind == "mobile"
+    assert sorted(merge_colocated_luggage(trajs, 0.0)) == [2, 4, 7, 9]
+
+
+def test_classify_luggage_gives_one_track_for_a_bag_whose_track_was_recreated() -> None:
+    m = _mapper()
+    bag = _box(m, 0.0, 2.0, 0.5, 20.0)
+    walker = [_box(m, -3.0 + 0.05 * f, 2.0, 1.75, 30.0) for f in range(60)]
+    trajs = {
+        1: Trajectory(1, {f: bag for f in range(0, 50)}),
+        2: Trajectory(2, {f: bag for f in range(60, 120)}),  # lost and re-created
+        3: Trajectory(3, dict(enumerate(walker))),
+    }
+    out = classify_luggage(trajs, m, LuggageConfig(backtrack_contain=0.0))
+    luggage = [t for t in out.values() if t.kind == "luggage"]
+    assert len(luggage) == 1
+    assert luggage[0].frames == list(range(50)) + list(range(60, 120))
+    assert out[3].kind == "mobile"
+    split = classify_luggage(trajs, m, LuggageConfig(backtrack_contain=0.0, merge_iou=0.0))
+    assert sum(t.kind == "luggage" for t in split.values()) == 2
+
+
+def _combined(objs: dict[int, list[CombinedObject]], sources: dict[int, tuple[str, int]]):
+    return CombinedTracks(frames=objs, sources=sources)
+
+
+def test_blob_person_on_a_bag_is_dropped_but_a_detected_one_is_kept() -> None:
+    m = _mapper()
+    bag = _box(m, 0.0, 2.0, 0.5, 20.0)
+    on_bag = _box(m, 0.1, 2.05, 1.2, 30.0)  # ground point 0.11 m from the bag's
+    beside = _box(m, 1.0, 2.0, 1.75, 30.0)  # 1 m away
+    frames = {
+        f: [
+            CombinedObject(1, "luggage", bag),
+            CombinedObject(2, "human", on_bag),
+            CombinedObject(3, "human", on_bag),
+            CombinedObject(4, "human", beside),
+        ]
+        for f in range(12)
+    }
+    sources = {1: ("blob", 1), 2: ("blob", 2), 3: ("human", 1), 4: ("blob", 3)}
+    cfg = PlausibilityConfig(min_height_ratio=0.3, duplicate_iou=1.1, contain_fraction=1.1)
+    out, stats = filter_implausible(_combined(frames, sources), m, cfg)
+    assert {o.track_id for o in out.frames[0]} == {1, 3, 4}
+    assert stats["on_luggage"] == 12 and stats["tracks_removed"] == 1
+    off = PlausibilityConfig(
+        min_height_ratio=0.3, duplicate_iou=1.1, contain_fraction=1.1, on_luggage_m=0.0
+    )
+    out, stats = filter_implausible(_combined(frames, sources), m, off)
+    assert {o.track_id for o in out.frames[0]} == {1, 2, 3, 4} and stats["on_luggage"] == 0
+
+
+def test_person_height_test_uses_the_camera_model() -> None:
+    m = _mapper()
+    frames = {
+        f: [
+            CombinedObject(1, "human", _box(m, 0.0, 2.0, 1.75, 30.0)),  # a standing person
+            CombinedObject(2, "human", _box(m, 2.0, 2.0, 0.6, 30.0)),  # a fragment
+            CombinedObject(3, "human", _box(m, -2.0, 2.0, 3.0, 30.0)),  # a ghost
+        ]
+        for f in range(12)
+    }
+    sources = {k: ("blob", k) for k in (1, 2, 3)}
+    out, stats = filter_implausible(_combined(frames, sources), m, PlausibilityConfig())
+    assert {o.track_id for o in out.frames[0]} == {1}
+    assert stats["too_small"] == 12 and stats["too_large"] == 12
+
+
+def test_luggage_floating_inside_a_person_is_dropped_but_a_bag_at_the_feet_is_kept() -> None:
+    m = _mapper()
+    person = _box(m, 0.0, 2.0, 1.75, 40.0)
+    x, y, w, h = person
+    torso = (x + 5.0, y + 0.1 * h, w - 10.0, 0.45 * h)  # bottom 0.45 h above the feet
+    at_feet = (x + 5.0, y + 0.7 * h, w - 10.0, 0.3 * h)  # bottom on the person's bottom
+    frames = {
+        f: [
+            CombinedObject(1, "human", person),
+            CombinedObject(2, "luggage", torso),
+            CombinedObject(3, "luggage", at_feet),
+        ]
+        for f in range(12)
+    }
+    sources = {1: ("human", 1), 2: ("blob", 2), 3: ("blob", 3)}
+    out, stats = filter_implausible(_combined(frames, sources), m, PlausibilityConfig())
+    assert {o.track_id for o in out.frames[0]} == {1, 3}
+    assert stats["floating_luggage"] == 12
+
+
+def test_duplicate_tracks_of_one_person_get_one_identity() -> None:
+    m = _mapper()
+    a = {f: _box(m, -2.0 + 0.04 * f, 2.0, 1.75, 30.0) for f in range(0, 60)}
+    b = {f: _box(m, -2.0 + 0.04 * f + 0.05, 2.0, 1.75, 30.0) for f in range(20, 90)}
+    far = {f: _box(m, -2.0 + 0.04 * f, 3.0, 1.75, 30.0) for f in range(20, 90)}  # 1 m away
+    frames: dict[int, list[CombinedObject]] = {}
+    for tid, boxes in ((1, a), (2, b), (3, far)):
+        for f, bx in boxes.items():
+            frames.setdefault(f, []).append(CombinedObject(tid, "human", bx))
+    sources = {1: ("blob", 1), 2: ("human", 1), 3: ("human", 2)}
+    out, mapping = merge_duplicates(_combined(frames, sources), m, StitchConfig())
+    assert mapping == {2: 1}
+    traj = out.trajectories()
+    assert sorted(traj) == [1, 3] and traj[1].frames == list(range(90))
+    assert traj[1].boxes[30] == b[30]  # the human-tracker box wins a common frame
+    assert traj[1].boxes[10] == a[10]
+    _, none = merge_duplicates(_combined(frames, sources), m, StitchConfig(duplicate_iou=1.1))
+    assert none == {}
+
+
+def test_stitching_extrapolates_a_walker_across_an_occlusion() -> None:
+    m = _mapper()
+    v = 0.06  # m/frame (1.5 m/s)
+    a = {f: _box(m, -3.0 + v * f, 2.0, 1.75, 30.0) for f in range(0, 40)}
+    b = {f: _box(m, -3.0 + v * f, 2.0, 1.75, 30.0) for f in range(60, 100)}  # 20-frame gap
+    frames: dict[int, list[CombinedObject]] = {}
+    for tid, boxes in ((1, a), (2, b)):
+        for f, bx in boxes.items():
+            frames.setdefault(f, []).append(CombinedObject(tid, "human", bx))
+    sources = {1: ("human", 1), 2: ("human", 2)}
+    # the ends are 1.26 m apart (> 0.75 m) but meet when each is moved over half the gap
+    _, joined = stitch_tracks(_combined(frames, sources), m, StitchConfig())
+    assert joined == {2: 1}
+    _, apart = stitch_tracks(_combined(frames, sources), m, StitchConfig(velocity_frames=0))
+    assert apart == {}
