@@ -158,12 +158,18 @@ def run_cmd(
             raise VigilError("a config file holds a JSON object of overrides", file=config)
     if from_truth:
         from bench.oracle import run_from_truth
-        from pipeline.config import override
-        from pipeline.video.run import VideoPipelineConfig
+        from pipeline.run import config_for_dataset, pipeline_kind
+        from sim.dataset import read_manifest
 
-        vcfg = override(VideoPipelineConfig(), cfg) if cfg is not None else None
-        doc = run_from_truth(dataset, out_dir, force=force, config=vcfg)
+        if pipeline_kind(read_manifest(dataset), dataset / "manifest.json") != "video":
+            raise VigilError(
+                "--from-truth is for camera datasets (a laser run already holds its "
+                "truth-input upper bound in activity.json)",
+                file=dataset / "manifest.json",
+            )
+        doc = run_from_truth(dataset, out_dir, force=force, config=config_for_dataset(dataset, cfg))
     else:
+        # the overrides are applied to the config type of the dataset's pipeline
         doc = run_dataset(dataset, out_dir, force=force, config=cfg)
     gaps = doc.get("n_gaps", 0)
     ev = doc.get("events")

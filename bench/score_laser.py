@@ -11,22 +11,29 @@ Blocks of the result (times in seconds, distances in metres):
   matrices; a pair matches within :data:`TRACK_RADIUS_M` = 0.5 m) over every scan step.
   Truth objects per step: the persons present in ``truth/trajectories.parquet`` at that
   time; a person hit by fewer than :data:`MIN_VISIBLE_BEAMS` beams of all lasers together
-  is *don't-care* (hypotheses on it are neither credited nor penalised).
+  is *don't-care* (hypotheses on it are neither credited nor penalised). A person who
+  leaves and comes back keeps its truth id, so a new track on re-entry is an identity
+  switch; ``per_visit`` repeats MOTA / IDF1 / IDSW with one truth identity per visit.
 * ``segmentation`` — change points of the activity segmentation vs truth activity
   changes (:func:`truth_change_points`). Primary truth: changes of *motion class*
   (:data:`MOTION_CLASSES`: moving / stationary / playing — labels such as ``walk`` and
   ``leave`` give the same displacement distribution and no method on positions can
-  separate them) after absorbing activities shorter than :data:`MIN_ACTIVITY_S` (the
-  segmenter's minimum segment, 10 symbols = 5 s); ``*_raw_labels`` blocks use every
-  change of the raw label instead. Each
-  pipeline track is mapped to the truth person it is matched to most often (per-step
-  Hungarian matching within 0.5 m); a track's change points are attributed to its
-  person, those of unmapped tracks are all false positives. Only truth change points
-  inside the spans covered by that person's tracks can be found; the others are
+  separate them); a stretch of interior activities each shorter than
+  :data:`MIN_ACTIVITY_S` (the segmenter's minimum segment, 10 symbols = 5 s: a 2-s walk
+  to a rest spot, a 2-s serve) is a transition, not an activity: it joins the activity
+  after it, so the change is dated at the end of the activity before it, and vanishes
+  if the activities on both sides are of the same class. Every time is the simulator's
+  own script time. ``*_raw_labels`` blocks use every change of the raw label instead.
+  Each pipeline track is mapped to the truth person it is matched to most often
+  (per-step Hungarian matching within 0.5 m); a track's change points are attributed
+  to its person, those of unmapped tracks are all false positives. Only truth change
+  points inside the spans covered by that person's tracks can be found; the others are
   reported as ``uncovered`` and not counted. Matching is one-to-one within
-  :data:`BOUNDARY_TOLERANCE_S` = ±5 s (10 resampled steps). Reported for whole sessions
-  and for the ping-pong stretch (the two players, inside the truth ``pingpong``
-  intervals), per person and pooled: TP, FP, FN, precision, recall, F1.
+  :data:`BOUNDARY_TOLERANCE_S` = ±5 s (10 resampled steps, the minimum segment).
+  Reported for whole sessions and for the ping-pong stretch (the two players, inside
+  the truth ``pingpong`` intervals: the games with their fetches and rests), per person
+  (the paper's Table 1: hand-segmented = TP + FN) and pooled: TP, FP, FN, precision,
+  recall, F1.
 * ``interactions`` — ranked (non-stationary) interacting track pairs mapped to person
   pairs: a detected pair is correct if the truth has an interaction of those persons
   overlapping a detected interval; precision over detected pairs, recall over truth
@@ -115,8 +122,8 @@ MOTION_CLASSES: dict[str, str] = {
 """Truth activity label → motion class (labels a displacement distribution can tell apart)."""
 
 MIN_ACTIVITY_S = 5.0
-"""Interior truth activities shorter than this are absorbed (= the segmenter's 10-symbol
-minimum segment)."""
+"""Interior truth activities shorter than this are transitions (= the segmenter's 10-symbol
+minimum segment); see :func:`truth_change_points`."""
 
 
 def truth_change_points(
@@ -302,6 +309,21 @@ def _tracking(run: Path, dataset: Path) -> tuple[dict[str, Any], dict[int, int],
     metrics = tracking_metrics(truth, hyp, range(times.size), dist, ignored)
     metrics["threshold_m"] = TRACK_RADIUS_M
     metrics["min_visible_beams"] = MIN_VISIBLE_BEAMS
+    starts = _visit_starts(tt["t"], tt["id"])
+    if starts:
+        # people who leave and come back keep their truth id; a tracker without
+        # re-identification cannot, so the same metrics with one identity per visit too
+        def per_visit(d: dict[int, tuple[np.ndarray, np.ndarray]]) -> dict:
+            out = {}
+            for s_, (ids, xy) in d.items():
+                t_s = float(times[s_])
+                v = [int(np.searchsorted(starts[i], t_s, side="right")) if i in starts else 0
+                     for i in ids.tolist()]  # fmt: skip
+                out[s_] = (ids + (np.asarray(v, dtype=np.int64) << 20), xy)
+            return out
+
+        pv = tracking_metrics(per_visit(truth), hyp, range(times.size), dist, per_visit(ignored))
+        metrics["per_visit"] = {k: pv[k] for k in ("MOTA", "IDF1", "IDSW", "GT") if k in pv}
 
     # track → person by per-step Hungarian co-occurrence (all present persons)
     co: dict[tuple[int, int], int] = {}
@@ -332,6 +354,18 @@ def _tracking(run: Path, dataset: Path) -> tuple[dict[str, Any], dict[int, int],
             spans.setdefault(mapping[tid], []).append((float(h_t[m].min()), float(h_t[m].max())))
     metrics["n_tracks_mapped_to_persons"] = len(mapping)
     return metrics, mapping, spans
+
+
+def _visit_starts(t: np.ndarray, ids: np.ndarray, gap_s: float = 2.0) -> dict[int, np.ndarray]:
+    """Start times of the 2nd, 3rd, … visits of every truth id that leaves and comes
+    back (rows more than ``gap_s`` apart); empty when nobody does."""
+    o = np.lexsort((t, ids))
+    ts, is_ = t[o], ids[o]
+    new = (np.diff(ts) > gap_s) & (is_[1:] == is_[:-1])
+    out: dict[int, list[float]] = {}
+    for i, t0 in zip(is_[1:][new].tolist(), ts[1:][new].tolist(), strict=True):
+        out.setdefault(int(i), []).append(float(t0))
+    return {i: np.asarray(v) for i, v in out.items()}
 
 
 # ---------------------------------------------------------------------------- activity
@@ -454,7 +488,9 @@ def _anomaly(act: Mapping[str, Any], truth: Sequence[Mapping[str, Any]], hours: 
     tw = [(float(a["t_start"]), float(a["t_end"])) for a in truth]
     hits = sum(1 for a in tw if any(f["t_start"] < a[1] and a[0] < f["t_end"] for f in flagged))
     false = [f for f in flagged if not any(f["t_start"] < b and a < f["t_end"] for a, b in tw)]
-    return {
+    out = {
+        "model": an.get("model"),
+        "threshold": an.get("threshold"),
         "n_windows": len(an.get("windows", [])),
         "n_flagged": len(flagged),
         "truth_windows": len(tw),
@@ -464,6 +500,17 @@ def _anomaly(act: Mapping[str, Any], truth: Sequence[Mapping[str, Any]], hours: 
         "flagged_t_start": [f["t_start"] for f in flagged],
         "session_hours": hours,
     }
+    if "poisson_segments_flagged_t_start" in an:  # the paper's plain Poisson model
+        w = float(an.get("window_s", 300.0))
+        ps = [(float(t0), float(t0) + w) for t0 in an["poisson_segments_flagged_t_start"]]
+        p_false = [f for f in ps if not any(f[0] < b and a < f[1] for a, b in tw)]
+        out["paper_poisson"] = {
+            "hits": sum(1 for a in tw if any(f[0] < a[1] and a[0] < f[1] for f in ps)),
+            "false_flags": len(p_false),
+            "false_flags_per_hour": len(p_false) / hours if hours > 0 else None,
+            "flagged_t_start": [f[0] for f in ps],
+        }
+    return out
 
 
 def _activity_blocks(
@@ -481,7 +528,10 @@ def _activity_blocks(
     raw = truth_change_points(acts)
     pp = [e for e in inter_truth if e.get("kind") == "pingpong"]
     seg: dict[str, Any] = {
-        "truth": f"motion-class changes, interior activities < {MIN_ACTIVITY_S:g} s absorbed",
+        "truth": (
+            f"motion-class changes; stretches of interior activities < {MIN_ACTIVITY_S:g} s "
+            "are transitions, dated at the end of the activity before them"
+        ),
         "session": _segmentation(act, mapping, spans, cps, None),
         "session_raw_labels": _segmentation(act, mapping, spans, raw, None),
     }
@@ -526,7 +576,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
             ids = {int(k) for k in act["truth"].get("tracks", {})}
             t_map = {i: i for i in ids}
             t_spans = {
-                i: [(v["t_start"], v["t_end"])]
+                i: [tuple(iv) for iv in v.get("visits", [[v["t_start"], v["t_end"]]])]
                 for i, v in ((int(k), v) for k, v in act["truth"]["tracks"].items())
             }
             out["upper_bound"] = _activity_blocks(act["truth"], t_map, t_spans, dataset, hours)

@@ -21,8 +21,10 @@ the output; ``--quick`` shortens them further):
    session (:func:`bench.speed_laser_pipeline.measure`);
 6. **end to end** frames/s for one camera, streaming: simulate + render in one process
    (or two render processes), video pipeline in another, then events and scoring
-   (:func:`bench.stream.stream_end_to_end`), wall clock including start-up; its tracks
-   are compared with the offline run of 3 on the same frames.
+   (:func:`bench.stream.stream_end_to_end`), wall clock including start-up, with the
+   stream's background warm-up (first 100 frames, ``--e2e-background``); its tracks are
+   compared with an offline run of the same configuration on the dataset of 2 (same
+   frames), which is timed too.
 
 The 1-minute load average is recorded before and after every measurement: the
 machine may be shared, and the numbers are only comparable at similar load.
@@ -88,6 +90,17 @@ class _Bench:
         )
 
 
+def _offline_run(dataset: Path, out: Path, n_background: int) -> dict[str, Any]:
+    """:func:`pipeline.video.run.run_video` with ``n_background`` (other defaults); its
+    timing.json."""
+    import dataclasses
+
+    from pipeline.video.run import VideoPipelineConfig, run_video
+
+    run_video(dataset, out, dataclasses.replace(VideoPipelineConfig(), n_background=n_background))
+    return json.loads((out / "timing.json").read_text())
+
+
 def _same_tracks(a: Path, b: Path) -> dict[str, Any]:
     """Do two run directories hold the same tracks? (MOT boxes and ground tracks)"""
     import numpy as np
@@ -127,12 +140,16 @@ def _top(prof: Path, n: int = 15) -> list[dict[str, Any]]:
 
 
 def run_all(
-    quick: bool, work: Path, profile: bool = False, e2e: list[str] | None = None
+    quick: bool,
+    work: Path,
+    profile: bool = False,
+    e2e: list[str] | None = None,
+    e2e_background: int | None = None,
 ) -> dict[str, Any]:
     """Run every measurement (module docstring) with scratch data under ``work``; with
     ``profile`` the end-to-end runs are profiled (cProfile, both processes)."""
     from bench import speed_generate, speed_laser, speed_laser_pipeline, speed_video
-    from bench.stream import stream_end_to_end
+    from bench.stream import STREAM_BACKGROUND_FRAMES, stream_end_to_end
 
     q = 1 if quick else 0
     cfg = {k: v[q] for k, v in SETTINGS.items()}
@@ -146,6 +163,7 @@ def run_all(
         f"{r['resolution'][0]}×{r['resolution'][1]}, {r['people_in_view']:.1f} people"
     )
     b.row("render: lit + shadows + noise", setting, r["render_lit_noise_fps"], "frames/s", m)
+    b.row("  CPU per frame", "", r["cpu_ms_per_frame"]["mask0_jpeg0"], "ms", m)
     b.row("render + JPEG", setting, r["render_plus_jpeg_fps"], "frames/s", m)
     b.row(
         "render + JPEG + segmentation + mask PNG",
@@ -233,7 +251,24 @@ def run_all(
         m,
     )
 
-    offline_run = work / "video" / "k5"
+    # the offline run the streamed tracks must equal: same frames, same configuration
+    bg = e2e_background or STREAM_BACKGROUND_FRAMES
+    offline_run = work / f"offline-bg{bg}"
+    ref, m = b.part(
+        "video_pipeline_stream_config",
+        "video pipeline with the stream's warm-up",
+        _offline_run,
+        ds,
+        offline_run,
+        bg,
+    )
+    b.row(
+        "video pipeline on the dataset, the stream's configuration",
+        f"background from the first {bg} frames",
+        ref["frames_per_s"],
+        "frames/s",
+        m,
+    )
     for variant in cfg["e2e"]:
         w_s, _, enc = variant.partition(":")
         w, enc = int(w_s), enc or "jpeg"
@@ -247,6 +282,7 @@ def run_all(
             duration=clip,
             render_workers=w,
             encoding=enc,
+            background_frames=bg,
             profile_dir=work / f"{key}-profile" if profile else None,
         )
         if profile:
@@ -264,6 +300,29 @@ def run_all(
             m,
         )
         b.row("  same, first to last frame received", "", e["stream_frames_per_s"], "frames/s", m)
+        cpu = e["cpu_ms_per_frame"]
+        b.row(
+            "  CPU per frame: producer (sim + render + JPEG + box truth)",
+            f"{w} render process{'es' if w > 1 else ''}",
+            cpu["producer"],
+            "ms",
+            m,
+        )
+        b.row(
+            "  CPU per frame: consumer (decode + video pipeline + events)",
+            "",
+            cpu["consumer"],
+            "ms",
+            m,
+        )
+        bound = e["cpu_bound_frames_per_s"]["one_core_each" if w == 1 else "all_cores"]
+        b.row(
+            "  frames/s the CPU times allow once running",
+            "each side on its own core" if w == 1 else "work spread over all cores",
+            bound,
+            "frames/s",
+            m,
+        )
     return {
         "settings": cfg,
         "quick": quick,
@@ -312,11 +371,18 @@ def _print_table(report: dict[str, Any]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="shorter scenes (about a minute)")
+    ap.add_argument("--quick", action="store_true", help="shorter scenes (a third of the time)")
     ap.add_argument("--out", type=Path, default=Path("bench/results/speed.json"))
     ap.add_argument("--keep", type=Path, help="keep the scratch datasets and runs here")
     ap.add_argument(
         "--profile", action="store_true", help="profile the end-to-end runs (JSON: profile_top)"
+    )
+    ap.add_argument(
+        "--e2e-background",
+        type=int,
+        metavar="N",
+        help="background warm-up of the end-to-end runs, frames (default 100, "
+        "bench.stream.STREAM_BACKGROUND_FRAMES; 500 = the offline default)",
     )
     ap.add_argument(
         "--e2e",
@@ -330,7 +396,7 @@ def main(argv: list[str] | None = None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     try:
-        report = run_all(args.quick, work, args.profile, args.e2e)
+        report = run_all(args.quick, work, args.profile, args.e2e, args.e2e_background)
     finally:
         if args.keep is None:
             shutil.rmtree(work, ignore_errors=True)

@@ -67,14 +67,17 @@ def render_speed(
     for s in states[:5]:
         r.render(s, s.tick, with_mask=False)
 
+    cpu_ms: dict[str, float] = {}
+
     def timed(mask: bool, jpeg: bool) -> float:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for s in states:
             fr = r.render(s, s.tick, with_mask=mask)
             if jpeg:
                 encode_jpeg(fr.rgb, cs.jpeg_quality)
             if mask:
                 encode_png(fr.mask)
+        cpu_ms[f"mask{int(mask)}_jpeg{int(jpeg)}"] = 1000 * (time.process_time() - c0) / len(states)
         return len(states) / (time.perf_counter() - t0)
 
     out = {
@@ -87,6 +90,7 @@ def render_speed(
         "render_lit_noise_fps": timed(False, False),
         "render_plus_jpeg_fps": timed(False, True),
         "render_jpeg_masks_fps": timed(True, True),
+        "cpu_ms_per_frame": cpu_ms,  # this process (llvmpipe's raster thread included)
     }
     r.close()
     return out

@@ -66,7 +66,8 @@ def raw_raytest(name: str, duration: float, seconds: float = 1.5) -> dict[str, f
     # busiest tick: most people present
     counts = np.zeros(sim.n_ticks, int)
     for plan in sim.plans.values():
-        counts[plan.k0 : plan.k1] += 1
+        for a, b in plan.tick_visits():
+            counts[a:b] += 1
     k_busy = int(counts.argmax())
     sim.pose_people = True
     sim.world_people = True

@@ -20,7 +20,8 @@ Then :func:`bench.score.score_run` scores ``OUT/run`` against the truth dataset.
 Frames/s is wall clock over everything from the call to the scores: process start-up
 and imports, the renderer's set-up (static scene with shadows), the background
 warm-up (see :mod:`pipeline.video.stream`: tracking starts ``n_background`` frames in
-and catches up), the tail after the last frame, events and scoring.
+and catches up; here 100 frames by default, :data:`STREAM_BACKGROUND_FRAMES`), the
+tail after the last frame, events and scoring.
 
 Threads: one llvmpipe raster thread (``LP_NUM_THREADS=1``) and one OpenCV thread
 per process, so the two sides do not fight over the two cores.
@@ -32,6 +33,8 @@ behind others count as truth objects (slightly lower MOTA than against exact mas
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import multiprocessing as mp
 import os
 import queue as queue_mod
@@ -40,7 +43,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["stream_end_to_end"]
+__all__ = ["STREAM_BACKGROUND_FRAMES", "stream_end_to_end"]
+
+#: the streaming run's background warm-up, frames: the model is learned from the first
+#: 100 frames (4 s at 25 fps; the config's 50 samples are every other frame), and
+#: tracking starts when frame 99 has arrived, instead of after the 500 frames (20 s)
+#: that the offline default spreads its samples over. On the first 30 s of pets-s1 the
+#: offline tracks score the same with either (ground MOTA 0.83 / 0.82, image 0.72).
+STREAM_BACKGROUND_FRAMES = 100
 
 
 def _consume(
@@ -58,6 +68,7 @@ def _consume(
 ) -> None:
     """Consumer process: frames from ``frames`` until None, then the run directory."""
     prof = _profiler(profile)
+    ended = False
     try:
         import cv2
 
@@ -75,6 +86,7 @@ def _consume(
             item = frames.get()
             run.timer.add("wait", clock() - t0)
             if item is None:
+                ended = True
                 break
             if first is None:
                 first = time.time()
@@ -98,11 +110,16 @@ def _consume(
                     "stream_end_at": t_end_stream,
                     "tracking_started_at_frame": doc.get("tracking_started_at_frame"),
                     "background_delay_frames": doc.get("background_delay_frames"),
+                    "cpu_s": time.process_time(),
                 },
             )
         )
-    except BaseException as exc:  # report, then let the producer stop
+    except BaseException as exc:  # report, and keep taking frames so the producer can finish
         results.put(("error", f"{type(exc).__name__}: {exc}"))
+        if not ended:
+            with contextlib.suppress(queue_mod.Empty):
+                while frames.get(timeout=60.0) is not None:
+                    pass
         raise
 
 
@@ -116,6 +133,14 @@ def _profiler(path: str | None) -> Any:
     return prof
 
 
+def _cpu_s() -> float:
+    """CPU s of this process and of its waited-for children (the render workers)."""
+    import resource
+
+    me, kids = (resource.getrusage(w) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def stream_end_to_end(
     scenario: str,
     out: str | Path,
@@ -125,6 +150,7 @@ def stream_end_to_end(
     encoding: str = "jpeg",
     truth_masks: bool = False,
     config: Any = None,
+    background_frames: int | None = STREAM_BACKGROUND_FRAMES,
     consumer_threads: int = 1,
     queue_frames: int = 256,
     profile_dir: str | Path | None = None,
@@ -139,6 +165,9 @@ def stream_end_to_end(
         encoding: "jpeg" (the dataset's bytes; same tracks as offline) or "raw".
         truth_masks: also render the segmentation pass for exact box truth (slower).
         config: :class:`~pipeline.video.run.VideoPipelineConfig` (None = defaults).
+        background_frames: replaces the config's ``n_background`` (the warm-up, see
+            :data:`STREAM_BACKGROUND_FRAMES`); None keeps the config's (500 by default:
+            then the tracks are those of the default offline run, 20 s later).
         consumer_threads: OpenCV threads of the consumer.
         queue_frames: frames the queue holds before the producer waits.
         profile_dir: write cProfile statistics of the producer (this process) and the
@@ -179,6 +208,8 @@ def stream_end_to_end(
     cam_entry = {"name": cam.name, "type": "camera", "width": cam.width, "height": cam.height,
                  "fps": cam.fps, "frames": n_frames}  # fmt: skip
     cfg = config or VideoPipelineConfig()
+    if background_frames is not None:
+        cfg = dataclasses.replace(cfg, n_background=int(background_frames))
 
     profs = {}
     if profile_dir is not None:
@@ -199,6 +230,7 @@ def stream_end_to_end(
     cv2.setNumThreads(1)
     sink = FrameSink(frames_q, encoding=encoding, masks=truth_masks)
     prof = _profiler(profs.get("producer"))
+    cpu0 = _cpu_s()
     try:
         _, summary = generate(
             spec,
@@ -212,6 +244,7 @@ def stream_end_to_end(
             spec_source=str(source),
         )
         t_produced = time.time()
+        producer_cpu = _cpu_s() - cpu0
         if prof is not None:
             prof.disable()
             prof.dump_stats(profs["producer"])
@@ -266,8 +299,20 @@ def stream_end_to_end(
         "pipeline_finish_s": t_run - status["stream_end_at"],
         "score_s": t_done - t_run,
         "background_delay_frames": status.get("background_delay_frames"),
+        "config": dataclasses.asdict(cfg),
         "tracking_started_at_frame": status.get("tracking_started_at_frame"),
         "producer_s": summary["timing"],
+        # CPU per frame of each side (less sensitive to other load than wall time) and the
+        # frames/s they allow once started: each side on its own core (1 render process),
+        # or all the work spread over the cores
+        "cpu_ms_per_frame": {
+            "producer": 1000 * producer_cpu / n,
+            "consumer": 1000 * status["cpu_s"] / n,
+        },
+        "cpu_bound_frames_per_s": {
+            "one_core_each": n / max(producer_cpu, status["cpu_s"]),
+            "all_cores": (os.cpu_count() or 1) * n / (producer_cpu + status["cpu_s"]),
+        },
         "consumer_stages_s": timing["stages_s"],
         "consumer_ms_per_frame": timing["stages_ms_per_frame"],
         "load_average_start": load0[0],

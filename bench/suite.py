@@ -166,12 +166,25 @@ def check_suite(suite: Suite) -> None:
                 apply_knobs(spec, v.knobs)
             except VigilError as exc:
                 raise VigilError(exc.message, field=f"variants[{i}].knobs") from None
+    kinds = {_pipeline_of(spec) for spec in specs}
     for i, pl in enumerate(suite.pipelines):
         if pl.config:
-            from pipeline.config import override
-            from pipeline.video.run import VideoPipelineConfig
+            from pipeline.config import build_config
 
-            override(VideoPipelineConfig(), pl.config, where=f"pipelines[{i}].config")
+            for kind in sorted(kinds - {None}):
+                build_config(kind, pl.config, where=f"pipelines[{i}].config")
+
+
+def _pipeline_of(spec: Any) -> str | None:
+    """``"video"`` / ``"laser"`` for a scenario spec with cameras / only lasers."""
+    sensors = getattr(spec, "sensors", None)
+    if sensors is None:
+        return None
+    if getattr(sensors, "cameras", None):
+        return "video"
+    if getattr(sensors, "lasers", None):
+        return "laser"
+    return None
 
 
 def code_version() -> str:
@@ -266,10 +279,10 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
     run_dir = cell_dir / "run"
     cfg = None
     if cell.pipeline.config:
-        from pipeline.config import override
-        from pipeline.video.run import VideoPipelineConfig
+        # the overrides apply to the config type of the dataset's pipeline (video / laser)
+        from pipeline.run import config_for_dataset
 
-        cfg = override(VideoPipelineConfig(), cell.pipeline.config, where="pipelines.config")
+        cfg = config_for_dataset(ds, cell.pipeline.config)
     if cell.pipeline.from_truth:
         from bench.oracle import run_from_truth
 

@@ -8,7 +8,10 @@ from typing import Any, TypeVar
 
 from sim.errors import VigilError
 
-__all__ = ["config_to_dict", "override"]
+__all__ = ["PIPELINES", "build_config", "config_class", "config_to_dict", "override"]
+
+#: pipelines that take a config: ``video`` (camera datasets) and ``laser``
+PIPELINES = ("video", "laser")
 
 T = TypeVar("T")
 
@@ -45,3 +48,40 @@ def override(config: T, changes: Mapping[str, Any], where: str = "config") -> T:
 def config_to_dict(config: Any) -> dict[str, Any]:
     """JSON-ready dict of a (nested) dataclass config."""
     return dataclasses.asdict(config)
+
+
+def config_class(pipeline: str) -> type:
+    """The config dataclass of a pipeline: ``"video"`` →
+    :class:`~pipeline.video.run.VideoPipelineConfig`, ``"laser"`` →
+    :class:`~pipeline.laser.run.LaserPipelineConfig` (imported lazily)."""
+    if pipeline == "video":
+        from pipeline.video.run import VideoPipelineConfig
+
+        return VideoPipelineConfig
+    if pipeline == "laser":
+        from pipeline.laser.run import LaserPipelineConfig
+
+        return LaserPipelineConfig
+    raise VigilError(f"unknown pipeline {pipeline!r} (known: {', '.join(PIPELINES)})")
+
+
+def build_config(pipeline: str, config: Any = None, where: str = "config") -> Any:
+    """The config of ``pipeline``: its defaults (``None``), the defaults with a mapping of
+    overrides applied, or an instance of the right class as is.
+
+    Raises:
+        VigilError: unknown override field (named ``where.field``), or a config object
+            of another pipeline (e.g. a video config for a laser dataset).
+    """
+    cls = config_class(pipeline)
+    if config is None:
+        return cls()
+    if isinstance(config, cls):
+        return config
+    if isinstance(config, Mapping):
+        return override(cls(), config, where)
+    raise VigilError(
+        f"a {type(config).__name__} is not a {pipeline} pipeline config "
+        f"(expected {cls.__name__} or a mapping of overrides)",
+        field=where,
+    )

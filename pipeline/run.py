@@ -17,12 +17,36 @@ from typing import Any
 
 from sim.errors import VigilError
 
-__all__ = ["prepare_run_dir", "run_dataset", "sensor_types"]
+__all__ = ["config_for_dataset", "pipeline_kind", "prepare_run_dir", "run_dataset", "sensor_types"]
 
 
 def sensor_types(manifest: dict[str, Any]) -> set[str]:
     """The sensor types (``camera``, ``laser``, …) a manifest lists."""
     return {str(s.get("type", "camera")) for s in manifest.get("sensors", [])}
+
+
+def pipeline_kind(manifest: dict[str, Any], where: Path | None = None) -> str:
+    """The pipeline a dataset needs: ``"video"`` if it has a camera, else ``"laser"`` if
+    it has a laser (raises :class:`~sim.errors.VigilError` otherwise)."""
+    types = sensor_types(manifest)
+    if "camera" in types:
+        return "video"
+    if "laser" in types:
+        return "laser"
+    raise VigilError(f"no pipeline for sensors {sorted(types) or 'none'}", file=where)
+
+
+def config_for_dataset(dataset_dir: str | Path, config: Any = None) -> Any:
+    """The pipeline config of the right type for a dataset's sensors: a
+    :class:`~pipeline.video.run.VideoPipelineConfig` for camera datasets, a
+    :class:`~pipeline.laser.run.LaserPipelineConfig` for laser datasets; ``config`` is
+    None (defaults), a mapping of overrides, or a config object (checked).
+    """
+    from pipeline.config import build_config
+    from sim.dataset import read_manifest
+
+    kind = pipeline_kind(read_manifest(dataset_dir), Path(dataset_dir) / "manifest.json")
+    return build_config(kind, config, f"{kind} config")
 
 
 def prepare_run_dir(run_dir: str | Path, force: bool = False) -> Path:
@@ -56,22 +80,21 @@ def run_dataset(
         dataset_dir: vigil dataset directory.
         run_dir: output run directory.
         force: replace a previous run in ``run_dir``.
-        config: pipeline config — for camera datasets a
-            :class:`~pipeline.video.run.VideoPipelineConfig` or a dict of overrides of
-            its defaults; for laser datasets whatever ``run_laser`` accepts; None =
-            defaults.
+        config: pipeline config — a dict of overrides of the defaults of the pipeline
+            the dataset needs (:func:`config_for_dataset`), or a config object of that
+            pipeline (a :class:`~pipeline.video.run.VideoPipelineConfig` for camera
+            datasets, a :class:`~pipeline.laser.run.LaserPipelineConfig` for laser
+            ones; another type raises :class:`~sim.errors.VigilError`); None = defaults.
     """
     from sim.dataset import read_manifest
 
     manifest = read_manifest(dataset_dir)
     types = sensor_types(manifest)
     if "camera" in types:
-        from pipeline.video.run import VideoPipelineConfig, run_video
+        from pipeline.config import build_config
+        from pipeline.video.run import run_video
 
-        if isinstance(config, dict):
-            from pipeline.config import override
-
-            config = override(VideoPipelineConfig(), config)
+        config = build_config("video", config, "video config")
         out = prepare_run_dir(run_dir, force)
         return run_video(dataset_dir, out, config)
     if "laser" in types:
@@ -81,8 +104,10 @@ def run_dataset(
             raise VigilError(
                 "no pipeline for laser datasets yet", file=Path(dataset_dir) / "manifest.json"
             )
+        from pipeline.config import build_config
         from pipeline.laser import run as laser_run  # type: ignore[attr-defined]
 
+        config = build_config("laser", config, "laser config")
         out = prepare_run_dir(run_dir, force)
         return laser_run.run_laser(dataset_dir, out, config)  # type: ignore[no-any-return]
     raise VigilError(

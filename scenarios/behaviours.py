@@ -84,7 +84,12 @@ class ActorTrack:
     Attributes:
         key_t: (K,) keyframe times, s, non-decreasing.
         key_xy: (K, 2) keyframe ground positions, m.
-        t_enter, t_exit: presence interval [t_enter, t_exit), s (t_exit may be inf).
+        t_enter, t_exit: presence interval [t_enter, t_exit), s (t_exit may be inf):
+            from the first entry to the last exit.
+        visits: for a person who leaves and comes back (an ``enter`` step after a
+            ``leave``), every visit ``[t_in, t_out)`` in time order (the last one's end
+            is ``t_exit``); empty for a single visit ``[t_enter, t_exit)``. The person
+            is absent between visits (its keyframes there are meaningless).
         postures: (t0, t1, posture) with posture in {"stand", "sit"}.
         activities: (t0, t1, label) covering the presence interval.
         faces: (t0, t1, heading) intervals where the actor faces a fixed heading.
@@ -98,6 +103,7 @@ class ActorTrack:
     key_xy: list[tuple[float, float]] = field(default_factory=list)
     t_enter: float = 0.0
     t_exit: float = math.inf
+    visits: list[tuple[float, float]] = field(default_factory=list)
     postures: list[tuple[float, float, str]] = field(default_factory=list)
     activities: list[tuple[float, float, str]] = field(default_factory=list)
     faces: list[tuple[float, float, float]] = field(default_factory=list)
@@ -125,7 +131,16 @@ class ActorTrack:
 
     def present(self, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float)
-        return (t >= self.t_enter - _EPS) & (t < self.t_exit - _EPS)
+        if not self.visits:
+            return (t >= self.t_enter - _EPS) & (t < self.t_exit - _EPS)
+        out = np.zeros(np.shape(t), dtype=bool)
+        for t_in, t_out in self.visits:
+            out |= (t >= t_in - _EPS) & (t < t_out - _EPS)
+        return out
+
+    def presence(self) -> list[tuple[float, float]]:
+        """The visits ``[(t_in, t_out), ...]`` (one for a person who never re-enters)."""
+        return list(self.visits) if self.visits else [(self.t_enter, self.t_exit)]
 
     @staticmethod
     def _lookup(intervals: list[tuple[float, float, str]], t: float, cache: dict) -> str:
@@ -377,9 +392,10 @@ class _Builder:
             self.field = f"actors[{self.index}].timeline[{k}].{name}"
             if name != "enter" and k == 0:
                 raise self.fail("the first step must be 'enter'")
-            if name == "enter" and k != 0:
-                raise self.fail("'enter' may only be the first step")
-            if self.t >= self.track.t_exit - _EPS:
+            gone = self.t >= self.track.t_exit - _EPS
+            if name == "enter" and k != 0 and not gone:
+                raise self.fail("'enter' may only be the first step or follow a 'leave'")
+            if gone and name != "enter":
                 raise self.fail("step comes after the actor has already left")
             getattr(self, f"do_{name}")(step)
         return self.track
@@ -388,6 +404,20 @@ class _Builder:
         p = self.jit.xy(s.point)
         self.check_on_floor(p, ".point")
         t = self.jit.time(s.at) or 0.0
+        if self.track.key_t:  # coming back after a leave
+            if s.at is None or t <= self.track.t_exit + _EPS:
+                raise self.fail(
+                    f"a re-entry needs 'at' after the exit at {self.track.t_exit:.2f} s", ".at"
+                )
+            tr = self.track
+            if not tr.visits:
+                tr.visits.append((tr.t_enter, tr.t_exit))
+            tr.visits.append((t, math.inf))
+            tr.t_exit = math.inf
+            if s.heading_deg is not None:
+                self.heading = math.radians(s.heading_deg)
+            self.key(t, p)
+            return
         self.track.t_enter = t
         if s.heading_deg is not None:
             self.heading = math.radians(s.heading_deg)
@@ -737,6 +767,8 @@ class _Builder:
             self.check_on_floor(p, f".via[{i}]")
             self.walk_to(p, v, "leave")
         self.track.t_exit = self.t
+        if self.track.visits:
+            self.track.visits[-1] = (self.track.visits[-1][0], self.t)
 
 
 def _inside_prop(p: tuple[float, float], prop: object, margin: float = 0.0) -> bool:

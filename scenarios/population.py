@@ -12,11 +12,13 @@ into ordinary actors with ordinary timelines (compiled by
 * ``burst`` — ``count`` people within a window (a class letting out): the
   anomalous window of the session, written to ``truth/anomalies.json``.
 * ``desk_workers`` — lab regulars who come in through a door, walk the aisle
-  loop to their seat, sit (fidgeting), leave, and come back later. Each visit is
-  a new actor id (a tracker sees a new track) with the worker's fixed appearance.
-* ``pingpong`` — two players who play rallies at the ends of a table; after a
-  rally one of them now and then fetches the ball while the other waits; an
-  optional spectator sits at a desk next to one player for the whole session.
+  loop to their seat, sit (fidgeting), leave, and come back later: one person (one
+  actor id in the truth) for all the visits of a worker, absent in between (a laser
+  tracker sees a new track per visit; re-identifying the person is its problem).
+* ``pingpong`` — two players who play games at the ends of a table: stretches of
+  play; between them one player now and then fetches a ball that flew metres away
+  while the other waits; after a game both rest beside the table and change ends;
+  an optional spectator sits at a desk next to one player for the whole session.
 
 Generated actors carry ``jitter: false``: their randomness is the generator's
 own (a stream spawned from the seed), so the per-seed jitter of hand-written
@@ -440,6 +442,8 @@ class _Gen:
             sp = (float(seat.point[0]), float(seat.point[1]))
             look = self.appearance()
             v = self.speed(g.speed)
+            aid = self.new_id()  # one person for every visit
+            tl: list[dict[str, Any]] = []
             t = g.t_start + float(self.rng.exponential(g.first_arrival_s))
             while t < self.duration:
                 door_in = g.doors[int(self.rng.integers(len(g.doors)))]
@@ -451,8 +455,7 @@ class _Gen:
                 stay = max(g.min_stay_s, float(self.rng.exponential(g.stay_s)))
                 t_up = t_sit + stay
                 way_out = _ring_path(aisle, sp, b)
-                aid = self.new_id()
-                tl: list[dict[str, Any]] = [
+                tl += [
                     {"enter": {"point": list(a), "at": t}},
                     {"walk": {"to": [list(p) for p in way_in], "speed": v}},
                     {
@@ -464,9 +467,10 @@ class _Gen:
                     },
                     {"leave": {"via": [list(p) for p in way_out], "speed": v}},
                 ]
-                self.add(aid, f"desk_worker_{w + 1}", tl, **look)
                 t_exit = t_up + _path_length([sp, *way_out]) / v
                 t = t_exit + max(30.0, float(self.rng.exponential(g.away_s)))
+            if tl:
+                self.add(aid, f"desk_worker_{w + 1}", tl, **look)
 
     def seat_points(self) -> list[tuple[float, float]]:
         """Every seat of the population's desk workers and spectators (world m)."""
@@ -534,6 +538,9 @@ class _Gen:
                             "home": list(homes[e]),
                             "partner": players[1 - k],
                             "until": t_end,
+                            "step_m": list(g.play_step_m),
+                            "speed": list(g.play_speed),
+                            "pause_s": g.play_pause_s,
                         }
                     }
                 )

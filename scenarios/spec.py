@@ -144,7 +144,9 @@ class _Step(_Strict):
 
 
 class Enter(_Step):
-    """Appear at a point (the first step of a timeline); ``at`` is the entry time."""
+    """Appear at a point; ``at`` is the entry time. The first step of a timeline; it may
+    come again after a ``leave`` (the same person coming back later, ``at`` after the
+    exit): the person is absent in between."""
 
     point: Vec2
     heading_deg: float | None = None
@@ -511,9 +513,10 @@ class Pingpong(_Strict):
     play resumes after the ``serve_s`` pause. After each game (if ``rest_spots`` are
     given, one per end) both walk to the rest spot beside their end, stand ``rest_s`` s
     (towel, drink), and — with ``swap_ends``, as the rules require — walk to the other
-    end. Walks go around the table (``clearance_m`` from its edges); ball spots keep
-    ``seat_clearance_m`` from every seat of the population. Optionally a third person
-    sits at ``spectator_seat`` for the whole session."""
+    end. ``play_step_m``, ``play_speed`` and ``play_pause_s`` are the rallies' footwork
+    (see ``play_pingpong``). Walks go around the table (``clearance_m`` from its edges);
+    ball spots keep ``seat_clearance_m`` from every seat of the population. Optionally a
+    third person sits at ``spectator_seat`` for the whole session."""
 
     kind: Literal["pingpong"]
     table: Vec2
@@ -533,6 +536,9 @@ class Pingpong(_Strict):
     rest_spots: tuple[Vec2, Vec2] | None = None
     rest_s: tuple[PositiveFloat, PositiveFloat] = (15.0, 40.0)
     swap_ends: bool = True
+    play_step_m: tuple[PositiveFloat, PositiveFloat] = (0.15, 0.7)
+    play_speed: tuple[PositiveFloat, PositiveFloat] = (0.8, 2.0)
+    play_pause_s: NonNegFloat = 0.35
     walk_speed: PositiveFloat = 1.1
     clearance_m: NonNegFloat = 0.45
     seat_clearance_m: NonNegFloat = 1.0

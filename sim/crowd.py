@@ -59,21 +59,24 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
     dt = 1.0 / cfg.rate_hz
     n_steps = int(np.floor(duration * cfg.rate_hz + 1e-9)) + 1
     grid = np.arange(n_steps) * dt
-    ids = list(compiled.tracks)
-    # per person: window on the grid, scripted positions, mobile mask, taper weights
+    # one agent per visit (a person who leaves and comes back is absent in between);
+    # per agent: window on the grid, scripted positions, mobile mask, taper weights
+    person: dict[int, int] = {}  # agent -> person id
     win: dict[int, tuple[int, int]] = {}
     script: dict[int, np.ndarray] = {}
     mobile: dict[int, np.ndarray] = {}
-    for aid in ids:
-        tr = compiled.tracks[aid]
-        k0 = int(np.searchsorted(grid, tr.t_enter - 1e-9, side="left"))
-        k1 = int(np.searchsorted(grid, min(tr.t_exit, duration + dt) - 1e-9, side="left"))
-        if k1 <= k0:
-            continue
-        ts = grid[k0:k1]
-        win[aid] = (k0, k1)
-        script[aid] = tr.position(ts)
-        mobile[aid] = np.fromiter((tr.activity(float(t)) in MOBILE for t in ts), bool, len(ts))
+    for aid, tr in compiled.tracks.items():
+        for t_in, t_out in tr.presence():
+            k0 = int(np.searchsorted(grid, t_in - 1e-9, side="left"))
+            k1 = int(np.searchsorted(grid, min(t_out, duration + dt) - 1e-9, side="left"))
+            if k1 <= k0:
+                continue
+            ag = len(person)
+            person[ag] = aid
+            ts = grid[k0:k1]
+            win[ag] = (k0, k1)
+            script[ag] = tr.position(ts)
+            mobile[ag] = np.fromiter((tr.activity(float(t)) in MOBILE for t in ts), bool, len(ts))
     exempt: set[tuple[int, int]] = set()
     for aid, tr in compiled.tracks.items():
         for _t0, _t1, _kind, other in tr.interactions:
@@ -136,9 +139,10 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
             mag[dist > CUTOFF_M] = 0.0
             np.fill_diagonal(mag, 0.0)
             if exempt:
-                for a_i, a in enumerate(active):
+                for a_i, ag_a in enumerate(active):
+                    a = person[ag_a]
                     for b_i in range(a_i + 1, n):
-                        b = active[b_i]
+                        b = person[active[b_i]]
                         if (min(a, b), max(a, b)) in exempt:
                             mag[a_i, b_i] = mag[b_i, a_i] = 0.0
             v = v + (mag[..., None] * nrm).sum(axis=1)
@@ -149,7 +153,7 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
         for i, a in enumerate(active):
             out[a][j[i]] = X[i] if mob[i] else S[i]
             pos[a] = X_new[i] if mob[i] else S_next[i]
-    changed = 0
+    changed: set[int] = set()
     for aid in win:
         k0, _k1 = win[aid]
         m = mobile[aid]
@@ -168,7 +172,7 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
         off = (out[aid] - script[aid]) * wgt[:, None]
         if np.abs(off).max() < MIN_CHANGE_M:
             continue
-        tr = compiled.tracks[aid]
+        tr = compiled.tracks[person[aid]]
         ts = grid[k0 : k0 + len(m)]
         kt = np.asarray(tr.key_t, float)
         kxy = np.asarray(tr.key_xy, float).reshape(-1, 2)
@@ -180,5 +184,5 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
         order = np.argsort(new_t, kind="stable")
         tr.key_t = [float(x) for x in new_t[order]]
         tr.key_xy = [(float(x), float(y)) for x, y in new_xy[order]]
-        changed += 1
-    return changed
+        changed.add(person[aid])
+    return len(changed)

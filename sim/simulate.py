@@ -69,7 +69,8 @@ class _PersonPlan:
     """Vectorised motion of one person over the ticks it is present, [k0, k1).
 
     Arrays cover only that window (index ``k - k0``), so a 3.5-h session with
-    thousands of passers-by stays small.
+    thousands of passers-by stays small. A person who leaves and comes back is
+    present only in its ``visits`` (tick ranges ``[a, b)`` inside the window).
     """
 
     k0: int
@@ -78,9 +79,16 @@ class _PersonPlan:
     heading: np.ndarray  # (n,)
     speed: np.ndarray  # (n,)
     phase: np.ndarray  # (n,)
+    visits: list[tuple[int, int]] = field(default_factory=list)
 
     def present_at(self, k: int) -> bool:
-        return self.k0 <= k < self.k1
+        if not self.visits:
+            return self.k0 <= k < self.k1
+        return any(a <= k < b for a, b in self.visits)
+
+    def tick_visits(self) -> list[tuple[int, int]]:
+        """Tick ranges ``[a, b)`` in which the person is present."""
+        return list(self.visits) if self.visits else [(self.k0, self.k1)]
 
 
 class Simulation:
@@ -174,13 +182,24 @@ class Simulation:
         # walked before the window is 0 and the phase starts from the window
         d = d[k0 - lo :]
         xy = xy[k0 - lo :]
+        visits: list[tuple[int, int]] = []
+        for t_in, t_out in track.visits:
+            a = int(np.searchsorted(self.times, t_in - eps, side="left"))
+            b = int(np.searchsorted(self.times, t_out - eps, side="left"))
+            if b > a:
+                visits.append((a, b))
+                if a > k0:  # the jump from the last exit to this entry is no step
+                    d[a - k0] = 0.0
         speed = d / self.dt
         if k0 == 0:
             speed[0] = speed[1] if len(speed) > 1 else 0.0
+        for a, b in visits:
+            if a > k0 and b - a > 1:
+                speed[a - k0] = speed[a - k0 + 1]
         heading = track.heading(self.times[k0:k1], self.dt)
         stride = STRIDE_PER_HEIGHT * self.appearance[aid].height
         phase = 2 * np.pi * np.cumsum(d) / stride
-        return _PersonPlan(k0, k1, xy, heading, speed, phase)
+        return _PersonPlan(k0, k1, xy, heading, speed, phase, visits)
 
     # -- objects ----------------------------------------------------------------------------
 
@@ -223,9 +242,15 @@ class Simulation:
         # People enter and leave: keep only the present ones in an active list (in
         # compiled order) and give them pybullet bodies only while present.
         order = {aid: i for i, aid in enumerate(self.plans)}
-        arrivals = sorted(self.plans, key=lambda a: (self.plans[a].k0, order[a]))
+        # one arrival per visit: (first tick, compiled order, id, tick after the visit)
+        arrivals = sorted(
+            (a, order[aid], aid, b)
+            for aid, plan in self.plans.items()
+            for a, b in plan.tick_visits()
+        )
         next_arrival = 0
         active: list[int] = []
+        leaves_at: dict[int, int] = {}
         try:
             for lid, lt in self.luggage_type.items():
                 world.add_luggage(lid, lt)
@@ -253,18 +278,20 @@ class Simulation:
                 world.step()
                 state = TickState(tick=k, t=float(t))
                 changed = False
-                while next_arrival < len(arrivals) and self.plans[arrivals[next_arrival]].k0 <= k:
-                    aid = arrivals[next_arrival]
+                for aid in [a for a in active if leaves_at[a] <= k]:
+                    active.remove(aid)
+                    del leaves_at[aid]
+                    world.remove_person(aid)
+                while next_arrival < len(arrivals) and arrivals[next_arrival][0] <= k:
+                    _, _, aid, k_out = arrivals[next_arrival]
                     next_arrival += 1
-                    if self.plans[aid].k1 > k:
+                    if k_out > k and aid not in leaves_at:
                         active.append(aid)
+                        leaves_at[aid] = k_out
                         world.add_person(aid, self.parts[aid])
                         changed = True
                 if changed:
                     active.sort(key=order.__getitem__)
-                for aid in [a for a in active if self.plans[a].k1 <= k]:
-                    active.remove(aid)
-                    world.remove_person(aid)
                 pose_now = self.pose_people and (self.pose_tick is None or self.pose_tick(k))
                 for aid in active:
                     plan = self.plans[aid]

@@ -8,7 +8,8 @@ their intervals are exact:
 * ``conversation`` — a ``talk`` step (every pair of the talking group);
 * ``pingpong`` — the two players; every rally is one entry of ``blocks`` and
   ``intervals`` merges rallies separated by at most :data:`PINGPONG_MERGE_S` (the
-  pauses in which one fetches the ball and the other waits are part of the game).
+  pauses in which one fetches the ball and the other waits, and the rests between
+  games, are part of the game).
 
 Each entry: ``{"kind", "ids": [a, b] (a < b), "intervals": [[t0, t1], ...]}``
 with times in seconds clipped to the session. Anomalies are the windows the
@@ -20,8 +21,9 @@ from __future__ import annotations
 
 from typing import Any
 
-#: ping-pong rallies closer than this (s) are one interaction interval
-PINGPONG_MERGE_S = 30.0
+#: ping-pong rallies closer than this (s) are one interaction interval (longer than a
+#: rest between games: walk aside, stand 15-40 s, walk to the other end)
+PINGPONG_MERGE_S = 60.0
 
 
 def _merge(iv: list[tuple[float, float]], gap: float) -> list[list[float]]:

@@ -1,5 +1,19 @@
 """Poisson frequency models of activities and anomalous-window flagging (paper §6, §7.4).
 
+Two models of the count of one cluster's activities in a window:
+
+* :class:`PoissonActivityModel` — the paper's: activities are independent, the count is
+  Poisson.
+* :class:`CompoundPoissonActivityModel` — people who arrive together (a group walking
+  side by side, a group that stops to talk) are not independent, which the paper names
+  as what makes the class exit anomalous; but ordinary groups then look anomalous too
+  in a rare cluster (one group of three where 0.05 activities per window are expected
+  has ``P(X ≥ 3) ≈ 2·10⁻⁵``). Here *parties* (:func:`group_parties`: activities of one
+  cluster starting within ``gap_s`` s and ``radius_m`` m of each other) arrive as a
+  Poisson process per cluster and each brings a number of activities drawn from the
+  session's party-size distribution; the count is compound Poisson and its tail is
+  exact (Panjer recursion, :func:`compound_poisson_tail`).
+
 The number of activities of one cluster in a window of ``window_s`` seconds (paper:
 5 minutes) is modelled as Poisson with mean ``μ``. The ML estimate of ``μ`` from training
 data is the total number of occurrences divided by the observed duration, times the
@@ -22,7 +36,10 @@ from scipy import stats
 
 __all__ = [
     "WINDOW_S",
+    "CompoundPoissonActivityModel",
     "PoissonActivityModel",
+    "compound_poisson_tail",
+    "group_parties",
     "poisson_tail_probability",
     "window_counts",
 ]
@@ -150,3 +167,128 @@ class PoissonActivityModel:
     ) -> NDArray[np.bool_]:
         """``(W, C)`` mask of window/cluster counts with tail probability ``< threshold``."""
         return self.tail_probabilities(counts, tail) < threshold
+
+
+def compound_poisson_tail(n: int, lam: float, size_pmf: ArrayLike) -> float:
+    """``P(S ≥ n)`` for ``S = Σ_{i=1}^{N} Y_i``, ``N ~ Poisson(lam)``, ``Y_i`` i.i.d. with
+    ``P(Y = k) = size_pmf[k]`` (``size_pmf[0]`` must be 0), by Panjer's recursion
+    ``g_0 = e^{−λ}``, ``g_k = (λ/k) Σ_{j=1}^{k} j f_j g_{k−j}``.
+
+    With ``size_pmf = [0, 1]`` this is the Poisson upper tail.
+    """
+    f = np.asarray(size_pmf, dtype=np.float64)
+    if f.ndim != 1 or f.size < 2 or abs(f[0]) > 1e-12 or np.any(f < 0):
+        raise ValueError("size_pmf must be a 1-D pmf over sizes 0, 1, … with P(0) = 0")
+    if lam < 0:
+        raise ValueError("lam must be non-negative")
+    n = int(n)
+    if n <= 0:
+        return 1.0
+    f = f / f.sum()
+    g = np.zeros(n)
+    g[0] = np.exp(-lam)
+    jf = np.arange(f.size) * f
+    for k in range(1, n):
+        j = np.arange(1, min(k, f.size - 1) + 1)
+        g[k] = lam / k * float(np.dot(jf[j], g[k - j]))
+    return float(min(1.0, max(0.0, 1.0 - g.sum())))
+
+
+def group_parties(
+    times: ArrayLike,
+    labels: ArrayLike,
+    xy: ArrayLike,
+    gap_s: float = 2.0,
+    radius_m: float = 2.0,
+) -> NDArray[np.int64]:
+    """Party of every activity: activities of the *same cluster* whose start times are
+    within ``gap_s`` s and start positions within ``radius_m`` m of an earlier member
+    (single linkage, in time order) form one party.
+
+    Args:
+        times: ``(E,)`` activity start times, s.
+        labels: ``(E,)`` cluster labels.
+        xy: ``(E, 2)`` start positions, world m.
+
+    Returns:
+        ``(E,)`` party index of each activity (the index of the party's first activity).
+    """
+    t = np.asarray(times, dtype=np.float64)
+    lab = np.asarray(labels, dtype=np.int64)
+    p = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if not (t.shape == lab.shape == p.shape[:1]):
+        raise ValueError("times (E,), labels (E,) and xy (E, 2) must agree")
+    order = np.argsort(t, kind="stable")
+    party = np.arange(t.size)
+    recent: dict[int, list[int]] = {}
+    for i in order.tolist():
+        c = int(lab[i])
+        live = [k for k in recent.get(c, []) if t[i] - t[k] <= gap_s]
+        for k in live:
+            if float(np.hypot(*(p[i] - p[k]))) <= radius_m:
+                party[i] = party[k]
+                break
+        live.append(i)
+        recent[c] = live
+    return party
+
+
+@dataclass(frozen=True)
+class CompoundPoissonActivityModel:
+    """Per-cluster compound Poisson model of activity counts per window.
+
+    Attributes:
+        party_rates: ``(C,)`` expected parties per window ``λ_c``.
+        size_pmf: ``(K + 1,)`` party-size distribution, ``size_pmf[0] = 0`` (pooled over
+            clusters: parties are few per cluster).
+        window_s: window length, seconds.
+    """
+
+    party_rates: NDArray[np.float64]
+    size_pmf: NDArray[np.float64]
+    window_s: float = WINDOW_S
+
+    @classmethod
+    def fit(
+        cls,
+        labels: ArrayLike,
+        party: ArrayLike,
+        n_clusters: int,
+        duration_s: float,
+        window_s: float = WINDOW_S,
+    ) -> CompoundPoissonActivityModel:
+        """ML fit from a session: ``λ_c`` = parties of cluster ``c`` / duration × window
+        (the paper's estimate, applied to parties); sizes = empirical pmf.
+
+        Args:
+            labels: ``(E,)`` cluster of each activity.
+            party: ``(E,)`` party id of each activity (any integers; equal = same party;
+                all members of a party share its cluster).
+        """
+        lab = np.asarray(labels, dtype=np.int64)
+        pa = np.asarray(party, dtype=np.int64)
+        if not duration_s > 0:
+            raise ValueError("duration_s must be positive")
+        if pa.shape != lab.shape:
+            raise ValueError("labels and party must be (E,)")
+        _, first, sizes = np.unique(pa, return_index=True, return_counts=True)
+        head_lab = lab[first] if first.size else np.zeros(0, np.int64)
+        rates = np.bincount(head_lab, minlength=n_clusters) / duration_s * window_s
+        pmf = (
+            np.bincount(sizes, minlength=2).astype(np.float64) if sizes.size else np.array([0, 1.0])
+        )
+        pmf[0] = 0.0
+        return cls(rates.astype(np.float64), pmf / pmf.sum(), float(window_s))
+
+    def mean_counts(self) -> NDArray[np.float64]:
+        """``(C,)`` expected activities per window, ``λ_c · E[size]``."""
+        return self.party_rates * float(np.dot(np.arange(self.size_pmf.size), self.size_pmf))
+
+    def tail_probabilities(self, counts: ArrayLike) -> NDArray[np.float64]:
+        """``P(S_c ≥ n)`` for ``(W, C)`` activity counts."""
+        c = np.asarray(counts, dtype=np.int64)
+        out = np.ones(c.shape, dtype=np.float64)
+        for idx in zip(*np.nonzero(c > 0), strict=True):
+            out[idx] = compound_poisson_tail(int(c[idx]), float(self.party_rates[idx[-1]]),
+                                             self.size_pmf)  # fmt: skip
+        return out

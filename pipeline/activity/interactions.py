@@ -184,8 +184,9 @@ def predict_interaction(
         models: learned Markov models (same cluster set).
         history_first, history_second: the last ``h`` labels of each person.
         from_start: the histories begin when the people entered (include ``C0``).
-        threshold: ``None`` → predict iff the argmax next states are the same cluster;
-            otherwise predict iff ``p_same ≥ threshold``.
+        threshold: ``None`` → predict iff the argmax next states are the same cluster
+            (each strictly the most probable of its model); otherwise predict iff
+            ``p_same ≥ threshold``.
     """
     i1, _ = most_likely_model(models, history_first, from_start=from_start)
     i2, _ = most_likely_model(models, history_second, from_start=from_start)
@@ -195,8 +196,18 @@ def predict_interaction(
     c = m1.n_clusters
     p_same = float(np.dot(q1[:c], q2[:c]))
     n1, n2 = int(np.argmax(q1)), int(np.argmax(q2))
-    predicted = (n1 == n2 and n1 != c) if threshold is None else p_same >= threshold
+    # a model predicts a next activity only if it is strictly the most probable: a row
+    # of the transition matrix never visited is uniform after smoothing, and its argmax
+    # (the lowest label) would make two such models "agree" on an interaction
+    decided = _unique_max(q1) and _unique_max(q2)
+    agree = n1 == n2 and n1 != c and decided
+    predicted = agree if threshold is None else p_same >= threshold
     return InteractionPrediction((i1, i2), p_same, n1, n2, predicted)
+
+
+def _unique_max(q: NDArray[np.float64], rel: float = 1e-9) -> bool:
+    top = np.sort(q)[::-1]
+    return bool(top.size < 2 or top[0] - top[1] > rel * max(top[0], 1e-300))
 
 
 @dataclass(frozen=True)
@@ -231,13 +242,14 @@ def evaluate_interaction_prediction(
     history_lengths: Sequence[int] = tuple(range(7, 14)),
     *,
     threshold: float | None = None,
+    entry: bool = True,
 ) -> list[PredictionScore]:
     """Recall/precision of next-interaction prediction vs history length (paper Fig. 6).
 
     For each pair of aligned label sequences (:func:`align_activity_sequences`) and each
     position ``t ≥ h``, the histories ``seq[t−h:t]`` predict the next activities and the
-    truth is ``first[t] == second[t]``. A window that starts at position 0 includes the
-    start state.
+    truth is ``first[t] == second[t]``. With ``entry`` (position 0 is when the people
+    entered) a window that starts at position 0 includes the start state.
 
     Args:
         models: learned Markov models.
@@ -257,7 +269,11 @@ def evaluate_interaction_prediction(
                 raise ValueError("paired sequences must be aligned (same length)")
             for t in range(h, a.size):
                 pred = predict_interaction(
-                    models, a[t - h : t], b[t - h : t], from_start=(t == h), threshold=threshold
+                    models,
+                    a[t - h : t],
+                    b[t - h : t],
+                    from_start=entry and t == h,
+                    threshold=threshold,
                 ).predicted
                 truth = bool(a[t] == b[t])
                 tp += pred and truth

@@ -22,14 +22,27 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
    are "similar"). Per track pair the non-stationary candidates are pooled:
    ``score`` = overlap-weighted mean entropy; pairs with at least
    ``min_pair_overlap_s`` of candidate overlap are ranked by it;
-5. **prediction** of the next interaction (indoors, paper §7.3): for every pair of
-   concurrent tracks, the label sequences are aligned at every activity change and
-   each history of length ``h`` = 7 … 13 predicts whether the next labels are equal,
-   with models learned from all *other* tracks (leave-pair-out); recall / precision;
-6. **anomaly** (paper §6): per cluster, activity counts (segment starts) in 5-minute
-   windows, Poisson rate = mean count per window over the session, a window is flagged
-   when some cluster's upper-tail probability ``P(X ≥ n)`` is below
-   ``anomaly_threshold``.
+5. **prediction** of the next interaction (indoors, paper §7.3): one Markov model per
+   activity sequence (track) of the first ``prediction_train_fraction`` of the session
+   (the paper learned its models in one session and tested them on another); in the
+   rest, for every pair of *persons* the label sequences are aligned at every activity
+   change of either and each history of length ``h`` = 7 … 13 predicts whether the
+   next labels are equal; recall / precision. A person is a track
+   (``sequences="track"``, the paper; also a truth trajectory, whose id is kept across
+   visits) or, by default (``"place"``), the tracks re-identified by the desk where
+   they sit (:func:`place_identities`), since a tracker loses people who leave the
+   room; ``prediction_by_track`` then gives the per-track result as well;
+6. **anomaly** (paper §6): per cluster, activity counts in 5-minute windows; a window
+   is flagged when some cluster's upper-tail probability ``P(X ≥ n)`` is below
+   ``anomaly_threshold`` (1e-4). ``anomaly_model="poisson"`` is the paper's model
+   (every segment start an activity, Poisson rate = mean count per window over the
+   session); the default ``"compound"`` counts an activity once per run of
+   same-cluster segments of a track and models people who arrive together: parties
+   (same cluster, starts within ``anomaly_group_gap_s`` s and
+   ``anomaly_group_radius_m`` m) are Poisson (rate over the session, as the paper) and
+   each brings a number of activities from the session's party-size distribution
+   (:class:`.anomaly.CompoundPoissonActivityModel`). The paper's model's flags are
+   listed too (``poisson_segments_flagged_t_start``).
 
 Times in the output are seconds on the dataset clock.
 """
@@ -44,7 +57,13 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .anomaly import WINDOW_S, PoissonActivityModel, window_counts
+from .anomaly import (
+    WINDOW_S,
+    CompoundPoissonActivityModel,
+    PoissonActivityModel,
+    group_parties,
+    window_counts,
+)
 from .clustering import cluster_distributions, cluster_tracks
 from .distributions import entropy
 from .interactions import (
@@ -62,6 +81,7 @@ __all__ = [
     "ActivityConfig",
     "activity_config",
     "environment_kind",
+    "place_identities",
     "run_activity",
     "segment_tracks",
     "truth_tracks",
@@ -91,8 +111,16 @@ class ActivityConfig:
     min_pair_overlap_s: float = 30.0
     history_lengths: tuple[int, ...] = (7, 8, 9, 10, 11, 12, 13)
     prediction_max_tracks: int = 200
+    prediction_train_fraction: float = 0.5
+    max_gap_s: float = 5.0
+    sequences: Literal["track", "place"] = "place"
+    place_min_s: float = 60.0
+    place_radius_m: float = 0.5
     anomaly_window_s: float = WINDOW_S
     anomaly_threshold: float = 1e-4
+    anomaly_model: Literal["compound", "poisson"] = "compound"
+    anomaly_group_gap_s: float = 2.0
+    anomaly_group_radius_m: float = 2.0
     max_candidates_listed: int = 50
 
 
@@ -150,6 +178,14 @@ class _Seg:
     counts: NDArray[np.int64]
     distribution: NDArray[np.float64]
     xy: NDArray[np.float64]
+    piece: int = 0
+
+
+def _pieces(t: NDArray[np.float64], max_gap_s: float) -> list[slice]:
+    """Index ranges of ``t`` between time gaps longer than ``max_gap_s``."""
+    cuts = (np.flatnonzero(np.diff(t) > max_gap_s) + 1).tolist()
+    edges = [0, *cuts, t.size]
+    return [slice(a, b) for a, b in itertools.pairwise(edges)]
 
 
 def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
@@ -169,31 +205,114 @@ def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
 def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], dict[int, Any]]:
     """Resample, symbolise and segment every long-enough track.
 
+    A track with time gaps longer than ``max_gap_s`` (a person who left and came back,
+    e.g. a truth trajectory) is cut into *pieces* (visits), each resampled and segmented
+    on its own; the start of a piece is no change point.
+
     Returns:
-        ``(segments in track/time order, per-track info {id: {t0, t1, change_times}})``.
+        ``(segments in track/time order, per-track info {id: {t_start, t_end,
+        n_symbols, change_times, visits}})``.
     """
     segs: list[_Seg] = []
     info: dict[int, Any] = {}
     dt = config.resample_s
     for tid in sorted(tracks):
-        t, xy = tracks[tid]
-        if t.size < 3 or t[-1] - t[0] < config.min_track_s:
+        t_all, xy_all = tracks[tid]
+        keep = np.concatenate([[True], np.diff(t_all) > 0]) if t_all.size else t_all > 0
+        t_all, xy_all = t_all[keep], xy_all[keep]
+        visits: list[list[float]] = []
+        changes: list[float] = []
+        n_sym = 0
+        for sl in _pieces(t_all, config.max_gap_s):
+            t, xy = t_all[sl], xy_all[sl]
+            if t.size < 3 or t[-1] - t[0] < config.min_track_s:
+                continue
+            tr, pr = resample_trajectory(t, xy, dt)
+            sym = trajectory_symbols(pr, config.stationary_m)
+            if sym.size == 0:
+                continue
+            seg = _segment(sym, config)
+            for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
+                segs.append(
+                    _Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy(), len(visits))
+                )
+            visits.append([float(tr[0]), float(tr[-1])])
+            changes += [float(tr[i]) for i in seg.change_points]
+            n_sym += int(sym.size)
+        if not visits:
             continue
-        keep = np.concatenate([[True], np.diff(t) > 0])
-        tr, pr = resample_trajectory(t[keep], xy[keep], dt)
-        sym = trajectory_symbols(pr, config.stationary_m)
-        if sym.size == 0:
-            continue
-        seg = _segment(sym, config)
-        for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
-            segs.append(_Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy()))
         info[tid] = {
-            "t_start": float(tr[0]),
-            "t_end": float(tr[-1]),
-            "n_symbols": int(sym.size),
-            "change_times": [float(tr[i]) for i in seg.change_points],
+            "t_start": visits[0][0],
+            "t_end": visits[-1][1],
+            "n_symbols": n_sym,
+            "change_times": changes,
+            "visits": visits,
         }
     return segs, info
+
+
+def place_identities(
+    segs: list[_Seg], config: ActivityConfig
+) -> tuple[dict[int, int], list[dict[str, Any]]]:
+    """Re-identify tracks of the same person by the place where they sit (indoors).
+
+    A laser tracker cannot keep a person's identity across leaving the room, but lab
+    regulars come back to *their* desk. A track's *place* is the mean position of its
+    longest stationary segment (``p(0) ≥ stationary_p0``) if that lasts at least
+    ``place_min_s``; places within ``place_radius_m`` of each other are one desk
+    (greedy, in order of first use). The tracks of a desk, in time order, are chained
+    into persons: a track joins the first person of that desk whose last track ended
+    before it started, else it starts a new person (two people at one desk at the same
+    time stay two). Tracks without a place are persons of their own. Assumption: one
+    person per desk per session (true for the lab scene; wrong in a hot-desking office).
+
+    Returns:
+        ``({track: person}, [{person, place_xy, tracks}])`` — a person is numbered by its
+        first track's id.
+    """
+    by_track: dict[int, list[_Seg]] = {}
+    for sg in segs:
+        by_track.setdefault(sg.track, []).append(sg)
+    places: list[np.ndarray] = []
+    desk_of: dict[int, int] = {}
+    for tid in sorted(by_track, key=lambda k: by_track[k][0].t_start):
+        still = [
+            sg
+            for sg in by_track[tid]
+            if sg.distribution[0] >= config.stationary_p0
+            and sg.t_end - sg.t_start >= config.place_min_s
+        ]
+        if not still:
+            continue
+        best = max(still, key=lambda sg: sg.t_end - sg.t_start)
+        xy = best.xy.mean(axis=0)
+        for k, q in enumerate(places):
+            if float(np.hypot(*(xy - q))) <= config.place_radius_m:
+                desk_of[tid] = k
+                break
+        else:
+            desk_of[tid] = len(places)
+            places.append(xy)
+    person = {tid: tid for tid in by_track}
+    groups: list[dict[str, Any]] = []
+    for k, q in enumerate(places):
+        tids = sorted(
+            (t for t, d in desk_of.items() if d == k), key=lambda t: by_track[t][0].t_start
+        )
+        chains: list[list[int]] = []
+        for tid in tids:
+            t0 = by_track[tid][0].t_start
+            for ch in chains:
+                if by_track[ch[-1]][-1].t_end <= t0:
+                    ch.append(tid)
+                    break
+            else:
+                chains.append([tid])
+        for ch in chains:
+            for tid in ch:
+                person[tid] = ch[0]
+            groups.append({"person": ch[0], "place_xy": [float(q[0]), float(q[1])], "tracks": ch})
+    return person, groups
 
 
 def _interactions(
@@ -263,26 +382,57 @@ def _interactions(
 
 
 def _prediction(
-    segs: list[_Seg], labels: NDArray[np.int64], n_clusters: int, config: ActivityConfig
+    segs: list[_Seg],
+    labels: NDArray[np.int64],
+    n_clusters: int,
+    config: ActivityConfig,
+    session: tuple[float, float],
+    person: dict[int, int] | None = None,
 ) -> dict[str, Any]:
-    by_track: dict[int, list[ActivitySegment]] = {}
+    """Next-interaction prediction (paper §7.3) over pairs of *persons*.
+
+    As in the paper, Markov models are learned in one period and tested in another: the
+    models come from the first ``prediction_train_fraction`` of the session (one model
+    per activity sequence — a track, or one visit of a truth trajectory with gaps — made
+    of its segments that end before the split), the test uses the segments that start
+    after it. A person's test sequence is the time order of the segments of all its
+    tracks (``person``: track → person; default every track is a person). For every
+    pair of persons the label sequences are aligned at every activity change of either
+    (:func:`.interactions.align_activity_sequences`, only where both are present), and
+    each history of ``h`` labels predicts whether the next labels are equal.
+    """
+    person = person or {}
+    t_split = session[0] + config.prediction_train_fraction * (session[1] - session[0])
+    seq: dict[tuple[int, int], list[int]] = {}
+    whole: dict[tuple[int, int], bool] = {}
+    by_person: dict[int, list[ActivitySegment]] = {}
     for s, lab in zip(segs, labels, strict=True):
-        by_track.setdefault(s.track, []).append(
-            ActivitySegment(s.track, s.t_start, s.t_end, s.distribution, int(lab))
-        )
-    ids = sorted(by_track)[: config.prediction_max_tracks]
-    models = {i: fit_markov_model([[s.label for s in by_track[i]]], n_clusters) for i in ids}
+        key = (s.track, s.piece)
+        whole[key] = whole.get(key, True) and s.t_end <= t_split
+        if s.t_end <= t_split:
+            seq.setdefault(key, []).append(int(lab))
+        elif s.t_start >= t_split:
+            pid = person.get(s.track, s.track)
+            by_person.setdefault(pid, []).append(
+                ActivitySegment(pid, s.t_start, s.t_end, s.distribution, int(lab))
+            )
+    for v in by_person.values():
+        v.sort(key=lambda sg: sg.t_start)
+    # a sequence cut by the split has not ended: no transition to the end state
+    models = [fit_markov_model([v], n_clusters, complete=whole[k]) for k, v in seq.items()]
+    ids = sorted(by_person)[: config.prediction_max_tracks]
     totals = {h: [0, 0, 0, 0] for h in config.history_lengths}
     n_pairs = 0
+    lengths = []
     for a, b in itertools.combinations(ids, 2):
-        la, lb = align_activity_sequences(by_track[a], by_track[b])
-        if len(la) <= min(config.history_lengths):
-            continue
-        others = [models[k] for k in ids if k not in (a, b)]
-        if not others:
+        la, lb = align_activity_sequences(by_person[a], by_person[b])
+        if len(la) <= min(config.history_lengths) or not models:
             continue
         n_pairs += 1
-        for sc in evaluate_interaction_prediction(others, [(la, lb)], config.history_lengths):
+        lengths.append(len(la))
+        for sc in evaluate_interaction_prediction(
+            models, [(la, lb)], config.history_lengths, entry=False
+        ):
             tot = totals[sc.history_length]
             tot[0] += sc.tp
             tot[1] += sc.fp
@@ -301,7 +451,30 @@ def _prediction(
                 "precision": tp / (tp + fp) if tp + fp else None,
             }
         )
-    return {"method": "leave-pair-out Markov models", "n_pairs": n_pairs, "by_history": rows}
+    return {
+        "method": "Markov models (one per activity sequence) of the training period",
+        "train_until_s": t_split,
+        "n_models": len(models),
+        "n_persons": len(by_person),
+        "n_pairs": n_pairs,
+        "aligned_length_median": float(np.median(lengths)) if lengths else None,
+        "by_history": rows,
+    }
+
+
+def _activities(segs: list[_Seg], labels: NDArray[np.int64]) -> list[int]:
+    """Indices of the segments that start an *activity*: consecutive segments of one
+    track with the same cluster label are one activity (a split inside one cluster
+    is not a second occurrence)."""
+    out = []
+    prev: dict[int, tuple[int, float]] = {}
+    for i in sorted(range(len(segs)), key=lambda k: (segs[k].track, segs[k].t_start)):
+        s, lab = segs[i], int(labels[i])
+        last = prev.get(s.track)
+        if last is None or last[0] != lab or s.t_start - last[1] > 1e-6:
+            out.append(i)
+        prev[s.track] = (lab, s.t_end)
+    return sorted(out, key=lambda k: segs[k].t_start)
 
 
 def _anomaly(
@@ -312,28 +485,62 @@ def _anomaly(
     t0, t1 = session
     if t1 - t0 < w:
         return {"window_s": w, "windows": [], "flagged": [], "note": "session < one window"}
+    # the paper's model: every segment start is an activity, Poisson per cluster
     times = np.array([s.t_start for s in segs])
-    counts, starts = window_counts(times, labels, n_clusters, t0, t1, w)
-    model = PoissonActivityModel.fit(counts, w)
-    tail = model.tail_probabilities(counts)
+    seg_counts, starts = window_counts(times, labels, n_clusters, t0, t1, w)
+    poisson = PoissonActivityModel.fit(seg_counts, w)
+    poisson_tail = poisson.tail_probabilities(seg_counts)
+    # activities (same-cluster runs of a track merged) arriving in parties
+    act = _activities(segs, labels)
+    a_t = times[act]
+    a_lab = labels[act]
+    a_xy = np.array([segs[i].xy[0] for i in act]).reshape(-1, 2)
+    party = group_parties(
+        a_t, a_lab, a_xy, config.anomaly_group_gap_s, config.anomaly_group_radius_m
+    )
+    counts, _ = window_counts(a_t, a_lab, n_clusters, t0, t1, w)
+    n_win = counts.shape[0]
+    inside = (a_t >= t0) & (a_t < t0 + n_win * w)
+    compound = CompoundPoissonActivityModel.fit(
+        a_lab[inside], np.unique(party[inside], return_inverse=True)[1], n_clusters, n_win * w, w
+    )
+    compound_tail = compound.tail_probabilities(counts)
+    if config.anomaly_model == "poisson":
+        tail, cnt = poisson_tail, seg_counts
+    elif config.anomaly_model == "compound":
+        tail, cnt = compound_tail, counts
+    else:
+        raise ValueError(f"anomaly_model must be compound or poisson, got {config.anomaly_model!r}")
     flags = tail < config.anomaly_threshold
     windows = []
-    for j in range(counts.shape[0]):
+    for j in range(n_win):
         windows.append(
             {
                 "t_start": float(starts[j]),
                 "t_end": float(starts[j] + w),
-                "total": int(counts[j].sum()),
+                "total": int(cnt[j].sum()),
+                "parties": int(np.unique(party[(a_t >= starts[j]) & (a_t < starts[j] + w)]).size),
                 "min_tail_probability": float(tail[j].min()),
                 "flagged_clusters": np.flatnonzero(flags[j]).tolist(),
             }
         )
+    p_flags = poisson_tail < config.anomaly_threshold
     return {
         "window_s": w,
+        "model": config.anomaly_model,
         "threshold": config.anomaly_threshold,
-        "rates_per_window": model.rates.tolist(),
+        "rates_per_window": (
+            compound.mean_counts() if config.anomaly_model == "compound" else poisson.rates
+        ).tolist(),
+        "party_rates_per_window": compound.party_rates.tolist(),
+        "party_size_pmf": compound.size_pmf.tolist(),
+        "n_activities": len(act),
+        "n_parties": int(np.unique(party).size),
         "windows": windows,
         "flagged": [win for win in windows if win["flagged_clusters"]],
+        "poisson_segments_flagged_t_start": [
+            float(starts[j]) for j in range(n_win) if p_flags[j].any()
+        ],
     }
 
 
@@ -404,8 +611,18 @@ def run_activity(
         by_track.setdefault(s.track, []).append(int(lab))
     doc["markov_models"] = len(by_track)
     doc["interactions"] = _interactions(segs, labels, cfg)
-    doc["prediction"] = (
-        _prediction(segs, labels, clu.n_clusters, cfg) if environment == "indoor" else None
-    )
+    if environment == "indoor":
+        if cfg.sequences == "place":
+            person, groups = place_identities(segs, cfg)
+            doc["identities"] = {"method": "place", "persons": groups}
+        else:
+            person = {}
+            doc["identities"] = {"method": "track"}
+        doc["prediction"] = _prediction(segs, labels, clu.n_clusters, cfg, session, person)
+        doc["prediction"]["sequences"] = cfg.sequences
+        if cfg.sequences == "place":
+            doc["prediction_by_track"] = _prediction(segs, labels, clu.n_clusters, cfg, session)
+    else:
+        doc["prediction"] = None
     doc["anomaly"] = _anomaly(segs, labels, clu.n_clusters, session, cfg)
     return doc

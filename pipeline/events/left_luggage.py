@@ -4,7 +4,8 @@ Pipeline, per recording (frames at ``GroundTracks.fps``, positions in ground-pla
 metres, world frame):
 
 1. every track is median-smoothed and put on one frame grid
-   (:func:`pipeline.events.tracks.grid_tracks`);
+   (:func:`pipeline.events.tracks.grid_tracks`), interpolated over gaps of at most
+   ``max_gap_s`` (2 s) and absent inside longer ones;
 2. **drop-off D** (Eq. 4), for every luggage–human pair and frame f, with
    E1 = "the luggage track did not exist ``lag_s`` (0.1 s) ago", E2 = "the luggage
    exists now", E3 = person–luggage distance (m), true when <= ``d_dropoff_m``
@@ -72,6 +73,9 @@ class LeftLuggageConfig:
     """Parameters of the left-luggage models (distances in metres, times in seconds)."""
 
     smoothing_frames: int = 5  #: median-filter window (odd, samples; 1 = off)
+    #: a track is interpolated over gaps of at most this long (s) and absent inside
+    #: longer ones (0 = interpolate over any gap)
+    max_gap_s: float = 2.0
     lag_s: float = 0.1  #: "a small time ago" for E1 of both models
     d_dropoff_m: float = 1.5  #: E3 of drop-off
     prior: float = 0.5  #: P(D) and P(A)
@@ -109,6 +113,8 @@ class LeftLuggageConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if not (math.isfinite(self.max_gap_s) and self.max_gap_s >= 0):
+            raise ValueError(f"max_gap_s must be a finite number >= 0, got {self.max_gap_s!r}")
         if not (math.isfinite(self.involved_min_s) and self.involved_min_s >= 0):
             raise ValueError(
                 f"involved_min_s must be a finite number >= 0, got {self.involved_min_s!r}"
@@ -301,7 +307,11 @@ def detect_left_luggage(
     ``config.smoothing_frames``) or an already built :class:`TrackGrid`.
     """
     cfg = config if config is not None else LeftLuggageConfig()
-    grid = tracks if isinstance(tracks, TrackGrid) else grid_tracks(tracks, cfg.smoothing_frames)
+    if isinstance(tracks, TrackGrid):
+        grid = tracks
+    else:
+        max_gap = frames_for(cfg.max_gap_s, tracks.fps) if cfg.max_gap_s else None
+        grid = grid_tracks(tracks, cfg.smoothing_frames, max_gap)
     fps = grid.fps
     lag = max(1, frames_for(cfg.lag_s, fps))
     n_frames = frames_for(cfg.unattended_s, fps)

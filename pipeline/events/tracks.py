@@ -165,13 +165,16 @@ class TrackGrid:
         return int(idx[0]), int(idx[-1])
 
 
-def grid_tracks(tracks: GroundTracks, smoothing_frames: int = 5) -> TrackGrid:
+def grid_tracks(
+    tracks: GroundTracks, smoothing_frames: int = 5, max_gap_frames: int | None = None
+) -> TrackGrid:
     """Smooth each track with a median filter of ``smoothing_frames`` samples (odd,
     1 = off) and place it on the contiguous frame grid of the whole recording.
 
     Smoothing runs over each track's own samples in frame order (edges use the
     nearest sample, see :func:`pipeline.events.features.median_smooth`); frames
-    missing inside a track are then linearly interpolated.
+    missing inside a track are then linearly interpolated, across gaps of at most
+    ``max_gap_frames`` frames (None = any gap); inside longer gaps the track is absent.
     """
     if len(tracks) == 0:
         raise ValueError("GroundTracks is empty")
@@ -188,6 +191,11 @@ def grid_tracks(tracks: GroundTracks, smoothing_frames: int = 5) -> TrackGrid:
         pos = median_smooth(np.stack([tracks.x[sel], tracks.y[sel]], axis=1), smoothing_frames)
         kinds[k] = tracks.kind[sel[0]]
         span = np.arange(fr[0], fr[-1] + 1)
+        if max_gap_frames is not None:
+            # keep the frames that lie in a gap of at most max_gap_frames
+            nxt = np.searchsorted(fr, span)  # index of the first sample >= frame
+            missing = fr[nxt] - fr[np.maximum(nxt - 1, 0)] - 1  # frames missing in the gap
+            span = span[(fr[nxt] == span) | (missing <= max_gap_frames)]
         cols = span - f0
         xy[k, cols, 0] = np.interp(span, fr, pos[:, 0])
         xy[k, cols, 1] = np.interp(span, fr, pos[:, 1])

@@ -391,7 +391,9 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         if cfg.activity_truth_upper_bound:
             from pipeline.activity.run import truth_tracks
 
-            truth = run_activity(truth_tracks(ds), acfg, environment=env, session=span)
+            # truth ids are exact identities across visits: no re-identification
+            tcfg = dataclasses.replace(acfg, sequences="track")
+            truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
             truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
             activity_doc["truth"] = truth
         (out / "activity.json").write_text(json.dumps(activity_doc, indent=2))

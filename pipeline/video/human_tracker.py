@@ -162,6 +162,10 @@ class HumanTrackerConfig:
         affinity: association / InitConf affinity.
         colour: colour-model parameters.
         kalman: Kalman noise parameters.
+        record_measured: the history records the associated detection's box on frames
+            with a detection (the Kalman filter then serves prediction and association
+            only); False records the filtered box, which lags a person who starts or
+            stops walking by about one detector interval.
     """
 
     window: int = 5
@@ -178,6 +182,7 @@ class HumanTrackerConfig:
     affinity: Affinity = field(default_factory=Affinity)
     colour: ColourModel = field(default_factory=ColourModel)
     kalman: BoxKalmanParams = field(default_factory=BoxKalmanParams)
+    record_measured: bool = True
 
     def __post_init__(self) -> None:
         if self.window < 2:
@@ -247,6 +252,7 @@ class _Track:
         self.source: TrackSource = "detector"
         self.predicted: Box = self.kf.box
         self.size: tuple[float, float] = (float(hyp.boxes[-1][2]), float(hyp.boxes[-1][3]))
+        self.measured: Box | None = hyp.boxes[-1]  # this frame's detection, if any
 
 
 class HumanTracker:
@@ -260,7 +266,8 @@ class HumanTracker:
             people = tracker.update(dets, frame)   # list[HumanTrack]
 
     ``history`` holds the trajectory of every track, including its ``T``
-    initialising frames.
+    initialising frames: the detection's box on frames with an associated detection
+    (``record_measured``), else the filtered (mean-shift corrected) box.
     """
 
     def __init__(self, config: HumanTrackerConfig | None = None) -> None:
@@ -304,6 +311,7 @@ class HumanTracker:
         for t in self._tracks:
             t.predicted = t.kf.predict()
             t.age += 1
+            t.measured = None
 
         # 1) confirmed tracks ↔ detections
         free = list(range(len(detections)))
@@ -389,6 +397,7 @@ class HumanTracker:
     def _correct(self, t: _Track, det: Detection, hist: NDArray[np.float32]) -> None:
         t.kf.update(det.box)
         t.size = (float(det.box[2]), float(det.box[3]))
+        t.measured = det.box
         if hist.sum() > 0:
             rate = self.config.hist_rate
             t.hist = ((1 - rate) * t.hist + rate * hist).astype(np.float32)
@@ -457,7 +466,8 @@ class HumanTracker:
     def _report(self) -> list[HumanTrack]:
         out = []
         for t in self._tracks:
-            self.history[t.track_id].add(self._frame, t.kf.box)
+            measured = t.measured if self.config.record_measured else None
+            self.history[t.track_id].add(self._frame, measured or t.kf.box)
             out.append(
                 HumanTrack(
                     track_id=t.track_id,

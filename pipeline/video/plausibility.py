@@ -403,8 +403,9 @@ class StitchConfig:
         max_dist_m: ground distance between the end of one and the start of the other,
             each extrapolated over half the gap with its own velocity (a person walking
             behind a pillar keeps going).
-        velocity_frames: the velocity of a fragment end (m/frame) is the mean over its
-            last (first) this many frames; 0 = no extrapolation.
+        velocity_frames: a fragment's end position and velocity (m/frame) come from a
+            least-squares line through its last (first) this many ground points;
+            below 2 = its last (first) point, no extrapolation.
         duplicate_iou, duplicate_max_m, duplicate_min_frames: two human tracks that
             coexist for at least ``duplicate_min_frames`` frames with a mean box IoU of
             at least ``duplicate_iou`` and a median ground distance of at most
@@ -420,6 +421,16 @@ class StitchConfig:
     duplicate_iou: float = 0.5
     duplicate_max_m: float = 0.3
     duplicate_min_frames: int = 10
+
+
+def _line_at(frames: np.ndarray, xy: np.ndarray, at: int) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares line through ground points ``xy`` (N, 2) m over ``frames`` (N,):
+    its position at frame ``at`` and its velocity (m/frame); robust to one stray box at a
+    fragment's end (a person half-hidden behind a pillar)."""
+    t = frames.astype(float) - at
+    a = np.stack([np.ones_like(t), t], axis=1)
+    coef, *_ = np.linalg.lstsq(a, xy, rcond=None)  # (2, 2): rows = position, velocity
+    return coef[0], coef[1]
 
 
 def merge_duplicates(
@@ -506,14 +517,18 @@ def stitch_tracks(
         if tr.kind != "human" or len(tr) < 2:
             continue
         fr, bx = tr.as_arrays()
-        n = min(k, len(fr) - 1)
-        idx = [0, n, len(fr) - 1 - n, len(fr) - 1]
-        xy = mapper.boxes_to_ground(bx[idx])
-        if not np.all(np.isfinite(xy)):
+        xy = mapper.boxes_to_ground(bx)
+        ok = np.all(np.isfinite(xy), axis=1)
+        fr, xy = fr[ok], xy[ok]
+        if fr.size < 2:
             continue
-        v_start = (xy[1] - xy[0]) / max(int(fr[n] - fr[0]), 1) if n else np.zeros(2)
-        v_end = (xy[3] - xy[2]) / max(int(fr[-1] - fr[-1 - n]), 1) if n else np.zeros(2)
-        ends[tid] = (int(fr[0]), int(fr[-1]), xy[0], xy[3], v_start, v_end)
+        if k >= 2 and fr.size >= 3:
+            n = min(k, fr.size)
+            p_start, v_start = _line_at(fr[:n], xy[:n], int(fr[0]))
+            p_end, v_end = _line_at(fr[-n:], xy[-n:], int(fr[-1]))
+        else:
+            p_start, p_end, v_start, v_end = xy[0], xy[-1], np.zeros(2), np.zeros(2)
+        ends[tid] = (int(fr[0]), int(fr[-1]), p_start, p_end, v_start, v_end)
     cands = []
     for b, (b0, _, b_start, _, vb, _) in ends.items():
         for a, (a0, a1, _, a_end, _, va) in ends.items():

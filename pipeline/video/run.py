@@ -191,6 +191,11 @@ class VideoPipelineConfig:
             footprint, not its centre; luggage ground points are moved this far (m)
             away from the camera, horizontally (0.1 m = half a typical bag depth, a
             prior from the luggage sizes, not fitted).
+        person_offset_m: the same for people: the bottom of a person's box is the part
+            of their feet nearest the camera, not the point under their body centre; the
+            exact boxes of the simulator (truth, tuning seeds 1, pets-s1…s5, persons at
+            least 95 % visible) put it a median 0.23 m (0.14–0.43 m) nearer the camera
+            than the body centre, so person points move 0.2 m away from it.
         min_track_frames: combined tracks with fewer frames are dropped.
         max_frames: process only the first N frames (None = all).
         ground_camera: camera whose ground tracks feed the event layer (None = first).
@@ -215,6 +220,7 @@ class VideoPipelineConfig:
     stitch: StitchConfig = field(default_factory=StitchConfig)
     smoothing_frames: int = 5
     luggage_offset_m: float = 0.1
+    person_offset_m: float = 0.2
     min_track_frames: int = 10
     max_frames: int | None = None
     ground_camera: str | None = None
@@ -255,25 +261,35 @@ def ground_tracks_from_combined(
     smoothing_frames: int = 5,
     min_track_frames: int = 1,
     luggage_offset_m: float = 0.0,
+    person_offset_m: float = 0.0,
 ) -> GroundTracks:
     """Ground-plane tracks of combined image tracks: bottom-centre of each box mapped to
     z = 0 (m, world frame), per-track median filter over the track's samples; samples
-    that do not hit the ground (above the horizon) are dropped. Luggage points are moved
-    ``luggage_offset_m`` away from the camera (horizontally)."""
+    that do not hit the ground (above the horizon) are dropped. Person points are moved
+    ``person_offset_m`` and luggage points ``luggage_offset_m`` away from the camera
+    (horizontally), except for luggage lying
+    flat: a luggage box at least as wide as it is tall (skis, a bag on its side — bags
+    standing upright are taller than wide in the image) is an object whose image extent
+    is its footprint, and its ground point is the ground image of the box centre."""
     cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
     for tid, traj in sorted(combined.trajectories().items()):
         frames, boxes = traj.as_arrays()
-        xy = mapper.boxes_to_ground(boxes)
+        kind = "luggage" if traj.kind == "luggage" else "human"
+        flat = kind == "luggage" and float(np.median(boxes[:, 2] / boxes[:, 3])) >= 1.0
+        if flat:
+            xy = mapper.image_to_ground(boxes[:, :2] + boxes[:, 2:] / 2.0)
+        else:
+            xy = mapper.boxes_to_ground(boxes)
         ok = np.all(np.isfinite(xy), axis=1)
         frames, xy = frames[ok], xy[ok]
         if frames.size < max(min_track_frames, 1):
             continue
         xy = smooth_track(xy, smoothing_frames)
-        kind = "luggage" if traj.kind == "luggage" else "human"
-        if kind == "luggage" and luggage_offset_m:
+        offset = luggage_offset_m if kind == "luggage" else person_offset_m
+        if offset and not flat:
             away = xy - mapper.centre[None, :2]
             norm = np.linalg.norm(away, axis=1, keepdims=True)
-            xy = xy + luggage_offset_m * away / np.maximum(norm, 1e-9)
+            xy = xy + offset * away / np.maximum(norm, 1e-9)
         cols["frame"].extend(frames.tolist())
         cols["t"].extend((frames / fps).tolist())
         cols["id"].extend([tid] * frames.size)
@@ -564,6 +580,7 @@ def write_run(
                 cfg.smoothing_frames,
                 cfg.min_track_frames,
                 cfg.luggage_offset_m,
+                cfg.person_offset_m,
             )
             timer.add("ground_plane", time.perf_counter() - t0)
     if ground is None:

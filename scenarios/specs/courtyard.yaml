@@ -2,7 +2,7 @@ name: courtyard
 description: >-
   Courtyard (10 x 10 m) outside a lecture hall, two lasers at the corners: people cross
   between entrances (Poisson arrivals per route), small groups, groups that stop to talk;
-  at 4850 s a class lets out (~30 people in 5 minutes).
+  at 4850 s a class lets out (45 people within 3 minutes).
 duration: 12600
 tick_hz: 20
 environment:
@@ -40,14 +40,17 @@ population:
       - {name: sw-hall, path: [[-3.5, -4.85], [-1.5, 0.0], [-1.0, 4.85]], rate_per_min: 0.5}
       - {name: east-sw, path: [[4.85, -0.5], [0.5, -2.5], [-3.5, -4.85]], rate_per_min: 0.4}
       - {name: hall-east, path: [[-1.0, 4.85], [2.0, 1.5], [4.85, -0.5]], rate_per_min: 0.4}
+  # the class lets out: 45 students leave the hall within 3 minutes, often in small
+  # groups, most of them toward the main walkway (the paper's Fig. 8: up to 30
+  # activities of one cluster in the 5-minute window at t = 4850 s)
   - kind: burst
     label: class lets out
     at: 4850
-    duration: 300
-    count: 30
+    duration: 180
+    count: 45
     group_prob: 0.35
     routes:
-      - {name: hall-south, path: [[-1.0, 4.85], [0.0, 0.0], [1.5, -4.85]], rate_per_min: 3}
+      - {name: hall-south, path: [[-1.0, 4.85], [0.0, 0.0], [1.5, -4.85]], rate_per_min: 4}
       - {name: hall-west, path: [[-1.0, 4.85], [-2.5, 2.0], [-4.85, 1.0]], rate_per_min: 2}
       - {name: hall-east, path: [[-1.0, 4.85], [2.0, 1.5], [4.85, -0.5]], rate_per_min: 2}
       - {name: hall-sw, path: [[-1.0, 4.85], [-1.5, 0.0], [-3.5, -4.85]], rate_per_min: 1}

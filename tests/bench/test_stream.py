@@ -69,7 +69,9 @@ def test_stream_end_to_end_matches_generate_then_run(base_spec, write_spec, tmp_
     spec = copy.deepcopy(base_spec)
     spec["duration"] = 4.0
     cfg = override(VideoPipelineConfig(), TINY)
-    res = stream_end_to_end(str(write_spec(spec)), tmp_path / "e2e", config=cfg)
+    res = stream_end_to_end(
+        str(write_spec(spec)), tmp_path / "e2e", config=cfg, background_frames=None
+    )
     assert res["frames"] == 101 and res["frames_per_s"] > 0
     assert res["scores"]["ground_MOTA"] is not None
     ds, _ = generate(spec_from_dict(spec), tmp_path / "ds", seed=0, render=True)

@@ -84,3 +84,11 @@ def test_recall_precision_hand_counted():
     scores = evaluate_interaction_prediction(models, pairs)
     assert [s.history_length for s in scores] == list(range(7, 14))
     assert np.isnan(scores[-1].recall)  # h = 13 leaves no position in length-10 sequences
+
+
+def test_models_with_no_clear_next_state_predict_no_interaction():
+    # both histories end in a state their models never left: uniform rows, whose argmax
+    # (label 0) would otherwise "agree"
+    models = [fit_markov_model([[1, 1]], 3), fit_markov_model([[2, 2]], 3)]
+    p = predict_interaction(models, [0], [0])
+    assert p.next_first == p.next_second == 0 and not p.predicted

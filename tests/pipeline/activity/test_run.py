@@ -79,3 +79,44 @@ def test_bad_environment_and_config_are_rejected(lab_tracks):
 
     with pytest.raises(VigilError):
         activity_config({"no_such_field": 1})
+
+
+def _visit(rng, t0, seat, door=(-4.0, 0.0), sit_s=200.0):
+    """Walk 8 s from a door to a seat, sit, walk back: (t, xy) at 10 Hz."""
+    t = t0 + np.arange(0.0, 16.0 + sit_s, 0.1)
+    door, seat = np.asarray(door, float), np.asarray(seat, float)
+    f = np.clip(np.minimum(t - t0, t0 + 16.0 + sit_s - t) / 8.0, 0.0, 1.0)[:, None]
+    return t, door + f * (seat - door) + rng.normal(0, 0.01, (t.size, 2))
+
+
+def test_gaps_split_a_track_into_visits_and_places_reidentify_tracks():
+    from pipeline.activity.run import place_identities, segment_tracks
+
+    rng = np.random.default_rng(3)
+    a1, a2 = _visit(rng, 0.0, (2.0, 3.0)), _visit(rng, 600.0, (2.05, 2.95))
+    b = _visit(rng, 100.0, (-2.0, 3.0), sit_s=900.0)
+    cfg = ActivityConfig()
+    # one truth person with two visits: pieces, no change point at the gap
+    joined = (np.concatenate([a1[0], a2[0]]), np.concatenate([a1[1], a2[1]]))
+    segs, info = segment_tracks({1: joined}, cfg)
+    assert len(info[1]["visits"]) == 2
+    assert {s.piece for s in segs} == {0, 1}
+    assert all(not (a1[0][-1] - 1 < c < a2[0][0] + 1) for c in info[1]["change_times"])
+    # the tracker's view: three tracks, two of them the same desk at different times
+    segs, _ = segment_tracks({10: a1, 11: b, 12: a2}, cfg)
+    person, groups = place_identities(segs, cfg)
+    assert person == {10: 10, 11: 11, 12: 10}
+    assert sorted(g["tracks"] for g in groups) == [[10, 12], [11]]
+    doc = run_activity({10: a1, 11: b, 12: a2}, cfg, environment="indoor")
+    assert doc["identities"]["method"] == "place"
+    pred = doc["prediction"]
+    span = doc["session"]
+    assert pred["train_until_s"] == pytest.approx(0.5 * (span[0] + span[1]))
+    # models: the sequences (parts) before the split (tracks 10 and 11); test: after it
+    assert pred["n_models"] == 2 and pred["n_persons"] == 2
+    assert doc["prediction_by_track"]["n_persons"] == 2
+    # two people at one desk at the same time stay two
+    c = _visit(rng, 650.0, (2.0, 3.0), sit_s=100.0)
+    segs, _ = segment_tracks({10: a1, 12: a2, 13: c}, cfg)
+    person, _ = place_identities(segs, cfg)
+    assert person[12] == 10 and person[13] == 13

@@ -108,3 +108,61 @@ def test_online_incremental_api():
         seg.update(9)
     with pytest.raises(ValueError):
         OnlineSegmenter(window=10, min_len=10)
+
+
+def test_finish_emits_a_change_too_close_to_the_end_for_online():
+    # 300 still symbols then exactly min_len walking ones: online, the best split sits at
+    # the right edge of the admissible range and waits for more symbols; finish() knows
+    # the sequence is complete
+    s = np.array([0] * 300 + [3] * 10)
+    assert segment_online(s, 400, confidence=0.999) == []
+    (cp,) = segment_online(s, 400, confidence=0.999, finish=True)
+    assert cp.index == 300
+    seg = OnlineSegmenter(400, confidence=0.999)
+    seg.extend(s.tolist())
+    assert [c.index for c in seg.finish()] == [300] and seg.finish() == []
+
+
+def test_segmentation_from_change_points_closed_form():
+    from pipeline.activity.segmentation import segmentation_from_change_points
+
+    seg = segmentation_from_change_points([0, 0, 1, 1, 1, 2], [2, 5, 0, 9])
+    assert seg.change_points.tolist() == [2, 5]
+    assert seg.bounds.tolist() == [[0, 2], [2, 5], [5, 6]]
+    assert seg.counts[:, :3].tolist() == [[2, 0, 0], [0, 3, 0], [0, 0, 1]]
+    np.testing.assert_allclose(seg.distributions.sum(axis=1), 1.0)
+
+
+def test_sliding_window_finds_repeated_short_breaks_that_mask_the_offline_split():
+    # an hour of "play" (uniform over 9 symbols) with a 25-symbol still break every 150
+    # symbols: no single cut separates two distributions, the sliding window finds them
+    from pipeline.activity.segmentation import segment_auto, segment_sliding
+
+    rng = np.random.default_rng(4)
+    parts, truth, i = [], [], 0
+    for _ in range(16):
+        parts.append(rng.integers(0, 9, 150))
+        i += 150
+        truth += [i, i + 25]
+        parts.append(np.zeros(25, int))
+        i += 25
+    s = np.concatenate(parts)
+    assert len(segment(s, confidence=0.9).change_points) < len(truth) / 2  # masked
+    slid = segment_sliding(s, 400, confidence=0.999).change_points
+    hits = sum(1 for c in truth if np.min(np.abs(slid - c)) <= 4)
+    assert hits >= 0.9 * len(truth) and len(slid) <= len(truth) + 3
+    auto = segment_auto(s, window=400)
+    assert auto.change_points.tolist() == slid.tolist()
+    short = s[:300]  # at most one window: the recursive method, as in the paper
+    assert segment_auto(short, window=400).change_points.tolist() == (
+        segment(short, confidence=0.9).change_points.tolist()
+    )
+
+
+def test_sliding_window_false_change_rate_on_iid():
+    # documented calibration: ≤ ~0.13 false changes per 1000 symbols at 0.999 (window 400)
+    from pipeline.activity.segmentation import segment_sliding
+
+    rng = np.random.default_rng(11)
+    n = sum(segment_sliding(rng.integers(0, 9, 4000), 400).n_segments - 1 for _ in range(3))
+    assert n <= 3

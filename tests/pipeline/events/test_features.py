@@ -62,6 +62,11 @@ def test_grid_interpolates_gaps_and_marks_presence() -> None:
     np.testing.assert_allclose(grid.xy[0, :, 0], [0, 1, 2, 3, 4])  # gap 12–13 interpolated
     np.testing.assert_array_equal(grid.present[1], [False, False, True, True, False])
     assert grid.span(grid.row(2)) == (2, 3)
+    # a 2-frame gap (12, 13) is bridged with max_gap_frames >= 2, absent below
+    short = grid_tracks(tracks, smoothing_frames=1, max_gap_frames=1)
+    np.testing.assert_array_equal(short.present[0], [True, True, False, False, True])
+    bridged = grid_tracks(tracks, smoothing_frames=1, max_gap_frames=2)
+    np.testing.assert_array_equal(bridged.present[0], [True] * 5)
 
 
 @pytest.mark.parametrize(

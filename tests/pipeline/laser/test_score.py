@@ -32,3 +32,26 @@ def test_truth_change_points_classes_and_short_interior_activities():
     assert raw[2] == []
     cls = truth_change_points(acts, classes=MOTION_CLASSES, min_duration_s=5.0)
     assert cls[1] == [2.0, 90.0]  # the 2-s walk between two sits is absorbed
+
+
+def test_short_transitions_are_dated_at_the_end_of_the_activity_before():
+    seq = [  # a ping-pong player: a rest between games, then a fetch
+        ("play", 0.0, 100.0),
+        ("walk", 100.0, 102.0),  # to the rest spot (short)
+        ("stand", 102.0, 130.0),  # rest
+        ("walk", 130.0, 133.5),  # to the other end (short) ...
+        ("wait", 133.5, 135.5),  # ... and the serve (short): one 5.5-s transition
+        ("play", 135.5, 200.0),
+        ("wait", 200.0, 202.0),  # a serve between two stretches of play: no change
+        ("play", 202.0, 260.0),
+        ("fetch", 260.0, 271.0),  # a fetch (long), then the serve (short)
+        ("wait", 271.0, 273.0),
+        ("play", 273.0, 300.0),
+    ]
+    acts = [{"id": 7, "label": a, "t_start": t0, "t_end": t1} for a, t0, t1 in seq]
+    cps = truth_change_points(acts, classes=MOTION_CLASSES, min_duration_s=5.0)
+    assert cps[7] == [100.0, 130.0, 260.0, 271.0]
+    # without absorption every class change counts
+    assert truth_change_points(acts, classes=MOTION_CLASSES)[7] == [
+        100.0, 102.0, 130.0, 133.5, 135.5, 200.0, 202.0, 260.0, 271.0, 273.0,
+    ]  # fmt: skip

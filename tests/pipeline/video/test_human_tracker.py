@@ -81,6 +81,23 @@ def test_meanshift_follows_the_patch_when_detections_stop(background_image) -> N
     assert np.linalg.norm(_centre(boxes[-1]) - _centre((47 + 3 * 20, 30, 16, 30))) > 50
 
 
+@pytest.mark.parametrize("measured", [True, False])
+def test_history_records_detections_without_filter_lag(background_image, measured) -> None:
+    # standing still for 10 frames, then walking right at 8 px per detector frame
+    person = [(20 + 8 * max(0, f - 9), 40, 16, 36) for f in range(25)]
+    rng = np.random.default_rng(3)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, record_measured=measured))
+    for b in person:
+        frame = render_frame(background_image, [MovingRect(b, colour=GREEN)], 0, rng=rng)
+        tracker.update([Detection(b, 1.0)], frame)
+    hist = tracker.history[1]
+    lag = [abs(hist.boxes[f][0] - person[f][0]) for f in range(12, 25)]
+    if measured:
+        assert max(lag) == 0.0
+    else:  # the constant-velocity filter needs a few frames to pick up the speed
+        assert max(lag) > 2.0
+
+
 def test_meanshift_keeps_the_detected_size_when_detections_stop(background_image) -> None:
     # Detected for 10 frames while growing 1 px/frame (walking towards the camera), then
     # undetected for 30 frames at a constant size: the box must keep the last detected size
