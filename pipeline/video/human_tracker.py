@@ -277,6 +277,8 @@ class HumanTracker:
         self._next_id = 1
         self._frame = -1
         self.history: dict[int, Trajectory] = {}
+        #: track id → last frame on which a detection was associated with it
+        self.last_detected: dict[int, int] = {}
 
     @property
     def frame_index(self) -> int:
@@ -398,6 +400,7 @@ class HumanTracker:
         t.kf.update(det.box)
         t.size = (float(det.box[2]), float(det.box[3]))
         t.measured = det.box
+        self.last_detected[t.track_id] = self._frame
         if hist.sum() > 0:
             rate = self.config.hist_rate
             t.hist = ((1 - rate) * t.hist + rate * hist).astype(np.float32)
@@ -460,6 +463,7 @@ class HumanTracker:
         self._next_id += 1
         self._tracks.append(t)
         traj = self.history[t.track_id] = Trajectory(t.track_id, kind="human")
+        self.last_detected[t.track_id] = self._frame
         for f, b in zip(h.frames[:-1], h.boxes[:-1], strict=True):
             traj.add(f, b)
 

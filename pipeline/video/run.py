@@ -91,6 +91,7 @@ __all__ = [
     "VideoPipelineConfig",
     "background_sample_frames",
     "camera_sensors",
+    "cut_tail",
     "fit_background",
     "ground_mapper",
     "ground_tracks_from_combined",
@@ -196,6 +197,8 @@ class VideoPipelineConfig:
             exact boxes of the simulator (truth, tuning seeds 1, pets-s1…s5, persons at
             least 95 % visible) put it a median 0.23 m (0.14–0.43 m) nearer the camera
             than the body centre, so person points move 0.2 m away from it.
+        meanshift_tail_frames: a human track's frames more than this many frames (0.4 s at
+            25 frames/s) after its last detection are dropped (:func:`cut_tail`).
         min_track_frames: combined tracks with fewer frames are dropped.
         max_frames: process only the first N frames (None = all).
         ground_camera: camera whose ground tracks feed the event layer (None = first).
@@ -221,6 +224,7 @@ class VideoPipelineConfig:
     smoothing_frames: int = 5
     luggage_offset_m: float = 0.1
     person_offset_m: float = 0.2
+    meanshift_tail_frames: int = 10
     min_track_frames: int = 10
     max_frames: int | None = None
     ground_camera: str | None = None
@@ -238,6 +242,17 @@ class VideoPipelineConfig:
 def camera_sensors(manifest: Mapping[str, Any]) -> list[dict[str, Any]]:
     """The camera entries of a manifest's ``sensors`` list."""
     return [dict(s) for s in manifest.get("sensors", []) if s.get("type", "camera") == "camera"]
+
+
+def cut_tail(traj: Trajectory, last_detected: int | None, tail: int) -> Trajectory:
+    """Copy of a human track without the frames more than ``tail`` frames after its last
+    detection (``last_detected``; None keeps everything). Mean shift carries a track
+    across short detector misses, but a long undetected tail is the colour model
+    sliding onto something else (a bag its owner stood next to)."""
+    if last_detected is None:
+        return traj
+    keep = {f: b for f, b in traj.boxes.items() if f <= last_detected + tail}
+    return Trajectory(traj.track_id, keep, traj.kind)
 
 
 def interpolate_trajectory(traj: Trajectory, max_gap: int) -> Trajectory:
@@ -457,8 +472,12 @@ class CameraTracker:
         cfg = self.cfg
         t0 = time.perf_counter()
         k = max(cfg.detect_every, 1)
+        tail = cfg.meanshift_tail_frames
         human = {
-            tid: interpolate_trajectory(tr, k) for tid, tr in self.human_tracker.history.items()
+            tid: interpolate_trajectory(
+                cut_tail(tr, self.human_tracker.last_detected.get(tid), tail), k
+            )
+            for tid, tr in self.human_tracker.history.items()
         }
         blob = classify_luggage(self.blob_tracker.history, mapper, cfg.luggage)
         human, n_snapped = snap_to_blobs(human, blob, mapper, cfg.snap)

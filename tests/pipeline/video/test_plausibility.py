@@ -177,3 +177,12 @@ def test_stitching_extrapolates_a_walker_across_an_occlusion() -> None:
     assert joined == {2: 1}
     _, apart = stitch_tracks(_combined(frames, sources), m, StitchConfig(velocity_frames=0))
     assert apart == {}
+
+
+def test_cut_tail_drops_the_undetected_end_of_a_human_track() -> None:
+    from pipeline.video.run import cut_tail
+
+    traj = Trajectory(1, {f: (0.0, 0.0, 10.0, 20.0) for f in range(100)}, "human")
+    assert cut_tail(traj, 40, 50).frames == list(range(91))
+    assert cut_tail(traj, None, 50).frames == list(range(100))
+    assert cut_tail(traj, 99, 0).frames == list(range(100))
