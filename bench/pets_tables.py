@@ -246,8 +246,8 @@ def render_markdown(data: dict[str, Any]) -> str:
         "",
         "Seed 0 is the canonical script (it reproduces PETS Table 1 exactly); other seeds "
         "jitter appearances, waypoints, times and speeds and are held out (no parameter "
-        "was tuned on them or on seed 0; tuning used seed 1 clips: a 40 s pets-s7 clip "
-        "and a full pets-s2).",
+        "was tuned on them or on seed 0; tuning used the seven full pets-s1…s7 "
+        "datasets of seed 1).",
         "",
         "Frames/s are wall-clock rates of the whole run on the shared 2-core machine "
         "(other engineers' jobs ran at the same time, load average 3–9), so they vary "

@@ -7,6 +7,7 @@ Usage::
 Measures, on shortened scenes so that it finishes in a few minutes (durations are in
 the output; ``--quick`` shortens them further):
 
+0. **truth-only generation** of the whole pets-s1 (× real time);
 1. **render** frames/s of one 720×576 camera on the generator's render path (lit, soft
    shadows, sensor noise), then + JPEG, then + segmentation pass and mask PNG
    (:func:`bench.speed_generate.render_speed`, pets-s7's busiest stretch);
@@ -157,6 +158,14 @@ def run_all(
         cfg["e2e"] = e2e
     b = _Bench()
 
+    t, m = b.part("truth_only", "truth-only generation", speed_generate.truth_only_speed)
+    b.row(
+        "truth-only generation (--no-render)",
+        f"pets-s1, all {t['duration_s']:.0f} s",
+        t["x_real_time"],
+        "× real time",
+        m,
+    )
     r, m = b.part("render", "render", speed_generate.render_speed, cfg["render_frames"])
     setting = (
         f"{r['scenario']} from {r['start_s']:.0f} s, {r['frames']} frames, "

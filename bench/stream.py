@@ -39,6 +39,7 @@ import multiprocessing as mp
 import os
 import queue as queue_mod
 import shutil
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -128,9 +129,16 @@ def _profiler(path: str | None) -> Any:
         return None
     import cProfile
 
-    prof = cProfile.Profile()
+    prof = cProfile.Profile(time.process_time)  # CPU time: the machine may be shared
     prof.enable()
     return prof
+
+
+def _watch(consumer: Any, stop: Any) -> None:
+    """Set ``stop`` when the consumer process ends (or when asked to stop)."""
+    while not stop.is_set() and consumer.is_alive():
+        stop.wait(0.5)
+    stop.set()
 
 
 def _cpu_s() -> float:
@@ -170,8 +178,8 @@ def stream_end_to_end(
             then the tracks are those of the default offline run, 20 s later).
         consumer_threads: OpenCV threads of the consumer.
         queue_frames: frames the queue holds before the producer waits.
-        profile_dir: write cProfile statistics of the producer (this process) and the
-            consumer here (``producer.prof``, ``consumer.prof``; ``python -m pstats``).
+        profile_dir: write cProfile statistics (CPU time) of the producer (this process)
+            and the consumer here (``producer.prof``, ``consumer.prof``; ``python -m pstats``).
 
     Returns:
         Timing and score summary: ``frames``, ``wall_s``, ``frames_per_s`` (wall clock,
@@ -228,7 +236,10 @@ def stream_end_to_end(
     consumer.start()
     threads0 = cv2.getNumThreads()
     cv2.setNumThreads(1)
-    sink = FrameSink(frames_q, encoding=encoding, masks=truth_masks)
+    stop = ctx.Event()
+    sink = FrameSink(frames_q, encoding=encoding, masks=truth_masks, stop=stop)
+    watchdog = threading.Thread(target=_watch, args=(consumer, stop), daemon=True)
+    watchdog.start()
     prof = _profiler(profs.get("producer"))
     cpu0 = _cpu_s()
     try:
@@ -265,10 +276,12 @@ def stream_end_to_end(
         t_run = time.time()
         scores = score_run(run_dir)
     finally:
+        stop.set()
         cv2.setNumThreads(threads0)
         if consumer.is_alive():
             consumer.terminate()
             consumer.join()
+        frames_q.cancel_join_thread()  # nobody reads what may still be queued: exit anyway
     t_done = time.time()
     import json
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from scenarios.spec import ScenarioSpec
 from sim.camera import PinholeCamera
+from sim.errors import VigilError
 from sim.simulate import Simulation, TickState
 
 BOX_FIELDS = (
@@ -68,12 +69,15 @@ class FrameSink:
         queue: a multiprocessing queue (bounded, so a slow consumer holds the renderer).
         encoding: "jpeg" or "raw".
         masks: render the segmentation pass for exact visible-box truth.
+        stop: optional multiprocessing event; once set (say, by a watchdog that saw the
+            consumer die) a waiting ``put`` raises instead of waiting on.
         timeout_s: give up when the consumer has not taken a frame for this long.
     """
 
     queue: Any
     encoding: str = "jpeg"
     masks: bool = False
+    stop: Any = None
     timeout_s: float = 600.0
 
     def __post_init__(self) -> None:
@@ -88,7 +92,16 @@ class FrameSink:
             payload: Any = encode_jpeg(rgb, jpeg_quality)
         else:
             payload = np.ascontiguousarray(rgb[:, :, ::-1])
-        self.queue.put((ci, fidx, payload), timeout=self.timeout_s)
+        import queue as queue_mod
+
+        t_end = time.monotonic() + self.timeout_s
+        while True:
+            try:
+                self.queue.put((ci, fidx, payload), timeout=1.0)
+                return
+            except queue_mod.Full:
+                if (self.stop is not None and self.stop.is_set()) or time.monotonic() > t_end:
+                    raise VigilError("the frame consumer stopped taking frames") from None
 
 
 class FrameRenderer:

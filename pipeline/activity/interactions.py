@@ -113,7 +113,9 @@ def detect_interactions(
 
 
 def align_activity_sequences(
-    segments_a: Sequence[ActivitySegment], segments_b: Sequence[ActivitySegment]
+    segments_a: Sequence[ActivitySegment],
+    segments_b: Sequence[ActivitySegment],
+    min_interval_s: float = 0.0,
 ) -> tuple[list[int], list[int]]:
     """Label sequences of two people sampled at every activity change of either.
 
@@ -121,7 +123,10 @@ def align_activity_sequences(
     cut it into intervals; in each interval each person performs one activity. The
     result gives, per interval, both people's cluster labels, so index ``i`` of the two
     lists is concurrent. Segments must be labelled, time-ordered and non-overlapping
-    per person.
+    per person. Changes of the two people less than ``min_interval_s`` apart are one
+    joint change (the later cut is dropped): with segment boundaries known only to a
+    few seconds, two players who stop together would otherwise pass through a spurious
+    joint state of a second or two.
     """
     for s in (*segments_a, *segments_b):
         if s.label is None:
@@ -130,7 +135,12 @@ def align_activity_sequences(
         return [], []
     lo = max(segments_a[0].t_start, segments_b[0].t_start)
     hi = min(segments_a[-1].t_end, segments_b[-1].t_end)
-    cuts = sorted({lo, hi} | {s.t_start for s in (*segments_a, *segments_b) if lo < s.t_start < hi})
+    raw = sorted({s.t_start for s in (*segments_a, *segments_b) if lo < s.t_start < hi})
+    cuts = [lo]
+    for c in raw:
+        if c - cuts[-1] >= min_interval_s and hi - c >= min_interval_s:
+            cuts.append(c)
+    cuts.append(hi)
 
     def label_at(segs: Sequence[ActivitySegment], t: float) -> int | None:
         for s in segs:

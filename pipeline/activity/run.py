@@ -112,6 +112,7 @@ class ActivityConfig:
     history_lengths: tuple[int, ...] = (7, 8, 9, 10, 11, 12, 13)
     prediction_max_tracks: int = 200
     prediction_train_fraction: float = 0.5
+    prediction_min_interval_s: float = 5.0
     max_gap_s: float = 5.0
     sequences: Literal["track", "place"] = "place"
     place_min_s: float = 60.0
@@ -398,8 +399,10 @@ def _prediction(
     after it. A person's test sequence is the time order of the segments of all its
     tracks (``person``: track → person; default every track is a person). For every
     pair of persons the label sequences are aligned at every activity change of either
-    (:func:`.interactions.align_activity_sequences`, only where both are present), and
-    each history of ``h`` labels predicts whether the next labels are equal.
+    (:func:`.interactions.align_activity_sequences`, only where both are present;
+    changes less than ``prediction_min_interval_s`` apart — the segmentation's minimum
+    segment — are one joint change), and each history of ``h`` labels predicts whether
+    the next labels are equal.
     """
     person = person or {}
     t_split = session[0] + config.prediction_train_fraction * (session[1] - session[0])
@@ -425,7 +428,9 @@ def _prediction(
     n_pairs = 0
     lengths = []
     for a, b in itertools.combinations(ids, 2):
-        la, lb = align_activity_sequences(by_person[a], by_person[b])
+        la, lb = align_activity_sequences(
+            by_person[a], by_person[b], config.prediction_min_interval_s
+        )
         if len(la) <= min(config.history_lengths) or not models:
             continue
         n_pairs += 1

@@ -92,3 +92,17 @@ def test_models_with_no_clear_next_state_predict_no_interaction():
     models = [fit_markov_model([[1, 1]], 3), fit_markov_model([[2, 2]], 3)]
     p = predict_interaction(models, [0], [0])
     assert p.next_first == p.next_second == 0 and not p.predicted
+
+
+def test_alignment_merges_changes_closer_than_min_interval():
+    def segs(pid, cuts, labels):
+        edges = [0.0, *cuts, 100.0]
+        return [
+            ActivitySegment(pid, a, b, np.ones(9) / 9, lab)
+            for a, b, lab in zip(edges[:-1], edges[1:], labels, strict=True)
+        ]
+
+    a = segs(1, [30.0, 60.0], [0, 1, 0])
+    b = segs(2, [32.0, 61.0], [0, 1, 0])  # the same changes, 2 s and 1 s later
+    assert align_activity_sequences(a, b) == ([0, 1, 1, 0, 0], [0, 0, 1, 1, 0])
+    assert align_activity_sequences(a, b, min_interval_s=5.0) == ([0, 1, 0], [0, 1, 0])
