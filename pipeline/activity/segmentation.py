@@ -438,16 +438,17 @@ def segment_sliding(
     0.995 and 0.06–0.13 at 0.999 (uniform and ping-pong-like sources), hence the default
     0.999 — the largest false-change rate that does not exceed the offline method's.
     """
-    seg = OnlineSegmenter(
+    s = _validate(symbols, n_symbols)
+    online = segment_online(
+        s,
         window,
         min_len=min_len,
         confidence=confidence,
         constants=constants,
         n_symbols=n_symbols,
+        finish=True,
     )
-    s = _validate(symbols, n_symbols)
-    cps = [c.index for c in seg.extend(s.tolist())] + [c.index for c in seg.finish()]
-    return segmentation_from_change_points(s, cps, n_symbols)
+    return segmentation_from_change_points(s, [c.index for c in online], n_symbols)
 
 
 def segment_auto(

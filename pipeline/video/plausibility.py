@@ -38,9 +38,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
-from pipeline.video.boxes import as_boxes, intersection_matrix
-from pipeline.video.combine import CombinedObject, CombinedTracks
+from pipeline.video.boxes import as_boxes, intersection_matrix, iou_matrix
+from pipeline.video.combine import CombinedObject, CombinedTracks, mean_iou
 from pipeline.video.ground_plane import GroundPlaneMapper
 from pipeline.video.trajectory import Trajectory
 
@@ -200,24 +202,11 @@ def merge_colocated_luggage(
     if min_iou <= 0 or len(lug) < 2:
         return trajectories
     med = as_boxes([np.median(trajectories[t].as_arrays()[1], axis=0) for t in lug])
-    inter = intersection_matrix(med, med)
-    area = med[:, 2] * med[:, 3]
-    iou = inter / np.maximum(area[:, None] + area[None, :] - inter, 1e-9)
-    root = list(range(len(lug)))
-
-    def find(i: int) -> int:
-        while root[i] != i:
-            i = root[i]
-        return i
-
-    for i in range(len(lug)):
-        for j in range(i + 1, len(lug)):
-            if iou[i, j] >= min_iou:
-                a, b = find(i), find(j)
-                root[max(a, b)] = min(a, b)
+    i, j = np.nonzero(np.triu(iou_matrix(med, med) >= min_iou, k=1))
+    first = _smallest_in_component(len(lug), list(zip(i.tolist(), j.tolist(), strict=True)))
     out = {t: tr for t, tr in trajectories.items() if tr.kind != "luggage"}
-    for i, tid in enumerate(lug):
-        keep = lug[find(i)]
+    for k, tid in enumerate(lug):
+        keep = lug[first[k]]
         if keep not in out:
             out[keep] = Trajectory(keep, {}, "luggage")
         for f, bx in trajectories[tid].boxes.items():
@@ -433,6 +422,19 @@ def _line_at(frames: np.ndarray, xy: np.ndarray, at: int) -> tuple[np.ndarray, n
     return coef[0], coef[1]
 
 
+def _smallest_in_component(n: int, edges: list[tuple[int, int]]) -> np.ndarray:
+    """(n,) for each node 0…n−1 of the undirected graph ``edges``, the smallest node of its
+    connected component (transitive joining; scipy's connected components)."""
+    if not edges:
+        return np.arange(n)
+    e = np.asarray(edges)
+    graph = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    smallest = np.full(labels.max() + 1, n)
+    np.minimum.at(smallest, labels, np.arange(n))
+    return smallest[labels]
+
+
 def merge_duplicates(
     combined: CombinedTracks, mapper: GroundPlaneMapper, config: StitchConfig
 ) -> tuple[CombinedTracks, dict[int, int]]:
@@ -451,30 +453,22 @@ def merge_duplicates(
         return combined, {}
     trajs = {t: tr for t, tr in combined.trajectories().items() if tr.kind == "human"}
     ids = sorted(trajs)
-    root = {t: t for t in ids}
-
-    def find(t: int) -> int:
-        while root[t] != t:
-            t = root[t]
-        return t
-
+    edges = []
     for i, a in enumerate(ids):
-        for b in ids[i + 1 :]:
+        for j in range(i + 1, len(ids)):
+            b = ids[j]
+            miou, n_common = mean_iou(trajs[a], trajs[b])
+            if n_common < config.duplicate_min_frames or miou < config.duplicate_iou:
+                continue
             common = sorted(set(trajs[a].boxes) & set(trajs[b].boxes))
-            if len(common) < config.duplicate_min_frames:
-                continue
-            ba = as_boxes([trajs[a].boxes[f] for f in common])
-            bb = as_boxes([trajs[b].boxes[f] for f in common])
-            inter = np.diag(intersection_matrix(ba, bb))
-            union = ba[:, 2] * ba[:, 3] + bb[:, 2] * bb[:, 3] - inter
-            if np.mean(inter / np.maximum(union, 1e-9)) < config.duplicate_iou:
-                continue
-            d = np.linalg.norm(mapper.boxes_to_ground(ba) - mapper.boxes_to_ground(bb), axis=1)
+            ga = mapper.boxes_to_ground([trajs[a].boxes[f] for f in common])
+            gb = mapper.boxes_to_ground([trajs[b].boxes[f] for f in common])
+            d = np.linalg.norm(ga - gb, axis=1)
             d = d[np.isfinite(d)]
             if d.size and np.median(d) <= config.duplicate_max_m:
-                ra, rb = find(a), find(b)
-                root[max(ra, rb)] = min(ra, rb)
-    mapping = {t: find(t) for t in ids if find(t) != t}
+                edges.append((i, j))
+    first = _smallest_in_component(len(ids), edges)
+    mapping = {t: ids[first[k]] for k, t in enumerate(ids) if first[k] != k}
     if not mapping:
         return combined, {}
 
