@@ -351,7 +351,7 @@ def view_cmd(
 def main() -> None:
     """Console-script entry point: user errors become one line on stderr and exit code 2."""
     try:
-        app(standalone_mode=False)
+        rc = app(standalone_mode=False)
     except VigilError as exc:
         # escape: a spec's own text ("[/x]" as a key) must not be read as rich markup
         console.print(f"[red]error:[/red] {escape(exc.message)}", highlight=False, soft_wrap=True)
@@ -368,6 +368,11 @@ def main() -> None:
             exc.show()
             sys.exit(exc.exit_code)
         raise
+    # standalone_mode=False returns typer.Exit codes (and 130 for Ctrl-C) instead of raising
+    if isinstance(rc, int) and rc != 0:
+        if rc == 130:
+            console.print("aborted")
+        sys.exit(rc)
 
 
 if __name__ == "__main__":
