@@ -1,7 +1,7 @@
 """The ``vigil`` command line (Typer).
 
 Every command prints one clear line and exits non-zero on bad input
-(:class:`~sim.errors.VigilError`); no tracebacks for user errors.
+(:class:`~contracts.errors.VigilError`); no tracebacks for user errors.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 app = typer.Typer(
     add_completion=False,

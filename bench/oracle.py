@@ -21,12 +21,12 @@ from typing import Any
 import numpy as np
 
 from bench.truth import DEFAULT_MIN_VISIBLE, truth_objects
+from contracts.errors import VigilError
 from pipeline.events.run import run_events
 from pipeline.events.tracks import GroundTracks
 from pipeline.run import prepare_run_dir
 from pipeline.video.mot_io import MotRow, write_mot
 from pipeline.video.run import VideoPipelineConfig, camera_sensors, write_ground_tracks
-from sim.errors import VigilError
 
 __all__ = ["run_from_truth"]
 

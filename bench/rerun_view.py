@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import pyarrow.parquet as pq
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 CLASS_PERSON, CLASS_LUGGAGE = 1, 2
 _COLORS = {CLASS_PERSON: (60, 140, 255), CLASS_LUGGAGE: (255, 170, 30)}
@@ -277,8 +277,8 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     c, s_ = np.cos(angles + pose["yaw"]), np.sin(angles + pose["yaw"])
     ts, pts, cols, lens = [], [], [], []
     k = 0
+    from contracts.errors import VigilError
     from sim.dataset import read_npz
-    from sim.errors import VigilError
 
     for chunk in meta["chunks"]:
         path = root / las["name"] / chunk["file"]

@@ -44,9 +44,9 @@ import pyarrow.parquet as pq
 from scipy.optimize import linear_sum_assignment
 
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
+from contracts.errors import VigilError
 from pipeline.events.scoring import score_left_luggage
 from sim.dataset import read_json as _read_json
-from sim.errors import VigilError
 
 __all__ = [
     "GROUND_RADIUS_M",

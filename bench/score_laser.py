@@ -61,8 +61,8 @@ import numpy as np
 import pyarrow.parquet as pq
 from scipy.optimize import linear_sum_assignment
 
+from contracts.errors import VigilError
 from sim.dataset import read_json as _read_json
-from sim.errors import VigilError
 
 __all__ = [
     "BOUNDARY_TOLERANCE_S",
@@ -223,9 +223,9 @@ def _truth_table(dataset: Path) -> dict[str, np.ndarray]:
 
 def _visibility(dataset: Path) -> tuple[np.ndarray, dict[int, dict[int, int]]]:
     """Scan step times and, per step index, {person id: beams hitting it}."""
+    from contracts.errors import VigilError
     from pipeline.laser.scans import laser_infos
     from sim.dataset import read_npz
-    from sim.errors import VigilError
 
     infos = laser_infos(dataset)
     hits: dict[float, dict[int, int]] = {}

@@ -40,7 +40,7 @@ from typing import Annotated, Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 SUITE_DIR = Path(__file__).resolve().parent / "suites"
 _CODE_DIRS = ("sim", "scenarios")

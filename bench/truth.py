@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 __all__ = ["DEFAULT_MIN_VISIBLE", "TruthObjects", "truth_objects"]
 

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from contracts.errors import VigilError
 from scenarios.spec import ScenarioSpec, spec_from_dict
-from sim.errors import VigilError
 
 KnobFn = Callable[[dict[str, Any], Any, np.random.Generator], None]
 

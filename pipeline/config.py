@@ -6,7 +6,7 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 __all__ = ["PIPELINES", "build_config", "config_class", "config_to_dict", "override"]
 

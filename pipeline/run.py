@@ -2,7 +2,7 @@
 
 * cameras → :func:`pipeline.video.run.run_video` (tracking + left-luggage events);
 * lasers (and no camera) → ``pipeline.laser.run.run_laser`` when that module exists,
-  else :class:`~sim.errors.VigilError` "no pipeline for laser datasets yet".
+  else :class:`~contracts.errors.VigilError` "no pipeline for laser datasets yet".
 
 A run directory is recognised by its ``run.json``. :func:`prepare_run_dir` refuses
 to write into an existing non-empty directory unless ``force`` is given, and even
@@ -15,7 +15,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 __all__ = ["config_for_dataset", "pipeline_kind", "prepare_run_dir", "run_dataset", "sensor_types"]
 
@@ -27,7 +27,7 @@ def sensor_types(manifest: dict[str, Any]) -> set[str]:
 
 def pipeline_kind(manifest: dict[str, Any], where: Path | None = None) -> str:
     """The pipeline a dataset needs: ``"video"`` if it has a camera, else ``"laser"`` if
-    it has a laser (raises :class:`~sim.errors.VigilError` otherwise)."""
+    it has a laser (raises :class:`~contracts.errors.VigilError` otherwise)."""
     types = sensor_types(manifest)
     if "camera" in types:
         return "video"
@@ -84,7 +84,7 @@ def run_dataset(
             the dataset needs (:func:`config_for_dataset`), or a config object of that
             pipeline (a :class:`~pipeline.video.run.VideoPipelineConfig` for camera
             datasets, a :class:`~pipeline.laser.run.LaserPipelineConfig` for laser
-            ones; another type raises :class:`~sim.errors.VigilError`); None = defaults.
+            ones; another type raises :class:`~contracts.errors.VigilError`); None = defaults.
     """
     from sim.dataset import read_manifest
 

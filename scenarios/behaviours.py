@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from contracts.errors import VigilError
 from scenarios.spec import (
     Actor,
     Enter,
@@ -41,7 +42,6 @@ from scenarios.spec import (
     Wander,
     parse_step,
 )
-from sim.errors import VigilError
 
 #: Maximum distance (m) between an actor and the spot where luggage is set down/picked up.
 REACH_M = 1.0

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from contracts.errors import VigilError
 from scenarios.spec import (
     Actor,
     Appearance,
@@ -44,7 +45,6 @@ from scenarios.spec import (
     Route,
     ScenarioSpec,
 )
-from sim.errors import VigilError
 
 #: spawn key of the population's random stream (distinct from the simulation's children)
 POPULATION_STREAM = 0x706F70

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import yaml
 
+from contracts.errors import VigilError
 from scenarios.spec import ScenarioSpec, load_spec
-from sim.errors import VigilError
 
 SPEC_DIR = Path(__file__).resolve().parent / "specs"
 

@@ -12,7 +12,7 @@ are deep-merged, lists and scalars of the child replace the parent's.
 :func:`load_spec` validates the structure (pydantic, unknown fields rejected)
 and then the semantics (waypoints on the floor, cameras that see the floor,
 luggage set down only by its carrier, ...). Every failure raises one
-:class:`~sim.errors.VigilError` naming the file, the field and the problem.
+:class:`~contracts.errors.VigilError` naming the file, the field and the problem.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]

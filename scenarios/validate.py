@@ -1,15 +1,15 @@
 """Semantic checks of a scenario spec, beyond its structure.
 
 Run by :func:`scenarios.spec.spec_from_dict` after pydantic validation. Each
-check raises :class:`~sim.errors.VigilError` with the field path of the problem.
+check raises :class:`~contracts.errors.VigilError` with the field path of the problem.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from contracts.errors import VigilError
 from scenarios.spec import ScenarioSpec
-from sim.errors import VigilError
 
 #: A camera must see at least this fraction of a grid laid over the floor.
 MIN_FLOOR_IN_VIEW = 0.01

@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from contracts.errors import VigilError
 from scenarios.spec import ScenarioSpec
 from sim.camera import PinholeCamera
-from sim.errors import VigilError
 from sim.simulate import Simulation, TickState
 
 BOX_FIELDS = (

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.errors import VigilError
+from contracts.errors import VigilError
 
 FORMAT_VERSION = "vigil-dataset/1"
 MANIFEST = "manifest.json"

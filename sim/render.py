@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
+from contracts.errors import VigilError
 from sim.camera import PinholeCamera
 from sim.environment import static_boxes
-from sim.errors import VigilError
 from sim.geometry import box_mesh, part_mesh, tiled_floor_mesh
 from sim.simulate import Simulation, TickState
 

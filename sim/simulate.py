@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from contracts.errors import VigilError
 from scenarios.behaviours import CompiledScenario, compile_scenario
 from scenarios.spec import ScenarioSpec
-from sim.errors import VigilError
 from sim.luggage import LUGGAGE_TYPES, LuggageType, carried_pose
 from sim.mannequin import (
     STRIDE_PER_HEIGHT,

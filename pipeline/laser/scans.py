@@ -29,9 +29,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from contracts.errors import VigilError
 from sim.dataset import read_json as _read_json
 from sim.dataset import read_npz
-from sim.errors import VigilError
 
 __all__ = [
     "ChunkInfo",

@@ -57,6 +57,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from contracts.errors import VigilError
 from pipeline.events.left_luggage import LeftLuggageConfig
 from pipeline.events.run import run_events
 from pipeline.events.tracks import GroundTracks
@@ -81,7 +82,6 @@ from pipeline.video.plausibility import (
 )
 from pipeline.video.snap import SnapConfig, snap_to_blobs
 from pipeline.video.trajectory import Trajectory
-from sim.errors import VigilError
 
 __all__ = [
     "CameraRun",

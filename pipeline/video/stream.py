@@ -36,6 +36,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from contracts.errors import VigilError
 from pipeline.video.frames import FrameGap
 from pipeline.video.run import (
     CameraRun,
@@ -47,7 +48,6 @@ from pipeline.video.run import (
     ground_mapper,
     write_run,
 )
-from sim.errors import VigilError
 
 __all__ = ["StreamingVideoRun"]
 

@@ -10,8 +10,8 @@ import yaml
 from bench.report import write_report
 from bench.suite import Suite, dataset_key, expand, load_suite, run_suite
 from bench.variants import apply_knobs
+from contracts.errors import VigilError
 from scenarios.registry import resolve
-from sim.errors import VigilError
 
 
 def test_builtin_suites_load_and_expand():

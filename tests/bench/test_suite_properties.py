@@ -31,9 +31,9 @@ from hypothesis import strategies as st
 
 from bench.suite import SUITE_DIR, expand, load_suite
 from bench.variants import apply_knobs
+from contracts.errors import VigilError
 from scenarios.registry import resolve
 from sim.dataset import MANIFEST, verify_dataset
-from sim.errors import VigilError
 from sim.generate import generate
 
 EXAMPLES = int(os.environ.get("VIGIL_PROPERTY_EXAMPLES", "40"))

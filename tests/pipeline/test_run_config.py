@@ -9,12 +9,12 @@ import sys
 
 import pytest
 
+from contracts.errors import VigilError
 from pipeline.config import build_config
 from pipeline.laser.run import LaserPipelineConfig
 from pipeline.run import config_for_dataset, pipeline_kind
 from pipeline.video.run import VideoPipelineConfig
 from sim.dataset import FORMAT_VERSION
-from sim.errors import VigilError
 
 
 def _fake(tmp_path, name, sensor_type):

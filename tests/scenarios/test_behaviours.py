@@ -92,7 +92,7 @@ def test_wander_stays_in_area_and_is_seeded(base_spec):
 
 
 def test_pick_up_requires_bag_on_floor(base_spec):
-    from sim.errors import VigilError
+    from contracts.errors import VigilError
 
     base_spec["actors"][0]["timeline"].insert(2, {"pick_up": {"luggage": 101}})
     with pytest.raises(VigilError, match="not on the floor"):

@@ -9,11 +9,11 @@ import math
 import numpy as np
 import pytest
 
+from contracts.errors import VigilError
 from scenarios.behaviours import compile_scenario
 from scenarios.registry import resolve
 from scenarios.spec import spec_from_dict
 from sim.dataset import read_manifest
-from sim.errors import VigilError
 from sim.generate import generate
 
 ROOM: dict = {

@@ -11,11 +11,11 @@ import math
 import numpy as np
 import pytest
 
+from contracts.errors import VigilError
 from scenarios.behaviours import compile_scenario
 from scenarios.population import _hits_box, _path_length, _route, expand_population
 from scenarios.registry import resolve
 from scenarios.spec import spec_from_dict
-from sim.errors import VigilError
 
 BOX = (0.0, 0.0, 1.0, 0.5, 0.0)  # a 2 m × 1 m table at the origin
 

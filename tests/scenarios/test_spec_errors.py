@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from contracts.errors import VigilError
 from scenarios.spec import load_spec
-from sim.errors import VigilError
 
 
 def test_valid_spec_loads(base_spec, write_spec):

@@ -31,10 +31,10 @@ import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
+from contracts.errors import VigilError
 from scenarios.registry import SPEC_DIR, registered
 from scenarios.spec import _read_yaml, load_spec
 from sim.dataset import MANIFEST, verify_dataset
-from sim.errors import VigilError
 from sim.generate import generate
 
 EXAMPLES = int(os.environ.get("VIGIL_PROPERTY_EXAMPLES", "40"))

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
+from contracts.errors import VigilError
 from sim.dataset import MANIFEST, DatasetWriter, read_manifest, verify_dataset
-from sim.errors import VigilError
 
 
 def test_commit_writes_manifest_last_with_hashes(tmp_path):

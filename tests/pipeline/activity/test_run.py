@@ -75,7 +75,7 @@ def test_poisson_anomaly_flags_a_burst_window():
 def test_bad_environment_and_config_are_rejected(lab_tracks):
     with pytest.raises(ValueError):
         run_activity(lab_tracks, environment="space")
-    from sim.errors import VigilError
+    from contracts.errors import VigilError
 
     with pytest.raises(VigilError):
         activity_config({"no_such_field": 1})

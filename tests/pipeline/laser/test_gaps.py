@@ -19,10 +19,10 @@ import pyarrow.parquet as pq
 import pytest
 
 from bench.score_laser import score_laser_run
+from contracts.errors import VigilError
 from pipeline.laser.run import run_laser
 from pipeline.laser.scans import iter_chunks, laser_infos
 from sim.dataset import read_npz
-from sim.errors import VigilError
 from sim.laser import write_npz
 
 CHUNK = 50

@@ -52,8 +52,8 @@ def test_run_dispatch_and_score(lab_clip, tmp_path):
 
 
 def test_run_laser_refuses_a_camera_config(lab_clip, tmp_path):
+    from contracts.errors import VigilError
     from pipeline.laser.run import run_laser
-    from sim.errors import VigilError
 
     with pytest.raises(VigilError):
         run_laser(lab_clip, tmp_path / "r", config=object())

@@ -9,11 +9,11 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from contracts.errors import VigilError
 from pipeline.config import override
 from pipeline.video.mot_io import read_mot
 from pipeline.video.run import VideoPipelineConfig, interpolate_trajectory, run_video
 from pipeline.video.trajectory import Trajectory
-from sim.errors import VigilError
 
 #: the tiny 160×128 camera: full-resolution background, a small bridging kernel, small
 #: blobs, a background learned before the bag is set down (frame 150), no HOG (people
