@@ -21,7 +21,9 @@ from typing import Any
 import numpy as np
 
 from bench.truth import DEFAULT_MIN_VISIBLE, truth_objects
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.io import write_run
 from pipeline.events.run import run_events
 from pipeline.events.tracks import GroundTracks
 from pipeline.run import prepare_run_dir
@@ -42,14 +44,14 @@ def run_from_truth(
 
     Only ``config.events`` is used (the event-model parameters).
     """
-    from sim.dataset import read_manifest
+    from contracts.io import read_manifest
 
     cfg = config or VideoPipelineConfig()
     dataset = Path(dataset_dir).resolve()
     manifest = read_manifest(dataset)
     cams = camera_sensors(manifest)
     if not cams:
-        raise VigilError("oracle runs need a camera dataset", file=dataset / "manifest.json")
+        raise VigilError("oracle runs need a camera dataset", file=dataset / paths.MANIFEST)
     out = prepare_run_dir(run_dir, force)
     t0 = time.perf_counter()
     ground_name = cams[0]["name"]
@@ -63,7 +65,7 @@ def run_from_truth(
                 MotRow(int(f), int(i), tuple(float(v) for v in b), 1.0)  # type: ignore[arg-type]
                 for f, i, b in zip(truth.frame[keep], truth.id[keep], truth.box[keep], strict=True)
             ]
-            write_mot(out / cam["name"] / "tracks.txt", rows)
+            write_mot(out / paths.mot_tracks(cam["name"]), rows)
         if cam["name"] == ground_name:
             fps = float(cam.get("fps", 25.0))
             ground = GroundTracks(
@@ -78,7 +80,7 @@ def run_from_truth(
         n = int(cam.get("frames", 0))
         reports.append({"name": cam["name"], "frames": n, "processed": n, "gaps": [], "n_gaps": 0})
     assert ground is not None
-    write_ground_tracks(ground, out / "tracks_ground.parquet")
+    write_ground_tracks(ground, out / paths.TRACKS_GROUND)
     events = run_events(ground, out, cfg.events)
     doc = {
         "pipeline": "oracle",
@@ -92,6 +94,5 @@ def run_from_truth(
         "events": {"n": len(events["events"]), "persons_involved": events["persons_involved"]},
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
-    (out / "timing.json").write_text(json.dumps({"total_s": time.perf_counter() - t0}))
-    (out / "run.json").write_text(json.dumps(doc, indent=2))
-    return doc
+    (out / paths.TIMING).write_text(json.dumps({"total_s": time.perf_counter() - t0}))
+    return write_run(out, doc)

@@ -27,7 +27,9 @@ from typing import Any
 import numpy as np
 import pyarrow.parquet as pq
 
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.io import read_table, read_trajectories
 
 CLASS_PERSON, CLASS_LUGGAGE = 1, 2
 _COLORS = {CLASS_PERSON: (60, 140, 255), CLASS_LUGGAGE: (255, 170, 30)}
@@ -139,9 +141,9 @@ def write_recording(
             )
             summary["frames_logged"] += len(frames)
             note(f"world/{cam}/image")
-        boxes = root / "truth" / f"boxes_{cam}.parquet"
+        boxes = root / paths.boxes(cam)
         if boxes.is_file():
-            t = pq.read_table(boxes).to_pandas()
+            t = read_table(boxes, "boxes").to_pandas()
             t = t[t.visible_px > 0]
             for oid, g in t.groupby("id"):
                 cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
@@ -166,7 +168,7 @@ def write_recording(
         note(f"world/lasers/{las['name']}")
 
     # --- ground-plane truth --------------------------------------------------------------
-    traj = pq.read_table(root / "truth" / "trajectories.parquet").to_pandas()
+    traj = read_trajectories(root).to_pandas()
     for oid, g in traj.groupby("id"):
         kind = g["type"].iloc[0]
         if kind == "luggage":
@@ -362,9 +364,9 @@ def _log_mot(rec: Any, path: Path, entity: str, fps: float, run_dir: Path) -> No
     if rows.size == 0:
         return
     kinds: dict[int, int] = {}
-    ground = run_dir / "tracks_ground.parquet"
+    ground = run_dir / paths.TRACKS_GROUND
     if ground.is_file():
-        g = pq.read_table(ground).to_pandas()
+        g = read_table(ground, "tracks_ground").to_pandas()
         kinds = {
             int(i): (CLASS_LUGGAGE if str(k) == "luggage" else CLASS_PERSON)
             for i, k in zip(g["id"], g["type"], strict=True)
@@ -382,9 +384,9 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
     import rerun as rr
 
     plots = False
-    ground = run_dir / "tracks_ground.parquet"
+    ground = run_dir / paths.TRACKS_GROUND
     if ground.is_file():
-        g = pq.read_table(ground).to_pandas()
+        g = read_table(ground, "tracks_ground").to_pandas()
         for tid, tr in g.groupby("id"):
             cls = CLASS_LUGGAGE if str(tr["type"].iloc[0]) == "luggage" else CLASS_PERSON
             pos = np.stack([tr.x, tr.y, np.full(len(tr), 0.1)], axis=1)

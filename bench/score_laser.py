@@ -58,11 +58,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow.parquet as pq
 from scipy.optimize import linear_sum_assignment
 
+from contracts import paths
 from contracts.errors import VigilError
-from sim.dataset import read_json as _read_json
+from contracts.io import read_json as _read_json
+from contracts.io import read_table, read_trajectories
 
 __all__ = [
     "BOUNDARY_TOLERANCE_S",
@@ -213,9 +214,7 @@ def _merge_same(segs: list[list[Any]]) -> list[list[Any]]:
 
 
 def _truth_table(dataset: Path) -> dict[str, np.ndarray]:
-    table = pq.read_table(
-        dataset / "truth" / "trajectories.parquet", columns=["t", "id", "type", "x", "y"]
-    )
+    table = read_trajectories(dataset, columns=["t", "id", "type", "x", "y"])
     typ = np.asarray(table.column("type").to_pylist())
     sel = typ == "person"
     return {k: table.column(k).to_numpy()[sel] for k in ("t", "id", "x", "y")}
@@ -224,8 +223,8 @@ def _truth_table(dataset: Path) -> dict[str, np.ndarray]:
 def _visibility(dataset: Path) -> tuple[np.ndarray, dict[int, dict[int, int]]]:
     """Scan step times and, per step index, {person id: beams hitting it}."""
     from contracts.errors import VigilError
+    from contracts.io import read_npz
     from pipeline.laser.scans import laser_infos
-    from sim.dataset import read_npz
 
     infos = laser_infos(dataset)
     hits: dict[float, dict[int, int]] = {}
@@ -294,7 +293,7 @@ def _tracking(run: Path, dataset: Path) -> tuple[dict[str, Any], dict[int, int],
         truth[s] = (ids_ok[seg][v], xy_ok[seg][v])
         ignored[s] = (ids_ok[seg][~v], xy_ok[seg][~v])
 
-    table = pq.read_table(run / "tracks_ground.parquet")
+    table = read_table(run / paths.TRACKS_GROUND, "tracks_ground")
     h_t = np.round(table.column("t").to_numpy(), 6)
     h_id = table.column("id").to_numpy().astype(np.int64)
     h_xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)

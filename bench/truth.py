@@ -27,9 +27,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pyarrow.parquet as pq
 
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.io import read_table
 
 __all__ = ["DEFAULT_MIN_VISIBLE", "TruthObjects", "truth_objects"]
 
@@ -58,10 +59,11 @@ class TruthObjects:
         return int(self.frame.size)
 
 
-def _read(path: Path) -> dict[str, np.ndarray]:
+def _read(path: Path, fmt: str) -> dict[str, np.ndarray]:
+    """Columns of a truth parquet file of format ``fmt`` (schema checked)."""
     if not path.is_file():
         raise VigilError("missing truth file", file=path)
-    table = pq.read_table(path)
+    table = read_table(path, fmt)
     return {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
 
 
@@ -70,7 +72,7 @@ def truth_objects(
 ) -> TruthObjects:
     """Truth objects of ``camera`` after the visibility filter (see module docstring)."""
     root = Path(dataset)
-    traj = _read(root / "truth" / "trajectories.parquet")
+    traj = _read(root / paths.TRAJECTORIES, "trajectories")
     frame = traj["frame"].astype(np.int64)
     tid = traj["id"].astype(np.int64)
     kind = traj["type"].astype(str)
@@ -87,9 +89,9 @@ def truth_objects(
     sel = sel[keep[sel]]
     pos = {(int(f), int(i)): k for k, f, i in zip(sel, frame[sel], tid[sel], strict=True)}
 
-    boxes_path = root / "truth" / f"boxes_{camera}.parquet"
+    boxes_path = root / paths.boxes(camera)
     if boxes_path.is_file():
-        b = _read(boxes_path)
+        b = _read(boxes_path, "boxes")
         frac = b["visible_fraction"].astype(float)
         rows = []
         box = []

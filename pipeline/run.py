@@ -15,6 +15,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from contracts import paths
 from contracts.errors import VigilError
 
 __all__ = ["config_for_dataset", "pipeline_kind", "prepare_run_dir", "run_dataset", "sensor_types"]
@@ -42,10 +43,10 @@ def config_for_dataset(dataset_dir: str | Path, config: Any = None) -> Any:
     :class:`~pipeline.laser.run.LaserPipelineConfig` for laser datasets; ``config`` is
     None (defaults), a mapping of overrides, or a config object (checked).
     """
+    from contracts.io import read_manifest
     from pipeline.config import build_config
-    from sim.dataset import read_manifest
 
-    kind = pipeline_kind(read_manifest(dataset_dir), Path(dataset_dir) / "manifest.json")
+    kind = pipeline_kind(read_manifest(dataset_dir), Path(dataset_dir) / paths.MANIFEST)
     return build_config(kind, config, f"{kind} config")
 
 
@@ -58,7 +59,7 @@ def prepare_run_dir(run_dir: str | Path, force: bool = False) -> Path:
         if any(out.iterdir()):
             if not force:
                 raise VigilError("run directory exists and is not empty (use --force)", file=out)
-            if not (out / "run.json").is_file():
+            if not (out / paths.RUN).is_file():
                 raise VigilError(
                     "refusing to replace a directory that is not a vigil run (no run.json)",
                     file=out,
@@ -86,7 +87,7 @@ def run_dataset(
             datasets, a :class:`~pipeline.laser.run.LaserPipelineConfig` for laser
             ones; another type raises :class:`~contracts.errors.VigilError`); None = defaults.
     """
-    from sim.dataset import read_manifest
+    from contracts.io import read_manifest
 
     manifest = read_manifest(dataset_dir)
     types = sensor_types(manifest)
@@ -102,7 +103,7 @@ def run_dataset(
 
         if importlib.util.find_spec("pipeline.laser.run") is None:
             raise VigilError(
-                "no pipeline for laser datasets yet", file=Path(dataset_dir) / "manifest.json"
+                "no pipeline for laser datasets yet", file=Path(dataset_dir) / paths.MANIFEST
             )
         from pipeline.config import build_config
         from pipeline.laser import run as laser_run  # type: ignore[attr-defined]
@@ -112,5 +113,5 @@ def run_dataset(
         return laser_run.run_laser(dataset_dir, out, config)  # type: ignore[no-any-return]
     raise VigilError(
         f"no pipeline for sensors {sorted(types) or 'none'}",
-        file=Path(dataset_dir) / "manifest.json",
+        file=Path(dataset_dir) / paths.MANIFEST,
     )

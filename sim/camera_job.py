@@ -22,15 +22,13 @@ from typing import Any
 
 import numpy as np
 
+from contracts import paths, schemas
 from contracts.errors import VigilError
 from scenarios.spec import ScenarioSpec
 from sim.camera import PinholeCamera
 from sim.simulate import Simulation, TickState
 
-BOX_FIELDS = (
-    "frame", "id", "type", "full_x0", "full_y0", "full_x1", "full_y1", "vis_x0", "vis_y0",
-    "vis_x1", "vis_y1", "visible_px", "silhouette_px", "visible_fraction",
-)  # fmt: skip
+BOX_FIELDS = schemas.BOX_FIELDS  # the columns of truth/boxes_<cam>.parquet
 
 
 def due_frame(t: float, fps: float, tick_hz: float) -> int | None:
@@ -142,13 +140,13 @@ class FrameRenderer:
         if self.sink is not None:
             self.sink.put(ci, fidx, fr.rgb, self.specs[ci].jpeg_quality)
         else:
-            frames = self.root / cam.name / "frames"
-            masks = self.root / cam.name / "masks"
-            frames.mkdir(parents=True, exist_ok=True)
-            masks.mkdir(parents=True, exist_ok=True)
+            frame = self.root / paths.frame(cam.name, fidx)
+            mask = self.root / paths.mask(cam.name, fidx)
+            frame.parent.mkdir(parents=True, exist_ok=True)
+            mask.parent.mkdir(parents=True, exist_ok=True)
             jpeg = encode_jpeg(fr.rgb, self.specs[ci].jpeg_quality)
-            (frames / f"{fidx:06d}.jpg").write_bytes(jpeg)
-            (masks / f"{fidx:06d}.png").write_bytes(encode_png(fr.mask))
+            frame.write_bytes(jpeg)
+            mask.write_bytes(encode_png(fr.mask))
         rows: dict[str, list[Any]] = {k: [] for k in BOX_FIELDS}
         box_truth(cam, r, state, fidx, fr.mask if with_mask else None, rows)
         return ci, rows, tb - ta, time.perf_counter() - tb

@@ -1,6 +1,8 @@
-"""Dataset directories: atomic writing with checksums, reading and verification.
+"""Dataset directories: atomic writing with checksums.
 
-Layout (see DESIGN.md)::
+Layout and file formats: ``docs/formats.md`` (file templates in :mod:`contracts.paths`,
+models in :mod:`contracts.models`); the readers and ``verify_dataset`` are in
+:mod:`contracts.io`::
 
     DIR/manifest.json            written last: format version, scenario, seed, sensors,
                                  software versions, sha256 of every other file
@@ -16,29 +18,24 @@ never leaves a directory that looks complete.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import os
 import shutil
-import zipfile
-import zlib
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from contracts.errors import VigilError
 
-FORMAT_VERSION = "vigil-dataset/1"
-MANIFEST = "manifest.json"
-
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with path.open("rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
+# the readers moved to contracts.io; re-exported here for existing callers
+from contracts.io import (  # noqa: F401
+    FORMAT_VERSION,
+    MANIFEST,
+    read_json,
+    read_manifest,
+    read_npz,
+    sha256_file,
+    verify_dataset,
+)
 
 
 def _pid_alive(pid: int) -> bool:
@@ -128,91 +125,6 @@ class DatasetWriter:
 
     def abort(self) -> None:
         shutil.rmtree(self.tmp, ignore_errors=True)
-
-
-def read_json(path: str | Path) -> dict[str, Any]:
-    """Read a JSON object file.
-
-    Raises:
-        VigilError: the file is missing, is not valid JSON, or is not a JSON object.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
-    try:
-        doc = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise VigilError(f"invalid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
-    if not isinstance(doc, dict):
-        raise VigilError("expected a JSON object", file=path)
-    return doc
-
-
-def read_npz(path: str | Path, members: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """Read the arrays ``members`` of an ``.npz`` file (no pickles).
-
-    A truncated or overwritten archive, a missing member, or a file that is not an
-    ``.npz`` at all are reported, never raised as zip/zlib/numpy internals.
-
-    Raises:
-        VigilError: ``missing file`` or ``corrupt (...)`` naming the file.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
-    try:
-        obj = np.load(path, allow_pickle=False)
-        if not isinstance(obj, np.lib.npyio.NpzFile):
-            raise ValueError("not an .npz archive")
-        with obj as z:
-            absent = [m for m in members if m not in z.files]
-            if absent:
-                raise ValueError(f"no array {absent[0]!r}")
-            return {m: np.asarray(z[m]) for m in members}
-    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
-        detail = " ".join(str(exc).split()) or type(exc).__name__
-        raise VigilError(f"corrupt ({detail[:120]})", file=path) from None
-
-
-def read_manifest(dataset: str | Path) -> dict[str, Any]:
-    """Read and check a dataset's manifest.
-
-    Raises:
-        VigilError: if the directory is not a complete vigil dataset.
-    """
-    root = Path(dataset)
-    m = root / MANIFEST
-    if not root.is_dir():
-        raise VigilError("not a directory", file=root)
-    if not m.is_file():
-        raise VigilError("no manifest.json: not a complete vigil dataset", file=root)
-    doc = read_json(m)
-    if doc.get("format_version") != FORMAT_VERSION:
-        raise VigilError(
-            f"unsupported format {doc.get('format_version')!r} (expected {FORMAT_VERSION!r})",
-            file=m,
-            field="format_version",
-        )
-    return doc
-
-
-def verify_dataset(dataset: str | Path) -> list[str]:
-    """Check every file against the manifest; return the problems (empty if intact)."""
-    root = Path(dataset)
-    doc = read_manifest(root)
-    problems = []
-    listed = doc.get("files", {})
-    for rel, digest in sorted(listed.items()):
-        p = root / rel
-        if not p.is_file():
-            problems.append(f"{rel}: missing")
-        elif sha256_file(p) != digest:
-            problems.append(f"{rel}: changed (sha256 mismatch)")
-    for p in sorted(root.rglob("*")):
-        rel = p.relative_to(root).as_posix()
-        if p.is_file() and rel != MANIFEST and rel not in listed:
-            problems.append(f"{rel}: not in the manifest")
-    return problems
 
 
 def software_versions() -> dict[str, str]:

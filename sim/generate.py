@@ -33,6 +33,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from contracts import paths
+from contracts.schemas import BOXES as BOX_SCHEMA
+from contracts.schemas import TRAJECTORIES as TRAJ_SCHEMA
 from scenarios.spec import ScenarioSpec, spec_to_dict
 from sim.camera import PinholeCamera
 from sim.dataset import DatasetWriter, software_versions
@@ -47,44 +50,6 @@ def write_parquet(
 ) -> None:
     table = pa.table(columns, schema=schema)
     pq.write_table(table, writer.path(rel), compression="zstd")
-
-
-TRAJ_SCHEMA = pa.schema(
-    [
-        ("t", pa.float64()),
-        ("frame", pa.int32()),
-        ("id", pa.int32()),
-        ("type", pa.string()),
-        ("x", pa.float64()),
-        ("y", pa.float64()),
-        ("z", pa.float64()),
-        ("heading", pa.float64()),
-        ("speed", pa.float64()),
-        ("posture", pa.string()),
-        ("activity", pa.string()),
-        ("carried_by", pa.int32()),
-        ("owner", pa.int32()),
-    ]
-)
-
-BOX_SCHEMA = pa.schema(
-    [
-        ("frame", pa.int32()),
-        ("id", pa.int32()),
-        ("type", pa.string()),
-        ("full_x0", pa.float32()),
-        ("full_y0", pa.float32()),
-        ("full_x1", pa.float32()),
-        ("full_y1", pa.float32()),
-        ("vis_x0", pa.int32()),
-        ("vis_y0", pa.int32()),
-        ("vis_x1", pa.int32()),
-        ("vis_y1", pa.int32()),
-        ("visible_px", pa.int32()),
-        ("silhouette_px", pa.int32()),
-        ("visible_fraction", pa.float32()),
-    ]
-)
 
 
 class _Trajectories:
@@ -199,7 +164,7 @@ def generate(
             rig = LaserRig(spec, sim, seed, caster=laser_caster)
             rig.attach(w)
         streaming = not spec.luggage  # no left-luggage truth needs the rows in memory
-        traj = _Trajectories(w.path("truth/trajectories.parquet") if streaming else None)
+        traj = _Trajectories(w.path(paths.TRAJECTORIES) if streaming else None)
         owner = sim.compiled.initial_carrier
         n = sim.n_ticks
         t0 = time.perf_counter()
@@ -229,23 +194,23 @@ def generate(
         if streaming:
             traj.close()
         else:
-            write_parquet(w, "truth/trajectories.parquet", cols, TRAJ_SCHEMA)
+            write_parquet(w, paths.TRAJECTORIES, cols, TRAJ_SCHEMA)
         from sim.truth_laser import anomalies_document, interactions_document
 
-        w.write_json("truth/interactions.json", interactions_document(sim))
-        w.write_json("truth/anomalies.json", anomalies_document(sim))
+        w.write_json(paths.INTERACTIONS, interactions_document(sim))
+        w.write_json(paths.ANOMALIES, anomalies_document(sim))
         laser_sensors = rig.finish(w) if rig is not None else []
         if rig is not None:
             timing["laser_s"] = rig.cast_s
         for ci, cam in enumerate(cams):
-            w.write_json(f"{cam.name}/calibration.json", cam.to_dict())
+            w.write_json(paths.calibration(cam.name), cam.to_dict())
             if render:
-                write_parquet(w, f"truth/boxes_{cam.name}.parquet", box_rows[ci], BOX_SCHEMA)
-        w.write_json("truth/objects.json", {"objects": sim.object_table()})
-        w.write_json("truth/activities.json", _activities(sim))
+                write_parquet(w, paths.boxes(cam.name), box_rows[ci], BOX_SCHEMA)
+        w.write_json(paths.OBJECTS, {"objects": sim.object_table()})
+        w.write_json(paths.ACTIVITIES, _activities(sim))
         events = _events(sim, cols, fps)
-        w.write_json("truth/events.json", events)
-        w.write_json("spec.json", spec_to_dict(spec))
+        w.write_json(paths.TRUTH_EVENTS, events)
+        w.write_json(paths.SPEC, spec_to_dict(spec))
         sensors = [
             {
                 "name": c.name,
@@ -254,7 +219,7 @@ def generate(
                 "height": c.height,
                 "fps": c.fps,
                 "frames": frames_done[i] if render else 0,
-                "calibration": f"{c.name}/calibration.json",
+                "calibration": paths.calibration(c.name),
                 **(
                     {"streamed": True, "box_truth": "mask" if frame_sink.masks else "projected"}
                     if frame_sink is not None and render

@@ -141,12 +141,14 @@ def environment_kind(dataset_dir: str | Path, config: ActivityConfig) -> str:
     the dataset's ``spec.json`` environment name mentions a courtyard or outdoor."""
     if config.environment != "auto":
         return config.environment
-    import json
+    from contracts import paths
+    from contracts.io import read_json
 
-    p = Path(dataset_dir) / "spec.json"
+    p = Path(dataset_dir) / paths.SPEC
     name = ""
     if p.is_file():
-        name = str(json.loads(p.read_text()).get("environment", {}).get("name", ""))
+        env = read_json(p).get("environment", {})
+        name = str(env.get("name", "")) if isinstance(env, dict) else ""
     return "outdoor" if any(k in name.lower() for k in ("courtyard", "outdoor")) else "indoor"
 
 
@@ -155,9 +157,9 @@ def truth_tracks(dataset_dir: str | Path) -> Tracks:
 
     This is the *oracle* input (upper bound of the activity stage), not sensor data.
     """
-    import pyarrow.parquet as pq
+    from contracts.io import read_trajectories
 
-    table = pq.read_table(Path(dataset_dir) / "truth" / "trajectories.parquet")
+    table = read_trajectories(dataset_dir, columns=["t", "id", "type", "x", "y"])
     typ = np.asarray(table.column("type").to_pylist())
     t = table.column("t").to_numpy()
     ids = table.column("id").to_numpy()

@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import dataclasses
 import heapq
-import json
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -48,6 +47,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
+from contracts import io as contracts_io
+from contracts import paths, schemas
 from contracts.errors import VigilError
 
 from .background import BackgroundModel, training_indices
@@ -266,8 +267,9 @@ def _clean_tracks(cols: dict[str, NDArray], min_observed: int) -> dict[str, NDAr
 
 
 def read_tracks(path: str | Path) -> dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]:
-    """Tracks of a ``tracks_ground.parquet``: ``{id: (t (N,), xy (N, 2))}`` in time order."""
-    table = pq.read_table(path)
+    """Tracks of a ``tracks_ground.parquet``: ``{id: (t (N,), xy (N, 2))}`` in time order
+    (t in s, xy in world m; schema checked by :func:`contracts.io.read_table`)."""
+    table = contracts_io.read_table(path, "tracks_ground", columns=["t", "id", "x", "y"])
     t = table.column("t").to_numpy()
     ids = table.column("id").to_numpy()
     xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
@@ -353,7 +355,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         scans=[(i.bearings, bg.ranges) for i, bg in zip(infos, backgrounds, strict=True)],
     )
     reg["used_for_tracking"] = cfg.poses
-    (out / "registration.json").write_text(json.dumps(reg, indent=2))
+    contracts_io.write_run_json(out / paths.REGISTRATION, reg)
     timing["registration_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -373,9 +375,10 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
             "x": pa.array(cols["x"], pa.float64()),
             "y": pa.array(cols["y"], pa.float64()),
             "observed": pa.array(cols["observed"], pa.bool_()),
-        }
+        },
+        schema=schemas.TRACKS_GROUND_LASER,
     )
-    pq.write_table(table, out / "tracks_ground.parquet")
+    pq.write_table(table, out / paths.TRACKS_GROUND)
 
     activity_doc: dict[str, Any] | None = None
     if cfg.activity:
@@ -384,10 +387,10 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         t0 = time.perf_counter()
         acfg = activity_config(cfg.activity_config)
         env = environment_kind(ds, acfg)
-        tracks = read_tracks(out / "tracks_ground.parquet")
+        tracks = read_tracks(out / paths.TRACKS_GROUND)
         span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
         activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
-        activity_doc["tracks"]["source"] = "tracks_ground.parquet"
+        activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
         if cfg.activity_truth_upper_bound:
             from pipeline.activity.run import truth_tracks
 
@@ -396,7 +399,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
             truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
             truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
             activity_doc["truth"] = truth
-        (out / "activity.json").write_text(json.dumps(activity_doc, indent=2))
+        contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
         timing["activity_s"] = time.perf_counter() - t0
 
     timing["total_s"] = time.perf_counter() - t_all
@@ -410,8 +413,8 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
             k: 1e3 * v / n_steps for k, v in timing.items() if n_steps and k != "total_s"
         },
     }
-    (out / "timing.json").write_text(json.dumps(timing_doc, indent=2))
-    manifest = json.loads((ds / "manifest.json").read_text())
+    contracts_io.write_run_json(out / paths.TIMING, timing_doc)
+    manifest = contracts_io.read_manifest(ds)
     doc = {
         "pipeline": "laser",
         "dataset": str(ds),
@@ -425,8 +428,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         "n_tracks": int(np.unique(cols["id"]).size),
         "poses": cfg.poses,
         "config": config_to_dict(cfg),
-        "outputs": ["tracks_ground.parquet", "registration.json", "timing.json"]
-        + (["activity.json"] if activity_doc is not None else []),
+        "outputs": [paths.TRACKS_GROUND, paths.REGISTRATION, paths.TIMING]
+        + ([paths.ACTIVITY] if activity_doc is not None else []),
     }
-    (out / "run.json").write_text(json.dumps(doc, indent=2))
-    return doc
+    return contracts_io.write_run(out, doc)

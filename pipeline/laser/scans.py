@@ -29,9 +29,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from contracts import paths
 from contracts.errors import VigilError
-from sim.dataset import read_json as _read_json
-from sim.dataset import read_npz
+from contracts.io import read_json as _read_json
+from contracts.io import read_npz
 
 __all__ = [
     "ChunkInfo",
@@ -184,12 +185,12 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
         VigilError: no manifest, no laser sensors, or a malformed ``meta.json``.
     """
     root = Path(dataset_dir)
-    manifest = _read_json(root / "manifest.json")
+    manifest = _read_json(root / paths.MANIFEST)
     out = []
     for s in manifest.get("sensors", []):
         if s.get("type") != "laser":
             continue
-        meta_path = root / s.get("meta", f"{s['name']}/meta.json")
+        meta_path = root / s.get("meta", paths.laser_meta(s["name"]))
         meta = _read_json(meta_path)
         try:
             n = int(meta["n_beams"])
@@ -225,7 +226,7 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
             raise VigilError(f"malformed laser metadata ({exc!r})", file=meta_path) from None
         out.append(info)
     if not out:
-        raise VigilError("dataset has no laser sensors", file=root / "manifest.json")
+        raise VigilError("dataset has no laser sensors", file=root / paths.MANIFEST)
     return out
 
 

@@ -22,12 +22,14 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from contracts import paths
+
 __all__ = ["FrameGap", "FrameSource", "frame_path", "read_frame"]
 
 
 def frame_path(camera_dir: Path, index: int) -> Path:
-    """Path of frame ``index`` (0-based) of a camera directory."""
-    return camera_dir / "frames" / f"{index:06d}.jpg"
+    """Path of frame ``index`` (0-based) of a camera directory (:func:`contracts.paths.frame`)."""
+    return camera_dir.parent / paths.frame(camera_dir.name, index)
 
 
 def read_frame(path: Path, shape: tuple[int, int] | None = None) -> NDArray[np.uint8] | str:

@@ -44,7 +44,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import itertools
-import json
 import platform
 import time
 from collections.abc import Mapping
@@ -57,6 +56,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from contracts import io as contracts_io
+from contracts import paths, schemas
 from contracts.errors import VigilError
 from pipeline.events.left_luggage import LeftLuggageConfig
 from pipeline.events.run import run_events
@@ -101,16 +102,7 @@ __all__ = [
     "write_run",
 ]
 
-GROUND_SCHEMA = pa.schema(
-    [
-        ("frame", pa.int64()),
-        ("t", pa.float64()),
-        ("id", pa.int64()),
-        ("type", pa.string()),
-        ("x", pa.float64()),
-        ("y", pa.float64()),
-    ]
-)
+GROUND_SCHEMA = schemas.TRACKS_GROUND  # tracks_ground.parquet (contracts.schemas)
 
 
 @dataclass(frozen=True)
@@ -362,14 +354,8 @@ _Timer = StageTimer
 
 
 def _load_calibration(dataset: Path, cam: Mapping[str, Any]) -> dict[str, Any]:
-    rel = cam.get("calibration", f"{cam['name']}/calibration.json")
-    path = dataset / rel
-    if not path.is_file():
-        raise VigilError("camera calibration is missing", file=path)
-    try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise VigilError(f"invalid JSON ({exc.msg})", file=path) from None
+    """The camera's ``calibration.json``, validated (:func:`contracts.io.read_calibration`)."""
+    return contracts_io.read_calibration(dataset, dict(cam))
 
 
 def background_sample_frames(n_avail: int, cfg: VideoPipelineConfig) -> np.ndarray:
@@ -517,7 +503,7 @@ def _track_camera(
     if n_frames <= 0:
         raise VigilError(
             "camera has no frames (dataset generated with --no-render?)",
-            file=dataset / "manifest.json",
+            file=dataset / paths.MANIFEST,
             field=f"sensors[{name}].frames",
         )
     if cfg.max_frames is not None:
@@ -587,7 +573,7 @@ def write_run(
     ground: GroundTracks | None = None
     for c in cameras:
         t0 = time.perf_counter()
-        write_mot(out / c.cam["name"] / "tracks.txt", rows_from_frames(c.combined.frames))
+        write_mot(out / paths.mot_tracks(c.cam["name"]), rows_from_frames(c.combined.frames))
         timer.add("write", time.perf_counter() - t0)
         if c.cam["name"] == ground_name:
             t0 = time.perf_counter()
@@ -607,7 +593,7 @@ def write_run(
     reports = [c.report for c in cameras]
     n_processed = sum(r["processed"] for r in reports)
     t0 = time.perf_counter()
-    write_ground_tracks(ground, out / "tracks_ground.parquet")
+    write_ground_tracks(ground, out / paths.TRACKS_GROUND)
     timer.add("write", time.perf_counter() - t0)
     t0 = time.perf_counter()
     events = run_events(ground, out, cfg.events)
@@ -629,7 +615,7 @@ def write_run(
             "human_tracker",
         ],
     }
-    (out / "timing.json").write_text(json.dumps(timing, indent=2))
+    contracts_io.write_run_json(out / paths.TIMING, timing)
     doc = {
         "pipeline": "video",
         "dataset": str(dataset),
@@ -644,8 +630,7 @@ def write_run(
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         **(extra or {}),
     }
-    (out / "run.json").write_text(json.dumps(doc, indent=2))
-    return doc
+    return contracts_io.write_run(out, doc)
 
 
 def run_video(
@@ -666,14 +651,12 @@ def run_video(
     Raises:
         VigilError: not a dataset, no camera, no frames, bad calibration.
     """
-    from sim.dataset import read_manifest
-
     cfg = config or VideoPipelineConfig()
     dataset = Path(dataset_dir).resolve()
-    manifest = read_manifest(dataset)
+    manifest = contracts_io.read_manifest(dataset)
     cams = camera_sensors(manifest)
     if not cams:
-        raise VigilError("the dataset has no camera", file=dataset / "manifest.json")
+        raise VigilError("the dataset has no camera", file=dataset / paths.MANIFEST)
     out = Path(run_dir)
     out.mkdir(parents=True, exist_ok=True)
     timer = StageTimer()
@@ -684,7 +667,7 @@ def run_video(
     runs = []
     for cam in cams:
         calib = _load_calibration(dataset, cam)
-        mapper = ground_mapper(calib, dataset / f"{cam['name']}/calibration.json")
+        mapper = ground_mapper(calib, dataset / paths.calibration(cam["name"]))
         combined, report = _track_camera(dataset, cam, cfg, timer, mapper)
         runs.append(CameraRun(cam, calib, mapper, combined, report))
     return write_run(out, dataset, manifest, cfg, runs, timer, t_start)

@@ -1,0 +1,48 @@
+"""Pydantic models of every JSON file of a dataset and a run directory.
+
+Blocks are open (unknown fields kept, not checked) unless said otherwise, so that a
+newer writer's additions do not break an older reader; known fields are typed and
+ranged (NaN and ±inf rejected). Readers: :mod:`contracts.io`.
+"""
+
+from contracts.models.dataset import (
+    Calibration,
+    CameraSensor,
+    LaserChunk,
+    LaserMeta,
+    LaserSensor,
+    Manifest,
+)
+from contracts.models.run import (
+    CameraReport,
+    EventsReport,
+    ExternalEvents,
+    LaserReport,
+    RunDoc,
+    Scores,
+    Timing,
+    headline,
+)
+from contracts.models.truth import Activities, Anomalies, Interactions, Objects, TruthEvents
+
+__all__ = [
+    "Activities",
+    "Anomalies",
+    "Calibration",
+    "CameraReport",
+    "CameraSensor",
+    "EventsReport",
+    "ExternalEvents",
+    "Interactions",
+    "LaserChunk",
+    "LaserMeta",
+    "LaserReport",
+    "LaserSensor",
+    "Manifest",
+    "Objects",
+    "RunDoc",
+    "Scores",
+    "Timing",
+    "TruthEvents",
+    "headline",
+]
