@@ -109,7 +109,7 @@ def generate_cmd(
 @app.command("verify")
 def verify_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]) -> None:
     """Check every file of a dataset against the sha256 sums in its manifest."""
-    from sim.dataset import verify_dataset
+    from contracts.io import verify_dataset
 
     problems = verify_dataset(dataset)
     if problems:
@@ -122,10 +122,12 @@ def verify_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")
 @app.command("truth")
 def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]) -> None:
     """Print a dataset's left-luggage truth (truth/events.json)."""
-    from sim.dataset import read_manifest
+    from contracts import paths
+    from contracts.io import read_manifest, read_model
+    from contracts.models import TruthEvents
 
     read_manifest(dataset)
-    out.print_json(json.dumps(json.loads((dataset / "truth" / "events.json").read_text())))
+    out.print_json(json.dumps(read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)))
 
 
 @app.command("run")
@@ -146,20 +148,22 @@ def run_cmd(
     ] = None,
 ) -> None:
     """Run the pipeline(s) that fit the dataset's sensors and write RUNDIR."""
+    from contracts.io import read_json
     from pipeline.run import run_dataset
 
-    cfg = None
+    # a JSON object of overrides (UTF-8); errors name the file, the field, the problem
+    cfg = read_json(config) if config is not None else None
     if config is not None:
-        try:
-            cfg = json.loads(config.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise VigilError(f"cannot read config ({exc})", file=config) from None
-        if not isinstance(cfg, dict):
-            raise VigilError("a config file holds a JSON object of overrides", file=config)
+        from pipeline.run import config_for_dataset
+
+        try:  # checked before any work, and the error names the config file
+            cfg = config_for_dataset(dataset, cfg)
+        except VigilError as exc:
+            raise exc.with_file(config) from None
     if from_truth:
         from bench.oracle import run_from_truth
+        from contracts.io import read_manifest
         from pipeline.run import config_for_dataset, pipeline_kind
-        from sim.dataset import read_manifest
 
         if pipeline_kind(read_manifest(dataset), dataset / "manifest.json") != "video":
             raise VigilError(

@@ -20,7 +20,6 @@ Timelines: ``frame`` (camera frame index) and ``time`` (seconds).
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +28,18 @@ import pyarrow.parquet as pq
 
 from contracts import paths
 from contracts.errors import VigilError
-from contracts.io import read_table, read_trajectories
+from contracts.io import read_model, read_table, read_trajectories
+from contracts.models import (
+    Activities,
+    Calibration,
+    EventsReport,
+    LaserMeta,
+    SpecFile,
+    TruthEvents,
+)
+
+#: spec.json fields the viewer needs (the floor outline)
+_SPEC_NEEDED = ("environment", "floor", "x_min", "x_max", "y_min", "y_max")
 
 CLASS_PERSON, CLASS_LUGGAGE = 1, 2
 _COLORS = {CLASS_PERSON: (60, 140, 255), CLASS_LUGGAGE: (255, 170, 30)}
@@ -69,13 +79,13 @@ def write_recording(
     """
     import rerun as rr
 
-    from sim.dataset import read_manifest
+    from contracts.io import read_manifest, read_run
 
     root = Path(path)
     run_dir: Path | None = None
-    if (root / "run.json").is_file():
+    if (root / paths.RUN).is_file():
         run_dir = root
-        info = json.loads((root / "run.json").read_text())
+        info = read_run(root)
         root = Path(info.get("dataset", ""))
     manifest = read_manifest(root)
     cams = [s["name"] for s in manifest["sensors"] if s.get("type") == "camera"]
@@ -100,13 +110,14 @@ def write_recording(
         ),
         static=True,
     )
-    spec = json.loads((root / "spec.json").read_text())
+    spec = read_model(root / paths.SPEC, SpecFile, partial=True, needed=_SPEC_NEEDED)
     _log_environment(rec, spec)
     note("world/env")
 
     # --- cameras -----------------------------------------------------------------------
     for cam in cams:
-        calib = json.loads((root / cam / "calibration.json").read_text())
+        calib = read_model(root / paths.calibration(cam), Calibration, partial=True,
+                           needed=("R", "center_world"))  # fmt: skip
         R = np.asarray(calib["R"])
         rec.log(
             f"world/{cam}",
@@ -197,7 +208,7 @@ def write_recording(
     note("world/truth")
 
     # --- luggage rings, owner distance, events --------------------------------------------
-    events = json.loads((root / "truth" / "events.json").read_text())
+    events = read_model(root / paths.TRUTH_EVENTS, TruthEvents)
     has_plots = False
     persons = traj[traj.type == "person"]
     for lug in events.get("luggage", []):
@@ -234,9 +245,9 @@ def write_recording(
                 level="WARN",
             ),
         )
-    acts = root / "truth" / "activities.json"
+    acts = root / paths.ACTIVITIES
     if acts.is_file():
-        for a in json.loads(acts.read_text()).get("activities", []):
+        for a in read_model(acts, Activities).get("activities", []):
             rec.set_time("frame", sequence=round(a["t_start"] * fps))
             rec.log(
                 "events",
@@ -271,7 +282,7 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     3.5-h session stays a manageable recording); returns the number of scans logged."""
     import rerun as rr
 
-    meta = json.loads((root / las.get("meta", f"{las['name']}/meta.json")).read_text())
+    meta = read_model(root / las.get("meta", paths.laser_meta(las["name"])), LaserMeta)
     pose = meta["pose"]
     n_total = int(meta.get("scans", las.get("scans", 0)) or 0)
     step = max(1, int(np.ceil(n_total / max_scans))) if n_total else 1
@@ -280,7 +291,7 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     ts, pts, cols, lens = [], [], [], []
     k = 0
     from contracts.errors import VigilError
-    from sim.dataset import read_npz
+    from contracts.io import read_npz
 
     for chunk in meta["chunks"]:
         path = root / las["name"] / chunk["file"]
@@ -399,9 +410,9 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
                 ],
             )
         note("world/pipeline")
-    ev_path = run_dir / "events.json"
+    ev_path = run_dir / paths.EVENTS
     if ev_path.is_file():
-        for ev in json.loads(ev_path.read_text()).get("events", []):
+        for ev in read_model(ev_path, EventsReport).get("events", []):
             rec.set_time("frame", sequence=int(ev["frame"]))
             rec.log(
                 "events",

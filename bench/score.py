@@ -33,20 +33,21 @@ Undefined values (no truth objects) are null.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow.parquet as pq
 from scipy.optimize import linear_sum_assignment
 
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.io import read_json as _read_json
+from contracts.io import read_manifest, read_model, read_run, read_table, write_scores
+from contracts.models import EventsReport, TruthEvents
 from pipeline.events.scoring import score_left_luggage
-from sim.dataset import read_json as _read_json
 
 __all__ = [
     "GROUND_RADIUS_M",
@@ -236,10 +237,10 @@ def _image_tracking(
 def _ground_tracking(
     run: Path, dataset: Path, cam: Mapping[str, Any], min_visible: float
 ) -> dict[str, Any]:
-    path = run / "tracks_ground.parquet"
+    path = run / paths.TRACKS_GROUND
     if not path.is_file():
         raise VigilError("missing ground-plane tracks", file=path)
-    table = pq.read_table(path)
+    table = read_table(path, "tracks_ground", columns=["frame", "id", "x", "y"])
     col = {n: table.column(n).to_numpy() for n in ("frame", "id", "x", "y")}
     truth = truth_objects(dataset, cam["name"], min_visible)
     t_frames, t_ignored = _truth_frames(truth, ground=True)
@@ -261,21 +262,19 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     run = Path(run_dir)
     if not run.is_dir():
         raise VigilError("not a directory", file=run)
-    doc = _read_json(run / "run.json")
+    doc = read_run(run)
     dataset = Path(doc.get("dataset", ""))
-    from sim.dataset import read_manifest
-
     manifest = read_manifest(dataset)
     if doc.get("pipeline") == "laser":
         return _score_laser(run, doc, manifest)
-    truth_events = _read_json(dataset / "truth" / "events.json")
-    pred = _read_json(run / "events.json")
+    truth_events = read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)
+    pred = read_model(run / paths.EVENTS, EventsReport)
     scores: dict[str, Any] = {"scenario": manifest.get("scenario"), "seed": manifest.get("seed")}
     scores["source"] = doc.get("pipeline")
     scores.update(score_left_luggage(pred, truth_events))
-    no_ctx_path = run / "events_no_context.json"
+    no_ctx_path = run / paths.EVENTS_NO_CONTEXT
     if no_ctx_path.is_file():
-        nc = _read_json(no_ctx_path)
+        nc = read_model(no_ctx_path, EventsReport)
         scores["events_no_context"] = score_left_luggage(nc, truth_events)
         scores["events_no_context"]["counts"] = nc.get("counts")
     cams = {c["name"]: c for c in doc.get("cameras", [])}
@@ -292,7 +291,7 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     scores["tracking"] = tracking
     scores["MOTA"] = tracking.get("MOTA")
     scores["IDF1"] = tracking.get("IDF1")
-    timing_path = run / "timing.json"
+    timing_path = run / paths.TIMING
     if timing_path.is_file():
         t = _read_json(timing_path)
         scores["timing"] = {
@@ -303,8 +302,7 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
         }
     else:
         scores["timing"] = {}
-    (run / "scores.json").write_text(json.dumps(scores, indent=2))
-    return scores
+    return write_scores(run, scores)
 
 
 def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> dict[str, Any]:
@@ -329,5 +327,4 @@ def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> di
         "laser": laser,
         "timing": laser.get("timing", {}),
     }  # fmt: skip
-    (run / "scores.json").write_text(json.dumps(scores, indent=2))
-    return scores
+    return write_scores(run, scores)

@@ -63,7 +63,7 @@ from scipy.optimize import linear_sum_assignment
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
-from contracts.io import read_table, read_trajectories
+from contracts.io import read_run, read_table, read_trajectories
 
 __all__ = [
     "BOUNDARY_TOLERANCE_S",
@@ -554,7 +554,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
         VigilError: not a laser run, dataset or outputs missing.
     """
     run = Path(run_dir)
-    doc = _read_json(run / "run.json")
+    doc = read_run(run)
     if doc.get("pipeline") != "laser":
         raise VigilError("not a laser run (run.json pipeline != 'laser')", file=run / "run.json")
     dataset = Path(doc.get("dataset", ""))

@@ -35,6 +35,8 @@ def override(config: T, changes: Mapping[str, Any], where: str = "config") -> T:
         current = getattr(config, key)
         if dataclasses.is_dataclass(current) and isinstance(value, Mapping):
             updates[key] = override(current, value, f"{where}.{key}")
+        elif dataclasses.is_dataclass(current):
+            raise VigilError("expected an object of fields", field=f"{where}.{key}")
         elif isinstance(current, tuple) and isinstance(value, list):
             updates[key] = tuple(value)
         else:

@@ -12,6 +12,7 @@ from contracts.models.dataset import (
     LaserMeta,
     LaserSensor,
     Manifest,
+    SpecFile,
 )
 from contracts.models.run import (
     CameraReport,
@@ -42,6 +43,7 @@ __all__ = [
     "Objects",
     "RunDoc",
     "Scores",
+    "SpecFile",
     "Timing",
     "TruthEvents",
     "headline",

@@ -78,7 +78,7 @@ class Calibration(Open):
     )
     R: Mat3 = Field(description="3×3 rotation world → camera")
     t: Vec3 = Field(description="translation world → camera, m")
-    center_world: Vec3 | None = Field(None, description="camera centre, world m")
+    center_world: Vec3 = Field(description="camera centre, world m")
     conventions: str = Field("", description="the conventions above, in words")
 
 
@@ -128,3 +128,41 @@ class LaserMeta(Open):
         if self.range_max <= self.range_min:
             raise ValueError("range_max must exceed range_min")
         return self
+
+
+class SpecFloor(Open):
+    """``spec.json`` → ``environment.floor``: the walkable rectangle, world m."""
+
+    x_min: Finite
+    x_max: Finite
+    y_min: Finite
+    y_max: Finite
+
+
+class SpecProp(Open):
+    """``spec.json`` → ``environment.props[i]`` (fields the viewers read)."""
+
+    kind: str = Field(description="bench, pillar, kiosk, …")
+    center: Annotated[list[Finite], Field(min_length=2, max_length=2)] = Field(
+        description="x, y world m"
+    )
+    size: Vec3 = Field(description="extent x, y, z, m")
+    elevation: Finite = Field(0.0, description="m above the floor")
+    yaw_deg: Finite = Field(0.0, description="degrees")
+
+
+class SpecEnvironment(Open):
+    """``spec.json`` → ``environment``."""
+
+    name: str = ""
+    floor: SpecFloor
+    props: list[SpecProp] = Field(default_factory=list)
+
+
+class SpecFile(Open):
+    """``spec.json``: the fully resolved scenario spec, in the form of the YAML specs
+    (``scenarios/specs/``, README "Scenario specs"). Only the fields that readers of a
+    dataset use are checked here; the whole spec is validated by ``scenarios.spec``."""
+
+    name: str = Field(description="scenario name")
+    environment: SpecEnvironment

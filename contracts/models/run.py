@@ -128,9 +128,9 @@ class TrackingBlock(Open):
     """``scores.json`` → ``tracking``: MOTA, MOTP, IDF1 of the headline view plus
     ``ground``/``image``/``cameras`` blocks (their content belongs to the scorer)."""
 
-    MOTA: Finite | None = None
-    MOTP: Finite | None = None
-    IDF1: Finite | None = None
+    MOTA: float | None = None
+    MOTP: float | None = None
+    IDF1: float | None = None
     ground: dict[str, object] | None = None
     image: dict[str, object] | None = None
     cameras: dict[str, object] | None = None
@@ -141,15 +141,17 @@ class Scores(Open):
 
     Tracking metrics live under ``tracking`` (camera and laser runs alike). Top-level
     ``MOTA`` and ``IDF1`` are kept as copies of ``tracking.MOTA``/``tracking.IDF1`` so
-    that older readers keep working; read them with :func:`headline`."""
+    that older readers keep working; read them with :func:`headline`. Metrics may be
+    NaN (JSON ``NaN``) when undefined; blocks other than the ones named are the
+    scorer's and are not checked here."""
 
     scenario: str | None = None
     seed: Count | None = None
     source: str | None = Field(None, description="pipeline that made the run")
     events: dict[str, object] | None = Field(None, description="left-luggage event scores")
     tracking: TrackingBlock | None = None
-    MOTA: Finite | None = Field(None, description="copy of tracking.MOTA (older layout)")
-    IDF1: Finite | None = Field(None, description="copy of tracking.IDF1 (older layout)")
+    MOTA: float | None = Field(None, description="copy of tracking.MOTA (older layout)")
+    IDF1: float | None = Field(None, description="copy of tracking.IDF1 (older layout)")
     laser: dict[str, object] | None = Field(None, description="laser scores")
     timing: dict[str, object] | None = None
 
