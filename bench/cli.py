@@ -22,8 +22,9 @@ from contracts.errors import VigilError
 
 app = typer.Typer(
     add_completion=False,
-    no_args_is_help=True,
     help="vigil: simulated people-tracking and event-recognition testbed.",
+    context_settings={"help_option_names": ["-h", "--help"]},
+    pretty_exceptions_enable=False,
 )
 console = Console(stderr=True)
 out = Console()
@@ -348,30 +349,106 @@ def view_cmd(
             subprocess.Popen([viewer, str(rrd)])
 
 
-def main() -> None:
-    """Console-script entry point: user errors become one line on stderr and exit code 2."""
-    try:
-        rc = app(standalone_mode=False)
-    except VigilError as exc:
-        # escape: a spec's own text ("[/x]" as a key) must not be read as rich markup
-        console.print(f"[red]error:[/red] {escape(exc.message)}", highlight=False, soft_wrap=True)
-        sys.exit(2)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
-    except (typer.Abort, KeyboardInterrupt):
-        console.print("aborted")
-        sys.exit(130)
-    except Exception as exc:  # click usage errors
-        import click
+def _version() -> str:
+    """``vigil X.Y.Z`` from the installed package metadata."""
+    from importlib import metadata
 
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
-        raise
+    try:
+        return f"vigil {metadata.version('vigil')}"
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+        return "vigil (version unknown: package not installed)"
+
+
+@app.callback(invoke_without_command=True)
+def _global_options(
+    ctx: typer.Context,
+    version: Annotated[
+        bool, typer.Option("--version", help="print the version and exit", is_eager=True)
+    ] = False,
+) -> None:
+    """vigil: simulated people-tracking and event-recognition testbed."""
+    if version:
+        out.print(_version(), highlight=False)
+        raise typer.Exit(0)
+    if ctx.invoked_subcommand is None:
+        # bare `vigil`: the help text, then exit status 2 (no command given is a usage error)
+        typer.echo(ctx.get_help(), err=True)
+        raise typer.Exit(2)
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that every ``with`` block (partial dataset and
+    run directories, locks) cleans up exactly as for Ctrl-C."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated()
+
+
+def _error_line(text: str) -> None:
+    # escape: a spec's own text ("[/x]" as a key) must not be read as rich markup
+    console.print(f"[red]error:[/red] {escape(text)}", highlight=False, soft_wrap=True)
+
+
+def _usage_error(exc: Exception) -> int:
+    """One line for a click usage error: the problem plus the usage hint; returns 2."""
+    ctx = getattr(exc, "ctx", None)
+    msg = " ".join(str(exc.format_message()).split())  # type: ignore[attr-defined]
+    hint = ""
+    if ctx is not None:
+        usage = " ".join(ctx.get_usage().split()).removeprefix("Usage: ")
+        hint = f" (usage: {usage}; `{ctx.command_path} -h` for help)"
+    _error_line(msg + hint)
+    return 2
+
+
+def _exit_status(exc: BaseException) -> int:
+    """Map an exception escaping a command to an exit status, printing one line."""
+    from typer._click.exceptions import ClickException
+
+    if isinstance(exc, VigilError):
+        _error_line(exc.message)
+        return int(getattr(exc, "exit_code", 2))
+    if isinstance(exc, typer.Exit):
+        return int(exc.exit_code)
+    if isinstance(exc, typer.Abort | KeyboardInterrupt):
+        console.print("aborted", highlight=False)
+        return 130
+    if isinstance(exc, ClickException):
+        return _usage_error(exc) if exc.exit_code == 2 else exc.exit_code
+    if os.environ.get("VIGIL_DEBUG"):
+        raise exc
+    if isinstance(exc, MemoryError):
+        _error_line("out of memory (VIGIL_DEBUG=1 shows the traceback)")
+        return 1
+    if isinstance(exc, OSError):
+        where = f"{exc.filename}: " if exc.filename else ""
+        _error_line(f"{where}{exc.strerror or exc} (VIGIL_DEBUG=1 shows the traceback)")
+        return 1
+    _error_line(
+        f"internal error: {type(exc).__name__}: {exc} (a bug in vigil; VIGIL_DEBUG=1 shows "
+        "the traceback)"
+    )
+    return 1
+
+
+def main() -> None:
+    """Console-script entry point. Exit status: 0 success; 1 the work ran and something
+    failed; 2 bad input or usage (one line on stderr, nothing written); 130 interrupted
+    (Ctrl-C or SIGTERM; partial outputs are removed)."""
+    import signal
+
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        rc = app(standalone_mode=False, prog_name="vigil")
+    except BaseException as exc:  # every way out gets one line and a status
+        if isinstance(exc, SystemExit):
+            raise
+        sys.exit(_exit_status(exc))
     # standalone_mode=False returns typer.Exit codes (and 130 for Ctrl-C) instead of raising
     if isinstance(rc, int) and rc != 0:
         if rc == 130:
-            console.print("aborted")
+            console.print("aborted", highlight=False)
         sys.exit(rc)
 
 

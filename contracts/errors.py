@@ -19,6 +19,9 @@ class VigilError(Exception):
             ``actors[0].timeline[2].walk.speed``.
     """
 
+    #: process exit status of the CLI for this error: 2 = bad input or usage
+    exit_code = 2
+
     def __init__(self, problem: str, *, file: str | Path | None = None, field: str | None = None):
         self.problem = problem
         self.file = str(file) if file is not None else None
@@ -35,3 +38,10 @@ class VigilError(Exception):
         if self.file is not None:
             return self
         return VigilError(self.problem, file=file, field=self.field)
+
+
+class WorkFailed(VigilError):
+    """The work ran and something failed (exit status 1, not 2): failed bench cells, more
+    unreadable frames than the threshold, a dataset that changed while it was read."""
+
+    exit_code = 1
