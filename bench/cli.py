@@ -30,6 +30,27 @@ console = Console(stderr=True)
 out = Console()
 
 
+def _workers(n: int, flag: str = "--workers", force: bool = False) -> int:
+    """Check a worker count: at least 1, and capped at the CPU count unless ``force``
+    (``--force-workers``); a cap is reported on stderr."""
+    if n < 1:
+        raise VigilError(f"must be at least 1 (got {n})", field=flag)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    cpus = max(1, cpus or 1)
+    if n > cpus and not force:
+        console.print(
+            f"note: {flag} {n} capped at {cpus} (the CPU count); --force-workers to override",
+            highlight=False,
+        )
+        return cpus
+    return n
+
+
+ForceWorkers = Annotated[
+    bool, typer.Option("--force-workers", help="allow more worker processes than CPUs")
+]
+
+
 @app.command("scenarios")
 def scenarios_cmd() -> None:
     """List registered scenarios with one-line descriptions."""
@@ -58,11 +79,15 @@ def generate_cmd(
             "--no-lasers", help="skip laser scans (they are written even with --no-render)"
         ),
     ] = False,
+    force_workers: ForceWorkers = False,
 ) -> None:
     """Simulate a scenario and write a dataset with exact ground truth."""
+    from contracts.outputs import check_output
     from scenarios.registry import resolve
     from sim.generate import generate
 
+    check_output(out_dir, "dataset", force=force)  # before any work: fail in one line now
+    workers = _workers(workers, force=force_workers)
     spec, src = resolve(scenario)
     if duration is not None and not 0 < duration < float("inf"):  # also rejects nan
         raise VigilError(f"must be positive (got {duration})", field="--duration")
@@ -147,8 +172,10 @@ def run_cmd(
     ] = None,
 ) -> None:
     """Run the pipeline(s) that fit the dataset's sensors and write RUNDIR."""
+    from contracts.outputs import check_output
     from pipeline.run import run_dataset
 
+    check_output(out_dir, "run", force=force)  # before reading anything
     cfg = None
     if config is not None:
         try:
@@ -231,16 +258,21 @@ def bench_cmd(
     out_dir: Annotated[Path, typer.Option("--out", help="bench directory (resumable)")],
     workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
     ray: Annotated[
-        str | None, typer.Option("--ray", help="run on a Ray cluster: ADDRESS, 'auto' or 'local'")
+        str | None,
+        typer.Option("--ray", help="run on a Ray cluster: HOST:PORT, 'auto' or 'local'"),
     ] = None,
+    force_workers: ForceWorkers = False,
 ) -> None:
     """Generate, run, score and aggregate a benchmark suite; write report.md/.html."""
     from bench.report import write_report
-    from bench.suite import expand, load_suite, run_suite
+    from bench.suite import check_ray, expand, load_suite, run_suite
+    from contracts.outputs import check_output
 
+    check_output(out_dir, "bench")
     suite, _ = load_suite(suite_name)
-    if workers < 1:
-        raise VigilError(f"must be at least 1 (got {workers})", field="--workers")
+    workers = _workers(workers, force=force_workers)
+    if ray is not None:
+        ray = check_ray(ray)  # a bad or unreachable address: one line, within 10 s
     n = len(expand(suite))
     with Progress(
         TextColumn("[bold]{task.description}"),
@@ -263,7 +295,7 @@ def bench_cmd(
     out.print(f"results: {Path(out_dir) / 'results.json'}")
     out.print(f"report:  {md} and {html_path}")
     if res.failures:
-        raise typer.Exit(1)
+        raise typer.Exit(1)  # the work ran and cells failed: CI must see it
 
 
 def _f3(v: object) -> str:
@@ -276,10 +308,15 @@ def demo_cmd(
         "out/demo"
     ),
     workers: Annotated[int, typer.Option(help="worker processes")] = 2,
+    force_workers: ForceWorkers = False,
 ) -> None:
     """The main job: a PETS scenario and a laser lab scene, generated, run, scored,
     reported and recorded for rerun."""
     from bench.demo import run_demo
+    from contracts.outputs import check_output
+
+    check_output(out_dir, "bench")
+    workers = _workers(workers, force=force_workers)
 
     with Progress(
         TextColumn("[bold]{task.description}"),
@@ -329,10 +366,13 @@ def view_cmd(
     spawn: Annotated[bool, typer.Option(help="open the rerun viewer on the recording")] = False,
 ) -> None:
     """Write a rerun recording of a dataset (and of a run's outputs) for inspection."""
-    from bench.rerun_view import write_recording
+    from bench.rerun_view import check_rrd_target, write_recording
 
     if stride < 1:
         raise VigilError(f"must be at least 1 (got {stride})", field="--stride")
+    if max_frames is not None and max_frames < 1:
+        raise VigilError(f"must be at least 1 (got {max_frames})", field="--max-frames")
+    rrd = check_rrd_target(rrd)
     summary = write_recording(path, rrd, stride=stride, max_frames=max_frames)
     out.print(
         f"recording written to {rrd} ({summary['frames_logged']} images, "

@@ -50,21 +50,17 @@ def config_for_dataset(dataset_dir: str | Path, config: Any = None) -> Any:
 
 
 def prepare_run_dir(run_dir: str | Path, force: bool = False) -> Path:
-    """Create ``run_dir`` (or empty a previous run there when ``force``)."""
-    out = Path(run_dir)
-    if out.exists():
-        if not out.is_dir():
-            raise VigilError("exists and is not a directory", file=out)
-        if any(out.iterdir()):
-            if not force:
-                raise VigilError("run directory exists and is not empty (use --force)", file=out)
-            if not (out / "run.json").is_file():
-                raise VigilError(
-                    "refusing to replace a directory that is not a vigil run (no run.json)",
-                    file=out,
-                )
-            shutil.rmtree(out)
+    """Create ``run_dir`` (or empty a previous run there when ``force``) and mark it as a
+    run being written (``.vigil-run``), so that ``--force`` recognises even a run that was
+    killed before its ``run.json``. Anything else (a file, a folder that is not a run, an
+    unwritable place) is refused by :func:`contracts.outputs.check_output`."""
+    from contracts.outputs import check_output
+
+    out = check_output(run_dir, "run", force=force)
+    if out.exists() and any(out.iterdir()):
+        shutil.rmtree(out)
     out.mkdir(parents=True, exist_ok=True)
+    (out / ".vigil-run").write_text("")
     return out
 
 

@@ -41,49 +41,38 @@ def sha256_file(path: Path) -> str:
     return h.hexdigest()
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # pragma: no cover
-        return True
-    return True
-
-
 class DatasetWriter:
-    """Write a dataset atomically.
+    """Write a dataset atomically and exclusively.
 
     Use as a context manager; :meth:`commit` writes the manifest and renames the
-    directory into place. Leaving the block without committing (an exception)
-    deletes the partial directory.
+    directory into place. Leaving the block without committing (an exception, Ctrl-C,
+    SIGTERM) deletes the partial directory. The target is checked before anything is
+    written (:func:`contracts.outputs.check_output`), locked for the whole write
+    (:class:`contracts.outputs.OutputLock`: a second writer fails at once), and the final
+    rename never replaces a directory that appeared meanwhile.
 
     Args:
         out: final dataset directory.
-        force: replace an existing dataset at ``out``.
+        force: replace an existing *dataset* at ``out`` (never another directory or a file).
     """
 
     def __init__(self, out: str | Path, force: bool = False):
-        self.out = Path(out).absolute()
-        if self.out.exists() and not force and (not self.out.is_dir() or any(self.out.iterdir())):
-            raise VigilError("already exists; pass --force to replace it", file=self.out)
-        self.force = force
-        self.out.parent.mkdir(parents=True, exist_ok=True)
-        self._clean_stale_partials()
-        self.tmp = self.out.parent / f".{self.out.name}.partial-{os.getpid()}"
-        if self.tmp.exists():
-            shutil.rmtree(self.tmp)
-        self.tmp.mkdir()
-        self.committed = False
+        from contracts.outputs import OutputLock, check_output, clean_stale_siblings
 
-    def _clean_stale_partials(self) -> None:
-        for p in self.out.parent.glob(f".{self.out.name}.partial-*"):
-            try:
-                pid = int(p.name.rsplit("-", 1)[1])
-            except ValueError:
-                continue
-            if not _pid_alive(pid):
-                shutil.rmtree(p, ignore_errors=True)
+        self.out = check_output(out, "dataset", force=force)
+        self.force = force
+        self.committed = False
+        self._lock = OutputLock(self.out)
+        try:
+            check_output(self.out, "dataset", force=force)  # again, now that we hold the lock
+            clean_stale_siblings(self.out)
+            self.tmp = self.out.parent / f".{self.out.name}.partial-{os.getpid()}"
+            if self.tmp.exists():
+                shutil.rmtree(self.tmp)
+            self.tmp.mkdir()
+        except BaseException:
+            self._lock.release()
+            raise
 
     def __enter__(self) -> DatasetWriter:
         return self
@@ -116,31 +105,43 @@ class DatasetWriter:
             f.write(json.dumps(doc, indent=2, sort_keys=True) + "\n")
             f.flush()
             os.fsync(f.fileno())
+        from contracts.outputs import check_output, rename_noreplace
+
         old = None
-        if self.out.exists():
+        if self.out.exists():  # --force over a dataset (checked again: it may have changed)
+            check_output(self.out, "dataset", force=self.force)
             old = self.out.parent / f".{self.out.name}.old-{os.getpid()}"
             self.out.rename(old)
-        self.tmp.rename(self.out)
+        try:
+            rename_noreplace(self.tmp, self.out)
+        except BaseException:
+            if old is not None and not os.path.lexists(self.out):
+                old.rename(self.out)  # put the previous dataset back
+            raise
         self.committed = True
+        self._lock.release()
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
         return self.out
 
     def abort(self) -> None:
+        """Delete the partial directory and release the lock."""
         shutil.rmtree(self.tmp, ignore_errors=True)
+        self._lock.release()
 
 
-def read_json(path: str | Path) -> dict[str, Any]:
-    """Read a JSON object file.
+def read_json(path: str | Path, root: str | Path | None = None) -> dict[str, Any]:
+    """Read a JSON object file (of dataset ``root``: only a regular file inside it,
+    :func:`contracts.safe_open.dataset_file`).
 
     Raises:
-        VigilError: the file is missing, is not valid JSON, or is not a JSON object.
+        VigilError: the file is missing, refused, not valid JSON, or not a JSON object.
     """
+    from contracts.safe_open import read_dataset_text
+
     path = Path(path)
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
     try:
-        doc = json.loads(path.read_text())
+        doc = json.loads(read_dataset_text(path, root))
     except json.JSONDecodeError as exc:
         raise VigilError(f"invalid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
     if not isinstance(doc, dict):
@@ -148,7 +149,9 @@ def read_json(path: str | Path) -> dict[str, Any]:
     return doc
 
 
-def read_npz(path: str | Path, members: tuple[str, ...]) -> dict[str, np.ndarray]:
+def read_npz(
+    path: str | Path, members: tuple[str, ...], root: str | Path | None = None
+) -> dict[str, np.ndarray]:
     """Read the arrays ``members`` of an ``.npz`` file (no pickles).
 
     A truncated or overwritten archive, a missing member, or a file that is not an
@@ -157,11 +160,11 @@ def read_npz(path: str | Path, members: tuple[str, ...]) -> dict[str, np.ndarray
     Raises:
         VigilError: ``missing file`` or ``corrupt (...)`` naming the file.
     """
+    from contracts.safe_open import open_dataset_file
+
     path = Path(path)
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
     try:
-        obj = np.load(path, allow_pickle=False)
+        obj = np.load(open_dataset_file(path, root), allow_pickle=False)
         if not isinstance(obj, np.lib.npyio.NpzFile):
             raise ValueError("not an .npz archive")
         with obj as z:
@@ -184,9 +187,9 @@ def read_manifest(dataset: str | Path) -> dict[str, Any]:
     m = root / MANIFEST
     if not root.is_dir():
         raise VigilError("not a directory", file=root)
-    if not m.is_file():
+    if not os.path.lexists(m):
         raise VigilError("no manifest.json: not a complete vigil dataset", file=root)
-    doc = read_json(m)
+    doc = read_json(m, root)
     if doc.get("format_version") != FORMAT_VERSION:
         raise VigilError(
             f"unsupported format {doc.get('format_version')!r} (expected {FORMAT_VERSION!r})",
@@ -197,21 +200,43 @@ def read_manifest(dataset: str | Path) -> dict[str, Any]:
 
 
 def verify_dataset(dataset: str | Path) -> list[str]:
-    """Check every file against the manifest; return the problems (empty if intact)."""
+    """Check every file against the manifest; return the problems (empty if intact).
+
+    Besides changed, missing and unlisted files it reports entries that must not be read:
+    ``..`` or absolute paths, symbolic links out of the dataset, FIFOs and devices
+    (:func:`contracts.safe_open.file_problem`); nothing of those is opened.
+    """
+    from contracts.safe_open import file_problem, open_dataset_file
+
     root = Path(dataset)
     doc = read_manifest(root)
     problems = []
     listed = doc.get("files", {})
+    if not isinstance(listed, dict):
+        raise VigilError("expected an object {path: sha256}", file=root / MANIFEST, field="files")
     for rel, digest in sorted(listed.items()):
-        p = root / rel
-        if not p.is_file():
-            problems.append(f"{rel}: missing")
-        elif sha256_file(p) != digest:
+        problem = file_problem(root, rel)
+        if problem is not None:
+            problems.append(f"{rel}: {problem}")
+            continue
+        h = hashlib.sha256()
+        with open_dataset_file(root / rel, root) as f:
+            for chunk in iter(lambda f=f: f.read(1 << 20), b""):
+                h.update(chunk)
+        if h.hexdigest() != digest:
             problems.append(f"{rel}: changed (sha256 mismatch)")
-    for p in sorted(root.rglob("*")):
-        rel = p.relative_to(root).as_posix()
-        if p.is_file() and rel != MANIFEST and rel not in listed:
-            problems.append(f"{rel}: not in the manifest")
+    for dirpath, dirnames, filenames in os.walk(root):  # never follows directory links
+        for name in sorted(dirnames + filenames):
+            p = Path(dirpath) / name
+            rel = p.relative_to(root).as_posix()
+            if rel == MANIFEST or rel in listed:
+                continue
+            if p.is_symlink() or not (p.is_dir() or p.is_file()):
+                problem = file_problem(root, rel) or "not in the manifest"
+                if not problem.endswith("(a directory)"):
+                    problems.append(f"{rel}: {problem}")
+            elif p.is_file():
+                problems.append(f"{rel}: not in the manifest")
     return problems
 
 

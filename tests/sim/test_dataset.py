@@ -36,14 +36,59 @@ def test_failure_leaves_nothing(tmp_path):
 
 def test_refuses_to_overwrite_without_force(tmp_path):
     out = tmp_path / "ds"
-    out.mkdir()
-    (out / "keep.txt").write_text("x")
+    with DatasetWriter(out) as w:
+        w.write_json("old.json", {})
+        w.commit({})
     with pytest.raises(VigilError, match="--force"):
         DatasetWriter(out)
     with DatasetWriter(out, force=True) as w:
         w.write_json("a.json", {})
         w.commit({})
-    assert not (out / "keep.txt").exists()
+    assert not (out / "old.json").exists() and (out / "a.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ds"]  # no lock, partial or .old
+
+
+def test_force_refuses_a_directory_that_is_not_a_dataset(tmp_path):
+    """Issue 13.5: --force over a folder of documents removed them silently."""
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "thesis.tex").write_text("years of work")
+    with pytest.raises(VigilError, match="not a vigil dataset"):
+        DatasetWriter(docs, force=True)
+    assert (docs / "thesis.tex").read_text() == "years of work"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["docs"]
+
+
+def test_force_refuses_a_file_and_leaves_nothing(tmp_path):
+    """Issue 13.5: over a file, --force left ``.NAME.old-PID`` behind."""
+    f = tmp_path / "notes.txt"
+    f.write_text("x")
+    with pytest.raises(VigilError, match="not a directory"):
+        DatasetWriter(f, force=True)
+    assert f.read_text() == "x"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
+def test_second_writer_fails_while_the_first_holds_the_lock(tmp_path):
+    """Issue 13.6: two writers of one target never both succeed."""
+    out = tmp_path / "ds"
+    with DatasetWriter(out) as w:
+        with pytest.raises(VigilError, match="is writing it right now"):
+            DatasetWriter(out)
+        w.commit({})
+    assert (out / MANIFEST).is_file()
+
+
+def test_commit_never_replaces_a_directory_that_appeared(tmp_path):
+    """Without a lock (another machine on NFS), the no-replace rename still refuses."""
+    from contracts.outputs import rename_noreplace
+
+    src, dst = tmp_path / "a", tmp_path / "b"
+    src.mkdir()
+    dst.mkdir()  # empty: a plain rename(2) would silently replace it
+    with pytest.raises(VigilError, match="appeared"):
+        rename_noreplace(src, dst)
+    assert src.is_dir() and dst.is_dir()
 
 
 def test_verify_reports_changed_missing_and_extra(tmp_path):
