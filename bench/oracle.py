@@ -42,10 +42,12 @@ def run_from_truth(
 
     Only ``config.events`` is used (the event-model parameters).
     """
+    from contracts.run_tie import manifest_sha256, tie_run
     from sim.dataset import read_manifest
 
     cfg = config or VideoPipelineConfig()
     dataset = Path(dataset_dir).resolve()
+    sha = manifest_sha256(dataset)
     manifest = read_manifest(dataset)
     cams = camera_sensors(manifest)
     if not cams:
@@ -94,4 +96,4 @@ def run_from_truth(
     }
     (out / "timing.json").write_text(json.dumps({"total_s": time.perf_counter() - t0}))
     (out / "run.json").write_text(json.dumps(doc, indent=2))
-    return doc
+    return tie_run(out, dataset, sha)

@@ -20,7 +20,7 @@ Timelines: ``frame`` (camera frame index) and ``time`` (seconds).
 
 from __future__ import annotations
 
-import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +30,51 @@ import pyarrow.parquet as pq
 from contracts.errors import VigilError
 
 CLASS_PERSON, CLASS_LUGGAGE = 1, 2
+#: the first bytes of a rerun recording file (``RRF2`` since rerun 0.10)
+RRD_MAGIC = (b"RRF2", b"RRF0", b"RRIS")
+
+
+def _is_rrd(path: Path) -> bool:
+    """True if ``path`` starts with a rerun recording's magic bytes."""
+    from contracts.safe_open import open_dataset_file
+
+    try:
+        with open_dataset_file(path) as f:
+            return f.read(4) in RRD_MAGIC
+    except (OSError, VigilError):
+        return False
+
+
+def check_rrd_target(rrd: str | Path) -> Path:
+    """Check ``--rrd`` before any work: a file name in an existing, writable directory,
+    and, if the file exists, a rerun recording (never overwrite anything else).
+
+    Raises:
+        VigilError: one line naming the path (exit status 2).
+    """
+    from contracts.outputs import check_output
+
+    return check_output(rrd, "file", accept_file=_is_rrd)
+
+
+def _json(path: Path, root: Path) -> dict[str, Any]:
+    """A JSON object file of ``root`` (only a regular file inside it)."""
+    from sim.dataset import read_json
+
+    return read_json(path, root)
+
+
+def _parquet(path: Path, root: Path) -> Any:
+    """A parquet file of ``root`` as a pandas frame (only a regular file inside it)."""
+    from contracts.safe_open import dataset_file
+
+    try:
+        return pq.read_table(dataset_file(path, root)).to_pandas()
+    except (OSError, ValueError) as exc:  # pyarrow: ArrowInvalid is a ValueError
+        detail = " ".join(str(exc).split())[:120]
+        raise VigilError(f"corrupt parquet ({detail})", file=path) from None
+
+
 _COLORS = {CLASS_PERSON: (60, 140, 255), CLASS_LUGGAGE: (255, 170, 30)}
 
 
@@ -67,14 +112,16 @@ def write_recording(
     """
     import rerun as rr
 
+    from contracts.safe_open import read_dataset_bytes
     from sim.dataset import read_manifest
 
+    rrd = check_rrd_target(rrd)
     root = Path(path)
     run_dir: Path | None = None
-    if (root / "run.json").is_file():
+    if os.path.lexists(root / "run.json"):
         run_dir = root
-        info = json.loads((root / "run.json").read_text())
-        root = Path(info.get("dataset", ""))
+        info = _json(root / "run.json", root)
+        root = Path(str(info.get("dataset", "")))
     manifest = read_manifest(root)
     cams = [s["name"] for s in manifest["sensors"] if s.get("type") == "camera"]
     lasers = [s for s in manifest["sensors"] if s.get("type") == "laser"]
@@ -98,13 +145,13 @@ def write_recording(
         ),
         static=True,
     )
-    spec = json.loads((root / "spec.json").read_text())
+    spec = _json(root / "spec.json", root)
     _log_environment(rec, spec)
     note("world/env")
 
     # --- cameras -----------------------------------------------------------------------
     for cam in cams:
-        calib = json.loads((root / cam / "calibration.json").read_text())
+        calib = _json(root / cam / "calibration.json", root)
         R = np.asarray(calib["R"])
         rec.log(
             f"world/{cam}",
@@ -134,14 +181,15 @@ def write_recording(
                     rr.TimeColumn("time", duration=np.asarray(idx) / fps),
                 ],
                 columns=rr.EncodedImage.columns(
-                    blob=[f.read_bytes() for f in frames], media_type=["image/jpeg"] * len(frames)
+                    blob=[read_dataset_bytes(f, root) for f in frames],
+                    media_type=["image/jpeg"] * len(frames),
                 ),
             )
             summary["frames_logged"] += len(frames)
             note(f"world/{cam}/image")
         boxes = root / "truth" / f"boxes_{cam}.parquet"
         if boxes.is_file():
-            t = pq.read_table(boxes).to_pandas()
+            t = _parquet(boxes, root)
             t = t[t.visible_px > 0]
             for oid, g in t.groupby("id"):
                 cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
@@ -166,7 +214,7 @@ def write_recording(
         note(f"world/lasers/{las['name']}")
 
     # --- ground-plane truth --------------------------------------------------------------
-    traj = pq.read_table(root / "truth" / "trajectories.parquet").to_pandas()
+    traj = _parquet(root / "truth" / "trajectories.parquet", root)
     for oid, g in traj.groupby("id"):
         kind = g["type"].iloc[0]
         if kind == "luggage":
@@ -195,7 +243,7 @@ def write_recording(
     note("world/truth")
 
     # --- luggage rings, owner distance, events --------------------------------------------
-    events = json.loads((root / "truth" / "events.json").read_text())
+    events = _json(root / "truth" / "events.json", root)
     has_plots = False
     persons = traj[traj.type == "person"]
     for lug in events.get("luggage", []):
@@ -234,7 +282,7 @@ def write_recording(
         )
     acts = root / "truth" / "activities.json"
     if acts.is_file():
-        for a in json.loads(acts.read_text()).get("activities", []):
+        for a in _json(acts, root).get("activities", []):
             rec.set_time("frame", sequence=round(a["t_start"] * fps))
             rec.log(
                 "events",
@@ -246,7 +294,10 @@ def write_recording(
     note("events")
     if run_dir is not None:
         has_plots |= _log_run(rec, run_dir, fps, note)
-    rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
+    try:
+        rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
+    except (RuntimeError, OSError) as exc:
+        raise VigilError(f"cannot write the recording ({exc})", file=rrd) from None
     summary["rrd"] = str(rrd)
     return summary
 
@@ -269,7 +320,7 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     3.5-h session stays a manageable recording); returns the number of scans logged."""
     import rerun as rr
 
-    meta = json.loads((root / las.get("meta", f"{las['name']}/meta.json")).read_text())
+    meta = _json(root / las.get("meta", f"{las['name']}/meta.json"), root)
     pose = meta["pose"]
     n_total = int(meta.get("scans", las.get("scans", 0)) or 0)
     step = max(1, int(np.ceil(n_total / max_scans))) if n_total else 1
@@ -283,12 +334,12 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     for chunk in meta["chunks"]:
         path = root / las["name"] / chunk["file"]
         try:
-            z = read_npz(path, ("t", "ranges"))
+            z = read_npz(path, ("t", "ranges"), root=root)
         except VigilError:
             continue  # a missing or corrupt chunk (`vigil run` lists it): show the rest
         t, ranges = z["t"], z["ranges"]
         try:
-            hit = read_npz(path, ("hit_id",))["hit_id"]
+            hit = read_npz(path, ("hit_id",), root=root)["hit_id"]
         except VigilError:
             hit = np.zeros(ranges.shape, np.int32)
         for i in range(len(t)):
@@ -358,13 +409,18 @@ def _send_boxes(
 
 def _log_mot(rec: Any, path: Path, entity: str, fps: float, run_dir: Path) -> None:
     """Pipeline boxes from a MOTChallenge file (1-based frames)."""
-    rows = np.loadtxt(path, delimiter=",", ndmin=2)
+    from contracts.safe_open import dataset_file
+
+    try:
+        rows = np.loadtxt(dataset_file(path, run_dir), delimiter=",", ndmin=2)
+    except ValueError as exc:
+        raise VigilError(f"not a MOTChallenge file ({exc})", file=path) from None
     if rows.size == 0:
         return
     kinds: dict[int, int] = {}
     ground = run_dir / "tracks_ground.parquet"
     if ground.is_file():
-        g = pq.read_table(ground).to_pandas()
+        g = _parquet(ground, run_dir)
         kinds = {
             int(i): (CLASS_LUGGAGE if str(k) == "luggage" else CLASS_PERSON)
             for i, k in zip(g["id"], g["type"], strict=True)
@@ -384,7 +440,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
     plots = False
     ground = run_dir / "tracks_ground.parquet"
     if ground.is_file():
-        g = pq.read_table(ground).to_pandas()
+        g = _parquet(ground, run_dir)
         for tid, tr in g.groupby("id"):
             cls = CLASS_LUGGAGE if str(tr["type"].iloc[0]) == "luggage" else CLASS_PERSON
             pos = np.stack([tr.x, tr.y, np.full(len(tr), 0.1)], axis=1)
@@ -399,7 +455,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
         note("world/pipeline")
     ev_path = run_dir / "events.json"
     if ev_path.is_file():
-        for ev in json.loads(ev_path.read_text()).get("events", []):
+        for ev in _json(ev_path, run_dir).get("events", []):
             rec.set_time("frame", sequence=int(ev["frame"]))
             rec.log(
                 "events",
@@ -407,7 +463,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
             )
     post = run_dir / "posteriors.parquet"
     if post.is_file():
-        t = pq.read_table(post).to_pandas()
+        t = _parquet(post, run_dir)
         if {"frame", "model", "luggage_id", "human_id", "posterior"} <= set(t.columns):
             for (model, lid, hid), grp in t.groupby(["model", "luggage_id", "human_id"]):
                 grp = grp.sort_values("frame")

@@ -266,6 +266,9 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     from sim.dataset import read_manifest
 
     manifest = read_manifest(dataset)
+    from contracts.run_tie import check_scored_dataset
+
+    check_scored_dataset(doc, dataset, run / "run.json")  # the truth must be the run's
     if doc.get("pipeline") == "laser":
         return _score_laser(run, doc, manifest)
     truth_events = _read_json(dataset / "truth" / "events.json")

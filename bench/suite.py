@@ -29,6 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import time
 from collections.abc import Callable, Iterable
@@ -212,7 +213,28 @@ class Cell:
 
     @property
     def cell_id(self) -> str:
-        return f"{self.scenario}__s{self.seed}__{self.variant.name}__{self.pipeline.name}"
+        """Directory name of the cell under ``OUT/cells``: never a path (a scenario given as
+        ``/abs/spec.yaml`` becomes ``spec-<hash>``), so nothing is written outside ``OUT``."""
+        scenario = safe_name(self.scenario)
+        return f"{scenario}__s{self.seed}__{self.variant.name}__{self.pipeline.name}"
+
+
+def safe_name(text: str) -> str:
+    """``text`` if it is a plain file name (letters, digits, ``_.-``, not ``.``/``..``),
+    else its file stem cleaned to those characters plus 8 hex digits of its sha256 (two
+    different paths with the same stem stay distinct)."""
+    if re.fullmatch(r"[A-Za-z0-9_.-]+", text) and text.strip(".") and len(text) <= 100:
+        return text
+    stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(text).stem).strip("._")[:60] or "scenario"
+    return f"{stem}-{hashlib.sha256(text.encode()).hexdigest()[:8]}"
+
+
+def _inside(path: Path, parent: Path) -> Path:
+    """``path`` made absolute; it must lie inside ``parent`` (defence in depth)."""
+    p, root = Path(os.path.abspath(path)), Path(os.path.abspath(parent))
+    if root != p and root not in p.parents:
+        raise VigilError(f"would be written outside {root}", file=p)
+    return p
 
 
 def expand(suite: Suite) -> list[Cell]:
@@ -269,7 +291,7 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
     Safe to run in any process or Ray worker: it builds its own simulator and renderer.
     """
     out = Path(out_dir)
-    cell_dir = out / "cells" / cell.cell_id
+    cell_dir = _inside(out / "cells" / cell.cell_id, out / "cells")
     scores_path = cell_dir / "scores.json"
     if scores_path.is_file():
         return _record(cell, json.loads(scores_path.read_text()), cached=True)
@@ -334,8 +356,29 @@ def run_suite(
 ) -> BenchResult:
     """Run every cell of ``suite`` into ``out`` and aggregate ``results.json``."""
     out = Path(out).absolute()
+    ray_started = ray_connect(ray_address) if ray_address is not None else False
+    try:
+        return _run_suite(suite, out, workers, ray_address, progress)
+    finally:
+        if ray_started:
+            import ray
+
+            ray.shutdown()
+
+
+def _run_suite(
+    suite: Suite,
+    out: Path,
+    workers: int,
+    ray_address: str | None,
+    progress: Callable[[int, int, str], None] | None,
+) -> BenchResult:
     out.mkdir(parents=True, exist_ok=True)
+    marker = out / "bench.json"  # marks a vigil bench directory (resumable, see outputs)
+    if not marker.is_file():
+        marker.write_text(json.dumps({"format": "vigil-bench/1", "suite": suite.name}) + "\n")
     cells = expand(suite)
+    workers = max(1, min(workers, len(cells)))
     version = code_version()
     res = BenchResult(suite, out)
     t0 = time.perf_counter()
@@ -424,6 +467,95 @@ def _map(
             list(ex.map(fn, cells, [out] * len(cells), [version] * len(cells)))
 
 
+def _ray_cluster_file() -> str | None:
+    """The address of the Ray cluster started on this machine (``ray start``), if any."""
+    import tempfile
+
+    for base in (os.environ.get("RAY_TMPDIR"), tempfile.gettempdir(), "/tmp"):
+        f = Path(base or "/tmp") / "ray" / "ray_current_cluster"
+        if f.is_file():
+            text = f.read_text(errors="replace").strip()
+            return text or None
+    return None
+
+
+def check_ray(address: str, timeout_s: float = 5.0) -> str:
+    """Validate ``--ray`` and try to reach the cluster (≤ ``timeout_s`` s, TCP connect).
+
+    Accepted: ``local`` (a Ray instance started for this bench), ``auto`` (``RAY_ADDRESS``
+    or the cluster ``ray start`` left on this machine), ``HOST:PORT`` or
+    ``ray://HOST:PORT``. Returns the address to give ``ray.init``.
+
+    Raises:
+        VigilError: ``--ray``: malformed, no cluster found, unreachable, or no ``ray``
+            package.
+    """
+    import importlib.util
+    import socket
+
+    if importlib.util.find_spec("ray") is None:
+        raise VigilError("needs the 'ray' package: pip install 'vigil[ray]'", field="--ray")
+    if address == "local":
+        return address
+    target = address
+    if address == "auto":
+        found = os.environ.get("RAY_ADDRESS") or _ray_cluster_file()
+        if not found:
+            raise VigilError(
+                "no running Ray cluster found (no RAY_ADDRESS, no `ray start` on this "
+                "machine); give HOST:PORT or 'local'",
+                field="--ray",
+            )
+        target = found
+    m = re.fullmatch(r"(?:ray://)?([A-Za-z0-9][A-Za-z0-9.-]*|\[[0-9A-Fa-f:.]+\]):(\d{1,5})", target)
+    if m is None or not 0 < int(m.group(2)) < 65536:
+        raise VigilError(
+            f"{target!r} is not 'local', 'auto' or HOST:PORT (port 1-65535)", field="--ray"
+        )
+    host, port = m.group(1).strip("[]"), int(m.group(2))
+    import concurrent.futures as cf
+
+    pool = cf.ThreadPoolExecutor(1)  # bounds name resolution too (getaddrinfo has no timeout)
+    try:
+        fut = pool.submit(socket.create_connection, (host, port), timeout_s)
+        fut.result(timeout=timeout_s + 1.0).close()
+    except (OSError, cf.TimeoutError) as exc:
+        why = getattr(exc, "strerror", None) or "timed out"
+        raise VigilError(
+            f"cannot reach a Ray cluster at {host}:{port} ({why}, {timeout_s:g} s timeout)",
+            field="--ray",
+        ) from None
+    finally:
+        pool.shutdown(wait=False)
+    return address
+
+
+def ray_connect(address: str) -> bool:
+    """``ray.init`` for ``address`` unless Ray is already initialised; True if this call
+    started it (the caller shuts it down). A failure is one line on ``--ray``.
+
+    Raises:
+        VigilError: no ``ray`` package, or the cluster refused the connection.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise VigilError("--ray needs the 'ray' package: pip install 'vigil[ray]'") from None
+    if ray.is_initialized():
+        return False
+    try:
+        ray.init(
+            address=None if address == "local" else address,
+            include_dashboard=False,
+            log_to_driver=False,
+            runtime_env={"env_vars": {"PYOPENGL_PLATFORM": "egl"}},
+        )
+    except (ConnectionError, ValueError, RuntimeError, TimeoutError) as exc:
+        detail = " ".join(str(exc).split())[:200]
+        raise VigilError(f"cannot connect to Ray at {address} ({detail})", field="--ray") from None
+    return True
+
+
 def _run_ray(
     cells: Iterable[Cell],
     out: str,
@@ -435,15 +567,7 @@ def _run_ray(
         import ray
     except ImportError:
         raise VigilError("--ray needs the 'ray' package: pip install 'vigil[ray]'") from None
-    started = False
-    if not ray.is_initialized():
-        ray.init(
-            address=None if address == "local" else address,
-            include_dashboard=False,
-            log_to_driver=False,
-            runtime_env={"env_vars": {"PYOPENGL_PLATFORM": "egl"}},
-        )
-        started = True
+    started = ray_connect(address)
     try:
         remote = ray.remote(num_cpus=1)(fn or _ray_cell)
         refs = {remote.remote(c, out, version): c for c in cells}

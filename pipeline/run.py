@@ -82,6 +82,17 @@ def run_dataset(
             datasets, a :class:`~pipeline.laser.run.LaserPipelineConfig` for laser
             ones; another type raises :class:`~contracts.errors.VigilError`); None = defaults.
     """
+    from contracts.run_tie import manifest_sha256, tie_run
+
+    sha = manifest_sha256(dataset_dir)  # before reading anything: run.json records it
+    _run_dataset(dataset_dir, run_dir, force, config)  # writes run.json
+    return tie_run(run_dir, dataset_dir, sha)  # dataset changed meanwhile / unreadable → 1
+
+
+def _run_dataset(
+    dataset_dir: str | Path, run_dir: str | Path, force: bool, config: Any
+) -> dict[str, Any]:
+    """Dispatch on the dataset's sensors (see :func:`run_dataset`)."""
     from sim.dataset import read_manifest
 
     manifest = read_manifest(dataset_dir)

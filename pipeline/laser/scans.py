@@ -190,7 +190,7 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
         if s.get("type") != "laser":
             continue
         meta_path = root / s.get("meta", f"{s['name']}/meta.json")
-        meta = _read_json(meta_path)
+        meta = _read_json(meta_path, root)
         try:
             n = int(meta["n_beams"])
             bearings = float(meta["angle_min"]) + np.arange(n) * float(meta["angle_increment"])
@@ -235,7 +235,7 @@ def _read_chunk(
     """Chunk ``k``'s ``(t (S,), ranges (S, B))``, or the problem that makes it unusable."""
     path = info.root / info.chunks[k]
     try:
-        z = read_npz(path, ("t", "ranges"))
+        z = read_npz(path, ("t", "ranges"), root=path.parents[1])
     except VigilError as exc:
         return exc.problem
     t, r = z["t"], z["ranges"]

@@ -30,16 +30,30 @@ def frame_path(camera_dir: Path, index: int) -> Path:
     return camera_dir / "frames" / f"{index:06d}.jpg"
 
 
-def read_frame(path: Path, shape: tuple[int, int] | None = None) -> NDArray[np.uint8] | str:
+def read_frame(
+    path: Path, shape: tuple[int, int] | None = None, root: Path | None = None
+) -> NDArray[np.uint8] | str:
     """Decode one frame as (H, W, 3) uint8 BGR, or return the problem as a string.
 
+    Only a regular file inside the dataset is read (:mod:`contracts.safe_open`): a frame
+    that is a FIFO, a device or a symbolic link out of the dataset is a gap, never opened.
+
     Args:
-        path: JPEG file.
+        path: JPEG file ``DATASET/<cam>/frames/NNNNNN.jpg``.
         shape: expected (H, W) in px, or None to accept any size.
+        root: the dataset directory (None = three levels above ``path``).
     """
-    if not path.is_file():
-        return "missing"
-    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    from contracts.errors import VigilError
+    from contracts.safe_open import read_dataset_bytes
+
+    root = Path(path).parents[2] if root is None else root
+    try:
+        data = read_dataset_bytes(path, root)
+    except VigilError as exc:
+        return "missing" if exc.problem == "missing file" else exc.problem
+    except OSError as exc:
+        return f"unreadable ({exc.strerror or exc})"
+    img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
     if img is None:
         return "corrupt (cannot be decoded)"
     if shape is not None and img.shape[:2] != tuple(shape):

@@ -364,12 +364,11 @@ _Timer = StageTimer
 def _load_calibration(dataset: Path, cam: Mapping[str, Any]) -> dict[str, Any]:
     rel = cam.get("calibration", f"{cam['name']}/calibration.json")
     path = dataset / rel
-    if not path.is_file():
+    if not path.is_file() and not path.is_symlink():
         raise VigilError("camera calibration is missing", file=path)
-    try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise VigilError(f"invalid JSON ({exc.msg})", file=path) from None
+    from sim.dataset import read_json  # only a regular file inside the dataset
+
+    return read_json(path, dataset)
 
 
 def background_sample_frames(n_avail: int, cfg: VideoPipelineConfig) -> np.ndarray:
