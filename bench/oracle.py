@@ -45,9 +45,11 @@ def run_from_truth(
     Only ``config.events`` is used (the event-model parameters).
     """
     from contracts.io import read_manifest
+    from contracts.run_tie import manifest_sha256, tie_run
 
     cfg = config or VideoPipelineConfig()
     dataset = Path(dataset_dir).resolve()
+    sha = manifest_sha256(dataset)
     manifest = read_manifest(dataset)
     cams = camera_sensors(manifest)
     if not cams:
@@ -95,4 +97,5 @@ def run_from_truth(
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     (out / paths.TIMING).write_text(json.dumps({"total_s": time.perf_counter() - t0}))
-    return write_run(out, doc)
+    write_run(out, doc)
+    return tie_run(out, dataset, sha)

@@ -20,20 +20,21 @@ Timelines: ``frame`` (camera frame index) and ``time`` (seconds).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow.parquet as pq
 
 from contracts import paths
 from contracts.errors import VigilError
-from contracts.io import read_model, read_table, read_trajectories
+from contracts.io import read_json, read_model, read_table
 from contracts.models import (
     Activities,
     Calibration,
     EventsReport,
     LaserMeta,
+    RunDoc,
     SpecFile,
     TruthEvents,
 )
@@ -42,6 +43,49 @@ from contracts.models import (
 _SPEC_NEEDED = ("environment", "floor", "x_min", "x_max", "y_min", "y_max")
 
 CLASS_PERSON, CLASS_LUGGAGE = 1, 2
+#: the first bytes of a rerun recording file (``RRF2`` since rerun 0.10)
+RRD_MAGIC = (b"RRF2", b"RRF0", b"RRIS")
+
+
+def _is_rrd(path: Path) -> bool:
+    """True if ``path`` starts with a rerun recording's magic bytes."""
+    from contracts.safe_open import open_dataset_file
+
+    try:
+        with open_dataset_file(path) as f:
+            return f.read(4) in RRD_MAGIC
+    except (OSError, VigilError):
+        return False
+
+
+def check_rrd_target(rrd: str | Path) -> Path:
+    """Check ``--rrd`` before any work: a file name in an existing, writable directory,
+    and, if the file exists, a rerun recording (never overwrite anything else).
+
+    Raises:
+        VigilError: one line naming the path (exit status 2).
+    """
+    from contracts.outputs import check_output
+
+    return check_output(rrd, "file", accept_file=_is_rrd)
+
+
+def _json(
+    path: Path, root: Path, model: Any = None, needed: tuple[str, ...] | None = None
+) -> dict[str, Any]:
+    """A JSON object file of ``root`` (only a regular file inside it), validated against
+    ``model`` (only the fields present and ``needed`` when ``needed`` is given)."""
+    if model is None:
+        return read_json(path, root)
+    return read_model(path, model, partial=needed is not None, needed=needed or (), root=root)
+
+
+def _parquet(path: Path, root: Path, fmt: str) -> Any:
+    """A parquet file of ``root`` of format ``fmt`` (:data:`contracts.schemas.TABLES`) as a
+    pandas frame (only a regular file inside ``root``; schema checked)."""
+    return read_table(path, fmt, root=root).to_pandas()
+
+
 _COLORS = {CLASS_PERSON: (60, 140, 255), CLASS_LUGGAGE: (255, 170, 30)}
 
 
@@ -79,14 +123,16 @@ def write_recording(
     """
     import rerun as rr
 
-    from contracts.io import read_manifest, read_run
+    from contracts.io import read_manifest
+    from contracts.safe_open import read_dataset_bytes
 
+    rrd = check_rrd_target(rrd)
     root = Path(path)
     run_dir: Path | None = None
-    if (root / paths.RUN).is_file():
+    if os.path.lexists(root / paths.RUN):
         run_dir = root
-        info = read_run(root)
-        root = Path(info.get("dataset", ""))
+        info = _json(root / paths.RUN, root, RunDoc)
+        root = Path(str(info.get("dataset", "")))
     manifest = read_manifest(root)
     cams = [s["name"] for s in manifest["sensors"] if s.get("type") == "camera"]
     lasers = [s for s in manifest["sensors"] if s.get("type") == "laser"]
@@ -110,14 +156,13 @@ def write_recording(
         ),
         static=True,
     )
-    spec = read_model(root / paths.SPEC, SpecFile, partial=True, needed=_SPEC_NEEDED)
+    spec = _json(root / paths.SPEC, root, SpecFile, _SPEC_NEEDED)
     _log_environment(rec, spec)
     note("world/env")
 
     # --- cameras -----------------------------------------------------------------------
     for cam in cams:
-        calib = read_model(root / paths.calibration(cam), Calibration, partial=True,
-                           needed=("R", "center_world"))  # fmt: skip
+        calib = _json(root / paths.calibration(cam), root, Calibration, ("R", "center_world"))
         R = np.asarray(calib["R"])
         rec.log(
             f"world/{cam}",
@@ -147,14 +192,15 @@ def write_recording(
                     rr.TimeColumn("time", duration=np.asarray(idx) / fps),
                 ],
                 columns=rr.EncodedImage.columns(
-                    blob=[f.read_bytes() for f in frames], media_type=["image/jpeg"] * len(frames)
+                    blob=[read_dataset_bytes(f, root) for f in frames],
+                    media_type=["image/jpeg"] * len(frames),
                 ),
             )
             summary["frames_logged"] += len(frames)
             note(f"world/{cam}/image")
         boxes = root / paths.boxes(cam)
         if boxes.is_file():
-            t = read_table(boxes, "boxes").to_pandas()
+            t = _parquet(boxes, root, "boxes")
             t = t[t.visible_px > 0]
             for oid, g in t.groupby("id"):
                 cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
@@ -179,7 +225,7 @@ def write_recording(
         note(f"world/lasers/{las['name']}")
 
     # --- ground-plane truth --------------------------------------------------------------
-    traj = read_trajectories(root).to_pandas()
+    traj = _parquet(root / paths.TRAJECTORIES, root, "trajectories")
     for oid, g in traj.groupby("id"):
         kind = g["type"].iloc[0]
         if kind == "luggage":
@@ -208,7 +254,7 @@ def write_recording(
     note("world/truth")
 
     # --- luggage rings, owner distance, events --------------------------------------------
-    events = read_model(root / paths.TRUTH_EVENTS, TruthEvents)
+    events = _json(root / paths.TRUTH_EVENTS, root, TruthEvents)
     has_plots = False
     persons = traj[traj.type == "person"]
     for lug in events.get("luggage", []):
@@ -247,7 +293,7 @@ def write_recording(
         )
     acts = root / paths.ACTIVITIES
     if acts.is_file():
-        for a in read_model(acts, Activities).get("activities", []):
+        for a in _json(acts, root, Activities).get("activities", []):
             rec.set_time("frame", sequence=round(a["t_start"] * fps))
             rec.log(
                 "events",
@@ -259,7 +305,10 @@ def write_recording(
     note("events")
     if run_dir is not None:
         has_plots |= _log_run(rec, run_dir, fps, note)
-    rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
+    try:
+        rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
+    except (RuntimeError, OSError) as exc:
+        raise VigilError(f"cannot write the recording ({exc})", file=rrd) from None
     summary["rrd"] = str(rrd)
     return summary
 
@@ -282,7 +331,7 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     3.5-h session stays a manageable recording); returns the number of scans logged."""
     import rerun as rr
 
-    meta = read_model(root / las.get("meta", paths.laser_meta(las["name"])), LaserMeta)
+    meta = _json(root / las.get("meta", paths.laser_meta(las["name"])), root, LaserMeta)
     pose = meta["pose"]
     n_total = int(meta.get("scans", las.get("scans", 0)) or 0)
     step = max(1, int(np.ceil(n_total / max_scans))) if n_total else 1
@@ -296,12 +345,12 @@ def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans:
     for chunk in meta["chunks"]:
         path = root / las["name"] / chunk["file"]
         try:
-            z = read_npz(path, ("t", "ranges"))
+            z = read_npz(path, ("t", "ranges"), root=root)
         except VigilError:
             continue  # a missing or corrupt chunk (`vigil run` lists it): show the rest
         t, ranges = z["t"], z["ranges"]
         try:
-            hit = read_npz(path, ("hit_id",))["hit_id"]
+            hit = read_npz(path, ("hit_id",), root=root)["hit_id"]
         except VigilError:
             hit = np.zeros(ranges.shape, np.int32)
         for i in range(len(t)):
@@ -371,13 +420,18 @@ def _send_boxes(
 
 def _log_mot(rec: Any, path: Path, entity: str, fps: float, run_dir: Path) -> None:
     """Pipeline boxes from a MOTChallenge file (1-based frames)."""
-    rows = np.loadtxt(path, delimiter=",", ndmin=2)
+    from contracts.safe_open import dataset_file
+
+    try:
+        rows = np.loadtxt(dataset_file(path, run_dir), delimiter=",", ndmin=2)
+    except ValueError as exc:
+        raise VigilError(f"not a MOTChallenge file ({exc})", file=path) from None
     if rows.size == 0:
         return
     kinds: dict[int, int] = {}
     ground = run_dir / paths.TRACKS_GROUND
     if ground.is_file():
-        g = read_table(ground, "tracks_ground").to_pandas()
+        g = _parquet(ground, run_dir, "tracks_ground")
         kinds = {
             int(i): (CLASS_LUGGAGE if str(k) == "luggage" else CLASS_PERSON)
             for i, k in zip(g["id"], g["type"], strict=True)
@@ -397,7 +451,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
     plots = False
     ground = run_dir / paths.TRACKS_GROUND
     if ground.is_file():
-        g = read_table(ground, "tracks_ground").to_pandas()
+        g = _parquet(ground, run_dir, "tracks_ground")
         for tid, tr in g.groupby("id"):
             cls = CLASS_LUGGAGE if str(tr["type"].iloc[0]) == "luggage" else CLASS_PERSON
             pos = np.stack([tr.x, tr.y, np.full(len(tr), 0.1)], axis=1)
@@ -412,7 +466,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
         note("world/pipeline")
     ev_path = run_dir / paths.EVENTS
     if ev_path.is_file():
-        for ev in read_model(ev_path, EventsReport).get("events", []):
+        for ev in _json(ev_path, run_dir, EventsReport).get("events", []):
             rec.set_time("frame", sequence=int(ev["frame"]))
             rec.log(
                 "events",
@@ -420,7 +474,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
             )
     post = run_dir / "posteriors.parquet"
     if post.is_file():
-        t = pq.read_table(post).to_pandas()
+        t = _parquet(post, run_dir)
         if {"frame", "model", "luggage_id", "human_id", "posterior"} <= set(t.columns):
             for (model, lid, hid), grp in t.groupby(["model", "luggage_id", "human_id"]):
                 grp = grp.sort_values("frame")

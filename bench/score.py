@@ -265,6 +265,9 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     doc = read_run(run)
     dataset = Path(doc.get("dataset", ""))
     manifest = read_manifest(dataset)
+    from contracts.run_tie import check_scored_dataset
+
+    check_scored_dataset(doc, dataset, run / "run.json")  # the truth must be the run's
     if doc.get("pipeline") == "laser":
         return _score_laser(run, doc, manifest)
     truth_events = read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)

@@ -25,6 +25,7 @@ from pydantic import BaseModel, ValidationError
 
 from contracts import paths
 from contracts.errors import VigilError
+from contracts.safe_open import dataset_file, file_problem, open_dataset_file, read_dataset_text
 from contracts.schemas import TABLES, TableFormat, schema_problems
 
 FORMAT_VERSION = "vigil-dataset/1"
@@ -61,19 +62,17 @@ def sha256_file(path: Path) -> str:
     return h.hexdigest()
 
 
-def read_json(path: str | Path) -> dict[str, Any]:
-    """Read a JSON object file (UTF-8).
+def read_json(path: str | Path, root: str | Path | None = None) -> dict[str, Any]:
+    """Read a JSON object file (UTF-8) — of dataset ``root``: only a regular file inside
+    it (:func:`contracts.safe_open.dataset_file`); ``root`` None: the file's directory.
 
     Raises:
-        VigilError: the file is missing, not UTF-8, not valid JSON, or not a JSON object.
+        VigilError: the file is missing, refused, not UTF-8, not valid JSON, or not a
+            JSON object.
     """
     path = Path(path)
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
     try:
-        text = path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise VigilError(f"not UTF-8 text (byte {exc.start})", file=path) from None
+        text = read_dataset_text(path, root)
     except OSError as exc:
         raise VigilError(f"cannot read ({exc.strerror})", file=path) from None
     try:
@@ -158,28 +157,32 @@ def read_model(
     model: type[BaseModel],
     partial: bool = False,
     needed: Sequence[str] = (),
+    root: str | Path | None = None,
 ) -> dict[str, Any]:
-    """Read a JSON object file and validate it against ``model`` (see :func:`validate`
-    for ``partial`` and ``needed``); returns the raw dict."""
-    doc = read_json(path)
+    """Read a JSON object file (of dataset ``root``, see :func:`read_json`) and validate
+    it against ``model`` (see :func:`validate` for ``partial`` and ``needed``); returns
+    the raw dict."""
+    doc = read_json(path, root)
     validate(doc, model, path, partial, needed)
     return doc
 
 
-def read_npz(path: str | Path, members: tuple[str, ...]) -> dict[str, np.ndarray]:
+def read_npz(
+    path: str | Path, members: tuple[str, ...], root: str | Path | None = None
+) -> dict[str, np.ndarray]:
     """Read the arrays ``members`` of an ``.npz`` file (no pickles).
 
     A truncated or overwritten archive, a missing member, or a file that is not an
     ``.npz`` at all are reported, never raised as zip/zlib/numpy internals.
 
+    Only a regular file inside dataset ``root`` is opened (see :func:`read_json`).
+
     Raises:
-        VigilError: ``missing file`` or ``corrupt (...)`` naming the file.
+        VigilError: ``missing file``, ``refused: ...`` or ``corrupt (...)`` naming the file.
     """
     path = Path(path)
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
     try:
-        obj = np.load(path, allow_pickle=False)
+        obj = np.load(open_dataset_file(path, root), allow_pickle=False)
         if not isinstance(obj, np.lib.npyio.NpzFile):
             raise ValueError("not an .npz archive")
         with obj as z:
@@ -193,7 +196,10 @@ def read_npz(path: str | Path, members: tuple[str, ...]) -> dict[str, np.ndarray
 
 
 def read_table(
-    path: str | Path, fmt: TableFormat | str, columns: Sequence[str] | None = None
+    path: str | Path,
+    fmt: TableFormat | str,
+    columns: Sequence[str] | None = None,
+    root: str | Path | None = None,
 ) -> pa.Table:
     """Read a parquet file of format ``fmt`` (a :class:`TableFormat` or its name in
     :data:`contracts.schemas.TABLES`), checking its schema first.
@@ -202,16 +208,18 @@ def read_table(
         path: the parquet file.
         fmt: the expected format.
         columns: read only these columns (all when None).
+        root: the dataset or run directory: only a regular file inside it is opened
+            (:func:`contracts.safe_open.dataset_file`); None: the file's directory.
 
     Raises:
-        VigilError: missing, truncated/corrupt, or a column missing or of another type.
+        VigilError: missing, refused, truncated/corrupt, or a column missing or of
+            another type.
     """
     path = Path(path)
     fmt = TABLES[fmt] if isinstance(fmt, str) else fmt
-    if not path.is_file():
-        raise VigilError("missing file", file=path)
+    real = dataset_file(path, root)
     try:
-        pf = pq.ParquetFile(path)
+        pf = pq.ParquetFile(real)
         schema = pf.schema_arrow
     except (OSError, pa.ArrowException, ValueError) as exc:
         detail = " ".join(str(exc).split())[:120]
@@ -221,16 +229,16 @@ def read_table(
         field, problem = problems[0]
         raise VigilError(problem, file=path, field=field)
     try:
-        return pq.read_table(path, columns=list(columns) if columns is not None else None)
+        return pf.read(columns=list(columns) if columns is not None else None)
     except (OSError, pa.ArrowException, ValueError) as exc:
         detail = " ".join(str(exc).split())[:120]
         raise VigilError(f"corrupt parquet ({detail})", file=path) from None
 
 
 def read_trajectories(dataset: str | Path, columns: Sequence[str] | None = None) -> pa.Table:
-    """``truth/trajectories.parquet`` of a dataset (schema checked); see
-    :data:`contracts.schemas.TRAJECTORIES` for the columns and units."""
-    return read_table(Path(dataset) / paths.TRAJECTORIES, "trajectories", columns)
+    """``truth/trajectories.parquet`` of a dataset (schema checked, only a regular file
+    inside the dataset); see :data:`contracts.schemas.TRAJECTORIES` for the columns."""
+    return read_table(Path(dataset) / paths.TRAJECTORIES, "trajectories", columns, dataset)
 
 
 def read_manifest(dataset: str | Path) -> dict[str, Any]:
@@ -247,9 +255,9 @@ def read_manifest(dataset: str | Path) -> dict[str, Any]:
     m = root / MANIFEST
     if not root.is_dir():
         raise VigilError("not a directory", file=root)
-    if not m.is_file():
+    if not os.path.lexists(m):
         raise VigilError("no manifest.json: not a complete vigil dataset", file=root)
-    doc = read_json(m)
+    doc = read_json(m, root)
     if doc.get("format_version") != FORMAT_VERSION:
         raise VigilError(
             f"unsupported format {str(doc.get('format_version'))[:60]!r} "
@@ -270,28 +278,48 @@ def read_calibration(dataset: str | Path, sensor: dict[str, Any]) -> dict[str, A
     from contracts.models import Calibration
 
     rel = sensor.get("calibration") or paths.calibration(sensor["name"])
-    return read_model(Path(dataset) / rel, Calibration, partial=True, needed=_CALIB_NEEDED)
+    return read_model(
+        Path(dataset) / rel, Calibration, partial=True, needed=_CALIB_NEEDED, root=dataset
+    )
 
 
 def verify_dataset(dataset: str | Path) -> list[str]:
     """Check every file against the manifest; return the problems (empty if intact).
 
-    Each problem is ``"<relative path>: <problem>"``.
+    Each problem is ``"<relative path>: <problem>"``. Besides changed, missing and
+    unlisted files it reports entries that must not be read: ``..`` or absolute paths,
+    symbolic links out of the dataset, FIFOs and devices
+    (:func:`contracts.safe_open.file_problem`); nothing of those is opened.
     """
     root = Path(dataset)
     doc = read_manifest(root)
     problems = []
     listed = doc.get("files", {})
+    if not isinstance(listed, dict):
+        raise VigilError("expected an object {path: sha256}", file=root / MANIFEST, field="files")
     for rel, digest in sorted(listed.items()):
-        p = root / rel
-        if not p.is_file():
-            problems.append(f"{rel}: missing")
-        elif sha256_file(p) != digest:
+        problem = file_problem(root, rel)
+        if problem is not None:
+            problems.append(f"{rel}: {problem}")
+            continue
+        h = hashlib.sha256()
+        with open_dataset_file(root / rel, root) as f:
+            for chunk in iter(lambda f=f: f.read(1 << 20), b""):
+                h.update(chunk)
+        if h.hexdigest() != digest:
             problems.append(f"{rel}: changed (sha256 mismatch)")
-    for p in sorted(root.rglob("*")):
-        rel = p.relative_to(root).as_posix()
-        if p.is_file() and rel != MANIFEST and rel not in listed:
-            problems.append(f"{rel}: not in the manifest")
+    for dirpath, dirnames, filenames in os.walk(root):  # never follows directory links
+        for name in sorted(dirnames + filenames):
+            p = Path(dirpath) / name
+            rel = p.relative_to(root).as_posix()
+            if rel == MANIFEST or rel in listed:
+                continue
+            if p.is_symlink() or not (p.is_dir() or p.is_file()):
+                problem = file_problem(root, rel) or "not in the manifest"
+                if not problem.endswith("(a directory)"):
+                    problems.append(f"{rel}: {problem}")
+            elif p.is_file():
+                problems.append(f"{rel}: not in the manifest")
     return problems
 
 

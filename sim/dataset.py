@@ -1,4 +1,4 @@
-"""Dataset directories: atomic writing with checksums.
+"""Dataset directories: atomic, exclusive writing with checksums.
 
 Layout and file formats: ``docs/formats.md`` (file templates in :mod:`contracts.paths`,
 models in :mod:`contracts.models`); the readers and ``verify_dataset`` are in
@@ -24,8 +24,6 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from contracts.errors import VigilError
-
 # the readers moved to contracts.io; re-exported here for existing callers
 from contracts.io import (  # noqa: F401
     FORMAT_VERSION,
@@ -38,49 +36,38 @@ from contracts.io import (  # noqa: F401
 )
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # pragma: no cover
-        return True
-    return True
-
-
 class DatasetWriter:
-    """Write a dataset atomically.
+    """Write a dataset atomically and exclusively.
 
     Use as a context manager; :meth:`commit` writes the manifest and renames the
-    directory into place. Leaving the block without committing (an exception)
-    deletes the partial directory.
+    directory into place. Leaving the block without committing (an exception, Ctrl-C,
+    SIGTERM) deletes the partial directory. The target is checked before anything is
+    written (:func:`contracts.outputs.check_output`), locked for the whole write
+    (:class:`contracts.outputs.OutputLock`: a second writer fails at once), and the final
+    rename never replaces a directory that appeared meanwhile.
 
     Args:
         out: final dataset directory.
-        force: replace an existing dataset at ``out``.
+        force: replace an existing *dataset* at ``out`` (never another directory or a file).
     """
 
     def __init__(self, out: str | Path, force: bool = False):
-        self.out = Path(out).absolute()
-        if self.out.exists() and not force and (not self.out.is_dir() or any(self.out.iterdir())):
-            raise VigilError("already exists; pass --force to replace it", file=self.out)
-        self.force = force
-        self.out.parent.mkdir(parents=True, exist_ok=True)
-        self._clean_stale_partials()
-        self.tmp = self.out.parent / f".{self.out.name}.partial-{os.getpid()}"
-        if self.tmp.exists():
-            shutil.rmtree(self.tmp)
-        self.tmp.mkdir()
-        self.committed = False
+        from contracts.outputs import OutputLock, check_output, clean_stale_siblings
 
-    def _clean_stale_partials(self) -> None:
-        for p in self.out.parent.glob(f".{self.out.name}.partial-*"):
-            try:
-                pid = int(p.name.rsplit("-", 1)[1])
-            except ValueError:
-                continue
-            if not _pid_alive(pid):
-                shutil.rmtree(p, ignore_errors=True)
+        self.out = check_output(out, "dataset", force=force)
+        self.force = force
+        self.committed = False
+        self._lock = OutputLock(self.out)
+        try:
+            check_output(self.out, "dataset", force=force)  # again, now that we hold the lock
+            clean_stale_siblings(self.out)
+            self.tmp = self.out.parent / f".{self.out.name}.partial-{os.getpid()}"
+            if self.tmp.exists():
+                shutil.rmtree(self.tmp)
+            self.tmp.mkdir()
+        except BaseException:
+            self._lock.release()
+            raise
 
     def __enter__(self) -> DatasetWriter:
         return self
@@ -113,18 +100,29 @@ class DatasetWriter:
             f.write(json.dumps(doc, indent=2, sort_keys=True) + "\n")
             f.flush()
             os.fsync(f.fileno())
+        from contracts.outputs import check_output, rename_noreplace
+
         old = None
-        if self.out.exists():
+        if self.out.exists():  # --force over a dataset (checked again: it may have changed)
+            check_output(self.out, "dataset", force=self.force)
             old = self.out.parent / f".{self.out.name}.old-{os.getpid()}"
             self.out.rename(old)
-        self.tmp.rename(self.out)
+        try:
+            rename_noreplace(self.tmp, self.out)
+        except BaseException:
+            if old is not None and not os.path.lexists(self.out):
+                old.rename(self.out)  # put the previous dataset back
+            raise
         self.committed = True
+        self._lock.release()
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
         return self.out
 
     def abort(self) -> None:
+        """Delete the partial directory and release the lock."""
         shutil.rmtree(self.tmp, ignore_errors=True)
+        self._lock.release()
 
 
 def software_versions() -> dict[str, str]:

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from contracts.models.base import Count, Finite, Name, Open, Positive, RelPath, Sha256
+from contracts.models.base import Count, Finite, Name, Open, Positive, RelPath
 
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 Mat3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
@@ -58,7 +58,9 @@ class Manifest(Open):
     sensors: list[Sensor] = Field(description="cameras and lasers, in spec order")
     spec_source: str = Field("", description="where the spec was read from")
     software: dict[str, str] = Field(description="package → version that shaped the bytes")
-    files: dict[RelPath, Sha256] = Field(description="relative path → sha256 of every file")
+    files: dict[str, str] = Field(
+        description="relative path → sha256 (hex) of every file; `vigil verify` checks them"
+    )
 
 
 class Calibration(Open):

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
-from contracts.models.base import Count, Finite, Name, Open
+from contracts.models.base import Count, Finite, Name, Open, Sha256
 
 XY = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 
@@ -71,6 +71,12 @@ class RunDoc(Open):
     n_gaps: Count = Field(0, description="frames or scans skipped")
     events: dict[str, object] | None = Field(None, description="{n, persons_involved}")
     created: str | None = Field(None, description="local time, %Y-%m-%dT%H:%M:%S%z")
+    dataset_manifest_sha256: Sha256 | None = Field(
+        None, description="sha256 of the dataset's manifest.json when the run read it"
+    )
+    dataset_changed_during_run: bool | None = Field(
+        None, description="true when the manifest changed while the run read the dataset"
+    )
 
 
 class ReportEvent(Open):

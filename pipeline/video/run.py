@@ -354,7 +354,8 @@ _Timer = StageTimer
 
 
 def _load_calibration(dataset: Path, cam: Mapping[str, Any]) -> dict[str, Any]:
-    """The camera's ``calibration.json``, validated (:func:`contracts.io.read_calibration`)."""
+    """The camera's ``calibration.json``: only a regular file inside the dataset, validated
+    (:func:`contracts.io.read_calibration`)."""
     return contracts_io.read_calibration(dataset, dict(cam))
 
 
