@@ -18,7 +18,7 @@ from pydantic import BaseModel, ValidationError
 
 from contracts import paths
 from contracts.errors import VigilError
-from contracts.io import read_json, read_npz, read_table, verify_dataset
+from contracts.io import field_path, read_json, read_npz, read_table, verify_dataset
 from contracts.models import (
     Activities,
     Anomalies,
@@ -60,16 +60,6 @@ class Problem:
         return ": ".join(p for p in (self.file, self.field, self.problem) if p)
 
 
-def _loc(loc: tuple[int | str, ...]) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif "[" not in str(part):  # pydantic's union-member tags
-            out += f".{part}" if out else str(part)
-    return out
-
-
 def _from_error(exc: VigilError, root: Path) -> Problem:
     file = exc.file or ""
     with contextlib.suppress(ValueError):
@@ -91,7 +81,7 @@ def _check_json(
     except ValidationError as exc:
         for e in exc.errors(include_url=False, include_input=False):
             msg = " ".join(str(e.get("msg", "invalid")).split())[:200]
-            out.append(Problem(rel, _loc(tuple(e.get("loc", ()))) or None, msg))
+            out.append(Problem(rel, field_path(e.get("loc", ()), doc) or None, msg))
         return None
     return doc
 

@@ -34,6 +34,7 @@ MANIFEST = paths.MANIFEST
 __all__ = [
     "FORMAT_VERSION",
     "MANIFEST",
+    "field_path",
     "read_calibration",
     "read_json",
     "read_manifest",
@@ -86,13 +87,24 @@ def read_json(path: str | Path, root: str | Path | None = None) -> dict[str, Any
     return doc
 
 
-def _loc(loc: Sequence[int | str]) -> str:
+def field_path(loc: Sequence[int | str], doc: Any = None) -> str:
+    """Dotted/indexed field path (``sensors[0].fps``) of a pydantic error location.
+
+    Union members tag the location with their name (``sensors[0].camera.fps``); with the
+    document ``doc`` the tags are recognised (keys that are not in the document, before
+    the last part) and left out.
+    """
     out = ""
-    for part in loc:
+    cur = doc
+    for k, part in enumerate(loc):
         if isinstance(part, int):
             out += f"[{part}]"
-        else:
-            out += f".{part}" if out else str(part)
+            cur = cur[part] if isinstance(cur, list) and -len(cur) <= part < len(cur) else None
+            continue
+        if "[" in part or (isinstance(cur, dict) and part not in cur and k < len(loc) - 1):
+            continue  # a union member's tag
+        out += f".{part}" if out else part
+        cur = cur.get(part) if isinstance(cur, dict) else None
     return out
 
 
@@ -101,6 +113,7 @@ def validation_error(
     file: str | Path | None,
     partial: bool = False,
     needed: Sequence[str] = (),
+    doc: Any = None,
 ) -> VigilError | None:
     """The first error of a pydantic ``ValidationError`` as one :class:`VigilError`.
 
@@ -118,11 +131,10 @@ def validation_error(
     if not errors:
         return None
     err = errors[0]
-    loc = [p for p in err.get("loc", ()) if not (isinstance(p, str) and "[" in p)]
     msg = " ".join(str(err.get("msg", "invalid")).split())[:200]
     if len(errors) > 1:
         msg += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
-    return VigilError(msg, file=file, field=_loc(loc) or None)
+    return VigilError(msg, file=file, field=field_path(err.get("loc", ()), doc) or None)
 
 
 def validate(
@@ -147,7 +159,7 @@ def validate(
     try:
         model.model_validate(doc)
     except ValidationError as exc:
-        err = validation_error(exc, file, partial, needed)
+        err = validation_error(exc, file, partial, needed, doc)
         if err is not None:
             raise err from None
 

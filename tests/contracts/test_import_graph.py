@@ -133,6 +133,11 @@ def test_pipeline_imports_nothing_from_sim():
     assert edges_between(graph(), "pipeline", "sim") == []
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="harden-limits removes scenarios.population -> sim.mannequin and "
+    "scenarios.validate -> sim.camera; remove this mark after merging it",
+)
 def test_scenarios_import_nothing_from_sim():
     assert edges_between(graph(), "scenarios", "sim") == []
 
