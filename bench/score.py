@@ -1,7 +1,7 @@
 """Score a run directory against its dataset's truth: ``vigil score RUNDIR`` → ``scores.json``.
 
 The scorer reads only the run directory and the dataset it names (``run.json`` →
-``dataset``). ``scores.json`` keys (DESIGN.md)::
+``dataset``). ``scores.json`` keys (format: docs/formats.md)::
 
     scenario                str
     events                  {matched: [{type, frame, gt_frame, error_frames}], missed, false,

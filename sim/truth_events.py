@@ -141,7 +141,7 @@ def events_document(
     frame_tol: int = 1,
     xy_tol_m: float = 0.05,
 ) -> dict[str, object]:
-    """The ``truth/events.json`` document (DESIGN.md contract) plus a check against targets."""
+    """The ``truth/events.json`` document (format: docs/formats.md) plus a check against targets."""
     events: list[dict[str, object]] = []
     persons: set[int] = set()
     luggage = []
