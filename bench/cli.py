@@ -190,14 +190,15 @@ def run_cmd(
             raise exc.with_file(config) from None
     if from_truth:
         from bench.oracle import run_from_truth
+        from contracts import paths
         from contracts.io import read_manifest
         from pipeline.run import config_for_dataset, pipeline_kind
 
-        if pipeline_kind(read_manifest(dataset), dataset / "manifest.json") != "video":
+        if pipeline_kind(read_manifest(dataset), dataset / paths.MANIFEST) != "video":
             raise VigilError(
                 "--from-truth is for camera datasets (a laser run already holds its "
                 "truth-input upper bound in activity.json)",
-                file=dataset / "manifest.json",
+                file=dataset / paths.MANIFEST,
             )
         doc = run_from_truth(dataset, out_dir, force=force, config=config_for_dataset(dataset, cfg))
     else:

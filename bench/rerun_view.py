@@ -28,7 +28,7 @@ import numpy as np
 
 from contracts import paths
 from contracts.errors import VigilError
-from contracts.io import read_json, read_model, read_table
+from contracts.io import read_json, read_model, read_table, read_trajectories
 from contracts.models import (
     Activities,
     Calibration,
@@ -180,7 +180,7 @@ def write_recording(
             static=True,
         )
         note(f"world/{cam}")
-        frames = sorted((root / cam / "frames").glob("*.jpg"))[::stride]
+        frames = sorted((root / paths.frames_dir(cam)).glob("*.jpg"))[::stride]
         if max_frames is not None:
             frames = frames[:max_frames]
         if frames:
@@ -213,8 +213,9 @@ def write_recording(
                     cls,
                 )
             note(f"world/{cam}/image/truth")
-        if run_dir is not None and (run_dir / cam / "tracks.txt").is_file():
-            _log_mot(rec, run_dir / cam / "tracks.txt", f"world/{cam}/image/pipeline", fps, run_dir)
+        mot = run_dir / paths.mot_tracks(cam) if run_dir is not None else None
+        if mot is not None and mot.is_file():
+            _log_mot(rec, mot, f"world/{cam}/image/pipeline", fps, run_dir)
             note(f"world/{cam}/image/pipeline")
 
     # --- lasers ----------------------------------------------------------------------------
@@ -225,7 +226,7 @@ def write_recording(
         note(f"world/lasers/{las['name']}")
 
     # --- ground-plane truth --------------------------------------------------------------
-    traj = _parquet(root / paths.TRAJECTORIES, root, "trajectories")
+    traj = read_trajectories(root).to_pandas()
     for oid, g in traj.groupby("id"):
         kind = g["type"].iloc[0]
         if kind == "luggage":
@@ -472,7 +473,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
                 "events",
                 rr.TextLog(f"pipeline {ev['type']}: luggage {ev['luggage_id']}", level="ERROR"),
             )
-    post = run_dir / "posteriors.parquet"
+    post = run_dir / paths.POSTERIORS
     if post.is_file():
         t = _parquet(post, run_dir)
         if {"frame", "model", "luggage_id", "human_id", "posterior"} <= set(t.columns):

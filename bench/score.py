@@ -214,7 +214,7 @@ def _image_tracking(
 ) -> dict[str, Any]:
     from pipeline.video.mot_io import read_mot
 
-    path = run / cam["name"] / "tracks.txt"
+    path = run / paths.mot_tracks(cam["name"])
     if not path.is_file():
         raise VigilError("missing track file", file=path)
     try:
@@ -267,7 +267,7 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     manifest = read_manifest(dataset)
     from contracts.run_tie import check_scored_dataset
 
-    check_scored_dataset(doc, dataset, run / "run.json")  # the truth must be the run's
+    check_scored_dataset(doc, dataset, run / paths.RUN)  # the truth must be the run's
     if doc.get("pipeline") == "laser":
         return _score_laser(run, doc, manifest)
     truth_events = read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)

@@ -519,9 +519,9 @@ def _activity_blocks(
     dataset: Path,
     hours: float,
 ) -> dict[str, Any]:
-    acts = _read_json(dataset / "truth" / "activities.json").get("activities", [])
-    inter_truth = _read_json(dataset / "truth" / "interactions.json").get("interactions", [])
-    anom_path = dataset / "truth" / "anomalies.json"
+    acts = _read_json(dataset / paths.ACTIVITIES).get("activities", [])
+    inter_truth = _read_json(dataset / paths.INTERACTIONS).get("interactions", [])
+    anom_path = dataset / paths.ANOMALIES
     anomalies = _read_json(anom_path).get("anomalies", []) if anom_path.is_file() else []
     cps = truth_change_points(acts, classes=MOTION_CLASSES, min_duration_s=MIN_ACTIVITY_S)
     raw = truth_change_points(acts)
@@ -556,17 +556,17 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
     run = Path(run_dir)
     doc = read_run(run)
     if doc.get("pipeline") != "laser":
-        raise VigilError("not a laser run (run.json pipeline != 'laser')", file=run / "run.json")
+        raise VigilError("not a laser run (run.json pipeline != 'laser')", file=run / paths.RUN)
     dataset = Path(doc.get("dataset", ""))
-    if not (dataset / "manifest.json").is_file():
+    if not (dataset / paths.MANIFEST).is_file():
         raise VigilError("dataset of the run not found", file=dataset)
-    if not (run / "tracks_ground.parquet").is_file():
-        raise VigilError("missing tracks", file=run / "tracks_ground.parquet")
+    if not (run / paths.TRACKS_GROUND).is_file():
+        raise VigilError("missing tracks", file=run / paths.TRACKS_GROUND)
     tracking, mapping, spans = _tracking(run, dataset)
     span = doc.get("t_span") or [0.0, 0.0]
     hours = (span[1] - span[0]) / 3600.0
     out: dict[str, Any] = {"tracking": tracking}
-    act_path = run / "activity.json"
+    act_path = run / paths.ACTIVITY
     if act_path.is_file():
         act = _read_json(act_path)
         if "tracks" in act:
@@ -579,7 +579,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
                 for i, v in ((int(k), v) for k, v in act["truth"]["tracks"].items())
             }
             out["upper_bound"] = _activity_blocks(act["truth"], t_map, t_spans, dataset, hours)
-    reg_path = run / "registration.json"
+    reg_path = run / paths.REGISTRATION
     if reg_path.is_file():
         reg = _read_json(reg_path)
         out["registration"] = {
@@ -591,7 +591,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
             ],
             "used_for_tracking": reg.get("used_for_tracking"),
         }
-    timing_path = run / "timing.json"
+    timing_path = run / paths.TIMING
     if timing_path.is_file():
         out["timing"] = _read_json(timing_path)
     return _clean(out)

@@ -30,7 +30,7 @@ import numpy as np
 
 from contracts import paths
 from contracts.errors import VigilError
-from contracts.io import read_table
+from contracts.io import read_table, read_trajectories
 
 __all__ = ["DEFAULT_MIN_VISIBLE", "TruthObjects", "truth_objects"]
 
@@ -60,10 +60,11 @@ class TruthObjects:
 
 
 def _read(path: Path, fmt: str) -> dict[str, np.ndarray]:
-    """Columns of a truth parquet file of format ``fmt`` (schema checked)."""
+    """Columns of a truth parquet file of format ``fmt`` (schema checked; the
+    trajectories through their one reader, :func:`contracts.io.read_trajectories`)."""
     if not path.is_file():
         raise VigilError("missing truth file", file=path)
-    table = read_table(path, fmt)
+    table = read_trajectories(path.parents[1]) if fmt == "trajectories" else read_table(path, fmt)
     return {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
 
 

@@ -48,6 +48,7 @@ __all__ = [
     "validate",
     "validation_error",
     "verify_dataset",
+    "write_events",
     "write_run",
     "write_run_json",
     "write_scores",
@@ -359,6 +360,16 @@ def write_run(run_dir: str | Path, doc: dict[str, Any]) -> dict[str, Any]:
 
     path = Path(run_dir) / paths.RUN
     validate(doc, RunDoc, path)
+    write_run_json(path, doc)
+    return doc
+
+
+def write_events(path: str | Path, doc: dict[str, Any]) -> dict[str, Any]:
+    """Validate an event report (:class:`contracts.models.EventsReport`) and write it
+    (``events.json`` or ``events_no_context.json``); returns ``doc``."""
+    from contracts.models import EventsReport
+
+    validate(doc, EventsReport, path)
     write_run_json(path, doc)
     return doc
 

@@ -83,9 +83,11 @@ def run_dataset(
             datasets, a :class:`~pipeline.laser.run.LaserPipelineConfig` for laser
             ones; another type raises :class:`~contracts.errors.VigilError`); None = defaults.
     """
+    from contracts.io import read_manifest
     from contracts.run_tie import manifest_sha256, tie_run
 
-    sha = manifest_sha256(dataset_dir)  # before reading anything: run.json records it
+    read_manifest(dataset_dir)  # a dataset at all? (one clear line if not)
+    sha = manifest_sha256(dataset_dir)  # before running: run.json records it
     _run_dataset(dataset_dir, run_dir, force, config)  # writes run.json
     return tie_run(run_dir, dataset_dir, sha)  # dataset changed meanwhile / unreadable → 1
 

@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from contracts import paths
 from scenarios.spec import Laser, ScenarioSpec
 from sim.dataset import DatasetWriter
 
@@ -201,7 +202,7 @@ class _LaserFiles:
         if self.n == 0:
             return
         k = len(self.chunks)
-        rel = f"{self.m.name}/scans-{k:04d}.npz"
+        rel = paths.laser_chunk(self.m.name, k)
         n = self.n
         write_npz(
             self.w.path(rel),
@@ -312,7 +313,7 @@ class LaserRig:
             meta["caster"] = self.caster_kind
             meta["scans"] = f.total
             meta["chunks"] = f.chunks
-            writer.write_json(f"{m.name}/meta.json", meta)
+            writer.write_json(paths.laser_meta(m.name), meta)
             out.append(
                 {
                     "name": m.name,
@@ -320,25 +321,28 @@ class LaserRig:
                     "beams": m.n_beams,
                     "rate_hz": m.rate_hz,
                     "scans": f.total,
-                    "meta": f"{m.name}/meta.json",
+                    "meta": paths.laser_meta(m.name),
                 }
             )
         return out
 
 
 def read_scans(dataset: Any, name: str) -> dict[str, np.ndarray]:
-    """Load every chunk of laser ``name`` of a dataset: t, ranges, true_range, hit_id."""
-    import json
+    """Load every chunk of laser ``name`` of a dataset: t, ranges, true_range, hit_id
+    (formats: :class:`contracts.models.LaserMeta`; validated readers of contracts.io)."""
     from pathlib import Path
 
-    root = Path(dataset) / name
-    meta = json.loads((root / "meta.json").read_text())
+    from contracts.io import read_model, read_npz
+    from contracts.models import LaserMeta
+
+    ds = Path(dataset)
+    meta = read_model(ds / paths.laser_meta(name), LaserMeta, root=ds)
     B = meta["n_beams"]
     parts: dict[str, list[np.ndarray]] = {"t": [], "ranges": [], "true_range": [], "hit_id": []}
     for c in meta["chunks"]:
-        with np.load(root / c["file"]) as z:
-            for k in parts:
-                parts[k].append(z[k])
+        z = read_npz(ds / name / c["file"], tuple(parts), root=ds)
+        for k in parts:
+            parts[k].append(z[k])
     return {
         k: np.concatenate(v) if v else np.zeros((0,) if k == "t" else (0, B))
         for k, v in parts.items()

@@ -18,7 +18,6 @@ Files written into a run directory:
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +25,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from contracts import paths
+from contracts.io import write_events
 from pipeline.events.left_luggage import LeftLuggageConfig, LeftLuggageResult, detect_left_luggage
 from pipeline.events.tracks import GroundTracks
 
@@ -121,8 +122,8 @@ def run_events(
         report["contextual_rule"] = ctx
         report["counts"] = counts
         reports[ctx] = report
-    (out / "events.json").write_text(json.dumps(reports[True], indent=2))
-    (out / "events_no_context.json").write_text(json.dumps(reports[False], indent=2))
+    write_events(out / paths.EVENTS, reports[True])
+    write_events(out / paths.EVENTS_NO_CONTEXT, reports[False])
     if result_ctx is not None:
-        pq.write_table(posterior_table(result_ctx), out / "posteriors.parquet")
+        pq.write_table(posterior_table(result_ctx), out / paths.POSTERIORS)
     return reports[True]

@@ -392,9 +392,11 @@ def _train_background(
     if not frames:
         raise VigilError(
             f"none of the first {int(idx[-1]) + 1} frames can be read for the background model",
-            file=source.camera_dir / "frames",
+            file=source.camera_dir.parent / paths.frames_dir(source.camera_dir.name),
         )
-    return fit_background(frames, cfg, timer, source.camera_dir / "frames")
+    return fit_background(
+        frames, cfg, timer, source.camera_dir.parent / paths.frames_dir(source.camera_dir.name)
+    )
 
 
 class CameraTracker:
@@ -498,7 +500,8 @@ def _track_camera(
     """Run stages 1–5 on one camera; returns the combined tracks and the camera's report."""
     name = cam["name"]
     cam_dir = dataset / name
-    if not (cam_dir / "frames").is_dir():
+    frames_dir = dataset / paths.frames_dir(name)
+    if not frames_dir.is_dir():
         raise VigilError("no frames directory (dataset generated with --no-render?)", file=cam_dir)
     n_frames = int(cam.get("frames", 0))
     if n_frames <= 0:
@@ -520,7 +523,7 @@ def _track_camera(
             tracker.update(f, img)
         t_read = clock()
     if tracker.processed == 0:
-        raise VigilError("no frame could be read", file=cam_dir / "frames")
+        raise VigilError("no frame could be read", file=frames_dir)
     combined, counts = tracker.finish(mapper)
     report = {
         "name": name,
