@@ -50,7 +50,13 @@ def manifest_sha256(dataset: str | Path) -> str:
     """
     from contracts.safe_open import read_dataset_bytes
 
+    import os
+
     root = Path(dataset)
+    if not root.is_dir():
+        raise VigilError("not a directory", file=root)
+    if not os.path.lexists(root / "manifest.json"):
+        raise VigilError("no manifest.json: not a complete vigil dataset", file=root)
     return hashlib.sha256(read_dataset_bytes(root / "manifest.json", root)).hexdigest()
 
 
