@@ -411,8 +411,9 @@ def _global_options(
         out.print(_version(), highlight=False)
         raise typer.Exit(0)
     if ctx.invoked_subcommand is None:
-        # bare `vigil`: the help text, then exit status 2 (no command given is a usage error)
-        typer.echo(ctx.get_help(), err=True)
+        # bare `vigil`: the help text, then one error line and status 2 (a usage error)
+        typer.echo(ctx.get_help())
+        _error_line("no command given (usage: vigil [OPTIONS] COMMAND [ARGS]...)")
         raise typer.Exit(2)
 
 

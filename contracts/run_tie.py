@@ -48,9 +48,9 @@ def manifest_sha256(dataset: str | Path) -> str:
     Raises:
         VigilError: no manifest, or it is refused (see :mod:`contracts.safe_open`).
     """
-    from contracts.safe_open import read_dataset_bytes
-
     import os
+
+    from contracts.safe_open import read_dataset_bytes
 
     root = Path(dataset)
     if not root.is_dir():

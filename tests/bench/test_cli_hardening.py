@@ -24,9 +24,7 @@ VIGIL = [sys.executable, "-c", "from bench.cli import main; main()"]
 
 def vigil(*args: str, timeout: float = 300) -> subprocess.CompletedProcess[str]:
     env = {**os.environ, "COLUMNS": "200"}
-    return subprocess.run(
-        [*VIGIL, *args], capture_output=True, text=True, timeout=timeout, env=env
-    )
+    return subprocess.run([*VIGIL, *args], capture_output=True, text=True, timeout=timeout, env=env)
 
 
 def one_line(r: subprocess.CompletedProcess[str], status: int, needle: str = "") -> str:
@@ -124,7 +122,8 @@ def test_usage_errors_are_one_line_with_the_usage_hint(args, needle, tmp_path):
 
 def test_bare_vigil_prints_help_and_exits_2():
     r = vigil()
-    assert r.returncode == 2 and "Usage" in r.stderr and "Traceback" not in r.stderr
+    assert "generate" in r.stdout  # the command list
+    one_line(r, 2, "no command given")
 
 
 def test_help_alias_and_version():
@@ -146,13 +145,17 @@ def test_force_over_documents_and_files_is_refused(tmp_path):
     docs.mkdir()
     (docs / "thesis.tex").write_text("keep")
     spec = str(tiny_spec(tmp_path))
-    one_line(vigil("generate", spec, "--out", str(docs), "--force", "--no-render"), 2,
-             "not a vigil dataset")
+    one_line(
+        vigil("generate", spec, "--out", str(docs), "--force", "--no-render"),
+        2,
+        "not a vigil dataset",
+    )
     assert (docs / "thesis.tex").read_text() == "keep"
     f = tmp_path / "notes.txt"
     f.write_text("x")
-    one_line(vigil("generate", spec, "--out", str(f), "--force", "--no-render"), 2,
-             "not a directory")
+    one_line(
+        vigil("generate", spec, "--out", str(f), "--force", "--no-render"), 2, "not a directory"
+    )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["docs", "notes.txt", "tiny.yaml"]
 
 
@@ -259,8 +262,11 @@ def test_a_calibration_linked_out_of_the_dataset_is_refused(truth_ds, tmp_path):
 
 def _tiny_cfg(tmp_path: Path) -> str:
     p = tmp_path / "tiny.json"
-    p.write_text(json.dumps({"n_background": 100, "bridge_size": [3, 5], "min_blob_area": 15,
-                             "detect_every": 0}))
+    p.write_text(
+        json.dumps(
+            {"n_background": 100, "bridge_size": [3, 5], "min_blob_area": 15, "detect_every": 0}
+        )
+    )
     return str(p)
 
 
@@ -272,9 +278,10 @@ def test_score_refuses_a_dataset_regenerated_after_the_run(clip, tmp_path):
     doc = json.loads((run / "run.json").read_text())
     import hashlib
 
-    assert doc["dataset_manifest_sha256"] == hashlib.sha256(
-        (clip / "manifest.json").read_bytes()
-    ).hexdigest()
+    assert (
+        doc["dataset_manifest_sha256"]
+        == hashlib.sha256((clip / "manifest.json").read_bytes()).hexdigest()
+    )
     m = json.loads((clip / "manifest.json").read_text())
     m["seed"] = 7  # as if regenerated with another seed
     (clip / "manifest.json").write_text(json.dumps(m))
@@ -288,15 +295,20 @@ def test_run_with_too_many_unreadable_frames_exits_1(clip, tmp_path):
     for f in frames[100 : 100 + len(frames) // 10]:  # 10 % > the 5 % threshold
         f.unlink()
     run = tmp_path / "run"
-    line = one_line(vigil("run", str(clip), "--out", str(run), "--config", _tiny_cfg(tmp_path)),
-                    1, "frames of camera 'cam' unreadable")
+    line = one_line(
+        vigil("run", str(clip), "--out", str(run), "--config", _tiny_cfg(tmp_path)),
+        1,
+        "frames of camera 'cam' unreadable",
+    )
     assert "more than 5%" in line and (run / "run.json").is_file()
 
 
 # --- 13.11 --ray, 13.12 cell ids, 13.13 workers ------------------------------------------
 
 
-@pytest.mark.parametrize("address", ["foo", "host:99999", "127.0.0.1:1", "no-such-host.invalid:6379"])
+@pytest.mark.parametrize(
+    "address", ["foo", "host:99999", "127.0.0.1:1", "no-such-host.invalid:6379"]
+)
 def test_bad_ray_address_one_line_fast_no_out_dir(tmp_path, address):
     out = tmp_path / "bench"
     t0 = time.perf_counter()
@@ -320,11 +332,15 @@ def test_bench_with_a_failing_cell_exits_1_and_writes_only_inside_out(tmp_path):
     """13.1 + 13.12: `.ci/run` fails on a broken cell; an absolute spec path writes inside."""
     spec = tiny_spec(tmp_path, duration=4.0)
     suite = tmp_path / "suite.yaml"
-    suite.write_text(yaml.safe_dump({
-        "name": "broken",
-        "scenarios": [str(spec)],
-        "pipelines": [{"name": "bad", "config": {"ground_camera": "no-such-camera"}}],
-    }))
+    suite.write_text(
+        yaml.safe_dump(
+            {
+                "name": "broken",
+                "scenarios": [str(spec)],
+                "pipelines": [{"name": "bad", "config": {"ground_camera": "no-such-camera"}}],
+            }
+        )
+    )
     out = tmp_path / "bench"
     before = tree(tmp_path)
     r = vigil("bench", str(suite), "--out", str(out))
@@ -334,8 +350,11 @@ def test_bench_with_a_failing_cell_exits_1_and_writes_only_inside_out(tmp_path):
 
 
 def test_worker_counts_checked_and_capped(tmp_path):
-    one_line(vigil("generate", "pets-s1", "--out", str(tmp_path / "d"), "--workers", "0"), 2,
-             "--workers: must be at least 1")
+    one_line(
+        vigil("generate", "pets-s1", "--out", str(tmp_path / "d"), "--workers", "0"),
+        2,
+        "--workers: must be at least 1",
+    )
     from bench.cli import _workers
 
     assert _workers(1000) == len(os.sched_getaffinity(0))
@@ -351,11 +370,15 @@ def test_view_rrd_targets_checked_before_work(truth_ds, tmp_path):
     one_line(vigil("view", str(truth_ds), "--rrd", str(doc)), 2, "not a file vigil wrote")
     assert doc.read_bytes() == b"%PDF-1.7 precious"
     one_line(vigil("view", str(truth_ds), "--rrd", str(tmp_path)), 2, "is a directory")
-    one_line(vigil("view", str(truth_ds), "--rrd", str(tmp_path / "no" / "x.rrd")), 2,
-             "does not exist")
+    one_line(
+        vigil("view", str(truth_ds), "--rrd", str(tmp_path / "no" / "x.rrd")), 2, "does not exist"
+    )
     one_line(vigil("view", str(truth_ds), "--rrd", "/proc/x.rrd"), 2, "cannot write")
-    one_line(vigil("view", str(truth_ds), "--rrd", str(tmp_path / "x.rrd"), "--max-frames",
-                   "-1"), 2, "--max-frames")
+    one_line(
+        vigil("view", str(truth_ds), "--rrd", str(tmp_path / "x.rrd"), "--max-frames", "-1"),
+        2,
+        "--max-frames",
+    )
     rrd = tmp_path / "ok.rrd"
     assert vigil("view", str(truth_ds), "--rrd", str(rrd)).returncode == 0
     assert rrd.read_bytes()[:4] == b"RRF2"
