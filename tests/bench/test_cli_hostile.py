@@ -115,9 +115,12 @@ def snapshot(root: Path) -> dict[str, tuple[str, int, int]]:
             p = Path(dirpath) / name
             st_ = p.lstat()
             kind = "l" if p.is_symlink() else "d" if p.is_dir() else "f"
-            out[p.relative_to(root).as_posix()] = (kind, st_.st_size if kind == "f" else 0,
-                                                   st_.st_mtime_ns if kind == "f" else 0)
-    return out  # fmt: skip
+            out[p.relative_to(root).as_posix()] = (
+                kind,
+                st_.st_size if kind == "f" else 0,
+                st_.st_mtime_ns if kind == "f" else 0,
+            )
+    return out
 
 
 def run_vigil(args: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
