@@ -148,10 +148,10 @@ def verify_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")
 @app.command("truth")
 def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]) -> None:
     """Print a dataset's left-luggage truth (truth/events.json)."""
-    from sim.dataset import read_manifest
+    from sim.dataset import read_json, read_manifest
 
     read_manifest(dataset)
-    out.print_json(json.dumps(json.loads((dataset / "truth" / "events.json").read_text())))
+    out.print_json(json.dumps(read_json(dataset / "truth" / "events.json", dataset)))
 
 
 @app.command("run")
@@ -178,8 +178,10 @@ def run_cmd(
     check_output(out_dir, "run", force=force)  # before reading anything
     cfg = None
     if config is not None:
-        try:
-            cfg = json.loads(config.read_text())
+        from contracts.safe_open import read_dataset_text
+
+        try:  # a regular file only: a FIFO or /dev/zero as --config is refused, not read
+            cfg = json.loads(read_dataset_text(config))
         except (OSError, json.JSONDecodeError) as exc:
             raise VigilError(f"cannot read config ({exc})", file=config) from None
         if not isinstance(cfg, dict):

@@ -383,3 +383,13 @@ def test_view_rrd_targets_checked_before_work(truth_ds, tmp_path):
     assert vigil("view", str(truth_ds), "--rrd", str(rrd)).returncode == 0
     assert rrd.read_bytes()[:4] == b"RRF2"
     assert vigil("view", str(truth_ds), "--rrd", str(rrd)).returncode == 0  # a recording: ok
+
+
+def test_config_that_is_a_fifo_or_a_device_is_refused_not_read(truth_ds, tmp_path):
+    """13.9: special files given as inputs never block or exhaust memory."""
+    fifo = tmp_path / "cfg.json"
+    os.mkfifo(fifo)
+    for cfg in (str(fifo), "/dev/zero"):
+        r = vigil("run", str(truth_ds), "--out", str(tmp_path / "r"), "--config", cfg, timeout=60)
+        one_line(r, 2, "not a regular file")
+    assert not (tmp_path / "r").exists()
