@@ -153,7 +153,7 @@ def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]
     from contracts.models import TruthEvents
 
     read_manifest(dataset)
-    out.print_json(json.dumps(read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)))
+    out.print_json(json.dumps(read_model(dataset / paths.TRUTH_EVENTS, TruthEvents, root=dataset)))
 
 
 @app.command("run")
@@ -416,8 +416,9 @@ def _global_options(
         out.print(_version(), highlight=False)
         raise typer.Exit(0)
     if ctx.invoked_subcommand is None:
-        # bare `vigil`: the help text, then exit status 2 (no command given is a usage error)
-        typer.echo(ctx.get_help(), err=True)
+        # bare `vigil`: the help text, then one error line and status 2 (a usage error)
+        typer.echo(ctx.get_help())
+        _error_line("no command given (usage: vigil [OPTIONS] COMMAND [ARGS]...)")
         raise typer.Exit(2)
 
 
