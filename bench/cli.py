@@ -59,12 +59,15 @@ def generate_cmd(
     ] = False,
 ) -> None:
     """Simulate a scenario and write a dataset with exact ground truth."""
+    from scenarios.budget import check_budget, check_duration
     from scenarios.registry import resolve
-    from sim.generate import generate
 
+    if duration is not None:
+        check_duration(duration, field="--duration")
     spec, src = resolve(scenario)
-    if duration is not None and not 0 < duration < float("inf"):  # also rejects nan
-        raise VigilError(f"must be positive (got {duration})", field="--duration")
+    field = "--duration" if duration is not None else "duration"
+    check_budget(spec, duration, render=not no_render, field=field)
+    from sim.generate import generate  # after the checks: a bad request ends before the import
     with Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),

@@ -37,10 +37,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from contracts.errors import VigilError
+from contracts.safe_yaml import read_yaml_file
+from contracts.validation import from_validation
 
 SUITE_DIR = Path(__file__).resolve().parent / "suites"
 _CODE_DIRS = ("sim", "scenarios")
@@ -85,33 +86,19 @@ class Suite(_Strict):
 
 def load_suite(name_or_path: str) -> tuple[Suite, Path]:
     """Load a built-in suite by name or a suite file by path (validated)."""
-    from scenarios.spec import _from_validation
-
     p = SUITE_DIR / f"{name_or_path}.yaml"
     if not p.is_file():
         p = Path(name_or_path)
     if not p.is_file():
         known = ", ".join(sorted(q.stem for q in SUITE_DIR.glob("*.yaml")))
         raise VigilError(f"unknown suite {name_or_path!r}; built-in: {known}; or give a file path")
-    try:
-        data = yaml.safe_load(p.read_bytes().decode("utf-8"))
-    except OSError as exc:
-        raise VigilError(f"cannot read file: {exc.strerror}", file=p) from None
-    except UnicodeDecodeError as exc:
-        raise VigilError(f"not UTF-8 text (offset {exc.start})", file=p) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else None
-        problem = getattr(exc, "problem", None) or "not valid YAML"
-        raise VigilError(f"invalid YAML: {problem}", file=p, field=where) from None
-    except RecursionError:  # PyYAML composes nested collections recursively
-        raise VigilError("invalid YAML: nested too deeply", file=p) from None
+    data = read_yaml_file(p, what="suite file")
     if not isinstance(data, dict):
         raise VigilError("a suite must be a YAML mapping", file=p)
     try:
         suite = Suite.model_validate(data)
     except ValidationError as exc:
-        raise _from_validation(exc).with_file(p) from None
+        raise from_validation(exc).with_file(p) from None
     try:
         check_suite(suite)
     except VigilError as exc:

@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from contracts.errors import VigilError
-from scenarios.spec import (
+from scenarios.budget import MAX_KEYFRAMES
+from scenarios.models import (
     Actor,
     Enter,
     Fetch,
@@ -296,6 +297,13 @@ def _order_actors(spec: ScenarioSpec, carrier_of: dict[int, int]) -> list[int]:
     return order
 
 
+@dataclass
+class _KeyBudget:
+    """Motion keyframes a compilation may still add (shared by every actor's builder)."""
+
+    left: int = MAX_KEYFRAMES
+
+
 class _Builder:
     def __init__(
         self,
@@ -307,8 +315,10 @@ class _Builder:
         carrier_of: dict[int, int],
         jit: _Jitterer,
         rng: np.random.Generator,
+        budget: _KeyBudget | None = None,
     ):
         self.spec = spec
+        self.budget = budget if budget is not None else _KeyBudget()
         self.actor = actor
         self.index = index
         self.done = done
@@ -346,6 +356,12 @@ class _Builder:
                 )
 
     def key(self, t: float, xy: tuple[float, float]) -> None:
+        self.budget.left -= 1
+        if self.budget.left < 0:  # a step that never ends (tiny moves, a huge duration)
+            raise self.fail(
+                f"the scenario needs more than {MAX_KEYFRAMES:,} motion keyframes (the limit); "
+                "shorten this step or make its moves longer"
+            )
         self.track.key_t.append(float(t))
         self.track.key_xy.append((float(xy[0]), float(xy[1])))
         self.t = float(t)
@@ -809,6 +825,7 @@ def compile_scenario(
     index = {a.id: i for i, a in enumerate(spec.actors)}
     tracks: dict[int, ActorTrack] = {}
     luggage_state: dict[int, list[LuggageEvent]] = {}
+    budget = _KeyBudget()
     for aid in _order_actors(spec, carrier_of):
         actor = spec.actors[index[aid]]
         tracks[aid] = _Builder(
@@ -820,6 +837,7 @@ def compile_scenario(
             carrier_of,
             jit if actor.jitter else no_jit,
             rng,
+            budget,
         ).run()
     events = sorted(
         (e for t in tracks.values() for e in t.luggage_events), key=lambda e: (e.t, e.luggage_id)

@@ -35,7 +35,9 @@ from typing import Any
 import numpy as np
 
 from contracts.errors import VigilError
-from scenarios.spec import (
+from scenarios.appearance import random_appearance
+from scenarios.behaviours import _inside_prop
+from scenarios.models import (
     Actor,
     Appearance,
     Burst,
@@ -202,8 +204,6 @@ class _Gen:
         )
 
     def free(self, p: tuple[float, float], margin: float = 0.3) -> bool:
-        from scenarios.behaviours import _inside_prop
-
         return not any(
             q.solid and q.elevation == 0 and _inside_prop(p, q, margin)
             for q in self.spec.environment.props
@@ -236,8 +236,6 @@ class _Gen:
         )
 
     def appearance(self) -> dict[str, Any]:
-        from sim.mannequin import random_appearance
-
         a = random_appearance(self.rng)
         return {
             "appearance": Appearance(shirt=a.shirt, trousers=a.trousers, skin=a.skin, hair=a.hair),
@@ -682,8 +680,6 @@ def with_population(
 
 def check_population(spec: ScenarioSpec) -> None:
     """Semantic checks of the ``population`` block (raise :class:`VigilError`)."""
-    from scenarios.behaviours import _inside_prop
-
     floor = spec.environment.floor
 
     def point(p: tuple[float, float], where: str, props: bool = True) -> None:

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-
 from contracts.errors import VigilError
+from contracts.safe_yaml import read_yaml_file
 from scenarios.spec import ScenarioSpec, load_spec
 
 SPEC_DIR = Path(__file__).resolve().parent / "specs"
@@ -20,10 +19,10 @@ def registered() -> dict[str, Path]:
 def describe(path: Path) -> str:
     """The one-line description of a registered spec (without full validation)."""
     try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError:
+        data = read_yaml_file(path, what="spec file")
+    except VigilError:
         return "(invalid YAML)"
-    return str(data.get("description", "")).strip()
+    return str(data.get("description", "")).strip() if isinstance(data, dict) else ""
 
 
 def resolve(name_or_path: str) -> tuple[ScenarioSpec, Path]:

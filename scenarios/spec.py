@@ -1,13 +1,9 @@
-"""Scenario specification: the data model of a scripted scene, validated on load.
+"""Scenario specs: loading, merging and validating a spec file.
 
-A scenario spec is a YAML file with four parts: the environment layout, the
-luggage items, the actors (people) with their behaviour timelines, and the
-sensors. Every coordinate is in the **world frame**: metres, right-handed,
-``z`` up, the ground plane is ``z = 0``. Times are seconds from the start of
-the scenario. Angles in degrees unless the field name says otherwise.
-
-A spec may ``extends:`` another YAML file (path relative to itself); mappings
-are deep-merged, lists and scalars of the child replace the parent's.
+A scenario spec is a YAML file (the models are in :mod:`scenarios.models`, re-exported
+here). A spec may ``extends:`` another YAML file (path relative to itself); mappings
+are deep-merged, lists and scalars of the child replace the parent's. Files are read
+with the limits of :mod:`contracts.safe_yaml` (size, aliases, nesting).
 
 :func:`load_spec` validates the structure (pydantic, unknown fields rejected)
 and then the semantics (waypoints on the floor, cameras that see the floor,
@@ -18,632 +14,121 @@ luggage set down only by its carrier, ...). Every failure raises one
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import ValidationError
 
 from contracts.errors import VigilError
-
-Vec2 = tuple[float, float]
-Vec3 = tuple[float, float, float]
-RGB = tuple[Annotated[int, Field(ge=0, le=255)], ...]
-
-PositiveFloat = Annotated[float, Field(gt=0)]
-NonNegFloat = Annotated[float, Field(ge=0)]
-
-
-class _Strict(BaseModel):
-    # NaN and ±inf are never meaningful in a scene (an infinite duration or tick rate
-    # would hang the simulator, a NaN coordinate passes every range check)
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-# ----------------------------------------------------------------------------- environment
-
-
-class Floor(_Strict):
-    """Axis-aligned rectangular floor, tiled in a two-tone pattern."""
-
-    x_min: float
-    y_min: float
-    x_max: float
-    y_max: float
-    tile_m: PositiveFloat = 0.6
-    colors: tuple[RGB, RGB] = ((182, 176, 166), (150, 144, 136))
-
-    @field_validator("x_max")
-    @classmethod
-    def _x_order(cls, v: float, info: Any) -> float:
-        if "x_min" in info.data and v <= info.data["x_min"]:
-            raise ValueError("must be greater than x_min")
-        return v
-
-    @field_validator("y_max")
-    @classmethod
-    def _y_order(cls, v: float, info: Any) -> float:
-        if "y_min" in info.data and v <= info.data["y_min"]:
-            raise ValueError("must be greater than y_min")
-        return v
-
-    def contains(self, xy: Vec2, margin: float = 0.0) -> bool:
-        x, y = xy
-        return (
-            self.x_min + margin <= x <= self.x_max - margin
-            and self.y_min + margin <= y <= self.y_max - margin
-        )
-
-
-class Prop(_Strict):
-    """A static box-shaped body (pillar, bench, desk, wall segment, ...).
-
-    ``center`` is the footprint centre on the floor, ``size`` the full extent
-    (x, y, z) in the prop's own frame before the ``yaw_deg`` rotation about z;
-    the prop stands on the floor (``z`` from 0 to ``size[2]``) unless
-    ``elevation`` lifts it.
-    """
-
-    kind: Literal[
-        "pillar",
-        "bench",
-        "wall",
-        "desk",
-        "chair",
-        "table",
-        "box",
-        "kiosk",
-        "door",
-        "cabinet",
-        "pingpong_table",
-    ]
-    center: Vec2
-    size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
-    yaw_deg: float = 0.0
-    elevation: NonNegFloat = 0.0
-    color: RGB = (170, 170, 175)
-    solid: bool = True
-    #: furniture on legs (desk, table, chair; a ``pingpong_table`` always is): ``size[2]`` is
-    #: the height of the top surface, the top is a slab of ``top_m`` on four square legs of
-    #: side ``leg_m`` (see :mod:`sim.furniture`). A waist-height laser passes over such a
-    #: top and sees only what reaches its height (backrests, nets, people).
-    legs: bool = False
-    top_m: Annotated[float, Field(gt=0, le=0.2)] = 0.03
-    leg_m: Annotated[float, Field(gt=0, le=0.3)] = 0.05
-    #: chairs: height of the backrest above the seat, on the prop's local -x side
-    #: (the sitter faces local +x).
-    backrest_m: NonNegFloat = 0.0
-
-
-class Environment(_Strict):
-    name: str
-    floor: Floor
-    wall_height: PositiveFloat = 4.0
-    wall_color: RGB = (205, 200, 190)
-    props: list[Prop] = []
-
-
-# ----------------------------------------------------------------------------- luggage
-
-
-LuggageKind = Literal["rucksack", "backpack", "suitcase", "briefcase", "ski_gear_carrier"]
-
-
-class Luggage(_Strict):
-    id: Annotated[int, Field(ge=1, le=65535)]
-    kind: LuggageKind
-    color: RGB | None = None
-
-
-# ----------------------------------------------------------------------------- behaviours
-
-
-class _Step(_Strict):
-    """Fields shared by all steps: ``at`` waits (standing) until that absolute time."""
-
-    at: NonNegFloat | None = None
-
-
-class Enter(_Step):
-    """Appear at a point; ``at`` is the entry time. The first step of a timeline; it may
-    come again after a ``leave`` (the same person coming back later, ``at`` after the
-    exit): the person is absent in between."""
-
-    point: Vec2
-    heading_deg: float | None = None
-
-
-class Walk(_Step):
-    """Walk along waypoints at a constant speed (m/s)."""
-
-    to: list[Vec2] = Field(min_length=1)
-    speed: PositiveFloat = 1.3
-
-
-class Wander(_Step):
-    """Loiter inside an area: walk between random points for ``duration`` s."""
-
-    area: tuple[float, float, float, float]  # x_min, y_min, x_max, y_max
-    duration: PositiveFloat
-    speed: PositiveFloat = 0.7
-    pause_s: NonNegFloat = 1.5
-
-
-class Stand(_Step):
-    """Stand still for ``duration`` s, or until absolute time ``until``."""
-
-    duration: PositiveFloat | None = None
-    until: NonNegFloat | None = None
-    face: Vec2 | None = None
-
-
-class Sit(_Step):
-    """Sit at a point (on a chair) for ``duration`` s or until ``until``.
-
-    ``fidget_m`` > 0 adds small seated shifts (uniform within that radius of the seat,
-    one about every ``fidget_s`` s, each taking 0.6 s), as people shuffle on a chair.
-    """
-
-    duration: PositiveFloat | None = None
-    until: NonNegFloat | None = None
-    face: Vec2 | None = None
-    seat_height: PositiveFloat = 0.45
-    fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.0
-    fidget_s: PositiveFloat = 8.0
-
-
-class Wait(_Step):
-    """Wait standing (e.g. by a door, or for a partner) for ``duration`` s or ``until``."""
-
-    duration: PositiveFloat | None = None
-    until: NonNegFloat | None = None
-    face: Vec2 | None = None
-
-
-class Talk(_Step):
-    """Stand and talk with ``partners`` (actor ids) for ``duration`` s or ``until``.
-
-    Recorded as a ``conversation`` interaction with every partner.
-    """
-
-    partners: list[Annotated[int, Field(ge=1, le=65535)]] = Field(min_length=1)
-    duration: PositiveFloat | None = None
-    until: NonNegFloat | None = None
-    face: Vec2 | None = None
-
-
-class PlayPingpong(_Step):
-    """Play table tennis at one end of a table: quick moves in every direction inside
-    ``area`` (x_min, y_min, x_max, y_max), always facing ``face`` (the table centre).
-
-    The player starts and ends at ``home`` (default: the area centre), so blocks can be
-    chained; recorded as a ``pingpong`` interaction with ``partner``.
-    """
-
-    area: tuple[float, float, float, float]
-    face: Vec2
-    home: Vec2 | None = None
-    partner: Annotated[int, Field(ge=1, le=65535)] | None = None
-    duration: PositiveFloat | None = None
-    until: NonNegFloat | None = None
-    step_m: tuple[PositiveFloat, PositiveFloat] = (0.15, 0.7)
-    speed: tuple[PositiveFloat, PositiveFloat] = (0.8, 2.0)
-    pause_s: NonNegFloat = 0.35
-
-
-class Fetch(_Step):
-    """Walk to ``to`` (a ball that got away) through the ``via`` waypoints, stoop
-    ``pause_s`` s, and walk back the same way."""
-
-    to: Vec2
-    via: list[Vec2] = Field(default_factory=list)
-    speed: PositiveFloat = 1.4
-    pause_s: NonNegFloat = 1.5
-    back: bool = True
-
-
-class Follow(_Step):
-    """Follow another actor ``distance`` m behind along the same path (a time-delayed copy
-    of its motion) until it leaves or for ``duration`` s; a ``following`` interaction."""
-
-    actor: int
-    distance: PositiveFloat = 2.0
-    speed: PositiveFloat = 1.3
-    duration: PositiveFloat | None = None
-
-
-class SetDown(_Step):
-    """Set a carried luggage item down at ``point`` (default: 0.45 m in front)."""
-
-    luggage: int
-    point: Vec2 | None = None
-    duration: PositiveFloat = 1.0
-
-
-class PickUp(_Step):
-    """Pick a luggage item up from the floor (the actor must be within 1 m of it)."""
-
-    luggage: int
-    duration: PositiveFloat = 1.0
-
-
-class Meet(_Step):
-    """Walk up to another actor and stop ``distance`` m from where they are."""
-
-    actor: int
-    distance: PositiveFloat = 1.0
-    speed: PositiveFloat = 1.2
-
-
-class WalkWith(_Step):
-    """Move as a group with another actor, at ``offset`` (m, in the leader's frame:
-    x forward, y left), until the leader's timeline ends or for ``duration`` s."""
-
-    actor: int
-    offset: Vec2 = (0.0, 0.7)
-    duration: PositiveFloat | None = None
-
-
-class Leave(_Step):
-    """Walk to the exit through ``via`` waypoints and disappear."""
-
-    via: list[Vec2] = Field(min_length=1)
-    speed: PositiveFloat = 1.3
-
-
-STEP_TYPES: dict[str, type[_Step]] = {
-    "enter": Enter,
-    "walk": Walk,
-    "wander": Wander,
-    "stand": Stand,
-    "sit": Sit,
-    "set_down": SetDown,
-    "pick_up": PickUp,
-    "meet": Meet,
-    "walk_with": WalkWith,
-    "leave": Leave,
-    "wait": Wait,
-    "talk": Talk,
-    "play_pingpong": PlayPingpong,
-    "fetch": Fetch,
-    "follow": Follow,
-}
-
-
-class Appearance(_Strict):
-    shirt: RGB | None = None
-    trousers: RGB | None = None
-    skin: RGB | None = None
-    hair: RGB | None = None
-
-
-class Actor(_Strict):
-    """A person with a behaviour timeline.
-
-    ``timeline`` is a list of one-key mappings ``{behaviour_name: {params}}``;
-    it is parsed into typed steps by :func:`parse_step`.
-    """
-
-    id: Annotated[int, Field(ge=1, le=65535)]
-    type: Literal["person"] = "person"
-    role: str = "passerby"
-    height: Annotated[float, Field(ge=1.2, le=2.2)] | None = None
-    build: Annotated[float, Field(ge=0.7, le=1.4)] | None = None
-    appearance: Appearance = Appearance()
-    carries: list[int] = []
-    timeline: list[dict[str, dict[str, Any]]] = Field(min_length=1)
-    #: apply the spec's per-seed jitter to this actor (generated actors carry their own
-    #: seeded randomness and set this to false)
-    jitter: bool = True
-
-
-# ----------------------------------------------------------------------------- sensors
-
-
-class Camera(_Strict):
-    """A calibrated pinhole camera looking from ``position`` towards ``look_at``.
-
-    Intrinsics in pixels; ``dist`` are OpenCV's (k1, k2, p1, p2, k3).
-    """
-
-    name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
-    width: Annotated[int, Field(ge=16, le=4096)] = 720
-    height: Annotated[int, Field(ge=16, le=4096)] = 576
-    fps: PositiveFloat = 25.0
-    fx: PositiveFloat
-    fy: PositiveFloat
-    cx: float | None = None
-    cy: float | None = None
-    dist: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
-    position: Vec3
-    look_at: Vec3
-    noise_sigma: NonNegFloat = 2.5
-    jpeg_quality: Annotated[int, Field(ge=10, le=100)] = 85
-
-
-class Lighting(_Strict):
-    """A directional key light (the sun or ceiling array) plus ambient light."""
-
-    direction: Vec3 = (-0.35, 0.45, -1.0)  # direction the light travels, world frame
-    intensity: PositiveFloat = 3.2
-    ambient: Annotated[float, Field(ge=0, le=1)] = 0.38
-    shadow_strength: Annotated[float, Field(ge=0, le=1)] = 0.45
-    shadow_blur_px: NonNegFloat = 5.0
-
-
-class Laser(_Strict):
-    """A 2D scanning laser rangefinder (SICK-LMS-like defaults), mounted level.
-
-    ``position`` is the mount on the floor plan, ``height`` the scan plane above the
-    floor, ``yaw_deg`` the bearing of the central beam (deg from world +x, CCW). Beams
-    span ``yaw ± fov/2`` every ``resolution_deg`` (180°/0.5° → 361 beams). Ranges are
-    reported as in ROS REP 117: +inf no return within ``range_max``, -inf closer than
-    ``range_min``, NaN a dropout (invalid reading).
-    """
-
-    name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
-    position: Vec2
-    height: Annotated[float, Field(gt=0, le=3.0)] = 0.9
-    yaw_deg: float = 0.0
-    fov_deg: Annotated[float, Field(gt=0, le=360)] = 180.0
-    resolution_deg: Annotated[float, Field(ge=0.05, le=10)] = 0.5
-    range_min: NonNegFloat = 0.05
-    range_max: Annotated[float, Field(gt=0, le=200)] = 30.0
-    rate_hz: Annotated[float, Field(gt=0, le=100)] = 10.0
-    noise_sigma_m: Annotated[float, Field(ge=0, le=1)] = 0.01
-    dropout_prob: Annotated[float, Field(ge=0, lt=1)] = 0.002
-
-
-class Sensors(_Strict):
-    cameras: list[Camera] = []
-    lasers: list[Laser] = []
-    #: ray caster of the lasers: ``pybullet`` (rayTestBatch against the pybullet world) or
-    #: ``analytic`` (exact vectorised ray/shape intersection in numpy, same geometry,
-    #: faster; see :mod:`sim.laser_cast`)
-    laser_caster: Literal["pybullet", "analytic"] = "pybullet"
-
-
-class Jitter(_Strict):
-    """Per-seed variation applied to every seed except ``canonical_seed``."""
-
-    position_m: NonNegFloat = 0.15
-    time_s: NonNegFloat = 0.6
-    speed_frac: NonNegFloat = 0.05
-
-
-class Targets(_Strict):
-    """Reference values the script is meant to reproduce (not used to compute truth)."""
-
-    source: str = ""
-    warning_frame: int | None = None
-    alarm_frame: int | None = None
-    luggage_xy: Vec2 | None = None
-    persons: int | None = None
-    luggage: int | None = None
-
-
-# ----------------------------------------------------------------------------- population
-
-
-class Route(_Strict):
-    """A path through the scene (first point: where people appear, last: where they go)."""
-
-    name: str
-    path: list[Vec2] = Field(min_length=2)
-    #: arrivals per minute of a Poisson process (``poisson_routes``) or a relative
-    #: weight (``burst``); at most one a second (more would expand into an unbounded crowd)
-    rate_per_min: Annotated[float, Field(ge=0, le=60)] = 1.0
-    #: wait (min, max) s at the last point before going through it (e.g. by a door)
-    wait_s: tuple[NonNegFloat, NonNegFloat] | None = None
-
-
-class PoissonRoutes(_Strict):
-    """People crossing the scene on routes, arriving as independent Poisson processes.
-
-    Some arrivals are small groups (side by side), some a pair following each other, and
-    some groups stop on the way for a conversation (``talk_prob``).
-    """
-
-    kind: Literal["poisson_routes"]
-    routes: list[Route] = Field(min_length=1)
-    t_start: NonNegFloat = 0.0
-    t_end: PositiveFloat | None = None
-    speed: tuple[PositiveFloat, NonNegFloat] = (1.3, 0.15)
-    lateral_m: NonNegFloat = 0.25
-    group_prob: Annotated[float, Field(ge=0, le=1)] = 0.1
-    group_size: tuple[Annotated[int, Field(ge=2, le=6)], Annotated[int, Field(ge=2, le=6)]] = (
-        2,
-        3,
-    )
-    follow_prob: Annotated[float, Field(ge=0, le=1)] = 0.0
-    follow_m: tuple[PositiveFloat, PositiveFloat] = (1.2, 2.5)
-    talk_prob: Annotated[float, Field(ge=0, le=1)] = 0.0
-    talk_s: tuple[PositiveFloat, PositiveFloat] = (30.0, 150.0)
-
-
-class Burst(_Strict):
-    """An anomalous burst: ``count`` people appear within [at, at + duration) on
-    ``routes`` (chosen by weight) — e.g. a class letting out. Written to
-    ``truth/anomalies.json``."""
-
-    kind: Literal["burst"]
-    label: str = "burst"
-    at: NonNegFloat
-    duration: PositiveFloat = 300.0
-    count: Annotated[int, Field(ge=1, le=500)] = 30
-    routes: list[Route] = Field(min_length=1)
-    speed: tuple[PositiveFloat, NonNegFloat] = (1.25, 0.15)
-    lateral_m: NonNegFloat = 0.4
-    group_prob: Annotated[float, Field(ge=0, le=1)] = 0.3
-    group_size: tuple[Annotated[int, Field(ge=2, le=6)], Annotated[int, Field(ge=2, le=6)]] = (
-        2,
-        3,
-    )
-
-
-class Seat(_Strict):
-    """A chair: ``point`` where the sitter is, ``face`` what they look at (the desk)."""
-
-    point: Vec2
-    face: Vec2
-
-
-class DeskWorkers(_Strict):
-    """Lab regulars: each comes in through a door, walks along the ``aisle`` loop to a
-    seat, sits (fidgeting), leaves after a while and comes back later."""
-
-    kind: Literal["desk_workers"]
-    count: Annotated[int, Field(ge=1, le=50)]
-    seats: list[Seat] = Field(min_length=1)
-    doors: list[Vec2] = Field(min_length=1)
-    aisle: list[Vec2] = Field(min_length=3)
-    t_start: NonNegFloat = 0.0
-    first_arrival_s: PositiveFloat = 300.0
-    stay_s: PositiveFloat = 1500.0
-    away_s: PositiveFloat = 900.0
-    min_stay_s: PositiveFloat = 120.0
-    fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.05
-    speed: tuple[PositiveFloat, NonNegFloat] = (1.1, 0.1)
-
-
-class Pingpong(_Strict):
-    """Two players at the ends of a table, in games of ``rallies_per_game`` stretches of
-    play (``rally_s`` s each). Between stretches of a game, with ``fetch_prob``, the ball
-    went far: one player walks ``fetch_m`` m to it (``fetch_speed``), searches/stoops
-    ``fetch_pause_s`` s and walks back while the other waits at the table; otherwise
-    play resumes after the ``serve_s`` pause. After each game (if ``rest_spots`` are
-    given, one per end) both walk to the rest spot beside their end, stand ``rest_s`` s
-    (towel, drink), and — with ``swap_ends``, as the rules require — walk to the other
-    end. ``play_step_m``, ``play_speed`` and ``play_pause_s`` are the rallies' footwork
-    (see ``play_pingpong``). Walks go around the table (``clearance_m`` from its edges);
-    ball spots keep ``seat_clearance_m`` from every seat of the population. Optionally a
-    third person sits at ``spectator_seat`` for the whole session."""
-
-    kind: Literal["pingpong"]
-    table: Vec2
-    areas: tuple[
-        tuple[float, float, float, float], tuple[float, float, float, float]
-    ]  # the two players' zones (x_min, y_min, x_max, y_max)
-    doors: list[Vec2] = Field(min_length=1)
-    aisle: list[Vec2] = Field(min_length=3)
-    t_start: NonNegFloat = 20.0
-    rally_s: tuple[PositiveFloat, PositiveFloat] = (40.0, 200.0)
-    rallies_per_game: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] = (2, 4)
-    fetch_prob: Annotated[float, Field(ge=0, le=1)] = 0.6
-    fetch_m: tuple[PositiveFloat, PositiveFloat] = (1.5, 3.5)
-    fetch_speed: PositiveFloat = 1.4
-    fetch_pause_s: tuple[NonNegFloat, NonNegFloat] = (1.5, 1.5)
-    serve_s: NonNegFloat = 2.0
-    rest_spots: tuple[Vec2, Vec2] | None = None
-    rest_s: tuple[PositiveFloat, PositiveFloat] = (15.0, 40.0)
-    swap_ends: bool = True
-    play_step_m: tuple[PositiveFloat, PositiveFloat] = (0.15, 0.7)
-    play_speed: tuple[PositiveFloat, PositiveFloat] = (0.8, 2.0)
-    play_pause_s: NonNegFloat = 0.35
-    walk_speed: PositiveFloat = 1.1
-    clearance_m: NonNegFloat = 0.45
-    seat_clearance_m: NonNegFloat = 1.0
-    spectator_seat: Seat | None = None
-    fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.05
-
-
-Generator = Annotated[PoissonRoutes | Burst | DeskWorkers | Pingpong, Field(discriminator="kind")]
-
-
-class Crowd(_Strict):
-    """Social-force collision avoidance between walking people (see :mod:`sim.crowd`)."""
-
-    enabled: bool = True
-    rate_hz: PositiveFloat = 10.0
-    radius_m: PositiveFloat = 0.25
-    strength: NonNegFloat = 2.0
-    range_m: PositiveFloat = 0.35
-
-
-#: longest scenario (s): 11.6 days; a longer one is a typo that would never finish
-MAX_DURATION_S = 1e6
-#: fastest simulation rate (Hz)
-MAX_TICK_HZ = 1000.0
-
-
-class ScenarioSpec(_Strict):
-    name: str
-    description: str
-    duration: Annotated[float, Field(gt=0, le=MAX_DURATION_S)]
-    tick_hz: Annotated[float, Field(gt=0, le=MAX_TICK_HZ)] = 25.0
-    #: seeds seed numpy's generators, which take non-negative integers only
-    canonical_seed: Annotated[int, Field(ge=0)] = 0
-    environment: Environment
-    lighting: Lighting = Lighting()
-    luggage: list[Luggage] = []
-    actors: list[Actor] = []
-    sensors: Sensors = Sensors()
-    jitter: Jitter = Jitter()
-    targets: Targets | None = None
-    #: generators of seeded activity that expand into actors for the session length
-    #: (see :mod:`scenarios.population`)
-    population: list[Generator] = []
-    crowd: Crowd | None = None
-
-
-# ----------------------------------------------------------------------------- loading
-
-
-def parse_step(raw: dict[str, Any], where: str) -> tuple[str, _Step]:
-    """Parse one timeline entry ``{name: {params}}`` into a typed step.
-
-    Raises:
-        VigilError: for an unknown behaviour or invalid parameters (field = ``where``).
-    """
-    if not isinstance(raw, dict) or len(raw) != 1:
-        raise VigilError(
-            "a timeline step must be a mapping with exactly one behaviour", field=where
-        )
-    ((name, params),) = raw.items()
-    cls = STEP_TYPES.get(name)
-    if cls is None:
-        known = ", ".join(sorted(STEP_TYPES))
-        raise VigilError(f"unknown behaviour {name!r} (known: {known})", field=where)
-    try:
-        return name, cls.model_validate(params or {})
-    except ValidationError as exc:
-        raise _from_validation(exc, prefix=f"{where}.{name}") from None
-
-
-def _key_str(part: Any) -> str:
-    """A mapping key as shown in a field path: quoted when it is empty, has spaces at its
-    ends or unprintable characters (a newline in a key must not split the error line)."""
-    s = str(part)
-    return s if s and s.isprintable() and s.strip() == s else repr(s)
-
-
-def _loc_to_str(loc: tuple[Any, ...]) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += ("." if out else "") + _key_str(part)
-    return out
-
-
-def _from_validation(exc: ValidationError, prefix: str = "") -> VigilError:
-    err = exc.errors()[0]
-    loc = _loc_to_str(tuple(p for p in err["loc"] if not str(p).startswith("function-")))
-    field = ".".join(p for p in (prefix, loc) if p) if not loc.startswith("[") else prefix + loc
-    msg = err["msg"]
-    if err["type"] == "extra_forbidden":
-        msg = "unknown field"
-    elif err["type"] == "missing":
-        msg = "required field is missing"
-    if "input" in err and err["type"] not in ("missing", "extra_forbidden"):
-        shown = repr(err["input"])
-        if len(shown) < 60:
-            msg += f" (got {shown})"
-    extra = f" (+{len(exc.errors()) - 1} more problems)" if len(exc.errors()) > 1 else ""
-    return VigilError(msg + extra, field=field or None)
+from contracts.safe_yaml import read_yaml_file
+from contracts.validation import from_validation
+from scenarios.models import (
+    MAX_DURATION_S,
+    MAX_TICK_HZ,
+    RGB,
+    STEP_TYPES,
+    Actor,
+    Appearance,
+    Burst,
+    Camera,
+    Crowd,
+    DeskWorkers,
+    Enter,
+    Environment,
+    Fetch,
+    Floor,
+    Follow,
+    Generator,
+    Jitter,
+    Laser,
+    Leave,
+    Lighting,
+    Luggage,
+    LuggageKind,
+    Meet,
+    NonNegFloat,
+    PickUp,
+    Pingpong,
+    PlayPingpong,
+    PoissonRoutes,
+    PositiveFloat,
+    Prop,
+    Route,
+    ScenarioSpec,
+    Seat,
+    Sensors,
+    SetDown,
+    Sit,
+    Stand,
+    Talk,
+    Targets,
+    Vec2,
+    Vec3,
+    Wait,
+    Walk,
+    WalkWith,
+    Wander,
+    parse_step,
+)
+from scenarios.validate import check_semantics
+
+#: the pydantic-error converter under its old name (importers outside the package)
+_from_validation = from_validation
+
+__all__ = [
+    "MAX_DURATION_S",
+    "MAX_TICK_HZ",
+    "RGB",
+    "STEP_TYPES",
+    "Actor",
+    "Appearance",
+    "Burst",
+    "Camera",
+    "Crowd",
+    "DeskWorkers",
+    "Enter",
+    "Environment",
+    "Fetch",
+    "Floor",
+    "Follow",
+    "Generator",
+    "Jitter",
+    "Laser",
+    "Leave",
+    "Lighting",
+    "Luggage",
+    "LuggageKind",
+    "Meet",
+    "NonNegFloat",
+    "PickUp",
+    "Pingpong",
+    "PlayPingpong",
+    "PoissonRoutes",
+    "PositiveFloat",
+    "Prop",
+    "Route",
+    "ScenarioSpec",
+    "Seat",
+    "Sensors",
+    "SetDown",
+    "Sit",
+    "Stand",
+    "Talk",
+    "Targets",
+    "Vec2",
+    "Vec3",
+    "Wait",
+    "Walk",
+    "WalkWith",
+    "Wander",
+    "load_spec",
+    "parse_step",
+    "spec_from_dict",
+    "spec_to_dict",
+]
 
 
 def _deep_merge(base: dict[str, Any], child: dict[str, Any]) -> dict[str, Any]:
+    """``base`` updated by ``child``: mappings merge recursively, anything else replaces."""
     out = dict(base)
     for key, value in child.items():
         if isinstance(value, dict) and isinstance(out.get(key), dict):
@@ -654,30 +139,13 @@ def _deep_merge(base: dict[str, Any], child: dict[str, Any]) -> dict[str, Any]:
 
 
 def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """The raw mapping of the spec file ``path`` with its ``extends`` chain merged in.
+
+    ``seen`` are the files further down the chain (a circular ``extends`` is an error).
+    """
     if path in seen:
         raise VigilError("circular 'extends'", file=path, field="extends")
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise VigilError("file not found", file=path) from None
-    except IsADirectoryError:
-        raise VigilError("is a directory, not a spec file", file=path) from None
-    except OSError as exc:
-        raise VigilError(f"cannot read file: {exc.strerror}", file=path) from None
-    except UnicodeDecodeError as exc:
-        raise VigilError(
-            f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start})",
-            file=path,
-        ) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else None
-        problem = getattr(exc, "problem", None) or "not valid YAML"
-        raise VigilError(f"invalid YAML: {problem}", file=path, field=where) from None
-    except RecursionError:  # PyYAML composes nested collections recursively
-        raise VigilError("invalid YAML: nested too deeply", file=path) from None
+    data = read_yaml_file(path, what="spec file")
     if not isinstance(data, dict):
         raise VigilError("a scenario spec must be a YAML mapping", file=path)
     parent = data.pop("extends", None)
@@ -693,7 +161,7 @@ def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
             ) from None
         if not found:
             raise VigilError(
-                f"base spec {parent!r} not found (looked for {base_path})",
+                f"base spec {parent[:200]!r} not found (looked for {base_path})",
                 file=path,
                 field="extends",
             )
@@ -707,9 +175,7 @@ def spec_from_dict(data: dict[str, Any], file: str | Path = "<spec>") -> Scenari
     try:
         spec = ScenarioSpec.model_validate(data)
     except ValidationError as exc:
-        raise _from_validation(exc).with_file(file) from None
-    from scenarios.validate import check_semantics  # local import: validate imports spec
-
+        raise from_validation(exc).with_file(file) from None
     try:
         check_semantics(spec)
     except VigilError as exc:

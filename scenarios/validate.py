@@ -1,6 +1,7 @@
 """Semantic checks of a scenario spec, beyond its structure.
 
-Run by :func:`scenarios.spec.spec_from_dict` after pydantic validation. Each
+Run by :func:`scenarios.spec.spec_from_dict` after pydantic validation (this module
+imports :mod:`scenarios.models`, never :mod:`scenarios.spec`). Each
 check raises :class:`~contracts.errors.VigilError` with the field path of the problem.
 """
 
@@ -8,8 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from contracts.camera import PinholeCamera
 from contracts.errors import VigilError
-from scenarios.spec import ScenarioSpec
+from scenarios.behaviours import _inside_prop, compile_scenario
+from scenarios.budget import check_session
+from scenarios.models import ScenarioSpec
+from scenarios.population import check_population, with_population
 
 #: A camera must see at least this fraction of a grid laid over the floor.
 MIN_FLOOR_IN_VIEW = 0.01
@@ -17,6 +22,7 @@ MIN_FLOOR_IN_VIEW = 0.01
 
 def check_semantics(spec: ScenarioSpec) -> None:
     """Raise :class:`VigilError` on the first semantic problem of ``spec``."""
+    check_session(spec)  # ticks, crowd steps and actors of the spec's own session
     ids: dict[int, str] = {}
     for i, lug in enumerate(spec.luggage):
         if lug.id in ids:
@@ -40,8 +46,6 @@ def check_semantics(spec: ScenarioSpec) -> None:
                 )
     names: set[str] = set()
     floor = spec.environment.floor
-    from sim.camera import PinholeCamera
-
     for i, cam in enumerate(spec.sensors.cameras):
         where = f"sensors.cameras[{i}]"
         if cam.name in names:
@@ -68,13 +72,9 @@ def check_semantics(spec: ScenarioSpec) -> None:
     _check_props(spec)
     _check_lasers(spec, names)
     if spec.population:
-        from scenarios.population import check_population
-
         check_population(spec)
     # Dry-run the behaviour compiler: catches luggage set down by non-carriers,
     # waypoints off the floor, steps that start in the past, dangling actor refs.
-    from scenarios.behaviours import compile_scenario
-
     compile_scenario(spec, np.random.default_rng(spec.canonical_seed), jitter=False)
     # (after the dry run, which names a set_down by a non-carrier more precisely)
     carried = {lid for actor in spec.actors for lid in actor.carries}
@@ -87,8 +87,6 @@ def check_semantics(spec: ScenarioSpec) -> None:
             )
     if spec.population:
         # ... and the population generators, over a short session.
-        from scenarios.population import with_population
-
         short, _ = with_population(spec, spec.canonical_seed, min(spec.duration, DRY_RUN_S))
         try:
             compile_scenario(short, np.random.default_rng(spec.canonical_seed), jitter=False)
@@ -132,8 +130,6 @@ def _check_props(spec: ScenarioSpec) -> None:
 
 
 def _check_lasers(spec: ScenarioSpec, names: set[str]) -> None:
-    from scenarios.behaviours import _inside_prop
-
     floor = spec.environment.floor
     for i, las in enumerate(spec.sensors.lasers):
         where = f"sensors.lasers[{i}]"

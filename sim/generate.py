@@ -33,6 +33,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from scenarios.budget import check_budget
 from scenarios.spec import ScenarioSpec, spec_to_dict
 from sim.camera import PinholeCamera
 from sim.dataset import DatasetWriter, software_versions
@@ -182,6 +183,7 @@ def generate(
         (dataset path, timing/summary dict).
     """
     t_start = time.perf_counter()
+    check_budget(spec, duration, render)  # before anything is simulated or allocated
     cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
     sim = Simulation(spec, seed=seed, duration=duration, pose_people=render)
     fps = cams[0].fps if cams else spec.tick_hz

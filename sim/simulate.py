@@ -18,6 +18,7 @@ import numpy as np
 
 from contracts.errors import VigilError
 from scenarios.behaviours import CompiledScenario, compile_scenario
+from scenarios.budget import check_duration, check_object_ticks, check_session, tick_count
 from scenarios.spec import ScenarioSpec
 from sim.luggage import LUGGAGE_TYPES, LuggageType, carried_pose
 from sim.mannequin import (
@@ -118,11 +119,8 @@ class Simulation:
         self.seed = int(seed)
         if self.seed < 0:  # numpy's seed sequences take non-negative integers only
             raise VigilError(f"must be a non-negative integer (got {seed})", field="seed")
-        self.duration = float(duration if duration is not None else spec.duration)
-        if not 0 < self.duration < math.inf:
-            raise VigilError(
-                f"must be a positive, finite number of seconds (got {duration})", field="duration"
-            )
+        self.duration = check_duration(duration if duration is not None else spec.duration)
+        check_session(spec, self.duration)  # ticks, crowd steps, actors: before any work
         ss = np.random.SeedSequence(self.seed)
         motion_ss, look_ss, sensor_ss = ss.spawn(3)
         self.rng_motion = np.random.default_rng(motion_ss)
@@ -135,6 +133,14 @@ class Simulation:
         spec, self.expansion = with_population(spec, self.seed, self.duration)
         self.spec = spec
         self.compiled: CompiledScenario = compile_scenario(spec, self.rng_motion, self.jittered)
+        cams = spec.sensors.cameras
+        check_object_ticks(  # before the per-tick motion arrays are built
+            ((tr.t_enter, tr.t_exit) for tr in self.compiled.tracks.values()),
+            len(spec.luggage),
+            self.duration,
+            spec.tick_hz,
+            cams[0].fps if cams else spec.tick_hz,
+        )
         if spec.crowd is not None and spec.crowd.enabled:
             from sim.crowd import apply_social_force
 
@@ -142,8 +148,7 @@ class Simulation:
         self.pose_tick: Callable[[int], bool] | None = None
         self.world_people: bool | None = None
         self.dt = 1.0 / spec.tick_hz
-        self.n_ticks = math.floor(self.duration * spec.tick_hz + 1e-9) + 1
-        self.times = np.arange(self.n_ticks) * self.dt
+        self.n_ticks = tick_count(self.duration, spec.tick_hz)
         self.pose_people = pose_people
 
         self.appearance: dict[int, Appearance] = {}
@@ -167,14 +172,41 @@ class Simulation:
         self.plans = {aid: self._plan(aid) for aid in self.compiled.tracks}
         self.world: World | None = None
 
+    def tick_times(self, k0: int, k1: int) -> np.ndarray:
+        """Times (s) of ticks ``k0 … k1 - 1``: ``k × dt``, the values a full
+        ``np.arange(n_ticks) * dt`` array would hold there (never built: a long session at
+        a high rate would need gigabytes for it)."""
+        return np.arange(k0, k1) * self.dt
+
+    def first_tick_at(self, t: float) -> int:
+        """The first tick ``k`` in [0, n_ticks] with ``k × dt >= t`` (what
+        ``np.searchsorted(times, t, side="left")`` gives on the full array of tick times).
+
+        Computed from ``t / dt`` and then corrected on the exact products ``k × dt``, so
+        rounding in the division never moves the answer.
+        """
+        n, dt = self.n_ticks, self.dt
+        if t != t:  # NaN sorts after every number
+            return n
+        if not t > 0:
+            return 0
+        if t > (n - 1) * dt:
+            return n
+        k = min(max(math.ceil(t / dt), 0), n - 1)
+        while k > 0 and (k - 1) * dt >= t:
+            k -= 1
+        while k < n and k * dt < t:
+            k += 1
+        return k
+
     def _plan(self, aid: int) -> _PersonPlan:
         track = self.compiled.tracks[aid]
         eps = 1e-9  # as ActorTrack.present
-        k0 = int(np.searchsorted(self.times, track.t_enter - eps, side="left"))
-        k1 = int(np.searchsorted(self.times, track.t_exit - eps, side="left"))
+        k0 = self.first_tick_at(track.t_enter - eps)
+        k1 = self.first_tick_at(track.t_exit - eps)
         k1 = max(k1, k0)
         lo = max(k0 - 1, 0)  # one tick before the window: the first step's length
-        t = self.times[lo:k1]
+        t = self.tick_times(lo, k1)
         xy = track.position(t)
         d = np.zeros(len(t))
         d[1:] = np.hypot(np.diff(xy[:, 0]), np.diff(xy[:, 1]))
@@ -184,8 +216,8 @@ class Simulation:
         xy = xy[k0 - lo :]
         visits: list[tuple[int, int]] = []
         for t_in, t_out in track.visits:
-            a = int(np.searchsorted(self.times, t_in - eps, side="left"))
-            b = int(np.searchsorted(self.times, t_out - eps, side="left"))
+            a = self.first_tick_at(t_in - eps)
+            b = self.first_tick_at(t_out - eps)
             if b > a:
                 visits.append((a, b))
                 if a > k0:  # the jump from the last exit to this entry is no step
@@ -196,7 +228,7 @@ class Simulation:
         for a, b in visits:
             if a > k0 and b - a > 1:
                 speed[a - k0] = speed[a - k0 + 1]
-        heading = track.heading(self.times[k0:k1], self.dt)
+        heading = track.heading(self.tick_times(k0, k1), self.dt)
         stride = STRIDE_PER_HEIGHT * self.appearance[aid].height
         phase = 2 * np.pi * np.cumsum(d) / stride
         return _PersonPlan(k0, k1, xy, heading, speed, phase, visits)
@@ -259,7 +291,8 @@ class Simulation:
             events = list(self.compiled.luggage_events)
             ev_i = 0
             owner = self.compiled.initial_carrier
-            for k, t in enumerate(self.times):
+            for k in range(self.n_ticks):
+                t = k * self.dt  # = np.arange(n_ticks)[k] * dt, bit for bit
                 while ev_i < len(events) and events[ev_i].t <= t + 1e-9:
                     ev = events[ev_i]
                     ev_i += 1
