@@ -36,6 +36,7 @@ import pyarrow.parquet as pq
 from contracts import paths
 from contracts.schemas import BOXES as BOX_SCHEMA
 from contracts.schemas import TRAJECTORIES as TRAJ_SCHEMA
+from scenarios.budget import check_budget
 from scenarios.spec import ScenarioSpec, spec_to_dict
 from sim.camera import PinholeCamera
 from sim.dataset import DatasetWriter, software_versions
@@ -147,6 +148,7 @@ def generate(
         (dataset path, timing/summary dict).
     """
     t_start = time.perf_counter()
+    check_budget(spec, duration, render)  # before anything is simulated or allocated
     cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
     sim = Simulation(spec, seed=seed, duration=duration, pose_people=render)
     fps = cams[0].fps if cams else spec.tick_hz

@@ -133,11 +133,6 @@ def test_pipeline_imports_nothing_from_sim():
     assert edges_between(graph(), "pipeline", "sim") == []
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="harden-limits removes scenarios.population -> sim.mannequin and "
-    "scenarios.validate -> sim.camera; remove this mark after merging it",
-)
 def test_scenarios_import_nothing_from_sim():
     assert edges_between(graph(), "scenarios", "sim") == []
 
@@ -155,12 +150,6 @@ KNOWN_CYCLES: dict[str, list[str]] = {
         "pipeline.activity.run",
         "pipeline.config",
         "pipeline.laser.run",
-    ],
-    "scenarios.spec <-> validate <-> behaviours <-> population": [
-        "scenarios.behaviours",
-        "scenarios.population",
-        "scenarios.spec",
-        "scenarios.validate",
     ],
 }
 
