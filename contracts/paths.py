@@ -25,6 +25,10 @@ Run directory (``vigil run`` / ``vigil score``)::
     <cam>/tracks.txt              MOTChallenge image tracks of camera <cam>
     events.json, events_no_context.json, posteriors.parquet   (video: event layer)
     registration.json, activity.json                          (laser)
+
+External results (``vigil score DATASET --results OUT``)::
+
+    <cam>/tracks.txt, ground.csv, events.json, laser_tracks.csv
 """
 
 from __future__ import annotations
@@ -56,6 +60,12 @@ EVENTS_NO_CONTEXT = "events_no_context.json"
 POSTERIORS = "posteriors.parquet"
 REGISTRATION = "registration.json"
 ACTIVITY = "activity.json"
+
+# --- external results (another method's output, scored against a dataset) ---------------
+
+RESULT_GROUND = "ground.csv"
+RESULT_EVENTS = "events.json"
+RESULT_LASER_TRACKS = "laser_tracks.csv"
 
 
 def boxes(camera: str) -> str:
