@@ -22,7 +22,7 @@ class FrameGapEntry(Open):
 class CameraReport(Open):
     """``run.json`` → ``cameras[i]``: what the video pipeline did with one camera."""
 
-    name: Name
+    name: Name = Field(description="camera name, as in the manifest")
     frames: Count = Field(description="frames the manifest lists")
     processed: Count = Field(description="frames decoded and tracked")
     gaps: list[FrameGapEntry] = Field(description="unusable frames")
@@ -46,10 +46,10 @@ class ScanGapEntry(Open):
 class LaserReport(Open):
     """``run.json`` → ``lasers[i]``: what the laser pipeline did with one laser."""
 
-    name: Name
-    beams: Count | None = None
-    scans: Count | None = None
-    rate_hz: Finite | None = None
+    name: Name = Field(description="laser name, as in the manifest")
+    beams: Count | None = Field(None, description="beams per scan")
+    scans: Count | None = Field(None, description="scans the laser's meta.json lists")
+    rate_hz: Finite | None = Field(None, description="scans per second")
     used: bool = Field(description="the laser was read and used for tracking")
     gaps: list[ScanGapEntry] | None = Field(description="None: no readable scan at all")
 
