@@ -37,7 +37,7 @@ class VigilError(Exception):
         """Return a copy that names ``file`` if this error does not yet name one."""
         if self.file is not None:
             return self
-        return VigilError(self.problem, file=file, field=self.field)
+        return type(self)(self.problem, file=file, field=self.field)
 
 
 class WorkFailed(VigilError):
