@@ -468,9 +468,10 @@ def _exit_status(exc: BaseException) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         _error_line(f"{where}{exc.strerror or exc} (VIGIL_DEBUG=1 shows the traceback)")
         return 1
+    detail = " ".join(str(exc).split())[:300]
     _error_line(
-        f"internal error: {type(exc).__name__}: {exc} (a bug in vigil; VIGIL_DEBUG=1 shows "
-        "the traceback)"
+        f"internal error: {type(exc).__name__}: {detail} (a bug in vigil; VIGIL_DEBUG=1 "
+        "shows the traceback)"
     )
     return 1
 
