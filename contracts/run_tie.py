@@ -117,11 +117,19 @@ def tie_run(run_dir: str | Path, dataset: str | Path, sha_before: str) -> dict[s
 
 
 def check_scored_dataset(run_doc: dict[str, Any], dataset: str | Path, run_json: Path) -> None:
-    """Refuse to score a run against a dataset whose manifest changed since the run.
+    """Refuse to score a run against a dataset whose manifest changed since the run, or
+    whose manifest lists a file that must not be read (:func:`check_listed_files`).
 
     Raises:
         VigilError: exit status 2, naming ``run.json`` and the dataset.
     """
+    from contracts.safe_open import check_listed_files, read_dataset_text
+
+    try:
+        files = json.loads(read_dataset_text(Path(dataset) / "manifest.json", dataset))["files"]
+    except (ValueError, KeyError, TypeError):
+        files = {}  # a damaged manifest is reported by its reader
+    check_listed_files(dataset, files)  # no truth file linked out of the dataset, no FIFO
     want = run_doc.get(RUN_FIELD)
     if want is None:
         return  # a run from before the field existed

@@ -26,6 +26,7 @@ from typing import BinaryIO
 from contracts.errors import VigilError
 
 __all__ = [
+    "check_listed_files",
     "dataset_file",
     "file_problem",
     "open_dataset_file",
@@ -129,3 +130,20 @@ def read_dataset_text(path: str | Path, root: str | Path | None = None) -> str:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise VigilError(f"not UTF-8 text (offset {exc.start})", file=path) from None
+
+
+def check_listed_files(root: str | Path, files: object) -> None:
+    """Refuse a dataset any of whose manifest entries (``files``: {relative path: sha256})
+    is unsafe: ``..``/absolute, a link out of it, a FIFO, a device (``stat`` only; a missing
+    file is left to the reader that needs it).
+
+    Raises:
+        VigilError: naming the first such file.
+    """
+    if not isinstance(files, dict):
+        raise VigilError("expected an object {path: sha256}", file=Path(root) / "manifest.json",
+                         field="files")  # fmt: skip
+    for rel in sorted(map(str, files)):
+        problem = file_problem(root, rel)
+        if problem is not None and not problem.startswith("missing"):
+            raise VigilError(f"refused: {problem}", file=Path(root) / rel)

@@ -393,3 +393,15 @@ def test_config_that_is_a_fifo_or_a_device_is_refused_not_read(truth_ds, tmp_pat
         r = vigil("run", str(truth_ds), "--out", str(tmp_path / "r"), "--config", cfg, timeout=60)
         one_line(r, 2, "not a regular file")
     assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.render
+def test_score_refuses_truth_linked_out_of_the_dataset(clip, tmp_path):
+    """13.9: a truth file swapped for a link to another dataset's truth is not scored."""
+    run = tmp_path / "run"
+    assert vigil("run", str(clip), "--out", str(run), "--from-truth").returncode == 0
+    traj = clip / "truth" / "trajectories.parquet"
+    elsewhere = tmp_path / "other.parquet"
+    shutil.move(traj, elsewhere)
+    os.symlink(elsewhere, traj)
+    one_line(vigil("score", str(run)), 2, "symbolic link out of the dataset")
