@@ -372,3 +372,29 @@ def test_special_files_in_the_dataset(base, tmp_path, data):
     if rrd.exists():
         data_ = rrd.read_bytes()
         assert b"root:x:0:0" not in data_  # /etc/passwd never embedded in a recording
+
+
+@SETTINGS
+@given(data=st.data())
+def test_mutated_parquet_and_mot_files(base, tmp_path, data):
+    """Truncated / spliced parquet and MOT files for the commands whose readers check them
+    here (``verify``, ``view``); ``score``'s parquet readers are covered by their owners."""
+    box = sandbox(base, tmp_path / "box")
+    target = data.draw(
+        st.sampled_from(
+            [
+                box["ds"] / "truth" / "trajectories.parquet",
+                box["ds"] / "truth" / "boxes_cam.parquet",
+                box["run"] / "tracks_ground.parquet",
+                box["run"] / "cam" / "tracks.txt",
+            ]
+        ),
+        label="file",
+    )
+    raw = target.read_bytes()
+    cut = data.draw(st.integers(0, len(raw)), label="cut")
+    junk = data.draw(st.binary(max_size=16), label="junk")
+    target.write_bytes(raw[:cut] + junk + (raw[cut:] if data.draw(st.booleans()) else b""))
+    name = data.draw(st.sampled_from(["verify", "view"]), label="cmd")
+    args, outs = command(name, box)
+    run_checked(args, box, outs)
