@@ -66,7 +66,7 @@ def generate_cmd(
         check_duration(duration, field="--duration")
     spec, src = resolve(scenario)
     field = "--duration" if duration is not None else "duration"
-    check_budget(spec, duration, render=not no_render, field=field)
+    check_budget(spec, duration, render=not no_render, field=field, lasers=not no_lasers)
     from sim.generate import generate  # after the checks: a bad request ends before the import
     with Progress(
         TextColumn("[bold]{task.description}"),

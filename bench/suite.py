@@ -153,6 +153,7 @@ def check_suite(suite: Suite) -> None:
                 apply_knobs(spec, v.knobs)
             except VigilError as exc:
                 raise VigilError(exc.message, field=f"variants[{i}].knobs") from None
+    _check_budgets(suite, specs)
     kinds = {_pipeline_of(spec) for spec in specs}
     for i, pl in enumerate(suite.pipelines):
         if pl.config:
@@ -160,6 +161,30 @@ def check_suite(suite: Suite) -> None:
 
             for kind in sorted(kinds - {None}):
                 build_config(kind, pl.config, where=f"pipelines[{i}].config")
+
+
+def _check_budgets(suite: Suite, specs: list[Any]) -> None:
+    """Every cell's session against the up-front limits (:mod:`scenarios.budget`): the
+    scenario with each variant's knobs, at the entry's or the suite's duration.
+
+    Raises:
+        VigilError: naming ``scenarios[i].duration``, ``duration`` or ``variants[j]``.
+    """
+    from bench.variants import apply_knobs
+    from scenarios.budget import check_budget
+
+    for i, (entry, spec) in enumerate(zip(suite.scenarios, specs, strict=True)):
+        own = None if isinstance(entry, str) else entry.duration
+        duration = own if own is not None else suite.duration
+        field = f"scenarios[{i}].duration" if own is not None else "duration"
+        for j, v in enumerate(suite.variants):
+            cell_spec = apply_knobs(spec, v.knobs) if v.knobs else spec
+            try:
+                check_budget(cell_spec, duration, render=suite.render, field=field)
+            except VigilError as exc:
+                where = f"variants[{j}].knobs" if v.knobs else field
+                what = exc.problem if exc.field in (field, None) else exc.message
+                raise VigilError(f"{spec.name}: {what}", field=where) from None
 
 
 def _pipeline_of(spec: Any) -> str | None:

@@ -20,7 +20,11 @@ The quantities:
   the size of the per-tick motion arrays (about 40 bytes each). In a scene with luggage,
   the left-luggage truth also holds a dense per-frame track of every person, which
   counts as ``persons × frames``.
-* **camera frames** = Σ over cameras of ``floor(duration × fps) + 1``, when rendering.
+* **camera frames** = Σ over cameras of ``floor(duration × fps) + 1``, when rendering;
+  **laser readings** = Σ over lasers of scans × beams, when lasers are written.
+* **keyframes**: the motion keyframes compiled from the timelines
+  (:func:`scenarios.behaviours.compile_scenario` stops at :data:`MAX_KEYFRAMES`, so a
+  step that never ends — a ping-pong rally of 10⁹ s, steps of 10⁻⁹ m — is one error).
 """
 
 from __future__ import annotations
@@ -37,11 +41,14 @@ MAX_TICKS = 10_000_000
 #: most actors of one run, declared plus expected from the population generators
 MAX_ACTORS = 20_000
 #: most object-ticks of one run (people's ticks from entry to exit, luggage × ticks)
-MAX_OBJECT_TICKS = 20_000_000
+MAX_OBJECT_TICKS = 5_000_000
 #: most motion keyframes of one compiled scenario (the 3-h lab needs about 67,000)
 MAX_KEYFRAMES = 1_000_000
 #: most rendered frames of one run, summed over its cameras (11 h at 25 fps)
 MAX_CAMERA_FRAMES = 1_000_000
+#: most laser range readings of one run (scans × beams over its lasers; the 3.5-h
+#: courtyard has 91 million)
+MAX_LASER_READINGS = 1_000_000_000
 
 
 def tick_count(duration: float, hz: float) -> int:
@@ -143,14 +150,43 @@ def check_rendering(
         )
 
 
-def check_budget(
-    spec: ScenarioSpec, duration: float | None = None, render: bool = True, field: str = "duration"
+def check_lasers(
+    spec: ScenarioSpec, duration: float | None = None, field: str = "duration"
 ) -> None:
-    """Every up-front check of a run: :func:`check_session`, and :func:`check_rendering`
-    when ``render``."""
+    """Laser readings (scans × beams, summed over lasers) against :data:`MAX_LASER_READINGS`.
+
+    Raises:
+        VigilError: naming ``sensors.lasers``.
+    """
+    d = check_duration(spec.duration if duration is None else duration, field)
+    total = 0
+    for las in spec.sensors.lasers:
+        steps = round(las.fov_deg / las.resolution_deg)
+        beams = steps if abs(las.fov_deg - 360.0) < 1e-9 else steps + 1
+        total += tick_count(d, las.rate_hz) * beams
+    if total > MAX_LASER_READINGS:
+        n = len(spec.sensors.lasers)
+        raise VigilError(
+            f"{d:g} s with {n} laser(s) is {total:,} range readings, more than the limit of "
+            f"{MAX_LASER_READINGS:,}; shorten the session, drop lasers or use --no-lasers",
+            field="sensors.lasers",
+        )
+
+
+def check_budget(
+    spec: ScenarioSpec,
+    duration: float | None = None,
+    render: bool = True,
+    field: str = "duration",
+    lasers: bool = True,
+) -> None:
+    """Every up-front check of a run: :func:`check_session`, :func:`check_rendering` when
+    ``render`` and :func:`check_lasers` when ``lasers``."""
     check_session(spec, duration, field)
     if render:
         check_rendering(spec, duration, field)
+    if lasers:
+        check_lasers(spec, duration, field)
 
 
 def check_object_ticks(

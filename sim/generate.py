@@ -183,7 +183,7 @@ def generate(
         (dataset path, timing/summary dict).
     """
     t_start = time.perf_counter()
-    check_budget(spec, duration, render)  # before anything is simulated or allocated
+    check_budget(spec, duration, render, lasers=lasers)  # before anything is allocated
     cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
     sim = Simulation(spec, seed=seed, duration=duration, pose_people=render)
     fps = cams[0].fps if cams else spec.tick_hz
