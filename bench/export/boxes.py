@@ -74,7 +74,9 @@ def _kept_keys(traj_path: Path) -> np.ndarray:
     return keys[first][keep[order][first]]
 
 
-def box_truth(dataset: str | Path, camera: str, min_visible: float = DEFAULT_MIN_VISIBLE) -> BoxTruth:
+def box_truth(
+    dataset: str | Path, camera: str, min_visible: float = DEFAULT_MIN_VISIBLE
+) -> BoxTruth:
     """Box truth of ``camera`` (see module docstring).
 
     Raises:
@@ -97,8 +99,10 @@ def box_truth(dataset: str | Path, camera: str, min_visible: float = DEFAULT_MIN
     kept = _kept_keys(root / "truth" / "trajectories.parquet")
     keys = frame * _KEY + oid
     pos = np.searchsorted(kept, keys)
-    member = (pos < kept.size) & (kept[np.minimum(pos, kept.size - 1)] == keys) if kept.size else (
-        np.zeros(keys.size, dtype=bool)
+    member = (
+        (pos < kept.size) & (kept[np.minimum(pos, kept.size - 1)] == keys)
+        if kept.size
+        else (np.zeros(keys.size, dtype=bool))
     )
     sel = np.flatnonzero((frac > 0) & member)
     sel = sel[np.lexsort((oid[sel], frame[sel]))]
@@ -107,7 +111,9 @@ def box_truth(dataset: str | Path, camera: str, min_visible: float = DEFAULT_MIN
     full = np.stack(
         [f["full_x0"], f["full_y0"], f["full_x1"] - f["full_x0"], f["full_y1"] - f["full_y0"]], 1
     )
-    vis = np.stack([v["vis_x0"], v["vis_y0"], v["vis_x1"] - v["vis_x0"], v["vis_y1"] - v["vis_y0"]], 1)
+    vis = np.stack(
+        [v["vis_x0"], v["vis_y0"], v["vis_x1"] - v["vis_x0"], v["vis_y1"] - v["vis_y0"]], 1
+    )
     return BoxTruth(
         frame=frame[sel],
         id=oid[sel],

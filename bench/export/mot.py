@@ -65,7 +65,9 @@ def gt_rows(truth: BoxTruth, boxes: str = "visible") -> np.ndarray:
     visibility) of ``truth``, sorted by (frame, id); ``boxes``: "visible" or "full"."""
     box = truth.visible if boxes == "visible" else truth.full
     person = truth.type == "person"
-    cls = np.where(person, np.where(truth.ignore, CLASS_DISTRACTOR, CLASS_PEDESTRIAN), CLASS_LUGGAGE)
+    cls = np.where(
+        person, np.where(truth.ignore, CLASS_DISTRACTOR, CLASS_PEDESTRIAN), CLASS_LUGGAGE
+    )
     consider = (cls == CLASS_PEDESTRIAN).astype(np.float64)
     return np.column_stack(
         [truth.frame + 1, truth.id, box, consider, cls, truth.visible_fraction]
