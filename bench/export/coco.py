@@ -1,0 +1,171 @@
+"""``vigil export DATASET --format coco``: COCO instances JSON per camera with exact RLE masks.
+
+Layout::
+
+    OUT/annotations/instances_<camera>.json   COCO instances (readable by pycocotools' COCO)
+    OUT/images/<camera>/000000.jpg …          the frames (hard links when possible)
+    OUT/export.json
+
+Per file: ``images`` (``id`` = dataset frame + 1, ``file_name`` ``<camera>/NNNNNN.jpg``
+relative to ``OUT/images``, ``width``, ``height``, ``frame_id`` = 0-based dataset frame,
+``video_id`` 1), ``videos`` (one: the sequence), ``categories`` (1 ``person``,
+2 ``luggage``) and ``annotations``: one per object id present in the frame's 16-bit
+instance mask (``masks/NNNNNN.png``, pixel = object id) with ``segmentation`` the
+compressed RLE of exactly that id's pixels (``pycocotools.mask.encode``; decoding gives
+the mask bit for bit), ``area`` its pixel count, ``bbox`` [x, y, w, h] px its bounding
+box, ``bbox_full`` the full-extent (amodal) box from ``truth/boxes_<cam>.parquet``,
+``track_id`` the object id, ``visibility`` the visible fraction, ``iscrowd`` 0, and for
+luggage its ``kind`` (rucksack, suitcase, …). Carried luggage has no pixels of its own
+(they carry the carrier's id), so only luggage on the floor is annotated.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from bench.export._common import FrameLinker, sequence_name
+from contracts.errors import VigilError
+
+__all__ = ["CATEGORIES", "export_coco", "frame_annotations"]
+
+CATEGORIES = [
+    {"id": 1, "name": "person", "supercategory": "person"},
+    {"id": 2, "name": "luggage", "supercategory": "accessory"},
+]
+_CAT = {"person": 1, "luggage": 2}
+
+
+def _read_mask(path: Path) -> np.ndarray:
+    """(H, W) uint16 instance mask of one frame (pixel = object id, 0 = background)."""
+    import cv2
+
+    if not path.is_file():
+        raise VigilError("missing mask file", file=path)
+    m = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if m is None or m.ndim != 2:
+        raise VigilError("unreadable or not a single-channel 16-bit mask", file=path)
+    return m
+
+
+def frame_annotations(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
+    """Object ids (K,), pixel counts (K,) and COCO RLEs (``counts`` as str) of every
+    non-zero id in an (H, W) uint16 instance mask, ids ascending."""
+    from pycocotools import mask as mask_utils
+
+    counts = np.bincount(mask.ravel())
+    ids = np.flatnonzero(counts)
+    ids = ids[ids > 0]
+    if ids.size == 0:
+        return ids, ids, []
+    binary = (mask[:, :, None] == ids[None, None, :].astype(mask.dtype)).astype(np.uint8)
+    rles = mask_utils.encode(np.asfortranarray(binary))
+    for r in rles:
+        r["counts"] = r["counts"].decode("ascii")
+    return ids, counts[ids], rles
+
+
+def _objects(dataset: Path) -> dict[int, dict[str, Any]]:
+    from sim.dataset import read_json
+
+    doc = read_json(dataset / "truth" / "objects.json")
+    return {int(o["id"]): o for o in doc.get("objects", []) if "id" in o}
+
+
+def _box_lookup(dataset: Path, cam: str) -> dict[tuple[int, int], tuple[list[float], float]]:
+    """(frame, id) → (full-extent box [x, y, w, h] px, visible fraction)."""
+    path = dataset / "truth" / f"boxes_{cam}.parquet"
+    if not path.is_file():
+        raise VigilError("no box truth for this camera (a --no-render dataset has none); "
+                         "image exports need a rendered dataset", file=path)  # fmt: skip
+    c = pq.read_table(path).to_pydict()
+    out = {}
+    for f, i, x0, y0, x1, y1, v in zip(
+        c["frame"], c["id"], c["full_x0"], c["full_y0"], c["full_x1"], c["full_y1"],
+        c["visible_fraction"], strict=True,
+    ):  # fmt: skip
+        out[(f, i)] = ([x0, y0, x1 - x0, y1 - y0], v)
+    return out
+
+
+def _annotate(
+    frame: int, mask: np.ndarray, objects: dict[int, dict[str, Any]], boxes: dict, next_id: int
+) -> list[dict[str, Any]]:
+    """COCO annotations of one frame (ids from ``next_id`` on); ``image_id`` = frame + 1."""
+    from pycocotools import mask as mask_utils
+
+    ids, areas, rles = frame_annotations(mask)
+    anns = []
+    bbs = mask_utils.toBbox(rles) if rles else []
+    for k, (oid, area, rle) in enumerate(zip(ids.tolist(), areas.tolist(), rles, strict=True)):
+        obj = objects.get(oid, {})
+        kind = obj.get("type", "person")
+        full, vis = boxes.get((frame, oid), (None, None))
+        ann = {
+            "id": next_id + k,
+            "image_id": frame + 1,
+            "category_id": _CAT.get(kind, 1),
+            "segmentation": rle,
+            "area": float(area),
+            "bbox": [float(v) for v in bbs[k]],
+            "bbox_full": full,
+            "iscrowd": 0,
+            "track_id": int(oid),
+            "visibility": vis,
+        }
+        if kind == "luggage":
+            ann["kind"] = obj.get("kind")
+        anns.append(ann)
+    return anns
+
+
+def _camera_doc(
+    dataset: Path, manifest: dict[str, Any], cam: dict[str, Any], linker: FrameLinker, img: Path
+) -> dict[str, Any]:
+    """The COCO document of one camera; its frames are placed into ``img`` meanwhile."""
+    name = cam["name"]
+    objects, boxes = _objects(dataset), _box_lookup(dataset, name)
+    images, anns = [], []
+    img.mkdir(parents=True)
+    for k in range(int(cam["frames"])):
+        images.append({"id": k + 1, "file_name": f"{name}/{k:06d}.jpg", "width": int(cam["width"]),
+                       "height": int(cam["height"]), "frame_id": k, "video_id": 1})  # fmt: skip
+        mask = _read_mask(dataset / name / "masks" / f"{k:06d}.png")
+        anns += _annotate(k, mask, objects, boxes, len(anns) + 1)
+        linker.place(dataset / name / "frames" / f"{k:06d}.jpg", img / f"{k:06d}.jpg")
+    return {
+        "info": {"description": f"vigil {manifest.get('scenario')} seed {manifest.get('seed')}, "
+                                f"camera {name}", "version": "1.0"},
+        "licenses": [],
+        "videos": [{"id": 1, "name": sequence_name(manifest, name), "fps": cam.get("fps")}],
+        "images": images,
+        "annotations": anns,
+        "categories": CATEGORIES,
+    }  # fmt: skip
+
+
+def export_coco(
+    dataset: Path, manifest: dict[str, Any], cameras: list[dict[str, Any]], tmp: Path
+) -> dict[str, Any]:
+    """Write the COCO export of ``cameras`` into ``tmp`` (the staging directory).
+
+    Returns:
+        The ``export.json`` body: per camera its annotation file, images, annotations.
+    """
+    linker = FrameLinker()
+    files: dict[str, Any] = {}
+    (tmp / "annotations").mkdir()
+    for cam in cameras:
+        doc = _camera_doc(dataset, manifest, cam, linker, tmp / "images" / cam["name"])
+        rel = f"annotations/instances_{cam['name']}.json"
+        with (tmp / rel).open("w") as fh:
+            json.dump(doc, fh, separators=(",", ":"))
+        n_by = {c["name"]: 0 for c in CATEGORIES}
+        for a in doc["annotations"]:
+            n_by[CATEGORIES[a["category_id"] - 1]["name"]] += 1
+        files[cam["name"]] = {"file": rel, "images": len(doc["images"]), "annotations": n_by}
+    return {"cameras": files, "categories": CATEGORIES, "frames": linker.summary()}
