@@ -348,6 +348,38 @@ def view_cmd(
             subprocess.Popen([viewer, str(rrd)])
 
 
+@app.command("export")
+def export_cmd(
+    dataset: Annotated[Path, typer.Argument(help="dataset directory")],
+    fmt: Annotated[str, typer.Option("--format", help="mot, coco, rosbag2 or ground")],
+    out_dir: Annotated[Path, typer.Option("--out", help="export directory to create")],
+    camera: Annotated[
+        list[str] | None, typer.Option("--camera", help="camera to export (mot, coco; repeatable)")
+    ] = None,
+    boxes: Annotated[
+        str, typer.Option(help="mot boxes: visible (as vigil score) or full (amodal, MOT17)")
+    ] = "visible",
+    force: Annotated[bool, typer.Option(help="replace a previous export in --out")] = False,
+) -> None:
+    """Export a dataset's truth for other tools: MOTChallenge, COCO, a ROS 2 bag, ground CSV."""
+    from bench.export import export_dataset
+
+    doc = export_dataset(dataset, fmt, out_dir, cameras=camera, force=force, boxes=boxes)
+    out.print(f"{fmt} export written to {out_dir} in {doc['wall_s']:.1f} s", soft_wrap=True)
+    frames = doc.get("frames")
+    if frames and frames["linked"] + frames["copied"]:
+        why = f" ({frames['reason']})" if frames.get("reason") else ""
+        n = frames["linked"] + frames["copied"]
+        out.print(f"  {n} frames placed as {frames['mode']}{why}", soft_wrap=True)
+    for name, s in (doc.get("sequences") or doc.get("cameras") or {}).items():
+        counts = s.get("gt_rows") or s.get("annotations")
+        out.print(f"  {name}: {', '.join(f'{k} {v}' for k, v in counts.items())}", soft_wrap=True)
+    for topic, t in (doc.get("topics") or {}).items():
+        out.print(f"  {topic} ({t['type']}): {t['messages']} messages", soft_wrap=True)
+    if fmt == "ground":
+        out.print(f"  {', '.join(f'{k} {v}' for k, v in doc['rows'].items())} rows")
+
+
 def main() -> None:
     """Console-script entry point: user errors become one line on stderr and exit code 2."""
     try:
