@@ -25,14 +25,38 @@ def pets_clip(tmp_path_factory) -> Path:
     return out
 
 
+#: a 10 × 10 m room, a waist-height laser that sees +inf (range_max 4 m < the walls),
+#: −inf (range_min 0.8 m, a person standing 0.6 m in front) and NaN (5 % dropouts),
+#: and a leg-level laser; one person stands, one walks across
+LASER_ROOM = {
+    "name": "laser-room",
+    "description": "REP-117 readings of every kind, two scan heights",
+    "duration": 5.0,
+    "tick_hz": 20,
+    "environment": {"name": "room", "floor": {"x_min": -5, "y_min": -5, "x_max": 5, "y_max": 5}},
+    "sensors": {
+        "laser_caster": "analytic",
+        "lasers": [
+            {"name": "waist", "position": [0.0, 0.0], "height": 0.9, "range_min": 0.8,
+             "range_max": 4.0, "dropout_prob": 0.05},
+            {"name": "legs", "position": [-4.9, 0.0], "height": 0.3, "yaw_deg": 0},
+        ],
+    },
+    "actors": [
+        {"id": 7, "timeline": [{"enter": {"point": [0.6, 0.0]}},
+                               {"stand": {"duration": 10.0, "face": [0.0, 0.0]}}]},
+        {"id": 8, "timeline": [{"enter": {"point": [-3.0, -3.0]}}, {"walk": {"to": [[3.0, 3.0]]}}]},
+    ],
+}  # fmt: skip
+
+
 @pytest.fixture(scope="session")
 def laser_clip(tmp_path_factory) -> Path:
-    """20 s of the corridor (two lasers at 0.9 m, people walking both ways), no camera."""
-    from scenarios.registry import resolve
+    """5 s of :data:`LASER_ROOM` (51 scans per laser), no camera."""
+    from scenarios.spec import spec_from_dict
     from sim.generate import generate
 
-    spec, _ = resolve("corridor")
-    out, _ = generate(spec, tmp_path_factory.mktemp("laser") / "corridor", seed=0, duration=20.0)
+    out, _ = generate(spec_from_dict(LASER_ROOM), tmp_path_factory.mktemp("laser") / "room")
     return out
 
 
