@@ -1,0 +1,102 @@
+"""``vigil export`` from the command line: output, --force, and bad input (one line,
+status 2, nothing written)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench.export import export_dataset
+from contracts.errors import VigilError
+
+VIGIL = [sys.executable, "-c", "from bench.cli import main; main()"]
+
+pytestmark = pytest.mark.render
+
+
+def run(*args: object) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([*VIGIL, *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+def _one_line_status_2(r: subprocess.CompletedProcess[str], *needles: str) -> None:
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    for n in needles:
+        assert n in lines[0], lines[0]
+
+
+def test_export_prints_what_it_wrote_and_force_replaces(tiny_clip, tmp_path):
+    out = tmp_path / "mot"
+    r = run("export", tiny_clip, "--format", "mot", "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "mot export written to" in r.stdout and "hard links" in r.stdout
+    assert "luggage (12)" in r.stdout
+    r = run("export", tiny_clip, "--format", "ground", "--out", out)
+    _one_line_status_2(r, "already exists", "--force")
+    r = run("export", tiny_clip, "--format", "ground", "--out", out, "--force")
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["export.json", "ground.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mot"]  # no partial left
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["missing", "not_dataset", "format", "camera", "no_lasers", "inside", "foreign", "boxes"],
+)
+def test_bad_input_one_line_status_2_nothing_written(case, tiny_clip, tmp_path):
+    out = tmp_path / "out"
+    ds, fmt, extra, needles = tiny_clip, "mot", [], []
+    if case == "missing":
+        ds, needles = tmp_path / "nope", ["not a directory"]
+    elif case == "not_dataset":
+        (tmp_path / "plain").mkdir()
+        ds, needles = tmp_path / "plain", ["no manifest.json"]
+    elif case == "format":
+        fmt, needles = "kitti", ["--format", "unknown format 'kitti'", "mot, coco, rosbag2"]
+    elif case == "camera":
+        extra, needles = ["--camera", "cam9"], ["--camera", "unknown camera 'cam9'", "cam"]
+    elif case == "no_lasers":
+        fmt, needles = "rosbag2", ["manifest.json", "no lasers"]
+    elif case == "inside":
+        out, needles = tiny_clip / "export", ["--out", "inside"]
+    elif case == "foreign":
+        out.mkdir()
+        (out / "notes.txt").write_text("mine")
+        extra, needles = ["--force"], ["not a vigil export"]
+    else:
+        fmt, extra, needles = "coco", ["--boxes", "full"], ["--boxes"]
+    before = sorted(p.name for p in tmp_path.iterdir())
+    _one_line_status_2(run("export", ds, "--format", fmt, "--out", out, *extra), *needles)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert not (tiny_clip / "export").exists()
+    if case == "foreign":
+        assert (out / "notes.txt").read_text() == "mine"
+
+
+def test_damaged_dataset_fails_midway_and_leaves_nothing(tiny_clip, tmp_path):
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_clip, ds)
+    (ds / "cam" / "masks" / "000200.png").unlink()
+    with pytest.raises(VigilError, match="missing mask file"):
+        export_dataset(ds, "coco", tmp_path / "coco")
+    (ds / "cam" / "frames" / "000150.jpg").unlink()
+    with pytest.raises(VigilError, match="missing frame file"):
+        export_dataset(ds, "mot", tmp_path / "mot")
+    assert sorted(p.name for p in Path(tmp_path).iterdir()) == ["ds"]
+
+
+def test_truth_only_dataset_has_no_boxes(tmp_path):
+    from scenarios.registry import resolve
+    from sim.generate import generate
+
+    spec, _ = resolve("pets-s3")
+    ds, _ = generate(spec, tmp_path / "s3", duration=2.0, render=False)
+    with pytest.raises(VigilError, match="--no-render"):
+        export_dataset(ds, "mot", tmp_path / "mot")
+    export_dataset(ds, "ground", tmp_path / "ground")  # ground needs no rendering
+    assert (tmp_path / "ground" / "ground.csv").is_file()
