@@ -16,6 +16,9 @@ knob                meaning                                                unit
 ``clutter``         extra occluding pillars away from scripted paths       pillars
 ``laser_noise``     laser range noise                                      m
 ``n_lasers``        keep only the first N lasers                           lasers
+``laser_height``    scan-plane height of every laser (0.3 = leg level,     m
+                    :data:`LEG_LEVEL_HEIGHT_M`, what ROS leg trackers
+                    expect; the specs' default 0.9 is waist level)
 ==================  =====================================================  ==========
 """
 
@@ -32,6 +35,10 @@ from contracts.errors import VigilError
 from scenarios.spec import ScenarioSpec, spec_from_dict
 
 KnobFn = Callable[[dict[str, Any], Any, np.random.Generator], None]
+
+#: leg-level scan height (m): a 0.3-m plane cuts both shins of a standing or walking
+#: mannequin (``tests/sim/test_laser_legs.py``)
+LEG_LEVEL_HEIGHT_M = 0.3
 
 
 def _rng(spec: ScenarioSpec, knob: str, value: Any) -> np.random.Generator:
@@ -129,6 +136,11 @@ def _n_lasers(d: dict[str, Any], n: int, _rng: np.random.Generator) -> None:
     d["sensors"]["lasers"] = lasers[: int(n)]
 
 
+def _laser_height(d: dict[str, Any], z: float, _rng: np.random.Generator) -> None:
+    for las in d.get("sensors", {}).get("lasers", []):
+        las["height"] = float(z)
+
+
 KNOBS: dict[str, KnobFn] = {
     "crowd": _crowd,
     "lighting": _lighting,
@@ -137,6 +149,7 @@ KNOBS: dict[str, KnobFn] = {
     "clutter": _clutter,
     "laser_noise": _laser_noise,
     "n_lasers": _n_lasers,
+    "laser_height": _laser_height,
 }
 
 
@@ -149,6 +162,7 @@ KNOB_RANGES: dict[str, tuple[bool, float, float]] = {
     "clutter": (True, 0, 100),
     "laser_noise": (False, 0.0, 1.0),
     "n_lasers": (True, 1, 64),
+    "laser_height": (False, 0.05, 3.0),
 }
 
 
