@@ -25,7 +25,12 @@ the output; ``--quick`` shortens them further):
    (:func:`bench.stream.stream_end_to_end`), wall clock including start-up, with the
    stream's background warm-up (first 100 frames, ``--e2e-background``); its tracks are
    compared with an offline run of the same configuration on the dataset of 2 (same
-   frames), which is timed too.
+   frames), which is timed too;
+7. **export** (``vigil export``): ``mot`` (frames hard-linked, gt.txt), ``coco`` (RLE of
+   every instance mask) and ``ground`` of a rendered pets-s1, and ``rosbag2`` of the
+   laser session of 4 (:func:`export_speed`). Targets on the full pets-s1 (3,001
+   frames): mot ≤ 10 s, coco ≤ 60 s. ``--export-dataset DIR`` measures on that dataset
+   instead of the clip of 2; ``--export-only`` runs only this part.
 
 The 1-minute load average is recorded before and after every measurement: the
 machine may be shared, and the numbers are only comparable at similar load.
@@ -140,12 +145,54 @@ def _top(prof: Path, n: int = 15) -> list[dict[str, Any]]:
     ]
 
 
+#: export targets on the full pets-s1 (3,001 frames), s
+EXPORT_TARGETS_S = {"mot": 10.0, "coco": 60.0}
+
+
+def export_speed(dataset: Path, fmt: str, work: Path) -> dict[str, Any]:
+    """Wall time of ``vigil export dataset --format fmt`` (:func:`bench.export.export_dataset`)
+    into a fresh directory under ``work``; frames, rows and the frame placement mode."""
+    from bench.export import export_dataset
+
+    out = work / f"export-{fmt}"
+    shutil.rmtree(out, ignore_errors=True)
+    t0 = time.perf_counter()
+    doc = export_dataset(dataset, fmt, out)
+    wall = time.perf_counter() - t0
+    sensors = json.loads((dataset / "manifest.json").read_text()).get("sensors", [])
+    frames = sum(int(c.get("frames", 0)) for c in sensors)
+    return {
+        "format": fmt,
+        "dataset": str(dataset),
+        "wall_s": wall,
+        "frames": frames,
+        "frames_per_s": frames / wall if frames and fmt in ("mot", "coco") else None,
+        "target_s": EXPORT_TARGETS_S.get(fmt),
+        "export": doc,
+    }
+
+
+def _export_rows(b: _Bench, dataset: Path, work: Path, laser: Path | None) -> None:
+    """The ``export`` section: mot, coco, ground of ``dataset``; rosbag2 of ``laser``."""
+    for fmt in ("mot", "coco", "ground"):
+        e, m = b.part(f"export_{fmt}", f"export {fmt}", export_speed, dataset, fmt, work)
+        extra = f", frames as {e['export']['frames']['mode']}" if fmt != "ground" else ""
+        target = f"; target ≤ {e['target_s']:.0f} s on 3,001 frames" if e["target_s"] else ""
+        setting = f"{dataset.name}, {e['frames']} frames{extra}{target}"
+        b.row(f"vigil export --format {fmt}", setting, e["wall_s"], "s", m)
+    if laser is not None:
+        e, m = b.part("export_rosbag2", "export rosbag2", export_speed, laser, "rosbag2", work)
+        n = sum(t["messages"] for t in e["export"]["topics"].values())
+        b.row("vigil export --format rosbag2", f"{laser.name}, {n} messages", e["wall_s"], "s", m)
+
+
 def run_all(
     quick: bool,
     work: Path,
     profile: bool = False,
     e2e: list[str] | None = None,
     e2e_background: int | None = None,
+    export_dataset: Path | None = None,
 ) -> dict[str, Any]:
     """Run every measurement (module docstring) with scratch data under ``work``; with
     ``profile`` the end-to-end runs are profiled (cProfile, both processes)."""
@@ -260,6 +307,8 @@ def run_all(
         m,
     )
 
+    _export_rows(b, export_dataset or ds, work, work / "courtyard-analytic")
+
     # the offline run the streamed tracks must equal: same frames, same configuration
     bg = e2e_background or STREAM_BACKGROUND_FRAMES
     offline_run = work / f"offline-bg{bg}"
@@ -332,6 +381,10 @@ def run_all(
             "frames/s",
             m,
         )
+    return _report(b, cfg, quick)
+
+
+def _report(b: _Bench, cfg: dict[str, Any], quick: bool) -> dict[str, Any]:
     return {
         "settings": cfg,
         "quick": quick,
@@ -400,12 +453,28 @@ def main(argv: list[str] | None = None) -> int:
         help="end-to-end variants (default: 1 2; --quick: 1): render processes, ':raw' sends "
         "frames uncompressed instead of as the dataset's JPEG",
     )
+    ap.add_argument(
+        "--export-dataset",
+        type=Path,
+        metavar="DIR",
+        help="rendered dataset for the export rows (e.g. a full pets-s1; default: the clip)",
+    )
+    ap.add_argument("--export-only", action="store_true", help="only the export rows")
     args = ap.parse_args(argv)
+    if args.export_only and args.export_dataset is None:
+        ap.error("--export-only needs --export-dataset DIR")
     work = args.keep or Path(tempfile.mkdtemp(prefix="vigil-speed-"))
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     try:
-        report = run_all(args.quick, work, args.profile, args.e2e, args.e2e_background)
+        if args.export_only:
+            b = _Bench()
+            _export_rows(b, args.export_dataset, work, None)
+            report = _report(b, {"export_dataset": str(args.export_dataset)}, args.quick)
+        else:
+            report = run_all(
+                args.quick, work, args.profile, args.e2e, args.e2e_background, args.export_dataset
+            )
     finally:
         if args.keep is None:
             shutil.rmtree(work, ignore_errors=True)
