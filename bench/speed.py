@@ -156,15 +156,16 @@ def export_speed(dataset: Path, fmt: str, work: Path) -> dict[str, Any]:
 
     out = work / f"export-{fmt}"
     shutil.rmtree(out, ignore_errors=True)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     doc = export_dataset(dataset, fmt, out)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     sensors = json.loads((dataset / "manifest.json").read_text()).get("sensors", [])
     frames = sum(int(c.get("frames", 0)) for c in sensors)
     return {
         "format": fmt,
         "dataset": str(dataset),
         "wall_s": wall,
+        "cpu_s": cpu,
         "frames": frames,
         "frames_per_s": frames / wall if frames and fmt in ("mot", "coco") else None,
         "target_s": EXPORT_TARGETS_S.get(fmt),
@@ -180,6 +181,7 @@ def _export_rows(b: _Bench, dataset: Path, work: Path, laser: Path | None) -> No
         target = f"; target ≤ {e['target_s']:.0f} s on 3,001 frames" if e["target_s"] else ""
         setting = f"{dataset.name}, {e['frames']} frames{extra}{target}"
         b.row(f"vigil export --format {fmt}", setting, e["wall_s"], "s", m)
+        b.row("  CPU time (this process)", "", e["cpu_s"], "s", m)
     if laser is not None:
         e, m = b.part("export_rosbag2", "export rosbag2", export_speed, laser, "rosbag2", work)
         n = sum(t["messages"] for t in e["export"]["topics"].values())

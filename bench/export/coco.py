@@ -52,21 +52,45 @@ def _read_mask(path: Path) -> np.ndarray:
     return m
 
 
-def frame_annotations(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
-    """Object ids (K,), pixel counts (K,) and COCO RLEs (``counts`` as str) of every
-    non-zero id in an (H, W) uint16 instance mask, ids ascending."""
+def _encode(binary: np.ndarray) -> list[dict[str, Any]]:
+    """COCO RLEs (``counts`` as str) of an (H, W, K) Fortran-ordered uint8 stack."""
     from pycocotools import mask as mask_utils
 
+    rles = mask_utils.encode(binary)
+    for r in rles:
+        r["counts"] = r["counts"].decode("ascii")
+    return rles
+
+
+def frame_annotations(
+    mask: np.ndarray, windows: dict[int, tuple[int, int, int, int]] | None = None
+) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
+    """Object ids (K,), pixel counts (K,) and COCO RLEs (``counts`` as str) of every
+    non-zero id in an (H, W) uint16 instance mask, ids ascending.
+
+    ``windows`` (id → visible box x0, y0, x1, y1 px, x1/y1 exclusive, from the box table)
+    is a fast path: each id is compared within its window only. It is used only when the
+    windows account for every non-zero pixel of the mask (otherwise, or without windows,
+    the whole mask is scanned), so the RLEs are exact either way.
+    """
+    if windows:
+        ids = np.array(sorted(windows), dtype=np.int64)
+        binary = np.zeros((*mask.shape, len(ids)), np.uint8, order="F")
+        areas = np.zeros(len(ids), np.int64)
+        for k, oid in enumerate(ids.tolist()):
+            x0, y0, x1, y1 = windows[oid]
+            win = mask[y0:y1, x0:x1] == oid
+            binary[y0:y1, x0:x1, k] = win
+            areas[k] = np.count_nonzero(win)
+        if (areas > 0).all() and areas.sum() == np.count_nonzero(mask):
+            return ids, areas, _encode(binary)
     counts = np.bincount(mask.ravel())
     ids = np.flatnonzero(counts)
     ids = ids[ids > 0]
     if ids.size == 0:
         return ids, ids, []
     binary = (mask[:, :, None] == ids[None, None, :].astype(mask.dtype)).astype(np.uint8)
-    rles = mask_utils.encode(np.asfortranarray(binary))
-    for r in rles:
-        r["counts"] = r["counts"].decode("ascii")
-    return ids, counts[ids], rles
+    return ids, counts[ids], _encode(np.asfortranarray(binary))
 
 
 def _objects(dataset: Path) -> dict[int, dict[str, Any]]:
@@ -76,35 +100,41 @@ def _objects(dataset: Path) -> dict[int, dict[str, Any]]:
     return {int(o["id"]): o for o in doc.get("objects", []) if "id" in o}
 
 
-def _box_lookup(dataset: Path, cam: str) -> dict[tuple[int, int], tuple[list[float], float]]:
-    """(frame, id) → (full-extent box [x, y, w, h] px, visible fraction)."""
+def _box_lookup(dataset: Path, cam: str) -> tuple[dict, dict[int, dict]]:
+    """(frame, id) → (full-extent box [x, y, w, h] px, visible fraction), and frame →
+    {id: visible box window (x0, y0, x1, y1)} of the objects with visible pixels."""
     path = dataset / "truth" / f"boxes_{cam}.parquet"
     if not path.is_file():
         raise VigilError("no box truth for this camera (a --no-render dataset has none); "
                          "image exports need a rendered dataset", file=path)  # fmt: skip
     c = pq.read_table(path).to_pydict()
-    out = {}
-    for f, i, x0, y0, x1, y1, v in zip(
-        c["frame"], c["id"], c["full_x0"], c["full_y0"], c["full_x1"], c["full_y1"],
-        c["visible_fraction"], strict=True,
-    ):  # fmt: skip
-        out[(f, i)] = ([x0, y0, x1 - x0, y1 - y0], v)
-    return out
+    out, windows = {}, {}
+    for k, (f, i) in enumerate(zip(c["frame"], c["id"], strict=True)):
+        x0, y0, x1, y1 = (c[n][k] for n in ("full_x0", "full_y0", "full_x1", "full_y1"))
+        out[(f, i)] = ([x0, y0, x1 - x0, y1 - y0], c["visible_fraction"][k])
+        if c["visible_px"][k] > 0:
+            win = tuple(c[n][k] for n in ("vis_x0", "vis_y0", "vis_x1", "vis_y1"))
+            windows.setdefault(f, {})[i] = win
+    return out, windows
 
 
 def _annotate(
-    frame: int, mask: np.ndarray, objects: dict[int, dict[str, Any]], boxes: dict, next_id: int
+    frame: int,
+    mask: np.ndarray,
+    objects: dict[int, dict[str, Any]],
+    boxes: tuple[dict, dict[int, dict]],
+    next_id: int,
 ) -> list[dict[str, Any]]:
     """COCO annotations of one frame (ids from ``next_id`` on); ``image_id`` = frame + 1."""
     from pycocotools import mask as mask_utils
 
-    ids, areas, rles = frame_annotations(mask)
+    ids, areas, rles = frame_annotations(mask, boxes[1].get(frame))
     anns = []
     bbs = mask_utils.toBbox(rles) if rles else []
     for k, (oid, area, rle) in enumerate(zip(ids.tolist(), areas.tolist(), rles, strict=True)):
         obj = objects.get(oid, {})
         kind = obj.get("type", "person")
-        full, vis = boxes.get((frame, oid), (None, None))
+        full, vis = boxes[0].get((frame, oid), (None, None))
         ann = {
             "id": next_id + k,
             "image_id": frame + 1,
