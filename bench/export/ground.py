@@ -5,8 +5,9 @@ Layout::
     OUT/ground.csv     header ``t,frame,id,class,x,y``
     OUT/export.json
 
-One row per object per simulation tick from ``truth/trajectories.parquet``, sorted by
-(t, id): ``t`` s since the start, ``frame`` the dataset's 0-based frame index (the
+One row per object per frame from ``truth/trajectories.parquet`` (its first simulation
+tick in that frame, as ``vigil score`` takes it; in every registered scene a frame is one
+tick), sorted by (t, id): ``t`` s since the start, ``frame`` the dataset's 0-based frame index (the
 camera frame in camera scenes, the simulation tick in laser-only scenes; as in the
 trajectories), ``id`` the object id, ``class`` ``person`` or ``luggage``, ``x``, ``y``
 the world position (m, z up, the ground-plane origin of the scene). Luggage appears
@@ -45,8 +46,12 @@ def ground_table(dataset: Path) -> pa.Table:
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
     free = t.column("carried_by").is_null().to_numpy(zero_copy_only=False)
     keep = (kind == "person") | ((kind == "luggage") & free)
-    order = np.lexsort((t.column("id").to_numpy(), t.column("t").to_numpy()))
-    idx = order[keep[order]]
+    tid, frame = t.column("id").to_numpy(), t.column("frame").to_numpy().astype(np.int64)
+    order = np.lexsort((tid, t.column("t").to_numpy()))
+    order = order[keep[order]]
+    # first tick of each (frame, id): np.unique keeps the first index of each key in order
+    _, first = np.unique((frame[order] << 32) + tid[order], return_index=True)
+    idx = order[np.sort(first)]
     return pa.table(
         {
             "t": t.column("t").take(idx),
