@@ -100,3 +100,41 @@ def test_truth_only_dataset_has_no_boxes(tmp_path):
         export_dataset(ds, "mot", tmp_path / "mot")
     export_dataset(ds, "ground", tmp_path / "ground")  # ground needs no rendering
     assert (tmp_path / "ground" / "ground.csv").is_file()
+
+
+def test_copies_when_hard_links_fail(tiny_clip, tmp_path, monkeypatch):
+    import errno
+    import os
+
+    def no_link(src, dst):
+        raise OSError(errno.EXDEV, os.strerror(errno.EXDEV))
+
+    monkeypatch.setattr(os, "link", no_link)
+    doc = export_dataset(tiny_clip, "mot", tmp_path / "mot")
+    fr = doc["frames"]
+    assert fr["mode"] == "copies" and fr["copied"] == 301 and fr["linked"] == 0
+    assert fr["reason"] == os.strerror(errno.EXDEV)
+    (seq,) = doc["sequences"]
+    a, b = (
+        tiny_clip / "cam" / "frames" / "000007.jpg",
+        tmp_path / "mot" / seq / "img1" / "000008.jpg",
+    )
+    assert not os.path.samefile(a, b) and a.read_bytes() == b.read_bytes()
+
+
+def test_interrupted_export_leaves_nothing(tiny_clip, tmp_path, monkeypatch):
+    from bench.export import _common
+
+    calls = {"n": 0}
+    real = _common.FrameLinker.place
+
+    def place(self, src, dst):
+        calls["n"] += 1
+        if calls["n"] == 50:
+            raise KeyboardInterrupt
+        real(self, src, dst)
+
+    monkeypatch.setattr(_common.FrameLinker, "place", place)
+    with pytest.raises(KeyboardInterrupt):
+        export_dataset(tiny_clip, "coco", tmp_path / "coco")
+    assert list(tmp_path.iterdir()) == []
