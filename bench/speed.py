@@ -26,7 +26,7 @@ the output; ``--quick`` shortens them further):
    stream's background warm-up (first 100 frames, ``--e2e-background``); its tracks are
    compared with an offline run of the same configuration on the dataset of 2 (same
    frames), which is timed too;
-7. **export** (``vigil export``): ``mot`` (frames hard-linked, gt.txt), ``coco`` (RLE of
+8. **export** (``vigil export``): ``mot`` (frames hard-linked, gt.txt), ``coco`` (RLE of
    every instance mask) and ``ground`` of a rendered pets-s1, and ``rosbag2`` of the
    laser session of 4 (:func:`export_speed`). Targets on the full pets-s1 (3,001
    frames): mot ≤ 10 s, coco ≤ 60 s. ``--export-dataset DIR`` measures on that dataset
