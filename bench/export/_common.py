@@ -113,6 +113,24 @@ def staged(out: Path) -> Iterator[Path]:
         raise
 
 
+def read_parquet(path: Path, columns: Sequence[str] | None = None) -> Any:
+    """A truth table (``pyarrow.Table``) with ``columns``.
+
+    Raises:
+        VigilError: the file is missing, is not a readable parquet file, or lacks a column.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    if not path.is_file():
+        raise VigilError("missing truth file", file=path)
+    try:
+        return pq.read_table(path, columns=list(columns) if columns is not None else None)
+    except (OSError, pa.ArrowException, KeyError) as exc:
+        detail = " ".join(str(exc).split())[:120] or type(exc).__name__
+        raise VigilError(f"unreadable parquet ({detail})", file=path) from None
+
+
 def write_json(path: Path, doc: Any) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")

@@ -20,14 +20,19 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pyarrow.parquet as pq
 
+from bench.export._common import read_parquet
 from bench.truth import DEFAULT_MIN_VISIBLE
 from contracts.errors import VigilError
 
 __all__ = ["BoxTruth", "box_truth"]
 
 _KEY = np.int64(1) << 32
+#: the columns of ``truth/boxes_<cam>.parquet`` the exports read
+BOX_COLUMNS = (
+    "frame", "id", "type", "full_x0", "full_y0", "full_x1", "full_y1",
+    "vis_x0", "vis_y0", "vis_x1", "vis_y1", "visible_px", "visible_fraction",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -60,9 +65,7 @@ class BoxTruth:
 
 def _kept_keys(traj_path: Path) -> np.ndarray:
     """Sorted (frame << 32 | id) keys of objects that are truth at their frame's first tick."""
-    if not traj_path.is_file():
-        raise VigilError("missing truth file", file=traj_path)
-    t = pq.read_table(traj_path, columns=["t", "frame", "id", "type", "carried_by"])
+    t = read_parquet(traj_path, ["t", "frame", "id", "type", "carried_by"])
     frame = t.column("frame").to_numpy().astype(np.int64)
     tid = t.column("id").to_numpy().astype(np.int64)
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
@@ -91,7 +94,7 @@ def box_truth(
             "image exports need a rendered dataset",
             file=path,
         )
-    b = pq.read_table(path)
+    b = read_parquet(path, BOX_COLUMNS)
     col = {n: b.column(n).to_numpy(zero_copy_only=False) for n in b.column_names}
     frac = col["visible_fraction"].astype(np.float64)
     frame = col["frame"].astype(np.int64)

@@ -26,9 +26,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow.parquet as pq
 
-from bench.export._common import FrameLinker, sequence_name
+from bench.export._common import FrameLinker, read_parquet, sequence_name
+from bench.export.boxes import BOX_COLUMNS
 from contracts.errors import VigilError
 
 __all__ = ["CATEGORIES", "export_coco", "frame_annotations"]
@@ -107,7 +107,7 @@ def _box_lookup(dataset: Path, cam: str) -> tuple[dict, dict[int, dict]]:
     if not path.is_file():
         raise VigilError("no box truth for this camera (a --no-render dataset has none); "
                          "image exports need a rendered dataset", file=path)  # fmt: skip
-    c = pq.read_table(path).to_pydict()
+    c = read_parquet(path, BOX_COLUMNS).to_pydict()
     out, windows = {}, {}
     for k, (f, i) in enumerate(zip(c["frame"], c["id"], strict=True)):
         x0, y0, x1, y1 = (c[n][k] for n in ("full_x0", "full_y0", "full_x1", "full_y1"))

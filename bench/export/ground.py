@@ -27,9 +27,8 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 import pyarrow.csv as pacsv
-import pyarrow.parquet as pq
 
-from contracts.errors import VigilError
+from bench.export._common import read_parquet
 
 __all__ = ["GROUND_FILE", "export_ground", "ground_table"]
 
@@ -40,9 +39,7 @@ HEADER = "t,frame,id,class,x,y\n"
 def ground_table(dataset: Path) -> pa.Table:
     """The rows of ``ground.csv`` (see module docstring) as an Arrow table."""
     path = Path(dataset) / "truth" / "trajectories.parquet"
-    if not path.is_file():
-        raise VigilError("missing truth file", file=path)
-    t = pq.read_table(path, columns=["t", "frame", "id", "type", "x", "y", "carried_by"])
+    t = read_parquet(path, ["t", "frame", "id", "type", "x", "y", "carried_by"])
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
     free = t.column("carried_by").is_null().to_numpy(zero_copy_only=False)
     keep = (kind == "person") | ((kind == "luggage") & free)

@@ -41,10 +41,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow.parquet as pq
 
-from bench.export._common import lasers_of, sequence_name
-from contracts.errors import VigilError
+from bench.export._common import lasers_of, read_parquet, sequence_name
 
 __all__ = ["FIXED_FRAME", "TRUTH_TOPIC", "export_rosbag", "scan_topic"]
 
@@ -179,9 +177,7 @@ def _marker(ts: Any, ns: int, kind: str, oid: int, row: tuple, obj: dict[str, An
 def _truth_rows(dataset: Path, stamps: np.ndarray) -> dict[str, np.ndarray]:
     """Trajectory rows (persons, free luggage) at the scan stamps (ns), sorted by (t, id)."""
     path = dataset / "truth" / "trajectories.parquet"
-    if not path.is_file():
-        raise VigilError("missing truth file", file=path)
-    t = pq.read_table(path, columns=["t", "id", "type", "x", "y", "heading", "carried_by"])
+    t = read_parquet(path, ["t", "id", "type", "x", "y", "heading", "carried_by"])
     col = {n: t.column(n).to_numpy(zero_copy_only=False) for n in ("t", "id", "x", "y", "heading")}
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
     free = t.column("carried_by").is_null().to_numpy(zero_copy_only=False)

@@ -138,3 +138,16 @@ def test_interrupted_export_leaves_nothing(tiny_clip, tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         export_dataset(tiny_clip, "coco", tmp_path / "coco")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "fmt, damaged", [("mot", "boxes_cam.parquet"), ("coco", "boxes_cam.parquet"),
+                     ("ground", "trajectories.parquet")],
+)  # fmt: skip
+def test_corrupt_truth_table_one_line(fmt, damaged, tiny_clip, tmp_path):
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_clip, ds)
+    (ds / "truth" / damaged).write_bytes(b"PAR1 not really parquet")
+    r = run("export", ds, "--format", fmt, "--out", tmp_path / "out")
+    _one_line_status_2(r, damaged, "unreadable parquet")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ds"]
