@@ -131,6 +131,14 @@ def read_parquet(path: Path, columns: Sequence[str] | None = None) -> Any:
         raise VigilError(f"unreadable parquet ({detail})", file=path) from None
 
 
+def read_objects(dataset: Path) -> dict[int, dict[str, Any]]:
+    """``truth/objects.json`` as id → object (type, appearance, luggage kind and size)."""
+    from sim.dataset import read_json
+
+    doc = read_json(dataset / "truth" / "objects.json")
+    return {int(o["id"]): o for o in doc.get("objects", []) if isinstance(o, dict) and "id" in o}
+
+
 def write_json(path: Path, doc: Any) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")

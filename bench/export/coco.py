@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.export._common import FrameLinker, read_parquet, sequence_name
+from bench.export._common import FrameLinker, read_objects, read_parquet, sequence_name
 from bench.export.boxes import BOX_COLUMNS
 from contracts.errors import VigilError
 
@@ -93,13 +93,6 @@ def frame_annotations(
     return ids, counts[ids], _encode(np.asfortranarray(binary))
 
 
-def _objects(dataset: Path) -> dict[int, dict[str, Any]]:
-    from sim.dataset import read_json
-
-    doc = read_json(dataset / "truth" / "objects.json")
-    return {int(o["id"]): o for o in doc.get("objects", []) if "id" in o}
-
-
 def _box_lookup(dataset: Path, cam: str) -> tuple[dict, dict[int, dict]]:
     """(frame, id) → (full-extent box [x, y, w, h] px, visible fraction), and frame →
     {id: visible box window (x0, y0, x1, y1)} of the objects with visible pixels."""
@@ -158,7 +151,7 @@ def _camera_doc(
 ) -> dict[str, Any]:
     """The COCO document of one camera; its frames are placed into ``img`` meanwhile."""
     name = cam["name"]
-    objects, boxes = _objects(dataset), _box_lookup(dataset, name)
+    objects, boxes = read_objects(dataset), _box_lookup(dataset, name)
     images, anns = [], []
     img.mkdir(parents=True)
     for k in range(int(cam["frames"])):

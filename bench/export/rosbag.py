@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.export._common import lasers_of, read_parquet, sequence_name
+from bench.export._common import lasers_of, read_objects, read_parquet, sequence_name
 
 __all__ = ["FIXED_FRAME", "TRUTH_TOPIC", "export_rosbag", "scan_topic"]
 
@@ -139,13 +139,6 @@ def _write_scans(writer: Any, ts: Any, dataset: Path, meta: dict[str, Any]) -> l
     return stamps
 
 
-def _objects(dataset: Path) -> dict[int, dict[str, Any]]:
-    from sim.dataset import read_json
-
-    doc = read_json(dataset / "truth" / "objects.json")
-    return {int(o["id"]): o for o in doc.get("objects", []) if "id" in o}
-
-
 def _marker(ts: Any, ns: int, kind: str, oid: int, row: tuple, obj: dict[str, Any]) -> Any:
     """One truth marker: a person's cylinder (0.45 m wide, its height) or a bag's box."""
     T = ts.types
@@ -194,7 +187,7 @@ def _write_truth(writer: Any, ts: Any, dataset: Path, stamps: list[int]) -> int:
     conn = writer.add_connection(TRUTH_TOPIC, "visualization_msgs/msg/MarkerArray",
                                  typestore=ts, offered_qos_profiles=_qos(False))  # fmt: skip
     uniq = np.unique(np.asarray(stamps, dtype=np.int64))
-    rows, objects = _truth_rows(dataset, uniq), _objects(dataset)
+    rows, objects = _truth_rows(dataset, uniq), read_objects(dataset)
     cuts = [*np.searchsorted(rows["ns"], uniq, side="left").tolist(), len(rows["ns"])]
     n = 0
     for k, ns in enumerate(uniq.tolist()):
@@ -244,7 +237,9 @@ def export_rosbag(dataset: Path, manifest: dict[str, Any], tmp: Path) -> dict[st
             "messages": len(set(stamps)),
             "object_markers": n_markers,
         }
-    finally:
-        writer.close()
+    except BaseException:
+        writer.abort()  # no index, no metadata: the staging directory goes anyway
+        raise
+    writer.close()
     return {"bag": name, "storage": "sqlite3", "metadata_version": 8,
             "fixed_frame": FIXED_FRAME, "topics": topics}  # fmt: skip

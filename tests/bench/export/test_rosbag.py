@@ -98,3 +98,16 @@ def test_truth_markers_are_the_trajectories_at_scan_times(laser_clip, bag):
             assert (p.x, p.y) == (r.x, r.y) and people[r.id].header.frame_id == "map"
         n_people += len(people)
     assert n_people > 0
+
+
+def test_corrupt_scan_chunk_fails_and_leaves_nothing(laser_clip, tmp_path):
+    import shutil
+
+    from contracts.errors import VigilError
+
+    ds = tmp_path / "ds"
+    shutil.copytree(laser_clip, ds)
+    (ds / "legs" / "scans-0000.npz").write_bytes(b"PK\x03\x04 truncated")
+    with pytest.raises(VigilError, match=r"scans-0000.npz: corrupt"):
+        export_dataset(ds, "rosbag2", tmp_path / "bag")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ds"]
