@@ -1,308 +1,317 @@
-"""Score a run directory against its dataset's truth: ``vigil score RUNDIR`` → ``scores.json``.
+"""Score tracks and events against a dataset's truth.
 
-The scorer reads only the run directory and the dataset it names (``run.json`` →
-``dataset``). ``scores.json`` keys (DESIGN.md)::
+Two entry points, one set of metric objects (:mod:`bench.metrics`):
 
-    scenario                str
+* ``score_run(RUNDIR)`` (``vigil score RUNDIR``): a vigil run directory; writes
+  ``RUNDIR/scores.json``.
+* ``score_results(DATASET, ResultFiles(...))`` (``vigil score DATASET --tracks …``): result
+  files made by any tracker (formats: :mod:`bench.result_files`); returns the document,
+  the CLI writes it to ``--out``.
+
+``scores.json`` keys (each block only when its input exists)::
+
+    scenario, seed, source  str, int, "video" | "laser" | "external"
     events                  {matched: [{type, frame, gt_frame, error_frames}], missed, false,
                              max_abs_error_frames}        (pipeline.events.scoring)
     luggage_xy_error_m      float | None
     persons_involved        {detected, truth}
     events_no_context       the same three blocks for events_no_context.json (Table 2 ablation)
-    tracking                {MOTA, IDF1, MOTP, ... (= tracking.ground),
-                             image: {...}, ground: {...}, cameras: {cam: {...}}}
-    MOTA, IDF1              the ground-plane values (top level, for suites)
-    timing                  frames/s, total s, ms per frame per stage (timing.json)
+    tracking                {MOTA, MOTP, IDF1 (= ground, else image),
+                             image: {person metrics..., luggage: {...}}, cameras: {cam: {...}},
+                             ground: {...}, truth_filter, thresholds}
+    laser                   {tracking: {...}, ...}    (bench.score_laser)
+    MOTA, IDF1              top level, for suites: ground plane, else image (person), else laser
+    timing                  frames/s, total s, ms per frame per stage (timing.json; runs only)
 
-Tracking is class-agnostic (persons and luggage together) over every frame of the
-run, against the truth objects of :mod:`bench.truth` (persons with visible fraction
-> 0.2, luggage once set down; less visible objects are don't-care). Matching is
-motmetrics' (Hungarian per frame, identity kept while still within the threshold):
+Image tracking (MOTChallenge, TrackEval): per class, **person** the headline (the
+``image`` and ``cameras.<cam>`` fields), **luggage** apart (``…luggage``), each class
+against its own truth with the other class taking part in the matching only. Truth
+objects are those of :mod:`bench.truth`: a person or set-down bag more than 20 % visible
+is valid; a less visible one is a distractor (don't-care) under the MOTChallenge rule
+(:func:`bench.metrics.box_sequence`). Hypotheses: a run's ``<cam>/tracks.txt`` rows are
+luggage when ``tracks_ground.parquet`` types their id ``luggage``, persons otherwise; an
+external file carries the class in column 8 (:mod:`bench.result_files`). Fields: HOTA,
+DetA, AssA, LocA, DetRe, DetPr, AssRe, AssPr (mean over α = 0.05…0.95); MOTA, MOTP (mean
+IoU of matches), MODA, FP, FN, IDSW, TP, GT, MT, PT, ML, frags, recall, precision;
+IDF1, IDP, IDR, IDTP, IDFP, IDFN; n_truth_ids, n_track_ids. ``image`` combines all
+scored cameras (TrackEval's combined sequence).
 
-* ``image``: boxes of ``RUNDIR/<cam>/tracks.txt`` vs the visible truth boxes,
-  distance 1 − IoU, a pair matches when IoU ≥ 0.5; ``MOTP`` = mean (1 − IoU) of matches;
-* ``ground``: ``RUNDIR/tracks_ground.parquet`` vs true ground positions, Euclidean
-  distance, a pair matches within 1 m; ``MOTP`` = mean distance of matches, metres.
-
-Per view: ``MOTA = 1 − (FN + FP + IDSW) / GT`` (GT = truth object-frames),
-``IDF1 = 2 IDTP / (2 IDTP + IDFP + IDFN)``, ``IDP``, ``IDR``, ``precision``, ``recall``,
-counts ``FP``, ``FN``, ``IDSW``, ``GT``, ``frags``, ``MT``/``ML`` (mostly tracked ≥ 80 % /
-mostly lost < 20 % of their frames), ``n_truth_ids``, ``n_track_ids``, ``n_frames``.
-Undefined values (no truth objects) are null.
+Ground plane (py-motmetrics, unchanged): tracks vs true positions, class-agnostic,
+Euclidean distance, a pair matches within 1 m; don't-care objects (same visibility
+filter as the image) remove the hypotheses matched to them first; ``MOTP`` = mean
+distance of matches, m. Undefined values are null.
 """
 
 from __future__ import annotations
 
 import json
-import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pyarrow.parquet as pq
-from scipy.optimize import linear_sum_assignment
 
+from bench.metrics import (
+    DISTRACTOR,
+    GROUND_RADIUS_M,
+    IMAGE_IOU,
+    OTHER,
+    VALID,
+    BoxRows,
+    FrameData,
+    PointSequence,
+    PointTracking,
+    box_metrics,
+    box_sequence,
+    euclidean_distances,
+    group_frames,
+    iou_distances,
+    tracking_metrics,
+)
+from bench.result_files import (
+    MOT_LUGGAGE_CLASS,
+    MOT_PERSON_CLASS,
+    read_events,
+    read_ground_csv,
+    read_laser_tracks,
+    read_mot_results,
+)
+from bench.score_laser import laser_tracking, scan_time_span, score_laser_run
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
 from contracts.errors import VigilError
 from pipeline.events.scoring import score_left_luggage
 from sim.dataset import read_json as _read_json
+from sim.dataset import read_manifest
 
 __all__ = [
     "GROUND_RADIUS_M",
     "IMAGE_IOU",
     "FrameData",
+    "ResultFiles",
+    "class_truth",
     "euclidean_distances",
     "iou_distances",
+    "result_files_in",
+    "score_boxes",
+    "score_results",
     "score_run",
     "tracking_metrics",
 ]
 
-IMAGE_IOU = 0.5
-GROUND_RADIUS_M = 1.0
-
-#: frame → (ids (N,), values (N, D)); D = 4 for boxes (x, y, w, h) px, 2 for ground (x, y) m
-FrameData = Mapping[int, tuple[np.ndarray, np.ndarray]]
+CLASSES = ("person", "luggage")
 
 
-def iou_distances(truth: np.ndarray, hyp: np.ndarray, min_iou: float = IMAGE_IOU) -> np.ndarray:
-    """(N, M) distance 1 − IoU between (N, 4) and (M, 4) boxes (x, y, w, h); NaN (no match)
-    where IoU < ``min_iou``. (motmetrics' own ``iou_matrix`` needs the removed ``np.asfarray``.)"""
-    a = np.asarray(truth, dtype=float).reshape(-1, 4)
-    b = np.asarray(hyp, dtype=float).reshape(-1, 4)
-    ax0, ay0, ax1, ay1 = a[:, 0:1], a[:, 1:2], a[:, 0:1] + a[:, 2:3], a[:, 1:2] + a[:, 3:4]
-    bx0, by0, bx1, by1 = b[:, 0], b[:, 1], b[:, 0] + b[:, 2], b[:, 1] + b[:, 3]
-    iw = np.clip(np.minimum(ax1, bx1) - np.maximum(ax0, bx0), 0, None)
-    ih = np.clip(np.minimum(ay1, by1) - np.maximum(ay0, by0), 0, None)
-    inter = iw * ih
-    union = a[:, 2:3] * a[:, 3:4] + b[:, 2] * b[:, 3] - inter
-    with np.errstate(invalid="ignore", divide="ignore"):
-        iou = np.where(union > 0, inter / union, 0.0)
-    d = 1.0 - iou
-    d[iou < min_iou] = np.nan
-    return d
+@dataclass
+class ResultFiles:
+    """Result files of an external method (formats: :mod:`bench.result_files`); any subset.
 
-
-def euclidean_distances(
-    truth: np.ndarray, hyp: np.ndarray, max_d: float = GROUND_RADIUS_M
-) -> np.ndarray:
-    """(N, M) Euclidean distance between (N, 2) and (M, 2) points (m); NaN beyond ``max_d``."""
-    a = np.asarray(truth, dtype=float).reshape(-1, 2)
-    b = np.asarray(hyp, dtype=float).reshape(-1, 2)
-    d = np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=-1))
-    d[d > max_d] = np.nan
-    return d
-
-
-def _drop_matched_to_ignored(
-    ignored: np.ndarray, hyp: np.ndarray, dist: Callable[[np.ndarray, np.ndarray], np.ndarray]
-) -> np.ndarray:
-    """Bool (M,) mask of hypotheses to keep: those not matched (one-to-one) to don't-care
-    objects."""
-    keep = np.ones(len(hyp), dtype=bool)
-    if len(ignored) == 0 or len(hyp) == 0:
-        return keep
-    d = dist(ignored, hyp)
-    cost = np.where(np.isfinite(d), d, 1e6)
-    rows, cols = linear_sum_assignment(cost)
-    for r, c in zip(rows, cols, strict=True):
-        if cost[r, c] < 1e6:
-            keep[c] = False
-    return keep
-
-
-def _nan_to_none(v: Any) -> Any:
-    if isinstance(v, float | np.floating):
-        return None if not math.isfinite(float(v)) else float(v)
-    if isinstance(v, np.integer):
-        return int(v)
-    return v
-
-
-def tracking_metrics(
-    truth: FrameData,
-    hyp: FrameData,
-    frames: Sequence[int],
-    dist: Callable[[np.ndarray, np.ndarray], np.ndarray],
-    ignored: FrameData | None = None,
-) -> dict[str, Any]:
-    """CLEAR-MOT and identity metrics of ``hyp`` against ``truth`` over ``frames``.
-
-    Args:
-        truth, hyp: per frame (ids (N,), values (N, D)); frames absent = no objects.
-        frames: the frames to evaluate (frames with neither truth nor hypotheses
-            contribute nothing).
-        dist: (N, D), (M, D) → (N, M) distances, NaN = cannot match.
-        ignored: per frame don't-care objects; hypotheses matching them are removed.
-
-    Returns:
-        The metric dict described in the module docstring.
+    ``tracks``: camera name → MOTChallenge results file; ``ground``: ground.csv;
+    ``events``: events.json; ``laser_tracks``: laser_tracks.csv.
     """
-    import motmetrics as mm
 
-    acc = mm.MOTAccumulator(auto_id=False)
-    empty = (np.zeros(0, dtype=np.int64), np.zeros((0, 0)))
-    n_frames = 0
-    for f in frames:
-        t_ids, t_val = truth.get(f, empty)
-        h_ids, h_val = hyp.get(f, empty)
-        if ignored is not None and len(h_ids):
-            _, i_val = ignored.get(f, empty)
-            keep = _drop_matched_to_ignored(i_val, h_val, dist)
-            h_ids, h_val = h_ids[keep], h_val[keep]
-        if len(t_ids) == 0 and len(h_ids) == 0:
+    tracks: dict[str, Path] = field(default_factory=dict)
+    ground: Path | None = None
+    events: Path | None = None
+    laser_tracks: Path | None = None
+
+    def __post_init__(self) -> None:
+        self.tracks = {str(k): Path(v) for k, v in self.tracks.items()}
+        for name in ("ground", "events", "laser_tracks"):
+            v = getattr(self, name)
+            if v is not None:
+                setattr(self, name, Path(v))
+
+    def empty(self) -> bool:
+        """True when no file is given."""
+        return not (self.tracks or self.ground or self.events or self.laser_tracks)
+
+
+def result_files_in(directory: str | Path) -> ResultFiles:
+    """The result files present in ``directory``: ``<camera>/tracks.txt`` for every
+    sub-directory holding one, ``ground.csv``, ``events.json``, ``laser_tracks.csv``.
+
+    Raises:
+        VigilError: ``directory`` is not a directory.
+    """
+    root = Path(directory)
+    if not root.is_dir():
+        raise VigilError("not a directory", file=root)
+    tracks = {p.parent.name: p for p in sorted(root.glob("*/tracks.txt")) if p.is_file()}
+
+    def opt(name: str) -> Path | None:
+        return root / name if (root / name).is_file() else None
+
+    return ResultFiles(tracks, opt("ground.csv"), opt("events.json"), opt("laser_tracks.csv"))
+
+
+# ------------------------------------------------------------------ image (boxes)
+
+
+def class_truth(truth: TruthObjects, cls: str) -> BoxRows:
+    """Truth boxes of one camera for evaluating class ``cls`` ("person" / "luggage"): that
+    class valid (or distractor when at most ``min_visible`` visible), the other class
+    :data:`~bench.metrics.OTHER`."""
+    mine = truth.type == cls
+    role = np.where(mine, np.where(truth.ignore, DISTRACTOR, VALID), OTHER)
+    return BoxRows(truth.frame, truth.id, truth.box, role)
+
+
+def score_boxes(sequences: Mapping[str, tuple[BoxRows, BoxRows, int]]) -> dict[str, Any]:
+    """Box tracking metrics of one class: ``{name: (truth, hypotheses, n_frames)}`` →
+    ``{"sequences": {name: fields}, "combined": fields}`` (HOTA, CLEAR, Identity via
+    TrackEval; MOTChallenge don't-care rule; see :mod:`bench.metrics`).
+
+    Raises:
+        ValueError: an id twice in a frame, or frames outside ``0 … n_frames − 1``.
+    """
+    data = {name: box_sequence(t, h, n) for name, (t, h, n) in sequences.items()}
+    return box_metrics(data)
+
+
+def _image_block(
+    dataset: Path,
+    hyps: Mapping[str, Mapping[str, BoxRows]],
+    n_frames: Mapping[str, int],
+    min_visible: float,
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(image, cameras)`` blocks: per class over the cameras in ``hyps`` (camera → class
+    → hypotheses); person fields at the top, luggage under ``luggage``."""
+    cameras: dict[str, dict[str, Any]] = {}
+    seqs: dict[str, dict[str, tuple]] = {c: {} for c in CLASSES}
+    for cam, by_class in hyps.items():
+        truth = truth_objects(dataset, cam, min_visible)
+        if np.isnan(truth.box).any():
+            cameras[cam] = {"skipped": "the dataset has no truth boxes for this camera"}
             continue
-        n_frames += 1
-        d = dist(t_val, h_val) if len(t_ids) and len(h_ids) else np.zeros((len(t_ids), len(h_ids)))
-        acc.update(list(map(int, t_ids)), list(map(int, h_ids)), d, frameid=int(f))
-    names = {
-        "mota": "MOTA",
-        "motp": "MOTP",
-        "idf1": "IDF1",
-        "idp": "IDP",
-        "idr": "IDR",
-        "precision": "precision",
-        "recall": "recall",
-        "num_false_positives": "FP",
-        "num_misses": "FN",
-        "num_switches": "IDSW",
-        "num_objects": "GT",
-        "num_fragmentations": "frags",
-        "mostly_tracked": "MT",
-        "mostly_lost": "ML",
-        "num_unique_objects": "n_truth_ids",
-    }
-    n_hyp_ids = len({int(i) for f in frames for i in hyp.get(f, empty)[0]})
-    if n_frames == 0:
-        out: dict[str, Any] = {v: None for v in names.values()}
-        out.update({"FP": 0, "FN": 0, "IDSW": 0, "GT": 0, "n_truth_ids": 0})
-    else:
-        mh = mm.metrics.create()
-        summary = mh.compute(acc, metrics=list(names), name="run")
-        out = {names[k]: _nan_to_none(summary[k].iloc[0]) for k in names}
-        if not out["GT"]:
-            out["MOTA"] = None
-    out["n_track_ids"] = n_hyp_ids
-    out["n_frames"] = n_frames
-    return out
+        for c in CLASSES:
+            seqs[c][cam] = (class_truth(truth, c), by_class[c], int(n_frames[cam]))
+    if not seqs["person"]:
+        return ({"skipped": "no camera with truth boxes"}, cameras)
+    res = {c: score_boxes(seqs[c]) for c in CLASSES}
+    for cam in seqs["person"]:
+        cameras[cam] = dict(res["person"]["sequences"][cam], **{"class": "person"})
+        cameras[cam]["luggage"] = res["luggage"]["sequences"][cam]
+    image = dict(res["person"]["combined"], **{"class": "person"})
+    image["luggage"] = res["luggage"]["combined"]
+    image["sequences"] = sorted(seqs["person"])
+    return image, {k: cameras[k] for k in hyps}
 
 
-def _group(frame: np.ndarray, ids: np.ndarray, values: np.ndarray) -> dict[int, tuple]:
-    out: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    if frame.size == 0:
-        return out
-    order = np.argsort(frame, kind="stable")
-    frame, ids, values = frame[order], ids[order], values[order]
-    cuts = np.flatnonzero(np.diff(frame)) + 1
-    for seg in np.split(np.arange(frame.size), cuts):
-        out[int(frame[seg[0]])] = (ids[seg], values[seg])
-    return out
+# ------------------------------------------------------------------ ground plane (points)
 
 
 def _truth_frames(t: TruthObjects, ground: bool) -> tuple[dict[int, tuple], dict[int, tuple]]:
     vals = np.stack([t.x, t.y], axis=1) if ground else t.box
     keep = ~t.ignore
     return (
-        _group(t.frame[keep], t.id[keep], vals[keep]),
-        _group(t.frame[~keep], t.id[~keep], vals[~keep]),
+        group_frames(t.frame[keep], t.id[keep], vals[keep]),
+        group_frames(t.frame[~keep], t.id[~keep], vals[~keep]),
     )
 
 
-def _image_tracking(
-    run: Path, dataset: Path, cam: Mapping[str, Any], min_visible: float
+def _ground_block(
+    dataset: Path,
+    camera: str,
+    rows: tuple[np.ndarray, np.ndarray, np.ndarray],
+    n_frames: int,
+    min_visible: float,
 ) -> dict[str, Any]:
-    from pipeline.video.mot_io import read_mot
-
-    path = run / cam["name"] / "tracks.txt"
-    if not path.is_file():
-        raise VigilError("missing track file", file=path)
-    try:
-        rows = read_mot(path)
-    except ValueError as exc:
-        raise VigilError(str(exc)) from None
-    truth = truth_objects(dataset, cam["name"], min_visible)
-    if np.isnan(truth.box).any():
-        return {"skipped": "the dataset has no truth boxes for this camera"}
-    t_frames, t_ignored = _truth_frames(truth, ground=False)
-    h = _group(
-        np.array([r.frame for r in rows], dtype=np.int64),
-        np.array([r.track_id for r in rows], dtype=np.int64),
-        np.array([r.box for r in rows], dtype=float).reshape(-1, 4),
-    )
-    frames = range(int(cam.get("frames", 0)))
-    return tracking_metrics(t_frames, h, frames, iou_distances, t_ignored)
-
-
-def _ground_tracking(
-    run: Path, dataset: Path, cam: Mapping[str, Any], min_visible: float
-) -> dict[str, Any]:
-    path = run / "tracks_ground.parquet"
-    if not path.is_file():
-        raise VigilError("missing ground-plane tracks", file=path)
-    table = pq.read_table(path)
-    col = {n: table.column(n).to_numpy() for n in ("frame", "id", "x", "y")}
-    truth = truth_objects(dataset, cam["name"], min_visible)
+    """Ground-plane metrics of ``rows`` = (frame (N,), id (N,), xy (N, 2) m) against the
+    truth of ``camera``'s view (class-agnostic, module docstring)."""
+    truth = truth_objects(dataset, camera, min_visible)
     t_frames, t_ignored = _truth_frames(truth, ground=True)
-    h = _group(
-        col["frame"].astype(np.int64),
-        col["id"].astype(np.int64),
-        np.stack([col["x"], col["y"]], axis=1).astype(float),
-    )
-    frames = range(int(cam.get("frames", 0)))
-    return tracking_metrics(t_frames, h, frames, euclidean_distances, t_ignored)
+    frame, ids, xy = rows
+    h = group_frames(frame.astype(np.int64), ids.astype(np.int64), xy.astype(float))
+    seq = PointSequence(t_frames, h, range(n_frames), euclidean_distances, t_ignored)
+    return PointTracking().eval_sequence(seq)
+
+
+def _with_tracking(scores: dict[str, Any], tracking: dict[str, Any]) -> None:
+    """Headline MOTA / MOTP / IDF1: ground plane, else image (person); also top level."""
+    head = tracking.get("ground") or tracking.get("image") or {}
+    tracking.update({k: head.get(k) for k in ("MOTA", "MOTP", "IDF1")})
+    scores["tracking"] = tracking
+    scores["MOTA"], scores["IDF1"] = tracking["MOTA"], tracking["IDF1"]
+
+
+# ------------------------------------------------------------------ vigil runs
+
+
+def _run_hypotheses(
+    run: Path, cams: Mapping[str, Any], luggage_ids: set[int]
+) -> dict[str, dict[str, BoxRows]]:
+    """Per camera and class, the boxes of ``RUNDIR/<cam>/tracks.txt``."""
+    out = {}
+    for name, cam in cams.items():
+        path = run / name / "tracks.txt"
+        if not path.is_file():
+            raise VigilError("missing track file", file=path)
+        rows = read_mot_results(path, int(cam.get("frames", 0)) or None).rows
+        lug = np.isin(rows.id, np.fromiter(luggage_ids, np.int64, len(luggage_ids)))
+        out[name] = {"person": rows.select(~lug), "luggage": rows.select(lug)}
+    return out
+
+
+def _run_tracking(run: Path, dataset: Path, doc: Mapping[str, Any], min_visible: float) -> dict:
+    """The ``tracking`` block of a video run."""
+    cams = {c["name"]: c for c in doc.get("cameras", [])}
+    ground_name = doc.get("ground_camera") or next(iter(cams), None)
+    tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
+    if ground_name is None:
+        return tracking
+    ground_path = run / "tracks_ground.parquet"
+    luggage_ids: set[int] = set()
+    if ground_path.is_file():
+        table = pq.read_table(ground_path)
+        col = {n: table.column(n).to_numpy(zero_copy_only=False) for n in ("frame", "id", "x", "y")}
+        if "type" in table.column_names:
+            typ = np.asarray(table.column("type").to_pylist(), dtype=str)
+            luggage_ids = {int(i) for i in np.unique(col["id"][typ == "luggage"])}
+        xy = np.stack([col["x"], col["y"]], axis=1)
+        n = int(cams[ground_name].get("frames", 0))
+        tracking["ground"] = _ground_block(
+            dataset, ground_name, (col["frame"], col["id"], xy), n, min_visible
+        )
+    n_frames = {k: int(c.get("frames", 0)) for k, c in cams.items()}
+    hyps = _run_hypotheses(run, cams, luggage_ids)
+    tracking["image"], tracking["cameras"] = _image_block(dataset, hyps, n_frames, min_visible)
+    tracking["thresholds"] = {"image_iou": IMAGE_IOU, "ground_m": GROUND_RADIUS_M}
+    return tracking
 
 
 def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> dict[str, Any]:
     """Score a run directory and write ``RUNDIR/scores.json`` (see module docstring).
 
     Raises:
-        VigilError: not a run directory, dataset missing, output files missing.
+        VigilError: not a run directory, dataset missing, output files missing or malformed.
     """
     run = Path(run_dir)
     if not run.is_dir():
         raise VigilError("not a directory", file=run)
     doc = _read_json(run / "run.json")
     dataset = Path(doc.get("dataset", ""))
-    from sim.dataset import read_manifest
-
     manifest = read_manifest(dataset)
     if doc.get("pipeline") == "laser":
         return _score_laser(run, doc, manifest)
-    truth_events = _read_json(dataset / "truth" / "events.json")
-    pred = _read_json(run / "events.json")
     scores: dict[str, Any] = {"scenario": manifest.get("scenario"), "seed": manifest.get("seed")}
     scores["source"] = doc.get("pipeline")
-    scores.update(score_left_luggage(pred, truth_events))
-    no_ctx_path = run / "events_no_context.json"
-    if no_ctx_path.is_file():
-        nc = _read_json(no_ctx_path)
-        scores["events_no_context"] = score_left_luggage(nc, truth_events)
-        scores["events_no_context"]["counts"] = nc.get("counts")
-    cams = {c["name"]: c for c in doc.get("cameras", [])}
-    ground_name = doc.get("ground_camera") or next(iter(cams), None)
-    tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
-    if ground_name is not None:
-        per_cam = {name: _image_tracking(run, dataset, c, min_visible) for name, c in cams.items()}
-        ground = _ground_tracking(run, dataset, cams[ground_name], min_visible)
-        tracking.update({k: ground[k] for k in ("MOTA", "MOTP", "IDF1")})
-        tracking["image"] = per_cam[ground_name]
-        tracking["ground"] = ground
-        tracking["cameras"] = per_cam
-        tracking["thresholds"] = {"image_iou": IMAGE_IOU, "ground_m": GROUND_RADIUS_M}
-    scores["tracking"] = tracking
-    scores["MOTA"] = tracking.get("MOTA")
-    scores["IDF1"] = tracking.get("IDF1")
+    if (run / "events.json").is_file():
+        truth_events = _read_json(dataset / "truth" / "events.json")
+        scores.update(score_left_luggage(_read_json(run / "events.json"), truth_events))
+        no_ctx_path = run / "events_no_context.json"
+        if no_ctx_path.is_file():
+            nc = _read_json(no_ctx_path)
+            scores["events_no_context"] = score_left_luggage(nc, truth_events)
+            scores["events_no_context"]["counts"] = nc.get("counts")
+    _with_tracking(scores, _run_tracking(run, dataset, doc, min_visible))
     timing_path = run / "timing.json"
+    scores["timing"] = {}
     if timing_path.is_file():
         t = _read_json(timing_path)
-        scores["timing"] = {
-            "frames": t.get("frames"),
-            "total_s": t.get("total_s"),
-            "frames_per_s": t.get("frames_per_s"),
-            "stages_ms_per_frame": t.get("stages_ms_per_frame"),
-        }
-    else:
-        scores["timing"] = {}
+        keys = ("frames", "total_s", "frames_per_s", "stages_ms_per_frame")
+        scores["timing"] = {k: t.get(k) for k in keys}
     (run / "scores.json").write_text(json.dumps(scores, indent=2))
     return scores
 
@@ -311,8 +320,6 @@ def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> di
     """``scores.json`` of a laser run (:func:`bench.score_laser.score_laser_run` under
     ``laser``; ground-plane tracking also under ``tracking``/``MOTA``/``IDF1``; there are
     no left-luggage events in laser scenes, so those blocks are empty)."""
-    from bench.score_laser import score_laser_run
-
     laser = score_laser_run(run)
     tr = laser["tracking"]
     scores: dict[str, Any] = {
@@ -330,4 +337,108 @@ def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> di
         "timing": laser.get("timing", {}),
     }  # fmt: skip
     (run / "scores.json").write_text(json.dumps(scores, indent=2))
+    return scores
+
+
+# ------------------------------------------------------------------ external results
+
+
+def _cameras(manifest: Mapping[str, Any]) -> dict[str, int]:
+    """Camera name → frame count, from the manifest."""
+    return {
+        str(s["name"]): int(s.get("frames", 0))
+        for s in manifest.get("sensors", [])
+        if s.get("type") == "camera"
+    }
+
+
+def _read_inputs(dataset: Path, manifest: Mapping[str, Any], results: ResultFiles) -> dict:
+    """Read and validate every given result file before anything is scored."""
+    cams = _cameras(manifest)
+    out: dict[str, Any] = {"tracks": {}}
+    for cam, path in results.tracks.items():
+        if cam not in cams:
+            known = ", ".join(sorted(cams)) or "none"
+            raise VigilError(f"unknown camera {cam!r} (the dataset has: {known})", file=path)
+        out["tracks"][cam] = read_mot_results(path, cams[cam] or None)
+    if results.ground is not None:
+        if not cams:
+            raise VigilError("the dataset has no camera to score ground tracks against "
+                             "(laser tracks: --laser-tracks)", file=results.ground)  # fmt: skip
+        first = next(iter(cams))
+        out["ground"] = read_ground_csv(results.ground, cams[first] or None)
+    if results.events is not None:
+        n = max(cams.values(), default=0) or None
+        out["events"] = read_events(results.events, n)
+    if results.laser_tracks is not None:
+        span = scan_time_span(dataset)
+        if span is None:
+            raise VigilError("the dataset has no laser scans", file=results.laser_tracks)
+        out["laser_tracks"] = read_laser_tracks(results.laser_tracks, span)
+    return out
+
+
+def _external_tracking(
+    dataset: Path, manifest: Mapping[str, Any], inputs: Mapping[str, Any], min_visible: float
+) -> dict[str, Any]:
+    """The ``tracking`` block from external tracks (image per class, ground)."""
+    cams = _cameras(manifest)
+    tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
+    if inputs["tracks"]:
+        classes = {"person": MOT_PERSON_CLASS, "luggage": MOT_LUGGAGE_CLASS}
+        hyps = {
+            cam: {c: mot.of_class(k) for c, k in classes.items()}
+            for cam, mot in inputs["tracks"].items()
+        }
+        tracking["image"], tracking["cameras"] = _image_block(dataset, hyps, cams, min_visible)
+    if "ground" in inputs:
+        g = inputs["ground"]
+        first = next(iter(cams))
+        xy = np.stack([g.x, g.y], axis=1)
+        tracking["ground"] = _ground_block(
+            dataset, first, (g.key, g.id, xy), cams[first], min_visible
+        )
+        tracking["ground_camera"] = first
+    tracking["thresholds"] = {"image_iou": IMAGE_IOU, "ground_m": GROUND_RADIUS_M}
+    return tracking
+
+
+def score_results(
+    dataset: str | Path, results: ResultFiles, min_visible: float = DEFAULT_MIN_VISIBLE
+) -> dict[str, Any]:
+    """Score result files made elsewhere against ``dataset``; returns the scores document
+    (module docstring; a block only for each given input). Writes nothing.
+
+    Raises:
+        VigilError: not a dataset, no result file, or a malformed result file (one line
+            naming the file, the line or field and the problem).
+    """
+    root = Path(dataset)
+    manifest = read_manifest(root)
+    if results.empty():
+        raise VigilError("no result files given (tracks, ground, events or laser tracks)")
+    inputs = _read_inputs(root, manifest, results)
+    scores: dict[str, Any] = {
+        "scenario": manifest.get("scenario"),
+        "seed": manifest.get("seed"),
+        "source": "external",
+        "dataset": str(root),
+        "inputs": {
+            "tracks": {k: str(v) for k, v in results.tracks.items()},
+            **{k: str(getattr(results, k)) for k in ("ground", "events", "laser_tracks")
+               if getattr(results, k) is not None},
+        },
+    }  # fmt: skip
+    if "events" in inputs:
+        truth_events = _read_json(root / "truth" / "events.json")
+        scores.update(score_left_luggage(inputs["events"], truth_events))
+    if inputs["tracks"] or "ground" in inputs:
+        _with_tracking(scores, _external_tracking(root, manifest, inputs, min_visible))
+    if "laser_tracks" in inputs:
+        lt = inputs["laser_tracks"]
+        xy = np.stack([lt.x, lt.y], axis=1)
+        laser, _, _ = laser_tracking(root, lt.key, lt.id, xy, snap=True)
+        scores["laser"] = {"tracking": laser}
+        if "tracking" not in scores:
+            scores["MOTA"], scores["IDF1"] = laser.get("MOTA"), laser.get("IDF1")
     return scores

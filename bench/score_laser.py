@@ -61,15 +61,20 @@ import numpy as np
 import pyarrow.parquet as pq
 from scipy.optimize import linear_sum_assignment
 
+from bench.metrics import tracking_metrics
 from contracts.errors import VigilError
+from pipeline.laser.scans import laser_infos
 from sim.dataset import read_json as _read_json
+from sim.dataset import read_npz
 
 __all__ = [
     "BOUNDARY_TOLERANCE_S",
     "MIN_VISIBLE_BEAMS",
     "TRACK_RADIUS_M",
+    "laser_tracking",
     "match_boundaries",
     "prf",
+    "scan_time_span",
     "score_laser_run",
     "truth_change_points",
 ]
@@ -223,10 +228,6 @@ def _truth_table(dataset: Path) -> dict[str, np.ndarray]:
 
 def _visibility(dataset: Path) -> tuple[np.ndarray, dict[int, dict[int, int]]]:
     """Scan step times and, per step index, {person id: beams hitting it}."""
-    from contracts.errors import VigilError
-    from pipeline.laser.scans import laser_infos
-    from sim.dataset import read_npz
-
     infos = laser_infos(dataset)
     hits: dict[float, dict[int, int]] = {}
     for info in infos:
@@ -268,36 +269,49 @@ def _dist(max_d: float):
     return f
 
 
+def scan_time_span(dataset: str | Path) -> tuple[float, float] | None:
+    """First and last scan time of a dataset's lasers (s, from ``meta.json``) widened by
+    half a scan period; None without lasers or chunk times."""
+    t0, t1, half = math.inf, -math.inf, 0.0
+    for info in laser_infos(dataset):
+        half = max(half, 0.5 / info.rate_hz)
+        for c in info.chunk_info:
+            if c.t_first is not None and c.t_last is not None:
+                t0, t1 = min(t0, c.t_first), max(t1, c.t_last)
+    return (t0 - half, t1 + half) if t0 <= t1 else None
+
+
 def _tracking(run: Path, dataset: Path) -> tuple[dict[str, Any], dict[int, int], dict]:
-    """Tracking metrics, track → person map, and per-person covered spans."""
-    from bench.score import tracking_metrics
-
-    times, vis = _visibility(dataset)
-    tt = _truth_table(dataset)
-    t_key = np.round(tt["t"], 6)
-    step_of = {float(k): i for i, k in enumerate(times.tolist())}
-    truth: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    ignored: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    steps = np.array([step_of.get(float(k), -1) for k in t_key.tolist()])
-    ok = steps >= 0
-    order = np.argsort(steps[ok], kind="stable")
-    s_ok = steps[ok][order]
-    ids_ok = tt["id"][ok][order]
-    xy_ok = np.stack([tt["x"][ok][order], tt["y"][ok][order]], axis=1)
-    cuts = np.flatnonzero(np.diff(s_ok)) + 1
-    for seg in np.split(np.arange(s_ok.size), cuts):
-        if seg.size == 0:
-            continue
-        s = int(s_ok[seg[0]])
-        seen = vis.get(s, {})
-        v = np.array([seen.get(int(i), 0) >= MIN_VISIBLE_BEAMS for i in ids_ok[seg]])
-        truth[s] = (ids_ok[seg][v], xy_ok[seg][v])
-        ignored[s] = (ids_ok[seg][~v], xy_ok[seg][~v])
-
+    """Tracking metrics, track → person map, and per-person covered spans of a run."""
     table = pq.read_table(run / "tracks_ground.parquet")
-    h_t = np.round(table.column("t").to_numpy(), 6)
-    h_id = table.column("id").to_numpy().astype(np.int64)
     h_xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
+    return laser_tracking(
+        dataset, table.column("t").to_numpy(), table.column("id").to_numpy(), h_xy
+    )
+
+
+def laser_tracking(
+    dataset: Path, t: np.ndarray, ids: np.ndarray, xy: np.ndarray, snap: bool = False
+) -> tuple[dict[str, Any], dict[int, int], dict]:
+    """Tracking metrics of laser tracks (``t`` (N,) s, ``ids`` (N,), ``xy`` (N, 2) m) against
+    the dataset's truth, the track → person map and per-person covered spans.
+
+    ``snap``: move every time to the nearest scan time (external tracks); otherwise a row
+    counts only at a scan time equal to its own to 1e-6 s (vigil's own runs).
+    """
+    times, vis = _visibility(dataset)
+    t = np.asarray(t, dtype=float)
+    if snap and times.size > 1 and t.size:
+        k = np.clip(np.searchsorted(times, t), 1, times.size - 1)
+        t = times[np.where(np.abs(times[k - 1] - t) <= np.abs(times[k] - t), k - 1, k)]
+    elif snap and times.size == 1:
+        t = np.full(t.shape, times[0])
+    tt = _truth_table(dataset)
+    step_of = {float(k): i for i, k in enumerate(times.tolist())}
+    truth, ignored = _truth_steps(tt, step_of, vis)
+    h_t = np.round(t, 6)
+    h_id = np.asarray(ids).astype(np.int64)
+    h_xy = np.asarray(xy, dtype=float).reshape(-1, 2)
     h_step = np.array([step_of.get(float(k), -1) for k in h_t.tolist()], dtype=np.int64)
     hyp: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     if h_step.size:
@@ -324,8 +338,47 @@ def _tracking(run: Path, dataset: Path) -> tuple[dict[str, Any], dict[int, int],
 
         pv = tracking_metrics(per_visit(truth), hyp, range(times.size), dist, per_visit(ignored))
         metrics["per_visit"] = {k: pv[k] for k in ("MOTA", "IDF1", "IDSW", "GT") if k in pv}
+    mapping, spans = _track_persons(truth, ignored, hyp, h_t, h_id, dist)
+    metrics["n_tracks_mapped_to_persons"] = len(mapping)
+    return metrics, mapping, spans
 
-    # track → person by per-step Hungarian co-occurrence (all present persons)
+
+def _truth_steps(
+    tt: Mapping[str, np.ndarray], step_of: Mapping[float, int], vis: Mapping[int, dict]
+) -> tuple[dict[int, tuple], dict[int, tuple]]:
+    """Per scan step, the truth persons seen by ≥ MIN_VISIBLE_BEAMS beams and the others
+    (don't-care): ``{step: (ids, xy (N, 2))}`` each."""
+    truth: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    ignored: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    t_key = np.round(tt["t"], 6)
+    steps = np.array([step_of.get(float(k), -1) for k in t_key.tolist()])
+    ok = steps >= 0
+    order = np.argsort(steps[ok], kind="stable")
+    s_ok = steps[ok][order]
+    ids_ok = tt["id"][ok][order]
+    xy_ok = np.stack([tt["x"][ok][order], tt["y"][ok][order]], axis=1)
+    cuts = np.flatnonzero(np.diff(s_ok)) + 1
+    for seg in np.split(np.arange(s_ok.size), cuts):
+        if seg.size == 0:
+            continue
+        s = int(s_ok[seg[0]])
+        seen = vis.get(s, {})
+        v = np.array([seen.get(int(i), 0) >= MIN_VISIBLE_BEAMS for i in ids_ok[seg]])
+        truth[s] = (ids_ok[seg][v], xy_ok[seg][v])
+        ignored[s] = (ids_ok[seg][~v], xy_ok[seg][~v])
+    return truth, ignored
+
+
+def _track_persons(
+    truth: Mapping[int, tuple],
+    ignored: Mapping[int, tuple],
+    hyp: Mapping[int, tuple],
+    h_t: np.ndarray,
+    h_id: np.ndarray,
+    dist: Any,
+) -> tuple[dict[int, int], dict[int, list[tuple[float, float]]]]:
+    """Track → person by per-step Hungarian co-occurrence (all present persons; a track
+    maps when at least half its rows match that person) and per-person covered spans."""
     co: dict[tuple[int, int], int] = {}
     for s, (hid, hxy) in hyp.items():
         a_ids = np.concatenate([truth.get(s, (np.zeros(0),))[0], ignored.get(s, (np.zeros(0),))[0]])
@@ -352,8 +405,7 @@ def _tracking(run: Path, dataset: Path) -> tuple[dict[str, Any], dict[int, int],
         if tid in mapping:
             m = h_id == tid
             spans.setdefault(mapping[tid], []).append((float(h_t[m].min()), float(h_t[m].max())))
-    metrics["n_tracks_mapped_to_persons"] = len(mapping)
-    return metrics, mapping, spans
+    return mapping, spans
 
 
 def _visit_starts(t: np.ndarray, ids: np.ndarray, gap_s: float = 2.0) -> dict[int, np.ndarray]:
