@@ -184,44 +184,113 @@ def run_cmd(
         out.print(f"  {gaps} laser scans missing or unreadable, skipped (listed in run.json)")
 
 
-@app.command("score")
-def score_cmd(run_dir: Annotated[Path, typer.Argument(help="run directory")]) -> None:
-    """Score a run against its dataset's truth: write RUNDIR/scores.json and print a table."""
-    from bench.score import score_run
+def _fmt(v: object, nd: int = 3) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, float):
+        return f"{v:.{nd}f}"
+    return str(v)
 
-    s = score_run(run_dir)
 
-    def fmt(v: object, nd: int = 3) -> str:
-        if v is None:
-            return "—"
-        if isinstance(v, float):
-            return f"{v:.{nd}f}"
-        return str(v)
-
-    ev = s["events"]
-    table = Table("metric", "value", title=f"{s['scenario']} ({run_dir})", box=None)
-    for m in ev["matched"]:
-        table.add_row(
-            f"{m['type']} frame", f"{m['frame']} (truth {m['gt_frame']}, {m['error_frames']:+d})"
-        )
-    table.add_row("events missed / false", f"{ev['missed']} / {ev['false']}")
-    table.add_row("luggage xy error (m)", fmt(s["luggage_xy_error_m"]))
-    pi = s["persons_involved"]
-    table.add_row("persons involved", f"{pi['detected']} (truth {pi['truth']})")
-    tr = s.get("tracking", {})
-    for view in ("ground", "image"):
-        v = tr.get(view)
-        if isinstance(v, dict) and "MOTA" in v:
+def _scores_table(s: dict[str, Any], title: str) -> Table:
+    """The summary table of a scores document (only the blocks it has)."""
+    table = Table("metric", "value", title=f"{s.get('scenario')} ({title})", box=None)
+    ev = s.get("events")
+    if ev is not None:
+        for m in ev["matched"]:
             table.add_row(
-                f"{view} MOTA / IDF1 / MOTP",
-                f"{fmt(v['MOTA'])} / {fmt(v['IDF1'])} / {fmt(v['MOTP'])}",
+                f"{m['type']} frame",
+                f"{m['frame']} (truth {m['gt_frame']}, {m['error_frames']:+d})",
             )
+        table.add_row("events missed / false", f"{ev['missed']} / {ev['false']}")
+        table.add_row("luggage xy error (m)", _fmt(s.get("luggage_xy_error_m")))
+        pi = s.get("persons_involved") or {}
+        table.add_row("persons involved", f"{pi.get('detected')} (truth {pi.get('truth')})")
+    tr = s.get("tracking", {})
+    views = [("ground", tr.get("ground")), ("image person", tr.get("image"))]
+    views.append(("image luggage", (tr.get("image") or {}).get("luggage")))
+    views.append(("laser", (s.get("laser") or {}).get("tracking")))
+    for view, v in views:
+        if isinstance(v, dict) and "MOTA" in v:
+            hota = f" / HOTA {_fmt(v['HOTA'])}" if "HOTA" in v else ""
+            table.add_row(f"{view} MOTA / IDF1", f"{_fmt(v['MOTA'])} / {_fmt(v['IDF1'])}{hota}")
             table.add_row(f"{view} FP / FN / IDSW", f"{v['FP']} / {v['FN']} / {v['IDSW']}")
     fps = s.get("timing", {}).get("frames_per_s")
     if fps:
-        table.add_row("pipeline frames/s", fmt(fps, 1))
-    out.print(table)
-    out.print(f"scores written to {Path(run_dir) / 'scores.json'}", soft_wrap=True)
+        table.add_row("pipeline frames/s", _fmt(fps, 1))
+    return table
+
+
+def _result_files(
+    tracks: list[str],
+    ground: Path | None,
+    events: Path | None,
+    laser: Path | None,
+    results: Path | None,
+) -> Any:
+    """``ResultFiles`` from the score options (``--results DIR`` first, options override)."""
+    from bench.score import ResultFiles, result_files_in
+
+    rf = result_files_in(results) if results is not None else ResultFiles()
+    for item in tracks:
+        cam, sep, file = item.partition("=")
+        if not sep or not cam or not file:
+            raise VigilError(f"{item!r}: expected CAM=FILE", field="--tracks")
+        rf.tracks[cam] = Path(file)
+    for name, v in (("ground", ground), ("events", events), ("laser_tracks", laser)):
+        if v is not None:
+            setattr(rf, name, Path(v))
+    for name, v in [*rf.tracks.items(), ("ground", rf.ground), ("events", rf.events),
+                    ("laser_tracks", rf.laser_tracks)]:  # fmt: skip
+        if v is not None and not Path(v).is_file():
+            raise VigilError(f"no such file ({name})", file=v)
+    return rf
+
+
+@app.command("score")
+def score_cmd(
+    path: Annotated[Path, typer.Argument(help="run directory, or dataset with result files")],
+    tracks: Annotated[
+        list[str] | None,
+        typer.Option("--tracks", help="CAM=FILE: MOTChallenge results (1-based), repeatable"),
+    ] = None,
+    ground: Annotated[Path | None, typer.Option(help="ground.csv: frame,id,x,y (m)")] = None,
+    events: Annotated[Path | None, typer.Option(help="events.json (PETS warnings)")] = None,
+    laser_tracks: Annotated[
+        Path | None, typer.Option("--laser-tracks", help="laser_tracks.csv: t,id,x,y")
+    ] = None,
+    results: Annotated[
+        Path | None, typer.Option(help="directory in the result layout (README)")
+    ] = None,
+    out_file: Annotated[Path | None, typer.Option("--out", help="scores.json to write")] = None,
+) -> None:
+    """Score a run (RUNDIR/scores.json) or result files made elsewhere against a dataset."""
+    from bench.score import score_results, score_run
+
+    given = bool(tracks) or any(v is not None for v in (ground, events, laser_tracks, results))
+    if (path / "run.json").is_file() and not (path / "manifest.json").is_file():
+        if given or out_file is not None:
+            raise VigilError(
+                "a run directory is scored from its own files; --tracks/--ground/--events/"
+                "--laser-tracks/--results/--out need a dataset",
+                file=path,
+            )
+        s = score_run(path)
+        out.print(_scores_table(s, str(path)))
+        out.print(f"scores written to {path / 'scores.json'}", soft_wrap=True)
+        return
+    if not (path / "manifest.json").is_file():
+        raise VigilError("neither a run directory (run.json) nor a dataset (manifest.json)",
+                         file=path)  # fmt: skip
+    rf = _result_files(tracks or [], ground, events, laser_tracks, results)
+    s = score_results(path, rf)
+    out.print(_scores_table(s, "external results"))
+    if out_file is not None:
+        out_file.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out_file.with_name(f".{out_file.name}.partial-{os.getpid()}")
+        tmp.write_text(json.dumps(s, indent=2))
+        tmp.replace(out_file)
+        out.print(f"scores written to {out_file}", soft_wrap=True)
 
 
 @app.command("bench")

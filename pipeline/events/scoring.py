@@ -55,8 +55,9 @@ def match_luggage(
             continue
         mapping[p_ids[i]] = t_ids[j]
         used_t.add(t_ids[j])
-    truth_event_ids = {e["luggage_id"] for e in truth.get("events", [])}
-    for pid in sorted({e["luggage_id"] for e in pred.get("events", [])} - set(p_loc), key=str):
+    truth_event_ids = {e.get("luggage_id") for e in truth.get("events", [])}
+    pred_event_ids = {e.get("luggage_id") for e in pred.get("events", [])} - {None}
+    for pid in sorted(pred_event_ids - set(p_loc), key=str):
         if pid in truth_event_ids and pid not in t_loc and pid not in used_t:
             mapping[pid] = pid
             used_t.add(pid)
@@ -67,7 +68,8 @@ def score_events(
     pred: Mapping[str, Any], truth: Mapping[str, Any], radius_m: float = 1.0
 ) -> dict[str, Any]:
     """``{"matched": [{"type", "frame", "gt_frame", "error_frames"}], "missed": int,
-    "false": int, "max_abs_error_frames": int | None}``; error = predicted − truth frame."""
+    "false": int, "max_abs_error_frames": int | None}``; error = predicted − truth frame.
+    A predicted event without ``luggage_id`` may match a truth event of any luggage item."""
     mapping = match_luggage(pred, truth, radius_m)
     pred_events = list(pred.get("events", []))
     truth_events = list(truth.get("events", []))
@@ -75,7 +77,11 @@ def score_events(
         (abs(int(p["frame"]) - int(t["frame"])), i, j)
         for i, p in enumerate(pred_events)
         for j, t in enumerate(truth_events)
-        if p["type"] == t["type"] and mapping.get(p["luggage_id"], object()) == t["luggage_id"]
+        if p["type"] == t["type"]
+        and (
+            p.get("luggage_id") is None  # an event without luggage_id matches any bag
+            or mapping.get(p["luggage_id"], object()) == t.get("luggage_id")
+        )
     )
     used_p: set[int] = set()
     used_t: set[int] = set()
