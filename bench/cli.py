@@ -268,7 +268,7 @@ def score_cmd(
     from bench.score import score_results, score_run
 
     given = bool(tracks) or any(v is not None for v in (ground, events, laser_tracks, results))
-    if (path / "run.json").is_file() and not (path / "manifest.json").is_file():
+    if not (path / "manifest.json").is_file():  # a run directory; score_run names what's missing
         if given or out_file is not None:
             raise VigilError(
                 "a run directory is scored from its own files; --tracks/--ground/--events/"
@@ -279,9 +279,6 @@ def score_cmd(
         out.print(_scores_table(s, str(path)))
         out.print(f"scores written to {path / 'scores.json'}", soft_wrap=True)
         return
-    if not (path / "manifest.json").is_file():
-        raise VigilError("neither a run directory (run.json) nor a dataset (manifest.json)",
-                         file=path)  # fmt: skip
     rf = _result_files(tracks or [], ground, events, laser_tracks, results)
     s = score_results(path, rf)
     out.print(_scores_table(s, "external results"))

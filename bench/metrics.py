@@ -191,7 +191,13 @@ def box_sequence(truth: BoxRows, hyp: BoxRows, n_frames: int) -> dict[str, Any]:
     empty_g = (np.zeros((0, 2), np.int64), np.zeros((0, 4)))
     empty_h = (np.zeros(0, np.int64), np.zeros((0, 4)))
     gt_ids, tr_ids, sims = [], [], []
+    none = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 0)))
     for t in range(n_frames):
+        if t not in g and t not in h:
+            gt_ids.append(none[0])
+            tr_ids.append(none[1])
+            sims.append(none[2])
+            continue
         g_idr, g_box = g.get(t, empty_g)
         h_id, h_box = h.get(t, empty_h)
         for ids, who in ((g_idr[:, 0], "truth"), (h_id, "hypothesis")):

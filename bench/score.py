@@ -343,33 +343,39 @@ def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> di
 # ------------------------------------------------------------------ external results
 
 
-def _cameras(manifest: Mapping[str, Any]) -> dict[str, int]:
-    """Camera name → frame count, from the manifest."""
-    return {
+def _cameras(dataset: Path, manifest: Mapping[str, Any]) -> dict[str, int]:
+    """Camera name → frame count, from the manifest (a dataset generated without
+    rendering lists 0 frames: then 1 + the last frame of ``truth/trajectories.parquet``)."""
+    cams = {
         str(s["name"]): int(s.get("frames", 0))
         for s in manifest.get("sensors", [])
         if s.get("type") == "camera"
     }
+    if cams and not all(cams.values()):
+        path = dataset / "truth" / "trajectories.parquet"
+        frames = pq.read_table(path, columns=["frame"]).column("frame").to_numpy()
+        n = int(frames.max()) + 1 if frames.size else 0
+        cams = {k: v or n for k, v in cams.items()}
+    return cams
 
 
 def _read_inputs(dataset: Path, manifest: Mapping[str, Any], results: ResultFiles) -> dict:
     """Read and validate every given result file before anything is scored."""
-    cams = _cameras(manifest)
+    cams = _cameras(dataset, manifest)
     out: dict[str, Any] = {"tracks": {}}
     for cam, path in results.tracks.items():
         if cam not in cams:
             known = ", ".join(sorted(cams)) or "none"
             raise VigilError(f"unknown camera {cam!r} (the dataset has: {known})", file=path)
-        out["tracks"][cam] = read_mot_results(path, cams[cam] or None)
+        out["tracks"][cam] = read_mot_results(path, cams[cam])
     if results.ground is not None:
         if not cams:
             raise VigilError("the dataset has no camera to score ground tracks against "
                              "(laser tracks: --laser-tracks)", file=results.ground)  # fmt: skip
         first = next(iter(cams))
-        out["ground"] = read_ground_csv(results.ground, cams[first] or None)
+        out["ground"] = read_ground_csv(results.ground, cams[first])
     if results.events is not None:
-        n = max(cams.values(), default=0) or None
-        out["events"] = read_events(results.events, n)
+        out["events"] = read_events(results.events, max(cams.values(), default=None))
     if results.laser_tracks is not None:
         span = scan_time_span(dataset)
         if span is None:
@@ -382,7 +388,7 @@ def _external_tracking(
     dataset: Path, manifest: Mapping[str, Any], inputs: Mapping[str, Any], min_visible: float
 ) -> dict[str, Any]:
     """The ``tracking`` block from external tracks (image per class, ground)."""
-    cams = _cameras(manifest)
+    cams = _cameras(dataset, manifest)
     tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
     if inputs["tracks"]:
         classes = {"person": MOT_PERSON_CLASS, "luggage": MOT_LUGGAGE_CLASS}
