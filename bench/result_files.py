@@ -81,8 +81,11 @@ def _number(text: str, path: Path, where: str, what: str) -> float:
 
 
 def _integer(text: str, path: Path, where: str, what: str) -> int:
-    v = _number(text, path, where, what)
-    if v != int(v) or abs(v) > _MAX_ID:
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v) or v != int(v) or abs(v) > _MAX_ID:
         raise VigilError(f"{what} {text.strip()!r} is not an integer", file=path, field=where)
     return int(v)
 

@@ -377,7 +377,8 @@ def _read_inputs(dataset: Path, manifest: Mapping[str, Any], results: ResultFile
     if results.events is not None:
         out["events"] = read_events(results.events, max(cams.values(), default=None))
     if results.laser_tracks is not None:
-        span = scan_time_span(dataset)
+        lasers = [s for s in manifest.get("sensors", []) if s.get("type") == "laser"]
+        span = scan_time_span(dataset) if lasers else None
         if span is None:
             raise VigilError("the dataset has no laser scans", file=results.laser_tracks)
         out["laser_tracks"] = read_laser_tracks(results.laser_tracks, span)

@@ -1,0 +1,190 @@
+"""``vigil score DATASET --tracks … --ground … --events … --laser-tracks … --out``: results
+made elsewhere score like vigil's own run, and every bad input is one line naming the
+file, the line or field and the problem, exit status 2, nothing written."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from bench.score import ResultFiles, result_files_in, score_results, score_run
+
+
+@pytest.fixture(scope="module")
+def truth_only(tmp_path_factory) -> Path:
+    """The first 4 s of pets-s1, truth only (camera ``cam3``, 101 frames)."""
+    from scenarios.registry import resolve
+    from sim.generate import generate
+
+    spec, _ = resolve("pets-s1")
+    out, _ = generate(spec, tmp_path_factory.mktemp("ds") / "d", duration=4.0, render=False)
+    return out
+
+
+def vigil(args: list[str], monkeypatch, capsys) -> tuple[int, str, str]:
+    """Run ``vigil ARGS`` in this process: (exit status, stdout, stderr)."""
+    from bench.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["vigil", *args])
+    monkeypatch.setenv("COLUMNS", "300")
+    try:
+        main()
+        rc = 0
+    except SystemExit as exc:
+        rc = int(exc.code or 0)
+    cap = capsys.readouterr()
+    return rc, cap.out, cap.err
+
+
+def ground_csv_from_truth(dataset: Path, path: Path, n: int | None = None) -> None:
+    t = pq.read_table(dataset / "truth" / "trajectories.parquet").to_pandas()
+    t = t[t["type"] == "person"].drop_duplicates(["frame", "id"])
+    t = t.head(n) if n else t
+    lines = ["frame,id,x,y,class"] + [
+        f"{r.frame},{r.id},{r.x},{r.y},person" for r in t.itertuples(index=False)
+    ]
+    path.write_text("\n".join(lines) + "\n")
+
+
+MOT_OK = "1,1,10,10,5,20,1,-1,-1,-1\n"
+
+BAD_TRACKS = [
+    ("1,2,3\n", "line 1: 3 columns (expected 6 to 10"),
+    (MOT_OK + "2,1,10,10,5,20,1,-1\n", "line 2: 8 columns, but the first line has 10"),
+    ("1,1,nan,10,5,20,1,-1,-1,-1\n", "line 1: bb_left is nan (must be finite)"),
+    ("1,abc,10,10,5,20,1,-1,-1,-1\n", "line 1: id 'abc' is not an integer"),
+    ("1,1.5,10,10,5,20,1,-1,-1,-1\n", "line 1: id '1.5' is not an integer"),
+    (MOT_OK + "500,1,10,10,5,20,1,-1,-1,-1\n", "line 2: frame 500 outside the dataset (1…101"),
+    ("0,1,10,10,5,20,1,-1,-1,-1\n", "line 1: frame 0 outside the dataset"),
+    (MOT_OK + MOT_OK, "line 2: id 1 twice in frame 1"),
+    ("1,1,10,10,-5,20,1,-1,-1,-1\n", "line 1: box -5×20 px: width and height must be > 0"),
+    ("1,1,10,10,5,20,1,3,-1,-1\n", "line 1: class 3 (column 8) must be"),
+]
+
+
+@pytest.mark.parametrize(("text", "needle"), BAD_TRACKS)
+def test_bad_tracks_one_line(truth_only, tmp_path, monkeypatch, capsys, text, needle):
+    f = tmp_path / "t.txt"
+    f.write_text(text)
+    out = tmp_path / "scores.json"
+    rc, _, err = vigil(["score", str(truth_only), "--tracks", f"cam3={f}", "--out", str(out)],
+                       monkeypatch, capsys)  # fmt: skip
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert rc == 2 and len(lines) == 1, err
+    assert f"{f}: {needle}" in lines[0], lines[0]
+    assert not out.exists() and not list(tmp_path.glob(".scores*"))
+
+
+BAD_OTHER = [
+    ("tracks", "cam9", MOT_OK, "unknown camera 'cam9' (the dataset has: cam3)"),
+    ("ground", None, "frame,id,x\n0,1,2\n", "line 1: header 'frame,id,x': missing ['y']"),
+    ("ground", None, "frame,id,x,y\n0,1,nan,2\n", "line 2: x is nan (must be finite)"),
+    ("ground", None, "frame,id,x,y\n101,1,1,2\n", "line 2: frame 101 outside the dataset (0…100"),
+    ("ground", None, "frame,id,x,y\n3,x1,1,2\n", "line 2: id 'x1' is not an integer"),
+    ("ground", None, "frame,id,x,y,class\n3,1,1,2,car\n", "line 2: class 'car' must be"),
+    ("events", None, '{"events": [{"type": "alarm"}]}', "events[0].frame: missing"),
+    ("events", None, '{"events": [{"type": "alarm", "frame": 9999}]}',
+     "events[0].frame: 9999 outside the dataset (0…100)"),
+    ("events", None, '{"events": [{"type": "boom", "frame": 1}]}', "events[0].type: type 'boom'"),
+    ("events", None, '{"events": [{"type": "alarm", "frame": 1, "luggage_id": "a"}]}',
+     "events[0].luggage_id: 'a' is not an integer"),
+    ("events", None, '{"events": [], "luggage": [{"id": 1, "xy": [1]}]}', "luggage[0].xy: must"),
+    ("events", None, '{"events": [', "line 1: not JSON"),
+    ("laser-tracks", None, "t,id,x,y\n0,1,0,0\n", "the dataset has no laser scans"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("opt", "cam", "text", "needle"), BAD_OTHER)
+def test_bad_result_files_one_line(truth_only, tmp_path, monkeypatch, capsys, opt, cam, text,
+                                   needle):  # fmt: skip
+    f = tmp_path / "input"
+    f.write_text(text)
+    out = tmp_path / "scores.json"
+    arg = f"{cam}={f}" if cam else str(f)
+    rc, _, err = vigil(["score", str(truth_only), f"--{opt}", arg, "--out", str(out)],
+                       monkeypatch, capsys)  # fmt: skip
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert rc == 2 and len(lines) == 1, err
+    assert f"{f}: {needle}" in lines[0], lines[0]
+    assert not out.exists()
+
+
+def test_usage_errors_one_line(truth_only, tmp_path, monkeypatch, capsys):
+    for args, needle in [
+        (["--tracks", "nocam"], "--tracks: 'nocam': expected CAM=FILE"),
+        (["--ground", str(tmp_path / "none.csv")], "none.csv: no such file (ground)"),
+        ([], "no result files given"),
+    ]:
+        rc, _, err = vigil(["score", str(truth_only), *args], monkeypatch, capsys)
+        assert rc == 2 and len(err.strip().splitlines()) == 1 and needle in err, err
+
+
+def test_events_without_luggage_id_are_scored(truth_only, tmp_path, monkeypatch, capsys):
+    truth = json.loads((truth_only / "truth" / "events.json").read_text())
+    ev = {"events": [{"type": e["type"], "frame": e["frame"]} for e in truth["events"]]}
+    ev["events"].append({"type": "alarm", "frame": 3})
+    f = tmp_path / "events.json"
+    f.write_text(json.dumps(ev))
+    out = tmp_path / "o" / "scores.json"
+    rc, _, err = vigil(["score", str(truth_only), "--events", str(f), "--out", str(out)],
+                            monkeypatch, capsys)  # fmt: skip
+    assert rc == 0, err
+    s = json.loads(out.read_text())
+    assert s["events"]["false"] == 1 and s["events"]["missed"] == 0
+    assert len(s["events"]["matched"]) == len(truth["events"])
+    assert "tracking" not in s and "laser" not in s  # blocks only for given inputs
+
+
+def test_truth_as_ground_results_scores_one(truth_only, tmp_path):
+    ground_csv_from_truth(truth_only, tmp_path / "ground.csv")
+    rf = result_files_in(tmp_path)
+    assert rf.ground == tmp_path / "ground.csv" and not rf.tracks and rf.events is None
+    s = score_results(truth_only, rf)
+    g = s["tracking"]["ground"]
+    assert g["MOTA"] == pytest.approx(1.0) and g["IDF1"] == pytest.approx(1.0) and g["GT"] > 0
+    assert s["MOTA"] == g["MOTA"] and "events" not in s
+    # no boxes in a truth-only dataset: the image block says why it is skipped
+    (tmp_path / "cam3").mkdir()
+    (tmp_path / "cam3" / "tracks.txt").write_text(MOT_OK)
+    s = score_results(truth_only, result_files_in(tmp_path))
+    assert "skipped" in s["tracking"]["cameras"]["cam3"]
+
+
+@pytest.mark.render
+def test_external_results_score_like_the_run(tiny_clip, tmp_path):
+    """A pipeline run's own files given as external results give the same blocks."""
+    from pipeline.video.run import VideoPipelineConfig, run_video
+
+    run = tmp_path / "run"
+    run_video(tiny_clip, run, VideoPipelineConfig(detect_every=0))
+    s_run = score_run(run)
+    res = tmp_path / "res"
+    (res / "cam").mkdir(parents=True)
+    g = pq.read_table(run / "tracks_ground.parquet").to_pandas()
+    lug = set(g["id"][g["type"] == "luggage"].tolist())
+    rows = []
+    for line in (run / "cam" / "tracks.txt").read_text().splitlines():
+        p = line.split(",")
+        p[7] = "10" if int(p[1]) in lug else p[7]
+        rows.append(",".join(p))
+    (res / "cam" / "tracks.txt").write_text("\n".join(rows) + "\n")
+    g[["frame", "id", "x", "y"]].to_csv(res / "ground.csv", index=False)
+    shutil.copy(run / "events.json", res / "events.json")
+    s_ext = score_results(tiny_clip, result_files_in(res))
+    assert s_ext["tracking"]["image"] == s_run["tracking"]["image"]
+    assert s_ext["tracking"]["ground"] == s_run["tracking"]["ground"]
+    assert s_ext["events"] == s_run["events"]
+    assert s_ext["source"] == "external" and s_ext["MOTA"] == s_run["MOTA"]
+    assert np.isfinite(s_ext["tracking"]["image"]["HOTA"])
+
+
+def test_result_files_dataclass_paths():
+    rf = ResultFiles({"cam": "a.txt"}, ground="g.csv")
+    assert rf.tracks == {"cam": Path("a.txt")} and rf.ground == Path("g.csv")
+    assert not rf.empty() and ResultFiles().empty()
