@@ -48,8 +48,9 @@ __all__ = [
 ]
 
 MOT_PERSON_CLASS = 1
-#: MOT17 class number used for luggage (10 = occluder_on_ground; see README "Scoring")
-MOT_LUGGAGE_CLASS = 10
+#: MOT17 class number of luggage, as ``vigil export --format mot`` writes it (12, a
+#: distractor class for TrackEval's pedestrian evaluation)
+MOT_LUGGAGE_CLASS = 12
 
 _MAX_ID = 2**62
 

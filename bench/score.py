@@ -24,17 +24,21 @@ Two entry points, one set of metric objects (:mod:`bench.metrics`):
     timing                  frames/s, total s, ms per frame per stage (timing.json; runs only)
 
 Image tracking (MOTChallenge, TrackEval): per class, **person** the headline (the
-``image`` and ``cameras.<cam>`` fields), **luggage** apart (``…luggage``), each class
-against its own truth with the other class taking part in the matching only. Truth
-objects are those of :mod:`bench.truth`: a person or set-down bag more than 20 % visible
-is valid; a less visible one is a distractor (don't-care) under the MOTChallenge rule
-(:func:`bench.metrics.box_sequence`). Hypotheses: a run's ``<cam>/tracks.txt`` rows are
-luggage when ``tracks_ground.parquet`` types their id ``luggage``, persons otherwise; an
-external file carries the class in column 8 (:mod:`bench.result_files`). Fields: HOTA,
-DetA, AssA, LocA, DetRe, DetPr, AssRe, AssPr (mean over α = 0.05…0.95); MOTA, MOTP (mean
-IoU of matches), MODA, FP, FN, IDSW, TP, GT, MT, PT, ML, frags, recall, precision;
-IDF1, IDP, IDR, IDTP, IDFP, IDFN; n_truth_ids, n_track_ids. ``image`` combines all
-scored cameras (TrackEval's combined sequence).
+``image`` and ``cameras.<cam>`` fields), **luggage** apart (``…luggage``). Truth objects
+are those of :mod:`bench.truth`: a person or set-down bag more than 20 % visible is
+valid; a less visible one is a distractor (don't-care) under the MOTChallenge rule
+(:func:`bench.metrics.box_sequence`). For the person class, bags are distractors too
+(the ``mot`` export gives them distractor class 12); for the luggage class, persons take
+part in the matching but are never counted. Hypotheses: every row of a MOT file is a
+person hypothesis (MOTChallenge: the files are class-agnostic) unless the file labels
+it luggage (column 8 = 12); luggage hypotheses are the rows labelled luggage, and in a
+vigil run the rows whose id ``tracks_ground.parquet`` types ``luggage``. So the person
+numbers of a run are TrackEval's on ``vigil export --format mot`` + the run's
+``tracks.txt``. Fields: HOTA, DetA, AssA, LocA, DetRe, DetPr, AssRe, AssPr (mean over
+α = 0.05…0.95); MOTA, MOTP (mean IoU of matches, as TrackEval), MODA, FP, FN, IDSW, TP,
+GT, MT, PT, ML, frags, recall, precision; IDF1, IDP, IDR, IDTP, IDFP, IDFN;
+n_truth_ids, n_track_ids. ``image`` combines all scored cameras (TrackEval's combined
+sequence).
 
 Ground plane (py-motmetrics, unchanged): tracks vs true positions, class-agnostic,
 Euclidean distance, a pair matches within 1 m; don't-care objects (same visibility
@@ -72,7 +76,6 @@ from bench.metrics import (
 )
 from bench.result_files import (
     MOT_LUGGAGE_CLASS,
-    MOT_PERSON_CLASS,
     read_events,
     read_ground_csv,
     read_laser_tracks,
@@ -151,10 +154,13 @@ def result_files_in(directory: str | Path) -> ResultFiles:
 
 def class_truth(truth: TruthObjects, cls: str) -> BoxRows:
     """Truth boxes of one camera for evaluating class ``cls`` ("person" / "luggage"): that
-    class valid (or distractor when at most ``min_visible`` visible), the other class
-    :data:`~bench.metrics.OTHER`."""
+    class valid, or a distractor when at most ``min_visible`` visible. For persons, luggage
+    is a distractor too (as in the ``mot`` export: class 12), so a class-agnostic tracker
+    is neither rewarded nor penalised for boxing bags; for luggage, persons are
+    :data:`~bench.metrics.OTHER` (a luggage box on a person is a false positive)."""
     mine = truth.type == cls
-    role = np.where(mine, np.where(truth.ignore, DISTRACTOR, VALID), OTHER)
+    other = DISTRACTOR if cls == "person" else OTHER
+    role = np.where(mine, np.where(truth.ignore, DISTRACTOR, VALID), other)
     return BoxRows(truth.frame, truth.id, truth.box, role)
 
 
@@ -250,7 +256,8 @@ def _run_hypotheses(
             raise VigilError("missing track file", file=path)
         rows = read_mot_results(path, int(cam.get("frames", 0)) or None).rows
         lug = np.isin(rows.id, np.fromiter(luggage_ids, np.int64, len(luggage_ids)))
-        out[name] = {"person": rows.select(~lug), "luggage": rows.select(lug)}
+        # the file is class-agnostic: every row is a person hypothesis (MOTChallenge)
+        out[name] = {"person": rows, "luggage": rows.select(lug)}
     return out
 
 
@@ -392,9 +399,11 @@ def _external_tracking(
     cams = _cameras(dataset, manifest)
     tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
     if inputs["tracks"]:
-        classes = {"person": MOT_PERSON_CLASS, "luggage": MOT_LUGGAGE_CLASS}
         hyps = {
-            cam: {c: mot.of_class(k) for c, k in classes.items()}
+            cam: {
+                "person": mot.rows.select(mot.cls != MOT_LUGGAGE_CLASS),
+                "luggage": mot.of_class(MOT_LUGGAGE_CLASS),
+            }
             for cam, mot in inputs["tracks"].items()
         }
         tracking["image"], tracking["cameras"] = _image_block(dataset, hyps, cams, min_visible)

@@ -13,6 +13,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from bench.result_files import MOT_LUGGAGE_CLASS
 from bench.score import ResultFiles, result_files_in, score_results, score_run
 
 
@@ -158,33 +159,77 @@ def test_truth_as_ground_results_scores_one(truth_only, tmp_path):
 
 @pytest.mark.render
 def test_external_results_score_like_the_run(tiny_clip, tmp_path):
-    """A pipeline run's own files given as external results give the same blocks."""
+    """A pipeline run's own files given as external results give the same blocks: the raw
+    (class-agnostic) tracks.txt the same person numbers, its luggage rows labelled 12 the
+    same luggage numbers."""
+    from bench.export.mot import CLASS_LUGGAGE
     from pipeline.video.run import VideoPipelineConfig, run_video
 
+    assert CLASS_LUGGAGE == MOT_LUGGAGE_CLASS
     run = tmp_path / "run"
     run_video(tiny_clip, run, VideoPipelineConfig(detect_every=0))
     s_run = score_run(run)
     res = tmp_path / "res"
     (res / "cam").mkdir(parents=True)
+    shutil.copy(run / "cam" / "tracks.txt", res / "cam" / "tracks.txt")
     g = pq.read_table(run / "tracks_ground.parquet").to_pandas()
-    lug = set(g["id"][g["type"] == "luggage"].tolist())
-    rows = []
-    for line in (run / "cam" / "tracks.txt").read_text().splitlines():
-        p = line.split(",")
-        p[7] = "10" if int(p[1]) in lug else p[7]
-        rows.append(",".join(p))
-    (res / "cam" / "tracks.txt").write_text("\n".join(rows) + "\n")
     g[["frame", "id", "x", "y"]].to_csv(res / "ground.csv", index=False)
     shutil.copy(run / "events.json", res / "events.json")
     s_ext = score_results(tiny_clip, result_files_in(res))
-    assert s_ext["tracking"]["image"] == s_run["tracking"]["image"]
+    person = {k: v for k, v in s_run["tracking"]["image"].items() if k != "luggage"}
+    assert {k: v for k, v in s_ext["tracking"]["image"].items() if k != "luggage"} == person
     assert s_ext["tracking"]["ground"] == s_run["tracking"]["ground"]
     assert s_ext["events"] == s_run["events"]
     assert s_ext["source"] == "external" and s_ext["MOTA"] == s_run["MOTA"]
     assert np.isfinite(s_ext["tracking"]["image"]["HOTA"])
+    lug = set(g["id"][g["type"] == "luggage"].tolist())
+    assert lug
+    rows = []
+    for line in (run / "cam" / "tracks.txt").read_text().splitlines():
+        p = line.split(",")
+        if int(p[1]) in lug:
+            rows.append(",".join([*p[:7], str(MOT_LUGGAGE_CLASS), *p[8:]]))
+    (res / "cam" / "tracks.txt").write_text("\n".join(rows) + "\n")
+    s_lug = score_results(tiny_clip, ResultFiles({"cam": res / "cam" / "tracks.txt"}))
+    assert s_lug["tracking"]["image"]["luggage"] == s_run["tracking"]["image"]["luggage"]
 
 
 def test_result_files_dataclass_paths():
     rf = ResultFiles({"cam": "a.txt"}, ground="g.csv")
     assert rf.tracks == {"cam": Path("a.txt")} and rf.ground == Path("g.csv")
     assert not rf.empty() and ResultFiles().empty()
+
+
+@pytest.fixture(scope="module")
+def lab_run(tmp_path_factory) -> tuple[Path, Path]:
+    """20 s of lab-pingpong (three lasers) and a laser-pipeline run on it."""
+    from pipeline.run import run_dataset
+    from scenarios.registry import resolve
+    from sim.generate import generate
+
+    spec, _ = resolve("lab-pingpong")
+    root = tmp_path_factory.mktemp("lab")
+    ds, _ = generate(spec, root / "lab", seed=0, duration=20.0)
+    run_dataset(ds, root / "run")
+    return ds, root / "run"
+
+
+def test_external_laser_tracks_score_like_the_run(lab_run, tmp_path, monkeypatch, capsys):
+    ds, run = lab_run
+    s_run = score_run(run)
+    t = pq.read_table(run / "tracks_ground.parquet").to_pandas()
+    f = tmp_path / "laser_tracks.csv"
+    t[["t", "id", "x", "y"]].to_csv(f, index=False)
+    s_ext = score_results(ds, ResultFiles(laser_tracks=f))
+    assert s_ext["laser"]["tracking"] == s_run["laser"]["tracking"]
+    assert s_ext["MOTA"] == s_run["MOTA"] and "tracking" not in s_ext
+    # times off the scan instants by less than half a scan period snap to them
+    t2 = t.assign(t=t["t"] + 0.03)
+    t2[["t", "id", "x", "y"]].to_csv(f, index=False)
+    assert (
+        score_results(ds, ResultFiles(laser_tracks=f))["laser"]["tracking"]["MOTA"]
+        == (s_run["laser"]["tracking"]["MOTA"])
+    )
+    f.write_text("t,id,x,y\n999,1,0,0\n")
+    rc, _, err = vigil(["score", str(ds), "--laser-tracks", str(f)], monkeypatch, capsys)
+    assert rc == 2 and f"{f}: line 2: t = 999 s outside the dataset's scans" in err, err
