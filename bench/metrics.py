@@ -39,6 +39,8 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from pipeline.events.scoring import score_left_luggage
+
 __all__ = [
     "DISTRACTOR",
     "GROUND_RADIUS_M",
@@ -55,6 +57,7 @@ __all__ = [
     "box_metrics",
     "box_sequence",
     "euclidean_distances",
+    "eval_block",
     "group_frames",
     "iou_distances",
     "tracking_metrics",
@@ -363,8 +366,6 @@ class LeftLuggage(Metric):
 
     def eval_sequence(self, data: Mapping[str, Any]) -> dict[str, Any]:
         """``events``, ``luggage_xy_error_m``, ``persons_involved``."""
-        from pipeline.events.scoring import score_left_luggage
-
         return score_left_luggage(data["pred"], data["truth"])
 
 
@@ -380,6 +381,17 @@ SCORING_BLOCKS: dict[str, tuple[str, ...]] = {
     "laser": ("PointTracking",),
     "events": ("LeftLuggage",),
 }
+
+
+def eval_block(block: str, data: Any) -> dict[str, Any]:
+    """The merged ``eval_sequence`` results of the metrics of a point or event block
+    (:data:`SCORING_BLOCKS`: ``ground``, ``laser``, ``events``) on one sequence's data."""
+    if block == "image":
+        raise ValueError("image metrics combine sequences: use box_metrics")
+    out: dict[str, Any] = {}
+    for name in SCORING_BLOCKS[block]:
+        out.update(METRICS[name]().eval_sequence(data))
+    return out
 
 
 def box_metrics(

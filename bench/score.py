@@ -66,10 +66,10 @@ from bench.metrics import (
     BoxRows,
     FrameData,
     PointSequence,
-    PointTracking,
     box_metrics,
     box_sequence,
     euclidean_distances,
+    eval_block,
     group_frames,
     iou_distances,
     tracking_metrics,
@@ -84,7 +84,6 @@ from bench.result_files import (
 from bench.score_laser import laser_tracking, scan_time_span, score_laser_run
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
 from contracts.errors import VigilError
-from pipeline.events.scoring import score_left_luggage
 from sim.dataset import read_json as _read_json
 from sim.dataset import read_manifest
 
@@ -231,7 +230,7 @@ def _ground_block(
     frame, ids, xy = rows
     h = group_frames(frame.astype(np.int64), ids.astype(np.int64), xy.astype(float))
     seq = PointSequence(t_frames, h, range(n_frames), euclidean_distances, t_ignored)
-    return PointTracking().eval_sequence(seq)
+    return eval_block("ground", seq)
 
 
 def _with_tracking(scores: dict[str, Any], tracking: dict[str, Any]) -> None:
@@ -306,11 +305,12 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     scores["source"] = doc.get("pipeline")
     if (run / "events.json").is_file():
         truth_events = _read_json(dataset / "truth" / "events.json")
-        scores.update(score_left_luggage(_read_json(run / "events.json"), truth_events))
+        pred = _read_json(run / "events.json")
+        scores.update(eval_block("events", {"pred": pred, "truth": truth_events}))
         no_ctx_path = run / "events_no_context.json"
         if no_ctx_path.is_file():
             nc = _read_json(no_ctx_path)
-            scores["events_no_context"] = score_left_luggage(nc, truth_events)
+            scores["events_no_context"] = eval_block("events", {"pred": nc, "truth": truth_events})
             scores["events_no_context"]["counts"] = nc.get("counts")
     _with_tracking(scores, _run_tracking(run, dataset, doc, min_visible))
     timing_path = run / "timing.json"
@@ -447,7 +447,7 @@ def score_results(
     }  # fmt: skip
     if "events" in inputs:
         truth_events = _read_json(root / "truth" / "events.json")
-        scores.update(score_left_luggage(inputs["events"], truth_events))
+        scores.update(eval_block("events", {"pred": inputs["events"], "truth": truth_events}))
     if inputs["tracks"] or "ground" in inputs:
         _with_tracking(scores, _external_tracking(root, manifest, inputs, min_visible))
     if "laser_tracks" in inputs:
