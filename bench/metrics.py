@@ -39,8 +39,6 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from pipeline.events.scoring import score_left_luggage
-
 __all__ = [
     "DISTRACTOR",
     "GROUND_RADIUS_M",
@@ -366,6 +364,10 @@ class LeftLuggage(Metric):
 
     def eval_sequence(self, data: Mapping[str, Any]) -> dict[str, Any]:
         """``events``, ``luggage_xy_error_m``, ``persons_involved``."""
+        # imported here only for start-up time (the pipeline.events package pulls in
+        # scipy.stats, ≈ 1 s); there is no import cycle
+        from pipeline.events.scoring import score_left_luggage
+
         return score_left_luggage(data["pred"], data["truth"])
 
 

@@ -27,6 +27,13 @@ the output; ``--quick`` shortens them further):
    compared with an offline run of the same configuration on the dataset of 2 (same
    frames), which is timed too.
 
+7. **scoring external results**: ``vigil score DATASET --tracks cam3=FILE --out`` on a MOT
+   results file covering the dataset (:func:`score_speed`; HOTA, CLEAR, Identity for
+   persons and luggage through TrackEval), in process and as the command (Python start-up
+   included). ``--score-dataset`` picks the dataset (a full rendered pets-s1 has 3,001
+   frames; default: the clip of 2), ``--score-tracks`` the file (default: the truth boxes
+   jittered, one row per truth box); ``--score-only`` runs this part alone.
+
 The 1-minute load average is recorded before and after every measurement: the
 machine may be shared, and the numbers are only comparable at similar load.
 """
@@ -37,6 +44,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import shutil
 import sys
 import tempfile
@@ -140,12 +148,83 @@ def _top(prof: Path, n: int = 15) -> list[dict[str, Any]]:
     ]
 
 
+def _truth_tracker(dataset: Path, camera: str, out: Path, seed: int = 0) -> Path:
+    """A MOT results file from the visible truth boxes of ``camera`` (every box, jittered
+    by σ = 2 px, seeded): as many rows as the truth, for timing the scorer."""
+    import numpy as np
+
+    from bench.truth import truth_objects
+
+    t = truth_objects(dataset, camera)
+    rng = np.random.default_rng(seed)
+    box = t.box + rng.normal(0.0, 2.0, t.box.shape)
+    box[:, 2:] = np.maximum(box[:, 2:], 1.0)
+    lines = [
+        f"{f + 1},{i},{b[0]:.3f},{b[1]:.3f},{b[2]:.3f},{b[3]:.3f},1,-1,-1,-1\n"
+        for f, i, b in zip(t.frame.tolist(), t.id.tolist(), box.tolist(), strict=True)
+    ]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("".join(lines))
+    return out
+
+
+def score_speed(dataset: Path, tracks: Path | None, work: Path) -> dict[str, Any]:
+    """Time scoring a MOT results file against ``dataset``'s first camera: in process
+    (:func:`bench.score.score_results`, imports excluded) and as ``vigil score DATASET
+    --tracks CAM=FILE --out`` (a fresh interpreter: start-up and imports included)."""
+    import subprocess
+
+    from bench.score import ResultFiles, score_results
+    from sim.dataset import read_manifest
+
+    cam = next(s for s in read_manifest(dataset)["sensors"] if s.get("type") == "camera")
+    tracks = tracks or _truth_tracker(dataset, cam["name"], work / "tracks.txt")
+    rows = sum(1 for line in tracks.read_text().splitlines() if line.strip())
+    score_results(dataset, ResultFiles({cam["name"]: tracks}))  # warm imports and caches
+    t0, c0 = time.perf_counter(), time.process_time()
+    doc = score_results(dataset, ResultFiles({cam["name"]: tracks}))
+    in_process, in_process_cpu = time.perf_counter() - t0, time.process_time() - c0
+    out = work / "scores.json"
+    cmd = [sys.executable, "-c", "from bench.cli import main; main()", "score", str(dataset),
+           "--tracks", f"{cam['name']}={tracks}", "--out", str(out)]  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    r0, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
+    command, r1 = time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_CHILDREN)
+    command_cpu = (r1.ru_utime + r1.ru_stime) - (r0.ru_utime + r0.ru_stime)
+    image = doc["tracking"]["image"]
+    return {
+        "dataset": str(dataset),
+        "camera": cam["name"],
+        "frames": int(cam.get("frames", 0)),
+        "tracks": str(tracks),
+        "rows": rows,
+        "in_process_s": in_process,
+        "in_process_cpu_s": in_process_cpu,
+        "command_s": command,
+        "command_cpu_s": command_cpu,
+        "person": {k: image.get(k) for k in ("MOTA", "IDF1", "HOTA")},
+    }
+
+
+def _score_part(b: _Bench, dataset: Path, tracks: Path | None, work: Path) -> None:
+    """The scoring rows (:func:`score_speed`)."""
+    sc, m = b.part("score", "scoring external results", score_speed, dataset, tracks, work)
+    setting = f"{Path(sc['dataset']).name}, {sc['frames']} frames, {sc['rows']} MOT rows"
+    b.row("score external MOT results (in process)", setting, sc["in_process_s"], "s", m)
+    b.row("  CPU", "", sc["in_process_cpu_s"], "s", m)
+    b.row("`vigil score DATASET --tracks … --out` (command)", setting, sc["command_s"], "s", m)
+    b.row("  CPU (start-up and imports included); target ≤ 5 s", "", sc["command_cpu_s"], "s", m)
+
+
 def run_all(
     quick: bool,
     work: Path,
     profile: bool = False,
     e2e: list[str] | None = None,
     e2e_background: int | None = None,
+    score_dataset: Path | None = None,
+    score_tracks: Path | None = None,
 ) -> dict[str, Any]:
     """Run every measurement (module docstring) with scratch data under ``work``; with
     ``profile`` the end-to-end runs are profiled (cProfile, both processes)."""
@@ -260,6 +339,8 @@ def run_all(
         m,
     )
 
+    _score_part(b, score_dataset or ds, score_tracks, work / "score")
+
     # the offline run the streamed tracks must equal: same frames, same configuration
     bg = e2e_background or STREAM_BACKGROUND_FRAMES
     offline_run = work / f"offline-bg{bg}"
@@ -332,6 +413,11 @@ def run_all(
             "frames/s",
             m,
         )
+    return _report(b, cfg, quick)
+
+
+def _report(b: _Bench, cfg: dict[str, Any], quick: bool) -> dict[str, Any]:
+    """The JSON report of the collected rows and parts."""
     return {
         "settings": cfg,
         "quick": quick,
@@ -400,12 +486,23 @@ def main(argv: list[str] | None = None) -> int:
         help="end-to-end variants (default: 1 2; --quick: 1): render processes, ':raw' sends "
         "frames uncompressed instead of as the dataset's JPEG",
     )
+    ap.add_argument("--score-dataset", type=Path, help="dataset for the scoring part")
+    ap.add_argument("--score-tracks", type=Path, help="MOT results file for the scoring part")
+    ap.add_argument("--score-only", action="store_true", help="run the scoring part alone")
     args = ap.parse_args(argv)
+    if args.score_only and args.score_dataset is None:
+        ap.error("--score-only needs --score-dataset")
     work = args.keep or Path(tempfile.mkdtemp(prefix="vigil-speed-"))
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     try:
-        report = run_all(args.quick, work, args.profile, args.e2e, args.e2e_background)
+        if args.score_only:
+            b = _Bench()
+            _score_part(b, args.score_dataset, args.score_tracks, work / "score")
+            report = _report(b, {"score_dataset": str(args.score_dataset)}, args.quick)
+        else:
+            report = run_all(args.quick, work, args.profile, args.e2e, args.e2e_background,
+                             args.score_dataset, args.score_tracks)  # fmt: skip
     finally:
         if args.keep is None:
             shutil.rmtree(work, ignore_errors=True)

@@ -118,3 +118,16 @@ def test_pipeline_run_scores_sane(tiny_clip, tmp_path):
     assert g["GT"] > 0 and g["MOTA"] is not None and -5 < g["MOTA"] <= 1
     assert 0 <= s["tracking"]["image"]["IDF1"] <= 1
     assert s["timing"]["frames"] == 301
+
+
+def test_scorer_modules_import_without_a_cycle():
+    """bench.score imports bench.score_laser and bench.metrics; neither imports it back."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, bench.score_laser, bench.metrics, bench.result_files; "
+        "assert 'bench.score' not in sys.modules, 'cycle'"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
