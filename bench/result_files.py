@@ -15,7 +15,8 @@ MOT files: 6 to 10 comma-separated columns, the same number on every line (Track
 needs at least 7). ``conf`` defaults to 1. Column 8 is read as the class, as TrackEval reads
 it: −1 or 1 = person (pedestrian), :data:`MOT_LUGGAGE_CLASS` = luggage; columns 9–10 are
 ignored. Frames must lie in ``1 … n_frames`` of the camera, ids are integers, boxes finite
-with positive width and height, one row per (frame, id).
+with positive width and height, ids ≥ 0, one row per (frame, id). A UTF-8 byte-order mark
+is skipped.
 
 Every reader raises :class:`~contracts.errors.VigilError` naming the file, the line or
 field, and the problem (one line; the CLI exits with status 2 and writes nothing).
@@ -99,6 +100,8 @@ def _mot_line(fields: list[str], path: Path, where: str, n_frames: int | None) -
             f"frame {frame} outside the dataset ({span}, 1-based)", file=path, field=where
         )
     tid = _integer(fields[1], path, where, "id")
+    if tid < 0:
+        raise VigilError(f"id {tid} must be ≥ 0", file=path, field=where)
     box = [
         _number(v, path, where, n)
         for v, n in zip(fields[2:6], ("bb_left", "bb_top", "bb_width", "bb_height"), strict=True)
@@ -125,7 +128,7 @@ def read_mot_results(path: str | Path, n_frames: int | None = None) -> MotResult
     0-based. ``n_frames``: the camera's frame count (frames must be ≤ it)."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise VigilError(f"cannot read: {exc.__class__.__name__}", file=p) from None
     out: list[tuple] = []
@@ -181,7 +184,7 @@ GroundTracks = PointTracks
 
 def _read_csv(path: Path, required: tuple[str, ...], optional: tuple[str, ...]) -> tuple:
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise VigilError(f"cannot read: {exc.__class__.__name__}", file=path) from None
     lines = text.splitlines()
@@ -320,7 +323,7 @@ def read_events(path: str | Path, n_frames: int | None = None) -> dict[str, Any]
     returns the document with integer frames and ids."""
     p = Path(path)
     try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
+        doc = json.loads(p.read_text(encoding="utf-8-sig"))
     except (OSError, UnicodeDecodeError) as exc:
         raise VigilError(f"cannot read: {exc.__class__.__name__}", file=p) from None
     except json.JSONDecodeError as exc:

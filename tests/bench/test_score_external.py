@@ -66,6 +66,8 @@ BAD_TRACKS = [
     (MOT_OK + MOT_OK, "line 2: id 1 twice in frame 1"),
     ("1,1,10,10,-5,20,1,-1,-1,-1\n", "line 1: box -5×20 px: width and height must be > 0"),
     ("1,1,10,10,5,20,1,3,-1,-1\n", "line 1: class 3 (column 8) must be"),
+    ("1,-4,10,10,5,20,1,-1,-1,-1\n", "line 1: id -4 must be ≥ 0"),
+    ("1,1,10,10,5,20,1,-1,-1,-1,\n", "line 1: 11 columns"),
 ]
 
 
