@@ -160,6 +160,10 @@ def _truth_tracker(dataset: Path, camera: str, out: Path, seed: int = 0) -> Path
     from bench.truth import truth_objects
 
     t = truth_objects(dataset, camera)
+    if np.isnan(t.box).any():
+        raise SystemExit(
+            f"{dataset}: no truth boxes (generated with --no-render); give a rendered dataset"
+        )
     rng = np.random.default_rng(seed)
     box = t.box + rng.normal(0.0, 2.0, t.box.shape)
     box[:, 2:] = np.maximum(box[:, 2:], 1.0)
