@@ -418,9 +418,26 @@ def box_metrics(
     for seq, data in sequences.items():
         per_seq[seq]["n_truth_ids"] = int(data["num_gt_ids"])
         per_seq[seq]["n_track_ids"] = int(data["num_tracker_ids"])
+        _undefined_to_null(per_seq[seq], data["num_gt_dets"], data["num_tracker_dets"])
     combined["n_truth_ids"] = sum(v["n_truth_ids"] for v in per_seq.values())
     combined["n_track_ids"] = sum(v["n_track_ids"] for v in per_seq.values())
+    n_gt = sum(d["num_gt_dets"] for d in sequences.values())
+    _undefined_to_null(combined, n_gt, sum(d["num_tracker_dets"] for d in sequences.values()))
     return {"sequences": per_seq, "combined": combined}
+
+
+#: reported ratios (TrackEval fills 0 or 1 where they are undefined)
+_RATIOS = ("HOTA", "DetA", "AssA", "LocA", "DetRe", "DetPr", "AssRe", "AssPr", "MOTA", "MOTP",
+           "MODA", "recall", "precision", "IDF1", "IDP", "IDR")  # fmt: skip
+
+
+def _undefined_to_null(fields: dict[str, Any], n_truth: int, n_hyp: int) -> None:
+    """Null the ratios of a sequence with neither truth nor hypotheses (a class absent from
+    a scene), and the localisation means (MOTP, LocA) when nothing matched."""
+    if n_truth == 0 and n_hyp == 0:
+        fields.update({k: None for k in _RATIOS if k in fields})
+    elif fields.get("TP", 1) == 0:
+        fields.update({k: None for k in ("MOTP", "LocA") if k in fields})
 
 
 # ------------------------------------------------------------------ motmetrics (points)

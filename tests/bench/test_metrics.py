@@ -169,3 +169,13 @@ def test_registry_blocks_name_known_metrics():
         for n in names:
             m = METRICS[n]
             assert m.name == n and m.fields, block
+
+
+def test_empty_class_gives_null_ratios_and_counts():
+    empty = BoxRows(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 4)))
+    res = score_boxes({"none": (empty, empty, 5)})["combined"]
+    assert res["HOTA"] is None and res["MOTA"] is None and res["IDF1"] is None
+    assert (res["FP"], res["FN"], res["GT"]) == (0, 0, 0)
+    one = BoxRows(np.array([0]), np.array([1]), np.array([[0.0, 0.0, 10.0, 10.0]]))
+    res = score_boxes({"fp": (empty, one, 5)})["combined"]
+    assert res["FP"] == 1 and res["MOTA"] is None and res["HOTA"] == 0.0 and res["LocA"] is None
