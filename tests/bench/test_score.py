@@ -131,3 +131,21 @@ def test_scorer_modules_import_without_a_cycle():
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.render
+def test_tracking_only_run_is_scored_with_the_blocks_it_has(tiny_clip, tmp_path):
+    from bench.oracle import run_from_truth
+
+    run = tmp_path / "oracle"
+    run_from_truth(tiny_clip, run)
+    (run / "events.json").unlink()
+    (run / "events_no_context.json").unlink(missing_ok=True)
+    s = score_run(run)
+    assert "events" not in s and "persons_involved" not in s
+    assert s["tracking"]["ground"]["MOTA"] == pytest.approx(1.0)
+    (run / "tracks_ground.parquet").unlink()
+    s = score_run(run)
+    assert "ground" not in s["tracking"]
+    assert s["MOTA"] == s["tracking"]["image"]["MOTA"] == pytest.approx(1.0)
+    assert s["tracking"]["image"]["HOTA"] == pytest.approx(1.0)
