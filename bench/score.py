@@ -190,8 +190,13 @@ def _image_block(
         if np.isnan(truth.box).any():
             cameras[cam] = {"skipped": "the dataset has no truth boxes for this camera"}
             continue
-        for c in CLASSES:
-            seqs[c][cam] = (class_truth(truth, c), by_class[c], int(n_frames[cam]))
+        n = int(n_frames.get(cam, 0))
+        if n <= 0:  # frame count unknown: up to the last truth or hypothesis frame
+            last = [int(r.frame.max()) for r in (truth, *by_class.values()) if len(r)]
+            n = 1 + max(last, default=-1)
+        for c in CLASSES:  # frames 0 … n − 1 are evaluated (a run may cover fewer)
+            t = class_truth(truth, c)
+            seqs[c][cam] = (t.select(t.frame < n), by_class[c], n)
     if not seqs["person"]:
         return ({"skipped": "no camera with truth boxes"}, cameras)
     res = {c: score_boxes(seqs[c]) for c in CLASSES}
