@@ -20,6 +20,7 @@ Runs written before this field existed carry no hash and are scored as before.
 from __future__ import annotations
 
 import hashlib
+import json
 from pathlib import Path
 from typing import Any
 
