@@ -17,8 +17,9 @@ may change. The checks (:func:`check_outcome`): exit status 0, 1 or 2; no ``Trac
 and no ``internal error``; status 2 = exactly one ``error:`` line on stderr (``note:``
 lines aside); status 1 = at most one such line.
 
-The default example count is small (the whole file runs in well under a minute on two
-cores); ``VIGIL_PROPERTY_EXAMPLES=200`` (and ``VIGIL_PROPERTY_RANDOM=1``) hunt longer.
+The default example count is small (3 per property: about 15 s of CPU, 94 s wall at load
+17 on the shared 2-core machine); ``VIGIL_PROPERTY_EXAMPLES=200`` (and
+``VIGIL_PROPERTY_RANDOM=1``) hunt longer.
 """
 
 from __future__ import annotations
