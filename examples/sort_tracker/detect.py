@@ -1,0 +1,58 @@
+"""Person detections from a static camera: MOG2 background subtraction, connected
+components, and a size gate from the calibration (a box must be about as tall as a
+person standing at its foot point)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from .geometry import Camera
+
+
+@dataclass
+class Detector:
+    """Stateful per-camera detector; call :meth:`detect` on consecutive frames.
+
+    ``min_area``: smallest foreground component (px²); ``person_m``: assumed person
+    height (m); ``height_range``: accepted box height / expected person height.
+    """
+
+    camera: Camera
+    history: int = 1500
+    var_threshold: float = 25.0
+    min_area: int = 120
+    person_m: float = 1.75
+    height_range: tuple[float, float] = (0.45, 1.6)
+    _mog: cv2.BackgroundSubtractorMOG2 = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._mog = cv2.createBackgroundSubtractorMOG2(
+            history=self.history, varThreshold=self.var_threshold, detectShadows=True
+        )
+
+    def foreground(self, image: np.ndarray) -> np.ndarray:
+        """Binary foreground mask (H, W) uint8 {0, 255}; shadows (MOG2 value 127) removed."""
+        fg = self._mog.apply(image)
+        fg = np.where(fg == 255, 255, 0).astype(np.uint8)
+        fg = cv2.morphologyEx(fg, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+        return cv2.morphologyEx(fg, cv2.MORPH_CLOSE, np.ones((7, 5), np.uint8))
+
+    def detect(self, image: np.ndarray) -> np.ndarray:
+        """Person boxes (N, 4) as ``(x1, y1, x2, y2)`` pixels in one BGR frame (H, W, 3)."""
+        fg = self.foreground(image)
+        n, _, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
+        boxes = []
+        for x, y, w, h, area in stats[1:n]:
+            if area >= self.min_area:
+                boxes.append((float(x), float(y), float(x + w), float(y + h)))
+        if not boxes:
+            return np.zeros((0, 4))
+        b = np.array(boxes)
+        feet = np.column_stack([(b[:, 0] + b[:, 2]) / 2, b[:, 3]])
+        expected = self.camera.expected_height_px(feet, self.person_m)
+        ratio = (b[:, 3] - b[:, 1]) / expected
+        lo, hi = self.height_range
+        return b[np.isfinite(ratio) & (ratio >= lo) & (ratio <= hi)]
