@@ -13,6 +13,7 @@ A suite is a YAML file (``bench/suites/<name>.yaml`` for the built-in ones)::
       - {name: noisy, knobs: {noise_sigma: 8}}
     pipelines:              # pipeline configs (overrides of the default config)
       - {name: default}
+      - {name: sort, command: "{python} -m sort_tracker {dataset} {out}"}  # a user's method
 
 ``vigil bench SUITE --out DIR`` runs every cell: it generates the dataset (cached
 under ``DIR/datasets/<hash>`` by a content hash of the resolved spec, the seed,
@@ -22,6 +23,11 @@ done once its ``scores.json`` exists, so an interrupted bench resumes without
 recomputing finished cells. Cells run in a local process pool (``--workers``) or
 on a Ray cluster (``--ray ADDRESS|auto``); both give identical results because a
 cell depends only on its inputs.
+
+A pipeline is vigil's own (``config`` overrides, ``from_truth``), an external
+``command`` or a Python entry point ``module: "pkg.mod:function"`` run in the suite
+file's directory, whose result files are scored like vigil's own runs
+(:mod:`bench.external`).
 """
 
 from __future__ import annotations
@@ -38,7 +44,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
 from contracts.errors import VigilError
 
@@ -60,9 +66,21 @@ class Variant(_Strict):
 
 
 class PipelineSpec(_Strict):
+    """vigil's pipeline (``config`` overrides, ``from_truth``) or a user's method:
+    ``command`` (placeholders ``{dataset}``, ``{out}``, ``{camera}``, ``{seed}``,
+    ``{python}``) or ``module`` (``"pkg.mod:function"``), with ``timeout`` in seconds."""
+
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     config: dict[str, Any] = {}
     from_truth: bool = False
+    command: str | None = Field(default=None, min_length=1)
+    module: str | None = Field(default=None, min_length=1)
+    timeout: float = Field(default=3600.0, gt=0, le=1e6)
+
+    @property
+    def external(self) -> bool:
+        """True for a user's method (``command`` or ``module``)."""
+        return self.command is not None or self.module is not None
 
 
 class ScenarioEntry(_Strict):
@@ -81,6 +99,13 @@ class Suite(_Strict):
     render: bool = True
     variants: list[Variant] = Field(default=[Variant(name="default")], min_length=1)
     pipelines: list[PipelineSpec] = Field(default=[PipelineSpec(name="default")], min_length=1)
+    #: where external methods run (the suite file's directory; None: the current one)
+    _base_dir: Path | None = PrivateAttr(default=None)
+
+    @property
+    def base_dir(self) -> Path:
+        """The directory external methods run in (absolute)."""
+        return (self._base_dir or Path.cwd()).absolute()
 
 
 def load_suite(name_or_path: str) -> tuple[Suite, Path]:
@@ -112,6 +137,7 @@ def load_suite(name_or_path: str) -> tuple[Suite, Path]:
         suite = Suite.model_validate(data)
     except ValidationError as exc:
         raise _from_validation(exc).with_file(p) from None
+    suite._base_dir = p.parent.absolute()
     try:
         check_suite(suite)
     except VigilError as exc:
@@ -122,7 +148,8 @@ def load_suite(name_or_path: str) -> tuple[Suite, Path]:
 def check_suite(suite: Suite) -> None:
     """Check what a suite refers to before any cell runs, so that a typo fails at once
     (not hours later in a worker): unique names, scenarios that resolve, knobs that
-    apply to every scenario, pipeline overrides that name real options.
+    apply to every scenario, pipeline overrides that name real options, external
+    methods that can run (:func:`bench.external.check_pipeline`).
 
     Raises:
         VigilError: naming the suite field (``scenarios[1]``, ``variants[2].knobs``, ...).
@@ -168,6 +195,12 @@ def check_suite(suite: Suite) -> None:
                 raise VigilError(exc.message, field=f"variants[{i}].knobs") from None
     kinds = {_pipeline_of(spec) for spec in specs}
     for i, pl in enumerate(suite.pipelines):
+        from bench.external import check_pipeline
+
+        try:
+            check_pipeline(pl, suite.base_dir)
+        except VigilError as exc:
+            raise VigilError(exc.problem, field=f"pipelines[{i}].{exc.field}") from None
         if pl.config:
             from pipeline.config import build_config
 
@@ -209,10 +242,17 @@ class Cell:
     pipeline: PipelineSpec
     duration: float | None
     render: bool
+    workdir: str | None = None  # where an external method runs (the suite's directory)
 
     @property
     def cell_id(self) -> str:
-        return f"{self.scenario}__s{self.seed}__{self.variant.name}__{self.pipeline.name}"
+        """Directory name; an external method's carries a hash of its command/module."""
+        name = self.pipeline.name
+        if self.pipeline.external:
+            from bench.external import fingerprint
+
+            name = f"{name}-{fingerprint(self.pipeline)}"
+        return f"{self.scenario}__s{self.seed}__{self.variant.name}__{name}"
 
 
 def expand(suite: Suite) -> list[Cell]:
@@ -221,7 +261,7 @@ def expand(suite: Suite) -> list[Cell]:
         e if isinstance(e, ScenarioEntry) else ScenarioEntry(name=e) for e in suite.scenarios
     ]
     return [
-        Cell(e.name, seed, v, p, e.duration or suite.duration, suite.render)
+        Cell(e.name, seed, v, p, e.duration or suite.duration, suite.render, str(suite.base_dir))
         for e in entries
         for v in suite.variants
         for seed in suite.seeds
@@ -276,7 +316,25 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
     ds, key, gen_s = prepare_dataset(cell, out_dir, version)
     timing: dict[str, float] = {"generate_s": gen_s}
     t1 = time.perf_counter()
-    run_dir = cell_dir / "run"
+    if cell.pipeline.external:
+        from bench.external import run_external
+
+        cell_dir.mkdir(parents=True, exist_ok=True)
+        workdir = Path(cell.workdir or Path.cwd())
+        scores = run_external(cell.pipeline, workdir, ds, cell_dir, cell.seed)
+    else:
+        scores = _run_builtin(cell, ds, cell_dir / "run")
+    timing["run_s"] = time.perf_counter() - t1
+    scores["cell"] = {"id": cell.cell_id, "dataset": str(ds), "dataset_key": key, "timing": timing}
+    cell_dir.mkdir(parents=True, exist_ok=True)
+    tmp = scores_path.with_suffix(".json.partial")
+    tmp.write_text(json.dumps(scores, indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, scores_path)  # written last: the cell counts as done only now
+    return _record(cell, scores, cached=False)
+
+
+def _run_builtin(cell: Cell, ds: Path, run_dir: Path) -> dict[str, Any]:
+    """Run vigil's own pipeline (or the truth-fed oracle) into ``run_dir`` and score it."""
     cfg = None
     if cell.pipeline.config:
         # the overrides apply to the config type of the dataset's pipeline (video / laser)
@@ -291,16 +349,9 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
         from pipeline.run import run_dataset
 
         run_dataset(ds, run_dir, force=True, config=cfg)
-    timing["run_s"] = time.perf_counter() - t1
     from bench.score import score_run
 
-    scores = score_run(run_dir)
-    scores["cell"] = {"id": cell.cell_id, "dataset": str(ds), "dataset_key": key, "timing": timing}
-    cell_dir.mkdir(parents=True, exist_ok=True)
-    tmp = scores_path.with_suffix(".json.partial")
-    tmp.write_text(json.dumps(scores, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, scores_path)  # written last: the cell counts as done only now
-    return _record(cell, scores, cached=False)
+    return score_run(run_dir)
 
 
 def _record(cell: Cell, scores: dict[str, Any], cached: bool) -> dict[str, Any]:
@@ -469,6 +520,6 @@ def clean_partials(out: Path) -> None:
     """Remove half-written cell files left by a killed bench (datasets clean themselves)."""
     for p in (out / "cells").glob("*/scores.json.partial"):
         p.unlink(missing_ok=True)
-    for p in (out / "cells").glob("*/run"):
+    for p in [*(out / "cells").glob("*/run"), *(out / "cells").glob("*/out")]:
         if not (p.parent / "scores.json").is_file():
             shutil.rmtree(p, ignore_errors=True)

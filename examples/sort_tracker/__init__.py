@@ -87,5 +87,7 @@ def run(dataset: Path, out: Path) -> None:
             _write_ground(out / "ground.csv", cam, rows)
         n = int(sensor["frames"])
         ids = len({tid for _, tid, _ in rows})
-        print(f"{cam.name}: {n} frames in {dt:.1f} s ({n / max(dt, 1e-9):.1f} frames/s), "
-              f"{ids} tracks, {len(rows)} boxes")
+        print(
+            f"{cam.name}: {n} frames in {dt:.1f} s ({n / max(dt, 1e-9):.1f} frames/s), "
+            f"{ids} tracks, {len(rows)} boxes"
+        )
