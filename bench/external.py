@@ -24,7 +24,7 @@ directory of the suite file (so relative paths and modules next to the suite wor
 
 The method writes any subset of the result files (``OUT/<camera>/tracks.txt``,
 ``OUT/ground.csv``, ``OUT/events.json``, ``OUT/laser_tracks.csv``; formats in the
-README, "Scoring results made elsewhere"), which :func:`bench.score.score_results` scores
+README; :mod:`bench.result_files`), which :func:`bench.score.score_results` scores
 exactly as ``vigil score DATASET --tracks … --ground …`` would. Its standard output and
 error go to ``CELL/method.log``. A non-zero exit status, a timeout (``timeout``, s,
 default 3600; the whole process group is killed) or no result file at all make the cell
@@ -332,7 +332,7 @@ def run_external(
     argv = method_argv(pl, dataset, out, seed)
     wall = run_method(argv, workdir, log, pl.timeout, pl.name)
     results = result_files_in(out)
-    if not (results.tracks or results.ground or results.events or results.laser_tracks):
+    if results.empty():
         raise VigilError(
             f"pipeline {pl.name!r}: wrote no result file (<camera>/tracks.txt, ground.csv, "
             f"events.json, laser_tracks.csv); log: {_log_tail(log)}",

@@ -70,7 +70,7 @@ def table1(records: list[dict[str, Any]]) -> list[list[Any]]:
                 s.get("events", {}).get("missed"),
                 s.get("events", {}).get("false"),
                 s.get("luggage_xy_error_m"),
-                f"{pi.get('detected')}/{pi.get('truth')}",
+                f"{_fmt(pi.get('detected'))}/{_fmt(pi.get('truth'))}",
                 paper.get("persons"),
             ]
         )
@@ -119,9 +119,27 @@ def tracking_rows(records: list[dict[str, Any]]) -> list[list[Any]]:
                 g.get("IDSW"),
                 i.get("MOTA"),
                 i.get("IDF1"),
+                i.get("HOTA"),
             ]
         )
     return rows
+
+
+def method_lines(suite: dict[str, Any]) -> list[str]:
+    """One line per suite pipeline: vigil's own (with its overrides) or a user's method
+    (``command`` / ``module``, :mod:`bench.external`)."""
+    lines = []
+    for pl in suite.get("pipelines", []):
+        if pl.get("command"):
+            what = f"external command `{pl['command']}`"
+        elif pl.get("module"):
+            what = f"external entry point `{pl['module']}` (function(dataset, out))"
+        elif pl.get("from_truth"):
+            what = "vigil's event layer fed with the truth (upper bound)"
+        else:
+            what = "vigil's pipeline" + (" with overrides" if pl.get("config") else "")
+        lines.append(f"- {pl.get('name')}: {what}")
+    return lines
 
 
 def _degradation_figures(records: list[dict[str, Any]], out: Path) -> list[Path]:
@@ -298,6 +316,9 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
         f"code version {res['code_version']}.",
         "",
     ]
+    methods = method_lines(res["suite"])
+    if methods:
+        md += ["Pipelines (a block a method did not write is shown as —):", "", *methods, ""]
     t1 = table1(records)
     if t1:
         md += [
@@ -349,7 +370,8 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
     md += [
         "## Tracking",
         "",
-        "CLEAR-MOT / IDF1 on the ground plane (1 m; lasers 0.5 m) and on image boxes (IoU 0.5).",
+        "CLEAR-MOT / IDF1 on the ground plane (1 m; lasers 0.5 m; all classes) and on image "
+        "boxes (IoU 0.5; person class, HOTA by TrackEval).",
         "",
     ]
     md += _table(
@@ -363,6 +385,7 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
             "IDSW",
             "image MOTA",
             "image IDF1",
+            "image HOTA",
         ],
         tracking_rows(records),
     )

@@ -16,17 +16,26 @@ from .geometry import Camera
 class Detector:
     """Stateful per-camera detector; call :meth:`detect` on consecutive frames.
 
+    The background model learns at OpenCV's automatic rate for the first ``warmup``
+    frames, then at the fixed ``learning_rate`` (per frame): MOG2 absorbs a still object
+    once the background's weight decays below ``backgroundRatio`` (0.9), i.e. after
+    ln 0.9 / ln(1 − rate) frames — about 1,050 frames (42 s at 25 fps) at 1e-4, so a
+    person standing next to a bag for half a minute stays foreground.
+
     ``min_area``: smallest foreground component (px²); ``person_m``: assumed person
     height (m); ``height_range``: accepted box height / expected person height.
     """
 
     camera: Camera
-    history: int = 1500
+    history: int = 500
+    warmup: int = 50
+    learning_rate: float = 1e-4
     var_threshold: float = 25.0
     min_area: int = 120
     person_m: float = 1.75
     height_range: tuple[float, float] = (0.45, 1.6)
     _mog: cv2.BackgroundSubtractorMOG2 = field(init=False, repr=False)
+    _frames: int = field(default=0, init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._mog = cv2.createBackgroundSubtractorMOG2(
@@ -35,7 +44,9 @@ class Detector:
 
     def foreground(self, image: np.ndarray) -> np.ndarray:
         """Binary foreground mask (H, W) uint8 {0, 255}; shadows (MOG2 value 127) removed."""
-        fg = self._mog.apply(image)
+        rate = -1.0 if self._frames < self.warmup else self.learning_rate
+        self._frames += 1
+        fg = self._mog.apply(image, learningRate=rate)
         fg = np.where(fg == 255, 255, 0).astype(np.uint8)
         fg = cv2.morphologyEx(fg, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
         return cv2.morphologyEx(fg, cv2.MORPH_CLOSE, np.ones((7, 5), np.uint8))
