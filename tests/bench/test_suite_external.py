@@ -12,6 +12,7 @@ import json
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -167,18 +168,18 @@ def test_failing_methods_fail_their_cells_and_bench_exits_1(tmp_path, datasets):
 
 
 def test_method_dies_with_timeout_group(tmp_path, datasets):
-    """A timed-out command's own children are killed too (process group)."""
+    """A timed-out command's own children are killed too (its process group)."""
     marker = tmp_path / "child-alive"
     child = f"import time; time.sleep(3); open({str(marker)!r}, 'w')"
-    cmd = (
-        f'{{python}} -c "import subprocess, sys, time; subprocess.Popen([sys.executable, '
-        f"'-c', {child!r}]); time.sleep(60)\" {{dataset}} {{out}}"
+    (tmp_path / "fork.py").write_text(
+        "import subprocess, sys, time\n"
+        f"subprocess.Popen([sys.executable, '-c', {child!r}])\n"
+        "time.sleep(60)\n"
     )
+    cmd = "{python} fork.py {dataset} {out}"
     p = _write_suite(tmp_path, [{"name": "fork", "command": cmd, "timeout": 1}])
     res = run_suite(load_suite(str(p))[0], _bench_dir(tmp_path, datasets))
-    assert "timed out" in res.failures[0]["error"]
-    import time
-
+    assert "timed out after 1 s" in res.failures[0]["error"]
     time.sleep(4)
     assert not marker.exists()
 
