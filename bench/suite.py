@@ -193,10 +193,10 @@ def check_suite(suite: Suite) -> None:
                 apply_knobs(spec, v.knobs)
             except VigilError as exc:
                 raise VigilError(exc.message, field=f"variants[{i}].knobs") from None
+    from bench.external import check_pipeline
+
     kinds = {_pipeline_of(spec) for spec in specs}
     for i, pl in enumerate(suite.pipelines):
-        from bench.external import check_pipeline
-
         try:
             check_pipeline(pl, suite.base_dir)
         except VigilError as exc:

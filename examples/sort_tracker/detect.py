@@ -1,6 +1,6 @@
-"""Person detections from a static camera: MOG2 background subtraction, connected
-components, and a size gate from the calibration (a box must be about as tall as a
-person standing at its foot point)."""
+"""Detections from a static camera: MOG2 background subtraction, connected components,
+and a size gate from the calibration (a person's box is about as tall as a person
+standing at its foot point; a bag's is a fraction of that)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,14 @@ import cv2
 import numpy as np
 
 from .geometry import Camera
+
+
+@dataclass(frozen=True)
+class Detections:
+    """Boxes (N, 4) ``(x1, y1, x2, y2)`` px of one frame, by class."""
+
+    person: np.ndarray
+    luggage: np.ndarray
 
 
 @dataclass
@@ -23,7 +31,8 @@ class Detector:
     person standing next to a bag for half a minute stays foreground.
 
     ``min_area``: smallest foreground component (px²); ``person_m``: assumed person
-    height (m); ``height_range``: accepted box height / expected person height.
+    height (m); ``height_range`` / ``luggage_range``: box height / expected person
+    height accepted as a person / as luggage.
     """
 
     camera: Camera
@@ -34,6 +43,7 @@ class Detector:
     min_area: int = 120
     person_m: float = 1.75
     height_range: tuple[float, float] = (0.45, 1.6)
+    luggage_range: tuple[float, float] = (0.1, 0.45)
     _mog: cv2.BackgroundSubtractorMOG2 = field(init=False, repr=False)
     _frames: int = field(default=0, init=False, repr=False)
 
@@ -51,19 +61,24 @@ class Detector:
         fg = cv2.morphologyEx(fg, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
         return cv2.morphologyEx(fg, cv2.MORPH_CLOSE, np.ones((7, 5), np.uint8))
 
-    def detect(self, image: np.ndarray) -> np.ndarray:
-        """Person boxes (N, 4) as ``(x1, y1, x2, y2)`` pixels in one BGR frame (H, W, 3)."""
+    def detect(self, image: np.ndarray) -> Detections:
+        """Person and luggage boxes in one BGR frame (H, W, 3): every foreground
+        component of at least ``min_area`` px², classed by its height relative to a
+        person standing at its foot point (``height_range`` person, ``luggage_range``
+        luggage, anything else dropped)."""
         fg = self.foreground(image)
         n, _, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
-        boxes = []
-        for x, y, w, h, area in stats[1:n]:
-            if area >= self.min_area:
-                boxes.append((float(x), float(y), float(x + w), float(y + h)))
-        if not boxes:
-            return np.zeros((0, 4))
-        b = np.array(boxes)
+        b = np.array(
+            [(x, y, x + w, y + h) for x, y, w, h, area in stats[1:n] if area >= self.min_area],
+            dtype=float,
+        ).reshape(-1, 4)
         feet = np.column_stack([(b[:, 0] + b[:, 2]) / 2, b[:, 3]])
         expected = self.camera.expected_height_px(feet, self.person_m)
-        ratio = (b[:, 3] - b[:, 1]) / expected
-        lo, hi = self.height_range
-        return b[np.isfinite(ratio) & (ratio >= lo) & (ratio <= hi)]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = (b[:, 3] - b[:, 1]) / expected
+        ok = np.isfinite(ratio)
+
+        def within(lo: float, hi: float) -> np.ndarray:
+            return b[ok & (ratio >= lo) & (ratio <= hi)]
+
+        return Detections(person=within(*self.height_range), luggage=within(*self.luggage_range))

@@ -138,7 +138,7 @@ def test_ground_rays_above_the_horizon_are_nan(st, tmp_path):
 
 def test_detector_finds_a_person_sized_blob(st, tmp_path):
     """Background frames, then a bright upright rectangle as tall as a 1.75 m person
-    at its foot point: one box; a flat 'bag' of the same width is rejected."""
+    at its foot point (a person) and a flat one of the same width (luggage)."""
     cam = _camera(st, tmp_path)
     # looking straight down, an upright person's image height is the projection of
     # 1.75 m towards the camera: use a tilted camera so heights are well defined
@@ -154,6 +154,7 @@ def test_detector_finds_a_person_sized_blob(st, tmp_path):
     frame = bg.copy()
     frame[300 - h : 300, 305:335] = 250  # person: 30 px wide, h px tall, feet at row 300
     frame[330:345, 100:130] = 250  # bag: 30 × 15 px
-    boxes = det.detect(frame)
-    assert len(boxes) == 1
-    np.testing.assert_allclose(boxes[0], [305, 300 - h, 335, 300], atol=1)
+    found = det.detect(frame)
+    assert len(found.person) == 1 and len(found.luggage) == 1
+    np.testing.assert_allclose(found.person[0], [305, 300 - h, 335, 300], atol=1)
+    np.testing.assert_allclose(found.luggage[0], [100, 330, 130, 345], atol=1)
