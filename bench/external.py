@@ -67,6 +67,7 @@ _REQUIRED = ("dataset", "out")
 _ENTRY_RE = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*$")
 _LOG_TAIL_LINES = 8
 _LOG_TAIL_CHARS = 800
+_LOG_HEADER = "# vigil runs:"
 
 # Run in a fresh interpreter (``python -c``: the working directory is sys.path[0]).
 _ENTRY_RUN = (
@@ -213,11 +214,12 @@ def check_pipeline(pl: ExternalSpec, workdir: Path) -> None:
         check_entry_point(str(pl.module), workdir)
 
 
-def _first_camera(dataset: Path) -> str | None:
+def _cameras(dataset: Path) -> list[dict[str, Any]]:
+    """The camera entries of the dataset's manifest (name, frames, ...), in order."""
     from sim.dataset import read_json
 
     sensors = read_json(dataset / "manifest.json").get("sensors", [])
-    return next((s["name"] for s in sensors if s.get("type") == "camera"), None)
+    return [s for s in sensors if isinstance(s, dict) and s.get("type") == "camera"]
 
 
 def method_argv(pl: ExternalSpec, dataset: Path, out: Path, seed: int) -> list[str]:
@@ -234,10 +236,10 @@ def method_argv(pl: ExternalSpec, dataset: Path, out: Path, seed: int) -> list[s
         "python": sys.executable,
     }
     if "camera" in used:
-        cam = _first_camera(dataset)
-        if cam is None:
+        cams = _cameras(dataset)
+        if not cams:
             raise VigilError("{camera}: the dataset has no camera", field="command")
-        values["camera"] = cam
+        values["camera"] = str(cams[0]["name"])
     return [w.format(**values) for w in words]
 
 
@@ -246,7 +248,9 @@ def _log_tail(log: Path) -> str:
         text = log.read_text(errors="replace")
     except OSError:
         return ""
-    lines = [ln.strip() for ln in text.strip().splitlines() if ln.strip()]
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    if lines and lines[0].startswith(_LOG_HEADER):
+        lines = lines[1:]
     tail = " | ".join(lines[-_LOG_TAIL_LINES:])
     return tail[-_LOG_TAIL_CHARS:]
 
@@ -271,9 +275,12 @@ def _child_setup(parent: int) -> None:
     die_with_parent(parent)
 
 
-def run_method(argv: list[str], workdir: Path, log: Path, timeout: float, name: str) -> float:
-    """Run the method's process (own session, dies with this process); returns its wall
-    time in seconds.
+def run_method(
+    argv: list[str], workdir: Path, log: Path, timeout: float, name: str, shown: str = ""
+) -> float:
+    """Run the method's process (own session, dies with this process, unbuffered Python
+    output so the log is complete even after a kill); returns its wall time in seconds.
+    ``shown``: how the log's first line names the method (default: the argv).
 
     Raises:
         VigilError: the program cannot start, exits non-zero or times out (with the log tail).
@@ -281,12 +288,13 @@ def run_method(argv: list[str], workdir: Path, log: Path, timeout: float, name: 
     parent = os.getpid()
     t0 = time.perf_counter()
     with log.open("wb") as fh:
-        fh.write(("$ " + shlex.join(argv) + "\n").encode())
+        fh.write(f"{_LOG_HEADER} {shown or shlex.join(argv)} (in {workdir})\n".encode())
         fh.flush()
         try:
             proc = subprocess.Popen(
                 argv,
                 cwd=workdir,
+                env={**os.environ, "PYTHONUNBUFFERED": "1"},
                 stdin=subprocess.DEVNULL,
                 stdout=fh,
                 stderr=subprocess.STDOUT,
@@ -330,7 +338,8 @@ def run_external(
     out.mkdir(parents=True)
     log = cell_dir / "method.log"
     argv = method_argv(pl, dataset, out, seed)
-    wall = run_method(argv, workdir, log, pl.timeout, pl.name)
+    shown = f"module {pl.module} ({sys.executable})" if pl.module else ""
+    wall = run_method(argv, workdir, log, pl.timeout, pl.name, shown)
     results = result_files_in(out)
     if results.empty():
         raise VigilError(
@@ -359,8 +368,5 @@ def run_external(
 
 def _frames(dataset: Path) -> int | None:
     """Frames of the dataset's first camera (None for a laser-only dataset)."""
-    from sim.dataset import read_json
-
-    sensors = read_json(dataset / "manifest.json").get("sensors", [])
-    cams = [s for s in sensors if s.get("type") == "camera"]
+    cams = _cameras(dataset)
     return int(cams[0]["frames"]) if cams else None

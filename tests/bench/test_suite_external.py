@@ -260,3 +260,32 @@ def test_example_suite_is_valid():
     assert suite.base_dir == EXAMPLES
     names = [c.pipeline.name for c in expand(suite)]
     assert names == ["vigil", "sort"]
+
+
+def test_method_argv_fills_placeholders_per_word(tmp_path):
+    """Placeholders are filled in after splitting, so a path with spaces stays one word."""
+    from bench.external import fingerprint, method_argv
+    from bench.suite import PipelineSpec
+
+    ds = tmp_path / "my data"
+    ds.mkdir()
+    (ds / "manifest.json").write_text(
+        json.dumps({"sensors": [{"type": "laser", "name": "l1"}, {"type": "camera", "name": "c7"}]})
+    )
+    cmd = "{python} 'my tracker.py' --data={dataset} {out} --cam {camera} -s{seed} {{x}}"
+    pl = PipelineSpec(name="m", command=cmd)
+    argv = method_argv(pl, ds, tmp_path / "o", 4)
+    assert argv == [
+        sys.executable, "my tracker.py", f"--data={ds}", str(tmp_path / "o"),
+        "--cam", "c7", "-s4", "{x}",
+    ]  # fmt: skip
+    entry = PipelineSpec(name="m", module="pkg.mod:fn")
+    argv = method_argv(entry, ds, tmp_path / "o", 4)
+    assert argv[0] == sys.executable and argv[-4:] == [
+        "pkg.mod",
+        "fn",
+        str(ds),
+        str(tmp_path / "o"),
+    ]
+    assert fingerprint(pl) != fingerprint(PipelineSpec(name="m", command=cmd + " "))
+    assert fingerprint(pl) == fingerprint(PipelineSpec(name="other", command=cmd, timeout=5))
