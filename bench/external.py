@@ -37,6 +37,8 @@ so changing it runs the cell again; editing the method's code does not (delete
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import hashlib
 import json
 import os
@@ -48,6 +50,7 @@ import string
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -68,6 +71,7 @@ _ENTRY_RE = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*$")
 _LOG_TAIL_LINES = 8
 _LOG_TAIL_CHARS = 800
 _LOG_HEADER = "# vigil runs:"
+_PR_SET_PDEATHSIG = 1  # <sys/prctl.h>
 
 # Run in a fresh interpreter (``python -c``: the working directory is sys.path[0]).
 _ENTRY_RUN = (
@@ -269,10 +273,21 @@ def _kill_group(proc: subprocess.Popen[bytes]) -> None:
             continue
 
 
-def _child_setup(parent: int) -> None:
-    from sim.worker_lifetime import die_with_parent
-
-    die_with_parent(parent)
+def _die_with_parent() -> Callable[[], object] | None:
+    """A ``preexec_fn`` asking Linux to SIGTERM the child when this process dies
+    (``prctl(PR_SET_PDEATHSIG)``, kept across ``exec``); None elsewhere. The libc
+    function is looked up here, in the parent, so the forked child only makes one
+    foreign call (no import, no lock: safe beside the progress bar's thread)."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):  # pragma: no cover - no libc symbol
+        return None
+    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
+                      ctypes.c_ulong]  # fmt: skip
+    prctl.restype = ctypes.c_int
+    return functools.partial(prctl, _PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
 
 def run_method(
@@ -285,7 +300,6 @@ def run_method(
     Raises:
         VigilError: the program cannot start, exits non-zero or times out (with the log tail).
     """
-    parent = os.getpid()
     t0 = time.perf_counter()
     with log.open("wb") as fh:
         fh.write(f"{_LOG_HEADER} {shown or shlex.join(argv)} (in {workdir})\n".encode())
@@ -299,7 +313,7 @@ def run_method(
                 stdout=fh,
                 stderr=subprocess.STDOUT,
                 start_new_session=True,
-                preexec_fn=lambda: _child_setup(parent),
+                preexec_fn=_die_with_parent(),
             )
         except OSError as exc:
             raise VigilError(

@@ -289,3 +289,40 @@ def test_method_argv_fills_placeholders_per_word(tmp_path):
     ]
     assert fingerprint(pl) != fingerprint(PipelineSpec(name="m", command=cmd + " "))
     assert fingerprint(pl) == fingerprint(PipelineSpec(name="other", command=cmd, timeout=5))
+
+
+def _alive(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie nobody reaped counts as dead)."""
+    try:
+        state = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "\nState:\tZ" not in state
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG")
+def test_method_dies_when_the_bench_is_killed(tmp_path):
+    """SIGKILL of the process running a method ends the method too."""
+    import os
+    import signal
+
+    pid_file = tmp_path / "child.pid"
+    child = f"import os, time; open({str(pid_file)!r}, 'w').write(str(os.getpid())); time.sleep(60)"
+    parent = (
+        "import sys; from pathlib import Path; from bench.external import run_method; "
+        f"run_method([sys.executable, '-c', {child!r}], Path({str(tmp_path)!r}), "
+        f"Path({str(tmp_path / 'm.log')!r}), 120, 'm')"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", parent])
+    deadline = time.monotonic() + 60
+    while not pid_file.is_file() or not pid_file.read_text():
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.1)
+    pid = int(pid_file.read_text())
+    assert _alive(pid)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 10
+    while _alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(pid)
