@@ -268,7 +268,7 @@ def score_cmd(
     from bench.score import score_results, score_run
 
     given = bool(tracks) or any(v is not None for v in (ground, events, laser_tracks, results))
-    if (path / "run.json").is_file() and not (path / "manifest.json").is_file():
+    if not (path / "manifest.json").is_file():  # a run directory; score_run names what's missing
         if given or out_file is not None:
             raise VigilError(
                 "a run directory is scored from its own files; --tracks/--ground/--events/"
@@ -279,9 +279,6 @@ def score_cmd(
         out.print(_scores_table(s, str(path)))
         out.print(f"scores written to {path / 'scores.json'}", soft_wrap=True)
         return
-    if not (path / "manifest.json").is_file():
-        raise VigilError("neither a run directory (run.json) nor a dataset (manifest.json)",
-                         file=path)  # fmt: skip
     rf = _result_files(tracks or [], ground, events, laser_tracks, results)
     s = score_results(path, rf)
     out.print(_scores_table(s, "external results"))
@@ -415,6 +412,38 @@ def view_cmd(
             out.print("no display here: open it elsewhere with `rerun " + str(rrd) + "`")
         else:
             subprocess.Popen([viewer, str(rrd)])
+
+
+@app.command("export")
+def export_cmd(
+    dataset: Annotated[Path, typer.Argument(help="dataset directory")],
+    fmt: Annotated[str, typer.Option("--format", help="mot, coco, rosbag2 or ground")],
+    out_dir: Annotated[Path, typer.Option("--out", help="export directory to create")],
+    camera: Annotated[
+        list[str] | None, typer.Option("--camera", help="camera to export (mot, coco; repeatable)")
+    ] = None,
+    boxes: Annotated[
+        str, typer.Option(help="mot boxes: visible (as vigil score) or full (amodal, MOT17)")
+    ] = "visible",
+    force: Annotated[bool, typer.Option(help="replace a previous export in --out")] = False,
+) -> None:
+    """Export a dataset's truth for other tools: MOTChallenge, COCO, a ROS 2 bag, ground CSV."""
+    from bench.export import export_dataset
+
+    doc = export_dataset(dataset, fmt, out_dir, cameras=camera, force=force, boxes=boxes)
+    out.print(f"{fmt} export written to {out_dir} in {doc['wall_s']:.1f} s", soft_wrap=True)
+    frames = doc.get("frames")
+    if frames and frames["linked"] + frames["copied"]:
+        why = f" ({frames['reason']})" if frames.get("reason") else ""
+        n = frames["linked"] + frames["copied"]
+        out.print(f"  {n} frames placed as {frames['mode']}{why}", soft_wrap=True)
+    for name, s in (doc.get("sequences") or doc.get("cameras") or {}).items():
+        counts = s.get("gt_rows") or s.get("annotations")
+        out.print(f"  {name}: {', '.join(f'{k} {v}' for k, v in counts.items())}", soft_wrap=True)
+    for topic, t in (doc.get("topics") or {}).items():
+        out.print(f"  {topic} ({t['type']}): {t['messages']} messages", soft_wrap=True)
+    if fmt == "ground":
+        out.print(f"  {', '.join(f'{k} {v}' for k, v in doc['rows'].items())} rows")
 
 
 def main() -> None:

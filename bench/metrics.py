@@ -55,6 +55,7 @@ __all__ = [
     "box_metrics",
     "box_sequence",
     "euclidean_distances",
+    "eval_block",
     "group_frames",
     "iou_distances",
     "tracking_metrics",
@@ -191,7 +192,13 @@ def box_sequence(truth: BoxRows, hyp: BoxRows, n_frames: int) -> dict[str, Any]:
     empty_g = (np.zeros((0, 2), np.int64), np.zeros((0, 4)))
     empty_h = (np.zeros(0, np.int64), np.zeros((0, 4)))
     gt_ids, tr_ids, sims = [], [], []
+    none = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 0)))
     for t in range(n_frames):
+        if t not in g and t not in h:
+            gt_ids.append(none[0])
+            tr_ids.append(none[1])
+            sims.append(none[2])
+            continue
         g_idr, g_box = g.get(t, empty_g)
         h_id, h_box = h.get(t, empty_h)
         for ids, who in ((g_idr[:, 0], "truth"), (h_id, "hypothesis")):
@@ -357,6 +364,8 @@ class LeftLuggage(Metric):
 
     def eval_sequence(self, data: Mapping[str, Any]) -> dict[str, Any]:
         """``events``, ``luggage_xy_error_m``, ``persons_involved``."""
+        # imported here only for start-up time (the pipeline.events package pulls in
+        # scipy.stats, ≈ 1 s); there is no import cycle
         from pipeline.events.scoring import score_left_luggage
 
         return score_left_luggage(data["pred"], data["truth"])
@@ -374,6 +383,17 @@ SCORING_BLOCKS: dict[str, tuple[str, ...]] = {
     "laser": ("PointTracking",),
     "events": ("LeftLuggage",),
 }
+
+
+def eval_block(block: str, data: Any) -> dict[str, Any]:
+    """The merged ``eval_sequence`` results of the metrics of a point or event block
+    (:data:`SCORING_BLOCKS`: ``ground``, ``laser``, ``events``) on one sequence's data."""
+    if block == "image":
+        raise ValueError("image metrics combine sequences: use box_metrics")
+    out: dict[str, Any] = {}
+    for name in SCORING_BLOCKS[block]:
+        out.update(METRICS[name]().eval_sequence(data))
+    return out
 
 
 def box_metrics(
@@ -398,9 +418,26 @@ def box_metrics(
     for seq, data in sequences.items():
         per_seq[seq]["n_truth_ids"] = int(data["num_gt_ids"])
         per_seq[seq]["n_track_ids"] = int(data["num_tracker_ids"])
+        _undefined_to_null(per_seq[seq], data["num_gt_dets"], data["num_tracker_dets"])
     combined["n_truth_ids"] = sum(v["n_truth_ids"] for v in per_seq.values())
     combined["n_track_ids"] = sum(v["n_track_ids"] for v in per_seq.values())
+    n_gt = sum(d["num_gt_dets"] for d in sequences.values())
+    _undefined_to_null(combined, n_gt, sum(d["num_tracker_dets"] for d in sequences.values()))
     return {"sequences": per_seq, "combined": combined}
+
+
+#: reported ratios (TrackEval fills 0 or 1 where they are undefined)
+_RATIOS = ("HOTA", "DetA", "AssA", "LocA", "DetRe", "DetPr", "AssRe", "AssPr", "MOTA", "MOTP",
+           "MODA", "recall", "precision", "IDF1", "IDP", "IDR")  # fmt: skip
+
+
+def _undefined_to_null(fields: dict[str, Any], n_truth: int, n_hyp: int) -> None:
+    """Null the ratios of a sequence with neither truth nor hypotheses (a class absent from
+    a scene), and the localisation means (MOTP, LocA) when nothing matched."""
+    if n_truth == 0 and n_hyp == 0:
+        fields.update({k: None for k in _RATIOS if k in fields})
+    elif fields.get("TP", 1) == 0:
+        fields.update({k: None for k in ("MOTP", "LocA") if k in fields})
 
 
 # ------------------------------------------------------------------ motmetrics (points)

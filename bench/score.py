@@ -24,17 +24,21 @@ Two entry points, one set of metric objects (:mod:`bench.metrics`):
     timing                  frames/s, total s, ms per frame per stage (timing.json; runs only)
 
 Image tracking (MOTChallenge, TrackEval): per class, **person** the headline (the
-``image`` and ``cameras.<cam>`` fields), **luggage** apart (``…luggage``), each class
-against its own truth with the other class taking part in the matching only. Truth
-objects are those of :mod:`bench.truth`: a person or set-down bag more than 20 % visible
-is valid; a less visible one is a distractor (don't-care) under the MOTChallenge rule
-(:func:`bench.metrics.box_sequence`). Hypotheses: a run's ``<cam>/tracks.txt`` rows are
-luggage when ``tracks_ground.parquet`` types their id ``luggage``, persons otherwise; an
-external file carries the class in column 8 (:mod:`bench.result_files`). Fields: HOTA,
-DetA, AssA, LocA, DetRe, DetPr, AssRe, AssPr (mean over α = 0.05…0.95); MOTA, MOTP (mean
-IoU of matches), MODA, FP, FN, IDSW, TP, GT, MT, PT, ML, frags, recall, precision;
-IDF1, IDP, IDR, IDTP, IDFP, IDFN; n_truth_ids, n_track_ids. ``image`` combines all
-scored cameras (TrackEval's combined sequence).
+``image`` and ``cameras.<cam>`` fields), **luggage** apart (``…luggage``). Truth objects
+are those of :mod:`bench.truth`: a person or set-down bag more than 20 % visible is
+valid; a less visible one is a distractor (don't-care) under the MOTChallenge rule
+(:func:`bench.metrics.box_sequence`). For the person class, bags are distractors too
+(the ``mot`` export gives them distractor class 12); for the luggage class, persons take
+part in the matching but are never counted. Hypotheses: every row of a MOT file is a
+person hypothesis (MOTChallenge: the files are class-agnostic) unless the file labels
+it luggage (column 8 = 12); luggage hypotheses are the rows labelled luggage, and in a
+vigil run the rows whose id ``tracks_ground.parquet`` types ``luggage``. So the person
+numbers of a run are TrackEval's on ``vigil export --format mot`` + the run's
+``tracks.txt``. Fields: HOTA, DetA, AssA, LocA, DetRe, DetPr, AssRe, AssPr (mean over
+α = 0.05…0.95); MOTA, MOTP (mean IoU of matches, as TrackEval), MODA, FP, FN, IDSW, TP,
+GT, MT, PT, ML, frags, recall, precision; IDF1, IDP, IDR, IDTP, IDFP, IDFN;
+n_truth_ids, n_track_ids. ``image`` combines all scored cameras (TrackEval's combined
+sequence).
 
 Ground plane (py-motmetrics, unchanged): tracks vs true positions, class-agnostic,
 Euclidean distance, a pair matches within 1 m; don't-care objects (same visibility
@@ -62,17 +66,16 @@ from bench.metrics import (
     BoxRows,
     FrameData,
     PointSequence,
-    PointTracking,
     box_metrics,
     box_sequence,
     euclidean_distances,
+    eval_block,
     group_frames,
     iou_distances,
     tracking_metrics,
 )
 from bench.result_files import (
     MOT_LUGGAGE_CLASS,
-    MOT_PERSON_CLASS,
     read_events,
     read_ground_csv,
     read_laser_tracks,
@@ -81,7 +84,6 @@ from bench.result_files import (
 from bench.score_laser import laser_tracking, scan_time_span, score_laser_run
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
 from contracts.errors import VigilError
-from pipeline.events.scoring import score_left_luggage
 from sim.dataset import read_json as _read_json
 from sim.dataset import read_manifest
 
@@ -151,10 +153,13 @@ def result_files_in(directory: str | Path) -> ResultFiles:
 
 def class_truth(truth: TruthObjects, cls: str) -> BoxRows:
     """Truth boxes of one camera for evaluating class ``cls`` ("person" / "luggage"): that
-    class valid (or distractor when at most ``min_visible`` visible), the other class
-    :data:`~bench.metrics.OTHER`."""
+    class valid, or a distractor when at most ``min_visible`` visible. For persons, luggage
+    is a distractor too (as in the ``mot`` export: class 12), so a class-agnostic tracker
+    is neither rewarded nor penalised for boxing bags; for luggage, persons are
+    :data:`~bench.metrics.OTHER` (a luggage box on a person is a false positive)."""
     mine = truth.type == cls
-    role = np.where(mine, np.where(truth.ignore, DISTRACTOR, VALID), OTHER)
+    other = DISTRACTOR if cls == "person" else OTHER
+    role = np.where(mine, np.where(truth.ignore, DISTRACTOR, VALID), other)
     return BoxRows(truth.frame, truth.id, truth.box, role)
 
 
@@ -225,7 +230,7 @@ def _ground_block(
     frame, ids, xy = rows
     h = group_frames(frame.astype(np.int64), ids.astype(np.int64), xy.astype(float))
     seq = PointSequence(t_frames, h, range(n_frames), euclidean_distances, t_ignored)
-    return PointTracking().eval_sequence(seq)
+    return eval_block("ground", seq)
 
 
 def _with_tracking(scores: dict[str, Any], tracking: dict[str, Any]) -> None:
@@ -250,7 +255,8 @@ def _run_hypotheses(
             raise VigilError("missing track file", file=path)
         rows = read_mot_results(path, int(cam.get("frames", 0)) or None).rows
         lug = np.isin(rows.id, np.fromiter(luggage_ids, np.int64, len(luggage_ids)))
-        out[name] = {"person": rows.select(~lug), "luggage": rows.select(lug)}
+        # the file is class-agnostic: every row is a person hypothesis (MOTChallenge)
+        out[name] = {"person": rows, "luggage": rows.select(lug)}
     return out
 
 
@@ -299,11 +305,12 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     scores["source"] = doc.get("pipeline")
     if (run / "events.json").is_file():
         truth_events = _read_json(dataset / "truth" / "events.json")
-        scores.update(score_left_luggage(_read_json(run / "events.json"), truth_events))
+        pred = _read_json(run / "events.json")
+        scores.update(eval_block("events", {"pred": pred, "truth": truth_events}))
         no_ctx_path = run / "events_no_context.json"
         if no_ctx_path.is_file():
             nc = _read_json(no_ctx_path)
-            scores["events_no_context"] = score_left_luggage(nc, truth_events)
+            scores["events_no_context"] = eval_block("events", {"pred": nc, "truth": truth_events})
             scores["events_no_context"]["counts"] = nc.get("counts")
     _with_tracking(scores, _run_tracking(run, dataset, doc, min_visible))
     timing_path = run / "timing.json"
@@ -343,35 +350,42 @@ def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> di
 # ------------------------------------------------------------------ external results
 
 
-def _cameras(manifest: Mapping[str, Any]) -> dict[str, int]:
-    """Camera name → frame count, from the manifest."""
-    return {
+def _cameras(dataset: Path, manifest: Mapping[str, Any]) -> dict[str, int]:
+    """Camera name → frame count, from the manifest (a dataset generated without
+    rendering lists 0 frames: then 1 + the last frame of ``truth/trajectories.parquet``)."""
+    cams = {
         str(s["name"]): int(s.get("frames", 0))
         for s in manifest.get("sensors", [])
         if s.get("type") == "camera"
     }
+    if cams and not all(cams.values()):
+        path = dataset / "truth" / "trajectories.parquet"
+        frames = pq.read_table(path, columns=["frame"]).column("frame").to_numpy()
+        n = int(frames.max()) + 1 if frames.size else 0
+        cams = {k: v or n for k, v in cams.items()}
+    return cams
 
 
 def _read_inputs(dataset: Path, manifest: Mapping[str, Any], results: ResultFiles) -> dict:
     """Read and validate every given result file before anything is scored."""
-    cams = _cameras(manifest)
+    cams = _cameras(dataset, manifest)
     out: dict[str, Any] = {"tracks": {}}
     for cam, path in results.tracks.items():
         if cam not in cams:
             known = ", ".join(sorted(cams)) or "none"
             raise VigilError(f"unknown camera {cam!r} (the dataset has: {known})", file=path)
-        out["tracks"][cam] = read_mot_results(path, cams[cam] or None)
+        out["tracks"][cam] = read_mot_results(path, cams[cam])
     if results.ground is not None:
         if not cams:
             raise VigilError("the dataset has no camera to score ground tracks against "
                              "(laser tracks: --laser-tracks)", file=results.ground)  # fmt: skip
         first = next(iter(cams))
-        out["ground"] = read_ground_csv(results.ground, cams[first] or None)
+        out["ground"] = read_ground_csv(results.ground, cams[first])
     if results.events is not None:
-        n = max(cams.values(), default=0) or None
-        out["events"] = read_events(results.events, n)
+        out["events"] = read_events(results.events, max(cams.values(), default=None))
     if results.laser_tracks is not None:
-        span = scan_time_span(dataset)
+        lasers = [s for s in manifest.get("sensors", []) if s.get("type") == "laser"]
+        span = scan_time_span(dataset) if lasers else None
         if span is None:
             raise VigilError("the dataset has no laser scans", file=results.laser_tracks)
         out["laser_tracks"] = read_laser_tracks(results.laser_tracks, span)
@@ -382,12 +396,14 @@ def _external_tracking(
     dataset: Path, manifest: Mapping[str, Any], inputs: Mapping[str, Any], min_visible: float
 ) -> dict[str, Any]:
     """The ``tracking`` block from external tracks (image per class, ground)."""
-    cams = _cameras(manifest)
+    cams = _cameras(dataset, manifest)
     tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
     if inputs["tracks"]:
-        classes = {"person": MOT_PERSON_CLASS, "luggage": MOT_LUGGAGE_CLASS}
         hyps = {
-            cam: {c: mot.of_class(k) for c, k in classes.items()}
+            cam: {
+                "person": mot.rows.select(mot.cls != MOT_LUGGAGE_CLASS),
+                "luggage": mot.of_class(MOT_LUGGAGE_CLASS),
+            }
             for cam, mot in inputs["tracks"].items()
         }
         tracking["image"], tracking["cameras"] = _image_block(dataset, hyps, cams, min_visible)
@@ -431,7 +447,7 @@ def score_results(
     }  # fmt: skip
     if "events" in inputs:
         truth_events = _read_json(root / "truth" / "events.json")
-        scores.update(score_left_luggage(inputs["events"], truth_events))
+        scores.update(eval_block("events", {"pred": inputs["events"], "truth": truth_events}))
     if inputs["tracks"] or "ground" in inputs:
         _with_tracking(scores, _external_tracking(root, manifest, inputs, min_visible))
     if "laser_tracks" in inputs:
