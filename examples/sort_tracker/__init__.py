@@ -7,7 +7,7 @@ the result files vigil scores:
 
 * ``OUT/<cam>/tracks.txt``: MOTChallenge rows ``frame,id,bb_left,bb_top,bb_width,
   bb_height,conf,class,-1,-1`` with 1-based frames (frame file ``000000.jpg`` is frame
-  1); column 8 carries the class as TrackEval reads it (1 person, 10 luggage);
+  1); column 8 carries the class as TrackEval reads it (1 person, 12 luggage);
 * ``OUT/ground.csv``: ``frame,id,x,y,class`` (0-based dataset frame index, world
   metres, ``person`` / ``luggage``) — the box bottom-centres of the first camera
   back-projected onto the ground plane.
@@ -37,7 +37,7 @@ __all__ = ["run", "track_camera"]
 #: ``ground.csv`` frames are the dataset's 0-based frame index (tracks.txt is 1-based)
 GROUND_FRAME_BASE = 0
 #: MOT class numbers (column 8 of tracks.txt, as TrackEval reads it): person, luggage
-PERSON, LUGGAGE = 1, 10
+PERSON, LUGGAGE = 1, 12
 LUGGAGE_MIN_HITS = 25  # frames (1 s at 25 fps)
 LUGGAGE_MAX_SPEED = 0.5  # px/frame
 LUGGAGE_FIRST_ID = 100001
