@@ -141,12 +141,17 @@ def test_failing_methods_fail_their_cells_and_bench_exits_1(tmp_path, datasets):
     boom = "{python} -c \"import sys; print('tracker blew up'); sys.exit(3)\" {dataset} {out}"
     silent = "{python} -c pass {dataset} {out}"
     slow = "{python} -c 'import time; time.sleep(60)' {dataset} {out}"
+    garbage = (
+        "{python} -c \"import pathlib, sys; p = pathlib.Path(sys.argv[2], 'cam3'); p.mkdir(); "
+        "(p / 'tracks.txt').write_text('1,1,nan,0,10,10\\n')\" {dataset} {out}"
+    )
     p = _write_suite(
         tmp_path,
         [
             {"name": "boom", "command": boom},
             {"name": "silent", "command": silent},
             {"name": "slow", "command": slow, "timeout": 1},
+            {"name": "garbage", "command": garbage},
         ],
     )
     out = _bench_dir(tmp_path, datasets)
@@ -160,6 +165,7 @@ def test_failing_methods_fail_their_cells_and_bench_exits_1(tmp_path, datasets):
     assert "exited with status 3" in errors["boom"] and "tracker blew up" in errors["boom"]
     assert "wrote no result file" in errors["silent"]
     assert "timed out after 1 s" in errors["slow"]
+    assert "cam3/tracks.txt: line 1" in errors["garbage"]  # the scorer's one-line reason
     assert "failed:" in r.stdout and "tracker blew up" in r.stdout
     md = (out / "report.md").read_text()
     assert "## Failures" in md and "tracker blew up" in md
