@@ -58,6 +58,7 @@ def run_generate(name: str, duration: float, caster: str, out: Path) -> dict[str
 
 def raw_raytest(name: str, duration: float, seconds: float = 1.5) -> dict[str, float]:
     """pybullet rayTestBatch throughput on the scene at its busiest scan tick."""
+    from sim.sensors import SimNeeds
     from sim.simulate import Simulation
     from sim.world import pb
 
@@ -69,9 +70,8 @@ def raw_raytest(name: str, duration: float, seconds: float = 1.5) -> dict[str, f
         for a, b in plan.tick_visits():
             counts[a:b] += 1
     k_busy = int(counts.argmax())
-    sim.pose_people = True
-    sim.world_people = True
-    sim.pose_tick = lambda k: k == k_busy
+    # pose (with pybullet bodies) at tick 0 and at the busiest tick only
+    sim.needs = SimNeeds(pose=True, pose_strides=(max(k_busy, 1),), bodies=True)
     lasers = [LaserModel.from_spec(s) for s in spec.sensors.lasers]
     frm = np.concatenate([np.tile(m.origin(), (m.n_beams, 1)) for m in lasers])
     to = np.concatenate([m.origin() + m.directions() * m.range_max for m in lasers])

@@ -281,6 +281,9 @@ class CameraPool:
         root: the partial dataset directory frames are written into.
         workers: processes; 1 renders in the calling process.
         sink: hand the frames to this consumer instead of writing them.
+        box_files: one :class:`sim.truth_stream.ChunkedParquet` per camera that the box
+            truth rows stream into (then :attr:`rows` stays empty); None keeps every row
+            in :attr:`rows`.
     """
 
     MAX_IN_FLIGHT = 48
@@ -293,9 +296,11 @@ class CameraPool:
         root: Path,
         workers: int = 1,
         sink: FrameSink | None = None,
+        box_files: list[Any] | None = None,
     ):
         self.spec = spec
         self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
+        self.box_files = box_files
         self.rows: list[dict[str, list[Any]]] = [{k: [] for k in BOX_FIELDS} for _ in self.cams]
         self.frames_done = [0] * len(self.cams)
         self.timing = {"render_s": 0.0, "encode_s": 0.0}
@@ -333,8 +338,11 @@ class CameraPool:
 
     def _collect(self, result: tuple[int, dict[str, list[Any]], float, float]) -> None:
         ci, rows, t_render, t_encode = result
+        target = self.box_files[ci].cols if self.box_files is not None else self.rows[ci]
         for k, v in rows.items():
-            self.rows[ci][k].extend(v)
+            target[k].extend(v)
+        if self.box_files is not None:
+            self.box_files[ci].rows_added()
         self.timing["render_s"] += t_render
         self.timing["encode_s"] += t_encode
 
@@ -352,3 +360,110 @@ class CameraPool:
         if self._pool is not None:
             self._pool.terminate()
             self._pool.join()
+
+
+# ------------------------------------------------------------------------------ sensor
+
+
+class CameraSensor:
+    """The cameras of a scene as one :class:`sim.sensors.Sensor`.
+
+    Rendered (``render``): people posed at every tick, every due frame rendered by a
+    :class:`CameraPool`, the box truth streamed to ``truth/boxes_<cam>.parquet``
+    (:data:`sim.generate.BOX_SCHEMA`). Not rendered: needs nothing, writes only the
+    calibrations (manifest ``frames`` 0).
+
+    Args:
+        spec: the scenario spec (``sensors.cameras``, non-empty).
+        ctx: a :class:`sim.sensors.GenerateContext` (seed, duration, render, workers,
+            frame_sink).
+    """
+
+    def __init__(self, spec: ScenarioSpec, ctx: Any):
+        self.spec = spec
+        self.ctx = ctx
+        self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
+        self.render = bool(ctx.render)
+        self.pool: CameraPool | None = None
+        self.box_files: list[Any] = []
+        self.frames_done = [0 for _ in self.cams]
+        self.render_timing: dict[str, float] = {}
+
+    def needs(self) -> Any:
+        from sim.sensors import SensorNeeds
+
+        return SensorNeeds(pose=self.render)
+
+    def start(self, sim: Simulation, writer: Any) -> None:
+        """Start the renderers and open the box truth files (rendered only)."""
+        if not self.render:
+            return
+        from sim.generate import BOX_SCHEMA
+        from sim.truth_stream import ChunkedParquet
+
+        self.box_files = [
+            ChunkedParquet(writer.path(f"truth/boxes_{c.name}.parquet"), BOX_SCHEMA)
+            for c in self.cams
+        ]
+        self.pool = CameraPool(
+            self.spec,
+            self.ctx.seed,
+            self.ctx.duration,
+            writer.tmp,
+            workers=self.ctx.workers,
+            sink=self.ctx.frame_sink,
+            box_files=self.box_files,
+        )
+
+    def on_tick(self, state: TickState) -> None:
+        if self.pool is not None:
+            self.pool.submit(state)
+
+    def finish(self, writer: Any) -> list[dict[str, Any]]:
+        """Wait for the renderers, close the box files, write the calibrations; the
+        manifest entries of the cameras."""
+        if self.pool is not None:
+            self.pool.finish()
+            self.render_timing = dict(self.pool.timing)
+            self.frames_done = list(self.pool.frames_done)
+            self.pool = None
+        sink = self.ctx.frame_sink
+        entries = []
+        for i, cam in enumerate(self.cams):
+            writer.write_json(f"{cam.name}/calibration.json", cam.to_dict())
+            if self.render:
+                self.box_files[i].close()
+            entries.append(
+                {
+                    "name": cam.name,
+                    "type": "camera",
+                    "width": cam.width,
+                    "height": cam.height,
+                    "fps": cam.fps,
+                    "frames": self.frames_done[i] if self.render else 0,
+                    "calibration": f"{cam.name}/calibration.json",
+                    **(
+                        {"streamed": True, "box_truth": "mask" if sink.masks else "projected"}
+                        if sink is not None and self.render
+                        else {}
+                    ),
+                }
+            )
+        return entries
+
+    def abort(self) -> None:
+        if self.pool is not None:
+            self.pool.abort()
+
+    def timing(self) -> dict[str, float]:
+        """Seconds rendering and encoding (``render_s``, ``encode_s``)."""
+        return dict(self.render_timing)
+
+    def summary(self) -> dict[str, Any]:
+        """Frames rendered per camera (``frames``)."""
+        return {"frames": list(self.frames_done)}
+
+
+def camera_sensors(spec: ScenarioSpec, ctx: Any) -> list[CameraSensor]:
+    """The cameras of ``spec`` as one sensor (none without cameras)."""
+    return [CameraSensor(spec, ctx)] if spec.sensors.cameras else []

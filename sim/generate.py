@@ -36,8 +36,10 @@ import pyarrow.parquet as pq
 from scenarios.spec import ScenarioSpec, spec_to_dict
 from sim.camera import PinholeCamera
 from sim.dataset import DatasetWriter, software_versions
+from sim.sensors import GenerateContext, build_sensors, combine_needs
 from sim.simulate import Simulation, TickState
-from sim.truth_events import events_document, luggage_truth
+from sim.truth_events import events_document
+from sim.truth_stream import ChunkedParquet, LeftLuggageSummary
 
 ProgressFn = Callable[[int, int], None]
 
@@ -87,34 +89,16 @@ BOX_SCHEMA = pa.schema(
 )
 
 
-class _Trajectories:
-    """Trajectory rows; with ``sink`` (a path) they stream to parquet in row groups of
-    ``flush_rows`` so a 3.5-h session keeps flat memory."""
+class _Trajectories(ChunkedParquet):
+    """``truth/trajectories.parquet`` rows (:data:`TRAJ_SCHEMA`), one per object per
+    tick, streamed in row groups of :data:`sim.truth_stream.ROW_GROUP_ROWS` so that a
+    3.5-h session keeps flat memory."""
 
-    def __init__(self, sink: Path | None = None, flush_rows: int = 250_000) -> None:
-        self.cols: dict[str, list[Any]] = {f.name: [] for f in TRAJ_SCHEMA}
-        self.sink = sink
-        self.flush_rows = flush_rows
-        self._writer: pq.ParquetWriter | None = None
-
-    def _maybe_flush(self) -> None:
-        if self.sink is not None and len(self.cols["t"]) >= self.flush_rows:
-            self.flush()
-
-    def flush(self) -> None:
-        assert self.sink is not None
-        if self._writer is None:
-            self._writer = pq.ParquetWriter(self.sink, TRAJ_SCHEMA, compression="zstd")
-        if self.cols["t"]:
-            self._writer.write_table(pa.table(self.cols, schema=TRAJ_SCHEMA))
-        self.cols = {f.name: [] for f in TRAJ_SCHEMA}
-
-    def close(self) -> None:
-        self.flush()
-        assert self._writer is not None
-        self._writer.close()
+    def __init__(self, sink: Path) -> None:
+        super().__init__(sink, TRAJ_SCHEMA)
 
     def add(self, state: TickState, frame: int, owner: dict[int, int]) -> None:
+        """The rows of one tick (``frame``: the camera frame it falls on)."""
         c = self.cols
         for p in state.persons:
             for k, v in (
@@ -152,7 +136,7 @@ class _Trajectories:
                 ("owner", owner.get(lg.id)),
             ):
                 c[k].append(v)
-        self._maybe_flush()
+        self.rows_added()
 
 
 def generate(
@@ -171,118 +155,119 @@ def generate(
 ) -> tuple[Path, dict[str, Any]]:
     """Simulate ``spec`` with ``seed`` and write the dataset to ``out`` atomically.
 
-    ``workers`` camera-rendering processes (1 = in this process); the output does not
-    depend on it. ``lasers`` writes the spec's laser scans (also when ``render`` is
+    The sensors (:func:`sim.sensors.build_sensors`: cameras, lasers) are views of the
+    simulation: it is built with their combined needs, and every tick goes to each of
+    them. ``workers`` camera-rendering processes (1 = in this process); the output does
+    not depend on it. ``lasers`` writes the spec's laser scans (also when ``render`` is
     off); ``laser_caster`` overrides ``spec.sensors.laser_caster``. With ``frame_sink``
     (a :class:`sim.camera_job.FrameSink`) rendered frames go to it instead of into the
     dataset, whose camera entries then say ``"streamed": true`` and how the box truth
     was made (``"box_truth"``: "mask" or "projected").
 
+    Truth is streamed (trajectory and box rows in row groups, the left-luggage truth from
+    a compact per-bag summary): memory does not grow with the duration.
+
     Returns:
         (dataset path, timing/summary dict).
     """
     t_start = time.perf_counter()
+    ctx = GenerateContext(seed, duration, render, lasers, workers, laser_caster, frame_sink)
+    sensors = build_sensors(spec, ctx)
+    sim = Simulation(spec, seed=seed, duration=duration, needs=combine_needs(
+        [s.needs() for s in sensors]
+    ))  # fmt: skip
     cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
-    sim = Simulation(spec, seed=seed, duration=duration, pose_people=render)
     fps = cams[0].fps if cams else spec.tick_hz
     timing: dict[str, float] = {"simulate_s": 0.0, "render_s": 0.0, "encode_s": 0.0}
     with DatasetWriter(out, force=force) as w:
-        pool = None
-        if render and cams:
-            from sim.camera_job import CameraPool
-
-            pool = CameraPool(spec, seed, duration, w.tmp, workers=workers, sink=frame_sink)
-        rig = None
-        if lasers and spec.sensors.lasers:
-            from sim.laser import LaserRig
-
-            rig = LaserRig(spec, sim, seed, caster=laser_caster)
-            rig.attach(w)
-        streaming = not spec.luggage  # no left-luggage truth needs the rows in memory
-        traj = _Trajectories(w.path("truth/trajectories.parquet") if streaming else None)
-        owner = sim.compiled.initial_carrier
-        n = sim.n_ticks
-        t0 = time.perf_counter()
+        traj = _Trajectories(w.path("truth/trajectories.parquet"))
+        left = LeftLuggageSummary(round(sim.duration * fps) + 1, sorted(sim.luggage_type))
         try:
-            for state in sim.ticks():
-                frame = round(state.t * fps)
-                traj.add(state, frame, owner)
-                timing["simulate_s"] += time.perf_counter() - t0
-                if rig is not None:
-                    rig.on_tick(state, sim.world)
-                if pool is not None:
-                    pool.submit(state)
-                if progress is not None:
-                    progress(state.tick + 1, n)
-                t0 = time.perf_counter()
-            if pool is not None:
-                pool.finish()
-                timing.update(pool.timing)
+            for sensor in sensors:
+                sensor.start(sim, w)
+            _simulate(sim, sensors, traj, left, fps, timing, progress)
+            entries = [e for sensor in sensors for e in sensor.finish(w)]
         except BaseException:
-            if pool is not None:
-                pool.abort()
+            for sensor in sensors:
+                sensor.abort()
             raise
-        box_rows = pool.rows if pool is not None else [{} for _ in cams]
-        frames_done = pool.frames_done if pool is not None else [0 for _ in cams]
-
-        cols = traj.cols
-        if streaming:
-            traj.close()
-        else:
-            write_parquet(w, "truth/trajectories.parquet", cols, TRAJ_SCHEMA)
-        from sim.truth_laser import anomalies_document, interactions_document
-
-        w.write_json("truth/interactions.json", interactions_document(sim))
-        w.write_json("truth/anomalies.json", anomalies_document(sim))
-        laser_sensors = rig.finish(w) if rig is not None else []
-        if rig is not None:
-            timing["laser_s"] = rig.cast_s
-        for ci, cam in enumerate(cams):
-            w.write_json(f"{cam.name}/calibration.json", cam.to_dict())
-            if render:
-                write_parquet(w, f"truth/boxes_{cam.name}.parquet", box_rows[ci], BOX_SCHEMA)
-        w.write_json("truth/objects.json", {"objects": sim.object_table()})
-        w.write_json("truth/activities.json", _activities(sim))
-        events = _events(sim, cols, fps)
-        w.write_json("truth/events.json", events)
-        w.write_json("spec.json", spec_to_dict(spec))
-        sensors = [
-            {
-                "name": c.name,
-                "type": "camera",
-                "width": c.width,
-                "height": c.height,
-                "fps": c.fps,
-                "frames": frames_done[i] if render else 0,
-                "calibration": f"{c.name}/calibration.json",
-                **(
-                    {"streamed": True, "box_truth": "mask" if frame_sink.masks else "projected"}
-                    if frame_sink is not None and render
-                    else {}
-                ),
-            }
-            for i, c in enumerate(cams)
-        ]
-        sensors.extend(laser_sensors)
+        traj.close()
+        for sensor in sensors:
+            timing.update(sensor.timing())
+        events = _write_truth(w, sim, spec, left, fps)
         timing["total_s"] = time.perf_counter() - t_start
-        manifest = {
-            "scenario": spec.name,
-            "description": spec.description,
-            "seed": int(seed),
-            "jittered": sim.jittered,
-            "duration_s": sim.duration,
-            "tick_hz": spec.tick_hz,
-            "ticks": n,
-            "rendered": render,
-            "sensors": sensors,
-            "spec_source": spec_source,
-            "software": software_versions(),
-        }
-        path = w.commit(manifest)
-    summary = {"timing": timing, "ticks": n, "frames": frames_done, "events": events}
-    if rig is not None:
-        summary["laser_rays"] = rig.rays
+        path = w.commit(_manifest(spec, sim, seed, render, entries, spec_source))
+    summary: dict[str, Any] = {"timing": timing, "ticks": sim.n_ticks, "events": events}
+    summary["frames"] = [0 for _ in cams]
+    for sensor in sensors:
+        summary.update(sensor.summary())
     return path, summary
+
+
+def _simulate(
+    sim: Simulation,
+    sensors: list[Any],
+    traj: _Trajectories,
+    left: LeftLuggageSummary,
+    fps: float,
+    timing: dict[str, float],
+    progress: ProgressFn | None,
+) -> None:
+    """Run every tick: truth rows and the left-luggage summary, then every sensor."""
+    owner = sim.compiled.initial_carrier
+    n = sim.n_ticks
+    t0 = time.perf_counter()
+    for state in sim.ticks():
+        frame = round(state.t * fps)
+        traj.add(state, frame, owner)
+        if left.luggage_ids:
+            left.add(state, frame)
+        timing["simulate_s"] += time.perf_counter() - t0
+        for sensor in sensors:
+            sensor.on_tick(state)
+        if progress is not None:
+            progress(state.tick + 1, n)
+        t0 = time.perf_counter()
+
+
+def _write_truth(
+    w: DatasetWriter, sim: Simulation, spec: ScenarioSpec, left: LeftLuggageSummary, fps: float
+) -> dict[str, Any]:
+    """The JSON truth files and ``spec.json``; returns the events document."""
+    from sim.truth_laser import anomalies_document, interactions_document
+
+    w.write_json("truth/interactions.json", interactions_document(sim))
+    w.write_json("truth/anomalies.json", anomalies_document(sim))
+    w.write_json("truth/objects.json", {"objects": sim.object_table()})
+    w.write_json("truth/activities.json", _activities(sim))
+    events = _events(sim, left, fps)
+    w.write_json("truth/events.json", events)
+    w.write_json("spec.json", spec_to_dict(spec))
+    return events
+
+
+def _manifest(
+    spec: ScenarioSpec,
+    sim: Simulation,
+    seed: int,
+    render: bool,
+    sensors: list[dict[str, Any]],
+    spec_source: str,
+) -> dict[str, Any]:
+    """The manifest fields besides ``format_version`` and ``files``."""
+    return {
+        "scenario": spec.name,
+        "description": spec.description,
+        "seed": int(seed),
+        "jittered": sim.jittered,
+        "duration_s": sim.duration,
+        "tick_hz": spec.tick_hz,
+        "ticks": sim.n_ticks,
+        "rendered": render,
+        "sensors": sensors,
+        "spec_source": spec_source,
+        "software": software_versions(),
+    }
 
 
 def _activities(sim: Simulation) -> dict[str, Any]:
@@ -303,47 +288,9 @@ def _activities(sim: Simulation) -> dict[str, Any]:
     return {"activities": acts, "units": "seconds from scenario start"}
 
 
-def _events(sim: Simulation, cols: dict[str, list[Any]], fps: float) -> dict[str, Any]:
-    if not sim.luggage_type:  # no luggage, no left-luggage events (rows may be streamed)
-        doc = events_document([], sim.spec.targets.model_dump() if sim.spec.targets else None)
-        doc["fps"] = fps
-        doc["seed"] = sim.seed
-        return json.loads(json.dumps(doc))
-    frame = np.asarray(cols["frame"], dtype=np.int64)
-    ids = np.asarray(cols["id"], dtype=np.int64)
-    types = np.asarray(cols["type"])
-    x = np.asarray(cols["x"], dtype=float)
-    y = np.asarray(cols["y"], dtype=float)
-    carried = np.array([c if c is not None else -1 for c in cols["carried_by"]], dtype=np.int64)
-    frames = np.arange(round(sim.duration * fps) + 1)
-
-    def series(sel: np.ndarray) -> np.ndarray:
-        out = np.full((len(frames), 2), np.nan)
-        f = frame[sel]
-        keep = f < len(frames)
-        out[f[keep], 0] = x[sel][keep]
-        out[f[keep], 1] = y[sel][keep]
-        return out
-
-    persons = {
-        int(p): series((ids == p) & (types == "person")) for p in np.unique(ids[types == "person"])
-    }
-    truths = []
-    for lid in sorted(sim.luggage_type):
-        owner = sim.compiled.initial_carrier.get(lid)
-        lug_xy = series((ids == lid) & (types == "luggage") & (carried < 0))
-        others = {p: v for p, v in persons.items() if p != owner}
-        truths.append(
-            luggage_truth(
-                lid,
-                frames,
-                lug_xy,
-                owner,
-                persons.get(owner) if owner is not None else None,
-                others,
-                fps,
-            )
-        )
+def _events(sim: Simulation, left: LeftLuggageSummary, fps: float) -> dict[str, Any]:
+    """The ``truth/events.json`` document (PETS rules on the left-luggage summary)."""
+    truths = left.truths(sim.compiled.initial_carrier, fps) if sim.luggage_type else []
     targets = sim.spec.targets.model_dump() if sim.spec.targets is not None else None
     doc = events_document(truths, targets)
     doc["fps"] = fps

@@ -45,6 +45,7 @@ import numpy as np
 
 from scenarios.spec import Laser, ScenarioSpec
 from sim.dataset import DatasetWriter
+from sim.sensors import SensorNeeds
 
 #: scans per chunk file (60 s at 10 Hz)
 CHUNK_SCANS = 600
@@ -226,11 +227,11 @@ class _LaserFiles:
 
 
 class LaserRig:
-    """All lasers of a scene: decides the scan ticks, casts, adds noise, writes chunks.
+    """All lasers of a scene, as one :class:`sim.sensors.Sensor`: decides the scan ticks,
+    casts, adds noise, writes chunks.
 
     Args:
         spec: the scenario spec (``sensors.lasers``).
-        sim: the simulation (poses people at scan ticks; see :meth:`attach`).
         seed: the dataset seed (each laser's noise stream is spawned from it).
         caster: ``"pybullet"`` or ``"analytic"`` (default: ``spec.sensors.laser_caster``).
         chunk_scans: scans per chunk file.
@@ -239,13 +240,12 @@ class LaserRig:
     def __init__(
         self,
         spec: ScenarioSpec,
-        sim: Any,
         seed: int,
         caster: str | None = None,
         chunk_scans: int = CHUNK_SCANS,
     ):
         self.spec = spec
-        self.sim = sim
+        self.sim: Any = None
         self.models = [LaserModel.from_spec(s) for s in spec.sensors.lasers]
         self.caster_kind = caster or spec.sensors.laser_caster
         self.stride = [max(1, round(spec.tick_hz / m.rate_hz)) for m in self.models]
@@ -260,40 +260,45 @@ class LaserRig:
         self.rays = 0
         self.cast_s = 0.0
 
-    def attach(self, writer: DatasetWriter) -> None:
-        """Configure the simulation (pose only at scan ticks unless someone else needs
-        every tick; pybullet person bodies only for the pybullet caster)."""
+    def needs(self) -> SensorNeeds:
+        """People posed at scan ticks (every ``stride`` ticks of some laser); pybullet
+        person bodies for the pybullet caster, none for the analytic one (its own
+        geometry)."""
+        return SensorNeeds(
+            pose=True,
+            pose_strides=tuple(sorted(set(self.stride))),
+            bodies=self.caster_kind == "pybullet",
+        )
+
+    def start(self, sim: Any, writer: DatasetWriter) -> None:
+        """Bind the simulation (read only) and open the chunk files."""
+        self.sim = sim
         self.files = [_LaserFiles(m, writer, self.chunk_scans) for m in self.models]
-        sim = self.sim
-        if not sim.pose_people or not self.spec.sensors.cameras:
-            sim.pose_people = True
-            sim.pose_tick = self.is_scan_tick
-        sim.world_people = self.caster_kind == "pybullet"
 
     def is_scan_tick(self, k: int) -> bool:
         return any(k % s == 0 for s in self.stride)
 
-    def _ensure_caster(self, world: Any) -> None:
+    def _ensure_caster(self) -> None:
         if self.caster is not None:
             return
         if self.caster_kind == "pybullet":
             from sim.laser_cast import PybulletCaster
 
-            self.caster = PybulletCaster(world)
+            self.caster = PybulletCaster(self.sim.world)
         else:
             from sim.laser_cast import AnalyticCaster
 
             self.caster = AnalyticCaster(self.spec, self.sim, [m.z for m in self.models])
 
-    def on_tick(self, state: Any, world: Any) -> None:
-        """Scan with every laser due at this tick (call after the tick's posing)."""
+    def on_tick(self, state: Any) -> None:
+        """Scan with every laser due at this tick (called after the tick's posing)."""
         due = [i for i, s in enumerate(self.stride) if state.tick % s == 0]
         if not due:
             return
         import time
 
         t0 = time.perf_counter()
-        self._ensure_caster(world)
+        self._ensure_caster()
         self.caster.prepare(state)
         for i in due:
             m = self.models[i]
@@ -324,6 +329,25 @@ class LaserRig:
                 }
             )
         return out
+
+    def abort(self) -> None:
+        """Nothing to release (chunks go with the partial dataset)."""
+
+    def timing(self) -> dict[str, float]:
+        """Seconds spent casting (``laser_s``)."""
+        return {"laser_s": self.cast_s}
+
+    def summary(self) -> dict[str, Any]:
+        """Rays cast (``laser_rays``)."""
+        return {"laser_rays": self.rays}
+
+
+def laser_sensors(spec: ScenarioSpec, ctx: Any) -> list[LaserRig]:
+    """The lasers of ``spec`` as one sensor (none without lasers or when ``ctx.lasers``
+    is off); ``ctx`` is a :class:`sim.sensors.GenerateContext`."""
+    if not ctx.lasers or not spec.sensors.lasers:
+        return []
+    return [LaserRig(spec, ctx.seed, caster=ctx.laser_caster)]
 
 
 def read_scans(dataset: Any, name: str) -> dict[str, np.ndarray]:

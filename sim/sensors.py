@@ -1,0 +1,154 @@
+"""Sensors as views of a simulation: the :class:`Sensor` protocol and the sensor registry.
+
+A sensor observes the simulation and never changes it (as a kubric ``View`` observes its
+scene). :func:`sim.generate.generate` builds one sensor per entry of the spec's
+``sensors`` block (:func:`build_sensors`), asks each what it needs
+(:meth:`Sensor.needs`), combines the needs (:func:`combine_needs`) into the
+:class:`SimNeeds` the :class:`~sim.simulate.Simulation` is built with, then hands every
+tick's state to every sensor (:meth:`Sensor.on_tick`) and finally lets each write its
+files (:meth:`Sensor.finish`, which returns the sensor's manifest entries).
+
+Adding a sensor type: one module with a class implementing :class:`Sensor` and a
+factory ``(spec, context) -> list[Sensor]``, plus one entry in :data:`SENSOR_FACTORIES`
+(and, if a pipeline consumes it, one row in :data:`contracts.sensors.SENSOR_ROUTES`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+__all__ = [
+    "SENSOR_FACTORIES",
+    "GenerateContext",
+    "Sensor",
+    "SensorNeeds",
+    "SimNeeds",
+    "build_sensors",
+    "combine_needs",
+]
+
+
+@dataclass(frozen=True)
+class SensorNeeds:
+    """What one sensor needs from the simulation.
+
+    Attributes:
+        pose: articulated person poses (``PersonState.poses``) are needed.
+        pose_strides: with ``pose``, pose only at ticks ``k`` with ``k % s == 0`` for some
+            ``s`` in this tuple; ``None`` = at every tick.
+        bodies: pybullet person bodies (``True`` needed, ``False`` must not exist, since
+            they would be hit by rays meant for another model; ``None`` no preference).
+    """
+
+    pose: bool = False
+    pose_strides: tuple[int, ...] | None = None
+    bodies: bool | None = None
+
+
+@dataclass(frozen=True)
+class SimNeeds:
+    """The combined needs a :class:`~sim.simulate.Simulation` runs with.
+
+    Attributes:
+        pose: compute person part poses at all (some tick).
+        pose_strides: pose only at ticks divisible by one of these (``None`` = every tick).
+        bodies: create pybullet bodies for the people present.
+    """
+
+    pose: bool = False
+    pose_strides: tuple[int, ...] | None = None
+    bodies: bool = False
+
+    def pose_at(self, k: int) -> bool:
+        """Whether people are posed at tick ``k``."""
+        if not self.pose:
+            return False
+        return self.pose_strides is None or any(k % s == 0 for s in self.pose_strides)
+
+
+def combine_needs(needs: Sequence[SensorNeeds]) -> SimNeeds:
+    """One :class:`SimNeeds` from every sensor's needs.
+
+    Posing: at every tick if one posing sensor needs every tick, else at the union of
+    the strides. Bodies: ``True`` if some sensor needs them, else ``False`` if some sensor
+    refuses them, else whether anyone poses (posed people get bodies by default).
+    """
+    posing = [n for n in needs if n.pose]
+    strides: tuple[int, ...] | None = None
+    if posing and all(n.pose_strides is not None for n in posing):
+        strides = tuple(sorted({s for n in posing for s in n.pose_strides or ()}))
+    wants = [n.bodies for n in needs if n.bodies is not None]
+    bodies = True in wants if wants else bool(posing)
+    return SimNeeds(pose=bool(posing), pose_strides=strides, bodies=bodies)
+
+
+class Sensor(Protocol):
+    """A view of the simulation that records one or more dataset sensors."""
+
+    def needs(self) -> SensorNeeds:
+        """What this sensor needs from the simulation (read before it is built)."""
+        ...
+
+    def start(self, sim: Any, writer: Any) -> None:
+        """Called once with the built simulation and the dataset writer, before the
+        first tick."""
+        ...
+
+    def on_tick(self, state: Any) -> None:
+        """Observe one tick's :class:`~sim.simulate.TickState` (after its physics and
+        posing; ``state.world`` is not used: the sensor reads ``sim.world``)."""
+        ...
+
+    def finish(self, writer: Any) -> list[dict[str, Any]]:
+        """Write the sensor's files into ``writer``; returns its manifest ``sensors``
+        entries (one per recorded device)."""
+        ...
+
+    def abort(self) -> None:
+        """Release workers after a failure (files are discarded with the partial
+        dataset)."""
+        ...
+
+
+@dataclass(frozen=True)
+class GenerateContext:
+    """What sensor factories get from :func:`sim.generate.generate`.
+
+    Attributes:
+        seed: the dataset seed; duration: override of the spec duration, s (or None).
+        render: camera frames are rendered; lasers: laser scans are written.
+        workers: camera rendering processes; laser_caster: caster override or None.
+        frame_sink: a :class:`sim.camera_job.FrameSink` or None.
+    """
+
+    seed: int
+    duration: float | None
+    render: bool = True
+    lasers: bool = True
+    workers: int = 1
+    laser_caster: str | None = None
+    frame_sink: Any = None
+
+
+#: spec ``sensors`` field → ``"module:factory"``; a factory ``(spec, GenerateContext)``
+#: returns the sensors of that field (possibly none). Order = manifest order.
+SENSOR_FACTORIES: dict[str, str] = {
+    "cameras": "sim.camera_job:camera_sensors",
+    "lasers": "sim.laser:laser_sensors",
+}
+
+
+def _load(ref: str) -> Callable[..., Any]:
+    module, _, name = ref.partition(":")
+    return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
+
+
+def build_sensors(spec: Any, ctx: GenerateContext) -> list[Sensor]:
+    """Every sensor of ``spec``, in :data:`SENSOR_FACTORIES` order."""
+    out: list[Sensor] = []
+    for ref in SENSOR_FACTORIES.values():
+        out.extend(_load(ref)(spec, ctx))
+    return out
