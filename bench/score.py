@@ -255,9 +255,16 @@ def _ground_tracking(
 def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> dict[str, Any]:
     """Score a run directory and write ``RUNDIR/scores.json`` (see module docstring).
 
+    The run's pipeline picks the scorer (its :data:`contracts.sensors.SENSOR_ROUTES` row,
+    ``scorer``). A mixed run (``run.json`` ``sub_runs``, one per further pipeline) gets
+    every sub-run scored too (each writes its own ``scores.json``), and that route's
+    ``blocks`` (e.g. ``laser``) added to this document; ``sub_runs`` lists them.
+
     Raises:
         VigilError: not a run directory, dataset missing, output files missing.
     """
+    from contracts.sensors import load, route_of_pipeline
+
     run = Path(run_dir)
     if not run.is_dir():
         raise VigilError("not a directory", file=run)
@@ -266,8 +273,27 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     from sim.dataset import read_manifest
 
     manifest = read_manifest(dataset)
-    if doc.get("pipeline") == "laser":
-        return _score_laser(run, doc, manifest)
+    route = route_of_pipeline(str(doc.get("pipeline")))
+    scorer = load(route.scorer) if route is not None else score_video
+    scores: dict[str, Any] = scorer(run, doc, manifest, min_visible)
+    sub_runs = doc.get("sub_runs") or {}
+    for name, rel in sorted(sub_runs.items()):
+        sub_route = route_of_pipeline(str(name))
+        if sub_route is None:
+            raise VigilError(f"unknown pipeline {name!r}", file=run / "run.json")
+        sub = score_run(run / str(rel), min_visible)
+        scores.update({k: sub[k] for k in sub_route.blocks if k in sub})
+    if sub_runs:
+        scores["sub_runs"] = dict(sub_runs)
+    (run / "scores.json").write_text(json.dumps(scores, indent=2))
+    return scores
+
+
+def score_video(
+    run: Path, doc: dict[str, Any], manifest: dict[str, Any], min_visible: float
+) -> dict[str, Any]:
+    """``scores.json`` document of a camera (video pipeline) run (see module doc)."""
+    dataset = Path(doc.get("dataset", ""))
     truth_events = _read_json(dataset / "truth" / "events.json")
     pred = _read_json(run / "events.json")
     scores: dict[str, Any] = {"scenario": manifest.get("scenario"), "seed": manifest.get("seed")}
@@ -303,11 +329,12 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
         }
     else:
         scores["timing"] = {}
-    (run / "scores.json").write_text(json.dumps(scores, indent=2))
     return scores
 
 
-def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> dict[str, Any]:
+def score_laser(
+    run: Path, doc: dict[str, Any], manifest: dict[str, Any], min_visible: float
+) -> dict[str, Any]:
     """``scores.json`` of a laser run (:func:`bench.score_laser.score_laser_run` under
     ``laser``; ground-plane tracking also under ``tracking``/``MOTA``/``IDF1``; there are
     no left-luggage events in laser scenes, so those blocks are empty)."""
@@ -329,5 +356,4 @@ def _score_laser(run: Path, doc: dict[str, Any], manifest: dict[str, Any]) -> di
         "laser": laser,
         "timing": laser.get("timing", {}),
     }  # fmt: skip
-    (run / "scores.json").write_text(json.dumps(scores, indent=2))
     return scores

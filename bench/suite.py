@@ -176,15 +176,12 @@ def check_suite(suite: Suite) -> None:
 
 
 def _pipeline_of(spec: Any) -> str | None:
-    """``"video"`` / ``"laser"`` for a scenario spec with cameras / only lasers."""
-    sensors = getattr(spec, "sensors", None)
-    if sensors is None:
-        return None
-    if getattr(sensors, "cameras", None):
-        return "video"
-    if getattr(sensors, "lasers", None):
-        return "laser"
-    return None
+    """The primary pipeline of a scenario spec (:data:`contracts.sensors.SENSOR_ROUTES`:
+    ``"video"`` with cameras, ``"laser"`` with only lasers), None without sensors."""
+    from contracts.sensors import primary_route, spec_sensor_types
+
+    route = primary_route(spec_sensor_types(spec))
+    return route.pipeline if route is not None else None
 
 
 def code_version() -> str:

@@ -7,11 +7,13 @@ from collections.abc import Mapping
 from typing import Any, TypeVar
 
 from contracts.errors import VigilError
+from contracts.sensors import load, pipeline_names, route_of_pipeline
 
 __all__ = ["PIPELINES", "build_config", "config_class", "config_to_dict", "override"]
 
-#: pipelines that take a config: ``video`` (camera datasets) and ``laser``
-PIPELINES = ("video", "laser")
+#: pipelines that take a config: ``video`` (camera datasets) and ``laser`` (the table
+#: :data:`contracts.sensors.SENSOR_ROUTES`)
+PIPELINES = pipeline_names()
 
 T = TypeVar("T")
 
@@ -51,17 +53,12 @@ def config_to_dict(config: Any) -> dict[str, Any]:
 
 
 def config_class(pipeline: str) -> type:
-    """The config dataclass of a pipeline: ``"video"`` →
-    :class:`~pipeline.video.run.VideoPipelineConfig`, ``"laser"`` →
+    """The config dataclass of a pipeline (its :data:`contracts.sensors.SENSOR_ROUTES`
+    row): ``"video"`` → :class:`~pipeline.video.run.VideoPipelineConfig`, ``"laser"`` →
     :class:`~pipeline.laser.run.LaserPipelineConfig` (imported lazily)."""
-    if pipeline == "video":
-        from pipeline.video.run import VideoPipelineConfig
-
-        return VideoPipelineConfig
-    if pipeline == "laser":
-        from pipeline.laser.run import LaserPipelineConfig
-
-        return LaserPipelineConfig
+    route = route_of_pipeline(pipeline)
+    if route is not None:
+        return load(route.config)  # type: ignore[no-any-return]
     raise VigilError(f"unknown pipeline {pipeline!r} (known: {', '.join(PIPELINES)})")
 
 

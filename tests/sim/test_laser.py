@@ -126,17 +126,18 @@ def test_rep117_encoding():
 def test_chunks_keep_memory_flat_and_read_back(tmp_path):
     from sim.dataset import DatasetWriter
     from sim.laser import LaserRig
+    from sim.sensors import combine_needs
 
     d = copy.deepcopy(ROOM)
     d["duration"] = 2.0
     d["actors"] = [_person(7, [3.0, 0.0], [0.0, 0.0])]
     spec = spec_from_dict(d)
-    sim = Simulation(spec, pose_people=False)
+    rig = LaserRig(spec, 0, caster="analytic", chunk_scans=4)
+    sim = Simulation(spec, needs=combine_needs([rig.needs()]))
     with DatasetWriter(tmp_path / "ds") as w:
-        rig = LaserRig(spec, sim, 0, caster="analytic", chunk_scans=4)
-        rig.attach(w)
+        rig.start(sim, w)
         for st in sim.ticks():
-            rig.on_tick(st, sim.world)
+            rig.on_tick(st)
         rig.finish(w)
         w.commit({})
     meta = json.loads((tmp_path / "ds" / "las" / "meta.json").read_text())
