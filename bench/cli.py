@@ -174,6 +174,8 @@ def run_cmd(
     gaps = doc.get("n_gaps", 0)
     ev = doc.get("events")
     out.print(f"run written to {out_dir} ({doc.get('pipeline')} pipeline)", soft_wrap=True)
+    for name, rel in (doc.get("sub_runs") or {}).items():
+        out.print(f"  {name} pipeline run written to {out_dir / rel}", soft_wrap=True)
     if isinstance(ev, dict) and "n" in ev:
         out.print(
             f"  {ev['n']} events, {ev.get('persons_involved', 0)} persons involved"
@@ -217,6 +219,9 @@ def score_cmd(run_dir: Annotated[Path, typer.Argument(help="run directory")]) ->
                 f"{fmt(v['MOTA'])} / {fmt(v['IDF1'])} / {fmt(v['MOTP'])}",
             )
             table.add_row(f"{view} FP / FN / IDSW", f"{v['FP']} / {v['FN']} / {v['IDSW']}")
+    lt = s.get("laser", {}).get("tracking") if s.get("source") != "laser" else None
+    if isinstance(lt, dict) and "MOTA" in lt:  # the laser sub-run of a mixed scene
+        table.add_row("laser MOTA / IDF1", f"{fmt(lt['MOTA'])} / {fmt(lt.get('IDF1'))}")
     fps = s.get("timing", {}).get("frames_per_s")
     if fps:
         table.add_row("pipeline frames/s", fmt(fps, 1))

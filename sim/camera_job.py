@@ -399,10 +399,13 @@ class CameraSensor:
         if not self.render:
             return
         from sim.generate import BOX_SCHEMA
-        from sim.truth_stream import ChunkedParquet
+        from sim.truth_stream import WRITE_TABLE_ROWS, ChunkedParquet
 
+        # the layout of one pq.write_table of every row (as before streaming)
         self.box_files = [
-            ChunkedParquet(writer.path(f"truth/boxes_{c.name}.parquet"), BOX_SCHEMA)
+            ChunkedParquet(
+                writer.path(f"truth/boxes_{c.name}.parquet"), BOX_SCHEMA, WRITE_TABLE_ROWS, True
+            )
             for c in self.cams
         ]
         self.pool = CameraPool(

@@ -1,9 +1,10 @@
 """Truth written while the simulation runs, so generation memory does not grow with duration.
 
 * :class:`ChunkedParquet` — rows of one parquet file, buffered as small Arrow record
-  batches and written in row groups of ``row_group_rows`` rows (``pyarrow``
-  ``ParquetWriter``). A file of fewer rows is one row group, byte-identical to a single
-  ``pq.write_table`` of all its rows.
+  batches and written in row groups (``pyarrow`` ``ParquetWriter``) with the layout the
+  files had when they were written whole: trajectories in groups of 250,000 rows (plus a
+  tick's overshoot), boxes as ``pq.write_table`` cuts them (1 Mi rows). A file of fewer
+  rows is one row group, byte-identical to a single ``pq.write_table`` of all its rows.
 * :class:`LeftLuggageSummary` — the compact per-bag summary the PETS left-luggage truth
   (:func:`sim.truth_events.luggage_truth`) is computed from: per camera frame at which a
   bag lies on the floor, its position and the positions of the people within
@@ -24,12 +25,14 @@ import pyarrow.parquet as pq
 
 from sim import truth_events
 
-__all__ = ["NEAR_M", "ROW_GROUP_ROWS", "ChunkedParquet", "LeftLuggageSummary"]
+__all__ = ["NEAR_M", "ROW_GROUP_ROWS", "WRITE_TABLE_ROWS", "ChunkedParquet", "LeftLuggageSummary"]
 
-#: rows per parquet row group of the streamed truth files
+#: rows per parquet row group of the streamed trajectory files
 ROW_GROUP_ROWS = 250_000
+#: the largest row group of ``pq.write_table`` (pyarrow's default, 1 Mi rows)
+WRITE_TABLE_ROWS = 1024 * 1024
 #: rows buffered as Python lists before they become an Arrow record batch
-BATCH_ROWS = 16_384
+BATCH_ROWS = 4_096
 #: people farther than this from a left bag (m) are not kept: above every PETS radius
 NEAR_M = (
     max(
@@ -43,19 +46,29 @@ NEAR_M = (
 
 
 class ChunkedParquet:
-    """One parquet file written in row groups of ``row_group_rows`` rows.
+    """One parquet file written in row groups while its rows arrive.
 
     Rows are appended column-wise into :attr:`cols` (lists, one per schema field) and
-    :meth:`rows_added` is called after each append; every :data:`BATCH_ROWS` rows the
-    lists become one Arrow record batch (about 10× smaller than the lists), and every
-    ``row_group_rows`` rows the batches are written as one row group. A file that is
-    never written before :meth:`close` (fewer rows in all) is written by one
-    ``write_table`` call — also when it has no rows (one empty row group).
+    :meth:`rows_added` is called after each append (of one tick's or one frame's rows);
+    every :data:`BATCH_ROWS` rows the lists become one Arrow record batch (about 10×
+    smaller than the lists). Row groups:
+
+    * ``exact=True``: groups of exactly ``row_group_rows`` rows and the rest — with
+      :data:`WRITE_TABLE_ROWS` the layout (and bytes) of one ``pq.write_table`` of all
+      rows, whatever their number;
+    * ``exact=False``: once ``row_group_rows`` rows are pending after a call of
+      :meth:`rows_added`, all pending rows form one group (the layout of the trajectory
+      files since streaming began: groups of ``row_group_rows`` plus the last tick's
+      overshoot).
+
+    A file with fewer than ``row_group_rows`` rows is written by one ``write_table`` call
+    at :meth:`close` — also when it has no rows (one empty row group).
 
     Args:
         path: the file to write (created on the first row group).
         schema: the Arrow schema of the rows.
         row_group_rows: rows per row group.
+        exact: cut row groups at exactly ``row_group_rows`` rows.
         compression: parquet codec.
     """
 
@@ -64,9 +77,11 @@ class ChunkedParquet:
         path: Path,
         schema: pa.Schema,
         row_group_rows: int = ROW_GROUP_ROWS,
+        exact: bool = False,
         compression: str = "zstd",
     ) -> None:
         self.path = Path(path)
+        self.exact = bool(exact)
         self.schema = schema
         self.row_group_rows = int(row_group_rows)
         self.compression = compression
@@ -80,14 +95,16 @@ class ChunkedParquet:
         return len(self.cols[self.schema[0].name])
 
     def rows_added(self) -> None:
-        """Move full buffers on: a record batch per :data:`BATCH_ROWS` rows, a row group
-        per ``row_group_rows`` rows (never splitting a row group differently from a
-        single write of the whole table)."""
+        """Move full buffers on: a record batch per :data:`BATCH_ROWS` rows, row groups
+        once ``row_group_rows`` rows are pending (see the class doc)."""
         n = self._pending()
         if n >= BATCH_ROWS or self._batched + n >= self.row_group_rows:
             self._to_batch()
-        while self._batched >= self.row_group_rows:
-            self._write_group(self.row_group_rows)
+        if self.exact:
+            while self._batched >= self.row_group_rows:
+                self._write_group(self.row_group_rows)
+        elif self._batched >= self.row_group_rows:
+            self._write_group(self._batched)
 
     def _to_batch(self) -> None:
         n = self._pending()
@@ -98,15 +115,17 @@ class ChunkedParquet:
             self.cols = {f.name: [] for f in self.schema}
 
     def _table(self) -> pa.Table:
-        return pa.Table.from_batches(self._batches, schema=self.schema).combine_chunks()
+        # written as is: the parquet bytes do not depend on the Arrow chunking (tested),
+        # and combining the chunks would copy a whole row group
+        return pa.Table.from_batches(self._batches, schema=self.schema)
 
     def _write_group(self, n: int) -> None:
         table = self._table()
         if self._writer is None:
             self._writer = pq.ParquetWriter(self.path, self.schema, compression=self.compression)
-        self._writer.write_table(table.slice(0, n))
+        self._writer.write_table(table.slice(0, n), row_group_size=n)
         rest = table.slice(n)
-        self._batches = rest.combine_chunks().to_batches() if rest.num_rows else []
+        self._batches = rest.to_batches() if rest.num_rows else []
         self._batched = rest.num_rows
 
     def close(self) -> None:

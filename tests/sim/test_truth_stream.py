@@ -51,7 +51,7 @@ def test_empty_file_has_one_empty_row_group(tmp_path):
 def test_row_groups_of_fixed_size(tmp_path, monkeypatch, batch):
     """23 rows in groups of 5: groups 5, 5, 5, 5, 3 whatever the batch size, rows kept."""
     monkeypatch.setattr(truth_stream, "BATCH_ROWS", batch)
-    rows = _fill(ChunkedParquet(tmp_path / "g.parquet", SCHEMA, row_group_rows=5), 23)
+    rows = _fill(ChunkedParquet(tmp_path / "g.parquet", SCHEMA, row_group_rows=5, exact=True), 23)
     f = pq.ParquetFile(tmp_path / "g.parquet")
     sizes = [f.metadata.row_group(i).num_rows for i in range(f.metadata.num_row_groups)]
     assert sizes == [5, 5, 5, 5, 3]
@@ -111,3 +111,36 @@ def test_left_luggage_summary_matches_whole_series():
     want = _whole_series_truth(ticks, n_frames, fps, owner)
     assert got == want
     assert got.warning_frame is not None and got.drop_frame == 40
+
+
+def test_row_groups_bytes_do_not_depend_on_batching(tmp_path, monkeypatch):
+    """The same 23 rows in groups of 5, batched by 2 or by 7: byte-identical files, equal
+    to a ParquetWriter fed contiguous 5-row tables."""
+    shas = []
+    for batch in (2, 7):
+        monkeypatch.setattr(truth_stream, "BATCH_ROWS", batch)
+        cp = ChunkedParquet(tmp_path / f"b{batch}.parquet", SCHEMA, row_group_rows=5, exact=True)
+        rows = _fill(cp, 23)
+        shas.append(_sha(tmp_path / f"b{batch}.parquet"))
+    table = pa.table({k: [r[i] for r in rows] for i, k in enumerate("asv")}, schema=SCHEMA)
+    with pq.ParquetWriter(tmp_path / "ref.parquet", SCHEMA, compression="zstd") as w:
+        for i in range(0, 23, 5):
+            w.write_table(table.slice(i, 5))
+    assert shas == [_sha(tmp_path / "ref.parquet")] * 2
+
+
+def test_tick_row_groups_keep_the_overshoot(tmp_path, monkeypatch):
+    """exact=False (trajectories): ticks of 3 rows, groups of at least 5 rows cut after the
+    tick that reaches 5: 6, 6, 6, then the rest (2 rows of 20)."""
+    monkeypatch.setattr(truth_stream, "BATCH_ROWS", 4)
+    cp = ChunkedParquet(tmp_path / "t.parquet", SCHEMA, row_group_rows=5)
+    for i in range(20):
+        for k, v in zip(("a", "s", "v"), (i, "x", float(i)), strict=True):
+            cp.cols[k].append(v)
+        if i % 3 == 2 or i == 19:
+            cp.rows_added()
+    cp.close()
+    f = pq.ParquetFile(tmp_path / "t.parquet")
+    sizes = [f.metadata.row_group(i).num_rows for i in range(f.metadata.num_row_groups)]
+    assert sizes == [6, 6, 6, 2]
+    assert f.read().column("a").to_pylist() == list(range(20))
