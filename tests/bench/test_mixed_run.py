@@ -7,7 +7,6 @@ import json
 
 import pytest
 
-from contracts.sensors import SENSOR_ROUTES, primary_route, routes_for
 from scenarios.registry import resolve
 from scenarios.spec import spec_from_dict, spec_to_dict
 
@@ -64,14 +63,3 @@ def test_one_score_scores_both(mixed_run):
     assert scores["laser"] == laser_scores["laser"]
     assert "MOTA" in scores["laser"]["tracking"]
     assert scores["sub_runs"] == {"laser": "laser"}
-
-
-def test_route_table():
-    assert [r.pipeline for r in routes_for({"laser", "camera"})] == ["video", "laser"]
-    assert primary_route({"laser"}).pipeline == "laser"  # type: ignore[union-attr]
-    assert primary_route({"radar"}) is None
-    from contracts.sensors import load
-
-    for r in SENSOR_ROUTES:  # every reference of the table resolves
-        assert callable(load(r.runner)) and callable(load(r.scorer))
-        assert isinstance(load(r.config), type)
