@@ -220,18 +220,9 @@ def box_truth(
         n_sil = int(sil.sum())
         if mask is None or counts is None:
             z = float(cam.world_to_camera(np.concatenate(parts).mean(0, keepdims=True))[0, 2])
-            bg = renderer.bg_depth[iy0:iy1, ix0:ix1]
-            ys, xs = np.nonzero(sil.astype(bool) & ((bg <= 0) | (bg > z - 0.3)))
-            ys, xs = ys + iy0, xs + ix0
-            n_vis = int(ys.size)
+            n_vis, vb = _visible_projected(sil, renderer.bg_depth, (ix0, iy0, ix1, iy1), z)
         else:
-            n_vis = int(counts[oid]) if oid < len(counts) else 0
-            if n_vis:
-                ys, xs = np.nonzero(mask == oid)
-        if n_vis:
-            vb = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
-        else:
-            vb = (0, 0, 0, 0)
+            n_vis, vb = _visible_masked(mask, counts, oid)
         values = (
             frame,
             oid,
@@ -247,6 +238,33 @@ def box_truth(
         )
         for k, v in zip(BOX_FIELDS, values, strict=True):
             rows[k].append(v)
+
+
+def _visible_masked(
+    mask: np.ndarray, counts: np.ndarray, oid: int
+) -> tuple[int, tuple[int, int, int, int]]:
+    """Visible pixel count and box (x0, y0, x1, y1), px, of object ``oid`` in the (H, W)
+    instance ``mask`` (``counts``: its bincount)."""
+    n_vis = int(counts[oid]) if oid < len(counts) else 0
+    if not n_vis:
+        return 0, (0, 0, 0, 0)
+    ys, xs = np.nonzero(mask == oid)
+    return n_vis, (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
+
+
+def _visible_projected(
+    sil: np.ndarray, bg_depth: np.ndarray, win: tuple[int, int, int, int], z: float
+) -> tuple[int, tuple[int, int, int, int]]:
+    """Visible pixel count and box, px, without a mask: the silhouette pixels (``sil``,
+    the window ``win`` = (x0, y0, x1, y1) of the image) not behind the static scene
+    (static depth ``bg_depth`` (H, W), m, against the object's centre depth ``z`` − 0.3 m)."""
+    ix0, iy0, ix1, iy1 = win
+    bg = bg_depth[iy0:iy1, ix0:ix1]
+    ys, xs = np.nonzero(sil.astype(bool) & ((bg <= 0) | (bg > z - 0.3)))
+    if not ys.size:
+        return 0, (0, 0, 0, 0)
+    ys, xs = ys + iy0, xs + ix0
+    return int(ys.size), (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
 
 
 # ------------------------------------------------------------------------------ workers

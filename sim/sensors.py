@@ -112,6 +112,14 @@ class Sensor(Protocol):
         dataset)."""
         ...
 
+    def timing(self) -> dict[str, float]:
+        """Seconds spent by this sensor, by stage (merged into the generate timing)."""
+        ...
+
+    def summary(self) -> dict[str, Any]:
+        """Counts for the generate summary (e.g. ``frames``, ``laser_rays``)."""
+        ...
+
 
 @dataclass(frozen=True)
 class GenerateContext:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -257,27 +258,13 @@ class Simulation:
         try:
             for lid, lt in self.luggage_type.items():
                 world.add_luggage(lid, lt)
-            carrier: dict[int, int | None] = dict(self.compiled.initial_carrier.items())
-            on_floor: dict[int, bool] = {lid: False for lid in self.luggage_type}
+            bags = _BagStates(dict(self.compiled.initial_carrier.items()), self.luggage_type)
             events = list(self.compiled.luggage_events)
             ev_i = 0
-            owner = self.compiled.initial_carrier
             for k, t in enumerate(self.times):
                 while ev_i < len(events) and events[ev_i].t <= t + 1e-9:
-                    ev = events[ev_i]
+                    self._luggage_event(world, events[ev_i], k, bags)
                     ev_i += 1
-                    if ev.kind == "set_down":
-                        plan = self.plans[ev.actor_id]
-                        j = min(max(k - plan.k0, 0), len(plan.heading) - 1)
-                        world.release_luggage(
-                            ev.luggage_id, ev.xy[0], ev.xy[1], float(plan.heading[j])
-                        )
-                        carrier[ev.luggage_id] = None
-                        on_floor[ev.luggage_id] = True
-                    else:
-                        world.hold_luggage(ev.luggage_id)
-                        carrier[ev.luggage_id] = ev.actor_id
-                        on_floor[ev.luggage_id] = False
                 world.step()
                 state = TickState(tick=k, t=float(t))
                 changed = False
@@ -297,44 +284,69 @@ class Simulation:
                     active.sort(key=order.__getitem__)
                 pose_now = self.needs.pose_at(k)
                 for aid in active:
-                    plan = self.plans[aid]
-                    j = k - plan.k0
-                    track = self.compiled.tracks[aid]
-                    posture = track.posture(float(t))
-                    ps = PersonState(
-                        aid,
-                        float(plan.xy[j, 0]),
-                        float(plan.xy[j, 1]),
-                        float(plan.heading[j]),
-                        float(plan.speed[j]),
-                        float(plan.phase[j]),
-                        posture,
-                        track.activity(float(t)),
-                    )
-                    if pose_now:
-                        ps.poses = pose_parts(
-                            self.appearance[aid],
-                            ps.x,
-                            ps.y,
-                            ps.heading,
-                            ps.phase,
-                            ps.speed,
-                            posture,
-                        )
-                        world.set_person(aid, ps.poses)
-                    state.persons.append(ps)
-                present_ids = {p.id: p for p in state.persons}
-                for lid, lt in self.luggage_type.items():
-                    c = carrier[lid]
-                    if on_floor[lid]:
-                        state.luggage.append(
-                            LuggageState(lid, world.luggage_pose(lid), None, owner.get(lid, 0))
-                        )
-                    elif c is not None and c in present_ids:
-                        p = present_ids[c]
-                        pose = carried_pose(lt, p.x, p.y, p.heading, self.appearance[c].height)
-                        state.luggage.append(LuggageState(lid, pose, c, owner.get(lid, 0)))
+                    state.persons.append(self._person_state(world, aid, k, float(t), pose_now))
+                self._luggage_states(world, state, bags)
                 yield state
         finally:
             world.close()
             self.world = None
+
+    def _luggage_event(self, world: World, ev: Any, k: int, bags: _BagStates) -> None:
+        """Apply one scripted set-down or pick-up at tick ``k``."""
+        if ev.kind == "set_down":
+            plan = self.plans[ev.actor_id]
+            j = min(max(k - plan.k0, 0), len(plan.heading) - 1)
+            world.release_luggage(ev.luggage_id, ev.xy[0], ev.xy[1], float(plan.heading[j]))
+            bags.carrier[ev.luggage_id] = None
+            bags.on_floor[ev.luggage_id] = True
+        else:
+            world.hold_luggage(ev.luggage_id)
+            bags.carrier[ev.luggage_id] = ev.actor_id
+            bags.on_floor[ev.luggage_id] = False
+
+    def _person_state(self, world: World, aid: int, k: int, t: float, pose: bool) -> PersonState:
+        """Person ``aid`` at tick ``k`` (time ``t``, s); posed (and its pybullet body
+        moved) when ``pose``."""
+        plan = self.plans[aid]
+        j = k - plan.k0
+        track = self.compiled.tracks[aid]
+        posture = track.posture(t)
+        ps = PersonState(
+            aid,
+            float(plan.xy[j, 0]),
+            float(plan.xy[j, 1]),
+            float(plan.heading[j]),
+            float(plan.speed[j]),
+            float(plan.phase[j]),
+            posture,
+            track.activity(t),
+        )
+        if pose:
+            ps.poses = pose_parts(
+                self.appearance[aid], ps.x, ps.y, ps.heading, ps.phase, ps.speed, posture
+            )
+            world.set_person(aid, ps.poses)
+        return ps
+
+    def _luggage_states(self, world: World, state: TickState, bags: _BagStates) -> None:
+        """Append the bags on the floor or carried by a present person to ``state``."""
+        owner = self.compiled.initial_carrier
+        present_ids = {p.id: p for p in state.persons}
+        for lid, lt in self.luggage_type.items():
+            c = bags.carrier[lid]
+            if bags.on_floor[lid]:
+                state.luggage.append(
+                    LuggageState(lid, world.luggage_pose(lid), None, owner.get(lid, 0))
+                )
+            elif c is not None and c in present_ids:
+                p = present_ids[c]
+                pose = carried_pose(lt, p.x, p.y, p.heading, self.appearance[c].height)
+                state.luggage.append(LuggageState(lid, pose, c, owner.get(lid, 0)))
+
+
+class _BagStates:
+    """Who carries each bag (id or None) and whether it lies on the floor, per bag id."""
+
+    def __init__(self, carrier: dict[int, int | None], types: dict[int, Any]) -> None:
+        self.carrier = carrier
+        self.on_floor: dict[int, bool] = {lid: False for lid in types}
