@@ -210,6 +210,8 @@ def run_cmd(
     gaps = doc.get("n_gaps", 0)
     ev = doc.get("events")
     out.print(f"run written to {out_dir} ({doc.get('pipeline')} pipeline)", soft_wrap=True)
+    for name, rel in (doc.get("sub_runs") or {}).items():
+        out.print(f"  {name} pipeline run written to {out_dir / rel}", soft_wrap=True)
     if isinstance(ev, dict) and "n" in ev:
         out.print(
             f"  {ev['n']} events, {ev.get('persons_involved', 0)} persons involved"

@@ -218,18 +218,9 @@ def box_truth(
         n_sil = int(sil.sum())
         if mask is None or counts is None:
             z = float(cam.world_to_camera(np.concatenate(parts).mean(0, keepdims=True))[0, 2])
-            bg = renderer.bg_depth[iy0:iy1, ix0:ix1]
-            ys, xs = np.nonzero(sil.astype(bool) & ((bg <= 0) | (bg > z - 0.3)))
-            ys, xs = ys + iy0, xs + ix0
-            n_vis = int(ys.size)
+            n_vis, vb = _visible_projected(sil, renderer.bg_depth, (ix0, iy0, ix1, iy1), z)
         else:
-            n_vis = int(counts[oid]) if oid < len(counts) else 0
-            if n_vis:
-                ys, xs = np.nonzero(mask == oid)
-        if n_vis:
-            vb = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
-        else:
-            vb = (0, 0, 0, 0)
+            n_vis, vb = _visible_masked(mask, counts, oid)
         values = (
             frame,
             oid,
@@ -245,6 +236,33 @@ def box_truth(
         )
         for k, v in zip(BOX_FIELDS, values, strict=True):
             rows[k].append(v)
+
+
+def _visible_masked(
+    mask: np.ndarray, counts: np.ndarray, oid: int
+) -> tuple[int, tuple[int, int, int, int]]:
+    """Visible pixel count and box (x0, y0, x1, y1), px, of object ``oid`` in the (H, W)
+    instance ``mask`` (``counts``: its bincount)."""
+    n_vis = int(counts[oid]) if oid < len(counts) else 0
+    if not n_vis:
+        return 0, (0, 0, 0, 0)
+    ys, xs = np.nonzero(mask == oid)
+    return n_vis, (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
+
+
+def _visible_projected(
+    sil: np.ndarray, bg_depth: np.ndarray, win: tuple[int, int, int, int], z: float
+) -> tuple[int, tuple[int, int, int, int]]:
+    """Visible pixel count and box, px, without a mask: the silhouette pixels (``sil``,
+    the window ``win`` = (x0, y0, x1, y1) of the image) not behind the static scene
+    (static depth ``bg_depth`` (H, W), m, against the object's centre depth ``z`` − 0.3 m)."""
+    ix0, iy0, ix1, iy1 = win
+    bg = bg_depth[iy0:iy1, ix0:ix1]
+    ys, xs = np.nonzero(sil.astype(bool) & ((bg <= 0) | (bg > z - 0.3)))
+    if not ys.size:
+        return 0, (0, 0, 0, 0)
+    ys, xs = ys + iy0, xs + ix0
+    return int(ys.size), (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
 
 
 # ------------------------------------------------------------------------------ workers
@@ -279,6 +297,9 @@ class CameraPool:
         root: the partial dataset directory frames are written into.
         workers: processes; 1 renders in the calling process.
         sink: hand the frames to this consumer instead of writing them.
+        box_files: one :class:`sim.truth_stream.ChunkedParquet` per camera that the box
+            truth rows stream into (then :attr:`rows` stays empty); None keeps every row
+            in :attr:`rows`.
     """
 
     MAX_IN_FLIGHT = 48
@@ -291,9 +312,11 @@ class CameraPool:
         root: Path,
         workers: int = 1,
         sink: FrameSink | None = None,
+        box_files: list[Any] | None = None,
     ):
         self.spec = spec
         self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
+        self.box_files = box_files
         self.rows: list[dict[str, list[Any]]] = [{k: [] for k in BOX_FIELDS} for _ in self.cams]
         self.frames_done = [0] * len(self.cams)
         self.timing = {"render_s": 0.0, "encode_s": 0.0}
@@ -331,8 +354,11 @@ class CameraPool:
 
     def _collect(self, result: tuple[int, dict[str, list[Any]], float, float]) -> None:
         ci, rows, t_render, t_encode = result
+        target = self.box_files[ci].cols if self.box_files is not None else self.rows[ci]
         for k, v in rows.items():
-            self.rows[ci][k].extend(v)
+            target[k].extend(v)
+        if self.box_files is not None:
+            self.box_files[ci].rows_added()
         self.timing["render_s"] += t_render
         self.timing["encode_s"] += t_encode
 
@@ -350,3 +376,112 @@ class CameraPool:
         if self._pool is not None:
             self._pool.terminate()
             self._pool.join()
+
+
+# ------------------------------------------------------------------------------ sensor
+
+
+class CameraSensor:
+    """The cameras of a scene as one :class:`sim.sensors.Sensor`.
+
+    Rendered (``render``): people posed at every tick, every due frame rendered by a
+    :class:`CameraPool`, the box truth streamed to ``truth/boxes_<cam>.parquet``
+    (:data:`contracts.schemas.BOXES`). Not rendered: needs nothing, writes only the
+    calibrations (manifest ``frames`` 0).
+
+    Args:
+        spec: the scenario spec (``sensors.cameras``, non-empty).
+        ctx: a :class:`sim.sensors.GenerateContext` (seed, duration, render, workers,
+            frame_sink).
+    """
+
+    def __init__(self, spec: ScenarioSpec, ctx: Any):
+        self.spec = spec
+        self.ctx = ctx
+        self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
+        self.render = bool(ctx.render)
+        self.pool: CameraPool | None = None
+        self.box_files: list[Any] = []
+        self.frames_done = [0 for _ in self.cams]
+        self.render_timing: dict[str, float] = {}
+
+    def needs(self) -> Any:
+        from sim.sensors import SensorNeeds
+
+        return SensorNeeds(pose=self.render)
+
+    def start(self, sim: Simulation, writer: Any) -> None:
+        """Start the renderers and open the box truth files (rendered only)."""
+        if not self.render:
+            return
+        from sim.truth_stream import WRITE_TABLE_ROWS, ChunkedParquet
+
+        # the layout of one pq.write_table of every row (as before streaming)
+        self.box_files = [
+            ChunkedParquet(
+                writer.path(paths.boxes(c.name)), schemas.BOXES, WRITE_TABLE_ROWS, True
+            )
+            for c in self.cams
+        ]
+        self.pool = CameraPool(
+            self.spec,
+            self.ctx.seed,
+            self.ctx.duration,
+            writer.tmp,
+            workers=self.ctx.workers,
+            sink=self.ctx.frame_sink,
+            box_files=self.box_files,
+        )
+
+    def on_tick(self, state: TickState) -> None:
+        if self.pool is not None:
+            self.pool.submit(state)
+
+    def finish(self, writer: Any) -> list[dict[str, Any]]:
+        """Wait for the renderers, close the box files, write the calibrations; the
+        manifest entries of the cameras."""
+        if self.pool is not None:
+            self.pool.finish()
+            self.render_timing = dict(self.pool.timing)
+            self.frames_done = list(self.pool.frames_done)
+            self.pool = None
+        sink = self.ctx.frame_sink
+        entries = []
+        for i, cam in enumerate(self.cams):
+            writer.write_json(paths.calibration(cam.name), cam.to_dict())
+            if self.render:
+                self.box_files[i].close()
+            entries.append(
+                {
+                    "name": cam.name,
+                    "type": "camera",
+                    "width": cam.width,
+                    "height": cam.height,
+                    "fps": cam.fps,
+                    "frames": self.frames_done[i] if self.render else 0,
+                    "calibration": paths.calibration(cam.name),
+                    **(
+                        {"streamed": True, "box_truth": "mask" if sink.masks else "projected"}
+                        if sink is not None and self.render
+                        else {}
+                    ),
+                }
+            )
+        return entries
+
+    def abort(self) -> None:
+        if self.pool is not None:
+            self.pool.abort()
+
+    def timing(self) -> dict[str, float]:
+        """Seconds rendering and encoding (``render_s``, ``encode_s``)."""
+        return dict(self.render_timing)
+
+    def summary(self) -> dict[str, Any]:
+        """Frames rendered per camera (``frames``)."""
+        return {"frames": list(self.frames_done)}
+
+
+def camera_sensors(spec: ScenarioSpec, ctx: Any) -> list[CameraSensor]:
+    """The cameras of ``spec`` as one sensor (none without cameras)."""
+    return [CameraSensor(spec, ctx)] if spec.sensors.cameras else []
