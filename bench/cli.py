@@ -128,6 +128,17 @@ def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]
     out.print_json(json.dumps(json.loads((dataset / "truth" / "events.json").read_text())))
 
 
+def _checked_config(dataset: Path, overrides: dict, file: str) -> object:
+    """The pipeline config of ``dataset`` with ``overrides`` applied, validated before
+    anything runs (an error names ``file`` and the field path)."""
+    from pipeline.config import check_config
+    from pipeline.run import pipeline_kind
+    from sim.dataset import read_manifest
+
+    kind = pipeline_kind(read_manifest(dataset), dataset / "manifest.json")
+    return check_config(kind, overrides, file=file)
+
+
 @app.command("run")
 def run_cmd(
     dataset: Annotated[Path, typer.Argument(help="dataset directory")],
@@ -156,6 +167,7 @@ def run_cmd(
             raise VigilError(f"cannot read config ({exc})", file=config) from None
         if not isinstance(cfg, dict):
             raise VigilError("a config file holds a JSON object of overrides", file=config)
+        cfg = _checked_config(dataset, cfg, f"--config {config}")
     if from_truth:
         from bench.oracle import run_from_truth
         from pipeline.run import config_for_dataset, pipeline_kind

@@ -1,77 +1,63 @@
-"""Nested-dataclass configuration helpers: overrides from plain dicts, and back to JSON."""
+"""Pipeline configs: which class configures which pipeline, building and checking them.
+
+The config classes are validated pydantic dataclasses (:mod:`pipeline.config_model`:
+strict types, documented ranges, NaN/±inf and unknown keys rejected). This module maps a
+pipeline name to its class and turns a mapping of overrides (a ``--config`` JSON file,
+a suite's ``pipelines[i].config``) into a config object, or into one
+:class:`~contracts.errors.VigilError` naming the file and the dotted field path, e.g.
+
+    error: --config overrides.json: detect_every: Input should be a valid integer, got nan
+
+Import direction: this module imports the pipelines' run modules; they import only
+:mod:`pipeline.config_model` (no cycle).
+"""
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
-from typing import Any, TypeVar
+from pathlib import Path
+from typing import Any
 
 from contracts.errors import VigilError
+from pipeline.config_model import config_to_dict, override
+from pipeline.laser.run import LaserPipelineConfig
+from pipeline.video.run import VideoPipelineConfig
 
-__all__ = ["PIPELINES", "build_config", "config_class", "config_to_dict", "override"]
+__all__ = [
+    "CONFIG_CLASSES",
+    "PIPELINES",
+    "build_config",
+    "check_config",
+    "config_class",
+    "config_to_dict",
+    "override",
+]
 
+#: pipeline name → its config class
+CONFIG_CLASSES: dict[str, type] = {"video": VideoPipelineConfig, "laser": LaserPipelineConfig}
 #: pipelines that take a config: ``video`` (camera datasets) and ``laser``
-PIPELINES = ("video", "laser")
-
-T = TypeVar("T")
-
-
-def override(config: T, changes: Mapping[str, Any], where: str = "config") -> T:
-    """Copy of the frozen dataclass ``config`` with ``changes`` applied.
-
-    Nested dataclass fields take nested mappings (``{"background": {"scale": 1.0}}``);
-    tuples may be given as lists. Unknown keys raise :class:`VigilError` naming the
-    dotted field.
-    """
-    if not dataclasses.is_dataclass(config) or isinstance(config, type):
-        raise TypeError("config must be a dataclass instance")
-    names = {f.name for f in dataclasses.fields(config)}
-    updates: dict[str, Any] = {}
-    for key, value in changes.items():
-        if key not in names:
-            raise VigilError(
-                f"unknown field (known: {', '.join(sorted(names))})", field=f"{where}.{key}"
-            )
-        current = getattr(config, key)
-        if dataclasses.is_dataclass(current) and isinstance(value, Mapping):
-            updates[key] = override(current, value, f"{where}.{key}")
-        elif isinstance(current, tuple) and isinstance(value, list):
-            updates[key] = tuple(value)
-        else:
-            updates[key] = value
-    try:
-        return dataclasses.replace(config, **updates)  # type: ignore[type-var]
-    except (TypeError, ValueError) as exc:
-        raise VigilError(str(exc), field=where) from None
-
-
-def config_to_dict(config: Any) -> dict[str, Any]:
-    """JSON-ready dict of a (nested) dataclass config."""
-    return dataclasses.asdict(config)
+PIPELINES = tuple(CONFIG_CLASSES)
 
 
 def config_class(pipeline: str) -> type:
-    """The config dataclass of a pipeline: ``"video"`` →
+    """The config class of a pipeline: ``"video"`` →
     :class:`~pipeline.video.run.VideoPipelineConfig`, ``"laser"`` →
-    :class:`~pipeline.laser.run.LaserPipelineConfig` (imported lazily)."""
-    if pipeline == "video":
-        from pipeline.video.run import VideoPipelineConfig
-
-        return VideoPipelineConfig
-    if pipeline == "laser":
-        from pipeline.laser.run import LaserPipelineConfig
-
-        return LaserPipelineConfig
-    raise VigilError(f"unknown pipeline {pipeline!r} (known: {', '.join(PIPELINES)})")
+    :class:`~pipeline.laser.run.LaserPipelineConfig`."""
+    try:
+        return CONFIG_CLASSES[pipeline]
+    except KeyError:
+        raise VigilError(
+            f"unknown pipeline {pipeline!r} (known: {', '.join(PIPELINES)})"
+        ) from None
 
 
-def build_config(pipeline: str, config: Any = None, where: str = "config") -> Any:
+def build_config(pipeline: str, config: Any = None, where: str = "") -> Any:
     """The config of ``pipeline``: its defaults (``None``), the defaults with a mapping of
     overrides applied, or an instance of the right class as is.
 
     Raises:
-        VigilError: unknown override field (named ``where.field``), or a config object
-            of another pipeline (e.g. a video config for a laser dataset).
+        VigilError: unknown field, wrong type, out-of-range or non-finite value (field
+            ``where.path``), or a config object of another pipeline.
     """
     cls = config_class(pipeline)
     if config is None:
@@ -83,5 +69,18 @@ def build_config(pipeline: str, config: Any = None, where: str = "config") -> An
     raise VigilError(
         f"a {type(config).__name__} is not a {pipeline} pipeline config "
         f"(expected {cls.__name__} or a mapping of overrides)",
-        field=where,
+        field=where or None,
     )
+
+
+def check_config(
+    pipeline: str, config: Any, file: str | Path | None = None, where: str = ""
+) -> Any:
+    """:func:`build_config`, with any error naming ``file`` (e.g. ``--config x.json``).
+
+    Returns the config object; raises :class:`VigilError` ``file: where.path: problem``.
+    """
+    try:
+        return build_config(pipeline, config, where)
+    except VigilError as exc:
+        raise (exc.with_file(file) if file is not None else exc) from None

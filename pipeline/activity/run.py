@@ -50,21 +50,23 @@ Times in the output are seconds on the dataset clock.
 from __future__ import annotations
 
 import itertools
+import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
+import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
 from .anomaly import (
-    WINDOW_S,
     CompoundPoissonActivityModel,
     PoissonActivityModel,
     group_parties,
     window_counts,
 )
 from .clustering import cluster_distributions, cluster_tracks
+from .config import ActivityConfig, activity_config
 from .distributions import entropy
 from .interactions import (
     ActivitySegment,
@@ -73,9 +75,9 @@ from .interactions import (
     evaluate_interaction_prediction,
 )
 from .markov import fit_markov_model
-from .resample import RESAMPLE_STEP_S, resample_trajectory
+from .resample import resample_trajectory
 from .segmentation import Segmentation, segment, segment_sliding
-from .symbols import STATIONARY_THRESHOLD_M, trajectory_symbols
+from .symbols import trajectory_symbols
 
 __all__ = [
     "ActivityConfig",
@@ -90,59 +92,11 @@ __all__ = [
 Tracks = dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]
 
 
-@dataclass(frozen=True)
-class ActivityConfig:
-    """Parameters of the activity stage (seconds, metres, bits)."""
-
-    environment: Literal["auto", "indoor", "outdoor"] = "auto"
-    resample_s: float = RESAMPLE_STEP_S
-    stationary_m: float = STATIONARY_THRESHOLD_M
-    min_track_s: float = 3.0
-    confidence: float = 0.9
-    min_segment_symbols: int = 10
-    segmentation: Literal["auto", "offline", "sliding"] = "auto"
-    sliding_window: int = 400
-    sliding_confidence: float = 0.999
-    indoor_clusters: int = 15
-    outdoor_clusters: int = 20
-    interaction_kl_bits: float = 0.5
-    stationary_p0: float = 0.8
-    min_overlap_s: float = 5.0
-    min_pair_overlap_s: float = 30.0
-    history_lengths: tuple[int, ...] = (7, 8, 9, 10, 11, 12, 13)
-    prediction_max_tracks: int = 200
-    prediction_train_fraction: float = 0.5
-    prediction_min_interval_s: float = 5.0
-    max_gap_s: float = 5.0
-    sequences: Literal["track", "place"] = "place"
-    place_min_s: float = 60.0
-    place_radius_m: float = 0.5
-    anomaly_window_s: float = WINDOW_S
-    anomaly_threshold: float = 1e-4
-    anomaly_model: Literal["compound", "poisson"] = "compound"
-    anomaly_group_gap_s: float = 2.0
-    anomaly_group_radius_m: float = 2.0
-    max_candidates_listed: int = 50
-
-
-def activity_config(changes: dict[str, Any] | ActivityConfig | None = None) -> ActivityConfig:
-    """An :class:`ActivityConfig` from overrides (dict) or as is."""
-    if isinstance(changes, ActivityConfig):
-        return changes
-    if not changes:
-        return ActivityConfig()
-    from pipeline.config import override
-
-    return override(ActivityConfig(), changes, "activity")
-
-
 def environment_kind(dataset_dir: str | Path, config: ActivityConfig) -> str:
     """``"indoor"`` or ``"outdoor"``: the config's choice, or for ``"auto"`` outdoor iff
     the dataset's ``spec.json`` environment name mentions a courtyard or outdoor."""
     if config.environment != "auto":
         return config.environment
-    import json
-
     p = Path(dataset_dir) / "spec.json"
     name = ""
     if p.is_file():
@@ -155,8 +109,6 @@ def truth_tracks(dataset_dir: str | Path) -> Tracks:
 
     This is the *oracle* input (upper bound of the activity stage), not sensor data.
     """
-    import pyarrow.parquet as pq
-
     table = pq.read_table(Path(dataset_dir) / "truth" / "trajectories.parquet")
     typ = np.asarray(table.column("type").to_pylist())
     t = table.column("t").to_numpy()
@@ -190,16 +142,18 @@ def _pieces(t: NDArray[np.float64], max_gap_s: float) -> list[slice]:
 
 
 def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
-    method = config.segmentation
-    if method == "offline" or (method == "auto" and sym.size <= config.sliding_window):
-        return segment(sym, confidence=config.confidence, min_len=config.min_segment_symbols)
+    method = config.segmentation.method
+    if method == "offline" or (method == "auto" and sym.size <= config.segmentation.sliding_window):
+        return segment(
+            sym, confidence=config.segmentation.confidence, min_len=config.segmentation.min_symbols
+        )
     if method not in ("auto", "sliding"):
         raise ValueError(f"segmentation must be auto, offline or sliding, got {method!r}")
     return segment_sliding(
         sym,
-        config.sliding_window,
-        min_len=config.min_segment_symbols,
-        confidence=config.sliding_confidence,
+        config.segmentation.sliding_window,
+        min_len=config.segmentation.min_symbols,
+        confidence=config.segmentation.sliding_confidence,
     )
 
 
@@ -281,14 +235,14 @@ def place_identities(
             sg
             for sg in by_track[tid]
             if sg.distribution[0] >= config.stationary_p0
-            and sg.t_end - sg.t_start >= config.place_min_s
+            and sg.t_end - sg.t_start >= config.prediction.place_min_s
         ]
         if not still:
             continue
         best = max(still, key=lambda sg: sg.t_end - sg.t_start)
         xy = best.xy.mean(axis=0)
         for k, q in enumerate(places):
-            if float(np.hypot(*(xy - q))) <= config.place_radius_m:
+            if float(np.hypot(*(xy - q))) <= config.prediction.place_radius_m:
                 desk_of[tid] = k
                 break
         else:
@@ -323,7 +277,9 @@ def _interactions(
         ActivitySegment(s.track, s.t_start, s.t_end, s.distribution, int(lab))
         for s, lab in zip(segs, labels, strict=True)
     ]
-    cands = detect_interactions(act, config.interaction_kl_bits, min_overlap_s=config.min_overlap_s)
+    cands = detect_interactions(
+        act, config.interactions.kl_bits, min_overlap_s=config.interactions.min_overlap_s
+    )
     listed = []
     pairs: dict[tuple[int, int], dict[str, Any]] = {}
     for c in cands:
@@ -340,7 +296,7 @@ def _interactions(
             "entropy_bits": c.entropy_bits,
             "stationary_pair": stationary,
         }
-        if len(listed) < config.max_candidates_listed:
+        if len(listed) < config.interactions.max_candidates_listed:
             listed.append(item)
         p = pairs.setdefault(
             (a, b),
@@ -362,13 +318,13 @@ def _interactions(
             p["score_bits"] = None
         del p["weighted_entropy"]
         p["intervals"].sort()
-        if p["overlap_s"] >= config.min_pair_overlap_s:
+        if p["overlap_s"] >= config.interactions.min_pair_overlap_s:
             ranked.append(p)
         elif p["stationary_overlap_s"] > 0 and p["overlap_s"] == 0:
             stationary_only.append(p)
     ranked.sort(key=lambda p: (-p["score_bits"], -p["overlap_s"]))
     return {
-        "threshold_bits": config.interaction_kl_bits,
+        "threshold_bits": config.interactions.kl_bits,
         "n_candidates": len(cands),
         "n_stationary_candidates": sum(
             1
@@ -405,7 +361,7 @@ def _prediction(
     the next labels are equal.
     """
     person = person or {}
-    t_split = session[0] + config.prediction_train_fraction * (session[1] - session[0])
+    t_split = session[0] + config.prediction.train_fraction * (session[1] - session[0])
     seq: dict[tuple[int, int], list[int]] = {}
     whole: dict[tuple[int, int], bool] = {}
     by_person: dict[int, list[ActivitySegment]] = {}
@@ -423,20 +379,20 @@ def _prediction(
         v.sort(key=lambda sg: sg.t_start)
     # a sequence cut by the split has not ended: no transition to the end state
     models = [fit_markov_model([v], n_clusters, complete=whole[k]) for k, v in seq.items()]
-    ids = sorted(by_person)[: config.prediction_max_tracks]
-    totals = {h: [0, 0, 0, 0] for h in config.history_lengths}
+    ids = sorted(by_person)[: config.prediction.max_tracks]
+    totals = {h: [0, 0, 0, 0] for h in config.prediction.history_lengths}
     n_pairs = 0
     lengths = []
     for a, b in itertools.combinations(ids, 2):
         la, lb = align_activity_sequences(
-            by_person[a], by_person[b], config.prediction_min_interval_s
+            by_person[a], by_person[b], config.prediction.min_interval_s
         )
-        if len(la) <= min(config.history_lengths) or not models:
+        if len(la) <= min(config.prediction.history_lengths) or not models:
             continue
         n_pairs += 1
         lengths.append(len(la))
         for sc in evaluate_interaction_prediction(
-            models, [(la, lb)], config.history_lengths, entry=False
+            models, [(la, lb)], config.prediction.history_lengths, entry=False
         ):
             tot = totals[sc.history_length]
             tot[0] += sc.tp
@@ -486,7 +442,7 @@ def _anomaly(
     segs: list[_Seg], labels: NDArray[np.int64], n_clusters: int, session: tuple[float, float],
     config: ActivityConfig,
 ) -> dict[str, Any]:  # fmt: skip
-    w = config.anomaly_window_s
+    w = config.anomaly.window_s
     t0, t1 = session
     if t1 - t0 < w:
         return {"window_s": w, "windows": [], "flagged": [], "note": "session < one window"}
@@ -501,7 +457,7 @@ def _anomaly(
     a_lab = labels[act]
     a_xy = np.array([segs[i].xy[0] for i in act]).reshape(-1, 2)
     party = group_parties(
-        a_t, a_lab, a_xy, config.anomaly_group_gap_s, config.anomaly_group_radius_m
+        a_t, a_lab, a_xy, config.anomaly.group_gap_s, config.anomaly.group_radius_m
     )
     counts, _ = window_counts(a_t, a_lab, n_clusters, t0, t1, w)
     n_win = counts.shape[0]
@@ -510,13 +466,13 @@ def _anomaly(
         a_lab[inside], np.unique(party[inside], return_inverse=True)[1], n_clusters, n_win * w, w
     )
     compound_tail = compound.tail_probabilities(counts)
-    if config.anomaly_model == "poisson":
+    if config.anomaly.model == "poisson":
         tail, cnt = poisson_tail, seg_counts
-    elif config.anomaly_model == "compound":
+    elif config.anomaly.model == "compound":
         tail, cnt = compound_tail, counts
     else:
-        raise ValueError(f"anomaly_model must be compound or poisson, got {config.anomaly_model!r}")
-    flags = tail < config.anomaly_threshold
+        raise ValueError(f"anomaly_model must be compound or poisson, got {config.anomaly.model!r}")
+    flags = tail < config.anomaly.threshold
     windows = []
     for j in range(n_win):
         windows.append(
@@ -529,13 +485,13 @@ def _anomaly(
                 "flagged_clusters": np.flatnonzero(flags[j]).tolist(),
             }
         )
-    p_flags = poisson_tail < config.anomaly_threshold
+    p_flags = poisson_tail < config.anomaly.threshold
     return {
         "window_s": w,
-        "model": config.anomaly_model,
-        "threshold": config.anomaly_threshold,
+        "model": config.anomaly.model,
+        "threshold": config.anomaly.threshold,
         "rates_per_window": (
-            compound.mean_counts() if config.anomaly_model == "compound" else poisson.rates
+            compound.mean_counts() if config.anomaly.model == "compound" else poisson.rates
         ).tolist(),
         "party_rates_per_window": compound.party_rates.tolist(),
         "party_size_pmf": compound.size_pmf.tolist(),
@@ -588,7 +544,11 @@ def run_activity(
     if not segs:
         doc.update(segments=[], clusters=None, interactions=None, prediction=None, anomaly=None)
         return doc
-    n_clu = cfg.indoor_clusters if environment == "indoor" else cfg.outdoor_clusters
+    n_clu = (
+        cfg.clustering.indoor_clusters
+        if environment == "indoor"
+        else cfg.clustering.outdoor_clusters
+    )
     n_clu = min(n_clu, len(segs))
     if environment == "indoor":
         clu = cluster_distributions(np.stack([s.distribution for s in segs]), n_clusters=n_clu)
@@ -617,15 +577,15 @@ def run_activity(
     doc["markov_models"] = len(by_track)
     doc["interactions"] = _interactions(segs, labels, cfg)
     if environment == "indoor":
-        if cfg.sequences == "place":
+        if cfg.prediction.sequences == "place":
             person, groups = place_identities(segs, cfg)
             doc["identities"] = {"method": "place", "persons": groups}
         else:
             person = {}
             doc["identities"] = {"method": "track"}
         doc["prediction"] = _prediction(segs, labels, clu.n_clusters, cfg, session, person)
-        doc["prediction"]["sequences"] = cfg.sequences
-        if cfg.sequences == "place":
+        doc["prediction"]["sequences"] = cfg.prediction.sequences
+        if cfg.prediction.sequences == "place":
             doc["prediction_by_track"] = _prediction(segs, labels, clu.n_clusters, cfg, session)
     else:
         doc["prediction"] = None

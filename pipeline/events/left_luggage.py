@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.config_model import NonNegFloat, PosFloat, PosInt, Probability, config_dataclass
 from pipeline.events.distributions import Threshold
 from pipeline.events.features import pairwise_distance
 from pipeline.events.model_file import EventModel
@@ -68,30 +69,30 @@ __all__ = [
 LEVELS = ("warning", "alarm")
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class LeftLuggageConfig:
     """Parameters of the left-luggage models (distances in metres, times in seconds)."""
 
-    smoothing_frames: int = 5  #: median-filter window (odd, samples; 1 = off)
+    smoothing_frames: PosInt = 5  #: median-filter window (odd, samples; 1 = off)
     #: a track is interpolated over gaps of at most this long (s) and absent inside
     #: longer ones (0 = interpolate over any gap)
-    max_gap_s: float = 2.0
-    lag_s: float = 0.1  #: "a small time ago" for E1 of both models
-    d_dropoff_m: float = 1.5  #: E3 of drop-off
-    prior: float = 0.5  #: P(D) and P(A)
-    p_evidence_given_h: float = 0.99  #: P(E_i | D) and P(E_i | A)
-    p_evidence_given_not_h: float = 0.5  #: P(E_i | ¬D) and P(E_i | ¬A)
-    drop_off_threshold: float = 0.8  #: posterior above which a drop-off is detected
-    abandon_threshold: float = 0.5  #: posterior above which an abandon onset is detected
-    warning_distance_m: float = 2.0
-    alarm_distance_m: float = 3.0
-    unattended_s: float = 30.0  #: temporal rule
-    attend_radius_m: float = 1.0  #: second-party attendance radius
-    attend_min_s: float = 2.0  #: second-party attendance minimum duration
-    involved_radius_m: float = 3.0  #: persons-involved radius
+    max_gap_s: NonNegFloat = 2.0
+    lag_s: PosFloat = 0.1  #: "a small time ago" for E1 of both models
+    d_dropoff_m: PosFloat = 1.5  #: E3 of drop-off
+    prior: Probability = 0.5  #: P(D) and P(A)
+    p_evidence_given_h: Probability = 0.99  #: P(E_i | D) and P(E_i | A)
+    p_evidence_given_not_h: Probability = 0.5  #: P(E_i | ¬D) and P(E_i | ¬A)
+    drop_off_threshold: Probability = 0.8  #: posterior above which a drop-off is detected
+    abandon_threshold: Probability = 0.5  #: posterior above which an abandon onset is detected
+    warning_distance_m: PosFloat = 2.0
+    alarm_distance_m: PosFloat = 3.0
+    unattended_s: PosFloat = 30.0  #: temporal rule
+    attend_radius_m: PosFloat = 1.0  #: second-party attendance radius
+    attend_min_s: PosFloat = 2.0  #: second-party attendance minimum duration
+    involved_radius_m: PosFloat = 3.0  #: persons-involved radius
     #: a person is involved only after this long (s, in total) within the radius: track
     #: fragments of a few frames are not people (the truth, without fragments, uses 0)
-    involved_min_s: float = 1.0
+    involved_min_s: NonNegFloat = 1.0
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 

@@ -39,16 +39,28 @@ import heapq
 import json
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 from numpy.typing import NDArray
+from pydantic import Field
 
 from contracts.errors import VigilError
+from pipeline.activity.config import ActivityConfig
+from pipeline.activity.run import environment_kind, run_activity, truth_tracks
+from pipeline.config_model import (
+    NonNegFloat,
+    NonNegInt,
+    PosFloat,
+    PosInt,
+    config_dataclass,
+    config_to_dict,
+    override,
+)
 
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
@@ -59,7 +71,7 @@ from .tracker import LaserTracker, TrackerConfig
 __all__ = ["LaserPipelineConfig", "read_tracks", "run_laser", "track_laser_dataset"]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class LaserPipelineConfig:
     """Laser pipeline parameters (metres, seconds).
 
@@ -80,23 +92,25 @@ class LaserPipelineConfig:
         activity: run the activity modelling (``pipeline.activity.run``).
         activity_truth_upper_bound: also run it on the truth trajectories (an oracle,
             stored separately under ``activity.json["truth"]``).
-        activity_config: overrides for :class:`pipeline.activity.run.ActivityConfig`.
+        activity_config: the activity stage (:class:`pipeline.activity.config.ActivityConfig`,
+            nested; overrides are nested mappings, e.g.
+            ``{"activity_config": {"anomaly": {"model": "poisson"}}}``).
     """
 
     poses: Literal["stored", "estimated"] = "stored"
-    background_scans: int = 2000
-    background_chunks: int = 24
-    background_percentile: float = 90.0
-    foreground_margin_m: float = 0.15
-    blob_gap_m: float = BLOB_GAP_M
-    body_radius_m: float = 0.12
-    min_blob_points: int = 2
+    background_scans: PosInt = 2000
+    background_chunks: PosInt = 24
+    background_percentile: Annotated[float, Field(ge=0, le=100)] = 90.0
+    foreground_margin_m: NonNegFloat = 0.15
+    blob_gap_m: PosFloat = BLOB_GAP_M
+    body_radius_m: NonNegFloat = 0.12
+    min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
-    min_track_observed: int = 15
-    registration_starts: int = 12
+    min_track_observed: NonNegInt = 15
+    registration_starts: PosInt = 12
     activity: bool = True
     activity_truth_upper_bound: bool = True
-    activity_config: dict[str, Any] = field(default_factory=dict)
+    activity_config: ActivityConfig = field(default_factory=ActivityConfig)
 
 
 def _subset(info: LaserInfo, use: set[int]) -> LaserInfo:
@@ -285,8 +299,6 @@ def _config_from(config: Any) -> LaserPipelineConfig:
     if isinstance(config, LaserPipelineConfig):
         return config
     if isinstance(config, dict):
-        from pipeline.config import override
-
         return override(LaserPipelineConfig(), config, "laser")
     raise VigilError(f"not a laser pipeline config: {type(config).__name__}")
 
@@ -319,8 +331,6 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         run_dir: output directory (created; see :func:`pipeline.run.prepare_run_dir`).
         config: a :class:`LaserPipelineConfig`, a dict of overrides, or None.
     """
-    from pipeline.config import config_to_dict
-
     cfg = _config_from(config)
     ds = Path(dataset_dir).absolute()
     out = Path(run_dir)
@@ -379,20 +389,18 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
 
     activity_doc: dict[str, Any] | None = None
     if cfg.activity:
-        from pipeline.activity.run import activity_config, environment_kind, run_activity
-
         t0 = time.perf_counter()
-        acfg = activity_config(cfg.activity_config)
+        acfg = cfg.activity_config
         env = environment_kind(ds, acfg)
         tracks = read_tracks(out / "tracks_ground.parquet")
         span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
         activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
         activity_doc["tracks"]["source"] = "tracks_ground.parquet"
         if cfg.activity_truth_upper_bound:
-            from pipeline.activity.run import truth_tracks
-
             # truth ids are exact identities across visits: no re-identification
-            tcfg = dataclasses.replace(acfg, sequences="track")
+            tcfg = dataclasses.replace(
+                acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
+            )
             truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
             truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
             activity_doc["truth"] = truth

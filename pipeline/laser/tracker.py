@@ -45,6 +45,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.config_model import NonNegFloat, NonNegInt, PosFloat, PosInt, config_dataclass
+
 from .blobs import Blob
 
 __all__ = [
@@ -94,7 +96,7 @@ def systematic_resample_rows(
     return np.minimum(idx, n - 1).astype(np.int64)
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class TrackerConfig:
     """Tracker parameters (metres, seconds).
 
@@ -116,21 +118,21 @@ class TrackerConfig:
         seed: seed of the particle noise.
     """
 
-    n_particles: int = 100
-    gate_m: float = 0.7
-    multi_blob_m: float = 0.6
-    meas_sigma_m: float = 0.08
-    accel_sigma: float = 4.0
-    init_pos_sigma_m: float = 0.05
-    init_vel_sigma: float = 0.3
-    max_speed: float = 3.0
-    birth_hits: int = 3
-    birth_radius_m: float = 0.5
-    birth_exclusion_m: float = 0.6
-    max_unseen_s: float = 2.0
-    merge_dist_m: float = 0.45
-    merge_time_s: float = 1.0
-    seed: int = 0
+    n_particles: PosInt = 100
+    gate_m: PosFloat = 0.7
+    multi_blob_m: PosFloat = 0.6
+    meas_sigma_m: PosFloat = 0.08
+    accel_sigma: NonNegFloat = 4.0
+    init_pos_sigma_m: NonNegFloat = 0.05
+    init_vel_sigma: NonNegFloat = 0.3
+    max_speed: PosFloat = 3.0
+    birth_hits: PosInt = 3
+    birth_radius_m: PosFloat = 0.5
+    birth_exclusion_m: NonNegFloat = 0.6
+    max_unseen_s: NonNegFloat = 2.0
+    merge_dist_m: NonNegFloat = 0.45
+    merge_time_s: NonNegFloat = 1.0
+    seed: NonNegInt = 0
 
 
 class ParticleBank:

@@ -29,6 +29,15 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.config_model import (
+    Fraction,
+    NonNegFloat,
+    NonNegInt,
+    PosFloat,
+    PosInt,
+    config_dataclass,
+)
+
 __all__ = [
     "BackgroundConfig",
     "BackgroundModel",
@@ -39,7 +48,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class BackgroundConfig:
     """Parameters shared by the background strategies.
 
@@ -62,16 +71,16 @@ class BackgroundConfig:
             closing (hole filling); 0 disables the step.
     """
 
-    n_train: int = 500
-    max_samples: int = 50
-    scale: float = 0.5
-    min_threshold: float = 30.0
-    noise_k: float = 4.0
-    shadow_ratio_min: float = 0.4
-    shadow_ratio_max: float = 0.92
-    shadow_chroma_max: float = 0.08
-    open_size: int = 3
-    close_size: int = 5
+    n_train: PosInt = 500
+    max_samples: PosInt = 50
+    scale: PosFloat = 0.5
+    min_threshold: NonNegFloat = 30.0
+    noise_k: NonNegFloat = 4.0
+    shadow_ratio_min: Fraction = 0.4
+    shadow_ratio_max: Fraction = 0.92
+    shadow_chroma_max: Fraction = 0.08
+    open_size: NonNegInt = 3
+    close_size: NonNegInt = 5
 
     def __post_init__(self) -> None:
         if self.n_train < 1:

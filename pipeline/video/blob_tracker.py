@@ -37,6 +37,14 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.config_model import (
+    Fraction,
+    NonNegFloat,
+    NonNegInt,
+    PosFloat,
+    PosInt,
+    config_dataclass,
+)
 from pipeline.video.blobs import Blob, HistogramSpec, hs_bin_index
 from pipeline.video.boxes import (
     Box,
@@ -69,7 +77,7 @@ def association_matrix(
     return overlap_min_matrix(blob_boxes, object_boxes) > tau
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class BlobTrackerConfig:
     """Parameters of :class:`BlobTracker` (frames are video frames, px full-frame pixels).
 
@@ -91,16 +99,16 @@ class BlobTrackerConfig:
         kalman: Kalman noise parameters.
     """
 
-    tau: float = 0.3
-    max_missed: int = 10
-    init_frames: int = 3
-    max_merge_growth: float = 1.5
-    hist_rate: float = 0.1
-    min_segment_fraction: float = 0.2
-    max_occluded: int = 50
+    tau: Fraction = 0.3
+    max_missed: NonNegInt = 10
+    init_frames: PosInt = 3
+    max_merge_growth: PosFloat = 1.5
+    hist_rate: Fraction = 0.1
+    min_segment_fraction: Fraction = 0.2
+    max_occluded: NonNegInt = 50
     spatial_prior: bool = True
-    luggage_min_age: int = 25
-    luggage_max_mobility: float = 0.5
+    luggage_min_age: NonNegInt = 25
+    luggage_max_mobility: NonNegFloat = 0.5
     kalman: BoxKalmanParams = field(default_factory=BoxKalmanParams)
 
     def __post_init__(self) -> None:

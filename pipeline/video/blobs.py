@@ -14,12 +14,13 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.config_model import PosInt, config_dataclass
 from pipeline.video.boxes import Box
 
 __all__ = ["Blob", "BlobExtractor", "HistogramSpec", "hs_bin_index", "hs_histogram"]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class HistogramSpec:
     """Binning of the 2-D hue–saturation histogram (OpenCV HSV: H ∈ [0, 180), S ∈ [0, 256)).
 
@@ -28,8 +29,8 @@ class HistogramSpec:
         s_bins: saturation bins.
     """
 
-    h_bins: int = 16
-    s_bins: int = 8
+    h_bins: PosInt = 16
+    s_bins: PosInt = 8
 
     @property
     def shape(self) -> tuple[int, int]:

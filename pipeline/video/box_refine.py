@@ -19,17 +19,16 @@ Boxes are ``(x, y, w, h)`` full-frame px; masks ``(H, W)`` uint8, non-zero = for
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.config_model import Fraction, NonNegFloat, NonNegInt, PosFloat, config_dataclass
 from pipeline.video.boxes import Box
 
 __all__ = ["RefineConfig", "refine_to_foreground"]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class RefineConfig:
     """Parameters of :func:`refine_to_foreground` (``enabled=False`` keeps the boxes).
 
@@ -42,13 +41,13 @@ class RefineConfig:
     """
 
     enabled: bool = True
-    band: float = 0.5
-    min_row_fill: float = 0.2
-    max_gap: int = 3
-    search_up: float = 0.2
-    search_down: float = 0.3
-    min_ratio: float = 0.75
-    max_ratio: float = 1.35
+    band: Fraction = 0.5
+    min_row_fill: Fraction = 0.2
+    max_gap: NonNegInt = 3
+    search_up: NonNegFloat = 0.2
+    search_down: NonNegFloat = 0.3
+    min_ratio: PosFloat = 0.75
+    max_ratio: PosFloat = 1.35
 
     def __post_init__(self) -> None:
         if not 0.0 < self.band <= 1.0:

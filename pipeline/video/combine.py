@@ -34,6 +34,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
+from pipeline.config_model import Fraction, NonNegInt, config_dataclass
 from pipeline.video.boxes import Box, intersection_matrix, iou_matrix, paired_iou
 from pipeline.video.trajectory import Trajectory
 
@@ -56,7 +57,7 @@ class CombinedObject(NamedTuple):
     box: Box
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class CombineConfig:
     """Thresholds of :func:`combine_trajectories`.
 
@@ -70,11 +71,11 @@ class CombineConfig:
         min_blob_frames: blob-only tracks with fewer output frames are dropped (noise).
     """
 
-    supersede_iou: float = 0.5
-    min_common_frames: int = 5
-    contain_fraction: float = 0.8
+    supersede_iou: Fraction = 0.5
+    min_common_frames: NonNegInt = 5
+    contain_fraction: Fraction = 0.8
     fill_gaps: bool = True
-    min_blob_frames: int = 5
+    min_blob_frames: NonNegInt = 5
 
 
 @dataclass

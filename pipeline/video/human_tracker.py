@@ -29,13 +29,22 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Annotated, Literal
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
+from pydantic import Field
 from scipy.optimize import linear_sum_assignment
 
+from pipeline.config_model import (
+    Fraction,
+    NonNegFloat,
+    NonNegInt,
+    PosFloat,
+    PosInt,
+    config_dataclass,
+)
 from pipeline.video.blobs import HistogramSpec
 from pipeline.video.boxes import Box, clip_box, iou_matrix
 from pipeline.video.detector import Detection
@@ -59,7 +68,7 @@ def bhattacharyya(p: NDArray[np.float32], q: NDArray[np.float32]) -> float:
     return float(np.sqrt(np.clip(p, 0, None) * np.clip(q, 0, None)).sum())
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class ColourModel:
     """How a box's colour histogram is taken (hue–saturation, OpenCV HSV).
 
@@ -71,9 +80,9 @@ class ColourModel:
     """
 
     spec: HistogramSpec = field(default_factory=HistogramSpec)
-    min_saturation: int = 40
-    min_value: int = 30
-    inner_width: float = 0.6
+    min_saturation: Annotated[int, Field(ge=0, le=255)] = 40
+    min_value: Annotated[int, Field(ge=0, le=255)] = 30
+    inner_width: Annotated[float, Field(gt=0, le=1)] = 0.6
 
     def pixel_mask(self, hsv: NDArray[np.uint8]) -> NDArray[np.uint8]:
         """(h, w) uint8 mask (255 = usable pixel) of an (h, w, 3) HSV image."""
@@ -106,7 +115,7 @@ class ColourModel:
         return hist.astype(np.float32)
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class Affinity:
     """Affinity in [0, 1] between two boxes (and optionally their colour histograms).
 
@@ -116,9 +125,9 @@ class Affinity:
     ``A_colour = BC(p, q) ** colour_weight`` (Bhattacharyya coefficient; 1 without histograms).
     """
 
-    pos_sigma: float = 0.5
-    size_sigma: float = 0.3
-    colour_weight: float = 1.0
+    pos_sigma: PosFloat = 0.5
+    size_sigma: PosFloat = 0.3
+    colour_weight: NonNegFloat = 1.0
 
     def __call__(
         self,
@@ -140,7 +149,7 @@ class Affinity:
         return a_pos * a_size * a_col
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class HumanTrackerConfig:
     """Parameters of :class:`HumanTracker` (times in frames, sizes in px).
 
@@ -168,17 +177,17 @@ class HumanTrackerConfig:
             stops walking by about one detector interval.
     """
 
-    window: int = 5
-    theta_init: float = 0.5
-    theta_end: float = 0.5
-    gate: float = 0.2
-    duplicate_iou: float = 0.5
-    max_lost: int = 250
-    min_visible: float = 0.3
-    hist_rate: float = 0.1
-    search_margin: float = 0.5
-    meanshift_iters: int = 10
-    meanshift_r_scale: float = 1.0
+    window: PosInt = 5
+    theta_init: Fraction = 0.5
+    theta_end: Fraction = 0.5
+    gate: NonNegFloat = 0.2
+    duplicate_iou: Fraction = 0.5
+    max_lost: NonNegInt = 250
+    min_visible: Fraction = 0.3
+    hist_rate: Fraction = 0.1
+    search_margin: NonNegFloat = 0.5
+    meanshift_iters: NonNegInt = 10
+    meanshift_r_scale: PosFloat = 1.0
     affinity: Affinity = field(default_factory=Affinity)
     colour: ColourModel = field(default_factory=ColourModel)
     kalman: BoxKalmanParams = field(default_factory=BoxKalmanParams)

@@ -6,18 +6,17 @@ is one video frame (dt = 1 frame), so velocities are in px/frame.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from filterpy.kalman import KalmanFilter
 from numpy.typing import NDArray
 
+from pipeline.config_model import NonNegFloat, PosFloat, config_dataclass
 from pipeline.video.boxes import Box
 
 __all__ = ["BoxKalman", "BoxKalmanParams"]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class BoxKalmanParams:
     """Noise parameters (standard deviations) of :class:`BoxKalman`.
 
@@ -29,11 +28,11 @@ class BoxKalmanParams:
         init_vel_std: initial uncertainty of every velocity, px/frame.
     """
 
-    meas_pos_std: float = 2.0
-    meas_size_std: float = 4.0
-    accel_pos_std: float = 1.0
-    accel_size_std: float = 0.5
-    init_vel_std: float = 10.0
+    meas_pos_std: PosFloat = 2.0
+    meas_size_std: PosFloat = 4.0
+    accel_pos_std: NonNegFloat = 1.0
+    accel_size_std: NonNegFloat = 0.5
+    init_vel_std: NonNegFloat = 10.0
 
 
 class BoxKalman:

@@ -35,12 +35,18 @@ Boxes are (x, y, w, h) px; heights in metres.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from pipeline.config_model import (
+    Fraction,
+    NonNegFloat,
+    NonNegInt,
+    PosFloat,
+    PosInt,
+    config_dataclass,
+)
 from pipeline.video.boxes import as_boxes, intersection_matrix, iou_matrix
 from pipeline.video.combine import CombinedObject, CombinedTracks, mean_iou
 from pipeline.video.ground_plane import GroundPlaneMapper
@@ -59,23 +65,23 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class PlausibilityConfig:
     """Thresholds of :func:`filter_implausible` (``enabled=False`` keeps everything)."""
 
     enabled: bool = True
-    person_height_m: float = 1.75
-    min_height_ratio: float = 0.45
-    max_height_ratio: float = 1.5
-    max_area_growth: float = 2.5
-    contain_fraction: float = 0.6
-    duplicate_iou: float = 0.4
-    on_luggage_m: float = 0.3
-    luggage_float: float = 0.2
-    min_frames: int = 10
+    person_height_m: PosFloat = 1.75
+    min_height_ratio: PosFloat = 0.45
+    max_height_ratio: PosFloat = 1.5
+    max_area_growth: PosFloat = 2.5
+    contain_fraction: Fraction = 0.6
+    duplicate_iou: Fraction = 0.4
+    on_luggage_m: NonNegFloat = 0.3
+    luggage_float: NonNegFloat = 0.2
+    min_frames: NonNegInt = 10
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class LuggageConfig:
     """Luggage from blob trajectories: static, bag-sized stretches (:func:`classify_luggage`).
 
@@ -100,13 +106,13 @@ class LuggageConfig:
     """
 
     enabled: bool = True
-    window: int = 12
-    max_mobility: float = 0.3
-    max_height_ratio: float = 0.6
-    min_frames: int = 25
-    backtrack_contain: float = 0.9
-    backtrack_skip: int = 25
-    merge_iou: float = 0.5
+    window: PosInt = 12
+    max_mobility: NonNegFloat = 0.3
+    max_height_ratio: PosFloat = 0.6
+    min_frames: NonNegInt = 25
+    backtrack_contain: Fraction = 0.9
+    backtrack_skip: NonNegInt = 25
+    merge_iou: Fraction = 0.5
 
 
 def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
@@ -380,7 +386,7 @@ def _floating(bag: CombinedObject, humans: list[CombinedObject], cfg: Plausibili
     return bool(np.any(inside & (lift > cfg.luggage_float * hb[:, 3])))
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class StitchConfig:
     """Joining track fragments of one object (:func:`stitch_tracks`).
 
@@ -403,13 +409,13 @@ class StitchConfig:
     """
 
     enabled: bool = True
-    max_gap_frames: int = 25
-    max_overlap_frames: int = 10
-    max_dist_m: float = 0.75
-    velocity_frames: int = 10
-    duplicate_iou: float = 0.5
-    duplicate_max_m: float = 0.3
-    duplicate_min_frames: int = 10
+    max_gap_frames: NonNegInt = 25
+    max_overlap_frames: NonNegInt = 10
+    max_dist_m: NonNegFloat = 0.75
+    velocity_frames: PosInt = 10
+    duplicate_iou: Fraction = 0.5
+    duplicate_max_m: NonNegFloat = 0.3
+    duplicate_min_frames: NonNegInt = 10
 
 
 def _line_at(frames: np.ndarray, xy: np.ndarray, at: int) -> tuple[np.ndarray, np.ndarray]:

@@ -50,14 +50,16 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import cv2
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+from pydantic import Field
 
 from contracts.errors import VigilError
+from pipeline.config_model import NonNegFloat, NonNegInt, PosFloat, PosInt, config_dataclass
 from pipeline.events.left_luggage import LeftLuggageConfig
 from pipeline.events.run import run_events
 from pipeline.events.tracks import GroundTracks
@@ -113,7 +115,7 @@ GROUND_SCHEMA = pa.schema(
 )
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class DetectorConfig:
     """Region HOG detector settings (see :class:`~pipeline.video.detector.RegionDetector`).
 
@@ -129,13 +131,13 @@ class DetectorConfig:
     """
 
     hit_threshold: float = 0.0
-    win_stride: tuple[int, int] = (8, 8)
-    scale: float = 1.05
+    win_stride: tuple[PosInt, PosInt] = (8, 8)
+    scale: Annotated[float, Field(gt=1)] = 1.05
     use_flip: bool = True
-    target_height: float = 140.0
-    max_scale: float = 4.0
-    margin: float = 0.25
-    min_region_height: float = 24.0
+    target_height: PosFloat = 140.0
+    max_scale: PosFloat = 4.0
+    margin: NonNegFloat = 0.25
+    min_region_height: NonNegFloat = 24.0
 
     def build(self) -> RegionDetector:
         base = HogPeopleDetector(
@@ -150,7 +152,7 @@ class DetectorConfig:
         )
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class VideoPipelineConfig:
     """All parameters of the video pipeline (frames are video frames, px full-frame pixels).
 
@@ -205,14 +207,14 @@ class VideoPipelineConfig:
         events: left-luggage event models.
     """
 
-    n_background: int = 500
+    n_background: PosInt = 500
     background: BackgroundConfig = field(
         default_factory=lambda: BackgroundConfig(shadow_ratio_min=0.5, shadow_chroma_max=0.03)
     )
-    bridge_size: tuple[int, int] = (5, 15)
-    min_blob_area: int = 60
+    bridge_size: tuple[NonNegInt, NonNegInt] = (5, 15)
+    min_blob_area: NonNegInt = 60
     blob_tracker: BlobTrackerConfig = field(default_factory=BlobTrackerConfig)
-    detect_every: int = 5
+    detect_every: NonNegInt = 5
     detector: DetectorConfig = field(default_factory=DetectorConfig)
     refine: RefineConfig = field(default_factory=RefineConfig)
     human_tracker: HumanTrackerConfig = field(default_factory=HumanTrackerConfig)
@@ -221,12 +223,12 @@ class VideoPipelineConfig:
     luggage: LuggageConfig = field(default_factory=LuggageConfig)
     plausibility: PlausibilityConfig = field(default_factory=PlausibilityConfig)
     stitch: StitchConfig = field(default_factory=StitchConfig)
-    smoothing_frames: int = 5
+    smoothing_frames: PosInt = 5
     luggage_offset_m: float = 0.1
     person_offset_m: float = 0.2
-    meanshift_tail_frames: int = 10
-    min_track_frames: int = 10
-    max_frames: int | None = None
+    meanshift_tail_frames: NonNegInt = 10
+    min_track_frames: NonNegInt = 10
+    max_frames: PosInt | None = None
     ground_camera: str | None = None
     events: LeftLuggageConfig = field(default_factory=LeftLuggageConfig)
 

@@ -21,10 +21,10 @@ Boxes are (x, y, w, h) full-frame px; trajectories map frame → box.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
+from pipeline.config_model import Fraction, PosFloat, config_dataclass
 from pipeline.video.boxes import Box, as_boxes, intersection_matrix, iou_matrix
 from pipeline.video.ground_plane import GroundPlaneMapper
 from pipeline.video.plausibility import expected_person_heights
@@ -33,17 +33,17 @@ from pipeline.video.trajectory import Trajectory
 __all__ = ["SnapConfig", "snap_to_blobs"]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class SnapConfig:
     """Thresholds of :func:`snap_to_blobs` (``enabled=False`` keeps the human boxes)."""
 
     enabled: bool = True
-    min_iou: float = 0.5
-    other_iou: float = 0.3
-    max_luggage_cover: float = 0.3
-    person_height_m: float = 1.75
-    min_height_ratio: float = 0.8
-    max_height_ratio: float = 1.25
+    min_iou: Fraction = 0.5
+    other_iou: Fraction = 0.3
+    max_luggage_cover: Fraction = 0.3
+    person_height_m: PosFloat = 1.75
+    min_height_ratio: PosFloat = 0.8
+    max_height_ratio: PosFloat = 1.25
 
 
 def snap_to_blobs(

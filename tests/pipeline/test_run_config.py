@@ -87,7 +87,8 @@ def test_cli_run_config_on_a_laser_dataset(short_lab, tmp_path):
     r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r2"), "--config", str(bad))
     assert r.returncode == 2
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "laser config.detect_every" in lines[0], r.stderr
+    assert len(lines) == 1, r.stderr
+    assert f"--config {bad}: detect_every: unknown LaserPipelineConfig field" in lines[0]
     assert not (tmp_path / "r2").exists()
     r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r3"), "--from-truth")
     assert r.returncode == 2 and "camera datasets" in r.stderr

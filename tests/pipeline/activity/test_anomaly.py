@@ -126,9 +126,9 @@ def test_groups_in_a_rare_cluster_are_not_a_burst():
             cross(s0, -2.5 + dy, -1)
     for s0 in 3000 + rng.uniform(0, 150, 30):  # a burst west → east
         cross(float(s0), 0.5 + rng.uniform(-0.3, 0.3), +1)
-    base = {"outdoor_clusters": 2, "anomaly_threshold": 1e-4}
+    base = {"clustering": {"outdoor_clusters": 2}}
     for model, expect in (("compound", [3000.0]), ("poisson", None)):
-        cfg = activity_config({**base, "anomaly_model": model})
+        cfg = activity_config({**base, "anomaly": {"threshold": 1e-4, "model": model}})
         doc = run_activity(tracks, cfg, environment="outdoor", session=(0.0, 12000.0))
         flagged = [w["t_start"] for w in doc["anomaly"]["flagged"]]
         if expect is not None:

@@ -65,7 +65,7 @@ def test_poisson_anomaly_flags_a_burst_window():
         t = s0 + np.arange(0.0, 12.0, 0.1)
         x = -5 + (t - s0) * 0.8
         tracks[k] = (t, np.stack([x, 0.5 + rng.normal(0, 0.02, t.size)], 1))
-    cfg = activity_config({"outdoor_clusters": 2, "anomaly_threshold": 1e-4})
+    cfg = activity_config({"clustering": {"outdoor_clusters": 2}, "anomaly": {"threshold": 1e-4}})
     doc = run_activity(tracks, cfg, environment="outdoor", session=session)
     flagged = [w["t_start"] for w in doc["anomaly"]["flagged"]]
     assert flagged == [3000.0]

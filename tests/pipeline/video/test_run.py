@@ -39,7 +39,7 @@ def test_interpolate_trajectory_fills_short_gaps():
 
 
 def test_override_rejects_unknown_fields():
-    with pytest.raises(VigilError, match=r"config\.background\.nope"):
+    with pytest.raises(VigilError, match=r"background\.nope"):
         override(VideoPipelineConfig(), {"background": {"nope": 1}})
     cfg = override(VideoPipelineConfig(), {"bridge_size": [1, 2]})
     assert cfg.bridge_size == (1, 2)

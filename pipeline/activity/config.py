@@ -1,0 +1,210 @@
+"""Configuration of the activity stage (:func:`pipeline.activity.run.run_activity`),
+nested by stage: segmentation / clustering / interactions / prediction / anomaly.
+
+Validated like every pipeline config (:mod:`pipeline.config_model`): types, ranges,
+finiteness and unknown keys are checked on construction and by :func:`activity_config`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import field
+from typing import Any, ClassVar, Literal
+
+from pipeline.config_model import (
+    Fraction,
+    NonNegFloat,
+    NonNegInt,
+    PosFloat,
+    PosInt,
+    Probability,
+    config_dataclass,
+    override,
+)
+
+from .anomaly import WINDOW_S
+from .resample import RESAMPLE_STEP_S
+from .symbols import STATIONARY_THRESHOLD_M
+
+__all__ = [
+    "MOVED_FIELDS",
+    "ActivityConfig",
+    "AnomalyConfig",
+    "ClusteringConfig",
+    "InteractionConfig",
+    "PredictionConfig",
+    "SegmentationConfig",
+    "activity_config",
+]
+
+
+@config_dataclass
+class SegmentationConfig:
+    """Segmentation of a track's symbol sequence (paper §4).
+
+    Attributes:
+        method: ``"auto"`` (sliding window for tracks longer than ``sliding_window``
+            symbols, else recursive), ``"offline"`` (recursive JS split with the
+            Bernaola-Galván stop) or ``"sliding"``.
+        confidence: significance level of the recursive split, in (0, 1).
+        min_symbols: shortest segment, symbols.
+        sliding_window: window of the sliding-window variant, symbols.
+        sliding_confidence: its significance level, in (0, 1).
+    """
+
+    method: Literal["auto", "offline", "sliding"] = "auto"
+    confidence: Probability = 0.9
+    min_symbols: PosInt = 10
+    sliding_window: PosInt = 400
+    sliding_confidence: Probability = 0.999
+
+
+@config_dataclass
+class ClusteringConfig:
+    """Clustering of all segments (paper §5): number of clusters indoors (symmetric KL of
+    the segments' distributions, paper 15) and outdoors (spline point distance, paper 20)."""
+
+    indoor_clusters: PosInt = 15
+    outdoor_clusters: PosInt = 20
+
+
+@config_dataclass
+class InteractionConfig:
+    """Interaction candidates (paper §7).
+
+    Attributes:
+        kl_bits: concurrent segments of two tracks with symmetric KL below this (bits).
+        min_overlap_s: shortest overlap of two segments, s.
+        min_pair_overlap_s: track pairs with at least this much candidate overlap are
+            ranked, s.
+        max_candidates_listed: candidates written to ``activity.json``.
+    """
+
+    kl_bits: NonNegFloat = 0.5
+    min_overlap_s: NonNegFloat = 5.0
+    min_pair_overlap_s: NonNegFloat = 30.0
+    max_candidates_listed: NonNegInt = 50
+
+
+@config_dataclass
+class PredictionConfig:
+    """Prediction of the next interaction (indoors, paper §7.3).
+
+    Attributes:
+        history_lengths: label-history lengths ``h`` evaluated (each ≥ 1).
+        max_tracks: at most this many persons are paired.
+        train_fraction: the Markov models learn from this first fraction of the session.
+        min_interval_s: activity changes closer than this are one change, s.
+        sequences: a person is a ``"track"`` or the tracks re-identified by their
+            ``"place"`` (desk).
+        place_min_s: a track's place is its longest stationary segment if at least this
+            long, s.
+        place_radius_m: places within this distance are one desk, m.
+    """
+
+    history_lengths: tuple[PosInt, ...] = (7, 8, 9, 10, 11, 12, 13)
+    max_tracks: PosInt = 200
+    train_fraction: Probability = 0.5
+    min_interval_s: NonNegFloat = 5.0
+    sequences: Literal["track", "place"] = "place"
+    place_min_s: NonNegFloat = 60.0
+    place_radius_m: NonNegFloat = 0.5
+
+    def __post_init__(self) -> None:
+        if not self.history_lengths:
+            raise ValueError("history_lengths needs at least one length")
+
+
+@config_dataclass
+class AnomalyConfig:
+    """Anomaly detection (paper §6).
+
+    Attributes:
+        window_s: counting window, s.
+        threshold: a window is flagged when a cluster's upper-tail probability is below
+            this, in (0, 1).
+        model: ``"compound"`` (parties of people who arrive together) or ``"poisson"``
+            (the paper's).
+        group_gap_s: same-cluster starts within this time are one party, s.
+        group_radius_m: … and within this distance, m.
+    """
+
+    window_s: PosFloat = WINDOW_S
+    threshold: Probability = 1e-4
+    model: Literal["compound", "poisson"] = "compound"
+    group_gap_s: NonNegFloat = 2.0
+    group_radius_m: NonNegFloat = 2.0
+
+
+#: the flat keys of the first ActivityConfig layout → their nested path (for error hints)
+MOVED_FIELDS = {
+    "confidence": "segmentation.confidence",
+    "min_segment_symbols": "segmentation.min_symbols",
+    "sliding_window": "segmentation.sliding_window",
+    "sliding_confidence": "segmentation.sliding_confidence",
+    "indoor_clusters": "clustering.indoor_clusters",
+    "outdoor_clusters": "clustering.outdoor_clusters",
+    "interaction_kl_bits": "interactions.kl_bits",
+    "min_overlap_s": "interactions.min_overlap_s",
+    "min_pair_overlap_s": "interactions.min_pair_overlap_s",
+    "max_candidates_listed": "interactions.max_candidates_listed",
+    "history_lengths": "prediction.history_lengths",
+    "prediction_max_tracks": "prediction.max_tracks",
+    "prediction_train_fraction": "prediction.train_fraction",
+    "prediction_min_interval_s": "prediction.min_interval_s",
+    "sequences": "prediction.sequences",
+    "place_min_s": "prediction.place_min_s",
+    "place_radius_m": "prediction.place_radius_m",
+    "anomaly_window_s": "anomaly.window_s",
+    "anomaly_threshold": "anomaly.threshold",
+    "anomaly_model": "anomaly.model",
+    "anomaly_group_gap_s": "anomaly.group_gap_s",
+    "anomaly_group_radius_m": "anomaly.group_radius_m",
+}
+
+
+@config_dataclass
+class ActivityConfig:
+    """Parameters of the activity stage (seconds, metres, bits), nested by stage.
+
+    Attributes:
+        environment: ``"indoor"``, ``"outdoor"`` or ``"auto"`` (from the dataset's
+            environment name, :func:`environment_kind`).
+        resample_s: resampling step of the tracks, s.
+        stationary_m: a step shorter than this is the stationary symbol, m.
+        min_track_s: shorter tracks (pieces) are not segmented, s.
+        max_gap_s: a track is cut into pieces (visits) at time gaps longer than this, s.
+        stationary_p0: a segment is stationary when its probability of the stationary
+            symbol is at least this (interactions, places).
+        segmentation, clustering, interactions, prediction, anomaly: the stages.
+
+    The flat keys of the first layout (``confidence``, ``anomaly_model`` …) are not
+    accepted; an override that uses one is told its nested path (:data:`MOVED_FIELDS`).
+    """
+
+    MOVED_FIELDS: ClassVar[dict[str, str]] = MOVED_FIELDS
+
+    environment: Literal["auto", "indoor", "outdoor"] = "auto"
+    resample_s: PosFloat = RESAMPLE_STEP_S
+    stationary_m: NonNegFloat = STATIONARY_THRESHOLD_M
+    min_track_s: NonNegFloat = 3.0
+    max_gap_s: PosFloat = 5.0
+    stationary_p0: Fraction = 0.8
+    segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
+    clustering: ClusteringConfig = field(default_factory=ClusteringConfig)
+    interactions: InteractionConfig = field(default_factory=InteractionConfig)
+    prediction: PredictionConfig = field(default_factory=PredictionConfig)
+    anomaly: AnomalyConfig = field(default_factory=AnomalyConfig)
+
+
+def activity_config(changes: Mapping[str, Any] | ActivityConfig | None = None) -> ActivityConfig:
+    """An :class:`ActivityConfig` from nested overrides (a mapping) or as is.
+
+    Raises:
+        VigilError: unknown or moved key, wrong type, out of range (field ``activity.…``).
+    """
+    if isinstance(changes, ActivityConfig):
+        return changes
+    if not changes:
+        return ActivityConfig()
+    return override(ActivityConfig(), changes, "activity")
