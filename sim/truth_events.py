@@ -1,7 +1,9 @@
 """Exact left-luggage truth: the PETS 2006 rules applied to true positions.
 
-Definitions (all distances on the ground plane, between the person's root
-position — the point on the floor between the feet — and the bag's centre):
+The rules themselves are :mod:`contracts.pets_rules` (shared with the event layer);
+this module builds their inputs from the simulator's trajectories. Definitions (all
+distances on the ground plane, between the person's root position — the point on the
+floor between the feet — and the bag's centre):
 
 * **Owner**: the person who brings the bag into the scene (its first carrier).
 * **Left**: the bag is on the floor (set down, not carried).
@@ -18,7 +20,8 @@ position — the point on the floor between the feet — and the bag's centre):
 * **Warning (alarm)**: if an unattended run for 2 m (3 m) starts at frame s
   and lasts through frame s + 30·fps, the event fires at frame s + 30·fps —
   the first frame at which the bag has been unattended for 30 consecutive
-  seconds. Each rule fires at most once per bag.
+  seconds. Each rule fires at most once per bag; a run that starts at the
+  bag's first frame on the floor (never attended: no owner) fires nothing.
 * **Persons involved**: the owner plus every other person who comes within
   :data:`INVOLVED_RADIUS_M` (3 m) of the bag between the frame it is first set
   down and the alarm frame (or the last frame it is left, if no alarm fires).
@@ -31,12 +34,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-WARNING_M = 2.0
-ALARM_M = 3.0
-UNATTENDED_S = 30.0
-ATTEND_RADIUS_M = 1.0
-ATTEND_MIN_S = 2.0
-INVOLVED_RADIUS_M = 3.0
+from contracts.pets_rules import (
+    ALARM_M,
+    ATTEND_MIN_S,
+    ATTEND_RADIUS_M,
+    INVOLVED_RADIUS_M,
+    UNATTENDED_S,
+    WARNING_M,
+    frames_for,
+    involved_mask,
+    second_party_attendance,
+    unattended_event_frames,
+)
 
 
 @dataclass(frozen=True)
@@ -56,34 +65,15 @@ def _dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.where(np.isnan(d), np.inf, d)
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Maximal runs of True as (start, stop) index pairs, stop exclusive."""
-    m = np.concatenate([[False], mask.astype(bool), [False]])
-    edges = np.flatnonzero(m[1:] != m[:-1])
-    return list(zip(edges[0::2].tolist(), edges[1::2].tolist(), strict=True))
-
-
 def second_party_attended(
     lug_xy: np.ndarray, others: dict[int, np.ndarray], fps: float
 ) -> np.ndarray:
-    """(F,) bool: some non-owner person attends the bag at this frame (see module doc)."""
-    attended = np.zeros(len(lug_xy), bool)
-    min_len = round(ATTEND_MIN_S * fps)
-    for xy in others.values():
-        near = _dist(xy, lug_xy) <= ATTEND_RADIUS_M
-        for s, e in _runs(near):
-            if e - s >= min_len:
-                attended[s:e] = True
-    return attended
-
-
-def first_unattended_event(ok: np.ndarray, fps: float) -> int | None:
-    """Index s + 30·fps of the first run of ``ok`` lasting through it, else None."""
-    n = round(UNATTENDED_S * fps)
-    for s, e in _runs(ok):
-        if e - s > n:
-            return s + n
-    return None
+    """(F,) bool: some non-owner person attends the bag at this frame
+    (:func:`contracts.pets_rules.second_party_attendance`)."""
+    if not others:
+        return np.zeros(len(lug_xy), bool)
+    d = np.stack([_dist(xy, lug_xy) for xy in others.values()])
+    return second_party_attendance(d, fps, ATTEND_RADIUS_M, ATTEND_MIN_S).any(axis=0)
 
 
 def luggage_truth(
@@ -112,17 +102,19 @@ def luggage_truth(
     d_owner = _dist(owner_xy, lug_xy) if owner_xy is not None else np.full(len(frames), np.inf)
     attended = second_party_attended(lug_xy, others, fps)
     events: dict[str, int | None] = {}
-    for name, radius in (("warning", WARNING_M), ("alarm", ALARM_M)):
-        ok = left & (d_owner > radius) & ~attended
-        i = first_unattended_event(ok, fps)
-        events[name] = int(frames[i]) if i is not None else None
     first = int(np.flatnonzero(left)[0])
     last = int(np.flatnonzero(left)[-1])
+    n = frames_for(UNATTENDED_S, fps)
+    for name, radius in (("warning", WARNING_M), ("alarm", ALARM_M)):
+        idx = unattended_event_frames(left & (d_owner > radius) & ~attended, first, n)
+        events[name] = int(frames[idx[0]]) if idx else None
     end = int(np.searchsorted(frames, events["alarm"])) if events["alarm"] is not None else last
     involved = [owner_id] if owner_id is not None else []
-    for pid, xy in sorted(others.items()):
-        if (_dist(xy[first : end + 1], lug_xy[first : end + 1]) <= INVOLVED_RADIUS_M).any():
-            involved.append(pid)
+    pids = sorted(others)
+    if pids:
+        d_others = np.stack([_dist(others[p], lug_xy) for p in pids])
+        near = involved_mask(d_others, first, end, INVOLVED_RADIUS_M)
+        involved += [p for p, k in zip(pids, near.tolist(), strict=True) if k]
     med = np.median(lug_xy[left], axis=0)
     return LuggageTruth(
         luggage_id,
@@ -141,7 +133,7 @@ def events_document(
     frame_tol: int = 1,
     xy_tol_m: float = 0.05,
 ) -> dict[str, object]:
-    """The ``truth/events.json`` document (DESIGN.md contract) plus a check against targets."""
+    """The ``truth/events.json`` document plus a check against the script's targets."""
     events: list[dict[str, object]] = []
     persons: set[int] = set()
     luggage = []

@@ -9,7 +9,8 @@ Modules:
 * :mod:`~pipeline.events.zones` — the paper's zone example (shipped ``models/zone.yaml``).
 * :mod:`~pipeline.events.tracks`, :mod:`~pipeline.events.features` — ground-plane
   tracks, median smoothing, speed / direction / distance features.
-* :mod:`~pipeline.events.pets_rules` — the exact PETS rule set (the truth definition).
+* :mod:`contracts.pets_rules` — the exact PETS rule set (the truth definition, shared
+  with the truth writer).
 * :mod:`~pipeline.events.left_luggage` — drop-off and abandon models.
 * :mod:`~pipeline.events.scoring` — matching predicted events to the truth.
 """

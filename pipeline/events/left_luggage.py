@@ -24,7 +24,7 @@ metres, world frame):
    E2 = attendance distance now, true when > d; P(A) = 0.5, P(E_i | A) = 0.99,
    P(E_i | ¬A) = 0.5 (both true: ≈ 0.797; one false: ≈ 0.038). The *attendance
    distance* is the owner–luggage distance, or 0 on frames where a second party
-   attends the luggage (:func:`pipeline.events.pets_rules.second_party_attendance`)
+   attends the luggage (:func:`contracts.pets_rules.second_party_attendance`)
    — an extension of the paper's E1/E2 (owner distance only) so that the onset
    after a second party leaves is detected too;
 5. **temporal rule**: a frame with abandon posterior above ``abandon_threshold``
@@ -32,7 +32,7 @@ metres, world frame):
    within the lag window. The event fires at s + round(30 · fps) if the luggage
    stays unattended (and present) throughout — otherwise that onset is discarded
    (the paper: a high-probability frame is discarded when a later one follows
-   within 30 s). Exactly the rule of :mod:`pipeline.events.pets_rules`, which
+   within 30 s). Exactly the rule of :mod:`contracts.pets_rules`, which
    defines the truth; each event type fires at most once per (luggage, owner)
    pair unless ``refire=True`` (then once per completed 30 s run);
 6. **persons involved**: the owner plus every other person within
@@ -51,11 +51,16 @@ from typing import Any
 
 import numpy as np
 
+from contracts.pets_rules import (
+    frames_for,
+    involved_mask,
+    run_completes,
+    second_party_attendance,
+)
 from pipeline.config_model import NonNegFloat, PosFloat, PosInt, Probability, config_dataclass
 from pipeline.events.distributions import Threshold
 from pipeline.events.features import pairwise_distance
 from pipeline.events.model_file import EventModel
-from pipeline.events.pets_rules import frames_for, run_completes, second_party_attendance
 from pipeline.events.tracks import GroundTracks, TrackGrid, grid_tracks
 
 __all__ = [
@@ -383,7 +388,7 @@ def detect_left_luggage(
                 first_alarm = idx[0]
         end = first_alarm if first_alarm is not None else stop
         min_frames = max(1, frames_for(cfg.involved_min_s, fps)) if cfg.involved_min_s else 1
-        near = (dist[li, :, start : end + 1] <= cfg.involved_radius_m).sum(axis=1) >= min_frames
+        near = involved_mask(dist[li], start, end, cfg.involved_radius_m, min_frames)
         near[hi] = True
         involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from sim.truth_events import events_document, luggage_truth
 
@@ -112,7 +111,7 @@ def test_events_document_reference_check():
 
 def test_agrees_with_pipeline_rule_set():
     """The truth writer and the pipeline's exact rule set implement one definition."""
-    pets_rules = pytest.importorskip("pipeline.events.pets_rules")
+    from contracts import pets_rules
     rng = np.random.default_rng(7)
     f = _frames(100)
     for _ in range(5):

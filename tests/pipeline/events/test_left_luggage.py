@@ -14,13 +14,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from contracts.pets_rules import pets_reference_events
 from pipeline.events.left_luggage import (
     LeftLuggageConfig,
     abandon_model,
     detect_left_luggage,
     drop_off_model,
 )
-from pipeline.events.pets_rules import pets_reference_events
 from pipeline.events.tracks import grid_tracks
 
 FPS = 25.0
