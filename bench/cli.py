@@ -360,6 +360,31 @@ def view_cmd(
             subprocess.Popen([viewer, str(rrd)])
 
 
+@app.command("check")
+def check_cmd(
+    scenario: Annotated[str, typer.Argument(help="registered name or spec file path")],
+    seeds: Annotated[int, typer.Option(help="check seeds 0 … N−1")] = 2,
+    duration: Annotated[
+        float | None, typer.Option(help="simulate only this long, s (default: the spec's)")
+    ] = None,
+) -> None:
+    """Generate a scenario truth-only twice per seed: determinism and valid files."""
+    from bench.check import check_scenario
+
+    if seeds < 1:
+        raise VigilError(f"must be at least 1 (got {seeds})", field="--seeds")
+    results = check_scenario(scenario, range(seeds), duration)
+    table = Table("seed", "result", "s", "truth vs reference", box=None)
+    for r in results:
+        verdict = "ok" if r.ok else "FAILED: " + "; ".join(r.problems)
+        table.add_row(str(r.seed), escape(verdict), f"{r.seconds:.1f}", escape(r.reference or "—"))
+    out.print(table)
+    bad = [r.seed for r in results if not r.ok]
+    out.print(f"{scenario}: {len(results) - len(bad)}/{len(results)} seeds pass")
+    if bad:
+        raise typer.Exit(1)
+
+
 def main() -> None:
     """Console-script entry point: user errors become one line on stderr and exit code 2."""
     try:

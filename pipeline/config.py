@@ -46,9 +46,7 @@ def config_class(pipeline: str) -> type:
     try:
         return CONFIG_CLASSES[pipeline]
     except KeyError:
-        raise VigilError(
-            f"unknown pipeline {pipeline!r} (known: {', '.join(PIPELINES)})"
-        ) from None
+        raise VigilError(f"unknown pipeline {pipeline!r} (known: {', '.join(PIPELINES)})") from None
 
 
 def build_config(pipeline: str, config: Any = None, where: str = "") -> Any:

@@ -215,6 +215,22 @@ class _Jitterer:
             float(np.clip(p[1] + d[1], f.y_min + 0.3, f.y_max - 0.3)),
         )
 
+    @staticmethod
+    def within_reach(
+        p: tuple[float, float], actor: tuple[float, float], reach: float
+    ) -> tuple[float, float]:
+        """A jittered set-down point ``p`` clamped to ``reach`` (m) from the (jittered)
+        actor position: the script's own constraint holds for every seed. Clamped, not
+        resampled, so that no extra random number is drawn: a seed whose point was within
+        reach gets exactly the point it had before; one that was not gets the nearest
+        point within reach on the line to the actor (98 % of ``reach``, clear of the limit
+        by more than rounding)."""
+        d = math.dist(p, actor)
+        if d <= reach:
+            return p
+        k = 0.98 * reach / d
+        return (actor[0] + (p[0] - actor[0]) * k, actor[1] + (p[1] - actor[1]) * k)
+
     def time(self, t: float | None) -> float | None:
         """Jitter an absolute time; equal nominal times map to equal jittered times, so
         steps that the script synchronises across actors stay synchronised."""
@@ -647,8 +663,10 @@ class _Builder:
                 self.xy[0] + SET_DOWN_AHEAD_M * math.cos(self.heading),
                 self.xy[1] + SET_DOWN_AHEAD_M * math.sin(self.heading),
             )
+        elif self.jit.enabled:
+            p = self.jit.within_reach(self.jit.xy(s.point), self.xy, REACH_M)
         else:
-            p = self.jit.xy(s.point) if self.jit.enabled else (float(s.point[0]), float(s.point[1]))
+            p = (float(s.point[0]), float(s.point[1]))
         self.check_on_floor(p, ".point")
         d = math.dist(p, self.xy)
         if d > REACH_M:

@@ -1,0 +1,180 @@
+"""``vigil check SCENARIO [--seeds N] [--duration S]``: a scenario checker in the manner of
+Gymnasium's ``env_checker``.
+
+For every seed 0 … N−1 it generates the scenario **truth-only** (no rendering, no laser
+scans) **twice** into a temporary directory and requires:
+
+1. both generations succeed (a seed whose jitter breaks the script's constraints fails
+   here, with the spec error);
+2. the two ``manifest.json`` files are byte-identical — the manifest holds the sha256
+   of every other file, so this is byte-identical determinism of the whole dataset;
+3. every file is valid: its checksum matches the manifest (:func:`sim.dataset.verify_dataset`)
+   and it parses as its format (:func:`dataset_problems`: JSON documents with their
+   required keys, parquet tables with their required columns, calibration matrices of
+   the right shapes).
+
+``--duration`` shortens the simulated scene (default: the spec's length). The behaviour
+compiler checks the whole script whatever the duration, so a short check still catches
+every constraint a seed's jitter breaks; population generators (laser scenes) expand
+only for the simulated duration. The tests run seeds 0–19 of every registered scenario
+with ``--duration 4``.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from contracts.errors import VigilError
+
+__all__ = ["SeedCheck", "check_scenario", "check_seed", "dataset_problems"]
+
+#: required columns of the truth tables
+TRAJECTORY_COLUMNS = ("t", "frame", "id", "type", "x", "y", "z", "heading", "speed")
+BOX_COLUMNS = ("frame", "id")
+#: required keys of the JSON documents, by path relative to the dataset
+JSON_KEYS = {
+    "manifest.json": ("format_version", "scenario", "seed", "sensors", "files"),
+    "spec.json": ("name", "environment"),
+    "truth/events.json": ("events", "luggage", "persons_involved"),
+    "truth/objects.json": (),
+    "truth/activities.json": ("activities",),
+}
+
+
+@dataclass
+class SeedCheck:
+    """The result for one seed: ``problems`` empty = passed."""
+
+    seed: int
+    problems: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+    #: the truth against the script's reference values: "matches", "deviates (n): …", or
+    #: None (no reference values, or a shortened scene, where they cannot apply)
+    reference: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+
+def _json_problems(path: Path, rel: str) -> list[str]:
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return [f"{rel}: not valid JSON ({exc})"]
+    keys = JSON_KEYS.get(rel)
+    if keys is None and rel.endswith("calibration.json"):
+        return _calibration_problems(doc, rel)
+    if not isinstance(doc, dict):
+        return [f"{rel}: not a JSON object"]
+    return [f"{rel}: missing key {k!r}" for k in keys or () if k not in doc]
+
+
+def _calibration_problems(doc: Any, rel: str) -> list[str]:
+    """K (3, 3), dist (5,), R (3, 3), t (3,), all finite."""
+    shapes = {"K": (3, 3), "dist": (5,), "R": (3, 3), "t": (3,)}
+    out = []
+    for key, shape in shapes.items():
+        try:
+            a = np.asarray(doc[key], dtype=float)
+        except (KeyError, TypeError, ValueError):
+            out.append(f"{rel}: {key} missing or not numeric")
+            continue
+        if a.reshape(-1).size != int(np.prod(shape)) or not np.isfinite(a).all():
+            out.append(f"{rel}: {key} must be {shape} finite numbers")
+    return out
+
+
+def _parquet_problems(path: Path, rel: str) -> list[str]:
+    try:
+        names = set(pq.read_table(path).column_names)
+    except Exception as exc:
+        return [f"{rel}: not a readable parquet table ({type(exc).__name__})"]
+    need = TRAJECTORY_COLUMNS if rel.endswith("trajectories.parquet") else BOX_COLUMNS
+    return [f"{rel}: missing column {c!r}" for c in need if c not in names]
+
+
+def dataset_problems(dataset: Path) -> list[str]:
+    """Every problem of a dataset directory: checksum mismatches and missing files
+    (:func:`sim.dataset.verify_dataset`) and files that do not parse as their format."""
+    from sim.dataset import verify_dataset
+
+    try:
+        problems = list(verify_dataset(dataset))
+    except VigilError as exc:
+        return [exc.message]
+    for path in sorted(p for p in dataset.rglob("*") if p.is_file()):
+        rel = path.relative_to(dataset).as_posix()
+        if path.suffix == ".json":
+            problems += _json_problems(path, rel)
+        elif path.suffix == ".parquet":
+            problems += _parquet_problems(path, rel)
+    return problems
+
+
+def _reference(dataset: Path) -> str | None:
+    """How the truth compares with the script's reference values (informational)."""
+    doc = json.loads((dataset / "truth" / "events.json").read_text())
+    check = doc.get("reference_check")
+    if not check:
+        return None
+    return (
+        "matches" if check["matches_reference"] else "deviates: " + "; ".join(check["deviations"])
+    )
+
+
+def check_seed(
+    spec: Any, source: str, seed: int, duration: float | None, workdir: Path
+) -> SeedCheck:
+    """Generate ``spec`` truth-only twice with ``seed`` under ``workdir`` and check it."""
+    from sim.generate import generate
+
+    res = SeedCheck(seed)
+    t0 = time.perf_counter()
+    paths = []
+    for k in (1, 2):
+        out = workdir / f"seed{seed}-{k}"
+        try:
+            path, _ = generate(
+                spec, out, seed=seed, duration=duration, render=False, lasers=False,
+                spec_source=source,
+            )  # fmt: skip
+        except VigilError as exc:
+            res.problems.append(f"generation {k} failed: {exc.message}")
+            break
+        paths.append(path)
+    if len(paths) == 2:
+        a, b = ((p / "manifest.json").read_bytes() for p in paths)
+        if a != b:
+            res.problems.append("the two generations differ (manifests not byte-identical)")
+        res.problems += dataset_problems(paths[0])
+        shortened = duration is not None and duration < spec.duration
+        if not res.problems and not shortened:
+            res.reference = _reference(paths[0])
+    res.seconds = time.perf_counter() - t0
+    return res
+
+
+def check_scenario(
+    scenario: str, seeds: list[int] | range, duration: float | None = None
+) -> list[SeedCheck]:
+    """:func:`check_seed` for every seed of a registered scenario (or spec path).
+
+    Raises:
+        VigilError: the scenario does not resolve, or ``duration`` is not positive.
+    """
+    from scenarios.registry import resolve
+
+    if duration is not None and not 0 < duration < float("inf"):
+        raise VigilError(f"must be positive (got {duration})", field="--duration")
+    spec, src = resolve(scenario)
+    with tempfile.TemporaryDirectory(prefix="vigil-check-") as tmp:
+        return [check_seed(spec, str(src), int(s), duration, Path(tmp)) for s in seeds]
