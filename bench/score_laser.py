@@ -62,6 +62,7 @@ import pyarrow.parquet as pq
 from scipy.optimize import linear_sum_assignment
 
 from contracts.errors import VigilError
+from scenarios.spec import activity_classes
 from sim.dataset import read_json as _read_json
 
 __all__ = [
@@ -106,20 +107,9 @@ def match_boundaries(
     return tp, int(b.size) - tp, int(a.size) - tp
 
 
-MOTION_CLASSES: dict[str, str] = {
-    "walk": "moving",
-    "leave": "moving",
-    "enter": "moving",
-    "fetch": "moving",
-    "group": "moving",
-    "follow": "moving",
-    "wait": "stationary",
-    "sit": "stationary",
-    "stand": "stationary",
-    "talk": "stationary",
-    "play": "play",
-}
-"""Truth activity label → motion class (labels a displacement distribution can tell apart)."""
+MOTION_CLASSES: dict[str, str] = activity_classes()
+"""Truth activity label → motion class (labels a displacement distribution can tell apart),
+as the behaviours declare them (:func:`scenarios.spec.activity_classes`)."""
 
 MIN_ACTIVITY_S = 5.0
 """Interior truth activities shorter than this are transitions (= the segmenter's 10-symbol
@@ -136,7 +126,8 @@ def truth_change_points(
 
     Args:
         activities: ``truth/activities.json`` entries ``{id, label, t_start, t_end}``.
-        classes: optional label → class map (unknown labels are their own class);
+        classes: optional label → class map (a label missing from it is an error, not a
+            new class);
             contiguous activities of the same class are one.
         min_duration_s: every maximal stretch of consecutive *interior* activities
             (not the first or last of a contiguous run: those are cut short by the
@@ -160,7 +151,11 @@ def truth_change_points(
         # contiguous runs
         runs: list[list[list[Any]]] = []
         for a in acts:
-            lab = classes.get(a["label"], a["label"]) if classes else a["label"]
+            lab = a["label"]
+            if classes is not None:
+                if lab not in classes:
+                    raise ValueError(f"activity label {lab!r} is not in the class map")
+                lab = classes[lab]
             item = [float(a["t_start"]), float(a["t_end"]), lab]
             if runs and abs(runs[-1][-1][1] - item[0]) < 1e-3:
                 runs[-1].append(item)

@@ -22,6 +22,8 @@ import numpy as np
 
 from contracts.errors import VigilError
 from scenarios.spec import (
+    STEP_TYPES,
+    WAIT_ACTIVITY,
     Actor,
     Enter,
     Fetch,
@@ -270,15 +272,20 @@ def _ref(params: object, key: str) -> int | None:
 
 
 def _step_dependencies(actor: Actor, carrier_of: dict[int, int]) -> set[int]:
+    """Actors whose timelines this actor's steps refer to (compiled first): the fields
+    each step class declares in ``ACTOR_REFS`` (an actor id) and ``CARRIER_REFS`` (a
+    luggage id: its carrier)."""
     deps: set[int] = set()
     for raw in actor.timeline:
         for name, params in raw.items():
-            if name in ("meet", "walk_with", "follow") and (d := _ref(params, "actor")) is not None:
-                deps.add(d)
-            if name == "pick_up" and (lid := _ref(params, "luggage")) is not None:
-                c = carrier_of.get(lid)
-                if c is not None:
-                    deps.add(c)
+            cls = STEP_TYPES.get(name)
+            if cls is None:
+                continue
+            deps.update(d for key in cls.ACTOR_REFS if (d := _ref(params, key)) is not None)
+            for key in cls.CARRIER_REFS:
+                lid = _ref(params, key)
+                if lid is not None and carrier_of.get(lid) is not None:
+                    deps.add(carrier_of[lid])
     deps.discard(actor.id)
     return deps
 
@@ -339,6 +346,8 @@ class _Builder:
         self.carrying = set(actor.carries)
         self.floor: Floor = spec.environment.floor
         self.field = ""
+        #: activity labels the running step may write (its ACTIVITIES + the wait label)
+        self.labels: dict[str, str] = dict(WAIT_ACTIVITY)
 
     # -- helpers --------------------------------------------------------------------------
 
@@ -368,6 +377,13 @@ class _Builder:
         self.xy = (float(xy[0]), float(xy[1]))
 
     def activity(self, t0: float, t1: float, label: str) -> None:
+        """Record a truth activity; ``label`` must be declared by the running step class
+        (``ACTIVITIES``) or be the wait label (a programming error otherwise)."""
+        if label not in self.labels:
+            raise RuntimeError(
+                f"{self.field}: activity label {label!r} is not declared by the step "
+                f"(declared: {sorted(self.labels)}); add it to the step class's ACTIVITIES"
+            )
         if t1 > t0 + _EPS:
             self.track.activities.append((t0, t1, label))
 
@@ -413,6 +429,7 @@ class _Builder:
                 raise self.fail("'enter' may only be the first step or follow a 'leave'")
             if gone and name != "enter":
                 raise self.fail("step comes after the actor has already left")
+            self.labels = {**WAIT_ACTIVITY, **type(step).ACTIVITIES}
             getattr(self, f"do_{name}")(step)
         return self.track
 

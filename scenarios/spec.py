@@ -18,7 +18,7 @@ luggage set down only by its carrier, ...). Every failure raises one
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
@@ -138,7 +138,21 @@ class Luggage(_Strict):
 
 
 class _Step(_Strict):
-    """Fields shared by all steps: ``at`` waits (standing) until that absolute time."""
+    """Fields shared by all steps: ``at`` waits (standing) until that absolute time.
+
+    Each step class is the one declaration of its behaviour: its fields, and in the
+    class variables below what it refers to and which truth activities it writes.
+    A new behaviour is a step class here, an entry in :data:`STEP_TYPES` and a
+    ``do_<name>`` method in :mod:`scenarios.behaviours`.
+    """
+
+    #: step fields that name another actor, whose timeline is compiled first (the
+    #: dependency-cycle check follows them)
+    ACTOR_REFS: ClassVar[tuple[str, ...]] = ()
+    #: step fields that name a luggage item whose carrier is compiled first
+    CARRIER_REFS: ClassVar[tuple[str, ...]] = ()
+    #: truth activity labels the behaviour writes → motion class (:data:`MOTION_CLASSES`)
+    ACTIVITIES: ClassVar[dict[str, str]] = {}
 
     at: NonNegFloat | None = None
 
@@ -155,12 +169,16 @@ class Enter(_Step):
 class Walk(_Step):
     """Walk along waypoints at a constant speed (m/s)."""
 
+    ACTIVITIES: ClassVar[dict[str, str]] = {"walk": "moving"}
+
     to: list[Vec2] = Field(min_length=1)
     speed: PositiveFloat = 1.3
 
 
 class Wander(_Step):
     """Loiter inside an area: walk between random points for ``duration`` s."""
+
+    ACTIVITIES: ClassVar[dict[str, str]] = {"wander": "moving"}
 
     area: tuple[float, float, float, float]  # x_min, y_min, x_max, y_max
     duration: PositiveFloat
@@ -170,6 +188,8 @@ class Wander(_Step):
 
 class Stand(_Step):
     """Stand still for ``duration`` s, or until absolute time ``until``."""
+
+    ACTIVITIES: ClassVar[dict[str, str]] = {"stand": "stationary"}
 
     duration: PositiveFloat | None = None
     until: NonNegFloat | None = None
@@ -183,6 +203,8 @@ class Sit(_Step):
     one about every ``fidget_s`` s, each taking 0.6 s), as people shuffle on a chair.
     """
 
+    ACTIVITIES: ClassVar[dict[str, str]] = {"sit": "stationary"}
+
     duration: PositiveFloat | None = None
     until: NonNegFloat | None = None
     face: Vec2 | None = None
@@ -194,6 +216,8 @@ class Sit(_Step):
 class Wait(_Step):
     """Wait standing (e.g. by a door, or for a partner) for ``duration`` s or ``until``."""
 
+    ACTIVITIES: ClassVar[dict[str, str]] = {"wait": "stationary"}
+
     duration: PositiveFloat | None = None
     until: NonNegFloat | None = None
     face: Vec2 | None = None
@@ -204,6 +228,8 @@ class Talk(_Step):
 
     Recorded as a ``conversation`` interaction with every partner.
     """
+
+    ACTIVITIES: ClassVar[dict[str, str]] = {"talk": "stationary"}
 
     partners: list[Annotated[int, Field(ge=1, le=65535)]] = Field(min_length=1)
     duration: PositiveFloat | None = None
@@ -218,6 +244,8 @@ class PlayPingpong(_Step):
     The player starts and ends at ``home`` (default: the area centre), so blocks can be
     chained; recorded as a ``pingpong`` interaction with ``partner``.
     """
+
+    ACTIVITIES: ClassVar[dict[str, str]] = {"play": "play"}
 
     area: tuple[float, float, float, float]
     face: Vec2
@@ -234,6 +262,8 @@ class Fetch(_Step):
     """Walk to ``to`` (a ball that got away) through the ``via`` waypoints, stoop
     ``pause_s`` s, and walk back the same way."""
 
+    ACTIVITIES: ClassVar[dict[str, str]] = {"fetch": "moving"}
+
     to: Vec2
     via: list[Vec2] = Field(default_factory=list)
     speed: PositiveFloat = 1.4
@@ -245,6 +275,9 @@ class Follow(_Step):
     """Follow another actor ``distance`` m behind along the same path (a time-delayed copy
     of its motion) until it leaves or for ``duration`` s; a ``following`` interaction."""
 
+    ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
+    ACTIVITIES: ClassVar[dict[str, str]] = {"follow": "moving"}
+
     actor: int
     distance: PositiveFloat = 2.0
     speed: PositiveFloat = 1.3
@@ -254,6 +287,8 @@ class Follow(_Step):
 class SetDown(_Step):
     """Set a carried luggage item down at ``point`` (default: 0.45 m in front)."""
 
+    ACTIVITIES: ClassVar[dict[str, str]] = {"set_down": "stationary"}
+
     luggage: int
     point: Vec2 | None = None
     duration: PositiveFloat = 1.0
@@ -262,12 +297,18 @@ class SetDown(_Step):
 class PickUp(_Step):
     """Pick a luggage item up from the floor (the actor must be within 1 m of it)."""
 
+    CARRIER_REFS: ClassVar[tuple[str, ...]] = ("luggage",)
+    ACTIVITIES: ClassVar[dict[str, str]] = {"pick_up": "stationary"}
+
     luggage: int
     duration: PositiveFloat = 1.0
 
 
 class Meet(_Step):
     """Walk up to another actor and stop ``distance`` m from where they are."""
+
+    ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
+    ACTIVITIES: ClassVar[dict[str, str]] = {"meet": "moving"}
 
     actor: int
     distance: PositiveFloat = 1.0
@@ -278,6 +319,9 @@ class WalkWith(_Step):
     """Move as a group with another actor, at ``offset`` (m, in the leader's frame:
     x forward, y left), until the leader's timeline ends or for ``duration`` s."""
 
+    ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
+    ACTIVITIES: ClassVar[dict[str, str]] = {"group": "moving"}
+
     actor: int
     offset: Vec2 = (0.0, 0.7)
     duration: PositiveFloat | None = None
@@ -285,6 +329,8 @@ class WalkWith(_Step):
 
 class Leave(_Step):
     """Walk to the exit through ``via`` waypoints and disappear."""
+
+    ACTIVITIES: ClassVar[dict[str, str]] = {"leave": "moving"}
 
     via: list[Vec2] = Field(min_length=1)
     speed: PositiveFloat = 1.3
@@ -307,6 +353,28 @@ STEP_TYPES: dict[str, type[_Step]] = {
     "fetch": Fetch,
     "follow": Follow,
 }
+
+#: the motion classes a truth activity belongs to (what displacement can tell apart)
+MOTION_CLASSES = ("moving", "stationary", "play")
+#: the label every step writes while it waits for its ``at`` time
+WAIT_ACTIVITY = {"stand": "stationary"}
+
+
+def activity_classes() -> dict[str, str]:
+    """Every truth activity label a behaviour can write → its motion class, from the
+    step classes' ``ACTIVITIES`` declarations (the scorer's label map).
+
+    Raises:
+        ValueError: a label declared with two classes, or a class not in
+            :data:`MOTION_CLASSES` (a programming error in a declaration).
+    """
+    out = dict(WAIT_ACTIVITY)
+    for name, cls in STEP_TYPES.items():
+        for label, motion in cls.ACTIVITIES.items():
+            if motion not in MOTION_CLASSES or out.get(label, motion) != motion:
+                raise ValueError(f"step {name!r}: activity {label!r} → {motion!r} conflicts")
+            out[label] = motion
+    return out
 
 
 class Appearance(_Strict):

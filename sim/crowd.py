@@ -35,10 +35,11 @@ from __future__ import annotations
 import numpy as np
 
 from scenarios.behaviours import CompiledScenario
-from scenarios.spec import ScenarioSpec
+from scenarios.spec import ScenarioSpec, activity_classes
 
-#: activity labels during which a person is steered (others are fixed obstacles)
-MOBILE = frozenset({"walk", "leave", "wander", "meet", "group", "follow", "fetch"})
+#: activity labels during which a person is steered (others are fixed obstacles): the
+#: behaviours' "moving" activities (walk, leave, wander, meet, group, follow, fetch)
+MOBILE = frozenset(k for k, v in activity_classes().items() if v == "moving")
 TAU_S = 0.6
 TAPER_S = 1.0
 CUTOFF_M = 2.5
