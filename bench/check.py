@@ -8,10 +8,8 @@ scans) **twice** into a temporary directory and requires:
    here, with the spec error);
 2. the two ``manifest.json`` files are byte-identical — the manifest holds the sha256
    of every other file, so this is byte-identical determinism of the whole dataset;
-3. every file is valid: its checksum matches the manifest (:func:`sim.dataset.verify_dataset`)
-   and it parses as its format (:func:`dataset_problems`: JSON documents with their
-   required keys, parquet tables with their required columns, calibration matrices of
-   the right shapes).
+3. every file is valid (:func:`contracts.check.check_dataset`): its checksum matches the
+   manifest and it validates against its model or schema (docs/formats.md).
 
 ``--duration`` shortens the simulated scene (default: the spec's length). The behaviour
 compiler checks the whole script whatever the duration, so a short check still catches
@@ -29,25 +27,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pyarrow.parquet as pq
-
+from contracts.check import check_dataset
 from contracts.errors import VigilError
 
 __all__ = ["SeedCheck", "check_scenario", "check_seed", "dataset_problems"]
-
-#: required columns of the truth tables
-TRAJECTORY_COLUMNS = ("t", "frame", "id", "type", "x", "y", "z", "heading", "speed")
-BOX_COLUMNS = ("frame", "id")
-#: required keys of the JSON documents, by path relative to the dataset
-JSON_KEYS = {
-    "manifest.json": ("format_version", "scenario", "seed", "sensors", "files"),
-    "spec.json": ("name", "environment"),
-    "truth/events.json": ("events", "luggage", "persons_involved"),
-    "truth/objects.json": (),
-    "truth/activities.json": ("activities",),
-}
-
 
 @dataclass
 class SeedCheck:
@@ -65,59 +48,11 @@ class SeedCheck:
         return not self.problems
 
 
-def _json_problems(path: Path, rel: str) -> list[str]:
-    try:
-        doc = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        return [f"{rel}: not valid JSON ({exc})"]
-    keys = JSON_KEYS.get(rel)
-    if keys is None and rel.endswith("calibration.json"):
-        return _calibration_problems(doc, rel)
-    if not isinstance(doc, dict):
-        return [f"{rel}: not a JSON object"]
-    return [f"{rel}: missing key {k!r}" for k in keys or () if k not in doc]
-
-
-def _calibration_problems(doc: Any, rel: str) -> list[str]:
-    """K (3, 3), dist (5,), R (3, 3), t (3,), all finite."""
-    shapes = {"K": (3, 3), "dist": (5,), "R": (3, 3), "t": (3,)}
-    out = []
-    for key, shape in shapes.items():
-        try:
-            a = np.asarray(doc[key], dtype=float)
-        except (KeyError, TypeError, ValueError):
-            out.append(f"{rel}: {key} missing or not numeric")
-            continue
-        if a.reshape(-1).size != int(np.prod(shape)) or not np.isfinite(a).all():
-            out.append(f"{rel}: {key} must be {shape} finite numbers")
-    return out
-
-
-def _parquet_problems(path: Path, rel: str) -> list[str]:
-    try:
-        names = set(pq.read_table(path).column_names)
-    except Exception as exc:
-        return [f"{rel}: not a readable parquet table ({type(exc).__name__})"]
-    need = TRAJECTORY_COLUMNS if rel.endswith("trajectories.parquet") else BOX_COLUMNS
-    return [f"{rel}: missing column {c!r}" for c in need if c not in names]
-
-
 def dataset_problems(dataset: Path) -> list[str]:
-    """Every problem of a dataset directory: checksum mismatches and missing files
-    (:func:`sim.dataset.verify_dataset`) and files that do not parse as their format."""
-    from sim.dataset import verify_dataset
-
-    try:
-        problems = list(verify_dataset(dataset))
-    except VigilError as exc:
-        return [exc.message]
-    for path in sorted(p for p in dataset.rglob("*") if p.is_file()):
-        rel = path.relative_to(dataset).as_posix()
-        if path.suffix == ".json":
-            problems += _json_problems(path, rel)
-        elif path.suffix == ".parquet":
-            problems += _parquet_problems(path, rel)
-    return problems
+    """Every problem of a dataset directory as text (``file: field: problem``):
+    :func:`contracts.check.check_dataset` — the manifest, every file's sha256, and every
+    file against its model or schema."""
+    return [str(p) for p in check_dataset(dataset)]
 
 
 def _reference(dataset: Path) -> str | None:

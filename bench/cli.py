@@ -22,11 +22,33 @@ from contracts.errors import VigilError
 
 app = typer.Typer(
     add_completion=False,
-    no_args_is_help=True,
     help="vigil: simulated people-tracking and event-recognition testbed.",
+    context_settings={"help_option_names": ["-h", "--help"]},
+    pretty_exceptions_enable=False,
 )
 console = Console(stderr=True)
 out = Console()
+
+
+def _workers(n: int, flag: str = "--workers", force: bool = False) -> int:
+    """Check a worker count: at least 1, and capped at the CPU count unless ``force``
+    (``--force-workers``); a cap is reported on stderr."""
+    if n < 1:
+        raise VigilError(f"must be at least 1 (got {n})", field=flag)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    cpus = max(1, cpus or 1)
+    if n > cpus and not force:
+        console.print(
+            f"note: {flag} {n} capped at {cpus} (the CPU count); --force-workers to override",
+            highlight=False,
+        )
+        return cpus
+    return n
+
+
+ForceWorkers = Annotated[
+    bool, typer.Option("--force-workers", help="allow more worker processes than CPUs")
+]
 
 
 @app.command("scenarios")
@@ -57,11 +79,15 @@ def generate_cmd(
             "--no-lasers", help="skip laser scans (they are written even with --no-render)"
         ),
     ] = False,
+    force_workers: ForceWorkers = False,
 ) -> None:
     """Simulate a scenario and write a dataset with exact ground truth."""
+    from contracts.outputs import check_output
     from scenarios.registry import resolve
     from sim.generate import generate
 
+    check_output(out_dir, "dataset", force=force)  # before any work: fail in one line now
+    workers = _workers(workers, force=force_workers)
     spec, src = resolve(scenario)
     if duration is not None and not 0 < duration < float("inf"):  # also rejects nan
         raise VigilError(f"must be positive (got {duration})", field="--duration")
@@ -109,7 +135,7 @@ def generate_cmd(
 @app.command("verify")
 def verify_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]) -> None:
     """Check every file of a dataset against the sha256 sums in its manifest."""
-    from sim.dataset import verify_dataset
+    from contracts.io import verify_dataset
 
     problems = verify_dataset(dataset)
     if problems:
@@ -122,21 +148,12 @@ def verify_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")
 @app.command("truth")
 def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]) -> None:
     """Print a dataset's left-luggage truth (truth/events.json)."""
-    from sim.dataset import read_manifest
+    from contracts import paths
+    from contracts.io import read_manifest, read_model
+    from contracts.models import TruthEvents
 
     read_manifest(dataset)
-    out.print_json(json.dumps(json.loads((dataset / "truth" / "events.json").read_text())))
-
-
-def _checked_config(dataset: Path, overrides: dict, file: str) -> object:
-    """The pipeline config of ``dataset`` with ``overrides`` applied, validated before
-    anything runs (an error names ``file`` and the field path)."""
-    from pipeline.config import check_config
-    from pipeline.run import pipeline_kind
-    from sim.dataset import read_manifest
-
-    kind = pipeline_kind(read_manifest(dataset), dataset / "manifest.json")
-    return check_config(kind, overrides, file=file)
+    out.print_json(json.dumps(read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)))
 
 
 @app.command("run")
@@ -157,21 +174,24 @@ def run_cmd(
     ] = None,
 ) -> None:
     """Run the pipeline(s) that fit the dataset's sensors and write RUNDIR."""
+    from contracts.io import read_json
+    from contracts.outputs import check_output
     from pipeline.run import run_dataset
 
-    cfg = None
+    check_output(out_dir, "run", force=force)  # before reading anything
+    # a JSON object of overrides (UTF-8); errors name the file, the field, the problem
+    cfg = read_json(config) if config is not None else None
     if config is not None:
-        try:
-            cfg = json.loads(config.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise VigilError(f"cannot read config ({exc})", file=config) from None
-        if not isinstance(cfg, dict):
-            raise VigilError("a config file holds a JSON object of overrides", file=config)
-        cfg = _checked_config(dataset, cfg, f"--config {config}")
+        from pipeline.run import config_for_dataset
+
+        try:  # checked before any work, and the error names the config file
+            cfg = config_for_dataset(dataset, cfg)
+        except VigilError as exc:
+            raise exc.with_file(f"--config {config}") from None
     if from_truth:
         from bench.oracle import run_from_truth
+        from contracts.io import read_manifest
         from pipeline.run import config_for_dataset, pipeline_kind
-        from sim.dataset import read_manifest
 
         if pipeline_kind(read_manifest(dataset), dataset / "manifest.json") != "video":
             raise VigilError(
@@ -242,16 +262,21 @@ def bench_cmd(
     out_dir: Annotated[Path, typer.Option("--out", help="bench directory (resumable)")],
     workers: Annotated[int, typer.Option(help="local worker processes")] = 1,
     ray: Annotated[
-        str | None, typer.Option("--ray", help="run on a Ray cluster: ADDRESS, 'auto' or 'local'")
+        str | None,
+        typer.Option("--ray", help="run on a Ray cluster: HOST:PORT, 'auto' or 'local'"),
     ] = None,
+    force_workers: ForceWorkers = False,
 ) -> None:
     """Generate, run, score and aggregate a benchmark suite; write report.md/.html."""
     from bench.report import write_report
-    from bench.suite import expand, load_suite, run_suite
+    from bench.suite import check_ray, expand, load_suite, run_suite
+    from contracts.outputs import check_output
 
+    check_output(out_dir, "bench")
     suite, _ = load_suite(suite_name)
-    if workers < 1:
-        raise VigilError(f"must be at least 1 (got {workers})", field="--workers")
+    workers = _workers(workers, force=force_workers)
+    if ray is not None:
+        ray = check_ray(ray)  # a bad or unreachable address: one line, within 10 s
     n = len(expand(suite))
     with Progress(
         TextColumn("[bold]{task.description}"),
@@ -274,7 +299,7 @@ def bench_cmd(
     out.print(f"results: {Path(out_dir) / 'results.json'}")
     out.print(f"report:  {md} and {html_path}")
     if res.failures:
-        raise typer.Exit(1)
+        raise typer.Exit(1)  # the work ran and cells failed: CI must see it
 
 
 def _f3(v: object) -> str:
@@ -287,10 +312,15 @@ def demo_cmd(
         "out/demo"
     ),
     workers: Annotated[int, typer.Option(help="worker processes")] = 2,
+    force_workers: ForceWorkers = False,
 ) -> None:
     """The main job: a PETS scenario and a laser lab scene, generated, run, scored,
     reported and recorded for rerun."""
     from bench.demo import run_demo
+    from contracts.outputs import check_output
+
+    check_output(out_dir, "bench")
+    workers = _workers(workers, force=force_workers)
 
     with Progress(
         TextColumn("[bold]{task.description}"),
@@ -340,10 +370,13 @@ def view_cmd(
     spawn: Annotated[bool, typer.Option(help="open the rerun viewer on the recording")] = False,
 ) -> None:
     """Write a rerun recording of a dataset (and of a run's outputs) for inspection."""
-    from bench.rerun_view import write_recording
+    from bench.rerun_view import check_rrd_target, write_recording
 
     if stride < 1:
         raise VigilError(f"must be at least 1 (got {stride})", field="--stride")
+    if max_frames is not None and max_frames < 1:
+        raise VigilError(f"must be at least 1 (got {max_frames})", field="--max-frames")
+    rrd = check_rrd_target(rrd)
     summary = write_recording(path, rrd, stride=stride, max_frames=max_frames)
     out.print(
         f"recording written to {rrd} ({summary['frames_logged']} images, "
@@ -385,30 +418,106 @@ def check_cmd(
         raise typer.Exit(1)
 
 
-def main() -> None:
-    """Console-script entry point: user errors become one line on stderr and exit code 2."""
-    try:
-        rc = app(standalone_mode=False)
-    except VigilError as exc:
-        # escape: a spec's own text ("[/x]" as a key) must not be read as rich markup
-        console.print(f"[red]error:[/red] {escape(exc.message)}", highlight=False, soft_wrap=True)
-        sys.exit(2)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
-    except (typer.Abort, KeyboardInterrupt):
-        console.print("aborted")
-        sys.exit(130)
-    except Exception as exc:  # click usage errors
-        import click
+def _version() -> str:
+    """``vigil X.Y.Z`` from the installed package metadata."""
+    from importlib import metadata
 
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
-        raise
+    try:
+        return f"vigil {metadata.version('vigil')}"
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+        return "vigil (version unknown: package not installed)"
+
+
+@app.callback(invoke_without_command=True)
+def _global_options(
+    ctx: typer.Context,
+    version: Annotated[
+        bool, typer.Option("--version", help="print the version and exit", is_eager=True)
+    ] = False,
+) -> None:
+    """vigil: simulated people-tracking and event-recognition testbed."""
+    if version:
+        out.print(_version(), highlight=False)
+        raise typer.Exit(0)
+    if ctx.invoked_subcommand is None:
+        # bare `vigil`: the help text, then exit status 2 (no command given is a usage error)
+        typer.echo(ctx.get_help(), err=True)
+        raise typer.Exit(2)
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that every ``with`` block (partial dataset and
+    run directories, locks) cleans up exactly as for Ctrl-C."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated()
+
+
+def _error_line(text: str) -> None:
+    # escape: a spec's own text ("[/x]" as a key) must not be read as rich markup
+    console.print(f"[red]error:[/red] {escape(text)}", highlight=False, soft_wrap=True)
+
+
+def _usage_error(exc: Exception) -> int:
+    """One line for a click usage error: the problem plus the usage hint; returns 2."""
+    ctx = getattr(exc, "ctx", None)
+    msg = " ".join(str(exc.format_message()).split())  # type: ignore[attr-defined]
+    hint = ""
+    if ctx is not None:
+        usage = " ".join(ctx.get_usage().split()).removeprefix("Usage: ")
+        hint = f" (usage: {usage}; `{ctx.command_path} -h` for help)"
+    _error_line(msg + hint)
+    return 2
+
+
+def _exit_status(exc: BaseException) -> int:
+    """Map an exception escaping a command to an exit status, printing one line."""
+    from typer._click.exceptions import ClickException
+
+    if isinstance(exc, VigilError):
+        _error_line(exc.message)
+        return int(getattr(exc, "exit_code", 2))
+    if isinstance(exc, typer.Exit):
+        return int(exc.exit_code)
+    if isinstance(exc, typer.Abort | KeyboardInterrupt):
+        console.print("aborted", highlight=False)
+        return 130
+    if isinstance(exc, ClickException):
+        return _usage_error(exc) if exc.exit_code == 2 else exc.exit_code
+    if os.environ.get("VIGIL_DEBUG"):
+        raise exc
+    if isinstance(exc, MemoryError):
+        _error_line("out of memory (VIGIL_DEBUG=1 shows the traceback)")
+        return 1
+    if isinstance(exc, OSError):
+        where = f"{exc.filename}: " if exc.filename else ""
+        _error_line(f"{where}{exc.strerror or exc} (VIGIL_DEBUG=1 shows the traceback)")
+        return 1
+    _error_line(
+        f"internal error: {type(exc).__name__}: {exc} (a bug in vigil; VIGIL_DEBUG=1 shows "
+        "the traceback)"
+    )
+    return 1
+
+
+def main() -> None:
+    """Console-script entry point. Exit status: 0 success; 1 the work ran and something
+    failed; 2 bad input or usage (one line on stderr, nothing written); 130 interrupted
+    (Ctrl-C or SIGTERM; partial outputs are removed)."""
+    import signal
+
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        rc = app(standalone_mode=False, prog_name="vigil")
+    except BaseException as exc:  # every way out gets one line and a status
+        if isinstance(exc, SystemExit):
+            raise
+        sys.exit(_exit_status(exc))
     # standalone_mode=False returns typer.Exit codes (and 130 for Ctrl-C) instead of raising
     if isinstance(rc, int) and rc != 0:
         if rc == 130:
-            console.print("aborted")
+            console.print("aborted", highlight=False)
         sys.exit(rc)
 
 

@@ -15,6 +15,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from contracts import paths
 from contracts.errors import VigilError
 
 __all__ = ["config_for_dataset", "pipeline_kind", "prepare_run_dir", "run_dataset", "sensor_types"]
@@ -42,29 +43,25 @@ def config_for_dataset(dataset_dir: str | Path, config: Any = None) -> Any:
     :class:`~pipeline.laser.run.LaserPipelineConfig` for laser datasets; ``config`` is
     None (defaults), a mapping of overrides, or a config object (checked).
     """
+    from contracts.io import read_manifest
     from pipeline.config import build_config
-    from sim.dataset import read_manifest
 
-    kind = pipeline_kind(read_manifest(dataset_dir), Path(dataset_dir) / "manifest.json")
+    kind = pipeline_kind(read_manifest(dataset_dir), Path(dataset_dir) / paths.MANIFEST)
     return build_config(kind, config, f"{kind} config")
 
 
 def prepare_run_dir(run_dir: str | Path, force: bool = False) -> Path:
-    """Create ``run_dir`` (or empty a previous run there when ``force``)."""
-    out = Path(run_dir)
-    if out.exists():
-        if not out.is_dir():
-            raise VigilError("exists and is not a directory", file=out)
-        if any(out.iterdir()):
-            if not force:
-                raise VigilError("run directory exists and is not empty (use --force)", file=out)
-            if not (out / "run.json").is_file():
-                raise VigilError(
-                    "refusing to replace a directory that is not a vigil run (no run.json)",
-                    file=out,
-                )
-            shutil.rmtree(out)
+    """Create ``run_dir`` (or empty a previous run there when ``force``) and mark it as a
+    run being written (``.vigil-run``), so that ``--force`` recognises even a run that was
+    killed before its ``run.json``. Anything else (a file, a folder that is not a run, an
+    unwritable place) is refused by :func:`contracts.outputs.check_output`."""
+    from contracts.outputs import check_output
+
+    out = check_output(run_dir, "run", force=force)
+    if out.exists() and any(out.iterdir()):
+        shutil.rmtree(out)
     out.mkdir(parents=True, exist_ok=True)
+    (out / ".vigil-run").write_text("")
     return out
 
 
@@ -86,7 +83,18 @@ def run_dataset(
             datasets, a :class:`~pipeline.laser.run.LaserPipelineConfig` for laser
             ones; another type raises :class:`~contracts.errors.VigilError`); None = defaults.
     """
-    from sim.dataset import read_manifest
+    from contracts.run_tie import manifest_sha256, tie_run
+
+    sha = manifest_sha256(dataset_dir)  # before reading anything: run.json records it
+    _run_dataset(dataset_dir, run_dir, force, config)  # writes run.json
+    return tie_run(run_dir, dataset_dir, sha)  # dataset changed meanwhile / unreadable → 1
+
+
+def _run_dataset(
+    dataset_dir: str | Path, run_dir: str | Path, force: bool, config: Any
+) -> dict[str, Any]:
+    """Dispatch on the dataset's sensors (see :func:`run_dataset`)."""
+    from contracts.io import read_manifest
 
     manifest = read_manifest(dataset_dir)
     types = sensor_types(manifest)
@@ -102,7 +110,7 @@ def run_dataset(
 
         if importlib.util.find_spec("pipeline.laser.run") is None:
             raise VigilError(
-                "no pipeline for laser datasets yet", file=Path(dataset_dir) / "manifest.json"
+                "no pipeline for laser datasets yet", file=Path(dataset_dir) / paths.MANIFEST
             )
         from pipeline.config import build_config
         from pipeline.laser import run as laser_run  # type: ignore[attr-defined]
@@ -112,5 +120,5 @@ def run_dataset(
         return laser_run.run_laser(dataset_dir, out, config)  # type: ignore[no-any-return]
     raise VigilError(
         f"no pipeline for sensors {sorted(types) or 'none'}",
-        file=Path(dataset_dir) / "manifest.json",
+        file=Path(dataset_dir) / paths.MANIFEST,
     )

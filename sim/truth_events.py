@@ -133,7 +133,7 @@ def events_document(
     frame_tol: int = 1,
     xy_tol_m: float = 0.05,
 ) -> dict[str, object]:
-    """The ``truth/events.json`` document plus a check against the script's targets."""
+    """The ``truth/events.json`` document (format: docs/formats.md) plus a check against targets."""
     events: list[dict[str, object]] = []
     persons: set[int] = set()
     luggage = []

@@ -50,14 +50,15 @@ Times in the output are seconds on the dataset clock.
 from __future__ import annotations
 
 import itertools
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow.parquet as pq
 from numpy.typing import NDArray
+
+from contracts import paths
+from contracts.io import read_json, read_trajectories
 
 from .anomaly import (
     CompoundPoissonActivityModel,
@@ -97,10 +98,11 @@ def environment_kind(dataset_dir: str | Path, config: ActivityConfig) -> str:
     the dataset's ``spec.json`` environment name mentions a courtyard or outdoor."""
     if config.environment != "auto":
         return config.environment
-    p = Path(dataset_dir) / "spec.json"
+    p = Path(dataset_dir) / paths.SPEC
     name = ""
     if p.is_file():
-        name = str(json.loads(p.read_text()).get("environment", {}).get("name", ""))
+        env = read_json(p).get("environment", {})
+        name = str(env.get("name", "")) if isinstance(env, dict) else ""
     return "outdoor" if any(k in name.lower() for k in ("courtyard", "outdoor")) else "indoor"
 
 
@@ -109,7 +111,7 @@ def truth_tracks(dataset_dir: str | Path) -> Tracks:
 
     This is the *oracle* input (upper bound of the activity stage), not sensor data.
     """
-    table = pq.read_table(Path(dataset_dir) / "truth" / "trajectories.parquet")
+    table = read_trajectories(dataset_dir, columns=["t", "id", "type", "x", "y"])
     typ = np.asarray(table.column("type").to_pylist())
     t = table.column("t").to_numpy()
     ids = table.column("id").to_numpy()
