@@ -47,7 +47,7 @@ def config_for_dataset(dataset_dir: str | Path, config: Any = None) -> Any:
     from pipeline.config import build_config
 
     kind = pipeline_kind(read_manifest(dataset_dir), Path(dataset_dir) / paths.MANIFEST)
-    return build_config(kind, config, f"{kind} config")
+    return build_config(kind, config)
 
 
 def prepare_run_dir(run_dir: str | Path, force: bool = False) -> Path:

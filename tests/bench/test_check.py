@@ -38,10 +38,12 @@ def test_damaged_files_are_reported(tmp_path):
     ds = tmp_path / "seed3-1"
     assert dataset_problems(ds) == []
     (ds / "truth" / "events.json").write_text(json.dumps({"events": []}))
+    (ds / "cam3" / "calibration.json").write_text(json.dumps({"K": [1, 2], "R": "x"}))
     problems = dataset_problems(ds)
-    assert any(("truth/events.json" in p and "sha256" in p.lower()) or "changed" in p
-               for p in problems), problems  # fmt: skip
-    assert "truth/events.json: missing key 'luggage'" in problems
+    assert "truth/events.json: changed (sha256 mismatch)" in problems
+    assert "truth/events.json: luggage: Field required" in problems
+    assert "cam3/calibration.json: K[0]: Input should be a valid list" in problems
+    assert "cam3/calibration.json: dist: Field required" in problems
 
 
 def test_cli_check_table_and_status():

@@ -151,11 +151,6 @@ def test_contracts_import_nothing_of_ours():
 #: cycles on the day this test was written; each helper removing one deletes its entry
 KNOWN_CYCLES: dict[str, list[str]] = {
     "bench.score <-> bench.score_laser": ["bench.score", "bench.score_laser"],
-    "pipeline.config <-> pipeline.laser.run <-> pipeline.activity.run": [
-        "pipeline.activity.run",
-        "pipeline.config",
-        "pipeline.laser.run",
-    ],
     "scenarios.spec <-> validate <-> behaviours <-> population": [
         "scenarios.behaviours",
         "scenarios.population",

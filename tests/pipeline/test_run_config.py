@@ -53,7 +53,7 @@ def test_config_for_dataset_follows_the_sensors(tmp_path):
     assert isinstance(config_for_dataset(camera, {"detect_every": 0}), VideoPipelineConfig)
     with pytest.raises(VigilError) as e:
         config_for_dataset(laser, {"detect_every": 0})  # a video field on a laser dataset
-    assert e.value.field == "laser config.detect_every"
+    assert e.value.field == "detect_every"
 
 
 @pytest.fixture(scope="module")
