@@ -5,41 +5,44 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
 
 1. **resample** every track longer than ``min_track_s`` at 0.5 s (3-point LSQ lines),
    **symbols** (nine canonical displacements), **segmentation** (recursive JS with the
-   Bernaola-Galván stop at ``confidence``, segments ≥ ``min_segment_symbols``). With
-   ``segmentation="auto"`` (default) a track longer than ``sliding_window`` symbols is
-   segmented with the paper's sliding-window variant instead (at
-   ``sliding_confidence``), because on long tracks that alternate between activities
-   the first recursive split is masked (:func:`.segmentation.segment_sliding`);
+   Bernaola-Galván stop at ``segmentation.confidence``, segments ≥
+   ``segmentation.min_symbols``). With ``segmentation.method="auto"`` (default) a track
+   longer than ``segmentation.sliding_window`` symbols is segmented with the paper's
+   sliding-window variant instead (at ``segmentation.sliding_confidence``), because on
+   long tracks that alternate between activities the first recursive split is masked
+   (:func:`.segmentation.segment_sliding`);
    ``"offline"`` / ``"sliding"`` force one method for every track;
+   (field names: :class:`.config.ActivityConfig`, nested by stage);
 2. **clustering** of all segments: indoors by symmetric KL of their Witten–Bell
-   distributions (``indoor_clusters``, paper: 15), outdoors by mean point distance of
-   20-point spline resamples of the segment's positions (``outdoor_clusters``, paper: 20);
+   distributions (``clustering.indoor_clusters``, paper: 15), outdoors by mean point
+   distance of 20-point spline resamples of the segment's positions
+   (``clustering.outdoor_clusters``, paper: 20);
 3. **Markov models**: one per track (its sequence of segment labels, start → … → end);
 4. **interactions**: concurrent segments of different tracks with symmetric KL below
-   ``interaction_kl_bits``, ranked by mean entropy. A candidate whose two segments are
+   ``interactions.kl_bits``, ranked by mean entropy. A candidate whose two segments are
    both stationary (``p(0) ≥ stationary_p0``) is kept but marked
    ``"stationary_pair": true`` — the paper's known false positive (two people sitting
    are "similar"). Per track pair the non-stationary candidates are pooled:
    ``score`` = overlap-weighted mean entropy; pairs with at least
-   ``min_pair_overlap_s`` of candidate overlap are ranked by it;
+   ``interactions.min_pair_overlap_s`` of candidate overlap are ranked by it;
 5. **prediction** of the next interaction (indoors, paper §7.3): one Markov model per
-   activity sequence (track) of the first ``prediction_train_fraction`` of the session
+   activity sequence (track) of the first ``prediction.train_fraction`` of the session
    (the paper learned its models in one session and tested them on another); in the
    rest, for every pair of *persons* the label sequences are aligned at every activity
    change of either and each history of length ``h`` = 7 … 13 predicts whether the
    next labels are equal; recall / precision. A person is a track
-   (``sequences="track"``, the paper; also a truth trajectory, whose id is kept across
+   (``prediction.sequences="track"``, the paper; also a truth trajectory, whose id is kept across
    visits) or, by default (``"place"``), the tracks re-identified by the desk where
    they sit (:func:`place_identities`), since a tracker loses people who leave the
    room; ``prediction_by_track`` then gives the per-track result as well;
 6. **anomaly** (paper §6): per cluster, activity counts in 5-minute windows; a window
    is flagged when some cluster's upper-tail probability ``P(X ≥ n)`` is below
-   ``anomaly_threshold`` (1e-4). ``anomaly_model="poisson"`` is the paper's model
+   ``anomaly.threshold`` (1e-4). ``anomaly.model="poisson"`` is the paper's model
    (every segment start an activity, Poisson rate = mean count per window over the
    session); the default ``"compound"`` counts an activity once per run of
    same-cluster segments of a track and models people who arrive together: parties
-   (same cluster, starts within ``anomaly_group_gap_s`` s and
-   ``anomaly_group_radius_m`` m) are Poisson (rate over the session, as the paper) and
+   (same cluster, starts within ``anomaly.group_gap_s`` s and
+   ``anomaly.group_radius_m`` m) are Poisson (rate over the session, as the paper) and
    each brings a number of activities from the session's party-size distribution
    (:class:`.anomaly.CompoundPoissonActivityModel`). The paper's model's flags are
    listed too (``poisson_segments_flagged_t_start``).
@@ -351,7 +354,7 @@ def _prediction(
     """Next-interaction prediction (paper §7.3) over pairs of *persons*.
 
     As in the paper, Markov models are learned in one period and tested in another: the
-    models come from the first ``prediction_train_fraction`` of the session (one model
+    models come from the first ``prediction.train_fraction`` of the session (one model
     per activity sequence — a track, or one visit of a truth trajectory with gaps — made
     of its segments that end before the split), the test uses the segments that start
     after it. A person's test sequence is the time order of the segments of all its
