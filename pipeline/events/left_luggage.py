@@ -304,6 +304,56 @@ def _abandon_events(
     return post, events
 
 
+def _candidates(
+    grid: TrackGrid,
+    humans: np.ndarray,
+    luggage: np.ndarray,
+    found: dict[int, tuple[int, int]],
+    contextual_rule: bool,
+) -> list[tuple[int, int, int]]:
+    """(luggage index, owner index, start frame index) triples for the abandon model:
+    the detected drop-offs (contextual rule), or every luggage–human pair from the
+    luggage's first frame (the Table-2 ablation)."""
+    candidates: list[tuple[int, int, int]] = []
+    for li, lrow in enumerate(luggage):
+        if contextual_rule:
+            if int(lrow) in found:
+                owner_row, f = found[int(lrow)]
+                candidates.append((li, int(np.flatnonzero(humans == owner_row)[0]), f))
+        else:
+            first, _ = grid.span(int(lrow))
+            candidates.extend((li, hi, first) for hi in range(humans.size))
+    return candidates
+
+
+def _luggage_locations(
+    grid: TrackGrid, luggage: np.ndarray, luggage_start: dict[int, int]
+) -> list[dict[str, Any]]:
+    """``[{id, xy}]``: median ground position (m) of each candidate luggage item from its
+    (earliest) start frame to its last frame."""
+    out = []
+    for li in sorted(luggage_start):
+        lrow = int(luggage[li])
+        _, stop = grid.span(lrow)
+        xy = np.median(grid.xy[lrow, luggage_start[li] : stop + 1], axis=0)
+        out.append({"id": int(grid.ids[lrow]), "xy": [float(xy[0]), float(xy[1])]})
+    return out
+
+
+def _distances(grid: TrackGrid, luggage: np.ndarray, humans: np.ndarray) -> np.ndarray:
+    """(L, H, F) luggage–human distances (m), +inf where either is absent."""
+    dist = np.full((luggage.size, humans.size, grid.frames.size), np.inf)
+    for li, lrow in enumerate(luggage):
+        for hi, hrow in enumerate(humans):
+            dist[li, hi] = pairwise_distance(grid.xy[lrow], grid.xy[hrow])
+    return dist
+
+
+def _event(level: str, frame: int, luggage_id: int, owner_id: int) -> dict[str, Any]:
+    """One event record (``frame``: video frame number)."""
+    return {"type": level, "frame": frame, "luggage_id": luggage_id, "owner_id": owner_id}
+
+
 def detect_left_luggage(
     tracks: GroundTracks | TrackGrid, config: LeftLuggageConfig | None = None
 ) -> LeftLuggageResult:
@@ -325,24 +375,11 @@ def detect_left_luggage(
     luggage = grid.rows("luggage")
     n_f = grid.frames.size
 
-    # (L, H, F) luggage–human distances, +inf where either is absent
-    dist = np.full((luggage.size, humans.size, n_f), np.inf)
-    for li, lrow in enumerate(luggage):
-        for hi, hrow in enumerate(humans):
-            dist[li, hi] = pairwise_distance(grid.xy[lrow], grid.xy[hrow])
+    dist = _distances(grid, luggage, humans)
 
     drop_offs, drop_post, found = _drop_offs(grid, dist, humans, luggage, cfg, lag)
 
-    # candidate (luggage index, owner index, start frame index) triples for abandon
-    candidates: list[tuple[int, int, int]] = []
-    for li, lrow in enumerate(luggage):
-        if cfg.contextual_rule:
-            if int(lrow) in found:
-                owner_row, f = found[int(lrow)]
-                candidates.append((li, int(np.flatnonzero(humans == owner_row)[0]), f))
-        else:
-            first, _ = grid.span(int(lrow))
-            candidates.extend((li, hi, first) for hi in range(humans.size))
+    candidates = _candidates(grid, humans, luggage, found, cfg.contextual_rule)
 
     models = {
         "warning": abandon_model(cfg, cfg.warning_distance_m),
@@ -375,15 +412,7 @@ def detect_left_luggage(
                 a_dist, attended, start, stop, models[level], cfg, lag, n_frames
             )
             abandon_post[(level, lid, oid)] = post
-            for e in idx:
-                events.append(
-                    {
-                        "type": level,
-                        "frame": int(grid.frames[e]),
-                        "luggage_id": lid,
-                        "owner_id": oid,
-                    }
-                )
+            events += [_event(level, int(grid.frames[e]), lid, oid) for e in idx]
             if level == "alarm" and idx:
                 first_alarm = idx[0]
         end = first_alarm if first_alarm is not None else stop
@@ -392,12 +421,7 @@ def detect_left_luggage(
         near[hi] = True
         involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
 
-    luggage_out = []
-    for li in sorted(luggage_start):
-        lrow = int(luggage[li])
-        _, stop = grid.span(lrow)
-        xy = np.median(grid.xy[lrow, luggage_start[li] : stop + 1], axis=0)
-        luggage_out.append({"id": int(grid.ids[lrow]), "xy": [float(xy[0]), float(xy[1])]})
+    luggage_out = _luggage_locations(grid, luggage, luggage_start)
 
     events.sort(key=lambda e: (e["frame"], LEVELS.index(e["type"]), e["luggage_id"], e["owner_id"]))
     return LeftLuggageResult(

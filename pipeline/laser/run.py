@@ -325,6 +325,58 @@ def _laser_report(info: LaserInfo, gaps: list[ScanGap] | None) -> dict[str, Any]
     return doc
 
 
+def _write_tracks(cols: dict[str, NDArray[Any]], path: Path) -> None:
+    """``tracks_ground.parquet`` (laser schema) of the cleaned-up track columns."""
+    table = pa.table(
+        {
+            "frame": pa.array(cols["frame"], pa.int64()),
+            "t": pa.array(cols["t"], pa.float64()),
+            "id": pa.array(cols["id"], pa.int64()),
+            "type": pa.array(["human"] * cols["id"].size, pa.string()),
+            "x": pa.array(cols["x"], pa.float64()),
+            "y": pa.array(cols["y"], pa.float64()),
+            "observed": pa.array(cols["observed"], pa.bool_()),
+        },
+        schema=schemas.TRACKS_GROUND_LASER,
+    )
+    pq.write_table(table, path)
+
+
+def _activity(
+    ds: Path, out: Path, acfg: ActivityConfig, cfg: LaserPipelineConfig, t_steps: NDArray[Any]
+) -> dict[str, Any]:
+    """Activity modelling of the written tracks (and of the truth, as the oracle upper
+    bound, if ``cfg.activity_truth_upper_bound``) → ``activity.json``; returns the doc."""
+    env = environment_kind(ds, acfg)
+    tracks = read_tracks(out / paths.TRACKS_GROUND)
+    span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
+    activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
+    activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
+    if cfg.activity_truth_upper_bound:
+        # truth ids are exact identities across visits: no re-identification
+        tcfg = dataclasses.replace(
+            acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
+        )
+        truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
+        truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
+        activity_doc["truth"] = truth
+    contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
+    return activity_doc
+
+
+def _timing_doc(timing: dict[str, float], n_steps: int) -> dict[str, Any]:
+    """``timing.json``: seconds per stage and per step (a step = one merged scan time)."""
+    return {
+        "frames": n_steps,
+        "total_s": timing["total_s"],
+        "frames_per_s": n_steps / timing["total_s"] if timing["total_s"] > 0 else None,
+        "stages_s": timing,
+        "stages_ms_per_frame": {
+            k: 1e3 * v / n_steps for k, v in timing.items() if n_steps and k != "total_s"
+        },
+    }
+
+
 def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) -> dict[str, Any]:
     """Run the laser pipeline (see module docstring); returns the ``run.json`` document.
 
@@ -376,52 +428,16 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     t_steps = cols.pop("t_steps")
     timing["tracking_s"] = time.perf_counter() - t0
 
-    table = pa.table(
-        {
-            "frame": pa.array(cols["frame"], pa.int64()),
-            "t": pa.array(cols["t"], pa.float64()),
-            "id": pa.array(cols["id"], pa.int64()),
-            "type": pa.array(["human"] * cols["id"].size, pa.string()),
-            "x": pa.array(cols["x"], pa.float64()),
-            "y": pa.array(cols["y"], pa.float64()),
-            "observed": pa.array(cols["observed"], pa.bool_()),
-        },
-        schema=schemas.TRACKS_GROUND_LASER,
-    )
-    pq.write_table(table, out / paths.TRACKS_GROUND)
-
+    _write_tracks(cols, out / paths.TRACKS_GROUND)
     activity_doc: dict[str, Any] | None = None
     if cfg.activity:
         t0 = time.perf_counter()
-        acfg = cfg.activity_config
-        env = environment_kind(ds, acfg)
-        tracks = read_tracks(out / paths.TRACKS_GROUND)
-        span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
-        activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
-        activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
-        if cfg.activity_truth_upper_bound:
-            # truth ids are exact identities across visits: no re-identification
-            tcfg = dataclasses.replace(
-                acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
-            )
-            truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
-            truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
-            activity_doc["truth"] = truth
-        contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
+        activity_doc = _activity(ds, out, cfg.activity_config, cfg, t_steps)
         timing["activity_s"] = time.perf_counter() - t0
 
     timing["total_s"] = time.perf_counter() - t_all
     n_steps = int(t_steps.size)
-    timing_doc = {
-        "frames": n_steps,
-        "total_s": timing["total_s"],
-        "frames_per_s": n_steps / timing["total_s"] if timing["total_s"] > 0 else None,
-        "stages_s": timing,
-        "stages_ms_per_frame": {
-            k: 1e3 * v / n_steps for k, v in timing.items() if n_steps and k != "total_s"
-        },
-    }
-    contracts_io.write_run_json(out / paths.TIMING, timing_doc)
+    contracts_io.write_run_json(out / paths.TIMING, _timing_doc(timing, n_steps))
     manifest = contracts_io.read_manifest(ds)
     doc = {
         "pipeline": "laser",
