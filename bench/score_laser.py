@@ -64,7 +64,7 @@ from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
 from contracts.io import read_run, read_table, read_trajectories
-from scenarios.spec import activity_classes
+from scenarios.models import activity_classes
 
 __all__ = [
     "BOUNDARY_TOLERANCE_S",

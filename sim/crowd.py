@@ -35,7 +35,8 @@ from __future__ import annotations
 import numpy as np
 
 from scenarios.behaviours import CompiledScenario
-from scenarios.spec import ScenarioSpec, activity_classes
+from scenarios.models import activity_classes
+from scenarios.spec import ScenarioSpec
 
 #: activity labels during which a person is steered (others are fixed obstacles): the
 #: behaviours' "moving" activities (walk, leave, wander, meet, group, follow, fetch)

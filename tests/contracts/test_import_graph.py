@@ -133,11 +133,6 @@ def test_pipeline_imports_nothing_from_sim():
     assert edges_between(graph(), "pipeline", "sim") == []
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="harden-limits removes scenarios.population -> sim.mannequin and "
-    "scenarios.validate -> sim.camera; remove this mark after merging it",
-)
 def test_scenarios_import_nothing_from_sim():
     assert edges_between(graph(), "scenarios", "sim") == []
 
@@ -151,12 +146,6 @@ def test_contracts_import_nothing_of_ours():
 #: cycles on the day this test was written; each helper removing one deletes its entry
 KNOWN_CYCLES: dict[str, list[str]] = {
     "bench.score <-> bench.score_laser": ["bench.score", "bench.score_laser"],
-    "scenarios.spec <-> validate <-> behaviours <-> population": [
-        "scenarios.behaviours",
-        "scenarios.population",
-        "scenarios.spec",
-        "scenarios.validate",
-    ],
 }
 
 

@@ -10,9 +10,9 @@ import pytest
 from bench.score_laser import MOTION_CLASSES, truth_change_points
 from scenarios import behaviours
 from scenarios.behaviours import compile_scenario
+from scenarios.models import MOTION_CLASSES as CLASS_NAMES
+from scenarios.models import STEP_TYPES, WAIT_ACTIVITY, Meet, Walk, activity_classes
 from scenarios.registry import registered, resolve
-from scenarios.spec import MOTION_CLASSES as CLASS_NAMES
-from scenarios.spec import STEP_TYPES, WAIT_ACTIVITY, Meet, Walk, activity_classes
 
 
 def test_every_step_type_has_a_behaviour_and_declarations():
