@@ -34,7 +34,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from pipeline.config_model import Fraction, NonNegInt, config_dataclass
+from pipeline.config_model import NonNegFloat, NonNegInt, config_dataclass
 from pipeline.video.boxes import Box, intersection_matrix, iou_matrix, paired_iou
 from pipeline.video.trajectory import Trajectory
 
@@ -71,9 +71,9 @@ class CombineConfig:
         min_blob_frames: blob-only tracks with fewer output frames are dropped (noise).
     """
 
-    supersede_iou: Fraction = 0.5
+    supersede_iou: NonNegFloat = 0.5
     min_common_frames: NonNegInt = 5
-    contain_fraction: Fraction = 0.8
+    contain_fraction: NonNegFloat = 0.8
     fill_gaps: bool = True
     min_blob_frames: NonNegInt = 5
 

@@ -181,7 +181,7 @@ class HumanTrackerConfig:
     theta_init: Fraction = 0.5
     theta_end: Fraction = 0.5
     gate: NonNegFloat = 0.2
-    duplicate_iou: Fraction = 0.5
+    duplicate_iou: NonNegFloat = 0.5
     max_lost: NonNegInt = 250
     min_visible: Fraction = 0.3
     hist_rate: Fraction = 0.1

@@ -40,7 +40,6 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from pipeline.config_model import (
-    Fraction,
     NonNegFloat,
     NonNegInt,
     PosFloat,
@@ -74,8 +73,8 @@ class PlausibilityConfig:
     min_height_ratio: PosFloat = 0.45
     max_height_ratio: PosFloat = 1.5
     max_area_growth: PosFloat = 2.5
-    contain_fraction: Fraction = 0.6
-    duplicate_iou: Fraction = 0.4
+    contain_fraction: NonNegFloat = 0.6
+    duplicate_iou: NonNegFloat = 0.4
     on_luggage_m: NonNegFloat = 0.3
     luggage_float: NonNegFloat = 0.2
     min_frames: NonNegInt = 10
@@ -110,9 +109,9 @@ class LuggageConfig:
     max_mobility: NonNegFloat = 0.3
     max_height_ratio: PosFloat = 0.6
     min_frames: NonNegInt = 25
-    backtrack_contain: Fraction = 0.9
+    backtrack_contain: NonNegFloat = 0.9
     backtrack_skip: NonNegInt = 25
-    merge_iou: Fraction = 0.5
+    merge_iou: NonNegFloat = 0.5
 
 
 def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
@@ -412,8 +411,8 @@ class StitchConfig:
     max_gap_frames: NonNegInt = 25
     max_overlap_frames: NonNegInt = 10
     max_dist_m: NonNegFloat = 0.75
-    velocity_frames: PosInt = 10
-    duplicate_iou: Fraction = 0.5
+    velocity_frames: NonNegInt = 10
+    duplicate_iou: NonNegFloat = 0.5
     duplicate_max_m: NonNegFloat = 0.3
     duplicate_min_frames: NonNegInt = 10
 

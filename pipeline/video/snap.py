@@ -24,7 +24,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from pipeline.config_model import Fraction, PosFloat, config_dataclass
+from pipeline.config_model import NonNegFloat, PosFloat, config_dataclass
 from pipeline.video.boxes import Box, as_boxes, intersection_matrix, iou_matrix
 from pipeline.video.ground_plane import GroundPlaneMapper
 from pipeline.video.plausibility import expected_person_heights
@@ -38,9 +38,9 @@ class SnapConfig:
     """Thresholds of :func:`snap_to_blobs` (``enabled=False`` keeps the human boxes)."""
 
     enabled: bool = True
-    min_iou: Fraction = 0.5
-    other_iou: Fraction = 0.3
-    max_luggage_cover: Fraction = 0.3
+    min_iou: NonNegFloat = 0.5
+    other_iou: NonNegFloat = 0.3
+    max_luggage_cover: NonNegFloat = 0.3
     person_height_m: PosFloat = 1.75
     min_height_ratio: PosFloat = 0.8
     max_height_ratio: PosFloat = 1.25

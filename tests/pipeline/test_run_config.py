@@ -92,3 +92,25 @@ def test_cli_run_config_on_a_laser_dataset(short_lab, tmp_path):
     assert not (tmp_path / "r2").exists()
     r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r3"), "--from-truth")
     assert r.returncode == 2 and "camera datasets" in r.stderr
+
+
+@pytest.mark.parametrize(
+    ("doc", "expect"),
+    [
+        ({"activity_config": {"segmentation": {"method": "bogus"}}},
+         "activity_config.segmentation.method: Input should be 'auto', 'offline' or 'sliding'"),
+        ({"activity_config": {"segmentaton": {"method": "auto"}}},
+         "activity_config.segmentaton: unknown ActivityConfig field"),
+        ({"activity_config": {"anomaly_model": "poisson"}},
+         "activity_config.anomaly_model: unknown ActivityConfig field; moved to anomaly.model"),
+        ({"tracker": {"gate_m": float("nan")}}, "tracker.gate_m: Input should be a finite number"),
+    ],
+)  # fmt: skip
+def test_cli_run_rejects_bad_laser_and_activity_configs(short_lab, tmp_path, doc, expect):
+    bad = tmp_path / "overrides.json"
+    bad.write_text(json.dumps(doc))
+    r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r"), "--config", str(bad))
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert f"error: --config {bad}: {expect}" in lines[0]
+    assert not (tmp_path / "r").exists()
