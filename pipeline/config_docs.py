@@ -97,7 +97,7 @@ def config_reference() -> str:
         "",
         "The activity stage (`activity_config` of the laser pipeline) is nested by stage; the",
         "flat keys of its first layout (`confidence`, `anomaly_model`, …) are rejected with the",
-        "new path (`activity_config.confidence: unknown ActivityConfig field; moved to",
+        "new path (`activity_config.confidence: unknown field of ActivityConfig; moved to",
         "segmentation.confidence`).",
     ]
     for pipeline, cls in CONFIG_CLASSES.items():

@@ -165,7 +165,7 @@ def override(config: T, changes: Mapping[str, Any], where: str = "") -> T:
         path = field_path(where, str(key))
         if key not in names:
             raise VigilError(
-                f"unknown {type(config).__name__} field{_moved_hint(config, str(key))} "
+                f"unknown field of {type(config).__name__}{_moved_hint(config, str(key))} "
                 f"(known: {', '.join(sorted(names))})",
                 field=path,
             )

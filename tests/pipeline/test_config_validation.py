@@ -39,7 +39,7 @@ ROOT = Path(__file__).resolve().parents[2]
         ({"background": {"scale": math.inf}}, "background.scale", "finite number"),
         ({"background": {"scale": -math.inf}}, "background.scale", "finite number"),
         ({"events": {"prior": 1.5}}, "events.prior", "less than 1"),
-        ({"events": {"priorr": 0.5}}, "events.priorr", "unknown LeftLuggageConfig field"),
+        ({"events": {"priorr": 0.5}}, "events.priorr", "unknown field of LeftLuggageConfig"),
         ({"bridge_size": [1]}, "bridge_size[1]", "Field required"),
         ({"background": 3}, "background", "expected a mapping"),
         ({"ground_camera": 3}, "ground_camera", "valid string"),
@@ -57,7 +57,7 @@ def test_video_overrides_are_validated(changes, field, problem):
         ({"activity_config": {"segmentation": {"method": "bogus"}}},
          "activity_config.segmentation.method", "'auto', 'offline' or 'sliding'"),
         ({"activity_config": {"anomaly": {"modle": "poisson"}}},
-         "activity_config.anomaly.modle", "unknown AnomalyConfig field"),
+         "activity_config.anomaly.modle", "unknown field of AnomalyConfig"),
         ({"activity_config": {"anomaly_model": "poisson"}},
          "activity_config.anomaly_model", "moved to anomaly.model"),
         ({"activity_config": {"confidence": 0.5}},
@@ -139,7 +139,7 @@ def tiny_camera_dataset(tmp_path_factory):
         ('{"min_track_frames": "ten"}', "min_track_frames: Input should be a valid integer"),
         ('{"detect_every": NaN}', "detect_every: Input should be a valid integer, got nan"),
         ('{"events": {"prior": Infinity}}', "events.prior: Input should be a finite number"),
-        ('{"detectevery": 5}', "detectevery: unknown VideoPipelineConfig field"),
+        ('{"detectevery": 5}', "detectevery: unknown field of VideoPipelineConfig"),
     ],
 )
 def test_cli_run_rejects_a_bad_config_before_any_work(tiny_camera_dataset, tmp_path, doc, expect):

@@ -88,7 +88,7 @@ def test_cli_run_config_on_a_laser_dataset(short_lab, tmp_path):
     assert r.returncode == 2
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, r.stderr
-    assert f"--config {bad}: detect_every: unknown LaserPipelineConfig field" in lines[0]
+    assert f"--config {bad}: detect_every: unknown field of LaserPipelineConfig" in lines[0]
     assert not (tmp_path / "r2").exists()
     r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r3"), "--from-truth")
     assert r.returncode == 2 and "camera datasets" in r.stderr
@@ -100,9 +100,9 @@ def test_cli_run_config_on_a_laser_dataset(short_lab, tmp_path):
         ({"activity_config": {"segmentation": {"method": "bogus"}}},
          "activity_config.segmentation.method: Input should be 'auto', 'offline' or 'sliding'"),
         ({"activity_config": {"segmentaton": {"method": "auto"}}},
-         "activity_config.segmentaton: unknown ActivityConfig field"),
+         "activity_config.segmentaton: unknown field of ActivityConfig"),
         ({"activity_config": {"anomaly_model": "poisson"}},
-         "activity_config.anomaly_model: unknown ActivityConfig field; moved to anomaly.model"),
+         "activity_config.anomaly_model: unknown field of ActivityConfig; moved to anomaly.model"),
         ({"tracker": {"gate_m": float("nan")}}, "tracker.gate_m: Input should be a finite number"),
     ],
 )  # fmt: skip
