@@ -156,7 +156,7 @@ def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]
     from contracts.models import TruthEvents
 
     read_manifest(dataset)
-    out.print_json(json.dumps(read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)))
+    out.print_json(json.dumps(read_model(dataset / paths.TRUTH_EVENTS, TruthEvents, root=dataset)))
 
 
 @app.command("run")
@@ -193,14 +193,15 @@ def run_cmd(
             raise exc.with_file(f"--config {config}") from None
     if from_truth:
         from bench.oracle import run_from_truth
+        from contracts import paths
         from contracts.io import read_manifest
         from pipeline.run import config_for_dataset, pipeline_kind
 
-        if pipeline_kind(read_manifest(dataset), dataset / "manifest.json") != "video":
+        if pipeline_kind(read_manifest(dataset), dataset / paths.MANIFEST) != "video":
             raise VigilError(
                 "--from-truth is for camera datasets (a laser run already holds its "
                 "truth-input upper bound in activity.json)",
-                file=dataset / "manifest.json",
+                file=dataset / paths.MANIFEST,
             )
         doc = run_from_truth(dataset, out_dir, force=force, config=config_for_dataset(dataset, cfg))
     else:
@@ -443,8 +444,9 @@ def _global_options(
         out.print(_version(), highlight=False)
         raise typer.Exit(0)
     if ctx.invoked_subcommand is None:
-        # bare `vigil`: the help text, then exit status 2 (no command given is a usage error)
-        typer.echo(ctx.get_help(), err=True)
+        # bare `vigil`: the help text, then one error line and status 2 (a usage error)
+        typer.echo(ctx.get_help())
+        _error_line("no command given (usage: vigil [OPTIONS] COMMAND [ARGS]...)")
         raise typer.Exit(2)
 
 
