@@ -29,8 +29,11 @@ from typing import Any
 
 from contracts.check import check_dataset
 from contracts.errors import VigilError
+from scenarios.registry import resolve
+from sim.generate import generate
 
 __all__ = ["SeedCheck", "check_scenario", "check_seed", "dataset_problems"]
+
 
 @dataclass
 class SeedCheck:
@@ -70,8 +73,6 @@ def check_seed(
     spec: Any, source: str, seed: int, duration: float | None, workdir: Path
 ) -> SeedCheck:
     """Generate ``spec`` truth-only twice with ``seed`` under ``workdir`` and check it."""
-    from sim.generate import generate
-
     res = SeedCheck(seed)
     t0 = time.perf_counter()
     paths = []
@@ -106,8 +107,6 @@ def check_scenario(
     Raises:
         VigilError: the scenario does not resolve, or ``duration`` is not positive.
     """
-    from scenarios.registry import resolve
-
     if duration is not None and not 0 < duration < float("inf"):
         raise VigilError(f"must be positive (got {duration})", field="--duration")
     spec, src = resolve(scenario)
