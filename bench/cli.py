@@ -190,7 +190,7 @@ def run_cmd(
         try:  # checked before any work, and the error names the config file
             cfg = config_for_dataset(dataset, cfg)
         except VigilError as exc:
-            raise exc.with_file(config) from None
+            raise exc.with_file(f"--config {config}") from None
     if from_truth:
         from bench.oracle import run_from_truth
         from contracts import paths
@@ -495,6 +495,31 @@ def export_cmd(
         out.print(f"  {topic} ({t['type']}): {t['messages']} messages", soft_wrap=True)
     if fmt == "ground":
         out.print(f"  {', '.join(f'{k} {v}' for k, v in doc['rows'].items())} rows")
+
+
+@app.command("check")
+def check_cmd(
+    scenario: Annotated[str, typer.Argument(help="registered name or spec file path")],
+    seeds: Annotated[int, typer.Option(help="check seeds 0 … N−1")] = 2,
+    duration: Annotated[
+        float | None, typer.Option(help="simulate only this long, s (default: the spec's)")
+    ] = None,
+) -> None:
+    """Generate a scenario truth-only twice per seed: determinism and valid files."""
+    from bench.check import check_scenario
+
+    if seeds < 1:
+        raise VigilError(f"must be at least 1 (got {seeds})", field="--seeds")
+    results = check_scenario(scenario, range(seeds), duration)
+    table = Table("seed", "result", "s", "truth vs reference", box=None)
+    for r in results:
+        verdict = "ok" if r.ok else "FAILED: " + "; ".join(r.problems)
+        table.add_row(str(r.seed), escape(verdict), f"{r.seconds:.1f}", escape(r.reference or "—"))
+    out.print(table)
+    bad = [r.seed for r in results if not r.ok]
+    out.print(f"{scenario}: {len(results) - len(bad)}/{len(results)} seeds pass")
+    if bad:
+        raise typer.Exit(1)
 
 
 def _version() -> str:

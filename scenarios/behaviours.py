@@ -23,6 +23,8 @@ import numpy as np
 from contracts.errors import VigilError
 from scenarios.budget import MAX_KEYFRAMES
 from scenarios.models import (
+    STEP_TYPES,
+    WAIT_ACTIVITY,
     Actor,
     Enter,
     Fetch,
@@ -216,6 +218,22 @@ class _Jitterer:
             float(np.clip(p[1] + d[1], f.y_min + 0.3, f.y_max - 0.3)),
         )
 
+    @staticmethod
+    def within_reach(
+        p: tuple[float, float], actor: tuple[float, float], reach: float
+    ) -> tuple[float, float]:
+        """A jittered set-down point ``p`` clamped to ``reach`` (m) from the (jittered)
+        actor position: the script's own constraint holds for every seed. Clamped, not
+        resampled, so that no extra random number is drawn: a seed whose point was within
+        reach gets exactly the point it had before; one that was not gets the nearest
+        point within reach on the line to the actor (98 % of ``reach``, clear of the limit
+        by more than rounding)."""
+        d = math.dist(p, actor)
+        if d <= reach:
+            return p
+        k = 0.98 * reach / d
+        return (actor[0] + (p[0] - actor[0]) * k, actor[1] + (p[1] - actor[1]) * k)
+
     def time(self, t: float | None) -> float | None:
         """Jitter an absolute time; equal nominal times map to equal jittered times, so
         steps that the script synchronises across actors stay synchronised."""
@@ -255,15 +273,20 @@ def _ref(params: object, key: str) -> int | None:
 
 
 def _step_dependencies(actor: Actor, carrier_of: dict[int, int]) -> set[int]:
+    """Actors whose timelines this actor's steps refer to (compiled first): the fields
+    each step class declares in ``ACTOR_REFS`` (an actor id) and ``CARRIER_REFS`` (a
+    luggage id: its carrier)."""
     deps: set[int] = set()
     for raw in actor.timeline:
         for name, params in raw.items():
-            if name in ("meet", "walk_with", "follow") and (d := _ref(params, "actor")) is not None:
-                deps.add(d)
-            if name == "pick_up" and (lid := _ref(params, "luggage")) is not None:
-                c = carrier_of.get(lid)
-                if c is not None:
-                    deps.add(c)
+            cls = STEP_TYPES.get(name)
+            if cls is None:
+                continue
+            deps.update(d for key in cls.ACTOR_REFS if (d := _ref(params, key)) is not None)
+            for key in cls.CARRIER_REFS:
+                lid = _ref(params, key)
+                if lid is not None and carrier_of.get(lid) is not None:
+                    deps.add(carrier_of[lid])
     deps.discard(actor.id)
     return deps
 
@@ -333,6 +356,8 @@ class _Builder:
         self.carrying = set(actor.carries)
         self.floor: Floor = spec.environment.floor
         self.field = ""
+        #: activity labels the running step may write (its ACTIVITIES + the wait label)
+        self.labels: dict[str, str] = dict(WAIT_ACTIVITY)
 
     # -- helpers --------------------------------------------------------------------------
 
@@ -368,6 +393,13 @@ class _Builder:
         self.xy = (float(xy[0]), float(xy[1]))
 
     def activity(self, t0: float, t1: float, label: str) -> None:
+        """Record a truth activity; ``label`` must be declared by the running step class
+        (``ACTIVITIES``) or be the wait label (a programming error otherwise)."""
+        if label not in self.labels:
+            raise RuntimeError(
+                f"{self.field}: activity label {label!r} is not declared by the step "
+                f"(declared: {sorted(self.labels)}); add it to the step class's ACTIVITIES"
+            )
         if t1 > t0 + _EPS:
             self.track.activities.append((t0, t1, label))
 
@@ -413,6 +445,7 @@ class _Builder:
                 raise self.fail("'enter' may only be the first step or follow a 'leave'")
             if gone and name != "enter":
                 raise self.fail("step comes after the actor has already left")
+            self.labels = {**WAIT_ACTIVITY, **type(step).ACTIVITIES}
             getattr(self, f"do_{name}")(step)
         return self.track
 
@@ -663,8 +696,10 @@ class _Builder:
                 self.xy[0] + SET_DOWN_AHEAD_M * math.cos(self.heading),
                 self.xy[1] + SET_DOWN_AHEAD_M * math.sin(self.heading),
             )
+        elif self.jit.enabled:
+            p = self.jit.within_reach(self.jit.xy(s.point), self.xy, REACH_M)
         else:
-            p = self.jit.xy(s.point) if self.jit.enabled else (float(s.point[0]), float(s.point[1]))
+            p = (float(s.point[0]), float(s.point[1]))
         self.check_on_floor(p, ".point")
         d = math.dist(p, self.xy)
         if d > REACH_M:

@@ -24,7 +24,7 @@ metres, world frame):
    E2 = attendance distance now, true when > d; P(A) = 0.5, P(E_i | A) = 0.99,
    P(E_i | ¬A) = 0.5 (both true: ≈ 0.797; one false: ≈ 0.038). The *attendance
    distance* is the owner–luggage distance, or 0 on frames where a second party
-   attends the luggage (:func:`pipeline.events.pets_rules.second_party_attendance`)
+   attends the luggage (:func:`contracts.pets_rules.second_party_attendance`)
    — an extension of the paper's E1/E2 (owner distance only) so that the onset
    after a second party leaves is detected too;
 5. **temporal rule**: a frame with abandon posterior above ``abandon_threshold``
@@ -32,7 +32,7 @@ metres, world frame):
    within the lag window. The event fires at s + round(30 · fps) if the luggage
    stays unattended (and present) throughout — otherwise that onset is discarded
    (the paper: a high-probability frame is discarded when a later one follows
-   within 30 s). Exactly the rule of :mod:`pipeline.events.pets_rules`, which
+   within 30 s). Exactly the rule of :mod:`contracts.pets_rules`, which
    defines the truth; each event type fires at most once per (luggage, owner)
    pair unless ``refire=True`` (then once per completed 30 s run);
 6. **persons involved**: the owner plus every other person within
@@ -51,10 +51,16 @@ from typing import Any
 
 import numpy as np
 
+from contracts.pets_rules import (
+    frames_for,
+    involved_mask,
+    run_completes,
+    second_party_attendance,
+)
+from pipeline.config_model import NonNegFloat, PosFloat, PosInt, Probability, config_dataclass
 from pipeline.events.distributions import Threshold
 from pipeline.events.features import pairwise_distance
 from pipeline.events.model_file import EventModel
-from pipeline.events.pets_rules import frames_for, run_completes, second_party_attendance
 from pipeline.events.tracks import GroundTracks, TrackGrid, grid_tracks
 
 __all__ = [
@@ -68,30 +74,30 @@ __all__ = [
 LEVELS = ("warning", "alarm")
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class LeftLuggageConfig:
     """Parameters of the left-luggage models (distances in metres, times in seconds)."""
 
-    smoothing_frames: int = 5  #: median-filter window (odd, samples; 1 = off)
+    smoothing_frames: PosInt = 5  #: median-filter window (odd, samples; 1 = off)
     #: a track is interpolated over gaps of at most this long (s) and absent inside
     #: longer ones (0 = interpolate over any gap)
-    max_gap_s: float = 2.0
-    lag_s: float = 0.1  #: "a small time ago" for E1 of both models
-    d_dropoff_m: float = 1.5  #: E3 of drop-off
-    prior: float = 0.5  #: P(D) and P(A)
-    p_evidence_given_h: float = 0.99  #: P(E_i | D) and P(E_i | A)
-    p_evidence_given_not_h: float = 0.5  #: P(E_i | ¬D) and P(E_i | ¬A)
-    drop_off_threshold: float = 0.8  #: posterior above which a drop-off is detected
-    abandon_threshold: float = 0.5  #: posterior above which an abandon onset is detected
-    warning_distance_m: float = 2.0
-    alarm_distance_m: float = 3.0
-    unattended_s: float = 30.0  #: temporal rule
-    attend_radius_m: float = 1.0  #: second-party attendance radius
-    attend_min_s: float = 2.0  #: second-party attendance minimum duration
-    involved_radius_m: float = 3.0  #: persons-involved radius
+    max_gap_s: NonNegFloat = 2.0
+    lag_s: PosFloat = 0.1  #: "a small time ago" for E1 of both models
+    d_dropoff_m: PosFloat = 1.5  #: E3 of drop-off
+    prior: Probability = 0.5  #: P(D) and P(A)
+    p_evidence_given_h: Probability = 0.99  #: P(E_i | D) and P(E_i | A)
+    p_evidence_given_not_h: Probability = 0.5  #: P(E_i | ¬D) and P(E_i | ¬A)
+    drop_off_threshold: Probability = 0.8  #: posterior above which a drop-off is detected
+    abandon_threshold: Probability = 0.5  #: posterior above which an abandon onset is detected
+    warning_distance_m: PosFloat = 2.0
+    alarm_distance_m: PosFloat = 3.0
+    unattended_s: PosFloat = 30.0  #: temporal rule
+    attend_radius_m: PosFloat = 1.0  #: second-party attendance radius
+    attend_min_s: PosFloat = 2.0  #: second-party attendance minimum duration
+    involved_radius_m: PosFloat = 3.0  #: persons-involved radius
     #: a person is involved only after this long (s, in total) within the radius: track
     #: fragments of a few frames are not people (the truth, without fragments, uses 0)
-    involved_min_s: float = 1.0
+    involved_min_s: NonNegFloat = 1.0
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 
@@ -298,6 +304,56 @@ def _abandon_events(
     return post, events
 
 
+def _candidates(
+    grid: TrackGrid,
+    humans: np.ndarray,
+    luggage: np.ndarray,
+    found: dict[int, tuple[int, int]],
+    contextual_rule: bool,
+) -> list[tuple[int, int, int]]:
+    """(luggage index, owner index, start frame index) triples for the abandon model:
+    the detected drop-offs (contextual rule), or every luggage–human pair from the
+    luggage's first frame (the Table-2 ablation)."""
+    candidates: list[tuple[int, int, int]] = []
+    for li, lrow in enumerate(luggage):
+        if contextual_rule:
+            if int(lrow) in found:
+                owner_row, f = found[int(lrow)]
+                candidates.append((li, int(np.flatnonzero(humans == owner_row)[0]), f))
+        else:
+            first, _ = grid.span(int(lrow))
+            candidates.extend((li, hi, first) for hi in range(humans.size))
+    return candidates
+
+
+def _luggage_locations(
+    grid: TrackGrid, luggage: np.ndarray, luggage_start: dict[int, int]
+) -> list[dict[str, Any]]:
+    """``[{id, xy}]``: median ground position (m) of each candidate luggage item from its
+    (earliest) start frame to its last frame."""
+    out = []
+    for li in sorted(luggage_start):
+        lrow = int(luggage[li])
+        _, stop = grid.span(lrow)
+        xy = np.median(grid.xy[lrow, luggage_start[li] : stop + 1], axis=0)
+        out.append({"id": int(grid.ids[lrow]), "xy": [float(xy[0]), float(xy[1])]})
+    return out
+
+
+def _distances(grid: TrackGrid, luggage: np.ndarray, humans: np.ndarray) -> np.ndarray:
+    """(L, H, F) luggage–human distances (m), +inf where either is absent."""
+    dist = np.full((luggage.size, humans.size, grid.frames.size), np.inf)
+    for li, lrow in enumerate(luggage):
+        for hi, hrow in enumerate(humans):
+            dist[li, hi] = pairwise_distance(grid.xy[lrow], grid.xy[hrow])
+    return dist
+
+
+def _event(level: str, frame: int, luggage_id: int, owner_id: int) -> dict[str, Any]:
+    """One event record (``frame``: video frame number)."""
+    return {"type": level, "frame": frame, "luggage_id": luggage_id, "owner_id": owner_id}
+
+
 def detect_left_luggage(
     tracks: GroundTracks | TrackGrid, config: LeftLuggageConfig | None = None
 ) -> LeftLuggageResult:
@@ -319,24 +375,11 @@ def detect_left_luggage(
     luggage = grid.rows("luggage")
     n_f = grid.frames.size
 
-    # (L, H, F) luggage–human distances, +inf where either is absent
-    dist = np.full((luggage.size, humans.size, n_f), np.inf)
-    for li, lrow in enumerate(luggage):
-        for hi, hrow in enumerate(humans):
-            dist[li, hi] = pairwise_distance(grid.xy[lrow], grid.xy[hrow])
+    dist = _distances(grid, luggage, humans)
 
     drop_offs, drop_post, found = _drop_offs(grid, dist, humans, luggage, cfg, lag)
 
-    # candidate (luggage index, owner index, start frame index) triples for abandon
-    candidates: list[tuple[int, int, int]] = []
-    for li, lrow in enumerate(luggage):
-        if cfg.contextual_rule:
-            if int(lrow) in found:
-                owner_row, f = found[int(lrow)]
-                candidates.append((li, int(np.flatnonzero(humans == owner_row)[0]), f))
-        else:
-            first, _ = grid.span(int(lrow))
-            candidates.extend((li, hi, first) for hi in range(humans.size))
+    candidates = _candidates(grid, humans, luggage, found, cfg.contextual_rule)
 
     models = {
         "warning": abandon_model(cfg, cfg.warning_distance_m),
@@ -369,29 +412,16 @@ def detect_left_luggage(
                 a_dist, attended, start, stop, models[level], cfg, lag, n_frames
             )
             abandon_post[(level, lid, oid)] = post
-            for e in idx:
-                events.append(
-                    {
-                        "type": level,
-                        "frame": int(grid.frames[e]),
-                        "luggage_id": lid,
-                        "owner_id": oid,
-                    }
-                )
+            events += [_event(level, int(grid.frames[e]), lid, oid) for e in idx]
             if level == "alarm" and idx:
                 first_alarm = idx[0]
         end = first_alarm if first_alarm is not None else stop
         min_frames = max(1, frames_for(cfg.involved_min_s, fps)) if cfg.involved_min_s else 1
-        near = (dist[li, :, start : end + 1] <= cfg.involved_radius_m).sum(axis=1) >= min_frames
+        near = involved_mask(dist[li], start, end, cfg.involved_radius_m, min_frames)
         near[hi] = True
         involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
 
-    luggage_out = []
-    for li in sorted(luggage_start):
-        lrow = int(luggage[li])
-        _, stop = grid.span(lrow)
-        xy = np.median(grid.xy[lrow, luggage_start[li] : stop + 1], axis=0)
-        luggage_out.append({"id": int(grid.ids[lrow]), "xy": [float(xy[0]), float(xy[1])]})
+    luggage_out = _luggage_locations(grid, luggage, luggage_start)
 
     events.sort(key=lambda e: (e["frame"], LEVELS.index(e["type"]), e["luggage_id"], e["owner_id"]))
     return LeftLuggageResult(

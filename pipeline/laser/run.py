@@ -38,18 +38,30 @@ import dataclasses
 import heapq
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 from numpy.typing import NDArray
+from pydantic import Field
 
 from contracts import io as contracts_io
 from contracts import paths, schemas
 from contracts.errors import VigilError
+from pipeline.activity.config import ActivityConfig
+from pipeline.activity.run import environment_kind, run_activity, truth_tracks
+from pipeline.config_model import (
+    NonNegFloat,
+    NonNegInt,
+    PosFloat,
+    PosInt,
+    config_dataclass,
+    config_to_dict,
+    override,
+)
 
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
@@ -60,7 +72,7 @@ from .tracker import LaserTracker, TrackerConfig
 __all__ = ["LaserPipelineConfig", "read_tracks", "run_laser", "track_laser_dataset"]
 
 
-@dataclass(frozen=True)
+@config_dataclass
 class LaserPipelineConfig:
     """Laser pipeline parameters (metres, seconds).
 
@@ -81,23 +93,25 @@ class LaserPipelineConfig:
         activity: run the activity modelling (``pipeline.activity.run``).
         activity_truth_upper_bound: also run it on the truth trajectories (an oracle,
             stored separately under ``activity.json["truth"]``).
-        activity_config: overrides for :class:`pipeline.activity.run.ActivityConfig`.
+        activity_config: the activity stage (:class:`pipeline.activity.config.ActivityConfig`,
+            nested; overrides are nested mappings, e.g.
+            ``{"activity_config": {"anomaly": {"model": "poisson"}}}``).
     """
 
     poses: Literal["stored", "estimated"] = "stored"
-    background_scans: int = 2000
-    background_chunks: int = 24
-    background_percentile: float = 90.0
-    foreground_margin_m: float = 0.15
-    blob_gap_m: float = BLOB_GAP_M
-    body_radius_m: float = 0.12
-    min_blob_points: int = 2
+    background_scans: PosInt = 2000
+    background_chunks: PosInt = 24
+    background_percentile: Annotated[float, Field(ge=0, le=100)] = 90.0
+    foreground_margin_m: NonNegFloat = 0.15
+    blob_gap_m: PosFloat = BLOB_GAP_M
+    body_radius_m: NonNegFloat = 0.12
+    min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
-    min_track_observed: int = 15
-    registration_starts: int = 12
+    min_track_observed: NonNegInt = 15
+    registration_starts: PosInt = 12
     activity: bool = True
     activity_truth_upper_bound: bool = True
-    activity_config: dict[str, Any] = field(default_factory=dict)
+    activity_config: ActivityConfig = field(default_factory=ActivityConfig)
 
 
 def _subset(info: LaserInfo, use: set[int]) -> LaserInfo:
@@ -287,8 +301,6 @@ def _config_from(config: Any) -> LaserPipelineConfig:
     if isinstance(config, LaserPipelineConfig):
         return config
     if isinstance(config, dict):
-        from pipeline.config import override
-
         return override(LaserPipelineConfig(), config, "laser")
     raise VigilError(f"not a laser pipeline config: {type(config).__name__}")
 
@@ -313,6 +325,58 @@ def _laser_report(info: LaserInfo, gaps: list[ScanGap] | None) -> dict[str, Any]
     return doc
 
 
+def _write_tracks(cols: dict[str, NDArray[Any]], path: Path) -> None:
+    """``tracks_ground.parquet`` (laser schema) of the cleaned-up track columns."""
+    table = pa.table(
+        {
+            "frame": pa.array(cols["frame"], pa.int64()),
+            "t": pa.array(cols["t"], pa.float64()),
+            "id": pa.array(cols["id"], pa.int64()),
+            "type": pa.array(["human"] * cols["id"].size, pa.string()),
+            "x": pa.array(cols["x"], pa.float64()),
+            "y": pa.array(cols["y"], pa.float64()),
+            "observed": pa.array(cols["observed"], pa.bool_()),
+        },
+        schema=schemas.TRACKS_GROUND_LASER,
+    )
+    pq.write_table(table, path)
+
+
+def _activity(
+    ds: Path, out: Path, acfg: ActivityConfig, cfg: LaserPipelineConfig, t_steps: NDArray[Any]
+) -> dict[str, Any]:
+    """Activity modelling of the written tracks (and of the truth, as the oracle upper
+    bound, if ``cfg.activity_truth_upper_bound``) → ``activity.json``; returns the doc."""
+    env = environment_kind(ds, acfg)
+    tracks = read_tracks(out / paths.TRACKS_GROUND)
+    span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
+    activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
+    activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
+    if cfg.activity_truth_upper_bound:
+        # truth ids are exact identities across visits: no re-identification
+        tcfg = dataclasses.replace(
+            acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
+        )
+        truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
+        truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
+        activity_doc["truth"] = truth
+    contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
+    return activity_doc
+
+
+def _timing_doc(timing: dict[str, float], n_steps: int) -> dict[str, Any]:
+    """``timing.json``: seconds per stage and per step (a step = one merged scan time)."""
+    return {
+        "frames": n_steps,
+        "total_s": timing["total_s"],
+        "frames_per_s": n_steps / timing["total_s"] if timing["total_s"] > 0 else None,
+        "stages_s": timing,
+        "stages_ms_per_frame": {
+            k: 1e3 * v / n_steps for k, v in timing.items() if n_steps and k != "total_s"
+        },
+    }
+
+
 def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) -> dict[str, Any]:
     """Run the laser pipeline (see module docstring); returns the ``run.json`` document.
 
@@ -321,8 +385,6 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         run_dir: output directory (created; see :func:`pipeline.run.prepare_run_dir`).
         config: a :class:`LaserPipelineConfig`, a dict of overrides, or None.
     """
-    from pipeline.config import config_to_dict
-
     cfg = _config_from(config)
     ds = Path(dataset_dir).absolute()
     out = Path(run_dir)
@@ -366,54 +428,16 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     t_steps = cols.pop("t_steps")
     timing["tracking_s"] = time.perf_counter() - t0
 
-    table = pa.table(
-        {
-            "frame": pa.array(cols["frame"], pa.int64()),
-            "t": pa.array(cols["t"], pa.float64()),
-            "id": pa.array(cols["id"], pa.int64()),
-            "type": pa.array(["human"] * cols["id"].size, pa.string()),
-            "x": pa.array(cols["x"], pa.float64()),
-            "y": pa.array(cols["y"], pa.float64()),
-            "observed": pa.array(cols["observed"], pa.bool_()),
-        },
-        schema=schemas.TRACKS_GROUND_LASER,
-    )
-    pq.write_table(table, out / paths.TRACKS_GROUND)
-
+    _write_tracks(cols, out / paths.TRACKS_GROUND)
     activity_doc: dict[str, Any] | None = None
     if cfg.activity:
-        from pipeline.activity.run import activity_config, environment_kind, run_activity
-
         t0 = time.perf_counter()
-        acfg = activity_config(cfg.activity_config)
-        env = environment_kind(ds, acfg)
-        tracks = read_tracks(out / paths.TRACKS_GROUND)
-        span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
-        activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
-        activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
-        if cfg.activity_truth_upper_bound:
-            from pipeline.activity.run import truth_tracks
-
-            # truth ids are exact identities across visits: no re-identification
-            tcfg = dataclasses.replace(acfg, sequences="track")
-            truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
-            truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
-            activity_doc["truth"] = truth
-        contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
+        activity_doc = _activity(ds, out, cfg.activity_config, cfg, t_steps)
         timing["activity_s"] = time.perf_counter() - t0
 
     timing["total_s"] = time.perf_counter() - t_all
     n_steps = int(t_steps.size)
-    timing_doc = {
-        "frames": n_steps,
-        "total_s": timing["total_s"],
-        "frames_per_s": n_steps / timing["total_s"] if timing["total_s"] > 0 else None,
-        "stages_s": timing,
-        "stages_ms_per_frame": {
-            k: 1e3 * v / n_steps for k, v in timing.items() if n_steps and k != "total_s"
-        },
-    }
-    contracts_io.write_run_json(out / paths.TIMING, timing_doc)
+    contracts_io.write_run_json(out / paths.TIMING, _timing_doc(timing, n_steps))
     manifest = contracts_io.read_manifest(ds)
     doc = {
         "pipeline": "laser",

@@ -53,7 +53,7 @@ def test_config_for_dataset_follows_the_sensors(tmp_path):
     assert isinstance(config_for_dataset(camera, {"detect_every": 0}), VideoPipelineConfig)
     with pytest.raises(VigilError) as e:
         config_for_dataset(laser, {"detect_every": 0})  # a video field on a laser dataset
-    assert e.value.field == "laser config.detect_every"
+    assert e.value.field == "detect_every"
 
 
 @pytest.fixture(scope="module")
@@ -87,7 +87,30 @@ def test_cli_run_config_on_a_laser_dataset(short_lab, tmp_path):
     r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r2"), "--config", str(bad))
     assert r.returncode == 2
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "laser config.detect_every" in lines[0], r.stderr
+    assert len(lines) == 1, r.stderr
+    assert f"--config {bad}: detect_every: unknown field of LaserPipelineConfig" in lines[0]
     assert not (tmp_path / "r2").exists()
     r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r3"), "--from-truth")
     assert r.returncode == 2 and "camera datasets" in r.stderr
+
+
+@pytest.mark.parametrize(
+    ("doc", "expect"),
+    [
+        ({"activity_config": {"segmentation": {"method": "bogus"}}},
+         "activity_config.segmentation.method: Input should be 'auto', 'offline' or 'sliding'"),
+        ({"activity_config": {"segmentaton": {"method": "auto"}}},
+         "activity_config.segmentaton: unknown field of ActivityConfig"),
+        ({"activity_config": {"anomaly_model": "poisson"}},
+         "activity_config.anomaly_model: unknown field of ActivityConfig; moved to anomaly.model"),
+        ({"tracker": {"gate_m": float("nan")}}, "tracker.gate_m: Input should be a finite number"),
+    ],
+)  # fmt: skip
+def test_cli_run_rejects_bad_laser_and_activity_configs(short_lab, tmp_path, doc, expect):
+    bad = tmp_path / "overrides.json"
+    bad.write_text(json.dumps(doc))
+    r = _vigil("run", str(short_lab), "--out", str(tmp_path / "r"), "--config", str(bad))
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert f"error: --config {bad}: {expect}" in lines[0]
+    assert not (tmp_path / "r").exists()
