@@ -301,7 +301,7 @@ def _order_actors(spec: ScenarioSpec, carrier_of: dict[int, int]) -> list[int]:
 class _KeyBudget:
     """Motion keyframes a compilation may still add (shared by every actor's builder)."""
 
-    left: int = MAX_KEYFRAMES
+    left: int = field(default_factory=lambda: MAX_KEYFRAMES)
 
 
 class _Builder:

@@ -43,7 +43,7 @@ MAX_ACTORS = 20_000
 #: most object-ticks of one run (people's ticks from entry to exit, luggage × ticks)
 MAX_OBJECT_TICKS = 5_000_000
 #: most motion keyframes of one compiled scenario (the 3-h lab needs about 67,000)
-MAX_KEYFRAMES = 1_000_000
+MAX_KEYFRAMES = 500_000
 #: most rendered frames of one run, summed over its cameras (11 h at 25 fps)
 MAX_CAMERA_FRAMES = 1_000_000
 #: most laser range readings of one run (scans × beams over its lasers; the 3.5-h
