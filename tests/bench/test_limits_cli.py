@@ -26,22 +26,53 @@ def bomb(key: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _vm_hwm_mb(pid: int) -> float | None:
+    """Peak RSS (VmHWM, MB) of the running process ``pid``; None once it is gone."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        return None
+    return None
+
+
 def run_measured(*args: str, timeout: float = 120.0) -> tuple[int, str, float, float]:
-    """(exit status, stderr, CPU seconds, peak RSS MB) of ``vigil ARGS``."""
+    """(exit status, stderr, CPU seconds, peak RSS MB) of ``vigil ARGS``.
+
+    Peak RSS is the child's own ``VmHWM``, polled every 5 ms until it exits: ``ru_maxrss``
+    of a forked child starts at the parent's RSS (Linux keeps the high-water mark across
+    fork + exec), so it would report the size of the pytest process that started it.
+    """
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(
         [*VIGIL, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True
     )
     killer = threading.Timer(timeout, proc.kill)
     killer.start()
+    peak = [0.0]
+    done = threading.Event()
+
+    def poll() -> None:
+        while not done.is_set():
+            hwm = _vm_hwm_mb(proc.pid)
+            if hwm is not None:
+                peak[0] = max(peak[0], hwm)
+            done.wait(0.005)
+
+    watcher = threading.Thread(target=poll, daemon=True)
+    watcher.start()
     try:
         assert proc.stderr is not None
         err = proc.stderr.read()  # until the process closes it (it exits)
         _, status, usage = os.wait4(proc.pid, 0)  # reaped here, with its own usage
     finally:
+        done.set()
         killer.cancel()
+        watcher.join()
     proc.returncode = os.waitstatus_to_exitcode(status)
-    return proc.returncode, err, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+    return proc.returncode, err, usage.ru_utime + usage.ru_stime, peak[0]
 
 
 def one_error_line(err: str) -> str:
