@@ -54,9 +54,11 @@ MARKERS: dict[str, tuple[str, ...]] = {
 
 
 def is_vigil_dir(path: Path, kind: str) -> bool:
-    """True if directory ``path`` holds one of the marker files of ``kind`` (a bench
-    directory of an interrupted older bench is recognised by its ``cells/``)."""
-    if kind == "bench" and (path / "cells").is_dir():
+    """True if directory ``path`` holds one of the marker files of ``kind``. A bench
+    directory is also recognised by its ``cells/`` (an interrupted older bench) or by its
+    dataset cache ``datasets/`` alone (a cache seeded or shared, e.g. as a symbolic link,
+    before the first bench runs in it)."""
+    if kind == "bench" and any((path / d).is_dir() for d in ("cells", "datasets")):
         return True
     return any((path / m).is_file() for m in MARKERS[kind])
 

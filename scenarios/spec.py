@@ -24,8 +24,10 @@ from contracts.validation import from_validation
 from scenarios.models import (
     MAX_DURATION_S,
     MAX_TICK_HZ,
+    MOTION_CLASSES,
     RGB,
     STEP_TYPES,
+    WAIT_ACTIVITY,
     Actor,
     Appearance,
     Burst,
@@ -77,8 +79,10 @@ _from_validation = from_validation
 __all__ = [
     "MAX_DURATION_S",
     "MAX_TICK_HZ",
+    "MOTION_CLASSES",
     "RGB",
     "STEP_TYPES",
+    "WAIT_ACTIVITY",
     "Actor",
     "Appearance",
     "Burst",

@@ -77,7 +77,7 @@ def test_spec_still_exports_the_models() -> None:
     import scenarios.spec as spec
 
     public = {n for n in vars(models) if not n.startswith("_") and n[0].isupper()}
-    public -= {"Annotated", "Any", "BaseModel", "ConfigDict", "Field", "Literal"}
+    public -= {"Annotated", "Any", "BaseModel", "ClassVar", "ConfigDict", "Field", "Literal"}
     public -= {"ValidationError", "VigilError"}
     assert public <= set(spec.__all__)
     assert all(getattr(spec, n) is getattr(models, n) for n in public)
