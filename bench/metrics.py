@@ -39,6 +39,8 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from contracts.errors import VigilError
+
 __all__ = [
     "DISTRACTOR",
     "GROUND_RADIUS_M",
@@ -75,8 +77,14 @@ _EPS = np.finfo("float").eps
 
 def _trackeval_metrics() -> Any:
     """``trackeval.metrics`` (its package import prints notes about optional datasets)."""
-    with contextlib.redirect_stdout(io.StringIO()):
-        import trackeval.metrics as tm
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            import trackeval.metrics as tm
+    except ImportError:
+        raise VigilError(
+            "the image metrics need TrackEval: `pip install --no-deps trackeval==1.3.0` "
+            "(what `make setup` does; --no-deps because it declares opencv-python)"
+        ) from None
     return tm
 
 
