@@ -37,7 +37,6 @@ so changing it runs the cell again; editing the method's code does not (delete
 
 from __future__ import annotations
 
-import ctypes
 import functools
 import hashlib
 import json
@@ -71,7 +70,6 @@ _ENTRY_RE = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*$")
 _LOG_TAIL_LINES = 8
 _LOG_TAIL_CHARS = 800
 _LOG_HEADER = "# vigil runs:"
-_PR_SET_PDEATHSIG = 1  # <sys/prctl.h>
 
 # Run in a fresh interpreter (``python -c``: the working directory is sys.path[0]).
 _ENTRY_RUN = (
@@ -278,16 +276,12 @@ def _die_with_parent() -> Callable[[], object] | None:
     (``prctl(PR_SET_PDEATHSIG)``, kept across ``exec``); None elsewhere. The libc
     function is looked up here, in the parent, so the forked child only makes one
     foreign call (no import, no lock: safe beside the progress bar's thread)."""
-    if not sys.platform.startswith("linux"):
+    from sim.worker_lifetime import PR_SET_PDEATHSIG, libc_prctl
+
+    prctl = libc_prctl()
+    if prctl is None:
         return None
-    try:
-        prctl = ctypes.CDLL(None, use_errno=True).prctl
-    except (OSError, AttributeError):  # pragma: no cover - no libc symbol
-        return None
-    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
-                      ctypes.c_ulong]  # fmt: skip
-    prctl.restype = ctypes.c_int
-    return functools.partial(prctl, _PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+    return functools.partial(prctl, PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
 
 def run_method(

@@ -30,10 +30,25 @@ from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-__all__ = ["die_with_parent", "process_pool", "spawn_pool"]
+__all__ = ["die_with_parent", "libc_prctl", "process_pool", "spawn_pool"]
 
 #: ``<sys/prctl.h>``: set the parent-death signal of the calling process
 PR_SET_PDEATHSIG = 1
+
+
+def libc_prctl() -> Callable[..., int] | None:
+    """libc's ``prctl(option, arg2, arg3, arg4, arg5)`` through :mod:`ctypes`; None off
+    Linux or without the symbol."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):  # pragma: no cover - no libc symbol
+        return None
+    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
+                      ctypes.c_ulong]  # fmt: skip
+    prctl.restype = ctypes.c_int
+    return prctl  # type: ignore[no-any-return]
 
 
 def die_with_parent(parent_pid: int | None = None, sig: int = signal.SIGTERM) -> bool:
@@ -47,15 +62,9 @@ def die_with_parent(parent_pid: int | None = None, sig: int = signal.SIGTERM) ->
     Returns:
         True if the kernel will send the signal, False where this is not supported.
     """
-    if not sys.platform.startswith("linux"):
+    prctl = libc_prctl()
+    if prctl is None:
         return False
-    try:
-        prctl = ctypes.CDLL(None, use_errno=True).prctl
-    except (OSError, AttributeError):  # pragma: no cover - no libc symbol
-        return False
-    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
-                      ctypes.c_ulong]  # fmt: skip
-    prctl.restype = ctypes.c_int
     if prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) != 0:  # pragma: no cover
         return False
     if parent_pid is not None and os.getppid() != parent_pid:
