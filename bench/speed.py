@@ -25,7 +25,12 @@ the output; ``--quick`` shortens them further):
    (:func:`bench.stream.stream_end_to_end`), wall clock including start-up, with the
    stream's background warm-up (first 100 frames, ``--e2e-background``); its tracks are
    compared with an offline run of the same configuration on the dataset of 2 (same
-   frames), which is timed too.
+   frames), which is timed too;
+7. **memory** of ``vigil generate`` at two session lengths each (subprocesses;
+   :func:`bench.speed_memory.memory_flatness`): ``courtyard --no-render`` for 600 s and
+   3600 s, rendered ``pets-s1`` for 20 s and 60 s (``--quick``: half as long); peak RSS
+   of the largest process and of the whole process tree (CLI + render workers), and how
+   much the long session's peak exceeds the short one's. ``--memory-only`` runs just this.
 
 The 1-minute load average is recorded before and after every measurement: the
 machine may be shared, and the numbers are only comparable at similar load.
@@ -332,6 +337,37 @@ def run_all(
             "frames/s",
             m,
         )
+    _memory_rows(b, work, quick)
+    return _report(b, cfg, quick)
+
+
+def _memory_rows(b: _Bench, work: Path, quick: bool) -> None:
+    """Part 7: peak memory of generation at two durations per scene (module docstring)."""
+    from bench import speed_memory
+
+    mem, m = b.part("memory", "memory of generation", speed_memory.memory_flatness, work, quick)
+    for scenario, res in mem.items():
+        for run in res["runs"]:
+            flags = "" if run["render"] else " --no-render"
+            load = {"load_start": run["load"][0], "load_end": run["load"][1]}
+            b.row(
+                f"peak RSS, generate {scenario}{flags}",
+                f"{run['duration_s']:.0f} s; largest process {run['peak_rss_mb']:.0f} MB",
+                run["peak_tree_rss_mb"],
+                "MB (process tree)",
+                load,
+            )
+        b.row(
+            f"  {scenario}: long session's peak over the short one's",
+            f"largest process {100 * res['growth_peak_rss']:+.1f} %",
+            100 * res["growth_peak_tree_rss"],
+            "% (process tree)",
+            m,
+        )
+
+
+def _report(b: _Bench, cfg: dict[str, Any], quick: bool) -> dict[str, Any]:
+    """The JSON document of a run: settings, machine, table rows and every part."""
     return {
         "settings": cfg,
         "quick": quick,
@@ -400,12 +436,20 @@ def main(argv: list[str] | None = None) -> int:
         help="end-to-end variants (default: 1 2; --quick: 1): render processes, ':raw' sends "
         "frames uncompressed instead of as the dataset's JPEG",
     )
+    ap.add_argument(
+        "--memory-only", action="store_true", help="only part 7, the memory of generation"
+    )
     args = ap.parse_args(argv)
     work = args.keep or Path(tempfile.mkdtemp(prefix="vigil-speed-"))
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     try:
-        report = run_all(args.quick, work, args.profile, args.e2e, args.e2e_background)
+        if args.memory_only:
+            b = _Bench()
+            _memory_rows(b, work, args.quick)
+            report = _report(b, {}, args.quick)
+        else:
+            report = run_all(args.quick, work, args.profile, args.e2e, args.e2e_background)
     finally:
         if args.keep is None:
             shutil.rmtree(work, ignore_errors=True)

@@ -14,7 +14,7 @@ Each run is a fresh ``python -m bench.cli generate …`` subprocess. Two numbers
   (the CLI and its render workers), sampled every ``poll_s`` from ``/proc``.
 
 With ``--trace`` it runs the generator in this process under :mod:`tracemalloc` and prints
-what grew between a quarter and the end of the session (Python allocations only; numpy
+what grew between a quarter and nine tenths of the simulation loop (Python allocations only; numpy
 arrays included). Usage::
 
     .venv/bin/python bench/speed_memory.py [--quick] [--out FILE.json]
@@ -133,42 +133,28 @@ def memory_flatness(work: Path, quick: bool = False) -> dict[str, Any]:
 
 def trace_growth(scenario: str, duration: float, workers: int = 1, top: int = 12) -> list[str]:
     """Run the generator in this process under :mod:`tracemalloc`; the ``top`` allocation
-    sites that grew most between a quarter of the ticks and the end of the simulation
-    loop (one snapshot kept at a time, so the snapshots themselves do not count)."""
+    sites that grew most between a quarter and nine tenths of the simulation loop (Python
+    allocations, numpy arrays included; not what native libraries allocate)."""
     import tracemalloc
 
-    import sim.generate as gen
     from scenarios.registry import resolve
+    from sim.generate import generate
 
     spec, _ = resolve(scenario)
-    tracemalloc.start(6)
-    first: list[Any] = []
-    last: list[Any] = []
+    snaps: list[Any] = []
 
     def progress(done: int, total: int) -> None:
-        if done == max(1, total // 4) and not first:
-            first.append(tracemalloc.take_snapshot())
+        if done in (max(1, total // 4), max(2, total * 9 // 10)):
+            snaps.append(tracemalloc.take_snapshot())
 
-    write_parquet = gen.write_parquet
-
-    def snap_then_write(*a: Any, **kw: Any) -> None:  # first call: the loop has ended
-        if not last:
-            last.append(tracemalloc.take_snapshot())
-        write_parquet(*a, **kw)
-
-    gen.write_parquet = snap_then_write
+    tracemalloc.start(6)
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            gen.generate(
-                spec, Path(tmp) / "ds", duration=duration, workers=workers, progress=progress
-            )
-            if not last:  # nothing written with write_parquet (streamed truth, no cameras)
-                last.append(tracemalloc.take_snapshot())
+            generate(spec, Path(tmp) / "ds", duration=duration, workers=workers, progress=progress)
     finally:
-        gen.write_parquet = write_parquet
         tracemalloc.stop()
     lines = []
-    for st in last[0].compare_to(first[0], "traceback")[:top]:
+    for st in snaps[1].compare_to(snaps[0], "traceback")[:top]:
         where = " <- ".join(f"{Path(f.filename).name}:{f.lineno}" for f in st.traceback[::-1][:4])
         lines.append(f"{st.size_diff / 2**20:+8.2f} MB {st.count_diff:+8d} blocks  {where}")
     return lines
