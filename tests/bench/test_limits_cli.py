@@ -7,12 +7,27 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 from pathlib import Path
 
 import pytest
 
-VIGIL = [sys.executable, "-c", "from bench.cli import main; main()"]
+#: the CLI, writing its own peak RSS (VmHWM, kB) to $HWM_FILE at exit: the ru_maxrss of a
+#: child counts the pages it shared with this (large) pytest process before its exec
+VIGIL = [
+    sys.executable,
+    "-c",
+    "import atexit, os\n"
+    "def _hwm():\n"
+    "    with open('/proc/self/status') as f:\n"
+    "        kb = next(ln for ln in f if ln.startswith('VmHWM')).split()[1]\n"
+    "    with open(os.environ['HWM_FILE'], 'w') as f:\n"
+    "        f.write(kb)\n"
+    "atexit.register(_hwm)\n"
+    "from bench.cli import main\n"
+    "main()",
+]
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -27,8 +42,10 @@ def bomb(key: str) -> str:
 
 
 def run_measured(*args: str, timeout: float = 120.0) -> tuple[int, str, float, float]:
-    """(exit status, stderr, CPU seconds, peak RSS MB) of ``vigil ARGS``."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    """(exit status, stderr, CPU seconds, peak RSS MB) of ``vigil ARGS`` (CPU from
+    :func:`os.wait4`, the peak from the process's own ``VmHWM``)."""
+    hwm = Path(tempfile.mkstemp(prefix="vigil-hwm-")[1])
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "HWM_FILE": str(hwm)}
     proc = subprocess.Popen(
         [*VIGIL, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True
     )
@@ -41,7 +58,9 @@ def run_measured(*args: str, timeout: float = 120.0) -> tuple[int, str, float, f
     finally:
         killer.cancel()
     proc.returncode = os.waitstatus_to_exitcode(status)
-    return proc.returncode, err, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+    peak_kb = int(hwm.read_text() or 0)
+    hwm.unlink()
+    return proc.returncode, err, usage.ru_utime + usage.ru_stime, peak_kb / 1024
 
 
 def one_error_line(err: str) -> str:
