@@ -79,9 +79,11 @@ def test_short_repr_closed_form(value: Any, shown: str | None) -> None:
 
 
 def test_recursive_input_does_not_loop() -> None:
+    # a container seen again counts again, so a recursive one runs out of budget (and is
+    # not shown) after at most SHOWN_INPUT_CHARS steps
     a: list[Any] = [1]
     a.append(a)
-    assert short_repr(a) == "[1, [...]]"
+    assert short_repr(a) is None
     b: list[Any] = []
     b.extend([b] * 100)
     assert short_repr(b) is None
