@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def bomb(key: str) -> str:
     """A 9-level billion laughs (10⁹ strings once expanded) under ``key``."""
-    lines = ["name: bomb", "description: billion laughs"]
+    lines = ["description: billion laughs"] if key != "description" else []
     lines.append('a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]')
     for i in range(1, 9):
         lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
@@ -72,7 +72,7 @@ def one_error_line(err: str) -> str:
 
 @pytest.mark.parametrize(
     ("command", "key"),
-    [("generate", "actors"), ("bench", "scenarios")],
+    [("generate", "name"), ("bench", "name")],  # the first field: its error quoted the input
     ids=["as-a-spec", "as-a-suite"],
 )
 def test_alias_bomb(tmp_path: Path, command: str, key: str) -> None:

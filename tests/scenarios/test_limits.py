@@ -34,12 +34,13 @@ SPECS = Path(__file__).resolve().parents[2] / "scenarios" / "specs"
 
 
 def bomb(levels: int = 9) -> str:
-    """The billion laughs of the issue, inside an otherwise plausible spec."""
-    lines = ["name: bomb", "description: billion laughs", "duration: 10"]
+    """The billion laughs of the issue as a spec's ``name`` (the first field: its error
+    message used to quote the whole input)."""
+    lines = ["description: billion laughs", "duration: 10"]
     lines.append('a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]')
     for i in range(1, levels):
         lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
-    lines.append(f"actors: *a{levels - 1}")
+    lines.append(f"name: *a{levels - 1}")
     return "\n".join(lines) + "\n"
 
 
