@@ -37,6 +37,11 @@ the output; ``--quick`` shortens them further):
    laser session of 4 (:func:`export_speed`). Targets on the full pets-s1 (3,001
    frames): mot ≤ 10 s, coco ≤ 60 s. ``--export-dataset DIR`` measures on that dataset
    instead of the clip of 2; ``--export-only`` runs only this part.
+9. **memory** of ``vigil generate`` at two session lengths each (subprocesses;
+   :func:`bench.speed_memory.memory_flatness`): ``courtyard --no-render`` for 600 s and
+   3600 s, rendered ``pets-s1`` for 20 s and 60 s (``--quick``: half as long); peak RSS
+   of the largest process and of the whole process tree (CLI + render workers), and how
+   much the long session's peak exceeds the short one's. ``--memory-only`` runs just this.
 
 The 1-minute load average is recorded before and after every measurement: the
 machine may be shared, and the numbers are only comparable at similar load.
@@ -466,11 +471,37 @@ def run_all(
             "frames/s",
             m,
         )
+    _memory_rows(b, work, quick)
     return _report(b, cfg, quick)
 
 
+def _memory_rows(b: _Bench, work: Path, quick: bool) -> None:
+    """Part 9: peak memory of generation at two durations per scene (module docstring)."""
+    from bench import speed_memory
+
+    mem, m = b.part("memory", "memory of generation", speed_memory.memory_flatness, work, quick)
+    for scenario, res in mem.items():
+        for run in res["runs"]:
+            flags = "" if run["render"] else " --no-render"
+            load = {"load_start": run["load"][0], "load_end": run["load"][1]}
+            b.row(
+                f"peak RSS, generate {scenario}{flags}",
+                f"{run['duration_s']:.0f} s; largest process {run['peak_rss_mb']:.0f} MB",
+                run["peak_tree_rss_mb"],
+                "MB (process tree)",
+                load,
+            )
+        b.row(
+            f"  {scenario}: long session's peak over the short one's",
+            f"largest process {100 * res['growth_peak_rss']:+.1f} %",
+            100 * res["growth_peak_tree_rss"],
+            "% (process tree)",
+            m,
+        )
+
+
 def _report(b: _Bench, cfg: dict[str, Any], quick: bool) -> dict[str, Any]:
-    """The JSON report of the collected rows and parts."""
+    """The JSON document of a run: settings, machine, table rows and every part."""
     return {
         "settings": cfg,
         "quick": quick,
@@ -549,6 +580,9 @@ def main(argv: list[str] | None = None) -> int:
         help="rendered dataset for the export rows (e.g. a full pets-s1; default: the clip)",
     )
     ap.add_argument("--export-only", action="store_true", help="only the export rows")
+    ap.add_argument(
+        "--memory-only", action="store_true", help="only part 9, the memory of generation"
+    )
     args = ap.parse_args(argv)
     if args.score_only and args.score_dataset is None:
         ap.error("--score-only needs --score-dataset")
@@ -558,12 +592,14 @@ def main(argv: list[str] | None = None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     try:
-        if args.score_only or args.export_only:
+        if args.memory_only or args.score_only or args.export_only:
             b = _Bench()
             if args.score_only:
                 _score_part(b, args.score_dataset, args.score_tracks, work / "score")
             if args.export_only:
                 _export_rows(b, args.export_dataset, work, None)
+            if args.memory_only:
+                _memory_rows(b, work, args.quick)
             cfg = {
                 "score_dataset": str(args.score_dataset),
                 "export_dataset": str(args.export_dataset),

@@ -8,13 +8,14 @@ grows with the simulated duration (issue 13.4 asks that it not):
 
 Each run is a fresh ``python -m bench.cli generate …`` subprocess. Two numbers per run:
 
-* ``peak_rss_mb``: the largest single process (``ru_maxrss`` of the child from
-  :func:`os.wait4`, which covers its waited-for descendants: the render workers);
+* ``peak_rss_mb``: the largest single process (its ``VmHWM``, the kernel's high-water
+  mark, last sampled up to ``poll_s`` before it ended; not ``ru_maxrss``, which counts the
+  pages a child shared with a large parent before its ``exec``);
 * ``peak_tree_rss_mb``: the largest sum of the resident sets of the whole process tree
   (the CLI and its render workers), sampled every ``poll_s`` from ``/proc``.
 
 With ``--trace`` it runs the generator in this process under :mod:`tracemalloc` and prints
-what grew between a quarter and the end of the session (Python allocations only; numpy
+what grew between a quarter and nine tenths of the simulation loop (Python allocations only; numpy
 arrays included). Usage::
 
     .venv/bin/python bench/speed_memory.py [--quick] [--out FILE.json]
@@ -50,37 +51,39 @@ def _load() -> float:
     return round(os.getloadavg()[0], 2)
 
 
-def _tree_rss_kb(root: int) -> int:
-    """Sum of VmRSS (kB) of ``root`` and every descendant, from ``/proc``."""
+def _tree_sample(root: int) -> tuple[int, dict[int, int]]:
+    """(sum of VmRSS, {pid: VmHWM}) in kB over ``root`` and its descendants, from ``/proc``."""
     parent: dict[int, int] = {}
-    rss: dict[int, int] = {}
+    mem: dict[int, tuple[int, int]] = {}
     for d in os.listdir("/proc"):
         if not d.isdigit():
             continue
         try:
             with open(f"/proc/{d}/stat") as fh:
                 stat = fh.read()
-            with open(f"/proc/{d}/statm") as fh:
-                pages = int(fh.read().split()[1])
-        except (OSError, ValueError, IndexError):
+            with open(f"/proc/{d}/status") as fh:
+                fields = dict(ln.split(":", 1) for ln in fh if ln.startswith(("VmRSS", "VmHWM")))
+        except (OSError, ValueError):
             continue  # gone meanwhile
         # the command name may hold spaces and parentheses: fields start after the last ')'
         parent[int(d)] = int(stat.rsplit(")", 1)[1].split()[1])
-        rss[int(d)] = pages * (os.sysconf("SC_PAGE_SIZE") // 1024)
+        if fields:  # kernel threads have none
+            mem[int(d)] = (int(fields["VmRSS"].split()[0]), int(fields["VmHWM"].split()[0]))
     tree, frontier = {root}, [root]
     while frontier:
         p = frontier.pop()
         kids = [c for c, pp in parent.items() if pp == p and c not in tree]
         tree.update(kids)
         frontier.extend(kids)
-    return sum(rss.get(p, 0) for p in tree)
+    present = [p for p in tree if p in mem]
+    return sum(mem[p][0] for p in present), {p: mem[p][1] for p in present}
 
 
 def generate_rss(
     scenario: str, duration: float, render: bool, out: Path, workers: int = 2, poll_s: float = 0.2
 ) -> dict[str, Any]:
     """Run ``vigil generate SCENARIO --duration D [--no-render]`` in a subprocess and
-    measure its memory (module docstring); the dataset goes to ``out`` (replaced)."""
+    measure its memory (module docstring); the dataset goes to ``out``."""
     cmd = [sys.executable, "-m", "bench.cli", "generate", scenario, "--out", str(out)]
     cmd += ["--duration", f"{duration:g}", "--workers", str(workers)]
     if not render:
@@ -90,14 +93,12 @@ def generate_rss(
     proc = subprocess.Popen(
         cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
     )
-    peak_tree = 0
-    while True:
-        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-        if pid == proc.pid:
-            break
-        peak_tree = max(peak_tree, _tree_rss_kb(proc.pid))
+    peak_tree, hwm = 0, {}
+    while proc.poll() is None:
+        tree_kb, seen = _tree_sample(proc.pid)
+        peak_tree = max(peak_tree, tree_kb)
+        hwm.update(seen)
         time.sleep(poll_s)
-    proc.returncode = os.waitstatus_to_exitcode(status)
     err = proc.stderr.read().decode(errors="replace") if proc.stderr else ""
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {err[-500:]}")
@@ -107,7 +108,7 @@ def generate_rss(
         "render": render,
         "workers": workers,
         "wall_s": time.perf_counter() - t0,
-        "peak_rss_mb": usage.ru_maxrss / 1024,  # Linux: kB
+        "peak_rss_mb": max(hwm.values(), default=0) / 1024,
         "peak_tree_rss_mb": peak_tree / 1024,
         "load": [l0, _load()],
     }
@@ -133,42 +134,28 @@ def memory_flatness(work: Path, quick: bool = False) -> dict[str, Any]:
 
 def trace_growth(scenario: str, duration: float, workers: int = 1, top: int = 12) -> list[str]:
     """Run the generator in this process under :mod:`tracemalloc`; the ``top`` allocation
-    sites that grew most between a quarter of the ticks and the end of the simulation
-    loop (one snapshot kept at a time, so the snapshots themselves do not count)."""
+    sites that grew most between a quarter and nine tenths of the simulation loop (Python
+    allocations, numpy arrays included; not what native libraries allocate)."""
     import tracemalloc
 
-    import sim.generate as gen
     from scenarios.registry import resolve
+    from sim.generate import generate
 
     spec, _ = resolve(scenario)
-    tracemalloc.start(6)
-    first: list[Any] = []
-    last: list[Any] = []
+    snaps: list[Any] = []
 
     def progress(done: int, total: int) -> None:
-        if done == max(1, total // 4) and not first:
-            first.append(tracemalloc.take_snapshot())
+        if done in (max(1, total // 4), max(2, total * 9 // 10)):
+            snaps.append(tracemalloc.take_snapshot())
 
-    write_parquet = gen.write_parquet
-
-    def snap_then_write(*a: Any, **kw: Any) -> None:  # first call: the loop has ended
-        if not last:
-            last.append(tracemalloc.take_snapshot())
-        write_parquet(*a, **kw)
-
-    gen.write_parquet = snap_then_write
+    tracemalloc.start(6)
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            gen.generate(
-                spec, Path(tmp) / "ds", duration=duration, workers=workers, progress=progress
-            )
-            if not last:  # nothing written with write_parquet (streamed truth, no cameras)
-                last.append(tracemalloc.take_snapshot())
+            generate(spec, Path(tmp) / "ds", duration=duration, workers=workers, progress=progress)
     finally:
-        gen.write_parquet = write_parquet
         tracemalloc.stop()
     lines = []
-    for st in last[0].compare_to(first[0], "traceback")[:top]:
+    for st in snaps[1].compare_to(snaps[0], "traceback")[:top]:
         where = " <- ".join(f"{Path(f.filename).name}:{f.lineno}" for f in st.traceback[::-1][:4])
         lines.append(f"{st.size_diff / 2**20:+8.2f} MB {st.count_diff:+8d} blocks  {where}")
     return lines

@@ -7,18 +7,33 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 from pathlib import Path
 
 import pytest
 
-VIGIL = [sys.executable, "-c", "from bench.cli import main; main()"]
+#: the CLI, writing its own peak RSS (VmHWM, kB) to $HWM_FILE at exit: the ru_maxrss of a
+#: child counts the pages it shared with this (large) pytest process before its exec
+VIGIL = [
+    sys.executable,
+    "-c",
+    "import atexit, os\n"
+    "def _hwm():\n"
+    "    with open('/proc/self/status') as f:\n"
+    "        kb = next(ln for ln in f if ln.startswith('VmHWM')).split()[1]\n"
+    "    with open(os.environ['HWM_FILE'], 'w') as f:\n"
+    "        f.write(kb)\n"
+    "atexit.register(_hwm)\n"
+    "from bench.cli import main\n"
+    "main()",
+]
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def bomb(key: str) -> str:
     """A 9-level billion laughs (10⁹ strings once expanded) under ``key``."""
-    lines = ["name: bomb", "description: billion laughs"]
+    lines = ["description: billion laughs"] if key != "description" else []
     lines.append('a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]')
     for i in range(1, 9):
         lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
@@ -26,53 +41,26 @@ def bomb(key: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _vm_hwm_mb(pid: int) -> float | None:
-    """Peak RSS (VmHWM, MB) of the running process ``pid``; None once it is gone."""
-    try:
-        with open(f"/proc/{pid}/status") as f:
-            for line in f:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 1024
-    except OSError:
-        return None
-    return None
-
-
 def run_measured(*args: str, timeout: float = 120.0) -> tuple[int, str, float, float]:
-    """(exit status, stderr, CPU seconds, peak RSS MB) of ``vigil ARGS``.
-
-    Peak RSS is the child's own ``VmHWM``, polled every 5 ms until it exits: ``ru_maxrss``
-    of a forked child starts at the parent's RSS (Linux keeps the high-water mark across
-    fork + exec), so it would report the size of the pytest process that started it.
-    """
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    """(exit status, stderr, CPU seconds, peak RSS MB) of ``vigil ARGS`` (CPU from
+    :func:`os.wait4`, the peak from the process's own ``VmHWM``)."""
+    hwm = Path(tempfile.mkstemp(prefix="vigil-hwm-")[1])
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "HWM_FILE": str(hwm)}
     proc = subprocess.Popen(
         [*VIGIL, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True
     )
     killer = threading.Timer(timeout, proc.kill)
     killer.start()
-    peak = [0.0]
-    done = threading.Event()
-
-    def poll() -> None:
-        while not done.is_set():
-            hwm = _vm_hwm_mb(proc.pid)
-            if hwm is not None:
-                peak[0] = max(peak[0], hwm)
-            done.wait(0.005)
-
-    watcher = threading.Thread(target=poll, daemon=True)
-    watcher.start()
     try:
         assert proc.stderr is not None
         err = proc.stderr.read()  # until the process closes it (it exits)
         _, status, usage = os.wait4(proc.pid, 0)  # reaped here, with its own usage
     finally:
-        done.set()
         killer.cancel()
-        watcher.join()
     proc.returncode = os.waitstatus_to_exitcode(status)
-    return proc.returncode, err, usage.ru_utime + usage.ru_stime, peak[0]
+    peak_kb = int(hwm.read_text() or 0)
+    hwm.unlink()
+    return proc.returncode, err, usage.ru_utime + usage.ru_stime, peak_kb / 1024
 
 
 def one_error_line(err: str) -> str:
@@ -84,7 +72,7 @@ def one_error_line(err: str) -> str:
 
 @pytest.mark.parametrize(
     ("command", "key"),
-    [("generate", "actors"), ("bench", "scenarios")],
+    [("generate", "name"), ("bench", "name")],  # the first field: its error quoted the input
     ids=["as-a-spec", "as-a-suite"],
 )
 def test_alias_bomb(tmp_path: Path, command: str, key: str) -> None:
