@@ -556,7 +556,17 @@ class _Terminated(KeyboardInterrupt):
 
 
 def _on_sigterm(signum: int, frame: object) -> None:
+    from contracts import interrupt
+
+    interrupt.request(signum)  # raised again by the tick loop if this one is swallowed
     raise _Terminated()
+
+
+def _on_sigint(signum: int, frame: object) -> None:
+    from contracts import interrupt
+
+    interrupt.request(signum)
+    raise KeyboardInterrupt()
 
 
 def _error_line(text: str) -> None:
@@ -614,6 +624,8 @@ def main() -> None:
     import signal
 
     signal.signal(signal.SIGTERM, _on_sigterm)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _on_sigint)
     try:
         rc = app(standalone_mode=False, prog_name="vigil")
     except BaseException as exc:  # every way out gets one line and a status

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from contracts import paths
+from contracts import interrupt, paths
 from contracts.schemas import TRAJECTORIES as TRAJ_SCHEMA
 from scenarios.budget import check_budget
 from scenarios.spec import ScenarioSpec, spec_to_dict
@@ -175,6 +175,7 @@ def _simulate(
     n = sim.n_ticks
     t0 = time.perf_counter()
     for state in sim.ticks():
+        interrupt.check()  # a Ctrl-C / SIGTERM swallowed inside a C callback stops here
         frame = round(state.t * fps)
         traj.add(state, frame, owner)
         if left.luggage_ids:
