@@ -277,6 +277,13 @@ def _run_tracking(run: Path, dataset: Path, doc: Mapping[str, Any], min_visible:
     cams = {c["name"]: c for c in doc.get("cameras", [])}
     ground_name = doc.get("ground_camera") or next(iter(cams), None)
     tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
+    if ground_name is not None and ground_name not in cams:
+        raise VigilError(
+            f"ground camera {ground_name!r} is not among the run's cameras "
+            f"({', '.join(sorted(cams)) or 'none listed'})",
+            file=run / paths.RUN,
+            field="cameras",
+        )
     if ground_name is None:
         return tracking
     ground_path = run / paths.TRACKS_GROUND

@@ -113,6 +113,12 @@ def test_score_run_json_cameras_a_string(run):
     one_line(vigil("score", str(run)), "run.json", "cameras")
 
 
+def test_score_run_json_without_cameras(run):
+    """Found by the CLI property harness: a KeyError of the ground camera's name."""
+    _edit_json(run / paths.RUN, lambda d: d.pop("cameras"))
+    one_line(vigil("score", str(run)), "run.json", "cameras")
+
+
 def test_truth_corrupt_events_json(dataset):
     p = dataset / paths.TRUTH_EVENTS
     p.write_bytes(p.read_bytes()[:40])
