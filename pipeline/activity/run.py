@@ -343,6 +343,59 @@ def _interactions(
     }
 
 
+def _split_at(
+    segs: list[_Seg],
+    labels: NDArray[np.int64],
+    t_split: float,
+    person: dict[int, int],
+) -> tuple[
+    dict[tuple[int, int], list[int]],
+    dict[tuple[int, int], bool],
+    dict[int, list[ActivitySegment]],
+]:
+    """Split the labelled segments at ``t_split`` (s).
+
+    Returns:
+        ``(training label sequences by (track, piece), whether each such sequence lies
+        wholly before the split, time-sorted test segments by person)``.
+    """
+    seq: dict[tuple[int, int], list[int]] = {}
+    whole: dict[tuple[int, int], bool] = {}
+    by_person: dict[int, list[ActivitySegment]] = {}
+    for s, lab in zip(segs, labels, strict=True):
+        key = (s.track, s.piece)
+        whole[key] = whole.get(key, True) and s.t_end <= t_split
+        if s.t_end <= t_split:
+            seq.setdefault(key, []).append(int(lab))
+        elif s.t_start >= t_split:
+            pid = person.get(s.track, s.track)
+            by_person.setdefault(pid, []).append(
+                ActivitySegment(pid, s.t_start, s.t_end, s.distribution, int(lab))
+            )
+    for v in by_person.values():
+        v.sort(key=lambda sg: sg.t_start)
+    return seq, whole, by_person
+
+
+def _history_rows(totals: dict[int, list[int]]) -> list[dict[str, Any]]:
+    """The ``by_history`` rows: confusion counts ``[tp, fp, fn, tn]`` per history length,
+    with recall and precision (``None`` when undefined)."""
+    rows = []
+    for h, (tp, fp, fn, tn) in totals.items():
+        rows.append(
+            {
+                "history_length": h,
+                "tp": tp,
+                "fp": fp,
+                "fn": fn,
+                "tn": tn,
+                "recall": tp / (tp + fn) if tp + fn else None,
+                "precision": tp / (tp + fp) if tp + fp else None,
+            }
+        )
+    return rows
+
+
 def _prediction(
     segs: list[_Seg],
     labels: NDArray[np.int64],
@@ -367,21 +420,7 @@ def _prediction(
     """
     person = person or {}
     t_split = session[0] + config.prediction.train_fraction * (session[1] - session[0])
-    seq: dict[tuple[int, int], list[int]] = {}
-    whole: dict[tuple[int, int], bool] = {}
-    by_person: dict[int, list[ActivitySegment]] = {}
-    for s, lab in zip(segs, labels, strict=True):
-        key = (s.track, s.piece)
-        whole[key] = whole.get(key, True) and s.t_end <= t_split
-        if s.t_end <= t_split:
-            seq.setdefault(key, []).append(int(lab))
-        elif s.t_start >= t_split:
-            pid = person.get(s.track, s.track)
-            by_person.setdefault(pid, []).append(
-                ActivitySegment(pid, s.t_start, s.t_end, s.distribution, int(lab))
-            )
-    for v in by_person.values():
-        v.sort(key=lambda sg: sg.t_start)
+    seq, whole, by_person = _split_at(segs, labels, t_split, person)
     # a sequence cut by the split has not ended: no transition to the end state
     models = [fit_markov_model([v], n_clusters, complete=whole[k]) for k, v in seq.items()]
     ids = sorted(by_person)[: config.prediction.max_tracks]
@@ -404,19 +443,7 @@ def _prediction(
             tot[1] += sc.fp
             tot[2] += sc.fn
             tot[3] += sc.tn
-    rows = []
-    for h, (tp, fp, fn, tn) in totals.items():
-        rows.append(
-            {
-                "history_length": h,
-                "tp": tp,
-                "fp": fp,
-                "fn": fn,
-                "tn": tn,
-                "recall": tp / (tp + fn) if tp + fn else None,
-                "precision": tp / (tp + fp) if tp + fp else None,
-            }
-        )
+    rows = _history_rows(totals)
     return {
         "method": "Markov models (one per activity sequence) of the training period",
         "train_until_s": t_split,
@@ -510,6 +537,60 @@ def _anomaly(
     }
 
 
+def _cluster_segments(segs: list[_Seg], cfg: ActivityConfig, environment: str) -> Any:
+    """Cluster the segments: KL clustering of their motion-class distributions indoors,
+    spline clustering of their paths outdoors (cluster count capped by ``len(segs)``)."""
+    n_clu = (
+        cfg.clustering.indoor_clusters
+        if environment == "indoor"
+        else cfg.clustering.outdoor_clusters
+    )
+    n_clu = min(n_clu, len(segs))
+    if environment == "indoor":
+        clu = cluster_distributions(np.stack([s.distribution for s in segs]), n_clusters=n_clu)
+    else:
+        clu = cluster_tracks([s.xy for s in segs], n_clusters=n_clu)
+    return clu
+
+
+def _segment_entries(segs: list[_Seg], labels: NDArray[np.int64]) -> list[dict[str, Any]]:
+    """The ``segments`` entries of ``activity.json``: span (s), cluster label, entropy
+    (bits) and stationary probability of each segment."""
+    return [
+        {
+            "track": s.track,
+            "t_start": s.t_start,
+            "t_end": s.t_end,
+            "label": int(lab),
+            "entropy_bits": float(entropy(s.distribution)),
+            "p_stationary": float(s.distribution[0]),
+        }
+        for s, lab in zip(segs, labels, strict=True)
+    ]
+
+
+def _add_indoor_prediction(
+    doc: dict[str, Any],
+    segs: list[_Seg],
+    labels: NDArray[np.int64],
+    n_clusters: int,
+    cfg: ActivityConfig,
+    session: tuple[float, float],
+) -> None:
+    """Add ``identities``, ``prediction`` (and with place identities
+    ``prediction_by_track``) to ``doc``, in that order."""
+    if cfg.prediction.sequences == "place":
+        person, groups = place_identities(segs, cfg)
+        doc["identities"] = {"method": "place", "persons": groups}
+    else:
+        person = {}
+        doc["identities"] = {"method": "track"}
+    doc["prediction"] = _prediction(segs, labels, n_clusters, cfg, session, person)
+    doc["prediction"]["sequences"] = cfg.prediction.sequences
+    if cfg.prediction.sequences == "place":
+        doc["prediction_by_track"] = _prediction(segs, labels, n_clusters, cfg, session)
+
+
 def run_activity(
     tracks: Tracks,
     config: ActivityConfig | None = None,
@@ -549,28 +630,9 @@ def run_activity(
     if not segs:
         doc.update(segments=[], clusters=None, interactions=None, prediction=None, anomaly=None)
         return doc
-    n_clu = (
-        cfg.clustering.indoor_clusters
-        if environment == "indoor"
-        else cfg.clustering.outdoor_clusters
-    )
-    n_clu = min(n_clu, len(segs))
-    if environment == "indoor":
-        clu = cluster_distributions(np.stack([s.distribution for s in segs]), n_clusters=n_clu)
-    else:
-        clu = cluster_tracks([s.xy for s in segs], n_clusters=n_clu)
+    clu = _cluster_segments(segs, cfg, environment)
     labels = clu.labels
-    doc["segments"] = [
-        {
-            "track": s.track,
-            "t_start": s.t_start,
-            "t_end": s.t_end,
-            "label": int(lab),
-            "entropy_bits": float(entropy(s.distribution)),
-            "p_stationary": float(s.distribution[0]),
-        }
-        for s, lab in zip(segs, labels, strict=True)
-    ]
+    doc["segments"] = _segment_entries(segs, labels)
     doc["clusters"] = {
         "n_clusters": clu.n_clusters,
         "metric": "symmetric KL (bits)" if environment == "indoor" else "mean point distance (m)",
@@ -582,16 +644,7 @@ def run_activity(
     doc["markov_models"] = len(by_track)
     doc["interactions"] = _interactions(segs, labels, cfg)
     if environment == "indoor":
-        if cfg.prediction.sequences == "place":
-            person, groups = place_identities(segs, cfg)
-            doc["identities"] = {"method": "place", "persons": groups}
-        else:
-            person = {}
-            doc["identities"] = {"method": "track"}
-        doc["prediction"] = _prediction(segs, labels, clu.n_clusters, cfg, session, person)
-        doc["prediction"]["sequences"] = cfg.prediction.sequences
-        if cfg.prediction.sequences == "place":
-            doc["prediction_by_track"] = _prediction(segs, labels, clu.n_clusters, cfg, session)
+        _add_indoor_prediction(doc, segs, labels, clu.n_clusters, cfg, session)
     else:
         doc["prediction"] = None
     doc["anomaly"] = _anomaly(segs, labels, clu.n_clusters, session, cfg)

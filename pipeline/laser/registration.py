@@ -335,28 +335,19 @@ def _joint_score(
     return total
 
 
-def registration_report(
+def _pairwise_matches(
     backgrounds: Sequence[NDArray[np.float64]],
     stored: Sequence[Pose2D],
     names: Sequence[str],
-    *,
-    n_starts: int = 12,
-    inlier_m: float = 0.05,
-    scans: Sequence[tuple[ArrayLike, ArrayLike]] | None = None,
-) -> tuple[list[Pose2D], dict]:
-    """Estimate all laser poses from their background points and compare with the stored.
-
-    Args:
-        backgrounds: per laser ``(M_i, 2)`` background points in its laser frame.
-        stored: per laser stored world pose (laser 0 is the anchor).
-        names: laser names.
-        scans: optional per laser ``(bearings, background ranges)`` for the free-space
-            check of :func:`match_scans`.
+    n_starts: int,
+    inlier_m: float,
+    scans: Sequence[tuple[ArrayLike, ArrayLike]] | None,
+) -> tuple[list[dict], list[tuple[int, int, Pose2D, float]]]:
+    """Match every pair ``i < j`` of lasers' background points.
 
     Returns:
-        ``(estimated poses, report dict)`` — the report holds, per pair, the match's
-        inlier fraction, RMS and runner-up, and per laser the estimated and stored pose
-        and the translation (m) and yaw (deg) errors.
+        ``(pair report entries, relaxation constraints (i, j, pose of j in i, weight))``;
+        only matches with at least 6 inliers become constraints.
     """
     n = len(backgrounds)
     pairs = []
@@ -391,13 +382,14 @@ def registration_report(
             )
             if m.n_inliers >= 6:
                 constraints.append((i, j, m.pose, float(m.n_inliers)))
-    score_fn = None
-    if scans is not None:
+    return pairs, constraints
 
-        def score_fn(poses: dict[int, Pose2D]) -> float:
-            return _joint_score(poses, backgrounds, scans, inlier_m)
 
-    est = relax_poses(n, constraints, stored[0], score_fn=score_fn) if n else []
+def _laser_entries(
+    n: int, est: Sequence[Pose2D], stored: Sequence[Pose2D], names: Sequence[str]
+) -> list[dict]:
+    """Report entries of lasers ``0..n-1``: estimated and stored pose, translation (m)
+    and yaw (deg) errors."""
     lasers = []
     for k in range(n):
         dt, dyaw = pose_error(est[k], stored[k])
@@ -411,6 +403,42 @@ def registration_report(
                 "yaw_error_deg": float(np.degrees(dyaw)),
             }
         )
+    return lasers
+
+
+def registration_report(
+    backgrounds: Sequence[NDArray[np.float64]],
+    stored: Sequence[Pose2D],
+    names: Sequence[str],
+    *,
+    n_starts: int = 12,
+    inlier_m: float = 0.05,
+    scans: Sequence[tuple[ArrayLike, ArrayLike]] | None = None,
+) -> tuple[list[Pose2D], dict]:
+    """Estimate all laser poses from their background points and compare with the stored.
+
+    Args:
+        backgrounds: per laser ``(M_i, 2)`` background points in its laser frame.
+        stored: per laser stored world pose (laser 0 is the anchor).
+        names: laser names.
+        scans: optional per laser ``(bearings, background ranges)`` for the free-space
+            check of :func:`match_scans`.
+
+    Returns:
+        ``(estimated poses, report dict)`` — the report holds, per pair, the match's
+        inlier fraction, RMS and runner-up, and per laser the estimated and stored pose
+        and the translation (m) and yaw (deg) errors.
+    """
+    n = len(backgrounds)
+    pairs, constraints = _pairwise_matches(backgrounds, stored, names, n_starts, inlier_m, scans)
+    score_fn = None
+    if scans is not None:
+
+        def score_fn(poses: dict[int, Pose2D]) -> float:
+            return _joint_score(poses, backgrounds, scans, inlier_m)
+
+    est = relax_poses(n, constraints, stored[0], score_fn=score_fn) if n else []
+    lasers = _laser_entries(n, est, stored, names)
     errs = [la["translation_error_m"] for la in lasers[1:]]
     yaws = [la["yaw_error_deg"] for la in lasers[1:]]
     report = {

@@ -208,46 +208,65 @@ def track_laser_dataset(
     pts: list[NDArray[np.float64]] = []
     org: list[NDArray[np.float64]] = []
 
-    def flush() -> None:
-        assert cur_t is not None
-        frame = len(t_steps)
-        t_steps.append(cur_t)
-        n = sum(p.shape[0] for p in pts)
-        if n:
-            p = np.concatenate(pts)
-            o = np.concatenate(org)
-            blobs = make_blobs(
-                p,
-                o,
-                gap_m=cfg.blob_gap_m,
-                body_radius_m=cfg.body_radius_m,
-                min_points=cfg.min_blob_points,
-            )
-        else:
-            blobs = []
-        if not blobs and not tracker.tracks and not tracker.candidates:
-            tracker.t = cur_t
-            return
-        for tr in tracker.update(cur_t, blobs):
-            cols["frame"].append(frame)
-            cols["t"].append(cur_t)
-            cols["id"].append(tr.id)
-            cols["x"].append(tr.x)
-            cols["y"].append(tr.y)
-            cols["observed"].append(tr.observed)
-
     for t, k, w in heapq.merge(*streams, key=lambda item: (item[0], item[1])):
         if cur_t is not None and abs(t - cur_t) > 1e-6:
-            flush()
+            _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols)
             pts, org = [], []
         cur_t = t
         if w.shape[0]:
             pts.append(w)
             org.append(np.broadcast_to(origins[k], w.shape) if w.shape[0] else empty_o)
     if cur_t is not None:
-        flush()
+        _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols)
 
-    out = {
+    out = _clean_tracks(_track_arrays(cols), cfg.min_track_observed)
+    out["t_steps"] = np.asarray(t_steps)
+    return out
+
+
+def _tracker_step(
+    tracker: LaserTracker,
+    cfg: LaserPipelineConfig,
+    cur_t: float,
+    pts: list[NDArray[np.float64]],
+    org: list[NDArray[np.float64]],
+    t_steps: list[float],
+    cols: dict[str, list],
+) -> None:
+    """One step of the merged timeline at time ``cur_t`` (s): blobs from the step's
+    foreground points ``pts`` (each ``(N_i, 2)`` world m) seen from ``org`` (matching
+    laser origins), tracker update; appends the step time to ``t_steps`` and one row
+    per live track to ``cols``."""
+    frame = len(t_steps)
+    t_steps.append(cur_t)
+    n = sum(p.shape[0] for p in pts)
+    if n:
+        p = np.concatenate(pts)
+        o = np.concatenate(org)
+        blobs = make_blobs(
+            p,
+            o,
+            gap_m=cfg.blob_gap_m,
+            body_radius_m=cfg.body_radius_m,
+            min_points=cfg.min_blob_points,
+        )
+    else:
+        blobs = []
+    if not blobs and not tracker.tracks and not tracker.candidates:
+        tracker.t = cur_t
+        return
+    for tr in tracker.update(cur_t, blobs):
+        cols["frame"].append(frame)
+        cols["t"].append(cur_t)
+        cols["id"].append(tr.id)
+        cols["x"].append(tr.x)
+        cols["y"].append(tr.y)
+        cols["observed"].append(tr.observed)
+
+
+def _track_arrays(cols: dict[str, list]) -> dict[str, NDArray]:
+    """The track rows ``frame, t, id, x, y, observed`` as typed arrays."""
+    return {
         "frame": np.asarray(cols["frame"], dtype=np.int64),
         "t": np.asarray(cols["t"], dtype=np.float64),
         "id": np.asarray(cols["id"], dtype=np.int64),
@@ -255,9 +274,6 @@ def track_laser_dataset(
         "y": np.asarray(cols["y"], dtype=np.float64),
         "observed": np.asarray(cols["observed"], dtype=bool),
     }
-    out = _clean_tracks(out, cfg.min_track_observed)
-    out["t_steps"] = np.asarray(t_steps)
-    return out
 
 
 def _clean_tracks(cols: dict[str, NDArray], min_observed: int) -> dict[str, NDArray]:

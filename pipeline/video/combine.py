@@ -114,24 +114,11 @@ def mean_iou(a: Trajectory, b: Trajectory) -> tuple[float, int]:
     return float(np.mean(paired_iou(ba, bb))), len(common)
 
 
-def combine_trajectories(
-    human: Mapping[int, Trajectory],
-    blob: Mapping[int, Trajectory],
-    config: CombineConfig | None = None,
-) -> CombinedTracks:
-    """Combine human and blob trajectories (see module docstring).
-
-    Args:
-        human: human-tracker trajectories by id (e.g. ``HumanTracker.history``).
-        blob: blob-tracker trajectories by id (e.g. ``BlobTracker.history``);
-            ``Trajectory.kind == "luggage"`` marks luggage.
-        config: thresholds.
-
-    Returns:
-        Per-frame combined objects with renumbered identities.
-    """
-    cfg = config or CombineConfig()
-    # 1) supersede
+def _superseded(
+    human: Mapping[int, Trajectory], blob: Mapping[int, Trajectory], cfg: CombineConfig
+) -> dict[int, int]:
+    """Step 1: blob track id → id of the human track that supersedes it (best mean IoU
+    over enough common frames), for the blob tracks that have one."""
     superseded: dict[int, int] = {}
     for bid, btraj in blob.items():
         best, best_iou = None, -1.0
@@ -141,20 +128,18 @@ def combine_trajectories(
                 best, best_iou = hid, miou
         if best is not None:
             superseded[bid] = best
+    return superseded
 
-    human_boxes: dict[int, dict[int, Box]] = {hid: dict(t.boxes) for hid, t in human.items()}
-    if cfg.fill_gaps:
-        for bid in sorted(superseded):
-            boxes = human_boxes[superseded[bid]]
-            for f, box in blob[bid].boxes.items():
-                boxes.setdefault(f, box)
 
-    per_frame_humans: dict[int, list[Box]] = {}
-    for boxes in human_boxes.values():
-        for f, box in boxes.items():
-            per_frame_humans.setdefault(f, []).append(box)
-
-    # 2) + 3) remaining blob tracks
+def _remaining_blobs(
+    blob: Mapping[int, Trajectory],
+    superseded: Mapping[int, int],
+    per_frame_humans: Mapping[int, list[Box]],
+    cfg: CombineConfig,
+) -> dict[int, dict[int, Box]]:
+    """Steps 2 and 3: the boxes (frame → box, pixels) of the non-superseded blob tracks,
+    without frames where a human box duplicates (luggage) or contains (others) them;
+    tracks left with fewer than ``cfg.min_blob_frames`` frames are dropped."""
     kept_blob: dict[int, dict[int, Box]] = {}
     for bid, btraj in blob.items():
         if bid in superseded:
@@ -175,6 +160,41 @@ def combine_trajectories(
             boxes[f] = box
         if len(boxes) >= max(cfg.min_blob_frames, 1):
             kept_blob[bid] = boxes
+    return kept_blob
+
+
+def combine_trajectories(
+    human: Mapping[int, Trajectory],
+    blob: Mapping[int, Trajectory],
+    config: CombineConfig | None = None,
+) -> CombinedTracks:
+    """Combine human and blob trajectories (see module docstring).
+
+    Args:
+        human: human-tracker trajectories by id (e.g. ``HumanTracker.history``).
+        blob: blob-tracker trajectories by id (e.g. ``BlobTracker.history``);
+            ``Trajectory.kind == "luggage"`` marks luggage.
+        config: thresholds.
+
+    Returns:
+        Per-frame combined objects with renumbered identities.
+    """
+    cfg = config or CombineConfig()
+    superseded = _superseded(human, blob, cfg)  # 1) supersede
+    human_boxes: dict[int, dict[int, Box]] = {hid: dict(t.boxes) for hid, t in human.items()}
+    if cfg.fill_gaps:
+        for bid in sorted(superseded):
+            boxes = human_boxes[superseded[bid]]
+            for f, box in blob[bid].boxes.items():
+                boxes.setdefault(f, box)
+
+    per_frame_humans: dict[int, list[Box]] = {}
+    for boxes in human_boxes.values():
+        for f, box in boxes.items():
+            per_frame_humans.setdefault(f, []).append(box)
+
+    # 2) + 3) remaining blob tracks
+    kept_blob = _remaining_blobs(blob, superseded, per_frame_humans, cfg)
 
     # renumber by first appearance
     entries: list[tuple[int, int, str, int, dict[int, Box], CombinedKind]] = []

@@ -323,9 +323,24 @@ class HumanTracker:
             t.predicted = t.kf.predict()
             t.age += 1
             t.measured = None
-
-        # 1) confirmed tracks ↔ detections
         free = list(range(len(detections)))
+        self._match_tracks(detections, det_hists, free, hsv, fg, frame.shape)
+        self._match_hypotheses(detections, det_hists, free)
+        self._spawn_hypotheses(detections, det_hists, free)
+        self._confirm_hypotheses()
+        return self._report()
+
+    def _match_tracks(
+        self,
+        detections: Sequence[Detection],
+        det_hists: list[NDArray[np.float32]],
+        free: list[int],
+        hsv: NDArray[np.uint8],
+        fg: NDArray[np.uint8] | None,
+        shape: tuple[int, ...],
+    ) -> None:
+        """Step 1: confirmed tracks ↔ detections. Corrects matched tracks, falls back to
+        mean shift for the others, ends lost ones; removes used indices from ``free``."""
         pairs = self._associate(
             [(t.predicted, t.hist) for t in self._tracks], detections, det_hists, free
         )
@@ -338,11 +353,18 @@ class HumanTracker:
         for ti, t in enumerate(self._tracks):
             if ti not in matched_tracks:
                 self._fallback(t, hsv, fg)
-            if not self._should_end(t, frame.shape):
+            if not self._should_end(t, shape):
                 survivors.append(t)
         self._tracks = survivors
 
-        # 2) hypotheses ↔ remaining detections
+    def _match_hypotheses(
+        self,
+        detections: Sequence[Detection],
+        det_hists: list[NDArray[np.float32]],
+        free: list[int],
+    ) -> None:
+        """Step 2: hypotheses ↔ remaining detections (indices in ``free``, updated);
+        hypotheses left unmatched are dropped."""
         for h in self._hyps:
             h.updated = False
         pairs = self._associate(
@@ -359,7 +381,15 @@ class HumanTracker:
             free.remove(di)
         self._hyps = [h for h in self._hyps if h.updated]
 
-        # 3) new hypotheses from the rest (not duplicates of live tracks)
+    def _spawn_hypotheses(
+        self,
+        detections: Sequence[Detection],
+        det_hists: list[NDArray[np.float32]],
+        free: list[int],
+    ) -> None:
+        """Step 3: new hypotheses from the detections still in ``free`` that do not
+        duplicate a live track."""
+        cfg = self.config
         track_boxes = [t.kf.box for t in self._tracks]
         for di in free:
             d = detections[di]
@@ -367,7 +397,10 @@ class HumanTracker:
                 continue
             self._hyps.append(_Hypothesis([self._frame], [d.box], [det_hists[di]], [d.score]))
 
-        # 4) InitConf
+    def _confirm_hypotheses(self) -> None:
+        """Step 4 (InitConf): start tracks from hypotheses whose last ``window`` responses
+        are consistent enough; slide the window of the others."""
+        cfg = self.config
         remaining = []
         for h in self._hyps:
             if len(h.boxes) >= cfg.window:
@@ -379,7 +412,6 @@ class HumanTracker:
                     del lst[0]
             remaining.append(h)
         self._hyps = remaining
-        return self._report()
 
     # ------------------------------------------------------------------ pieces
     def init_conf(self, boxes: Sequence[Box], hists: Sequence[NDArray[np.float32]]) -> float:

@@ -282,76 +282,146 @@ def filter_implausible(
     }
     if not config.enabled:
         return combined, stats
+    median_area = _median_areas(combined)
+    kept: dict[int, list[CombinedObject]] = {}
+    for f, objs in combined.frames.items():
+        out = _filter_frame(objs, combined, mapper, config, median_area, stats)
+        if out:
+            kept[f] = sorted(out, key=lambda o: o.track_id)
+    return _drop_short_tracks(combined, kept, config, stats), stats
+
+
+def _median_areas(combined: CombinedTracks) -> dict[int, float]:
+    """Median box area (pixels²) of every track over all its frames, by track id."""
     areas: dict[int, list[float]] = {}
     for objs in combined.frames.values():
         for o in objs:
             areas.setdefault(o.track_id, []).append(o.box[2] * o.box[3])
-    median_area = {tid: float(np.median(a)) for tid, a in areas.items()}
-    kept: dict[int, list[CombinedObject]] = {}
-    for f, objs in combined.frames.items():
-        humans = []
-        for o in objs:
-            if o.kind != "human":
+    return {tid: float(np.median(a)) for tid, a in areas.items()}
+
+
+def _filter_frame(
+    objs: list[CombinedObject],
+    combined: CombinedTracks,
+    mapper: GroundPlaneMapper,
+    config: PlausibilityConfig,
+    median_area: dict[int, float],
+    stats: dict[str, int],
+) -> list[CombinedObject]:
+    """One frame's surviving objects (unsorted: non-humans first, then kept humans);
+    updates the counters in ``stats``."""
+    humans = []
+    for o in objs:
+        if o.kind != "human":
+            continue
+        if o.box[2] * o.box[3] > config.max_area_growth * median_area[o.track_id]:
+            stats["grown"] += 1
+            continue
+        humans.append(o)
+    bags = [o.box for o in objs if o.kind == "luggage"]
+    if bags and humans and config.on_luggage_m > 0:
+        humans = _drop_on_luggage(humans, bags, combined, mapper, config, stats)
+    keep_h = set(range(len(humans)))
+    if humans:
+        boxes = as_boxes([o.box for o in humans])
+        _drop_bad_heights(boxes, keep_h, mapper, config, stats)
+        _drop_contained(boxes, humans, keep_h, combined, config, stats)
+    kept_h = [humans[k] for k in sorted(keep_h)]
+    out = [o for o in objs if o.kind != "human" and not _floating(o, kept_h, config)]
+    stats["floating_luggage"] += sum(o.kind == "luggage" for o in objs) - len(out)
+    out += kept_h
+    return out
+
+
+def _drop_on_luggage(
+    humans: list[CombinedObject],
+    bags: list,
+    combined: CombinedTracks,
+    mapper: GroundPlaneMapper,
+    config: PlausibilityConfig,
+    stats: dict[str, int],
+) -> list[CombinedObject]:
+    """``humans`` without the blob-made ones standing within ``config.on_luggage_m``
+    metres (ground plane) of a luggage box in ``bags``; counts them in ``stats``."""
+    blob_made = [
+        k
+        for k, o in enumerate(humans)
+        if combined.sources.get(o.track_id, ("blob", 0))[0] != "human"
+    ]
+    if blob_made:
+        g_h = mapper.boxes_to_ground([humans[k].box for k in blob_made])
+        g_b = mapper.boxes_to_ground(bags)
+        d = np.linalg.norm(g_h[:, None, :] - g_b[None, :, :], axis=2)
+        near = np.any(d <= config.on_luggage_m, axis=1)  # NaN (no ground) → False
+        drop = {blob_made[k] for k in np.flatnonzero(near)}
+        stats["on_luggage"] += len(drop)
+        humans = [o for k, o in enumerate(humans) if k not in drop]
+    return humans
+
+
+def _drop_bad_heights(
+    boxes: np.ndarray,
+    keep_h: set[int],
+    mapper: GroundPlaneMapper,
+    config: PlausibilityConfig,
+    stats: dict[str, int],
+) -> None:
+    """Remove from ``keep_h`` the boxes (N×4 ``x, y, w, h`` pixels) too short or too tall
+    for a person standing where they stand; counts them in ``stats``."""
+    h_exp = expected_person_heights(mapper, boxes, config.person_height_m)
+    for k, (box, he) in enumerate(zip(boxes, h_exp, strict=True)):
+        if not np.isfinite(he):
+            continue
+        if box[3] < config.min_height_ratio * he:
+            keep_h.discard(k)
+            stats["too_small"] += 1
+        elif box[3] > config.max_height_ratio * he:
+            keep_h.discard(k)
+            stats["too_large"] += 1
+
+
+def _drop_contained(
+    boxes: np.ndarray,
+    humans: list[CombinedObject],
+    keep_h: set[int],
+    combined: CombinedTracks,
+    config: PlausibilityConfig,
+    stats: dict[str, int],
+) -> None:
+    """Remove from ``keep_h`` the kept boxes (N×4 pixels) contained in, or duplicating,
+    another kept box; counts them in ``stats``."""
+    idx = sorted(keep_h)
+    if len(idx) <= 1:
+        return
+    sub = boxes[idx]
+    inter = intersection_matrix(sub, sub)
+    area = sub[:, 2] * sub[:, 3]
+    rank = [  # which of two duplicates survives: human-tracker tracks, then larger
+        (combined.sources.get(humans[k].track_id, ("blob", 0))[0] == "human", area[i])
+        for i, k in enumerate(idx)
+    ]
+    for a in range(len(idx)):
+        for b in range(len(idx)):
+            if a == b or idx[b] not in keep_h:
                 continue
-            if o.box[2] * o.box[3] > config.max_area_growth * median_area[o.track_id]:
-                stats["grown"] += 1
-                continue
-            humans.append(o)
-        bags = [o.box for o in objs if o.kind == "luggage"]
-        if bags and humans and config.on_luggage_m > 0:
-            blob_made = [
-                k
-                for k, o in enumerate(humans)
-                if combined.sources.get(o.track_id, ("blob", 0))[0] != "human"
-            ]
-            if blob_made:
-                g_h = mapper.boxes_to_ground([humans[k].box for k in blob_made])
-                g_b = mapper.boxes_to_ground(bags)
-                d = np.linalg.norm(g_h[:, None, :] - g_b[None, :, :], axis=2)
-                near = np.any(d <= config.on_luggage_m, axis=1)  # NaN (no ground) → False
-                drop = {blob_made[k] for k in np.flatnonzero(near)}
-                stats["on_luggage"] += len(drop)
-                humans = [o for k, o in enumerate(humans) if k not in drop]
-        keep_h = set(range(len(humans)))
-        if humans:
-            boxes = as_boxes([o.box for o in humans])
-            h_exp = expected_person_heights(mapper, boxes, config.person_height_m)
-            for k, (box, he) in enumerate(zip(boxes, h_exp, strict=True)):
-                if not np.isfinite(he):
-                    continue
-                if box[3] < config.min_height_ratio * he:
-                    keep_h.discard(k)
-                    stats["too_small"] += 1
-                elif box[3] > config.max_height_ratio * he:
-                    keep_h.discard(k)
-                    stats["too_large"] += 1
-            idx = sorted(keep_h)
-            if len(idx) > 1:
-                sub = boxes[idx]
-                inter = intersection_matrix(sub, sub)
-                area = sub[:, 2] * sub[:, 3]
-                rank = [  # which of two duplicates survives: human-tracker tracks, then larger
-                    (combined.sources.get(humans[k].track_id, ("blob", 0))[0] == "human", area[i])
-                    for i, k in enumerate(idx)
-                ]
-                for a in range(len(idx)):
-                    for b in range(len(idx)):
-                        if a == b or idx[b] not in keep_h:
-                            continue
-                        iou = inter[a, b] / max(area[a] + area[b] - inter[a, b], 1e-9)
-                        inside = inter[a, b] >= config.contain_fraction * max(area[a], 1e-9)
-                        if (inside and area[b] >= area[a]) or (
-                            iou >= config.duplicate_iou and rank[b] > rank[a]
-                        ):
-                            keep_h.discard(idx[a])
-                            stats["contained"] += 1
-                            break
-        kept_h = [humans[k] for k in sorted(keep_h)]
-        out = [o for o in objs if o.kind != "human" and not _floating(o, kept_h, config)]
-        stats["floating_luggage"] += sum(o.kind == "luggage" for o in objs) - len(out)
-        out += kept_h
-        if out:
-            kept[f] = sorted(out, key=lambda o: o.track_id)
+            iou = inter[a, b] / max(area[a] + area[b] - inter[a, b], 1e-9)
+            inside = inter[a, b] >= config.contain_fraction * max(area[a], 1e-9)
+            if (inside and area[b] >= area[a]) or (
+                iou >= config.duplicate_iou and rank[b] > rank[a]
+            ):
+                keep_h.discard(idx[a])
+                stats["contained"] += 1
+                break
+
+
+def _drop_short_tracks(
+    combined: CombinedTracks,
+    kept: dict[int, list[CombinedObject]],
+    config: PlausibilityConfig,
+    stats: dict[str, int],
+) -> CombinedTracks:
+    """The tracks of ``kept`` without those left with fewer than ``config.min_frames``
+    frames; sets ``stats["tracks_removed"]``."""
     counts: dict[int, int] = {}
     for objs in kept.values():
         for o in objs:
@@ -365,12 +435,11 @@ def filter_implausible(
             frames[f] = objs
     after = {o.track_id for objs in frames.values() for o in objs}
     stats["tracks_removed"] = len(before - after)
-    out = CombinedTracks(
+    return CombinedTracks(
         frames=frames,
         sources={k: v for k, v in combined.sources.items() if k in after},
         superseded=dict(combined.superseded),
     )
-    return out, stats
 
 
 def _floating(bag: CombinedObject, humans: list[CombinedObject], cfg: PlausibilityConfig) -> bool:
