@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from scenarios.behaviours import CompiledScenario
-from scenarios.models import activity_classes
+from scenarios.models import Crowd, activity_classes
 from scenarios.spec import ScenarioSpec
 
 #: activity labels during which a person is steered (others are fixed obstacles): the
@@ -61,8 +61,33 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
     dt = 1.0 / cfg.rate_hz
     n_steps = int(np.floor(duration * cfg.rate_hz + 1e-9)) + 1
     grid = np.arange(n_steps) * dt
-    # one agent per visit (a person who leaves and comes back is absent in between);
-    # per agent: window on the grid, scripted positions, mobile mask, taper weights
+    person, win, script, mobile = _agent_windows(compiled, grid, duration, dt)
+    exempt = _exempt_pairs(compiled)
+    if not any(m.any() for m in mobile.values()):
+        return 0
+    out = _simulate_crowd(spec, n_steps, dt, person, win, script, mobile, exempt)
+    changed: set[int] = set()
+    for aid in win:
+        pid = person[aid]
+        if _rewrite_track(compiled, grid, dt, pid, win[aid], script[aid], mobile[aid], out[aid]):
+            changed.add(pid)
+    return len(changed)
+
+
+def _agent_windows(
+    compiled: CompiledScenario, grid: np.ndarray, duration: float, dt: float
+) -> tuple[
+    dict[int, int], dict[int, tuple[int, int]], dict[int, np.ndarray], dict[int, np.ndarray]
+]:
+    """One agent per visit (a person who leaves and comes back is absent in between).
+
+    Args:
+        grid: (n_steps,) simulation times, s, spaced ``dt``.
+
+    Returns:
+        per agent: person id, window ``[k0, k1)`` on the grid, scripted positions
+        ``(k1 - k0, 2)`` m, and mobile mask ``(k1 - k0,)``.
+    """
     person: dict[int, int] = {}  # agent -> person id
     win: dict[int, tuple[int, int]] = {}
     script: dict[int, np.ndarray] = {}
@@ -79,20 +104,41 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
             win[ag] = (k0, k1)
             script[ag] = tr.position(ts)
             mobile[ag] = np.fromiter((tr.activity(float(t)) in MOBILE for t in ts), bool, len(ts))
+    return person, win, script, mobile
+
+
+def _exempt_pairs(compiled: CompiledScenario) -> set[tuple[int, int]]:
+    """Person-id pairs ``(low, high)`` scripted to interact: they do not repel."""
     exempt: set[tuple[int, int]] = set()
     for aid, tr in compiled.tracks.items():
         for _t0, _t1, _kind, other in tr.interactions:
             exempt.add((min(aid, other), max(aid, other)))
-    if not any(m.any() for m in mobile.values()):
-        return 0
-    # events
+    return exempt
+
+
+def _simulate_crowd(
+    spec: ScenarioSpec,
+    n_steps: int,
+    dt: float,
+    person: dict[int, int],
+    win: dict[int, tuple[int, int]],
+    script: dict[int, np.ndarray],
+    mobile: dict[int, np.ndarray],
+    exempt: set[tuple[int, int]],
+) -> dict[int, np.ndarray]:
+    """Step the agents through the grid (step ``dt`` s) under the social force.
+
+    Returns:
+        per agent, its simulated positions over its window, ``(k1 - k0, 2)`` m.
+    """
+    cfg = spec.crowd
+    assert cfg is not None
     starts: dict[int, list[int]] = {}
     for aid, (k0, _k1) in win.items():
         starts.setdefault(k0, []).append(aid)
     pos: dict[int, np.ndarray] = {}
     out: dict[int, np.ndarray] = {aid: script[aid].copy() for aid in win}
     active: list[int] = []
-    r2 = 2 * cfg.radius_m
     f = spec.environment.floor
     lo = np.array([f.x_min + 0.15, f.y_min + 0.15])
     hi = np.array([f.x_max - 0.15, f.y_max - 0.15])
@@ -127,27 +173,7 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
         v_script = (S_next - S) / dt
         v = v_script + (S - X) / TAU_S
         if n > 1 and mob.any():
-            diff = X[:, None, :] - X[None, :, :]  # (n, n, 2) from j to i
-            dist = np.sqrt((diff**2).sum(axis=2)) + np.eye(n)
-            # two people on the same spot (a follower entering where its leader did):
-            # push apart along a fixed direction instead of dividing by zero
-            same = dist < 1e-6
-            dist = np.where(same, 1e-6, dist)
-            nrm = np.where(same[..., None], np.array([0.0, 1.0]), diff / dist[..., None])
-            heading = v_script / np.maximum(np.linalg.norm(v_script, axis=1), 1e-6)[:, None]
-            cos_phi = -(nrm * heading[:, None, :]).sum(axis=2)
-            w = LAMBDA + (1 - LAMBDA) * (1 + cos_phi) / 2
-            mag = cfg.strength * np.exp((r2 - dist) / cfg.range_m) * w
-            mag[dist > CUTOFF_M] = 0.0
-            np.fill_diagonal(mag, 0.0)
-            if exempt:
-                for a_i, ag_a in enumerate(active):
-                    a = person[ag_a]
-                    for b_i in range(a_i + 1, n):
-                        b = person[active[b_i]]
-                        if (min(a, b), max(a, b)) in exempt:
-                            mag[a_i, b_i] = mag[b_i, a_i] = 0.0
-            v = v + (mag[..., None] * nrm).sum(axis=1)
+            v = v + _repulsion(cfg, X, v_script, [person[a] for a in active], exempt)
         speed = np.linalg.norm(v, axis=1)
         cap = np.maximum(MAX_SPEED, 1.2 * np.linalg.norm(v_script, axis=1))
         v = v * np.minimum(1.0, cap / np.maximum(speed, 1e-9))[:, None]
@@ -155,36 +181,82 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
         for i, a in enumerate(active):
             out[a][j[i]] = X[i] if mob[i] else S[i]
             pos[a] = X_new[i] if mob[i] else S_next[i]
-    changed: set[int] = set()
-    for aid in win:
-        k0, _k1 = win[aid]
-        m = mobile[aid]
-        if not m.any():
-            continue
-        # taper: weight rises from 0 to 1 over TAPER_S away from any non-mobile sample
-        # or window edge, so stationary intervals and entry/exit points are exact
-        idx = np.arange(len(m))
-        fixed = np.flatnonzero(~m)
-        edges = np.concatenate([[-1, len(m)], fixed])
-        edges.sort()
-        pos_e = np.searchsorted(edges, idx)
-        gap = np.minimum(idx - edges[pos_e - 1], edges[np.minimum(pos_e, len(edges) - 1)] - idx)
-        wgt = np.clip((gap - 1) * dt / TAPER_S, 0.0, 1.0)
-        wgt[~m] = 0.0
-        off = (out[aid] - script[aid]) * wgt[:, None]
-        if np.abs(off).max() < MIN_CHANGE_M:
-            continue
-        tr = compiled.tracks[person[aid]]
-        ts = grid[k0 : k0 + len(m)]
-        kt = np.asarray(tr.key_t, float)
-        kxy = np.asarray(tr.key_xy, float).reshape(-1, 2)
-        w_at_keys = np.interp(kt, ts, wgt, left=0.0, right=0.0)
-        keep = w_at_keys <= 0.0
-        samp = wgt > 0
-        new_t = np.concatenate([kt[keep], ts[samp]])
-        new_xy = np.concatenate([kxy[keep], (script[aid] + off)[samp]])
-        order = np.argsort(new_t, kind="stable")
-        tr.key_t = [float(x) for x in new_t[order]]
-        tr.key_xy = [(float(x), float(y)) for x, y in new_xy[order]]
-        changed.add(person[aid])
-    return len(changed)
+    return out
+
+
+def _repulsion(
+    cfg: Crowd,
+    X: np.ndarray,
+    v_script: np.ndarray,
+    persons: list[int],
+    exempt: set[tuple[int, int]],
+) -> np.ndarray:
+    """Social-force velocity term ``(n, 2)`` m/s on ``n`` agents at ``X`` ``(n, 2)`` m
+    walking at scripted velocities ``v_script`` ``(n, 2)`` m/s; ``persons`` are their
+    person ids (pairs in ``exempt`` do not repel)."""
+    n = len(X)
+    r2 = 2 * cfg.radius_m
+    diff = X[:, None, :] - X[None, :, :]  # (n, n, 2) from j to i
+    dist = np.sqrt((diff**2).sum(axis=2)) + np.eye(n)
+    # two people on the same spot (a follower entering where its leader did):
+    # push apart along a fixed direction instead of dividing by zero
+    same = dist < 1e-6
+    dist = np.where(same, 1e-6, dist)
+    nrm = np.where(same[..., None], np.array([0.0, 1.0]), diff / dist[..., None])
+    heading = v_script / np.maximum(np.linalg.norm(v_script, axis=1), 1e-6)[:, None]
+    cos_phi = -(nrm * heading[:, None, :]).sum(axis=2)
+    w = LAMBDA + (1 - LAMBDA) * (1 + cos_phi) / 2
+    mag = cfg.strength * np.exp((r2 - dist) / cfg.range_m) * w
+    mag[dist > CUTOFF_M] = 0.0
+    np.fill_diagonal(mag, 0.0)
+    if exempt:
+        for a_i in range(n):
+            a = persons[a_i]
+            for b_i in range(a_i + 1, n):
+                b = persons[b_i]
+                if (min(a, b), max(a, b)) in exempt:
+                    mag[a_i, b_i] = mag[b_i, a_i] = 0.0
+    return (mag[..., None] * nrm).sum(axis=1)
+
+
+def _rewrite_track(
+    compiled: CompiledScenario,
+    grid: np.ndarray,
+    dt: float,
+    pid: int,
+    window: tuple[int, int],
+    script: np.ndarray,
+    m: np.ndarray,
+    simulated: np.ndarray,
+) -> bool:
+    """Blend one agent's simulated positions ``(L, 2)`` m into person ``pid``'s key
+    frames; returns whether the track changed (offset at least ``MIN_CHANGE_M``)."""
+    k0, _k1 = window
+    if not m.any():
+        return False
+    # taper: weight rises from 0 to 1 over TAPER_S away from any non-mobile sample
+    # or window edge, so stationary intervals and entry/exit points are exact
+    idx = np.arange(len(m))
+    fixed = np.flatnonzero(~m)
+    edges = np.concatenate([[-1, len(m)], fixed])
+    edges.sort()
+    pos_e = np.searchsorted(edges, idx)
+    gap = np.minimum(idx - edges[pos_e - 1], edges[np.minimum(pos_e, len(edges) - 1)] - idx)
+    wgt = np.clip((gap - 1) * dt / TAPER_S, 0.0, 1.0)
+    wgt[~m] = 0.0
+    off = (simulated - script) * wgt[:, None]
+    if np.abs(off).max() < MIN_CHANGE_M:
+        return False
+    tr = compiled.tracks[pid]
+    ts = grid[k0 : k0 + len(m)]
+    kt = np.asarray(tr.key_t, float)
+    kxy = np.asarray(tr.key_xy, float).reshape(-1, 2)
+    w_at_keys = np.interp(kt, ts, wgt, left=0.0, right=0.0)
+    keep = w_at_keys <= 0.0
+    samp = wgt > 0
+    new_t = np.concatenate([kt[keep], ts[samp]])
+    new_xy = np.concatenate([kxy[keep], (script + off)[samp]])
+    order = np.argsort(new_t, kind="stable")
+    tr.key_t = [float(x) for x in new_t[order]]
+    tr.key_xy = [(float(x), float(y)) for x, y in new_xy[order]]
+    return True
