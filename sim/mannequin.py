@@ -97,6 +97,82 @@ def gait_amplitude(speed: float) -> float:
     return float(np.clip(0.33 * speed / 1.3, 0.0, 0.45))
 
 
+def _leg_poses(
+    phase: float,
+    amp: float,
+    sitting: bool,
+    hip_y: float,
+    hip_z: float,
+    bob: float,
+    thigh: float,
+    shin: float,
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Root-frame ``(thigh, shin, foot)`` poses (4, 4) of the left then the right leg.
+
+    Args:
+        phase: gait phase, rad; amp: swing amplitude, rad (0 when sitting).
+        hip_y: lateral hip offset, m; hip_z: hip height, m; bob: vertical bob, m.
+        thigh, shin: segment lengths, m.
+    """
+    legs = []
+    for side, sgn in (("l", 1.0), ("r", -1.0)):
+        ph = phase + (0.0 if side == "l" else math.pi)
+        if sitting:
+            hip_a = -math.pi / 2  # thigh forward (rotation about y: -90 deg points -z to +x)
+            knee = math.pi / 2
+        else:
+            hip_a = -amp * math.sin(ph)
+            knee = (1.6 * amp) * max(0.0, math.sin(ph + math.pi / 2)) if amp > 0 else 0.0
+        hip = np.array([0.0, sgn * hip_y, hip_z + bob])
+        R_t = _rot_y(hip_a)
+        thigh_T = _T(R_t, hip)
+        knee_p = hip + R_t @ np.array([0.0, 0.0, -thigh])
+        R_s = _rot_y(hip_a + knee)
+        shin_T = _T(R_s, knee_p)
+        ankle = knee_p + R_s @ np.array([0.0, 0.0, -shin])
+        foot_T = _T(_I3, ankle)
+        legs.append((thigh_T, shin_T, foot_T))
+    return legs
+
+
+def _arm_poses(
+    phase: float,
+    amp: float,
+    sitting: bool,
+    sh_y: float,
+    shoulder_z: float,
+    upper: float,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Root-frame ``(upper arm, forearm)`` poses (4, 4) of the left then the right arm.
+
+    Args:
+        phase: gait phase, rad; amp: swing amplitude, rad (0 when sitting).
+        sh_y: lateral shoulder offset, m; shoulder_z: shoulder height, m.
+        upper: upper-arm length, m.
+    """
+    arms = []
+    for side, sgn in (("l", 1.0), ("r", -1.0)):
+        ph = phase + (math.pi if side == "l" else 0.0)  # arms swing against the legs
+        if sitting:
+            sw, elbow = -0.35, -1.1
+        else:
+            sw = -0.9 * amp * math.sin(ph)
+            elbow = -0.25 - 0.5 * amp
+        shoulder = np.array([0.0, sgn * sh_y, shoulder_z])
+        R_u = _rot_y(sw) @ np.array(
+            [
+                [1, 0, 0],
+                [0, math.cos(0.06), -sgn * math.sin(0.06)],
+                [0, sgn * math.sin(0.06), math.cos(0.06)],
+            ]
+        )
+        up_T = _T(R_u, shoulder)
+        elbow_p = shoulder + R_u @ np.array([0.0, 0.0, -upper])
+        fore_T = _T(R_u @ _rot_y(elbow), elbow_p)
+        arms.append((up_T, fore_T))
+    return arms
+
+
 def pose_parts(
     a: Appearance,
     x: float,
@@ -139,46 +215,10 @@ def pose_parts(
     hair = _T(_I3, (-0.005 * s, 0.0, shoulder_z + 0.26 * s))
     parts += [pelvis, torso, neck, head, hair]
     hip_y = 0.09 * s * b
-    legs = []
-    for side, sgn in (("l", 1.0), ("r", -1.0)):
-        ph = phase + (0.0 if side == "l" else math.pi)
-        if sitting:
-            hip_a = -math.pi / 2  # thigh forward (rotation about y: -90 deg points -z to +x)
-            knee = math.pi / 2
-        else:
-            hip_a = -amp * math.sin(ph)
-            knee = (1.6 * amp) * max(0.0, math.sin(ph + math.pi / 2)) if amp > 0 else 0.0
-        hip = np.array([0.0, sgn * hip_y, hip_z + bob])
-        R_t = _rot_y(hip_a)
-        thigh_T = _T(R_t, hip)
-        knee_p = hip + R_t @ np.array([0.0, 0.0, -thigh])
-        R_s = _rot_y(hip_a + knee)
-        shin_T = _T(R_s, knee_p)
-        ankle = knee_p + R_s @ np.array([0.0, 0.0, -shin])
-        foot_T = _T(_I3, ankle)
-        legs.append((thigh_T, shin_T, foot_T))
+    legs = _leg_poses(phase, amp, sitting, hip_y, hip_z, bob, thigh, shin)
     parts += [legs[0][0], legs[1][0], legs[0][1], legs[1][1], legs[0][2], legs[1][2]]
     sh_y = 0.215 * s * b
-    arms = []
-    for side, sgn in (("l", 1.0), ("r", -1.0)):
-        ph = phase + (math.pi if side == "l" else 0.0)  # arms swing against the legs
-        if sitting:
-            sw, elbow = -0.35, -1.1
-        else:
-            sw = -0.9 * amp * math.sin(ph)
-            elbow = -0.25 - 0.5 * amp
-        shoulder = np.array([0.0, sgn * sh_y, shoulder_z])
-        R_u = _rot_y(sw) @ np.array(
-            [
-                [1, 0, 0],
-                [0, math.cos(0.06), -sgn * math.sin(0.06)],
-                [0, sgn * math.sin(0.06), math.cos(0.06)],
-            ]
-        )
-        up_T = _T(R_u, shoulder)
-        elbow_p = shoulder + R_u @ np.array([0.0, 0.0, -upper])
-        fore_T = _T(R_u @ _rot_y(elbow), elbow_p)
-        arms.append((up_T, fore_T))
+    arms = _arm_poses(phase, amp, sitting, sh_y, shoulder_z, upper)
     parts += [arms[0][0], arms[1][0], arms[0][1], arms[1][1]]
     return np.stack([root @ p for p in parts])
 

@@ -102,8 +102,28 @@ class CameraRenderer:
         light_pose = self._light_pose()
         amb = [light.ambient] * 3
 
-        # --- static scene, rendered once with shadows -----------------------------------
-        env = spec.environment
+        self._render_static(cam_pose, light_pose, amb)
+        self._build_dynamic_scene(cam_pose, light_pose, amb)
+        self._make_noise_bank(noise_sigma, noise_seed)
+        self._maps = self._distortion_maps() if cam.has_distortion else None
+
+        # --- per-frame read-back of only the windows people and bags can cover ------------
+        # pyrender reads (and linearises) the whole 720x576 colour + depth buffer after
+        # every pass, which was about half of a frame's time on llvmpipe. During the
+        # per-frame pass its read-back is replaced by _read_windows (see there).
+        self._windows: list[tuple[int, int, int, int]] | None = None
+        gl_renderer = self.renderer._renderer
+        self._pyrender_read = gl_renderer._read_main_framebuffer
+        gl_renderer._read_main_framebuffer = self._read_windows
+
+    # -- setup helpers ---------------------------------------------------------------------
+
+    def _render_static(self, cam_pose: np.ndarray, light_pose: np.ndarray, amb: list) -> None:
+        """Render the static scene (floor and boxes) once, with shadows: sets ``bg_rgb``
+        (H, W, 3) uint8, ``bg_depth`` (H, W) float32 m and ``floor_px``."""
+        pr = self.pyrender
+        light = self.sim.spec.lighting
+        env = self.sim.spec.environment
         f = env.floor
         static = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
         static.add(
@@ -126,10 +146,16 @@ class CameraRenderer:
         self.bg_depth = depth.astype(np.float32)
         self.floor_px = self._floor_pixels()
 
-        # --- dynamic scene: only people and luggage; static occlusion by depth test --------
-        # People and bags are lit on the CPU (per-vertex Lambert + ambient, matched to the
-        # static scene's PBR look) and drawn with RenderFlags.FLAT: llvmpipe's PBR fragment
-        # shader costs about 4x more than the flat one.
+    def _build_dynamic_scene(self, cam_pose: np.ndarray, light_pose: np.ndarray, amb: list) -> None:
+        """Build the per-frame scene: only people and luggage; static occlusion by depth test.
+
+        People and bags are lit on the CPU (per-vertex Lambert + ambient, matched to the
+        static scene's PBR look) and drawn with RenderFlags.FLAT: llvmpipe's PBR fragment
+        shader costs about 4x more than the flat one.
+        """
+        pr = self.pyrender
+        sim = self.sim
+        light = sim.spec.lighting
         self.shading = _Shading(-self.light_dir, light.ambient, 0.8 * light.intensity / np.pi)
         self.scene = scene = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
         scene.add(self.pr_cam, pose=cam_pose)
@@ -157,9 +183,14 @@ class CameraRenderer:
             self.luggage_meshes[lid] = sk
             self.luggage_nodes[lid] = sk.node
 
-        # --- sensor noise bank; per-frame choices are keyed by (noise_seed, frame index) ----
-        # Kept as its positive and negative parts (uint8) so a frame adds it with two
-        # saturating OpenCV operations: clip(img + n, 0, 255) without int16 temporaries.
+    def _make_noise_bank(self, noise_sigma: float, noise_seed: int) -> None:
+        """Sensor noise bank; per-frame choices are keyed by (noise_seed, frame index).
+
+        Kept as its positive and negative parts (``noise_pos``, ``noise_neg``: (4, H, W, 3)
+        uint8) so a frame adds it with two saturating OpenCV operations:
+        clip(img + n, 0, 255) without int16 temporaries.
+        """
+        H, W = self.cam.height, self.cam.width
         self.noise_seed = int(noise_seed)
         self.noise_sigma = noise_sigma
         if noise_sigma > 0:
@@ -169,18 +200,6 @@ class CameraRenderer:
             ).astype(np.int16)
             self.noise_pos = np.clip(bank, 0, None).astype(np.uint8)
             self.noise_neg = np.clip(-bank, 0, None).astype(np.uint8)
-        self._maps = self._distortion_maps() if cam.has_distortion else None
-
-        # --- per-frame read-back of only the windows people and bags can cover ------------
-        # pyrender reads (and linearises) the whole 720x576 colour + depth buffer after
-        # every pass, which was about half of a frame's time on llvmpipe. During the
-        # per-frame pass its read-back is replaced by _read_windows (see there).
-        self._windows: list[tuple[int, int, int, int]] | None = None
-        gl_renderer = self.renderer._renderer
-        self._pyrender_read = gl_renderer._read_main_framebuffer
-        gl_renderer._read_main_framebuffer = self._read_windows
-
-    # -- setup helpers ---------------------------------------------------------------------
 
     def _light_pose(self) -> np.ndarray:
         """Pose whose -z axis points along the light direction (pyrender convention)."""
