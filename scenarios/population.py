@@ -287,43 +287,9 @@ class _Gen:
         t_talk0 = t_talk1 = None
         talk_q = p0
         if talk_s is not None and members:
-            i, q = _point_at(path, float(self.rng.uniform(0.35, 0.65)))
-            talk_q = q
-            first = [*path[1:i], q]
-            rest = path[i:]
-            tl.append({"walk": {"to": [list(p) for p in first], "speed": v}})
-            t_talk0 = t + _path_length([p0, *first]) / v
-            t_talk1 = t_talk0 + talk_s
-            a = path[i - 1]
-            h = math.atan2(q[1] - a[1], q[0] - a[0])
-            offs = [self.side_offset(path, k) for k in range(len(members))]
-            pts = [
-                (
-                    q[0] + ox * math.cos(h) - oy * math.sin(h),
-                    q[1] + ox * math.sin(h) + oy * math.cos(h),
-                )
-                for ox, oy in offs
-            ]
-            centre = (float(np.mean([p[0] for p in pts])), float(np.mean([p[1] for p in pts])))
-            tl.append({"talk": {"partners": members, "duration": talk_s, "face": list(centre)}})
-            tl.append({"leave": {"via": [list(p) for p in rest], "speed": v}})
+            t_talk0, t_talk1, talk_q = self._talk_on_the_way(tl, t, path, v, members, talk_s)
         elif route.wait_s is not None:
-            if len(path) > 2:
-                tl.append({"walk": {"to": [list(p) for p in path[1:-1]], "speed": v}})
-            last = path[-1]
-            before = path[-2]
-            d = math.dist(before, last)
-            stop = last
-            if d > 0.5:  # wait 0.5 m in front of the door, facing it
-                f = (d - 0.5) / d
-                stop = (
-                    before[0] + f * (last[0] - before[0]),
-                    before[1] + f * (last[1] - before[1]),
-                )
-            tl.append({"walk": {"to": [list(stop)], "speed": v}})
-            w = float(self.rng.uniform(*sorted(route.wait_s)))
-            tl.append({"wait": {"duration": max(w, 0.5), "face": list(last)}})
-            tl.append({"leave": {"via": [list(last)], "speed": 0.8}})
+            self._wait_at_door(tl, path, v, route.wait_s)
         else:
             tl.append({"leave": {"via": [list(p) for p in path[1:]], "speed": v}})
         look = self.appearance()
@@ -343,32 +309,116 @@ class _Gen:
                     {"follow": {"actor": leader, "distance": follow_m, "speed": v}},
                 ]
             else:
-                off = self.side_offset(path, k)
-                h = math.radians(h0)
-                pm = self.clip(
-                    (
-                        p0[0] + off[0] * math.cos(h) - off[1] * math.sin(h),
-                        p0[1] + off[0] * math.sin(h) + off[1] * math.cos(h),
-                    )
-                )
-                mtl = [{"enter": {"point": list(pm), "at": t, "heading_deg": h0}}]
-                if t_talk0 is not None and t_talk1 is not None:
-                    others = [leader, *[m for m in members if m != mid]]
-                    mtl += [
-                        {
-                            "walk_with": {
-                                "actor": leader,
-                                "offset": list(off),
-                                "duration": t_talk0 - t,
-                            }
-                        },
-                        {"talk": {"partners": others, "until": t_talk1, "face": list(talk_q)}},
-                        {"walk_with": {"actor": leader, "offset": list(off)}},
-                    ]
-                else:
-                    mtl.append({"walk_with": {"actor": leader, "offset": list(off)}})
+                talk = None if t_talk0 is None or t_talk1 is None else (t_talk0, t_talk1, talk_q)
+                mtl = self._member_timeline(t, path, h0, k, leader, mid, members, talk)
             self.add(mid, role, mtl, **self.appearance())
         return ids
+
+    def _talk_on_the_way(
+        self,
+        tl: list[dict[str, Any]],
+        t: float,
+        path: list[tuple[float, float]],
+        v: float,
+        members: list[int],
+        talk_s: float,
+    ) -> tuple[float, float, tuple[float, float]]:
+        """Append to the leader's timeline ``tl`` a walk to a random point of ``path``, a
+        talk of ``talk_s`` s with ``members`` there, and the leave along the rest.
+
+        Returns:
+            ``(talk start s, talk end s, talk point m)``.
+        """
+        p0 = path[0]
+        i, q = _point_at(path, float(self.rng.uniform(0.35, 0.65)))
+        talk_q = q
+        first = [*path[1:i], q]
+        rest = path[i:]
+        tl.append({"walk": {"to": [list(p) for p in first], "speed": v}})
+        t_talk0 = t + _path_length([p0, *first]) / v
+        t_talk1 = t_talk0 + talk_s
+        a = path[i - 1]
+        h = math.atan2(q[1] - a[1], q[0] - a[0])
+        offs = [self.side_offset(path, k) for k in range(len(members))]
+        pts = [
+            (
+                q[0] + ox * math.cos(h) - oy * math.sin(h),
+                q[1] + ox * math.sin(h) + oy * math.cos(h),
+            )
+            for ox, oy in offs
+        ]
+        centre = (float(np.mean([p[0] for p in pts])), float(np.mean([p[1] for p in pts])))
+        tl.append({"talk": {"partners": members, "duration": talk_s, "face": list(centre)}})
+        tl.append({"leave": {"via": [list(p) for p in rest], "speed": v}})
+        return t_talk0, t_talk1, talk_q
+
+    def _wait_at_door(
+        self,
+        tl: list[dict[str, Any]],
+        path: list[tuple[float, float]],
+        v: float,
+        wait_s: tuple[float, float],
+    ) -> None:
+        """Append to ``tl`` a walk along ``path`` (speed ``v`` m/s) to 0.5 m in front of
+        its last point, a random wait (``wait_s`` range, s) facing it, and the leave."""
+        if len(path) > 2:
+            tl.append({"walk": {"to": [list(p) for p in path[1:-1]], "speed": v}})
+        last = path[-1]
+        before = path[-2]
+        d = math.dist(before, last)
+        stop = last
+        if d > 0.5:  # wait 0.5 m in front of the door, facing it
+            f = (d - 0.5) / d
+            stop = (
+                before[0] + f * (last[0] - before[0]),
+                before[1] + f * (last[1] - before[1]),
+            )
+        tl.append({"walk": {"to": [list(stop)], "speed": v}})
+        w = float(self.rng.uniform(*sorted(wait_s)))
+        tl.append({"wait": {"duration": max(w, 0.5), "face": list(last)}})
+        tl.append({"leave": {"via": [list(last)], "speed": 0.8}})
+
+    def _member_timeline(
+        self,
+        t: float,
+        path: list[tuple[float, float]],
+        h0: float,
+        k: int,
+        leader: int,
+        mid: int,
+        members: list[int],
+        talk: tuple[float, float, tuple[float, float]] | None,
+    ) -> list[dict[str, Any]]:
+        """Timeline of group member ``mid`` (the ``k``-th): enters beside the leader at
+        ``t`` (heading ``h0`` deg) and walks with it; with ``talk`` = ``(start s, end s,
+        point m)`` it joins the leader's talk on the way."""
+        p0 = path[0]
+        off = self.side_offset(path, k)
+        h = math.radians(h0)
+        pm = self.clip(
+            (
+                p0[0] + off[0] * math.cos(h) - off[1] * math.sin(h),
+                p0[1] + off[0] * math.sin(h) + off[1] * math.cos(h),
+            )
+        )
+        mtl: list[dict[str, Any]] = [{"enter": {"point": list(pm), "at": t, "heading_deg": h0}}]
+        if talk is not None:
+            t_talk0, t_talk1, talk_q = talk
+            others = [leader, *[m for m in members if m != mid]]
+            mtl += [
+                {
+                    "walk_with": {
+                        "actor": leader,
+                        "offset": list(off),
+                        "duration": t_talk0 - t,
+                    }
+                },
+                {"talk": {"partners": others, "until": t_talk1, "face": list(talk_q)}},
+                {"walk_with": {"actor": leader, "offset": list(off)}},
+            ]
+        else:
+            mtl.append({"walk_with": {"actor": leader, "offset": list(off)}})
+        return mtl
 
     def poisson_routes(self, g: PoissonRoutes) -> None:
         t_end = min(g.t_end if g.t_end is not None else math.inf, self.duration)
@@ -518,10 +568,29 @@ class _Gen:
                 ]
             )
             t_ready.append(t0 + _path_length([a, *way]) / v)
-        end = [0, 1]  # the end of the table each player is at
         t = max(t_ready) + g.serve_s
         for k in range(2):
             tls[k].append({"wait": {"until": t, "face": list(table)}})
+        self._pingpong_games(g, tls, t, players, table, box, homes, seats)
+        for k in range(2):
+            self.add(players[k], f"pingpong_player_{k + 1}", tls[k], **self.appearance())
+        if g.spectator_seat is not None:
+            self._pingpong_spectator(g, aisle)
+
+    def _pingpong_games(
+        self,
+        g: Pingpong,
+        tls: list[list[dict[str, Any]]],
+        t: float,
+        players: list[int],
+        table: tuple[float, float],
+        box: tuple[float, float, float, float, float],
+        homes: list[tuple[float, float]],
+        seats: list[tuple[float, float]],
+    ) -> None:
+        """Append to the two players' timelines ``tls`` the rallies from ``t`` (s) to the
+        end: games of random length, rests and end changes between games, ball fetches."""
+        end = [0, 1]  # the end of the table each player is at
         lo, hi = sorted(g.rallies_per_game)
         left = int(self.rng.integers(lo, hi + 1))
         while t < self.duration:
@@ -547,73 +616,104 @@ class _Gen:
             t = t_end
             left -= 1
             if left == 0 and g.rest_spots is not None:
-                # end of a game: rest beside the table, then (usually) change ends
-                new_end = [1 - e for e in end] if g.swap_ends else list(end)
-                outs, backs = [], []
-                for k in range(2):
-                    spot = (float(g.rest_spots[end[k]][0]), float(g.rest_spots[end[k]][1]))
-                    outs.append(_route(homes[end[k]], spot, box, g.clearance_m))
-                    backs.append(_route(spot, homes[new_end[k]], box, g.clearance_m))
-                t_stand = t + max(_path_length(w) for w in outs) / v
-                t_go = t_stand + float(self.rng.uniform(*sorted(g.rest_s)))
-                for k in range(2):
-                    tls[k].append({"walk": {"to": [list(p) for p in outs[k][1:]], "speed": v}})
-                    tls[k].append({"stand": {"until": t_go, "face": list(table)}})
-                    tls[k].append({"walk": {"to": [list(p) for p in backs[k][1:]], "speed": v}})
-                t = t_go + max(_path_length(w) for w in backs) / v
-                end = new_end
+                t, end = self._pingpong_rest(g, tls, t, end, table, box, homes)
                 left = int(self.rng.integers(lo, hi + 1))
             elif left > 0 and float(self.rng.uniform()) < g.fetch_prob:
-                f = int(self.rng.integers(2))
-                home = homes[end[f]]
-                way = self.ball_way(home, g.fetch_m, box, g.clearance_m, seats,
-                                    g.seat_clearance_m)  # fmt: skip
-                pause = float(self.rng.uniform(*sorted(g.fetch_pause_s)))
-                back = t + 2 * _path_length(way) / g.fetch_speed + pause
-                tls[f].append(
-                    {
-                        "fetch": {
-                            "to": list(way[-1]),
-                            "via": [list(q) for q in way[1:-1]],
-                            "speed": g.fetch_speed,
-                            "pause_s": pause,
-                        }
-                    }
-                )
-                tls[1 - f].append({"wait": {"until": back, "face": list(home)}})
-                t = back
+                t = self._pingpong_fetch(g, tls, t, end, box, homes, seats)
             elif left == 0:
                 left = int(self.rng.integers(lo, hi + 1))
             t_next = t + g.serve_s
             for k in range(2):
                 tls[k].append({"wait": {"until": t_next, "face": list(table)}})
             t = t_next
+
+    def _pingpong_rest(
+        self,
+        g: Pingpong,
+        tls: list[list[dict[str, Any]]],
+        t: float,
+        end: list[int],
+        table: tuple[float, float],
+        box: tuple[float, float, float, float, float],
+        homes: list[tuple[float, float]],
+    ) -> tuple[float, list[int]]:
+        """End of a game at ``t`` (s): both players rest beside the table, then (usually)
+        change ends. Returns ``(time back at the table s, new ends)``."""
+        assert g.rest_spots is not None
+        new_end = [1 - e for e in end] if g.swap_ends else list(end)
+        outs, backs = [], []
         for k in range(2):
-            self.add(players[k], f"pingpong_player_{k + 1}", tls[k], **self.appearance())
-        if g.spectator_seat is not None:
-            seat = g.spectator_seat
-            door = g.doors[-1]
-            a = (float(door[0]), float(door[1]))
-            sp = (float(seat.point[0]), float(seat.point[1]))
-            way = _ring_path(aisle, a, sp)
-            t0 = g.t_start + 30.0
-            if t0 < self.duration:
-                t_sit = t0 + _path_length([a, *way]) / v
-                tl: list[dict[str, Any]] = [
-                    {"enter": {"point": list(a), "at": t0}},
-                    {"walk": {"to": [list(p) for p in way], "speed": v}},
-                ]
-                if t_sit + 1.0 < self.duration:
-                    tl.append(
-                        {
-                            "sit": {
-                                "until": self.duration,
-                                "face": list(seat.face),
-                                "fidget_m": g.fidget_m,
-                            }
+            spot = (float(g.rest_spots[end[k]][0]), float(g.rest_spots[end[k]][1]))
+            outs.append(_route(homes[end[k]], spot, box, g.clearance_m))
+            backs.append(_route(spot, homes[new_end[k]], box, g.clearance_m))
+        v = g.walk_speed
+        t_stand = t + max(_path_length(w) for w in outs) / v
+        t_go = t_stand + float(self.rng.uniform(*sorted(g.rest_s)))
+        for k in range(2):
+            tls[k].append({"walk": {"to": [list(p) for p in outs[k][1:]], "speed": v}})
+            tls[k].append({"stand": {"until": t_go, "face": list(table)}})
+            tls[k].append({"walk": {"to": [list(p) for p in backs[k][1:]], "speed": v}})
+        t = t_go + max(_path_length(w) for w in backs) / v
+        return t, new_end
+
+    def _pingpong_fetch(
+        self,
+        g: Pingpong,
+        tls: list[list[dict[str, Any]]],
+        t: float,
+        end: list[int],
+        box: tuple[float, float, float, float, float],
+        homes: list[tuple[float, float]],
+        seats: list[tuple[float, float]],
+    ) -> float:
+        """A random player fetches the ball at ``t`` (s) while the other waits; returns
+        the time (s) the fetcher is back."""
+        f = int(self.rng.integers(2))
+        home = homes[end[f]]
+        way = self.ball_way(home, g.fetch_m, box, g.clearance_m, seats,
+                            g.seat_clearance_m)  # fmt: skip
+        pause = float(self.rng.uniform(*sorted(g.fetch_pause_s)))
+        back = t + 2 * _path_length(way) / g.fetch_speed + pause
+        tls[f].append(
+            {
+                "fetch": {
+                    "to": list(way[-1]),
+                    "via": [list(q) for q in way[1:-1]],
+                    "speed": g.fetch_speed,
+                    "pause_s": pause,
+                }
+            }
+        )
+        tls[1 - f].append({"wait": {"until": back, "face": list(home)}})
+        return back
+
+    def _pingpong_spectator(self, g: Pingpong, aisle: list[tuple[float, float]]) -> None:
+        """A spectator who enters 30 s after the start and sits on ``g.spectator_seat``."""
+        seat = g.spectator_seat
+        assert seat is not None
+        v = g.walk_speed
+        door = g.doors[-1]
+        a = (float(door[0]), float(door[1]))
+        sp = (float(seat.point[0]), float(seat.point[1]))
+        way = _ring_path(aisle, a, sp)
+        t0 = g.t_start + 30.0
+        if t0 < self.duration:
+            t_sit = t0 + _path_length([a, *way]) / v
+            tl: list[dict[str, Any]] = [
+                {"enter": {"point": list(a), "at": t0}},
+                {"walk": {"to": [list(p) for p in way], "speed": v}},
+            ]
+            if t_sit + 1.0 < self.duration:
+                tl.append(
+                    {
+                        "sit": {
+                            "until": self.duration,
+                            "face": list(seat.face),
+                            "fidget_m": g.fidget_m,
                         }
-                    )
-                self.add(self.new_id(), "spectator", tl, **self.appearance())
+                    }
+                )
+            self.add(self.new_id(), "spectator", tl, **self.appearance())
 
     def ball_way(
         self,
