@@ -124,7 +124,6 @@ def write_recording(
     import rerun as rr
 
     from contracts.io import read_manifest
-    from contracts.safe_open import read_dataset_bytes
 
     rrd = check_rrd_target(rrd)
     root = Path(path)
@@ -162,61 +161,7 @@ def write_recording(
 
     # --- cameras -----------------------------------------------------------------------
     for cam in cams:
-        calib = _json(root / paths.calibration(cam), root, Calibration, ("R", "center_world"))
-        R = np.asarray(calib["R"])
-        rec.log(
-            f"world/{cam}",
-            rr.Transform3D(translation=calib["center_world"], mat3x3=R.T),
-            static=True,
-        )
-        rec.log(
-            f"world/{cam}",
-            rr.Pinhole(
-                image_from_camera=calib["K"],
-                resolution=[calib["width"], calib["height"]],
-                camera_xyz=rr.ViewCoordinates.RDF,
-                image_plane_distance=1.5,
-            ),
-            static=True,
-        )
-        note(f"world/{cam}")
-        frames = sorted((root / paths.frames_dir(cam)).glob("*.jpg"))[::stride]
-        if max_frames is not None:
-            frames = frames[:max_frames]
-        if frames:
-            idx = [int(f.stem) for f in frames]
-            rec.send_columns(
-                f"world/{cam}/image",
-                indexes=[
-                    rr.TimeColumn("frame", sequence=idx),
-                    rr.TimeColumn("time", duration=np.asarray(idx) / fps),
-                ],
-                columns=rr.EncodedImage.columns(
-                    blob=[read_dataset_bytes(f, root) for f in frames],
-                    media_type=["image/jpeg"] * len(frames),
-                ),
-            )
-            summary["frames_logged"] += len(frames)
-            note(f"world/{cam}/image")
-        boxes = root / paths.boxes(cam)
-        if boxes.is_file():
-            t = _parquet(boxes, root, "boxes")
-            t = t[t.visible_px > 0]
-            for oid, g in t.groupby("id"):
-                cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
-                _send_boxes(
-                    rec,
-                    f"world/{cam}/image/truth/{oid}",
-                    g.frame.to_numpy(),
-                    fps,
-                    g[["vis_x0", "vis_y0", "vis_x1", "vis_y1"]].to_numpy(float),
-                    cls,
-                )
-            note(f"world/{cam}/image/truth")
-        mot = run_dir / paths.mot_tracks(cam) if run_dir is not None else None
-        if mot is not None and mot.is_file():
-            _log_mot(rec, mot, f"world/{cam}/image/pipeline", fps, run_dir)
-            note(f"world/{cam}/image/pipeline")
+        _log_camera(rec, root, cam, fps, stride, max_frames, run_dir, summary, note)
 
     # --- lasers ----------------------------------------------------------------------------
     for las in lasers:
@@ -227,6 +172,102 @@ def write_recording(
 
     # --- ground-plane truth --------------------------------------------------------------
     traj = read_trajectories(root).to_pandas()
+    _log_ground_truth(rec, traj)
+    note("world/truth")
+
+    # --- luggage rings, owner distance, events --------------------------------------------
+    has_plots = _log_truth_events(rec, root, traj, fps, note)
+    note("events")
+    if run_dir is not None:
+        has_plots |= _log_run(rec, run_dir, fps, note)
+    try:
+        rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
+    except (RuntimeError, OSError) as exc:
+        raise VigilError(f"cannot write the recording ({exc})", file=rrd) from None
+    summary["rrd"] = str(rrd)
+    return summary
+
+
+def _log_camera(
+    rec: Any,
+    root: Path,
+    cam: str,
+    fps: float,
+    stride: int,
+    max_frames: int | None,
+    run_dir: Path | None,
+    summary: dict[str, Any],
+    note: Any,
+) -> None:
+    """Log camera ``cam``: its pose and intrinsics, every ``stride``-th image (at most
+    ``max_frames``), the truth boxes and, with a run directory, the pipeline's tracks;
+    counts logged images in ``summary["frames_logged"]``."""
+    import rerun as rr
+
+    from contracts.safe_open import read_dataset_bytes
+
+    calib = _json(root / paths.calibration(cam), root, Calibration, ("R", "center_world"))
+    R = np.asarray(calib["R"])
+    rec.log(
+        f"world/{cam}",
+        rr.Transform3D(translation=calib["center_world"], mat3x3=R.T),
+        static=True,
+    )
+    rec.log(
+        f"world/{cam}",
+        rr.Pinhole(
+            image_from_camera=calib["K"],
+            resolution=[calib["width"], calib["height"]],
+            camera_xyz=rr.ViewCoordinates.RDF,
+            image_plane_distance=1.5,
+        ),
+        static=True,
+    )
+    note(f"world/{cam}")
+    frames = sorted((root / paths.frames_dir(cam)).glob("*.jpg"))[::stride]
+    if max_frames is not None:
+        frames = frames[:max_frames]
+    if frames:
+        idx = [int(f.stem) for f in frames]
+        rec.send_columns(
+            f"world/{cam}/image",
+            indexes=[
+                rr.TimeColumn("frame", sequence=idx),
+                rr.TimeColumn("time", duration=np.asarray(idx) / fps),
+            ],
+            columns=rr.EncodedImage.columns(
+                blob=[read_dataset_bytes(f, root) for f in frames],
+                media_type=["image/jpeg"] * len(frames),
+            ),
+        )
+        summary["frames_logged"] += len(frames)
+        note(f"world/{cam}/image")
+    boxes = root / paths.boxes(cam)
+    if boxes.is_file():
+        t = _parquet(boxes, root, "boxes")
+        t = t[t.visible_px > 0]
+        for oid, g in t.groupby("id"):
+            cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
+            _send_boxes(
+                rec,
+                f"world/{cam}/image/truth/{oid}",
+                g.frame.to_numpy(),
+                fps,
+                g[["vis_x0", "vis_y0", "vis_x1", "vis_y1"]].to_numpy(float),
+                cls,
+            )
+        note(f"world/{cam}/image/truth")
+    mot = run_dir / paths.mot_tracks(cam) if run_dir is not None else None
+    if mot is not None and mot.is_file():
+        _log_mot(rec, mot, f"world/{cam}/image/pipeline", fps, run_dir)
+        note(f"world/{cam}/image/pipeline")
+
+
+def _log_ground_truth(rec: Any, traj: Any) -> None:
+    """Log the ground-plane truth: per object its position over time (frame and time
+    indexes) and its whole path; luggage only while not carried."""
+    import rerun as rr
+
     for oid, g in traj.groupby("id"):
         kind = g["type"].iloc[0]
         if kind == "luggage":
@@ -252,9 +293,13 @@ def write_recording(
             rr.LineStrips3D([pos], class_ids=[cls], radii=0.02),
             static=True,
         )
-    note("world/truth")
 
-    # --- luggage rings, owner distance, events --------------------------------------------
+
+def _log_truth_events(rec: Any, root: Path, traj: Any, fps: float, note: Any) -> bool:
+    """Log luggage rings (2 m warning, 3 m alarm), owner distances, truth events and
+    scripted activities; returns whether an owner-distance plot was logged."""
+    import rerun as rr
+
     events = _json(root / paths.TRUTH_EVENTS, root, TruthEvents)
     has_plots = False
     persons = traj[traj.type == "person"]
@@ -303,15 +348,7 @@ def write_recording(
                     level="INFO",
                 ),
             )
-    note("events")
-    if run_dir is not None:
-        has_plots |= _log_run(rec, run_dir, fps, note)
-    try:
-        rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
-    except (RuntimeError, OSError) as exc:
-        raise VigilError(f"cannot write the recording ({exc})", file=rrd) from None
-    summary["rrd"] = str(rrd)
-    return summary
+    return has_plots
 
 
 def _label_colors(hit: np.ndarray) -> np.ndarray:
