@@ -319,6 +319,27 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
     methods = method_lines(res["suite"])
     if methods:
         md += ["Pipelines (a block a method did not write is shown as —):", "", *methods, ""]
+    md += _event_sections(records)
+    md += _tracking_section(records, figs)
+    md += _laser_section(records, d)
+    md += ["## Timing", ""]
+    md += _table(
+        ["cell", "generate (s)", "run (s)", "pipeline fps", "stages (ms/frame)"],
+        _timing_rows(records),
+    )
+    if res["failures"]:
+        md += ["", "## Failures", ""] + [f"- `{f['cell']}`: {f['error']}" for f in res["failures"]]
+    md_path = d / "report.md"
+    md_path.write_text("\n".join(md) + "\n")
+    html_path = d / "report.html"
+    html_path.write_text(_to_html(md, d))
+    return md_path, html_path
+
+
+def _event_sections(records: list[dict[str, Any]]) -> list[str]:
+    """Markdown lines of the left-luggage sections (Table 1 and Table 2 style); empty
+    when no cell has such results."""
+    md: list[str] = []
     t1 = table1(records)
     if t1:
         md += [
@@ -367,6 +388,12 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
             t2,
         )
         md.append("")
+    return md
+
+
+def _tracking_section(records: list[dict[str, Any]], figs: list[Path]) -> list[str]:
+    """Markdown lines of the tracking table and the degradation figures ``figs``."""
+    md: list[str] = []
     md += [
         "## Tracking",
         "",
@@ -392,6 +419,13 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
     md.append("")
     if figs:
         md += ["## Degradation curves", ""] + [f"![{p.stem}]({p.name})" for p in figs] + [""]
+    return md
+
+
+def _laser_section(records: list[dict[str, Any]], d: Path) -> list[str]:
+    """Markdown lines of the laser activity table and figures (written into ``d``); empty
+    without laser cells."""
+    md: list[str] = []
     lr = laser_rows(records)
     if lr:
         md += [
@@ -422,18 +456,7 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
         md.append("")
         lfigs = _laser_figures(records, d)
         md += [f"![{p.stem}]({p.name})" for p in lfigs] + ([""] if lfigs else [])
-    md += ["## Timing", ""]
-    md += _table(
-        ["cell", "generate (s)", "run (s)", "pipeline fps", "stages (ms/frame)"],
-        _timing_rows(records),
-    )
-    if res["failures"]:
-        md += ["", "## Failures", ""] + [f"- `{f['cell']}`: {f['error']}" for f in res["failures"]]
-    md_path = d / "report.md"
-    md_path.write_text("\n".join(md) + "\n")
-    html_path = d / "report.html"
-    html_path.write_text(_to_html(md, d))
-    return md_path, html_path
+    return md
 
 
 def _to_html(md: list[str], d: Path) -> str:
