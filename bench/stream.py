@@ -149,60 +149,98 @@ def _cpu_s() -> float:
     return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
-def stream_end_to_end(
-    scenario: str,
-    out: str | Path,
-    seed: int = 0,
-    duration: float | None = None,
-    render_workers: int = 1,
-    encoding: str = "jpeg",
-    truth_masks: bool = False,
-    config: Any = None,
-    background_frames: int | None = STREAM_BACKGROUND_FRAMES,
-    consumer_threads: int = 1,
-    queue_frames: int = 256,
-    profile_dir: str | Path | None = None,
-) -> dict[str, Any]:
-    """Run the streaming end-to-end path once (module docstring) and time it.
+def _stream_config(config: Any, background_frames: int | None) -> Any:
+    """The consumer's :class:`~pipeline.video.run.VideoPipelineConfig` (``config`` or the
+    defaults) with ``n_background`` replaced by ``background_frames`` unless None."""
+    from pipeline.video.run import VideoPipelineConfig
 
-    Args:
-        scenario: registered name or spec file (one camera is used: the first).
-        out: directory for ``truth-dataset/`` and ``run/`` (replaced if present).
-        seed, duration: the scenario's seed and length (s; None = the spec's).
-        render_workers: render processes (1 = render in this process).
-        encoding: "jpeg" (the dataset's bytes; same tracks as offline) or "raw".
-        truth_masks: also render the segmentation pass for exact box truth (slower).
-        config: :class:`~pipeline.video.run.VideoPipelineConfig` (None = defaults).
-        background_frames: replaces the config's ``n_background`` (the warm-up, see
-            :data:`STREAM_BACKGROUND_FRAMES`); None keeps the config's (500 by default:
-            then the tracks are those of the default offline run, 20 s later).
-        consumer_threads: OpenCV threads of the consumer.
-        queue_frames: frames the queue holds before the producer waits.
-        profile_dir: write cProfile statistics (CPU time) of the producer (this process)
-            and the consumer here (``producer.prof``, ``consumer.prof``; ``python -m pstats``).
+    cfg = config or VideoPipelineConfig()
+    if background_frames is not None:
+        cfg = dataclasses.replace(cfg, n_background=int(background_frames))
+    return cfg
+
+
+def _frame_sink(frames_q: Any, consumer: Any, stop: Any, encoding: str, masks: bool) -> Any:
+    """The producer's :class:`~sim.camera_job.FrameSink` onto ``frames_q``; starts the
+    watchdog that sets ``stop`` when the consumer dies."""
+    from sim.camera_job import FrameSink
+
+    sink = FrameSink(frames_q, encoding=encoding, masks=masks, stop=stop)
+    watchdog = threading.Thread(target=_watch, args=(consumer, stop), daemon=True)
+    watchdog.start()
+    return sink
+
+
+def _finish_consumer(
+    frames_q: Any, results_q: Any, consumer: Any, run_dir: Path
+) -> tuple[dict[str, Any], float, dict[str, Any]]:
+    """Tell the consumer the stream ended, wait for its status, score its run.
 
     Returns:
-        Timing and score summary: ``frames``, ``wall_s``, ``frames_per_s`` (wall clock,
-        everything included), ``stream_frames_per_s`` (first to last frame received),
-        ``startup_s``, ``tail_s`` (last frame to scores), producer and consumer stage
-        times, load averages, and the scores' events / tracking summary.
+        ``(consumer status, time the run was complete (s since the epoch), scores)``.
     """
+    from bench.score import score_run
+
+    frames_q.put(None)
+    status = _wait_for_consumer(results_q, consumer)
+    consumer.join(timeout=60)
+    t_run = time.time()
+    scores = score_run(run_dir)
+    return status, t_run, scores
+
+
+def _start_consumer(ctx: Any, args: tuple[Any, ...]) -> Any:
+    """Start the consumer process (:func:`_consume` with ``args``) in context ``ctx``."""
+    consumer = ctx.Process(target=_consume, args=args, daemon=True)
+    consumer.start()
+    return consumer
+
+
+def _shut_down(stop: Any, threads0: int, consumer: Any, frames_q: Any) -> None:
+    """Stop the watchdog, restore OpenCV's thread count ``threads0``, end the consumer if
+    still alive, and let the process exit with frames still queued."""
     import cv2
 
-    from bench.score import score_run
-    from pipeline.video.run import VideoPipelineConfig
-    from scenarios.registry import resolve
-    from sim.camera import PinholeCamera
-    from sim.camera_job import FrameSink, frame_count
-    from sim.generate import generate
+    stop.set()
+    cv2.setNumThreads(threads0)
+    if consumer.is_alive():
+        consumer.terminate()
+        consumer.join()
+    frames_q.cancel_join_thread()  # nobody reads what may still be queued: exit anyway
 
-    t_call = time.time()
-    load0 = os.getloadavg()
+
+def _fresh_dir(out: str | Path) -> Path:
+    """``out`` as an empty directory (replaced if present)."""
     out = Path(out)
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    dataset, run_dir = out / "truth-dataset", out / "run"
+    return out
+
+
+def _stop_profiler(prof: Any, profs: dict[str, str]) -> None:
+    """Stop the producer's profiler (if any) and write its statistics."""
+    if prof is not None:
+        prof.disable()
+        prof.dump_stats(profs["producer"])
+
+
+def _one_camera_setup(
+    scenario: str, duration: float | None
+) -> tuple[Any, Any, Any, float, int, dict[str, Any]]:
+    """Resolve ``scenario`` and keep its first camera only.
+
+    Returns:
+        ``(spec, spec source, PinholeCamera, duration s, camera frames, manifest sensor
+        entry of the camera)``.
+
+    Raises:
+        ValueError: the scenario has no camera.
+    """
+    from scenarios.registry import resolve
+    from sim.camera import PinholeCamera
+    from sim.camera_job import frame_count
+
     spec, source = resolve(scenario)
     if not spec.sensors.cameras:
         raise ValueError(f"{scenario} has no camera")
@@ -215,76 +253,64 @@ def stream_end_to_end(
     n_frames = frame_count(n_ticks, spec.tick_hz, cam.fps)
     cam_entry = {"name": cam.name, "type": "camera", "width": cam.width, "height": cam.height,
                  "fps": cam.fps, "frames": n_frames}  # fmt: skip
-    cfg = config or VideoPipelineConfig()
-    if background_frames is not None:
-        cfg = dataclasses.replace(cfg, n_background=int(background_frames))
+    return spec, source, cam, d, n_frames, cam_entry
 
+
+def _profile_paths(profile_dir: str | Path | None) -> dict[str, str]:
+    """``{"producer": …, "consumer": …}`` cProfile output paths in ``profile_dir``
+    (created), or ``{}`` without one."""
     profs = {}
     if profile_dir is not None:
         Path(profile_dir).mkdir(parents=True, exist_ok=True)
         profs = {k: str(Path(profile_dir) / f"{k}.prof") for k in ("producer", "consumer")}
-    ctx = mp.get_context("spawn")
-    frames_q = ctx.Queue(maxsize=queue_frames)
-    results_q = ctx.Queue()
-    consumer = ctx.Process(
-        target=_consume,
-        args=(frames_q, results_q, cam_entry, cam.to_dict(), n_frames, cfg, str(run_dir),
-              str(dataset), {"scenario": spec.name, "seed": seed}, consumer_threads,
-              profs.get("consumer")),
-        daemon=True,
-    )  # fmt: skip
-    consumer.start()
-    threads0 = cv2.getNumThreads()
-    cv2.setNumThreads(1)
-    stop = ctx.Event()
-    sink = FrameSink(frames_q, encoding=encoding, masks=truth_masks, stop=stop)
-    watchdog = threading.Thread(target=_watch, args=(consumer, stop), daemon=True)
-    watchdog.start()
-    prof = _profiler(profs.get("producer"))
-    cpu0 = _cpu_s()
-    try:
-        _, summary = generate(
-            spec,
-            dataset,
-            seed=seed,
-            duration=d,
-            render=True,
-            workers=render_workers,
-            lasers=False,
-            frame_sink=sink,
-            spec_source=str(source),
-        )
-        t_produced = time.time()
-        producer_cpu = _cpu_s() - cpu0
-        if prof is not None:
-            prof.disable()
-            prof.dump_stats(profs["producer"])
-        frames_q.put(None)
-        status: dict[str, Any] = {}
-        while not status:
-            try:
-                kind, payload = results_q.get(timeout=5.0)
-            except queue_mod.Empty:
-                if not consumer.is_alive():
-                    raise RuntimeError("the consumer process died") from None
-                continue
-            if kind == "error":
-                raise RuntimeError(f"consumer failed: {payload}")
-            if kind == "done":
-                status = payload
-        consumer.join(timeout=60)
-        t_run = time.time()
-        scores = score_run(run_dir)
-    finally:
-        stop.set()
-        cv2.setNumThreads(threads0)
-        if consumer.is_alive():
-            consumer.terminate()
-            consumer.join()
-        frames_q.cancel_join_thread()  # nobody reads what may still be queued: exit anyway
-    t_done = time.time()
+    return profs
+
+
+def _wait_for_consumer(results_q: Any, consumer: Any) -> dict[str, Any]:
+    """The consumer's final status (its ``"done"`` payload).
+
+    Raises:
+        RuntimeError: the consumer died or reported an error.
+    """
+    status: dict[str, Any] = {}
+    while not status:
+        try:
+            kind, payload = results_q.get(timeout=5.0)
+        except queue_mod.Empty:
+            if not consumer.is_alive():
+                raise RuntimeError("the consumer process died") from None
+            continue
+        if kind == "error":
+            raise RuntimeError(f"consumer failed: {payload}")
+        if kind == "done":
+            status = payload
+    return status
+
+
+def _stream_summary(
+    spec: Any,
+    seed: int,
+    d: float,
+    cam: Any,
+    render_workers: int,
+    encoding: str,
+    truth_masks: bool,
+    cfg: Any,
+    summary: dict[str, Any],
+    status: dict[str, Any],
+    scores: dict[str, Any],
+    run_dir: Path,
+    dataset: Path,
+    load0: tuple[float, float, float],
+    producer_cpu: float,
+    times: dict[str, float],
+) -> dict[str, Any]:
+    """The summary returned by :func:`stream_end_to_end` (see there); ``times`` holds the
+    wall-clock instants (s since the epoch) ``call``, ``produced``, ``run``, ``done``."""
     import json
 
+    t_call, t_produced = times["call"], times["produced"]
+    t_run, t_done = times["run"], times["done"]
     timing = json.loads((run_dir / "timing.json").read_text())
     n = int(timing["frames"])
     wall = t_done - t_call
@@ -341,3 +367,85 @@ def stream_end_to_end(
         "run_dir": str(run_dir),
         "dataset": str(dataset),
     }
+
+
+def stream_end_to_end(
+    scenario: str,
+    out: str | Path,
+    seed: int = 0,
+    duration: float | None = None,
+    render_workers: int = 1,
+    encoding: str = "jpeg",
+    truth_masks: bool = False,
+    config: Any = None,
+    background_frames: int | None = STREAM_BACKGROUND_FRAMES,
+    consumer_threads: int = 1,
+    queue_frames: int = 256,
+    profile_dir: str | Path | None = None,
+) -> dict[str, Any]:
+    """Run the streaming end-to-end path once (module docstring) and time it.
+
+    Args:
+        scenario: registered name or spec file (one camera is used: the first).
+        out: directory for ``truth-dataset/`` and ``run/`` (replaced if present).
+        seed, duration: the scenario's seed and length (s; None = the spec's).
+        render_workers: render processes (1 = render in this process).
+        encoding: "jpeg" (the dataset's bytes; same tracks as offline) or "raw".
+        truth_masks: also render the segmentation pass for exact box truth (slower).
+        config: :class:`~pipeline.video.run.VideoPipelineConfig` (None = defaults).
+        background_frames: replaces the config's ``n_background`` (the warm-up, see
+            :data:`STREAM_BACKGROUND_FRAMES`); None keeps the config's (500 by default:
+            then the tracks are those of the default offline run, 20 s later).
+        consumer_threads: OpenCV threads of the consumer.
+        queue_frames: frames the queue holds before the producer waits.
+        profile_dir: write cProfile statistics (CPU time) of the producer (this process)
+            and the consumer here (``producer.prof``, ``consumer.prof``; ``python -m pstats``).
+
+    Returns:
+        Timing and score summary: ``frames``, ``wall_s``, ``frames_per_s`` (wall clock,
+        everything included), ``stream_frames_per_s`` (first to last frame received),
+        ``startup_s``, ``tail_s`` (last frame to scores), producer and consumer stage
+        times, load averages, and the scores' events / tracking summary.
+    """
+    import cv2
+
+    from sim.generate import generate
+
+    t_call = time.time()
+    load0 = os.getloadavg()
+    out = _fresh_dir(out)
+    dataset, run_dir = out / "truth-dataset", out / "run"
+    spec, source, cam, d, n_frames, cam_entry = _one_camera_setup(scenario, duration)
+    cfg = _stream_config(config, background_frames)
+
+    profs = _profile_paths(profile_dir)
+    ctx = mp.get_context("spawn")
+    frames_q = ctx.Queue(maxsize=queue_frames)
+    results_q = ctx.Queue()
+    consumer = _start_consumer(
+        ctx, (frames_q, results_q, cam_entry, cam.to_dict(), n_frames, cfg, str(run_dir),
+              str(dataset), {"scenario": spec.name, "seed": seed}, consumer_threads,
+              profs.get("consumer")),
+    )  # fmt: skip
+    threads0 = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    stop = ctx.Event()
+    sink = _frame_sink(frames_q, consumer, stop, encoding, truth_masks)
+    prof = _profiler(profs.get("producer"))
+    cpu0 = _cpu_s()
+    try:
+        _, summary = generate(spec, dataset, seed=seed, duration=d, render=True,
+                              workers=render_workers, lasers=False, frame_sink=sink,
+                              spec_source=str(source))  # fmt: skip
+        t_produced = time.time()
+        producer_cpu = _cpu_s() - cpu0
+        _stop_profiler(prof, profs)
+        status, t_run, scores = _finish_consumer(frames_q, results_q, consumer, run_dir)
+    finally:
+        _shut_down(stop, threads0, consumer, frames_q)
+    t_done = time.time()
+    return _stream_summary(
+        spec, seed, d, cam, render_workers, encoding, truth_masks, cfg, summary, status,
+        scores, run_dir, dataset, load0, producer_cpu,
+        {"call": t_call, "produced": t_produced, "run": t_run, "done": t_done},
+    )  # fmt: skip
