@@ -268,26 +268,10 @@ def _export_rows(b: _Bench, dataset: Path, work: Path, laser: Path | None) -> No
         b.row("vigil export --format rosbag2", f"{laser.name}, {n} messages", e["wall_s"], "s", m)
 
 
-def run_all(
-    quick: bool,
-    work: Path,
-    profile: bool = False,
-    e2e: list[str] | None = None,
-    e2e_background: int | None = None,
-    score_dataset: Path | None = None,
-    score_tracks: Path | None = None,
-    export_dataset: Path | None = None,
-) -> dict[str, Any]:
-    """Run every measurement (module docstring) with scratch data under ``work``; with
-    ``profile`` the end-to-end runs are profiled (cProfile, both processes)."""
-    from bench import speed_generate, speed_laser, speed_laser_pipeline, speed_video
-    from bench.stream import STREAM_BACKGROUND_FRAMES, stream_end_to_end
-
-    q = 1 if quick else 0
-    cfg = {k: v[q] for k, v in SETTINGS.items()}
-    if e2e:
-        cfg["e2e"] = e2e
-    b = _Bench()
+def _generation_parts(b: _Bench, cfg: dict[str, Any], ds: Path) -> None:
+    """Truth-only generation, rendering, and offline generation of pets-s1 into ``ds``
+    (its first ``camera_clip_s`` s)."""
+    from bench import speed_generate
 
     t, m = b.part("truth_only", "truth-only generation", speed_generate.truth_only_speed)
     b.row(
@@ -314,7 +298,6 @@ def run_all(
     )
 
     clip = cfg["camera_clip_s"]
-    ds = work / "pets-s1"
     g, m = b.part(
         "generate", "offline generation", speed_generate.generation_speed, "pets-s1", clip, 2, ds
     )
@@ -325,6 +308,11 @@ def run_all(
         "frames/s",
         m,
     )
+
+
+def _video_part(b: _Bench, ds: Path, work: Path) -> None:
+    """The offline video pipeline on dataset ``ds`` (HOG every 5th frame)."""
+    from bench import speed_video
 
     v, m = b.part(
         "video_pipeline", "video pipeline", speed_video.measure, ds, None, [5], work / "video"
@@ -337,6 +325,12 @@ def run_all(
         "frames/s",
         m,
     )
+
+
+def _laser_parts(b: _Bench, cfg: dict[str, Any], work: Path) -> None:
+    """Laser generation with both casters, raw rayTestBatch, and the laser pipeline on
+    the courtyard session of ``laser_session_s`` s."""
+    from bench import speed_laser, speed_laser_pipeline
 
     session = cfg["laser_session_s"]
     for caster in ("analytic", "pybullet"):
@@ -391,6 +385,103 @@ def run_all(
         m,
     )
 
+
+def _stream_part(
+    b: _Bench,
+    variant: str,
+    work: Path,
+    clip: float,
+    bg: int,
+    offline_run: Path,
+    profile: bool,
+) -> None:
+    """One end-to-end streaming run, ``variant`` = ``"<render workers>[:<encoding>]"``,
+    on pets-s1's first ``clip`` s with ``bg`` warm-up frames; compared with the tracks of
+    ``offline_run``."""
+    from bench.stream import stream_end_to_end
+
+    w_s, _, enc = variant.partition(":")
+    w, enc = int(w_s), enc or "jpeg"
+    key = f"e2e-w{w}-{enc}"
+    e, m = b.part(
+        key.replace("-", "_"),
+        f"end to end, {w} render process(es), {enc} frames",
+        stream_end_to_end,
+        "pets-s1",
+        work / key,
+        duration=clip,
+        render_workers=w,
+        encoding=enc,
+        background_frames=bg,
+        profile_dir=work / f"{key}-profile" if profile else None,
+    )
+    if profile:
+        e["profile_top"] = {
+            k: _top(work / f"{key}-profile" / f"{k}.prof") for k in ("producer", "consumer")
+        }
+    e["same_tracks_as_offline"] = _same_tracks(offline_run, Path(e["run_dir"]))
+    b.row(
+        f"end to end, streaming ({enc}): sim + render ({w} process{'es' if w > 1 else ''}) "
+        "→ video pipeline → events → score",
+        f"pets-s1 first {clip:.0f} s, {e['frames']} frames, wall clock incl. "
+        f"{e['startup_s']:.1f} s start-up",
+        e["frames_per_s"],
+        "frames/s",
+        m,
+    )
+    b.row("  same, first to last frame received", "", e["stream_frames_per_s"], "frames/s", m)
+    cpu = e["cpu_ms_per_frame"]
+    b.row(
+        "  CPU per frame: producer (sim + render + JPEG + box truth)",
+        f"{w} render process{'es' if w > 1 else ''}",
+        cpu["producer"],
+        "ms",
+        m,
+    )
+    b.row(
+        "  CPU per frame: consumer (decode + video pipeline + events)",
+        "",
+        cpu["consumer"],
+        "ms",
+        m,
+    )
+    bound = e["cpu_bound_frames_per_s"]["one_core_each" if w == 1 else "all_cores"]
+    b.row(
+        "  frames/s the CPU times allow once running",
+        "each side on its own core" if w == 1 else "work spread over all cores",
+        bound,
+        "frames/s",
+        m,
+    )
+
+
+def run_all(
+    quick: bool,
+    work: Path,
+    profile: bool = False,
+    e2e: list[str] | None = None,
+    e2e_background: int | None = None,
+    score_dataset: Path | None = None,
+    score_tracks: Path | None = None,
+    export_dataset: Path | None = None,
+) -> dict[str, Any]:
+    """Run every measurement (module docstring) with scratch data under ``work``; with
+    ``profile`` the end-to-end runs are profiled (cProfile, both processes)."""
+    from bench.stream import STREAM_BACKGROUND_FRAMES
+
+    q = 1 if quick else 0
+    cfg = {k: v[q] for k, v in SETTINGS.items()}
+    if e2e:
+        cfg["e2e"] = e2e
+    b = _Bench()
+
+    clip = cfg["camera_clip_s"]
+    ds = work / "pets-s1"
+    _generation_parts(b, cfg, ds)
+    _video_part(b, ds, work)
+
+    _laser_parts(b, cfg, work)
+
     _score_part(b, score_dataset or ds, score_tracks, work / "score")
     _export_rows(b, export_dataset or ds, work, work / "courtyard-analytic")
 
@@ -413,59 +504,7 @@ def run_all(
         m,
     )
     for variant in cfg["e2e"]:
-        w_s, _, enc = variant.partition(":")
-        w, enc = int(w_s), enc or "jpeg"
-        key = f"e2e-w{w}-{enc}"
-        e, m = b.part(
-            key.replace("-", "_"),
-            f"end to end, {w} render process(es), {enc} frames",
-            stream_end_to_end,
-            "pets-s1",
-            work / key,
-            duration=clip,
-            render_workers=w,
-            encoding=enc,
-            background_frames=bg,
-            profile_dir=work / f"{key}-profile" if profile else None,
-        )
-        if profile:
-            e["profile_top"] = {
-                k: _top(work / f"{key}-profile" / f"{k}.prof") for k in ("producer", "consumer")
-            }
-        e["same_tracks_as_offline"] = _same_tracks(offline_run, Path(e["run_dir"]))
-        b.row(
-            f"end to end, streaming ({enc}): sim + render ({w} process{'es' if w > 1 else ''}) "
-            "→ video pipeline → events → score",
-            f"pets-s1 first {clip:.0f} s, {e['frames']} frames, wall clock incl. "
-            f"{e['startup_s']:.1f} s start-up",
-            e["frames_per_s"],
-            "frames/s",
-            m,
-        )
-        b.row("  same, first to last frame received", "", e["stream_frames_per_s"], "frames/s", m)
-        cpu = e["cpu_ms_per_frame"]
-        b.row(
-            "  CPU per frame: producer (sim + render + JPEG + box truth)",
-            f"{w} render process{'es' if w > 1 else ''}",
-            cpu["producer"],
-            "ms",
-            m,
-        )
-        b.row(
-            "  CPU per frame: consumer (decode + video pipeline + events)",
-            "",
-            cpu["consumer"],
-            "ms",
-            m,
-        )
-        bound = e["cpu_bound_frames_per_s"]["one_core_each" if w == 1 else "all_cores"]
-        b.row(
-            "  frames/s the CPU times allow once running",
-            "each side on its own core" if w == 1 else "work spread over all cores",
-            bound,
-            "frames/s",
-            m,
-        )
+        _stream_part(b, variant, work, clip, bg, offline_run, profile)
     return _report(b, cfg, quick)
 
 
