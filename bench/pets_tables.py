@@ -139,29 +139,7 @@ def diagnose(sname: str, row: dict[str, Any]) -> list[str]:
             stage = "drop-off (luggage track did not appear next to a person track: blob "
             stage += "split/combination)"
         else:
-            errs = [m["error_frames"] for m in s["events"]["matched"]]
-            t_drop = truth_lug[0].get("drop_frame") if truth_lug else None
-            drops = sorted(int(d["frame"]) for d in ev_report.get("drop_offs", []))
-            near = min(drops, key=lambda f: abs(f - t_drop)) if drops and t_drop else None
-            if near is not None and abs(near - t_drop) > 25:
-                stage = (
-                    f"luggage detection timing (drop-off detected at frame {near}, truth "
-                    f"{t_drop}: the luggage track starts {near - t_drop:+d} frames off; "
-                    f"matched errors {errs}, missed {s['events']['missed']})"
-                )
-            else:
-                attend = _attendants(video, row["truth"] or {})
-                who = (
-                    f"human tracks within 1 m of the bag while it is unattended in truth: "
-                    f"{attend} (a spurious or fragment track 'attends' it)"
-                    if attend
-                    else "owner track lost or switched near the bag"
-                )
-                stage = (
-                    f"owner/attendance tracking on the ground plane ({who}; drop-off at "
-                    f"{near} vs truth {t_drop}; matched errors {errs}, missed "
-                    f"{s['events']['missed']}, false {s['events']['false']})"
-                )
+            stage = _event_timing_stage(video, row, ev_report, truth_lug)
         out.append(f"events not within ±{TARGETS['event_error_frames']} frames: {stage}")
     if not no_false:
         stage = "event layer" if not o_false else "tracking (spurious luggage/owner tracks)"
@@ -188,19 +166,58 @@ def diagnose(sname: str, row: dict[str, Any]) -> list[str]:
         out.append(f"luggage xy error {err} > {TARGETS['luggage_xy_m']} m: {stage}")
     g = s["tracking"]["ground"]
     if (g["MOTA"] or -1e9) < TARGETS["mota"] or (g["IDF1"] or -1e9) < TARGETS["idf1"]:
-        gt = max(g["GT"], 1)
-        parts = {
-            "FP (ghost / fragment tracks: blobs, blob tracker, combination)": g["FP"] / gt,
-            "FN (missed objects: background / blobs / min track length)": g["FN"] / gt,
-            "IDSW (association)": g["IDSW"] / gt,
-        }
-        worst = max(parts, key=lambda k: parts[k])
-        out.append(
-            f"ground MOTA {g['MOTA']:.3f} / IDF1 {g['IDF1']:.3f} below "
-            f"{TARGETS['mota']}: largest loss {worst} = {parts[worst]:.2f} of GT "
-            f"(FP {g['FP'] / gt:.2f}, FN {g['FN'] / gt:.2f}, IDSW {g['IDSW'] / gt:.3f})"
-        )
+        out.append(_tracking_loss(g))
     return out
+
+
+def _event_timing_stage(
+    video: dict[str, Any],
+    row: dict[str, Any],
+    ev_report: dict[str, Any],
+    truth_lug: list[dict[str, Any]],
+) -> str:
+    """The stage that puts the events off when the luggage and its drop-off were found:
+    the luggage track's timing, or owner/attendance tracking."""
+    s = video["scores"]
+    errs = [m["error_frames"] for m in s["events"]["matched"]]
+    t_drop = truth_lug[0].get("drop_frame") if truth_lug else None
+    drops = sorted(int(d["frame"]) for d in ev_report.get("drop_offs", []))
+    near = min(drops, key=lambda f: abs(f - t_drop)) if drops and t_drop else None
+    if near is not None and abs(near - t_drop) > 25:
+        return (
+            f"luggage detection timing (drop-off detected at frame {near}, truth "
+            f"{t_drop}: the luggage track starts {near - t_drop:+d} frames off; "
+            f"matched errors {errs}, missed {s['events']['missed']})"
+        )
+    attend = _attendants(video, row["truth"] or {})
+    who = (
+        f"human tracks within 1 m of the bag while it is unattended in truth: "
+        f"{attend} (a spurious or fragment track 'attends' it)"
+        if attend
+        else "owner track lost or switched near the bag"
+    )
+    return (
+        f"owner/attendance tracking on the ground plane ({who}; drop-off at "
+        f"{near} vs truth {t_drop}; matched errors {errs}, missed "
+        f"{s['events']['missed']}, false {s['events']['false']})"
+    )
+
+
+def _tracking_loss(g: dict[str, Any]) -> str:
+    """Why ground-plane tracking ``g`` (CLEAR-MOT / IDF1 scores) misses its targets: the
+    largest of the FP, FN and IDSW losses."""
+    gt = max(g["GT"], 1)
+    parts = {
+        "FP (ghost / fragment tracks: blobs, blob tracker, combination)": g["FP"] / gt,
+        "FN (missed objects: background / blobs / min track length)": g["FN"] / gt,
+        "IDSW (association)": g["IDSW"] / gt,
+    }
+    worst = max(parts, key=lambda k: parts[k])
+    return (
+        f"ground MOTA {g['MOTA']:.3f} / IDF1 {g['IDF1']:.3f} below "
+        f"{TARGETS['mota']}: largest loss {worst} = {parts[worst]:.2f} of GT "
+        f"(FP {g['FP'] / gt:.2f}, FN {g['FN'] / gt:.2f}, IDSW {g['IDSW'] / gt:.3f})"
+    )
 
 
 def _fmt_frames(frames: list[int], truth: list[int]) -> str:
@@ -227,6 +244,161 @@ def _xy(report: dict[str, Any] | None, truth_xy: list[float] | None) -> str:
     x, y = items[0]["xy"]
     more = f" (+{len(items) - 1})" if len(items) > 1 else ""
     return f"({x:.2f}, {y:.2f}){more}"
+
+
+def _table1_lines(rows: dict[str, Any], ref: dict[str, Any]) -> list[str]:
+    """Table 1 of one seed: warning and alarm frames (truth, video, oracle, paper)."""
+    lines: list[str] = [
+        "| seq | warning truth | warning video | warning oracle | warning paper | "
+        "alarm truth | alarm video | alarm oracle | alarm paper |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for sname, row in rows.items():
+        truth = row["truth"]
+        paper = ref["paper_result"].get(sname, {})
+        cells = [sname]
+        for kind in ("warning", "alarm"):
+            tf = _frames(truth, kind)
+            cells.append(", ".join(map(str, tf)) or "none")
+            cells.append(_fmt_frames(_frames((row["video"] or {}).get("events"), kind), tf))
+            cells.append(_fmt_frames(_frames((row["oracle"] or {}).get("events"), kind), tf))
+            pf = paper.get(f"{kind}_frame")
+            cells.append(str(pf) if pf is not None else "none")
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def _luggage_lines(rows: dict[str, Any], ref: dict[str, Any]) -> list[str]:
+    """Table 1 continued: luggage position (m) and persons involved."""
+    lines: list[str] = [
+        "",
+        "| seq | luggage xy truth | video (error m) | oracle | paper | "
+        "persons truth | video | oracle | paper |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for sname, row in rows.items():
+        truth = row["truth"] or {}
+        paper = ref["paper_result"].get(sname, {})
+        txy = truth["luggage"][0]["xy"] if truth.get("luggage") else None
+        v = row["video"]
+        verr = v["scores"]["luggage_xy_error_m"] if v else None
+        vxy = _xy(v["events"] if v else None, txy)
+        if verr is not None:
+            vxy += f" [{verr:.2f}]"
+        oxy = _xy((row["oracle"] or {}).get("events"), txy)
+        pxy = paper.get("luggage_xy")
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    sname,
+                    f"({txy[0]:.2f}, {txy[1]:.2f})" if txy else "none",
+                    vxy,
+                    oxy,
+                    f"({pxy[0]:.2f}, {pxy[1]:.2f})" if pxy else "—",
+                    str(truth.get("persons_involved", "—")),
+                    str(v["scores"]["persons_involved"]["detected"]) if v else "—",
+                    str(row["oracle"]["scores"]["persons_involved"]["detected"])
+                    if row["oracle"]
+                    else "—",
+                    str(paper.get("persons", "—")),
+                ]
+            )
+            + " |"
+        )
+    return lines
+
+
+def _no_context_counts(entry: dict[str, Any] | None) -> dict[str, Any]:
+    """The event counts of a run entry's ``events_no_context`` report ({} if none)."""
+    nc = (entry or {}).get("events_no_context") or {}
+    return nc.get("counts") or {}
+
+
+def _false_events(entry: dict[str, Any] | None) -> str:
+    """False events without the contextual rule of a run entry, as a table cell."""
+    if not entry:
+        return "—"
+    nc = entry["scores"].get("events_no_context")
+    return str(nc["events"]["false"]) if nc else "—"
+
+
+def _table2_lines(rows: dict[str, Any], ref: dict[str, Any]) -> list[str]:
+    """Table 2 of one seed: event counts without the contextual rule."""
+    lines: list[str] = [
+        "",
+        "### Table 2: without the contextual rule (video run; oracle in brackets)",
+        "",
+        "| seq | tracked persons | tracked luggage | drop-off events | warning events | "
+        "alarm events | false events | paper (persons/luggage/drop/warn/alarm) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    t2 = ref["paper_without_contextual_rule"]
+    for sname, row in rows.items():
+        vc, oc = _no_context_counts(row["video"]), _no_context_counts(row["oracle"])
+        cells = [sname]
+        for key in (
+            "tracked_persons",
+            "tracked_luggage",
+            "drop_off_events",
+            "warning_events",
+            "alarm_events",
+        ):
+            cells.append(f"{vc.get(key, '—')} ({oc.get(key, '—')})")
+        cells.append(f"{_false_events(row['video'])} ({_false_events(row['oracle'])})")
+        paper_keys = (
+            "tracked_persons",
+            "tracked_luggage",
+            "drop_off_events",
+            "warning_events",
+            "alarm_events",
+        )
+        cells.append("/".join(str(t2[k].get(sname, "—")) for k in paper_keys))
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def _f3(x: float | None) -> str:
+    """``x`` with 3 decimals, or a dash."""
+    return "—" if x is None else f"{x:.3f}"
+
+
+def _tracking_lines(rows: dict[str, Any]) -> list[str]:
+    """Tracking table of one seed (video runs): ground plane and image metrics."""
+    lines: list[str] = [
+        "",
+        "### Tracking (video run): ground plane at 1 m, image at IoU 0.5",
+        "",
+        "| seq | ground MOTA | ground IDF1 | ground MOTP (m) | FP | FN | IDSW | GT | "
+        "image MOTA | image IDF1 | track ids / truth ids | frames/s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for sname, row in rows.items():
+        v = row["video"]
+        if not v:
+            continue
+        g, im = v["scores"]["tracking"]["ground"], v["scores"]["tracking"]["image"]
+        fps = (v["scores"].get("timing") or {}).get("frames_per_s")
+        lines.append(
+            f"| {sname} | {_f3(g['MOTA'])} | {_f3(g['IDF1'])} | {_f3(g['MOTP'])} | "
+            f"{g['FP']} | {g['FN']} | {g['IDSW']} | {g['GT']} | {_f3(im['MOTA'])} | "
+            f"{_f3(im['IDF1'])} | {g['n_track_ids']} / {g['n_truth_ids']} | "
+            f"{'—' if fps is None else f'{fps:.1f}'} |"
+        )
+    return lines
+
+
+def _missed_lines(rows: dict[str, Any]) -> list[str]:
+    """The missed targets of one seed and the stage that loses them."""
+    lines: list[str] = ["", "### Targets missed and the stage that loses them", ""]
+    any_miss = False
+    for sname, row in rows.items():
+        for msg in diagnose(sname, row):
+            any_miss = True
+            lines.append(f"* **{sname}**: {msg}")
+    if not any_miss:
+        lines.append("All targets met.")
+    return lines
 
 
 def render_markdown(data: dict[str, Any]) -> str:
@@ -256,133 +428,11 @@ def render_markdown(data: dict[str, Any]) -> str:
     ]
     for seed, rows in data["seeds"].items():
         lines += [f"## Seed {seed}", "", "### Table 1: events, luggage, persons", ""]
-        lines += [
-            "| seq | warning truth | warning video | warning oracle | warning paper | "
-            "alarm truth | alarm video | alarm oracle | alarm paper |",
-            "|---|---|---|---|---|---|---|---|---|",
-        ]
-        for sname, row in rows.items():
-            truth = row["truth"]
-            paper = ref["paper_result"].get(sname, {})
-            cells = [sname]
-            for kind in ("warning", "alarm"):
-                tf = _frames(truth, kind)
-                cells.append(", ".join(map(str, tf)) or "none")
-                cells.append(_fmt_frames(_frames((row["video"] or {}).get("events"), kind), tf))
-                cells.append(_fmt_frames(_frames((row["oracle"] or {}).get("events"), kind), tf))
-                pf = paper.get(f"{kind}_frame")
-                cells.append(str(pf) if pf is not None else "none")
-            lines.append("| " + " | ".join(cells) + " |")
-        lines += [
-            "",
-            "| seq | luggage xy truth | video (error m) | oracle | paper | "
-            "persons truth | video | oracle | paper |",
-            "|---|---|---|---|---|---|---|---|---|",
-        ]
-        for sname, row in rows.items():
-            truth = row["truth"] or {}
-            paper = ref["paper_result"].get(sname, {})
-            txy = truth["luggage"][0]["xy"] if truth.get("luggage") else None
-            v = row["video"]
-            verr = v["scores"]["luggage_xy_error_m"] if v else None
-            vxy = _xy(v["events"] if v else None, txy)
-            if verr is not None:
-                vxy += f" [{verr:.2f}]"
-            oxy = _xy((row["oracle"] or {}).get("events"), txy)
-            pxy = paper.get("luggage_xy")
-            lines.append(
-                "| "
-                + " | ".join(
-                    [
-                        sname,
-                        f"({txy[0]:.2f}, {txy[1]:.2f})" if txy else "none",
-                        vxy,
-                        oxy,
-                        f"({pxy[0]:.2f}, {pxy[1]:.2f})" if pxy else "—",
-                        str(truth.get("persons_involved", "—")),
-                        str(v["scores"]["persons_involved"]["detected"]) if v else "—",
-                        str(row["oracle"]["scores"]["persons_involved"]["detected"])
-                        if row["oracle"]
-                        else "—",
-                        str(paper.get("persons", "—")),
-                    ]
-                )
-                + " |"
-            )
-        lines += [
-            "",
-            "### Table 2: without the contextual rule (video run; oracle in brackets)",
-            "",
-            "| seq | tracked persons | tracked luggage | drop-off events | warning events | "
-            "alarm events | false events | paper (persons/luggage/drop/warn/alarm) |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        t2 = ref["paper_without_contextual_rule"]
-        for sname, row in rows.items():
-
-            def counts(entry: dict[str, Any] | None) -> dict[str, Any]:
-                nc = (entry or {}).get("events_no_context") or {}
-                return nc.get("counts") or {}
-
-            vc, oc = counts(row["video"]), counts(row["oracle"])
-
-            def false_events(entry: dict[str, Any] | None) -> str:
-                if not entry:
-                    return "—"
-                nc = entry["scores"].get("events_no_context")
-                return str(nc["events"]["false"]) if nc else "—"
-
-            cells = [sname]
-            for key in (
-                "tracked_persons",
-                "tracked_luggage",
-                "drop_off_events",
-                "warning_events",
-                "alarm_events",
-            ):
-                cells.append(f"{vc.get(key, '—')} ({oc.get(key, '—')})")
-            cells.append(f"{false_events(row['video'])} ({false_events(row['oracle'])})")
-            paper_keys = (
-                "tracked_persons",
-                "tracked_luggage",
-                "drop_off_events",
-                "warning_events",
-                "alarm_events",
-            )
-            cells.append("/".join(str(t2[k].get(sname, "—")) for k in paper_keys))
-            lines.append("| " + " | ".join(cells) + " |")
-        lines += [
-            "",
-            "### Tracking (video run): ground plane at 1 m, image at IoU 0.5",
-            "",
-            "| seq | ground MOTA | ground IDF1 | ground MOTP (m) | FP | FN | IDSW | GT | "
-            "image MOTA | image IDF1 | track ids / truth ids | frames/s |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|",
-        ]
-        for sname, row in rows.items():
-            v = row["video"]
-            if not v:
-                continue
-            g, im = v["scores"]["tracking"]["ground"], v["scores"]["tracking"]["image"]
-            fps = (v["scores"].get("timing") or {}).get("frames_per_s")
-
-            def f3(x: float | None) -> str:
-                return "—" if x is None else f"{x:.3f}"
-
-            lines.append(
-                f"| {sname} | {f3(g['MOTA'])} | {f3(g['IDF1'])} | {f3(g['MOTP'])} | "
-                f"{g['FP']} | {g['FN']} | {g['IDSW']} | {g['GT']} | {f3(im['MOTA'])} | "
-                f"{f3(im['IDF1'])} | {g['n_track_ids']} / {g['n_truth_ids']} | "
-                f"{'—' if fps is None else f'{fps:.1f}'} |"
-            )
-        lines += ["", "### Targets missed and the stage that loses them", ""]
-        any_miss = False
-        for sname, row in rows.items():
-            for msg in diagnose(sname, row):
-                any_miss = True
-                lines.append(f"* **{sname}**: {msg}")
-        if not any_miss:
-            lines.append("All targets met.")
+        lines += _table1_lines(rows, ref)
+        lines += _luggage_lines(rows, ref)
+        lines += _table2_lines(rows, ref)
+        lines += _tracking_lines(rows)
+        lines += _missed_lines(rows)
         lines.append("")
     return "\n".join(lines)
 
