@@ -36,6 +36,8 @@ import scipy
 from pipeline.activity.bernaola_galvan import (
     DEFAULT_CONSTANTS_PATH,
     PUBLISHED_K4,
+    BGConstants,
+    FitReport,
     evaluate_constants,
     fit_constants,
     simulate_dmax,
@@ -77,7 +79,8 @@ def _summary(rows: list[dict[str, float]]) -> dict[str, float]:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """The command line (see :func:`main`)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=20000, help="sequences per N (uniform)")
     ap.add_argument(
@@ -88,19 +91,11 @@ def main(argv: list[str] | None = None) -> int:
         "--n-grid", type=int, nargs="+", default=list(DEFAULT_N_GRID), help="sequence lengths"
     )
     ap.add_argument("--out", type=Path, default=DEFAULT_CONSTANTS_PATH)
-    args = ap.parse_args(argv)
+    return ap.parse_args(argv)
 
-    n_grid = sorted(set(args.n_grid))
-    root = np.random.SeedSequence(args.seed)
-    src_seeds = root.spawn(1 + len(NONUNIFORM_SOURCES))
-    t0 = time.perf_counter()
 
-    uniform = _samples(None, n_grid, args.trials, src_seeds[0].spawn(len(n_grid)))
-    report = fit_constants(
-        uniform,
-        n_symbols=N_SYMBOLS,
-        source=f"Monte Carlo, i.i.d. uniform, k=9, seed={args.seed}, trials={args.trials}",
-    )
+def _print_fit(report: FitReport, t0: float) -> None:
+    """Print the uniform fit's constants and its per-N checks (``t0``: start, s)."""
     c = report.constants
     print(
         f"uniform fit: a={c.a:.4f} b={c.b:.4f} beta={c.beta:.4f} "
@@ -112,16 +107,21 @@ def main(argv: list[str] | None = None) -> int:
             f"false@0.9={row['false_split_rate_at_0.9']:.4f} "
             f"false@0.95={row['false_split_rate_at_0.95']:.4f}"
         )
-    published_rows = evaluate_constants(uniform, PUBLISHED_K4, n_symbols=N_SYMBOLS)
 
+
+def _nonuniform_checks(
+    n_grid: list[int], trials: int, seeds: list[np.random.SeedSequence], c: BGConstants
+) -> dict[str, object]:
+    """Per non-uniform source (one seed sequence each): how the uniform constants ``c``
+    do on it, and its own fit; prints a line per source."""
     nonuniform: dict[str, object] = {}
-    for (name, probs), ss in zip(NONUNIFORM_SOURCES.items(), src_seeds[1:], strict=True):
-        sample = _samples(probs, n_grid, args.nonuniform_trials, ss.spawn(len(n_grid)))
+    for (name, probs), ss in zip(NONUNIFORM_SOURCES.items(), seeds, strict=True):
+        sample = _samples(probs, n_grid, trials, ss.spawn(len(n_grid)))
         rows = evaluate_constants(sample, c, n_symbols=N_SYMBOLS)
         own = fit_constants(sample, n_symbols=N_SYMBOLS, source=f"Monte Carlo, {name}")
         nonuniform[name] = {
             "probs": probs,
-            "trials": args.nonuniform_trials,
+            "trials": trials,
             "uniform_constants_on_this_source": {"summary": _summary(rows), "per_n": rows},
             "own_fit": {
                 "a": own.constants.a,
@@ -137,6 +137,26 @@ def main(argv: list[str] | None = None) -> int:
             f"own fit a={own.constants.a:.3f} b={own.constants.b:.3f} "
             f"beta={own.constants.beta:.3f}"
         )
+    return nonuniform
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parse_args(argv)
+    n_grid = sorted(set(args.n_grid))
+    root = np.random.SeedSequence(args.seed)
+    src_seeds = root.spawn(1 + len(NONUNIFORM_SOURCES))
+    t0 = time.perf_counter()
+
+    uniform = _samples(None, n_grid, args.trials, src_seeds[0].spawn(len(n_grid)))
+    report = fit_constants(
+        uniform,
+        n_symbols=N_SYMBOLS,
+        source=f"Monte Carlo, i.i.d. uniform, k=9, seed={args.seed}, trials={args.trials}",
+    )
+    c = report.constants
+    _print_fit(report, t0)
+    published_rows = evaluate_constants(uniform, PUBLISHED_K4, n_symbols=N_SYMBOLS)
+    nonuniform = _nonuniform_checks(n_grid, args.nonuniform_trials, src_seeds[1:], c)
 
     result = {
         "description": (
