@@ -512,7 +512,7 @@ def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
             )
     post = run_dir / paths.POSTERIORS
     if post.is_file():
-        t = _parquet(post, run_dir)
+        t = _parquet(post, run_dir, "posteriors")
         if {"frame", "model", "luggage_id", "human_id", "posterior"} <= set(t.columns):
             for (model, lid, hid), grp in t.groupby(["model", "luggage_id", "human_id"]):
                 grp = grp.sort_values("frame")

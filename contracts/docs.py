@@ -106,13 +106,7 @@ RUN: tuple[Entry | str, ...] = (
         "The event layer's report with the contextual rule on (`events.json`) and off; "
         "ids are pipeline track ids.",
     ),
-    (
-        "Posteriors",
-        paths.POSTERIORS,
-        (),
-        "Long form, one row per (model, luggage_id, human_id, frame): `model` is "
-        "drop_off, warning or alarm, `posterior` is P(H | E) (video runs).",
-    ),
+    "posteriors",
     (
         "Laser registration and activity",
         f"{paths.REGISTRATION}, {paths.ACTIVITY}",

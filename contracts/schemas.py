@@ -59,6 +59,15 @@ TRACKS_GROUND = pa.schema(
         ("y", pa.float64()),
     ]
 )
+POSTERIORS = pa.schema(
+    [
+        ("model", pa.string()),
+        ("luggage_id", pa.int64()),
+        ("human_id", pa.int64()),
+        ("frame", pa.int64()),
+        ("posterior", pa.float64()),
+    ]
+)
 #: the optional column of ``tracks_ground.parquet`` that the laser pipeline writes
 OBSERVED = pa.field("observed", pa.bool_())
 #: ``tracks_ground.parquet`` as the laser pipeline writes it (with ``observed``)
@@ -147,6 +156,21 @@ TABLES: dict[str, TableFormat] = {
             "x": "world x, m",
             "y": "world y, m",
             "observed": "(laser only, optional) the track had a measurement at this step",
+        },
+    ),
+    "posteriors": TableFormat(
+        "posteriors",
+        "posteriors.parquet",
+        POSTERIORS,
+        summary="Posteriors of a video run's event layer (contextual rule on), long form, one "
+        "row per (model, luggage_id, human_id, frame). Drop-off rows only for pairs whose "
+        "posterior ever exceeds 0.5; warning/alarm rows only where the model was evaluated.",
+        columns={
+            "model": "`drop_off`, `warning` or `alarm`",
+            "luggage_id": "pipeline luggage track id",
+            "human_id": "pipeline person track id",
+            "frame": "0-based frame",
+            "posterior": "P(H | E), 0…1",
         },
     ),
 }

@@ -25,7 +25,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from contracts import paths
+from contracts import paths, schemas
 from contracts.io import write_events
 from pipeline.events.left_luggage import LeftLuggageConfig, LeftLuggageResult, detect_left_luggage
 from pipeline.events.tracks import GroundTracks
@@ -56,16 +56,7 @@ def posterior_table(result: LeftLuggageResult) -> pa.Table:
             add("drop_off", lid, hid, post)
     for (level, lid, hid), post in sorted(result.abandon_posterior.items()):
         add(level, lid, hid, post)
-    schema = pa.schema(
-        [
-            ("model", pa.string()),
-            ("luggage_id", pa.int64()),
-            ("human_id", pa.int64()),
-            ("frame", pa.int64()),
-            ("posterior", pa.float64()),
-        ]
-    )
-    return pa.table(cols, schema=schema)
+    return pa.table(cols, schema=schemas.POSTERIORS)
 
 
 def event_counts(tracks: GroundTracks, result: LeftLuggageResult) -> dict[str, int]:

@@ -66,3 +66,20 @@ def test_recording_of_a_laser_run(tmp_path):
         assert f"/world/lasers/{las.name}/scan" in ents
     assert any(e.startswith("/world/pipeline/") for e in ents)
     assert any(e.startswith("/world/truth/") for e in ents)
+
+
+def test_recording_of_a_video_run(base_spec, tmp_path):
+    """A video run directory (with posteriors.parquet) records its tracks and posteriors
+    (its posteriors were once read without their format: a TypeError)."""
+    from pipeline.run import run_dataset
+
+    base_spec["duration"] = 14.0
+    ds, _ = generate(spec_from_dict(base_spec), tmp_path / "ds", seed=0, render=True)
+    run_dataset(ds, tmp_path / "run")
+    assert (tmp_path / "run" / "posteriors.parquet").is_file()
+    rrd = tmp_path / "run.rrd"
+    out = write_recording(tmp_path / "run", rrd, stride=10)
+    assert out["frames_logged"] > 0
+    ents = _entities(rrd)
+    assert any(e.startswith("/world/cam/image/pipeline") for e in ents), sorted(ents)
+    assert any(e.startswith("/plots/") for e in ents), sorted(ents)
