@@ -83,6 +83,15 @@ def test_sigterm_cleans_the_partial_dataset_and_exits_130(tmp_path):
     _interrupt(tmp_path, signal.SIGTERM)
 
 
+def _default_signals() -> None:
+    """In the child before exec: SIGINT and SIGTERM at their default dispositions. A test
+    run started in the background by a non-interactive shell (``make test &``, some CI
+    runners) inherits SIGINT *ignored*, and then Python, rightly, installs no Ctrl-C
+    handler: the test would measure the runner, not vigil."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def _interrupt(tmp_path: Path, sig: int) -> None:
     out = tmp_path / "ds"
     p = subprocess.Popen(
@@ -90,6 +99,7 @@ def _interrupt(tmp_path: Path, sig: int) -> None:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_signals,
     )
     deadline = time.time() + 120
     while not list(tmp_path.glob(".ds.partial-*")) and time.time() < deadline:
