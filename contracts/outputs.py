@@ -34,6 +34,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
+from contracts import paths
 from contracts.errors import VigilError
 
 __all__ = [
@@ -47,8 +48,8 @@ __all__ = [
 
 #: the files that mark a directory as vigil's, per kind of output directory
 MARKERS: dict[str, tuple[str, ...]] = {
-    "dataset": ("manifest.json",),
-    "run": ("run.json", ".vigil-run"),
+    "dataset": (paths.MANIFEST,),
+    "run": (paths.RUN, ".vigil-run"),
     "bench": ("bench.json", "results.json"),
 }
 

@@ -24,6 +24,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from contracts import paths
 from contracts.errors import VigilError, WorkFailed
 
 __all__ = [
@@ -55,9 +56,9 @@ def manifest_sha256(dataset: str | Path) -> str:
     root = Path(dataset)
     if not root.is_dir():
         raise VigilError("not a directory", file=root)
-    if not os.path.lexists(root / "manifest.json"):
+    if not os.path.lexists(root / paths.MANIFEST):
         raise VigilError("no manifest.json: not a complete vigil dataset", file=root)
-    return hashlib.sha256(read_dataset_bytes(root / "manifest.json", root)).hexdigest()
+    return hashlib.sha256(read_dataset_bytes(root / paths.MANIFEST, root)).hexdigest()
 
 
 def unreadable_problem(doc: dict[str, Any]) -> str | None:
@@ -95,7 +96,7 @@ def tie_run(run_dir: str | Path, dataset: str | Path, sha_before: str) -> dict[s
     """
     from contracts.io import read_json, write_run
 
-    doc = read_json(Path(run_dir) / "run.json")
+    doc = read_json(Path(run_dir) / paths.RUN)
     try:
         sha_after = manifest_sha256(dataset)
     except VigilError:
@@ -109,7 +110,7 @@ def tie_run(run_dir: str | Path, dataset: str | Path, sha_before: str) -> dict[s
         raise WorkFailed(
             "the dataset changed while the run read it (manifest sha256 differs, or the "
             "manifest is gone); run it again",
-            file=Path(dataset) / "manifest.json",
+            file=Path(dataset) / paths.MANIFEST,
         )
     problem = unreadable_problem(doc)
     if problem is not None:
@@ -127,7 +128,7 @@ def check_scored_dataset(run_doc: dict[str, Any], dataset: str | Path, run_json:
     from contracts.safe_open import check_listed_files, read_dataset_text
 
     try:
-        files = json.loads(read_dataset_text(Path(dataset) / "manifest.json", dataset))["files"]
+        files = json.loads(read_dataset_text(Path(dataset) / paths.MANIFEST, dataset))["files"]
     except (ValueError, KeyError, TypeError):
         files = {}  # a damaged manifest is reported by its reader
     check_listed_files(dataset, files)  # no truth file linked out of the dataset, no FIFO

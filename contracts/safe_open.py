@@ -23,6 +23,7 @@ import stat
 from pathlib import Path, PurePosixPath
 from typing import BinaryIO
 
+from contracts import paths
 from contracts.errors import VigilError
 
 __all__ = [
@@ -141,7 +142,7 @@ def check_listed_files(root: str | Path, files: object) -> None:
         VigilError: naming the first such file.
     """
     if not isinstance(files, dict):
-        raise VigilError("expected an object {path: sha256}", file=Path(root) / "manifest.json",
+        raise VigilError("expected an object {path: sha256}", file=Path(root) / paths.MANIFEST,
                          field="files")  # fmt: skip
     for rel in sorted(map(str, files)):
         problem = file_problem(root, rel)
