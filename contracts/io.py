@@ -389,11 +389,3 @@ def read_scores(run_dir: str | Path) -> dict[str, Any]:
     from contracts.models import Scores
 
     return read_model(Path(run_dir) / paths.SCORES, Scores)
-
-
-def fsync_write_text(path: Path, text: str) -> None:
-    """Write ``text`` and fsync it (the manifest is written this way, last)."""
-    with path.open("w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())

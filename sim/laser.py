@@ -276,9 +276,6 @@ class LaserRig:
         self.sim = sim
         self.files = [_LaserFiles(m, writer, self.chunk_scans) for m in self.models]
 
-    def is_scan_tick(self, k: int) -> bool:
-        return any(k % s == 0 for s in self.stride)
-
     def _ensure_caster(self) -> None:
         if self.caster is not None:
             return
