@@ -41,7 +41,7 @@ def due_frame(t: float, fps: float, tick_hz: float) -> int | None:
 def frame_count(n_ticks: int, tick_hz: float, fps: float) -> int:
     """Frames a ``fps`` camera records over ``n_ticks`` simulation ticks (the
     :attr:`CameraPool.frames_done` of a full run)."""
-    times = np.arange(n_ticks) * (1.0 / tick_hz)  # as Simulation.times
+    times = np.arange(n_ticks) * (1.0 / tick_hz)  # as Simulation.tick_times(0, n_ticks)
     due = [f for t in times if (f := due_frame(float(t), fps, tick_hz)) is not None]
     return max(due) + 1 if due else 0
 
