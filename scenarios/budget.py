@@ -161,9 +161,7 @@ def check_lasers(
     d = check_duration(spec.duration if duration is None else duration, field)
     total = 0
     for las in spec.sensors.lasers:
-        steps = round(las.fov_deg / las.resolution_deg)
-        beams = steps if abs(las.fov_deg - 360.0) < 1e-9 else steps + 1
-        total += tick_count(d, las.rate_hz) * beams
+        total += tick_count(d, las.rate_hz) * las.n_beams
     if total > MAX_LASER_READINGS:
         n = len(spec.sensors.lasers)
         raise VigilError(

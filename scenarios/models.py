@@ -456,6 +456,13 @@ class Laser(_Strict):
     noise_sigma_m: Annotated[float, Field(ge=0, le=1)] = 0.01
     dropout_prob: Annotated[float, Field(ge=0, lt=1)] = 0.002
 
+    @property
+    def n_beams(self) -> int:
+        """Beams per scan: ``fov / resolution`` steps, plus the closing beam unless the
+        scan is a full circle (360°, where it would repeat the first)."""
+        steps = round(self.fov_deg / self.resolution_deg)
+        return steps if abs(self.fov_deg - 360.0) < 1e-9 else steps + 1
+
 
 class Sensors(_Strict):
     cameras: list[Camera] = []

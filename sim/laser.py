@@ -74,8 +74,6 @@ class LaserModel:
 
     @classmethod
     def from_spec(cls, s: Laser) -> LaserModel:
-        steps = round(s.fov_deg / s.resolution_deg)
-        n = steps if abs(s.fov_deg - 360.0) < 1e-9 else steps + 1
         return cls(
             name=s.name,
             x=float(s.position[0]),
@@ -84,7 +82,7 @@ class LaserModel:
             yaw=math.radians(s.yaw_deg),
             angle_min=-math.radians(s.fov_deg) / 2,
             angle_increment=math.radians(s.resolution_deg),
-            n_beams=n,
+            n_beams=s.n_beams,
             range_min=float(s.range_min),
             range_max=float(s.range_max),
             rate_hz=float(s.rate_hz),
