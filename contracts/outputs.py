@@ -49,7 +49,7 @@ __all__ = [
 #: the files that mark a directory as vigil's, per kind of output directory
 MARKERS: dict[str, tuple[str, ...]] = {
     "dataset": (paths.MANIFEST,),
-    "run": (paths.RUN, ".vigil-run"),
+    "run": (paths.RUN, paths.RUN_MARKER),
     "bench": ("bench.json", "results.json"),
 }
 

@@ -52,6 +52,8 @@ CHUNK_DIGITS = 4
 # --- run directory ---------------------------------------------------------------------
 
 RUN = "run.json"
+#: marker of a run directory being written (before its ``run.json``), for ``--force``
+RUN_MARKER = ".vigil-run"
 TIMING = "timing.json"
 SCORES = "scores.json"
 TRACKS_GROUND = "tracks_ground.parquet"

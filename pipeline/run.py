@@ -75,7 +75,7 @@ def prepare_run_dir(run_dir: str | Path, force: bool = False) -> Path:
     if out.exists() and any(out.iterdir()):
         shutil.rmtree(out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / ".vigil-run").write_text("")
+    (out / paths.RUN_MARKER).write_text("")
     return out
 
 
