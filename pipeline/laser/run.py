@@ -374,7 +374,7 @@ def _activity(
             acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
         )
         truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
-        truth["source"] = "truth/trajectories.parquet (oracle upper bound)"
+        truth["source"] = f"{paths.TRAJECTORIES} (oracle upper bound)"
         activity_doc["truth"] = truth
     contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
     return activity_doc
