@@ -73,9 +73,6 @@ from scenarios.models import (
 )
 from scenarios.validate import check_semantics
 
-#: the pydantic-error converter under its old name (importers outside the package)
-_from_validation = from_validation
-
 __all__ = [
     "MAX_DURATION_S",
     "MAX_TICK_HZ",
