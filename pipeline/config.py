@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from contracts.errors import VigilError
-from contracts.sensors import load, pipeline_names, route_of_pipeline
+from contracts.sensors import SENSOR_ROUTES, load
 from pipeline.config_model import config_to_dict, override
 
 __all__ = [
@@ -35,11 +35,7 @@ __all__ = [
 
 #: pipeline name → its config class, from the one routing table
 #: (:data:`contracts.sensors.SENSOR_ROUTES`: ``video`` for cameras, ``laser`` for lasers)
-CONFIG_CLASSES: dict[str, type] = {
-    name: load(route.config)
-    for name in pipeline_names()
-    if (route := route_of_pipeline(name)) is not None
-}
+CONFIG_CLASSES: dict[str, type] = {route.pipeline: load(route.config) for route in SENSOR_ROUTES}
 #: pipelines that take a config
 PIPELINES = tuple(CONFIG_CLASSES)
 
