@@ -391,14 +391,13 @@ def _train_background(
     t0 = time.perf_counter()
     frames = [img for img in (source.get(int(i)) for i in idx) if img is not None]
     timer.add("read", time.perf_counter() - t0)
+    frames_dir = source.camera_dir.parent / paths.frames_dir(source.camera_dir.name)
     if not frames:
         raise VigilError(
             f"none of the first {int(idx[-1]) + 1} frames can be read for the background model",
-            file=source.camera_dir.parent / paths.frames_dir(source.camera_dir.name),
+            file=frames_dir,
         )
-    return fit_background(
-        frames, cfg, timer, source.camera_dir.parent / paths.frames_dir(source.camera_dir.name)
-    )
+    return fit_background(frames, cfg, timer, frames_dir)
 
 
 class CameraTracker:
