@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from scenarios.behaviours import CompiledScenario
+from scenarios.budget import tick_count
 from scenarios.models import Crowd, activity_classes
 from scenarios.spec import ScenarioSpec
 
@@ -59,7 +60,7 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
     cfg = spec.crowd
     assert cfg is not None
     dt = 1.0 / cfg.rate_hz
-    n_steps = int(np.floor(duration * cfg.rate_hz + 1e-9)) + 1
+    n_steps = tick_count(duration, cfg.rate_hz)  # the count the budget check limits
     grid = np.arange(n_steps) * dt
     person, win, script, mobile = _agent_windows(compiled, grid, duration, dt)
     exempt = _exempt_pairs(compiled)
