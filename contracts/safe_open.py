@@ -55,24 +55,30 @@ def file_problem(root: str | Path, rel: str | Path) -> str | None:
     out of the dataset (→ TARGET)"``, ``"not a regular file (a FIFO)"`` (device, socket,
     directory, ...).
     """
+    return _problem_and_real(root, rel)[0]
+
+
+def _problem_and_real(root: str | Path, rel: str | Path) -> tuple[str | None, str]:
+    """:func:`file_problem` and the real path of ``root/rel`` (``""`` when the path is
+    refused before it is resolved)."""
     rel_s = os.fspath(rel)
     parts = PurePosixPath(rel_s.replace(os.sep, "/")).parts
     if not parts or os.path.isabs(rel_s) or ".." in parts:
-        return "unsafe path (absolute or '..')"
+        return "unsafe path (absolute or '..')", ""
     root_real = os.path.realpath(root)
     path = os.path.join(root, rel_s)
     if not os.path.lexists(path):
-        return "missing"
+        return "missing", ""
     real = os.path.realpath(path)
     if os.path.commonpath([root_real, real]) != root_real:
-        return f"symbolic link out of the dataset (→ {real})"
+        return f"symbolic link out of the dataset (→ {real})", real
     try:
         st = os.stat(real)
     except OSError:
-        return "missing (dangling symbolic link)"
+        return "missing (dangling symbolic link)", real
     if not stat.S_ISREG(st.st_mode):
-        return f"not a regular file ({_kind(st.st_mode)})"
-    return None
+        return f"not a regular file ({_kind(st.st_mode)})", real
+    return None, real
 
 
 def _split(path: str | Path, root: str | Path | None) -> tuple[Path, str]:
@@ -92,13 +98,13 @@ def dataset_file(path: str | Path, root: str | Path | None = None) -> Path:
             or ``not a regular file (...)``, naming ``path``.
     """
     base, rel = _split(path, root)
-    problem = file_problem(base, rel)
+    problem, real = _problem_and_real(base, rel)
     shown = Path(base) / rel
     if problem == "missing":
         raise VigilError("missing file", file=shown)
     if problem is not None:
         raise VigilError(f"refused: {problem}", file=shown)
-    return Path(os.path.realpath(shown))
+    return Path(real)  # resolved once, by the check
 
 
 def open_dataset_file(path: str | Path, root: str | Path | None = None) -> BinaryIO:
