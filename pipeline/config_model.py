@@ -27,7 +27,6 @@ holds exactly the values written in the class, so the pipeline's numbers do not 
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
 from typing import Annotated, Any, TypeVar
 
@@ -36,6 +35,7 @@ from pydantic.dataclasses import dataclass as _pydantic_dataclass
 from pydantic_core import ArgsKwargs
 
 from contracts.errors import VigilError
+from contracts.validation import short_repr
 
 __all__ = [
     "CONFIG_RULES",
@@ -100,9 +100,8 @@ def _describe(err: Mapping[str, Any]) -> str:
         return msg
     if isinstance(value, (ArgsKwargs, dict)):
         return msg
-    if isinstance(value, float) and not math.isfinite(value):
-        return f"{msg}, got {value}"
-    return f"{msg}, got {value!r}"
+    shown = short_repr(value)  # never builds a long repr (a value of a million items)
+    return f"{msg}, got {shown}" if shown is not None else msg
 
 
 def vigil_error(exc: ValidationError, where: str = "") -> VigilError:
