@@ -70,7 +70,7 @@ from .anomaly import (
     window_counts,
 )
 from .clustering import cluster_distributions, cluster_tracks
-from .config import ActivityConfig, activity_config
+from .config import ActivityConfig
 from .distributions import entropy
 from .interactions import (
     ActivitySegment,
@@ -85,7 +85,6 @@ from .symbols import trajectory_symbols
 
 __all__ = [
     "ActivityConfig",
-    "activity_config",
     "environment_kind",
     "place_identities",
     "run_activity",

@@ -105,7 +105,8 @@ def test_group_parties_and_compound_fit():
 def test_groups_in_a_rare_cluster_are_not_a_burst():
     """A group of four in a cluster seen twice a session is anomalous for the
     plain Poisson model, not for the compound one; a real burst is for both."""
-    from pipeline.activity.run import activity_config, run_activity
+    from pipeline.activity.config import activity_config
+    from pipeline.activity.run import run_activity
 
     rng = np.random.default_rng(8)
     tracks, k = {}, 0

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.activity.run import ActivityConfig, activity_config, run_activity
+from pipeline.activity.config import ActivityConfig, activity_config
+from pipeline.activity.run import run_activity
 
 
 def _still(rng, t, at, sigma=0.02):
