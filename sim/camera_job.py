@@ -28,8 +28,6 @@ from scenarios.spec import ScenarioSpec
 from sim.camera import PinholeCamera
 from sim.simulate import Simulation, TickState
 
-BOX_FIELDS = schemas.BOX_FIELDS  # the columns of truth/boxes_<cam>.parquet
-
 
 def due_frame(t: float, fps: float, tick_hz: float) -> int | None:
     """Index of the camera frame due at simulation time ``t`` (s), or None when no frame
@@ -147,7 +145,7 @@ class FrameRenderer:
             jpeg = encode_jpeg(fr.rgb, self.specs[ci].jpeg_quality)
             frame.write_bytes(jpeg)
             mask.write_bytes(encode_png(fr.mask))
-        rows: dict[str, list[Any]] = {k: [] for k in BOX_FIELDS}
+        rows: dict[str, list[Any]] = {k: [] for k in schemas.BOX_FIELDS}
         box_truth(cam, r, state, fidx, fr.mask if with_mask else None, rows)
         return ci, rows, tb - ta, time.perf_counter() - tb
 
@@ -234,7 +232,7 @@ def box_truth(
             n_sil,
             min(1.0, n_vis / n_sil) if n_sil else 0.0,
         )
-        for k, v in zip(BOX_FIELDS, values, strict=True):
+        for k, v in zip(schemas.BOX_FIELDS, values, strict=True):
             rows[k].append(v)
 
 
@@ -317,7 +315,9 @@ class CameraPool:
         self.spec = spec
         self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
         self.box_files = box_files
-        self.rows: list[dict[str, list[Any]]] = [{k: [] for k in BOX_FIELDS} for _ in self.cams]
+        self.rows: list[dict[str, list[Any]]] = [
+            {k: [] for k in schemas.BOX_FIELDS} for _ in self.cams
+        ]
         self.frames_done = [0] * len(self.cams)
         self.timing = {"render_s": 0.0, "encode_s": 0.0}
         self.workers = max(1, int(workers))

@@ -104,8 +104,6 @@ __all__ = [
     "write_run",
 ]
 
-GROUND_SCHEMA = schemas.TRACKS_GROUND  # tracks_ground.parquet (contracts.schemas)
-
 
 @config_dataclass
 class DetectorConfig:
@@ -327,7 +325,7 @@ def write_ground_tracks(tracks: GroundTracks, path: str | Path) -> None:
             "x": tracks.x.astype(float),
             "y": tracks.y.astype(float),
         },
-        schema=GROUND_SCHEMA,
+        schema=schemas.TRACKS_GROUND,
     )
     pq.write_table(table, path)
 
