@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
-from contracts.io import read_npz
+from contracts.io import read_manifest, read_npz
 
 __all__ = [
     "ChunkInfo",
@@ -185,7 +185,7 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
         VigilError: no manifest, no laser sensors, or a malformed ``meta.json``.
     """
     root = Path(dataset_dir)
-    manifest = _read_json(root / paths.MANIFEST)
+    manifest = read_manifest(root)  # validated: sensors a list of named, typed entries
     out = []
     for s in manifest.get("sensors", []):
         if s.get("type") != "laser":
