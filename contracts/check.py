@@ -232,6 +232,9 @@ def main() -> None:
     """``python -m contracts.check DIR``: print the problems of a dataset or run."""
     import sys
 
+    if len(sys.argv) != 2:
+        print("usage: python -m contracts.check DIR  (a dataset or run)", file=sys.stderr)
+        sys.exit(2)
     root = Path(sys.argv[1])
     problems = check_run(root) if (root / paths.RUN).is_file() else check_dataset(root)
     for p in problems:
