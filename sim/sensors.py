@@ -15,10 +15,11 @@ factory ``(spec, context) -> list[Sensor]``, plus one entry in :data:`SENSOR_FAC
 
 from __future__ import annotations
 
-import importlib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
+
+from contracts.sensors import load
 
 __all__ = [
     "SENSOR_FACTORIES",
@@ -149,14 +150,9 @@ SENSOR_FACTORIES: dict[str, str] = {
 }
 
 
-def _load(ref: str) -> Callable[..., Any]:
-    module, _, name = ref.partition(":")
-    return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
-
-
 def build_sensors(spec: Any, ctx: GenerateContext) -> list[Sensor]:
     """Every sensor of ``spec``, in :data:`SENSOR_FACTORIES` order."""
     out: list[Sensor] = []
     for ref in SENSOR_FACTORIES.values():
-        out.extend(_load(ref)(spec, ctx))
+        out.extend(load(ref)(spec, ctx))
     return out
