@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from contracts.errors import VigilError
+from contracts.outputs import check_output
 
 EXPORT_MARKER = "export.json"
 
@@ -81,6 +82,8 @@ def check_out(out: Path, dataset: Path, force: bool) -> None:
             raise VigilError("exists, is not empty and is not a vigil export", file=out)
         if not force:
             raise VigilError("already exists; pass --force to replace it", file=out)
+    else:  # the checks every --out gets: '..', a dangling link, a file on the way, unwritable
+        check_output(out, "run")
 
 
 @contextlib.contextmanager

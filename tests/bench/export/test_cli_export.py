@@ -46,7 +46,8 @@ def test_export_prints_what_it_wrote_and_force_replaces(tiny_clip, tmp_path):
 
 @pytest.mark.parametrize(
     "case",
-    ["missing", "not_dataset", "format", "camera", "no_lasers", "inside", "foreign", "boxes"],
+    ["missing", "not_dataset", "format", "camera", "no_lasers", "inside", "foreign", "boxes",
+     "dangling", "under_file"],
 )
 def test_bad_input_one_line_status_2_nothing_written(case, tiny_clip, tmp_path):
     out = tmp_path / "out"
@@ -68,6 +69,12 @@ def test_bad_input_one_line_status_2_nothing_written(case, tiny_clip, tmp_path):
         out.mkdir()
         (out / "notes.txt").write_text("mine")
         extra, needles = ["--force"], ["not a vigil export"]
+    elif case == "dangling":  # contracts.outputs.check_output, as every other --out
+        out.symlink_to(tmp_path / "nowhere")
+        needles = [str(out), "dangling symbolic link"]
+    elif case == "under_file":
+        (tmp_path / "f").write_text("")
+        out, needles = tmp_path / "f" / "out", ["is not a directory"]
     else:
         fmt, extra, needles = "coco", ["--boxes", "full"], ["--boxes"]
     before = sorted(p.name for p in tmp_path.iterdir())
