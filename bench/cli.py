@@ -317,15 +317,36 @@ def score_cmd(
         out.print(_scores_table(s, str(path)))
         out.print(f"scores written to {path / 'scores.json'}", soft_wrap=True)
         return
+    target = _check_scores_out(out_file) if out_file is not None else None
     rf = _result_files(tracks or [], ground, events, laser_tracks, results)
     s = score_results(path, rf)
     out.print(_scores_table(s, "external results"))
-    if out_file is not None:
-        out_file.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out_file.with_name(f".{out_file.name}.partial-{os.getpid()}")
+    if target is not None:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.with_name(f".{target.name}.partial-{os.getpid()}")
         tmp.write_text(json.dumps(s, indent=2))
-        tmp.replace(out_file)
+        tmp.replace(target)
         out.print(f"scores written to {out_file}", soft_wrap=True)
+
+
+def _is_json_object(path: Path) -> bool:
+    """True if ``path`` is a small JSON object (a scores.json ``vigil score`` wrote)."""
+    try:
+        return path.stat().st_size < 16 << 20 and isinstance(json.loads(path.read_text()), dict)
+    except (OSError, ValueError):
+        return False
+
+
+def _check_scores_out(out_file: Path) -> Path:
+    """``score --out`` checked before any work (:func:`contracts.outputs.check_output`):
+    never a directory, a dangling link or a file that is not JSON; a missing parent
+    directory is created, so it is checked as a directory to create."""
+    from contracts.outputs import check_output
+
+    if not os.path.lexists(out_file.parent) and out_file.name not in ("", ".", ".."):
+        check_output(out_file.parent, "run")
+        return Path(os.path.abspath(out_file))
+    return check_output(out_file, "file", accept_file=_is_json_object)
 
 
 @app.command("bench")
