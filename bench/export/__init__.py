@@ -76,7 +76,7 @@ def export_dataset(
         VigilError: bad format, camera or ``--out``; not a dataset; missing or damaged
             dataset files. Nothing is left at ``out`` then.
     """
-    from sim.dataset import read_manifest, sha256_file
+    from contracts.io import read_manifest, sha256_file
 
     _check_args(fmt, boxes, cameras)
     root = Path(dataset)

@@ -19,6 +19,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from contracts import paths
 from contracts.errors import VigilError
 from contracts.outputs import check_output
 
@@ -116,29 +117,11 @@ def staged(out: Path) -> Iterator[Path]:
         raise
 
 
-def read_parquet(path: Path, columns: Sequence[str] | None = None) -> Any:
-    """A truth table (``pyarrow.Table``) with ``columns``.
-
-    Raises:
-        VigilError: the file is missing, is not a readable parquet file, or lacks a column.
-    """
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    if not path.is_file():
-        raise VigilError("missing truth file", file=path)
-    try:
-        return pq.read_table(path, columns=list(columns) if columns is not None else None)
-    except (OSError, pa.ArrowException, KeyError) as exc:
-        detail = " ".join(str(exc).split())[:120] or type(exc).__name__
-        raise VigilError(f"unreadable parquet ({detail})", file=path) from None
-
-
 def read_objects(dataset: Path) -> dict[int, dict[str, Any]]:
     """``truth/objects.json`` as id → object (type, appearance, luggage kind and size)."""
-    from sim.dataset import read_json
+    from contracts.io import read_json
 
-    doc = read_json(dataset / "truth" / "objects.json")
+    doc = read_json(dataset / paths.OBJECTS, dataset)
     return {int(o["id"]): o for o in doc.get("objects", []) if isinstance(o, dict) and "id" in o}
 
 

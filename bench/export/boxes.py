@@ -21,9 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.export._common import read_parquet
 from bench.truth import DEFAULT_MIN_VISIBLE
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.io import read_table, read_trajectories
 
 __all__ = ["BoxTruth", "box_truth"]
 
@@ -63,9 +64,9 @@ class BoxTruth:
         return int(self.frame.size)
 
 
-def _kept_keys(traj_path: Path) -> np.ndarray:
+def _kept_keys(dataset: Path) -> np.ndarray:
     """Sorted (frame << 32 | id) keys of objects that are truth at their frame's first tick."""
-    t = read_parquet(traj_path, ["t", "frame", "id", "type", "carried_by"])
+    t = read_trajectories(dataset, ["t", "frame", "id", "type", "carried_by"])
     frame = t.column("frame").to_numpy().astype(np.int64)
     tid = t.column("id").to_numpy().astype(np.int64)
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
@@ -87,19 +88,19 @@ def box_truth(
             ``--no-render``) or no trajectories.
     """
     root = Path(dataset)
-    path = root / "truth" / f"boxes_{camera}.parquet"
+    path = root / paths.boxes(camera)
     if not path.is_file():
         raise VigilError(
             "no box truth for this camera (a --no-render dataset has none); "
             "image exports need a rendered dataset",
             file=path,
         )
-    b = read_parquet(path, BOX_COLUMNS)
+    b = read_table(path, "boxes", BOX_COLUMNS, root)
     col = {n: b.column(n).to_numpy(zero_copy_only=False) for n in b.column_names}
     frac = col["visible_fraction"].astype(np.float64)
     frame = col["frame"].astype(np.int64)
     oid = col["id"].astype(np.int64)
-    kept = _kept_keys(root / "truth" / "trajectories.parquet")
+    kept = _kept_keys(root)
     keys = frame * _KEY + oid
     pos = np.searchsorted(kept, keys)
     member = (

@@ -27,9 +27,11 @@ from typing import Any
 
 import numpy as np
 
-from bench.export._common import FrameLinker, read_objects, read_parquet, sequence_name
+from bench.export._common import FrameLinker, read_objects, sequence_name
 from bench.export.boxes import BOX_COLUMNS
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.io import read_table
 
 __all__ = ["CATEGORIES", "export_coco", "frame_annotations"]
 
@@ -96,11 +98,11 @@ def frame_annotations(
 def _box_lookup(dataset: Path, cam: str) -> tuple[dict, dict[int, dict]]:
     """(frame, id) → (full-extent box [x, y, w, h] px, visible fraction), and frame →
     {id: visible box window (x0, y0, x1, y1)} of the objects with visible pixels."""
-    path = dataset / "truth" / f"boxes_{cam}.parquet"
+    path = dataset / paths.boxes(cam)
     if not path.is_file():
         raise VigilError("no box truth for this camera (a --no-render dataset has none); "
                          "image exports need a rendered dataset", file=path)  # fmt: skip
-    c = read_parquet(path, BOX_COLUMNS).to_pydict()
+    c = read_table(path, "boxes", BOX_COLUMNS, dataset).to_pydict()
     out, windows = {}, {}
     for k, (f, i) in enumerate(zip(c["frame"], c["id"], strict=True)):
         x0, y0, x1, y1 = (c[n][k] for n in ("full_x0", "full_y0", "full_x1", "full_y1"))
@@ -157,9 +159,9 @@ def _camera_doc(
     for k in range(int(cam["frames"])):
         images.append({"id": k + 1, "file_name": f"{name}/{k:06d}.jpg", "width": int(cam["width"]),
                        "height": int(cam["height"]), "frame_id": k, "video_id": 1})  # fmt: skip
-        mask = _read_mask(dataset / name / "masks" / f"{k:06d}.png")
+        mask = _read_mask(dataset / paths.mask(name, k))
         anns += _annotate(k, mask, objects, boxes, len(anns) + 1)
-        linker.place(dataset / name / "frames" / f"{k:06d}.jpg", img / f"{k:06d}.jpg")
+        linker.place(dataset / paths.frame(name, k), img / paths.frame_name(k))
     return {
         "info": {"description": f"vigil {manifest.get('scenario')} seed {manifest.get('seed')}, "
                                 f"camera {name}", "version": "1.0"},

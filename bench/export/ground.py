@@ -28,7 +28,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.csv as pacsv
 
-from bench.export._common import read_parquet
+from contracts.io import read_trajectories
 
 __all__ = ["GROUND_FILE", "export_ground", "ground_table"]
 
@@ -38,8 +38,7 @@ HEADER = "t,frame,id,class,x,y\n"
 
 def ground_table(dataset: Path) -> pa.Table:
     """The rows of ``ground.csv`` (see module docstring) as an Arrow table."""
-    path = Path(dataset) / "truth" / "trajectories.parquet"
-    t = read_parquet(path, ["t", "frame", "id", "type", "x", "y", "carried_by"])
+    t = read_trajectories(dataset, ["t", "frame", "id", "type", "x", "y", "carried_by"])
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
     free = t.column("carried_by").is_null().to_numpy(zero_copy_only=False)
     keep = (kind == "person") | ((kind == "luggage") & free)

@@ -43,6 +43,7 @@ import numpy as np
 from bench.export._common import FrameLinker, sequence_name
 from bench.export.boxes import BoxTruth, box_truth
 from bench.truth import DEFAULT_MIN_VISIBLE
+from contracts import paths
 
 __all__ = [
     "CLASS_DISTRACTOR",
@@ -99,9 +100,8 @@ def seqinfo_ini(name: str, cam: dict[str, Any]) -> str:
 def _link_frames(dataset: Path, cam: dict[str, Any], dst: Path, linker: FrameLinker) -> None:
     """Frame ``k`` (``frames/%06d.jpg``, 0-based) becomes ``img1/%06d.jpg`` of ``k + 1``."""
     dst.mkdir(parents=True)
-    src = dataset / cam["name"] / "frames"
     for k in range(int(cam["frames"])):
-        linker.place(src / f"{k:06d}.jpg", dst / f"{k + 1:06d}.jpg")
+        linker.place(dataset / paths.frame(cam["name"], k), dst / paths.frame_name(k + 1))
 
 
 def export_mot(

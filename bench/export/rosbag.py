@@ -42,7 +42,9 @@ from typing import Any
 
 import numpy as np
 
-from bench.export._common import lasers_of, read_objects, read_parquet, sequence_name
+from bench.export._common import lasers_of, read_objects, sequence_name
+from contracts import paths
+from contracts.io import read_json, read_npz, read_trajectories
 
 __all__ = ["FIXED_FRAME", "TRUTH_TOPIC", "export_rosbag", "scan_topic"]
 
@@ -89,9 +91,7 @@ def _qos(transient_local: bool) -> list[Any]:
 
 
 def _laser_meta(dataset: Path, entry: dict[str, Any]) -> dict[str, Any]:
-    from sim.dataset import read_json
-
-    return read_json(dataset / entry.get("meta", f"{entry['name']}/meta.json"))
+    return read_json(dataset / entry.get("meta", paths.laser_meta(entry["name"])), dataset)
 
 
 def _tf_static(ts: Any, metas: list[dict[str, Any]], ns: int) -> Any:
@@ -115,15 +115,13 @@ def _tf_static(ts: Any, metas: list[dict[str, Any]], ns: int) -> Any:
 
 def _write_scans(writer: Any, ts: Any, dataset: Path, meta: dict[str, Any]) -> list[int]:
     """Write every scan of one laser; return their stamps (ns)."""
-    from sim.dataset import read_npz
-
     T = ts.types
     conn = writer.add_connection(scan_topic(meta["name"]), "sensor_msgs/msg/LaserScan",
                                  typestore=ts, offered_qos_profiles=_qos(False))  # fmt: skip
     empty = np.zeros(0, np.float32)
     stamps: list[int] = []
     for chunk in meta.get("chunks", []):
-        z = read_npz(dataset / meta["name"] / chunk["file"], ("t", "ranges"))
+        z = read_npz(dataset / meta["name"] / chunk["file"], ("t", "ranges"), dataset)
         for t, ranges in zip(z["t"].tolist(), z["ranges"], strict=True):
             ns = round(t * 1e9)
             msg = T["sensor_msgs/msg/LaserScan"](
@@ -169,8 +167,7 @@ def _marker(ts: Any, ns: int, kind: str, oid: int, row: tuple, obj: dict[str, An
 
 def _truth_rows(dataset: Path, stamps: np.ndarray) -> dict[str, np.ndarray]:
     """Trajectory rows (persons, free luggage) at the scan stamps (ns), sorted by (t, id)."""
-    path = dataset / "truth" / "trajectories.parquet"
-    t = read_parquet(path, ["t", "id", "type", "x", "y", "heading", "carried_by"])
+    t = read_trajectories(dataset, ["t", "id", "type", "x", "y", "heading", "carried_by"])
     col = {n: t.column(n).to_numpy(zero_copy_only=False) for n in ("t", "id", "x", "y", "heading")}
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
     free = t.column("carried_by").is_null().to_numpy(zero_copy_only=False)

@@ -46,8 +46,18 @@ def test_export_prints_what_it_wrote_and_force_replaces(tiny_clip, tmp_path):
 
 @pytest.mark.parametrize(
     "case",
-    ["missing", "not_dataset", "format", "camera", "no_lasers", "inside", "foreign", "boxes",
-     "dangling", "under_file"],
+    [
+        "missing",
+        "not_dataset",
+        "format",
+        "camera",
+        "no_lasers",
+        "inside",
+        "foreign",
+        "boxes",
+        "dangling",
+        "under_file",
+    ],
 )
 def test_bad_input_one_line_status_2_nothing_written(case, tiny_clip, tmp_path):
     out = tmp_path / "out"
@@ -156,5 +166,18 @@ def test_corrupt_truth_table_one_line(fmt, damaged, tiny_clip, tmp_path):
     shutil.copytree(tiny_clip, ds)
     (ds / "truth" / damaged).write_bytes(b"PAR1 not really parquet")
     r = run("export", ds, "--format", fmt, "--out", tmp_path / "out")
-    _one_line_status_2(r, damaged, "unreadable parquet")
+    _one_line_status_2(r, damaged, "corrupt parquet")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ds"]
+
+
+def test_truth_table_linked_out_of_the_dataset_refused(tiny_clip, tmp_path):
+    """The export reads truth through contracts.io (schema checked, only regular files
+    inside the dataset), as every other reader does."""
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_clip, ds)
+    outside = tmp_path / "elsewhere.parquet"
+    (ds / "truth" / "trajectories.parquet").rename(outside)
+    (ds / "truth" / "trajectories.parquet").symlink_to(outside)
+    r = run("export", ds, "--format", "ground", "--out", tmp_path / "out")
+    _one_line_status_2(r, "trajectories.parquet", "refused")
+    assert not (tmp_path / "out").exists()
