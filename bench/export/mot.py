@@ -42,6 +42,7 @@ import numpy as np
 
 from bench.export._common import FrameLinker, sequence_name
 from bench.export.boxes import BoxTruth, box_truth
+from bench.result_files import MOT_LUGGAGE_CLASS, MOT_PERSON_CLASS
 from bench.truth import DEFAULT_MIN_VISIBLE
 from contracts import paths
 
@@ -54,9 +55,11 @@ __all__ = [
     "gt_rows",
 ]
 
-CLASS_PEDESTRIAN = 1
+#: MOT17 classes of the gt.txt rows; a results file's class column is read with the same
+#: numbers (:mod:`bench.result_files`)
+CLASS_PEDESTRIAN = MOT_PERSON_CLASS
 CLASS_DISTRACTOR = 8
-CLASS_LUGGAGE = 12
+CLASS_LUGGAGE = MOT_LUGGAGE_CLASS
 #: seqmap path inside the export (TrackEval: BENCHMARK=VIGIL, SPLIT_TO_EVAL=all)
 SEQMAP = "seqmaps/VIGIL-all.txt"
 
