@@ -15,20 +15,21 @@ scans) **twice** into a temporary directory and requires:
 compiler checks the whole script whatever the duration, so a short check still catches
 every constraint a seed's jitter breaks; population generators (laser scenes) expand
 only for the simulated duration. The tests run seeds 0–19 of every registered scenario
-with ``--duration 4``.
+with ``--duration 2`` (``tests/bench/test_check.py``).
 """
 
 from __future__ import annotations
 
-import json
 import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from contracts import paths as layout
 from contracts.check import check_dataset
 from contracts.errors import VigilError
+from contracts.io import read_json
 from scenarios.registry import resolve
 from sim.generate import generate
 
@@ -60,7 +61,7 @@ def dataset_problems(dataset: Path) -> list[str]:
 
 def _reference(dataset: Path) -> str | None:
     """How the truth compares with the script's reference values (informational)."""
-    doc = json.loads((dataset / "truth" / "events.json").read_text())
+    doc = read_json(dataset / layout.TRUTH_EVENTS, dataset)
     check = doc.get("reference_check")
     if not check:
         return None
@@ -88,7 +89,7 @@ def check_seed(
             break
         paths.append(path)
     if len(paths) == 2:
-        a, b = ((p / "manifest.json").read_bytes() for p in paths)
+        a, b = ((p / layout.MANIFEST).read_bytes() for p in paths)
         if a != b:
             res.problems.append("the two generations differ (manifests not byte-identical)")
         res.problems += dataset_problems(paths[0])
