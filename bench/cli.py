@@ -18,6 +18,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
+from bench.report import _fmt
 from contracts.errors import VigilError
 
 app = typer.Typer(
@@ -220,14 +221,6 @@ def run_cmd(
         )
     elif doc.get("pipeline") == "laser" and gaps:
         out.print(f"  {gaps} laser scans missing or unreadable, skipped (listed in run.json)")
-
-
-def _fmt(v: object, nd: int = 3) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.{nd}f}"
-    return str(v)
 
 
 def _scores_table(s: dict[str, Any], title: str) -> Table:
