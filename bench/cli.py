@@ -322,24 +322,26 @@ def score_cmd(
         out.print(f"scores written to {out_file}", soft_wrap=True)
 
 
-def _is_json_object(path: Path) -> bool:
-    """True if ``path`` is a small JSON object (a scores.json ``vigil score`` wrote)."""
+def _is_scores_file(path: Path) -> bool:
+    """True if ``path`` is a scores document ``vigil score`` wrote (a small JSON object
+    with ``scenario`` and ``source``), the only kind of file ``--out`` may replace."""
     try:
-        return path.stat().st_size < 16 << 20 and isinstance(json.loads(path.read_text()), dict)
+        doc = json.loads(path.read_text()) if path.stat().st_size < 16 << 20 else None
     except (OSError, ValueError):
         return False
+    return isinstance(doc, dict) and {"scenario", "source"} <= doc.keys()
 
 
 def _check_scores_out(out_file: Path) -> Path:
     """``score --out`` checked before any work (:func:`contracts.outputs.check_output`):
-    never a directory, a dangling link or a file that is not JSON; a missing parent
+    never a directory, a dangling link or a file other than a scores document; a missing parent
     directory is created, so it is checked as a directory to create."""
     from contracts.outputs import check_output
 
     if not os.path.lexists(out_file.parent) and out_file.name not in ("", ".", ".."):
         check_output(out_file.parent, "run")
         return Path(os.path.abspath(out_file))
-    return check_output(out_file, "file", accept_file=_is_json_object)
+    return check_output(out_file, "file", accept_file=_is_scores_file)
 
 
 @app.command("bench")

@@ -131,10 +131,12 @@ def test_usage_errors_one_line(truth_only, tmp_path, monkeypatch, capsys):
 def test_bad_out_one_line_before_scoring(truth_only, tmp_path, monkeypatch, capsys):
     """``--out`` is checked like every other output (contracts.outputs.check_output) before
     any scoring: a directory, a path under a file, a dangling link or a file that is not
-    JSON is refused with one line, status 2, and is left as it was."""
+    a scores document is refused with one line, status 2, and is left as it was; a
+    previous scores.json is replaced."""
     f = tmp_path / "ground.csv"
     f.write_text("frame,id,x,y\n0,1,0,0\n")
     (tmp_path / "notes.txt").write_text("mine")
+    (tmp_path / "config.json").write_text('{"detect_every": 2}')
     (tmp_path / "link").symlink_to(tmp_path / "nowhere")
     for out, needle in [
         (tmp_path, "is a directory"),
@@ -142,6 +144,7 @@ def test_bad_out_one_line_before_scoring(truth_only, tmp_path, monkeypatch, caps
         (tmp_path / "notes.txt" / "d" / "s.json", "is not a directory"),
         (tmp_path / "link", "dangling symbolic link"),
         (tmp_path / "notes.txt", "not a file vigil wrote"),
+        (tmp_path / "config.json", "not a file vigil wrote"),
         (tmp_path / "x" / "..", "not a usable output path"),
     ]:
         rc, outp, err = vigil(["score", str(truth_only), "--ground", str(f), "--out", str(out)],
@@ -150,6 +153,13 @@ def test_bad_out_one_line_before_scoring(truth_only, tmp_path, monkeypatch, caps
         assert "ground" not in outp  # refused before the table
     assert (tmp_path / "notes.txt").read_text() == "mine"
     assert (tmp_path / "link").is_symlink() and not (tmp_path / "x").exists()
+    assert (tmp_path / "config.json").read_text() == '{"detect_every": 2}'
+    out = tmp_path / "scores.json"
+    for _ in range(2):  # written, then replaced
+        rc, _, err = vigil(["score", str(truth_only), "--ground", str(f), "--out", str(out)],
+                           monkeypatch, capsys)  # fmt: skip
+        assert rc == 0, err
+    assert json.loads(out.read_text())["source"] == "external"
 
 
 def test_events_without_luggage_id_are_bad_input(truth_only, tmp_path, monkeypatch, capsys):
