@@ -22,6 +22,7 @@ from typing import Any
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.outputs import check_output
+from contracts.safe_open import file_problem
 
 EXPORT_MARKER = "export.json"
 
@@ -139,7 +140,8 @@ class FrameLinker:
         reason: why copying was needed (``None`` while every file is linked).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, dataset: Path) -> None:
+        self.dataset = dataset
         self.linked = 0
         self.copied = 0
         self.reason: str | None = None
@@ -148,8 +150,14 @@ class FrameLinker:
         """Link (or copy) ``src`` to ``dst`` (parent directory must exist).
 
         Raises:
-            VigilError: ``src`` is missing or cannot be read.
+            VigilError: ``src`` is missing or cannot be read, or is not a regular file
+                inside the dataset (:func:`contracts.safe_open.file_problem`).
         """
+        problem = file_problem(self.dataset, os.path.relpath(src, self.dataset))
+        if problem is not None:
+            raise VigilError(
+                "missing frame file" if problem == "missing" else f"refused: {problem}", file=src
+            )
         if self.reason is None:
             try:
                 os.link(src, dst)

@@ -22,6 +22,7 @@ luggage its ``kind`` (rucksack, suitcase, …). Carried luggage has no pixels of
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,7 @@ from bench.export.boxes import BOX_COLUMNS
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_table
+from contracts.safe_open import read_dataset_bytes
 
 __all__ = ["CATEGORIES", "export_coco", "frame_annotations"]
 
@@ -42,13 +44,15 @@ CATEGORIES = [
 _CAT = {"person": 1, "luggage": 2}
 
 
-def _read_mask(path: Path) -> np.ndarray:
-    """(H, W) uint16 instance mask of one frame (pixel = object id, 0 = background)."""
+def _read_mask(dataset: Path, path: Path) -> np.ndarray:
+    """(H, W) uint16 instance mask of one frame (pixel = object id, 0 = background); only
+    a regular file inside the dataset is read (:mod:`contracts.safe_open`)."""
     import cv2
 
-    if not path.is_file():
+    if not os.path.lexists(path):
         raise VigilError("missing mask file", file=path)
-    m = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    data = read_dataset_bytes(path, dataset)
+    m = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED) if data else None
     if m is None or m.ndim != 2:
         raise VigilError("unreadable or not a single-channel 16-bit mask", file=path)
     return m
@@ -159,7 +163,7 @@ def _camera_doc(
     for k in range(int(cam["frames"])):
         images.append({"id": k + 1, "file_name": f"{name}/{k:06d}.jpg", "width": int(cam["width"]),
                        "height": int(cam["height"]), "frame_id": k, "video_id": 1})  # fmt: skip
-        mask = _read_mask(dataset / paths.mask(name, k))
+        mask = _read_mask(dataset, dataset / paths.mask(name, k))
         anns += _annotate(k, mask, objects, boxes, len(anns) + 1)
         linker.place(dataset / paths.frame(name, k), img / paths.frame_name(k))
     return {
@@ -181,7 +185,7 @@ def export_coco(
     Returns:
         The ``export.json`` body: per camera its annotation file, images, annotations.
     """
-    linker = FrameLinker()
+    linker = FrameLinker(dataset)
     files: dict[str, Any] = {}
     (tmp / "annotations").mkdir()
     for cam in cameras:

@@ -121,7 +121,7 @@ def export_mot(
         The ``export.json`` body: per sequence its camera, frames and gt row counts per
         class; how frames were placed (hard links or copies).
     """
-    linker = FrameLinker()
+    linker = FrameLinker(dataset)
     seqs: dict[str, Any] = {}
     for cam in cameras:
         truth = box_truth(dataset, cam["name"], min_visible)  # fails before any frame

@@ -181,3 +181,18 @@ def test_truth_table_linked_out_of_the_dataset_refused(tiny_clip, tmp_path):
     r = run("export", ds, "--format", "ground", "--out", tmp_path / "out")
     _one_line_status_2(r, "trajectories.parquet", "refused")
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("fmt, rel", [("mot", "frames/000010.jpg"), ("coco", "masks/000010.png")])
+def test_frame_or_mask_linked_out_of_the_dataset_refused(fmt, rel, tiny_clip, tmp_path):
+    """Frames and masks are placed or read only as regular files inside the dataset
+    (contracts.safe_open): a symbolic link out of it is refused, never linked or read."""
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_clip, ds)
+    target = ds / "cam" / rel
+    outside = tmp_path / f"elsewhere{target.suffix}"
+    target.rename(outside)
+    target.symlink_to(outside)
+    with pytest.raises(VigilError, match="refused: symbolic link out of the dataset"):
+        export_dataset(ds, fmt, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
