@@ -88,7 +88,7 @@ def export_dataset(
                          file=root / "manifest.json")  # fmt: skip
     check_out(out, root, force)
     t0 = time.perf_counter()
-    with staged(out) as tmp:
+    with staged(out, recheck=lambda: check_out(out, root, force)) as tmp:
         body = _write(fmt, root, manifest, cams, tmp, boxes)
         doc = {
             "format": fmt,

@@ -15,13 +15,13 @@ import json
 import os
 import re
 import shutil
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 from contracts import paths
 from contracts.errors import VigilError
-from contracts.outputs import check_output
+from contracts.outputs import OutputLock, check_output, clean_stale_siblings, rename_noreplace
 from contracts.safe_open import file_problem
 
 EXPORT_MARKER = "export.json"
@@ -89,33 +89,42 @@ def check_out(out: Path, dataset: Path, force: bool) -> None:
 
 
 @contextlib.contextmanager
-def staged(out: Path) -> Iterator[Path]:
+def staged(out: Path, recheck: Callable[[], None] | None = None) -> Iterator[Path]:
     """Yield a fresh hidden sibling directory of ``out``; on success move it to ``out``
     (replacing an existing ``out``, already vetted by :func:`check_out`), on any error
-    or interruption delete it."""
+    or interruption delete it.
+
+    The whole write holds :class:`contracts.outputs.OutputLock` on ``out``, so a second
+    export into the same ``out`` fails at once; ``recheck`` (:func:`check_out` again) runs
+    under the lock just before the rename, and a new ``out`` is moved into place with
+    :func:`contracts.outputs.rename_noreplace`, so two exports never both "succeed"."""
     out = out.absolute()
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise VigilError(f"cannot create ({exc.strerror})", file=out.parent) from None
-    tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
-    shutil.rmtree(tmp, ignore_errors=True)
-    try:
-        tmp.mkdir()
-    except OSError as exc:
-        raise VigilError(f"cannot write here ({exc.strerror})", file=out.parent) from None
-    try:
-        yield tmp
-        old = None
-        if out.exists():
+    with OutputLock(out):
+        clean_stale_siblings(out)
+        tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
+        shutil.rmtree(tmp, ignore_errors=True)
+        try:
+            tmp.mkdir()
+        except OSError as exc:
+            raise VigilError(f"cannot write here ({exc.strerror})", file=out.parent) from None
+        try:
+            yield tmp
+            if recheck is not None:
+                recheck()
+            if not os.path.lexists(out):
+                rename_noreplace(tmp, out)
+                return
             old = out.parent / f".{out.name}.old-{os.getpid()}"
             out.rename(old)
-        tmp.rename(out)
-        if old is not None:
+            tmp.rename(out)
             shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
 
 
 def read_objects(dataset: Path) -> dict[int, dict[str, Any]]:

@@ -196,3 +196,29 @@ def test_frame_or_mask_linked_out_of_the_dataset_refused(fmt, rel, tiny_clip, tm
     with pytest.raises(VigilError, match="refused: symbolic link out of the dataset"):
         export_dataset(ds, fmt, tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_concurrent_exports_never_both_succeed(tiny_clip, tmp_path, monkeypatch):
+    """An export holds contracts.outputs.OutputLock on --out for the whole write, and an
+    export that appeared meanwhile is not replaced without --force (issue 13, item 6)."""
+    import bench.export as ex
+    from contracts.outputs import OutputLock
+
+    out = tmp_path / "out"
+    with OutputLock(out):
+        r = run("export", tiny_clip, "--format", "ground", "--out", out)
+    _one_line_status_2(r, "another vigil process", "writing it")
+    real = ex._write
+
+    def other_export_finishes_first(*args, **kw):
+        body = real(*args, **kw)
+        out.mkdir()  # what another export (without the lock: an older vigil) leaves
+        (out / "export.json").write_text("{}")
+        (out / "ground.csv").write_text("theirs")
+        return body
+
+    monkeypatch.setattr(ex, "_write", other_export_finishes_first)
+    with pytest.raises(VigilError, match="already exists; pass --force"):
+        export_dataset(tiny_clip, "mot", out)
+    assert (out / "ground.csv").read_text() == "theirs"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no partial, no lock left
