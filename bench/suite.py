@@ -342,7 +342,9 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
     cell_dir = _inside(out / "cells" / cell.cell_id, out / "cells")
     scores_path = cell_dir / "scores.json"
     if scores_path.is_file():
-        return _record(cell, json.loads(scores_path.read_text()), cached=True)
+        from contracts.io import read_json
+
+        return _record(cell, read_json(scores_path), cached=True)
     ds, key, gen_s = prepare_dataset(cell, out_dir, version)
     timing: dict[str, float] = {"generate_s": gen_s}
     t1 = time.perf_counter()

@@ -100,3 +100,15 @@ def test_ray_matches_local(tmp_path):
         return rec["cell"], json.dumps(s, sort_keys=True, default=str)
 
     assert sorted(map(strip, local.records)) == sorted(map(strip, remote.records))
+
+
+def test_damaged_cached_scores_fail_the_cell_in_one_line(tmp_path):
+    """A cell's cached scores.json is read through contracts.io: a damaged one is a failed
+    cell naming the file, not an internal error (JSONDecodeError) that stops the bench."""
+    suite = _tiny_suite().model_copy(update={"seeds": [0]})
+    run_suite(suite, tmp_path / "b")
+    (cached,) = (tmp_path / "b" / "cells").glob("*/scores.json")
+    cached.write_text("{")
+    res = run_suite(suite, tmp_path / "b")
+    (f,) = res.failures
+    assert "scores.json: invalid JSON" in f["error"], f
