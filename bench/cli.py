@@ -18,6 +18,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
+from bench.report import _fmt
 from contracts.errors import VigilError
 
 app = typer.Typer(
@@ -222,14 +223,6 @@ def run_cmd(
         out.print(f"  {gaps} laser scans missing or unreadable, skipped (listed in run.json)")
 
 
-def _fmt(v: object, nd: int = 3) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.{nd}f}"
-    return str(v)
-
-
 def _scores_table(s: dict[str, Any], title: str) -> Table:
     """The summary table of a scores document (only the blocks it has)."""
     table = Table("metric", "value", title=f"{s.get('scenario')} ({title})", box=None)
@@ -317,15 +310,38 @@ def score_cmd(
         out.print(_scores_table(s, str(path)))
         out.print(f"scores written to {path / 'scores.json'}", soft_wrap=True)
         return
+    target = _check_scores_out(out_file) if out_file is not None else None
     rf = _result_files(tracks or [], ground, events, laser_tracks, results)
     s = score_results(path, rf)
     out.print(_scores_table(s, "external results"))
-    if out_file is not None:
-        out_file.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out_file.with_name(f".{out_file.name}.partial-{os.getpid()}")
+    if target is not None:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.with_name(f".{target.name}.partial-{os.getpid()}")
         tmp.write_text(json.dumps(s, indent=2))
-        tmp.replace(out_file)
+        tmp.replace(target)
         out.print(f"scores written to {out_file}", soft_wrap=True)
+
+
+def _is_scores_file(path: Path) -> bool:
+    """True if ``path`` is a scores document ``vigil score`` wrote (a small JSON object
+    with ``scenario`` and ``source``), the only kind of file ``--out`` may replace."""
+    try:
+        doc = json.loads(path.read_text()) if path.stat().st_size < 16 << 20 else None
+    except (OSError, ValueError):
+        return False
+    return isinstance(doc, dict) and {"scenario", "source"} <= doc.keys()
+
+
+def _check_scores_out(out_file: Path) -> Path:
+    """``score --out`` checked before any work (:func:`contracts.outputs.check_output`):
+    never a directory, a dangling link or a file other than a scores document; a missing parent
+    directory is created, so it is checked as a directory to create."""
+    from contracts.outputs import check_output
+
+    if not os.path.lexists(out_file.parent) and out_file.name not in ("", ".", ".."):
+        check_output(out_file.parent, "run")
+        return Path(os.path.abspath(out_file))
+    return check_output(out_file, "file", accept_file=_is_scores_file)
 
 
 @app.command("bench")

@@ -76,7 +76,7 @@ def export_dataset(
         VigilError: bad format, camera or ``--out``; not a dataset; missing or damaged
             dataset files. Nothing is left at ``out`` then.
     """
-    from sim.dataset import read_manifest, sha256_file
+    from contracts.io import read_manifest, sha256_file
 
     _check_args(fmt, boxes, cameras)
     root = Path(dataset)
@@ -88,7 +88,7 @@ def export_dataset(
                          file=root / "manifest.json")  # fmt: skip
     check_out(out, root, force)
     t0 = time.perf_counter()
-    with staged(out) as tmp:
+    with staged(out, recheck=lambda: check_out(out, root, force)) as tmp:
         body = _write(fmt, root, manifest, cams, tmp, boxes)
         doc = {
             "format": fmt,

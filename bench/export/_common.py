@@ -15,11 +15,14 @@ import json
 import os
 import re
 import shutil
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.outputs import OutputLock, check_output, clean_stale_siblings, rename_noreplace
+from contracts.safe_open import file_problem
 
 EXPORT_MARKER = "export.json"
 
@@ -81,61 +84,54 @@ def check_out(out: Path, dataset: Path, force: bool) -> None:
             raise VigilError("exists, is not empty and is not a vigil export", file=out)
         if not force:
             raise VigilError("already exists; pass --force to replace it", file=out)
+    else:  # the checks every --out gets: '..', a dangling link, a file on the way, unwritable
+        check_output(out, "run")
 
 
 @contextlib.contextmanager
-def staged(out: Path) -> Iterator[Path]:
+def staged(out: Path, recheck: Callable[[], None] | None = None) -> Iterator[Path]:
     """Yield a fresh hidden sibling directory of ``out``; on success move it to ``out``
     (replacing an existing ``out``, already vetted by :func:`check_out`), on any error
-    or interruption delete it."""
+    or interruption delete it.
+
+    The whole write holds :class:`contracts.outputs.OutputLock` on ``out``, so a second
+    export into the same ``out`` fails at once; ``recheck`` (:func:`check_out` again) runs
+    under the lock just before the rename, and a new ``out`` is moved into place with
+    :func:`contracts.outputs.rename_noreplace`, so two exports never both "succeed"."""
     out = out.absolute()
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise VigilError(f"cannot create ({exc.strerror})", file=out.parent) from None
-    tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
-    shutil.rmtree(tmp, ignore_errors=True)
-    try:
-        tmp.mkdir()
-    except OSError as exc:
-        raise VigilError(f"cannot write here ({exc.strerror})", file=out.parent) from None
-    try:
-        yield tmp
-        old = None
-        if out.exists():
+    with OutputLock(out):
+        clean_stale_siblings(out)
+        tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
+        shutil.rmtree(tmp, ignore_errors=True)
+        try:
+            tmp.mkdir()
+        except OSError as exc:
+            raise VigilError(f"cannot write here ({exc.strerror})", file=out.parent) from None
+        try:
+            yield tmp
+            if recheck is not None:
+                recheck()
+            if not os.path.lexists(out):
+                rename_noreplace(tmp, out)
+                return
             old = out.parent / f".{out.name}.old-{os.getpid()}"
             out.rename(old)
-        tmp.rename(out)
-        if old is not None:
+            tmp.rename(out)
             shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-
-
-def read_parquet(path: Path, columns: Sequence[str] | None = None) -> Any:
-    """A truth table (``pyarrow.Table``) with ``columns``.
-
-    Raises:
-        VigilError: the file is missing, is not a readable parquet file, or lacks a column.
-    """
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    if not path.is_file():
-        raise VigilError("missing truth file", file=path)
-    try:
-        return pq.read_table(path, columns=list(columns) if columns is not None else None)
-    except (OSError, pa.ArrowException, KeyError) as exc:
-        detail = " ".join(str(exc).split())[:120] or type(exc).__name__
-        raise VigilError(f"unreadable parquet ({detail})", file=path) from None
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
 
 
 def read_objects(dataset: Path) -> dict[int, dict[str, Any]]:
     """``truth/objects.json`` as id → object (type, appearance, luggage kind and size)."""
-    from sim.dataset import read_json
+    from contracts.io import read_json
 
-    doc = read_json(dataset / "truth" / "objects.json")
+    doc = read_json(dataset / paths.OBJECTS, dataset)
     return {int(o["id"]): o for o in doc.get("objects", []) if isinstance(o, dict) and "id" in o}
 
 
@@ -153,7 +149,8 @@ class FrameLinker:
         reason: why copying was needed (``None`` while every file is linked).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, dataset: Path) -> None:
+        self.dataset = dataset
         self.linked = 0
         self.copied = 0
         self.reason: str | None = None
@@ -162,8 +159,14 @@ class FrameLinker:
         """Link (or copy) ``src`` to ``dst`` (parent directory must exist).
 
         Raises:
-            VigilError: ``src`` is missing or cannot be read.
+            VigilError: ``src`` is missing or cannot be read, or is not a regular file
+                inside the dataset (:func:`contracts.safe_open.file_problem`).
         """
+        problem = file_problem(self.dataset, os.path.relpath(src, self.dataset))
+        if problem is not None:
+            raise VigilError(
+                "missing frame file" if problem == "missing" else f"refused: {problem}", file=src
+            )
         if self.reason is None:
             try:
                 os.link(src, dst)

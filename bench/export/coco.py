@@ -22,14 +22,18 @@ luggage its ``kind`` (rucksack, suitcase, …). Carried luggage has no pixels of
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bench.export._common import FrameLinker, read_objects, read_parquet, sequence_name
+from bench.export._common import FrameLinker, read_objects, sequence_name
 from bench.export.boxes import BOX_COLUMNS
+from contracts import paths
 from contracts.errors import VigilError
+from contracts.io import read_table
+from contracts.safe_open import read_dataset_bytes
 
 __all__ = ["CATEGORIES", "export_coco", "frame_annotations"]
 
@@ -40,13 +44,15 @@ CATEGORIES = [
 _CAT = {"person": 1, "luggage": 2}
 
 
-def _read_mask(path: Path) -> np.ndarray:
-    """(H, W) uint16 instance mask of one frame (pixel = object id, 0 = background)."""
+def _read_mask(dataset: Path, path: Path) -> np.ndarray:
+    """(H, W) uint16 instance mask of one frame (pixel = object id, 0 = background); only
+    a regular file inside the dataset is read (:mod:`contracts.safe_open`)."""
     import cv2
 
-    if not path.is_file():
+    if not os.path.lexists(path):
         raise VigilError("missing mask file", file=path)
-    m = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    data = read_dataset_bytes(path, dataset)
+    m = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED) if data else None
     if m is None or m.ndim != 2:
         raise VigilError("unreadable or not a single-channel 16-bit mask", file=path)
     return m
@@ -96,11 +102,11 @@ def frame_annotations(
 def _box_lookup(dataset: Path, cam: str) -> tuple[dict, dict[int, dict]]:
     """(frame, id) → (full-extent box [x, y, w, h] px, visible fraction), and frame →
     {id: visible box window (x0, y0, x1, y1)} of the objects with visible pixels."""
-    path = dataset / "truth" / f"boxes_{cam}.parquet"
+    path = dataset / paths.boxes(cam)
     if not path.is_file():
         raise VigilError("no box truth for this camera (a --no-render dataset has none); "
                          "image exports need a rendered dataset", file=path)  # fmt: skip
-    c = read_parquet(path, BOX_COLUMNS).to_pydict()
+    c = read_table(path, "boxes", BOX_COLUMNS, dataset).to_pydict()
     out, windows = {}, {}
     for k, (f, i) in enumerate(zip(c["frame"], c["id"], strict=True)):
         x0, y0, x1, y1 = (c[n][k] for n in ("full_x0", "full_y0", "full_x1", "full_y1"))
@@ -157,9 +163,9 @@ def _camera_doc(
     for k in range(int(cam["frames"])):
         images.append({"id": k + 1, "file_name": f"{name}/{k:06d}.jpg", "width": int(cam["width"]),
                        "height": int(cam["height"]), "frame_id": k, "video_id": 1})  # fmt: skip
-        mask = _read_mask(dataset / name / "masks" / f"{k:06d}.png")
+        mask = _read_mask(dataset, dataset / paths.mask(name, k))
         anns += _annotate(k, mask, objects, boxes, len(anns) + 1)
-        linker.place(dataset / name / "frames" / f"{k:06d}.jpg", img / f"{k:06d}.jpg")
+        linker.place(dataset / paths.frame(name, k), img / paths.frame_name(k))
     return {
         "info": {"description": f"vigil {manifest.get('scenario')} seed {manifest.get('seed')}, "
                                 f"camera {name}", "version": "1.0"},
@@ -179,7 +185,7 @@ def export_coco(
     Returns:
         The ``export.json`` body: per camera its annotation file, images, annotations.
     """
-    linker = FrameLinker()
+    linker = FrameLinker(dataset)
     files: dict[str, Any] = {}
     (tmp / "annotations").mkdir()
     for cam in cameras:

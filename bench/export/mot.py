@@ -42,7 +42,9 @@ import numpy as np
 
 from bench.export._common import FrameLinker, sequence_name
 from bench.export.boxes import BoxTruth, box_truth
+from bench.result_files import MOT_LUGGAGE_CLASS, MOT_PERSON_CLASS
 from bench.truth import DEFAULT_MIN_VISIBLE
+from contracts import paths
 
 __all__ = [
     "CLASS_DISTRACTOR",
@@ -53,9 +55,11 @@ __all__ = [
     "gt_rows",
 ]
 
-CLASS_PEDESTRIAN = 1
+#: MOT17 classes of the gt.txt rows; a results file's class column is read with the same
+#: numbers (:mod:`bench.result_files`)
+CLASS_PEDESTRIAN = MOT_PERSON_CLASS
 CLASS_DISTRACTOR = 8
-CLASS_LUGGAGE = 12
+CLASS_LUGGAGE = MOT_LUGGAGE_CLASS
 #: seqmap path inside the export (TrackEval: BENCHMARK=VIGIL, SPLIT_TO_EVAL=all)
 SEQMAP = "seqmaps/VIGIL-all.txt"
 
@@ -99,9 +103,8 @@ def seqinfo_ini(name: str, cam: dict[str, Any]) -> str:
 def _link_frames(dataset: Path, cam: dict[str, Any], dst: Path, linker: FrameLinker) -> None:
     """Frame ``k`` (``frames/%06d.jpg``, 0-based) becomes ``img1/%06d.jpg`` of ``k + 1``."""
     dst.mkdir(parents=True)
-    src = dataset / cam["name"] / "frames"
     for k in range(int(cam["frames"])):
-        linker.place(src / f"{k:06d}.jpg", dst / f"{k + 1:06d}.jpg")
+        linker.place(dataset / paths.frame(cam["name"], k), dst / paths.frame_name(k + 1))
 
 
 def export_mot(
@@ -118,7 +121,7 @@ def export_mot(
         The ``export.json`` body: per sequence its camera, frames and gt row counts per
         class; how frames were placed (hard links or copies).
     """
-    linker = FrameLinker()
+    linker = FrameLinker(dataset)
     seqs: dict[str, Any] = {}
     for cam in cameras:
         truth = box_truth(dataset, cam["name"], min_visible)  # fails before any frame

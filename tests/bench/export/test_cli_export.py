@@ -46,7 +46,18 @@ def test_export_prints_what_it_wrote_and_force_replaces(tiny_clip, tmp_path):
 
 @pytest.mark.parametrize(
     "case",
-    ["missing", "not_dataset", "format", "camera", "no_lasers", "inside", "foreign", "boxes"],
+    [
+        "missing",
+        "not_dataset",
+        "format",
+        "camera",
+        "no_lasers",
+        "inside",
+        "foreign",
+        "boxes",
+        "dangling",
+        "under_file",
+    ],
 )
 def test_bad_input_one_line_status_2_nothing_written(case, tiny_clip, tmp_path):
     out = tmp_path / "out"
@@ -68,6 +79,12 @@ def test_bad_input_one_line_status_2_nothing_written(case, tiny_clip, tmp_path):
         out.mkdir()
         (out / "notes.txt").write_text("mine")
         extra, needles = ["--force"], ["not a vigil export"]
+    elif case == "dangling":  # contracts.outputs.check_output, as every other --out
+        out.symlink_to(tmp_path / "nowhere")
+        needles = [str(out), "dangling symbolic link"]
+    elif case == "under_file":
+        (tmp_path / "f").write_text("")
+        out, needles = tmp_path / "f" / "out", ["is not a directory"]
     else:
         fmt, extra, needles = "coco", ["--boxes", "full"], ["--boxes"]
     before = sorted(p.name for p in tmp_path.iterdir())
@@ -149,5 +166,59 @@ def test_corrupt_truth_table_one_line(fmt, damaged, tiny_clip, tmp_path):
     shutil.copytree(tiny_clip, ds)
     (ds / "truth" / damaged).write_bytes(b"PAR1 not really parquet")
     r = run("export", ds, "--format", fmt, "--out", tmp_path / "out")
-    _one_line_status_2(r, damaged, "unreadable parquet")
+    _one_line_status_2(r, damaged, "corrupt parquet")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ds"]
+
+
+def test_truth_table_linked_out_of_the_dataset_refused(tiny_clip, tmp_path):
+    """The export reads truth through contracts.io (schema checked, only regular files
+    inside the dataset), as every other reader does."""
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_clip, ds)
+    outside = tmp_path / "elsewhere.parquet"
+    (ds / "truth" / "trajectories.parquet").rename(outside)
+    (ds / "truth" / "trajectories.parquet").symlink_to(outside)
+    r = run("export", ds, "--format", "ground", "--out", tmp_path / "out")
+    _one_line_status_2(r, "trajectories.parquet", "refused")
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("fmt, rel", [("mot", "frames/000010.jpg"), ("coco", "masks/000010.png")])
+def test_frame_or_mask_linked_out_of_the_dataset_refused(fmt, rel, tiny_clip, tmp_path):
+    """Frames and masks are placed or read only as regular files inside the dataset
+    (contracts.safe_open): a symbolic link out of it is refused, never linked or read."""
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_clip, ds)
+    target = ds / "cam" / rel
+    outside = tmp_path / f"elsewhere{target.suffix}"
+    target.rename(outside)
+    target.symlink_to(outside)
+    with pytest.raises(VigilError, match="refused: symbolic link out of the dataset"):
+        export_dataset(ds, fmt, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_concurrent_exports_never_both_succeed(tiny_clip, tmp_path, monkeypatch):
+    """An export holds contracts.outputs.OutputLock on --out for the whole write, and an
+    export that appeared meanwhile is not replaced without --force (issue 13, item 6)."""
+    import bench.export as ex
+    from contracts.outputs import OutputLock
+
+    out = tmp_path / "out"
+    with OutputLock(out):
+        r = run("export", tiny_clip, "--format", "ground", "--out", out)
+    _one_line_status_2(r, "another vigil process", "writing it")
+    real = ex._write
+
+    def other_export_finishes_first(*args, **kw):
+        body = real(*args, **kw)
+        out.mkdir()  # what another export (without the lock: an older vigil) leaves
+        (out / "export.json").write_text("{}")
+        (out / "ground.csv").write_text("theirs")
+        return body
+
+    monkeypatch.setattr(ex, "_write", other_export_finishes_first)
+    with pytest.raises(VigilError, match="already exists; pass --force"):
+        export_dataset(tiny_clip, "mot", out)
+    assert (out / "ground.csv").read_text() == "theirs"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no partial, no lock left
