@@ -3,11 +3,26 @@
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 from typing import Any
 
 import pytest
 import yaml
+from hypothesis import HealthCheck, settings
+
+
+def property_settings(default_examples: int, *health_checks: HealthCheck) -> settings:
+    """Hypothesis settings of the property tests: ``VIGIL_PROPERTY_EXAMPLES`` examples
+    (else ``default_examples``), derandomized unless ``VIGIL_PROPERTY_RANDOM`` is set, no
+    deadline, no example database, and ``too_slow`` plus ``health_checks`` suppressed."""
+    return settings(
+        max_examples=int(os.environ.get("VIGIL_PROPERTY_EXAMPLES", str(default_examples))),
+        deadline=None,
+        derandomize=not os.environ.get("VIGIL_PROPERTY_RANDOM"),
+        database=None,
+        suppress_health_check=[HealthCheck.too_slow, *health_checks],
+    )
 
 BASE: dict[str, Any] = {
     "name": "tiny",

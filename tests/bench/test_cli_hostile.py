@@ -36,19 +36,12 @@ from typing import Any
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given
 from hypothesis import strategies as st
 
-from tests.conftest import BASE
+from tests.conftest import BASE, property_settings
 
-EXAMPLES = int(os.environ.get("VIGIL_PROPERTY_EXAMPLES", "3"))
-SETTINGS = settings(
-    max_examples=EXAMPLES,
-    deadline=None,
-    derandomize=not os.environ.get("VIGIL_PROPERTY_RANDOM"),
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
-)
+SETTINGS = property_settings(3, HealthCheck.function_scoped_fixture)
 VIGIL = [sys.executable, "-c", "from bench.cli import main; main()"]
 TIMEOUT_S = 120
 TINY_CFG = {"n_background": 100, "bridge_size": [3, 5], "min_blob_area": 15, "detect_every": 0}

@@ -15,7 +15,6 @@ resolve, knobs that apply; and the first cell's dataset generates (2 s, truth on
 from __future__ import annotations
 
 import copy
-import os
 import shutil
 import subprocess
 import sys
@@ -26,7 +25,7 @@ from typing import Any
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, given
 from hypothesis import strategies as st
 
 from bench.suite import SUITE_DIR, expand, load_suite
@@ -35,15 +34,9 @@ from contracts.errors import VigilError
 from scenarios.registry import resolve
 from sim.dataset import MANIFEST, verify_dataset
 from sim.generate import generate
+from tests.conftest import property_settings
 
-EXAMPLES = int(os.environ.get("VIGIL_PROPERTY_EXAMPLES", "40"))
-SETTINGS = settings(
-    max_examples=EXAMPLES,
-    deadline=None,
-    derandomize=not os.environ.get("VIGIL_PROPERTY_RANDOM"),
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+SETTINGS = property_settings(40, HealthCheck.data_too_large)
 
 #: built-in suite → (raw YAML text, mapping)
 BASES: dict[str, tuple[str, dict[str, Any]]] = {

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import os
 import shutil
 import signal
 import subprocess
@@ -28,7 +27,7 @@ from typing import Any
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, given
 from hypothesis import strategies as st
 
 from contracts.errors import VigilError
@@ -36,15 +35,9 @@ from scenarios.registry import SPEC_DIR, registered
 from scenarios.spec import _read_yaml, load_spec
 from sim.dataset import MANIFEST, verify_dataset
 from sim.generate import generate
+from tests.conftest import property_settings
 
-EXAMPLES = int(os.environ.get("VIGIL_PROPERTY_EXAMPLES", "40"))
-SETTINGS = settings(
-    max_examples=EXAMPLES,
-    deadline=None,
-    derandomize=not os.environ.get("VIGIL_PROPERTY_RANDOM"),
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+SETTINGS = property_settings(40, HealthCheck.data_too_large)
 #: one example (load + 2-s generation) must finish within this many seconds
 EXAMPLE_TIMEOUT_S = 20.0
 
