@@ -309,8 +309,29 @@ def dataset_key(
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
+def generation_record(ds: Path) -> Path:
+    """``DIR/datasets/<key>.generation.json`` beside cached dataset ``ds``:
+    ``{"generate_s": wall s of sim.generate.generate, "stages_s": {stage: s}}``.
+
+    Beside the dataset, not in it: a dataset holds exactly its manifest's files, and its
+    manifest is byte-identical across runs (``vigil check``), so wall times stay out.
+    """
+    return ds.with_name(ds.name + ".generation.json")
+
+
+def recorded_generation_s(ds: Path) -> float | None:
+    """The generation time recorded for ``ds`` (:func:`generation_record`), or None."""
+    try:
+        value = json.loads(generation_record(ds).read_text()).get("generate_s")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return float(value) if isinstance(value, int | float) else None
+
+
 def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, float]:
-    """Generate the cell's dataset unless the cache has it; returns (path, key, seconds)."""
+    """Generate the cell's dataset unless the cache has it; returns (path, key, seconds of
+    this call: the generation, or the cache lookup). A generation also writes its time to
+    :func:`generation_record`."""
     from bench.variants import apply_knobs
     from scenarios.registry import resolve
     from sim.generate import generate
@@ -321,7 +342,7 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
     key = dataset_key(spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version)
     ds = Path(out_dir) / "datasets" / key
     if not (ds / "manifest.json").is_file():
-        generate(
+        _, summary = generate(
             spec,
             ds,
             seed=cell.seed,
@@ -330,6 +351,11 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
             force=True,
             workers=1,
         )
+        stages = summary.get("timing", {})
+        rec = {"generate_s": time.perf_counter() - t0, "stages_s": stages}
+        tmp = generation_record(ds).with_suffix(".partial")
+        tmp.write_text(json.dumps(rec, indent=2, sort_keys=True) + "\n")
+        os.replace(tmp, generation_record(ds))
     return ds, key, time.perf_counter() - t0
 
 
@@ -346,7 +372,9 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
 
         return _record(cell, read_json(scores_path), cached=True)
     ds, key, gen_s = prepare_dataset(cell, out_dir, version)
-    timing: dict[str, float] = {"generate_s": gen_s}
+    # generate_s: the dataset's real generation time (phase 1 or an earlier bench made it;
+    # None if unrecorded); dataset_s: this cell's generation or cache lookup
+    timing: dict[str, float | None] = {"generate_s": recorded_generation_s(ds), "dataset_s": gen_s}
     t1 = time.perf_counter()
     if cell.pipeline.external:
         from bench.external import run_external
