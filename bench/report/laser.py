@@ -379,6 +379,19 @@ def fig6(records: list[dict[str, Any]], fig_dir: Path) -> Plot | None:
     return save(fig, fig_dir, "laser_fig6_prediction", title)
 
 
+def window_bars(
+    windows: list[dict[str, Any]],
+) -> tuple[list[float], list[float], list[int], list[bool]]:
+    """Fig. 8 bars: left edge = window start (min), width = window length (min), the
+    activity count, flagged or not. Bars span their window (``align="edge"``)."""
+    return (
+        [w["t_start"] / 60 for w in windows],
+        [(w["t_end"] - w["t_start"]) / 60 for w in windows],
+        [int(w["total"]) for w in windows],
+        [bool(w.get("flagged_clusters")) for w in windows],
+    )
+
+
 def fig8(cell: str, doc: dict[str, Any], fig_dir: Path) -> Plot | None:
     """Activities per window with the flagged windows (None: the run has no anomaly block)."""
     an = doc.get("anomaly")
@@ -392,14 +405,12 @@ def fig8(cell: str, doc: dict[str, Any], fig_dir: Path) -> Plot | None:
             f"{len(windows)} window(s) of {an.get('window_s', 300):g} s; "
             f"the figure needs {MIN_WINDOWS}.",
         )
+    t0, width, totals, flagged = window_bars(windows)
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 3))
-    t0 = [w["t_start"] / 60 for w in windows]
-    width = [(w["t_end"] - w["t_start"]) / 60 for w in windows]
-    flagged = [bool(w.get("flagged_clusters")) for w in windows]
     ax.bar(
         t0,
-        [w["total"] for w in windows],
+        totals,
         width=width,
         align="edge",
         color=["#d33" if f else "#89a" for f in flagged],
