@@ -8,7 +8,7 @@ STAMP := $(VENV)/.setup-stamp
 OUT ?= out
 EGL_PKGS := libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 libgles2 libgl1
 
-.PHONY: setup test lint demo bench-speed clean
+.PHONY: setup test lint demo bench-speed browser clean
 
 $(STAMP): pyproject.toml
 	@missing=""; for p in $(EGL_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -35,6 +35,14 @@ test: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/vigil demo --out $(OUT)/demo
+
+# Optional: Debian's chromium for the report's browser check (tests/bench/report/test_report.py
+# skips without it). Not part of setup: 25 packages, 103 MB download, 398 MB installed.
+browser:
+	@if command -v chromium >/dev/null; then echo "chromium: $$(command -v chromium)"; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium; \
+	else echo "please install chromium (apt-get install --no-install-recommends chromium)"; fi
 
 bench-speed: $(STAMP)
 	$(BIN)/python bench/speed.py --out $(OUT)/speed.json $(SPEED_ARGS)
