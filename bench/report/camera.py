@@ -117,6 +117,17 @@ def timeline_rows(
     ]
 
 
+def event_spans(events: list[dict[str, Any]]) -> list[tuple[int, int, str]]:
+    """``(start_frame, frame, type)`` of the events that last (a ``start_frame`` before
+    their ``frame``, e.g. ``loitering``)."""
+    out = []
+    for e in events:
+        a = e.get("start_frame")
+        if isinstance(a, int) and not isinstance(a, bool) and a < int(e["frame"]):
+            out.append((a, int(e["frame"]), str(e["type"])))
+    return out
+
+
 def keyframe_events(
     truth: list[dict[str, Any]], pipeline: list[dict[str, Any]], limit: int = MAX_KEYFRAMES
 ) -> list[tuple[str, int, str]]:
@@ -224,18 +235,15 @@ def event_timeline(
         return Shortfall(title, "neither the truth nor the pipeline has an event in this clip.")
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 0.6 + 0.45 * len(rows) + 0.6))
+    row_of = {r[0]: y for y, r in enumerate(rows)}
     for y, (etype, tf, pf) in enumerate(rows):
-        ax.plot(
-            tf,
-            [y + 0.12] * len(tf),
-            "o",
-            color=TRUTH_COLOUR,
-            ms=7,
-            label="truth" if y == 0 or not ax.get_legend_handles_labels()[1] else None,
-        )
+        ax.plot(tf, [y + 0.12] * len(tf), "o", color=TRUTH_COLOUR, ms=7)
         ax.plot(pf, [y - 0.12] * len(pf), "x", color=PIPELINE_COLOUR, ms=8, mew=2)
         if etype in reference:
             ax.plot([reference[etype]] * 2, [y - 0.35, y + 0.35], color=REFERENCE_COLOUR, lw=2.5)
+    for evs, dy, colour in ((truth, 0.12, TRUTH_COLOUR), (pipeline, -0.12, PIPELINE_COLOUR)):
+        for a, b, etype in event_spans(evs):  # e.g. loitering: from start_frame to frame
+            ax.plot([a, b], [row_of[etype] + dy] * 2, "-", color=colour, lw=2, alpha=0.6)
     handles = [
         plt.Line2D([], [], marker="o", ls="", color=TRUTH_COLOUR, label="truth"),
         plt.Line2D([], [], marker="x", ls="", color=PIPELINE_COLOUR, mew=2, label="pipeline"),

@@ -5,6 +5,7 @@ from __future__ import annotations
 from bench.report.camera import (
     MAX_CURVES,
     MIN_POSTERIOR_FRAMES,
+    event_spans,
     keyframe_events,
     posterior_curves,
     timeline_rows,
@@ -55,3 +56,12 @@ def test_posterior_curves_need_enough_frames_and_keep_the_highest():
     assert len(curves) == MAX_CURVES
     assert curves[0][0] == (7, MAX_CURVES + 1)  # the highest peak first
     assert list(curves[0][1]) == list(range(MIN_POSTERIOR_FRAMES))
+
+
+def test_lasting_events_become_spans():
+    evs = [
+        {"type": "loitering", "frame": 500, "start_frame": 100, "person_id": 3},
+        _ev("alarm", 90),
+        {"type": "meeting", "frame": 50, "start_frame": 50},
+    ]
+    assert event_spans(evs) == [(100, 500, "loitering")]
