@@ -144,10 +144,8 @@ def fig2(cell: str, segs: LaserSegments, fig_dir: Path) -> Plot:
     whole = np.concatenate([segs.xy[i] for i in idx])
     axes[0].plot(whole[:, 0], whole[:, 1], "-", color="black", lw=1)
     axes[0].plot(*whole[0], "o", color="black", ms=5)
-    axes[0].set_title(
-        f"(a) track {tr}, {segs.span[idx[0]][1] - segs.span[idx[0]][0]:.0f} s first "
-        f"segment, {len(idx)} segments"
-    )
+    t_first, t_last = segs.span[idx[0]][0], segs.span[idx[-1]][1]
+    axes[0].set_title(f"(a) track {tr}, {t_first:.0f}–{t_last:.0f} s")
     for k, i in enumerate(idx):
         xy = segs.xy[i]
         a, b = segs.span[i]
@@ -164,7 +162,7 @@ def fig2(cell: str, segs: LaserSegments, fig_dir: Path) -> Plot:
     axes[1].set_title("(b) its segments (start of each: dot)")
     axes[1].legend(fontsize=6, loc="best")
     for ax in axes:
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("y (m)")
