@@ -9,8 +9,10 @@ from bench.report.figures import Figure, Shortfall
 from bench.report.laser import (
     MIN_PREDICTION_INSTANCES,
     MIN_WINDOWS,
+    PATH_POINTS,
     LaserSegments,
     cluster_distributions,
+    cluster_paths,
     entropy_grid,
     fig2_track,
     fig8,
@@ -89,3 +91,21 @@ def test_fig8_bars_span_their_window_from_its_start():
     left, width, totals, flagged = window_bars(w)
     assert left == [0.0, 5.0] and width == [5.0, 5.0]  # minutes; no bar before t = 0
     assert totals == [4, 1] and flagged == [True, False]
+
+
+def test_cluster_paths_average_the_resampled_segments_and_skip_standing_ones():
+    walk = [np.array([[0.0, y], [5.0, y], [10.0, y]]) for y in (0.0, 2.0)]
+    still = np.array([[1.0, 1.0], [1.0, 1.0]])
+    segs = LaserSegments(
+        [1, 2, 3],
+        [(0, 1), (0, 1), (0, 1)],
+        [4, 4, 7],
+        [0.0] * 3,
+        [*walk, still],
+        [np.eye(9)[1]] * 3,
+    )
+    out = cluster_paths(segs)
+    assert list(out) == [4]  # cluster 7 only stands
+    path, n = out[4]
+    assert n == 2 and path.shape == (PATH_POINTS, 2)
+    assert np.allclose(path[:, 1], 1.0) and np.allclose(path[[0, -1], 0], [0.0, 10.0])
