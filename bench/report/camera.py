@@ -46,6 +46,10 @@ MIN_POSTERIOR_FRAMES = 10
 MAX_KEYFRAMES = 4
 #: posterior curves per model (the pairs with the highest posterior)
 MAX_CURVES = 6
+#: the timeline adds a zoom when its events span less than this fraction of the clip
+ZOOM_FRACTION = 0.25
+#: frames shown before the first and after the last event in the zoom
+ZOOM_MARGIN = 60
 #: posterior models in display order; other models follow alphabetically
 MODEL_ORDER = ("drop_off", "warning", "alarm")
 
@@ -167,53 +171,69 @@ def _truth_boxes(cc: CameraCell, frame: int) -> list[tuple[int, str, tuple[float
     ]
 
 
-def keyframe(cc: CameraCell, etype: str, frame: int, side: str, fig_dir: Path) -> Plot:
-    """The camera frame of an event with truth boxes (green, ``T<id>``) and pipeline boxes
-    (magenta, ``P<id>``)."""
-    title = f"{cc.cell}: keyframe at the {etype} (frame {frame})"
-    img_path = cc.dataset / paths.frame(cc.camera, frame)
-    if not cc.rendered or not img_path.is_file():
-        return Shortfall(title, f"the dataset has no rendered frame {frame} of {cc.camera}.")
+def _draw_keyframe(ax: Any, cc: CameraCell, img: np.ndarray, frame: int) -> None:
+    """One camera frame on ``ax`` with truth boxes (green, solid, ``T<id>`` above) and
+    pipeline boxes (magenta, dashed, ``P<id>`` below)."""
     from matplotlib.patches import Rectangle
-    from PIL import Image
 
-    img = np.asarray(Image.open(img_path).convert("RGB"))
-    plt = pyplot()
     h, w = img.shape[:2]
-    fig, ax = plt.subplots(figsize=(w / 100, h / 100 + 0.3))
     ax.imshow(img)
     for tid, ty, (x0, y0, x1, y1) in _truth_boxes(cc, frame):
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.5, ec=TRUTH_COLOUR))
-        ax.text(
-            x0,
-            y0 - 2,
-            f"T{tid}" + (" bag" if ty != "person" else ""),
-            color="white",
-            fontsize=7,
-            va="bottom",
-            bbox={"fc": TRUTH_COLOUR, "ec": "none", "pad": 1},
-        )
+        label = f"T{tid}" + (" bag" if ty != "person" else "")
+        ax.text(x0, y0 - 2, label, color="white", fontsize=7, va="bottom",
+                bbox={"fc": TRUTH_COLOUR, "ec": "none", "pad": 1})  # fmt: skip
     for pid, (x, y, bw, bh) in _mot_boxes(cc.run / paths.mot_tracks(cc.camera), frame):
         ax.add_patch(Rectangle((x, y), bw, bh, fill=False, lw=1.5, ls="--", ec=PIPELINE_COLOUR))
-        ax.text(
-            x + bw,
-            y + bh + 2,
-            f"P{pid}",
-            color="white",
-            fontsize=7,
-            ha="right",
-            va="top",
-            bbox={"fc": PIPELINE_COLOUR, "ec": "none", "pad": 1},
-        )
+        ax.text(x + bw, y + bh + 2, f"P{pid}", color="white", fontsize=7, ha="right", va="top",
+                bbox={"fc": PIPELINE_COLOUR, "ec": "none", "pad": 1})  # fmt: skip
     ax.set_xlim(0, w)
     ax.set_ylim(h, 0)
     ax.set_axis_off()
-    ax.set_title(
-        f"{cc.camera} frame {frame}: {side} {etype} — truth T (solid), pipeline P (dashed)"
+
+
+def keyframes(cc: CameraCell, events: list[tuple[str, int, str]], fig_dir: Path) -> Plot:
+    """The camera frames of ``events`` (:func:`keyframe_events`) side by side, two per row,
+    with the truth and pipeline boxes."""
+    title = f"{cc.cell}: keyframes"
+    if not events:
+        return Shortfall(title, "neither the truth nor the pipeline has an event in this clip.")
+    missing = [f for _, f, _ in events if not (cc.dataset / paths.frame(cc.camera, f)).is_file()]
+    if not cc.rendered or missing:
+        first = missing[0] if missing else events[0][1]
+        return Shortfall(title, f"the dataset has no rendered frame {first} of {cc.camera}.")
+    from PIL import Image
+
+    imgs = [np.asarray(Image.open(cc.dataset / paths.frame(cc.camera, f)).convert("RGB"))
+            for _, f, _ in events]  # fmt: skip
+    h, w = imgs[0].shape[:2]
+    ncol = min(2, len(events))
+    nrow = -(-len(events) // ncol)
+    scale = 5.6 / (w / 100)  # each panel 5.6 in wide
+    fig, axes = pyplot().subplots(
+        nrow, ncol, figsize=(5.6 * ncol, (h / 100 * scale + 0.35) * nrow), squeeze=False
     )
+    for ax, (etype, frame, side), img in zip(axes.flat, events, imgs, strict=False):
+        _draw_keyframe(ax, cc, img, frame)
+        ax.set_title(f"{side} {etype}: {cc.camera} frame {frame}")
+    for ax in list(axes.flat)[len(events) :]:
+        ax.set_visible(False)
     fig.tight_layout()
-    caption = f"{cc.cell}: {cc.camera} at the {side} {etype}, frame {frame}"
-    return save(fig, fig_dir, safe_name(f"{cc.cell}_key_{etype}"), caption)
+    what = ", ".join(f"{e} (frame {f})" for e, f, _ in events)
+    caption = (f"{cc.cell}: {cc.camera} at {what}; truth boxes green (T id), pipeline "
+               "magenta dashed (P id)")  # fmt: skip
+    return save(fig, fig_dir, safe_name(f"{cc.cell}_keyframes"), caption)
+
+
+def zoom_window(frames: list[int], n_frames: int, margin: int = 0) -> tuple[int, int] | None:
+    """``(first, last)`` frame of a zoom on ``frames`` (± ``margin``, default
+    :data:`ZOOM_MARGIN`, inside the clip), or None when the events already span more than
+    :data:`ZOOM_FRACTION` of the clip."""
+    if not frames:
+        return None
+    margin = margin or ZOOM_MARGIN
+    a, b = max(0, min(frames) - margin), min(n_frames - 1, max(frames) + margin)
+    return (a, b) if b - a < ZOOM_FRACTION * n_frames else None
 
 
 def event_timeline(
@@ -225,7 +245,8 @@ def event_timeline(
 ) -> Plot:
     """Events over time: one row per type, truth (circles) against pipeline (crosses), and
     the paper's frame (blue bar) for the types in ``reference`` (type → 0-based frame,
-    already restricted to the clip)."""
+    already restricted to the clip); a zoom on the events beside the whole clip when they
+    are close together (:func:`zoom_window`)."""
     title = f"{cc.cell}: event timeline"
     rows = timeline_rows(truth, pipeline)
     for k in reference:
@@ -234,16 +255,31 @@ def event_timeline(
     if not rows:
         return Shortfall(title, "neither the truth nor the pipeline has an event in this clip.")
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(8, 0.6 + 0.45 * len(rows) + 0.6))
+    frames = [f for _, tf, pf in rows for f in tf + pf] + list(reference.values())
+    zoom = zoom_window(frames, cc.n_frames)
+    spans = [(0, cc.n_frames - 1)] + ([zoom] if zoom else [])
+    fig, axes = plt.subplots(
+        1,
+        len(spans),
+        figsize=(10, 1.5 + 0.45 * len(rows)),
+        squeeze=False,
+        gridspec_kw={"width_ratios": [3, 2][: len(spans)]},
+    )
     row_of = {r[0]: y for y, r in enumerate(rows)}
-    for y, (etype, tf, pf) in enumerate(rows):
-        ax.plot(tf, [y + 0.12] * len(tf), "o", color=TRUTH_COLOUR, ms=7)
-        ax.plot(pf, [y - 0.12] * len(pf), "x", color=PIPELINE_COLOUR, ms=8, mew=2)
-        if etype in reference:
-            ax.plot([reference[etype]] * 2, [y - 0.35, y + 0.35], color=REFERENCE_COLOUR, lw=2.5)
-    for evs, dy, colour in ((truth, 0.12, TRUTH_COLOUR), (pipeline, -0.12, PIPELINE_COLOUR)):
-        for a, b, etype in event_spans(evs):  # e.g. loitering: from start_frame to frame
-            ax.plot([a, b], [row_of[etype] + dy] * 2, "-", color=colour, lw=2, alpha=0.6)
+    for ax, (a, b) in zip(axes[0], spans, strict=True):
+        for y, (etype, tf, pf) in enumerate(rows):
+            ax.plot(tf, [y + 0.12] * len(tf), "o", color=TRUTH_COLOUR, ms=7)
+            ax.plot(pf, [y - 0.12] * len(pf), "x", color=PIPELINE_COLOUR, ms=8, mew=2)
+            if etype in reference:
+                ref = [reference[etype]] * 2
+                ax.plot(ref, [y - 0.35, y + 0.35], color=REFERENCE_COLOUR, lw=2.5)
+        for evs, dy, colour in ((truth, 0.12, TRUTH_COLOUR), (pipeline, -0.12, PIPELINE_COLOUR)):
+            for s0, s1, etype in event_spans(evs):  # e.g. loitering: start_frame → frame
+                ax.plot([s0, s1], [row_of[etype] + dy] * 2, "-", color=colour, lw=2, alpha=0.6)
+        ax.set_yticks(range(len(rows)), [r[0] for r in rows])
+        ax.set_ylim(-0.6, len(rows) - 0.4 + 0.5)
+        ax.set_xlim(a, b)
+        ax.grid(axis="x", alpha=0.3)
     handles = [
         plt.Line2D([], [], marker="o", ls="", color=TRUTH_COLOUR, label="truth"),
         plt.Line2D([], [], marker="x", ls="", color=PIPELINE_COLOUR, mew=2, label="pipeline"),
@@ -252,13 +288,13 @@ def event_timeline(
         handles.append(
             plt.Line2D([], [], color=REFERENCE_COLOUR, lw=2.5, label="paper (real PETS)")
         )
-    ax.legend(handles=handles, loc="upper left", ncol=3, fontsize=7)
-    ax.set_yticks(range(len(rows)), [r[0] for r in rows])
-    ax.set_ylim(-0.6, len(rows) - 0.4 + 0.5)
-    ax.set_xlim(0, cc.n_frames - 1)
-    ax.set_xlabel(f"frame ({cc.fps:g} fps; clip of {cc.n_frames} frames)")
-    ax.grid(axis="x", alpha=0.3)
-    ax.set_title(title)
+    axes[0, 0].legend(handles=handles, loc="upper left", ncol=3, fontsize=7)
+    axes[0, 0].set_xlabel(f"frame ({cc.fps:g} fps; clip of {cc.n_frames} frames)")
+    axes[0, 0].set_title("whole clip")
+    if zoom:
+        axes[0, 1].set_title(f"zoom: frames {zoom[0]}–{zoom[1]}")
+        axes[0, 1].set_xlabel("frame")
+    fig.suptitle(title)
     fig.tight_layout()
     return save(fig, fig_dir, safe_name(f"{cc.cell}_timeline"), title)
 
@@ -415,17 +451,23 @@ def posteriors(
     for ax, (model, cs) in zip(axes[:, 0], curves.items(), strict=True):
         for (lug, hum), fr, post in cs:
             ax.plot(fr, post, lw=1.1, label=f"bag P{lug} / person P{hum}")
-        for evs, colour in ((truth, TRUTH_COLOUR), (pipeline, PIPELINE_COLOUR)):
+        styles = (
+            (truth, {"color": TRUTH_COLOUR, "lw": 3, "alpha": 0.45}),
+            (pipeline, {"color": PIPELINE_COLOUR, "lw": 1.2, "ls": "--"}),
+        )
+        for evs, style in styles:
             for e in evs:
                 if e["type"] == model:
-                    ax.axvline(int(e["frame"]), color=colour, lw=1.2, ls="--")
+                    ax.axvline(int(e["frame"]), **style)
         ax.axhline(0.5, color="grey", lw=0.6, ls=":")
         ax.set_ylim(-0.03, 1.03)
         ax.set_ylabel(f"P({model})")
         ax.legend(loc="upper left", fontsize=6, ncol=2)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlim(0, cc.n_frames - 1)
-    axes[-1, 0].set_xlabel("frame (dashed: truth event green, pipeline event magenta)")
+    axes[-1, 0].set_xlabel(
+        "frame (events of the panel's type: truth wide green, pipeline dashed magenta)"
+    )
     fig.suptitle(title)
     fig.tight_layout()
     return save(fig, fig_dir, safe_name(f"{cc.cell}_posteriors"), title)
@@ -435,12 +477,7 @@ def camera_plots(cc: CameraCell, reference: dict[str, int], fig_dir: Path) -> li
     """Every figure of one camera cell, in report order."""
     truth = _events(cc.dataset / paths.TRUTH_EVENTS)
     pipe = _events(cc.run / paths.EVENTS)
-    plots: list[Plot] = [
-        keyframe(cc, etype, frame, side, fig_dir)
-        for etype, frame, side in keyframe_events(truth, pipe)
-    ]
-    if not plots:
-        plots.append(Shortfall(f"{cc.cell}: keyframes", "no event in the truth or the pipeline."))
+    plots: list[Plot] = [keyframes(cc, keyframe_events(truth, pipe), fig_dir)]
     plots.append(event_timeline(cc, truth, pipe, reference, fig_dir))
     plots.append(trajectories(cc, fig_dir))
     plots.append(posteriors(cc, truth, pipe, fig_dir))

@@ -9,6 +9,7 @@ from bench.report.camera import (
     keyframe_events,
     posterior_curves,
     timeline_rows,
+    zoom_window,
 )
 
 
@@ -65,3 +66,10 @@ def test_lasting_events_become_spans():
         {"type": "meeting", "frame": 50, "start_frame": 50},
     ]
     assert event_spans(evs) == [(100, 500, "loitering")]
+
+
+def test_zoom_only_when_the_events_are_close_together():
+    assert zoom_window([2825, 2848], 3001) == (2825 - 60, 2848 + 60)
+    assert zoom_window([10, 2990], 3001) is None  # already spread over the clip
+    assert zoom_window([5], 3001) == (0, 65)  # clamped at the clip's start
+    assert zoom_window([], 3001) is None
