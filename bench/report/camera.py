@@ -105,6 +105,20 @@ def _events(path: Path) -> list[dict[str, Any]]:
     return [e for e in evs if isinstance(e, dict) and "type" in e and "frame" in e]
 
 
+def _drop_offs(path: Path) -> list[dict[str, Any]]:
+    """The truth's set-down moments as keyframe events (type ``set down``, the bag's
+    ``drop_frame``) from ``truth/events.json`` → ``luggage``; [] when absent."""
+    if not path.is_file():
+        return []
+    doc = json.loads(path.read_text())
+    bags = doc.get("luggage", []) if isinstance(doc, dict) else []
+    return [
+        {"type": "set down", "frame": int(b["drop_frame"]), "luggage_id": b.get("id")}
+        for b in bags
+        if isinstance(b, dict) and isinstance(b.get("drop_frame"), int)
+    ]
+
+
 def timeline_rows(
     truth: list[dict[str, Any]], pipeline: list[dict[str, Any]]
 ) -> list[tuple[str, list[int], list[int]]]:
@@ -477,7 +491,8 @@ def camera_plots(cc: CameraCell, reference: dict[str, int], fig_dir: Path) -> li
     """Every figure of one camera cell, in report order."""
     truth = _events(cc.dataset / paths.TRUTH_EVENTS)
     pipe = _events(cc.run / paths.EVENTS)
-    plots: list[Plot] = [keyframes(cc, keyframe_events(truth, pipe), fig_dir)]
+    drops = _drop_offs(cc.dataset / paths.TRUTH_EVENTS)
+    plots: list[Plot] = [keyframes(cc, keyframe_events(drops + truth, pipe), fig_dir)]
     plots.append(event_timeline(cc, truth, pipe, reference, fig_dir))
     plots.append(trajectories(cc, fig_dir))
     plots.append(posteriors(cc, truth, pipe, fig_dir))
