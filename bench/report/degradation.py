@@ -88,6 +88,10 @@ METRICS: dict[str, Callable[[dict[str, Any]], float | None]] = {
 }
 
 
+#: metrics that count events (integer axis)
+COUNT_METRICS = ("missed events", "false events")
+
+
 def _metrics_of(scores: dict[str, Any]) -> dict[str, float]:
     """Every metric of :data:`METRICS` the cell has, plus the frame error of each other
     event type it matched (``<type> error (frames)``)."""
@@ -182,7 +186,9 @@ def degradation_plot(knob: str, series: list[Series], fig_dir: Path) -> Plot:
     distinct values in some series."""
     title = f"degradation over {knob}"
     usable = [s for s in series if len(s.points) >= MIN_KNOB_VALUES]
-    metrics = list(dict.fromkeys(s.metric for s in usable))
+    order = list(METRICS)
+    metrics = sorted({s.metric for s in usable},
+                     key=lambda m: (order.index(m) if m in order else len(order), m))  # fmt: skip
     if not metrics:
         n = max((len(s.points) for s in series), default=0)
         return Shortfall(
@@ -206,8 +212,10 @@ def degradation_plot(knob: str, series: list[Series], fig_dir: Path) -> Plot:
         ax.set_title(metric)
         ax.set_xlabel(knob)
         ax.margins(x=0.06, y=0.12)
-        if metric in ("missed events", "false events"):
+        if metric in COUNT_METRICS:  # whole numbers: integer ticks, ± half a count
             ax.yaxis.get_major_locator().set_params(integer=True)
+            ys = [y for s in usable if s.metric == metric for _, y in s.points]
+            ax.set_ylim(min(ys) - 0.5, max(ys) + 0.5)
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(metrics) :]:
         ax.set_visible(False)
@@ -222,7 +230,7 @@ def degradation_plot(knob: str, series: list[Series], fig_dir: Path) -> Plot:
     )
     fig.legend(handles=handles, loc="lower center", ncol=min(4, len(handles)), fontsize=7)
     fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.07 if nrow > 1 else 0.12, 1, 1))
+    fig.tight_layout(rect=(0, 0.12 / nrow, 1, 1))
     return save(fig, fig_dir, safe_name(f"degradation_{knob}"), title)
 
 
