@@ -343,13 +343,16 @@ def _floor(ax: Any, spec: dict[str, Any]) -> None:
 
 
 def _truth_tracks(ds: Path) -> dict[tuple[int, str], np.ndarray]:
-    """Truth floor paths: ``(id, type) → (N, 2)`` of persons and luggage, frame order."""
+    """Truth floor paths: ``(id, type) → (N, 2)`` of persons, and of luggage while it is
+    on the floor (not carried), frame order."""
     from contracts.io import read_trajectories
 
-    t = read_trajectories(ds, columns=["frame", "id", "type", "x", "y"]).to_pydict()
+    cols = ["frame", "id", "type", "x", "y", "carried_by"]
+    t = read_trajectories(ds, columns=cols).to_pydict()
     out: dict[tuple[int, str], list[tuple[int, float, float]]] = {}
-    for fr, i, ty, x, y in zip(t["frame"], t["id"], t["type"], t["x"], t["y"], strict=True):
-        if ty in ("person", "luggage") and math.isfinite(x) and math.isfinite(y):
+    for fr, i, ty, x, y, by in zip(*(t[c] for c in cols), strict=True):
+        keep = ty == "person" or (ty == "luggage" and by is None)
+        if keep and math.isfinite(x) and math.isfinite(y):
             out.setdefault((int(i), str(ty)), []).append((int(fr), x, y))
     return {k: np.array([(x, y) for _, x, y in sorted(v)]) for k, v in out.items()}
 
@@ -383,7 +386,9 @@ def trajectories(cc: CameraCell, fig_dir: Path) -> Plot:
         )
     spec = json.loads((cc.dataset / paths.SPEC).read_text())
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), sharex=True, sharey=True)
+    fig, axes = plt.subplots(
+        1, 2, figsize=(10, 4.8), sharex=True, sharey=True, layout="constrained"
+    )
     for ax, tracks, colour, prefix, name in (
         (axes[0], truth, TRUTH_COLOUR, "T", "truth"),
         (axes[1], pipe, PIPELINE_COLOUR, "P", "pipeline"),
@@ -402,7 +407,6 @@ def trajectories(cc: CameraCell, fig_dir: Path) -> Plot:
         ax.grid(alpha=0.2)
     axes[0].set_ylabel("y (m)")
     fig.suptitle(title)
-    fig.tight_layout()
     return save(fig, fig_dir, safe_name(f"{cc.cell}_trajectories"), title)
 
 
