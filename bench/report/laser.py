@@ -140,7 +140,7 @@ def fig2(cell: str, segs: LaserSegments, fig_dir: Path) -> Plot:
         return Shortfall(title, f"no track has {MIN_SEGMENTS_FIG2} or more segments.")
     idx = [i for i, t in enumerate(segs.track) if t == tr]
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharex=True, sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4.2), sharex=True, sharey=True, layout="constrained")
     whole = np.concatenate([segs.xy[i] for i in idx])
     axes[0].plot(whole[:, 0], whole[:, 1], "-", color="black", lw=1)
     axes[0].plot(*whole[0], "o", color="black", ms=5)
@@ -167,7 +167,6 @@ def fig2(cell: str, segs: LaserSegments, fig_dir: Path) -> Plot:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("y (m)")
     fig.suptitle(title)
-    fig.tight_layout()
     return save(fig, fig_dir, safe_name(f"{cell}_fig2_segments"), title)
 
 
@@ -251,7 +250,9 @@ def fig5(cell: str, segs: LaserSegments, doc: dict[str, Any], fig_dir: Path) -> 
     grid, ext = entropy_grid(xy, ent)
     ip = _interaction_points(segs, doc)
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.4), sharex=True, sharey=True)
+    fig, axes = plt.subplots(
+        1, 2, figsize=(10, 4.4), sharex=True, sharey=True, layout="constrained"
+    )
     im = axes[0].imshow(grid, origin="lower", extent=ext, cmap="Greys", interpolation="nearest")
     fig.colorbar(im, ax=axes[0], label="mean segment entropy (bits)", shrink=0.85)
     axes[0].set_title("(a) tracks: darker = higher mean entropy")
@@ -283,7 +284,6 @@ def fig5(cell: str, segs: LaserSegments, doc: dict[str, Any], fig_dir: Path) -> 
         ax.set_xlabel("x (m)")
     axes[0].set_ylabel("y (m)")
     fig.suptitle(title)
-    fig.tight_layout()
     return save(fig, fig_dir, safe_name(f"{cell}_fig5_maps"), title)
 
 
