@@ -4,8 +4,9 @@ A suite's variants set difficulty knobs (:mod:`bench.variants`); the ``default``
 (no knobs) is the scenario's own value of each knob, read from the default cell's
 ``spec.json`` (:data:`DEFAULT_FROM_SPEC`) and drawn as a point on the curve, marked by a
 hollow ring. One figure per knob, one panel per metric (:data:`METRICS`: ground and image
-MOTA / IDF1 / HOTA, each event type's frame error, missed and false events, and the laser
-tracking metrics), one line per (scenario, pipeline). Axes fit the data.
+MOTA / IDF1 / HOTA, each event type's frame error, missed and false events; for laser
+cells :data:`LASER_METRICS`: tracking, segmentation and interaction scores), one line
+per (scenario, pipeline). Axes fit the data.
 
 Too little data (:data:`MIN_KNOB_VALUES`): a knob whose cells give fewer than two distinct
 values with a metric is replaced by a sentence.
@@ -71,7 +72,7 @@ def _event_error(etype: str) -> Callable[[dict[str, Any]], float | None]:
     return get
 
 
-#: metric label → value in a cell's ``scores.json`` (None when the cell has no such block)
+#: metric label → value in a camera cell's ``scores.json`` (None when it has no such block)
 METRICS: dict[str, Callable[[dict[str, Any]], float | None]] = {
     "ground MOTA": lambda s: _path(s, "tracking", "ground", "MOTA"),
     "ground IDF1": lambda s: _path(s, "tracking", "ground", "IDF1"),
@@ -83,8 +84,14 @@ METRICS: dict[str, Callable[[dict[str, Any]], float | None]] = {
     "alarm error (frames)": _event_error("alarm"),
     "missed events": lambda s: _path(s, "events", "missed"),
     "false events": lambda s: _path(s, "events", "false"),
+}
+#: the same for a laser cell (``source: laser``; its ``events`` block is an empty stand-in)
+LASER_METRICS: dict[str, Callable[[dict[str, Any]], float | None]] = {
     "laser MOTA": lambda s: _path(s, "laser", "tracking", "MOTA"),
     "laser IDF1": lambda s: _path(s, "laser", "tracking", "IDF1"),
+    "segmentation F1": lambda s: _path(s, "laser", "segmentation", "session", "F1"),
+    "interaction precision": lambda s: _path(s, "laser", "interactions", "precision"),
+    "interaction recall": lambda s: _path(s, "laser", "interactions", "recall"),
 }
 
 
@@ -93,8 +100,10 @@ COUNT_METRICS = ("missed events", "false events")
 
 
 def _metrics_of(scores: dict[str, Any]) -> dict[str, float]:
-    """Every metric of :data:`METRICS` the cell has, plus the frame error of each other
-    event type it matched (``<type> error (frames)``)."""
+    """Every metric of :data:`METRICS` (laser cells: :data:`LASER_METRICS`) the cell has,
+    plus the frame error of each other event type it matched (``<type> error (frames)``)."""
+    if scores.get("source") == "laser":
+        return {k: v for k, fn in LASER_METRICS.items() if (v := fn(scores)) is not None}
     out = {k: v for k, fn in METRICS.items() if (v := fn(scores)) is not None}
     for m in (scores.get("events") or {}).get("matched", []):
         label = f"{m.get('type')} error (frames)"
@@ -186,7 +195,7 @@ def degradation_plot(knob: str, series: list[Series], fig_dir: Path) -> Plot:
     distinct values in some series."""
     title = f"degradation over {knob}"
     usable = [s for s in series if len(s.points) >= MIN_KNOB_VALUES]
-    order = list(METRICS)
+    order = [*METRICS, *LASER_METRICS]
     metrics = sorted({s.metric for s in usable},
                      key=lambda m: (order.index(m) if m in order else len(order), m))  # fmt: skip
     if not metrics:

@@ -81,3 +81,26 @@ def test_one_value_is_too_little_for_a_curve(tmp_path):
     two = Series("pets-s7", "default", "ground MOTA", ((2.0, 0.9), (6.0, 0.8)), (2.0, 0.9))
     f = degradation_plot("noise_sigma", [one, two], tmp_path)
     assert isinstance(f, Figure) and f.path.is_file()
+
+
+def test_laser_cells_use_laser_metrics_not_the_empty_event_block():
+    laser = {
+        "source": "laser",
+        "events": {"matched": [], "missed": 0, "false": 0},
+        "tracking": {"ground": {"MOTA": -6.0}},
+        "laser": {
+            "tracking": {"MOTA": -6.0, "IDF1": 0.2},
+            "segmentation": {"session": {"F1": 0.7}},
+        },
+    }
+    recs = [
+        {
+            "cell": "a",
+            "scenario": "lab",
+            "pipeline": "p",
+            "knobs": {"laser_noise": 0.08},
+            "scores": laser,
+        }
+    ]
+    (only,) = degradation_series(recs, lambda k, r: None).values()
+    assert {s.metric for s in only} == {"laser MOTA", "laser IDF1", "segmentation F1"}
