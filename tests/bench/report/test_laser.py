@@ -17,6 +17,7 @@ from bench.report.laser import (
     fig2_track,
     fig8,
     prediction_points,
+    reproduce_segments,
     window_bars,
 )
 
@@ -109,3 +110,54 @@ def test_cluster_paths_average_the_resampled_segments_and_skip_standing_ones():
     path, n = out[4]
     assert n == 2 and path.shape == (PATH_POINTS, 2)
     assert np.allclose(path[:, 1], 1.0) and np.allclose(path[[0, -1], 0], [0.0, 10.0])
+
+
+def _run_dir(tmp_path, segments):
+    import json
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from contracts import schemas
+
+    t = np.arange(0.0, 60.0, 0.05)  # one person walking 0.5 m/s along x for a minute
+    n = t.size
+    table = pa.table(
+        {
+            "frame": pa.array(np.arange(n), pa.int64()),
+            "t": pa.array(t),
+            "id": pa.array(np.full(n, 4), pa.int64()),
+            "type": pa.array(["human"] * n),
+            "x": pa.array(0.5 * t),
+            "y": pa.array(np.zeros(n)),
+            "observed": pa.array(np.ones(n, bool)),
+        },
+        schema=schemas.TRACKS_GROUND_LASER,
+    )
+    pq.write_table(table, tmp_path / "tracks_ground.parquet")
+    doc = {"config": {}, "segments": segments}
+    (tmp_path / "activity.json").write_text(json.dumps({"tracks": doc}))
+    return doc
+
+
+def test_segments_must_reproduce_the_runs_activity_json(tmp_path):
+    from pipeline.activity.config import ActivityConfig
+    from pipeline.activity.run import segment_tracks
+    from pipeline.laser.run import read_tracks
+
+    fake = [
+        {"track": 4, "t_start": float(i), "t_end": i + 1.0, "label": 0, "entropy_bits": 0.0}
+        for i in range(5)
+    ]
+    doc = _run_dir(tmp_path, fake)
+    reason = reproduce_segments(tmp_path, doc)
+    assert isinstance(reason, str) and "not the 5 of activity.json" in reason
+    segs, _ = segment_tracks(read_tracks(tmp_path / "tracks_ground.parquet"), ActivityConfig())
+    real = [
+        {"track": s.track, "t_start": s.t_start, "t_end": s.t_end, "label": 0, "entropy_bits": 1.0}
+        for s in segs
+    ]
+    doc["segments"] = real
+    got = reproduce_segments(tmp_path, doc)
+    assert isinstance(got, LaserSegments) and len(got.xy) == len(real) >= 1
+    assert np.allclose(got.xy[0][:, 1], 0.0)  # positions of the walk, on y = 0
