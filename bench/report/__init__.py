@@ -22,11 +22,12 @@ A plot that rests on too little data is replaced by a sentence saying so.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from . import camera, degradation, laser
-from .figures import FIGURE_DIR, Plot, markdown
+from .figures import FIGURE_DIR, Plot, Shortfall, markdown
 from .html import to_html
 from .tables import (
     _fmt,
@@ -40,6 +41,8 @@ from .tables import (
     timing_rows,
     tracking_rows,
 )
+
+T = TypeVar("T")
 
 __all__ = [
     "_fmt",
@@ -205,6 +208,20 @@ def _reference_frames(record: dict[str, Any], clip: tuple[int | None, bool]) -> 
     return out
 
 
+def _guarded(cell: str, make: Callable[[], T]) -> T | Shortfall:
+    """``make()``, or a sentence naming the unreadable file of a damaged cell: one bad
+    cell costs its figures, not the report."""
+    from contracts.errors import VigilError
+
+    try:
+        return make()
+    except VigilError as exc:
+        return Shortfall(f"{cell}: figures", f"a file of the cell cannot be read: {exc}.")
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        what = " ".join(str(exc).split())[:160] or type(exc).__name__
+        return Shortfall(f"{cell}: figures", f"a file of the cell cannot be read ({what}).")
+
+
 def _camera_section(
     records: list[dict[str, Any]],
     clips: dict[str, tuple[int | None, bool]],
@@ -213,8 +230,11 @@ def _camera_section(
 ) -> list[str]:
     md: list[str] = []
     for r in records:
-        cc = camera.camera_cell(r, base)
+        cc = _guarded(r["cell"], lambda r=r: camera.camera_cell(r, base))
         if cc is None:
+            continue
+        if isinstance(cc, Shortfall):
+            md += markdown(cc, base)
             continue
         if not md:
             md += [
@@ -225,7 +245,9 @@ def _camera_section(
                 "",
             ]
         md += [f"### {r['cell']}", ""]
-        for p in camera.camera_plots(cc, _reference_frames(r, clips[r["cell"]]), fig_dir):
+        ref = _reference_frames(r, clips[r["cell"]])
+        plots = _guarded(r["cell"], lambda cc=cc, ref=ref: camera.camera_plots(cc, ref, fig_dir))
+        for p in plots if isinstance(plots, list) else [plots]:
             md += markdown(p, base)
     return md
 
@@ -266,7 +288,8 @@ def _laser_section(records: list[dict[str, Any]], base: Path, fig_dir: Path) -> 
     if f6 is not None:
         md += markdown(f6, base)
     for r in records:
-        plots = laser.laser_cell_plots(r, base, fig_dir)
+        plots = _guarded(r["cell"], lambda r=r: laser.laser_cell_plots(r, base, fig_dir))
+        plots = plots if isinstance(plots, list) else [plots]
         if plots:
             md += [f"### {r['cell']}", ""]
             for p in plots:
