@@ -21,12 +21,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from contracts.errors import VigilError
+from scenarios import schedule
 from scenarios.budget import MAX_KEYFRAMES
 from scenarios.models import (
-    STEP_TYPES,
+    RUN_MIN_SPEED,
     WAIT_ACTIVITY,
     Actor,
+    After,
     Enter,
+    Fall,
     Fetch,
     Floor,
     Follow,
@@ -34,6 +37,7 @@ from scenarios.models import (
     Meet,
     PickUp,
     PlayPingpong,
+    Run,
     ScenarioSpec,
     SetDown,
     Sit,
@@ -43,11 +47,16 @@ from scenarios.models import (
     Walk,
     WalkWith,
     Wander,
+    _Step,
     parse_step,
 )
 
 #: Maximum distance (m) between an actor and the spot where luggage is set down/picked up.
 REACH_M = 1.0
+#: How far (m) beyond REACH_M a jittered pick-up may find its bag: it steps up to it.
+JITTER_REACH_STEP_M = 1.0
+#: Clearance (m) of a jittered waypoint pushed out of a prop it landed in.
+JITTER_PROP_CLEARANCE_M = 0.05
 #: Distance (m) in front of the actor where luggage is set down when no point is given.
 SET_DOWN_AHEAD_M = 0.45
 _EPS = 1e-9
@@ -93,7 +102,8 @@ class ActorTrack:
             ``leave``), every visit ``[t_in, t_out)`` in time order (the last one's end
             is ``t_exit``); empty for a single visit ``[t_enter, t_exit)``. The person
             is absent between visits (its keyframes there are meaningless).
-        postures: (t0, t1, posture) with posture in {"stand", "sit"}.
+        postures: (t0, t1, posture) with posture in {"stand", "sit", "fall", "lie",
+            "get_up"} (time-ordered, not overlapping; "stand" outside them).
         activities: (t0, t1, label) covering the presence interval.
         faces: (t0, t1, heading) intervals where the actor faces a fixed heading.
         luggage_events: set-down / pick-up events made by this actor.
@@ -165,6 +175,16 @@ class ActorTrack:
     def posture(self, t: float) -> str:
         return self._lookup(self.postures, t, self.__dict__.setdefault("_pc", {}))
 
+    def posture_progress(self, t: float) -> float:
+        """How far (0 … 1) the posture interval holding ``t`` has run: the progress of a
+        ``fall`` or ``get_up`` movement (1.0 outside any interval or in an endless one)."""
+        for t0, t1, _ in self.postures:
+            if t0 - _EPS <= t < t1 - _EPS:
+                if not math.isfinite(t1) or t1 <= t0:
+                    return 1.0
+                return float(min(1.0, max(0.0, (t - t0) / (t1 - t0))))
+        return 1.0
+
     def activity(self, t: float) -> str:
         return self._lookup(self.activities, t, self.__dict__.setdefault("_ac", {}))
 
@@ -206,17 +226,26 @@ class _Jitterer:
         self.floor = spec.environment.floor
         self.enabled = enabled
         self.j = spec.jitter
+        self.props = [q for q in spec.environment.props if q.solid and q.elevation == 0]
         self._times: dict[float, float] = {}
 
     def xy(self, p: tuple[float, float]) -> tuple[float, float]:
+        """A jittered point: on the floor (0.3 m from its edges) and, when the script's
+        own point is outside every solid prop, outside them too (pushed out of a prop it
+        landed in, see :func:`_push_out`; no extra random number is drawn, so a seed whose
+        point was clear keeps exactly that point)."""
         if not self.enabled or self.j.position_m == 0:
             return (float(p[0]), float(p[1]))
         d = self.rng.normal(0.0, self.j.position_m, 2)
         f = self.floor
-        return (
+        q = (
             float(np.clip(p[0] + d[0], f.x_min + 0.3, f.x_max - 0.3)),
             float(np.clip(p[1] + d[1], f.y_min + 0.3, f.y_max - 0.3)),
         )
+        for prop in self.props:
+            if _inside_prop(q, prop) and not _inside_prop(p, prop):
+                q = _push_out(q, prop, JITTER_PROP_CLEARANCE_M)
+        return q
 
     @staticmethod
     def within_reach(
@@ -257,67 +286,9 @@ class _Jitterer:
 # ----------------------------------------------------------------------------- compilation
 
 
-def _ref(params: object, key: str) -> int | None:
-    """The integer id ``params[key]`` of a not yet validated step, or None if it is not one
-    (the step's own validation then reports the bad value with its field path)."""
-    if not isinstance(params, dict):
-        return None
-    v = params.get(key)
-    if isinstance(v, bool) or not isinstance(v, int | float | str):
-        return None
-    try:
-        f = float(v)
-        return int(f) if f.is_integer() else None
-    except (ValueError, OverflowError):
-        return None
-
-
-def _step_dependencies(actor: Actor, carrier_of: dict[int, int]) -> set[int]:
-    """Actors whose timelines this actor's steps refer to (compiled first): the fields
-    each step class declares in ``ACTOR_REFS`` (an actor id) and ``CARRIER_REFS`` (a
-    luggage id: its carrier)."""
-    deps: set[int] = set()
-    for raw in actor.timeline:
-        for name, params in raw.items():
-            cls = STEP_TYPES.get(name)
-            if cls is None:
-                continue
-            deps.update(d for key in cls.ACTOR_REFS if (d := _ref(params, key)) is not None)
-            for key in cls.CARRIER_REFS:
-                lid = _ref(params, key)
-                if lid is not None and carrier_of.get(lid) is not None:
-                    deps.add(carrier_of[lid])
-    deps.discard(actor.id)
-    return deps
-
-
-def _order_actors(spec: ScenarioSpec, carrier_of: dict[int, int]) -> list[int]:
-    ids = [a.id for a in spec.actors]
-    deps = {a.id: _step_dependencies(a, carrier_of) for a in spec.actors}
-    for i, a in enumerate(spec.actors):
-        for d in deps[a.id]:
-            if d not in deps:
-                raise VigilError(f"refers to actor {d}, which does not exist", field=f"actors[{i}]")
-    order: list[int] = []
-    state: dict[int, int] = {}
-
-    def visit(n: int, chain: tuple[int, ...]) -> None:
-        if state.get(n) == 2:
-            return
-        if state.get(n) == 1:
-            raise VigilError(
-                "actors depend on each other in a cycle: " + " -> ".join(map(str, (*chain, n))),
-                field="actors",
-            )
-        state[n] = 1
-        for d in sorted(deps[n]):
-            visit(d, (*chain, n))
-        state[n] = 2
-        order.append(n)
-
-    for n in ids:
-        visit(n, ())
-    return order
+#: the dependency helpers under their former names (tests and tools use them)
+_ref = schedule.ref_id
+_step_dependencies = schedule.step_dependencies
 
 
 @dataclass
@@ -328,14 +299,24 @@ class _KeyBudget:
 
 
 class _Builder:
+    """Compiles one actor's timeline step by step (:meth:`advance`), pausing at a step
+    that needs another actor's motion or a bag's history not compiled yet.
+
+    Args:
+        builders: every actor's builder by actor id (shared; this one included).
+        luggage_state: luggage id → its set-down / pick-up events so far (shared).
+        handlers: luggage id → actors that set it down or pick it up
+            (:func:`scenarios.schedule.luggage_handlers`).
+    """
+
     def __init__(
         self,
         spec: ScenarioSpec,
         actor: Actor,
         index: int,
-        done: dict[int, ActorTrack],
+        builders: dict[int, _Builder],
         luggage_state: dict[int, list[LuggageEvent]],
-        carrier_of: dict[int, int],
+        handlers: dict[int, set[int]],
         jit: _Jitterer,
         rng: np.random.Generator,
         budget: _KeyBudget | None = None,
@@ -344,9 +325,9 @@ class _Builder:
         self.budget = budget if budget is not None else _KeyBudget()
         self.actor = actor
         self.index = index
-        self.done = done
+        self.builders = builders
         self.luggage_state = luggage_state
-        self.carrier_of = carrier_of
+        self.handlers = handlers
         self.jit = jit
         self.rng = rng
         self.track = ActorTrack(actor_id=actor.id)
@@ -358,6 +339,16 @@ class _Builder:
         self.field = ""
         #: activity labels the running step may write (its ACTIVITIES + the wait label)
         self.labels: dict[str, str] = dict(WAIT_ACTIVITY)
+        #: parsed timeline (parsed at the first :meth:`advance`), next step index, and
+        #: the end time (s) of every finished step
+        self.steps: list[tuple[str, _Step]] | None = None
+        self.k = 0
+        self.step_end: list[float] = []
+        #: the running step's ``after`` trigger time (s), None without one
+        self.trigger: float | None = None
+        #: the earliest start (s) of the next step while it waits for other actors
+        #: (None: unknown or not waiting); the actor stands still until then
+        self.blocked_until: float | None = None
 
     # -- helpers --------------------------------------------------------------------------
 
@@ -427,7 +418,23 @@ class _Builder:
 
     # -- behaviours -----------------------------------------------------------------------
 
-    def run(self) -> ActorTrack:
+    # -- scheduling -----------------------------------------------------------------------
+
+    @property
+    def finished(self) -> bool:
+        return self.steps is not None and self.k >= len(self.steps)
+
+    def compiled_to(self) -> float:
+        """Time (s) up to which this actor's motion and luggage events are final: every
+        later step starts at or after it (−inf before the entry, +inf when finished)."""
+        if self.finished:
+            return math.inf
+        if not self.step_end:
+            return -math.inf
+        # a step waiting for others with a known start: standing still until then
+        return self.t if self.blocked_until is None else max(self.t, self.blocked_until)
+
+    def _parse(self) -> list[tuple[str, _Step]]:
         steps = []
         for k, raw in enumerate(self.actor.timeline):
             steps.append(parse_step(raw, f"actors[{self.index}].timeline[{k}]"))
@@ -436,7 +443,16 @@ class _Builder:
                 "the first step of a timeline must be 'enter'",
                 field=f"actors[{self.index}].timeline[0]",
             )
-        for k, (name, step) in enumerate(steps):
+        return steps
+
+    def advance(self) -> set[int]:
+        """Compile steps until the timeline ends or the next step needs other actors
+        compiled further; returns the ids of those actors (empty when finished)."""
+        if self.steps is None:
+            self.steps = self._parse()
+        while self.k < len(self.steps):
+            k = self.k
+            name, step = self.steps[k]
             self.field = f"actors[{self.index}].timeline[{k}].{name}"
             if name != "enter" and k == 0:
                 raise self.fail("the first step must be 'enter'")
@@ -445,18 +461,151 @@ class _Builder:
                 raise self.fail("'enter' may only be the first step or follow a 'leave'")
             if gone and name != "enter":
                 raise self.fail("step comes after the actor has already left")
+            self.blocked_until = None
+            waits, self.trigger = self._blockers(name, step)
+            if waits:
+                return waits
+            self.blocked_until = None
             self.labels = {**WAIT_ACTIVITY, **type(step).ACTIVITIES}
+            if self.trigger is not None and name != "enter":
+                self._wait_for_trigger(self.trigger)
             getattr(self, f"do_{name}")(step)
+            self.step_end.append(self.t)
+            self.k += 1
+        return set()
+
+    def run(self) -> ActorTrack:
+        """Compile the whole timeline (an actor that needs nobody else)."""
+        waits = self.advance()
+        if waits:
+            raise self.fail(f"waits for actors {sorted(waits)}, which are not compiled")
         return self.track
+
+    def _wait_for_trigger(self, t: float) -> None:
+        """Wait standing until trigger time ``t`` (s); an actor still busy then starts
+        the step as soon as it is free."""
+        if t > self.t:
+            t0 = self.t
+            self.key(t, self.xy)
+            self.activity(t0, t, "stand")
+
+    def _trigger(self, after: After) -> tuple[float | None, set[int]]:
+        """``(time, set())`` of a resolved ``after`` trigger (its delay added), or
+        ``(None, actors)`` while it depends on actors not compiled far enough."""
+        if after.actor is not None:
+            b = self.builders.get(after.actor)
+            if b is None:
+                raise self.fail(f"actor {after.actor} does not exist", ".after.actor")
+            step = int(after.step)  # type: ignore[arg-type]
+            n = len(b.actor.timeline)
+            if step >= n:
+                raise self.fail(
+                    f"actor {after.actor} has no step {step} (its timeline has {n} steps, "
+                    "numbered from 0)",
+                    ".after.step",
+                )
+            if b is self and step >= self.k:
+                raise self.fail(
+                    f"step {self.k} cannot wait for its own actor's step {step}, which "
+                    "comes later (or is this step)",
+                    ".after.step",
+                )
+            if b.k > step:
+                return b.step_end[step] + after.delay, set()
+            return None, {after.actor}
+        lid = int(after.luggage)  # type: ignore[arg-type]
+        if lid not in {lug.id for lug in self.spec.luggage}:
+            raise self.fail(f"luggage {lid} is not declared under 'luggage'", ".after.luggage")
+        others = [h for h in sorted(self.handlers.get(lid, ())) if h != self.actor.id]
+        evs = sorted(
+            (e for e in self.luggage_state.get(lid, []) if e.kind == after.event),
+            key=lambda e: e.t,
+        )
+        if len(evs) >= after.nth:
+            # an event not compiled yet would come after its actor's compiled time, so
+            # the n-th is final once every other handler is compiled past it (this
+            # actor's own later events come after this step starts)
+            t_ev = evs[after.nth - 1].t
+            waits = {h for h in others if self.builders[h].compiled_to() < t_ev}
+            return (None, waits) if waits else (t_ev + after.delay, set())
+        waits = {h for h in others if not self.builders[h].finished}
+        if not waits:
+            word = "set down" if after.event == "set_down" else "picked up"
+            raise self.fail(
+                f"luggage {lid} is {word} {len(evs)} time(s), never a time number {after.nth}",
+                ".after",
+            )
+        return None, waits
+
+    def _leader_horizon(self, step: _Step, start: float) -> float | None:
+        """Time (s) up to which an actor-referring step reads the other's motion (None:
+        its whole timeline)."""
+        if isinstance(step, Meet):
+            return start
+        if isinstance(step, WalkWith | Follow) and step.duration is not None:
+            return start + step.duration + MAX_JOIN_M / CATCH_UP_SPEED + 2.0
+        if isinstance(step, WalkWith) and step.until is not None:
+            return max(start, self.jit.time(step.until) or 0.0) + 1.0
+        return None
+
+    def _blockers(self, name: str, step: _Step) -> tuple[set[int], float | None]:
+        """Actors this step waits for (empty: it can run now) and its trigger time."""
+        trig: float | None = None
+        if step.after is not None:
+            trig, waits = self._trigger(step.after)
+            if waits:
+                # the trigger comes no earlier than the waited-for actors' compiled time
+                # (their later steps and bag events all end after it): stand until then
+                lb = min(self.builders[w].compiled_to() for w in waits) + step.after.delay
+                if name != "enter" and math.isfinite(lb):
+                    self.blocked_until = max(self.t, lb)
+                return waits, None
+        cls = type(step)
+        refs = [getattr(step, key) for key in cls.ACTOR_REFS]
+        bags = [getattr(step, key) for key in cls.CARRIER_REFS]
+        pending = [
+            r
+            for r in refs
+            if r in self.builders and r != self.actor.id and not self.builders[r].finished
+        ] + [
+            h
+            for lid in bags
+            for h in sorted(self.handlers.get(lid, ()))
+            if h != self.actor.id and not self.builders[h].finished
+        ]
+        if not pending:  # everything referred to is compiled (no jitter drawn here)
+            return set(), trig
+        if trig is not None:
+            start = max(self.t, trig)
+        else:  # jit.time is memoised: the step's own wait gets this same time
+            at = self.jit.time(step.at)
+            start = self.t if at is None else max(self.t, at)
+        waits: set[int] = set()
+        for r in refs:
+            b = self.builders.get(r)
+            if b is None or b is self or b.finished:
+                continue
+            need = self._leader_horizon(step, start)
+            if need is None or b.compiled_to() < need:
+                waits.add(r)
+        for lid in bags:
+            for h in self.handlers.get(lid, ()):
+                b = self.builders[h]
+                if b is not self and not b.finished and b.compiled_to() < start:
+                    waits.add(h)
+        if waits and name != "enter":  # an actor not yet entered has no position
+            self.blocked_until = start
+        return waits, trig
 
     def do_enter(self, s: Enter) -> None:
         p = self.jit.xy(s.point)
         self.check_on_floor(p, ".point")
-        t = self.jit.time(s.at) or 0.0
+        t = self.trigger if self.trigger is not None else (self.jit.time(s.at) or 0.0)
         if self.track.key_t:  # coming back after a leave
-            if s.at is None or t <= self.track.t_exit + _EPS:
+            if (s.at is None and self.trigger is None) or t <= self.track.t_exit + _EPS:
                 raise self.fail(
-                    f"a re-entry needs 'at' after the exit at {self.track.t_exit:.2f} s", ".at"
+                    f"a re-entry needs 'at' or 'after' after the exit at {self.track.t_exit:.2f} s",
+                    ".at",
                 )
             tr = self.track
             if not tr.visits:
@@ -480,6 +629,48 @@ class _Builder:
             p = self.jit.xy(p)
             self.check_on_floor(p, f".to[{i}]")
             self.walk_to(p, v, "walk")
+
+    def do_run(self, s: Run) -> None:
+        self.wait_until(s.at)
+        v = max(RUN_MIN_SPEED, self.jit.speed(s.speed))
+        for i, p in enumerate(s.to):
+            p = self.jit.xy(p)
+            self.check_on_floor(p, f".to[{i}]")
+            self.walk_to(p, v, "run")
+
+    def do_fall(self, s: Fall) -> None:
+        self.wait_until(s.at)
+        t0 = self.t
+        self.key(t0 + s.fall_s, self.xy)
+        self.track.postures.append((t0, self.t, "fall"))
+        self.activity(t0, self.t, "fall")
+        t1 = self.t
+        if s.duration is None and s.until is None:
+            assert self.steps is not None
+            if self.k != len(self.steps) - 1:
+                raise self.fail(
+                    "a fall without 'duration' or 'until' lies to the end of the scenario "
+                    "and must be the last step"
+                )
+            self.track.postures.append((t1, math.inf, "lie"))
+            self.activity(t1, math.inf, "lie")
+            return
+        if s.until is not None:
+            t2 = float(self.jit.time(s.until))  # type: ignore[arg-type]
+            if t2 < t1 - 1e-6:
+                raise self.fail(
+                    f"'until' is {t2:.2f} s but the person is down only at {t1:.2f} s",
+                    ".until",
+                )
+            t2 = max(t2, t1)
+        else:
+            t2 = t1 + float(self.jit.duration(s.duration))  # type: ignore[arg-type]
+        self.key(t2, self.xy)
+        self.track.postures.append((t1, t2, "lie"))
+        self.activity(t1, t2, "lie")
+        self.key(t2 + s.get_up_s, self.xy)
+        self.track.postures.append((t2, self.t, "get_up"))
+        self.activity(t2, self.t, "get_up")
 
     def do_wander(self, s: Wander) -> None:
         self.wait_until(s.at)
@@ -717,13 +908,25 @@ class _Builder:
 
     def do_pick_up(self, s: PickUp) -> None:
         self.wait_until(s.at)
-        history = [e for e in self.luggage_state.get(s.luggage, []) if e.t <= self.t + _EPS]
+        history = sorted(
+            (e for e in self.luggage_state.get(s.luggage, []) if e.t <= self.t + _EPS),
+            key=lambda e: e.t,
+        )
         if not history or history[-1].kind != "set_down":
             raise self.fail(
                 f"luggage {s.luggage} is not on the floor at {self.t:.2f} s", ".luggage"
             )
         p = history[-1].xy
         d = math.dist(p, self.xy)
+        if REACH_M < d <= REACH_M + JITTER_REACH_STEP_M and self.jit.enabled:
+            # per-seed jitter moved the bag or the approach apart: step up to the bag
+            # first (the script's own positions were within reach; seeds that were
+            # within reach are unchanged, and no random number is drawn)
+            k = 0.9 * REACH_M / d
+            self.walk_to(
+                (p[0] + (self.xy[0] - p[0]) * k, p[1] + (self.xy[1] - p[1]) * k), 1.0, "pick_up"
+            )
+            d = math.dist(p, self.xy)
         if d > REACH_M:
             raise self.fail(
                 f"luggage {s.luggage} is {d:.2f} m away when picked up (at most {REACH_M} m)",
@@ -739,10 +942,12 @@ class _Builder:
         self.carrying.add(s.luggage)
 
     def _other(self, actor_id: int) -> ActorTrack:
-        other = self.done.get(actor_id)
+        other = self.builders.get(actor_id)
         if other is None:
             raise self.fail(f"actor {actor_id} does not exist", ".actor")
-        return other
+        if other is self:
+            raise self.fail(f"actor {actor_id} refers to itself", ".actor")
+        return other.track
 
     def do_meet(self, s: Meet) -> None:
         self.wait_until(s.at)
@@ -762,9 +967,22 @@ class _Builder:
     def do_walk_with(self, s: WalkWith) -> None:
         self.wait_until(s.at)
         leader = self._other(s.actor)
-        t_end = leader.t_exit if s.duration is None else self.t + s.duration
-        if not math.isfinite(t_end):
-            t_end = max(leader.key_t[-1], self.t) if s.duration is None else t_end
+        with_leader = s.duration is None and s.until is None and s.until_at is None
+        if s.duration is not None:
+            t_end = self.t + s.duration
+        elif s.until is not None:
+            t_end = float(self.jit.time(s.until))  # type: ignore[arg-type]
+            if t_end <= self.t:
+                raise self.fail(
+                    f"'until' is {t_end:.2f} s but the actor is busy until {self.t:.2f} s",
+                    ".until",
+                )
+        elif s.until_at is not None:
+            t_end = self._leader_reaches(leader, s.until_at, s.radius)
+        else:
+            t_end = leader.t_exit
+            if not math.isfinite(t_end):
+                t_end = max(leader.key_t[-1], self.t)
         if t_end <= self.t:
             raise self.fail(f"actor {s.actor} has already left at {self.t:.2f} s", ".actor")
 
@@ -807,8 +1025,33 @@ class _Builder:
             self.key(float(ti), p)
         self.activity(t0, self.t, "group")
         self.track.interactions.append((t0, self.t, "walking_together", s.actor))
-        if s.duration is None and math.isfinite(leader.t_exit):
+        if len(pxy) > 1:  # face the way the group walked when it ends
+            d = pxy[-1] - pxy[-2]
+            if math.hypot(d[0], d[1]) > 1e-6:
+                self.heading = math.atan2(d[1], d[0])
+        if with_leader and math.isfinite(leader.t_exit):
             self.track.t_exit = leader.t_exit
+
+    def _leader_reaches(
+        self, leader: ActorTrack, point: tuple[float, float], radius: float
+    ) -> float:
+        """The time (s) after now at which ``leader`` is closest to ``point`` during its
+        first pass within ``radius`` m of it (sampled every 0.04 s)."""
+        t_last = leader.t_exit if math.isfinite(leader.t_exit) else leader.key_t[-1]
+        ts = np.arange(self.t, max(t_last, self.t) + 0.04, 0.04)
+        xy = leader.position(ts)
+        d = np.hypot(xy[:, 0] - point[0], xy[:, 1] - point[1])
+        inside = np.flatnonzero(d <= radius)
+        if len(inside) == 0:
+            raise self.fail(
+                f"actor {leader.actor_id} never comes within {radius} m of "
+                f"({point[0]:.2f}, {point[1]:.2f}) after {self.t:.2f} s",
+                ".until_at",
+            )
+        i0 = int(inside[0])
+        gaps = np.flatnonzero(d[i0:] > radius)
+        i1 = i0 + (int(gaps[0]) if len(gaps) else len(d) - i0)
+        return float(ts[i0 + int(np.argmin(d[i0:i1]))])
 
     def do_leave(self, s: Leave) -> None:
         self.wait_until(s.at)
@@ -820,6 +1063,22 @@ class _Builder:
         self.track.t_exit = self.t
         if self.track.visits:
             self.track.visits[-1] = (self.track.visits[-1][0], self.t)
+
+
+def _push_out(p: tuple[float, float], prop: object, clearance: float) -> tuple[float, float]:
+    """``p`` (inside the prop's footprint) moved to the nearest point ``clearance`` m
+    outside it, across the nearest edge (in the prop's own frame)."""
+    cx, cy = prop.center  # type: ignore[attr-defined]
+    sx, sy, _ = prop.size  # type: ignore[attr-defined]
+    a = math.radians(prop.yaw_deg)  # type: ignore[attr-defined]
+    dx, dy = p[0] - cx, p[1] - cy
+    lx = dx * math.cos(a) + dy * math.sin(a)
+    ly = -dx * math.sin(a) + dy * math.cos(a)
+    if sx / 2 - abs(lx) < sy / 2 - abs(ly):
+        lx = math.copysign(sx / 2 + clearance, lx)
+    else:
+        ly = math.copysign(sy / 2 + clearance, ly)
+    return (cx + lx * math.cos(a) - ly * math.sin(a), cy + lx * math.sin(a) + ly * math.cos(a))
 
 
 def _inside_prop(p: tuple[float, float], prop: object, margin: float = 0.0) -> bool:
@@ -858,22 +1117,44 @@ def compile_scenario(
     jit = _Jitterer(spec, rng, jitter)
     no_jit = _Jitterer(spec, rng, False)
     index = {a.id: i for i, a in enumerate(spec.actors)}
-    tracks: dict[int, ActorTrack] = {}
+    handlers = schedule.luggage_handlers(spec, carrier_of)
+    order = schedule.order_actors(spec, carrier_of, handlers)
     luggage_state: dict[int, list[LuggageEvent]] = {}
     budget = _KeyBudget()
-    for aid in _order_actors(spec, carrier_of):
+    builders: dict[int, _Builder] = {}
+    for aid in order:
         actor = spec.actors[index[aid]]
-        tracks[aid] = _Builder(
+        builders[aid] = _Builder(
             spec,
             actor,
             index[aid],
-            tracks,
+            builders,
             luggage_state,
-            carrier_of,
+            handlers,
             jit if actor.jitter else no_jit,
             rng,
             budget,
-        ).run()
+        )
+    # Rounds over the builders in dependency order: each compiles until a step needs
+    # something not compiled yet (an acyclic script finishes in the first round, in the
+    # order of the actor dependencies). A round without progress is a real cycle.
+    tracks: dict[int, ActorTrack] = {}
+    pending = list(order)
+    while pending:
+        waits: dict[int, tuple[str, set[int]]] = {}
+        progressed = False
+        for aid in pending:
+            b = builders[aid]
+            k_before = b.k
+            w = b.advance()
+            if b.finished:
+                tracks[aid] = b.track
+            else:
+                waits[aid] = (b.field, w)
+            progressed |= b.finished or b.k != k_before
+        pending = [aid for aid in pending if not builders[aid].finished]
+        if pending and not progressed:
+            raise schedule.cycle_error(waits)
     events = sorted(
         (e for t in tracks.values() for e in t.luggage_events), key=lambda e: (e.t, e.luggage_id)
     )

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from contracts.errors import VigilError
 from contracts.validation import from_validation
@@ -133,8 +133,58 @@ class Luggage(_Strict):
 # ----------------------------------------------------------------------------- behaviours
 
 
+class After(_Strict):
+    """A relative trigger: the step starts when something else has happened, plus ``delay``.
+
+    Exactly one of two forms:
+
+    * ``{actor: 2, step: 3}`` — when actor 2 has *finished* its timeline step 3 (0-based,
+      the index ``k`` of ``actors[i].timeline[k]`` in error messages). ``actor`` may be
+      the step's own actor only for an earlier step.
+    * ``{luggage: 101, event: set_down}`` — when luggage 101 is set down (``pick_up``:
+      picked up), by whoever does it; ``nth`` (default 1) picks the n-th such event in
+      time order.
+
+    ``delay`` (s, ≥ 0, default 0) is added to the trigger time and is not jittered (the
+    trigger itself moves with the other actor's jittered timeline). The actor waits
+    standing until then; if it is still busy with its previous step at that time, the
+    step starts as soon as that one ends (unlike ``at``, a trigger in the past is not an
+    error: the step runs "once both have happened"). A step has ``at`` or ``after``, not
+    both. On an ``enter`` the trigger is the entry time (for a re-entry it must come
+    after the exit).
+
+    Dependencies are per step and time, not per actor: a bag swap (A and B set their
+    bags down, then each picks up the other's) compiles because each pick-up only waits
+    for the other's set-down; a real cycle (each waits for a later step of the other)
+    is reported in one line naming the actors.
+    """
+
+    actor: Annotated[int, Field(ge=1, le=65535)] | None = None
+    step: Annotated[int, Field(ge=0)] | None = None
+    luggage: Annotated[int, Field(ge=1, le=65535)] | None = None
+    event: Literal["set_down", "pick_up"] | None = None
+    nth: Annotated[int, Field(ge=1)] = 1
+    delay: NonNegFloat = 0.0
+
+    @model_validator(mode="after")
+    def _one_form(self) -> After:
+        by_actor = self.actor is not None or self.step is not None
+        by_bag = self.luggage is not None or self.event is not None
+        if by_actor == by_bag:
+            raise ValueError("give either 'actor' and 'step' or 'luggage' and 'event' (not both)")
+        if by_actor and (self.actor is None or self.step is None):
+            raise ValueError("'actor' and 'step' go together")
+        if by_bag and (self.luggage is None or self.event is None):
+            raise ValueError("'luggage' and 'event' go together")
+        if by_actor and self.nth != 1:
+            raise ValueError("'nth' counts luggage events; it needs 'luggage' and 'event'")
+        return self
+
+
 class _Step(_Strict):
-    """Fields shared by all steps: ``at`` waits (standing) until that absolute time.
+    """Fields shared by all steps: ``at`` waits (standing) until that absolute time;
+    ``after`` (an :class:`After`) waits instead until another actor has finished one of
+    its steps, or a bag has been set down / picked up, plus a delay.
 
     Each step class is the one declaration of its behaviour: its fields, and in the
     class variables below what it refers to and which truth activities it writes.
@@ -147,10 +197,20 @@ class _Step(_Strict):
     ACTOR_REFS: ClassVar[tuple[str, ...]] = ()
     #: step fields that name a luggage item whose carrier is compiled first
     CARRIER_REFS: ClassVar[tuple[str, ...]] = ()
+    #: step fields that name a luggage item the step sets down or picks up (its actor
+    #: then changes that bag's history, which pick-ups and ``after`` triggers read)
+    LUGGAGE_WRITES: ClassVar[tuple[str, ...]] = ()
     #: truth activity labels the behaviour writes → motion class (:data:`MOTION_CLASSES`)
     ACTIVITIES: ClassVar[dict[str, str]] = {}
 
     at: NonNegFloat | None = None
+    after: After | None = None
+
+    @model_validator(mode="after")
+    def _at_or_after(self) -> _Step:
+        if self.at is not None and self.after is not None:
+            raise ValueError("give 'at' or 'after', not both")
+        return self
 
 
 class Enter(_Step):
@@ -169,6 +229,50 @@ class Walk(_Step):
 
     to: list[Vec2] = Field(min_length=1)
     speed: PositiveFloat = 1.3
+
+
+#: slowest running speed, m/s (a ``run`` step is at least this fast, jitter included)
+RUN_MIN_SPEED = 2.5
+
+
+class Run(_Step):
+    """Run along waypoints at a constant ``speed`` (m/s, at least :data:`RUN_MIN_SPEED`;
+    per-seed jitter never takes it below). The mannequin switches to a running gait
+    (longer strides, bent arms, forward lean) above a walking pace."""
+
+    ACTIVITIES: ClassVar[dict[str, str]] = {"run": "moving"}
+
+    to: list[Vec2] = Field(min_length=1)
+    speed: Annotated[float, Field(ge=RUN_MIN_SPEED, le=8.0)] = 3.2
+
+
+class Fall(_Step):
+    """Fall down where the person stands: going down takes ``fall_s`` s (the body tips
+    backwards about the feet and ends lying on its back on the floor, the pelvis above
+    the person's ground point, the head towards the heading's opposite side), then the
+    person lies for ``duration`` s or until ``until`` and gets up in ``get_up_s`` s.
+    With neither ``duration`` nor ``until`` the person lies there for the rest of the
+    scenario (the step must then be the last of the timeline).
+
+    Truth: activities ``fall``, ``lie``, ``get_up``; the same words as the posture.
+    """
+
+    ACTIVITIES: ClassVar[dict[str, str]] = {
+        "fall": "stationary",
+        "lie": "stationary",
+        "get_up": "stationary",
+    }
+
+    duration: PositiveFloat | None = None
+    until: NonNegFloat | None = None
+    fall_s: Annotated[float, Field(gt=0, le=5.0)] = 0.8
+    get_up_s: Annotated[float, Field(gt=0, le=10.0)] = 2.0
+
+    @model_validator(mode="after")
+    def _one_end(self) -> Fall:
+        if self.duration is not None and self.until is not None:
+            raise ValueError("give 'duration' or 'until' (or neither: lie to the end), not both")
+        return self
 
 
 class Wander(_Step):
@@ -283,6 +387,7 @@ class Follow(_Step):
 class SetDown(_Step):
     """Set a carried luggage item down at ``point`` (default: 0.45 m in front)."""
 
+    LUGGAGE_WRITES: ClassVar[tuple[str, ...]] = ("luggage",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"set_down": "stationary"}
 
     luggage: int
@@ -291,9 +396,13 @@ class SetDown(_Step):
 
 
 class PickUp(_Step):
-    """Pick a luggage item up from the floor (the actor must be within 1 m of it)."""
+    """Pick a luggage item up from the floor (the actor must be within 1 m of it).
+
+    Anyone may pick a bag up, not only its owner (a theft): the luggage event and the
+    bag's ``carried_by`` in the truth name the person who picked it up."""
 
     CARRIER_REFS: ClassVar[tuple[str, ...]] = ("luggage",)
+    LUGGAGE_WRITES: ClassVar[tuple[str, ...]] = ("luggage",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"pick_up": "stationary"}
 
     luggage: int
@@ -312,8 +421,22 @@ class Meet(_Step):
 
 
 class WalkWith(_Step):
-    """Move as a group with another actor, at ``offset`` (m, in the leader's frame:
-    x forward, y left), until the leader's timeline ends or for ``duration`` s."""
+    """Move as a group with another actor (the leader), at ``offset`` (m, in the leader's
+    frame: x forward, y left).
+
+    The group walk ends (at most one of):
+
+    * ``duration``: after that many seconds;
+    * ``until``: at that absolute time (s, jittered like ``at``);
+    * ``until_at``: when the leader first comes within ``radius`` m of that point
+      (x, y) — at its closest approach inside the radius;
+    * none: when the leader's timeline ends (if the leader leaves, the companion leaves
+      with it and this is the companion's last step).
+
+    After an end the companion's own next steps follow from its place beside the leader:
+    a **split** is a ``walk_with`` with an end followed by steps that take the companion
+    another way (the ``walking_together`` interaction ends there).
+    """
 
     ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"group": "moving"}
@@ -321,6 +444,16 @@ class WalkWith(_Step):
     actor: int
     offset: Vec2 = (0.0, 0.7)
     duration: PositiveFloat | None = None
+    until: NonNegFloat | None = None
+    until_at: Vec2 | None = None
+    radius: PositiveFloat = 0.5
+
+    @model_validator(mode="after")
+    def _one_end(self) -> WalkWith:
+        ends = [k for k in ("duration", "until", "until_at") if getattr(self, k) is not None]
+        if len(ends) > 1:
+            raise ValueError(f"give at most one end, not {' and '.join(ends)}")
+        return self
 
 
 class Leave(_Step):
@@ -335,6 +468,7 @@ class Leave(_Step):
 STEP_TYPES: dict[str, type[_Step]] = {
     "enter": Enter,
     "walk": Walk,
+    "run": Run,
     "wander": Wander,
     "stand": Stand,
     "sit": Sit,
@@ -348,6 +482,7 @@ STEP_TYPES: dict[str, type[_Step]] = {
     "play_pingpong": PlayPingpong,
     "fetch": Fetch,
     "follow": Follow,
+    "fall": Fall,
 }
 
 #: the motion classes a truth activity belongs to (what displacement can tell apart)

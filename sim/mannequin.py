@@ -97,6 +97,50 @@ def gait_amplitude(speed: float) -> float:
     return float(np.clip(0.33 * speed / 1.3, 0.0, 0.45))
 
 
+#: ground speed (m/s) above which the gait turns into a run (blended in over
+#: :data:`RUN_BLEND` m/s): longer strides, more knee flex, bent arms, forward lean
+RUN_GAIT_SPEED = 2.2
+RUN_BLEND = 0.6
+#: postures of a fall (see :func:`fall_angle`)
+FALL_POSTURES = ("fall", "lie", "get_up")
+
+
+def run_blend(speed: float) -> float:
+    """0 (walking) … 1 (running) for ground speed ``speed`` (m/s)."""
+    return float(np.clip((speed - RUN_GAIT_SPEED) / RUN_BLEND, 0.0, 1.0))
+
+
+def stride_scale(speed: np.ndarray) -> np.ndarray:
+    """Stride length relative to the walking stride at ground speeds ``speed`` (m/s):
+    exactly 1 up to :data:`RUN_GAIT_SPEED`, then growing as ``(v / RUN_GAIT_SPEED)^0.7``
+    (runners lengthen their strides as well as quickening them)."""
+    v = np.asarray(speed, dtype=float)
+    return np.where(
+        v > RUN_GAIT_SPEED, (np.maximum(v, RUN_GAIT_SPEED) / RUN_GAIT_SPEED) ** 0.7, 1.0
+    )
+
+
+def fall_angle(posture: str, progress: float) -> float:
+    """Backward tilt (rad, 0 upright … π/2 lying on the back) of a fall posture at
+    ``progress`` (0 … 1) of its interval: ``fall`` accelerates down (quadratic),
+    ``lie`` is flat, ``get_up`` rises smoothly; 0 for every other posture."""
+    p = min(1.0, max(0.0, progress))
+    if posture == "fall":
+        return math.pi / 2 * p * p
+    if posture == "lie":
+        return math.pi / 2
+    if posture == "get_up":
+        return math.pi / 2 * (1.0 - p * p * (3.0 - 2.0 * p))
+    return 0.0
+
+
+def lying_lift(a: Appearance) -> float:
+    """Height (m) of the body axis above the floor when lying on the back: the deepest
+    part behind it (torso, pelvis, back of the head and hair) then touches the floor."""
+    s = a.height / 1.75
+    return s * max(0.13 * a.build, 0.12 * a.build, 0.106)
+
+
 def _leg_poses(
     phase: float,
     amp: float,
@@ -182,6 +226,7 @@ def pose_parts(
     speed: float,
     posture: str = "stand",
     seat_height: float = 0.45,
+    progress: float = 1.0,
 ) -> np.ndarray:
     """Part→world poses (P, 4, 4) in the order of :func:`body_parts`.
 
@@ -190,13 +235,23 @@ def pose_parts(
         x, y: root position on the floor, m (world frame).
         heading: facing direction, rad from world +x.
         phase: gait phase, rad (advances 2π per stride).
-        speed: ground speed, m/s (sets the swing amplitude).
-        posture: "stand" (walking or standing) or "sit".
+        speed: ground speed, m/s (sets the swing amplitude; above
+            :data:`RUN_GAIT_SPEED` the gait becomes a run).
+        posture: "stand" (walking or standing), "sit", or a fall posture ("fall",
+            "lie", "get_up": the standing body tilted backwards by :func:`fall_angle`;
+            lying, it rests on its back on the floor with the pelvis above ``(x, y)``
+            and the head on the side opposite ``heading``).
+        progress: 0 … 1 through a "fall" or "get_up" movement.
     """
+    if posture in FALL_POSTURES:
+        return _fallen(a, x, y, heading, fall_angle(posture, progress))
     H, b = a.height, a.build
     s = H / 1.75
     thigh, shin = 0.245 * H, 0.235 * H
     upper = 0.17 * H
+    run = run_blend(speed) if posture != "sit" else 0.0
+    if run > 0:
+        return _running(a, x, y, heading, phase, run)
     amp = gait_amplitude(speed) if posture != "sit" else 0.0
     hip_z = thigh + shin + 0.035 * s
     bob = 0.012 * s * abs(math.sin(phase)) * (amp / 0.33) if amp > 0 else 0.0
@@ -220,6 +275,71 @@ def pose_parts(
     sh_y = 0.215 * s * b
     arms = _arm_poses(phase, amp, sitting, sh_y, shoulder_z, upper)
     parts += [arms[0][0], arms[1][0], arms[0][1], arms[1][1]]
+    return np.stack([root @ p for p in parts])
+
+
+def _fallen(a: Appearance, x: float, y: float, heading: float, tilt: float) -> np.ndarray:
+    """The upright standing body tilted backwards by ``tilt`` rad about the feet, then
+    slid so that at π/2 the pelvis is above the root and the back rests on the floor."""
+    upright = pose_parts(a, 0.0, 0.0, 0.0, 0.0, 0.0, "stand")
+    s = a.height / 1.75
+    pelvis_z = 0.245 * a.height + 0.235 * a.height + 0.065 * s
+    st = math.sin(tilt)
+    fall = _T(_rot_y(-tilt), (pelvis_z * st, 0.0, lying_lift(a) * st))
+    root = _T(_rot_z(heading), (x, y, 0.0))
+    return np.einsum("ij,pjk->pik", root @ fall, upright)
+
+
+def _running(
+    a: Appearance, x: float, y: float, heading: float, phase: float, run: float
+) -> np.ndarray:
+    """A running stride at blend ``run`` (0 … 1): the walking gait at its largest swing
+    with more knee flex, a bob, arms bent at the elbow and the upper body leaning
+    forward about the hips."""
+    H, b = a.height, a.build
+    s = H / 1.75
+    thigh, shin = 0.245 * H, 0.235 * H
+    upper = 0.17 * H
+    amp = 0.45 + 0.2 * run
+    hip_z = thigh + shin + 0.035 * s
+    bob = (0.012 + 0.03 * run) * s * abs(math.sin(phase))
+    root = _T(_rot_z(heading), (x, y, 0.0))
+    lean = 0.18 * run
+    pelvis_z = hip_z + 0.03 * s + bob
+    hip = np.array([0.0, 0.0, hip_z + bob])
+    # the upper body pivots forward about the hip centre
+    up = _T(_rot_y(lean), hip) @ _T(_I3, -hip)
+    torso_z = pelvis_z + 0.25 * s
+    shoulder_z = torso_z + 0.14 * s
+    parts = [
+        _T(_I3, (0.0, 0.0, pelvis_z)),
+        up @ _T(_I3, (0.0, 0.0, torso_z)),
+        up @ _T(_I3, (0.0, 0.0, shoulder_z + 0.08 * s)),
+        up @ _T(_I3, (0.01 * s, 0.0, shoulder_z + 0.2 * s)),
+        up @ _T(_I3, (-0.005 * s, 0.0, shoulder_z + 0.26 * s)),
+    ]
+    hip_y = 0.09 * s * b
+    legs = []
+    for side, sgn in (("l", 1.0), ("r", -1.0)):
+        ph = phase + (0.0 if side == "l" else math.pi)
+        hip_a = -amp * math.sin(ph)
+        knee = (1.6 * amp + 0.9 * run) * max(0.0, math.sin(ph + math.pi / 2))
+        h = np.array([0.0, sgn * hip_y, hip_z + bob])
+        R_t = _rot_y(hip_a)
+        knee_p = h + R_t @ np.array([0.0, 0.0, -thigh])
+        R_s = _rot_y(hip_a + knee)
+        ankle = knee_p + R_s @ np.array([0.0, 0.0, -shin])
+        legs.append((_T(R_t, h), _T(R_s, knee_p), _T(_I3, ankle)))
+    parts += [legs[0][0], legs[1][0], legs[0][1], legs[1][1], legs[0][2], legs[1][2]]
+    arms = _arm_poses(phase, amp, False, 0.215 * s * b, shoulder_z, upper)
+    bent = []
+    for side, (up_T, _fore) in zip(("l", "r"), arms, strict=True):
+        ph = phase + (math.pi if side == "l" else 0.0)
+        R_u = up_T[:3, :3]
+        elbow_p = up_T[:3, 3] + R_u @ np.array([0.0, 0.0, -upper])
+        elbow = -0.25 - 0.5 * amp - 1.2 * run * (0.8 + 0.2 * math.sin(ph))
+        bent.append((up @ up_T, up @ _T(R_u @ _rot_y(elbow), elbow_p)))
+    parts += [bent[0][0], bent[1][0], bent[0][1], bent[1][1]]
     return np.stack([root @ p for p in parts])
 
 

@@ -23,12 +23,14 @@ from scenarios.budget import check_duration, check_object_ticks, check_session, 
 from scenarios.spec import ScenarioSpec
 from sim.luggage import LUGGAGE_TYPES, LuggageType, carried_pose
 from sim.mannequin import (
+    FALL_POSTURES,
     STRIDE_PER_HEIGHT,
     Appearance,
     PartShape,
     body_parts,
     pose_parts,
     random_appearance,
+    stride_scale,
 )
 from sim.sensors import SimNeeds
 from sim.world import World
@@ -235,7 +237,8 @@ class Simulation:
                 speed[a - k0] = speed[a - k0 + 1]
         heading = track.heading(self.tick_times(k0, k1), self.dt)
         stride = STRIDE_PER_HEIGHT * self.appearance[aid].height
-        phase = 2 * np.pi * np.cumsum(d) / stride
+        # runners take longer strides (the scale is exactly 1 at walking speeds)
+        phase = 2 * np.pi * np.cumsum(d / stride_scale(speed)) / stride
         return _PersonPlan(k0, k1, xy, heading, speed, phase, visits)
 
     # -- objects ----------------------------------------------------------------------------
@@ -355,8 +358,16 @@ class Simulation:
             track.activity(t),
         )
         if pose:
+            progress = track.posture_progress(t) if posture in FALL_POSTURES else 1.0
             ps.poses = pose_parts(
-                self.appearance[aid], ps.x, ps.y, ps.heading, ps.phase, ps.speed, posture
+                self.appearance[aid],
+                ps.x,
+                ps.y,
+                ps.heading,
+                ps.phase,
+                ps.speed,
+                posture,
+                progress=progress,
             )
             world.set_person(aid, ps.poses)
         return ps

@@ -103,11 +103,13 @@ def test_extends_merges_parent(base_spec, write_spec, tmp_path):
 
 
 def test_actor_cycle_is_reported(base_spec, write_spec):
+    """Each walks with the other until the other's timeline ends: a real cycle (a meet
+    only needs the other's position when it starts, so walk_with + meet is none)."""
     base_spec["actors"].append(
         {"id": 2, "timeline": [{"enter": {"point": [1, 1]}}, {"walk_with": {"actor": 3}}]}
     )
     base_spec["actors"].append(
-        {"id": 3, "timeline": [{"enter": {"point": [1, 2]}}, {"meet": {"actor": 2}}]}
+        {"id": 3, "timeline": [{"enter": {"point": [1, 2]}}, {"walk_with": {"actor": 2}}]}
     )
-    with pytest.raises(VigilError, match="cycle"):
+    with pytest.raises(VigilError, match="actors depend on each other in a cycle: 2 -> 3 -> 2"):
         load_spec(write_spec(base_spec))
