@@ -21,6 +21,7 @@ def test_every_step_type_has_a_behaviour_and_declarations():
     for name, cls in STEP_TYPES.items():
         assert set(cls.ACTOR_REFS) <= set(cls.model_fields), name
         assert set(cls.CARRIER_REFS) <= set(cls.model_fields), name
+        assert set(cls.LUGGAGE_WRITES) <= set(cls.model_fields), name
         assert name == "enter" or cls.ACTIVITIES, f"{name} declares no activity label"
         assert set(cls.ACTIVITIES.values()) <= set(CLASS_NAMES), name
 
