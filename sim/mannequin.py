@@ -227,6 +227,7 @@ def pose_parts(
     posture: str = "stand",
     seat_height: float = 0.45,
     progress: float = 1.0,
+    running: bool = False,
 ) -> np.ndarray:
     """Part→world poses (P, 4, 4) in the order of :func:`body_parts`.
 
@@ -235,13 +236,15 @@ def pose_parts(
         x, y: root position on the floor, m (world frame).
         heading: facing direction, rad from world +x.
         phase: gait phase, rad (advances 2π per stride).
-        speed: ground speed, m/s (sets the swing amplitude; above
+        speed: ground speed, m/s (sets the swing amplitude; with ``running``, above
             :data:`RUN_GAIT_SPEED` the gait becomes a run).
         posture: "stand" (walking or standing), "sit", or a fall posture ("fall",
             "lie", "get_up": the standing body tilted backwards by :func:`fall_angle`;
             lying, it rests on its back on the floor with the pelvis above ``(x, y)``
             and the head on the side opposite ``heading``).
         progress: 0 … 1 through a "fall" or "get_up" movement.
+        running: the person is running (a ``run`` step), not just moving fast (a
+            catch-up or a crowd push keeps the walking gait).
     """
     if posture in FALL_POSTURES:
         return _fallen(a, x, y, heading, fall_angle(posture, progress))
@@ -249,7 +252,7 @@ def pose_parts(
     s = H / 1.75
     thigh, shin = 0.245 * H, 0.235 * H
     upper = 0.17 * H
-    run = run_blend(speed) if posture != "sit" else 0.0
+    run = run_blend(speed) if running and posture != "sit" else 0.0
     if run > 0:
         return _running(a, x, y, heading, phase, run)
     amp = gait_amplitude(speed) if posture != "sit" else 0.0

@@ -237,8 +237,14 @@ class Simulation:
                 speed[a - k0] = speed[a - k0 + 1]
         heading = track.heading(self.tick_times(k0, k1), self.dt)
         stride = STRIDE_PER_HEIGHT * self.appearance[aid].height
-        # runners take longer strides (the scale is exactly 1 at walking speeds)
-        phase = 2 * np.pi * np.cumsum(d / stride_scale(speed)) / stride
+        runs = [(t0, t1) for t0, t1, label in track.activities if label == "run"]
+        if runs:  # runners take longer strides (only during `run` steps)
+            tk = self.tick_times(k0, k1)
+            running = np.zeros(len(tk), dtype=bool)
+            for t0, t1 in runs:
+                running |= (tk >= t0 - eps) & (tk < t1 - eps)
+            d = d / np.where(running, stride_scale(speed), 1.0)
+        phase = 2 * np.pi * np.cumsum(d) / stride
         return _PersonPlan(k0, k1, xy, heading, speed, phase, visits)
 
     # -- objects ----------------------------------------------------------------------------
@@ -368,6 +374,7 @@ class Simulation:
                 ps.speed,
                 posture,
                 progress=progress,
+                running=ps.activity == "run",
             )
             world.set_person(aid, ps.poses)
         return ps

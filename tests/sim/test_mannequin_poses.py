@@ -94,7 +94,7 @@ def test_running_gait_differs_from_walking_and_lengthens_the_stride():
     assert (stride_scale(np.array([0.0, 1.3, 2.0])) == 1.0).all()
     assert stride_scale(np.array([3.5]))[0] > 1.3
     walk = pose_parts(A, 0, 0, 0, math.pi / 2, 1.8, "stand")
-    run = pose_parts(A, 0, 0, 0, math.pi / 2, 3.2, "stand")
+    run = pose_parts(A, 0, 0, 0, math.pi / 2, 3.2, "stand", running=True)
     # the torso leans forward about the hips and the swing is wider
     assert run[1][0, 3] > walk[1][0, 3] + 0.05
 
@@ -102,7 +102,9 @@ def test_running_gait_differs_from_walking_and_lengthens_the_stride():
         return abs(p[9][0, 3] - p[10][0, 3])
 
     assert reach(run) > reach(walk)
-    # walking speeds are untouched by the running branch
+    # walking speeds, and fast moves that are no run, keep the walking gait
     np.testing.assert_array_equal(
-        pose_parts(A, 0, 0, 0, 1.0, 2.0, "stand"), pose_parts(A, 0, 0, 0, 1.0, 2.0)
+        pose_parts(A, 0, 0, 0, 1.0, 2.0, "stand", running=True), pose_parts(A, 0, 0, 0, 1.0, 2.0)
     )
+    fast_walk = pose_parts(A, 0, 0, 0, math.pi / 2, 3.2, "stand")
+    assert abs(fast_walk[1][0, 3] - walk[1][0, 3]) < 1e-9  # no lean without running
