@@ -18,6 +18,7 @@ never leaves a directory that looks complete.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
 import shutil
@@ -125,8 +126,18 @@ class DatasetWriter:
         self._lock.release()
 
 
+@functools.cache
+def _versions() -> tuple[tuple[str, str], ...]:
+    return tuple(_read_versions().items())
+
+
 def software_versions() -> dict[str, str]:
-    """Versions of the packages that shape a dataset's bytes."""
+    """Versions of the packages that shape a dataset's bytes (read once per process:
+    the package metadata lookups cost ~70 ms per dataset otherwise)."""
+    return dict(_versions())
+
+
+def _read_versions() -> dict[str, str]:
     from importlib import metadata
 
     out = {}

@@ -86,15 +86,34 @@ class World:
     """
 
     def __init__(self, env: Environment, tick_hz: float, with_people: bool = True):
-        self.client = pb.connect(pb.DIRECT)
+        self.env = env
         self.tick_hz = tick_hz
         self.with_people = with_people
-        c = self.client
-        pb.setGravity(0, 0, -9.81, physicsClientId=c)
         self.substeps = max(1, round(PHYSICS_HZ / tick_hz))
-        pb.setTimeStep(1.0 / (tick_hz * self.substeps), physicsClientId=c)
         #: pybullet body uid → object id (0 = background)
         self.body_label: dict[int, int] = {}
+        self.person_bodies: dict[int, list[int]] = {}
+        self.luggage_bodies: dict[int, int] = {}
+        self.luggage_types: dict[int, LuggageType] = {}
+        self._luggage_free: dict[int, bool] = {}
+        self._client: int | None = None
+        self._closed = False
+
+    @property
+    def client(self) -> int:
+        """The pybullet client id. The physics world (floor and static props) is built on
+        first use — a bag, a person body or a ray cast — so a truth-only scene without
+        luggage never starts pybullet (the physics only ever steps while a bag is free,
+        so when it starts changes nothing). None after :meth:`close`."""
+        if self._client is None and not self._closed:
+            self._connect()
+        return self._client  # type: ignore[return-value]
+
+    def _connect(self) -> None:
+        self._client = c = pb.connect(pb.DIRECT)
+        pb.setGravity(0, 0, -9.81, physicsClientId=c)
+        pb.setTimeStep(1.0 / (self.tick_hz * self.substeps), physicsClientId=c)
+        env = self.env
         f = env.floor
         half = ((f.x_max - f.x_min) / 2 + 1, (f.y_max - f.y_min) / 2 + 1, 0.05)
         floor = self._static_box(
@@ -103,10 +122,6 @@ class World:
         pb.changeDynamics(floor, -1, lateralFriction=0.9, physicsClientId=c)
         for b in static_boxes(env):
             self._static_box(b.center, tuple(s / 2 for s in b.size), b.yaw)
-        self.person_bodies: dict[int, list[int]] = {}
-        self.luggage_bodies: dict[int, int] = {}
-        self.luggage_types: dict[int, LuggageType] = {}
-        self._luggage_free: dict[int, bool] = {}
 
     def _static_box(self, center: tuple[float, ...], half: tuple[float, ...], yaw: float) -> int:
         c = self.client
@@ -257,6 +272,7 @@ class World:
                 pb.stepSimulation(physicsClientId=self.client)
 
     def close(self) -> None:
-        if self.client is not None and pb.isConnected(self.client):
-            pb.disconnect(self.client)
-        self.client = None  # type: ignore[assignment]
+        if self._client is not None and pb.isConnected(self._client):
+            pb.disconnect(self._client)
+        self._client = None
+        self._closed = True
