@@ -1,10 +1,14 @@
 """The behaviour library: compile actor timelines into continuous motion.
 
-Each behaviour of a timeline (enter, walk, wander, stand, sit, set_down,
-pick_up, meet, walk_with, leave, wait, talk, play_pingpong, fetch, follow) is
+Each behaviour of a timeline (enter, walk, run, wander, stand, sit, set_down,
+pick_up, meet, walk_with, leave, wait, talk, play_pingpong, fetch, follow, fall) is
 turned into keyframes of a piecewise-linear
 ground-plane path, posture intervals, activity intervals and luggage events.
 :class:`ActorTrack` then samples that motion at any times.
+
+Timelines are compiled step by step, interleaved across actors where a step waits for
+another actor (``after`` triggers, meet / walk_with / follow, pick-ups of a bag others
+handle): see :mod:`scenarios.schedule` and :func:`compile_scenario`.
 
 All positions are world-frame ground-plane metres ``(x, y)``; headings are
 radians, counter-clockwise from the world ``+x`` axis; times are seconds.
@@ -1094,7 +1098,13 @@ def _inside_prop(p: tuple[float, float], prop: object, margin: float = 0.0) -> b
 def compile_scenario(
     spec: ScenarioSpec, rng: np.random.Generator, jitter: bool
 ) -> CompiledScenario:
-    """Compile every actor's timeline, in dependency order.
+    """Compile every actor's timeline, in dependency order, step by step.
+
+    Actors are visited in :func:`scenarios.schedule.order_actors` order; each compiles
+    until a step needs something of another actor not compiled yet, then the next actor
+    goes on, round after round. A script whose actors depend on each other without a
+    cycle finishes in the first round, in exactly the order (and with exactly the random
+    draws) of a whole-actor topological compilation.
 
     Args:
         spec: a structurally valid spec.
@@ -1103,7 +1113,8 @@ def compile_scenario(
 
     Raises:
         VigilError: naming the step (``actors[i].timeline[k].behaviour...``) that cannot be
-            carried out (luggage set down by a non-carrier, waypoint off the floor, ...).
+            carried out (luggage set down by a non-carrier, waypoint off the floor, ...),
+            or (field ``actors``) the actors of a dependency cycle, in one line.
     """
     carrier_of: dict[int, int] = {}
     for i, a in enumerate(spec.actors):

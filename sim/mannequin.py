@@ -281,6 +281,11 @@ def pose_parts(
     return np.stack([root @ p for p in parts])
 
 
+#: part indices (order of :func:`body_parts`) of the legs (thighs, shins, feet) and arms
+_LEGS = [5, 6, 7, 8, 9, 10]
+_ARMS = [11, 12, 13, 14]
+
+
 def _fallen(a: Appearance, x: float, y: float, heading: float, tilt: float) -> np.ndarray:
     """The upright standing body tilted backwards by ``tilt`` rad about the feet, then
     slid so that at π/2 the pelvis is above the root and the back rests on the floor."""
@@ -288,6 +293,12 @@ def _fallen(a: Appearance, x: float, y: float, heading: float, tilt: float) -> n
     s = a.height / 1.75
     pelvis_z = 0.245 * a.height + 0.235 * a.height + 0.065 * s
     st = math.sin(tilt)
+    # limbs are thinner than the trunk: lying, they sink onto the floor too (shifted
+    # backwards in the upright frame, which the tilt turns into down)
+    lift = lying_lift(a)
+    upright = upright.copy()
+    for idx, radius in ((_LEGS, 0.068 * s * a.build), (_ARMS, 0.042 * s * a.build)):
+        upright[idx, 0, 3] -= (lift - radius) * st
     fall = _T(_rot_y(-tilt), (pelvis_z * st, 0.0, lying_lift(a) * st))
     root = _T(_rot_z(heading), (x, y, 0.0))
     return np.einsum("ij,pjk->pik", root @ fall, upright)

@@ -42,6 +42,9 @@ def test_a_lying_person_rests_on_the_floor_with_the_pelvis_above_the_root():
     poses = pose_parts(A, 2.0, 1.0, 0.0, 0.0, 0.0, "lie")
     v = _world_verts(poses)
     assert v[:, 2].min() == pytest.approx(0.0, abs=0.01)  # touches the floor, not below
+    for part in (1, 5, 7, 11):  # torso, thigh, shin, upper arm: each rests on the floor
+        vp = VERTS[part] @ poses[part][:3, :3].T + poses[part][:3, 3]
+        assert vp[:, 2].min() == pytest.approx(0.0, abs=0.02), part
     assert v[:, 2].max() < 0.45  # a body 1.75 m tall, lying: well below knee height
     assert v[:, 0].max() - v[:, 0].min() > 1.6  # stretched out along the heading
     np.testing.assert_allclose(poses[0][:2, 3], [2.0, 1.0], atol=1e-9)  # pelvis over root
