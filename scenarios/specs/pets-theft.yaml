@@ -3,8 +3,9 @@ name: pets-theft
 description: "Theft: an owner sets a suitcase down and talks with a friend 3 m away; a stranger takes it and runs off"
 duration: 60
 # Truth facts (canonical seed 0): bag 101 (owner 1) set down at 13.7 s, picked up by
-# actor 3 at 27.6 s (13.9 s later: no left-luggage warning or alarm) while the owner
-# stands 3.2 m from it talking with actor 2 (conversation 16.5–41.5 s); actor 3 runs off.
+# actor 3 at 28.9 s (15.2 s later: no left-luggage warning or alarm) while the owner
+# stands 3.2 m from it talking with actor 2 (conversation 16.5–41.5 s); actor 3 (in view
+# of cam3 from 17.7 s) runs off.
 targets: {source: "scripted theft (issue 15): no PETS reference", warning_frame: null,
           alarm_frame: null, luggage_xy: [0.5, -0.5], persons: 2, luggage: 1}
 luggage:
@@ -32,12 +33,14 @@ actors:
   - id: 3
     role: thief
     timeline:
-      - enter: {point: [11.5, -3.5], heading_deg: 180,
-                after: {luggage: 101, event: set_down, delay: 5.0}}
-      - walk: {to: [[5.0, -2.5], [0.95, -0.75]], speed: 1.4}
+      # from the far side, in view of cam3 all the way (3 m from the talkers), back the
+      # same side running
+      - enter: {point: [-11.5, 8.0], heading_deg: 0,
+                after: {luggage: 101, event: set_down, delay: 4.0}}
+      - walk: {to: [[-3.0, 5.0], [0.55, -0.1]], speed: 1.5}
       - pick_up: {luggage: 101}
-      - run: {to: [[6.0, -5.0]], speed: 3.0}
-      - leave: {via: [[11.5, -8.0]], speed: 3.0}
+      - run: {to: [[0.2, 5.0], [-0.5, 9.0]], speed: 3.0}
+      - leave: {via: [[-11.5, 9.2]], speed: 3.0}
   - id: 11
     role: background
     timeline:
