@@ -9,16 +9,17 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
 from bench.report import _fmt
+from contracts import progress
 from contracts.errors import VigilError
 
 app = typer.Typer(
@@ -29,6 +30,22 @@ app = typer.Typer(
 )
 console = Console(stderr=True)
 out = Console()
+#: the global options of this invocation (set by the app callback)
+_opts = {"quiet": False, "json": False}
+
+
+def _note(text: str) -> None:
+    """A non-error remark on stderr (silenced by ``--quiet``)."""
+    if not _opts["quiet"]:
+        console.print(text, highlight=False)
+
+
+def _result(doc: dict[str, Any]) -> None:
+    """With ``--json``: the command's result as one JSON document on stdout (the human
+    lines are silenced then); without it, nothing."""
+    if _opts["json"]:
+        sys.stdout.write(json.dumps(doc, sort_keys=True, default=str) + "\n")
+        sys.stdout.flush()
 
 
 def _workers(n: int, flag: str = "--workers", force: bool = False) -> int:
@@ -39,10 +56,7 @@ def _workers(n: int, flag: str = "--workers", force: bool = False) -> int:
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     cpus = max(1, cpus or 1)
     if n > cpus and not force:
-        console.print(
-            f"note: {flag} {n} capped at {cpus} (the CPU count); --force-workers to override",
-            highlight=False,
-        )
+        _note(f"note: {flag} {n} capped at {cpus} (the CPU count); --force-workers to override")
         return cpus
     return n
 
@@ -58,9 +72,11 @@ def scenarios_cmd() -> None:
     from scenarios.registry import describe, registered
 
     table = Table("scenario", "description", box=None)
-    for name, path in registered().items():
-        table.add_row(name, describe(path))
+    rows = [{"name": name, "description": describe(path)} for name, path in registered().items()]
+    for row in rows:
+        table.add_row(row["name"], row["description"])
     out.print(table)
+    _result({"scenarios": rows})
 
 
 @app.command("generate")
@@ -95,32 +111,19 @@ def generate_cmd(
     field = "--duration" if duration is not None else "duration"
     check_budget(spec, duration, render=not no_render, field=field, lasers=not no_lasers)
     from sim.generate import generate  # after the checks: a bad request ends before the import
-    with Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total} ticks"),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=console,
-        disable=not console.is_terminal,
-    ) as prog:
-        task = prog.add_task(f"{spec.name} seed {seed}", total=None)
 
-        def cb(done: int, total: int) -> None:
-            prog.update(task, completed=done, total=total)
-
-        path, summary = generate(
-            spec,
-            out_dir,
-            seed=seed,
-            duration=duration,
-            render=not no_render,
-            force=force,
-            spec_source=str(src),
-            progress=cb,
-            workers=workers,
-            lasers=not no_lasers,
-        )
+    # progress: sim.generate reports the simulated ticks or the rendered frames per camera
+    path, summary = generate(
+        spec,
+        out_dir,
+        seed=seed,
+        duration=duration,
+        render=not no_render,
+        force=force,
+        spec_source=str(src),
+        workers=workers,
+        lasers=not no_lasers,
+    )
     ev = summary["events"]
     tm = summary["timing"]
     msg = ", ".join(f"{e['type']} at frame {e['frame']}" for e in ev["events"]) or "no events"
@@ -134,6 +137,19 @@ def generate_cmd(
         state = "matches" if check["matches_reference"] else "deviates from"
         extra = "" if check["matches_reference"] else ": " + "; ".join(check["deviations"])
         out.print(f"  truth {state} the scenario's reference ({check['source']}){extra}")
+    cams = [c.name for c in spec.sensors.cameras]
+    _result(
+        {
+            "dataset": str(path),
+            "scenario": spec.name,
+            "seed": seed,
+            "ticks": summary["ticks"],
+            "frames": dict(zip(cams, summary["frames"], strict=False)),
+            "seconds": tm["total_s"],
+            "events": ev["events"],
+            "reference_check": check,
+        }
+    )
 
 
 @app.command("verify")
@@ -142,6 +158,7 @@ def verify_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")
     from contracts.io import verify_dataset
 
     problems = verify_dataset(dataset)
+    _result({"dataset": str(dataset), "ok": not problems, "problems": list(problems)})
     if problems:
         for p in problems:
             out.print(f"{dataset}/{p}")
@@ -157,7 +174,9 @@ def truth_cmd(dataset: Annotated[Path, typer.Argument(help="dataset directory")]
     from contracts.models import TruthEvents
 
     read_manifest(dataset)
-    out.print_json(json.dumps(read_model(dataset / paths.TRUTH_EVENTS, TruthEvents, root=dataset)))
+    doc = read_model(dataset / paths.TRUTH_EVENTS, TruthEvents, root=dataset)
+    out.print_json(json.dumps(doc))
+    _result(doc)
 
 
 @app.command("run")
@@ -178,6 +197,7 @@ def run_cmd(
     ] = None,
 ) -> None:
     """Run the pipeline(s) that fit the dataset's sensors and write RUNDIR."""
+    t0 = time.perf_counter()
     from contracts.io import read_json
     from contracts.outputs import check_output
     from pipeline.run import run_dataset
@@ -221,6 +241,17 @@ def run_cmd(
         )
     elif doc.get("pipeline") == "laser" and gaps:
         out.print(f"  {gaps} laser scans missing or unreadable, skipped (listed in run.json)")
+    _result(
+        {
+            "run": str(out_dir),
+            "pipeline": doc.get("pipeline"),
+            "sub_runs": {k: str(out_dir / v) for k, v in (doc.get("sub_runs") or {}).items()},
+            "events": ev.get("n") if isinstance(ev, dict) else None,
+            "persons_involved": ev.get("persons_involved") if isinstance(ev, dict) else None,
+            "gaps": gaps,
+            "seconds": time.perf_counter() - t0,
+        }
+    )
 
 
 def _scores_table(s: dict[str, Any], title: str) -> Table:
@@ -309,6 +340,7 @@ def score_cmd(
         s = score_run(path)
         out.print(_scores_table(s, str(path)))
         out.print(f"scores written to {path / 'scores.json'}", soft_wrap=True)
+        _result(_headline(s, path / "scores.json"))
         return
     target = _check_scores_out(out_file) if out_file is not None else None
     rf = _result_files(tracks or [], ground, events, laser_tracks, results)
@@ -320,6 +352,42 @@ def score_cmd(
         tmp.write_text(json.dumps(s, indent=2))
         tmp.replace(target)
         out.print(f"scores written to {out_file}", soft_wrap=True)
+    _result(_headline(s, out_file))
+
+
+def _headline(s: dict[str, Any], file: Path | None) -> dict[str, Any]:
+    """``score --json``: the headline metrics of a scores document (the full document is
+    the scores file)."""
+    ev = s.get("events")
+    tr = s.get("tracking", {})
+    views = {
+        "ground": tr.get("ground"),
+        "image": tr.get("image"),
+        "image_luggage": (tr.get("image") or {}).get("luggage"),
+        "laser": (s.get("laser") or {}).get("tracking"),
+    }
+    keys = ("MOTA", "IDF1", "HOTA", "FP", "FN", "IDSW")
+    return {
+        "scores_file": None if file is None else str(file),
+        "scenario": s.get("scenario"),
+        "events": None
+        if ev is None
+        else {
+            "matched": [
+                {k: m.get(k) for k in ("type", "frame", "gt_frame", "error_frames")}
+                for m in ev["matched"]
+            ],
+            "missed": ev["missed"],
+            "false": ev["false"],
+        },
+        "luggage_xy_error_m": s.get("luggage_xy_error_m"),
+        "tracking": {
+            view: {k: v[k] for k in keys if k in v}
+            for view, v in views.items()
+            if isinstance(v, dict) and "MOTA" in v
+        },
+        "frames_per_s": s.get("timing", {}).get("frames_per_s"),
+    }
 
 
 def _is_scores_file(path: Path) -> bool:
@@ -365,22 +433,23 @@ def bench_cmd(
     workers = _workers(workers, force=force_workers)
     if ray is not None:
         ray = check_ray(ray)  # a bad or unreachable address: one line, within 10 s
-    n = len(expand(suite))
-    with Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total} cells"),
-        TimeElapsedColumn(),
-        console=console,
-        disable=not console.is_terminal,
-    ) as prog:
-        task = prog.add_task(f"bench {suite.name}", total=n)
-
-        def cb(done: int, total: int, cell: str) -> None:
-            prog.update(task, completed=done, description=f"bench {suite.name}: {cell}")
-
-        res = run_suite(suite, out_dir, workers=workers, ray_address=ray, progress=cb)
+    expand(suite)  # every cell checked before any work
+    # progress: run_suite reports the cells done/failed (and, in-process, each cell's work)
+    res = run_suite(suite, out_dir, workers=workers, ray_address=ray)
     md, html_path = write_report(out_dir)
+    _result(
+        {
+            "suite": suite.name,
+            "results": str(Path(out_dir) / "results.json"),
+            "report_md": str(md),
+            "report_html": str(html_path),
+            "cells": len(res.records) + len(res.failures),
+            "done": len(res.records),
+            "failed": len(res.failures),
+            "failures": res.failures,
+            "seconds": res.wall_s,
+        }
+    )
     out.print(f"{len(res.records)} cells done, {len(res.failures)} failed in {res.wall_s:.0f} s")
     for f in res.failures:
         out.print(f"  failed: {f['cell']}: {escape(f['error'])}")
@@ -409,23 +478,9 @@ def demo_cmd(
 
     check_output(out_dir, "bench")
     workers = _workers(workers, force=force_workers)
-
-    with Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total}"),
-        TimeElapsedColumn(),
-        console=console,
-    ) as prog:
-        tasks: dict[str, Any] = {}
-
-        def cb(stage: str, done: int, total: int) -> None:
-            key = stage.split(" ")[0]
-            if key not in tasks:
-                tasks[key] = prog.add_task(stage, total=total)
-            prog.update(tasks[key], completed=done, total=total, description=stage)
-
-        res = run_demo(out_dir, workers=workers, progress=cb)
+    # progress: the bench cells, then the recordings (bench.demo)
+    res = run_demo(out_dir, workers=workers)
+    headline = []
     for rec in res["records"]:
         s = rec["scores"]
         tr = s.get("tracking") or (s.get("laser") or {}).get("tracking") or {}
@@ -438,6 +493,19 @@ def demo_cmd(
                 f"missed {ev.get('missed')}, false {ev.get('false')}"
             )
         out.print(line)
+        headline.append({"cell": rec["cell"], "scenario": rec["scenario"], "tracking": tr,
+                         "events": ev or None})  # fmt: skip
+    _result(
+        {
+            "results": str(res["results"]),
+            "report_md": str(res["report_md"]),
+            "report_html": str(res["report_html"]),
+            "recordings": [str(r) for r in res["recordings"]],
+            "cells": headline,
+            "failures": res["failures"],
+            "seconds": res["wall_s"],
+        }
+    )
     out.print(f"results:    {res['results']}")
     out.print(f"report:     {res['report_md']} and {res['report_html']}")
     for r in res["recordings"]:
@@ -466,6 +534,8 @@ def view_cmd(
         raise VigilError(f"must be at least 1 (got {max_frames})", field="--max-frames")
     rrd = check_rrd_target(rrd)
     summary = write_recording(path, rrd, stride=stride, max_frames=max_frames)
+    _result({"rrd": str(rrd), "frames_logged": summary["frames_logged"],
+             "entity_groups": len(summary["entities"])})  # fmt: skip
     out.print(
         f"recording written to {rrd} ({summary['frames_logged']} images, "
         f"{len(summary['entities'])} entity groups)"
@@ -498,6 +568,7 @@ def export_cmd(
     from bench.export import export_dataset
 
     doc = export_dataset(dataset, fmt, out_dir, cameras=camera, force=force, boxes=boxes)
+    _result({"format": fmt, "out": str(out_dir), **doc})
     out.print(f"{fmt} export written to {out_dir} in {doc['wall_s']:.1f} s", soft_wrap=True)
     frames = doc.get("frames")
     if frames and frames["linked"] + frames["copied"]:
@@ -534,6 +605,23 @@ def check_cmd(
     out.print(table)
     bad = [r.seed for r in results if not r.ok]
     out.print(f"{scenario}: {len(results) - len(bad)}/{len(results)} seeds pass")
+    _result(
+        {
+            "scenario": scenario,
+            "seeds": [
+                {
+                    "seed": r.seed,
+                    "ok": r.ok,
+                    "problems": list(r.problems),
+                    "seconds": r.seconds,
+                    "reference": r.reference,
+                }
+                for r in results
+            ],
+            "passed": len(results) - len(bad),
+            "failed": len(bad),
+        }
+    )
     if bad:
         raise typer.Exit(1)
 
@@ -554,8 +642,32 @@ def _global_options(
     version: Annotated[
         bool, typer.Option("--version", help="print the version and exit", is_eager=True)
     ] = False,
+    quiet: Annotated[
+        bool,
+        typer.Option(
+            "--quiet",
+            help="no progress and no notes on stderr, only errors (stdout still has the result)",
+        ),
+    ] = False,
+    json_out: Annotated[
+        bool,
+        typer.Option(
+            "--json",
+            help="print the command's result as one JSON document on stdout instead of text",
+        ),
+    ] = False,
 ) -> None:
-    """vigil: simulated people-tracking and event-recognition testbed."""
+    """vigil: simulated people-tracking and event-recognition testbed.
+
+    Progress goes to stderr: bars on a terminal, otherwise one plain line per task every
+    5 s (VIGIL_PROGRESS_PERIOD) and 10 %, whichever is rarer; VIGIL_PROGRESS=plain|quiet
+    forces a mode. --quiet and --json may also follow the command (vigil generate ...
+    --json). Exit status: 0 ok, 1 the work ran and something failed, 2 bad input, 130
+    interrupted.
+    """
+    _opts["quiet"], _opts["json"] = quiet, json_out
+    out.quiet = json_out  # --json: stdout carries only the JSON document
+    progress.configure("quiet" if quiet else "auto")
     if version:
         out.print(_version(), highlight=False)
         raise typer.Exit(0)
@@ -633,6 +745,19 @@ def _exit_status(exc: BaseException) -> int:
     return 1
 
 
+#: the global options also accepted after the command (``vigil generate ... --json``)
+_GLOBAL_FLAGS = ("--quiet", "--json")
+
+
+def _lift_global_flags(args: list[str]) -> list[str]:
+    """Move ``--quiet``/``--json`` given after the command to the front (before a ``--``),
+    where click expects the group's options; every other argument keeps its order."""
+    end = args.index("--") if "--" in args else len(args)
+    flags = [a for a in args[:end] if a in _GLOBAL_FLAGS]
+    rest = [a for a in args[:end] if a not in _GLOBAL_FLAGS]
+    return [*dict.fromkeys(flags), *rest, *args[end:]]
+
+
 def main() -> None:
     """Console-script entry point. Exit status: 0 success; 1 the work ran and something
     failed; 2 bad input or usage (one line on stderr, nothing written); 130 interrupted
@@ -643,7 +768,7 @@ def main() -> None:
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, _on_sigint)
     try:
-        rc = app(standalone_mode=False, prog_name="vigil")
+        rc = app(args=_lift_global_flags(sys.argv[1:]), standalone_mode=False, prog_name="vigil")
     except BaseException as exc:  # every way out gets one line and a status
         if isinstance(exc, SystemExit):
             raise

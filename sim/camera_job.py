@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from contracts import paths, schemas
+from contracts import paths, progress, schemas
 from contracts.errors import VigilError
 from scenarios.spec import ScenarioSpec
 from sim.camera import PinholeCamera
@@ -321,6 +321,8 @@ class CameraPool:
         self.frames_done = [0] * len(self.cams)
         self.timing = {"render_s": 0.0, "encode_s": 0.0}
         self.workers = max(1, int(workers))
+        #: one :class:`contracts.progress.Task` per camera, advanced as frames come back
+        self.counters: list[Any] = []
         self._pending: deque[Any] = deque()
         if self.workers == 1:
             self._local: FrameRenderer | None = FrameRenderer(spec, seed, duration, root, sink)
@@ -361,6 +363,8 @@ class CameraPool:
             self.box_files[ci].rows_added()
         self.timing["render_s"] += t_render
         self.timing["encode_s"] += t_encode
+        if self.counters:
+            self.counters[ci].advance(1)
 
     def finish(self) -> None:
         """Wait for every queued frame and release the renderers."""
@@ -432,6 +436,12 @@ class CameraSensor:
             sink=self.ctx.frame_sink,
             box_files=self.box_files,
         )
+        # progress: the parent counts each camera's frames as the renderers return them
+        n_ticks, hz = sim.n_ticks, self.spec.tick_hz
+        self.pool.counters = [
+            progress.task(f"render {c.name}", frame_count(n_ticks, hz, c.fps), "frame")
+            for c in self.cams
+        ]
 
     def on_tick(self, state: TickState) -> None:
         if self.pool is not None:
@@ -442,6 +452,8 @@ class CameraSensor:
         manifest entries of the cameras."""
         if self.pool is not None:
             self.pool.finish()
+            for c in self.pool.counters:
+                c.close()
             self.render_timing = dict(self.pool.timing)
             self.frames_done = list(self.pool.frames_done)
             self.pool = None
@@ -472,6 +484,8 @@ class CameraSensor:
     def abort(self) -> None:
         if self.pool is not None:
             self.pool.abort()
+            for c in self.pool.counters:
+                c.close(ok=False)
 
     def timing(self) -> dict[str, float]:
         """Seconds rendering and encoding (``render_s``, ``encode_s``)."""

@@ -23,6 +23,7 @@ Truth written (all from simulator state):
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from collections.abc import Callable
@@ -32,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from contracts import interrupt, paths
+from contracts import progress as progress_out
 from contracts.schemas import TRAJECTORIES as TRAJ_SCHEMA
 from scenarios.budget import check_budget
 from scenarios.spec import ScenarioSpec, spec_to_dict
@@ -123,6 +125,11 @@ def generate(
     Truth is streamed (trajectory and box rows in row groups, the left-luggage truth from
     a compact per-bag summary): memory does not grow with the duration.
 
+    Progress (:mod:`contracts.progress`, shown only if configured) is reported under
+    ``generate <scenario>``: the frames of each rendered camera as they come back from
+    the renderers, or the simulated ticks when nothing is rendered. ``progress`` is
+    a further callback ``(tick, n_ticks)``.
+
     Returns:
         (dataset path, timing/summary dict).
     """
@@ -136,13 +143,16 @@ def generate(
     cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
     fps = cams[0].fps if cams else spec.tick_hz
     timing: dict[str, float] = {"simulate_s": 0.0, "render_s": 0.0, "encode_s": 0.0}
-    with DatasetWriter(out, force=force) as w:
+    with progress_out.group(f"generate {spec.name}"), DatasetWriter(out, force=force) as w:
         traj = _Trajectories(w.path(paths.TRAJECTORIES))
         left = LeftLuggageSummary(round(sim.duration * fps) + 1, sorted(sim.luggage_type))
         try:
             for sensor in sensors:
                 sensor.start(sim, w)
-            _simulate(sim, sensors, traj, left, fps, timing, progress)
+            # rendered: the cameras count their frames; else the ticks are counted here
+            ticks = None if render and cams else progress_out.task("simulate", sim.n_ticks, "tick")
+            with ticks or contextlib.nullcontext():
+                _simulate(sim, sensors, traj, left, fps, timing, progress, ticks)
             entries = [e for sensor in sensors for e in sensor.finish(w)]
         except BaseException:
             for sensor in sensors:
@@ -169,8 +179,10 @@ def _simulate(
     fps: float,
     timing: dict[str, float],
     progress: ProgressFn | None,
+    ticks: progress_out.Task | None = None,
 ) -> None:
-    """Run every tick: truth rows and the left-luggage summary, then every sensor."""
+    """Run every tick: truth rows and the left-luggage summary, then every sensor
+    (``ticks`` counts the ticks)."""
     owner = sim.compiled.initial_carrier
     n = sim.n_ticks
     t0 = time.perf_counter()
@@ -185,6 +197,8 @@ def _simulate(
             sensor.on_tick(state)
         if progress is not None:
             progress(state.tick + 1, n)
+        if ticks is not None:
+            ticks.advance(1)
         t0 = time.perf_counter()
 
 
