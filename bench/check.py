@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from contracts import paths as layout
+from contracts import progress
 from contracts.check import check_dataset
 from contracts.errors import VigilError
 from contracts.io import read_json
@@ -112,4 +113,6 @@ def check_scenario(
         raise VigilError(f"must be positive (got {duration})", field="--duration")
     spec, src = resolve(scenario)
     with tempfile.TemporaryDirectory(prefix="vigil-check-") as tmp:
-        return [check_seed(spec, str(src), int(s), duration, Path(tmp)) for s in seeds]
+        seeds = list(seeds)
+        bar = progress.iterate(seeds, f"check {spec.name}", len(seeds), "seed")
+        return [check_seed(spec, str(src), int(s), duration, Path(tmp)) for s in bar]

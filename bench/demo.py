@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.suite import BenchResult, load_suite, run_suite
+from contracts import progress as progress_out
 
 
 def run_demo(
@@ -33,7 +34,8 @@ def run_demo(
     res: BenchResult = run_suite(suite, out, workers=workers, progress=cb)
     md, html = write_report(out)
     recordings = []
-    for i, rec in enumerate(res.records):
+    bar = progress_out.iterate(res.records, "recordings", len(res.records), "recording")
+    for i, rec in enumerate(bar):
         run_dir = out / "cells" / rec["cell"] / "run"
         rrd = out / f"{rec['cell']}.rrd"
         write_recording(run_dir, rrd, stride=2)

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from contracts import paths
+from contracts import paths, progress
 from contracts.errors import VigilError
 from contracts.io import read_json, read_model, read_table, read_trajectories
 from contracts.models import (
@@ -229,6 +229,7 @@ def _log_camera(
         frames = frames[:max_frames]
     if frames:
         idx = [int(f.stem) for f in frames]
+        logged = progress.iterate(frames, f"view {cam}: images", len(frames), "frame")
         rec.send_columns(
             f"world/{cam}/image",
             indexes=[
@@ -236,7 +237,7 @@ def _log_camera(
                 rr.TimeColumn("time", duration=np.asarray(idx) / fps),
             ],
             columns=rr.EncodedImage.columns(
-                blob=[read_dataset_bytes(f, root) for f in frames],
+                blob=[read_dataset_bytes(f, root) for f in logged],
                 media_type=["image/jpeg"] * len(frames),
             ),
         )

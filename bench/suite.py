@@ -46,6 +46,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
+from contracts import progress as progress_out
 from contracts.errors import VigilError
 from contracts.safe_yaml import read_yaml_file
 from contracts.validation import from_validation
@@ -444,6 +445,8 @@ def _run_suite(
     res = BenchResult(suite, out)
     t0 = time.perf_counter()
     done = 0
+    # progress: cells done (failed in the note); in-process cells show their own work too
+    bar = progress_out.task(f"bench {suite.name}", len(cells), "cell")
 
     def finished(cell: Cell, rec: dict[str, Any] | None, err: str | None) -> None:
         nonlocal done
@@ -452,8 +455,36 @@ def _run_suite(
             res.records.append(rec)
         else:
             res.failures.append({"cell": cell.cell_id, "error": err or "failed"})
+        bar.advance(1, note=f"{len(res.failures)} failed" if res.failures else None)
         if progress is not None:
             progress(done, len(cells), cell.cell_id)
+
+    with bar:
+        _run_cells(cells, out, workers, ray_address, version, finished)
+    res.records.sort(key=lambda r: r["cell"])
+    res.wall_s = time.perf_counter() - t0
+    doc = {
+        "suite": suite.model_dump(mode="json"),
+        "code_version": version,
+        "cells": res.records,
+        "failures": res.failures,
+        "wall_s": res.wall_s,
+        "workers": workers if ray_address is None else f"ray:{ray_address}",
+    }
+    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    return res
+
+
+def _run_cells(
+    cells: list[Cell],
+    out: Path,
+    workers: int,
+    ray_address: str | None,
+    version: str,
+    finished: Callable[[Cell, dict[str, Any] | None, str | None], None],
+) -> None:
+    """Phase 1 (each distinct dataset once), then phase 2 (run and score every cell),
+    calling ``finished(cell, record, error)`` as each cell ends."""
 
     clean_partials(out)
     # Phase 1: each distinct dataset once (cells that share one never race to write it).
@@ -469,9 +500,12 @@ def _run_suite(
     elif workers <= 1:
         for cell in cells:
             try:
-                finished(cell, run_cell(cell, str(out), version), None)
+                with progress_out.group(cell.cell_id):
+                    rec = run_cell(cell, str(out), version)
             except VigilError as exc:
                 finished(cell, None, exc.message)
+            else:
+                finished(cell, rec, None)
     else:
         from sim.worker_lifetime import process_pool
 
@@ -482,18 +516,6 @@ def _run_suite(
                     finished(futs[fut], fut.result(), None)
                 except VigilError as exc:
                     finished(futs[fut], None, exc.message)
-    res.records.sort(key=lambda r: r["cell"])
-    res.wall_s = time.perf_counter() - t0
-    doc = {
-        "suite": suite.model_dump(mode="json"),
-        "code_version": version,
-        "cells": res.records,
-        "failures": res.failures,
-        "wall_s": res.wall_s,
-        "workers": workers if ray_address is None else f"ray:{ray_address}",
-    }
-    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
-    return res
 
 
 def _prepare_task(cell: Cell, out: str, version: str) -> tuple[dict[str, Any] | None, str | None]:
@@ -515,17 +537,21 @@ def _map(
     """Run ``fn(cell, out, version)`` over cells (errors surface later, in phase 2)."""
     if not cells:
         return
-    if ray_address is not None:
-        for _ in _run_ray(cells, out, version, ray_address, fn=fn):
-            pass
-    elif workers <= 1 or len(cells) == 1:
-        for c in cells:
-            fn(c, out, version)
-    else:
-        from sim.worker_lifetime import process_pool
+    with progress_out.task("datasets", len(cells), "dataset") as bar:
+        if ray_address is not None:
+            for _ in _run_ray(cells, out, version, ray_address, fn=fn):
+                bar.advance(1)
+        elif workers <= 1 or len(cells) == 1:
+            for c in cells:
+                with progress_out.group(c.cell_id):
+                    fn(c, out, version)
+                bar.advance(1)
+        else:
+            from sim.worker_lifetime import process_pool
 
-        with process_pool(min(workers, len(cells))) as ex:
-            list(ex.map(fn, cells, [out] * len(cells), [version] * len(cells)))
+            with process_pool(min(workers, len(cells))) as ex:
+                for _ in ex.map(fn, cells, [out] * len(cells), [version] * len(cells)):
+                    bar.advance(1)
 
 
 def _ray_cluster_file() -> str | None:
@@ -605,11 +631,13 @@ def ray_connect(address: str) -> bool:
     if ray.is_initialized():
         return False
     try:
+        # no runtime_env: one (even just env_vars) makes Ray discard the workers it
+        # prestarted and start the job's own ones, a second start of several seconds per
+        # bench; the renderer sets PYOPENGL_PLATFORM itself (sim.render.import_pyrender)
         ray.init(
             address=None if address == "local" else address,
             include_dashboard=False,
             log_to_driver=False,
-            runtime_env={"env_vars": {"PYOPENGL_PLATFORM": "egl"}},
         )
     except (ConnectionError, ValueError, RuntimeError, TimeoutError) as exc:
         detail = " ".join(str(exc).split())[:200]

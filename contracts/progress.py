@@ -35,9 +35,9 @@ import os
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
-from typing import Any, TextIO
+from typing import Any, TextIO, TypeVar
 
 from contracts.errors import VigilError
 
@@ -48,6 +48,7 @@ __all__ = [
     "configure",
     "format_eta",
     "group",
+    "iterate",
     "mode",
     "task",
 ]
@@ -60,6 +61,7 @@ STEP_FRACTION = 0.1
 FINAL_LINE_MIN_S = 2.0
 MODES = ("auto", "plain", "quiet", "off")
 
+_T = TypeVar("_T")
 _lock = threading.RLock()
 _mode = "off"  # effective: "rich", "plain" or "off"
 _period = DEFAULT_PERIOD_S
@@ -304,15 +306,37 @@ def task(label: str, total: float | None = None, unit: str = "item") -> Task:
     return t
 
 
+def iterate(
+    items: Iterable[_T], label: str, total: float | None = None, unit: str = "item"
+) -> Iterator[_T]:
+    """Yield ``items``, counting each as one ``unit`` of a :func:`task` (``for x in
+    progress.iterate(xs, "track cam3", n, "frame")``); the task ends with the loop."""
+    t = task(label, total, unit)
+    ok = False
+    try:
+        for item in items:
+            yield item
+            t.advance(1)
+        ok = True
+    finally:
+        t.close(ok=ok)
+
+
 @contextmanager
 def group(label: str) -> Iterator[None]:
-    """Prefix the tasks opened inside with ``label`` (nested groups join with ``: ``)."""
+    """Prefix the tasks opened inside with ``label`` (nested groups join with ``: ``).
+
+    Tasks opened inside and still open when the group ends (their loop raised) are
+    closed without a final line."""
     with _lock:
         _groups.append(label)
+        prefix = ": ".join(_groups)
     try:
         yield
     finally:
         with _lock:
+            for t in [o for o in _open if o.prefix == prefix or o.prefix.startswith(prefix + ": ")]:
+                t.close(ok=False)
             if label in _groups:
                 del _groups[len(_groups) - 1 - _groups[::-1].index(label)]
 

@@ -18,7 +18,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from contracts import paths
+from contracts import paths, progress
 from contracts.errors import VigilError
 from contracts.sensors import SensorRoute, load, routes_for
 
@@ -117,13 +117,15 @@ def _run_dataset(
     primary, rest = routes[0], routes[1:]
     config = build_config(primary.pipeline, config, f"{primary.pipeline} config")
     out = prepare_run_dir(run_dir, force)
-    doc: dict[str, Any] = load(primary.runner)(dataset_dir, out, config)
+    with progress.group(f"run {primary.pipeline}"):  # the runners count frames / scans
+        doc: dict[str, Any] = load(primary.runner)(dataset_dir, out, config)
     if not rest:
         return doc
     sub_runs = {}
     for route in rest:
         sub = out / route.pipeline
-        load(route.runner)(dataset_dir, sub, build_config(route.pipeline, None))
+        with progress.group(f"run {route.pipeline}"):
+            load(route.runner)(dataset_dir, sub, build_config(route.pipeline, None))
         sub_runs[route.pipeline] = route.pipeline
     doc["sub_runs"] = sub_runs
     return write_run(out, doc)

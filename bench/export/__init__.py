@@ -30,6 +30,7 @@ from bench.export._common import (
     staged,
     write_json,
 )
+from contracts import progress
 from contracts.errors import VigilError
 
 __all__ = ["BOX_CHOICES", "FORMATS", "export_dataset"]
@@ -88,7 +89,10 @@ def export_dataset(
                          file=root / "manifest.json")  # fmt: skip
     check_out(out, root, force)
     t0 = time.perf_counter()
-    with staged(out, recheck=lambda: check_out(out, root, force)) as tmp:
+    with (
+        progress.group(f"export {fmt}"),  # the writers count frames / scans
+        staged(out, recheck=lambda: check_out(out, root, force)) as tmp,
+    ):
         body = _write(fmt, root, manifest, cams, tmp, boxes)
         doc = {
             "format": fmt,

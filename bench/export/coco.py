@@ -30,7 +30,7 @@ import numpy as np
 
 from bench.export._common import FrameLinker, read_objects, sequence_name
 from bench.export.boxes import BOX_COLUMNS
-from contracts import paths
+from contracts import paths, progress
 from contracts.errors import VigilError
 from contracts.io import read_table
 from contracts.safe_open import read_dataset_bytes
@@ -160,7 +160,8 @@ def _camera_doc(
     objects, boxes = read_objects(dataset), _box_lookup(dataset, name)
     images, anns = [], []
     img.mkdir(parents=True)
-    for k in range(int(cam["frames"])):
+    n = int(cam["frames"])
+    for k in progress.iterate(range(n), f"masks {name}", n, "frame"):
         images.append({"id": k + 1, "file_name": f"{name}/{k:06d}.jpg", "width": int(cam["width"]),
                        "height": int(cam["height"]), "frame_id": k, "video_id": 1})  # fmt: skip
         mask = _read_mask(dataset, dataset / paths.mask(name, k))

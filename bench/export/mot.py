@@ -44,7 +44,7 @@ from bench.export._common import FrameLinker, sequence_name
 from bench.export.boxes import BoxTruth, box_truth
 from bench.result_files import MOT_LUGGAGE_CLASS, MOT_PERSON_CLASS
 from bench.truth import DEFAULT_MIN_VISIBLE
-from contracts import paths
+from contracts import paths, progress
 
 __all__ = [
     "CLASS_DISTRACTOR",
@@ -103,7 +103,8 @@ def seqinfo_ini(name: str, cam: dict[str, Any]) -> str:
 def _link_frames(dataset: Path, cam: dict[str, Any], dst: Path, linker: FrameLinker) -> None:
     """Frame ``k`` (``frames/%06d.jpg``, 0-based) becomes ``img1/%06d.jpg`` of ``k + 1``."""
     dst.mkdir(parents=True)
-    for k in range(int(cam["frames"])):
+    n = int(cam["frames"])
+    for k in progress.iterate(range(n), f"frames {cam['name']}", n, "frame"):
         linker.place(dataset / paths.frame(cam["name"], k), dst / paths.frame_name(k + 1))
 
 

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from bench.export._common import lasers_of, read_objects, sequence_name
-from contracts import paths
+from contracts import paths, progress
 from contracts.io import read_json, read_npz, read_trajectories
 
 __all__ = ["FIXED_FRAME", "TRUTH_TOPIC", "export_rosbag", "scan_topic"]
@@ -120,6 +120,7 @@ def _write_scans(writer: Any, ts: Any, dataset: Path, meta: dict[str, Any]) -> l
                                  typestore=ts, offered_qos_profiles=_qos(False))  # fmt: skip
     empty = np.zeros(0, np.float32)
     stamps: list[int] = []
+    bar = progress.task(f"scans {meta['name']}", meta.get("scans"), "scan")
     for chunk in meta.get("chunks", []):
         z = read_npz(dataset / meta["name"] / chunk["file"], ("t", "ranges"), dataset)
         for t, ranges in zip(z["t"].tolist(), z["ranges"], strict=True):
@@ -134,6 +135,8 @@ def _write_scans(writer: Any, ts: Any, dataset: Path, meta: dict[str, Any]) -> l
             )  # fmt: skip
             writer.write(conn, ns, ts.serialize_cdr(msg, msg.__msgtype__))
             stamps.append(ns)
+            bar.advance(1)
+    bar.close()
     return stamps
 
 

@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from pydantic import Field
 
 from contracts import io as contracts_io
-from contracts import paths, schemas
+from contracts import paths, progress, schemas
 from contracts.errors import VigilError
 from pipeline.activity.config import ActivityConfig
 from pipeline.activity.run import environment_kind, run_activity, truth_tracks
@@ -208,7 +208,9 @@ def track_laser_dataset(
     pts: list[NDArray[np.float64]] = []
     org: list[NDArray[np.float64]] = []
 
-    for t, k, w in heapq.merge(*streams, key=lambda item: (item[0], item[1])):
+    merged = heapq.merge(*streams, key=lambda item: (item[0], item[1]))
+    n_scans = sum(info.n_scans for info in infos)
+    for t, k, w in progress.iterate(merged, "track scans", n_scans, "scan"):
         if cur_t is not None and abs(t - cur_t) > 1e-6:
             _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols)
             pts, org = [], []

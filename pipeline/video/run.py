@@ -58,7 +58,7 @@ import pyarrow.parquet as pq
 from pydantic import Field
 
 from contracts import io as contracts_io
-from contracts import paths, schemas
+from contracts import paths, progress, schemas
 from contracts.errors import VigilError
 from pipeline.config_model import NonNegFloat, NonNegInt, PosFloat, PosInt, config_dataclass
 from pipeline.events.left_luggage import LeftLuggageConfig
@@ -516,7 +516,7 @@ def _track_camera(
     tracker = CameraTracker(cfg, _train_background(source, n_frames, cfg, timer), timer)
     clock = time.perf_counter
     t_read = clock()
-    for f, img in source:
+    for f, img in progress.iterate(source, f"track {name}", n_frames, "frame"):
         timer.add("read", clock() - t_read)
         if img is not None:
             tracker.update(f, img)
