@@ -22,9 +22,20 @@ from bench.report import _fmt
 from contracts import progress
 from contracts.errors import VigilError
 
+_HELP = """vigil: simulated people-tracking and event-recognition testbed.
+
+Progress goes to stderr: bars on a terminal, otherwise one plain line per task every 5 s
+(VIGIL_PROGRESS_PERIOD) and every 10 %, whichever is rarer, plus a final line;
+VIGIL_PROGRESS=plain|quiet forces a mode. --quiet and --json may also follow the command
+(vigil generate pets-s1 --out DIR --json); --json prints the command's result as one JSON
+document on stdout (README: "Command-line output").
+
+Exit status: 0 ok; 1 the work ran and something failed; 2 bad input or usage; 130
+interrupted."""
+
 app = typer.Typer(
     add_completion=False,
-    help="vigil: simulated people-tracking and event-recognition testbed.",
+    help=_HELP,
     context_settings={"help_option_names": ["-h", "--help"]},
     pretty_exceptions_enable=False,
 )
@@ -657,14 +668,7 @@ def _global_options(
         ),
     ] = False,
 ) -> None:
-    """vigil: simulated people-tracking and event-recognition testbed.
-
-    Progress goes to stderr: bars on a terminal, otherwise one plain line per task every
-    5 s (VIGIL_PROGRESS_PERIOD) and 10 %, whichever is rarer; VIGIL_PROGRESS=plain|quiet
-    forces a mode. --quiet and --json may also follow the command (vigil generate ...
-    --json). Exit status: 0 ok, 1 the work ran and something failed, 2 bad input, 130
-    interrupted.
-    """
+    """The global options (see :data:`_HELP`)."""
     _opts["quiet"], _opts["json"] = quiet, json_out
     out.quiet = json_out  # --json: stdout carries only the JSON document
     progress.configure("quiet" if quiet else "auto")

@@ -159,8 +159,7 @@ class Task:
         self.completed = 0.0
         self.note = ""
         self.t0 = time.monotonic()
-        #: the first count update (time, count): the rate is measured from it, so that
-        #: a start-up (spawning renderers) does not drag the rate and the ETA
+        #: the first count update (time, count after it): the rate is measured from it
         self._first: tuple[float, float] | None = None
         self._last_t = self.t0
         self._last_done = 0.0
@@ -184,9 +183,9 @@ class Task:
         """Set the count, the total or the note."""
         with _lock:
             if completed is not None:
-                if self._first is None:
-                    self._first = (time.monotonic(), self.completed)
                 self.completed = completed
+                if self._first is None:
+                    self._first = (time.monotonic(), completed)
             if total is not None:
                 self.total = total
             if note is not None:
@@ -214,12 +213,15 @@ class Task:
         return f"{self.prefix}: {self.label}" if self.prefix else self.label
 
     def rate(self, now: float | None = None) -> float:
-        """Mean units per second since the first count update (0 before it)."""
-        if self._first is None:
-            return 0.0
-        t1, c1 = self._first
-        dt = (time.monotonic() if now is None else now) - t1
-        return (self.completed - c1) / dt if dt > 0 else 0.0
+        """Mean units per second since the first count update (so that a start-up, such
+        as spawning renderers, does not drag it); before a second update, since the start
+        of the task; 0 if no time has passed."""
+        now = time.monotonic() if now is None else now
+        if self._first is not None:
+            t1, c1 = self._first
+            if now > t1 and self.completed != c1:
+                return (self.completed - c1) / (now - t1)
+        return self.completed / (now - self.t0) if now > self.t0 else 0.0
 
     def line(self, now: float | None = None) -> str:
         """The plain progress line of the current state."""
