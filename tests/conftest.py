@@ -11,6 +11,12 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, settings
 
+# The CLI prints progress lines on stderr when it has no terminal; on a loaded machine a
+# slow command would add them to the stderr that the one-error-line tests count. They are
+# off for the CLI subprocesses of the tests; tests/bench/test_cli_progress.py and
+# tests/contracts/test_progress.py switch them on explicitly.
+os.environ.setdefault("VIGIL_PROGRESS", "quiet")
+
 
 def property_settings(default_examples: int, *health_checks: HealthCheck) -> settings:
     """Hypothesis settings of the property tests: ``VIGIL_PROPERTY_EXAMPLES`` examples
