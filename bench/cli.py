@@ -774,9 +774,11 @@ def main() -> None:
     try:
         rc = app(args=_lift_global_flags(sys.argv[1:]), standalone_mode=False, prog_name="vigil")
     except BaseException as exc:  # every way out gets one line and a status
+        progress.close_all()  # no bar left running under the error line
         if isinstance(exc, SystemExit):
             raise
         sys.exit(_exit_status(exc))
+    progress.close_all()
     # standalone_mode=False returns typer.Exit codes (and 130 for Ctrl-C) instead of raising
     if isinstance(rc, int) and rc != 0:
         if rc == 130:

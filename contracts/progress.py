@@ -45,6 +45,7 @@ __all__ = [
     "DEFAULT_PERIOD_S",
     "MODES",
     "Task",
+    "close_all",
     "configure",
     "format_eta",
     "group",
@@ -354,9 +355,9 @@ def _rich_progress() -> Any:
         ProgressColumn,
         TaskProgressColumn,
         TextColumn,
-        TimeElapsedColumn,
         TimeRemainingColumn,
     )
+    from rich.table import Column
     from rich.text import Text
 
     class RateColumn(ProgressColumn):
@@ -365,18 +366,20 @@ def _rich_progress() -> Any:
         def render(self, task: Any) -> Any:
             speed = task.finished_speed or task.speed
             unit = task.fields.get("units", "")
-            return Text("" if speed is None else f"{speed:.1f} {unit}/s", style="cyan")
+            text = "" if speed is None else f"{speed:.1f} {unit}/s"
+            return Text(text, style="cyan", no_wrap=True, overflow="ignore")
 
     console = Console(file=_stream or sys.stderr, stderr=_stream is None)
-    return Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.fields[count]}"),
-        TaskProgressColumn(),
-        RateColumn(),
-        TimeElapsedColumn(),
-        TextColumn("ETA"),
-        TimeRemainingColumn(),
+    fixed = {"no_wrap": True}
+    desc = Column(no_wrap=True, overflow="ellipsis", min_width=12, max_width=48)
+    return Progress(  # the description gives way (ellipsis) on a narrow terminal
+        TextColumn("[bold]{task.description}", table_column=desc),
+        BarColumn(bar_width=12),
+        TextColumn("{task.fields[count]}", table_column=Column(**fixed)),
+        TaskProgressColumn(table_column=Column(**fixed)),
+        RateColumn(table_column=Column(**fixed)),
+        TextColumn("ETA", table_column=Column(**fixed)),
+        TimeRemainingColumn(table_column=Column(**fixed)),
         console=console,
         transient=False,
     )
@@ -424,6 +427,18 @@ def _rich_close(t: Task) -> None:
     if not _open:
         _rich.stop()
         _rich = None
+
+
+def close_all() -> None:
+    """End every open task without a final line and stop the bars (a program about to
+    print its error line and exit)."""
+    global _rich
+    with _lock:
+        for t in list(_open):
+            t.close(ok=False)
+        if _rich is not None:
+            _rich.stop()
+            _rich = None
 
 
 def _reset() -> None:
