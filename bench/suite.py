@@ -38,8 +38,9 @@ import os
 import re
 import shutil
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import as_completed
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
@@ -507,10 +508,8 @@ def _run_cells(
             else:
                 finished(cell, rec, None)
     else:
-        from sim.worker_lifetime import process_pool
-
-        with process_pool(workers) as ex:  # spawn workers that die with this process
-            futs = {ex.submit(run_cell, c, str(out), version): c for c in cells}
+        with _pool(workers) as ex:  # spawn workers that die with this process
+            futs = {ex.submit(_in_group, run_cell, c, str(out), version): c for c in cells}
             for fut in as_completed(futs):
                 try:
                     finished(futs[fut], fut.result(), None)
@@ -547,11 +546,30 @@ def _map(
                     fn(c, out, version)
                 bar.advance(1)
         else:
-            from sim.worker_lifetime import process_pool
-
-            with process_pool(min(workers, len(cells))) as ex:
-                for _ in ex.map(fn, cells, [out] * len(cells), [version] * len(cells)):
+            n = len(cells)
+            with _pool(min(workers, n)) as ex:
+                for _ in ex.map(_in_group, [fn] * n, cells, [out] * n, [version] * n):
                     bar.advance(1)
+
+
+@contextmanager
+def _pool(workers: int) -> Iterator[Any]:
+    """A process pool (:func:`sim.worker_lifetime.process_pool`) whose workers' progress
+    shows here (:func:`contracts.progress.relay`)."""
+    import multiprocessing as mp
+
+    from sim.worker_lifetime import process_pool
+
+    with progress_out.relay(mp.get_context("spawn")) as queue:
+        init = (progress_out.forward_to, (queue,)) if queue is not None else (None, ())
+        with process_pool(workers, *init) as ex:
+            yield ex
+
+
+def _in_group(fn: Callable[..., Any], cell: Cell, out: str, version: str) -> Any:
+    """``fn(cell, out, version)`` with the cell id as the progress prefix (in a worker)."""
+    with progress_out.group(cell.cell_id):
+        return fn(cell, out, version)
 
 
 def _ray_cluster_file() -> str | None:

@@ -31,6 +31,8 @@ silent: the parent reports their progress as their results come back.
 
 from __future__ import annotations
 
+import contextlib
+import itertools
 import os
 import sys
 import threading
@@ -48,9 +50,11 @@ __all__ = [
     "close_all",
     "configure",
     "format_eta",
+    "forward_to",
     "group",
     "iterate",
     "mode",
+    "relay",
     "task",
 ]
 
@@ -70,6 +74,10 @@ _stream: TextIO | None = None  # None: sys.stderr at the time of writing
 _groups: list[str] = []
 _open: list[Task] = []
 _rich: Any = None  # the shared rich.progress.Progress while a task is open
+_forward: Any = None  # in a worker: the queue of the parent's relay (mode "forward")
+_ids = itertools.count()
+#: a forwarding worker sends a task's count at most this often (s)
+FORWARD_INTERVAL_S = 0.25
 
 
 def _env_period() -> float:
@@ -167,6 +175,7 @@ class Task:
         self._lines = 0
         self._rich_id: Any = None
         self._closed = False
+        self._key = (os.getpid(), next(_ids))
         #: opened inside another task's work (its rich bar is dropped when it ends)
         self.inner = False
 
@@ -193,7 +202,12 @@ class Task:
                 self.note = note
             if _mode == "off" or self._closed:
                 return
-            if _mode == "rich":
+            if _mode == "forward":
+                now = time.monotonic()
+                if now - self._last_t >= FORWARD_INTERVAL_S:
+                    self._last_t = now
+                    self._send("update")
+            elif _mode == "rich":
                 _rich_update(self)
             elif self._due(time.monotonic()):
                 self._write(self.line())
@@ -239,7 +253,7 @@ class Task:
             parts.append(f"[{self.note}]")
         rate = self.rate(now)
         if rate > 0:
-            parts.append(f"{rate:.1f} {units}/s")
+            parts.append(f"{_rate(rate)} {units}/s")
             if self.total and self.completed < self.total:
                 parts.append(f"ETA {format_eta((self.total - self.completed) / rate)}")
         return " ".join(parts)
@@ -250,7 +264,7 @@ class Task:
         units = _plural(self.unit)
         text = f"{self.name} done: {_num(self.completed)} {units} in {now - self.t0:.1f} s"
         if self.completed and now > self.t0:
-            text += f" ({self.rate(now):.1f} {units}/s)"
+            text += f" ({_rate(self.rate(now))} {units}/s)"
         return text + (f" [{self.note}]" if self.note else "")
 
     def _write(self, text: str) -> None:
@@ -264,6 +278,13 @@ class Task:
         self._last_t = time.monotonic()
         self._last_done = self.completed
 
+    def _send(self, kind: str, ok: bool = True) -> None:
+        """Forwarding worker: one message to the parent's :func:`relay`."""
+        msg = (kind, self._key, self.label, self.prefix, self.completed, self.total,
+               self.unit, self.note, ok)  # fmt: skip
+        with contextlib.suppress(OSError, ValueError, AttributeError):  # parent gone: work on
+            _forward.put(msg)
+
     # -- lifetime ---------------------------------------------------------------------
     def close(self, ok: bool = True) -> None:
         """End the task: a final plain line if it was long (and ``ok``); idempotent."""
@@ -273,7 +294,9 @@ class Task:
             self._closed = True
             if self in _open:
                 _open.remove(self)
-            if _mode == "plain" and ok:
+            if _mode == "forward":
+                self._send("close", ok)
+            elif _mode == "plain" and ok:
                 now = time.monotonic()
                 if self._lines or now - self.t0 >= min(FINAL_LINE_MIN_S, _period):
                     self._write(self.final_line(now))
@@ -285,6 +308,11 @@ class Task:
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
         self.close(ok=exc_type is None)
+
+
+def _rate(r: float) -> str:
+    """``36.2``, ``1234``, ``0.042``: one decimal, none from 1000, two digits below 1."""
+    return f"{r:.0f}" if r >= 1000 else f"{r:.1f}" if r >= 1 else f"{r:.2g}"
 
 
 def _num(x: float) -> str:
@@ -300,13 +328,76 @@ def task(label: str, total: float | None = None, unit: str = "item") -> Task:
         total: the number of units when known (None: a running count without ETA).
         unit: the singular unit name (``"frame"``; shown as ``frames``).
     """
+    return _open_task(label, total, unit, ": ".join(_groups))
+
+
+def _open_task(label: str, total: float | None, unit: str, prefix: str) -> Task:
     with _lock:
-        t = Task(label, total, unit, ": ".join(_groups))
+        t = Task(label, total, unit, prefix)
         t.inner = any(o.prefix != t.prefix for o in _open)
         _open.append(t)
         if _mode == "rich":
             _rich_add(t)
+        elif _mode == "forward":
+            t._send("open")
     return t
+
+
+# ------------------------------------------------------- worker processes → the parent
+
+
+def forward_to(queue: Any) -> None:
+    """In a worker process: send every task's progress to the parent's :func:`relay`
+    (``queue``, the one :func:`relay` yields; a process-pool initializer calls this)."""
+    global _mode, _forward
+    with _lock:
+        _forward, _mode = queue, "forward"
+
+
+@contextmanager
+def relay(mp_context: Any) -> Iterator[Any]:
+    """In the parent of worker processes: yield a queue for :func:`forward_to` (None if
+    progress is off) and show the workers' tasks as if they ran here until the block
+    ends; their tasks still open then are closed without a final line.
+
+    Args:
+        mp_context: the multiprocessing context the workers are started with (a spawn
+            context: the queue is handed to them when they start).
+    """
+    if _mode not in ("plain", "rich"):
+        yield None
+        return
+    queue = mp_context.Queue()
+    mirrors: dict[Any, Task] = {}
+
+    def pump() -> None:
+        while True:
+            msg = queue.get()
+            if msg is None:
+                return
+            kind, key, label, prefix, completed, total, unit, note, ok = msg
+            with _lock:
+                t = mirrors.get(key)
+                if kind == "open" and t is None:
+                    t = mirrors[key] = _open_task(label, total, unit, prefix)
+                if t is None:
+                    continue
+                t.update(completed=completed, total=total, note=note)
+                if kind == "close":
+                    t.close(ok=ok)
+                    del mirrors[key]
+
+    thread = threading.Thread(target=pump, name="vigil-progress-relay", daemon=True)
+    thread.start()
+    try:
+        yield queue
+    finally:
+        queue.put(None)
+        thread.join(timeout=5.0)
+        with _lock:
+            for t in mirrors.values():
+                t.close(ok=False)
+            mirrors.clear()
 
 
 def iterate(
@@ -443,10 +534,10 @@ def close_all() -> None:
 
 def _reset() -> None:
     """Back to the unconfigured state (tests)."""
-    global _mode, _period, _stream, _rich
+    global _mode, _period, _stream, _rich, _forward
     with _lock:
         if _rich is not None:
             _rich.stop()
-        _mode, _period, _stream, _rich = "off", DEFAULT_PERIOD_S, None, None
+        _mode, _period, _stream, _rich, _forward = "off", DEFAULT_PERIOD_S, None, None, None
         _groups.clear()
         _open.clear()

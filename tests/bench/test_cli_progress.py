@@ -99,3 +99,24 @@ def test_help_documents_the_global_options():
     r = vigil("--help")
     assert r.returncode == 0
     assert "--quiet" in r.stdout and "--json" in r.stdout and "VIGIL_PROGRESS_PERIOD" in r.stdout
+
+
+def test_bench_json_and_worker_progress_relayed(tmp_path):
+    """bench --workers 2: the cells' own progress (generate, run) comes from the worker
+    processes through the relay, prefixed by the cell id; --json has the documented keys."""
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text("name: tiny\nscenarios: [lab-pingpong]\nseeds: [0, 1]\nduration: 3\n"
+                     "render: false\n")  # fmt: skip
+    r = vigil("bench", str(suite), "--out", str(tmp_path / "b"), "--workers", "2", "--json",
+              "--force-workers")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert set(doc) == {"suite", "results", "report_md", "report_html", "cells", "done",
+                        "failed", "failures", "seconds"}  # fmt: skip
+    assert (doc["suite"], doc["cells"], doc["done"], doc["failed"]) == ("tiny", 2, 2, 0)
+    err = r.stderr.splitlines()
+    for seed in (0, 1):
+        cell = f"lab-pingpong__s{seed}__default__default"
+        assert f"{cell}: generate lab-pingpong: simulate done: 61 ticks" in r.stderr, r.stderr
+        assert any(ln.startswith(f"{cell}: run laser: track scans done: ") for ln in err)
+    assert err[-1].startswith("bench tiny done: 2 cells in ")

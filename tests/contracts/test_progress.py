@@ -173,7 +173,7 @@ def test_group_prefix_and_leftover_tasks_closed(clock):
         t.advance(2)
         raise ValueError
     assert progress._open == [] and progress._groups == []
-    assert lines(buf) == ["cell a: run video: track cam3 2/10 frames (20 %) 0.7 frames/s ETA 12 s"]
+    assert lines(buf) == ["cell a: run video: track cam3 2/10 frames (20 %) 0.67 frames/s ETA 12 s"]
 
 
 def test_note_and_format_eta():
