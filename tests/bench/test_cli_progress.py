@@ -120,3 +120,12 @@ def test_bench_json_and_worker_progress_relayed(tmp_path):
         assert f"{cell}: generate lab-pingpong: simulate done: 61 ticks" in r.stderr, r.stderr
         assert any(ln.startswith(f"{cell}: run laser: track scans done: ") for ln in err)
     assert err[-1].startswith("bench tiny done: 2 cells in ")
+
+
+def test_global_flags_lifted_from_after_the_command():
+    from bench.cli import _lift_global_flags
+
+    args = ["generate", "x", "--json", "--out", "d", "--quiet", "--json"]
+    assert _lift_global_flags(args) == ["--json", "--quiet", "generate", "x", "--out", "d"]
+    assert _lift_global_flags(["run", "d", "--", "--json"]) == ["run", "d", "--", "--json"]
+    assert _lift_global_flags(["--quiet", "check", "s"]) == ["--quiet", "check", "s"]
