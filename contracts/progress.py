@@ -346,6 +346,21 @@ def _open_task(label: str, total: float | None, unit: str, prefix: str) -> Task:
 # ------------------------------------------------------- worker processes → the parent
 
 
+def _mirror(mirrors: dict[Any, Task], msg: tuple[Any, ...]) -> None:
+    """Apply one worker message to its mirror task (opened on ``open``)."""
+    kind, key, label, prefix, completed, total, unit, note, ok = msg
+    with _lock:
+        t = mirrors.get(key)
+        if kind == "open" and t is None:
+            t = mirrors[key] = _open_task(label, total, unit, prefix)
+        if t is None:
+            return
+        t.update(completed=completed, total=total, note=note)
+        if kind == "close":
+            t.close(ok=ok)
+            del mirrors[key]
+
+
 def forward_to(queue: Any) -> None:
     """In a worker process: send every task's progress to the parent's :func:`relay`
     (``queue``, the one :func:`relay` yields; a process-pool initializer calls this)."""
@@ -375,17 +390,10 @@ def relay(mp_context: Any) -> Iterator[Any]:
             msg = queue.get()
             if msg is None:
                 return
-            kind, key, label, prefix, completed, total, unit, note, ok = msg
-            with _lock:
-                t = mirrors.get(key)
-                if kind == "open" and t is None:
-                    t = mirrors[key] = _open_task(label, total, unit, prefix)
-                if t is None:
-                    continue
-                t.update(completed=completed, total=total, note=note)
-                if kind == "close":
-                    t.close(ok=ok)
-                    del mirrors[key]
+            try:
+                _mirror(mirrors, msg)
+            except Exception:  # a display problem must not stop the relay (or the work)
+                continue
 
     thread = threading.Thread(target=pump, name="vigil-progress-relay", daemon=True)
     thread.start()
@@ -462,7 +470,7 @@ def _rich_progress() -> Any:
 
     console = Console(file=_stream or sys.stderr, stderr=_stream is None)
     fixed = {"no_wrap": True}
-    desc = Column(no_wrap=True, overflow="ellipsis", min_width=12, max_width=48)
+    desc = Column(no_wrap=True, overflow="ellipsis")
     return Progress(  # the description gives way (ellipsis) on a narrow terminal
         TextColumn("[bold]{task.description}", table_column=desc),
         BarColumn(bar_width=12),
@@ -476,10 +484,23 @@ def _rich_progress() -> Any:
     )
 
 
+#: terminal columns the bar, count, percentage, rate and ETA of a rich row take
+_RICH_FIXED_COLUMNS = 58
+
+
 def _describe(t: Task) -> str:
+    """The row's label, with as much of the group prefix as the terminal leaves (its end:
+    ``…s0__default__default: run laser: track scans``)."""
     from rich.markup import escape
 
-    return escape(t.name + (f" [{t.note}]" if t.note else ""))
+    own = t.label + (f" [{t.note}]" if t.note else "")
+    width = _rich.console.width if _rich is not None else 80
+    room = max(20, width - _RICH_FIXED_COLUMNS)
+    text = f"{t.prefix}: {own}" if t.prefix else own
+    if len(text) > room:
+        keep = room - len(own) - 3  # "…" + ": "
+        text = f"…{t.prefix[-keep:]}: {own}" if t.prefix and keep > 0 else own[: room - 1] + "…"
+    return escape(text)
 
 
 def _count(t: Task) -> str:
