@@ -12,7 +12,7 @@ Library code reports progress unconditionally and cheaply::
 Nothing is shown until a program calls :func:`configure` (the ``vigil`` CLI does): a
 library user, a test or a worker process sees no output. Modes:
 
-* ``auto`` — a rich bar per task (count, percentage, rate, elapsed, ETA) when stderr is a
+* ``auto`` — a rich bar per task (count, percentage, rate, ETA) when stderr is a
   terminal, otherwise ``plain``;
 * ``plain`` — one line per task and period, plus a final line, e.g.
   ``generate pets-s1: render cam3 750/3001 frames (25 %) 36.2 frames/s ETA 62 s``;
@@ -25,8 +25,13 @@ printed a line) ends with a final ``done`` line. A task left by an exception pri
 final line (the error line says what happened). ``VIGIL_PROGRESS=auto|plain|quiet``
 overrides the mode given to :func:`configure` (``quiet`` from ``--quiet`` always wins).
 
-Worker processes (spawned render or bench workers, Ray tasks) start unconfigured, hence
-silent: the parent reports their progress as their results come back.
+Rates are means since a task's first count (a start-up such as spawning renderers does
+not drag them); the ETA is the rest of the total at that rate.
+
+Worker processes start unconfigured, hence silent. Either the parent counts their results
+as they come back (the render workers of ``generate``), or a process pool's workers call
+:func:`forward_to` with the queue of the parent's :func:`relay`, and the parent shows
+their tasks as its own (``bench --workers N``). Ray tasks stay silent.
 """
 
 from __future__ import annotations
@@ -68,7 +73,7 @@ MODES = ("auto", "plain", "quiet", "off")
 
 _T = TypeVar("_T")
 _lock = threading.RLock()
-_mode = "off"  # effective: "rich", "plain" or "off"
+_mode = "off"  # effective: "rich", "plain", "off" or "forward" (a worker, see relay)
 _period = DEFAULT_PERIOD_S
 _stream: TextIO | None = None  # None: sys.stderr at the time of writing
 _groups: list[str] = []
