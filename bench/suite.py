@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 import re
 import shutil
@@ -656,6 +657,8 @@ def ray_connect(address: str) -> bool:
             address=None if address == "local" else address,
             include_dashboard=False,
             log_to_driver=False,
+            # its "Started a local Ray instance" only where progress is shown (not --quiet)
+            logging_level=logging.INFO if progress_out.mode() != "off" else logging.WARNING,
         )
     except (ConnectionError, ValueError, RuntimeError, TimeoutError) as exc:
         detail = " ".join(str(exc).split())[:200]
