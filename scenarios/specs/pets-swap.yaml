@@ -26,13 +26,14 @@ actors:
     role: owner
     carries: [102]
     timeline:
-      - enter: {point: [11.5, -1.0], at: 3.0, heading_deg: 180}
-      - walk: {to: [[6.0, -1.5], [1.0, -0.1]], speed: 1.25}
+      # from the far side (a door in the back wall), in view of cam3 all the way
+      - enter: {point: [-1.0, 9.5], at: 3.0, heading_deg: -80}
+      - walk: {to: [[0.2, 4.0], [1.0, -0.1]], speed: 1.25}
       - set_down: {luggage: 102, point: [0.65, -0.3]}
       - stand: {duration: 2.0, face: [-1.0, 0.0]}
       - walk: {to: [[0.3, -1.0], [-0.35, -0.7]], speed: 1.0}
       - pick_up: {luggage: 101, after: {luggage: 101, event: set_down, delay: 2.0}}
-      - leave: {via: [[-4.0, -2.5], [-11.5, -3.0]], speed: 1.35}
+      - leave: {via: [[-3.0, 3.5], [-11.5, 5.5]], speed: 1.35}
   - id: 11
     role: background
     timeline:
