@@ -4,28 +4,41 @@ Entity layout (one entity per track — rerun has no track-id component):
 
 * ``world`` — z-up world frame; ``world/env`` floor outline and props (static).
 * ``world/<cam>`` — the calibrated camera (Transform3D + Pinhole, static);
-  ``world/<cam>/image`` the JPEG frames, ``…/image/truth/<id>`` truth boxes (visible
-  extent) and ``…/image/pipeline/<id>`` pipeline boxes, coloured by class through an
-  AnnotationContext (1 person, 2 luggage).
-* ``world/truth/<id>`` ground-plane positions over time and ``world/truth_paths/<id>``
-  each whole path; ``world/pipeline/<id>`` the pipeline's ground tracks.
-* ``world/luggage/<id>/rings`` the 2 m and 3 m rings around a left bag;
-  ``plots/owner_distance/<id>`` the owner's distance to it (scalar plot);
-  ``plots/<model>/<pair>`` pipeline drop-off and abandon probabilities when present.
-* ``events`` — truth (and pipeline) warnings/alarms and activity segments as text logs.
+  ``world/<cam>/image`` the JPEG frames, ``…/image/mask`` the instance mask (a
+  SegmentationImage; class id = object id, labels and colours from an AnnotationContext),
+  ``…/image/truth/<id>`` truth boxes (visible extent) and ``…/image/pipeline/<id>``
+  pipeline boxes. Images, masks and boxes are all logged on the same frames (every
+  ``stride``-th, at most ``max_frames``).
+* ``world/truth/<id>`` and ``world/pipeline/<id>``: per track ``…/pos`` its position
+  (labelled point) and ``…/path`` the path so far (a line strip that grows with time).
+* ``world/lasers/<name>/truth`` and ``…/pipeline`` the scans coloured by truth id and by
+  pipeline track (:mod:`bench.rerun_laser`); ``…/device`` the laser (static).
+* ``world/luggage/<id>/rings``, ``plots/posteriors/…``, ``plots/distances/…``, ``events/…``:
+  :mod:`bench.rerun_events`.
 
-Bulk data (positions, scalars, frames) goes through ``rr.send_columns``.
-Timelines: ``frame`` (camera frame index) and ``time`` (seconds).
+Every track entity is cleared (recursive ``rr.Clear``) at the first frame of its grid
+after each of its segments, so ended tracks leave nothing on screen
+(:mod:`bench.rerun_tracks`). Colours and labels: :mod:`bench.rerun_style` (truth ids bright,
+pipeline tracks darker, a pipeline bag matched to a truth bag in that bag's colour and
+labelled with its id). Default blueprint: :mod:`bench.rerun_blueprint`.
+
+Timelines: ``frame`` (sequence; camera frames at the camera's fps, or simulation ticks at
+``tick_hz`` for laser datasets) and ``time`` (duration, s). Bulk data goes through
+``rr.send_columns``.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from bench.rerun_events import log_activities, log_events, log_posteriors, log_truth_luggage
+from bench.rerun_style import Ties, id_color, pipeline_label, truth_label
+from bench.rerun_tracks import indexes, send_boxes, send_ground_track
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_json, read_model, read_table, read_trajectories
@@ -33,18 +46,20 @@ from contracts.models import (
     Activities,
     Calibration,
     EventsReport,
-    LaserMeta,
     RunDoc,
     SpecFile,
     TruthEvents,
 )
 
+__all__ = ["RRD_MAGIC", "check_rrd_target", "write_recording"]
+
 #: spec.json fields the viewer needs (the floor outline)
 _SPEC_NEEDED = ("environment", "floor", "x_min", "x_max", "y_min", "y_max")
 
-CLASS_PERSON, CLASS_LUGGAGE = 1, 2
 #: the first bytes of a rerun recording file (``RRF2`` since rerun 0.10)
 RRD_MAGIC = (b"RRF2", b"RRF0", b"RRIS")
+#: images and masks are sent to the recording in batches of this many frames
+_BATCH = 64
 
 
 def _is_rrd(path: Path) -> bool:
@@ -86,27 +101,38 @@ def _parquet(path: Path, root: Path, fmt: str) -> Any:
     return read_table(path, fmt, root=root).to_pandas()
 
 
-_COLORS = {CLASS_PERSON: (60, 140, 255), CLASS_LUGGAGE: (255, 170, 30)}
+class _Run:
+    """What the recording needs of a run directory (all optional but ``dir``)."""
+
+    def __init__(self, run_dir: Path, truth_events: dict[str, Any], fps: float):
+        self.dir = run_dir
+        g = run_dir / paths.TRACKS_GROUND
+        self.ground = _parquet(g, run_dir, "tracks_ground") if g.is_file() else None
+        if self.ground is not None:
+            # the laser pipeline's steps run at the scan rate: index everything by time
+            self.ground["frame"] = np.round(self.ground.t.to_numpy(float) * fps).astype(np.int64)
+        ev = run_dir / paths.EVENTS
+        self.events = _json(ev, run_dir, EventsReport) if ev.is_file() else None
+        p = run_dir / paths.POSTERIORS
+        self.posteriors = _parquet(p, run_dir, "posteriors") if p.is_file() else None
+        self.ties = Ties.from_reports(self.events, truth_events)
+        self.kinds: dict[int, str] = {}
+        if self.ground is not None:
+            self.kinds = {
+                int(i): "luggage" if str(k) == "luggage" else "person"
+                for i, k in zip(self.ground["id"], self.ground["type"], strict=True)
+            }
 
 
-def _circle(center: tuple[float, float], r: float, n: int = 72) -> np.ndarray:
-    a = np.linspace(0, 2 * np.pi, n)
-    return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a), np.zeros(n)], axis=1)
+class _Summary(dict):
+    """The summary :func:`write_recording` returns (a plain dict, JSON-able)."""
 
+    def note(self, entity: str) -> None:
+        if entity not in self["entities"]:
+            self["entities"].append(entity)
 
-def _blueprint(cams: list[str], has_plots: bool) -> Any:
-    import rerun.blueprint as rrb
-
-    left = [rrb.Spatial2DView(origin=f"world/{c}/image", name=c) for c in cams]
-    right: list[Any] = [rrb.Spatial3DView(origin="world", name="world (3D)")]
-    if has_plots:
-        right.append(rrb.TimeSeriesView(origin="plots", name="distances and probabilities"))
-    right.append(rrb.TextLogView(origin="events", name="events"))
-    if left:
-        return rrb.Blueprint(
-            rrb.Horizontal(rrb.Vertical(*left), rrb.Vertical(*right)), collapse_panels=True
-        )
-    return rrb.Blueprint(rrb.Vertical(*right), collapse_panels=True)
+    def cleared(self, entity: str, frames: list[int]) -> None:
+        self["clears"].setdefault(entity, []).extend(frames)
 
 
 def write_recording(
@@ -115,11 +141,14 @@ def write_recording(
     """Write ``rrd`` for a dataset directory or a run directory (``run.json`` names its dataset).
 
     Args:
-        stride: log every ``stride``-th camera frame image (boxes and tracks: every frame).
-        max_frames: stop logging images after this many.
+        stride: log every ``stride``-th camera frame: image, mask and boxes alike.
+        max_frames: stop logging camera frames after this many (lasers: at most this
+            many scans each, else 3000).
 
     Returns:
-        a summary: entity paths logged and counts.
+        a summary: ``entities`` (groups logged), ``frames_logged`` (images),
+        ``image_frames`` / ``box_frames`` per camera (frame indices), ``clears`` (entity →
+        frames at which it was cleared), ``scans_logged`` (lasers), ``rrd``.
     """
     import rerun as rr
 
@@ -138,54 +167,74 @@ def write_recording(
     cam_fps = [float(s["fps"]) for s in manifest["sensors"] if s.get("type") == "camera"]
     fps = cam_fps[0] if cam_fps else float(manifest.get("tick_hz", 25.0))
     rec = rr.RecordingStream("vigil", recording_id=f"{manifest['scenario']}-{manifest['seed']}")
-    summary: dict[str, Any] = {"entities": [], "frames_logged": 0}
-
-    def note(entity: str) -> None:
-        if entity not in summary["entities"]:
-            summary["entities"].append(entity)
+    summary = _Summary(
+        entities=[], frames_logged=0, image_frames={}, box_frames={}, clears={}, scans_logged=0
+    )
 
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    rec.log(
-        "/",
-        rr.AnnotationContext(
-            [
-                (CLASS_PERSON, "person", _COLORS[CLASS_PERSON]),
-                (CLASS_LUGGAGE, "luggage", _COLORS[CLASS_LUGGAGE]),
-            ]
-        ),
-        static=True,
-    )
     spec = _json(root / paths.SPEC, root, SpecFile, _SPEC_NEEDED)
-    _log_environment(rec, spec)
-    note("world/env")
-
-    # --- cameras -----------------------------------------------------------------------
-    for cam in cams:
-        _log_camera(rec, root, cam, fps, stride, max_frames, run_dir, summary, note)
-
-    # --- lasers ----------------------------------------------------------------------------
-    for las in lasers:
-        n = _log_laser(rec, root, las, fps, max_scans=3000 if max_frames is None else max_frames)
-        summary.setdefault("scans_logged", 0)
-        summary["scans_logged"] += n
-        note(f"world/lasers/{las['name']}")
-
-    # --- ground-plane truth --------------------------------------------------------------
+    floor = _log_environment(rec, spec)
+    summary.note("world/env")
+    truth_events = _json(root / paths.TRUTH_EVENTS, root, TruthEvents)
+    run = _Run(run_dir, truth_events, fps) if run_dir is not None else None
     traj = read_trajectories(root).to_pandas()
-    _log_ground_truth(rec, traj)
-    note("world/truth")
 
-    # --- luggage rings, owner distance, events --------------------------------------------
-    has_plots = _log_truth_events(rec, root, traj, fps, note)
-    note("events")
-    if run_dir is not None:
-        has_plots |= _log_run(rec, run_dir, fps, note)
+    for cam in cams:
+        _log_camera(rec, root, cam, fps, stride, max_frames, run, traj, summary)
+    for las in lasers:
+        cap = 3000 if max_frames is None else max_frames
+        ground = run.ground if run is not None and run.ground is not None else None
+        from bench.rerun_laser import log_laser
+
+        summary["scans_logged"] += log_laser(rec, root, las, fps, cap, ground)
+        summary.note(f"world/lasers/{las['name']}")
+
+    _log_ground_truth(rec, traj, fps, summary)
+    if run is not None:
+        _log_pipeline_ground(rec, run, fps, summary)
+
+    plots = log_truth_luggage(rec, truth_events, traj, fps)
+    has_distances = any(p.startswith("plots/distances") for p in plots)
+    has_posteriors = False
+    log_events(rec, truth_events.get("events", []), "truth", fps)
+    acts = root / paths.ACTIVITIES
+    if acts.is_file():
+        log_activities(rec, _json(acts, root, Activities).get("activities", []), fps)
+    if run is not None:
+        if run.events is not None:
+            log_events(rec, run.events.get("events", []), "pipeline", fps, run.ties)
+        if run.posteriors is not None and len(run.posteriors):
+            more = log_posteriors(rec, run.posteriors, run.ground, run.ties, fps)
+            has_posteriors = any(p.startswith("plots/posteriors") for p in more)
+            has_distances |= any(p.startswith("plots/distances") for p in more)
+            plots += more
+    for p in plots:
+        summary.note(p)
+    summary.note("events")
+
+    from bench.rerun_blueprint import blueprint
+
+    bp = blueprint(
+        cams,
+        [las["name"] for las in lasers],
+        floor,
+        fps,
+        has_run=run is not None,
+        has_posteriors=has_posteriors,
+        has_distances=has_distances,
+    )
     try:
-        rec.save(str(rrd), default_blueprint=_blueprint(cams, has_plots))
+        rec.save(str(rrd), default_blueprint=bp)
     except (RuntimeError, OSError) as exc:
         raise VigilError(f"cannot write the recording ({exc})", file=rrd) from None
     summary["rrd"] = str(rrd)
-    return summary
+    summary["fps"] = fps
+    return dict(summary)
+
+
+def _batches(items: list[Any], n: int = _BATCH) -> Iterator[list[Any]]:
+    for i in range(0, len(items), n):
+        yield items[i : i + n]
 
 
 def _log_camera(
@@ -195,22 +244,18 @@ def _log_camera(
     fps: float,
     stride: int,
     max_frames: int | None,
-    run_dir: Path | None,
-    summary: dict[str, Any],
-    note: Any,
+    run: _Run | None,
+    traj: Any,
+    summary: _Summary,
 ) -> None:
-    """Log camera ``cam``: its pose and intrinsics, every ``stride``-th image (at most
-    ``max_frames``), the truth boxes and, with a run directory, the pipeline's tracks;
-    counts logged images in ``summary["frames_logged"]``."""
+    """Log camera ``cam``: pose and intrinsics, and on every ``stride``-th frame (at most
+    ``max_frames``) its image, instance mask, truth boxes and, with a run, pipeline boxes."""
     import rerun as rr
 
-    from contracts.safe_open import read_dataset_bytes
-
     calib = _json(root / paths.calibration(cam), root, Calibration, ("R", "center_world"))
-    R = np.asarray(calib["R"])
     rec.log(
         f"world/{cam}",
-        rr.Transform3D(translation=calib["center_world"], mat3x3=R.T),
+        rr.Transform3D(translation=calib["center_world"], mat3x3=np.asarray(calib["R"]).T),
         static=True,
     )
     rec.log(
@@ -223,310 +268,181 @@ def _log_camera(
         ),
         static=True,
     )
-    note(f"world/{cam}")
+    summary.note(f"world/{cam}")
     frames = sorted((root / paths.frames_dir(cam)).glob("*.jpg"))[::stride]
     if max_frames is not None:
         frames = frames[:max_frames]
+    idx = [int(f.stem) for f in frames]
+    summary["image_frames"][cam] = idx
+    _log_images(rec, root, cam, frames, fps)
+    summary["frames_logged"] += len(frames)
     if frames:
-        idx = [int(f.stem) for f in frames]
-        rec.send_columns(
-            f"world/{cam}/image",
-            indexes=[
-                rr.TimeColumn("frame", sequence=idx),
-                rr.TimeColumn("time", duration=np.asarray(idx) / fps),
-            ],
-            columns=rr.EncodedImage.columns(
-                blob=[read_dataset_bytes(f, root) for f in frames],
-                media_type=["image/jpeg"] * len(frames),
-            ),
-        )
-        summary["frames_logged"] += len(frames)
-        note(f"world/{cam}/image")
+        summary.note(f"world/{cam}/image")
+    if _log_masks(rec, root, cam, idx, fps, traj):
+        summary.note(f"world/{cam}/image/mask")
+    keep = set(idx)
+    box_frames: set[int] = set()
     boxes = root / paths.boxes(cam)
     if boxes.is_file():
         t = _parquet(boxes, root, "boxes")
-        t = t[t.visible_px > 0]
+        t = t[(t.visible_px > 0) & t.frame.isin(keep)].sort_values("frame")
         for oid, g in t.groupby("id"):
-            cls = CLASS_PERSON if g["type"].iloc[0] == "person" else CLASS_LUGGAGE
-            _send_boxes(
-                rec,
-                f"world/{cam}/image/truth/{oid}",
-                g.frame.to_numpy(),
-                fps,
-                g[["vis_x0", "vis_y0", "vis_x1", "vis_y1"]].to_numpy(float),
-                cls,
-            )
-        note(f"world/{cam}/image/truth")
-    mot = run_dir / paths.mot_tracks(cam) if run_dir is not None else None
-    if mot is not None and mot.is_file():
-        _log_mot(rec, mot, f"world/{cam}/image/pipeline", fps, run_dir)
-        note(f"world/{cam}/image/pipeline")
+            oid = int(oid)
+            ent = f"world/{cam}/image/truth/{oid}"
+            f = g.frame.to_numpy()
+            box_frames.update(int(x) for x in f)
+            xyxy = g[["vis_x0", "vis_y0", "vis_x1", "vis_y1"]].to_numpy(float)
+            lab = truth_label(oid, str(g["type"].iloc[0]))
+            summary.cleared(ent, send_boxes(rec, ent, f, xyxy, fps, stride, lab, id_color(oid)))
+        summary.note(f"world/{cam}/image/truth")
+    mot = run.dir / paths.mot_tracks(cam) if run is not None else None
+    if run is not None and mot is not None and mot.is_file():
+        box_frames |= _log_mot(rec, mot, f"world/{cam}/image/pipeline", fps, stride, keep, run,
+                               summary)  # fmt: skip
+        summary.note(f"world/{cam}/image/pipeline")
+    summary["box_frames"][cam] = sorted(box_frames)
 
 
-def _log_ground_truth(rec: Any, traj: Any) -> None:
-    """Log the ground-plane truth: per object its position over time (frame and time
-    indexes) and its whole path; luggage only while not carried."""
+def _log_images(rec: Any, root: Path, cam: str, frames: list[Path], fps: float) -> None:
     import rerun as rr
 
+    from contracts.safe_open import read_dataset_bytes
+
+    for batch in _batches(frames):
+        rec.send_columns(
+            f"world/{cam}/image",
+            indexes=indexes(np.array([int(f.stem) for f in batch]), fps),
+            columns=rr.EncodedImage.columns(
+                blob=[read_dataset_bytes(f, root) for f in batch],
+                media_type=["image/jpeg"] * len(batch),
+            ),
+        )
+
+
+def _log_masks(rec: Any, root: Path, cam: str, idx: list[int], fps: float, traj: Any) -> bool:
+    """Instance masks of frames ``idx`` as a SegmentationImage (class id = object id),
+    with an AnnotationContext naming and colouring every object; False if there are none."""
+    import io
+
+    import rerun as rr
+    from PIL import Image
+
+    from contracts.safe_open import read_dataset_bytes
+
+    have = [i for i in idx if (root / paths.mask(cam, i)).is_file()]
+    if not have:
+        return False
+    ent = f"world/{cam}/image/mask"
+    objs = traj[["id", "type"]].drop_duplicates("id").sort_values("id")
+    rec.log(
+        ent,
+        rr.AnnotationContext(
+            [(0, "background", (0, 0, 0, 0))]
+            + [
+                (int(i), truth_label(int(i), str(k)), id_color(int(i)))
+                for i, k in zip(objs["id"], objs["type"], strict=True)
+            ]
+        ),
+        static=True,
+    )
+    rec.log(ent, rr.SegmentationImage.from_fields(opacity=0.45), static=True)
+    for batch in _batches(have):
+        masks = []
+        for i in batch:
+            with Image.open(io.BytesIO(read_dataset_bytes(root / paths.mask(cam, i), root))) as im:
+                masks.append(np.asarray(im, dtype=np.uint16))
+        h, w = masks[0].shape
+        rec.send_columns(
+            ent,
+            indexes=indexes(np.array(batch), fps),
+            columns=rr.SegmentationImage.columns(
+                buffer=[m.tobytes() for m in masks],
+                format=[rr.components.ImageFormat(width=w, height=h, channel_datatype="U16")]
+                * len(masks),
+            ),
+        )
+    return True
+
+
+def _log_ground_truth(rec: Any, traj: Any, fps: float, summary: _Summary) -> None:
+    """Truth on the floor: per person and per bag (only while not carried) its position and
+    growing path, cleared when it leaves (or the bag is picked up)."""
     for oid, g in traj.groupby("id"):
-        kind = g["type"].iloc[0]
+        kind = str(g["type"].iloc[0])
         if kind == "luggage":
             g = g[g.carried_by.isna()]
             if g.empty:
                 continue
-        cls = CLASS_PERSON if kind == "person" else CLASS_LUGGAGE
+        g = g.sort_values("frame")
         pos = np.stack([g.x, g.y, np.full(len(g), 0.05)], axis=1)
-        rec.send_columns(
-            f"world/truth/{oid}",
-            indexes=[
-                rr.TimeColumn("frame", sequence=g.frame.to_numpy()),
-                rr.TimeColumn("time", duration=g.t.to_numpy()),
-            ],
-            columns=[
-                *rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
-                *rr.Points3D.columns(class_ids=np.full(len(pos), cls)),
-                *rr.Points3D.columns(radii=np.full(len(pos), 0.18 if cls == 1 else 0.25)),
-            ],
-        )
-        rec.log(
-            f"world/truth_paths/{oid}",
-            rr.LineStrips3D([pos], class_ids=[cls], radii=0.02),
-            static=True,
-        )
+        ent = f"world/truth/{int(oid)}"
+        cleared = send_ground_track(rec, ent, g.frame.to_numpy(), pos, fps,
+                                    truth_label(int(oid), kind), id_color(int(oid)),
+                                    0.18 if kind == "person" else 0.25)  # fmt: skip
+        summary.cleared(ent, cleared)
+    summary.note("world/truth")
 
 
-def _log_truth_events(rec: Any, root: Path, traj: Any, fps: float, note: Any) -> bool:
-    """Log luggage rings (2 m warning, 3 m alarm), owner distances, truth events and
-    scripted activities; returns whether an owner-distance plot was logged."""
-    import rerun as rr
-
-    events = _json(root / paths.TRUTH_EVENTS, root, TruthEvents)
-    has_plots = False
-    persons = traj[traj.type == "person"]
-    for lug in events.get("luggage", []):
-        lid, xy, owner = lug["id"], tuple(lug["xy"]), lug.get("owner_id")
-        drop = int(lug.get("drop_frame") or 0)
-        rec.set_time("frame", sequence=drop)
-        rec.log(
-            f"world/luggage/{lid}/rings",
-            rr.LineStrips3D(
-                [_circle(xy, 2.0), _circle(xy, 3.0)],
-                colors=[(255, 200, 0), (255, 60, 40)],
-                labels=["2 m warning", "3 m alarm"],
-                radii=0.03,
-            ),
-        )
-        note(f"world/luggage/{lid}/rings")
-        if owner is not None:
-            o = persons[(persons.id == owner) & (persons.frame >= drop)]
-            if not o.empty:
-                d = np.hypot(o.x.to_numpy() - xy[0], o.y.to_numpy() - xy[1])
-                rec.send_columns(
-                    f"plots/owner_distance/{lid}",
-                    indexes=[rr.TimeColumn("frame", sequence=o.frame.to_numpy())],
-                    columns=rr.Scalars.columns(scalars=d),
-                )
-                has_plots = True
-                note(f"plots/owner_distance/{lid}")
-    for ev in events.get("events", []):
-        rec.set_time("frame", sequence=int(ev["frame"]))
-        rec.log(
-            "events",
-            rr.TextLog(
-                f"truth {ev['type']}: luggage {ev['luggage_id']} (owner {ev['owner_id']})",
-                level="WARN",
-            ),
-        )
-    acts = root / paths.ACTIVITIES
-    if acts.is_file():
-        for a in _json(acts, root, Activities).get("activities", []):
-            rec.set_time("frame", sequence=round(a["t_start"] * fps))
-            rec.log(
-                "events",
-                rr.TextLog(
-                    f"person {a['id']}: {a['label']} {a['t_start']:.1f}–{a['t_end']:.1f} s",
-                    level="INFO",
-                ),
-            )
-    return has_plots
+def _log_pipeline_ground(rec: Any, run: _Run, fps: float, summary: _Summary) -> None:
+    """The run's ground tracks, like the truth's (labels and colours: :func:`Ties.color`)."""
+    if run.ground is None:
+        return
+    for tid, tr in run.ground.groupby("id"):
+        tid = int(tid)
+        kind = run.kinds.get(tid, "person")
+        tr = tr.sort_values("frame").drop_duplicates("frame")
+        pos = np.stack([tr.x, tr.y, np.full(len(tr), 0.1)], axis=1)
+        ent = f"world/pipeline/{tid}"
+        cleared = send_ground_track(rec, ent, tr.frame.to_numpy(), pos, fps,
+                                    pipeline_label(tid, kind, run.ties),
+                                    run.ties.color(tid, kind),
+                                    0.18 if kind == "person" else 0.25)  # fmt: skip
+        summary.cleared(ent, cleared)
+    summary.note("world/pipeline")
 
 
-def _label_colors(hit: np.ndarray) -> np.ndarray:
-    """(N,) hit ids → (N, 3) uint8: background grey, nothing dark, each person its own hue."""
-    out = np.empty((len(hit), 3), np.uint8)
-    out[:] = (150, 150, 150)
-    people = hit > 0
-    hue = (hit[people].astype(np.int64) * 0.618034) % 1.0
-    import colorsys
+def _log_mot(
+    rec: Any,
+    path: Path,
+    entity: str,
+    fps: float,
+    stride: int,
+    keep: set[int],
+    run: _Run,
+    summary: _Summary,
+) -> set[int]:
+    """Pipeline boxes from a MOTChallenge file (1-based frames) on the frames ``keep``;
+    returns the frames with a box."""
+    import warnings
 
-    lut = {h: colorsys.hsv_to_rgb(h, 0.85, 1.0) for h in np.unique(hue)}
-    out[people] = np.array([lut[h] for h in hue]) * 255 if people.any() else out[people]
-    return out
-
-
-def _log_laser(rec: Any, root: Path, las: dict[str, Any], fps: float, max_scans: int) -> int:
-    """Scans in the world frame, coloured by the per-beam truth label (subsampled in time so a
-    3.5-h session stays a manageable recording); returns the number of scans logged."""
-    import rerun as rr
-
-    meta = _json(root / las.get("meta", paths.laser_meta(las["name"])), root, LaserMeta)
-    pose = meta["pose"]
-    n_total = int(meta.get("scans", las.get("scans", 0)) or 0)
-    step = max(1, int(np.ceil(n_total / max_scans))) if n_total else 1
-    angles = meta["angle_min"] + meta["angle_increment"] * np.arange(meta["n_beams"])
-    c, s_ = np.cos(angles + pose["yaw"]), np.sin(angles + pose["yaw"])
-    ts, pts, cols, lens = [], [], [], []
-    k = 0
-    from contracts.errors import VigilError
-    from contracts.io import read_npz
-
-    for chunk in meta["chunks"]:
-        path = root / las["name"] / chunk["file"]
-        try:
-            z = read_npz(path, ("t", "ranges"), root=root)
-        except VigilError:
-            continue  # a missing or corrupt chunk (`vigil run` lists it): show the rest
-        t, ranges = z["t"], z["ranges"]
-        try:
-            hit = read_npz(path, ("hit_id",), root=root)["hit_id"]
-        except VigilError:
-            hit = np.zeros(ranges.shape, np.int32)
-        for i in range(len(t)):
-            if (k + i) % step:
-                continue
-            r = ranges[i]
-            ok = np.isfinite(r)
-            xy = np.stack(
-                [
-                    pose["x"] + r[ok] * c[ok],
-                    pose["y"] + r[ok] * s_[ok],
-                    np.full(int(ok.sum()), pose["z"]),
-                ],
-                axis=1,
-            )
-            ts.append(float(t[i]))
-            pts.append(xy)
-            cols.append(_label_colors(hit[i][ok]))
-            lens.append(len(xy))
-        k += len(t)
-    if not ts:
-        return 0
-    tt = np.asarray(ts)
-    rec.log(
-        f"world/lasers/{las['name']}/device",
-        rr.Points3D(
-            [[pose["x"], pose["y"], pose["z"]]],
-            radii=0.08,
-            colors=[(255, 0, 255)],
-            labels=[las["name"]],
-        ),
-        static=True,
-    )
-    rec.send_columns(
-        f"world/lasers/{las['name']}/scan",
-        indexes=[
-            rr.TimeColumn("frame", sequence=np.round(tt * fps).astype(np.int64)),
-            rr.TimeColumn("time", duration=tt),
-        ],
-        columns=[
-            *rr.Points3D.columns(
-                positions=np.concatenate(pts), colors=np.concatenate(cols)
-            ).partition(lens)
-        ],
-    )
-    return len(ts)
-
-
-def _send_boxes(
-    rec: Any, entity: str, frames: np.ndarray, fps: float, xyxy: np.ndarray, cls: int
-) -> None:
-    import rerun as rr
-
-    centers = (xyxy[:, :2] + xyxy[:, 2:]) / 2
-    half = (xyxy[:, 2:] - xyxy[:, :2]) / 2
-    rec.send_columns(
-        entity,
-        indexes=[
-            rr.TimeColumn("frame", sequence=frames),
-            rr.TimeColumn("time", duration=frames / fps),
-        ],
-        columns=rr.Boxes2D.columns(
-            centers=centers, half_sizes=half, class_ids=np.full(len(frames), cls)
-        ),
-    )
-
-
-def _log_mot(rec: Any, path: Path, entity: str, fps: float, run_dir: Path) -> None:
-    """Pipeline boxes from a MOTChallenge file (1-based frames)."""
     from contracts.safe_open import dataset_file
 
     try:
-        rows = np.loadtxt(dataset_file(path, run_dir), delimiter=",", ndmin=2)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # an empty file: no tracks
+            rows = np.loadtxt(dataset_file(path, run.dir), delimiter=",", ndmin=2)
     except ValueError as exc:
         raise VigilError(f"not a MOTChallenge file ({exc})", file=path) from None
     if rows.size == 0:
-        return
-    kinds: dict[int, int] = {}
-    ground = run_dir / paths.TRACKS_GROUND
-    if ground.is_file():
-        g = _parquet(ground, run_dir, "tracks_ground")
-        kinds = {
-            int(i): (CLASS_LUGGAGE if str(k) == "luggage" else CLASS_PERSON)
-            for i, k in zip(g["id"], g["type"], strict=True)
-        }
+        return set()
+    rows = rows[np.isin(rows[:, 0].astype(np.int64) - 1, np.fromiter(keep, np.int64, len(keep)))]
+    out: set[int] = set()
     for tid in np.unique(rows[:, 1]).astype(int):
         r = rows[rows[:, 1] == tid]
+        r = r[np.argsort(r[:, 0], kind="stable")]
+        f = r[:, 0].astype(np.int64) - 1
+        out.update(int(x) for x in f)
         xyxy = np.stack([r[:, 2], r[:, 3], r[:, 2] + r[:, 4], r[:, 3] + r[:, 5]], axis=1)
-        _send_boxes(
-            rec, f"{entity}/{tid}", r[:, 0].astype(int) - 1, fps, xyxy, kinds.get(tid, CLASS_PERSON)
-        )
+        kind = run.kinds.get(int(tid), "person")
+        ent = f"{entity}/{tid}"
+        lab = pipeline_label(int(tid), kind, run.ties)
+        col = run.ties.color(int(tid), kind)
+        summary.cleared(ent, send_boxes(rec, ent, f, xyxy, fps, stride, lab, col))
+    return out
 
 
-def _log_run(rec: Any, run_dir: Path, fps: float, note: Any) -> bool:
-    """Pipeline ground tracks, events and probabilities of a run directory."""
-    import rerun as rr
-
-    plots = False
-    ground = run_dir / paths.TRACKS_GROUND
-    if ground.is_file():
-        g = _parquet(ground, run_dir, "tracks_ground")
-        for tid, tr in g.groupby("id"):
-            cls = CLASS_LUGGAGE if str(tr["type"].iloc[0]) == "luggage" else CLASS_PERSON
-            pos = np.stack([tr.x, tr.y, np.full(len(tr), 0.1)], axis=1)
-            rec.send_columns(
-                f"world/pipeline/{tid}",
-                indexes=[rr.TimeColumn("frame", sequence=tr.frame.to_numpy())],
-                columns=[
-                    *rr.Points3D.columns(positions=pos).partition([1] * len(pos)),
-                    *rr.Points3D.columns(class_ids=np.full(len(pos), cls)),
-                ],
-            )
-        note("world/pipeline")
-    ev_path = run_dir / paths.EVENTS
-    if ev_path.is_file():
-        for ev in _json(ev_path, run_dir, EventsReport).get("events", []):
-            rec.set_time("frame", sequence=int(ev["frame"]))
-            rec.log(
-                "events",
-                rr.TextLog(f"pipeline {ev['type']}: luggage {ev['luggage_id']}", level="ERROR"),
-            )
-    post = run_dir / paths.POSTERIORS
-    if post.is_file():
-        t = _parquet(post, run_dir, "posteriors")
-        if {"frame", "model", "luggage_id", "human_id", "posterior"} <= set(t.columns):
-            for (model, lid, hid), grp in t.groupby(["model", "luggage_id", "human_id"]):
-                grp = grp.sort_values("frame")
-                rec.send_columns(
-                    f"plots/{model}/luggage_{lid}_person_{hid}",
-                    indexes=[rr.TimeColumn("frame", sequence=grp.frame.to_numpy())],
-                    columns=rr.Scalars.columns(scalars=grp.posterior.to_numpy(float)),
-                )
-                plots = True
-            note("plots")
-    return plots
-
-
-def _log_environment(rec: Any, spec: dict[str, Any]) -> None:
+def _log_environment(rec: Any, spec: dict[str, Any]) -> dict[str, float]:
+    """Floor outline and props (static); returns the floor rectangle (world m)."""
     import rerun as rr
 
     env = spec.get("environment")
@@ -564,3 +480,4 @@ def _log_environment(rec: Any, spec: dict[str, Any]) -> None:
             ),
             static=True,
         )
+    return {k: float(f[k]) for k in ("x_min", "x_max", "y_min", "y_max")}
