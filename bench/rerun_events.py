@@ -105,12 +105,22 @@ def log_activities(rec: Any, activities: list[Mapping[str, Any]], fps: float) ->
     )
 
 
-def _series(rec: Any, entity: str, frames: np.ndarray, values: np.ndarray, fps: float,
-            name: str, color: tuple[int, int, int], width: float) -> None:  # fmt: skip
+def _series(
+    rec: Any,
+    entity: str,
+    frames: np.ndarray,
+    values: np.ndarray,
+    fps: float,
+    name: str,
+    color: tuple[int, int, int],
+    width: float,
+) -> None:
     import rerun as rr
 
     rec.log(entity, rr.SeriesLines(names=[name], colors=[color], widths=[width]), static=True)
-    rec.send_columns(entity, indexes=indexes(frames, fps), columns=rr.Scalars.columns(scalars=values))
+    rec.send_columns(
+        entity, indexes=indexes(frames, fps), columns=rr.Scalars.columns(scalars=values)
+    )
 
 
 def log_truth_luggage(
@@ -154,8 +164,16 @@ def log_truth_luggage(
             continue
         d = np.hypot(o.x.to_numpy() - xy[0], o.y.to_numpy() - xy[1])
         ent = f"plots/distances/bag_{lid}/truth"
-        _series(rec, ent, o.frame.to_numpy(), d, fps, f"bag {lid} truth: owner {owner}, m",
-                id_color(lid, "truth"), 3.0)  # fmt: skip
+        _series(
+            rec,
+            ent,
+            o.frame.to_numpy(),
+            d,
+            fps,
+            f"bag {lid} truth: owner {owner}, m",
+            id_color(lid, "truth"),
+            3.0,
+        )
         out.append(ent)
     return out
 
@@ -177,8 +195,16 @@ def log_posteriors(rec: Any, post: Any, ground: Any, ties: Ties, fps: float) -> 
         color = ties.color(lid, "luggage")
         owner = f"trk {hid}" + (f" = person {ties.owners[hid]}" if hid in ties.owners else "")
         ent = f"plots/posteriors/{bag}/{model}_trk{lid}_trk{hid}"
-        _series(rec, ent, grp.frame.to_numpy(), grp.posterior.to_numpy(float), fps,
-                f"{model}: {ties.bag(lid)} · {owner}", color, 2.0)  # fmt: skip
+        _series(
+            rec,
+            ent,
+            grp.frame.to_numpy(),
+            grp.posterior.to_numpy(float),
+            fps,
+            f"{model}: {ties.bag(lid)} · {owner}",
+            color,
+            2.0,
+        )
         out.append(ent)
     pairs = post[["luggage_id", "human_id"]].drop_duplicates().itertuples(index=False)
     for lid, hid in pairs:
@@ -192,7 +218,15 @@ def log_posteriors(rec: Any, post: Any, ground: Any, ties: Ties, fps: float) -> 
         bag = f"bag_{ties.luggage[lid]}" if lid in ties.luggage else f"trk_{lid}"
         owner = f"trk {hid}" + (f" = person {ties.owners[hid]}" if hid in ties.owners else "")
         ent = f"plots/distances/{bag}/pipeline_trk{lid}_trk{hid}"
-        _series(rec, ent, j.index.to_numpy(np.int64), d, fps,
-                f"{ties.bag(lid)} pipeline: {owner}, m", ties.color(lid, "luggage"), 1.5)  # fmt: skip
+        _series(
+            rec,
+            ent,
+            j.index.to_numpy(np.int64),
+            d,
+            fps,
+            f"{ties.bag(lid)} pipeline: {owner}, m",
+            ties.color(lid, "luggage"),
+            1.5,
+        )
         out.append(ent)
     return out

@@ -297,8 +297,9 @@ def _log_camera(
         summary.note(f"world/{cam}/image/truth")
     mot = run.dir / paths.mot_tracks(cam) if run is not None else None
     if run is not None and mot is not None and mot.is_file():
-        box_frames |= _log_mot(rec, mot, f"world/{cam}/image/pipeline", fps, stride, keep, run,
-                               summary)  # fmt: skip
+        box_frames |= _log_mot(
+            rec, mot, f"world/{cam}/image/pipeline", fps, stride, keep, run, summary
+        )
         summary.note(f"world/{cam}/image/pipeline")
     summary["box_frames"][cam] = sorted(box_frames)
 
@@ -376,9 +377,16 @@ def _log_ground_truth(rec: Any, traj: Any, fps: float, summary: _Summary) -> Non
         g = g.sort_values("frame")
         pos = np.stack([g.x, g.y, np.full(len(g), 0.05)], axis=1)
         ent = f"world/truth/{int(oid)}"
-        cleared = send_ground_track(rec, ent, g.frame.to_numpy(), pos, fps,
-                                    truth_label(int(oid), kind), id_color(int(oid)),
-                                    0.18 if kind == "person" else 0.25)  # fmt: skip
+        cleared = send_ground_track(
+            rec,
+            ent,
+            g.frame.to_numpy(),
+            pos,
+            fps,
+            truth_label(int(oid), kind),
+            id_color(int(oid)),
+            0.18 if kind == "person" else 0.25,
+        )
         summary.cleared(ent, cleared)
     summary.note("world/truth")
 
@@ -393,10 +401,16 @@ def _log_pipeline_ground(rec: Any, run: _Run, fps: float, summary: _Summary) -> 
         tr = tr.sort_values("frame").drop_duplicates("frame")
         pos = np.stack([tr.x, tr.y, np.full(len(tr), 0.1)], axis=1)
         ent = f"world/pipeline/{tid}"
-        cleared = send_ground_track(rec, ent, tr.frame.to_numpy(), pos, fps,
-                                    pipeline_label(tid, kind, run.ties),
-                                    run.ties.color(tid, kind),
-                                    0.18 if kind == "person" else 0.25)  # fmt: skip
+        cleared = send_ground_track(
+            rec,
+            ent,
+            tr.frame.to_numpy(),
+            pos,
+            fps,
+            pipeline_label(tid, kind, run.ties),
+            run.ties.color(tid, kind),
+            0.18 if kind == "person" else 0.25,
+        )
         summary.cleared(ent, cleared)
     summary.note("world/pipeline")
 
