@@ -22,14 +22,16 @@ from typing import Any
 __all__ = ["blueprint", "eye_for_floor"]
 
 
-def eye_for_floor(floor: Mapping[str, float]) -> dict[str, list[float]]:
+def eye_for_floor(floor: Mapping[str, float], zoom_out: float = 1.0) -> dict[str, list[float]]:
     """Eye position and target (world m) framing the floor rectangle ``floor`` (x_min,
     x_max, y_min, y_max): the target is the floor's centre, the eye is south of it
-    (−y) and above, at a distance proportional to the floor's larger side."""
+    (−y) and above, at a distance proportional to the floor's larger side (times
+    ``zoom_out``: 1 for a view about as wide as high, more for a tall narrow one)."""
     cx = (floor["x_min"] + floor["x_max"]) / 2
     cy = (floor["y_min"] + floor["y_max"]) / 2
     span = max(floor["x_max"] - floor["x_min"], floor["y_max"] - floor["y_min"], 1.0)
-    return {"position": [cx, cy - 0.75 * span, 0.85 * span], "look_target": [cx, cy, 0.0]}
+    k = span * zoom_out
+    return {"position": [cx, cy - 0.75 * k, 0.85 * k], "look_target": [cx, cy, 0.0]}
 
 
 def _world_contents(cams: Sequence[str], lasers: Sequence[str], side: str) -> list[str]:
@@ -54,7 +56,7 @@ def blueprint(
     """The :mod:`rerun.blueprint` of a recording (see the module docstring)."""
     import rerun.blueprint as rrb
 
-    eye = eye_for_floor(floor)
+    eye = eye_for_floor(floor, 1.0 if cams else 1.7)  # no 2-D row: tall 3-D views
     sides = ["truth", "pipeline"] if has_run else ["truth"]
     columns: list[Any] = []
     for side in sides:

@@ -7,10 +7,12 @@
 * ``world/luggage/<id>/rings``: the 2 m (warning) and 3 m (alarm) rings of a truth bag
   from the frame it is set down until it is picked up.
 * ``plots/posteriors/bag_<truth id>/…``: the pipeline's posteriors P(H | E) (0…1), one
-  series per (model, bag track, person track), named with the truth bag they belong to.
+  series per (model, bag track, person track), named with the truth bag they belong to,
+  coloured by model (warning yellow and alarm red, as the 2 m and 3 m rings).
 * ``plots/distances/bag_<truth id>/…``: owner distances in metres, the truth owner's
-  (``truth``) and each pipeline (bag track, person track) pair's, named alike, so the
-  truth and the pipeline series of one bag sit together in the legend.
+  (``truth``, in the bag's truth colour) and each pipeline (bag track, person track)
+  pair's (in the bag's pipeline colour), named alike, so the truth and the pipeline series
+  of one bag sit together in the legend.
 """
 
 from __future__ import annotations
@@ -33,6 +35,10 @@ __all__ = [
 
 #: text-log level of each side's events
 LEVELS = {"truth": "INFO", "pipeline": "WARN"}
+#: ring and posterior colours: the 2 m warning ring / warning model, the 3 m alarm ring /
+#: alarm model; other models (drop_off, …) take :data:`OTHER_MODEL`
+MODEL_COLORS = {"warning": (255, 200, 0), "alarm": (255, 60, 40)}
+OTHER_MODEL = (90, 170, 255)
 
 
 def _circle(center: tuple[float, float], r: float, n: int = 72) -> np.ndarray:
@@ -141,8 +147,9 @@ def log_truth_luggage(
             indexes=indexes(np.array([drop]), fps),
             columns=rr.LineStrips3D.columns(
                 strips=[_circle(xy, 2.0), _circle(xy, 3.0)],
-                colors=[(255, 200, 0), (255, 60, 40)],
+                colors=[MODEL_COLORS["warning"], MODEL_COLORS["alarm"]],
                 labels=["2 m warning", "3 m alarm"],
+                show_labels=[False, False],
                 radii=[0.03, 0.03],
             ).partition([2]),
         )
@@ -192,7 +199,7 @@ def log_posteriors(rec: Any, post: Any, ground: Any, ties: Ties, fps: float) -> 
         lid, hid = int(lid), int(hid)
         grp = grp.sort_values("frame")
         bag = f"bag_{ties.luggage[lid]}" if lid in ties.luggage else f"trk_{lid}"
-        color = ties.color(lid, "luggage")
+        color = MODEL_COLORS.get(str(model), OTHER_MODEL)
         owner = f"trk {hid}" + (f" = person {ties.owners[hid]}" if hid in ties.owners else "")
         ent = f"plots/posteriors/{bag}/{model}_trk{lid}_trk{hid}"
         _series(
@@ -225,7 +232,7 @@ def log_posteriors(rec: Any, post: Any, ground: Any, ties: Ties, fps: float) -> 
             d,
             fps,
             f"{ties.bag(lid)} pipeline: {owner}, m",
-            ties.color(lid, "luggage"),
+            id_color(ties.luggage.get(lid, lid), "pipeline"),
             1.5,
         )
         out.append(ent)

@@ -162,11 +162,42 @@ def write_recording(
         info = _json(root / paths.RUN, root, RunDoc)
         root = Path(str(info.get("dataset", "")))
     manifest = read_manifest(root)
+    rec = rr.RecordingStream("vigil", recording_id=f"{manifest['scenario']}-{manifest['seed']}")
+    # stream to a hidden partial file (a recording held in memory until the end would
+    # hold every decoded mask: gigabytes for a 2-minute clip), renamed when complete
+    partial = rrd.parent / f".{rrd.name}.partial-{os.getpid()}"
+    try:
+        rec.save(str(partial))
+        summary = _log_everything(rec, root, run_dir, manifest, stride, max_frames)
+        rec.flush()
+        rec.disconnect()  # closes the file sink (writes the footer)
+        os.replace(partial, rrd)
+    except (RuntimeError, OSError) as exc:
+        partial.unlink(missing_ok=True)
+        raise VigilError(f"cannot write the recording ({exc})", file=rrd) from None
+    except BaseException:
+        partial.unlink(missing_ok=True)
+        raise
+    summary["rrd"] = str(rrd)
+    return summary
+
+
+def _log_everything(
+    rec: Any,
+    root: Path,
+    run_dir: Path | None,
+    manifest: dict[str, Any],
+    stride: int,
+    max_frames: int | None,
+) -> dict[str, Any]:
+    """Log the dataset ``root`` (and run ``run_dir``) into ``rec`` and send the default
+    blueprint; returns the summary of :func:`write_recording`."""
+    import rerun as rr
+
     cams = [s["name"] for s in manifest["sensors"] if s.get("type") == "camera"]
     lasers = [s for s in manifest["sensors"] if s.get("type") == "laser"]
     cam_fps = [float(s["fps"]) for s in manifest["sensors"] if s.get("type") == "camera"]
     fps = cam_fps[0] if cam_fps else float(manifest.get("tick_hz", 25.0))
-    rec = rr.RecordingStream("vigil", recording_id=f"{manifest['scenario']}-{manifest['seed']}")
     summary = _Summary(
         entities=[], frames_logged=0, image_frames={}, box_frames={}, clears={}, scans_logged=0
     )
@@ -223,11 +254,7 @@ def write_recording(
         has_posteriors=has_posteriors,
         has_distances=has_distances,
     )
-    try:
-        rec.save(str(rrd), default_blueprint=bp)
-    except (RuntimeError, OSError) as exc:
-        raise VigilError(f"cannot write the recording ({exc})", file=rrd) from None
-    summary["rrd"] = str(rrd)
+    rec.send_blueprint(bp, make_active=True, make_default=True)
     summary["fps"] = fps
     return dict(summary)
 
