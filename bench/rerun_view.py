@@ -165,6 +165,9 @@ def write_recording(
     rec = rr.RecordingStream("vigil", recording_id=f"{manifest['scenario']}-{manifest['seed']}")
     # stream to a hidden partial file (a recording held in memory until the end would
     # hold every decoded mask: gigabytes for a 2-minute clip), renamed when complete
+    from contracts.outputs import clean_stale_siblings
+
+    clean_stale_siblings(rrd, ("partial",))
     partial = rrd.parent / f".{rrd.name}.partial-{os.getpid()}"
     try:
         rec.save(str(partial))
@@ -279,7 +282,8 @@ def _log_camera(
     ``max_frames``) its image, instance mask, truth boxes and, with a run, pipeline boxes."""
     import rerun as rr
 
-    calib = _json(root / paths.calibration(cam), root, Calibration, ("R", "center_world"))
+    needed = ("R", "center_world", "K", "width", "height")
+    calib = _json(root / paths.calibration(cam), root, Calibration, needed)
     rec.log(
         f"world/{cam}",
         rr.Transform3D(translation=calib["center_world"], mat3x3=np.asarray(calib["R"]).T),
@@ -305,7 +309,7 @@ def _log_camera(
     summary["frames_logged"] += len(frames)
     if frames:
         summary.note(f"world/{cam}/image")
-    if _log_masks(rec, root, cam, idx, fps, traj):
+    if _log_masks(rec, root, cam, idx, fps, traj, (int(calib["width"]), int(calib["height"]))):
         summary.note(f"world/{cam}/image/mask")
     keep = set(idx)
     box_frames: set[int] = set()
@@ -347,9 +351,16 @@ def _log_images(rec: Any, root: Path, cam: str, frames: list[Path], fps: float) 
         )
 
 
-def _log_masks(rec: Any, root: Path, cam: str, idx: list[int], fps: float, traj: Any) -> bool:
-    """Instance masks of frames ``idx`` as a SegmentationImage (class id = object id),
-    with an AnnotationContext naming and colouring every object; False if there are none."""
+def _log_masks(
+    rec: Any, root: Path, cam: str, idx: list[int], fps: float, traj: Any, size: tuple[int, int]
+) -> bool:
+    """Instance masks of frames ``idx`` (``size`` = (width, height) px) as a
+    SegmentationImage (class id = object id), with an AnnotationContext naming and
+    colouring every object; False if there are none.
+
+    Raises:
+        VigilError: a mask that is not a one-channel PNG of the camera's size.
+    """
     import io
 
     import rerun as rr
@@ -357,9 +368,10 @@ def _log_masks(rec: Any, root: Path, cam: str, idx: list[int], fps: float, traj:
 
     from contracts.safe_open import read_dataset_bytes
 
-    have = [i for i in idx if (root / paths.mask(cam, i)).is_file()]
+    have = [i for i in idx if os.path.lexists(root / paths.mask(cam, i))]
     if not have:
         return False
+    width, height = size
     ent = f"world/{cam}/image/mask"
     objs = traj[["id", "type"]].drop_duplicates("id").sort_values("id")
     rec.log(
@@ -377,9 +389,19 @@ def _log_masks(rec: Any, root: Path, cam: str, idx: list[int], fps: float, traj:
     for batch in _batches(have):
         masks = []
         for i in batch:
-            with Image.open(io.BytesIO(read_dataset_bytes(root / paths.mask(cam, i), root))) as im:
-                masks.append(np.asarray(im, dtype=np.uint16))
-        h, w = masks[0].shape
+            mpath = root / paths.mask(cam, i)
+            try:
+                with Image.open(io.BytesIO(read_dataset_bytes(mpath, root))) as im:
+                    m = np.asarray(im, dtype=np.uint16)
+            except (OSError, ValueError) as exc:  # PIL: UnidentifiedImageError, truncated
+                raise VigilError(f"not a PNG instance mask ({exc})", file=mpath) from None
+            if m.shape != (height, width):
+                raise VigilError(
+                    f"mask is {m.shape[::-1]} px, expected {width}×{height} (one channel)",
+                    file=mpath,
+                )
+            masks.append(m)
+        h, w = height, width
         rec.send_columns(
             ent,
             indexes=indexes(np.array(batch), fps),
