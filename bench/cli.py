@@ -456,6 +456,14 @@ def view_cmd(
     stride: Annotated[int, typer.Option(help="log every N-th camera image")] = 1,
     max_frames: Annotated[int | None, typer.Option(help="log at most this many images")] = None,
     spawn: Annotated[bool, typer.Option(help="open the rerun viewer on the recording")] = False,
+    screenshot_at: Annotated[
+        list[int] | None,
+        typer.Option(
+            "--screenshot-at",
+            help="also save RRD-STEM_FRAME.png beside the recording: the headless viewer "
+            "at this frame (repeatable; needs a Vulkan driver, e.g. mesa-vulkan-drivers)",
+        ),
+    ] = None,
 ) -> None:
     """Write a rerun recording of a dataset (and of a run's outputs) for inspection."""
     from bench.rerun_view import check_rrd_target, write_recording
@@ -465,11 +473,21 @@ def view_cmd(
     if max_frames is not None and max_frames < 1:
         raise VigilError(f"must be at least 1 (got {max_frames})", field="--max-frames")
     rrd = check_rrd_target(rrd)
+    shots = sorted(set(screenshot_at or []))
+    if shots:
+        from bench.rerun_shot import check_screenshot_targets
+
+        check_screenshot_targets(rrd, shots)
     summary = write_recording(path, rrd, stride=stride, max_frames=max_frames)
     out.print(
         f"recording written to {rrd} ({summary['frames_logged']} images, "
         f"{len(summary['entities'])} entity groups)"
     )
+    if shots:
+        from bench.rerun_shot import screenshots
+
+        for png in screenshots(rrd, shots, rrd.parent):
+            out.print(f"screenshot: {png}")
     if spawn:
         import shutil
         import subprocess

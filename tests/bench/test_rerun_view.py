@@ -51,7 +51,7 @@ def _frames_with(chunks: list[dict], component: str) -> list[int]:
 def _views(rrd: Path) -> list[tuple[str, str, str]]:
     """(class, name, origin) of every view of the recording's blueprint."""
     out = []
-    for ent, chunks in _chunks(rrd, blueprint=True).items():
+    for chunks in _chunks(rrd, blueprint=True).values():
         for c in chunks:
             if "ViewBlueprint:class_identifier" in c:
                 out.append(
@@ -276,3 +276,31 @@ def test_recording_of_a_laser_run(tmp_path):
         ("3D", "truth world", "world"),
     ]
     _verify(rrd)
+
+
+def _id_pixels(png: Path, color: tuple[int, int, int]) -> int:
+    """Pixels of ``color`` (±20 per channel) in the truth 2-D view: the top of the left
+    column of the default blueprint."""
+    from PIL import Image
+
+    a = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    h, w, _ = a.shape
+    view = a[int(0.06 * h) : int(0.5 * h), : int(0.36 * w)]
+    return int((np.abs(view - np.asarray(color)).max(axis=2) < 20).sum())
+
+
+@pytest.mark.render
+@pytest.mark.skipif(not __import__("bench.rerun_shot").rerun_shot.has_vulkan(),
+                    reason="no Vulkan driver for the headless viewer")  # fmt: skip
+def test_the_real_viewer_shows_no_box_after_the_track_ended(tiny_run, tmp_path):
+    """Screenshots of the headless rerun viewer: person 1's truth box (its colour in the
+    truth camera view) is there at frame 270 and gone at frame 300, after it left."""
+    from bench.rerun_shot import screenshots
+
+    rrd = tmp_path / "tiny.rrd"
+    out = write_recording(tiny_run, rrd, stride=10)
+    (end,) = out["clears"]["world/cam/image/truth/1"]
+    assert 270 < end <= 300
+    before, after = screenshots(rrd, [270, 300], tmp_path)
+    assert _id_pixels(before, id_color(1)) > 200
+    assert _id_pixels(after, id_color(1)) == 0
