@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.setup-stamp
 OUT ?= out
-EGL_PKGS := libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 libgles2 libgl1
+EGL_PKGS := libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 libgles2 libgl1 mesa-vulkan-drivers
 
 .PHONY: setup test lint demo bench-speed clean
 
