@@ -70,9 +70,12 @@ class Ties:
         lug = {int(p): int(t) for p, t in match_luggage(pred, truth).items()}
         truth_owner = {int(b["id"]): b.get("owner_id") for b in truth.get("luggage", [])}
         for e in truth.get("events", []):
-            truth_owner.setdefault(int(e["luggage_id"]), e.get("owner_id"))
+            if e.get("luggage_id") is not None:  # event types without a bag: no tie
+                truth_owner.setdefault(int(e["luggage_id"]), e.get("owner_id"))
         owners: dict[int, int] = {}
         for e in pred.get("events", []):
+            if e.get("luggage_id") is None:
+                continue
             tid = lug.get(int(e["luggage_id"]))
             own = truth_owner.get(tid) if tid is not None else None
             if e.get("owner_id") is not None and own is not None:
