@@ -20,6 +20,7 @@ import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from contracts import progress
 from contracts.errors import VigilError
 
 __all__ = ["check_screenshot_targets", "has_vulkan", "rerun_executable", "screenshots"]
@@ -153,7 +154,7 @@ def screenshots(
             else:
                 raise VigilError("the headless viewer did not open the recording", file=rrd)
             time.sleep(settle_s)
-            for frame in frames:
+            for frame in progress.iterate(frames, "view: screenshots", len(frames), "frame"):
                 viewer.set_time(timeline, sequence=int(frame), play_state="paused")
                 time.sleep(settle_s / 2)
                 png = out / f"{rrd.stem}_{int(frame)}.png"

@@ -39,7 +39,7 @@ import numpy as np
 from bench.rerun_events import log_activities, log_events, log_posteriors, log_truth_luggage
 from bench.rerun_style import Ties, id_color, pipeline_label, truth_label
 from bench.rerun_tracks import indexes, send_boxes, send_ground_track
-from contracts import paths
+from contracts import paths, progress
 from contracts.errors import VigilError
 from contracts.io import read_json, read_model, read_table, read_trajectories
 from contracts.models import (
@@ -336,19 +336,24 @@ def _log_camera(
 
 
 def _log_images(rec: Any, root: Path, cam: str, frames: list[Path], fps: float) -> None:
+    """The JPEG ``frames`` of camera ``cam``, sent in batches."""
     import rerun as rr
 
     from contracts.safe_open import read_dataset_bytes
 
-    for batch in _batches(frames):
-        rec.send_columns(
-            f"world/{cam}/image",
-            indexes=indexes(np.array([int(f.stem) for f in batch]), fps),
-            columns=rr.EncodedImage.columns(
-                blob=[read_dataset_bytes(f, root) for f in batch],
-                media_type=["image/jpeg"] * len(batch),
-            ),
-        )
+    if not frames:
+        return
+    with progress.task(f"view {cam}: images", len(frames), "frame") as bar:
+        for batch in _batches(frames):
+            rec.send_columns(
+                f"world/{cam}/image",
+                indexes=indexes(np.array([int(f.stem) for f in batch]), fps),
+                columns=rr.EncodedImage.columns(
+                    blob=[read_dataset_bytes(f, root) for f in batch],
+                    media_type=["image/jpeg"] * len(batch),
+                ),
+            )
+            bar.advance(len(batch))
 
 
 def _log_masks(
@@ -361,17 +366,11 @@ def _log_masks(
     Raises:
         VigilError: a mask that is not a one-channel PNG of the camera's size.
     """
-    import io
-
     import rerun as rr
-    from PIL import Image
-
-    from contracts.safe_open import read_dataset_bytes
 
     have = [i for i in idx if os.path.lexists(root / paths.mask(cam, i))]
     if not have:
         return False
-    width, height = size
     ent = f"world/{cam}/image/mask"
     objs = traj[["id", "type"]].drop_duplicates("id").sort_values("id")
     rec.log(
@@ -386,32 +385,42 @@ def _log_masks(
         static=True,
     )
     rec.log(ent, rr.SegmentationImage.from_fields(opacity=0.45), static=True)
-    for batch in _batches(have):
-        masks = []
-        for i in batch:
-            mpath = root / paths.mask(cam, i)
-            try:
-                with Image.open(io.BytesIO(read_dataset_bytes(mpath, root))) as im:
-                    m = np.asarray(im, dtype=np.uint16)
-            except (OSError, ValueError) as exc:  # PIL: UnidentifiedImageError, truncated
-                raise VigilError(f"not a PNG instance mask ({exc})", file=mpath) from None
-            if m.shape != (height, width):
-                raise VigilError(
-                    f"mask is {m.shape[::-1]} px, expected {width}×{height} (one channel)",
-                    file=mpath,
-                )
-            masks.append(m)
-        h, w = height, width
-        rec.send_columns(
-            ent,
-            indexes=indexes(np.array(batch), fps),
-            columns=rr.SegmentationImage.columns(
-                buffer=[m.tobytes() for m in masks],
-                format=[rr.components.ImageFormat(width=w, height=h, channel_datatype="U16")]
-                * len(masks),
-            ),
-        )
+    width, height = size
+    fmt = rr.components.ImageFormat(width=width, height=height, channel_datatype="U16")
+    with progress.task(f"view {cam}: masks", len(have), "frame") as bar:
+        for batch in _batches(have):
+            masks = [_read_mask(root, cam, i, size) for i in batch]
+            rec.send_columns(
+                ent,
+                indexes=indexes(np.array(batch), fps),
+                columns=rr.SegmentationImage.columns(
+                    buffer=[m.tobytes() for m in masks], format=[fmt] * len(masks)
+                ),
+            )
+            bar.advance(len(batch))
     return True
+
+
+def _read_mask(root: Path, cam: str, frame: int, size: tuple[int, int]) -> np.ndarray:
+    """The (height, width) uint16 instance mask of ``frame``, checked."""
+    import io
+
+    from PIL import Image
+
+    from contracts.safe_open import read_dataset_bytes
+
+    width, height = size
+    mpath = root / paths.mask(cam, frame)
+    try:
+        with Image.open(io.BytesIO(read_dataset_bytes(mpath, root))) as im:
+            m = np.asarray(im, dtype=np.uint16)
+    except (OSError, ValueError) as exc:  # PIL: UnidentifiedImageError, truncated
+        raise VigilError(f"not a PNG instance mask ({exc})", file=mpath) from None
+    if m.shape != (height, width):
+        raise VigilError(
+            f"mask is {m.shape[::-1]} px, expected {width}×{height} (one channel)", file=mpath
+        )
+    return m
 
 
 def _log_ground_truth(rec: Any, traj: Any, fps: float, summary: _Summary) -> None:

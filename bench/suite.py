@@ -38,14 +38,16 @@ import os
 import re
 import shutil
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import as_completed
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
+from contracts import progress as progress_out
 from contracts.errors import VigilError
 from contracts.safe_yaml import read_yaml_file
 from contracts.validation import from_validation
@@ -444,6 +446,8 @@ def _run_suite(
     res = BenchResult(suite, out)
     t0 = time.perf_counter()
     done = 0
+    # progress: cells done (failed in the note); in-process cells show their own work too
+    bar = progress_out.task(f"bench {suite.name}", len(cells), "cell")
 
     def finished(cell: Cell, rec: dict[str, Any] | None, err: str | None) -> None:
         nonlocal done
@@ -452,8 +456,36 @@ def _run_suite(
             res.records.append(rec)
         else:
             res.failures.append({"cell": cell.cell_id, "error": err or "failed"})
+        bar.advance(1, note=f"{len(res.failures)} failed" if res.failures else None)
         if progress is not None:
             progress(done, len(cells), cell.cell_id)
+
+    with bar:
+        _run_cells(cells, out, workers, ray_address, version, finished)
+    res.records.sort(key=lambda r: r["cell"])
+    res.wall_s = time.perf_counter() - t0
+    doc = {
+        "suite": suite.model_dump(mode="json"),
+        "code_version": version,
+        "cells": res.records,
+        "failures": res.failures,
+        "wall_s": res.wall_s,
+        "workers": workers if ray_address is None else f"ray:{ray_address}",
+    }
+    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    return res
+
+
+def _run_cells(
+    cells: list[Cell],
+    out: Path,
+    workers: int,
+    ray_address: str | None,
+    version: str,
+    finished: Callable[[Cell, dict[str, Any] | None, str | None], None],
+) -> None:
+    """Phase 1 (each distinct dataset once), then phase 2 (run and score every cell),
+    calling ``finished(cell, record, error)`` as each cell ends."""
 
     clean_partials(out)
     # Phase 1: each distinct dataset once (cells that share one never race to write it).
@@ -469,31 +501,20 @@ def _run_suite(
     elif workers <= 1:
         for cell in cells:
             try:
-                finished(cell, run_cell(cell, str(out), version), None)
+                with progress_out.group(cell.cell_id):
+                    rec = run_cell(cell, str(out), version)
             except VigilError as exc:
                 finished(cell, None, exc.message)
+            else:
+                finished(cell, rec, None)
     else:
-        from sim.worker_lifetime import process_pool
-
-        with process_pool(workers) as ex:  # spawn workers that die with this process
-            futs = {ex.submit(run_cell, c, str(out), version): c for c in cells}
+        with _pool(workers) as ex:  # spawn workers that die with this process
+            futs = {ex.submit(_in_group, run_cell, c, str(out), version): c for c in cells}
             for fut in as_completed(futs):
                 try:
                     finished(futs[fut], fut.result(), None)
                 except VigilError as exc:
                     finished(futs[fut], None, exc.message)
-    res.records.sort(key=lambda r: r["cell"])
-    res.wall_s = time.perf_counter() - t0
-    doc = {
-        "suite": suite.model_dump(mode="json"),
-        "code_version": version,
-        "cells": res.records,
-        "failures": res.failures,
-        "wall_s": res.wall_s,
-        "workers": workers if ray_address is None else f"ray:{ray_address}",
-    }
-    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
-    return res
 
 
 def _prepare_task(cell: Cell, out: str, version: str) -> tuple[dict[str, Any] | None, str | None]:
@@ -515,17 +536,40 @@ def _map(
     """Run ``fn(cell, out, version)`` over cells (errors surface later, in phase 2)."""
     if not cells:
         return
-    if ray_address is not None:
-        for _ in _run_ray(cells, out, version, ray_address, fn=fn):
-            pass
-    elif workers <= 1 or len(cells) == 1:
-        for c in cells:
-            fn(c, out, version)
-    else:
-        from sim.worker_lifetime import process_pool
+    with progress_out.task("datasets", len(cells), "dataset") as bar:
+        if ray_address is not None:
+            for _ in _run_ray(cells, out, version, ray_address, fn=fn):
+                bar.advance(1)
+        elif workers <= 1 or len(cells) == 1:
+            for c in cells:
+                with progress_out.group(c.cell_id):
+                    fn(c, out, version)
+                bar.advance(1)
+        else:
+            n = len(cells)
+            with _pool(min(workers, n)) as ex:
+                for _ in ex.map(_in_group, [fn] * n, cells, [out] * n, [version] * n):
+                    bar.advance(1)
 
-        with process_pool(min(workers, len(cells))) as ex:
-            list(ex.map(fn, cells, [out] * len(cells), [version] * len(cells)))
+
+@contextmanager
+def _pool(workers: int) -> Iterator[Any]:
+    """A process pool (:func:`sim.worker_lifetime.process_pool`) whose workers' progress
+    shows here (:func:`contracts.progress.relay`)."""
+    import multiprocessing as mp
+
+    from sim.worker_lifetime import process_pool
+
+    with progress_out.relay(mp.get_context("spawn")) as queue:
+        init = (progress_out.forward_to, (queue,)) if queue is not None else (None, ())
+        with process_pool(workers, *init) as ex:
+            yield ex
+
+
+def _in_group(fn: Callable[..., Any], cell: Cell, out: str, version: str) -> Any:
+    """``fn(cell, out, version)`` with the cell id as the progress prefix (in a worker)."""
+    with progress_out.group(cell.cell_id):
+        return fn(cell, out, version)
 
 
 def _ray_cluster_file() -> str | None:
@@ -605,11 +649,13 @@ def ray_connect(address: str) -> bool:
     if ray.is_initialized():
         return False
     try:
+        # no runtime_env: one (even just env_vars) makes Ray discard the workers it
+        # prestarted and start the job's own ones, a second start of several seconds per
+        # bench; the renderer sets PYOPENGL_PLATFORM itself (sim.render.import_pyrender)
         ray.init(
             address=None if address == "local" else address,
             include_dashboard=False,
             log_to_driver=False,
-            runtime_env={"env_vars": {"PYOPENGL_PLATFORM": "egl"}},
         )
     except (ConnectionError, ValueError, RuntimeError, TimeoutError) as exc:
         detail = " ".join(str(exc).split())[:200]
