@@ -16,7 +16,7 @@ import numpy as np
 
 from bench.rerun_style import id_colors
 from bench.rerun_tracks import indexes
-from contracts import paths
+from contracts import paths, progress
 from contracts.errors import VigilError
 from contracts.io import read_model, read_npz
 from contracts.models import LaserMeta
@@ -73,34 +73,36 @@ def log_laser(
     truth_cols: list[np.ndarray] = []
     pipe_cols: list[np.ndarray] = []
     k = 0
-    for chunk in meta["chunks"]:
-        path = root / las["name"] / chunk["file"]
-        try:
-            z = read_npz(path, ("t", "ranges"), root=root)
-        except VigilError:
-            continue  # a missing or corrupt chunk (`vigil run` lists it): show the rest
-        t, ranges = z["t"], z["ranges"]
-        try:
-            hit = read_npz(path, ("hit_id",), root=root)["hit_id"]
-        except VigilError:
-            hit = np.zeros(ranges.shape, np.int32)
-        for i in range(len(t)):
-            if (k + i) % step:
-                continue
-            r = ranges[i]
-            ok = np.isfinite(r)
-            xy = np.stack([pose["x"] + r[ok] * c[ok], pose["y"] + r[ok] * s_[ok]], axis=1)
-            ts.append(float(t[i]))
-            pts.append(np.column_stack([xy, np.full(len(xy), pose["z"])]))
-            truth_cols.append(id_colors(hit[i][ok], "truth"))
-            if ground is not None:
-                ids = np.zeros(len(xy), np.int64)
-                if len(track_t):
-                    j = int(np.argmin(np.abs(track_t - t[i])))
-                    if abs(track_t[j] - t[i]) <= half_period:
-                        ids = nearest_track(xy, *track_steps[j])
-                pipe_cols.append(id_colors(ids, "pipeline"))
-        k += len(t)
+    with progress.task(f"view {las['name']}: scans", n_total or None, "scan") as bar:
+        for chunk in meta["chunks"]:
+            path = root / las["name"] / chunk["file"]
+            try:
+                z = read_npz(path, ("t", "ranges"), root=root)
+            except VigilError:
+                continue  # a missing or corrupt chunk (`vigil run` lists it): show the rest
+            bar.advance(len(z["t"]))
+            t, ranges = z["t"], z["ranges"]
+            try:
+                hit = read_npz(path, ("hit_id",), root=root)["hit_id"]
+            except VigilError:
+                hit = np.zeros(ranges.shape, np.int32)
+            for i in range(len(t)):
+                if (k + i) % step:
+                    continue
+                r = ranges[i]
+                ok = np.isfinite(r)
+                xy = np.stack([pose["x"] + r[ok] * c[ok], pose["y"] + r[ok] * s_[ok]], axis=1)
+                ts.append(float(t[i]))
+                pts.append(np.column_stack([xy, np.full(len(xy), pose["z"])]))
+                truth_cols.append(id_colors(hit[i][ok], "truth"))
+                if ground is not None:
+                    ids = np.zeros(len(xy), np.int64)
+                    if len(track_t):
+                        j = int(np.argmin(np.abs(track_t - t[i])))
+                        if abs(track_t[j] - t[i]) <= half_period:
+                            ids = nearest_track(xy, *track_steps[j])
+                    pipe_cols.append(id_colors(ids, "pipeline"))
+            k += len(t)
     if not ts:
         return 0
     rec.log(
