@@ -36,7 +36,9 @@ def eye_for_floor(floor: Mapping[str, float], zoom_out: float = 1.0) -> dict[str
 
 def _world_contents(cams: Sequence[str], lasers: Sequence[str], side: str) -> list[str]:
     other = "pipeline" if side == "truth" else "truth"
-    rules = ["+ world/**", f"- world/{other}/**", "- world/luggage/**" if side != "truth" else ""]
+    rules = ["+ world/**", f"- world/{other}/**", f"- world/events/{other}/**"]
+    if side != "truth":
+        rules.append("- world/luggage/**")
     for c in cams:
         rules += [f"- world/{c}/image/{other}/**", f"- world/{c}/image/mask"]
     for las in lasers:

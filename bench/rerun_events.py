@@ -4,6 +4,8 @@
   line per event record, drawn generically from its ``type`` and its other fields (any
   event type, any fields: ``…_id`` fields are printed as ids, a pipeline bag with the
   truth bag scoring matched it to); ``events/activities`` (``DEBUG``) scripted activities.
+  An event record with an ``xy`` is also marked in its side's 3-D view for 3 s
+  (``world/events/<side>/<n>``).
 * ``world/luggage/<id>/rings``: the 2 m (warning) and 3 m (alarm) rings of a truth bag
   from the frame it is set down until it is picked up.
 * ``plots/posteriors/bag_<truth id>/…``: the pipeline's posteriors P(H | E) (0…1), one
@@ -35,6 +37,8 @@ __all__ = [
 
 #: text-log level of each side's events
 LEVELS = {"truth": "INFO", "pipeline": "WARN"}
+#: an event with a place stays marked in the 3-D views this long, s
+MARK_S = 3.0
 #: ring and posterior colours: the 2 m warning ring / warning model, the 3 m alarm ring /
 #: alarm model; other models (drop_off, …) take :data:`OTHER_MODEL`
 MODEL_COLORS = {"warning": (255, 200, 0), "alarm": (255, 60, 40)}
@@ -49,6 +53,8 @@ def _circle(center: tuple[float, float], r: float, n: int = 72) -> np.ndarray:
 def _value(key: str, v: Any, side: str, ties: Ties) -> str:
     if key == "luggage_id" and side == "pipeline" and v is not None:
         return ties.bag(int(v))
+    if key == "luggage_ids" and side == "pipeline" and isinstance(v, list | tuple):
+        return "[" + ", ".join(ties.bag(int(x)) for x in v) + "]"
     if isinstance(v, float):
         return f"{v:.2f}"
     if isinstance(v, list | tuple):
@@ -74,7 +80,9 @@ def event_text(ev: Mapping[str, Any], side: str, ties: Ties | None = None) -> st
 def log_events(
     rec: Any, events: list[Mapping[str, Any]], side: str, fps: float, ties: Ties | None = None
 ) -> int:
-    """Text-log ``events`` at their ``frame`` under ``events/<side>``; returns how many."""
+    """Text-log ``events`` at their ``frame`` under ``events/<side>``, and mark those with
+    an ``xy`` in 3-D (``world/events/<side>/<n>``: a point labelled with the type, shown
+    for :data:`MARK_S` seconds); returns how many events."""
     import rerun as rr
 
     evs = [e for e in events if "frame" in e]
@@ -88,6 +96,28 @@ def log_events(
             text=[event_text(e, side, ties) for e in evs], level=[LEVELS[side]] * len(evs)
         ),
     )
+    color = (255, 255, 255) if side == "truth" else (255, 150, 40)
+    for n, e in enumerate(evs):
+        xy = e.get("xy")
+        if xy is None or len(xy) != 2:
+            continue
+        ent = f"world/events/{side}/{n}"
+        f = int(e["frame"])
+        rec.send_columns(
+            ent,
+            indexes=indexes(np.array([f]), fps),
+            columns=rr.Points3D.columns(
+                positions=[[float(xy[0]), float(xy[1]), 1.2]],
+                labels=[f"{side} {e.get('type', 'event')}"],
+                colors=[color],
+                radii=[0.12],
+            ),
+        )
+        rec.send_columns(
+            ent,
+            indexes=indexes(np.array([f + max(1, round(MARK_S * fps))]), fps),
+            columns=rr.Clear.columns(is_recursive=[True]),
+        )
     return len(evs)
 
 

@@ -150,6 +150,25 @@ def test_event_lines_are_generic_in_type_and_fields():
     assert event_text({"type": "meeting", "frame": 1, "person_ids": [1, 2]}, "truth") == (
         "truth meeting: person [1, 2]"
     )
+    swap = {"type": "bag_swap", "frame": 2, "luggage_ids": [8, 9]}
+    assert event_text(swap, "pipeline", ties) == (
+        "pipeline bag_swap: luggage [bag 101 (trk 8), trk 9 (no truth bag)]"
+    )
+
+
+def test_events_with_a_place_are_marked_in_3d_for_a_while(tmp_path):
+    from bench.rerun_events import log_events
+
+    evs = [{"type": "loitering", "frame": 100, "person_id": 3, "xy": [1.0, 2.0]},
+           {"type": "meeting", "frame": 50, "person_ids": [1, 2]}]  # fmt: skip
+    n: list[int] = []
+    ch = _chunks(_save(tmp_path, lambda rec: n.append(log_events(rec, evs, "truth", 25.0))))
+    assert n == [2]
+    assert sum(len(c["frame"]) for c in ch["/events/truth"] if "TextLog:text" in c) == 2
+    mark = ch["/world/events/truth/1"]  # the loitering (second in frame order), 3 s
+    assert _frames_with(mark, "Points3D:positions") == [100]
+    assert _frames_with(mark, "Clear:is_recursive") == [175]
+    assert "/world/events/truth/0" not in ch  # the meeting has no place
 
 
 def test_laser_returns_take_the_nearest_track_within_the_radius():
