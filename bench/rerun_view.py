@@ -249,7 +249,7 @@ def _log_everything(
     from bench.rerun_blueprint import blueprint
 
     bp = blueprint(
-        cams,
+        [c for c in cams if summary["image_frames"].get(c)],  # a truth-only dataset: no 2-D
         [las["name"] for las in lasers],
         floor,
         fps,
