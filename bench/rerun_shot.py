@@ -19,6 +19,7 @@ import tempfile
 import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 from contracts import progress
 from contracts.errors import VigilError
@@ -110,6 +111,48 @@ def _quiet_child_env() -> Iterator[None]:
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _wait_loaded(viewer: Any, timeout_s: float) -> None:
+    """Poll the viewer until it has loaded everything it opened (``ViewerState.loading``
+    empty), at most ``timeout_s``: a screenshot taken earlier misses chunks still arriving
+    (a 150-MB recording takes tens of seconds on a loaded machine)."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        try:
+            if not viewer.get_state().loading:
+                return
+        except (RuntimeError, TimeoutError):
+            pass
+        time.sleep(1.0)
+
+
+def _pixels(png: Path) -> Any:
+    import numpy as np
+    from PIL import Image
+
+    with Image.open(png) as im:
+        return np.asarray(im.convert("RGB"))
+
+
+def _stable_screenshot(viewer: Any, png: Path, tries: int) -> None:
+    """Save screenshots of the viewer to ``png`` until two in a row are the same image
+    (at most ``tries`` + 1): the viewer fetches a recording's chunks on demand, so the
+    first picture after a seek can miss data still arriving."""
+    last = None
+    for k in range(tries + 1):
+        try:
+            viewer.save_screenshot(str(png.resolve()))
+        except (RuntimeError, TimeoutError, ConnectionError) as exc:
+            if k == tries:
+                raise VigilError(f"screenshot failed ({exc})", file=png) from None
+            time.sleep(2.0)
+            continue
+        now = _pixels(png)
+        if last is not None and now.shape == last.shape and (now == last).all():
+            return
+        last = now
+        time.sleep(3.0)
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -122,14 +165,15 @@ def screenshots(
     out_dir: str | Path,
     timeline: str = "frame",
     settle_s: float = 6.0,
-    tries: int = 6,
+    tries: int = 10,
 ) -> list[Path]:
     """Save ``<out_dir>/<rrd stem>_<frame>.png`` for each of ``frames``.
 
     Args:
         settle_s: wait after opening (the viewer's start-up notices fade) and after each
             seek (a software rasteriser on a loaded machine is slow).
-        tries: attempts per screenshot (the viewer's render can time out).
+        tries: screenshots per frame until two in a row agree (the viewer's render can
+            time out, and it fetches chunks on demand).
 
     Raises:
         VigilError: no viewer binary or no Vulkan driver (one line), or the viewer failed.
@@ -153,19 +197,13 @@ def screenshots(
                     time.sleep(1.0)
             else:
                 raise VigilError("the headless viewer did not open the recording", file=rrd)
+            _wait_loaded(viewer, timeout_s=120.0)
             time.sleep(settle_s)
             for frame in progress.iterate(frames, "view: screenshots", len(frames), "frame"):
                 viewer.set_time(timeline, sequence=int(frame), play_state="paused")
                 time.sleep(settle_s / 2)
                 png = out / f"{rrd.stem}_{int(frame)}.png"
-                for k in range(tries):
-                    try:
-                        viewer.save_screenshot(str(png.resolve()))
-                        break
-                    except (RuntimeError, TimeoutError) as exc:
-                        if k == tries - 1:
-                            raise VigilError(f"screenshot failed ({exc})", file=png) from None
-                        time.sleep(2.0)
+                _stable_screenshot(viewer, png, tries)
                 paths.append(png)
         finally:
             viewer.quit()
