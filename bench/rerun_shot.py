@@ -133,7 +133,7 @@ def _pixels(png: Path) -> Any:
         return np.asarray(im.convert("RGB"))
 
 
-def _stable_screenshot(viewer: Any, png: Path, tries: int) -> None:
+def _stable_screenshot(viewer: Any, png: Path, tries: int, pause_s: float) -> None:
     """Save screenshots of the viewer to ``png`` until two in a row are the same image
     (at most ``tries`` + 1): the viewer fetches a recording's chunks on demand, so the
     first picture after a seek can miss data still arriving."""
@@ -150,7 +150,7 @@ def _stable_screenshot(viewer: Any, png: Path, tries: int) -> None:
         if last is not None and now.shape == last.shape and (now == last).all():
             return
         last = now
-        time.sleep(3.0)
+        time.sleep(pause_s)
 
 
 def _free_port() -> int:
@@ -203,7 +203,7 @@ def screenshots(
                 viewer.set_time(timeline, sequence=int(frame), play_state="paused")
                 time.sleep(settle_s / 2)
                 png = out / f"{rrd.stem}_{int(frame)}.png"
-                _stable_screenshot(viewer, png, tries)
+                _stable_screenshot(viewer, png, tries, max(1.0, settle_s / 2))
                 paths.append(png)
         finally:
             viewer.quit()

@@ -320,6 +320,6 @@ def test_the_real_viewer_shows_no_box_after_the_track_ended(tiny_run, tmp_path):
     out = write_recording(tiny_run, rrd, stride=10)
     (end,) = out["clears"]["world/cam/image/truth/1"]
     assert 270 < end <= 300
-    before, after = screenshots(rrd, [270, 300], tmp_path)
+    before, after = screenshots(rrd, [270, 300], tmp_path, settle_s=2.0)
     assert _id_pixels(before, id_color(1)) > 200
     assert _id_pixels(after, id_color(1)) == 0
