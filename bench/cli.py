@@ -535,6 +535,14 @@ def view_cmd(
     stride: Annotated[int, typer.Option(help="log every N-th camera image")] = 1,
     max_frames: Annotated[int | None, typer.Option(help="log at most this many images")] = None,
     spawn: Annotated[bool, typer.Option(help="open the rerun viewer on the recording")] = False,
+    screenshot_at: Annotated[
+        list[int] | None,
+        typer.Option(
+            "--screenshot-at",
+            help="also save RRD-STEM_FRAME.png beside the recording: the headless viewer "
+            "at this frame (repeatable; needs a Vulkan driver, e.g. mesa-vulkan-drivers)",
+        ),
+    ] = None,
 ) -> None:
     """Write a rerun recording of a dataset (and of a run's outputs) for inspection."""
     from bench.rerun_view import check_rrd_target, write_recording
@@ -544,13 +552,26 @@ def view_cmd(
     if max_frames is not None and max_frames < 1:
         raise VigilError(f"must be at least 1 (got {max_frames})", field="--max-frames")
     rrd = check_rrd_target(rrd)
+    shots = sorted(set(screenshot_at or []))
+    if shots:
+        from bench.rerun_shot import check_screenshot_targets
+
+        check_screenshot_targets(rrd, shots)
     summary = write_recording(path, rrd, stride=stride, max_frames=max_frames)
-    _result({"rrd": str(rrd), "frames_logged": summary["frames_logged"],
-             "entity_groups": len(summary["entities"])})  # fmt: skip
     out.print(
         f"recording written to {rrd} ({summary['frames_logged']} images, "
         f"{len(summary['entities'])} entity groups)"
     )
+    pngs = []
+    if shots:
+        from bench.rerun_shot import screenshots
+
+        pngs = screenshots(rrd, shots, rrd.parent)
+        for png in pngs:
+            out.print(f"screenshot: {png}")
+    _result({"rrd": str(rrd), "frames_logged": summary["frames_logged"],
+             "entity_groups": len(summary["entities"]),
+             "screenshots": [str(p) for p in pngs]})  # fmt: skip
     if spawn:
         import shutil
         import subprocess
