@@ -18,6 +18,32 @@ from hypothesis import HealthCheck, settings
 os.environ.setdefault("VIGIL_PROGRESS", "quiet")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def every_recording_verifies(tmp_path_factory: pytest.TempPathFactory):
+    """After the whole session: every rerun recording that any test made (a file under the
+    session's temporary directory that starts with rerun's ``RRF2`` magic) passes
+    ``rerun rrd verify``. Files that tests write to be refused carry no such magic."""
+    yield
+    import shutil
+    import subprocess
+    import sys
+
+    rerun = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
+    if not Path(rerun).is_file():
+        return
+    base = tmp_path_factory.getbasetemp()
+    rrds = []
+    for f in sorted(base.rglob("*.rrd")):
+        if f.is_file() and not f.is_symlink():
+            with open(f, "rb") as fh:
+                if fh.read(4) == b"RRF2":
+                    rrds.append(str(f))
+    for i in range(0, len(rrds), 50):
+        r = subprocess.run([rerun, "rrd", "verify", *rrds[i:i + 50]], capture_output=True,
+                           text=True, timeout=600)  # fmt: skip
+        assert r.returncode == 0, f"rerun rrd verify failed: {r.stderr[-2000:]}"
+
+
 def property_settings(default_examples: int, *health_checks: HealthCheck) -> settings:
     """Hypothesis settings of the property tests: ``VIGIL_PROPERTY_EXAMPLES`` examples
     (else ``default_examples``), derandomized unless ``VIGIL_PROPERTY_RANDOM`` is set, no
