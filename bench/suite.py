@@ -312,30 +312,28 @@ def dataset_key(
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
-def generation_record(ds: Path) -> Path:
-    """``DIR/datasets/<key>.generation.json`` beside cached dataset ``ds``:
-    ``{"generate_s": wall s of sim.generate.generate, "stages_s": {stage: s}}``.
+def recorded_generation_s(out_dir: str | Path, key: str) -> float | None:
+    """The generation time (wall s) recorded for cached dataset ``key`` of bench
+    directory ``out_dir`` (``DIR/datasets/<key>.generation.json``, validated by
+    :func:`contracts.io.read_generation_record`), or None when none was recorded.
 
-    Beside the dataset, not in it: a dataset holds exactly its manifest's files, and its
-    manifest is byte-identical across runs (``vigil check``), so wall times stay out.
+    The record is beside the dataset, not in it: a dataset holds exactly its manifest's
+    files, and its manifest is byte-identical across runs (``vigil check``), so wall times
+    stay out.
     """
-    return ds.with_name(ds.name + ".generation.json")
+    from contracts.io import read_generation_record
 
-
-def recorded_generation_s(ds: Path) -> float | None:
-    """The generation time recorded for ``ds`` (:func:`generation_record`), or None."""
-    try:
-        value = json.loads(generation_record(ds).read_text()).get("generate_s")
-    except (OSError, ValueError, AttributeError):
-        return None
-    return float(value) if isinstance(value, int | float) else None
+    rec = read_generation_record(out_dir, key)
+    return None if rec is None else float(rec["generate_s"])
 
 
 def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, float]:
     """Generate the cell's dataset unless the cache has it; returns (path, key, seconds of
     this call: the generation, or the cache lookup). A generation also writes its time to
-    :func:`generation_record`."""
+    ``DIR/datasets/<key>.generation.json`` (:func:`contracts.io.write_generation_record`)."""
     from bench.variants import apply_knobs
+    from contracts import paths
+    from contracts.io import write_generation_record
     from scenarios.registry import resolve
     from sim.generate import generate
 
@@ -343,7 +341,7 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
     spec, _ = resolve(cell.scenario)
     spec = apply_knobs(spec, cell.variant.knobs)
     key = dataset_key(spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version)
-    ds = Path(out_dir) / "datasets" / key
+    ds = Path(out_dir) / paths.bench_dataset(key)
     if not (ds / "manifest.json").is_file():
         _, summary = generate(
             spec,
@@ -356,9 +354,7 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
         )
         stages = summary.get("timing", {})
         rec = {"generate_s": time.perf_counter() - t0, "stages_s": stages}
-        tmp = generation_record(ds).with_suffix(".partial")
-        tmp.write_text(json.dumps(rec, indent=2, sort_keys=True) + "\n")
-        os.replace(tmp, generation_record(ds))
+        write_generation_record(out_dir, key, rec)
     return ds, key, time.perf_counter() - t0
 
 
@@ -377,7 +373,10 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
     ds, key, gen_s = prepare_dataset(cell, out_dir, version)
     # generate_s: the dataset's real generation time (phase 1 or an earlier bench made it;
     # None if unrecorded); dataset_s: this cell's generation or cache lookup
-    timing: dict[str, float | None] = {"generate_s": recorded_generation_s(ds), "dataset_s": gen_s}
+    timing: dict[str, float | None] = {
+        "generate_s": recorded_generation_s(out_dir, key),
+        "dataset_s": gen_s,
+    }
     t1 = time.perf_counter()
     if cell.pipeline.external:
         from bench.external import run_external

@@ -117,6 +117,16 @@ RUN: tuple[Entry | str, ...] = (
     ("Scores", paths.SCORES, (models.Scores, m_run.TrackingBlock), ""),
 )
 
+BENCH: tuple[Entry | str, ...] = (
+    (
+        "Dataset generation time",
+        paths.generation_record("<key>"),
+        (models.GenerationRecord,),
+        "Beside the cached dataset `datasets/<key>/` of a bench directory (`vigil bench "
+        "--out DIR`), not in it: the dataset's manifest stays byte-identical across runs.",
+    ),
+)
+
 EXTERNAL: tuple[Entry | str, ...] = (
     (
         "External events",
@@ -245,6 +255,7 @@ def render() -> str:
         "",
     ]
     body = [*_section(DATASET), "## Run directory", "", *_section(RUN)]
+    body += ["## Bench directory", "", *_section(BENCH)]
     body += ["## External results", "", *_section(EXTERNAL)]
     return "\n".join(head + body).rstrip() + "\n"
 

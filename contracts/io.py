@@ -36,6 +36,7 @@ __all__ = [
     "MANIFEST",
     "field_path",
     "read_calibration",
+    "read_generation_record",
     "read_json",
     "read_manifest",
     "read_model",
@@ -49,6 +50,7 @@ __all__ = [
     "validation_error",
     "verify_dataset",
     "write_events",
+    "write_generation_record",
     "write_run",
     "write_run_json",
     "write_scores",
@@ -389,3 +391,33 @@ def read_scores(run_dir: str | Path) -> dict[str, Any]:
     from contracts.models import Scores
 
     return read_model(Path(run_dir) / paths.SCORES, Scores)
+
+
+def read_generation_record(bench_dir: str | Path, key: str) -> dict[str, Any] | None:
+    """``DIR/datasets/<key>.generation.json`` of a bench directory, validated
+    (:class:`contracts.models.GenerationRecord`); None when there is no such file (a
+    dataset cached before records were written, or made outside ``vigil bench``).
+
+    Raises:
+        VigilError: the file exists but is unreadable, not JSON, or not a valid record.
+    """
+    from contracts.models import GenerationRecord
+
+    path = Path(bench_dir) / paths.generation_record(key)
+    if not path.is_file() and not path.is_symlink():
+        return None
+    return read_model(path, GenerationRecord)
+
+
+def write_generation_record(bench_dir: str | Path, key: str, doc: dict[str, Any]) -> Path:
+    """Validate ``doc`` (:class:`contracts.models.GenerationRecord`) and write it to
+    ``DIR/datasets/<key>.generation.json`` atomically (a ``.partial`` file renamed into
+    place: a reader never sees half a record); returns the path."""
+    from contracts.models import GenerationRecord
+
+    path = Path(bench_dir) / paths.generation_record(key)
+    validate(doc, GenerationRecord, path)
+    tmp = path.with_suffix(".partial")
+    tmp.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+    return path

@@ -26,6 +26,11 @@ Run directory (``vigil run`` / ``vigil score``)::
     events.json, events_no_context.json, posteriors.parquet   (video: event layer)
     registration.json, activity.json                          (laser)
 
+Bench directory (``vigil bench SUITE --out DIR``; only what vigil reads back)::
+
+    datasets/<key>/                   a cached dataset (as above), key = content hash
+    datasets/<key>.generation.json    its generation time, beside it (not in it)
+
 External results (``vigil score DATASET --results OUT``)::
 
     <cam>/tracks.txt, ground.csv, events.json, laser_tracks.csv
@@ -62,6 +67,22 @@ EVENTS_NO_CONTEXT = "events_no_context.json"
 POSTERIORS = "posteriors.parquet"
 REGISTRATION = "registration.json"
 ACTIVITY = "activity.json"
+
+# --- bench directory (``vigil bench --out DIR``) ------------------------------------------
+
+BENCH_DATASETS = "datasets"
+
+
+def bench_dataset(key: str) -> str:
+    """``datasets/<key>``: the cached dataset of content hash ``key`` in a bench directory."""
+    return f"{BENCH_DATASETS}/{key}"
+
+
+def generation_record(key: str) -> str:
+    """``datasets/<key>.generation.json``: the generation time of cached dataset ``key``,
+    beside the dataset (not in it: its manifest stays byte-identical across runs)."""
+    return f"{BENCH_DATASETS}/{key}.generation.json"
+
 
 # --- external results (another method's output, scored against a dataset) ---------------
 

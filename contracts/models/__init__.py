@@ -5,6 +5,7 @@ newer writer's additions do not break an older reader; known fields are typed an
 ranged (NaN and ±inf rejected). Readers: :mod:`contracts.io`.
 """
 
+from contracts.models.bench import GenerationRecord
 from contracts.models.dataset import (
     Calibration,
     CameraSensor,
@@ -34,6 +35,7 @@ __all__ = [
     "CameraSensor",
     "EventsReport",
     "ExternalEvents",
+    "GenerationRecord",
     "Interactions",
     "LaserChunk",
     "LaserMeta",
