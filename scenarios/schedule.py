@@ -100,6 +100,23 @@ def step_dependencies(
     return deps
 
 
+def _actor_ref_field(actor: Actor, index: int, ref: int) -> str:
+    """Field path of the first step field of ``actor`` (``actors[index]``) naming actor id
+    ``ref``: an ``ACTOR_REFS`` field or ``after.actor``
+    (``actors[0].timeline[1].stand.after.actor``); ``actors[index]`` if none does (the
+    reference came from a bag's handlers)."""
+    for k, raw in enumerate(actor.timeline):
+        for name, params in raw.items() if isinstance(raw, dict) else ():
+            cls = STEP_TYPES.get(name)
+            where = f"actors[{index}].timeline[{k}].{name}"
+            for key in cls.ACTOR_REFS if cls is not None else ():
+                if ref_id(params, key) == ref:
+                    return f"{where}.{key}"
+            if after_refs(params)[0] == ref:
+                return f"{where}.after.actor"
+    return f"actors[{index}]"
+
+
 def order_actors(
     spec: ScenarioSpec, carrier_of: Mapping[int, int], handlers: Mapping[int, set[int]]
 ) -> list[int]:
@@ -114,7 +131,9 @@ def order_actors(
     for i, a in enumerate(spec.actors):
         for d in sorted(deps[a.id]):
             if d not in deps:
-                raise VigilError(f"refers to actor {d}, which does not exist", field=f"actors[{i}]")
+                raise VigilError(
+                    f"refers to actor {d}, which does not exist", field=_actor_ref_field(a, i, d)
+                )
     order: list[int] = []
     state: dict[int, int] = {}
     for root in (a.id for a in spec.actors):

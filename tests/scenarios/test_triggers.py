@@ -148,8 +148,9 @@ def test_triggers_that_cannot_happen(base_spec, after, problem):
             ],
         }
     )
-    with pytest.raises(VigilError, match=problem):
+    with pytest.raises(VigilError, match=problem) as e:
         _compile(base_spec)
+    assert ": actors[1].timeline[1].stand.after" in str(e.value)  # the field named
 
 
 def _swap(delay_b: float = 0.0):
