@@ -628,19 +628,19 @@ class _Builder:
 
     def do_walk(self, s: Walk) -> None:
         self.wait_until(s.at)
-        v = self.jit.speed(s.speed)
-        for i, p in enumerate(s.to):
-            p = self.jit.xy(p)
-            self.check_on_floor(p, f".to[{i}]")
-            self.walk_to(p, v, "walk")
+        self._along(s.to, self.jit.speed(s.speed), "walk")
 
     def do_run(self, s: Run) -> None:
         self.wait_until(s.at)
-        v = max(RUN_MIN_SPEED, self.jit.speed(s.speed))
-        for i, p in enumerate(s.to):
+        self._along(s.to, max(RUN_MIN_SPEED, self.jit.speed(s.speed)), "run")
+
+    def _along(self, to: list[tuple[float, float]], v: float, label: str) -> None:
+        """Go through the jittered waypoints ``to`` (world m; field ``.to[i]``, each
+        checked on the floor) at ``v`` m/s, activity ``label`` (``walk`` or ``run``)."""
+        for i, p in enumerate(to):
             p = self.jit.xy(p)
             self.check_on_floor(p, f".to[{i}]")
-            self.walk_to(p, v, "run")
+            self.walk_to(p, v, label)
 
     def do_fall(self, s: Fall) -> None:
         self.wait_until(s.at)
