@@ -17,15 +17,17 @@ a timeline at least one event of the truth or of the pipeline.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import BaseModel
 
 from contracts import paths
+from contracts.io import read_manifest, read_model, read_run
+from contracts.models import EventsReport, SpecFile, TruthEvents
 
 from .figures import (
     PIPELINE_COLOUR,
@@ -75,8 +77,8 @@ def camera_cell(record: dict[str, Any], bench_dir: Path) -> CameraCell | None:
     ds = Path(((record.get("scores") or {}).get("cell") or {}).get("dataset") or "")
     if not (run / paths.RUN).is_file() or not (ds / paths.MANIFEST).is_file():
         return None
-    doc = json.loads((run / paths.RUN).read_text())
-    man = json.loads((ds / paths.MANIFEST).read_text())
+    doc = read_run(run)
+    man = read_manifest(ds)
     cams = [s for s in man.get("sensors", []) if s.get("type") == "camera"]
     if not cams:
         return None
@@ -96,21 +98,25 @@ def camera_cell(record: dict[str, Any], bench_dir: Path) -> CameraCell | None:
     )
 
 
-def _events(path: Path) -> list[dict[str, Any]]:
-    """The ``events`` list of an events file (truth or run); [] when absent."""
+def _events(root: Path, rel: str, model: type[BaseModel]) -> list[dict[str, Any]]:
+    """The ``events`` list of events file ``root / rel`` (truth: ``TruthEvents``, run:
+    ``EventsReport``), validated against ``model``; [] when absent."""
+    path = root / rel
     if not path.is_file():
         return []
-    doc = json.loads(path.read_text())
+    doc = read_model(path, model, root=root)
     evs = doc.get("events", []) if isinstance(doc, dict) else []
     return [e for e in evs if isinstance(e, dict) and "type" in e and "frame" in e]
 
 
-def _drop_offs(path: Path) -> list[dict[str, Any]]:
+def _drop_offs(dataset: Path) -> list[dict[str, Any]]:
     """The truth's set-down moments as keyframe events (type ``set down``, the bag's
-    ``drop_frame``) from ``truth/events.json`` → ``luggage``; [] when absent."""
+    ``drop_frame``) from the dataset's ``truth/events.json`` → ``luggage`` (validated);
+    [] when absent."""
+    path = dataset / paths.TRUTH_EVENTS
     if not path.is_file():
         return []
-    doc = json.loads(path.read_text())
+    doc = read_model(path, TruthEvents, root=dataset)
     bags = doc.get("luggage", []) if isinstance(doc, dict) else []
     return [
         {"type": "set down", "frame": int(b["drop_frame"]), "luggage_id": b.get("id")}
@@ -384,7 +390,7 @@ def trajectories(cc: CameraCell, fig_dir: Path) -> Plot:
             f"{n_pts} floor positions (truth and pipeline) is fewer than "
             f"the {MIN_TRACK_POINTS} a map needs.",
         )
-    spec = json.loads((cc.dataset / paths.SPEC).read_text())
+    spec = read_model(cc.dataset / paths.SPEC, SpecFile, root=cc.dataset)
     plt = pyplot()
     fig, axes = plt.subplots(
         1, 2, figsize=(10, 4.8), sharex=True, sharey=True, layout="constrained"
@@ -493,9 +499,9 @@ def posteriors(
 
 def camera_plots(cc: CameraCell, reference: dict[str, int], fig_dir: Path) -> list[Plot]:
     """Every figure of one camera cell, in report order."""
-    truth = _events(cc.dataset / paths.TRUTH_EVENTS)
-    pipe = _events(cc.run / paths.EVENTS)
-    drops = _drop_offs(cc.dataset / paths.TRUTH_EVENTS)
+    truth = _events(cc.dataset, paths.TRUTH_EVENTS, TruthEvents)
+    pipe = _events(cc.run, paths.EVENTS, EventsReport)
+    drops = _drop_offs(cc.dataset)
     plots: list[Plot] = [keyframes(cc, keyframe_events(drops + truth, pipe), fig_dir)]
     plots.append(event_timeline(cc, truth, pipe, reference, fig_dir))
     plots.append(trajectories(cc, fig_dir))

@@ -14,7 +14,6 @@ values with a metric is replaced by a sentence.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,6 +21,9 @@ from pathlib import Path
 from typing import Any
 
 from contracts import paths
+from contracts.errors import VigilError
+from contracts.io import read_model
+from contracts.models import SpecFile
 
 from .figures import Plot, Shortfall, pyplot, safe_name, save
 
@@ -142,10 +144,9 @@ def _spec_of(record: dict[str, Any]) -> dict[str, Any] | None:
     if p is None or not p.is_file():
         return None
     try:
-        doc = json.loads(p.read_text())
-    except (OSError, ValueError):
+        return read_model(p, SpecFile, root=p.parent)
+    except VigilError:
         return None
-    return doc if isinstance(doc, dict) else None
 
 
 def degradation_series(

@@ -24,7 +24,6 @@ Too-little-data minimums: :data:`MIN_SEGMENTS_FIG2`, :data:`MIN_CLUSTERS`,
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from contracts import paths
+from contracts.io import read_json
 
 from .figures import Plot, Shortfall, pyplot, safe_name, save
 
@@ -72,7 +72,7 @@ def _activity_doc(run: Path) -> dict[str, Any] | None:
     p = run / paths.ACTIVITY
     if not p.is_file():
         return None
-    doc = json.loads(p.read_text())
+    doc = read_json(p, root=run)  # one-line VigilError naming the file when damaged
     return doc.get("tracks") if isinstance(doc.get("tracks"), dict) else None
 
 
@@ -134,6 +134,8 @@ def fig2_track(segs: LaserSegments) -> int | None:
 
 
 def fig2(cell: str, segs: LaserSegments, fig_dir: Path) -> Plot:
+    """Fig. 2: the track of :func:`fig2_track`, whole (a) and split into its segments
+    (b); world m. A shortfall sentence without such a track."""
     title = f"{cell}: a track split into segments (Fig. 2)"
     tr = fig2_track(segs)
     if tr is None:
@@ -179,6 +181,8 @@ def cluster_distributions(segs: LaserSegments) -> dict[int, tuple[np.ndarray, in
 
 
 def fig4(cell: str, segs: LaserSegments, fig_dir: Path) -> Plot:
+    """Fig. 4: each cluster's mean displacement-symbol distribution (9 bins), one panel
+    per cluster, with its segment count."""
     title = f"{cell}: displacement distribution of each cluster (Fig. 4)"
     dists = cluster_distributions(segs)
     if len(dists) < MIN_CLUSTERS:
@@ -242,6 +246,8 @@ def _interaction_points(segs: LaserSegments, doc: dict[str, Any]) -> np.ndarray:
 
 
 def fig5(cell: str, segs: LaserSegments, doc: dict[str, Any], fig_dir: Path) -> Plot:
+    """Fig. 5: spatial maps (world m) of mean segment entropy (bits) and of the
+    positions of interacting tracks."""
     title = f"{cell}: spatial maps of track entropy and of interactions (Fig. 5)"
     xy = np.concatenate(segs.xy)
     if len(xy) < MIN_MAP_POINTS:
@@ -301,6 +307,8 @@ def cluster_paths(segs: LaserSegments) -> dict[int, tuple[np.ndarray, int]]:
 
 
 def fig7b(cell: str, segs: LaserSegments, fig_dir: Path) -> Plot:
+    """Fig. 7b (outdoors): the mean path of each moving cluster (world m), line width by
+    its number of segments."""
     title = f"{cell}: the clusters of activity (Fig. 7b)"
     paths_ = cluster_paths(segs)
     if len(paths_) < MIN_CLUSTERS:

@@ -4,16 +4,25 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from bench.report import write_report
 
 
-def test_damaged_run_json_becomes_a_sentence(tmp_path):
+@pytest.mark.parametrize(
+    ("run_json", "problem"),
+    [
+        ("{", "run.json: invalid JSON"),  # truncated
+        ('{"pipeline": "video", "dataset": "d", "cameras": "cam3"}', "run.json: cameras:"),
+    ],
+)
+def test_damaged_run_json_becomes_a_sentence(tmp_path, run_json, problem):
     ds = tmp_path / "datasets" / "k"
     ds.mkdir(parents=True)
     (ds / "manifest.json").write_text("{}")
     run = tmp_path / "cells" / "c1" / "run"
     run.mkdir(parents=True)
-    (run / "run.json").write_text("{")  # truncated
+    (run / "run.json").write_text(run_json)
     rec = {
         "cell": "c1",
         "scenario": "pets-s1",
@@ -34,5 +43,6 @@ def test_damaged_run_json_becomes_a_sentence(tmp_path):
     (tmp_path / "results.json").write_text(json.dumps(res))
     md, html = write_report(tmp_path)
     text = md.read_text()
-    assert "*c1: figures*: a file of the cell cannot be read" in text
+    line = next(ln for ln in text.splitlines() if ln.startswith("*c1: figures*"))
+    assert "a file of the cell cannot be read" in line and problem in line  # validated read
     assert html.read_text().startswith("<!doctype html>")
