@@ -57,6 +57,7 @@ class PageCheck:
 
     @property
     def broken_images(self) -> list[str]:
+        """``src`` of every image that did not load."""
         return [src for src, ok in self.images if not ok]
 
 
@@ -221,6 +222,8 @@ def _run(pipe: _Pipe, url: str, width: int, timeout_s: float) -> PageCheck:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m bench.report.browser REPORT.html [--screenshot PNG]``: print the
+    check; exit status 1 when an image is broken or the console has an error."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("html", type=Path)
     ap.add_argument("--screenshot", type=Path, help="write the full-page PNG here")

@@ -153,6 +153,8 @@ TABLE1_HEADER = (
 
 
 def table2(records: list[dict[str, Any]]) -> list[list[Any]]:
+    """Table 2 rows (contextual rule off, ``events_no_context``): per cell the tracked
+    persons and luggage, drop-off, warning and alarm events, false events."""
     rows = []
     for r in records:
         nc = r["scores"].get("events_no_context")
@@ -177,6 +179,7 @@ def table2(records: list[dict[str, Any]]) -> list[list[Any]]:
 
 
 def tracking_rows(records: list[dict[str, Any]]) -> list[list[Any]]:
+    """Per cell: ground (or laser) MOTA, IDF1, ID switches and image MOTA, IDF1, HOTA."""
     rows = []
     for r in records:
         tr = r["scores"].get("tracking", {})
@@ -218,6 +221,8 @@ def method_lines(suite: dict[str, Any]) -> list[str]:
 
 
 def laser_rows(records: list[dict[str, Any]]) -> list[list[Any]]:
+    """Per laser cell: segmentation precision/recall/F1 (session and ping-pong F1),
+    interaction precision/recall and the anomaly hits and false flags per hour."""
     rows = []
     for r in records:
         lz = r["scores"].get("laser")
