@@ -500,7 +500,12 @@ def _run_suite(
         "wall_s": res.wall_s,
         "workers": workers if ray_address is None else f"ray:{ray_address}",
     }
-    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    from contracts import paths
+    from contracts.io import validate
+    from contracts.models import BenchResults
+
+    validate(doc, BenchResults, out / paths.BENCH_RESULTS)  # the report reads it back
+    (out / paths.BENCH_RESULTS).write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
     return res
 
 

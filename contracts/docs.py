@@ -16,6 +16,7 @@ from annotated_types import Ge, Gt, MaxLen, MinLen
 from pydantic import BaseModel
 
 from contracts import models, paths
+from contracts.models import bench as m_bench
 from contracts.models import dataset as m_dataset
 from contracts.models import run as m_run
 from contracts.models import truth as m_truth
@@ -118,6 +119,20 @@ RUN: tuple[Entry | str, ...] = (
 )
 
 BENCH: tuple[Entry | str, ...] = (
+    (
+        "Bench results",
+        paths.BENCH_RESULTS,
+        (
+            models.BenchResults,
+            m_bench.SuiteBlock,
+            m_bench.CellRecord,
+            m_bench.CellFailure,
+        ),
+        "Each cell's `scores` is its `cells/<cell>/scores.json` (the Scores model above) with "
+        "a `cell` block: `id`, `dataset` (path), `dataset_key`, `timing` (`generate_s`: "
+        "the recorded generation time below, `dataset_s`: this cell's generation or cache "
+        "lookup, `run_s`; wall s).",
+    ),
     (
         "Dataset generation time",
         paths.generation_record("<key>"),

@@ -35,6 +35,7 @@ __all__ = [
     "FORMAT_VERSION",
     "MANIFEST",
     "field_path",
+    "read_bench_results",
     "read_calibration",
     "read_generation_record",
     "read_json",
@@ -421,3 +422,11 @@ def write_generation_record(bench_dir: str | Path, key: str, doc: dict[str, Any]
     tmp.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
     os.replace(tmp, path)
     return path
+
+
+def read_bench_results(bench_dir: str | Path) -> dict[str, Any]:
+    """``DIR/results.json`` of a bench directory, validated
+    (:class:`contracts.models.BenchResults`)."""
+    from contracts.models import BenchResults
+
+    return read_model(Path(bench_dir) / paths.BENCH_RESULTS, BenchResults)

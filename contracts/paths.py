@@ -28,6 +28,8 @@ Run directory (``vigil run`` / ``vigil score``)::
 
 Bench directory (``vigil bench SUITE --out DIR``; only what vigil reads back)::
 
+    results.json                      every cell's record, written when the run ends
+    cells/<cell>/scores.json          a finished cell's scores (+ cell block), run/ its run
     datasets/<key>/                   a cached dataset (as above), key = content hash
     datasets/<key>.generation.json    its generation time, beside it (not in it)
 
@@ -70,6 +72,7 @@ ACTIVITY = "activity.json"
 
 # --- bench directory (``vigil bench --out DIR``) ------------------------------------------
 
+BENCH_RESULTS = "results.json"
 BENCH_DATASETS = "datasets"
 
 

@@ -59,7 +59,9 @@ def write_report(bench_dir: str | Path) -> tuple[Path, Path]:
     """Write ``report.md``, ``report.html`` and ``figures/*.png`` in ``bench_dir`` from its
     ``results.json``; returns the two report paths."""
     d = Path(bench_dir)
-    res = json.loads((d / "results.json").read_text())
+    from contracts.io import read_bench_results
+
+    res = read_bench_results(d)
     records = res["cells"]
     fig_dir = d / FIGURE_DIR
     if fig_dir.is_dir():

@@ -20,14 +20,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydantic import BaseModel
 
 from contracts import paths
-from contracts.io import read_manifest, read_model, read_run
-from contracts.models import EventsReport, SpecFile, TruthEvents
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel
 
 from .figures import (
     PIPELINE_COLOUR,
@@ -77,6 +77,8 @@ def camera_cell(record: dict[str, Any], bench_dir: Path) -> CameraCell | None:
     ds = Path(((record.get("scores") or {}).get("cell") or {}).get("dataset") or "")
     if not (run / paths.RUN).is_file() or not (ds / paths.MANIFEST).is_file():
         return None
+    from contracts.io import read_manifest, read_run
+
     doc = read_run(run)
     man = read_manifest(ds)
     cams = [s for s in man.get("sensors", []) if s.get("type") == "camera"]
@@ -101,6 +103,8 @@ def camera_cell(record: dict[str, Any], bench_dir: Path) -> CameraCell | None:
 def _events(root: Path, rel: str, model: type[BaseModel]) -> list[dict[str, Any]]:
     """The ``events`` list of events file ``root / rel`` (truth: ``TruthEvents``, run:
     ``EventsReport``), validated against ``model``; [] when absent."""
+    from contracts.io import read_model
+
     path = root / rel
     if not path.is_file():
         return []
@@ -113,6 +117,9 @@ def _drop_offs(dataset: Path) -> list[dict[str, Any]]:
     """The truth's set-down moments as keyframe events (type ``set down``, the bag's
     ``drop_frame``) from the dataset's ``truth/events.json`` → ``luggage`` (validated);
     [] when absent."""
+    from contracts.io import read_model
+    from contracts.models import TruthEvents
+
     path = dataset / paths.TRUTH_EVENTS
     if not path.is_file():
         return []
@@ -390,6 +397,9 @@ def trajectories(cc: CameraCell, fig_dir: Path) -> Plot:
             f"{n_pts} floor positions (truth and pipeline) is fewer than "
             f"the {MIN_TRACK_POINTS} a map needs.",
         )
+    from contracts.io import read_model
+    from contracts.models import SpecFile
+
     spec = read_model(cc.dataset / paths.SPEC, SpecFile, root=cc.dataset)
     plt = pyplot()
     fig, axes = plt.subplots(
@@ -499,6 +509,8 @@ def posteriors(
 
 def camera_plots(cc: CameraCell, reference: dict[str, int], fig_dir: Path) -> list[Plot]:
     """Every figure of one camera cell, in report order."""
+    from contracts.models import EventsReport, TruthEvents
+
     truth = _events(cc.dataset, paths.TRUTH_EVENTS, TruthEvents)
     pipe = _events(cc.run, paths.EVENTS, EventsReport)
     drops = _drop_offs(cc.dataset)

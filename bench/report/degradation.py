@@ -21,9 +21,6 @@ from pathlib import Path
 from typing import Any
 
 from contracts import paths
-from contracts.errors import VigilError
-from contracts.io import read_model
-from contracts.models import SpecFile
 
 from .figures import Plot, Shortfall, pyplot, safe_name, save
 
@@ -143,6 +140,10 @@ def _spec_of(record: dict[str, Any]) -> dict[str, Any] | None:
     p = Path(ds) / paths.SPEC if ds else None
     if p is None or not p.is_file():
         return None
+    from contracts.errors import VigilError
+    from contracts.io import read_model
+    from contracts.models import SpecFile
+
     try:
         return read_model(p, SpecFile, root=p.parent)
     except VigilError:

@@ -31,7 +31,6 @@ from typing import Any
 import numpy as np
 
 from contracts import paths
-from contracts.io import read_json
 
 from .figures import Plot, Shortfall, pyplot, safe_name, save
 
@@ -72,6 +71,8 @@ def _activity_doc(run: Path) -> dict[str, Any] | None:
     p = run / paths.ACTIVITY
     if not p.is_file():
         return None
+    from contracts.io import read_json
+
     doc = read_json(p, root=run)  # one-line VigilError naming the file when damaged
     return doc.get("tracks") if isinstance(doc.get("tracks"), dict) else None
 

@@ -5,7 +5,7 @@ newer writer's additions do not break an older reader; known fields are typed an
 ranged (NaN and ±inf rejected). Readers: :mod:`contracts.io`.
 """
 
-from contracts.models.bench import GenerationRecord
+from contracts.models.bench import BenchResults, GenerationRecord
 from contracts.models.dataset import (
     Calibration,
     CameraSensor,
@@ -30,6 +30,7 @@ from contracts.models.truth import Activities, Anomalies, Interactions, Objects,
 __all__ = [
     "Activities",
     "Anomalies",
+    "BenchResults",
     "Calibration",
     "CameraReport",
     "CameraSensor",

@@ -1,14 +1,17 @@
-"""``DIR/datasets/<key>.generation.json`` of a bench directory: one path template, one
-model, one validating reader and writer (contracts.io)."""
+"""The files of a bench directory that vigil reads back (``results.json``,
+``datasets/<key>.generation.json``): one path template, one model, one validating reader
+(contracts.io) each."""
 
 from __future__ import annotations
+
+import json
 
 import pytest
 
 from bench.suite import recorded_generation_s
 from contracts import paths
 from contracts.errors import VigilError
-from contracts.io import read_generation_record, write_generation_record
+from contracts.io import read_bench_results, read_generation_record, write_generation_record
 
 
 def test_written_record_reads_back_beside_the_dataset(tmp_path):
@@ -55,3 +58,28 @@ def test_writer_refuses_an_invalid_record(tmp_path):
     with pytest.raises(VigilError, match="generate_s"):
         write_generation_record(tmp_path, "abc", {"generate_s": float("inf")})
     assert not list((tmp_path / "datasets").iterdir())
+
+
+def _results() -> dict:
+    rec = {"cell": "c1", "scenario": "pets-s1", "seed": 0, "variant": "default",
+           "knobs": {}, "pipeline": "default", "cached": False, "scores": {}}  # fmt: skip
+    return {"suite": {"name": "t"}, "code_version": "abc", "cells": [rec],
+            "failures": [{"cell": "c2", "error": "boom"}], "wall_s": 1.5, "workers": 2}  # fmt: skip
+
+
+def test_bench_results_read_back_and_damage_is_one_line(tmp_path):
+    path = tmp_path / paths.BENCH_RESULTS
+    path.write_text(json.dumps(_results()))
+    assert read_bench_results(tmp_path) == _results()
+    for edit, field in (
+        (lambda d: d["cells"][0].pop("scores"), "cells[0].scores"),
+        (lambda d: d["failures"][0].update(extra=1), "failures[0].extra"),
+        (lambda d: d["suite"].pop("name"), "suite.name"),
+        (lambda d: d.update(wall_s=-1), "wall_s"),
+    ):
+        doc = _results()
+        edit(doc)
+        path.write_text(json.dumps(doc))
+        with pytest.raises(VigilError) as exc:
+            read_bench_results(tmp_path)
+        assert str(exc.value).startswith(f"{path}: {field}:") and "\n" not in str(exc.value)
