@@ -16,6 +16,7 @@ from annotated_types import Ge, Gt, MaxLen, MinLen
 from pydantic import BaseModel
 
 from contracts import models, paths
+from contracts.models import bench as m_bench
 from contracts.models import dataset as m_dataset
 from contracts.models import run as m_run
 from contracts.models import truth as m_truth
@@ -115,6 +116,30 @@ RUN: tuple[Entry | str, ...] = (
         "the tracks (and on the truth, as an upper bound).",
     ),
     ("Scores", paths.SCORES, (models.Scores, m_run.TrackingBlock), ""),
+)
+
+BENCH: tuple[Entry | str, ...] = (
+    (
+        "Bench results",
+        paths.BENCH_RESULTS,
+        (
+            models.BenchResults,
+            m_bench.SuiteBlock,
+            m_bench.CellRecord,
+            m_bench.CellFailure,
+        ),
+        "Each cell's `scores` is its `cells/<cell>/scores.json` (the Scores model above) with "
+        "a `cell` block: `id`, `dataset` (path), `dataset_key`, `timing` (`generate_s`: "
+        "the recorded generation time below, `dataset_s`: this cell's generation or cache "
+        "lookup, `run_s`; wall s).",
+    ),
+    (
+        "Dataset generation time",
+        paths.generation_record("<key>"),
+        (models.GenerationRecord,),
+        "Beside the cached dataset `datasets/<key>/` of a bench directory (`vigil bench "
+        "--out DIR`), not in it: the dataset's manifest stays byte-identical across runs.",
+    ),
 )
 
 EXTERNAL: tuple[Entry | str, ...] = (
@@ -245,6 +270,7 @@ def render() -> str:
         "",
     ]
     body = [*_section(DATASET), "## Run directory", "", *_section(RUN)]
+    body += ["## Bench directory", "", *_section(BENCH)]
     body += ["## External results", "", *_section(EXTERNAL)]
     return "\n".join(head + body).rstrip() + "\n"
 
