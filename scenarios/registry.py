@@ -25,6 +25,20 @@ def describe(path: Path) -> str:
     return str(data.get("description", "")).strip() if isinstance(data, dict) else ""
 
 
+def portable_source(source: str) -> str:
+    """``source`` as the manifest records it: a registered spec as its path inside the
+    repository (``scenarios/specs/<name>.yaml``), so that the same scenario and seed give
+    the same bytes in every checkout; any other spec file as given."""
+    if not source:
+        return source
+    try:
+        p = Path(source).resolve()
+        rel = p.relative_to(SPEC_DIR)
+    except (OSError, ValueError):
+        return source
+    return f"scenarios/specs/{rel.as_posix()}"
+
+
 def resolve(name_or_path: str) -> tuple[ScenarioSpec, Path]:
     """Load a scenario by registered name or by spec file path."""
     reg = registered()

@@ -36,6 +36,7 @@ from contracts import interrupt, paths
 from contracts import progress as progress_out
 from contracts.schemas import TRAJECTORIES as TRAJ_SCHEMA
 from scenarios.budget import check_budget
+from scenarios.registry import portable_source
 from scenarios.spec import ScenarioSpec, spec_to_dict
 from sim.camera import PinholeCamera
 from sim.dataset import DatasetWriter, software_versions
@@ -237,7 +238,7 @@ def _manifest(
         "ticks": sim.n_ticks,
         "rendered": render,
         "sensors": sensors,
-        "spec_source": spec_source,
+        "spec_source": portable_source(spec_source),
         "software": software_versions(),
     }
 
