@@ -313,7 +313,11 @@ def verify_dataset(dataset: str | Path) -> list[str]:
     listed = doc.get("files", {})
     if not isinstance(listed, dict):
         raise VigilError("expected an object {path: sha256}", file=root / MANIFEST, field="files")
-    for rel, digest in sorted(listed.items()):
+    from contracts import progress
+
+    for rel, digest in progress.iterate(
+        sorted(listed.items()), f"verify {root.name}", len(listed), "file"
+    ):
         problem = file_problem(root, rel)
         if problem is not None:
             problems.append(f"{rel}: {problem}")
