@@ -16,6 +16,9 @@ Two entry points, one set of metric objects (:mod:`bench.metrics`):
     luggage_xy_error_m      float | None
     persons_involved        {detected, truth}
     events_no_context       the same three blocks for events_no_context.json (Table 2 ablation)
+    event_types             per scene event type {truth, predicted, detected, missed, false,
+                             matched: [{frame, gt_frame, error_frames}], median_abs_error_frames,
+                             max_abs_error_frames}    (pipeline.events.scoring.score_event_types)
     tracking                {MOTA, MOTP, IDF1 (= ground, else image),
                              image: {person metrics..., luggage: {...}}, cameras: {cam: {...}},
                              ground: {...}, truth_filter, thresholds}
@@ -343,6 +346,13 @@ def score_run(run_dir: str | Path, min_visible: float = DEFAULT_MIN_VISIBLE) -> 
     return write_scores(run, scores)
 
 
+def _event_types(pred: Mapping[str, Any], truth: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``event_types`` block: per scene event type (frames at the truth's ``fps``)."""
+    from pipeline.events.scoring import score_event_types
+
+    return score_event_types(pred, truth, fps=float(truth.get("fps") or 25.0))
+
+
 def score_video(
     run: Path, doc: dict[str, Any], manifest: dict[str, Any], min_visible: float
 ) -> dict[str, Any]:
@@ -354,6 +364,7 @@ def score_video(
         truth_events = read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)
         pred = read_model(run / paths.EVENTS, EventsReport)
         scores.update(eval_block("events", {"pred": pred, "truth": truth_events}))
+        scores["event_types"] = _event_types(pred, truth_events)
         no_ctx_path = run / "events_no_context.json"
         if no_ctx_path.is_file():
             nc = _read_json(no_ctx_path)
@@ -494,6 +505,7 @@ def score_results(
     if "events" in inputs:
         truth_events = read_model(root / paths.TRUTH_EVENTS, TruthEvents)
         scores.update(eval_block("events", {"pred": inputs["events"], "truth": truth_events}))
+        scores["event_types"] = _event_types(inputs["events"], truth_events)
     if inputs["tracks"] or "ground" in inputs:
         _with_tracking(scores, _external_tracking(root, manifest, inputs, min_visible))
     if "laser_tracks" in inputs:

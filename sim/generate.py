@@ -8,7 +8,8 @@ Truth written (all from simulator state):
   ``speed`` (m/s), ``posture``, ``activity``, ``carried_by`` and ``owner`` (ids; null
   when not applicable).
 * ``truth/objects.json`` — appearance, size, ownership of every object.
-* ``truth/events.json`` — PETS left-luggage truth (see :mod:`sim.truth_events`).
+* ``truth/events.json`` — PETS left-luggage truth (see :mod:`sim.truth_events`) and, in
+  scenes with a camera, the scene event types (:mod:`sim.truth_scene`).
 * ``truth/boxes_<cam>.parquet`` (rendered runs) — per frame and visible object: the
   full-extent box (projection of the whole body, clipped to the image), the
   visible box and pixel count from the instance mask, and the visible fraction.
@@ -40,6 +41,7 @@ from sim.dataset import DatasetWriter, software_versions
 from sim.sensors import GenerateContext, build_sensors, combine_needs
 from sim.simulate import Simulation, TickState
 from sim.truth_events import events_document
+from sim.truth_scene import SceneSummary, scene_events
 from sim.truth_stream import ChunkedParquet, LeftLuggageSummary
 
 ProgressFn = Callable[[int, int], None]
@@ -139,10 +141,11 @@ def generate(
     with DatasetWriter(out, force=force) as w:
         traj = _Trajectories(w.path(paths.TRAJECTORIES))
         left = LeftLuggageSummary(round(sim.duration * fps) + 1, sorted(sim.luggage_type))
+        scene = SceneSummary(round(sim.duration * fps) + 1, fps) if cams else None
         try:
             for sensor in sensors:
                 sensor.start(sim, w)
-            _simulate(sim, sensors, traj, left, fps, timing, progress)
+            _simulate(sim, sensors, traj, left, fps, timing, progress, scene)
             entries = [e for sensor in sensors for e in sensor.finish(w)]
         except BaseException:
             for sensor in sensors:
@@ -151,7 +154,8 @@ def generate(
         traj.close()
         for sensor in sensors:
             timing.update(sensor.timing())
-        events = _write_truth(w, sim, spec, left, fps)
+        scene_ev = scene_events(scene, cams[0], sim.compiled.initial_carrier) if scene else None
+        events = _write_truth(w, sim, spec, left, fps, scene_ev)
         timing["total_s"] = time.perf_counter() - t_start
         path = w.commit(_manifest(spec, sim, seed, render, entries, spec_source))
     summary: dict[str, Any] = {"timing": timing, "ticks": sim.n_ticks, "events": events}
@@ -169,8 +173,9 @@ def _simulate(
     fps: float,
     timing: dict[str, float],
     progress: ProgressFn | None,
+    scene: SceneSummary | None = None,
 ) -> None:
-    """Run every tick: truth rows and the left-luggage summary, then every sensor."""
+    """Run every tick: truth rows, the left-luggage and scene summaries, then every sensor."""
     owner = sim.compiled.initial_carrier
     n = sim.n_ticks
     t0 = time.perf_counter()
@@ -180,6 +185,8 @@ def _simulate(
         traj.add(state, frame, owner)
         if left.luggage_ids:
             left.add(state, frame)
+        if scene is not None:
+            scene.add(state, frame)
         timing["simulate_s"] += time.perf_counter() - t0
         for sensor in sensors:
             sensor.on_tick(state)
@@ -189,7 +196,12 @@ def _simulate(
 
 
 def _write_truth(
-    w: DatasetWriter, sim: Simulation, spec: ScenarioSpec, left: LeftLuggageSummary, fps: float
+    w: DatasetWriter,
+    sim: Simulation,
+    spec: ScenarioSpec,
+    left: LeftLuggageSummary,
+    fps: float,
+    scene: list[dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """The JSON truth files and ``spec.json``; returns the events document."""
     from sim.truth_laser import anomalies_document, interactions_document
@@ -198,7 +210,7 @@ def _write_truth(
     w.write_json(paths.ANOMALIES, anomalies_document(sim))
     w.write_json(paths.OBJECTS, {"objects": sim.object_table()})
     w.write_json(paths.ACTIVITIES, _activities(sim))
-    events = _events(sim, left, fps)
+    events = _events(sim, left, fps, scene)
     w.write_json(paths.TRUTH_EVENTS, events)
     w.write_json(paths.SPEC, spec_to_dict(spec))
     return events
@@ -246,11 +258,14 @@ def _activities(sim: Simulation) -> dict[str, Any]:
     return {"activities": acts, "units": "seconds from scenario start"}
 
 
-def _events(sim: Simulation, left: LeftLuggageSummary, fps: float) -> dict[str, Any]:
-    """The ``truth/events.json`` document (PETS rules on the left-luggage summary)."""
+def _events(
+    sim: Simulation, left: LeftLuggageSummary, fps: float, scene: list[dict[str, Any]] | None
+) -> dict[str, Any]:
+    """The ``truth/events.json`` document (PETS rules on the left-luggage summary, plus the
+    scene event records ``scene``, None without a camera)."""
     truths = left.truths(sim.compiled.initial_carrier, fps) if sim.luggage_type else []
     targets = sim.spec.targets.model_dump() if sim.spec.targets is not None else None
-    doc = events_document(truths, targets)
+    doc = events_document(truths, targets, scene=scene)
     doc["fps"] = fps
     doc["seed"] = sim.seed
     return json.loads(json.dumps(doc))

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from contracts.event_rules import LEFT_LUGGAGE_TYPES, RULE_DEFAULTS, SCENE_TYPES, sort_events
 from contracts.pets_rules import (
     ALARM_M,
     ATTEND_MIN_S,
@@ -132,8 +133,14 @@ def events_document(
     targets: dict[str, object] | None = None,
     frame_tol: int = 1,
     xy_tol_m: float = 0.05,
+    scene: list[dict[str, object]] | None = None,
 ) -> dict[str, object]:
-    """The ``truth/events.json`` document (format: docs/formats.md) plus a check against targets."""
+    """The ``truth/events.json`` document (format: docs/formats.md) plus a check against targets.
+
+    ``scene``: the scene event records (:func:`sim.truth_scene.scene_events`), or None
+    when the scene has no camera (then ``event_types`` lists warning and alarm only).
+    The warning and alarm records do not depend on ``scene``.
+    """
     events: list[dict[str, object]] = []
     persons: set[int] = set()
     luggage = []
@@ -155,7 +162,13 @@ def events_document(
             )
             persons.update(lt.persons_involved)
     events.sort(key=lambda e: (e["frame"], e["type"]))  # type: ignore[arg-type,return-value]
+    types = list(LEFT_LUGGAGE_TYPES)
+    if scene is not None:
+        events = sort_events([*events, *scene])
+        types += list(SCENE_TYPES)
     doc: dict[str, object] = {
+        "events_format": 2,
+        "event_types": types,
         "events": events,
         "luggage": luggage,
         "persons_involved": len(persons),
@@ -169,7 +182,9 @@ def events_document(
             "involved_radius_m": INVOLVED_RADIUS_M,
             "text": "see sim/truth_events.py: owner = first carrier; an event fires at the first "
             "frame at which the left bag has been unattended (owner farther than the "
-            "distance, no second party within 1 m for 2 s) for 30 consecutive seconds",
+            "distance, no second party within 1 m for 2 s) for 30 consecutive seconds; "
+            "the scene event types: contracts/event_rules.py",
+            "scene_rules": {k: dict(v) for k, v in RULE_DEFAULTS.items()},
         },
     }
     if targets:
@@ -182,6 +197,7 @@ def reference_check(
 ) -> dict[str, object]:
     """Compare the truth with the script's reference values; says where a seed moved them."""
     ev = {e["type"]: e["frame"] for e in doc["events"]}  # type: ignore[index,union-attr]
+    ev = {k: v for k, v in ev.items() if k in LEFT_LUGGAGE_TYPES}
     problems: list[str] = []
     out: dict[str, object] = {"source": targets.get("source", "")}
     for kind in ("warning", "alarm"):

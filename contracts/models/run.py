@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from contracts.models.base import Count, Finite, Name, Open, Sha256
+from contracts.models.events import EventRecord, EventType
 
 XY = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 
@@ -79,13 +80,9 @@ class RunDoc(Open):
     )
 
 
-class ReportEvent(Open):
-    """A warning or alarm the event layer reports (ids are pipeline track ids)."""
-
-    type: Literal["warning", "alarm"]
-    frame: Count = Field(description="0-based frame")
-    luggage_id: int = Field(description="track id of the bag")
-    owner_id: int | None = Field(None, description="track id of its owner")
+class ReportEvent(EventRecord):
+    """An event the event layer reports (ids are pipeline track ids; fields by type as in
+    :class:`contracts.models.events.EventRecord`)."""
 
 
 class ReportLuggage(Open):
@@ -105,11 +102,13 @@ class EventsReport(Open):
 
 
 class ExternalEvent(Open):
-    """A warning or alarm of an external result (``luggage_id`` optional)."""
+    """An event of an external result (ids optional; scene event types are matched by
+    ``frame`` and ``xy``)."""
 
-    type: Literal["warning", "alarm"]
+    type: EventType = Field(description="event type (as in truth/events.json)")
     frame: Count = Field(description="0-based frame")
     luggage_id: int | None = Field(None, description="the method's id of the bag")
+    xy: XY | None = Field(None, description="where it happened, world m (scene event types)")
 
 
 class ExternalEvents(Open):

@@ -8,17 +8,14 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from contracts.models.base import Count, Finite, Open, Positive
+from contracts.models.events import EventRecord
 
 XY = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 
 
-class TruthEvent(Open):
-    """A PETS warning or alarm of the truth."""
-
-    type: Literal["warning", "alarm"]
-    frame: Count = Field(description="0-based frame at which the event fires")
-    luggage_id: int = Field(description="the left bag's object id")
-    owner_id: int | None = Field(None, description="the bag's owner (first carrier)")
+class TruthEvent(EventRecord):
+    """An event of the truth (:class:`contracts.models.events.EventRecord`): a PETS
+    warning or alarm, or a scene event (:mod:`contracts.event_rules`)."""
 
 
 class TruthLuggage(Open):
@@ -31,15 +28,23 @@ class TruthLuggage(Open):
 
 
 class TruthEvents(Open):
-    """``truth/events.json``: PETS left-luggage truth on true positions (frames at ``fps``)."""
+    """``truth/events.json``: event truth on true positions (frames at ``fps``): the PETS
+    left-luggage warning and alarm and, in format 2, the scene event types."""
 
-    events: list[TruthEvent] = Field(description="in frame order")
+    events: list[TruthEvent] = Field(description="in frame order, every type")
     luggage: list[TruthLuggage] = Field(description="bags that were set down")
     persons_involved: Count = Field(description="owner + everyone within 3 m before the alarm")
     persons_involved_ids: list[int] = Field(default_factory=list, description="their ids")
     definitions: dict[str, object] = Field(default_factory=dict, description="rule constants")
     fps: Positive | None = Field(None, description="frames per second of `frame`")
     seed: Count | None = Field(None, description="dataset seed")
+    events_format: Literal[1, 2] = Field(
+        1, description="2: `events` holds every type of `event_types` (1, absent: warning, alarm)"
+    )
+    event_types: list[str] = Field(
+        default_factory=lambda: ["warning", "alarm"],
+        description="the types this truth was written for (absent ones did not occur)",
+    )
     reference_check: dict[str, object] | None = Field(
         None, description="comparison with the script's reference values (Table 1)"
     )

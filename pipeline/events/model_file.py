@@ -144,10 +144,14 @@ DistributionSpec = Annotated[
 
 
 class EvidenceSpec(_Strict):
-    """Declaration of one evidence variable (documentation only)."""
+    """Declaration of one evidence variable. ``description`` and ``units`` document it;
+    in an event-type file (:mod:`pipeline.events.event_types`) ``feature`` names the
+    quantity the engine measures for it and ``lag_s`` how long ago (s)."""
 
     description: str = ""
     units: str = ""
+    feature: Annotated[str, Field(min_length=1)] | None = None
+    lag_s: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 0.0
 
 
 class HypothesisSpec(_Strict):
@@ -420,6 +424,16 @@ class EventModel:
         return out
 
 
+def _evidence_info(spec: EvidenceSpec | None) -> dict[str, Any]:
+    """The declared fields of one evidence variable (``feature``/``lag_s`` only when set)."""
+    if spec is None:
+        return {}
+    out = spec.model_dump(exclude_none=True)
+    if out.get("lag_s") == 0.0:
+        del out["lag_s"]
+    return out
+
+
 def parse_event_model(data: Any, source: str = "<dict>") -> EventModel:
     """Validate an already-parsed model document; ``source`` names it in errors."""
     if not isinstance(data, Mapping):
@@ -437,7 +451,7 @@ def parse_event_model(data: Any, source: str = "<dict>") -> EventModel:
         raise EventModelError(source, problems)
 
     evidence = tuple(spec.evidence)
-    info = {e: (v.model_dump() if v is not None else {}) for e, v in spec.evidence.items()}
+    info = {e: _evidence_info(v) for e, v in spec.evidence.items()}
     if spec.kind == "single":
         hyp = spec.hypotheses[0]
         neg = spec.negation or NegationSpec()

@@ -3,8 +3,10 @@
 Files written into a run directory:
 
 * ``events.json`` — the report in the shape of ``truth/events.json``:
-  ``{"events": [{"type", "frame", "luggage_id", "owner_id"}], "luggage": [{"id", "xy"}],
-  "persons_involved": int, "drop_offs": [...]}`` (ids are pipeline track ids);
+  ``{"events": [{"type", "frame", "luggage_id", "owner_id"}, ...], "luggage": [{"id", "xy"}],
+  "persons_involved": int, "drop_offs": [...], "event_types": [...]}`` (ids are pipeline
+  track ids); ``events`` holds the warnings and alarms and the scene events of every
+  shipped event type (:mod:`pipeline.events.scene`), in frame order;
 * ``events_no_context.json`` — the same with the contextual rule off (the paper's
   Table 2 ablation: every luggage–human pair goes to the abandon model), plus
   ``counts`` (tracked persons / luggage, drop-off, warning and alarm events);
@@ -26,9 +28,12 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from contracts import paths, schemas
+from contracts.event_rules import LEFT_LUGGAGE_TYPES, SCENE_TYPES, sort_events
 from contracts.io import write_events
+from contracts.pets_rules import frames_for
 from pipeline.events.left_luggage import LeftLuggageConfig, LeftLuggageResult, detect_left_luggage
-from pipeline.events.tracks import GroundTracks
+from pipeline.events.scene import detect_scene_events
+from pipeline.events.tracks import GroundTracks, grid_tracks
 
 __all__ = ["event_counts", "posterior_table", "run_events"]
 
@@ -93,6 +98,10 @@ def run_events(
     out.mkdir(parents=True, exist_ok=True)
     reports: dict[bool, dict[str, Any]] = {}
     result_ctx: LeftLuggageResult | None = None
+    grid = None
+    if len(tracks):
+        max_gap = frames_for(cfg.max_gap_s, tracks.fps) if cfg.max_gap_s else None
+        grid = grid_tracks(tracks, cfg.smoothing_frames, max_gap)
     for ctx in (True, False):
         c = dataclasses.replace(cfg, contextual_rule=ctx)
         if len(tracks) == 0:
@@ -105,7 +114,7 @@ def run_events(
                 "alarm_events": 0,
             }
         else:
-            result = detect_left_luggage(tracks, c)
+            result = detect_left_luggage(grid, c)
             report = result.to_dict()
             counts = event_counts(tracks, result)
             if ctx:
@@ -113,6 +122,11 @@ def run_events(
         report["contextual_rule"] = ctx
         report["counts"] = counts
         reports[ctx] = report
+    if result_ctx is not None and grid is not None:
+        owners = {int(d["luggage_id"]): int(d["owner_id"]) for d in result_ctx.drop_offs}
+        scene = detect_scene_events(grid, owners)
+        reports[True]["events"] = sort_events([*reports[True]["events"], *scene])
+    reports[True]["event_types"] = [*LEFT_LUGGAGE_TYPES, *SCENE_TYPES]
     write_events(out / paths.EVENTS, reports[True])
     write_events(out / paths.EVENTS_NO_CONTEXT, reports[False])
     if result_ctx is not None:

@@ -1,0 +1,353 @@
+"""The rules of the PETS 2007-style event types, stated once.
+
+This module generalises :mod:`contracts.pets_rules` (the left-luggage warning and alarm,
+unchanged) to the other event types. The truth writer (:mod:`sim.truth_scene`, on the
+simulator's true positions) and the pipeline's decision layer
+(:mod:`pipeline.events.scene`, on tracked positions) both call these functions; the
+truth feeds them exact per-frame masks, the pipeline the masks its Bayesian models
+(``pipeline/events/models/<type>.yaml``) decide.
+
+Frames are indices 0..F−1 sampled at ``fps``; positions are ground-plane metres (world
+frame); a person is *present* on a frame when it is in the scene — in the truth: its
+root point lies inside the image of the scene's first camera (the *ground camera*,
+:func:`in_view`); in the pipeline: it has a track there. Definitions:
+
+* **stay** (:func:`stays`): a maximal run of present frames, where absences of at most
+  :data:`PRESENCE_GAP_S` (2 s: an occlusion, a step out of view) are bridged;
+* **loitering** (:func:`loitering_mask`, :func:`loitering_frames`): fires at the first
+  frame at which the person has been in the scene for more than :data:`LOITER_S` (60 s)
+  within one stay (:func:`stay_seconds` counts (f − start + 1) / fps); once per person —
+  at 25 fps, 60 s (1500 frames) after the stay's first frame;
+* **together** (:func:`together_episodes`): two persons both present and at most
+  :data:`TOGETHER_M` (1.5 m) apart; an *episode* is a run of together frames (breaks of
+  at most :data:`TOGETHER_GAP_S` = 1 s bridged) lasting at least :data:`TOGETHER_MIN_S`
+  (5 s) — people passing each other are never together that long;
+* **meeting** (:func:`meeting_frames`): an episode whose :data:`APART_MIN_S` (2 s)
+  preceding frames all have both persons present and farther than 1.5 m apart — two
+  people who were seen apart come together; fires at the episode's first frame;
+* **group split** (:func:`split_frames`): an episode whose 2 s following frames all have
+  both persons present and apart — two people who were together go separate ways while
+  both stay in the scene (leaving the scene together is no split); fires at the first
+  frame after the episode;
+* **pick-up** (:class:`PickUp`): a bag lying on the floor becomes carried by a person
+  (a hand-to-hand handover is not a pick-up: the bag never lies on the floor);
+* **bag swap** (:func:`removal_events`): person P picks up Q's bag and Q picks up P's bag
+  (P ≠ Q, ownership = first carrier), the two pick-ups at most :data:`SWAP_WINDOW_S`
+  (30 s) apart; fires at the later pick-up; each pick-up joins at most one swap;
+* **theft** (attended luggage removal, :func:`removal_events`): a pick-up by a person
+  other than the bag's owner that is not part of a bag swap; fires at the pick-up frame.
+  Where the owner is does not matter — away from the bag or beside it but distracted,
+  the bag is taken by someone else. A bag taken before its 30 s unattended period ends
+  raises no left-luggage alarm (:mod:`contracts.pets_rules`: the run is cut when the bag
+  is no longer on the floor).
+
+Every event record carries ``type``, ``frame`` (camera frame) and ``xy`` (where it
+happened, world m: the person's position, the pair's midpoint, the bag's position),
+plus the ids of its type (:data:`EVENT_FIELDS`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from contracts.pets_rules import bool_runs, frames_for
+
+__all__ = [
+    "APART_MIN_S",
+    "EVENT_FIELDS",
+    "LEFT_LUGGAGE_TYPES",
+    "LOITER_S",
+    "PRESENCE_GAP_S",
+    "RULE_DEFAULTS",
+    "SCENE_TYPES",
+    "SWAP_WINDOW_S",
+    "TOGETHER_GAP_S",
+    "TOGETHER_M",
+    "TOGETHER_MIN_S",
+    "PickUp",
+    "fill_gaps",
+    "first_onsets",
+    "in_view",
+    "loitering_frames",
+    "loitering_mask",
+    "meeting_frames",
+    "removal_events",
+    "split_frames",
+    "stay_seconds",
+    "stays",
+    "together_episodes",
+]
+
+#: a person in the scene for more than this long (s) loiters
+LOITER_S = 60.0
+#: absences from the scene of at most this long (s) do not end a stay
+PRESENCE_GAP_S = 2.0
+#: two persons at most this far apart (m) are together
+TOGETHER_M = 1.5
+#: … for at least this long (s) to form an episode
+TOGETHER_MIN_S = 5.0
+#: breaks of at most this long (s) inside an episode are bridged
+TOGETHER_GAP_S = 1.0
+#: a meeting (split) needs both persons present and apart this long (s) before (after)
+APART_MIN_S = 2.0
+#: the two pick-ups of a bag swap lie at most this far apart (s)
+SWAP_WINDOW_S = 30.0
+
+#: the left-luggage event types of :mod:`contracts.pets_rules`
+LEFT_LUGGAGE_TYPES = ("warning", "alarm")
+#: the event types of this module
+SCENE_TYPES = ("loitering", "theft", "bag_swap", "meeting", "group_split")
+#: the id fields of each event type's records (besides ``type``, ``frame``, ``xy``)
+EVENT_FIELDS: dict[str, tuple[str, ...]] = {
+    "warning": ("luggage_id", "owner_id"),
+    "alarm": ("luggage_id", "owner_id"),
+    "loitering": ("person_id", "start_frame"),
+    "theft": ("luggage_id", "owner_id", "person_id"),
+    "bag_swap": ("luggage_ids", "person_ids"),
+    "meeting": ("person_ids",),
+    "group_split": ("person_ids",),
+}
+#: each rule's parameters with their defaults (the event-type files must agree)
+RULE_DEFAULTS: dict[str, dict[str, float]] = {
+    "loitering": {"loiter_s": LOITER_S, "gap_s": PRESENCE_GAP_S},
+    "meeting": {
+        "together_m": TOGETHER_M,
+        "min_together_s": TOGETHER_MIN_S,
+        "gap_s": TOGETHER_GAP_S,
+        "apart_min_s": APART_MIN_S,
+    },
+    "group_split": {
+        "together_m": TOGETHER_M,
+        "min_together_s": TOGETHER_MIN_S,
+        "gap_s": TOGETHER_GAP_S,
+        "apart_min_s": APART_MIN_S,
+    },
+    "theft": {"swap_window_s": SWAP_WINDOW_S},
+    "bag_swap": {"swap_window_s": SWAP_WINDOW_S},
+}
+
+
+def in_view(camera: Any, xy: ArrayLike) -> NDArray[np.bool_]:
+    """(N,) bool: the floor points ``xy`` (N, 2) (m, NaN = absent) project inside the
+    image of ``camera`` (a :class:`contracts.camera.PinholeCamera`) in front of it."""
+    p = np.asarray(xy, dtype=float).reshape(-1, 2)
+    out = np.zeros(p.shape[0], dtype=bool)
+    ok = np.isfinite(p).all(axis=1)
+    if not ok.any():
+        return out
+    pts = np.concatenate([p[ok], np.zeros((int(ok.sum()), 1))], axis=1)
+    uv, front = camera.project(pts)
+    u, v = uv[:, 0], uv[:, 1]
+    out[ok] = front & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
+    return out
+
+
+def fill_gaps(mask: ArrayLike, max_gap: int) -> NDArray[np.bool_]:
+    """``mask`` (F,) with every run of False of at most ``max_gap`` frames that lies
+    between two True frames set to True."""
+    m = np.asarray(mask, dtype=bool).copy()
+    if max_gap <= 0 or m.size == 0:
+        return m
+    starts, stops = bool_runs(~m)
+    for a, b in zip(starts.tolist(), stops.tolist(), strict=True):
+        if a > 0 and b < m.size and b - a <= max_gap:
+            m[a:b] = True
+    return m
+
+
+def stays(present: ArrayLike, fps: float, gap_s: float = PRESENCE_GAP_S) -> list[tuple[int, int]]:
+    """Stays (start, stop) (stop exclusive) of one person: runs of ``present`` (F,) with
+    absences of at most ``gap_s`` bridged."""
+    starts, stops = bool_runs(fill_gaps(present, frames_for(gap_s, fps)))
+    return list(zip(starts.tolist(), stops.tolist(), strict=True))
+
+
+def stay_seconds(present: ArrayLike, fps: float, gap_s: float = PRESENCE_GAP_S) -> np.ndarray:
+    """(F,) time (s) the person has been in the scene by the end of each frame of a stay,
+    (f − start + 1) / fps, NaN outside stays: the evidence of the loitering model."""
+    n = np.asarray(present).size
+    out = np.full(n, np.nan)
+    for a, b in stays(present, fps, gap_s):
+        out[a:b] = np.arange(1, b - a + 1) / fps
+    return out
+
+
+def first_onsets(mask: ArrayLike) -> list[int]:
+    """First frame of each run of True in ``mask`` (F,)."""
+    return bool_runs(mask)[0].tolist()
+
+
+def loitering_mask(
+    present: ArrayLike, fps: float, loiter_s: float = LOITER_S, gap_s: float = PRESENCE_GAP_S
+) -> NDArray[np.bool_]:
+    """(F,) bool: the person has been in the scene for more than ``loiter_s`` (the exact
+    state the loitering model decides from :func:`stay_seconds`)."""
+    with np.errstate(invalid="ignore"):
+        return stay_seconds(present, fps, gap_s) > loiter_s
+
+
+def loitering_frames(
+    loitering: ArrayLike, present: ArrayLike, fps: float, gap_s: float = PRESENCE_GAP_S
+) -> list[tuple[int, int]]:
+    """Loitering events of one person (at most one) from its loitering mask (F,): the
+    first frame of the mask, with the first frame of its stay — ``[(frame, start)]``.
+
+    With the exact mask (:func:`loitering_mask`) a stay of more than ``round(60 · fps)``
+    frames starting at a fires at a + round(60 · fps) (fps = 25: 60 s after a).
+    """
+    onsets = first_onsets(loitering)
+    if not onsets:
+        return []
+    f = onsets[0]
+    start = next((a for a, b in stays(present, fps, gap_s) if a <= f < b), f)
+    return [(f, start)]  # fmt: skip
+
+
+def together_episodes(
+    together: ArrayLike,
+    fps: float,
+    min_together_s: float = TOGETHER_MIN_S,
+    gap_s: float = TOGETHER_GAP_S,
+) -> list[tuple[int, int]]:
+    """Episodes (start, stop) (stop exclusive) of one pair: runs of ``together`` (F,)
+    (both present and close) with breaks of at most ``gap_s`` bridged, lasting at least
+    ``min_together_s``."""
+    starts, stops = bool_runs(fill_gaps(together, frames_for(gap_s, fps)))
+    n = max(1, frames_for(min_together_s, fps))
+    return [(a, b) for a, b in zip(starts.tolist(), stops.tolist(), strict=True) if b - a >= n]
+
+
+def _apart(both: NDArray[np.bool_], together: NDArray[np.bool_], a: int, b: int) -> bool:
+    """Frames a..b−1 exist, both persons are present and not together on all of them."""
+    if a < 0 or b > both.size or a >= b:
+        return False
+    return bool(both[a:b].all() and not together[a:b].any())
+
+
+def meeting_frames(
+    together: ArrayLike,
+    both_present: ArrayLike,
+    fps: float,
+    min_together_s: float = TOGETHER_MIN_S,
+    gap_s: float = TOGETHER_GAP_S,
+    apart_min_s: float = APART_MIN_S,
+) -> list[int]:
+    """Meeting frame indices of one pair: first frames of the episodes preceded by
+    ``apart_min_s`` of both present and apart. ``together``, ``both_present``: (F,) bool."""
+    tog = np.asarray(together, dtype=bool)
+    both = np.asarray(both_present, dtype=bool)
+    m = max(1, frames_for(apart_min_s, fps))
+    return [
+        a
+        for a, _ in together_episodes(tog, fps, min_together_s, gap_s)
+        if _apart(both, tog, a - m, a)
+    ]
+
+
+def split_frames(
+    together: ArrayLike,
+    both_present: ArrayLike,
+    fps: float,
+    min_together_s: float = TOGETHER_MIN_S,
+    gap_s: float = TOGETHER_GAP_S,
+    apart_min_s: float = APART_MIN_S,
+) -> list[int]:
+    """Group-split frame indices of one pair: first frames after the episodes that are
+    followed by ``apart_min_s`` of both present and apart."""
+    tog = np.asarray(together, dtype=bool)
+    both = np.asarray(both_present, dtype=bool)
+    m = max(1, frames_for(apart_min_s, fps))
+    return [
+        b
+        for _, b in together_episodes(tog, fps, min_together_s, gap_s)
+        if _apart(both, tog, b, b + m)
+    ]
+
+
+@dataclass(frozen=True)
+class PickUp:
+    """A bag on the floor picked up: ``frame`` (index or camera frame, the caller's
+    choice — events keep it), ``person_id`` the picker, ``owner_id`` the bag's owner
+    (None: unknown), ``xy`` the bag's last floor position (m)."""
+
+    luggage_id: int
+    frame: int
+    person_id: int
+    owner_id: int | None
+    xy: tuple[float, float] | None = None
+
+
+def _xy(p: PickUp) -> list[float] | None:
+    return None if p.xy is None else [round(float(p.xy[0]), 4), round(float(p.xy[1]), 4)]
+
+
+def removal_events(
+    pickups: Iterable[PickUp], fps: float, swap_window_s: float = SWAP_WINDOW_S
+) -> list[dict[str, Any]]:
+    """Theft and bag-swap records from the pick-ups of a recording (module docstring).
+
+    Swaps are paired closest in time first; ties by frame, then luggage id.
+    """
+    taken = sorted(
+        (p for p in pickups if p.owner_id is not None and p.person_id != p.owner_id),
+        key=lambda p: (p.frame, p.luggage_id),
+    )
+    window = frames_for(swap_window_s, fps)
+    pairs = sorted(
+        (abs(v.frame - u.frame), i, j)
+        for i, u in enumerate(taken)
+        for j, v in enumerate(taken)
+        if i < j
+        and u.luggage_id != v.luggage_id
+        and u.person_id == v.owner_id
+        and v.person_id == u.owner_id
+        and abs(v.frame - u.frame) <= window
+    )
+    used: set[int] = set()
+    events: list[dict[str, Any]] = []
+    for _, i, j in pairs:
+        if i in used or j in used:
+            continue
+        used.update((i, j))
+        u, v = taken[i], taken[j]
+        xy = None
+        if u.xy is not None and v.xy is not None:
+            xy = [round((u.xy[0] + v.xy[0]) / 2, 4), round((u.xy[1] + v.xy[1]) / 2, 4)]
+        events.append(
+            {
+                "type": "bag_swap",
+                "frame": int(max(u.frame, v.frame)),
+                "luggage_ids": [int(u.luggage_id), int(v.luggage_id)],
+                "person_ids": [int(u.person_id), int(v.person_id)],
+                "xy": xy,
+            }
+        )
+    for i, p in enumerate(taken):
+        if i not in used:
+            events.append(
+                {
+                    "type": "theft",
+                    "frame": int(p.frame),
+                    "luggage_id": int(p.luggage_id),
+                    "owner_id": int(p.owner_id),  # type: ignore[arg-type]
+                    "person_id": int(p.person_id),
+                    "xy": _xy(p),
+                }
+            )
+    return sort_events(events)
+
+
+def sort_events(events: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Events in frame order, then by type (the order of :data:`EVENT_FIELDS`), then ids."""
+    order = {t: k for k, t in enumerate(EVENT_FIELDS)}
+
+    def key(e: dict[str, Any]) -> tuple[Any, ...]:
+        ids = tuple(str(e.get(f)) for f in EVENT_FIELDS.get(e["type"], ()))
+        return (int(e["frame"]), order.get(e["type"], len(order)), e["type"], ids)
+
+    return sorted(events, key=key)

@@ -1,0 +1,31 @@
+# Attended luggage removal (theft, PETS 2007): a bag on the floor picked up by someone
+# other than its owner, not as part of a bag swap (contracts.event_rules).
+# Evaluated on every luggage-person pair; the model is the pick-up, the mirror of
+# drop_off.yaml: E1 = the luggage track existed lag_s ago, E2 = it exists now (false:
+# it is gone), E3 = the person's distance to the luggage lag_s ago (true when <= 1.5 m).
+# P(E_i | H) = 0.99, P(E_i | not H) = 0.5, P(H) = 0.5: all true 0.886, one false
+# <= 0.80; the threshold 0.8 needs all three. Per luggage the first such frame is the
+# pick-up and the closest candidate the picker; the owner is the drop-off model's. The
+# rule (contracts.event_rules.removal_events) makes it a theft when the picker is not
+# the owner and the pick-up is not half of a bag swap (both within swap_window_s).
+name: theft
+description: A bag is picked up by someone other than its owner.
+kind: single
+subject: luggage_person
+evidence:
+  E1: {description: "1 if the luggage track existed lag_s ago, else 0", units: "1", feature: luggage_present, lag_s: 0.1}
+  E2: {description: "1 if the luggage track exists now, else 0 (true when 0)", units: "1", feature: luggage_present}
+  E3: {description: person-luggage distance lag_s ago (true when <= 1.5 m), units: m, feature: distance, lag_s: 0.1}
+hypotheses:
+  - name: pick_up
+    prior: 0.5
+    evidence:
+      E1: {distribution: threshold, threshold: 0.5, p_above: 0.99}
+      E2: {distribution: threshold, threshold: 0.5, p_above: 0.01}
+      E3: {distribution: threshold, threshold: 1.5, p_above: 0.01}
+negation:
+  name: no_pick_up
+decision: {posterior_threshold: 0.8}
+rule:
+  name: theft
+  params: {swap_window_s: 30.0}

@@ -1,0 +1,182 @@
+"""The generic engine of the scene event types (loitering, theft, bag swap, meeting, split).
+
+One engine evaluates every event-type file (:mod:`pipeline.events.event_types`) on a
+:class:`~pipeline.events.tracks.TrackGrid` (positions in ground-plane metres, frames at
+``grid.fps``):
+
+1. **subjects** of the file's ``subject``: every person track (``person``), every pair
+   of person tracks that coexist (``person_pair``), every luggage–person pair
+   (``luggage_person``);
+2. **features** (:data:`FEATURES`) per subject and frame, each evidence variable's
+   feature delayed by its ``lag_s`` (NaN = missing evidence before the recording);
+3. **posterior** P(H | E) of the file's model (Eq. 3/4) and the per-frame **state**
+   P(H | E) > ``posterior_threshold``;
+4. the **rule** of :mod:`contracts.event_rules` named by the file turns the states into
+   events — the same rule functions the truth writer applies to the exact states.
+
+The pick-up rules (theft, bag swap) also need each luggage track's owner: the
+drop-off model's owner (:func:`pipeline.events.left_luggage.detect_left_luggage`).
+Event records: ``type``, ``frame`` (video frame number), ``xy`` and the ids of the type
+(pipeline track ids), as in ``truth/events.json``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+
+from contracts import event_rules as rules
+from contracts.pets_rules import frames_for
+from pipeline.events.event_types import EventType, shipped_event_types
+from pipeline.events.features import pairwise_distance
+from pipeline.events.tracks import TrackGrid
+
+__all__ = ["FEATURES", "detect_scene_events", "evaluate", "subject_features"]
+
+Subject = tuple[int, ...]  # grid rows: (person,), (person, person), (luggage, person)
+
+
+def _present(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray:
+    return grid.present[s[0]].astype(float)
+
+
+def _stay(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray:
+    return rules.stay_seconds(grid.present[s[0]], grid.fps, p.get("gap_s", rules.PRESENCE_GAP_S))
+
+
+def _distance(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray:
+    return pairwise_distance(grid.xy[s[0]], grid.xy[s[1]])
+
+
+def _both(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray:
+    return (grid.present[s[0]] & grid.present[s[1]]).astype(float)
+
+
+#: feature name → f(grid, subject rows, rule params) → (F,) values, per subject
+FEATURES: dict[str, dict[str, Callable[[TrackGrid, Subject, Mapping[str, float]], np.ndarray]]] = {
+    "person": {"present": _present, "stay_s": _stay},
+    "person_pair": {"distance": _distance, "both_present": _both},
+    "luggage_person": {"luggage_present": _present, "distance": _distance},
+}
+
+
+def _lagged(values: np.ndarray, lag: int) -> np.ndarray:
+    """out[f] = values[f − lag]; NaN (missing) for f < lag."""
+    if lag <= 0:
+        return values
+    out = np.full(values.shape, np.nan)
+    if values.size > lag:
+        out[lag:] = values[:-lag]
+    return out
+
+
+def subject_features(grid: TrackGrid, et: EventType, subject: Subject) -> dict[str, np.ndarray]:
+    """Evidence name → (F,) values of ``et``'s model for one subject."""
+    out = {}
+    for e, (feat, lag_s) in et.features.items():
+        vals = FEATURES[et.subject][feat](grid, subject, et.params)
+        lag = max(1, frames_for(lag_s, grid.fps)) if lag_s > 0 else 0
+        out[e] = _lagged(np.asarray(vals, dtype=float), lag)
+    return out
+
+
+def evaluate(grid: TrackGrid, et: EventType, subject: Subject) -> tuple[np.ndarray, np.ndarray]:
+    """(posterior (F,) of the model's first hypothesis, state (F,) bool) of one subject."""
+    post = et.model.posterior_array(subject_features(grid, et, subject))[0]
+    with np.errstate(invalid="ignore"):
+        return post, post > et.threshold
+
+
+def _subjects(grid: TrackGrid, subject: str) -> list[Subject]:
+    humans = grid.rows("human").tolist()
+    if subject == "person":
+        return [(h,) for h in humans]
+    if subject == "person_pair":
+        return [
+            (a, b) for a, b in combinations(humans, 2) if (grid.present[a] & grid.present[b]).any()
+        ]
+    return [(lg, h) for lg in grid.rows("luggage").tolist() for h in humans]
+
+
+def _xy(v: np.ndarray) -> list[float] | None:
+    return None if not np.isfinite(v).all() else [round(float(v[0]), 4), round(float(v[1]), 4)]
+
+
+def _loitering(grid: TrackGrid, et: EventType) -> list[dict[str, Any]]:
+    out = []
+    for s in _subjects(grid, "person"):
+        _, state = evaluate(grid, et, s)
+        for f, start in rules.loitering_frames(state, grid.present[s[0]], grid.fps,
+                                               et.params["gap_s"]):  # fmt: skip
+            out.append({"type": "loitering", "frame": int(grid.frames[f]),
+                        "person_id": int(grid.ids[s[0]]), "start_frame": int(grid.frames[start]),
+                        "xy": _xy(grid.xy[s[0], f])})  # fmt: skip
+    return out
+
+
+def _pairs(grid: TrackGrid, et: EventType) -> list[dict[str, Any]]:
+    find = rules.meeting_frames if et.rule == "meeting" else rules.split_frames
+    p = et.params
+    out = []
+    for s in _subjects(grid, "person_pair"):
+        _, state = evaluate(grid, et, s)
+        both = grid.present[s[0]] & grid.present[s[1]]
+        for f in find(state, both, grid.fps, p["min_together_s"], p["gap_s"], p["apart_min_s"]):
+            out.append({"type": et.rule, "frame": int(grid.frames[f]),
+                        "person_ids": [int(grid.ids[s[0]]), int(grid.ids[s[1]])],
+                        "xy": _xy((grid.xy[s[0], f] + grid.xy[s[1], f]) / 2)})  # fmt: skip
+    return out
+
+
+def pick_ups(
+    grid: TrackGrid, et: EventType, owners: Mapping[int, int]
+) -> list[rules.PickUp]:
+    """The pick-ups the model finds: per luggage track the first frame in the pick-up
+    state, the closest candidate (distance ``lag_s`` ago) the picker; ``frame`` is the
+    video frame number, ``owners`` maps luggage track id → owner track id."""
+    by_luggage: dict[int, list[tuple[int, float, int]]] = {}
+    dist_e = next(e for e, (feat, _) in et.features.items() if feat == "distance")
+    for s in _subjects(grid, "luggage_person"):
+        _, state = evaluate(grid, et, s)
+        hits = np.flatnonzero(state)
+        if hits.size:
+            f = int(hits[0])
+            d = subject_features(grid, et, s)[dist_e][f]
+            by_luggage.setdefault(s[0], []).append((f, float(d), s[1]))
+    out = []
+    for lrow, cands in sorted(by_luggage.items()):
+        f, _, hrow = min(cands)
+        lid = int(grid.ids[lrow])
+        _, last = grid.span(lrow)
+        out.append(rules.PickUp(lid, int(grid.frames[f]), int(grid.ids[hrow]), owners.get(lid),
+                                tuple(float(v) for v in grid.xy[lrow, last])))  # type: ignore[arg-type]  # fmt: skip
+    return out
+
+
+def _removals(grid: TrackGrid, et: EventType, owners: Mapping[int, int]) -> list[dict[str, Any]]:
+    found = rules.removal_events(pick_ups(grid, et, owners), grid.fps, **et.params)
+    return [e for e in found if e["type"] == et.rule]
+
+
+def detect_scene_events(
+    grid: TrackGrid,
+    owners: Mapping[int, int] | None = None,
+    event_types: Sequence[EventType] | None = None,
+) -> list[dict[str, Any]]:
+    """Every scene event the event types find on ``grid`` (default: the shipped types,
+    :func:`pipeline.events.event_types.shipped_event_types`), in frame order.
+    ``owners``: luggage track id → owner track id (from the drop-off model)."""
+    types = shipped_event_types() if event_types is None else event_types
+    owners = dict(owners or {})
+    events: list[dict[str, Any]] = []
+    for et in types:
+        if et.rule == "loitering":
+            events += _loitering(grid, et)
+        elif et.rule in ("meeting", "group_split"):
+            events += _pairs(grid, et)
+        else:
+            events += _removals(grid, et, owners)
+    return rules.sort_events(events)
