@@ -17,6 +17,7 @@ from pydantic import BaseModel
 
 from contracts import models, paths
 from contracts.models import dataset as m_dataset
+from contracts.models import event_types as m_event_types
 from contracts.models import run as m_run
 from contracts.models import truth as m_truth
 from contracts.schemas import TABLES, TableFormat
@@ -35,10 +36,15 @@ DATASET: tuple[Entry | str, ...] = (
     "trajectories",
     "boxes",
     (
-        "Left-luggage truth",
+        "Event truth",
         paths.TRUTH_EVENTS,
         (models.TruthEvents, m_truth.TruthEvent, m_truth.TruthLuggage),
-        "The PETS 2006 rules on true positions; the rule module documents them exactly.",
+        "The PETS 2006 left-luggage rules (`contracts/pets_rules.py`) and the scene event "
+        "rules (`contracts/event_rules.py`: loitering, theft, bag_swap, meeting, "
+        "group_split) on true positions; the rule modules document them exactly. Format 2 "
+        "(`events_format: 2`) adds the scene types to `events` and lists the types the "
+        "truth was written for in `event_types` (scenes with a camera: all seven; without: "
+        "warning and alarm); the warning and alarm records are those of format 1.",
     ),
     ("Objects", paths.OBJECTS, (models.Objects, m_truth.TruthObject), ""),
     ("Activities", paths.ACTIVITIES, (models.Activities, m_truth.Activity), ""),
@@ -107,6 +113,18 @@ RUN: tuple[Entry | str, ...] = (
         "ids are pipeline track ids.",
     ),
     "posteriors",
+    (
+        "Event-type files",
+        "pipeline/events/models/<type>.yaml",
+        (
+            m_event_types.EventTypeFile,
+            m_event_types.EventEvidence,
+            m_event_types.DecisionBlock,
+            m_event_types.RuleBlock,
+        ),
+        "Not a run file: the data an event type is made of (shipped in the package, one "
+        "per scene type); `pipeline/events/event_types.py` validates it.",
+    ),
     (
         "Laser registration and activity",
         f"{paths.REGISTRATION}, {paths.ACTIVITY}",

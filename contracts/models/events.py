@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, field_validator
 
 from contracts.event_rules import EVENT_FIELDS
 from contracts.models.base import Count, Finite, Open
@@ -31,22 +31,29 @@ class EventRecord(Open):
 
     type: EventType = Field(description="event type")
     frame: Count = Field(description="0-based frame at which the event fires")
-    luggage_id: int | None = Field(None, description="the bag (warning, alarm, theft)")
+    luggage_id: int | None = Field(
+        None, validate_default=True, description="the bag (warning, alarm, theft)"
+    )
     owner_id: int | None = Field(None, description="the bag's owner (first carrier)")
-    person_id: int | None = Field(None, description="loitering person; theft: the taker")
+    person_id: int | None = Field(
+        None, validate_default=True, description="loitering person; theft: the taker"
+    )
     start_frame: Count | None = Field(None, description="loitering: first frame of the stay")
-    luggage_ids: PAIR | None = Field(None, description="bag_swap: the two bags")
+    luggage_ids: PAIR | None = Field(
+        None, validate_default=True, description="bag_swap: the two bags"
+    )
     person_ids: PAIR | None = Field(
         None,
+        validate_default=True,
         description="bag_swap: the two takers (of luggage_ids[0], [1]); meeting, "
         "group_split: the pair",
     )
     xy: XY | None = Field(None, description="where it happened, world m")
 
-    @model_validator(mode="after")
-    def _fields_of_type(self) -> EventRecord:
-        need = [f for f in EVENT_FIELDS[self.type] if f not in ("owner_id", "start_frame")]
-        missing = [f for f in need if getattr(self, f) is None]
-        if missing:
-            raise ValueError(f"a {self.type!r} event needs {', '.join(missing)}")
-        return self
+    @field_validator("luggage_id", "person_id", "luggage_ids", "person_ids")
+    @classmethod
+    def _needed_by_type(cls, value: object, info: ValidationInfo) -> object:
+        kind = info.data.get("type")
+        if value is None and kind in EVENT_FIELDS and info.field_name in EVENT_FIELDS[kind]:
+            raise ValueError(f"Field required (a {kind!r} event)")
+        return value

@@ -2,7 +2,8 @@
 
 An event-type file is an event-model file (:mod:`pipeline.events.model_file`: evidence,
 hypotheses with priors and conditional distributions, ``kind``, ``negation``) with
-three more blocks, so that adding an event type is adding a file:
+three more blocks (schema: :mod:`contracts.models.event_types`, docs/formats.md), so
+that adding an event type is adding a file:
 
 * ``subject`` — what one evaluation is about: ``person`` (one person track),
   ``person_pair`` (two person tracks) or ``luggage_person`` (a luggage track and a
@@ -46,12 +47,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ValidationError
 
 from contracts.event_rules import RULE_DEFAULTS, SCENE_TYPES
+from contracts.models.event_types import EventTypeFile
 from pipeline.events.model_file import EventModel, EventModelError, parse_event_model
 
 __all__ = [
@@ -62,7 +64,6 @@ __all__ = [
     "shipped_event_types",
 ]
 
-Subject = Literal["person", "person_pair", "luggage_person"]
 #: the subjects an event type can be evaluated on
 SUBJECTS: tuple[str, ...] = ("person", "person_pair", "luggage_person")
 #: the features the engine measures, per subject (the units are the file's to state)
@@ -81,27 +82,6 @@ RULE_SUBJECT: dict[str, str] = {
 }
 
 _EXTRA_KEYS = ("subject", "decision", "rule")
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class DecisionSpec(_Strict):
-    posterior_threshold: Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False)]
-
-
-class RuleSpec(_Strict):
-    name: Literal["loitering", "theft", "bag_swap", "meeting", "group_split"]
-    params: dict[str, Annotated[float, Field(allow_inf_nan=False)]] = Field(default_factory=dict)
-
-
-class EventTypeExtra(_Strict):
-    """The blocks an event-type file adds to an event-model file."""
-
-    subject: Subject
-    decision: DecisionSpec
-    rule: RuleSpec
 
 
 @dataclass(frozen=True)
@@ -141,9 +121,8 @@ def parse_event_type(data: Any, source: str = "<dict>") -> EventType:
         raise EventModelError(
             source, [("<root>", f"expected a mapping at the top level, got {type(data).__name__}")]
         )
-    extra_doc = {k: data[k] for k in _EXTRA_KEYS if k in data}
     try:
-        extra = EventTypeExtra.model_validate(extra_doc)
+        extra = EventTypeFile.model_validate(data)
     except ValidationError as exc:
         raise EventModelError(
             source,

@@ -131,9 +131,7 @@ def _pairs(grid: TrackGrid, et: EventType) -> list[dict[str, Any]]:
     return out
 
 
-def pick_ups(
-    grid: TrackGrid, et: EventType, owners: Mapping[int, int]
-) -> list[rules.PickUp]:
+def pick_ups(grid: TrackGrid, et: EventType, owners: Mapping[int, int]) -> list[rules.PickUp]:
     """The pick-ups the model finds: per luggage track the first frame in the pick-up
     state, the closest candidate (distance ``lag_s`` ago) the picker; ``frame`` is the
     video frame number, ``owners`` maps luggage track id → owner track id."""
