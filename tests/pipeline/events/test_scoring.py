@@ -91,3 +91,40 @@ def test_pipeline_report_scores_perfectly_on_its_scene(make_tracks, pw) -> None:
     assert scores["events"]["max_abs_error_frames"] == 0
     assert (scores["events"]["missed"], scores["events"]["false"]) == (0, 0)
     assert scores["luggage_xy_error_m"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_scene_types_scored_per_type_and_left_luggage_unchanged() -> None:
+    from pipeline.events.scoring import score_event_types
+
+    truth = {
+        "event_types": ["warning", "alarm", "loitering", "theft", "meeting"],
+        "events": [
+            {"type": "alarm", "frame": 2000, "luggage_id": 101, "owner_id": 1},
+            {"type": "loitering", "frame": 1500, "person_id": 1, "xy": [0, 0]},
+            {"type": "theft", "frame": 700, "luggage_id": 101, "person_id": 2, "xy": [0, 0]},
+        ],
+        "luggage": [{"id": 101, "xy": [0.0, 0.0]}],
+        "persons_involved": 1,
+    }
+    pred = {
+        "events": [
+            {"type": "alarm", "frame": 2003, "luggage_id": 7, "owner_id": 3},
+            {"type": "loitering", "frame": 1540, "person_id": 9, "xy": [3, 3]},
+            {"type": "theft", "frame": 702, "luggage_id": 7, "person_id": 4, "xy": [5.0, 0]},
+            {"type": "meeting", "frame": 100, "person_ids": [3, 4]},
+        ],
+        "luggage": [{"id": 7, "xy": [0.1, 0.0]}],
+        "persons_involved": 1,
+    }
+    ll = score_left_luggage(pred, truth)["events"]
+    assert [m["error_frames"] for m in ll["matched"]] == [3] and ll["false"] == 0
+    st = score_event_types(pred, truth)
+    assert set(st) == {"loitering", "theft", "meeting"}
+    assert st["loitering"]["detected"] == 1 and st["loitering"]["matched"][0]["error_frames"] == 40
+    # the theft is 5 m from the true bag: a false one and a missed one
+    assert (st["theft"]["detected"], st["theft"]["missed"], st["theft"]["false"]) == (0, 1, 1)
+    assert (st["meeting"]["truth"], st["meeting"]["false"]) == (0, 1)
+    # outside the 10 s window: no match
+    late = {"events": [{"type": "loitering", "frame": 1500 + 251, "person_id": 9}]}
+    assert score_event_types(late, truth)["loitering"]["missed"] == 1
+    assert score_event_types(pred, {"events": []}) == {}  # format 1 truth: no scene types
