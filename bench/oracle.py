@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from bench.oracle_scene import in_view_tracks
 from bench.truth import DEFAULT_MIN_VISIBLE, truth_objects
 from contracts import paths
 from contracts.errors import VigilError
@@ -83,7 +84,8 @@ def run_from_truth(
         reports.append({"name": cam["name"], "frames": n, "processed": n, "gaps": [], "n_gaps": 0})
     assert ground is not None
     write_ground_tracks(ground, out / paths.TRACKS_GROUND)
-    events = run_events(ground, out, cfg.events)
+    scene = in_view_tracks(dataset, cams[0], ground)  # scene event types: persons in view
+    events = run_events(ground, out, cfg.events, scene_tracks=scene)
     doc = {
         "pipeline": "oracle",
         "dataset": str(dataset),

@@ -80,7 +80,10 @@ def _empty_report() -> dict[str, Any]:
 
 
 def run_events(
-    tracks: GroundTracks, run_dir: str | Path, config: LeftLuggageConfig | None = None
+    tracks: GroundTracks,
+    run_dir: str | Path,
+    config: LeftLuggageConfig | None = None,
+    scene_tracks: GroundTracks | None = None,
 ) -> dict[str, Any]:
     """Detect left luggage with and without the contextual rule; write the run files.
 
@@ -89,6 +92,9 @@ def run_events(
         run_dir: directory to write ``events.json``, ``events_no_context.json`` and
             ``posteriors.parquet`` into (created if needed).
         config: event-model parameters (``contextual_rule`` is forced on, then off).
+        scene_tracks: the tracks the scene event types run on (default ``tracks``; the
+            oracle gives every person in view, :mod:`bench.oracle_scene`). Their luggage
+            ids must be those of ``tracks`` (the owners come from its drop-offs).
 
     Returns:
         The ``events.json`` report (contextual rule on).
@@ -99,8 +105,8 @@ def run_events(
     reports: dict[bool, dict[str, Any]] = {}
     result_ctx: LeftLuggageResult | None = None
     grid = None
+    max_gap = frames_for(cfg.max_gap_s, tracks.fps) if cfg.max_gap_s else None
     if len(tracks):
-        max_gap = frames_for(cfg.max_gap_s, tracks.fps) if cfg.max_gap_s else None
         grid = grid_tracks(tracks, cfg.smoothing_frames, max_gap)
     for ctx in (True, False):
         c = dataclasses.replace(cfg, contextual_rule=ctx)
@@ -124,7 +130,10 @@ def run_events(
         reports[ctx] = report
     if result_ctx is not None and grid is not None:
         owners = {int(d["luggage_id"]): int(d["owner_id"]) for d in result_ctx.drop_offs}
-        scene = detect_scene_events(grid, owners)
+        scene_grid = grid
+        if scene_tracks is not None and len(scene_tracks):
+            scene_grid = grid_tracks(scene_tracks, cfg.smoothing_frames, max_gap)
+        scene = detect_scene_events(scene_grid, owners)
         reports[True]["events"] = sort_events([*reports[True]["events"], *scene])
     reports[True]["event_types"] = [*LEFT_LUGGAGE_TYPES, *SCENE_TYPES]
     write_events(out / paths.EVENTS, reports[True])
