@@ -98,7 +98,7 @@ def _attendants(video: dict[str, Any], truth: dict[str, Any]) -> dict[int, int]:
     import numpy as np
     import pyarrow.parquet as pq
 
-    frames = [int(e["frame"]) for e in truth.get("events", [])]
+    frames = [int(e["frame"]) for e in truth.get("events", []) if e["type"] in ("warning", "alarm")]
     if not frames or not truth.get("luggage") or not video.get("run"):
         return {}
     run_dir = Path(video["dir"])

@@ -70,6 +70,7 @@ __all__ = [
     "TOGETHER_M",
     "TOGETHER_MIN_S",
     "PickUp",
+    "describe",
     "fill_gaps",
     "first_onsets",
     "in_view",
@@ -351,3 +352,11 @@ def sort_events(events: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         return (int(e["frame"]), order.get(e["type"], len(order)), e["type"], ids)
 
     return sorted(events, key=key)
+
+
+def describe(event: dict[str, Any]) -> str:
+    """One line for a viewer or a log: the type, then its id fields that are set,
+    e.g. ``"theft: luggage_id 101, owner_id 1, person_id 2"`` (any type, any record)."""
+    fields = EVENT_FIELDS.get(str(event.get("type")), ())
+    parts = [f"{f} {event[f]}" for f in fields if event.get(f) is not None]
+    return f"{event.get('type')}: {', '.join(parts)}" if parts else str(event.get("type"))

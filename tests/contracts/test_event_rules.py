@@ -10,6 +10,7 @@ from contracts.camera import PinholeCamera, look_at_rotation
 from contracts.event_rules import (
     EVENT_FIELDS,
     PickUp,
+    describe,
     fill_gaps,
     in_view,
     loitering_frames,
@@ -139,3 +140,10 @@ def test_event_record_needs_the_ids_of_its_type() -> None:
             EventRecord.model_validate(doc)
         assert exc.value.errors()[0]["loc"] == (field,)
     assert set(EVENT_FIELDS) == set(EventRecord.model_fields["type"].annotation.__args__)
+
+
+def test_describe_any_type() -> None:
+    ev = {"type": "theft", "frame": 3, "luggage_id": 101, "owner_id": 1, "person_id": 2}
+    assert describe(ev) == "theft: luggage_id 101, owner_id 1, person_id 2"
+    assert describe({"type": "meeting", "person_ids": [1, 2]}) == "meeting: person_ids [1, 2]"
+    assert describe({"type": "alarm"}) == "alarm"
