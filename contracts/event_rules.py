@@ -22,10 +22,10 @@ root point lies inside the image of the scene's first camera (the *ground camera
   :data:`TOGETHER_M` (1.5 m) apart; an *episode* is a run of together frames (breaks of
   at most :data:`TOGETHER_GAP_S` = 1 s bridged) lasting at least :data:`TOGETHER_MIN_S`
   (5 s) — people passing each other are never together that long;
-* **meeting** (:func:`meeting_frames`): an episode whose :data:`APART_MIN_S` (2 s)
+* **meeting** (:func:`meeting_frames`): an episode whose :data:`APART_MIN_S` (1 s)
   preceding frames all have both persons present and farther than 1.5 m apart — two
   people who were seen apart come together; fires at the episode's first frame;
-* **group split** (:func:`split_frames`): an episode whose 2 s following frames all have
+* **group split** (:func:`split_frames`): an episode whose 1 s of following frames all have
   both persons present and apart — two people who were together go separate ways while
   both stay in the scene (leaving the scene together is no split); fires at the first
   frame after the episode;
@@ -95,7 +95,7 @@ TOGETHER_MIN_S = 5.0
 #: breaks of at most this long (s) inside an episode are bridged
 TOGETHER_GAP_S = 1.0
 #: a meeting (split) needs both persons present and apart this long (s) before (after)
-APART_MIN_S = 2.0
+APART_MIN_S = 1.0
 #: the two pick-ups of a bag swap lie at most this far apart (s)
 SWAP_WINDOW_S = 30.0
 

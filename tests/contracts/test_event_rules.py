@@ -85,8 +85,8 @@ def test_meeting_and_split() -> None:
     both2 = _mask(2000, (500, 1000))
     assert meeting_frames(tog, both2, FPS) == []
     assert split_frames(tog, both2, FPS) == []
-    # apart for only 1 s before: no meeting
-    assert meeting_frames(tog, _mask(2000, (475, 2000)), FPS) == []
+    # apart for only 0.6 s before: no meeting
+    assert meeting_frames(tog, _mask(2000, (485, 2000)), FPS) == []
 
 
 def test_non_owner_pick_up_is_a_theft_at_its_frame() -> None:

@@ -23,4 +23,4 @@ negation:
 decision: {posterior_threshold: 0.5}
 rule:
   name: group_split
-  params: {together_m: 1.5, min_together_s: 5.0, gap_s: 1.0, apart_min_s: 2.0}
+  params: {together_m: 1.5, min_together_s: 5.0, gap_s: 1.0, apart_min_s: 1.0}
