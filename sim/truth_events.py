@@ -1,5 +1,9 @@
 """Exact left-luggage truth: the PETS 2006 rules applied to true positions.
 
+:func:`events_document` also merges the scene event records (loitering, theft, bag
+swap, meeting, group split: :mod:`sim.truth_scene`, rules in
+:mod:`contracts.event_rules`) into the one ``events`` list (format 2).
+
 The rules themselves are :mod:`contracts.pets_rules` (shared with the event layer);
 this module builds their inputs from the simulator's trajectories. Definitions (all
 distances on the ground plane, between the person's root position — the point on the

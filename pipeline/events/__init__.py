@@ -12,6 +12,10 @@ Modules:
 * :mod:`contracts.pets_rules` — the exact PETS rule set (the truth definition, shared
   with the truth writer).
 * :mod:`~pipeline.events.left_luggage` — drop-off and abandon models.
+* :mod:`~pipeline.events.event_types`, :mod:`~pipeline.events.scene` — the scene event
+  types (loitering, theft, bag swap, meeting, group split) as data files
+  (``models/<type>.yaml``) and the one engine that evaluates them; rules in
+  :mod:`contracts.event_rules`.
 * :mod:`~pipeline.events.scoring` — matching predicted events to the truth.
 """
 
