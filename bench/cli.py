@@ -237,6 +237,14 @@ def _scores_table(s: dict[str, Any], title: str) -> Table:
         table.add_row("luggage xy error (m)", _fmt(s.get("luggage_xy_error_m")))
         pi = s.get("persons_involved") or {}
         table.add_row("persons involved", f"{pi.get('detected')} (truth {pi.get('truth')})")
+    for kind, b in (s.get("event_types") or {}).items():
+        if b.get("truth") or b.get("predicted"):
+            errs = ", ".join(f"{m['error_frames']:+d}" for m in b.get("matched", []))
+            table.add_row(
+                f"{kind} detected / truth",
+                f"{b['detected']} / {b['truth']}, {b['false']} false"
+                + (f" (frame errors {errs})" if errs else ""),
+            )
     tr = s.get("tracking", {})
     views = [("ground", tr.get("ground")), ("image person", tr.get("image"))]
     views.append(("image luggage", (tr.get("image") or {}).get("luggage")))
