@@ -97,7 +97,13 @@ class LuggageConfig:
         backtrack_contain: a luggage stretch is extended back in time over the frames
             in which some blob box contains at least this fraction of the bag's median
             box (the bag was already there, merged into its carrier's blob); 0 = off.
-        backtrack_skip: frames without a containing box the backtracking may jump.
+        backtrack_skip: frames without a containing box the backtracking (and the
+            forward extension) may jump.
+        forward_contain: a luggage stretch is extended forward in time over the frames in
+            which some blob box contains at least this fraction of the bag's median box:
+            a person who reaches the bag merges with its blob, so the bag's own stretch
+            ends when the person arrives, but the bag stays until the merged blob leaves
+            its place — the end is the pick-up, as the truth's; 0 = off.
         merge_iou: luggage stretches whose median boxes overlap by at least this IoU
             are one bag (a bag does not move, so the same place is the same bag) and
             become one track: the blob tracker loses and re-creates the bag's track
@@ -111,6 +117,7 @@ class LuggageConfig:
     min_frames: NonNegInt = 25
     backtrack_contain: NonNegFloat = 0.9
     backtrack_skip: NonNegInt = 25
+    forward_contain: NonNegFloat = 0.9
     merge_iou: NonNegFloat = 0.5
 
 
@@ -174,6 +181,7 @@ def classify_luggage(
             by_frame.setdefault(int(f), []).append(bx)
     out: dict[int, Trajectory] = {}
     next_id = max(trajectories, default=0) + 1
+    last_frame = max(by_frame, default=-1)
     for tid in sorted(trajectories):
         traj = trajectories[tid]
         frames, boxes = traj.as_arrays()
@@ -184,6 +192,7 @@ def classify_luggage(
             rest[a:b] = False
             seg = {int(f): tuple(bx) for f, bx in zip(frames[a:b], boxes[a:b], strict=True)}
             _backtrack(seg, by_frame, config.backtrack_contain, config.backtrack_skip)
+            _forward(seg, by_frame, config.forward_contain, config.backtrack_skip, last_frame)
             lid = tid if (a, b) == (0, len(frames)) else next_id
             out[lid] = Trajectory(lid, seg, "luggage")  # type: ignore[arg-type]
             if lid == next_id:
@@ -245,6 +254,33 @@ def _backtrack(
     box = tuple(float(v) for v in med)
     for g in range(earliest, start):
         seg[g] = box
+
+
+def _forward(
+    seg: dict[int, tuple[float, ...]],
+    by_frame: dict[int, list[tuple[float, ...]]],
+    frac: float,
+    max_skip: int,
+    last_frame: int,
+) -> None:
+    """Extend a luggage stretch ``seg`` (frame → box) forward in time, in place: up to the
+    latest frame of a chain of containing frames (some blob box holds ``frac`` of the bag's
+    median box) with gaps of at most ``max_skip``, never past ``last_frame``."""
+    if frac <= 0:
+        return
+    med = np.median(np.array(list(seg.values())), axis=0)
+    area = max(float(med[2] * med[3]), 1e-9)
+    stop = max(seg)
+    latest = stop
+    f = stop + 1
+    while f <= last_frame and f <= latest + max_skip + 1:
+        boxes = by_frame.get(f)
+        if boxes and intersection_matrix([med], boxes)[0].max() >= frac * area:
+            latest = f
+        f += 1
+    box = tuple(float(v) for v in med)
+    for g in range(stop + 1, latest + 1):
+        seg.setdefault(g, box)
 
 
 def expected_person_heights(mapper: GroundPlaneMapper, boxes: np.ndarray, height_m: float):

@@ -67,13 +67,38 @@ def test_classify_luggage_gives_one_track_for_a_bag_whose_track_was_recreated() 
         2: Trajectory(2, {f: bag for f in range(60, 120)}),  # lost and re-created
         3: Trajectory(3, dict(enumerate(walker))),
     }
-    out = classify_luggage(trajs, m, LuggageConfig(backtrack_contain=0.0))
+    off = {"backtrack_contain": 0.0, "forward_contain": 0.0}
+    out = classify_luggage(trajs, m, LuggageConfig(**off))
     luggage = [t for t in out.values() if t.kind == "luggage"]
     assert len(luggage) == 1
     assert luggage[0].frames == list(range(50)) + list(range(60, 120))
     assert out[3].kind == "mobile"
-    split = classify_luggage(trajs, m, LuggageConfig(backtrack_contain=0.0, merge_iou=0.0))
+    split = classify_luggage(trajs, m, LuggageConfig(**off, merge_iou=0.0))
     assert sum(t.kind == "luggage" for t in split.values()) == 2
+    # with the forward extension the frames the walker's blob hid the bag are the bag's
+    filled = classify_luggage(trajs, m, LuggageConfig(backtrack_contain=0.0))
+    (bag_track,) = [t for t in filled.values() if t.kind == "luggage"]
+    assert bag_track.frames[0] == 0 and bag_track.frames[-1] == 119
+    assert set(range(50)) <= set(bag_track.frames)
+
+
+def test_luggage_lasts_until_the_blob_holding_it_leaves() -> None:
+    """A picker's blob swallows the bag's at frame 50 (the bag's own stretch ends), stands
+    on it until frame 79, then walks off with it: the luggage track ends at frame 79."""
+    m = _mapper()
+    bag = _box(m, 0.0, 2.0, 0.5, 20.0)
+    stand = _box(m, 0.0, 2.0, 1.75, 45.0)
+    walk = [_box(m, 0.5 * k, 2.0 + 0.5 * k, 1.75, 45.0) for k in range(1, 40)]
+    trajs = {
+        1: Trajectory(1, {f: bag for f in range(0, 50)}),
+        2: Trajectory(2, {**{f: stand for f in range(50, 80)},
+                          **{80 + k: b for k, b in enumerate(walk)}}),
+    }  # fmt: skip
+    out = classify_luggage(trajs, m, LuggageConfig(backtrack_contain=0.0))
+    lug = [t for t in out.values() if t.kind == "luggage"]
+    assert len(lug) == 1 and lug[0].frames == list(range(80))
+    short = classify_luggage(trajs, m, LuggageConfig(backtrack_contain=0.0, forward_contain=0.0))
+    assert [t.frames for t in short.values() if t.kind == "luggage"] == [list(range(50))]
 
 
 def _combined(objs: dict[int, list[CombinedObject]], sources: dict[int, tuple[str, int]]):
