@@ -24,7 +24,7 @@ RuleName = Literal["loitering", "theft", "bag_swap", "meeting", "group_split"]
 class EventEvidence(Closed):
     """One evidence variable of an event type: what it is and which feature measures it
     (person: present, stay_s; person_pair: distance, both_present; luggage_person:
-    luggage_present, distance)."""
+    luggage_present, distance, person_speed)."""
 
     description: str = ""
     units: str = ""

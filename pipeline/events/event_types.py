@@ -70,7 +70,7 @@ SUBJECTS: tuple[str, ...] = ("person", "person_pair", "luggage_person")
 SUBJECT_FEATURES: dict[str, tuple[str, ...]] = {
     "person": ("present", "stay_s"),
     "person_pair": ("distance", "both_present"),
-    "luggage_person": ("luggage_present", "distance"),
+    "luggage_person": ("luggage_present", "distance", "person_speed"),
 }
 #: the subject each rule works on
 RULE_SUBJECT: dict[str, str] = {

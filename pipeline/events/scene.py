@@ -51,6 +51,17 @@ def _distance(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray
     return pairwise_distance(grid.xy[s[0]], grid.xy[s[1]])
 
 
+def _person_speed(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray:
+    """Speed (m/s) of the subject's person (its last row), central differences on the grid,
+    NaN where it is absent."""
+    xy = grid.xy[s[-1]]
+    v = np.full(xy.shape[0], np.nan)
+    if xy.shape[0] > 1:
+        with np.errstate(invalid="ignore"):
+            v = np.hypot(np.gradient(xy[:, 0]), np.gradient(xy[:, 1])) * grid.fps
+    return v
+
+
 def _both(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray:
     return (grid.present[s[0]] & grid.present[s[1]]).astype(float)
 
@@ -59,7 +70,11 @@ def _both(grid: TrackGrid, s: Subject, p: Mapping[str, float]) -> np.ndarray:
 FEATURES: dict[str, dict[str, Callable[[TrackGrid, Subject, Mapping[str, float]], np.ndarray]]] = {
     "person": {"present": _present, "stay_s": _stay},
     "person_pair": {"distance": _distance, "both_present": _both},
-    "luggage_person": {"luggage_present": _present, "distance": _distance},
+    "luggage_person": {
+        "luggage_present": _present,
+        "distance": _distance,
+        "person_speed": _person_speed,
+    },
 }
 
 
@@ -133,20 +148,22 @@ def _pairs(grid: TrackGrid, et: EventType) -> list[dict[str, Any]]:
 
 def pick_ups(grid: TrackGrid, et: EventType, owners: Mapping[int, int]) -> list[rules.PickUp]:
     """The pick-ups the model finds: per luggage track the first frame in the pick-up
-    state, the closest candidate (distance ``lag_s`` ago) the picker; ``frame`` is the
-    video frame number, ``owners`` maps luggage track id → owner track id."""
-    by_luggage: dict[int, list[tuple[int, float, int]]] = {}
+    state; the picker is the candidate in that state with the highest posterior there
+    (e.g. the one who stood still to pick the bag up, not a passer-by), ties by the
+    smallest distance ``lag_s`` ago; ``frame`` is the video frame number, ``owners`` maps
+    luggage track id → owner track id."""
+    by_luggage: dict[int, list[tuple[int, float, float, int]]] = {}
     dist_e = next(e for e, (feat, _) in et.features.items() if feat == "distance")
     for s in _subjects(grid, "luggage_person"):
-        _, state = evaluate(grid, et, s)
+        post, state = evaluate(grid, et, s)
         hits = np.flatnonzero(state)
         if hits.size:
             f = int(hits[0])
             d = subject_features(grid, et, s)[dist_e][f]
-            by_luggage.setdefault(s[0], []).append((f, float(d), s[1]))
+            by_luggage.setdefault(s[0], []).append((f, -round(float(post[f]), 9), float(d), s[1]))
     out = []
     for lrow, cands in sorted(by_luggage.items()):
-        f, _, hrow = min(cands)
+        f, _, _, hrow = min(cands)
         lid = int(grid.ids[lrow])
         _, last = grid.span(lrow)
         out.append(rules.PickUp(lid, int(grid.frames[f]), int(grid.ids[hrow]), owners.get(lid),

@@ -3,9 +3,12 @@
 # Evaluated on every luggage-person pair; the model is the pick-up, the mirror of
 # drop_off.yaml: E1 = the luggage track existed lag_s ago, E2 = it exists now (false:
 # it is gone), E3 = the person's distance to the luggage lag_s ago (true when <= 1.5 m).
-# P(E_i | H) = 0.99, P(E_i | not H) = 0.5, P(H) = 0.5: all true 0.886, one false
-# <= 0.80; the threshold 0.8 needs all three. Per luggage the first such frame is the
-# pick-up and the closest candidate the picker; the owner is the drop-off model's. The
+# E4 = the person's speed lag_s ago: picking a bag up takes a stop, so P(E4 > 0.5 m/s
+# | H) = 0.4 (and 0.5 under not H). P(E1..3 | H) = 0.99, P(E | not H) = 0.5, P(H) = 0.5:
+# E1-E3 true 0.903 (standing) / 0.861 (walking); one of them false <= 0.78; the
+# threshold 0.8 needs all three. Per luggage the first such frame is the pick-up and
+# the candidate with the highest posterior (then the closest) the picker; the owner is
+# the drop-off model's. The
 # rule (contracts.event_rules.removal_events) makes it a theft when the picker is not
 # the owner and the pick-up is not half of a bag swap (both within swap_window_s).
 name: theft
@@ -16,6 +19,7 @@ evidence:
   E1: {description: "1 if the luggage track existed lag_s ago, else 0", units: "1", feature: luggage_present, lag_s: 0.1}
   E2: {description: "1 if the luggage track exists now, else 0 (true when 0)", units: "1", feature: luggage_present}
   E3: {description: person-luggage distance lag_s ago (true when <= 1.5 m), units: m, feature: distance, lag_s: 0.1}
+  E4: {description: the person's speed lag_s ago, units: m/s, feature: person_speed, lag_s: 0.1}
 hypotheses:
   - name: pick_up
     prior: 0.5
@@ -23,6 +27,7 @@ hypotheses:
       E1: {distribution: threshold, threshold: 0.5, p_above: 0.99}
       E2: {distribution: threshold, threshold: 0.5, p_above: 0.01}
       E3: {distribution: threshold, threshold: 1.5, p_above: 0.01}
+      E4: {distribution: threshold, threshold: 0.5, p_above: 0.4}
 negation:
   name: no_pick_up
 decision: {posterior_threshold: 0.8}

@@ -143,3 +143,19 @@ def test_engine_equals_the_rule_on_exact_states() -> None:
         want += [("meeting", int(g.frames[x])) for x in rules.meeting_frames(tog, both, FPS)]
         want += [("group_split", int(g.frames[x])) for x in rules.split_frames(tog, both, FPS)]
         assert sorted(got) == sorted(want)
+
+
+def test_the_picker_is_who_stood_still_not_a_nearer_passer_by() -> None:
+    """Owner 1 walks past its bag (0.4 m from it) just as person 2, standing 0.7 m from it,
+    picks it up: the picker is 2 (the truth's carried_by), so it is a theft."""
+    f = np.arange(0, 800)
+    lug_f = np.arange(100, 600)
+    owner_x = piecewise(f, [(100, 0.5), (200, 4.0), (550, 4.0), (650, -4.0)])
+    tracks = {
+        1: ("human", f, np.stack([owner_x, np.full(f.size, 0.4)], axis=1)),
+        2: ("human", f[300:], _still(f[300:], 0.0, -0.7)),
+        101: ("luggage", lug_f, _still(lug_f, 0.0, 0.0)),
+    }
+    g = _grid(tracks)
+    ev = [e for e in detect_scene_events(g, {101: 1}) if e["type"] == "theft"]
+    assert [(e["frame"], e["person_id"]) for e in ev] == [(600, 2)]
