@@ -8,7 +8,9 @@ A result directory (``result_files_in``) may hold any subset of::
                           frame = the dataset's 0-based frame index
     events.json           {"events": [{"type": "warning"|"alarm", "frame": int,
                           "luggage_id": int}], "luggage"?: [{"id": int, "xy": [x, y]}],
-                          "persons_involved"?: int}   (frames 0-based, as truth/events.json)
+                          "persons_involved"?: int}   (frames 0-based, as truth/events.json);
+                          scene types (loitering, theft, bag_swap, meeting, group_split):
+                          {"type", "frame", "xy"?: [x, y]}, scored per type by frame and xy
     laser_tracks.csv      header t,id,x,y: laser tracks, world metres, t in seconds
 
 MOT files: 6 to 10 comma-separated columns, the same number on every line (TrackEval itself
@@ -35,6 +37,7 @@ import numpy as np
 
 from bench.metrics import BoxRows
 from contracts.errors import VigilError
+from contracts.event_rules import EVENT_FIELDS
 
 __all__ = [
     "MOT_LUGGAGE_CLASS",
@@ -335,13 +338,25 @@ def read_events(path: str | Path, n_frames: int | None = None) -> dict[str, Any]
         f = f"events[{k}]"
         if not isinstance(e, dict):
             raise VigilError("must be an object {type, frame, luggage_id}", file=p, field=f)
-        if e.get("type") not in ("warning", "alarm"):
+        if e.get("type") not in EVENT_FIELDS:
             raise VigilError(
-                f"type {e.get('type')!r} must be 'warning' or 'alarm'", file=p, field=f"{f}.type"
+                f"type {e.get('type')!r} must be one of {', '.join(EVENT_FIELDS)}",
+                file=p,
+                field=f"{f}.type",
             )
         if "frame" not in e:
             raise VigilError("missing", file=p, field=f"{f}.frame")
         ev = dict(e, frame=_event_int(e["frame"], p, f"{f}.frame", 0, n_frames))
+        if e["type"] not in ("warning", "alarm"):  # scene types: matched by frame (and xy)
+            xy = e.get("xy")
+            if xy is not None and (
+                not isinstance(xy, list)
+                or len(xy) != 2
+                or not all(isinstance(v, int | float) and math.isfinite(v) for v in xy)
+            ):
+                raise VigilError("must be [x, y] (finite numbers, m)", file=p, field=f"{f}.xy")
+            events.append(ev)
+            continue
         if "luggage_id" not in e:
             raise VigilError(
                 "missing: the bag the event is about (an id of this file's 'luggage' list, "

@@ -49,3 +49,15 @@ def test_ground_laser_and_events_read(tmp_path):
     e.write_text('{"events": [{"type": "alarm", "frame": true}]}')
     with pytest.raises(VigilError, match=r"events\[0\]\.frame: True is not an integer"):
         read_events(e, 5)
+
+
+def test_external_scene_events_need_no_luggage_id(tmp_path) -> None:
+    e = tmp_path / "e.json"
+    e.write_text('{"events": [{"type": "loitering", "frame": 4, "xy": [1.0, 2.0]}]}')
+    assert read_events(e, 5)["events"] == [{"type": "loitering", "frame": 4, "xy": [1.0, 2.0]}]
+    e.write_text('{"events": [{"type": "theft", "frame": 4, "xy": [1.0]}]}')
+    with pytest.raises(VigilError, match=r"events\[0\]\.xy"):
+        read_events(e, 5)
+    e.write_text('{"events": [{"type": "dance", "frame": 4}]}')
+    with pytest.raises(VigilError, match=r"events\[0\]\.type"):
+        read_events(e, 5)
