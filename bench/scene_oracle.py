@@ -9,7 +9,8 @@ events, detected, missed, false and the worst |frame error| over the seeds, plus
 left-luggage events (matched, missed, false). The oracle is exact when every truth
 event is detected with frame error 0 and nothing is false.
 
-Usage: ``python -m bench.scene_oracle [--seeds N] [--scenarios a,b,...] [--out DIR]``.
+Usage: ``python -m bench.scene_oracle [--seeds N] [--first S] [--scenarios a,b,...]
+[--out DIR]``.
 """
 
 from __future__ import annotations
@@ -100,7 +101,8 @@ def markdown(summary: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=50, help="seeds 0..N-1 (default 50)")
+    ap.add_argument("--seeds", type=int, default=50, help="N seeds from --first (default 50)")
+    ap.add_argument("--first", type=int, default=0, help="first seed (default 0)")
     ap.add_argument("--scenarios", default=",".join(DEFAULT_SCENARIOS))
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
@@ -108,12 +110,13 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="vigil-scene-oracle-") as tmp:
         for scen in args.scenarios.split(","):
             cells[scen] = {}
-            for seed in range(args.seeds):
+            for seed in range(args.first, args.first + args.seeds):
                 # progress: one cell per (scenario, seed)
                 cells[scen][seed] = one_cell(scen, seed, Path(tmp))
     summary = summarise(cells)
     args.out.mkdir(parents=True, exist_ok=True)
-    doc = {"seeds": args.seeds, "summary": summary, "cells": cells}
+    doc = {"seeds": list(range(args.first, args.first + args.seeds)), "summary": summary,
+           "cells": cells}  # fmt: skip
     (args.out / "scene_events_oracle.json").write_text(json.dumps(doc, indent=1, sort_keys=True))
     (args.out / "scene_events_oracle.md").write_text(markdown(summary))
     print(markdown(summary), end="")
