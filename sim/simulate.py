@@ -23,12 +23,14 @@ from scenarios.budget import check_duration, check_object_ticks, check_session, 
 from scenarios.spec import ScenarioSpec
 from sim.luggage import LUGGAGE_TYPES, LuggageType, carried_pose
 from sim.mannequin import (
+    FALL_POSTURES,
     STRIDE_PER_HEIGHT,
     Appearance,
     PartShape,
     body_parts,
     pose_parts,
     random_appearance,
+    stride_scale,
 )
 from sim.sensors import SimNeeds
 from sim.world import World
@@ -235,6 +237,13 @@ class Simulation:
                 speed[a - k0] = speed[a - k0 + 1]
         heading = track.heading(self.tick_times(k0, k1), self.dt)
         stride = STRIDE_PER_HEIGHT * self.appearance[aid].height
+        runs = [(t0, t1) for t0, t1, label in track.activities if label == "run"]
+        if runs:  # runners take longer strides (only during `run` steps)
+            tk = self.tick_times(k0, k1)
+            running = np.zeros(len(tk), dtype=bool)
+            for t0, t1 in runs:
+                running |= (tk >= t0 - eps) & (tk < t1 - eps)
+            d = d / np.where(running, stride_scale(speed), 1.0)
         phase = 2 * np.pi * np.cumsum(d) / stride
         return _PersonPlan(k0, k1, xy, heading, speed, phase, visits)
 
@@ -355,8 +364,17 @@ class Simulation:
             track.activity(t),
         )
         if pose:
+            progress = track.posture_progress(t) if posture in FALL_POSTURES else 1.0
             ps.poses = pose_parts(
-                self.appearance[aid], ps.x, ps.y, ps.heading, ps.phase, ps.speed, posture
+                self.appearance[aid],
+                ps.x,
+                ps.y,
+                ps.heading,
+                ps.phase,
+                ps.speed,
+                posture,
+                progress=progress,
+                running=ps.activity == "run",
             )
             world.set_person(aid, ps.poses)
         return ps
