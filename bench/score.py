@@ -84,7 +84,7 @@ from bench.result_files import (
 )
 from bench.score_laser import laser_tracking, scan_time_span, score_laser_run
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
-from contracts import paths
+from contracts import paths, progress
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
 from contracts.io import (
@@ -275,8 +275,15 @@ def _run_hypotheses(
     return out
 
 
-def _run_tracking(run: Path, dataset: Path, doc: Mapping[str, Any], min_visible: float) -> dict:
-    """The ``tracking`` block of a video run."""
+def _run_tracking(
+    run: Path,
+    dataset: Path,
+    doc: Mapping[str, Any],
+    min_visible: float,
+    stage: progress.Task | None = None,
+) -> dict:
+    """The ``tracking`` block of a video run (``stage`` counts the ground-plane and the
+    image-box stage as each ends)."""
     cams = {c["name"]: c for c in doc.get("cameras", [])}
     ground_name = doc.get("ground_camera") or next(iter(cams), None)
     tracking: dict[str, Any] = {"truth_filter": {"min_visible_fraction": min_visible}}
@@ -302,9 +309,13 @@ def _run_tracking(run: Path, dataset: Path, doc: Mapping[str, Any], min_visible:
         tracking["ground"] = _ground_block(
             dataset, ground_name, (col["frame"], col["id"], xy), n, min_visible
         )
+    if stage is not None:
+        stage.advance(1, note="ground plane")
     n_frames = {k: int(c.get("frames", 0)) for k, c in cams.items()}
     hyps = _run_hypotheses(run, cams, luggage_ids)
     tracking["image"], tracking["cameras"] = _image_block(dataset, hyps, n_frames, min_visible)
+    if stage is not None:
+        stage.advance(1, note="image boxes")
     tracking["thresholds"] = {"image_iou": IMAGE_IOU, "ground_m": GROUND_RADIUS_M}
     return tracking
 
@@ -360,17 +371,20 @@ def score_video(
     dataset = Path(doc.get("dataset", ""))
     scores: dict[str, Any] = {"scenario": manifest.get("scenario"), "seed": manifest.get("seed")}
     scores["source"] = doc.get("pipeline")
-    if (run / paths.EVENTS).is_file():
-        truth_events = read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)
-        pred = read_model(run / paths.EVENTS, EventsReport)
-        scores.update(eval_block("events", {"pred": pred, "truth": truth_events}))
-        scores["event_types"] = _event_types(pred, truth_events)
-        no_ctx_path = run / "events_no_context.json"
-        if no_ctx_path.is_file():
-            nc = _read_json(no_ctx_path)
-            scores["events_no_context"] = eval_block("events", {"pred": nc, "truth": truth_events})
-            scores["events_no_context"]["counts"] = nc.get("counts")
-    _with_tracking(scores, _run_tracking(run, dataset, doc, min_visible))
+    with progress.task(f"score {run.name}", total=3, unit="stage") as stage:
+        if (run / paths.EVENTS).is_file():
+            truth_events = read_model(dataset / paths.TRUTH_EVENTS, TruthEvents)
+            pred = read_model(run / paths.EVENTS, EventsReport)
+            scores.update(eval_block("events", {"pred": pred, "truth": truth_events}))
+            scores["event_types"] = _event_types(pred, truth_events)
+            no_ctx_path = run / "events_no_context.json"
+            if no_ctx_path.is_file():
+                nc = _read_json(no_ctx_path)
+                no_ctx = eval_block("events", {"pred": nc, "truth": truth_events})
+                scores["events_no_context"] = no_ctx
+                scores["events_no_context"]["counts"] = nc.get("counts")
+        stage.advance(1, note="events")
+        _with_tracking(scores, _run_tracking(run, dataset, doc, min_visible, stage))
     timing_path = run / paths.TIMING
     scores["timing"] = {}
     if timing_path.is_file():
