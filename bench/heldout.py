@@ -1,0 +1,634 @@
+"""Held-out seeds: left-luggage events per scenario over many seeds (issue 15, item 1).
+
+Two modes, one cell per (scenario, seed):
+
+* ``pixels``: the streaming path of :mod:`bench.stream` — simulate + render → video
+  pipeline → events → score, one camera, nothing but the truth on disk (≈ 1 min of one
+  core per PETS clip of 2,500–3,000 frames, two processes). Each cell runs in its own
+  subprocess (``python -m bench.heldout --cell pixels N SEED --work W``) so that a
+  crash ends that cell only.
+* ``oracle``: truth-only generation (no rendering, seconds per cell), then the event
+  layer on the truth trajectories (:func:`bench.oracle.run_from_truth`) and the event
+  scores. An exact event layer gives error 0 on every event, no missed, no false, the
+  true persons involved and luggage error 0.
+
+Every finished cell writes ``WORK/<mode>/pets-s<N>-seed<S>/cell.json`` (a failed cell
+too, with its one-line error), so a rerun after a crash continues where it stopped;
+``--retry-failed`` reruns the failed ones. The summary goes to ``OUT.json`` (every
+cell and the per-scenario aggregates) and ``OUT.md``.
+
+Aggregates per scenario (:func:`aggregate`): the |frame error| of every truth event
+(warning and alarm) over the seeds — a missed event counts as an unbounded error —
+as median, 95th percentile (numpy's linear interpolation) and worst; missed and false
+events; persons involved right (detected == truth) in n of N cells; luggage error
+≤ 0.15 m in n of the cells whose truth has luggage; median ground MOTA.
+
+Usage::
+
+    .venv/bin/python -m bench.heldout --mode pixels --seeds 3-12 --workers 1 \\
+        --work /tmp/vigil-heldout --out bench/results/heldout
+    .venv/bin/python -m bench.heldout --mode oracle --seeds 0-49 \\
+        --work /tmp/vigil-heldout --out bench/results/heldout_oracle
+    .venv/bin/python -m bench.heldout --report-only ...   # tables from the cached cells
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "TARGETS",
+    "aggregate",
+    "cell_record",
+    "done_check",
+    "parse_seeds",
+    "percentiles",
+    "render_markdown",
+]
+
+#: the "Done when" numbers of issue 15 (held-out seeds from pixels)
+TARGETS = {
+    "median_abs_error_frames": 3,
+    "p95_abs_error_frames": 10,
+    "false": 0,
+    "persons_right_fraction": 0.95,
+    "luggage_ok_fraction": 0.95,
+    "luggage_xy_m": 0.15,
+}
+MODES = ("pixels", "oracle")
+RENDER_ONLY = "render"  # the --cell tag that only renders
+
+
+def parse_seeds(text: Sequence[str]) -> list[int]:
+    """Seeds from ``["3-12"]``, ``["3", "5"]`` or ``["0-2", "7"]`` (ranges inclusive)."""
+    out: list[int] = []
+    for part in text:
+        for item in str(part).split(","):
+            if not item:
+                continue
+            if "-" in item[1:]:
+                a, b = item.split("-", 1) if not item.startswith("-") else ("-" + item[1:], "")
+                lo, hi = int(a), int(b)
+                out.extend(range(lo, hi + 1))
+            else:
+                out.append(int(item))
+    return sorted(set(out))
+
+
+def percentiles(values: Iterable[float]) -> dict[str, float | None]:
+    """``{"n", "median", "p95", "worst"}`` of ``values`` (|frame errors|; ``inf`` allowed
+    for a missed event); None entries when there are no values. p95 is numpy's default
+    (linear interpolation between the closest ranks)."""
+    v = np.asarray(list(values), dtype=float)
+    if v.size == 0:
+        return {"n": 0, "median": None, "p95": None, "worst": None}
+    with np.errstate(invalid="ignore"):
+        med, p95 = np.percentile(v, [50, 95])
+    if np.isinf(v).any():  # interpolating towards inf gives inf or nan: keep it inf
+        s = np.sort(v)
+        med = float(s[math.ceil(0.5 * (s.size - 1))]) if math.isnan(med) else med
+        p95 = float(s[math.ceil(0.95 * (s.size - 1))]) if math.isnan(p95) else p95
+    return {"n": int(v.size), "median": float(med), "p95": float(p95), "worst": float(v.max())}
+
+
+def cell_record(
+    scenario: str, seed: int, mode: str, scores: dict[str, Any], truth: dict[str, Any]
+) -> dict[str, Any]:
+    """One cell's result from its ``scores`` (``scores.json`` shape, at least the
+    ``events`` / ``persons_involved`` / ``luggage_xy_error_m`` blocks) and the
+    dataset's ``truth/events.json`` document ``truth``.
+
+    ``errors``: one entry per truth event ``{type, gt_frame, frame, error_frames}`` in
+    truth frame order (``frame``/``error_frames`` None when missed).
+    """
+    ev = scores.get("events") or {}
+    matched = list(ev.get("matched") or [])
+    errors = []
+    pool = [dict(m) for m in matched]
+    for t in sorted(truth.get("events", []), key=lambda e: (int(e["frame"]), e["type"])):
+        hit = next(
+            (m for m in pool if m["type"] == t["type"] and int(m["gt_frame"]) == int(t["frame"])),
+            None,
+        )
+        if hit is not None:
+            pool.remove(hit)
+        errors.append(
+            {
+                "type": t["type"],
+                "gt_frame": int(t["frame"]),
+                "frame": None if hit is None else int(hit["frame"]),
+                "error_frames": None if hit is None else int(hit["error_frames"]),
+            }
+        )
+    pi = scores.get("persons_involved") or {}
+    ground = ((scores.get("tracking") or {}).get("ground")) or {}
+    return {
+        "scenario": scenario,
+        "seed": int(seed),
+        "mode": mode,
+        "errors": errors,
+        "missed": int(ev.get("missed", 0) or 0),
+        "false": int(ev.get("false", 0) or 0),
+        "persons_detected": pi.get("detected"),
+        "persons_truth": pi.get("truth"),
+        "persons_right": pi.get("detected") == pi.get("truth"),
+        "has_luggage": bool(truth.get("luggage")),
+        "luggage_xy_error_m": scores.get("luggage_xy_error_m"),
+        "ground_mota": ground.get("MOTA"),
+        "ground_idf1": ground.get("IDF1"),
+    }
+
+
+def _abs_errors(cells: Iterable[dict[str, Any]]) -> list[float]:
+    return [
+        math.inf if e["error_frames"] is None else abs(float(e["error_frames"]))
+        for c in cells
+        for e in c.get("errors", [])
+    ]
+
+
+def aggregate(cells: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Aggregates of a list of cell records (one scenario, or all): see module docstring.
+    Failed cells (``"error"`` key) are counted apart and otherwise ignored."""
+    ok = [c for c in cells if "error" not in c]
+    lug = [c for c in ok if c.get("has_luggage")]
+    lug_ok = [
+        c
+        for c in lug
+        if c["luggage_xy_error_m"] is not None
+        and c["luggage_xy_error_m"] <= TARGETS["luggage_xy_m"]
+    ]
+    lug_err = [c["luggage_xy_error_m"] for c in lug if c["luggage_xy_error_m"] is not None]
+    motas = [c["ground_mota"] for c in ok if c.get("ground_mota") is not None]
+    return {
+        "cells": len(ok),
+        "failed": len(cells) - len(ok),
+        "seeds": sorted(c["seed"] for c in ok),
+        "abs_error_frames": percentiles(_abs_errors(ok)),
+        "missed": sum(c["missed"] for c in ok),
+        "false": sum(c["false"] for c in ok),
+        "persons_right": sum(bool(c["persons_right"]) for c in ok),
+        "luggage_cells": len(lug),
+        "luggage_ok": len(lug_ok),
+        "luggage_max_m": max(lug_err) if lug_err else None,
+        "ground_mota_median": float(np.median(motas)) if motas else None,
+        "ground_mota_min": min(motas) if motas else None,
+    }
+
+
+def done_check(agg: dict[str, Any]) -> dict[str, bool]:
+    """Issue 15's targets against one aggregate (all scenarios together)."""
+    e = agg["abs_error_frames"]
+    n = max(agg["cells"], 1)
+    return {
+        "median_abs_error_frames": e["median"] is None
+        or e["median"] <= TARGETS["median_abs_error_frames"],
+        "p95_abs_error_frames": e["p95"] is None or e["p95"] <= TARGETS["p95_abs_error_frames"],
+        "false": agg["false"] <= TARGETS["false"],
+        "persons_right_fraction": agg["persons_right"] / n >= TARGETS["persons_right_fraction"],
+        "luggage_ok_fraction": agg["luggage_cells"] == 0
+        or agg["luggage_ok"] / agg["luggage_cells"] >= TARGETS["luggage_ok_fraction"],
+    }
+
+
+# ------------------------------------------------------------------ running cells
+
+
+def _cell_dir(work: Path, mode: str, n: int, seed: int) -> Path:
+    return work / mode / f"pets-s{n}-seed{seed}"
+
+
+def _cell_file(work: Path, mode: str, n: int, seed: int, tag: str) -> Path:
+    return _cell_dir(work, mode, n, seed) / f"result-{tag}.json"
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    doc = json.loads(path.read_text())
+    if not isinstance(doc, dict):
+        raise ValueError(f"{path}: not a JSON object")
+    return doc
+
+
+def _write_cell(path: Path, doc: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(doc, indent=1, sort_keys=True))
+    os.replace(tmp, path)
+
+
+class _DiskQueue:
+    """A :class:`~sim.camera_job.FrameSink` queue that writes each JPEG frame of camera
+    ``name`` into ``frames_dir`` (the bytes a dataset would hold)."""
+
+    def __init__(self, frames_dir: Path, name: str) -> None:
+        from contracts import paths
+
+        self.dir, self.name, self._paths = frames_dir, name, paths
+        frames_dir.mkdir(parents=True, exist_ok=True)
+
+    def put(self, item: tuple[int, int, bytes], timeout: float | None = None) -> None:
+        _, fidx, payload = item
+        (self.dir / self._paths.frame_name(fidx)).write_bytes(payload)
+
+
+def pipeline_tag(root: Path | None = None) -> str:
+    """12 hex digits of the SHA-256 of every ``pipeline/**/*.py`` file (path and bytes):
+    a pixel cell's result is cached per pipeline version, its rendered frames once."""
+    import hashlib
+
+    root = root or Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for f in sorted((root / "pipeline").rglob("*.py")):
+        h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def _render_cell(n: int, seed: int, cell: Path) -> Path:
+    """The cell's dataset with rendered frames (made once): the streaming path's producer
+    (:mod:`bench.stream`: first camera only, no segmentation pass, projected box truth)
+    with its frames written to disk instead of queued."""
+    import shutil
+
+    from bench.stream import _one_camera_setup
+    from contracts import paths
+    from sim.camera_job import FrameSink
+    from sim.generate import generate
+
+    ds = cell / "dataset"
+    if (cell / "rendered").is_file():
+        return ds
+    spec, source, cam, d, _, _ = _one_camera_setup(f"pets-s{n}", None)
+    staging = cell / "frames.partial"
+    if staging.exists():
+        shutil.rmtree(staging)
+    sink = FrameSink(_DiskQueue(staging, cam.name), encoding="jpeg", masks=False)
+    generate(spec, ds, seed=seed, duration=d, render=True, force=True, workers=1,
+             lasers=False, frame_sink=sink, spec_source=str(source))  # fmt: skip
+    os.replace(staging, ds / paths.frames_dir(cam.name))
+    (cell / "rendered").write_text("ok\n")
+    return ds
+
+
+def _run_pixels(n: int, seed: int, cell: Path, tag: str) -> dict[str, Any]:
+    """Render (once) and run the video pipeline as the streaming path does (background
+    from the first :data:`bench.stream.STREAM_BACKGROUND_FRAMES` frames; the streamed
+    tracks equal the offline ones on the same JPEG frames), then score."""
+    from bench.score import score_run
+    from bench.stream import STREAM_BACKGROUND_FRAMES, _stream_config
+    from pipeline.video.run import run_video
+
+    ds = _render_cell(n, seed, cell)
+    run = cell / f"run-{tag}"
+    t0 = time.perf_counter()
+    run_video(ds, run, _stream_config(None, STREAM_BACKGROUND_FRAMES))
+    scores = score_run(run)
+    truth = _read_json(ds / "truth" / "events.json")
+    rec = cell_record(f"S{n}", seed, "pixels", scores, truth)
+    rec.update(
+        frames=(scores.get("timing") or {}).get("frames"),
+        pipeline_s=round(time.perf_counter() - t0, 1),
+        pipeline_tag=tag,
+    )
+    return rec
+
+
+def _run_oracle(n: int, seed: int, cell: Path, tag: str) -> dict[str, Any]:
+    """Truth-only dataset, the event layer on its truth trajectories, event scores
+    (``tag`` is recorded by :func:`run_cell`)."""
+    from bench.metrics import eval_block
+    from bench.oracle import run_from_truth
+    from contracts.io import read_model
+    from contracts.models import EventsReport, TruthEvents
+    from scenarios.registry import resolve
+    from sim.generate import generate
+
+    spec, src = resolve(f"pets-s{n}")
+    ds, run = cell / "dataset", cell / "run"
+    t0 = time.perf_counter()
+    generate(spec, ds, seed=seed, render=False, force=True, spec_source=str(src), lasers=False)
+    run_from_truth(ds, run, force=True)
+    truth_model = read_model(ds / "truth" / "events.json", TruthEvents)
+    pred = read_model(run / "events.json", EventsReport)
+    scores = eval_block("events", {"pred": pred, "truth": truth_model})
+    rec = cell_record(f"S{n}", seed, "oracle", scores, _read_json(ds / "truth" / "events.json"))
+    rec["wall_s"] = round(time.perf_counter() - t0, 1)
+    return rec
+
+
+def run_cell(mode: str, n: int, seed: int, work: Path, tag: str) -> dict[str, Any]:
+    """Run one cell in this process and write its ``result-<tag>.json`` (a failure is
+    recorded with its one-line error instead of raised)."""
+    cell = _cell_dir(work, mode, n, seed)
+    cell.mkdir(parents=True, exist_ok=True)
+    try:
+        runner = _run_pixels if mode == "pixels" else _run_oracle
+        rec = runner(n, seed, cell, tag)
+    except Exception as exc:  # a cell's failure is a result
+        msg = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
+        rec = {"scenario": f"S{n}", "seed": int(seed), "mode": mode, "error": msg}
+    rec["pipeline_tag"] = tag
+    _write_cell(_cell_file(work, mode, n, seed, tag), rec)
+    return rec
+
+
+def _cached(work: Path, mode: str, n: int, seed: int, tag: str) -> dict[str, Any] | None:
+    path = _cell_file(work, mode, n, seed, tag)
+    if not path.is_file():
+        return None
+    try:
+        return _read_json(path)
+    except (ValueError, json.JSONDecodeError):
+        return None
+
+
+def _subprocess_cell(
+    mode: str, n: int, seed: int, work: Path, tag: str, nice: int
+) -> dict[str, Any]:
+    cmd = [sys.executable, "-m", "bench.heldout", "--cell", mode, str(n), str(seed), tag]
+    cmd += ["--work", str(work)]
+    log = _cell_dir(work, mode, n, seed) / "log.txt"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("w") as fh:
+        proc = subprocess.run(
+            cmd, stdout=fh, stderr=subprocess.STDOUT, check=False,
+            preexec_fn=(lambda: os.nice(nice)) if nice else None,
+        )  # fmt: skip
+    rec = _cached(work, mode, n, seed, tag)
+    if rec is None:
+        tail = " ".join(log.read_text().splitlines()[-3:])[:500]
+        rec = {"scenario": f"S{n}", "seed": seed, "mode": mode, "pipeline_tag": tag,
+               "error": f"cell process exited {proc.returncode}: {tail}"}  # fmt: skip
+        _write_cell(_cell_file(work, mode, n, seed, tag), rec)
+    return rec
+
+
+def run_cells(
+    mode: str,
+    scenarios: Sequence[int],
+    seeds: Sequence[int],
+    work: Path,
+    tag: str,
+    workers: int = 1,
+    retry_failed: bool = False,
+    nice: int = 0,
+    log: Any = sys.stderr,
+) -> list[dict[str, Any]]:
+    """Every (scenario, seed) cell, cached ones read back; seed-major order (all
+    scenarios of seed 3 first), so that an interrupted run has whole seeds."""
+    todo: list[tuple[int, int]] = []
+    done: dict[tuple[int, int], dict[str, Any]] = {}
+    for seed in seeds:
+        for n in scenarios:
+            rec = _cached(work, mode, n, seed, tag)
+            if rec is not None and not (retry_failed and "error" in rec):
+                done[(n, seed)] = rec
+            else:
+                todo.append((n, seed))
+
+    def one(key: tuple[int, int]) -> dict[str, Any]:
+        n, seed = key
+        t0 = time.time()
+        if mode == "oracle" and workers <= 1:  # cheap cells: no process start-up each
+            rec = run_cell(mode, n, seed, work, tag)
+        else:
+            rec = _subprocess_cell(mode, n, seed, work, tag, nice)
+        state = rec.get("error") or _one_line(rec)
+        print(f"[{mode}] S{n} seed {seed} ({time.time() - t0:.0f} s): {state}", file=log,
+              flush=True)  # fmt: skip
+        return rec
+
+    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+        for key, rec in zip(todo, pool.map(one, todo), strict=True):
+            done[key] = rec
+    return [done[(n, s)] for s in seeds for n in scenarios]
+
+
+def render_cells(scenarios: Sequence[int], seeds: Sequence[int], work: Path, nice: int = 0) -> None:
+    """Render the frames of every pixel cell not yet rendered (one subprocess each,
+    seed-major)."""
+    for seed in seeds:
+        for n in scenarios:
+            cell = _cell_dir(work, "pixels", n, seed)
+            if (cell / "rendered").is_file():
+                continue
+            cell.mkdir(parents=True, exist_ok=True)
+            t0 = time.time()
+            cmd = [sys.executable, "-m", "bench.heldout", "--cell", "pixels", str(n)]
+            cmd += [str(seed), RENDER_ONLY, "--work", str(work)]
+            with (cell / "render_log.txt").open("w") as fh:
+                rc = subprocess.run(
+                    cmd, stdout=fh, stderr=subprocess.STDOUT, check=False,
+                    preexec_fn=(lambda: os.nice(nice)) if nice else None,
+                ).returncode  # fmt: skip
+            print(f"[render] S{n} seed {seed}: exit {rc} ({time.time() - t0:.0f} s)",
+                  file=sys.stderr, flush=True)  # fmt: skip
+
+
+def _one_line(rec: dict[str, Any]) -> str:
+    errs = ", ".join(
+        f"{e['type']} " + ("missed" if e["error_frames"] is None else f"{e['error_frames']:+d}")
+        for e in rec["errors"]
+    )
+    lug = rec["luggage_xy_error_m"]
+    return (
+        f"{errs or 'no truth events'}; false {rec['false']}; persons "
+        f"{rec['persons_detected']}/{rec['persons_truth']}; luggage "
+        f"{'—' if lug is None else f'{lug:.2f} m'}; MOTA {rec.get('ground_mota')}"
+    )
+
+
+# ------------------------------------------------------------------ report
+
+
+def _finite(obj: Any) -> Any:
+    """``obj`` with every infinite float replaced by the string ``"inf"`` (strict JSON)."""
+    if isinstance(obj, float) and math.isinf(obj):
+        return "inf"
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def _fmt(x: float | None, nd: int = 0) -> str:
+    if x is None:
+        return "—"
+    if math.isinf(x):
+        return "missed"
+    return f"{x:.{nd}f}"
+
+
+def summary(cells: Sequence[dict[str, Any]], mode: str) -> dict[str, Any]:
+    """The ``OUT.json`` document: targets, per-scenario and overall aggregates, cells."""
+    by: dict[str, list[dict[str, Any]]] = {}
+    for c in cells:
+        by.setdefault(c["scenario"], []).append(c)
+    overall = aggregate(cells)
+    return {
+        "mode": mode,
+        "targets": TARGETS,
+        "scenarios": {s: aggregate(v) for s, v in sorted(by.items())},
+        "all": overall,
+        "done": done_check(overall),
+        "cells": list(cells),
+    }
+
+
+def _cell_cell(c: dict[str, Any]) -> str:
+    if "error" in c:
+        return "failed"
+    errs = "/".join(
+        "m" if e["error_frames"] is None else f"{e['error_frames']:+d}" for e in c["errors"]
+    )
+    extra = []
+    if c["false"]:
+        extra.append(f"F{c['false']}")
+    if not c["persons_right"]:
+        extra.append(f"P{c['persons_detected']}≠{c['persons_truth']}")
+    lug = c["luggage_xy_error_m"]
+    if c["has_luggage"] and (lug is None or lug > TARGETS["luggage_xy_m"]):
+        extra.append(f"L{_fmt(lug, 2)}")
+    return " ".join([errs or "silent", *extra])
+
+
+def render_markdown(doc: dict[str, Any], command: str = "") -> str:
+    """Markdown tables of a :func:`summary` document."""
+    mode = doc["mode"]
+    lines = [
+        f"# Held-out seeds, left-luggage events ({mode})",
+        "",
+        "Regenerate: `" + (command or "python -m bench.heldout") + "` (see `bench/heldout.py`).",
+        "",
+        "|frame error| per truth event (warning and alarm); a missed event counts as "
+        "unbounded. p95 = numpy linear interpolation.",
+        "",
+        "| scenario | cells (seeds) | median | p95 | worst | missed | false | persons right | "
+        "luggage ≤ 0.15 m | max luggage error m | ground MOTA median (min) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    rows = [*doc["scenarios"].items(), ("all", doc["all"])]
+    for name, a in rows:
+        e = a["abs_error_frames"]
+        seeds = a["seeds"]
+        span = f"{min(seeds)}–{max(seeds)}" if seeds else "—"
+        failed = f", {a['failed']} failed" if a["failed"] else ""
+        mota = (
+            "—"
+            if a["ground_mota_median"] is None
+            else f"{a['ground_mota_median']:.3f} ({a['ground_mota_min']:.3f})"
+        )
+        lines.append(
+            f"| {name} | {a['cells']} ({span}{failed}) | {_fmt(e['median'])} | "
+            f"{_fmt(e['p95'], 1)} | {_fmt(e['worst'])} | {a['missed']} | {a['false']} | "
+            f"{a['persons_right']}/{a['cells']} | {a['luggage_ok']}/{a['luggage_cells']} | "
+            f"{_fmt(a['luggage_max_m'], 3)} | {mota} |"
+        )
+    lines += ["", "Targets (issue 15, all scenarios together): "
+              + ", ".join(f"{k} {'met' if v else 'MISSED'}" for k, v in doc["done"].items()),
+              ""]  # fmt: skip
+    seeds = sorted({c["seed"] for c in doc["cells"]})
+    scen = sorted({c["scenario"] for c in doc["cells"]})
+    if len(seeds) <= 20:
+        lines += [
+            "Per cell: warning/alarm frame error (m = missed), F = false events, "
+            "P = persons detected≠truth, L = luggage error m over 0.15.",
+            "",
+            "| seed | " + " | ".join(scen) + " |",
+            "|---|" + "---|" * len(scen),
+        ]
+        index = {(c["scenario"], c["seed"]): c for c in doc["cells"]}
+        for s in seeds:
+            cells = [index.get((sc, s)) for sc in scen]
+            lines.append(f"| {s} | " + " | ".join(_cell_cell(c) if c else "" for c in cells) + " |")
+    else:
+        bad = [c for c in doc["cells"] if _cell_cell(c) not in ("+0/+0", "silent")]
+        lines += [f"Cells not exact: {len(bad)} of {len(doc['cells'])}", ""]
+        lines += [f"* {c['scenario']} seed {c['seed']}: {c.get('error') or _cell_cell(c)}"
+                  for c in bad]  # fmt: skip
+    failed = [c for c in doc["cells"] if "error" in c]
+    if failed:
+        lines += ["", "Failed cells:", ""]
+        lines += [f"* {c['scenario']} seed {c['seed']}: {c['error']}" for c in failed]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description="left-luggage events over held-out seeds")
+    ap.add_argument("--mode", choices=MODES, default="pixels")
+    ap.add_argument("--scenarios", type=int, nargs="+", default=list(range(1, 8)))
+    ap.add_argument("--seeds", nargs="+", default=["3-12"], help="e.g. 3-12 or 0 3 5")
+    ap.add_argument("--workers", type=int, default=1, help="cells at a time")
+    ap.add_argument("--nice", type=int, default=10, help="niceness of the cell processes")
+    ap.add_argument("--work", type=Path, default=Path("/tmp/vigil-heldout"),
+                    help="cell cache (datasets, runs, cell.json)")  # fmt: skip
+    ap.add_argument("--out", type=Path, default=Path("bench/results/heldout"),
+                    help="writes OUT.json and OUT.md")  # fmt: skip
+    ap.add_argument("--retry-failed", action="store_true")
+    ap.add_argument("--render-only", action="store_true",
+                    help="pixels: only render the cells' frames (they do not depend on "
+                    "the pipeline), seed-major")  # fmt: skip
+    ap.add_argument("--report-only", action="store_true", help="tables from cached cells only")
+    ap.add_argument("--tag", help="pipeline version of the cached results to use "
+                    "(default: the hash of the current pipeline/ code)")  # fmt: skip
+    ap.add_argument("--cell", nargs=4, metavar=("MODE", "N", "SEED", "TAG"),
+                    help=argparse.SUPPRESS)  # fmt: skip
+    args = ap.parse_args(argv)
+    if args.cell:
+        mode, n, seed, tag = args.cell
+        if tag == RENDER_ONLY:
+            _render_cell(int(n), int(seed), _cell_dir(args.work, "pixels", int(n), int(seed)))
+            return
+        rec = run_cell(mode, int(n), int(seed), args.work, tag)
+        print(json.dumps(_finite(rec)))
+        return
+    seeds = parse_seeds(args.seeds)
+    if args.render_only:
+        render_cells(args.scenarios, seeds, args.work, args.nice)
+        return
+    tag = args.tag or pipeline_tag()
+    if args.nice and args.mode == "oracle" and args.workers <= 1:
+        os.nice(args.nice)
+    if args.report_only:
+        cells = [
+            c
+            for s in seeds
+            for n in args.scenarios
+            if (c := _cached(args.work, args.mode, n, s, tag)) is not None
+        ]
+    else:
+        cells = run_cells(
+            args.mode, args.scenarios, seeds, args.work, tag, args.workers,
+            args.retry_failed, args.nice,
+        )  # fmt: skip
+    doc = summary(cells, args.mode)
+    doc["pipeline_tag"] = tag
+    seed_arg = " ".join(args.seeds)
+    command = (
+        f".venv/bin/python -m bench.heldout --mode {args.mode} --seeds {seed_arg} "
+        f"--scenarios {' '.join(map(str, args.scenarios))} --workers {args.workers} "
+        f"--out {args.out}"
+    )
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.with_suffix(".json").write_text(
+        json.dumps(_finite(doc), indent=1, sort_keys=True, allow_nan=False) + "\n"
+    )
+    md = render_markdown(doc, command)
+    args.out.with_suffix(".md").write_text(md)
+    print(md)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,90 @@
+"""bench.heldout: aggregation of held-out cells (closed-form tiny cases)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from bench.heldout import (
+    _finite,
+    aggregate,
+    cell_record,
+    done_check,
+    parse_seeds,
+    percentiles,
+    render_markdown,
+    summary,
+)
+
+
+def test_percentiles_of_a_tiny_list():
+    p = percentiles([0, 1, 2, 3, 4])
+    assert p == {"n": 5, "median": 2.0, "p95": pytest.approx(3.8), "worst": 4.0}
+
+
+def test_percentiles_empty_and_missed():
+    assert percentiles([]) == {"n": 0, "median": None, "p95": None, "worst": None}
+    p = percentiles([1, 2, math.inf])  # a missed event: unbounded
+    assert p["median"] == 2.0 and math.isinf(p["p95"]) and math.isinf(p["worst"])
+
+
+def test_parse_seeds():
+    assert parse_seeds(["3-5", "9"]) == [3, 4, 5, 9]
+    assert parse_seeds(["0,2", "2"]) == [0, 2]
+
+
+def _scores(matched, missed=0, false=0, det=1, truth=1, lug=0.05, mota=0.9):
+    return {
+        "events": {"matched": matched, "missed": missed, "false": false},
+        "persons_involved": {"detected": det, "truth": truth},
+        "luggage_xy_error_m": lug,
+        "tracking": {"ground": {"MOTA": mota, "IDF1": mota}},
+    }
+
+
+TRUTH = {"events": [{"type": "warning", "frame": 100}, {"type": "alarm", "frame": 200}],
+         "luggage": [{"id": 1, "xy": [0, 0]}]}  # fmt: skip
+
+
+def test_cell_record_marks_missed_events():
+    s = _scores([{"type": "warning", "frame": 103, "gt_frame": 100, "error_frames": 3}], 1)
+    rec = cell_record("S1", 3, "pixels", s, TRUTH)
+    assert rec["errors"] == [
+        {"type": "warning", "gt_frame": 100, "frame": 103, "error_frames": 3},
+        {"type": "alarm", "gt_frame": 200, "frame": None, "error_frames": None},
+    ]
+    assert rec["missed"] == 1 and rec["persons_right"] and rec["has_luggage"]
+
+
+def test_aggregate_two_cells():
+    a = cell_record("S1", 3, "pixels", _scores([
+        {"type": "warning", "frame": 98, "gt_frame": 100, "error_frames": -2},
+        {"type": "alarm", "frame": 204, "gt_frame": 200, "error_frames": 4},
+    ]), TRUTH)  # fmt: skip
+    b = cell_record("S1", 4, "pixels", _scores([
+        {"type": "warning", "frame": 100, "gt_frame": 100, "error_frames": 0},
+        {"type": "alarm", "frame": 212, "gt_frame": 200, "error_frames": 12},
+    ], false=1, det=2, lug=0.2), TRUTH)  # fmt: skip
+    failed = {"scenario": "S1", "seed": 5, "mode": "pixels", "error": "boom"}
+    agg = aggregate([a, b, failed])
+    assert agg["cells"] == 2 and agg["failed"] == 1 and agg["seeds"] == [3, 4]
+    e = agg["abs_error_frames"]  # |errors| 0, 2, 4, 12
+    assert e["median"] == 3.0 and e["p95"] == pytest.approx(10.8) and e["worst"] == 12.0
+    assert agg["false"] == 1 and agg["persons_right"] == 1
+    assert (agg["luggage_ok"], agg["luggage_cells"]) == (1, 2)
+    assert agg["luggage_max_m"] == 0.2 and agg["ground_mota_median"] == 0.9
+    check = done_check(agg)
+    assert check["median_abs_error_frames"] and not check["p95_abs_error_frames"]
+    assert not check["false"] and not check["persons_right_fraction"]
+
+
+def test_summary_is_strict_json_and_renders():
+    s = _scores([{"type": "warning", "frame": 100, "gt_frame": 100, "error_frames": 0}], 1)
+    doc = summary([cell_record("S2", 3, "pixels", s, TRUTH)], "pixels")
+    assert math.isinf(doc["all"]["abs_error_frames"]["worst"])
+    text = json.dumps(_finite(doc), allow_nan=False)
+    assert '"worst": "inf"' in text
+    md = render_markdown(doc, "cmd")
+    assert "| S2 | 1 (3–3) | missed |" in md and "| 3 | +0/m |" in md
