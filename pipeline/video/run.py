@@ -407,6 +407,9 @@ class CameraTracker:
         cfg: pipeline parameters.
         background: the trained, frozen background model (stage 1).
         timer: accumulates per-stage wall time (a new one if None).
+        mapper: the camera's ground-plane model; detections refined to the silhouette are
+            then checked against a person's height at their ground point
+            (:func:`~pipeline.video.box_refine.refine_to_foreground`).
     """
 
     def __init__(
@@ -414,8 +417,10 @@ class CameraTracker:
         cfg: VideoPipelineConfig,
         background: MedianBackground,
         timer: StageTimer | None = None,
+        mapper: GroundPlaneMapper | None = None,
     ) -> None:
         self.cfg = cfg
+        self.mapper = mapper
         self.background = background
         self.timer = timer if timer is not None else StageTimer()
         self.extractor = BlobExtractor(min_area=cfg.min_blob_area)
@@ -432,7 +437,7 @@ class CameraTracker:
         cfg, timer, clock = self.cfg, self.timer, time.perf_counter
         t0 = clock()
         fg = self.background.apply(img)
-        mask = fg.mask
+        raw = mask = fg.mask
         if self._bridge is not None:
             mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self._bridge)
         t1 = clock()
@@ -445,7 +450,9 @@ class CameraTracker:
         timer.add("blob_tracker", t3 - t2)
         if self.detector is not None and frame % cfg.detect_every == 0:
             dets = [
-                dataclasses.replace(d, box=refine_to_foreground(d.box, mask, cfg.refine))
+                dataclasses.replace(
+                    d, box=refine_to_foreground(d.box, mask, cfg.refine, self.mapper, raw)
+                )
                 for d in self.detector(img, [b.box for b in blobs])
             ]
             t4 = clock()
@@ -513,7 +520,7 @@ def _track_camera(
         n_frames = min(n_frames, int(cfg.max_frames))
     shape = (int(cam["height"]), int(cam["width"])) if "height" in cam else None
     source = FrameSource(cam_dir, n_frames, shape=shape)
-    tracker = CameraTracker(cfg, _train_background(source, n_frames, cfg, timer), timer)
+    tracker = CameraTracker(cfg, _train_background(source, n_frames, cfg, timer), timer, mapper)
     clock = time.perf_counter
     t_read = clock()
     for f, img in source:

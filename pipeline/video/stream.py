@@ -151,7 +151,7 @@ class StreamingVideoRun:
         self.gaps = gaps_before  # gaps are recorded once, when the frame is tracked
         where = Path(f"{self.cam['name']} (stream)")
         bg = fit_background(list(imgs.values()), self.cfg, self.timer, where)
-        self._tracker = CameraTracker(self.cfg, bg, self.timer)
+        self._tracker = CameraTracker(self.cfg, bg, self.timer, self.mapper)
         self.started_at = self._warmup[-1][0] if self._warmup else 0
         for f, data in self._warmup:
             img = imgs.get(f)
