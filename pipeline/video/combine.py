@@ -11,8 +11,15 @@ trajectories, because "largely overlaps" is a property of trajectories):
 1. *Supersede.* Blob trajectory ``b`` is superseded by the human trajectory
    ``h`` with the highest mean IoU over their common frames, if that mean IoU
    is at least ``supersede_iou`` and they share at least ``min_common_frames``
-   frames. The frames of ``b`` not covered by ``h`` fill the gaps of ``h``
-   under the human identity (``fill_gaps``).
+   frames. A non-luggage blob trajectory without such a partner is superseded by
+   the human trajectory it lies inside: the one with the highest mean fraction of
+   the blob box inside the human box, if at least ``part_fraction`` — a piece of
+   one person (legs split from a torso of floor-like colour) never reaches the IoU
+   of a whole silhouette, and its frames the human box does not cover (before the
+   detector confirmed the person; the person's box shorter for a moment) would
+   otherwise stay a second, sparse "person" (pets-s2 seed 1: the companion's legs,
+   counted as a third person involved). The frames of ``b`` not covered by ``h``
+   fill the gaps of ``h`` under the human identity (``fill_gaps``).
 2. *Merged groups.* A remaining non-luggage blob box is dropped in a frame
    where it contains a human box (``Area(∩) / Area(human) ≥ contain_fraction``):
    the human tracker has separated the people of that merged blob.
@@ -43,6 +50,7 @@ __all__ = [
     "CombinedObject",
     "CombinedTracks",
     "combine_trajectories",
+    "mean_inside",
     "mean_iou",
 ]
 
@@ -65,6 +73,9 @@ class CombineConfig:
         supersede_iou: mean IoU over common frames for a human trajectory to
             supersede a blob trajectory.
         min_common_frames: minimum number of common frames for superseding.
+        part_fraction: mean fraction of a blob box inside a human box (over their
+            common frames) for the blob track to be superseded as a part of that
+            person (> 1 = off).
         contain_fraction: fraction of a human box inside a blob box for the
             blob box to be explained by the human tracker in that frame.
         fill_gaps: give a superseded blob's extra frames to the human track.
@@ -73,6 +84,7 @@ class CombineConfig:
 
     supersede_iou: NonNegFloat = 0.5
     min_common_frames: NonNegInt = 5
+    part_fraction: NonNegFloat = 0.8
     contain_fraction: NonNegFloat = 0.8
     fill_gaps: bool = True
     min_blob_frames: NonNegInt = 5
@@ -114,11 +126,28 @@ def mean_iou(a: Trajectory, b: Trajectory) -> tuple[float, int]:
     return float(np.mean(paired_iou(ba, bb))), len(common)
 
 
+def mean_inside(part: Trajectory, whole: Trajectory) -> tuple[float, int]:
+    """Mean fraction of ``part``'s box area inside ``whole``'s box over their common
+    frames, and the number of those frames (0.0, 0 when they never coexist)."""
+    common = sorted(set(part.boxes) & set(whole.boxes))
+    if not common:
+        return 0.0, 0
+    bp = np.array([part.boxes[f] for f in common], dtype=float)
+    bw = np.array([whole.boxes[f] for f in common], dtype=float)
+    x0 = np.maximum(bp[:, 0], bw[:, 0])
+    y0 = np.maximum(bp[:, 1], bw[:, 1])
+    x1 = np.minimum(bp[:, 0] + bp[:, 2], bw[:, 0] + bw[:, 2])
+    y1 = np.minimum(bp[:, 1] + bp[:, 3], bw[:, 1] + bw[:, 3])
+    inter = np.clip(x1 - x0, 0, None) * np.clip(y1 - y0, 0, None)
+    return float(np.mean(inter / np.maximum(bp[:, 2] * bp[:, 3], 1e-9))), len(common)
+
+
 def _superseded(
     human: Mapping[int, Trajectory], blob: Mapping[int, Trajectory], cfg: CombineConfig
 ) -> dict[int, int]:
     """Step 1: blob track id → id of the human track that supersedes it (best mean IoU
-    over enough common frames), for the blob tracks that have one."""
+    over enough common frames; else, for a non-luggage blob, the human track it lies
+    inside), for the blob tracks that have one."""
     superseded: dict[int, int] = {}
     for bid, btraj in blob.items():
         best, best_iou = None, -1.0
@@ -126,6 +155,13 @@ def _superseded(
             miou, n = mean_iou(btraj, htraj)
             if n >= cfg.min_common_frames and miou >= cfg.supersede_iou and miou > best_iou:
                 best, best_iou = hid, miou
+        if best is None and btraj.kind != "luggage":
+            best_in = -1.0
+            for hid, htraj in human.items():
+                inside, n = mean_inside(btraj, htraj)
+                ok = n >= cfg.min_common_frames and inside >= cfg.part_fraction
+                if ok and inside > best_in:
+                    best, best_in = hid, inside
         if best is not None:
             superseded[bid] = best
     return superseded

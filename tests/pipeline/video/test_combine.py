@@ -90,3 +90,29 @@ def test_short_overlap_does_not_supersede() -> None:
     assert out.superseded == {}
     trajs = out.trajectories()
     assert sorted(len(t) for t in trajs.values()) == [3, 37]  # blob hidden where human is
+
+
+def test_a_blob_of_one_persons_legs_is_superseded_as_a_part() -> None:
+    """A legs blob (lower 40 % of the person's box, IoU 0.4 < 0.5) seen before the
+    detector confirmed the person: one identity, the legs' extra frames first."""
+    from pipeline.video.combine import mean_inside
+
+    def person(f):
+        return (10.0 + 2 * f, 20.0, 20.0, 50.0)
+
+    def legs(f):
+        return (12.0 + 2 * f, 50.0, 16.0, 20.0)  # inside the person's box
+
+    human = {5: _traj(5, range(10, 40), person, "human")}
+    blob = {2: _traj(2, range(0, 40), legs, "mobile")}
+    assert mean_iou(human[5], blob[2])[0] == pytest.approx(320 / 1000)
+    assert mean_inside(blob[2], human[5]) == (1.0, 30)
+    out = combine_trajectories(human, blob)
+    assert out.superseded == {2: 5} and out.sources == {1: ("human", 5)}
+    assert sorted(out.frames) == list(range(40))
+    assert out.frames[3] == [(1, "human", legs(3))] and out.frames[20][0].box == person(20)
+    off = combine_trajectories(human, blob, CombineConfig(part_fraction=1.1))
+    assert off.superseded == {} and len(off.sources) == 2  # the legs stay a second track
+    # luggage is never a part of its owner
+    bag = {2: _traj(2, range(0, 40), legs, "luggage")}
+    assert combine_trajectories(human, bag).superseded == {}
