@@ -376,8 +376,7 @@ def _subprocess_cell(
 
 def run_cells(
     mode: str,
-    scenarios: Sequence[int],
-    seeds: Sequence[int],
+    keys: Sequence[tuple[int, int]],
     work: Path,
     tag: str,
     workers: int = 1,
@@ -385,17 +384,17 @@ def run_cells(
     nice: int = 0,
     log: Any = sys.stderr,
 ) -> list[dict[str, Any]]:
-    """Every (scenario, seed) cell, cached ones read back; seed-major order (all
-    scenarios of seed 3 first), so that an interrupted run has whole seeds."""
+    """The records of the (scenario number, seed) cells ``keys``, in that order (give
+    them seed-major, so that an interrupted run has whole seeds); cached ones are read
+    back, the others run."""
     todo: list[tuple[int, int]] = []
     done: dict[tuple[int, int], dict[str, Any]] = {}
-    for seed in seeds:
-        for n in scenarios:
-            rec = _cached(work, mode, n, seed, tag)
-            if rec is not None and not (retry_failed and "error" in rec):
-                done[(n, seed)] = rec
-            else:
-                todo.append((n, seed))
+    for n, seed in keys:
+        rec = _cached(work, mode, n, seed, tag)
+        if rec is not None and not (retry_failed and "error" in rec):
+            done[(n, seed)] = rec
+        else:
+            todo.append((n, seed))
 
     def one(key: tuple[int, int]) -> dict[str, Any]:
         n, seed = key
@@ -412,7 +411,7 @@ def run_cells(
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
         for key, rec in zip(todo, pool.map(one, todo), strict=True):
             done[key] = rec
-    return [done[(n, s)] for s in seeds for n in scenarios]
+    return [done[key] for key in keys]
 
 
 def render_cells(scenarios: Sequence[int], seeds: Sequence[int], work: Path, nice: int = 0) -> None:
@@ -580,6 +579,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--render-only", action="store_true",
                     help="pixels: only render the cells' frames (they do not depend on "
                     "the pipeline), seed-major")  # fmt: skip
+    ap.add_argument("--rendered-only", action="store_true",
+                    help="pixels: only the cells whose frames are rendered")  # fmt: skip
     ap.add_argument("--report-only", action="store_true", help="tables from cached cells only")
     ap.add_argument("--tag", help="pipeline version of the cached results to use "
                     "(default: the hash of the current pipeline/ code)")  # fmt: skip
@@ -601,18 +602,21 @@ def main(argv: list[str] | None = None) -> None:
     tag = args.tag or pipeline_tag()
     if args.nice and args.mode == "oracle" and args.workers <= 1:
         os.nice(args.nice)
+    scen_seeds = [(n, s) for s in seeds for n in args.scenarios]
+    if args.rendered_only:
+        scen_seeds = [
+            (n, s)
+            for n, s in scen_seeds
+            if (_cell_dir(args.work, "pixels", n, s) / "rendered").is_file()
+        ]
     if args.report_only:
         cells = [
-            c
-            for s in seeds
-            for n in args.scenarios
-            if (c := _cached(args.work, args.mode, n, s, tag)) is not None
+            c for n, s in scen_seeds if (c := _cached(args.work, args.mode, n, s, tag)) is not None
         ]
     else:
         cells = run_cells(
-            args.mode, args.scenarios, seeds, args.work, tag, args.workers,
-            args.retry_failed, args.nice,
-        )  # fmt: skip
+            args.mode, scen_seeds, args.work, tag, args.workers, args.retry_failed, args.nice
+        )
     doc = summary(cells, args.mode)
     doc["pipeline_tag"] = tag
     seed_arg = " ".join(args.seeds)
