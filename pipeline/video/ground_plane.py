@@ -26,7 +26,7 @@ from scipy.ndimage import median_filter
 
 from pipeline.video.boxes import as_boxes
 
-__all__ = ["GroundPlaneMapper", "box_bottom_centres", "smooth_track"]
+__all__ = ["GroundPlaneMapper", "away_offsets", "box_bottom_centres", "smooth_track"]
 
 
 def box_bottom_centres(boxes: ArrayLike) -> NDArray[np.float64]:
@@ -130,3 +130,47 @@ def smooth_track(xy: ArrayLike, size: int = 5) -> NDArray[np.float64]:
     if len(arr) == 0:
         return arr.copy()
     return median_filter(arr, size=(size, 1), mode="nearest")
+
+
+def away_offsets(
+    frames: ArrayLike,
+    xy: ArrayLike,
+    centre: ArrayLike,
+    base_m: float,
+    facing_away_m: float = 0.0,
+    fps: float = 25.0,
+    window_s: float = 0.5,
+    min_speed: float = 0.3,
+) -> NDArray[np.float64]:
+    """(T, 2) displacements (m) moving a person's box-bottom ground points ``xy`` (T, 2)
+    at ``frames`` (T,) away from the camera (ground position ``centre``, first two
+    coordinates used), to the point under the body centre.
+
+    The bottom of a person's box is the point of the feet nearest the camera. Facing
+    the camera or across its view that is the toes, ``base_m`` in front of the body
+    centre; walking (or standing, after walking) away from it, it is the heel,
+    nearer the body centre: the offset is ``base_m − facing_away_m · max(0, cos φ)``,
+    φ the angle between the direction of motion and the away-from-camera direction.
+    The motion is the displacement over ``± window_s / 2`` (clipped at the ends); where
+    the speed is below ``min_speed`` (m/s) the last moving direction is kept (a person
+    who stops keeps facing the way they walked), and before any motion φ = 90°.
+    """
+    f = np.asarray(frames, dtype=float).reshape(-1)
+    p = np.asarray(xy, dtype=float).reshape(-1, 2)
+    away = p - np.asarray(centre, dtype=float).reshape(-1)[None, :2]
+    away /= np.maximum(np.linalg.norm(away, axis=1, keepdims=True), 1e-9)
+    offset = np.full(len(p), float(base_m))
+    if facing_away_m and len(p) > 1:
+        half = max(window_s * fps / 2.0, 1.0)
+        lo = np.searchsorted(f, f - half, side="left")
+        hi = np.searchsorted(f, f + half, side="right") - 1
+        dt = np.maximum(f[hi] - f[lo], 1e-9) / fps
+        v = (p[hi] - p[lo]) / dt[:, None]
+        speed = np.linalg.norm(v, axis=1)
+        moving = (speed >= min_speed) & (hi > lo)
+        cos = np.where(moving, (v * away).sum(axis=1) / np.maximum(speed, 1e-9), np.nan)
+        idx = np.where(moving, np.arange(len(p)), -1)
+        last = np.maximum.accumulate(idx)  # the last moving sample so far (−1: none yet)
+        cos = np.where(last >= 0, cos[np.maximum(last, 0)], 0.0)
+        offset = offset - facing_away_m * np.clip(cos, 0.0, 1.0)
+    return away * offset[:, None]

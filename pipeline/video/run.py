@@ -71,7 +71,7 @@ from pipeline.video.box_refine import RefineConfig, refine_to_foreground
 from pipeline.video.combine import CombineConfig, CombinedTracks, combine_trajectories
 from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, RegionDetector
 from pipeline.video.frames import FrameSource
-from pipeline.video.ground_plane import GroundPlaneMapper, smooth_track
+from pipeline.video.ground_plane import GroundPlaneMapper, away_offsets, smooth_track
 from pipeline.video.human_tracker import HumanTracker, HumanTrackerConfig
 from pipeline.video.mot_io import rows_from_frames, write_mot
 from pipeline.video.plausibility import (
@@ -189,6 +189,16 @@ class VideoPipelineConfig:
             exact boxes of the simulator (truth, tuning seeds 1, pets-s1…s5, persons at
             least 95 % visible) put it a median 0.23 m (0.14–0.43 m) nearer the camera
             than the body centre, so person points move 0.2 m away from it.
+        person_offset_away_m: the person offset shrinks by up to this much (m) for people
+            moving away from the camera (:func:`~pipeline.video.ground_plane.away_offsets`):
+            their box bottom is a heel, not toes. Exact boxes of the tuning datasets
+            (seed 1 pets-s2 and pets-s7, persons ≥ 95 % visible) put the box bottom a
+            median 0.12 m (walking > 1 m/s) / 0.10 m (standing) nearer the camera than
+            the body centre for people facing away from it (0.19 m walking slowly away),
+            against 0.18–0.21 m across its view and 0.18–0.45 m towards it; with the
+            constant 0.2 m the slowly leaving pets-s7 seed-1 owner read 0.07–0.18 m
+            ahead of himself (−3 frames at 0.8 m/s; −2 with this), the pets-s2 owner
+            −5 / −5 (−2 / −3 with this).
         meanshift_tail_frames: a human track's frames more than this many frames (0.4 s at
             25 frames/s) after its last detection are dropped (:func:`cut_tail`).
         min_track_frames: combined tracks with fewer frames are dropped.
@@ -216,6 +226,7 @@ class VideoPipelineConfig:
     smoothing_frames: PosInt = 5
     luggage_offset_m: float = 0.1
     person_offset_m: float = 0.2
+    person_offset_away_m: NonNegFloat = 0.08
     meanshift_tail_frames: NonNegInt = 10
     min_track_frames: NonNegInt = 10
     max_frames: PosInt | None = None
@@ -269,6 +280,7 @@ def ground_tracks_from_combined(
     min_track_frames: int = 1,
     luggage_offset_m: float = 0.0,
     person_offset_m: float = 0.0,
+    person_offset_away_m: float = 0.0,
 ) -> GroundTracks:
     """Ground-plane tracks of combined image tracks: bottom-centre of each box mapped to
     z = 0 (m, world frame), per-track median filter over the track's samples; samples
@@ -277,7 +289,9 @@ def ground_tracks_from_combined(
     (horizontally), except for luggage lying
     flat: a luggage box at least as wide as it is tall (skis, a bag on its side — bags
     standing upright are taller than wide in the image) is an object whose image extent
-    is its footprint, and its ground point is the ground image of the box centre."""
+    is its footprint, and its ground point is the ground image of the box centre. The
+    person offset shrinks by up to ``person_offset_away_m`` for people moving away from
+    the camera (:func:`~pipeline.video.ground_plane.away_offsets`)."""
     cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
     for tid, traj in sorted(combined.trajectories().items()):
         frames, boxes = traj.as_arrays()
@@ -294,9 +308,8 @@ def ground_tracks_from_combined(
         xy = smooth_track(xy, smoothing_frames)
         offset = luggage_offset_m if kind == "luggage" else person_offset_m
         if offset and not flat:
-            away = xy - mapper.centre[None, :2]
-            norm = np.linalg.norm(away, axis=1, keepdims=True)
-            xy = xy + offset * away / np.maximum(norm, 1e-9)
+            away_m = person_offset_away_m if kind == "human" else 0.0
+            xy = xy + away_offsets(frames, xy, mapper.centre, offset, away_m, fps)
         cols["frame"].extend(frames.tolist())
         cols["t"].extend((frames / fps).tolist())
         cols["id"].extend([tid] * frames.size)
@@ -596,6 +609,7 @@ def write_run(
                 cfg.min_track_frames,
                 cfg.luggage_offset_m,
                 cfg.person_offset_m,
+                cfg.person_offset_away_m,
             )
             timer.add("ground_plane", time.perf_counter() - t0)
     if ground is None:

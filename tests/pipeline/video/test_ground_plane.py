@@ -99,3 +99,25 @@ def test_median_smoothing_removes_spikes_and_keeps_ramps() -> None:
     np.testing.assert_allclose(out, track, atol=1e-12)
     with pytest.raises(ValueError):
         smooth_track(track, size=4)
+
+
+def test_away_offsets_shrink_for_people_moving_away_from_the_camera() -> None:
+    from pipeline.video.ground_plane import away_offsets
+
+    frames = np.arange(50)
+    # stands at (10, 0) for 10 frames, walks away (+x) at 1 m/s for 20, stops, then walks
+    # across (+y) for 10 frames; the camera is above the origin
+    x = np.concatenate([np.full(10, 10.0), 10.0 + np.arange(1, 21) / 25.0, np.full(10, 10.8),
+                        np.full(10, 10.8)])  # fmt: skip
+    y = np.concatenate([np.zeros(40), np.arange(1, 11) / 25.0])
+    xy = np.stack([x, y], axis=1)
+    d = away_offsets(frames, xy, [0.0, 0.0, 5.0], base_m=0.2, facing_away_m=0.08, fps=25.0)
+    size = np.linalg.norm(d, axis=1)
+    away = xy / np.linalg.norm(xy, axis=1, keepdims=True)
+    assert np.allclose(d, away * size[:, None])  # always away from the camera
+    assert np.allclose(size[:3], 0.2)  # before any motion: across
+    assert np.allclose(size[15:30], 0.12)  # walking straight away: 0.2 − 0.08
+    assert np.allclose(size[33:37], 0.12)  # stopped: keeps facing away
+    assert size[-1] == pytest.approx(0.2, abs=0.005)  # walking across (cos ≈ 0.04)
+    plain = away_offsets(frames, xy, [0.0, 0.0, 5.0], base_m=0.2)
+    assert np.allclose(np.linalg.norm(plain, axis=1), 0.2)
