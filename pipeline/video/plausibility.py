@@ -58,6 +58,7 @@ __all__ = [
     "classify_luggage",
     "expected_person_heights",
     "filter_implausible",
+    "join_hole_fragments",
     "merge_colocated_luggage",
     "merge_duplicates",
     "stitch_tracks",
@@ -629,6 +630,105 @@ def stitch_tracks(
         seen: set[int] = set()
         out = []
         for o in sorted(objs, key=lambda o: (mapping.get(o.track_id, o.track_id), o.track_id)):
+            tid = mapping.get(o.track_id, o.track_id)
+            if tid in seen:
+                continue
+            seen.add(tid)
+            out.append(CombinedObject(tid, o.kind, o.box))
+        frames[f] = sorted(out, key=lambda o: o.track_id)
+    sources = {k: v for k, v in combined.sources.items() if k not in mapping}
+    return CombinedTracks(frames, sources, dict(combined.superseded)), mapping
+
+
+def _ground_points(tr: Trajectory, mapper: GroundPlaneMapper) -> tuple[np.ndarray, np.ndarray]:
+    """Frames (N,) and ground points (N, 2) m of a trajectory's boxes (finite only)."""
+    fr, bx = tr.as_arrays()
+    xy = mapper.boxes_to_ground(bx)
+    ok = np.all(np.isfinite(xy), axis=1)
+    return fr[ok], xy[ok]
+
+
+def _hole_cost(
+    a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray], config: StitchConfig
+) -> float | None:
+    """Ground distance (m, sum of both joints) at which fragment ``b`` fills a hole of
+    track ``a`` (frames, points each), or None when it does not (see
+    :func:`join_hole_fragments`)."""
+    (fa, xa), (fb, xb) = a, b
+    b0, b1 = int(fb[0]), int(fb[-1])
+    if not (fa[0] < b0 and b1 < fa[-1]):
+        return None
+    ov = config.max_overlap_frames
+    inside = (fa >= b0) & (fa <= b1)
+    if int(inside.sum()) > 2 * ov:
+        return None  # a coexists with b: two people (or a duplicate), not a hole
+    pre = np.flatnonzero(fa <= b0 + ov)
+    post = np.flatnonzero(fa >= b1 - ov)
+    if pre.size == 0 or post.size == 0:
+        return None
+    i, j = int(pre[-1]), int(post[0])
+    if b0 - fa[i] > config.max_gap_frames or fa[j] - b1 > config.max_gap_frames:
+        return None
+    d_in = float(np.linalg.norm(xa[i] - xb[0]))
+    d_out = float(np.linalg.norm(xb[-1] - xa[j]))
+    if d_in > config.max_dist_m or d_out > config.max_dist_m:
+        return None
+    return d_in + d_out
+
+
+def join_hole_fragments(
+    combined: CombinedTracks, mapper: GroundPlaneMapper, config: StitchConfig
+) -> tuple[CombinedTracks, dict[int, int]]:
+    """Give a human track's identity to the fragment that fills a hole in it.
+
+    When the human tracker starts a second track on a person it already follows, the
+    per-frame duplicate rule of :func:`filter_implausible` keeps one box per frame —
+    for a while the new one — so the first track has a hole and the second lives only
+    inside it: neither a duplicate (they hardly coexist) nor a continuation (the first
+    one does not end), and the event layer counts two people (pets-s2 seed 3: the
+    owner, 1255–1521, persons involved 3 instead of 2). Fragment B fills a hole of
+    track A when B's frames lie strictly inside A's span, A has at most
+    ``2 · max_overlap_frames`` frames within B's span, A's last point up to
+    ``max_overlap_frames`` after B's start and its first point from
+    ``max_overlap_frames`` before B's end are at most ``max_gap_frames`` from B's ends in
+    time and ``max_dist_m`` from them on the ground. Each fragment joins the track
+    with the smallest summed distance; shared frames keep A's box. Returns the
+    relabelled tracks and the mapping {B: A}.
+    """
+    if not config.enabled:
+        return combined, {}
+    trajs = {t: tr for t, tr in combined.trajectories().items() if tr.kind == "human"}
+    pts = {t: _ground_points(tr, mapper) for t, tr in trajs.items()}
+    pts = {t: p for t, p in pts.items() if p[0].size >= 2}
+    parent: dict[int, int] = {}
+    for b in sorted(pts):
+        best: tuple[float, int] | None = None
+        for a in sorted(pts):
+            if a == b:
+                continue
+            cost = _hole_cost(pts[a], pts[b], config)
+            if cost is not None and (best is None or cost < best[0]):
+                best = (cost, a)
+        if best is not None:
+            parent[b] = best[1]
+
+    def root(t: int) -> int:
+        seen = set()
+        while t in parent and t not in seen:
+            seen.add(t)
+            t = parent[t]
+        return t
+
+    mapping = {b: root(b) for b in parent if root(b) != b}
+    if not mapping:
+        return combined, {}
+    frames: dict[int, list[CombinedObject]] = {}
+    for f, objs in combined.frames.items():
+        seen: set[int] = set()
+        out = []
+        # the track's own box first (not in mapping), then the fragment's
+        for o in sorted(objs, key=lambda o: (mapping.get(o.track_id, o.track_id),
+                                             o.track_id in mapping)):  # fmt: skip
             tid = mapping.get(o.track_id, o.track_id)
             if tid in seen:
                 continue

@@ -80,6 +80,7 @@ from pipeline.video.plausibility import (
     StitchConfig,
     classify_luggage,
     filter_implausible,
+    join_hole_fragments,
     merge_duplicates,
     stitch_tracks,
 )
@@ -494,6 +495,7 @@ class CameraTracker:
         combined, duplicates = merge_duplicates(combined, mapper, cfg.stitch)
         combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
         combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
+        combined, holes = join_hole_fragments(combined, mapper, cfg.stitch)
         self.timer.add("combine", time.perf_counter() - t0)
         counts = {
             "blob_tracks": len(self.blob_tracker.history),
@@ -503,6 +505,7 @@ class CameraTracker:
             "duplicates_merged": {str(i): v for i, v in sorted(duplicates.items())},
             "plausibility_dropped": dropped,
             "stitched": {str(i): v for i, v in sorted(stitched.items())},
+            "hole_fragments": {str(i): v for i, v in sorted(holes.items())},
             "output_tracks": len(combined.sources),
             "track_sources": {str(i): list(v) for i, v in combined.sources.items()},
         }

@@ -12,6 +12,7 @@ from pipeline.video.plausibility import (
     StitchConfig,
     classify_luggage,
     filter_implausible,
+    join_hole_fragments,
     merge_colocated_luggage,
     merge_duplicates,
     stitch_tracks,
@@ -186,3 +187,37 @@ def test_cut_tail_drops_the_undetected_end_of_a_human_track() -> None:
     assert cut_tail(traj, 40, 50).frames == list(range(91))
     assert cut_tail(traj, None, 50).frames == list(range(100))
     assert cut_tail(traj, 99, 0).frames == list(range(100))
+
+
+def test_a_fragment_in_a_hole_of_a_track_takes_its_identity() -> None:
+    """Track 1 walks (0.02 m/frame) on frames 0–99 but has no box on 30–69, where track 2
+    (a second human track on the same person) has it, sharing 5 frames at each end;
+    track 3, another person 1 m beside, coexists with track 1 and keeps its id."""
+    m = _mapper()
+
+    def at(f: int, y: float = 2.0):
+        return _box(m, -1.0 + 0.02 * f, y, 1.75, 30.0)
+
+    frames: dict[int, list[CombinedObject]] = {}
+    spans = {1: [*range(0, 30), *range(70, 100)], 2: range(25, 75), 3: range(40, 90)}
+    for tid, fr in spans.items():
+        for f in fr:
+            frames.setdefault(f, []).append(
+                CombinedObject(tid, "human", at(f, 3.0 if tid == 3 else 2.0))
+            )
+    sources = {k: ("human", k) for k in spans}
+    out, mapping = join_hole_fragments(_combined(frames, sources), m, StitchConfig())
+    assert mapping == {2: 1} and set(out.sources) == {1, 3}
+    tr = out.trajectories()
+    assert sorted(tr[1].boxes) == list(range(100)) and tr[1].boxes[27] == at(27)
+    # a second person who coexists with track 1 over the whole span is not a fragment
+    frames_b = {f: [*objs, CombinedObject(4, "human", at(f, 2.5))] for f, objs in frames.items()
+                if 10 <= f <= 90}  # fmt: skip
+    frames_b.update({f: objs for f, objs in frames.items() if not 10 <= f <= 90})
+    _, mapping_b = join_hole_fragments(_combined(frames_b, {**sources, 4: ("human", 4)}), m,
+                                       StitchConfig())  # fmt: skip
+    assert 4 not in mapping_b
+    # far from the hole's edges (2 m) it is someone else
+    far = {f: [o._replace(box=at(f, 4.0)) if o.track_id == 2 else o for o in objs]
+           for f, objs in frames.items()}  # fmt: skip
+    assert join_hole_fragments(_combined(far, sources), m, StitchConfig())[1] == {}
