@@ -651,29 +651,38 @@ def _ground_points(tr: Trajectory, mapper: GroundPlaneMapper) -> tuple[np.ndarra
 def _hole_cost(
     a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray], config: StitchConfig
 ) -> float | None:
-    """Ground distance (m, sum of both joints) at which fragment ``b`` fills a hole of
-    track ``a`` (frames, points each), or None when it does not (see
-    :func:`join_hole_fragments`)."""
+    """Largest ground distance (m) at a joint where fragment ``b`` takes over from track
+    ``a`` or hands back to it (frames, points each), or None when ``b`` does not fill
+    holes of ``a`` (see :func:`join_hole_fragments`)."""
     (fa, xa), (fb, xb) = a, b
-    b0, b1 = int(fb[0]), int(fb[-1])
-    if not (fa[0] < b0 and b1 < fa[-1]):
+    if not (fa[0] < fb[0] and fb[-1] < fa[-1]):
         return None
-    ov = config.max_overlap_frames
-    inside = (fa >= b0) & (fa <= b1)
-    if int(inside.sum()) > 2 * ov:
-        return None  # a coexists with b: two people (or a duplicate), not a hole
-    pre = np.flatnonzero(fa <= b0 + ov)
-    post = np.flatnonzero(fa >= b1 - ov)
-    if pre.size == 0 or post.size == 0:
+    ov, gap_max = config.max_overlap_frames, config.max_gap_frames
+    own = ~np.isin(fb, fa)  # b's frames where a has no box
+    if not own.any():
         return None
-    i, j = int(pre[-1]), int(post[0])
-    if b0 - fa[i] > config.max_gap_frames or fa[j] - b1 > config.max_gap_frames:
-        return None
-    d_in = float(np.linalg.norm(xa[i] - xb[0]))
-    d_out = float(np.linalg.norm(xb[-1] - xa[j]))
-    if d_in > config.max_dist_m or d_out > config.max_dist_m:
-        return None
-    return d_in + d_out
+    fb, xb = fb[own], xb[own]
+    # b's segments: runs of its own frames with no a frame between them
+    cut = np.flatnonzero(np.searchsorted(fa, fb[1:]) > np.searchsorted(fa, fb[:-1]))
+    starts = np.concatenate([[0], cut + 1])
+    stops = np.concatenate([cut, [fb.size - 1]])
+    if int((~own).sum()) > 2 * ov * starts.size:
+        return None  # they coexist: two people (or a duplicate), not holes
+    worst = 0.0
+    for i0, i1 in zip(starts, stops, strict=True):
+        b0, b1 = int(fb[i0]), int(fb[i1])
+        pre = np.flatnonzero(fa <= b0 + ov)
+        post = np.flatnonzero(fa >= b1 - ov)
+        if pre.size == 0 or post.size == 0:
+            return None
+        i, j = int(pre[-1]), int(post[0])
+        if b0 - fa[i] > gap_max or fa[j] - b1 > gap_max:
+            return None
+        d = max(float(np.linalg.norm(xa[i] - xb[i0])), float(np.linalg.norm(xb[i1] - xa[j])))
+        if d > config.max_dist_m:
+            return None
+        worst = max(worst, d)
+    return worst
 
 
 def join_hole_fragments(
@@ -686,14 +695,15 @@ def join_hole_fragments(
     for a while the new one — so the first track has a hole and the second lives only
     inside it: neither a duplicate (they hardly coexist) nor a continuation (the first
     one does not end), and the event layer counts two people (pets-s2 seed 3: the
-    owner, 1255–1521, persons involved 3 instead of 2). Fragment B fills a hole of
-    track A when B's frames lie strictly inside A's span, A has at most
-    ``2 · max_overlap_frames`` frames within B's span, A's last point up to
-    ``max_overlap_frames`` after B's start and its first point from
-    ``max_overlap_frames`` before B's end are at most ``max_gap_frames`` from B's ends in
-    time and ``max_dist_m`` from them on the ground. Each fragment joins the track
-    with the smallest summed distance; shared frames keep A's box. Returns the
-    relabelled tracks and the mapping {B: A}.
+    owner, 1255–1521, the two alternating three times; persons involved 3 instead of
+    2). Fragment B fills holes of track A when B's frames lie strictly inside A's span,
+    they share at most ``2 · max_overlap_frames`` frames per segment of B (a run of the
+    frames where only B has a box, without an A frame between them), and at both ends
+    of every segment A's nearest point (its last up to ``max_overlap_frames`` after the
+    segment's start, its first from ``max_overlap_frames`` before its end) is at most
+    ``max_gap_frames`` away in time and ``max_dist_m`` on the ground. Each fragment
+    joins the track with the smallest worst joint distance; shared frames keep A's box.
+    Returns the relabelled tracks and the mapping {B: A}.
     """
     if not config.enabled:
         return combined, {}

@@ -221,3 +221,19 @@ def test_a_fragment_in_a_hole_of_a_track_takes_its_identity() -> None:
     far = {f: [o._replace(box=at(f, 4.0)) if o.track_id == 2 else o for o in objs]
            for f, objs in frames.items()}  # fmt: skip
     assert join_hole_fragments(_combined(far, sources), m, StitchConfig())[1] == {}
+
+
+def test_a_fragment_alternating_with_a_track_inside_its_span_takes_its_identity() -> None:
+    """The per-frame duplicate rule let two tracks of one walker alternate: 1 on 0–29,
+    45–54, 70–99; 2 on 25–44 and 55–74 (5 shared frames at each switch)."""
+    m = _mapper()
+    spans = {1: [*range(0, 30), *range(45, 55), *range(70, 100)],
+             2: [*range(25, 45), *range(55, 75)]}  # fmt: skip
+    frames: dict[int, list[CombinedObject]] = {}
+    for tid, fr in spans.items():
+        for f in fr:
+            box = _box(m, -1.0 + 0.02 * f, 2.0, 1.75, 30.0)
+            frames.setdefault(f, []).append(CombinedObject(tid, "human", box))
+    out, mapping = join_hole_fragments(_combined(frames, {1: ("human", 1), 2: ("human", 2)}),
+                                       m, StitchConfig())  # fmt: skip
+    assert mapping == {2: 1} and sorted(out.trajectories()[1].boxes) == list(range(100))
