@@ -34,18 +34,21 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 import re
 import shutil
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import as_completed
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
+from contracts import progress as progress_out
 from contracts.errors import VigilError
 from contracts.safe_yaml import read_yaml_file
 from contracts.validation import from_validation
@@ -309,8 +312,29 @@ def dataset_key(
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
+def generation_record(ds: Path) -> Path:
+    """``DIR/datasets/<key>.generation.json`` beside cached dataset ``ds``:
+    ``{"generate_s": wall s of sim.generate.generate, "stages_s": {stage: s}}``.
+
+    Beside the dataset, not in it: a dataset holds exactly its manifest's files, and its
+    manifest is byte-identical across runs (``vigil check``), so wall times stay out.
+    """
+    return ds.with_name(ds.name + ".generation.json")
+
+
+def recorded_generation_s(ds: Path) -> float | None:
+    """The generation time recorded for ``ds`` (:func:`generation_record`), or None."""
+    try:
+        value = json.loads(generation_record(ds).read_text()).get("generate_s")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return float(value) if isinstance(value, int | float) else None
+
+
 def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, float]:
-    """Generate the cell's dataset unless the cache has it; returns (path, key, seconds)."""
+    """Generate the cell's dataset unless the cache has it; returns (path, key, seconds of
+    this call: the generation, or the cache lookup). A generation also writes its time to
+    :func:`generation_record`."""
     from bench.variants import apply_knobs
     from scenarios.registry import resolve
     from sim.generate import generate
@@ -321,7 +345,7 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
     key = dataset_key(spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version)
     ds = Path(out_dir) / "datasets" / key
     if not (ds / "manifest.json").is_file():
-        generate(
+        _, summary = generate(
             spec,
             ds,
             seed=cell.seed,
@@ -330,6 +354,11 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
             force=True,
             workers=1,
         )
+        stages = summary.get("timing", {})
+        rec = {"generate_s": time.perf_counter() - t0, "stages_s": stages}
+        tmp = generation_record(ds).with_suffix(".partial")
+        tmp.write_text(json.dumps(rec, indent=2, sort_keys=True) + "\n")
+        os.replace(tmp, generation_record(ds))
     return ds, key, time.perf_counter() - t0
 
 
@@ -346,7 +375,9 @@ def run_cell(cell: Cell, out_dir: str, version: str) -> dict[str, Any]:
 
         return _record(cell, read_json(scores_path), cached=True)
     ds, key, gen_s = prepare_dataset(cell, out_dir, version)
-    timing: dict[str, float] = {"generate_s": gen_s}
+    # generate_s: the dataset's real generation time (phase 1 or an earlier bench made it;
+    # None if unrecorded); dataset_s: this cell's generation or cache lookup
+    timing: dict[str, float | None] = {"generate_s": recorded_generation_s(ds), "dataset_s": gen_s}
     t1 = time.perf_counter()
     if cell.pipeline.external:
         from bench.external import run_external
@@ -444,6 +475,8 @@ def _run_suite(
     res = BenchResult(suite, out)
     t0 = time.perf_counter()
     done = 0
+    # progress: cells done (failed in the note); in-process cells show their own work too
+    bar = progress_out.task(f"bench {suite.name}", len(cells), "cell")
 
     def finished(cell: Cell, rec: dict[str, Any] | None, err: str | None) -> None:
         nonlocal done
@@ -452,8 +485,36 @@ def _run_suite(
             res.records.append(rec)
         else:
             res.failures.append({"cell": cell.cell_id, "error": err or "failed"})
+        bar.advance(1, note=f"{len(res.failures)} failed" if res.failures else None)
         if progress is not None:
             progress(done, len(cells), cell.cell_id)
+
+    with bar:
+        _run_cells(cells, out, workers, ray_address, version, finished)
+    res.records.sort(key=lambda r: r["cell"])
+    res.wall_s = time.perf_counter() - t0
+    doc = {
+        "suite": suite.model_dump(mode="json"),
+        "code_version": version,
+        "cells": res.records,
+        "failures": res.failures,
+        "wall_s": res.wall_s,
+        "workers": workers if ray_address is None else f"ray:{ray_address}",
+    }
+    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    return res
+
+
+def _run_cells(
+    cells: list[Cell],
+    out: Path,
+    workers: int,
+    ray_address: str | None,
+    version: str,
+    finished: Callable[[Cell, dict[str, Any] | None, str | None], None],
+) -> None:
+    """Phase 1 (each distinct dataset once), then phase 2 (run and score every cell),
+    calling ``finished(cell, record, error)`` as each cell ends."""
 
     clean_partials(out)
     # Phase 1: each distinct dataset once (cells that share one never race to write it).
@@ -469,31 +530,20 @@ def _run_suite(
     elif workers <= 1:
         for cell in cells:
             try:
-                finished(cell, run_cell(cell, str(out), version), None)
+                with progress_out.group(cell.cell_id):
+                    rec = run_cell(cell, str(out), version)
             except VigilError as exc:
                 finished(cell, None, exc.message)
+            else:
+                finished(cell, rec, None)
     else:
-        from sim.worker_lifetime import process_pool
-
-        with process_pool(workers) as ex:  # spawn workers that die with this process
-            futs = {ex.submit(run_cell, c, str(out), version): c for c in cells}
+        with _pool(workers) as ex:  # spawn workers that die with this process
+            futs = {ex.submit(_in_group, run_cell, c, str(out), version): c for c in cells}
             for fut in as_completed(futs):
                 try:
                     finished(futs[fut], fut.result(), None)
                 except VigilError as exc:
                     finished(futs[fut], None, exc.message)
-    res.records.sort(key=lambda r: r["cell"])
-    res.wall_s = time.perf_counter() - t0
-    doc = {
-        "suite": suite.model_dump(mode="json"),
-        "code_version": version,
-        "cells": res.records,
-        "failures": res.failures,
-        "wall_s": res.wall_s,
-        "workers": workers if ray_address is None else f"ray:{ray_address}",
-    }
-    (out / "results.json").write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
-    return res
 
 
 def _prepare_task(cell: Cell, out: str, version: str) -> tuple[dict[str, Any] | None, str | None]:
@@ -515,17 +565,40 @@ def _map(
     """Run ``fn(cell, out, version)`` over cells (errors surface later, in phase 2)."""
     if not cells:
         return
-    if ray_address is not None:
-        for _ in _run_ray(cells, out, version, ray_address, fn=fn):
-            pass
-    elif workers <= 1 or len(cells) == 1:
-        for c in cells:
-            fn(c, out, version)
-    else:
-        from sim.worker_lifetime import process_pool
+    with progress_out.task("datasets", len(cells), "dataset") as bar:
+        if ray_address is not None:
+            for _ in _run_ray(cells, out, version, ray_address, fn=fn):
+                bar.advance(1)
+        elif workers <= 1 or len(cells) == 1:
+            for c in cells:
+                with progress_out.group(c.cell_id):
+                    fn(c, out, version)
+                bar.advance(1)
+        else:
+            n = len(cells)
+            with _pool(min(workers, n)) as ex:
+                for _ in ex.map(_in_group, [fn] * n, cells, [out] * n, [version] * n):
+                    bar.advance(1)
 
-        with process_pool(min(workers, len(cells))) as ex:
-            list(ex.map(fn, cells, [out] * len(cells), [version] * len(cells)))
+
+@contextmanager
+def _pool(workers: int) -> Iterator[Any]:
+    """A process pool (:func:`sim.worker_lifetime.process_pool`) whose workers' progress
+    shows here (:func:`contracts.progress.relay`)."""
+    import multiprocessing as mp
+
+    from sim.worker_lifetime import process_pool
+
+    with progress_out.relay(mp.get_context("spawn")) as queue:
+        init = (progress_out.forward_to, (queue,)) if queue is not None else (None, ())
+        with process_pool(workers, *init) as ex:
+            yield ex
+
+
+def _in_group(fn: Callable[..., Any], cell: Cell, out: str, version: str) -> Any:
+    """``fn(cell, out, version)`` with the cell id as the progress prefix (in a worker)."""
+    with progress_out.group(cell.cell_id):
+        return fn(cell, out, version)
 
 
 def _ray_cluster_file() -> str | None:
@@ -605,11 +678,15 @@ def ray_connect(address: str) -> bool:
     if ray.is_initialized():
         return False
     try:
+        # no runtime_env: one (even just env_vars) makes Ray discard the workers it
+        # prestarted and start the job's own ones, a second start of several seconds per
+        # bench; the renderer sets PYOPENGL_PLATFORM itself (sim.render.import_pyrender)
         ray.init(
             address=None if address == "local" else address,
             include_dashboard=False,
             log_to_driver=False,
-            runtime_env={"env_vars": {"PYOPENGL_PLATFORM": "egl"}},
+            # its "Started a local Ray instance" only where progress is shown (not --quiet)
+            logging_level=logging.INFO if progress_out.mode() != "off" else logging.WARNING,
         )
     except (ConnectionError, ValueError, RuntimeError, TimeoutError) as exc:
         detail = " ".join(str(exc).split())[:200]
