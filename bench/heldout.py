@@ -2,20 +2,28 @@
 
 Two modes, one cell per (scenario, seed):
 
-* ``pixels``: the streaming path of :mod:`bench.stream` — simulate + render → video
-  pipeline → events → score, one camera, nothing but the truth on disk (≈ 1 min of one
-  core per PETS clip of 2,500–3,000 frames, two processes). Each cell runs in its own
-  subprocess (``python -m bench.heldout --cell pixels N SEED --work W``) so that a
-  crash ends that cell only.
+* ``pixels``: the streaming path of :mod:`bench.stream` — simulate + render one camera
+  → video pipeline (background from the first
+  :data:`bench.stream.STREAM_BACKGROUND_FRAMES` frames) → events → score — except that
+  the cell's JPEG frames are written once into ``WORK/pixels/pets-s<N>-seed<S>/dataset``
+  (they do not depend on the pipeline; the streamed tracks equal the offline ones on
+  the same JPEG frames) and the pipeline then runs on them (≈ 2,500–3,000 frames per
+  PETS clip; rendering ≈ 26 ms and the pipeline ≈ 16 ms of CPU per frame). Each cell
+  runs in its own subprocess (``python -m bench.heldout --cell pixels N SEED TAG``) so
+  that a crash ends that cell only.
 * ``oracle``: truth-only generation (no rendering, seconds per cell), then the event
   layer on the truth trajectories (:func:`bench.oracle.run_from_truth`) and the event
   scores. An exact event layer gives error 0 on every event, no missed, no false, the
   true persons involved and luggage error 0.
 
-Every finished cell writes ``WORK/<mode>/pets-s<N>-seed<S>/cell.json`` (a failed cell
-too, with its one-line error), so a rerun after a crash continues where it stopped;
-``--retry-failed`` reruns the failed ones. The summary goes to ``OUT.json`` (every
-cell and the per-scenario aggregates) and ``OUT.md``.
+Every finished cell writes ``WORK/<mode>/pets-s<N>-seed<S>/result-<TAG>.json`` (a failed
+cell too, with its one-line error), ``TAG`` being :func:`pipeline_tag` (a hash of the
+``pipeline/`` code) unless ``--tag`` names one: a rerun after a crash continues where it
+stopped, and a rerun after a pipeline change re-runs the pipeline but renders nothing
+again. ``--retry-failed`` reruns the failed cells, ``--render-only`` only renders,
+``--rendered-only`` runs only cells already rendered, ``--report-only`` only tabulates.
+The summary goes to ``OUT.json`` (every cell and the per-scenario aggregates) and
+``OUT.md``.
 
 Aggregates per scenario (:func:`aggregate`): the |frame error| of every truth event
 (warning and alarm) over the seeds — a missed event counts as an unbounded error —
@@ -29,7 +37,6 @@ Usage::
         --work /tmp/vigil-heldout --out bench/results/heldout
     .venv/bin/python -m bench.heldout --mode oracle --seeds 0-49 \\
         --work /tmp/vigil-heldout --out bench/results/heldout_oracle
-    .venv/bin/python -m bench.heldout --report-only ...   # tables from the cached cells
 """
 
 from __future__ import annotations
