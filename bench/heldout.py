@@ -518,6 +518,14 @@ def render_markdown(doc: dict[str, Any], command: str = "") -> str:
         "",
         "Regenerate: `" + (command or "python -m bench.heldout") + "` (see `bench/heldout.py`).",
         "",
+        *(
+            [
+                f"Pipeline code: `{doc['pipeline_tag']}` (`bench.heldout.pipeline_tag`).",
+                "",
+            ]
+            if doc.get("pipeline_tag")
+            else []
+        ),
         "|frame error| per truth event (warning and alarm); a missed event counts as "
         "unbounded. p95 = numpy linear interpolation.",
         "",
