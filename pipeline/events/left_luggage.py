@@ -335,7 +335,7 @@ def _luggage_locations(
     for li in sorted(luggage_start):
         lrow = int(luggage[li])
         _, stop = grid.span(lrow)
-        xy = np.median(grid.xy[lrow, luggage_start[li] : stop + 1], axis=0)
+        xy = np.nanmedian(grid.xy[lrow, luggage_start[li] : stop + 1], axis=0)  # absent in gaps
         out.append({"id": int(grid.ids[lrow]), "xy": [float(xy[0]), float(xy[1])]})
     return out
 
