@@ -71,7 +71,7 @@ from pipeline.video.box_refine import RefineConfig, refine_to_foreground
 from pipeline.video.combine import CombineConfig, CombinedTracks, combine_trajectories
 from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, RegionDetector
 from pipeline.video.frames import FrameSource
-from pipeline.video.ground_plane import GroundPlaneMapper, smooth_track
+from pipeline.video.ground_plane import GroundPlaneMapper, away_offsets, smooth_track
 from pipeline.video.human_tracker import HumanTracker, HumanTrackerConfig
 from pipeline.video.mot_io import rows_from_frames, write_mot
 from pipeline.video.plausibility import (
@@ -80,6 +80,7 @@ from pipeline.video.plausibility import (
     StitchConfig,
     classify_luggage,
     filter_implausible,
+    join_hole_fragments,
     merge_duplicates,
     stitch_tracks,
 )
@@ -189,6 +190,16 @@ class VideoPipelineConfig:
             exact boxes of the simulator (truth, tuning seeds 1, pets-s1…s5, persons at
             least 95 % visible) put it a median 0.23 m (0.14–0.43 m) nearer the camera
             than the body centre, so person points move 0.2 m away from it.
+        person_offset_away_m: the person offset shrinks by up to this much (m) for people
+            moving away from the camera (:func:`~pipeline.video.ground_plane.away_offsets`):
+            their box bottom is a heel, not toes. Exact boxes of the tuning datasets
+            (seed 1 pets-s2 and pets-s7, persons ≥ 95 % visible) put the box bottom a
+            median 0.12 m (walking > 1 m/s) / 0.10 m (standing) nearer the camera than
+            the body centre for people facing away from it (0.19 m walking slowly away),
+            against 0.18–0.21 m across its view and 0.18–0.45 m towards it; with the
+            constant 0.2 m the slowly leaving pets-s7 seed-1 owner read 0.07–0.18 m
+            ahead of himself (−3 frames at 0.8 m/s; −2 with this), the pets-s2 owner
+            −5 / −5 (−2 / −3 with this).
         meanshift_tail_frames: a human track's frames more than this many frames (0.4 s at
             25 frames/s) after its last detection are dropped (:func:`cut_tail`).
         min_track_frames: combined tracks with fewer frames are dropped.
@@ -216,6 +227,7 @@ class VideoPipelineConfig:
     smoothing_frames: PosInt = 5
     luggage_offset_m: float = 0.1
     person_offset_m: float = 0.2
+    person_offset_away_m: NonNegFloat = 0.08
     meanshift_tail_frames: NonNegInt = 10
     min_track_frames: NonNegInt = 10
     max_frames: PosInt | None = None
@@ -269,6 +281,7 @@ def ground_tracks_from_combined(
     min_track_frames: int = 1,
     luggage_offset_m: float = 0.0,
     person_offset_m: float = 0.0,
+    person_offset_away_m: float = 0.0,
 ) -> GroundTracks:
     """Ground-plane tracks of combined image tracks: bottom-centre of each box mapped to
     z = 0 (m, world frame), per-track median filter over the track's samples; samples
@@ -277,7 +290,9 @@ def ground_tracks_from_combined(
     (horizontally), except for luggage lying
     flat: a luggage box at least as wide as it is tall (skis, a bag on its side — bags
     standing upright are taller than wide in the image) is an object whose image extent
-    is its footprint, and its ground point is the ground image of the box centre."""
+    is its footprint, and its ground point is the ground image of the box centre. The
+    person offset shrinks by up to ``person_offset_away_m`` for people moving away from
+    the camera (:func:`~pipeline.video.ground_plane.away_offsets`)."""
     cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
     for tid, traj in sorted(combined.trajectories().items()):
         frames, boxes = traj.as_arrays()
@@ -294,9 +309,8 @@ def ground_tracks_from_combined(
         xy = smooth_track(xy, smoothing_frames)
         offset = luggage_offset_m if kind == "luggage" else person_offset_m
         if offset and not flat:
-            away = xy - mapper.centre[None, :2]
-            norm = np.linalg.norm(away, axis=1, keepdims=True)
-            xy = xy + offset * away / np.maximum(norm, 1e-9)
+            away_m = person_offset_away_m if kind == "human" else 0.0
+            xy = xy + away_offsets(frames, xy, mapper.centre, offset, away_m, fps)
         cols["frame"].extend(frames.tolist())
         cols["t"].extend((frames / fps).tolist())
         cols["id"].extend([tid] * frames.size)
@@ -407,6 +421,9 @@ class CameraTracker:
         cfg: pipeline parameters.
         background: the trained, frozen background model (stage 1).
         timer: accumulates per-stage wall time (a new one if None).
+        mapper: the camera's ground-plane model; detections refined to the silhouette are
+            then checked against a person's height at their ground point
+            (:func:`~pipeline.video.box_refine.refine_to_foreground`).
     """
 
     def __init__(
@@ -414,8 +431,10 @@ class CameraTracker:
         cfg: VideoPipelineConfig,
         background: MedianBackground,
         timer: StageTimer | None = None,
+        mapper: GroundPlaneMapper | None = None,
     ) -> None:
         self.cfg = cfg
+        self.mapper = mapper
         self.background = background
         self.timer = timer if timer is not None else StageTimer()
         self.extractor = BlobExtractor(min_area=cfg.min_blob_area)
@@ -432,7 +451,7 @@ class CameraTracker:
         cfg, timer, clock = self.cfg, self.timer, time.perf_counter
         t0 = clock()
         fg = self.background.apply(img)
-        mask = fg.mask
+        raw = mask = fg.mask
         if self._bridge is not None:
             mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self._bridge)
         t1 = clock()
@@ -445,7 +464,9 @@ class CameraTracker:
         timer.add("blob_tracker", t3 - t2)
         if self.detector is not None and frame % cfg.detect_every == 0:
             dets = [
-                dataclasses.replace(d, box=refine_to_foreground(d.box, mask, cfg.refine))
+                dataclasses.replace(
+                    d, box=refine_to_foreground(d.box, mask, cfg.refine, self.mapper, raw)
+                )
                 for d in self.detector(img, [b.box for b in blobs])
             ]
             t4 = clock()
@@ -474,6 +495,7 @@ class CameraTracker:
         combined, duplicates = merge_duplicates(combined, mapper, cfg.stitch)
         combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
         combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
+        combined, holes = join_hole_fragments(combined, mapper, cfg.stitch)
         self.timer.add("combine", time.perf_counter() - t0)
         counts = {
             "blob_tracks": len(self.blob_tracker.history),
@@ -483,6 +505,7 @@ class CameraTracker:
             "duplicates_merged": {str(i): v for i, v in sorted(duplicates.items())},
             "plausibility_dropped": dropped,
             "stitched": {str(i): v for i, v in sorted(stitched.items())},
+            "hole_fragments": {str(i): v for i, v in sorted(holes.items())},
             "output_tracks": len(combined.sources),
             "track_sources": {str(i): list(v) for i, v in combined.sources.items()},
         }
@@ -513,7 +536,7 @@ def _track_camera(
         n_frames = min(n_frames, int(cfg.max_frames))
     shape = (int(cam["height"]), int(cam["width"])) if "height" in cam else None
     source = FrameSource(cam_dir, n_frames, shape=shape)
-    tracker = CameraTracker(cfg, _train_background(source, n_frames, cfg, timer), timer)
+    tracker = CameraTracker(cfg, _train_background(source, n_frames, cfg, timer), timer, mapper)
     clock = time.perf_counter
     t_read = clock()
     for f, img in progress.iterate(source, f"track {name}", n_frames, "frame"):
@@ -589,6 +612,7 @@ def write_run(
                 cfg.min_track_frames,
                 cfg.luggage_offset_m,
                 cfg.person_offset_m,
+                cfg.person_offset_away_m,
             )
             timer.add("ground_plane", time.perf_counter() - t0)
     if ground is None:
