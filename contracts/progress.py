@@ -268,8 +268,8 @@ class Task:
         now = time.monotonic() if now is None else now
         units = _plural(self.unit)
         text = f"{self.name} done: {_num(self.completed)} {units} in {now - self.t0:.1f} s"
-        if self.completed and now > self.t0:
-            text += f" ({_rate(self.rate(now))} {units}/s)"
+        if self.completed and now > self.t0:  # the mean over the whole task, as "in T s"
+            text += f" ({_rate(self.completed / (now - self.t0))} {units}/s)"
         return text + (f" [{self.note}]" if self.note else "")
 
     def _write(self, text: str) -> None:

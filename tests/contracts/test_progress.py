@@ -183,3 +183,16 @@ def test_note_and_format_eta():
     assert progress.format_eta(61.6) == "62 s"
     assert progress.format_eta(252) == "4 min 12 s"
     assert progress.format_eta(7500) == "2 h 05 min"
+
+
+def test_final_line_rate_is_the_mean_over_the_whole_task(clock):
+    """2 cells in 25 s, the first after 23.8 s: the final line says 0.08 cells/s (the
+    running rate since the first count would say 1.0)."""
+    buf = io.StringIO()
+    progress.configure("plain", stream=buf, period=5.0)
+    with progress.task("bench smoke", 2, "cell") as p:
+        clock.now += 23.8
+        p.advance()
+        clock.now += 1.2
+        p.advance()
+    assert lines(buf)[-1] == "bench smoke done: 2 cells in 25.0 s (0.08 cells/s)"
