@@ -4,6 +4,7 @@ little CPU and memory. Each command runs in a subprocess whose resource usage is
 
 from __future__ import annotations
 
+import functools
 import os
 import subprocess
 import sys
@@ -63,6 +64,20 @@ def run_measured(*args: str, timeout: float = 120.0) -> tuple[int, str, float, f
     return proc.returncode, err, usage.ru_utime + usage.ru_stime, peak_kb / 1024
 
 
+@functools.cache
+def baseline_cpu_s() -> float:
+    """CPU seconds of the cheapest refusal (``vigil generate`` on a one-line bad spec): the
+    interpreter start and the CLI's imports, which every measured command pays first. The
+    limits below are margins over it, so a slower machine or a heavier import does not fail
+    them, while an expansion of the bomb (minutes) or a 1e12-frame plan still does."""
+    with tempfile.TemporaryDirectory(prefix="vigil-baseline-") as d:
+        spec = Path(d) / "bad.yaml"
+        spec.write_text("name: 5\n")
+        rc, _, cpu_s, _ = run_measured("generate", str(spec), "--out", str(Path(d) / "out"))
+    assert rc == 2
+    return cpu_s
+
+
 def one_error_line(err: str) -> str:
     assert "Traceback" not in err
     lines = [ln for ln in err.splitlines() if ln.strip()]
@@ -83,7 +98,7 @@ def test_alias_bomb(tmp_path: Path, command: str, key: str) -> None:
     rc, err, cpu_s, rss_mb = run_measured(command, str(p), "--out", str(out))
     line = one_error_line(err)
     assert rc == 2 and str(p) in line and "aliases are expanded" in line
-    assert cpu_s < 1.0 and rss_mb < 100, (cpu_s, rss_mb)
+    assert cpu_s < baseline_cpu_s() + 0.5 and rss_mb < 100, (cpu_s, baseline_cpu_s(), rss_mb)
     assert not out.exists()
 
 
@@ -95,7 +110,7 @@ def test_duration_out_of_range(tmp_path: Path, duration: str) -> None:
     )
     line = one_error_line(err)
     assert rc == 2 and "--duration" in line
-    assert cpu_s < 2.0 and rss_mb < 150, (cpu_s, rss_mb)
+    assert cpu_s < baseline_cpu_s() + 1.0 and rss_mb < 150, (cpu_s, baseline_cpu_s(), rss_mb)
     assert not out.exists()
 
 

@@ -54,10 +54,10 @@ def test_billion_laughs_is_refused_quickly(tmp_path: Path) -> None:
     p = tmp_path / "bomb.yaml"
     p.write_text(laughs(9))
     assert p.stat().st_size < 600
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     with pytest.raises(VigilError, match=f"more than {MAX_YAML_NODES} nodes once aliases"):
         read_yaml_file(p)
-    assert time.perf_counter() - t0 < 1.0
+    assert time.process_time() - t0 < 1.0
 
 
 def test_a_document_just_under_the_node_limit_loads() -> None:

@@ -48,10 +48,10 @@ def test_alias_bomb_spec_is_one_error_within_a_second(tmp_path: Path) -> None:
     p = tmp_path / "bomb.yaml"
     p.write_text(bomb())
     assert p.stat().st_size < 600
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     with pytest.raises(VigilError) as info:
         load_spec(p)
-    assert time.perf_counter() - t0 < 1.0
+    assert time.process_time() - t0 < 1.0
     assert info.value.file == str(p.resolve())
     assert "nodes once aliases are expanded" in info.value.problem
 
