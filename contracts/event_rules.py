@@ -50,7 +50,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -230,44 +230,42 @@ def _apart(both: NDArray[np.bool_], together: NDArray[np.bool_], a: int, b: int)
     return bool(both[a:b].all() and not together[a:b].any())
 
 
-def meeting_frames(
+def episode_edges(
     together: ArrayLike,
     both_present: ArrayLike,
     fps: float,
+    side: Literal["start", "end"],
     min_together_s: float = TOGETHER_MIN_S,
     gap_s: float = TOGETHER_GAP_S,
     apart_min_s: float = APART_MIN_S,
 ) -> list[int]:
-    """Meeting frame indices of one pair: first frames of the episodes preceded by
-    ``apart_min_s`` of both present and apart. ``together``, ``both_present``: (F,) bool."""
+    """Edge frame indices of one pair's together-episodes: ``side="start"`` the first frame
+    of each episode preceded by ``apart_min_s`` of both present and apart (a meeting);
+    ``side="end"`` the first frame after each episode followed by ``apart_min_s`` of both
+    present and apart (a group split). ``together``, ``both_present``: (F,) bool."""
     tog = np.asarray(together, dtype=bool)
     both = np.asarray(both_present, dtype=bool)
     m = max(1, frames_for(apart_min_s, fps))
-    return [
-        a
-        for a, _ in together_episodes(tog, fps, min_together_s, gap_s)
-        if _apart(both, tog, a - m, a)
-    ]
+    edges = []
+    for a, b in together_episodes(tog, fps, min_together_s, gap_s):
+        edge, lo, hi = (a, a - m, a) if side == "start" else (b, b, b + m)
+        if _apart(both, tog, lo, hi):
+            edges.append(edge)
+    return edges
+
+
+def meeting_frames(
+    together: ArrayLike, both_present: ArrayLike, fps: float, *args: float
+) -> list[int]:
+    """Meeting frames of one pair: :func:`episode_edges` at the episodes' starts."""
+    return episode_edges(together, both_present, fps, "start", *args)
 
 
 def split_frames(
-    together: ArrayLike,
-    both_present: ArrayLike,
-    fps: float,
-    min_together_s: float = TOGETHER_MIN_S,
-    gap_s: float = TOGETHER_GAP_S,
-    apart_min_s: float = APART_MIN_S,
+    together: ArrayLike, both_present: ArrayLike, fps: float, *args: float
 ) -> list[int]:
-    """Group-split frame indices of one pair: first frames after the episodes that are
-    followed by ``apart_min_s`` of both present and apart."""
-    tog = np.asarray(together, dtype=bool)
-    both = np.asarray(both_present, dtype=bool)
-    m = max(1, frames_for(apart_min_s, fps))
-    return [
-        b
-        for _, b in together_episodes(tog, fps, min_together_s, gap_s)
-        if _apart(both, tog, b, b + m)
-    ]
+    """Group-split frames of one pair: :func:`episode_edges` after the episodes' ends."""
+    return episode_edges(together, both_present, fps, "end", *args)
 
 
 @dataclass(frozen=True)

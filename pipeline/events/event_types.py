@@ -50,11 +50,15 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import ValidationError
 
 from contracts.event_rules import RULE_DEFAULTS, SCENE_TYPES
 from contracts.models.event_types import EventTypeFile
-from pipeline.events.model_file import EventModel, EventModelError, parse_event_model
+from pipeline.events.model_file import (
+    EventModel,
+    EventModelError,
+    parse_event_model,
+    validate_document,
+)
 
 __all__ = [
     "SUBJECTS",
@@ -117,17 +121,7 @@ def _substitute(node: Any, params: Mapping[str, Any], path: str, problems: list)
 
 def parse_event_type(data: Any, source: str = "<dict>") -> EventType:
     """Validate an already-parsed event-type document; ``source`` names it in errors."""
-    if not isinstance(data, Mapping):
-        raise EventModelError(
-            source, [("<root>", f"expected a mapping at the top level, got {type(data).__name__}")]
-        )
-    try:
-        extra = EventTypeFile.model_validate(data)
-    except ValidationError as exc:
-        raise EventModelError(
-            source,
-            [(".".join(str(p) for p in e["loc"]) or "<root>", e["msg"]) for e in exc.errors()],
-        ) from None
+    extra = validate_document(EventTypeFile, data, source)
     problems: list[tuple[str, str]] = []
     rule = extra.rule.name
     want = RULE_DEFAULTS[rule]

@@ -39,7 +39,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeVar
 
 import numpy as np
 import yaml
@@ -48,6 +48,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from pipeline.events.bayes import ZeroDenominator, posterior_competing, posterior_single
 from pipeline.events.distributions import DISTRIBUTIONS, Constant, Distribution
+
+#: a pydantic document model validated by :func:`validate_document`
+M = TypeVar("M", bound=BaseModel)
 
 __all__ = [
     "EventModel",
@@ -434,18 +437,24 @@ def _evidence_info(spec: EvidenceSpec | None) -> dict[str, Any]:
     return out
 
 
-def parse_event_model(data: Any, source: str = "<dict>") -> EventModel:
-    """Validate an already-parsed model document; ``source`` names it in errors."""
+def validate_document(model: type[M], data: Any, source: str) -> M:
+    """``data`` (an already-parsed YAML/JSON document) validated as ``model``; every problem
+    becomes one ``(field path, message)`` of an :class:`EventModelError` naming ``source``."""
     if not isinstance(data, Mapping):
         raise EventModelError(
             source, [("<root>", f"expected a mapping at the top level, got {type(data).__name__}")]
         )
     try:
-        spec = EventModelSpec.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         raise EventModelError(
             source, [(_format_loc(e["loc"]), _clean_msg(e["msg"])) for e in exc.errors()]
         ) from None
+
+
+def parse_event_model(data: Any, source: str = "<dict>") -> EventModel:
+    """Validate an already-parsed model document; ``source`` names it in errors."""
+    spec = validate_document(EventModelSpec, data, source)
     problems = _semantic_problems(spec)
     if problems:
         raise EventModelError(source, problems)

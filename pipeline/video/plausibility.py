@@ -35,6 +35,9 @@ Boxes are (x, y, w, h) px; heights in metres.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
@@ -601,6 +604,40 @@ def merge_duplicates(
     return CombinedTracks(frames, sources, dict(combined.superseded)), mapping
 
 
+def _roots(parent: dict[int, int]) -> dict[int, int]:
+    """{track id: root id} following ``parent`` links to their end (a cycle stops where it
+    closes); ids whose root is themselves are left out."""
+
+    def root(t: int) -> int:
+        seen = set()
+        while t in parent and t not in seen:
+            seen.add(t)
+            t = parent[t]
+        return t
+
+    return {b: r for b in parent if (r := root(b)) != b}
+
+
+def _relabel(
+    combined: CombinedTracks, mapping: dict[int, int], order: Callable[[CombinedObject], Any]
+) -> CombinedTracks:
+    """``combined`` with every id in ``mapping`` renamed to its target; in a frame where
+    several boxes get one id, the first by ``order`` is kept. The renamed ids' sources go."""
+    frames: dict[int, list[CombinedObject]] = {}
+    for f, objs in combined.frames.items():
+        seen: set[int] = set()
+        out = []
+        for o in sorted(objs, key=lambda o: (mapping.get(o.track_id, o.track_id), order(o))):
+            tid = mapping.get(o.track_id, o.track_id)
+            if tid in seen:
+                continue
+            seen.add(tid)
+            out.append(CombinedObject(tid, o.kind, o.box))
+        frames[f] = sorted(out, key=lambda o: o.track_id)
+    sources = {k: v for k, v in combined.sources.items() if k not in mapping}
+    return CombinedTracks(frames, sources, dict(combined.superseded))
+
+
 def stitch_tracks(
     combined: CombinedTracks, mapper: GroundPlaneMapper, config: StitchConfig
 ) -> tuple[CombinedTracks, dict[int, int]]:
@@ -653,27 +690,10 @@ def stitch_tracks(
         parent[b] = a
         used_a.add(a)
 
-    def root(t: int) -> int:
-        while t in parent:
-            t = parent[t]
-        return t
-
-    mapping = {b: root(b) for b in parent}
+    mapping = _roots(parent)
     if not mapping:
         return combined, {}
-    frames: dict[int, list[CombinedObject]] = {}
-    for f, objs in combined.frames.items():
-        seen: set[int] = set()
-        out = []
-        for o in sorted(objs, key=lambda o: (mapping.get(o.track_id, o.track_id), o.track_id)):
-            tid = mapping.get(o.track_id, o.track_id)
-            if tid in seen:
-                continue
-            seen.add(tid)
-            out.append(CombinedObject(tid, o.kind, o.box))
-        frames[f] = sorted(out, key=lambda o: o.track_id)
-    sources = {k: v for k, v in combined.sources.items() if k not in mapping}
-    return CombinedTracks(frames, sources, dict(combined.superseded)), mapping
+    return _relabel(combined, mapping, lambda o: o.track_id), mapping  # the smaller id's box
 
 
 def _ground_points(tr: Trajectory, mapper: GroundPlaneMapper) -> tuple[np.ndarray, np.ndarray]:
@@ -758,28 +778,8 @@ def join_hole_fragments(
         if best is not None:
             parent[b] = best[1]
 
-    def root(t: int) -> int:
-        seen = set()
-        while t in parent and t not in seen:
-            seen.add(t)
-            t = parent[t]
-        return t
-
-    mapping = {b: root(b) for b in parent if root(b) != b}
+    mapping = _roots(parent)
     if not mapping:
         return combined, {}
-    frames: dict[int, list[CombinedObject]] = {}
-    for f, objs in combined.frames.items():
-        seen: set[int] = set()
-        out = []
-        # the track's own box first (not in mapping), then the fragment's
-        for o in sorted(objs, key=lambda o: (mapping.get(o.track_id, o.track_id),
-                                             o.track_id in mapping)):  # fmt: skip
-            tid = mapping.get(o.track_id, o.track_id)
-            if tid in seen:
-                continue
-            seen.add(tid)
-            out.append(CombinedObject(tid, o.kind, o.box))
-        frames[f] = sorted(out, key=lambda o: o.track_id)
-    sources = {k: v for k, v in combined.sources.items() if k not in mapping}
-    return CombinedTracks(frames, sources, dict(combined.superseded)), mapping
+    # the track's own box first (not in mapping), then the fragment's
+    return _relabel(combined, mapping, lambda o: o.track_id in mapping), mapping
