@@ -6,6 +6,7 @@ Every command prints one clear line and exits non-zero on bad input
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -705,8 +706,10 @@ def _global_options(
         out.print(_version(), highlight=False)
         raise typer.Exit(0)
     if ctx.invoked_subcommand is None:
-        # bare `vigil`: the help text, then one error line and status 2 (a usage error)
-        typer.echo(ctx.get_help())
+        # bare `vigil`: the help text, then one error line and status 2 (a usage error);
+        # with --json the help goes to stderr, so stdout stays empty as on every error
+        with contextlib.redirect_stdout(sys.stderr if json_out else sys.stdout):
+            typer.echo(ctx.get_help())  # typer's rich help prints itself to sys.stdout
         _error_line("no command given (usage: vigil [OPTIONS] COMMAND [ARGS]...)")
         raise typer.Exit(2)
 

@@ -136,6 +136,14 @@ def test_bare_vigil_prints_help_and_exits_2():
     one_line(r, 2, "no command given")
 
 
+def test_bare_vigil_json_keeps_stdout_empty():
+    r = vigil("--json")
+    assert r.returncode == 2 and r.stdout == ""
+    assert "generate" in r.stderr and r.stderr.rstrip().splitlines()[-1].startswith(
+        "error: no command"
+    )
+
+
 def test_help_alias_and_version():
     for flag in ("-h", "--help"):
         r = vigil(flag)
