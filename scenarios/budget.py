@@ -34,7 +34,14 @@ from collections.abc import Iterable
 from typing import Any
 
 from contracts.errors import VigilError
-from scenarios.models import MAX_DURATION_S, Burst, DeskWorkers, PoissonRoutes, ScenarioSpec
+from scenarios.models import (
+    MAX_DURATION_S,
+    Burst,
+    Concourse,
+    DeskWorkers,
+    PoissonRoutes,
+    ScenarioSpec,
+)
 
 #: most simulation ticks of one run (duration × tick_hz): 5.8 days at 20 Hz
 MAX_TICKS = 10_000_000
@@ -92,6 +99,8 @@ def expected_generated_actors(spec: ScenarioSpec, duration: float) -> float:
             total += g.count if g.at < duration else 0
         elif isinstance(g, DeskWorkers):
             total += g.count
+        elif isinstance(g, Concourse):  # at most ``people``, arrivals after the end dropped
+            total += g.people
         else:  # pingpong: two players and a spectator
             total += 3
     return total

@@ -752,13 +752,71 @@ class Pingpong(_Strict):
     fidget_m: Annotated[float, Field(ge=0, le=0.3)] = 0.05
 
 
-Generator = Annotated[PoissonRoutes | Burst | DeskWorkers | Pingpong, Field(discriminator="kind")]
+class Concourse(_Strict):
+    """Passengers of a station concourse (PETS 2006 density), expanded by
+    :mod:`scenarios.concourse`: ``people`` people over the spec's ``duration`` (people
+    per sequence, besides the scripted actors), each one party of one of these kinds
+    (relative weights):
+
+    * ``cross``: from one floor edge to another;
+    * ``luggage_area``: crossing through the luggage area (the points where the script
+      sets luggage down), within 3 m of the bag but never nearer than
+      ``bag_clearance_m``;
+    * ``between``: crossing the sight line between a camera (``cameras``, default every
+      camera of the spec) and a bag, close enough to the bag to hide it in that view;
+    * ``wait``: walk to a spot, stand there ``wait_s`` s (looking at a board), leave;
+    * ``loiter``: stand at a few nearby spots in turn for ``loiter_s`` s in total;
+    * ``sit``: walk to a seat of a ``bench`` prop, sit ``sit_s`` s, leave.
+
+    A fraction ``present_at_start`` of the parties is already in the scene at 0 s (the
+    recording starts in a busy hall); the others arrive uniformly over the duration.
+    Crossers and waiters walk in groups of ``group_size`` with ``group_prob``.
+    Generated people keep ``bag_clearance_m`` from every set-down point and stationary
+    ones keep ``scripted_clearance_m`` from every scripted actor while they stand or
+    sit; walking ones avoid the others through the social force (``crowd``).
+    """
+
+    kind: Literal["concourse"]
+    people: Annotated[int, Field(ge=0, le=500)] = 45
+    #: draws from this fixed seed (None: the run's seed; the scripted actors the
+    #: population avoids always follow the run's seed)
+    seed: Annotated[int, Field(ge=0)] | None = None
+    present_at_start: Annotated[float, Field(ge=0, le=1)] = 0.45
+    cross: NonNegFloat = 2.5
+    luggage_area: NonNegFloat = 2.0
+    between: NonNegFloat = 2.0
+    wait: NonNegFloat = 3.0
+    loiter: NonNegFloat = 1.5
+    sit: NonNegFloat = 1.0
+    group_prob: Annotated[float, Field(ge=0, le=1)] = 0.25
+    group_size: tuple[Annotated[int, Field(ge=2, le=4)], Annotated[int, Field(ge=2, le=4)]] = (
+        2,
+        3,
+    )
+    speed: tuple[PositiveFloat, NonNegFloat] = (1.25, 0.15)
+    wait_s: tuple[PositiveFloat, PositiveFloat] = (20.0, 90.0)
+    loiter_s: tuple[PositiveFloat, PositiveFloat] = (40.0, 150.0)
+    sit_s: tuple[PositiveFloat, PositiveFloat] = (30.0, 150.0)
+    cameras: list[str] | None = None
+    bag_clearance_m: Annotated[float, Field(ge=0.5, le=5.0)] = 1.5
+    scripted_clearance_m: NonNegFloat = 1.6
+
+
+Generator = Annotated[
+    PoissonRoutes | Burst | DeskWorkers | Pingpong | Concourse, Field(discriminator="kind")
+]
 
 
 class Crowd(_Strict):
-    """Social-force collision avoidance between walking people (see :mod:`sim.crowd`)."""
+    """Social-force collision avoidance between walking people (see :mod:`sim.crowd`).
+
+    ``steer``: ``all`` steers every walking person; ``generated`` only the people the
+    ``population`` generators create: scripted actors keep their scripted paths exactly
+    (their events do not move) and the generated ones give way to them.
+    """
 
     enabled: bool = True
+    steer: Literal["all", "generated"] = "all"
     rate_hz: PositiveFloat = 10.0
     radius_m: PositiveFloat = 0.25
     strength: NonNegFloat = 2.0

@@ -15,6 +15,10 @@ into ordinary actors with ordinary timelines (compiled by
   loop to their seat, sit (fidgeting), leave, and come back later: one person (one
   actor id in the truth) for all the visits of a worker, absent in between (a laser
   tracker sees a new track per visit; re-identifying the person is its problem).
+* ``concourse`` — station passengers at PETS 2006 density who cross, pass the
+  luggage area and the cameras' sight lines to the bags, wait, loiter, sit on benches
+  and walk in groups, keeping clear of the bags and the scripted actors
+  (:mod:`scenarios.concourse`).
 * ``pingpong`` — two players who play games at the ends of a table: stretches of
   play; between them one player now and then fetches a ball that flew metres away
   while the other waits; after a game both rest beside the table and change ends;
@@ -41,6 +45,7 @@ from scenarios.models import (
     Actor,
     Appearance,
     Burst,
+    Concourse,
     DeskWorkers,
     Pingpong,
     PoissonRoutes,
@@ -174,9 +179,12 @@ def _route(
 
 
 class _Gen:
-    def __init__(self, spec: ScenarioSpec, rng: np.random.Generator, duration: float):
+    def __init__(
+        self, spec: ScenarioSpec, rng: np.random.Generator, duration: float, seed: int = 0
+    ):
         self.spec = spec
         self.rng = rng
+        self.seed = seed
         self.duration = duration
         self.floor = spec.environment.floor
         used = [a.id for a in spec.actors] + [g.id for g in spec.luggage]
@@ -520,6 +528,12 @@ class _Gen:
             if tl:
                 self.add(aid, f"desk_worker_{w + 1}", tl, **look)
 
+    def concourse(self, g: Concourse) -> None:
+        """Station passengers (:mod:`scenarios.concourse`)."""
+        from scenarios.concourse import ConcourseGen
+
+        ConcourseGen(self, g).expand()
+
     def seat_points(self) -> list[tuple[float, float]]:
         """Every seat of the population's desk workers and spectators (world m)."""
         out = []
@@ -762,7 +776,7 @@ def expand_population(spec: ScenarioSpec, seed: int, duration: float) -> Expansi
     spec's own actors and luggage, in generator order.
     """
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(POPULATION_STREAM,)))
-    gen = _Gen(spec, rng, float(duration))
+    gen = _Gen(spec, rng, float(duration), int(seed))
     for g in spec.population:
         getattr(gen, g.kind)(g)
     return gen.out
@@ -818,6 +832,14 @@ def check_population(spec: ScenarioSpec) -> None:
                 )
             for k, s in enumerate(g.seats):
                 point(s.point, f"{w}.seats[{k}].point")
+        if isinstance(g, Concourse) and g.cameras is not None:
+            names = {c.name for c in spec.sensors.cameras}
+            for k, name in enumerate(g.cameras):
+                if name not in names:
+                    raise VigilError(
+                        f"no camera named {name!r} (cameras: {', '.join(sorted(names)) or 'none'})",
+                        field=f"{w}.cameras[{k}]",
+                    )
         if isinstance(g, Pingpong):
             for k, a in enumerate(g.areas):
                 if a[2] <= a[0] or a[3] <= a[1]:

@@ -51,8 +51,19 @@ MAX_SPEED = 2.2
 MIN_CHANGE_M = 0.01
 
 
-def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration: float) -> int:
+def apply_social_force(
+    spec: ScenarioSpec,
+    compiled: CompiledScenario,
+    duration: float,
+    steered: set[int] | None = None,
+) -> int:
     """Deflect walking people around each other; rewrites tracks in place.
+
+    Args:
+        steered: person ids that are steered (None: everyone). The others keep their
+            scripted paths exactly and are obstacles to the steered, walking or not
+            (``crowd.steer: generated``: the scripted actors are not steered, so the
+            generated population gives way to them and their events stay put).
 
     Returns:
         the number of tracks changed.
@@ -63,6 +74,10 @@ def apply_social_force(spec: ScenarioSpec, compiled: CompiledScenario, duration:
     n_steps = tick_count(duration, cfg.rate_hz)  # the count the budget check limits
     grid = np.arange(n_steps) * dt
     person, win, script, mobile = _agent_windows(compiled, grid, duration, dt)
+    if steered is not None:
+        for ag, pid in person.items():
+            if pid not in steered:
+                mobile[ag] = np.zeros_like(mobile[ag])
     exempt = _exempt_pairs(compiled)
     if not any(m.any() for m in mobile.values()):
         return 0

@@ -151,7 +151,10 @@ class Simulation:
         if spec.crowd is not None and spec.crowd.enabled:
             from sim.crowd import apply_social_force
 
-            apply_social_force(spec, self.compiled, self.duration)
+            steered = None
+            if spec.crowd.steer == "generated":
+                steered = {a.id for a in self.expansion.actors}
+            apply_social_force(spec, self.compiled, self.duration, steered)
         if needs is None:
             needs = SimNeeds(pose=pose_people, bodies=pose_people)
         self.needs = needs
