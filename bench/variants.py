@@ -4,12 +4,17 @@ Each knob maps a validated :class:`~scenarios.spec.ScenarioSpec` and a value to 
 new spec (validated again, so a knob can never produce an invalid scene).
 Knobs that add things (crowd, clutter) draw from a generator seeded by the
 scenario name, the knob and its value, so a variant is the same on every
-machine and for every seed of the scenario.
+machine and for every seed of the scenario (the crowd's passengers draw from
+that seed but avoid the scripted actors of the seed being simulated, which
+jitter per seed, so their paths can differ between seeds).
 
 ==================  =====================================================  ==========
 knob                meaning                                                unit
 ==================  =====================================================  ==========
-``crowd``           extra background walkers crossing the scene            people
+``crowd``           extra station passengers over the scenario's duration  people
+                    (people per sequence besides the scripted ones: a
+                    ``concourse`` population, see :func:`_crowd`; 45 is
+                    PETS S7's count, ``pets-busy`` has 48)
 ``lighting``        scale of key-light intensity and ambient light         factor
 ``noise_sigma``     camera sensor noise                                    grey levels
 ``camera_height``   height of every camera (look-at point unchanged)       m
@@ -51,31 +56,20 @@ def _floor(d: dict[str, Any]) -> dict[str, float]:
 
 
 def _crowd(d: dict[str, Any], n: int, rng: np.random.Generator) -> None:
-    f = _floor(d)
-    used = {a["id"] for a in d.get("actors", [])} | {lg["id"] for lg in d.get("luggage", [])}
-    next_id = 200
-    for _ in range(int(n)):
-        while next_id in used:
-            next_id += 1
-        used.add(next_id)
-        # cross from one side wall to the other along the far half of the floor
-        y0 = float(rng.uniform(f["y_min"] + 0.6 * (f["y_max"] - f["y_min"]), f["y_max"] - 0.6))
-        y1 = float(np.clip(y0 + rng.normal(0, 0.8), f["y_min"] + 0.6, f["y_max"] - 0.6))
-        left = bool(rng.integers(2))
-        xa, xb = (
-            (f["x_min"] + 0.5, f["x_max"] - 0.5) if left else (f["x_max"] - 0.5, f["x_min"] + 0.5)
-        )
-        start = float(rng.uniform(0, max(1.0, d["duration"] - 20)))
-        d.setdefault("actors", []).append(
-            {
-                "id": next_id,
-                "role": "background",
-                "timeline": [
-                    {"enter": {"point": [xa, y0], "at": round(start, 2)}},
-                    {"leave": {"via": [[xb, y1]], "speed": round(float(rng.uniform(1.0, 1.5)), 2)}},
-                ],
-            }
-        )
+    """``n`` station passengers over the scenario's duration: a ``concourse`` population
+    block (:mod:`scenarios.concourse`: people who cross, pass through the luggage area and
+    between the cameras and the bags, wait, loiter, sit on benches and walk in groups,
+    keeping clear of the bags and the scripted actors), its draws from a seed of this
+    variant. Without a ``crowd`` block the scene gets one that steers only the generated
+    people (``steer: generated``: the scripted actors and their events stay as
+    scripted)."""
+    if int(n) == 0:
+        return
+    d.setdefault("population", []).append(
+        {"kind": "concourse", "people": int(n), "seed": int(rng.integers(2**31))}
+    )
+    if d.get("crowd") is None:
+        d["crowd"] = {"steer": "generated"}
 
 
 def _lighting(d: dict[str, Any], scale: float, _rng: np.random.Generator) -> None:

@@ -69,7 +69,7 @@ STAY_SPACING_M = TOGETHER_M + 0.1
 #: extra distance a group's leader keeps for the companions beside it (m)
 GROUP_SPAN_M = 0.8
 #: companions' offsets (m, leader frame: x forward, y left)
-COMPANION_OFFSETS = ((0.0, 0.65), (0.0, -0.65), (-0.7, 0.35))
+COMPANION_OFFSETS = ((0.0, 0.55), (0.0, -0.55), (-0.7, 0.3))
 #: entry and exit points lie this far inside the floor edge (m)
 EDGE_IN_M = 0.5
 #: sampling step of the scripted tracks (s)
@@ -200,6 +200,9 @@ class ConcourseGen:
         for i, tr in enumerate(tracks):
             here = tr.present(self.grid)
             self.script_xy[i, here] = tr.position(self.grid[here])
+        f = self.floor
+        #: margin (m) of random floor points from the walls (less on a narrow floor)
+        self.inner = min(1.0, 0.25 * min(f.x_max - f.x_min, f.y_max - f.y_min))
         self.seats = self._seats()
         self.stays: list[tuple[tuple[float, float], float, float]] = []
 
@@ -314,14 +317,14 @@ class ConcourseGen:
 
     def edge_point(self) -> tuple[float, float]:
         """A random entry or exit point :data:`EDGE_IN_M` inside a floor edge (sides by
-        length, 1 m from the corners)."""
-        f = self.floor
+        length, up to 1 m from the corners)."""
+        f, m = self.floor, self.inner
         w, h = f.x_max - f.x_min, f.y_max - f.y_min
         side = int(self.rng.choice(4, p=np.array([w, w, h, h]) / (2 * w + 2 * h)))
         if side < 2:
-            x = float(self.rng.uniform(f.x_min + 1.0, f.x_max - 1.0))
+            x = float(self.rng.uniform(f.x_min + m, f.x_max - m))
             return (x, f.y_min + EDGE_IN_M if side == 0 else f.y_max - EDGE_IN_M)
-        y = float(self.rng.uniform(f.y_min + 1.0, f.y_max - 1.0))
+        y = float(self.rng.uniform(f.y_min + m, f.y_max - m))
         return (f.x_min + EDGE_IN_M if side == 2 else f.x_max - EDGE_IN_M, y)
 
     def far_edge_point(self, a: tuple[float, float]) -> tuple[float, float]:
@@ -337,12 +340,12 @@ class ConcourseGen:
 
     def floor_point(self, in_view: bool) -> tuple[float, float]:
         """A random floor point (in view of some camera if ``in_view``, when one is)."""
-        f = self.floor
+        f, m = self.floor, self.inner
         p = (0.0, 0.0)
         for _ in range(60):
             p = (
-                float(self.rng.uniform(f.x_min + 1.0, f.x_max - 1.0)),
-                float(self.rng.uniform(f.y_min + 1.0, f.y_max - 1.0)),
+                float(self.rng.uniform(f.x_min + m, f.x_max - m)),
+                float(self.rng.uniform(f.y_min + m, f.y_max - m)),
             )
             if not in_view or not self.models or any(in_view_of(m, p) for m in self.models):
                 break
@@ -563,7 +566,7 @@ class ConcourseGen:
                 r = float(self.rng.uniform(0.8, 2.5))
                 a = float(self.rng.uniform(-math.pi, math.pi))
                 p = (near[0] + r * math.cos(a), near[1] + r * math.sin(a))
-            if not (self.on_floor(p, 1.0) and self.free(p, 0.45 + (0.7 if size > 1 else 0.0))):
+            if not (self.on_floor(p, self.inner) and self.free(p, 0.45 + (0.7 if size > 1 else 0.0))):
                 continue
             if any(math.dist(p, b.xy) < self._margin(size) for b in self.bags):
                 continue

@@ -63,7 +63,8 @@ def apply_social_force(
         steered: person ids that are steered (None: everyone). The others keep their
             scripted paths exactly and are obstacles to the steered, walking or not
             (``crowd.steer: generated``: the scripted actors are not steered, so the
-            generated population gives way to them and their events stay put).
+            generated population gives way to them and their events stay put). Given,
+            two companions of the same leader do not push each other either.
 
     Returns:
         the number of tracks changed.
@@ -78,7 +79,9 @@ def apply_social_force(
         for ag, pid in person.items():
             if pid not in steered:
                 mobile[ag] = np.zeros_like(mobile[ag])
-    exempt = _exempt_pairs(compiled)
+    # steering only the generated people is a newer mode: it also keeps groups' companions
+    # from pushing each other (the default keeps the recorded scenes' tracks unchanged)
+    exempt = _exempt_pairs(compiled, co_members=steered is not None)
     if not any(m.any() for m in mobile.values()):
         return 0
     out = _simulate_crowd(spec, n_steps, dt, person, win, script, mobile, exempt)
@@ -123,12 +126,24 @@ def _agent_windows(
     return person, win, script, mobile
 
 
-def _exempt_pairs(compiled: CompiledScenario) -> set[tuple[int, int]]:
-    """Person-id pairs ``(low, high)`` scripted to interact: they do not repel."""
+def _exempt_pairs(compiled: CompiledScenario, co_members: bool = False) -> set[tuple[int, int]]:
+    """Person-id pairs ``(low, high)`` scripted to interact: they do not repel. With
+    ``co_members`` also every two companions walking with the same leader (their
+    formation is scripted too; without it two companions a metre apart push each other
+    out of it)."""
     exempt: set[tuple[int, int]] = set()
+    by_leader: dict[int, set[int]] = {}
     for aid, tr in compiled.tracks.items():
-        for _t0, _t1, _kind, other in tr.interactions:
+        for _t0, _t1, kind, other in tr.interactions:
             exempt.add((min(aid, other), max(aid, other)))
+            if kind == "walking_together":
+                by_leader.setdefault(other, set()).add(aid)
+    if co_members:
+        for members in by_leader.values():
+            for a in members:
+                for b in members:
+                    if a < b:
+                        exempt.add((a, b))
     return exempt
 
 

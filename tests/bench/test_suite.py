@@ -11,6 +11,7 @@ from bench.report import write_report
 from bench.suite import Suite, dataset_key, expand, load_suite, run_suite
 from bench.variants import apply_knobs
 from contracts.errors import VigilError
+from scenarios.population import with_population
 from scenarios.registry import resolve
 
 
@@ -39,7 +40,8 @@ def test_bad_suite_names_field(tmp_path):
 def test_knobs_apply_and_validate():
     spec, _ = resolve("pets-s7")
     crowded = apply_knobs(spec, {"crowd": 5, "clutter": 3, "noise_sigma": 7.0})
-    assert len(crowded.actors) == len(spec.actors) + 5
+    assert crowded.actors == spec.actors and crowded.population[-1].people == 5
+    assert len(with_population(crowded, 3, crowded.duration)[1].actors) == 5
     assert len(crowded.environment.props) == len(spec.environment.props) + 3
     assert crowded.sensors.cameras[0].noise_sigma == 7.0
     # the same variant is the same everywhere (seeded by scenario, knob and value)
