@@ -44,9 +44,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from contracts.camera import PinholeCamera
 from contracts.event_rules import TOGETHER_M, in_view
-from scenarios.appearance import random_appearance
 from scenarios.behaviours import CompiledScenario, _inside_prop, compile_scenario
-from scenarios.models import Appearance, Concourse, ScenarioSpec
+from scenarios.models import Concourse, ScenarioSpec
 
 if TYPE_CHECKING:
     from scenarios.population import _Gen
@@ -144,6 +143,11 @@ def _seg_dist(a: tuple[float, float], b: tuple[float, float], p: tuple[float, fl
     ll = dx * dx + dy * dy
     u = 0.0 if ll == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / ll))
     return math.hypot(a[0] + u * dx - p[0], a[1] + u * dy - p[1])
+
+
+def _xy(p: tuple[float, float]) -> list[float]:
+    """A point as a timeline writes it: plain floats, millimetres."""
+    return [round(float(p[0]), 3), round(float(p[1]), 3)]
 
 
 def _length(path: list[tuple[float, float]]) -> float:
@@ -282,9 +286,14 @@ class ConcourseGen:
         return not bool((d < margin).any())
 
     def hits_prop(self, a: tuple[float, float], b: tuple[float, float]) -> int | None:
+        """Index of the first solid prop (grown by :data:`PROP_CLEARANCE_M`) that the
+        segment ``a``–``b`` enters, or None."""
         from scenarios.population import _hits_box
 
         for i, box in enumerate(self.boxes):
+            reach = math.hypot(box[2], box[3]) + PROP_CLEARANCE_M
+            if _seg_dist(a, b, (box[0], box[1])) >= reach:  # clear of its circumcircle
+                continue
             if _hits_box(a, b, box, PROP_CLEARANCE_M):
                 return i
         return None
@@ -338,18 +347,22 @@ class ConcourseGen:
             b = self.edge_point()
         return b
 
-    def floor_point(self, in_view: bool) -> tuple[float, float]:
-        """A random floor point (in view of some camera if ``in_view``, when one is)."""
+    def floor_point(self, visible: bool) -> tuple[float, float]:
+        """A random floor point (in view of some camera if ``visible``, when one is:
+        candidates are drawn 16 at a time, the first one in view is taken)."""
         f, m = self.floor, self.inner
-        p = (0.0, 0.0)
-        for _ in range(60):
-            p = (
-                float(self.rng.uniform(f.x_min + m, f.x_max - m)),
-                float(self.rng.uniform(f.y_min + m, f.y_max - m)),
-            )
-            if not in_view or not self.models or any(in_view_of(m, p) for m in self.models):
-                break
-        return p
+        lo, hi = (f.x_min + m, f.y_min + m), (f.x_max - m, f.y_max - m)
+        pts = self.rng.uniform(lo, hi, (16, 2))
+        if visible and self.models:
+            for _ in range(4):
+                seen = np.zeros(len(pts), bool)
+                for cam in self.models:
+                    seen |= in_view(cam, pts)
+                if seen.any():
+                    k = int(np.argmax(seen))
+                    return (float(pts[k, 0]), float(pts[k, 1]))
+                pts = self.rng.uniform(lo, hi, (16, 2))
+        return (float(pts[0, 0]), float(pts[0, 1]))
 
     def edge_of_line(
         self, w: tuple[float, float], n: tuple[float, float]
@@ -377,14 +390,6 @@ class ConcourseGen:
         m, s = self.g.speed
         return float(np.clip(self.rng.normal(m, s), 0.7, 1.8))
 
-    def look(self) -> dict[str, Any]:
-        a = random_appearance(self.rng)
-        return {
-            "appearance": Appearance(shirt=a.shirt, trousers=a.trousers, skin=a.skin, hair=a.hair),
-            "height": a.height,
-            "build": a.build,
-        }
-
     def expand(self) -> None:
         """Plan parties until ``people`` people are placed; keep those that enter before
         the simulated duration (every draw is made whatever the duration, so a shorter
@@ -405,10 +410,10 @@ class ConcourseGen:
             count[k] += 1
             kind = kinds[k]
             size = 1
-            if kind in ("cross", "luggage_area", "between", "wait"):
-                if float(self.rng.uniform()) < g.group_prob:
-                    lo, hi = sorted(g.group_size)
-                    size = int(self.rng.integers(lo, hi + 1))
+            grouped = kind in ("cross", "luggage_area", "between", "wait")
+            if grouped and float(self.rng.uniform()) < g.group_prob:
+                lo, hi = sorted(g.group_size)
+                size = int(self.rng.integers(lo, hi + 1))
             size = min(size, g.people - made)
             at_start = float(self.rng.uniform()) < g.present_at_start
             t = 0.0 if at_start else float(self.rng.uniform(0.0, self.spec.duration))
@@ -423,11 +428,10 @@ class ConcourseGen:
         """Add a leader with ``timeline`` and ``size − 1`` companions walking with it;
         returns the number of people added (0 when the party enters after the end)."""
         t_enter = float(timeline[0]["enter"]["at"])
-        looks = [self.look() for _ in range(size)]
         if t_enter >= self.gen.duration:
             return size
         leader = self.gen.new_id()
-        self.gen.add(leader, "passenger", timeline, **looks[0])
+        self.gen.add(leader, "passenger", timeline)
         c, s = math.cos(heading), math.sin(heading)
         n = 1
         for k in range(size - 1):
@@ -437,16 +441,14 @@ class ConcourseGen:
                 continue
             mid = self.gen.new_id()
             tl = [
-                {"enter": {"point": list(p), "at": t_enter, "heading_deg": math.degrees(heading)}},
+                {"enter": {"point": _xy(p), "at": t_enter, "heading_deg": math.degrees(heading)}},
                 {"walk_with": {"actor": leader, "offset": [ox, oy]}},
             ]
-            self.gen.add(mid, "passenger", tl, **looks[k + 1])
+            self.gen.add(mid, "passenger", tl)
             n += 1
         return n
 
-    def _walk_through(
-        self, path: list[tuple[float, float]], t: float, v: float, size: int
-    ) -> int:
+    def _walk_through(self, path: list[tuple[float, float]], t: float, v: float, size: int) -> int:
         """A party walking ``path`` at ``v`` m/s, at its first point at ``t`` s (when
         ``t`` < 0 it enters at 0 s where it would be then)."""
         if t < 0:
@@ -456,8 +458,8 @@ class ConcourseGen:
             return 0
         h = math.atan2(path[1][1] - path[0][1], path[1][0] - path[0][0])
         tl: list[dict[str, Any]] = [
-            {"enter": {"point": list(path[0]), "at": round(t, 3), "heading_deg": math.degrees(h)}},
-            {"leave": {"via": [list(p) for p in path[1:]], "speed": round(v, 3)}},
+            {"enter": {"point": _xy(path[0]), "at": round(t, 3), "heading_deg": math.degrees(h)}},
+            {"leave": {"via": [_xy(p) for p in path[1:]], "speed": round(v, 3)}},
         ]
         return self._emit(tl, size, h, path[0])
 
@@ -566,7 +568,8 @@ class ConcourseGen:
                 r = float(self.rng.uniform(0.8, 2.5))
                 a = float(self.rng.uniform(-math.pi, math.pi))
                 p = (near[0] + r * math.cos(a), near[1] + r * math.sin(a))
-            if not (self.on_floor(p, self.inner) and self.free(p, 0.45 + (0.7 if size > 1 else 0.0))):
+            room = 0.45 + (0.7 if size > 1 else 0.0)
+            if not (self.on_floor(p, self.inner) and self.free(p, room)):
                 continue
             if any(math.dist(p, b.xy) < self._margin(size) for b in self.bags):
                 continue
@@ -610,20 +613,22 @@ class ConcourseGen:
         if any(not self.clear_of_bags(w, self._margin(size)) for w in ways):
             return 0
         start = spots[0] if at_start else a
-        h0 = math.atan2(ways[0][-1][1] - start[1], ways[0][-1][0] - start[0]) if not at_start else (
-            float(self.rng.uniform(-math.pi, math.pi))
+        h0 = (
+            math.atan2(ways[0][-1][1] - start[1], ways[0][-1][0] - start[0])
+            if not at_start
+            else (float(self.rng.uniform(-math.pi, math.pi)))
         )
         tl: list[dict[str, Any]] = [
-            {"enter": {"point": list(start), "at": round(t, 3), "heading_deg": math.degrees(h0)}}
+            {"enter": {"point": _xy(start), "at": round(t, 3), "heading_deg": math.degrees(h0)}}
         ]
         for k, (way, (t_a, t_b)) in enumerate(zip(ways, times, strict=True)):
             if not (at_start and k == 0):
-                tl.append({"walk": {"to": [list(p) for p in way[1:]], "speed": round(v, 3)}})
+                tl.append({"walk": {"to": [_xy(p) for p in way[1:]], "speed": round(v, 3)}})
             f = float(self.rng.uniform(-math.pi, math.pi))
-            face = [spots[k][0] + math.cos(f), spots[k][1] + math.sin(f)]
+            face = _xy((spots[k][0] + math.cos(f), spots[k][1] + math.sin(f)))
             tl.append({kind: {"until": round(t_b, 3), "face": face}})
             self.stays.append((spots[k], t_a, t_b))
-        tl.append({"leave": {"via": [list(p) for p in out[1:]], "speed": round(v, 3)}})
+        tl.append({"leave": {"via": [_xy(p) for p in out[1:]], "speed": round(v, 3)}})
         return self._emit(tl, size, h0, start)
 
     def party_wait(self, t: float, size: int, at_start: bool) -> int:
@@ -665,21 +670,16 @@ class ConcourseGen:
                 continue
             if way is not None and not self.clear_of_bags([*way, seat], self._margin(1)):
                 continue
-            face = [ap[0], ap[1]]  # away from the bench
+            face = _xy(ap)  # away from the bench
             start = seat if at_start else a
             h0 = math.atan2(ap[1] - seat[1], ap[0] - seat[0])
-            tl: list[dict[str, Any]] = [
-                {"enter": {"point": list(start), "at": round(t, 3), "heading_deg": math.degrees(h0)}}
-            ]
+            enter = {"point": _xy(start), "at": round(t, 3), "heading_deg": math.degrees(h0)}
+            tl: list[dict[str, Any]] = [{"enter": enter}]
             if way is not None:
-                tl.append({"walk": {"to": [*[list(p) for p in way[1:]], list(seat)], "speed": round(v, 3)}})
+                to = [*[_xy(p) for p in way[1:]], _xy(seat)]
+                tl.append({"walk": {"to": to, "speed": round(v, 3)}})
             tl.append({"sit": {"until": round(t_up, 3), "face": face}})
-            tl.append({"leave": {"via": [list(p) for p in out], "speed": round(v, 3)}})
+            tl.append({"leave": {"via": [_xy(p) for p in out], "speed": round(v, 3)}})
             self.stays.append((seat, t_sit, t_up))
             return self._emit(tl, 1, h0, start)
         return 0
-
-
-def in_view_of(camera: PinholeCamera, p: tuple[float, float]) -> bool:
-    """Whether the floor point ``p`` is in the image of ``camera``."""
-    return bool(in_view(camera, [p])[0])
