@@ -392,8 +392,8 @@ class ConcourseGen:
 
     def expand(self) -> None:
         """Plan parties until ``people`` people are placed; keep those that enter before
-        the simulated duration (every draw is made whatever the duration, so a shorter
-        session has a prefix of the same people)."""
+        the simulated duration (every draw and every id is taken whatever the duration,
+        so a shorter session has a subset of the same people, under the same ids)."""
         g = self.g
         kinds = ("cross", "luggage_area", "between", "wait", "loiter", "sit")
         w = np.array([getattr(g, k) for k in kinds], float)
@@ -428,9 +428,10 @@ class ConcourseGen:
         """Add a leader with ``timeline`` and ``size − 1`` companions walking with it;
         returns the number of people added (0 when the party enters after the end)."""
         t_enter = float(timeline[0]["enter"]["at"])
-        if t_enter >= self.gen.duration:
+        ids = [self.gen.new_id() for _ in range(size)]  # whether kept or not: the same
+        if t_enter >= self.gen.duration:  # person has the same id in every session length
             return size
-        leader = self.gen.new_id()
+        leader = ids[0]
         self.gen.add(leader, "passenger", timeline)
         c, s = math.cos(heading), math.sin(heading)
         n = 1
@@ -439,7 +440,7 @@ class ConcourseGen:
             p = (start[0] + ox * c - oy * s, start[1] + ox * s + oy * c)
             if not (self.on_floor(p, 0.2) and self.free(p, 0.1)):
                 continue
-            mid = self.gen.new_id()
+            mid = ids[k + 1]
             tl = [
                 {"enter": {"point": _xy(p), "at": t_enter, "heading_deg": math.degrees(heading)}},
                 {"walk_with": {"actor": leader, "offset": [ox, oy]}},
