@@ -65,6 +65,10 @@ PROP_CLEARANCE_M = 0.35
 #: the scene rules take two people as together (a meeting), so strangers waiting or
 #: sitting near each other raise no truth meeting
 STAY_SPACING_M = TOGETHER_M + 0.1
+#: a walker passes a stationary generated person at least this far (m)
+PASS_M = 0.6
+#: two walkers within 1.8 m of each other this long (s) walk side by side
+ALONGSIDE_S = 2.0
 #: extra distance a group's leader keeps for the companions beside it (m)
 GROUP_SPAN_M = 0.8
 #: companions' offsets (m, leader frame: x forward, y left)
@@ -209,6 +213,8 @@ class ConcourseGen:
         self.inner = min(1.0, 0.25 * min(f.x_max - f.x_min, f.y_max - f.y_min))
         self.seats = self._seats()
         self.stays: list[tuple[tuple[float, float], float, float]] = []
+        #: planned walks: grid indices (n,) and positions (n, 2) m
+        self.walks: list[tuple[np.ndarray, np.ndarray]] = []
 
     # -- the scene ----------------------------------------------------------------------
 
@@ -284,6 +290,57 @@ class ConcourseGen:
         seg = self.script_xy[:, k0 : k1 + 1]
         d = np.hypot(seg[..., 0] - p[0], seg[..., 1] - p[1])
         return not bool((d < margin).any())
+
+    def samples(
+        self, path: list[tuple[float, float]], t: float, v: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Where a walker of ``path`` (from ``t`` s at ``v`` m/s) is at the grid times:
+        grid indices (n,) and positions (n, 2) m."""
+        seg = [math.dist(a, b) for a, b in itertools.pairwise(path)]
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        k0, k1 = np.searchsorted(self.grid, [max(t, 0.0), t + cum[-1] / v])
+        ks = np.arange(k0, k1)
+        s = (self.grid[ks] - t) * v
+        pts = np.asarray(path, float)
+        return ks, np.stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])], 1)
+
+    def walk_ok(self, ks: np.ndarray, xy: np.ndarray, size: int) -> bool:
+        """A planned walk (grid indices ``ks``, positions ``xy`` m) passes no stationary
+        generated person nearer than :data:`PASS_M` (they would be pinned against each
+        other by the social force) and walks beside no scripted or planned walker for
+        :data:`ALONGSIDE_S` (the scene rules would call that a meeting; a stranger
+        walking with the owner is no part of the script)."""
+        if not len(ks):
+            return True
+        t = self.grid[ks]
+        room = PASS_M + (GROUP_SPAN_M if size > 1 else 0.0)
+        for q, s0, s1 in self.stays:
+            m = (t >= s0 - 1.0) & (t <= s1 + 1.0)
+            if m.any() and np.hypot(*(xy[m] - q).T).min() < room:
+                return False
+        near = TOGETHER_M + 0.3
+        steps = ALONGSIDE_S / SCRIPT_DT_S
+        if len(self.script_xy):
+            seg = self.script_xy[:, ks]
+            d = np.hypot(seg[..., 0] - xy[:, 0], seg[..., 1] - xy[:, 1])
+            if ((d < near).sum(axis=1) >= steps).any():
+                return False
+        for ks2, xy2 in self.walks:
+            both, i, j = np.intersect1d(ks, ks2, assume_unique=True, return_indices=True)
+            if len(both) >= steps:
+                d = np.hypot(*(xy[i] - xy2[j]).T)
+                if (d < near).sum() >= steps:
+                    return False
+        return True
+
+    def clear_of_walks(self, p: tuple[float, float], t0: float, t1: float, room: float) -> bool:
+        """No planned walk passes within ``room`` m of ``p`` from ``t0 − 1`` to ``t1 + 1``."""
+        for ks, xy in self.walks:
+            t = self.grid[ks]
+            m = (t >= t0 - 1.0) & (t <= t1 + 1.0)
+            if m.any() and np.hypot(*(xy[m] - p).T).min() < room:
+                return False
+        return True
 
     def hits_prop(self, a: tuple[float, float], b: tuple[float, float]) -> int | None:
         """Index of the first solid prop (grown by :data:`PROP_CLEARANCE_M`) that the
@@ -457,6 +514,10 @@ class ConcourseGen:
             t = 0.0
         if _length(path) < 0.5:
             return 0
+        ks, xy = self.samples(path, t, v)
+        if not self.walk_ok(ks, xy, size):
+            return 0
+        self.walks.append((ks, xy))
         h = math.atan2(path[1][1] - path[0][1], path[1][0] - path[0][0])
         tl: list[dict[str, Any]] = [
             {"enter": {"point": _xy(path[0]), "at": round(t, 3), "heading_deg": math.degrees(h)}},
@@ -487,10 +548,12 @@ class ConcourseGen:
 
     def party_cross(self, t: float, size: int, at_start: bool) -> int:
         for _ in range(30):
-            via = [self.floor_point(True)] if float(self.rng.uniform()) < 0.6 else []
+            via = [self.floor_point(True)] if float(self.rng.uniform()) < 0.9 else []
             path = self._crossing(via, size)
             if path is not None:
-                return self._timed(path, t, at_start, self.speed(), size)
+                n = self._timed(path, t, at_start, self.speed(), size)
+                if n:
+                    return n
         return 0
 
     def _past_bag(
@@ -519,7 +582,9 @@ class ConcourseGen:
             v = self.speed()
             if not at_start or float(self.rng.uniform()) < 0.5:
                 t, at_start = self._past_bag(path, w, bag, v), False
-            return self._timed(path, t, at_start, v, size)
+            n = self._timed(path, t, at_start, v, size)
+            if n:
+                return n
         return 0
 
     def party_between(self, t: float, size: int, at_start: bool) -> int:
@@ -528,7 +593,7 @@ class ConcourseGen:
         on the floor."""
         if not self.bags or not self.cams:
             return 0
-        size, at_start = 1, False
+        size = 1
         for _ in range(30):
             bag = self.bags[int(self.rng.integers(len(self.bags)))]
             cam = self.cams[int(self.rng.integers(len(self.cams)))]
@@ -551,9 +616,9 @@ class ConcourseGen:
             if path is None or not self.clear_of_bags(path, self._margin(size)):
                 continue
             v = self.speed()
-            if not at_start:
-                t = self._past_bag(path, w, bag, v)
-            return self._timed(path, t, at_start, v, size)
+            n = self._timed(path, self._past_bag(path, w, bag, v), False, v, size)
+            if n:
+                return n
         return 0
 
     def _spot(
@@ -561,7 +626,6 @@ class ConcourseGen:
     ) -> tuple[float, float] | None:
         """A standing spot, clear of props, bags, scripted actors and other stayers over
         ``[t0, t1]`` s (within 2.5 m of ``near`` if given)."""
-        margin = self.g.scripted_clearance_m + (GROUP_SPAN_M if size > 1 else 0.0)
         for _ in range(40):
             if near is None:
                 p = self.floor_point(float(self.rng.uniform()) < 0.95)
@@ -574,10 +638,16 @@ class ConcourseGen:
                 continue
             if any(math.dist(p, b.xy) < self._margin(size) for b in self.bags):
                 continue
-            spacing = STAY_SPACING_M + (GROUP_SPAN_M if size > 1 else 0.0)
-            if self.clear_of_script(p, t0, t1, margin, spacing):
+            if self._spot_ok(p, t0, t1, size):
                 return p
         return None
+
+    def _spot_ok(self, p: tuple[float, float], t0: float, t1: float, size: int) -> bool:
+        """The checks of :meth:`_spot` for ``p`` held from ``t0`` to ``t1`` s."""
+        group = GROUP_SPAN_M if size > 1 else 0.0
+        return self.clear_of_script(
+            p, t0, t1, self.g.scripted_clearance_m + group, STAY_SPACING_M + group
+        ) and self.clear_of_walks(p, t0, t1, PASS_M + group)
 
     def _hold_party(
         self, t: float, size: int, at_start: bool, spans: list[float], kind: str
@@ -601,6 +671,8 @@ class ConcourseGen:
             if way is None:
                 break
             t_arrive = t_now + (0.0 if (at_start and k == 0) else _length(way) / v)
+            if t_arrive > t_now + guess and not self._spot_ok(p, t_arrive, t_arrive + span, size):
+                break  # arrives later than guessed: the spot is not free all that time
             spots.append(p)
             ways.append(way)
             times.append((t_arrive, t_arrive + span))
@@ -613,6 +685,15 @@ class ConcourseGen:
             return 0
         if any(not self.clear_of_bags(w, self._margin(size)) for w in ways):
             return 0
+        legs = [
+            self.samples(way, times[k][0] - _length(way) / v, v)
+            for k, way in enumerate(ways)
+            if not (at_start and k == 0)
+        ]
+        legs.append(self.samples(out, times[-1][1], v))
+        if not all(self.walk_ok(ks, xy, size) for ks, xy in legs):
+            return 0
+        self.walks += legs
         start = spots[0] if at_start else a
         h0 = (
             math.atan2(ways[0][-1][1] - start[1], ways[0][-1][0] - start[0])
@@ -632,18 +713,28 @@ class ConcourseGen:
         tl.append({"leave": {"via": [_xy(p) for p in out[1:]], "speed": round(v, 3)}})
         return self._emit(tl, size, h0, start)
 
+    def _hold_tries(
+        self, t: float, size: int, at_start: bool, spans: list[float], kind: str
+    ) -> int:
+        """:meth:`_hold_party`, tried again (other entry, other spots) up to four times."""
+        for _ in range(4):
+            n = self._hold_party(t, size, at_start, spans, kind)
+            if n:
+                return n
+        return 0
+
     def party_wait(self, t: float, size: int, at_start: bool) -> int:
         span = float(self.rng.uniform(*sorted(self.g.wait_s)))
         if at_start:
             span *= float(self.rng.uniform(0.3, 1.0))
-        return self._hold_party(t, size, at_start, [span], "wait")
+        return self._hold_tries(t, size, at_start, [span], "wait")
 
     def party_loiter(self, t: float, size: int, at_start: bool) -> int:
         total = float(self.rng.uniform(*sorted(self.g.loiter_s)))
         n = int(self.rng.integers(2, 5))
         cuts = np.sort(self.rng.uniform(0.0, 1.0, n - 1))
         spans = np.diff(np.concatenate([[0.0], cuts, [1.0]])) * total
-        return self._hold_party(t, 1, at_start, [max(2.0, float(s)) for s in spans], "stand")
+        return self._hold_tries(t, 1, at_start, [max(2.0, float(s)) for s in spans], "stand")
 
     def party_sit(self, t: float, size: int, at_start: bool) -> int:
         if not self.seats:
@@ -671,6 +762,14 @@ class ConcourseGen:
                 continue
             if way is not None and not self.clear_of_bags([*way, seat], self._margin(1)):
                 continue
+            if not self.clear_of_walks(seat, t_sit, t_up, PASS_M):
+                continue
+            legs = [self.samples([seat, *out], t_up, v)]
+            if way is not None:
+                legs.append(self.samples([*way, seat], t, v))
+            if not all(self.walk_ok(ks, xy, 1) for ks, xy in legs):
+                continue
+            self.walks += legs
             face = _xy(ap)  # away from the bench
             start = seat if at_start else a
             h0 = math.atan2(ap[1] - seat[1], ap[0] - seat[0])

@@ -781,12 +781,12 @@ class Concourse(_Strict):
     #: draws from this fixed seed (None: the run's seed; the scripted actors the
     #: population avoids always follow the run's seed)
     seed: Annotated[int, Field(ge=0)] | None = None
-    present_at_start: Annotated[float, Field(ge=0, le=1)] = 0.45
-    cross: NonNegFloat = 2.5
+    present_at_start: Annotated[float, Field(ge=0, le=1)] = 0.5
+    cross: NonNegFloat = 1.5
     luggage_area: NonNegFloat = 2.0
     between: NonNegFloat = 2.0
-    wait: NonNegFloat = 3.0
-    loiter: NonNegFloat = 1.5
+    wait: NonNegFloat = 4.0
+    loiter: NonNegFloat = 2.0
     sit: NonNegFloat = 1.0
     group_prob: Annotated[float, Field(ge=0, le=1)] = 0.25
     group_size: tuple[Annotated[int, Field(ge=2, le=4)], Annotated[int, Field(ge=2, le=4)]] = (
