@@ -212,9 +212,10 @@ class ConcourseGen:
         #: margin (m) of random floor points from the walls (less on a narrow floor)
         self.inner = min(1.0, 0.25 * min(f.x_max - f.x_min, f.y_max - f.y_min))
         self.seats = self._seats()
-        self.stays: list[tuple[tuple[float, float], float, float]] = []
-        #: planned walks: grid indices (n,) and positions (n, 2) m
-        self.walks: list[tuple[np.ndarray, np.ndarray]] = []
+        #: planned stationary people: spot (m), from, to (s), party half-width (m)
+        self.stays: list[tuple[tuple[float, float], float, float, float]] = []
+        #: planned walks: grid indices (n,), positions (n, 2) m, party half-width (m)
+        self.walks: list[tuple[np.ndarray, np.ndarray, float]] = []
 
     # -- the scene ----------------------------------------------------------------------
 
@@ -281,8 +282,8 @@ class ConcourseGen:
     ) -> bool:
         """No scripted actor within ``margin`` m of ``p`` from ``t0 − 1`` to ``t1 + 1`` s,
         and no other generated stationary person within ``spacing`` m then."""
-        for q, s0, s1 in self.stays:
-            if s0 < t1 + 1.0 and t0 - 1.0 < s1 and math.dist(p, q) < spacing:
+        for q, s0, s1, w in self.stays:
+            if s0 < t1 + 1.0 and t0 - 1.0 < s1 and math.dist(p, q) < spacing + w:
                 return False
         if not len(self.script_xy):
             return True
@@ -314,9 +315,9 @@ class ConcourseGen:
             return True
         t = self.grid[ks]
         room = PASS_M + (GROUP_SPAN_M if size > 1 else 0.0)
-        for q, s0, s1 in self.stays:
+        for q, s0, s1, w in self.stays:
             m = (t >= s0 - 1.0) & (t <= s1 + 1.0)
-            if m.any() and np.hypot(*(xy[m] - q).T).min() < room:
+            if m.any() and np.hypot(*(xy[m] - q).T).min() < room + w:
                 return False
         near = TOGETHER_M + 0.3
         steps = ALONGSIDE_S / SCRIPT_DT_S
@@ -325,20 +326,21 @@ class ConcourseGen:
             d = np.hypot(seg[..., 0] - xy[:, 0], seg[..., 1] - xy[:, 1])
             if ((d < near).sum(axis=1) >= steps).any():
                 return False
-        for ks2, xy2 in self.walks:
+        own = GROUP_SPAN_M if size > 1 else 0.0
+        for ks2, xy2, w in self.walks:
             both, i, j = np.intersect1d(ks, ks2, assume_unique=True, return_indices=True)
             if len(both) >= steps:
                 d = np.hypot(*(xy[i] - xy2[j]).T)
-                if (d < near).sum() >= steps:
+                if (d < near + own + w).sum() >= steps:
                     return False
         return True
 
     def clear_of_walks(self, p: tuple[float, float], t0: float, t1: float, room: float) -> bool:
         """No planned walk passes within ``room`` m of ``p`` from ``t0 − 1`` to ``t1 + 1``."""
-        for ks, xy in self.walks:
+        for ks, xy, w in self.walks:
             t = self.grid[ks]
             m = (t >= t0 - 1.0) & (t <= t1 + 1.0)
-            if m.any() and np.hypot(*(xy[m] - p).T).min() < room:
+            if m.any() and np.hypot(*(xy[m] - p).T).min() < room + w:
                 return False
         return True
 
@@ -517,7 +519,7 @@ class ConcourseGen:
         ks, xy = self.samples(path, t, v)
         if not self.walk_ok(ks, xy, size):
             return 0
-        self.walks.append((ks, xy))
+        self.walks.append((ks, xy, GROUP_SPAN_M if size > 1 else 0.0))
         h = math.atan2(path[1][1] - path[0][1], path[1][0] - path[0][0])
         tl: list[dict[str, Any]] = [
             {"enter": {"point": _xy(path[0]), "at": round(t, 3), "heading_deg": math.degrees(h)}},
@@ -693,7 +695,8 @@ class ConcourseGen:
         legs.append(self.samples(out, times[-1][1], v))
         if not all(self.walk_ok(ks, xy, size) for ks, xy in legs):
             return 0
-        self.walks += legs
+        width = GROUP_SPAN_M if size > 1 else 0.0
+        self.walks += [(ks, xy, width) for ks, xy in legs]
         start = spots[0] if at_start else a
         h0 = (
             math.atan2(ways[0][-1][1] - start[1], ways[0][-1][0] - start[0])
@@ -709,7 +712,7 @@ class ConcourseGen:
             f = float(self.rng.uniform(-math.pi, math.pi))
             face = _xy((spots[k][0] + math.cos(f), spots[k][1] + math.sin(f)))
             tl.append({kind: {"until": round(t_b, 3), "face": face}})
-            self.stays.append((spots[k], t_a, t_b))
+            self.stays.append((spots[k], t_a, t_b, width))
         tl.append({"leave": {"via": [_xy(p) for p in out[1:]], "speed": round(v, 3)}})
         return self._emit(tl, size, h0, start)
 
@@ -769,7 +772,7 @@ class ConcourseGen:
                 legs.append(self.samples([*way, seat], t, v))
             if not all(self.walk_ok(ks, xy, 1) for ks, xy in legs):
                 continue
-            self.walks += legs
+            self.walks += [(ks, xy, 0.0) for ks, xy in legs]
             face = _xy(ap)  # away from the bench
             start = seat if at_start else a
             h0 = math.atan2(ap[1] - seat[1], ap[0] - seat[0])
@@ -780,6 +783,6 @@ class ConcourseGen:
                 tl.append({"walk": {"to": to, "speed": round(v, 3)}})
             tl.append({"sit": {"until": round(t_up, 3), "face": face}})
             tl.append({"leave": {"via": [_xy(p) for p in out], "speed": round(v, 3)}})
-            self.stays.append((seat, t_sit, t_up))
+            self.stays.append((seat, t_sit, t_up, 0.0))
             return self._emit(tl, 1, h0, start)
         return 0
