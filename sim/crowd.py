@@ -47,6 +47,9 @@ TAPER_S = 1.0
 CUTOFF_M = 2.5
 LAMBDA = 0.35
 MAX_SPEED = 2.2
+#: a steered person (``crowd.steer: generated``) keeps this far (m) from a bag on the
+#: floor: beyond the 1-m second-party attendance radius of the PETS rules
+BAG_KEEP_OUT_M = 1.2
 #: deflections smaller than this (m) leave a track untouched
 MIN_CHANGE_M = 0.01
 
@@ -64,7 +67,8 @@ def apply_social_force(
             scripted paths exactly and are obstacles to the steered, walking or not
             (``crowd.steer: generated``: the scripted actors are not steered, so the
             generated population gives way to them and their events stay put). Given,
-            two companions of the same leader do not push each other either.
+            two companions of the same leader do not push each other either, and the
+            steered keep :data:`BAG_KEEP_OUT_M` from every bag on the floor.
 
     Returns:
         the number of tracks changed.
@@ -84,7 +88,8 @@ def apply_social_force(
     exempt = _exempt_pairs(compiled, co_members=steered is not None)
     if not any(m.any() for m in mobile.values()):
         return 0
-    out = _simulate_crowd(spec, n_steps, dt, person, win, script, mobile, exempt)
+    keep_out = _bag_keep_out(compiled) if steered is not None else []
+    out = _simulate_crowd(spec, n_steps, dt, person, win, script, mobile, exempt, keep_out)
     changed: set[int] = set()
     for aid in win:
         pid = person[aid]
@@ -126,6 +131,21 @@ def _agent_windows(
     return person, win, script, mobile
 
 
+def _bag_keep_out(compiled: CompiledScenario) -> list[tuple[float, float, float, float]]:
+    """``(x m, y m, from s, to s)`` of every bag lying on the floor (set down until picked
+    up), the discs the steered people keep out of."""
+    out = []
+    for e in compiled.luggage_events:
+        if e.kind == "set_down":
+            ups = [
+                u.t
+                for u in compiled.luggage_events
+                if u.kind == "pick_up" and u.luggage_id == e.luggage_id and u.t > e.t
+            ]
+            out.append((e.xy[0], e.xy[1], e.t, min(ups, default=np.inf)))
+    return out
+
+
 def _exempt_pairs(compiled: CompiledScenario, co_members: bool = False) -> set[tuple[int, int]]:
     """Person-id pairs ``(low, high)`` scripted to interact: they do not repel. With
     ``co_members`` also every two companions walking with the same leader (their
@@ -156,8 +176,11 @@ def _simulate_crowd(
     script: dict[int, np.ndarray],
     mobile: dict[int, np.ndarray],
     exempt: set[tuple[int, int]],
+    keep_out: list[tuple[float, float, float, float]] | None = None,
 ) -> dict[int, np.ndarray]:
-    """Step the agents through the grid (step ``dt`` s) under the social force.
+    """Step the agents through the grid (step ``dt`` s) under the social force; a steered
+    agent never enters a ``keep_out`` disc ``(x m, y m, from s, to s)`` of radius
+    :data:`BAG_KEEP_OUT_M` while it is there (it is put back on the disc's edge).
 
     Returns:
         per agent, its simulated positions over its window, ``(k1 - k0, 2)`` m.
@@ -209,6 +232,14 @@ def _simulate_crowd(
         cap = np.maximum(MAX_SPEED, 1.2 * np.linalg.norm(v_script, axis=1))
         v = v * np.minimum(1.0, cap / np.maximum(speed, 1e-9))[:, None]
         X_new = np.clip(X + v * dt, lo, hi)
+        for cx, cy, t0, t1 in keep_out or ():
+            if t0 <= k * dt <= t1:
+                d = X_new - (cx, cy)
+                r = np.hypot(d[:, 0], d[:, 1])
+                inside = mob & (r < BAG_KEEP_OUT_M)
+                if inside.any():
+                    scale = BAG_KEEP_OUT_M / np.maximum(r[inside], 1e-9)
+                    X_new[inside] = (cx, cy) + d[inside] * scale[:, None]
         for i, a in enumerate(active):
             out[a][j[i]] = X[i] if mob[i] else S[i]
             pos[a] = X_new[i] if mob[i] else S_next[i]
