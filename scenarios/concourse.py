@@ -75,6 +75,8 @@ GROUP_SPAN_M = 0.8
 COMPANION_OFFSETS = ((0.0, 0.55), (0.0, -0.55), (-0.7, 0.3))
 #: entry and exit points lie this far inside the floor edge (m)
 EDGE_IN_M = 0.5
+#: cell of the in-view lookup grid (m)
+VIEW_CELL_M = 0.2
 #: sampling step of the scripted tracks (s)
 SCRIPT_DT_S = 0.2
 #: a seat's root point lies this far in front of a bench's long edge (m)
@@ -212,6 +214,19 @@ class ConcourseGen:
         #: margin (m) of random floor points from the walls (less on a narrow floor)
         self.inner = min(1.0, 0.25 * min(f.x_max - f.x_min, f.y_max - f.y_min))
         self.seats = self._seats()
+        # which floor cells (VIEW_CELL_M) some camera sees, looked up instead of projecting
+        nx = max(1, math.ceil((f.x_max - f.x_min) / VIEW_CELL_M))
+        ny = max(1, math.ceil((f.y_max - f.y_min) / VIEW_CELL_M))
+        gx, gy = np.meshgrid(
+            f.x_min + (np.arange(nx) + 0.5) * VIEW_CELL_M,
+            f.y_min + (np.arange(ny) + 0.5) * VIEW_CELL_M,
+            indexing="ij",
+        )
+        cells = np.stack([gx.ravel(), gy.ravel()], 1)
+        seen = np.zeros(len(cells), bool)
+        for cam in self.models:
+            seen |= in_view(cam, cells)
+        self.view_grid = seen.reshape(nx, ny)
         #: planned stationary people: spot (m), from, to (s), party half-width (m)
         self.stays: list[tuple[tuple[float, float], float, float, float]] = []
         #: planned walks: grid indices (n,), positions (n, 2) m, party half-width (m)
@@ -408,15 +423,17 @@ class ConcourseGen:
 
     def floor_point(self, visible: bool) -> tuple[float, float]:
         """A random floor point (in view of some camera if ``visible``, when one is:
-        candidates are drawn 16 at a time, the first one in view is taken)."""
+        candidates are drawn 16 at a time, the first one whose :data:`VIEW_CELL_M` cell
+        centre is in view is taken)."""
         f, m = self.floor, self.inner
         lo, hi = (f.x_min + m, f.y_min + m), (f.x_max - m, f.y_max - m)
         pts = self.rng.uniform(lo, hi, (16, 2))
         if visible and self.models:
+            nx, ny = self.view_grid.shape
             for _ in range(4):
-                seen = np.zeros(len(pts), bool)
-                for cam in self.models:
-                    seen |= in_view(cam, pts)
+                ix = np.clip(((pts[:, 0] - f.x_min) / VIEW_CELL_M).astype(int), 0, nx - 1)
+                iy = np.clip(((pts[:, 1] - f.y_min) / VIEW_CELL_M).astype(int), 0, ny - 1)
+                seen = self.view_grid[ix, iy]
                 if seen.any():
                     k = int(np.argmax(seen))
                     return (float(pts[k, 0]), float(pts[k, 1]))
