@@ -1,6 +1,6 @@
 extends: _concourse.yaml
 name: pets-busy
-description: "PETS S7 in a busy concourse: the S7 script plus 56 station passengers who cross, pass the bag and the camera's sight line to it, wait, loiter, sit and walk in groups"
+description: "PETS S7 in a busy concourse: the S7 script plus 60 station passengers who cross, pass the bag and the camera's sight line to it, wait, loiter, sit and walk in groups"
 # The S7 script unchanged (same actors, same seeds → same scripted tracks, same warning
 # and alarm frames) plus a `concourse` population at PETS density (S7 had 45 people):
 # generated passengers keep 1.5 m from the bag (never attend it) and give way to the
@@ -59,5 +59,5 @@ actors:
       - enter: {point: [-11.5, 7.8], at: 30.0}
       - leave: {via: [[11.5, 7.5]], speed: 1.2}
 population:
-  - {kind: concourse, people: 56}
+  - {kind: concourse, people: 60}
 crowd: {steer: generated}

@@ -56,7 +56,7 @@ def test_expansion_is_deterministic_per_seed():
 def test_pets_density_people_and_peak_in_view(busy):
     spec = busy.spec
     generated = [a for a in spec.actors if a.role == "passenger"]
-    assert 50 <= len(generated) <= 56 and len(spec.actors) >= 45
+    assert 54 <= len(generated) <= 60 and len(spec.actors) >= 45
     cam = PinholeCamera.from_spec(spec.sensors.cameras[0])
     t = np.arange(0.0, spec.duration, 0.2)
     pos = _positions(busy, t)
