@@ -65,7 +65,7 @@ from pipeline.config_model import (
 
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
-from .registration import registration_report
+from .registration import choose_poses, register_lasers
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
 from .tracker import LaserTracker, TrackerConfig
 
@@ -77,8 +77,12 @@ class LaserPipelineConfig:
     """Laser pipeline parameters (metres, seconds).
 
     Attributes:
-        poses: laser poses used to merge the lasers: ``"stored"`` (dataset metadata) or
-            ``"estimated"`` (scan matching of the backgrounds, laser 0 anchored).
+        poses: laser poses used to merge the lasers: ``"estimated"`` (from the scans
+            alone: people seen by two lasers and the background, relaxed over all
+            lasers, :mod:`.registration`; the rig placed in the world by the first
+            laser's stored pose; falls back to the stored poses when the estimate is
+            not confident, as ``registration.json`` reports) or ``"stored"`` (dataset
+            metadata).
         background_scans: training scans per laser, spread evenly over the session.
         background_chunks: the training scans come from at most this many scan chunks
             (spread evenly), to keep the extra decompression small.
@@ -89,7 +93,11 @@ class LaserPipelineConfig:
         min_blob_points: smaller blobs are noise.
         tracker: particle-filter tracker parameters.
         min_track_observed: tracks observed in fewer steps are dropped.
-        registration_starts: yaw starts of the global scan matching.
+        registration_starts: yaw starts of the background-only scan matching (pairs of
+            lasers that share no people).
+        registration_windows: registration reads this many windows of scans, spread
+            evenly over the session.
+        registration_window_s: length of each window, s.
         activity: run the activity modelling (``pipeline.activity.run``).
         activity_truth_upper_bound: also run it on the truth trajectories (an oracle,
             stored separately under ``activity.json["truth"]``).
@@ -98,7 +106,7 @@ class LaserPipelineConfig:
             ``{"activity_config": {"anomaly": {"model": "poisson"}}}``).
     """
 
-    poses: Literal["stored", "estimated"] = "stored"
+    poses: Literal["stored", "estimated"] = "estimated"
     background_scans: PosInt = 2000
     background_chunks: PosInt = 24
     background_percentile: Annotated[float, Field(ge=0, le=100)] = 90.0
@@ -109,6 +117,8 @@ class LaserPipelineConfig:
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     min_track_observed: NonNegInt = 15
     registration_starts: PosInt = 12
+    registration_windows: PosInt = 6
+    registration_window_s: PosFloat = 60.0
     activity: bool = True
     activity_truth_upper_bound: bool = True
     activity_config: ActivityConfig = field(default_factory=ActivityConfig)
@@ -424,22 +434,18 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
 
     t0 = time.perf_counter()
     stored = [info.pose for info in infos]
-    bg_points = [
-        bg.background_points(info.bearings) for bg, info in zip(backgrounds, infos, strict=True)
-    ]
-    estimated, reg = registration_report(
-        bg_points,
-        stored,
-        [i.name for i in infos],
+    relative, reg = register_lasers(
+        infos,
+        backgrounds,
+        n_windows=cfg.registration_windows,
+        window_s=cfg.registration_window_s,
         n_starts=cfg.registration_starts,
-        scans=[(i.bearings, bg.ranges) for i, bg in zip(infos, backgrounds, strict=True)],
     )
-    reg["used_for_tracking"] = cfg.poses
+    poses, used_poses = choose_poses(cfg.poses, stored, relative, reg)
     contracts_io.write_run_json(out / paths.REGISTRATION, reg)
     timing["registration_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    poses = stored if cfg.poses == "stored" else estimated
     gaps: list[list[ScanGap]] = [[] for _ in infos]
     cols = track_laser_dataset(infos, backgrounds, poses, cfg, gaps)
     gaps_of = {i.name: g for i, g in zip(infos, gaps, strict=True)}
@@ -468,7 +474,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         "steps": n_steps,
         "t_span": [float(t_steps[0]), float(t_steps[-1])] if n_steps else None,
         "n_tracks": int(np.unique(cols["id"]).size),
-        "poses": cfg.poses,
+        "poses": used_poses,
         "config": config_to_dict(cfg),
         "outputs": [paths.TRACKS_GROUND, paths.REGISTRATION, paths.TIMING]
         + ([paths.ACTIVITY] if activity_doc is not None else []),
