@@ -43,7 +43,8 @@ Blocks of the result (times in seconds, distances in metres):
   windows overlapped by a flagged window), ``false_flags`` (flagged windows
   overlapping none), ``false_flags_per_hour``.
 * ``prediction`` — the run's next-interaction recall/precision per history length.
-* ``registration`` — pose errors of the background scan matching.
+* ``registration`` — per-laser pose errors of the registration from the scans
+  (relative to the anchor laser), its confidence and the poses tracking used.
 
 The same segmentation / interaction / anomaly blocks are computed for the truth-input
 upper bound (``activity.json["truth"]``) under ``upper_bound``; there every truth person
@@ -593,6 +594,28 @@ def _activity_blocks(
     return out
 
 
+def _registration(reg: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``registration`` block: per laser the error of its pose relative to the anchor
+    laser (estimated from the scans alone vs the stored poses; gauge-invariant), whether
+    the estimate is confident, and which poses tracking used (with the fallback reason)."""
+    keys = ("name", "anchor", "confident", "translation_error_m", "yaw_error_deg")
+    pair_keys = ("pair", "source", "confident", "translation_error_m", "yaw_error_deg")
+    return {
+        "max_translation_error_m": reg.get("max_translation_error_m"),
+        "max_yaw_error_deg": reg.get("max_yaw_error_deg"),
+        "lasers": [{k: la.get(k) for k in keys} for la in reg.get("lasers", [])],
+        "pairs": [
+            {k: p.get(k) for k in pair_keys}
+            | {"people_support": p.get("people", {}).get("support")}
+            for p in reg.get("pairs", [])
+        ],
+        "confident": reg.get("confident"),
+        "seconds_of_scans": reg.get("seconds_of_scans"),
+        "used_for_tracking": reg.get("used_for_tracking"),
+        "fallback": reg.get("fallback"),
+    }
+
+
 def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
     """The ``laser`` block of ``scores.json`` for a laser run directory (see module doc).
 
@@ -627,16 +650,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
             out["upper_bound"] = _activity_blocks(act["truth"], t_map, t_spans, dataset, hours)
     reg_path = run / paths.REGISTRATION
     if reg_path.is_file():
-        reg = _read_json(reg_path)
-        out["registration"] = {
-            "max_translation_error_m": reg.get("max_translation_error_m"),
-            "max_yaw_error_deg": reg.get("max_yaw_error_deg"),
-            "lasers": [
-                {k: la[k] for k in ("name", "translation_error_m", "yaw_error_deg")}
-                for la in reg.get("lasers", [])
-            ],
-            "used_for_tracking": reg.get("used_for_tracking"),
-        }
+        out["registration"] = _registration(_read_json(reg_path))
     timing_path = run / paths.TIMING
     if timing_path.is_file():
         out["timing"] = _read_json(timing_path)

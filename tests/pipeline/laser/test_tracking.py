@@ -7,7 +7,9 @@ import pytest
 
 from pipeline.laser.background import BackgroundModel, training_indices
 from pipeline.laser.blobs import Blob, group_blobs, make_blobs
-from pipeline.laser.registration import match_scans, pose_error, relax_poses
+from pipeline.laser.registration import pose_error
+from pipeline.laser.registration_background import match_scans
+from pipeline.laser.registration_relax import Constraint, relax
 from pipeline.laser.scans import Pose2D, compose, invert, transform_points
 from pipeline.laser.tracker import LaserTracker, TrackerConfig
 
@@ -114,8 +116,9 @@ def test_pose_estimation_recovers_a_known_transform_of_a_synthetic_room():
     dt, dyaw = pose_error(m.pose, truth)
     assert dt < 0.05 and np.degrees(dyaw) < 1.0
     assert m.inlier_fraction > 0.5
-    world = relax_poses(2, [(0, 1, m.pose, float(m.n_inliers))], p0)
-    dt, dyaw = pose_error(world[1], p1)
+    rel = relax(2, [Constraint(0, 1, m.pose, np.eye(3) * m.n_inliers, False, 1.0)])
+    assert rel.poses[1] is not None and rel.confident == [True, False]
+    dt, dyaw = pose_error(compose(p0, rel.poses[1]), p1)
     assert dt < 0.05 and np.degrees(dyaw) < 1.0
 
 
@@ -226,8 +229,10 @@ def test_relaxation_drops_a_wrong_pairwise_match():
     rel = {(i, j): compose(invert(p[i]), p[j]) for i, j in [(0, 1), (0, 2), (1, 2)]}
     wrong = Pose2D(0.1, 0.0, 0.0)  # a wrong match, lighter than the two that agree
     cons = [(0, 1, wrong, 300.0), (0, 2, rel[0, 2], 500.0), (1, 2, rel[1, 2], 400.0)]
-    est = relax_poses(3, cons, p[0])
-    for e, t in zip(est, p, strict=True):
+    got = relax(3, [Constraint(i, j, t, np.eye(3) * w, False, w) for i, j, t, w in cons])
+    assert got.rejected == [0]
+    for e, t in zip(got.poses, p, strict=True):
+        assert e is not None
         dt, dyaw = pose_error(e, t)
         assert dt < 1e-6 and dyaw < 1e-6
 
