@@ -40,7 +40,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .background import BackgroundModel
-from .blobs import group_blobs
 from .scans import Pose2D
 
 __all__ = [
@@ -124,52 +123,46 @@ def scan_centres(
     segment is a run of foreground beams with at most one beam missing between
     neighbours and a range step below ``jump_m``. Segmenting by beam adjacency rather
     than by a fixed 10-cm gap keeps a person whole at any range (at 0.5° per beam the
-    readings of a person 15 m away are 13 cm apart). A segment's centre is its nearest
-    reading (the apex of the body facing the laser) pushed ``body_radius_m`` further
-    along its beam: a body seen from the front and from the back has the same depth
-    behind its apex, so two lasers facing each other along a corridor see the same
-    centre (the mean of the readings pushed back by a radius overshoots by ~5 cm for
-    the simulated pelvis, 0.12 × 0.175 m, seen from the front: 10 cm of disagreement
-    between two facing lasers; the apex: 1.5 cm on corridor seed 1). Whatever offset
-    remains along the lines of sight is estimated in the pair refinement
+    readings of a person 15 m away are 13 cm apart).
+
+    A segment's centre lies on the middle bearing of the segment, ``body_radius_m``
+    beyond its nearest reading (the apex of the body facing the laser). A body seen
+    from the front and from the back has the same depth behind its apex, so two lasers
+    facing each other along a corridor agree on the centre: the mean of the readings
+    pushed back by a radius (:func:`.blobs.make_blobs`) overshoots for the simulated
+    pelvis (an ellipse of 0.12 × 0.175 m half-axes) seen from the front, and two facing
+    lasers disagreed by 10 cm on corridor seed 1, against 1–2 cm with the apex. Any
+    offset left along the lines of sight is estimated in the pair refinement
     (:mod:`.registration_refine`).
-    Segments whose centres lie closer than ``merge_m`` (an arm beside a torso, one
-    person cut by a dropout) are merged (point-weighted mean): a person must give one
-    centre per scan for the tracklets to stay unambiguous.
+
+    Neighbouring segments of a scan whose centres lie closer than ``merge_m`` (an arm
+    beside a torso, a person cut by a dropout) are merged (point-weighted mean): a
+    person must give one centre per scan for the tracklets to stay unambiguous.
     """
     r = np.asarray(ranges)
     b = np.asarray(bearings, dtype=np.float64)
-    fg = background.foreground(r)
-    out: list[NDArray[np.float64]] = []
-    empty = np.zeros((0, 2))
-    si, bi = np.nonzero(fg)
-    cuts = np.searchsorted(si, np.arange(r.shape[0] + 1))
-    for s in range(r.shape[0]):
-        k = bi[cuts[s] : cuts[s + 1]]
-        if k.size == 0:
-            out.append(empty)
-            continue
-        rr = r[s, k].astype(np.float64)
-        brk = (np.diff(k) > 2) | (np.abs(np.diff(rr)) >= jump_m)
-        seg = np.concatenate([[0], np.cumsum(brk)])
-        n_seg = int(seg[-1]) + 1
-        w = np.bincount(seg, minlength=n_seg).astype(np.float64)
-        # range: the segment's nearest reading; bearing: the middle of the segment
-        order = np.lexsort((rr, seg))
-        first = order[np.searchsorted(seg[order], np.arange(n_seg))]
-        reach = rr[first] + body_radius_m
-        bk = b[k]
-        lo = np.searchsorted(seg, np.arange(n_seg))
-        hi = np.searchsorted(seg, np.arange(n_seg), "right") - 1
-        mid = 0.5 * (bk[lo] + bk[hi])
-        c = np.stack([reach * np.cos(mid), reach * np.sin(mid)], axis=1)
-        if n_seg > 1:
-            lab = group_blobs(c, merge_m)
-            m = int(lab.max()) + 1
-            ws = np.bincount(lab, w, m)
-            c = np.stack([np.bincount(lab, w * c[:, d], m) / ws for d in (0, 1)], 1)
-        out.append(c)
-    return out
+    n_scans = r.shape[0]
+    si, bi = np.nonzero(background.foreground(r))
+    if si.size == 0:
+        return [np.zeros((0, 2)) for _ in range(n_scans)]
+    rr = r[si, bi].astype(np.float64)
+    brk = (np.diff(si) != 0) | (np.diff(bi) > 2) | (np.abs(np.diff(rr)) >= jump_m)
+    start = np.concatenate([[0], np.flatnonzero(brk) + 1])  # first reading per segment
+    end = np.concatenate([start[1:], [si.size]]) - 1
+    reach = np.minimum.reduceat(rr, start) + body_radius_m
+    mid = 0.5 * (b[bi[start]] + b[bi[end]])
+    c = np.stack([reach * np.cos(mid), reach * np.sin(mid)], axis=1)
+    w = (end - start + 1).astype(np.float64)
+    scan = si[start]
+    # merge neighbouring segments of one scan (chains) whose centres are close
+    near = (np.diff(scan) == 0) & (np.hypot(*np.diff(c, axis=0).T) < merge_m)
+    lab = np.concatenate([[0], np.cumsum(~near)])
+    m = int(lab[-1]) + 1
+    ws = np.bincount(lab, w, m)
+    c = np.stack([np.bincount(lab, w * c[:, d], m) / ws for d in (0, 1)], axis=1)
+    scan = scan[np.searchsorted(lab, np.arange(m))]
+    cuts = np.searchsorted(scan, np.arange(n_scans + 1))
+    return [c[cuts[s] : cuts[s + 1]] for s in range(n_scans)]
 
 
 def link_tracklets(

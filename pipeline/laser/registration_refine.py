@@ -96,10 +96,10 @@ def refine_pair(
     iters_per_gate: int = 6,
     sigma_bg_m: float = 0.02,
     sigma_people_m: float = 0.1,
-    people_samples_eff: float = 50.0,
+    people_samples_eff: float = 20.0,
     people_gate_m: float = 0.4,
     sigma_bias_m: float = 0.03,
-    neighbour_m: float = 2.0,
+    neighbour_m: float = 4.0,
     normal_tol_deg: float = 20.0,
     inlier_m: float = 0.05,
 ) -> Refined:
