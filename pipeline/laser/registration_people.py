@@ -334,7 +334,8 @@ def consensus(hypotheses: Sequence[Hypothesis], *, tol_m: float = 0.2) -> Consen
     Hypothesis ``G`` supports ``H`` when ``H`` maps ``G``'s laser-j samples within
     ``tol_m`` RMS of its laser-i samples. The best-supported ``H`` (ties: the smaller
     RMS, then the earlier) is re-fitted on the samples of all its supporters, twice
-    (supporters re-selected under the refit).
+    (supporters re-selected under the refit). ``runner_up_support``: the largest support
+    of a competing transform, counted among the hypotheses the winner does not explain.
     """
     n = len(hypotheses)
     empty = np.zeros((0, 2))
@@ -365,10 +366,8 @@ def consensus(hypotheses: Sequence[Hypothesis], *, tol_m: float = 0.2) -> Consen
             break
     m = sup[owner]
     res = float(np.sqrt(np.mean(np.sum((a[m] - _apply(pose, b[m])) ** 2, axis=1))))
-    others = ~sup
-    runner = int(score[others].max()) if others.any() else 0
-    # the runner-up's support is counted among hypotheses the winner does not explain
-    if others.any():
-        k = np.flatnonzero(others)
-        runner = int(support[np.ix_(k, others)].sum(axis=1).max())
+    # runner-up: the best support, among the hypotheses the winner does not explain,
+    # of one of them (a competing transform)
+    others = np.flatnonzero(~sup)
+    runner = int(support[np.ix_(others, others)].sum(axis=1).max()) if others.size else 0
     return Consensus(pose, a[m], b[m], n, int(sup.sum()), runner, res)

@@ -197,3 +197,19 @@ def test_relaxation_over_a_loop_of_three_lasers_rejects_a_mirror_match():
     # a laser reached only through a background-only pair is not confident
     lone = relax(3, [cs[0], cs[1]])
     assert lone.confident == [True, True, False]
+
+
+def test_tracking_poses_fall_back_to_the_stored_ones_when_not_confident():
+    from pipeline.laser.registration import choose_poses
+
+    stored = [P0, P1]
+    relative = [Pose2D(0.0, 0.0, 0.0), compose(invert(P0), P1)]
+    report = {"confident": True, "fallback_reasons": []}
+    poses, used = choose_poses("estimated", stored, relative, report)
+    assert used == "estimated" and report["fallback"] is None
+    assert pose_error(poses[1], P1)[0] < 1e-9  # the rig placed by the anchor's pose
+    report = {"confident": False, "fallback_reasons": ["laser2: no constraint"]}
+    poses, used = choose_poses("estimated", stored, relative, report)
+    assert used == "stored" and poses == stored
+    assert report["used_for_tracking"] == "stored" and "laser2" in report["fallback"]
+    assert choose_poses("stored", stored, relative, {"confident": True})[1] == "stored"
