@@ -92,7 +92,7 @@ def refine_pair(
     init: Pose2D,
     *,
     people: tuple[ArrayLike, ArrayLike] | None = None,
-    gates: Sequence[float] = (0.5, 0.25, 0.12, 0.06),
+    gates: Sequence[float] = (0.5, 0.25, 0.12, 0.06, 0.03),
     iters_per_gate: int = 6,
     sigma_bg_m: float = 0.02,
     sigma_people_m: float = 0.1,
