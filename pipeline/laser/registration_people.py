@@ -115,7 +115,7 @@ def scan_centres(
     *,
     jump_m: float = 0.3,
     body_radius_m: float = 0.12,
-    merge_m: float = 0.35,
+    merge_m: float = 0.5,
 ) -> list[NDArray[np.float64]]:
     """Person centres ``(k, 2)`` (laser frame, metres) of each scan of ``ranges (S, B)``.
 
@@ -136,7 +136,8 @@ def scan_centres(
     (:mod:`.registration_refine`).
 
     Neighbouring segments of a scan whose centres lie closer than ``merge_m`` (an arm
-    beside a torso, a person cut by a dropout) are merged (point-weighted mean): a
+    beside a torso, a person cut by a dropout, the two legs of a person scanned at leg
+    height) are merged (point-weighted mean): a
     person must give one centre per scan for the tracklets to stay unambiguous.
     """
     r = np.asarray(ranges)
