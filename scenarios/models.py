@@ -27,6 +27,9 @@ RGB = tuple[Annotated[int, Field(ge=0, le=255)], ...]
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
+#: an actor or luggage id (also where one is referred to): an integer 1–65535; strict, so a
+#: YAML ``true`` (a bool) or ``2.0`` is refused rather than read as 1 or 2
+ObjectId = Annotated[int, Field(ge=1, le=65535, strict=True)]
 
 
 class _Strict(BaseModel):
@@ -125,7 +128,7 @@ LuggageKind = Literal["rucksack", "backpack", "suitcase", "briefcase", "ski_gear
 
 
 class Luggage(_Strict):
-    id: Annotated[int, Field(ge=1, le=65535)]
+    id: ObjectId
     kind: LuggageKind
     color: RGB | None = None
 
@@ -159,9 +162,9 @@ class After(_Strict):
     is reported in one line naming the actors.
     """
 
-    actor: Annotated[int, Field(ge=1, le=65535)] | None = None
+    actor: ObjectId | None = None
     step: Annotated[int, Field(ge=0)] | None = None
-    luggage: Annotated[int, Field(ge=1, le=65535)] | None = None
+    luggage: ObjectId | None = None
     event: Literal["set_down", "pick_up"] | None = None
     nth: Annotated[int, Field(ge=1)] = 1
     delay: NonNegFloat = 0.0
@@ -331,7 +334,7 @@ class Talk(_Step):
 
     ACTIVITIES: ClassVar[dict[str, str]] = {"talk": "stationary"}
 
-    partners: list[Annotated[int, Field(ge=1, le=65535)]] = Field(min_length=1)
+    partners: list[ObjectId] = Field(min_length=1)
     duration: PositiveFloat | None = None
     until: NonNegFloat | None = None
     face: Vec2 | None = None
@@ -350,7 +353,7 @@ class PlayPingpong(_Step):
     area: tuple[float, float, float, float]
     face: Vec2
     home: Vec2 | None = None
-    partner: Annotated[int, Field(ge=1, le=65535)] | None = None
+    partner: ObjectId | None = None
     duration: PositiveFloat | None = None
     until: NonNegFloat | None = None
     step_m: tuple[PositiveFloat, PositiveFloat] = (0.15, 0.7)
@@ -378,7 +381,7 @@ class Follow(_Step):
     ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"follow": "moving"}
 
-    actor: int
+    actor: ObjectId
     distance: PositiveFloat = 2.0
     speed: PositiveFloat = 1.3
     duration: PositiveFloat | None = None
@@ -390,7 +393,7 @@ class SetDown(_Step):
     LUGGAGE_WRITES: ClassVar[tuple[str, ...]] = ("luggage",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"set_down": "stationary"}
 
-    luggage: int
+    luggage: ObjectId
     point: Vec2 | None = None
     duration: PositiveFloat = 1.0
 
@@ -405,7 +408,7 @@ class PickUp(_Step):
     LUGGAGE_WRITES: ClassVar[tuple[str, ...]] = ("luggage",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"pick_up": "stationary"}
 
-    luggage: int
+    luggage: ObjectId
     duration: PositiveFloat = 1.0
 
 
@@ -415,7 +418,7 @@ class Meet(_Step):
     ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"meet": "moving"}
 
-    actor: int
+    actor: ObjectId
     distance: PositiveFloat = 1.0
     speed: PositiveFloat = 1.2
 
@@ -441,7 +444,7 @@ class WalkWith(_Step):
     ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
     ACTIVITIES: ClassVar[dict[str, str]] = {"group": "moving"}
 
-    actor: int
+    actor: ObjectId
     offset: Vec2 = (0.0, 0.7)
     duration: PositiveFloat | None = None
     until: NonNegFloat | None = None
@@ -522,13 +525,13 @@ class Actor(_Strict):
     it is parsed into typed steps by :func:`parse_step`.
     """
 
-    id: Annotated[int, Field(ge=1, le=65535)]
+    id: ObjectId
     type: Literal["person"] = "person"
     role: str = "passerby"
     height: Annotated[float, Field(ge=1.2, le=2.2)] | None = None
     build: Annotated[float, Field(ge=0.7, le=1.4)] | None = None
     appearance: Appearance = Appearance()
-    carries: list[int] = []
+    carries: list[ObjectId] = []
     timeline: list[dict[str, dict[str, Any]]] = Field(min_length=1)
     #: apply the spec's per-seed jitter to this actor (generated actors carry their own
     #: seeded randomness and set this to false)
