@@ -34,6 +34,12 @@ def test_valid_spec_loads(base_spec, write_spec):
             "greater than 0",
         ),
         (lambda s: s.update({"duration": -1}), "duration", "greater than 0"),
+        (lambda s: s["actors"][0].update({"id": True}), "actors[0].id", "valid integer"),
+        (
+            lambda s: s["actors"][0].update({"carries": [101.0]}),
+            "actors[0].carries[0]",
+            "valid integer",
+        ),
         (
             lambda s: s["actors"][0].update({"carries": []}),
             "actors[0].timeline[2].set_down.luggage",
