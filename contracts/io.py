@@ -35,6 +35,7 @@ __all__ = [
     "FORMAT_VERSION",
     "MANIFEST",
     "field_path",
+    "open_table",
     "read_bench_results",
     "read_calibration",
     "read_generation_record",
@@ -42,6 +43,7 @@ __all__ = [
     "read_manifest",
     "read_model",
     "read_npz",
+    "read_row_group",
     "read_run",
     "read_scores",
     "read_table",
@@ -211,6 +213,39 @@ def read_npz(
         raise VigilError(f"corrupt ({detail[:120]})", file=path) from None
 
 
+def open_table(
+    path: str | Path, fmt: TableFormat | str, root: str | Path | None = None
+) -> pq.ParquetFile:
+    """Open a parquet file of format ``fmt`` for reading in parts (row groups, batches),
+    checking its schema first; arguments and errors as :func:`read_table`."""
+    path = Path(path)
+    fmt = TABLES[fmt] if isinstance(fmt, str) else fmt
+    real = dataset_file(path, root)
+    try:
+        pf = pq.ParquetFile(real)
+        schema = pf.schema_arrow
+    except (OSError, pa.ArrowException, ValueError) as exc:
+        detail = " ".join(str(exc).split())[:120]
+        raise VigilError(f"corrupt parquet ({detail})", file=path) from None
+    problems = schema_problems(schema, fmt)
+    if problems:
+        field, problem = problems[0]
+        raise VigilError(problem, file=path, field=field)
+    return pf
+
+
+def read_row_group(
+    pf: pq.ParquetFile, path: str | Path, group: int, columns: Sequence[str] | None = None
+) -> pa.Table:
+    """Row group ``group`` of a file opened by :func:`open_table` (``path`` names it in
+    errors); a damaged group is a :class:`VigilError`."""
+    try:
+        return pf.read_row_group(group, columns=list(columns) if columns is not None else None)
+    except (OSError, pa.ArrowException, ValueError) as exc:
+        detail = " ".join(str(exc).split())[:120]
+        raise VigilError(f"corrupt parquet ({detail})", file=Path(path)) from None
+
+
 def read_table(
     path: str | Path,
     fmt: TableFormat | str,
@@ -231,24 +266,12 @@ def read_table(
         VigilError: missing, refused, truncated/corrupt, or a column missing or of
             another type.
     """
-    path = Path(path)
-    fmt = TABLES[fmt] if isinstance(fmt, str) else fmt
-    real = dataset_file(path, root)
-    try:
-        pf = pq.ParquetFile(real)
-        schema = pf.schema_arrow
-    except (OSError, pa.ArrowException, ValueError) as exc:
-        detail = " ".join(str(exc).split())[:120]
-        raise VigilError(f"corrupt parquet ({detail})", file=path) from None
-    problems = schema_problems(schema, fmt)
-    if problems:
-        field, problem = problems[0]
-        raise VigilError(problem, file=path, field=field)
+    pf = open_table(path, fmt, root)
     try:
         return pf.read(columns=list(columns) if columns is not None else None)
     except (OSError, pa.ArrowException, ValueError) as exc:
         detail = " ".join(str(exc).split())[:120]
-        raise VigilError(f"corrupt parquet ({detail})", file=path) from None
+        raise VigilError(f"corrupt parquet ({detail})", file=Path(path)) from None
 
 
 def read_trajectories(dataset: str | Path, columns: Sequence[str] | None = None) -> pa.Table:

@@ -53,6 +53,7 @@ Times in the output are seconds on the dataset clock.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -88,6 +89,8 @@ __all__ = [
     "environment_kind",
     "place_identities",
     "run_activity",
+    "run_activity_stream",
+    "segment_track",
     "segment_tracks",
     "truth_tracks",
 ]
@@ -161,6 +164,47 @@ def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
     )
 
 
+def segment_track(
+    tid: int, t_all: NDArray[np.float64], xy_all: NDArray[np.float64], config: ActivityConfig
+) -> tuple[list[_Seg], dict[str, Any] | None]:
+    """Resample, symbolise and segment one track ``tid`` (``t (N,)`` s, ``xy (N, 2)``
+    world m; see :func:`segment_tracks`): its segments in time order and its info
+    (None when no piece is long enough)."""
+    segs: list[_Seg] = []
+    dt = config.resample_s
+    keep = np.concatenate([[True], np.diff(t_all) > 0]) if t_all.size else t_all > 0
+    t_all, xy_all = t_all[keep], xy_all[keep]
+    visits: list[list[float]] = []
+    changes: list[float] = []
+    n_sym = 0
+    for sl in _pieces(t_all, config.max_gap_s):
+        t, xy = t_all[sl], xy_all[sl]
+        if t.size < 3 or t[-1] - t[0] < config.min_track_s:
+            continue
+        tr, pr = resample_trajectory(t, xy, dt)
+        sym = trajectory_symbols(pr, config.stationary_m)
+        if sym.size == 0:
+            continue
+        seg = _segment(sym, config)
+        for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
+            segs.append(
+                _Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy(), len(visits))
+            )
+        visits.append([float(tr[0]), float(tr[-1])])
+        changes += [float(tr[i]) for i in seg.change_points]
+        n_sym += int(sym.size)
+    if not visits:
+        return segs, None
+    info = {
+        "t_start": visits[0][0],
+        "t_end": visits[-1][1],
+        "n_symbols": n_sym,
+        "change_times": changes,
+        "visits": visits,
+    }
+    return segs, info
+
+
 def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], dict[int, Any]]:
     """Resample, symbolise and segment every long-enough track.
 
@@ -172,42 +216,34 @@ def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], 
         ``(segments in track/time order, per-track info {id: {t_start, t_end,
         n_symbols, change_times, visits}})``.
     """
+    segs, info, _, _ = _segment_stream(((k, tracks[k]) for k in sorted(tracks)), config)
+    return segs, info
+
+
+def _segment_stream(
+    tracks: Iterable[tuple[int, tuple[NDArray[np.float64], NDArray[np.float64]]]],
+    config: ActivityConfig,
+) -> tuple[list[_Seg], dict[int, Any], int, tuple[float, float] | None]:
+    """:func:`segment_track` of tracks that arrive one at a time, in any id order (each
+    track's samples are dropped once segmented). Returns ``(segments in track/time
+    order, info by id (ascending), number of tracks, (first, last) sample time or
+    None)``."""
+    by_id: dict[int, tuple[list[_Seg], dict[str, Any] | None]] = {}
+    t0, t1 = np.inf, -np.inf
+    for tid, (t, xy) in tracks:
+        if tid in by_id:
+            raise ValueError(f"track {tid} given twice")
+        if t.size:
+            t0, t1 = min(t0, float(t[0])), max(t1, float(t[-1]))
+        by_id[tid] = segment_track(tid, t, xy, config)
     segs: list[_Seg] = []
     info: dict[int, Any] = {}
-    dt = config.resample_s
-    for tid in sorted(tracks):
-        t_all, xy_all = tracks[tid]
-        keep = np.concatenate([[True], np.diff(t_all) > 0]) if t_all.size else t_all > 0
-        t_all, xy_all = t_all[keep], xy_all[keep]
-        visits: list[list[float]] = []
-        changes: list[float] = []
-        n_sym = 0
-        for sl in _pieces(t_all, config.max_gap_s):
-            t, xy = t_all[sl], xy_all[sl]
-            if t.size < 3 or t[-1] - t[0] < config.min_track_s:
-                continue
-            tr, pr = resample_trajectory(t, xy, dt)
-            sym = trajectory_symbols(pr, config.stationary_m)
-            if sym.size == 0:
-                continue
-            seg = _segment(sym, config)
-            for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
-                segs.append(
-                    _Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy(), len(visits))
-                )
-            visits.append([float(tr[0]), float(tr[-1])])
-            changes += [float(tr[i]) for i in seg.change_points]
-            n_sym += int(sym.size)
-        if not visits:
-            continue
-        info[tid] = {
-            "t_start": visits[0][0],
-            "t_end": visits[-1][1],
-            "n_symbols": n_sym,
-            "change_times": changes,
-            "visits": visits,
-        }
-    return segs, info
+    for tid in sorted(by_id):
+        s, i = by_id[tid]
+        segs += s
+        if i is not None:
+            info[tid] = i
+    return segs, info, len(by_id), ((t0, t1) if t0 <= t1 else None)
 
 
 def place_identities(
@@ -610,18 +646,32 @@ def run_activity(
     Returns:
         The JSON-ready ``activity.json`` document.
     """
+    items = ((k, tracks[k]) for k in sorted(tracks))
+    return run_activity_stream(items, config, environment=environment, session=session)
+
+
+def run_activity_stream(
+    tracks: Iterable[tuple[int, tuple[NDArray[np.float64], NDArray[np.float64]]]],
+    config: ActivityConfig | None = None,
+    *,
+    environment: str = "indoor",
+    session: tuple[float, float] | None = None,
+) -> dict[str, Any]:
+    """:func:`run_activity` of tracks ``(id, (t, xy))`` that arrive one at a time, in
+    any id order (e.g. :func:`pipeline.laser.track_stream.iter_tracks`): each track is
+    segmented as it comes and only its segments are kept; the result is the same as
+    :func:`run_activity` of the same tracks."""
     cfg = config or ActivityConfig()
     if environment not in ("indoor", "outdoor"):
         raise ValueError(f"environment must be indoor or outdoor, got {environment!r}")
-    segs, info = segment_tracks(tracks, cfg)
+    segs, info, n_tracks, span = _segment_stream(tracks, cfg)
     if session is None:
-        ts = [t for t, _ in tracks.values() if t.size]
-        session = (min(t[0] for t in ts), max(t[-1] for t in ts)) if ts else (0.0, 0.0)
+        session = span if span is not None else (0.0, 0.0)
     doc: dict[str, Any] = {
         "environment": environment,
         "config": asdict(cfg),
         "session": list(session),
-        "n_tracks": len(tracks),
+        "n_tracks": n_tracks,
         "n_tracks_segmented": len(info),
         "n_segments": len(segs),
         "tracks": {str(k): v for k, v in info.items()},

@@ -43,16 +43,19 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-import pyarrow as pa
-import pyarrow.parquet as pq
 from numpy.typing import NDArray
 from pydantic import Field
 
 from contracts import io as contracts_io
-from contracts import paths, progress, schemas
+from contracts import paths, progress
 from contracts.errors import VigilError
 from pipeline.activity.config import ActivityConfig
-from pipeline.activity.run import environment_kind, run_activity, truth_tracks
+from pipeline.activity.run import (
+    environment_kind,
+    run_activity,
+    run_activity_stream,
+    truth_tracks,
+)
 from pipeline.config_model import (
     NonNegFloat,
     NonNegInt,
@@ -67,6 +70,14 @@ from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
 from .registration import registration_report
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
+from .track_stream import (
+    COLUMNS,
+    StreamingCleaner,
+    TrackWriter,
+    clean_tracks,
+    iter_tracks,
+    track_arrays,
+)
 from .tracker import LaserTracker, TrackerConfig
 
 __all__ = ["LaserPipelineConfig", "read_tracks", "run_laser", "track_laser_dataset"]
@@ -175,23 +186,36 @@ def _foreground_stream(
             yield float(t[s]), k, world[cuts[s] : cuts[s + 1]]
 
 
+def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker:
+    """The per-step tracker of the pipeline (``update(t, blobs) -> live tracks``)."""
+    return LaserTracker(cfg.tracker)
+
+
 def track_laser_dataset(
     infos: list[LaserInfo],
     backgrounds: list[BackgroundModel],
     poses: list[Pose2D],
     cfg: LaserPipelineConfig,
     gaps: list[list[ScanGap]] | None = None,
-) -> dict[str, NDArray]:
-    """Run blobs + tracker over the merged scan timeline.
+    writer: TrackWriter | None = None,
+) -> dict[str, Any]:
+    """Run blobs + tracker over the merged scan timeline, streaming.
+
+    Scans are read chunk by chunk; the track rows go through the clean-up described in
+    the module docstring step by step (:class:`.track_stream.StreamingCleaner`: only
+    the rows of live tracks not yet decided are held) and on to ``writer``.
 
     Args:
         gaps: if given, one list per laser that receives the scans that could not be
             read (missing or corrupt chunks, missing scans); they are skipped.
+        writer: receives the cleaned-up rows (frame then id order); None: they are
+            gathered and returned (one-shot use, tests).
 
     Returns:
-        Columns ``frame, t, id, x, y, observed`` (one row per live track per step),
-        after the clean-up described in the module docstring; plus ``n_steps``
-        (0-d) and ``t_steps`` (step times).
+        ``n_steps`` (int), ``t_span`` (first and last step time, s, or None),
+        ``n_rows``, ``n_tracks``, ``held_rows_max`` (largest number of rows the
+        clean-up held at once); without ``writer`` also the columns ``frame, t, id,
+        x, y, observed`` (one row per live track per step).
     """
     if gaps is None:
         gaps = [[] for _ in infos]
@@ -200,29 +224,53 @@ def track_laser_dataset(
         for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
     ]
     origins = [np.array([p.x, p.y]) for p in poses]
-    tracker = LaserTracker(cfg.tracker)
-    cols: dict[str, list] = {"frame": [], "t": [], "id": [], "x": [], "y": [], "observed": []}
-    t_steps: list[float] = []
-    empty_o = np.zeros((0, 2))
+    tracker = _make_tracker(cfg)
+    cleaner = StreamingCleaner(cfg.min_track_observed)
+    kept: list[dict[str, NDArray[Any]]] = []
+    sink = writer.write if writer is not None else kept.append
+    n_steps = 0
+    t_first: float | None = None
     cur_t: float | None = None
     pts: list[NDArray[np.float64]] = []
     org: list[NDArray[np.float64]] = []
+
+    def step(t: float) -> None:
+        nonlocal n_steps
+        cleaner.add(n_steps, t, _tracker_step(tracker, cfg, t, pts, org))
+        n_steps += 1
+        for block in cleaner.pop():
+            sink(block)
 
     merged = heapq.merge(*streams, key=lambda item: (item[0], item[1]))
     n_scans = sum(info.n_scans for info in infos)
     for t, k, w in progress.iterate(merged, "track scans", n_scans, "scan"):
         if cur_t is not None and abs(t - cur_t) > 1e-6:
-            _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols)
+            step(cur_t)
             pts, org = [], []
+        if cur_t is None:
+            t_first = t
         cur_t = t
         if w.shape[0]:
             pts.append(w)
-            org.append(np.broadcast_to(origins[k], w.shape) if w.shape[0] else empty_o)
+            org.append(np.broadcast_to(origins[k], w.shape))
     if cur_t is not None:
-        _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols)
+        step(cur_t)
+    for block in cleaner.finish():
+        sink(block)
 
-    out = _clean_tracks(_track_arrays(cols), cfg.min_track_observed)
-    out["t_steps"] = np.asarray(t_steps)
+    out: dict[str, Any] = {
+        "n_steps": n_steps,
+        "t_span": None if cur_t is None or t_first is None else (t_first, cur_t),
+        "held_rows_max": cleaner.n_held_max,
+    }
+    if writer is None:
+        cols = {k: np.concatenate([b[k] for b in kept]) for k in COLUMNS} if kept else None
+        out.update(cols if cols is not None else track_arrays({k: [] for k in COLUMNS}))
+        out["n_rows"] = int(out["id"].size)
+        out["n_tracks"] = int(np.unique(out["id"]).size)
+    else:
+        out["n_rows"] = writer.n_rows
+        out["n_tracks"] = len(writer.ids)
     return out
 
 
@@ -232,17 +280,11 @@ def _tracker_step(
     cur_t: float,
     pts: list[NDArray[np.float64]],
     org: list[NDArray[np.float64]],
-    t_steps: list[float],
-    cols: dict[str, list],
-) -> None:
+) -> list[tuple[int, float, float, bool]]:
     """One step of the merged timeline at time ``cur_t`` (s): blobs from the step's
     foreground points ``pts`` (each ``(N_i, 2)`` world m) seen from ``org`` (matching
-    laser origins), tracker update; appends the step time to ``t_steps`` and one row
-    per live track to ``cols``."""
-    frame = len(t_steps)
-    t_steps.append(cur_t)
-    n = sum(p.shape[0] for p in pts)
-    if n:
+    laser origins), tracker update; returns ``(id, x, y, observed)`` per live track."""
+    if pts:
         p = np.concatenate(pts)
         o = np.concatenate(org)
         blobs = make_blobs(
@@ -256,61 +298,22 @@ def _tracker_step(
         blobs = []
     if not blobs and not tracker.tracks and not tracker.candidates:
         tracker.t = cur_t
-        return
-    for tr in tracker.update(cur_t, blobs):
-        cols["frame"].append(frame)
-        cols["t"].append(cur_t)
-        cols["id"].append(tr.id)
-        cols["x"].append(tr.x)
-        cols["y"].append(tr.y)
-        cols["observed"].append(tr.observed)
-
-
-def _track_arrays(cols: dict[str, list]) -> dict[str, NDArray]:
-    """The track rows ``frame, t, id, x, y, observed`` as typed arrays."""
-    return {
-        "frame": np.asarray(cols["frame"], dtype=np.int64),
-        "t": np.asarray(cols["t"], dtype=np.float64),
-        "id": np.asarray(cols["id"], dtype=np.int64),
-        "x": np.asarray(cols["x"], dtype=np.float64),
-        "y": np.asarray(cols["y"], dtype=np.float64),
-        "observed": np.asarray(cols["observed"], dtype=bool),
-    }
+        return []
+    return [(tr.id, tr.x, tr.y, tr.observed) for tr in tracker.update(cur_t, blobs)]
 
 
 def _clean_tracks(cols: dict[str, NDArray], min_observed: int) -> dict[str, NDArray]:
-    """Cut each track's unobserved tail; drop tracks with too few observed steps."""
-    ids, obs, frame = cols["id"], cols["observed"], cols["frame"]
-    keep = np.zeros(ids.size, dtype=bool)
-    if ids.size == 0:
-        return cols
-    order = np.lexsort((frame, ids))
-    sid = ids[order]
-    cuts = np.flatnonzero(np.diff(sid)) + 1
-    for seg in np.split(order, cuts):
-        o = obs[seg]
-        if o.sum() < min_observed:
-            continue
-        last = int(np.flatnonzero(o)[-1])
-        keep[seg[: last + 1]] = True
-    sel = np.flatnonzero(keep)
-    sel = sel[np.lexsort((ids[sel], frame[sel]))]
-    return {k: v[sel] for k, v in cols.items()}
+    """Cut each track's unobserved tail; drop tracks with too few observed steps (the
+    one-shot rule, :func:`.track_stream.clean_tracks`; the pipeline applies it step by
+    step with :class:`.track_stream.StreamingCleaner`)."""
+    return clean_tracks(cols, min_observed)
 
 
 def read_tracks(path: str | Path) -> dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]:
     """Tracks of a ``tracks_ground.parquet``: ``{id: (t (N,), xy (N, 2))}`` in time order
-    (t in s, xy in world m; schema checked by :func:`contracts.io.read_table`)."""
-    table = contracts_io.read_table(path, "tracks_ground", columns=["t", "id", "x", "y"])
-    t = table.column("t").to_numpy()
-    ids = table.column("id").to_numpy()
-    xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
-    out = {}
-    for i in np.unique(ids):
-        m = ids == i
-        o = np.argsort(t[m], kind="stable")
-        out[int(i)] = (t[m][o], xy[m][o])
-    return out
+    (t in s, xy in world m; schema checked), ids ascending. All at once; the pipeline
+    reads them one at a time with :func:`.track_stream.iter_tracks`."""
+    return dict(sorted(iter_tracks(path), key=lambda item: item[0]))
 
 
 def _config_from(config: Any) -> LaserPipelineConfig:
@@ -343,39 +346,27 @@ def _laser_report(info: LaserInfo, gaps: list[ScanGap] | None) -> dict[str, Any]
     return doc
 
 
-def _write_tracks(cols: dict[str, NDArray[Any]], path: Path) -> None:
-    """``tracks_ground.parquet`` (laser schema) of the cleaned-up track columns."""
-    table = pa.table(
-        {
-            "frame": pa.array(cols["frame"], pa.int64()),
-            "t": pa.array(cols["t"], pa.float64()),
-            "id": pa.array(cols["id"], pa.int64()),
-            "type": pa.array(["human"] * cols["id"].size, pa.string()),
-            "x": pa.array(cols["x"], pa.float64()),
-            "y": pa.array(cols["y"], pa.float64()),
-            "observed": pa.array(cols["observed"], pa.bool_()),
-        },
-        schema=schemas.TRACKS_GROUND_LASER,
-    )
-    pq.write_table(table, path)
-
-
 def _activity(
-    ds: Path, out: Path, acfg: ActivityConfig, cfg: LaserPipelineConfig, t_steps: NDArray[Any]
+    ds: Path,
+    out: Path,
+    acfg: ActivityConfig,
+    cfg: LaserPipelineConfig,
+    span: tuple[float, float] | None,
 ) -> dict[str, Any]:
-    """Activity modelling of the written tracks (and of the truth, as the oracle upper
-    bound, if ``cfg.activity_truth_upper_bound``) → ``activity.json``; returns the doc."""
+    """Activity modelling of the written tracks, read back one track at a time (and of
+    the truth, as the oracle upper bound, if ``cfg.activity_truth_upper_bound``) →
+    ``activity.json``; returns the doc. ``span``: first and last step time, s."""
     env = environment_kind(ds, acfg)
-    tracks = read_tracks(out / paths.TRACKS_GROUND)
-    span = (float(t_steps[0]), float(t_steps[-1])) if t_steps.size else (0.0, 0.0)
-    activity_doc = {"tracks": run_activity(tracks, acfg, environment=env, session=span)}
+    session = (float(span[0]), float(span[1])) if span is not None else (0.0, 0.0)
+    tracks = iter_tracks(out / paths.TRACKS_GROUND)
+    activity_doc = {"tracks": run_activity_stream(tracks, acfg, environment=env, session=session)}
     activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
     if cfg.activity_truth_upper_bound:
         # truth ids are exact identities across visits: no re-identification
         tcfg = dataclasses.replace(
             acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
         )
-        truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=span)
+        truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=session)
         truth["source"] = f"{paths.TRAJECTORIES} (oracle upper bound)"
         activity_doc["truth"] = truth
     contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
@@ -441,20 +432,20 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     t0 = time.perf_counter()
     poses = stored if cfg.poses == "stored" else estimated
     gaps: list[list[ScanGap]] = [[] for _ in infos]
-    cols = track_laser_dataset(infos, backgrounds, poses, cfg, gaps)
+    with TrackWriter(out / paths.TRACKS_GROUND) as writer:
+        tracked = track_laser_dataset(infos, backgrounds, poses, cfg, gaps, writer)
     gaps_of = {i.name: g for i, g in zip(infos, gaps, strict=True)}
-    t_steps = cols.pop("t_steps")
+    span = tracked["t_span"]
     timing["tracking_s"] = time.perf_counter() - t0
 
-    _write_tracks(cols, out / paths.TRACKS_GROUND)
     activity_doc: dict[str, Any] | None = None
     if cfg.activity:
         t0 = time.perf_counter()
-        activity_doc = _activity(ds, out, cfg.activity_config, cfg, t_steps)
+        activity_doc = _activity(ds, out, cfg.activity_config, cfg, span)
         timing["activity_s"] = time.perf_counter() - t0
 
     timing["total_s"] = time.perf_counter() - t_all
-    n_steps = int(t_steps.size)
+    n_steps = int(tracked["n_steps"])
     contracts_io.write_run_json(out / paths.TIMING, _timing_doc(timing, n_steps))
     manifest = contracts_io.read_manifest(ds)
     doc = {
@@ -466,8 +457,8 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         "n_gaps": sum(g.n_scans for gl in gaps for g in gl)
         + sum(i.n_scans for i in all_infos if i.name not in gaps_of),
         "steps": n_steps,
-        "t_span": [float(t_steps[0]), float(t_steps[-1])] if n_steps else None,
-        "n_tracks": int(np.unique(cols["id"]).size),
+        "t_span": [float(span[0]), float(span[1])] if span is not None else None,
+        "n_tracks": int(tracked["n_tracks"]),
         "poses": cfg.poses,
         "config": config_to_dict(cfg),
         "outputs": [paths.TRACKS_GROUND, paths.REGISTRATION, paths.TIMING]
