@@ -36,6 +36,7 @@ from scipy.spatial.distance import squareform
 from .distributions import pairwise_symmetric_kl
 
 __all__ = [
+    "DISTANCE_BLOCK_ELEMENTS",
     "OUTDOOR_TRACK_POINTS",
     "Clustering",
     "assign_distributions",
@@ -173,13 +174,27 @@ def mean_point_distance(a: ArrayLike, b: ArrayLike) -> float:
     return float(np.mean(np.hypot(*(aa - bb).T)))
 
 
+DISTANCE_BLOCK_ELEMENTS = 1 << 22
+"""Point differences computed at once by :func:`track_distance_matrix` (4 Mi float64 =
+32 MB): its temporary memory stays bounded while the ``(M, M)`` result grows."""
+
+
 def track_distance_matrix(tracks: ArrayLike) -> NDArray[np.float64]:
-    """``(M, M)`` mean point distances (metres) between ``(M, n, 2)`` resampled tracks."""
+    """``(M, M)`` mean point distances (metres) between ``(M, n, 2)`` resampled tracks.
+
+    Computed in blocks of rows (at most :data:`DISTANCE_BLOCK_ELEMENTS` point
+    differences at once; the same operations per entry as all at once, so the same
+    bits), not as one ``(M, M, n, 2)`` array — 0.7 GB for 1,500 segments."""
     t = np.asarray(tracks, dtype=np.float64)
     if t.ndim != 3 or t.shape[2] != 2:
         raise ValueError("tracks must be (M, n, 2)")
-    diff = t[:, None, :, :] - t[None, :, :, :]
-    return np.sqrt((diff**2).sum(axis=-1)).mean(axis=-1)
+    m = t.shape[0]
+    out = np.empty((m, m), dtype=np.float64)
+    rows = max(1, DISTANCE_BLOCK_ELEMENTS // max(1, m * t.shape[1] * 2))
+    for a in range(0, m, rows):
+        diff = t[a : a + rows, None, :, :] - t[None, :, :, :]
+        out[a : a + rows] = np.sqrt((diff**2).sum(axis=-1)).mean(axis=-1)
+    return out
 
 
 def cluster_tracks(

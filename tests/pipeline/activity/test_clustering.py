@@ -94,6 +94,17 @@ def test_mean_point_distance_closed_form():
     assert math.isclose(d[1, 0], d[0, 1])
 
 
+def test_track_distances_in_blocks_are_the_same_bits(monkeypatch):
+    import pipeline.activity.clustering as clustering
+
+    t = np.random.default_rng(2).normal(size=(53, 20, 2)) * 10
+    diff = t[:, None] - t[None]
+    whole = np.sqrt((diff**2).sum(axis=-1)).mean(axis=-1)
+    for block in (1, 7 * 53 * 40, 1 << 22):  # one row, 7 rows, all rows at a time
+        monkeypatch.setattr(clustering, "DISTANCE_BLOCK_ELEMENTS", block)
+        assert track_distance_matrix(t).tobytes() == whole.tobytes()
+
+
 def test_outdoor_separates_routes_and_directions():
     rng = np.random.default_rng(4)
     tracks = []
