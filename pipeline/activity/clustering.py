@@ -174,9 +174,9 @@ def mean_point_distance(a: ArrayLike, b: ArrayLike) -> float:
     return float(np.mean(np.hypot(*(aa - bb).T)))
 
 
-DISTANCE_BLOCK_ELEMENTS = 1 << 22
-"""Point differences computed at once by :func:`track_distance_matrix` (4 Mi float64 =
-32 MB): its temporary memory stays bounded while the ``(M, M)`` result grows."""
+DISTANCE_BLOCK_ELEMENTS = 1 << 20
+"""Point differences computed at once by :func:`track_distance_matrix` (1 Mi float64 =
+8 MB): its temporary memory stays bounded while the ``(M, M)`` result grows."""
 
 
 def track_distance_matrix(tracks: ArrayLike) -> NDArray[np.float64]:
@@ -193,7 +193,10 @@ def track_distance_matrix(tracks: ArrayLike) -> NDArray[np.float64]:
     rows = max(1, DISTANCE_BLOCK_ELEMENTS // max(1, m * t.shape[1] * 2))
     for a in range(0, m, rows):
         diff = t[a : a + rows, None, :, :] - t[None, :, :, :]
-        out[a : a + rows] = np.sqrt((diff**2).sum(axis=-1)).mean(axis=-1)
+        np.square(diff, out=diff)
+        d = diff.sum(axis=-1)
+        np.sqrt(d, out=d)
+        out[a : a + rows] = d.mean(axis=-1)
     return out
 
 

@@ -53,16 +53,17 @@ Times in the output are seconds on the dataset clock.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow.compute as pc
 from numpy.typing import NDArray
 
 from contracts import paths
-from contracts.io import read_json, read_trajectories
+from contracts.io import open_table, read_json, read_row_group
 
 from .anomaly import (
     CompoundPoissonActivityModel,
@@ -87,6 +88,7 @@ from .symbols import trajectory_symbols
 __all__ = [
     "ActivityConfig",
     "environment_kind",
+    "iter_truth_tracks",
     "place_identities",
     "run_activity",
     "run_activity_stream",
@@ -112,22 +114,50 @@ def environment_kind(dataset_dir: str | Path, config: ActivityConfig) -> str:
 
 
 def truth_tracks(dataset_dir: str | Path) -> Tracks:
-    """Truth person trajectories of a dataset (``truth/trajectories.parquet``) as tracks.
+    """Truth person trajectories of a dataset (``truth/trajectories.parquet``) as tracks
+    ``{id: (t (N,) s, xy (N, 2) world m)}``, ids ascending (all at once; see
+    :func:`iter_truth_tracks`).
 
     This is the *oracle* input (upper bound of the activity stage), not sensor data.
     """
-    table = read_trajectories(dataset_dir, columns=["t", "id", "type", "x", "y"])
-    typ = np.asarray(table.column("type").to_pylist())
-    t = table.column("t").to_numpy()
-    ids = table.column("id").to_numpy()
-    xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
-    out: Tracks = {}
-    sel = (typ == "person") & np.isfinite(xy).all(axis=1) & np.isfinite(t)
-    for i in np.unique(ids[sel]):
-        m = sel & (ids == i)
-        o = np.argsort(t[m], kind="stable")
-        out[int(i)] = (t[m][o], xy[m][o])
-    return out
+    return dict(sorted(iter_truth_tracks(dataset_dir), key=lambda item: item[0]))
+
+
+def iter_truth_tracks(
+    dataset_dir: str | Path,
+) -> Iterator[tuple[int, tuple[NDArray[np.float64], NDArray[np.float64]]]]:
+    """The truth person trajectories one at a time, ``(id, (t, xy))`` in time order (rows
+    with a non-finite time or position left out), each as soon as the last row group
+    holding it has been read (a first pass over the ``id`` column finds it): memory is
+    one row group plus the persons that span it, not the session. Oracle input."""
+    path = Path(dataset_dir) / paths.TRAJECTORIES
+    pf = open_table(path, "trajectories", dataset_dir)
+    n_groups = pf.metadata.num_row_groups
+    last_group: dict[int, int] = {}
+    for g in range(n_groups):
+        for i in np.unique(read_row_group(pf, path, g, ["id"]).column("id").to_numpy()).tolist():
+            last_group[int(i)] = g
+    parts: dict[int, list[tuple[NDArray[np.float64], NDArray[np.float64]]]] = {}
+    for g in range(n_groups):
+        table = read_row_group(pf, path, g, ["t", "id", "type", "x", "y"])
+        person = pc.fill_null(pc.equal(table.column("type"), "person"), False).to_numpy(
+            zero_copy_only=False
+        )
+        t = table.column("t").to_numpy()
+        ids = table.column("id").to_numpy()
+        xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
+        sel = np.flatnonzero(person & np.isfinite(xy).all(axis=1) & np.isfinite(t))
+        order = sel[np.argsort(ids[sel], kind="stable")]
+        cuts = np.flatnonzero(np.diff(ids[order])) + 1
+        for seg in np.split(order, cuts) if order.size else []:
+            parts.setdefault(int(ids[seg[0]]), []).append((t[seg], xy[seg]))
+        del table, t, xy, ids
+        for i in sorted(k for k in parts if last_group[k] == g):
+            got = parts.pop(i)
+            tt = np.concatenate([q[0] for q in got])
+            pp = np.concatenate([q[1] for q in got])
+            o = np.argsort(tt, kind="stable")
+            yield i, (tt[o], pp[o])
 
 
 @dataclass(frozen=True)

@@ -52,9 +52,8 @@ from contracts.errors import VigilError
 from pipeline.activity.config import ActivityConfig
 from pipeline.activity.run import (
     environment_kind,
-    run_activity,
+    iter_truth_tracks,
     run_activity_stream,
-    truth_tracks,
 )
 from pipeline.config_model import (
     NonNegFloat,
@@ -134,6 +133,30 @@ def _subset(info: LaserInfo, use: set[int]) -> LaserInfo:
     )
 
 
+def _training_scans(info: LaserInfo, n_scans: int) -> NDArray[np.float32] | None:
+    """``training_indices(N, n_scans)`` of the ``N`` scans the readable chunks of ``info``
+    hold, in order, or None without any; only the chosen rows are kept as the chunks
+    are read (a few MB, however long the session). The rows are chosen from the scan
+    counts ``meta.json`` gives; if the chunks hold another number (damaged recording),
+    they are chosen again from the rows actually read (all kept, as before)."""
+    expected = sum(c.n_scans for c in info.chunk_info) if info.chunk_info else 0
+    want = training_indices(expected, n_scans)
+    kept: list[NDArray[np.float32]] = []
+    seen = 0
+    for _, r in iter_chunks(info, gaps=[]):
+        a, b = np.searchsorted(want, [seen, seen + r.shape[0]])
+        kept.append(r[want[a:b] - seen])
+        seen += r.shape[0]
+    if seen == expected:
+        return np.concatenate(kept) if seen else None
+    # the chunks disagree with meta.json: read everything and choose from what is there
+    scans = [r for _, r in iter_chunks(info, gaps=[])]
+    if not scans:
+        return None
+    allr = np.concatenate(scans)
+    return allr[training_indices(allr.shape[0], n_scans)]
+
+
 def _fit_backgrounds(
     infos: list[LaserInfo], cfg: LaserPipelineConfig
 ) -> list[BackgroundModel | None]:
@@ -146,14 +169,12 @@ def _fit_backgrounds(
     for info in infos:
         n_chunks = len(info.chunks)
         use = set(training_indices(n_chunks, cfg.background_chunks).tolist())
-        rows = [r for _, r in iter_chunks(_subset(info, use), gaps=[])]
-        if not rows and len(use) < n_chunks:
-            rows = [r for _, r in iter_chunks(info, gaps=[])]
-        if not rows:
+        scans = _training_scans(_subset(info, use), cfg.background_scans)
+        if scans is None and len(use) < n_chunks:
+            scans = _training_scans(info, cfg.background_scans)
+        if scans is None:
             out.append(None)
             continue
-        scans = np.concatenate(rows)
-        scans = scans[training_indices(scans.shape[0], cfg.background_scans)]
         out.append(
             BackgroundModel.fit(
                 scans,
@@ -366,15 +387,33 @@ def _activity(
         tcfg = dataclasses.replace(
             acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
         )
-        truth = run_activity(truth_tracks(ds), tcfg, environment=env, session=session)
+        truth = run_activity_stream(iter_truth_tracks(ds), tcfg, environment=env, session=session)
         truth["source"] = f"{paths.TRAJECTORIES} (oracle upper bound)"
         activity_doc["truth"] = truth
     contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)
     return activity_doc
 
 
-def _timing_doc(timing: dict[str, float], n_steps: int) -> dict[str, Any]:
-    """``timing.json``: seconds per stage and per step (a step = one merged scan time)."""
+def _peak_rss_mb() -> float | None:
+    """This process's resident-memory high-water mark so far (``VmHWM``, MB; None where
+    ``/proc`` has no such entry)."""
+    try:
+        with open("/proc/self/status", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        return None
+    return None
+
+
+def _timing_doc(
+    timing: dict[str, float], n_steps: int, peaks: dict[str, float | None]
+) -> dict[str, Any]:
+    """``timing.json``: seconds per stage and per step (a step = one merged scan time),
+    and the process's resident high-water mark (MB) at the end of each stage
+    (``stages_peak_rss_mb``; cumulative: the stage that raised it is the one where it
+    grows)."""
     return {
         "frames": n_steps,
         "total_s": timing["total_s"],
@@ -383,6 +422,7 @@ def _timing_doc(timing: dict[str, float], n_steps: int) -> dict[str, Any]:
         "stages_ms_per_frame": {
             k: 1e3 * v / n_steps for k, v in timing.items() if n_steps and k != "total_s"
         },
+        "stages_peak_rss_mb": peaks,
     }
 
 
@@ -399,6 +439,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     out = Path(run_dir)
     out.mkdir(parents=True, exist_ok=True)
     timing: dict[str, float] = {}
+    peaks: dict[str, float | None] = {"start": _peak_rss_mb()}
     t_all = time.perf_counter()
 
     t0 = time.perf_counter()
@@ -412,6 +453,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
             file=ds,
         )
     timing["background_s"] = time.perf_counter() - t0
+    peaks["background"] = _peak_rss_mb()
 
     t0 = time.perf_counter()
     stored = [info.pose for info in infos]
@@ -428,6 +470,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     reg["used_for_tracking"] = cfg.poses
     contracts_io.write_run_json(out / paths.REGISTRATION, reg)
     timing["registration_s"] = time.perf_counter() - t0
+    peaks["registration"] = _peak_rss_mb()
 
     t0 = time.perf_counter()
     poses = stored if cfg.poses == "stored" else estimated
@@ -437,16 +480,18 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     gaps_of = {i.name: g for i, g in zip(infos, gaps, strict=True)}
     span = tracked["t_span"]
     timing["tracking_s"] = time.perf_counter() - t0
+    peaks["tracking"] = _peak_rss_mb()
 
     activity_doc: dict[str, Any] | None = None
     if cfg.activity:
         t0 = time.perf_counter()
         activity_doc = _activity(ds, out, cfg.activity_config, cfg, span)
         timing["activity_s"] = time.perf_counter() - t0
+        peaks["activity"] = _peak_rss_mb()
 
     timing["total_s"] = time.perf_counter() - t_all
     n_steps = int(tracked["n_steps"])
-    contracts_io.write_run_json(out / paths.TIMING, _timing_doc(timing, n_steps))
+    contracts_io.write_run_json(out / paths.TIMING, _timing_doc(timing, n_steps, peaks))
     manifest = contracts_io.read_manifest(ds)
     doc = {
         "pipeline": "laser",
