@@ -110,6 +110,11 @@ def read_windows(
     return out
 
 
+def _num(x: float) -> float | None:
+    """A report number: None when not finite (no samples), so the JSON stays strict."""
+    return float(x) if np.isfinite(x) else None
+
+
 def _pair(
     i: int,
     j: int,
@@ -128,7 +133,7 @@ def _pair(
             "support": cons.n_support,
             "runner_up_support": cons.runner_up_support,
             "samples": int(cons.a.shape[0]),
-            "consensus_rms_m": cons.rms_m if cons.pose is not None else None,
+            "consensus_rms_m": _num(cons.rms_m),
         }
     }
     if cons.pose is not None and cons.n_support >= min_support:
@@ -158,14 +163,14 @@ def _pair(
         confident=bool(confident),
         estimate=fit.pose.as_dict(),
         people_bias_m=fit.bias_m,
-        people_rms_m=fit.people_rms_m,
+        people_rms_m=_num(fit.people_rms_m),
         n_people_samples=fit.n_people,
         n_background_pairs=fit.n_background,
-        background_rms_m=fit.background_rms_m,
+        background_rms_m=_num(fit.background_rms_m),
         background_inlier_fraction=fit.inlier_fraction,
-        sd_x_m=float(cov_sd[0]),
-        sd_y_m=float(cov_sd[1]),
-        sd_yaw_deg=float(np.degrees(cov_sd[2])),
+        sd_x_m=_num(cov_sd[0]),
+        sd_y_m=_num(cov_sd[1]),
+        sd_yaw_deg=_num(np.degrees(cov_sd[2])),
     )
     return Constraint(i, j, fit.pose, fit.information, bool(confident), weight), entry
 

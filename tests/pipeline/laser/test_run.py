@@ -35,9 +35,14 @@ def test_run_dispatch_and_score(lab_clip, tmp_path):
     assert set(table.column("type").to_pylist()) <= {"human"}
     reg = json.loads((run / "registration.json").read_text())
     assert reg["used_for_tracking"] == "estimated"
-    # three lasers in the lab: the background scan matching recovers their poses
+    # three lasers in the lab, 40 s: the people they share and the walls recover their
+    # poses relative to laser1 (no pose prior), confidently
     assert reg["max_translation_error_m"] < 0.05
     assert reg["max_yaw_error_deg"] < 0.5
+    assert reg["confident"] and reg["fallback"] is None and doc["poses"] == "estimated"
+    assert any(p["source"] == "people+background" for p in reg["pairs"])
+    text = (run / "registration.json").read_text()
+    assert "Infinity" not in text and "NaN" not in text  # strict JSON
     act = json.loads((run / "activity.json").read_text())
     assert set(act) == {"tracks", "truth"}
 
