@@ -42,6 +42,7 @@ only for that.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -55,7 +56,7 @@ from .registration_refine import refine_pair
 from .registration_relax import Constraint, relax
 from .scans import LaserInfo, Pose2D, ScanGap, compose, invert, iter_chunks
 
-__all__ = ["choose_poses", "pose_error", "read_windows", "register_lasers"]
+__all__ = ["choose_poses", "pose_error", "read_windows", "register_lasers", "static_points"]
 
 PAIR_TOL_M = 0.15
 """A used pair must agree with the relaxed poses within this translation, metres."""
@@ -108,6 +109,35 @@ def read_windows(
         if t.size:
             out.append((t, r))
     return out
+
+
+def static_points(
+    scans: Sequence[NDArray[np.float32]], background: BackgroundModel, bearings: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Laser-frame points ``(M, 2)`` of the static background, in beam order, metres.
+
+    Per beam, the median of the readings of ``scans`` (each ``(S, B)``) within the
+    foreground margin of the background range (on either side: not a person in front
+    of the background, nor the wall behind a person the background absorbed). The background
+    model's own ranges are a high percentile (90th) of the readings, so that a person
+    standing in a beam now and then does not enter the background; against σ = 1 cm
+    range noise that is 1.3 cm long on every beam, and two lasers facing each other
+    then disagree by ~1 cm along their line of sight (courtyard seed 7: 0.9 cm with the
+    90th percentile, 0.1 cm with the median). Beams without a static reading (or
+    ``scans`` empty): the model's range, where finite.
+    """
+    ranges = background.ranges.copy()
+    if scans:
+        r = np.concatenate([np.asarray(x, dtype=np.float64) for x in scans])
+        with np.errstate(invalid="ignore"):
+            static = np.abs(r - background.ranges) < background.margin_m
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN beams
+            med = np.nanmedian(np.where(static, r, np.nan), axis=0)
+        ranges = np.where(np.isfinite(med), med, ranges)
+    ok = np.isfinite(ranges)
+    b = np.asarray(bearings, dtype=np.float64)[ok]
+    return np.stack([ranges[ok] * np.cos(b), ranges[ok] * np.sin(b)], axis=1)
 
 
 def _num(x: float) -> float | None:
@@ -205,15 +235,16 @@ def register_lasers(
     windows = _windows(infos, n_windows, window_s)
     tracklets: list[list] = []
     n_scans: list[int] = []
+    bg_points: list[NDArray[np.float64]] = []
     for info, bg in zip(infos, backgrounds, strict=True):
         tl: list = []
-        count = 0
+        rows = []
         for t, r in read_windows(info, windows):
             tl += link_tracklets(t, scan_centres(r, info.bearings, bg))
-            count += int(t.size)
+            rows.append(r)
         tracklets.append(tl)
-        n_scans.append(count)
-    bg_points = [bg.background_points(i.bearings) for i, bg in zip(infos, backgrounds, strict=True)]
+        n_scans.append(sum(r.shape[0] for r in rows))
+        bg_points.append(static_points(rows, bg, info.bearings))
     scans = [(i.bearings, bg.ranges) for i, bg in zip(infos, backgrounds, strict=True)]
     constraints: list[Constraint] = []
     pairs: list[dict[str, Any]] = []

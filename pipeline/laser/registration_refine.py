@@ -67,10 +67,10 @@ class Refined:
 
 
 def _normals(points: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Unit normals ``(M, 2)`` of background points in scan order: perpendicular to the
-    step to the nearer of the two neighbouring points (a wall seen at a grazing angle
-    has points metres apart along it, closer to each other than to the opposite wall
-    in scan order only)."""
+    """Unit normals ``(M, 2)`` of background points in scan order (laser frame):
+    perpendicular to the step to the nearer of the two neighbouring points (a wall seen
+    at a grazing angle has points metres apart along it, closer to each other than to
+    the opposite wall in scan order only), oriented towards the laser."""
     if points.shape[0] < 2:
         return np.tile([1.0, 0.0], (points.shape[0], 1))
     d = np.diff(points, axis=0)
@@ -79,7 +79,9 @@ def _normals(points: NDArray[np.float64]) -> NDArray[np.float64]:
     use_fwd = np.hypot(*fwd.T) <= np.hypot(*back.T)
     tan = np.where(use_fwd[:, None], fwd, back)
     n = np.stack([-tan[:, 1], tan[:, 0]], axis=1)
-    return n / np.maximum(np.hypot(*n.T), 1e-12)[:, None]
+    n = n / np.maximum(np.hypot(*n.T), 1e-12)[:, None]
+    # oriented towards the laser (the origin of the points' frame): the side it sees
+    return np.where((np.einsum("ij,ij->i", n, points) > 0)[:, None], -n, n)
 
 
 def _unit(p: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -116,9 +118,10 @@ def refine_pair(
             translation along them are confounded and the prior decides.
         neighbour_m: a background point's nearest laser-i point must be this close
             (a wall seen at a grazing angle has points a metre apart).
-        normal_tol_deg: the two points' surface normals (PCA in each scan) must agree
-            within this angle: a wall seen by one laser only (the far end of a
-            corridor) must not capture the other laser's points of a side wall.
+        normal_tol_deg: the two points' surface normals (each oriented towards its
+            own laser) must agree within this angle: a wall seen by one laser only
+            (the far end of a corridor) must not capture the other laser's points of a
+            side wall, nor the far face of a table leg the near face seen by the other.
     """
     src = np.asarray(source_bg, dtype=np.float64).reshape(-1, 2)
     tgt = np.asarray(target_bg, dtype=np.float64).reshape(-1, 2)
@@ -151,7 +154,7 @@ def refine_pair(
                 c, s = np.cos(pose.yaw), np.sin(pose.yaw)
                 ns = src_normals
                 ns = np.stack([c * ns[:, 0] - s * ns[:, 1], s * ns[:, 0] + c * ns[:, 1]], 1)
-                ok &= (dist < gate) & (np.abs(np.einsum("ij,ij->i", ns, normals[j])) > cos_max)
+                ok &= (dist < gate) & (np.einsum("ij,ij->i", ns, normals[j]) > cos_max)
                 n_bg = int(ok.sum())
                 if n_bg:
                     pp, q, n = p[ok], tgt[j[ok]], normals[j[ok]]
