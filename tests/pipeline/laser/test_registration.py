@@ -213,3 +213,19 @@ def test_tracking_poses_fall_back_to_the_stored_ones_when_not_confident():
     assert used == "stored" and poses == stored
     assert report["used_for_tracking"] == "stored" and "laser2" in report["fallback"]
     assert choose_poses("stored", stored, relative, {"confident": True})[1] == "stored"
+
+
+def test_static_points_are_the_median_of_the_static_readings():
+    from pipeline.laser.registration import static_points
+
+    bearings = np.array([0.0, np.pi / 2, -np.pi / 2])
+    # beam 0: wall at 2 m, noisy, a person once; beam 1: nothing; beam 2: wall at 3 m
+    scans = np.array(
+        [[2.00, np.inf, 3.0], [2.02, np.inf, 3.0], [1.98, np.inf, 3.0], [1.20, np.inf, 3.0]],
+        np.float32,
+    )
+    bg = BackgroundModel(np.array([2.02, np.inf, 3.0]))  # a high percentile: too long
+    pts = static_points([scans[:2], scans[2:]], bg, bearings)
+    np.testing.assert_allclose(pts, [[2.0, 0.0], [0.0, -3.0]], atol=1e-6)
+    # without scans: the model's own ranges
+    np.testing.assert_allclose(static_points([], bg, bearings), [[2.02, 0], [0, -3]], atol=1e-9)
