@@ -65,6 +65,8 @@ from pipeline.config_model import (
 
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
+from .legs import LegTracker, LegTrackerConfig
+from .legs_detect import detect_legs
 from .registration import registration_report
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
 from .tracker import LaserTracker, TrackerConfig
@@ -87,7 +89,11 @@ class LaserPipelineConfig:
         blob_gap_m: blob grouping gap (paper: 0.10 m).
         body_radius_m: push-back of surface points to the body centre.
         min_blob_points: smaller blobs are noise.
-        tracker: particle-filter tracker parameters.
+        tracker: particle-filter tracker parameters (the waist-height model).
+        tracker_model: people model: ``"waist"`` (one blob per person,
+            :class:`.tracker.LaserTracker`) or ``"legs"`` (leg-level lasers, ~0.3 m:
+            leg detection and pairing, :class:`.legs.LegTracker`).
+        legs: leg-pairing tracker parameters (used when ``tracker_model`` is ``"legs"``).
         min_track_observed: tracks observed in fewer steps are dropped.
         registration_starts: yaw starts of the global scan matching.
         activity: run the activity modelling (``pipeline.activity.run``).
@@ -107,6 +113,8 @@ class LaserPipelineConfig:
     body_radius_m: NonNegFloat = 0.12
     min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    tracker_model: Literal["waist", "legs"] = "waist"
+    legs: LegTrackerConfig = field(default_factory=LegTrackerConfig)
     min_track_observed: NonNegInt = 15
     registration_starts: PosInt = 12
     activity: bool = True
@@ -200,7 +208,7 @@ def track_laser_dataset(
         for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
     ]
     origins = [np.array([p.x, p.y]) for p in poses]
-    tracker = LaserTracker(cfg.tracker)
+    tracker = _make_tracker(cfg)
     cols: dict[str, list] = {"frame": [], "t": [], "id": [], "x": [], "y": [], "observed": []}
     t_steps: list[float] = []
     empty_o = np.zeros((0, 2))
@@ -226,8 +234,13 @@ def track_laser_dataset(
     return out
 
 
+def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker | LegTracker:
+    """The people tracker chosen by ``cfg.tracker_model``."""
+    return LegTracker(cfg.legs) if cfg.tracker_model == "legs" else LaserTracker(cfg.tracker)
+
+
 def _tracker_step(
-    tracker: LaserTracker,
+    tracker: LaserTracker | LegTracker,
     cfg: LaserPipelineConfig,
     cur_t: float,
     pts: list[NDArray[np.float64]],
@@ -245,13 +258,16 @@ def _tracker_step(
     if n:
         p = np.concatenate(pts)
         o = np.concatenate(org)
-        blobs = make_blobs(
-            p,
-            o,
-            gap_m=cfg.blob_gap_m,
-            body_radius_m=cfg.body_radius_m,
-            min_points=cfg.min_blob_points,
-        )
+        if isinstance(tracker, LegTracker):
+            blobs = detect_legs(p, o, cfg.legs.detector)
+        else:
+            blobs = make_blobs(
+                p,
+                o,
+                gap_m=cfg.blob_gap_m,
+                body_radius_m=cfg.body_radius_m,
+                min_points=cfg.min_blob_points,
+            )
     else:
         blobs = []
     if not blobs and not tracker.tracks and not tracker.candidates:

@@ -1,0 +1,334 @@
+"""Leg-pairing people tracker for leg-level lasers (~0.3 m), beside the waist model.
+
+At waist height (:class:`.tracker.LaserTracker`) a person is one blob; at shin height a
+person is two legs that swing past each other, hide each other from a laser and merge
+into one arc at mid-stance. This tracker follows the joint leg tracker of the ROS
+``leg_tracker`` (Leigh et al., 2015) and Arras et al. (2008): legs are detected per
+step (:mod:`.legs_detect`), and *people* — not single legs — are the tracked objects,
+each a particle filter over its centre (the :class:`.tracker.ParticleBank` of the waist
+model: constant velocity, white acceleration, world frame, metres). Per step
+(:meth:`LegTracker.update`):
+
+1. **Predict** every person with the kinematic model over ``dt``.
+2. **Associate** legs to people at the track level, jointly: every person offers two
+   leg slots, a pair detection (two shins in one arc) fills two; the assignment of leg
+   units to slots minimising the total leg-to-predicted-centre distance, gated at
+   ``gate_m``, is solved exactly (:func:`scipy.optimize.linear_sum_assignment`). So two
+   people crossing each other keep their own legs, and one person never takes more
+   than two. Two legs given to one person must be within ``pair_max_m`` of each other
+   (else only the nearer is kept).
+3. **Update**: two legs (or one pair) measure the centre as their midpoint, with
+   ``meas_sigma_two_m``; a single visible leg — the other hidden behind it, along the
+   beam, or out of view — measures ``lone_leg_push_m`` beyond the leg along its beam,
+   with the larger ``meas_sigma_one_m``, so the filter leans on its prediction. A
+   person with no leg coasts on the kinematic model (one hidden leg or both, for up to
+   ``max_unseen_s``).
+4. **Birth**: free legs away from every person (``birth_exclusion_m``) are paired,
+   nearest first, within ``pair_max_m`` (midpoint), pair detections count as paired,
+   other legs stay single. A candidate continued in ``birth_hits`` consecutive steps
+   (each within ``birth_radius_m`` of the previous), paired in at least
+   ``birth_min_paired`` of them, and having moved ``birth_min_travel_m`` becomes a
+   person — the ``leg_tracker`` rule that a leg pair must travel together before it is
+   a person: a table or chair leg (or a pair of them) that never moves never becomes
+   one.
+5. **Death** and duplicate suppression as in the waist model.
+
+Output: the :class:`.tracker.Track` snapshots of the waist model, so the pipeline
+(:mod:`.run`, ``tracker_model: legs``) writes the same ``tracks_ground.parquet``.
+Randomness comes from one ``np.random.Generator`` seeded by ``LegTrackerConfig.seed``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
+from pipeline.config_model import NonNegFloat, NonNegInt, PosFloat, PosInt, config_dataclass
+
+from .legs_detect import LegDetection, LegDetectorConfig
+from .tracker import ParticleBank, Track
+
+__all__ = ["LegTracker", "LegTrackerConfig"]
+
+_BIG = 1e6
+
+
+@config_dataclass
+class LegTrackerConfig:
+    """Leg-pairing tracker parameters (metres, seconds).
+
+    Attributes:
+        detector: leg-candidate detection (:class:`.legs_detect.LegDetectorConfig`).
+        n_particles: particles per person.
+        gate_m: maximum leg-to-predicted-centre distance for association.
+        pair_max_m: two legs of one person are at most this far apart.
+        meas_sigma_two_m: standard deviation of a two-leg (midpoint) measurement.
+        meas_sigma_one_m: standard deviation of a single-leg measurement.
+        lone_leg_push_m: a single leg measures the centre this far beyond it, along
+            its beam (the hidden leg is behind it).
+        accel_sigma: white-acceleration standard deviation, m/s².
+        init_pos_sigma_m, init_vel_sigma: spread of a new person's particles.
+        max_speed: particle speeds are clipped to this, m/s.
+        birth_hits: consecutive sightings of a candidate before it becomes a person.
+        birth_radius_m: candidate continuation radius between steps.
+        birth_min_paired: sightings of a candidate with two legs needed for a birth.
+        birth_min_travel_m: a candidate must have moved this far from where it was
+            first seen (static legs of furniture are no people).
+        birth_exclusion_m: free legs this close to a person start no candidate.
+        max_unseen_s: a person unseen for longer than this dies.
+        merge_dist_m, merge_time_s: duplicate-track suppression.
+        seed: seed of the particle noise.
+    """
+
+    detector: LegDetectorConfig = field(default_factory=LegDetectorConfig)
+    n_particles: PosInt = 100
+    gate_m: PosFloat = 0.5
+    pair_max_m: PosFloat = 0.6
+    meas_sigma_two_m: PosFloat = 0.06
+    meas_sigma_one_m: PosFloat = 0.12
+    lone_leg_push_m: NonNegFloat = 0.08
+    accel_sigma: NonNegFloat = 4.0
+    init_pos_sigma_m: NonNegFloat = 0.05
+    init_vel_sigma: NonNegFloat = 0.3
+    max_speed: PosFloat = 3.0
+    birth_hits: PosInt = 3
+    birth_radius_m: PosFloat = 0.5
+    birth_min_paired: NonNegInt = 1
+    birth_min_travel_m: NonNegFloat = 0.2
+    birth_exclusion_m: NonNegFloat = 0.45
+    max_unseen_s: NonNegFloat = 2.0
+    merge_dist_m: NonNegFloat = 0.35
+    merge_time_s: NonNegFloat = 1.0
+    seed: NonNegInt = 0
+
+
+@dataclass
+class _Person:
+    id: int
+    hits: int
+    last_seen: float
+    born: float
+    observed: bool = False
+
+
+@dataclass
+class _Candidate:
+    xy: NDArray[np.float64]
+    first_xy: NDArray[np.float64]
+    first_t: float
+    hits: int
+    paired: int
+
+
+def _lone_centre(det: LegDetection, push: float) -> NDArray[np.float64]:
+    """Centre measured from one leg: ``push`` beyond it along its beam (if one-sided)."""
+    n = float(np.hypot(*det.ray))
+    return det.centre + push * det.ray / n if n > 0.5 else det.centre
+
+
+class LegTracker:
+    """Per-step people tracker from leg detections (see module docstring).
+
+    Usage::
+
+        tracker = LegTracker(LegTrackerConfig(seed=0))
+        for t, legs in steps:  # legs: list[LegDetection] of the step
+            tracks = tracker.update(t, legs)
+    """
+
+    def __init__(self, config: LegTrackerConfig | None = None):
+        self.config = config or LegTrackerConfig()
+        self.rng = np.random.default_rng(self.config.seed)
+        self.tracks: list[_Person] = []
+        self.bank = ParticleBank(self.config.n_particles, self.rng)
+        self._pred = np.zeros((0, 2))
+        self.candidates: list[_Candidate] = []
+        self.t: float | None = None
+        self.next_id = 1
+        self._close: dict[tuple[int, int], float] = {}
+
+    # ------------------------------------------------------------------ association
+    def _associate(self, legs: list[LegDetection]) -> tuple[list[list[int]], list[int]]:
+        """Joint assignment of leg units to two slots per person.
+
+        Returns:
+            Per person the detection indices given to it (a pair detection appears
+            twice), and the detections given to nobody.
+        """
+        cfg = self.config
+        nt = len(self.tracks)
+        assigned: list[list[int]] = [[] for _ in range(nt)]
+        if not legs:
+            return assigned, []
+        units = [i for i, d in enumerate(legs) for _ in range(d.n_legs)]
+        if nt == 0:
+            return assigned, list(range(len(legs)))
+        c = np.stack([legs[i].centre for i in units])
+        d = np.hypot(c[:, None, 0] - self._pred[None, :, 0], c[:, None, 1] - self._pred[None, :, 1])
+        cost = np.where(d < cfg.gate_m, d, _BIG)
+        rows, cols = linear_sum_assignment(np.repeat(cost, 2, axis=1))
+        for r, s in zip(rows.tolist(), cols.tolist(), strict=True):
+            if cost[r, s // 2] < _BIG:
+                assigned[s // 2].append(units[r])
+        used = np.zeros(len(legs), dtype=bool)
+        for k, got in enumerate(assigned):
+            if len(got) == 2 and got[0] != got[1]:
+                a, b = legs[got[0]].centre, legs[got[1]].centre
+                if float(np.hypot(*(a - b))) > cfg.pair_max_m:
+                    da = float(np.hypot(*(a - self._pred[k])))
+                    db = float(np.hypot(*(b - self._pred[k])))
+                    assigned[k] = [got[0]] if da <= db else [got[1]]
+            used[assigned[k]] = True
+        return assigned, np.flatnonzero(~used).tolist()
+
+    def _measure(self, legs: list[LegDetection], got: list[int]) -> tuple[NDArray, bool]:
+        """Centre measurement from a person's legs; True if two legs (or a pair)."""
+        if len(got) == 2:
+            return 0.5 * (legs[got[0]].centre + legs[got[1]].centre), True
+        return _lone_centre(legs[got[0]], self.config.lone_leg_push_m), False
+
+    # ------------------------------------------------------------------ birth
+    def _observations(
+        self, legs: list[LegDetection], free: list[int]
+    ) -> list[tuple[NDArray[np.float64], bool]]:
+        """Person observations from the free legs: ``(centre (2,), paired)``."""
+        cfg = self.config
+        if free and len(self._pred):
+            c = np.stack([legs[i].centre for i in free])
+            p = self._pred
+            dd = np.hypot(c[:, None, 0] - p[None, :, 0], c[:, None, 1] - p[None, :, 1])
+            near = (dd < cfg.birth_exclusion_m).any(axis=1).tolist()
+            free = [i for i, close in zip(free, near, strict=True) if not close]
+        obs: list[tuple[NDArray[np.float64], bool]] = []
+        single = [i for i in free if legs[i].n_legs == 1]
+        obs += [(legs[i].centre, True) for i in free if legs[i].n_legs == 2]
+        if len(single) > 1:
+            c = np.stack([legs[i].centre for i in single])
+            dd = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
+            ii, jj = np.nonzero(np.triu(dd <= cfg.pair_max_m, 1))
+            order = np.argsort(dd[ii, jj], kind="stable")
+            taken = np.zeros(len(single), dtype=bool)
+            for a, b in zip(ii[order].tolist(), jj[order].tolist(), strict=True):
+                if not (taken[a] or taken[b]):
+                    taken[a] = taken[b] = True
+                    obs.append((0.5 * (c[a] + c[b]), True))
+            single = [i for i, t in zip(single, taken.tolist(), strict=True) if not t]
+        obs += [(_lone_centre(legs[i], cfg.lone_leg_push_m), False) for i in single]
+        return obs
+
+    def _births(self, t: float, legs: list[LegDetection], free: list[int]) -> None:
+        cfg = self.config
+        obs = self._observations(legs, free)
+        grown: list[_Candidate] = []
+        used = [False] * len(obs)
+        for c in self.candidates:
+            best, bd = -1, cfg.birth_radius_m
+            for i, (z, _) in enumerate(obs):
+                dd = float(np.hypot(*(z - c.xy)))
+                if not used[i] and dd < bd:
+                    best, bd = i, dd
+            if best < 0:
+                continue  # not continued in this step: dropped
+            used[best] = True
+            z, paired = obs[best]
+            c.xy, c.hits, c.paired = z, c.hits + 1, c.paired + int(paired)
+            grown.append(c)
+        grown += [
+            _Candidate(z, z.copy(), t, 1, int(p))
+            for (z, p), u in zip(obs, used, strict=True)
+            if not u
+        ]
+        keep = []
+        for c in grown:
+            moved = float(np.hypot(*(c.xy - c.first_xy)))
+            if (
+                c.hits >= cfg.birth_hits
+                and c.paired >= cfg.birth_min_paired
+                and moved >= cfg.birth_min_travel_m
+            ):
+                span = t - c.first_t
+                v = (c.xy - c.first_xy) / span if span > 0 else np.zeros(2)
+                self._spawn(np.array([c.xy[0], c.xy[1], v[0], v[1]]), c.hits, t)
+            else:
+                keep.append(c)
+        self.candidates = keep
+
+    def _spawn(self, mean: NDArray[np.float64], hits: int, t: float) -> None:
+        cfg = self.config
+        self.bank.add(mean, cfg.init_pos_sigma_m, cfg.init_vel_sigma)
+        self.tracks.append(_Person(self.next_id, hits, t, t, True))
+        self.next_id += 1
+
+    # ------------------------------------------------------------------ death
+    def _deaths(self, t: float, dt: float) -> None:
+        cfg = self.config
+        alive = np.array([t - p.last_seen <= cfg.max_unseen_s for p in self.tracks], bool)
+        if not alive.all():
+            self._drop(alive)
+        if len(self.tracks) < 2:
+            self._close.clear()
+            return
+        m = self.bank.means()[:, :2]
+        d = np.hypot(m[:, None, 0] - m[None, :, 0], m[:, None, 1] - m[None, :, 1])
+        close: dict[tuple[int, int], float] = {}
+        dead: set[int] = set()
+        ii, jj = np.nonzero(np.triu(d < cfg.merge_dist_m, 1))
+        for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
+            a, b = self.tracks[i], self.tracks[j]
+            key = (a.id, b.id)
+            close[key] = self._close.get(key, 0.0) + dt
+            if close[key] > cfg.merge_time_s:
+                dead.add(b.id if (b.hits, -b.born) < (a.hits, -a.born) else a.id)
+        self._close = close
+        if dead:
+            self._drop(np.array([p.id not in dead for p in self.tracks], bool))
+
+    def _drop(self, keep: NDArray[np.bool_]) -> None:
+        self.tracks = [p for p, k in zip(self.tracks, keep.tolist(), strict=True) if k]
+        self.bank.keep(keep)
+
+    # ------------------------------------------------------------------ public
+    def update(self, t: float, legs: list[LegDetection]) -> list[Track]:
+        """Advance to time ``t`` (seconds) with this step's leg detections.
+
+        Args:
+            t: time of the step, seconds (non-decreasing).
+            legs: leg detections of the step (:func:`.legs_detect.detect_legs`).
+
+        Returns:
+            Every live person (observed this step or coasting), oldest first.
+        """
+        cfg = self.config
+        dt = 0.0 if self.t is None else float(t - self.t)
+        if dt < 0:
+            raise ValueError(f"time went backwards: {t} < {self.t}")
+        self.t = float(t)
+        self.bank.predict(dt, cfg.accel_sigma, cfg.max_speed)
+        self._pred = self.bank.means()[:, :2] if self.tracks else np.zeros((0, 2))
+        for p in self.tracks:
+            p.observed = False
+        assigned, free = self._associate(legs)
+        groups: dict[bool, tuple[list[int], list[NDArray]]] = {True: ([], []), False: ([], [])}
+        for k, (person, got) in enumerate(zip(self.tracks, assigned, strict=True)):
+            if not got:
+                continue
+            z, two = self._measure(legs, got)
+            groups[two][0].append(k)
+            groups[two][1].append(z)
+            person.observed = True
+            person.hits += 1
+            person.last_seen = self.t
+        for two, sigma in ((True, cfg.meas_sigma_two_m), (False, cfg.meas_sigma_one_m)):
+            which, zs = groups[two]
+            if which:
+                self.bank.update(np.array(which, np.int64), np.stack(zs), sigma)
+        self._births(self.t, legs, free)
+        self._deaths(self.t, dt)
+        means = self.bank.means() if self.tracks else np.zeros((0, 4))
+        return [
+            Track(p.id, m[0], m[1], m[2], m[3], p.observed, p.hits, p.last_seen, p.born)
+            for p, m in zip(self.tracks, means.tolist(), strict=True)
+        ]
