@@ -61,7 +61,7 @@ class LegDetectorConfig:
 
     segment_gap_m: PosFloat = 0.10
     leg_radius_m: NonNegFloat = 0.055
-    leg_max_width_m: PosFloat = 0.22
+    leg_max_width_m: PosFloat = 0.15
     pair_max_width_m: PosFloat = 0.5
     merge_m: NonNegFloat = 0.10
     min_points: PosInt = 1
