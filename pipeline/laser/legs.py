@@ -30,7 +30,9 @@ model: constant velocity, white acceleration, world frame, metres). Per step
    ``birth_min_paired`` of them, and having moved ``birth_min_travel_m`` becomes a
    person — the ``leg_tracker`` rule that a leg pair must travel together before it is
    a person: a table or chair leg (or a pair of them) that never moves never becomes
-   one.
+   one. A person who stands still from the moment they appear (vigil's walkers stand
+   for a second where they enter) is born after ``birth_static_s`` if their two legs
+   were seen at most ``birth_stance_max_m`` apart in ``birth_hits`` sightings.
 5. **Death** and duplicate suppression as in the waist model.
 
 Output: the :class:`.tracker.Track` snapshots of the waist model, so the pipeline
@@ -76,7 +78,11 @@ class LegTrackerConfig:
         birth_radius_m: candidate continuation radius between steps.
         birth_min_paired: sightings of a candidate with two legs needed for a birth.
         birth_min_travel_m: a candidate must have moved this far from where it was
-            first seen (static legs of furniture are no people).
+            first seen (static legs of furniture are no people) — or:
+        birth_static_s, birth_stance_max_m: a candidate seen for this long whose legs
+            were paired no farther apart than a standing stance in ``birth_hits`` of
+            its sightings is a person standing still (table and chair legs stand
+            farther apart; a single leg is never paired).
         birth_exclusion_m: free legs this close to a person start no candidate.
         max_unseen_s: a person unseen for longer than this dies.
         merge_dist_m, merge_time_s: duplicate-track suppression.
@@ -90,7 +96,7 @@ class LegTrackerConfig:
     meas_sigma_two_m: PosFloat = 0.06
     meas_sigma_one_m: PosFloat = 0.12
     lone_leg_push_m: NonNegFloat = 0.08
-    accel_sigma: NonNegFloat = 4.0
+    accel_sigma: NonNegFloat = 2.5
     init_pos_sigma_m: NonNegFloat = 0.05
     init_vel_sigma: NonNegFloat = 0.3
     max_speed: PosFloat = 3.0
@@ -98,6 +104,8 @@ class LegTrackerConfig:
     birth_radius_m: PosFloat = 0.5
     birth_min_paired: NonNegInt = 1
     birth_min_travel_m: NonNegFloat = 0.2
+    birth_static_s: NonNegFloat = 0.5
+    birth_stance_max_m: NonNegFloat = 0.35
     birth_exclusion_m: NonNegFloat = 0.45
     max_unseen_s: NonNegFloat = 2.0
     merge_dist_m: NonNegFloat = 0.35
@@ -121,6 +129,7 @@ class _Candidate:
     first_t: float
     hits: int
     paired: int
+    stance: int
 
 
 def _lone_centre(det: LegDetection, push: float) -> NDArray[np.float64]:
@@ -193,8 +202,9 @@ class LegTracker:
     # ------------------------------------------------------------------ birth
     def _observations(
         self, legs: list[LegDetection], free: list[int]
-    ) -> list[tuple[NDArray[np.float64], bool]]:
-        """Person observations from the free legs: ``(centre (2,), paired)``."""
+    ) -> list[tuple[NDArray[np.float64], bool, float]]:
+        """Person observations from the free legs: ``(centre (2,), paired, leg
+        separation m)`` (separation of a pair detection: half its width; single: inf)."""
         cfg = self.config
         if free and len(self._pred):
             c = np.stack([legs[i].centre for i in free])
@@ -202,9 +212,9 @@ class LegTracker:
             dd = np.hypot(c[:, None, 0] - p[None, :, 0], c[:, None, 1] - p[None, :, 1])
             near = (dd < cfg.birth_exclusion_m).any(axis=1).tolist()
             free = [i for i, close in zip(free, near, strict=True) if not close]
-        obs: list[tuple[NDArray[np.float64], bool]] = []
+        obs: list[tuple[NDArray[np.float64], bool, float]] = []
         single = [i for i in free if legs[i].n_legs == 1]
-        obs += [(legs[i].centre, True) for i in free if legs[i].n_legs == 2]
+        obs += [(legs[i].centre, True, 0.5 * legs[i].width_m) for i in free if legs[i].n_legs == 2]
         if len(single) > 1:
             c = np.stack([legs[i].centre for i in single])
             dd = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
@@ -214,9 +224,9 @@ class LegTracker:
             for a, b in zip(ii[order].tolist(), jj[order].tolist(), strict=True):
                 if not (taken[a] or taken[b]):
                     taken[a] = taken[b] = True
-                    obs.append((0.5 * (c[a] + c[b]), True))
+                    obs.append((0.5 * (c[a] + c[b]), True, float(dd[a, b])))
             single = [i for i, t in zip(single, taken.tolist(), strict=True) if not t]
-        obs += [(_lone_centre(legs[i], cfg.lone_leg_push_m), False) for i in single]
+        obs += [(_lone_centre(legs[i], cfg.lone_leg_push_m), False, np.inf) for i in single]
         return obs
 
     def _births(self, t: float, legs: list[LegDetection], free: list[int]) -> None:
@@ -226,28 +236,30 @@ class LegTracker:
         used = [False] * len(obs)
         for c in self.candidates:
             best, bd = -1, cfg.birth_radius_m
-            for i, (z, _) in enumerate(obs):
+            for i, (z, _, _) in enumerate(obs):
                 dd = float(np.hypot(*(z - c.xy)))
                 if not used[i] and dd < bd:
                     best, bd = i, dd
             if best < 0:
                 continue  # not continued in this step: dropped
             used[best] = True
-            z, paired = obs[best]
+            z, paired, sep = obs[best]
             c.xy, c.hits, c.paired = z, c.hits + 1, c.paired + int(paired)
+            c.stance += int(sep <= cfg.birth_stance_max_m)
             grown.append(c)
         grown += [
-            _Candidate(z, z.copy(), t, 1, int(p))
-            for (z, p), u in zip(obs, used, strict=True)
+            _Candidate(z, z.copy(), t, 1, int(p), int(sep <= cfg.birth_stance_max_m))
+            for (z, p, sep), u in zip(obs, used, strict=True)
             if not u
         ]
         keep = []
         for c in grown:
             moved = float(np.hypot(*(c.xy - c.first_xy)))
+            standing = t - c.first_t >= cfg.birth_static_s and c.stance >= cfg.birth_hits
             if (
                 c.hits >= cfg.birth_hits
                 and c.paired >= cfg.birth_min_paired
-                and moved >= cfg.birth_min_travel_m
+                and (moved >= cfg.birth_min_travel_m or standing)
             ):
                 span = t - c.first_t
                 v = (c.xy - c.first_xy) / span if span > 0 else np.zeros(2)

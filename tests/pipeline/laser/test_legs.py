@@ -156,6 +156,10 @@ def test_static_table_legs_are_no_person():
     for legs in ([np.array([3.0, 0.5])], [np.array([3.0, 0.2]), np.array([3.0, -0.2])]):
         hist = run(LegTracker(), [legs] * 100)
         assert all(h == [] for h in hist)
+    # a person standing still from the start (shins 0.2 m apart) is one, after 0.5 s
+    stand = [[np.array([3.0, 0.1]), np.array([3.0, -0.1])]] * 30
+    hist = run(LegTracker(), stand)
+    assert [len(h) for h in hist] == [0] * 5 + [1] * 25
     # a moving single leg-sized object that is never paired is no person either
     lone = [[np.array([3.0, -1.5 + 0.12 * i])] for i in range(25)]
     assert all(h == [] for h in run(LegTracker(), lone, LASERS[:1]))
