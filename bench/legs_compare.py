@@ -124,8 +124,9 @@ def markdown(doc: dict[str, Any]) -> str:
     lines = [
         "# Waist-height vs leg-level laser tracking (same scene, same seed)",
         "",
-        "Regenerate: `.venv/bin/python -m bench.legs_compare --waist "
-        f"{w['dataset']} --legs {lg['dataset']}` (see `bench/legs_compare.py`).",
+        "Regenerate: `.venv/bin/vigil generate SCENE --seed N --duration S --no-render "
+        "--out DIR` for both scenes, then `.venv/bin/python -m bench.legs_compare --waist "
+        "DIR_WAIST --legs DIR_LEGS` (see `bench/legs_compare.py`).",
         "",
         f"Scene `{w['scenario']}` / `{lg['scenario']}`, seed {doc['seed']}, "
         f"{_f(doc['duration_s'], 0)} s; manifests {w['sha256'][:12]} / {lg['sha256'][:12]}. "

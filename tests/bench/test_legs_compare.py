@@ -43,4 +43,4 @@ def test_markdown_table_has_one_row_per_cell():
     md = markdown(doc)
     assert "| legs | 0.3 m (legs) | 0.900 | 0.800 | 1 | 2 | 3 | 40 | 5 | 4 | 1.2 |" in md
     assert "| waist | 0.3 m (legs) | — |" in md
-    assert "--waist W --legs L" in md
+    assert "Scene `corridor` / `corridor-legs`, seed 6, 1800 s" in md
