@@ -19,8 +19,9 @@ with one people model (``tracker_model``) and scores its tracks with the laser s
 * ``waist`` tracker on the leg-level scans (how the one-blob model fails on two legs);
 * with ``--also-legs-on-waist``, the ``legs`` tracker on the waist-height scans.
 
-Writes ``OUT.json`` (every cell: dataset, manifest sha256, tracking metrics, tracking
-seconds) and ``OUT.md`` (a table). Cells run one after the other in this process.
+Writes ``OUT.json`` (every cell: dataset, manifest sha256, tracking metrics, the run's
+wall and CPU seconds — CPU is the better measure on a shared machine) and ``OUT.md`` (a
+table). Cells run one after the other in this process.
 """
 
 from __future__ import annotations
@@ -132,15 +133,16 @@ def markdown(doc: dict[str, Any]) -> str:
         f"{_f(doc['duration_s'], 0)} s; manifests {w['sha256'][:12]} / {lg['sha256'][:12]}. "
         "CLEAR-MOT at 0.5 m; people hit by < 3 beams are don't-care.",
         "",
-        "| tracker | scans | MOTA | IDF1 | FP | FN | IDSW | GT | tracks | truth ids | tracking s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| tracker | scans | MOTA | IDF1 | MOTP m | FP | FN | IDSW | GT | tracks | truth ids "
+        "| run CPU s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in doc["cells"]:
         h = "0.3 m (legs)" if c["scan_height"] == "legs" else "waist"
         lines.append(
-            f"| {c['tracker_model']} | {h} | {_f(c['MOTA'])} | {_f(c['IDF1'])} | {c['FP']} | "
-            f"{c['FN']} | {c['IDSW']} | {c['GT']} | {c['n_track_ids']} | {c['n_truth_ids']} | "
-            f"{_f(c['tracking_s'], 1)} |"
+            f"| {c['tracker_model']} | {h} | {_f(c['MOTA'])} | {_f(c['IDF1'])} | "
+            f"{_f(c['MOTP'])} | {c['FP']} | {c['FN']} | {c['IDSW']} | {c['GT']} | "
+            f"{c['n_track_ids']} | {c['n_truth_ids']} | {_f(c['run_cpu_s'], 1)} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -34,13 +34,13 @@ def test_mismatched_pair_is_one_error_and_writes_nothing(tmp_path, capsys):
 
 def test_markdown_table_has_one_row_per_cell():
     cell = {"tracker_model": "legs", "scan_height": "legs", "MOTA": 0.9, "IDF1": 0.8,
-            "FP": 1, "FN": 2, "IDSW": 3, "GT": 40, "n_track_ids": 5, "n_truth_ids": 4,
-            "tracking_s": 1.25}  # fmt: skip
+            "MOTP": 0.05, "FP": 1, "FN": 2, "IDSW": 3, "GT": 40, "n_track_ids": 5,
+            "n_truth_ids": 4, "run_cpu_s": 1.25}  # fmt: skip
     doc = {"waist": {"dataset": "W", "scenario": "corridor", "sha256": "a" * 64},
            "legs": {"dataset": "L", "scenario": "corridor-legs", "sha256": "b" * 64},
            "seed": 6, "duration_s": 1800.0,
            "cells": [cell, {**cell, "tracker_model": "waist", "MOTA": None}]}  # fmt: skip
     md = markdown(doc)
-    assert "| legs | 0.3 m (legs) | 0.900 | 0.800 | 1 | 2 | 3 | 40 | 5 | 4 | 1.2 |" in md
+    assert "| legs | 0.3 m (legs) | 0.900 | 0.800 | 0.050 | 1 | 2 | 3 | 40 | 5 | 4 | 1.2 |" in md
     assert "| waist | 0.3 m (legs) | — |" in md
     assert "Scene `corridor` / `corridor-legs`, seed 6, 1800 s" in md
