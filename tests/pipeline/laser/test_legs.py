@@ -184,3 +184,21 @@ def test_pipeline_config_chooses_the_tracker():
     assert isinstance(tr.config.detector, LegDetectorConfig)
     with pytest.raises(VigilError, match="tracker_model"):
         override(LaserPipelineConfig(), {"tracker_model": "knees"}, "x")
+
+
+def test_pipeline_step_feeds_leg_detections_to_the_leg_tracker():
+    # run.py's per-step hook: with tracker_model legs the step's points become leg
+    # detections (not waist blobs) and the rows written are the person's midpoint
+    from pipeline.laser.run import _tracker_step
+
+    cfg = override(LaserPipelineConfig(), {"tracker_model": "legs"}, "x")
+    tracker = _make_tracker(cfg)
+    cols: dict[str, list] = {"frame": [], "t": [], "id": [], "x": [], "y": [], "observed": []}
+    t_steps: list[float] = []
+    steps = walker(np.array([3.0, -1.5]), np.array([0.0, 1.2]), 25)
+    for i, legs in enumerate(steps):
+        p, o = scan_legs(legs)
+        _tracker_step(tracker, cfg, 0.1 * i, [p], [o], t_steps, cols)
+    assert len(t_steps) == 25 and set(cols["id"]) == {1}
+    mid = 0.5 * (steps[-1][0] + steps[-1][1])
+    assert np.hypot(cols["x"][-1] - mid[0], cols["y"][-1] - mid[1]) < 0.05
