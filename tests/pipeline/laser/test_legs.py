@@ -193,12 +193,12 @@ def test_pipeline_step_feeds_leg_detections_to_the_leg_tracker():
 
     cfg = override(LaserPipelineConfig(), {"tracker_model": "legs"}, "x")
     tracker = _make_tracker(cfg)
-    cols: dict[str, list] = {"frame": [], "t": [], "id": [], "x": [], "y": [], "observed": []}
-    t_steps: list[float] = []
     steps = walker(np.array([3.0, -1.5]), np.array([0.0, 1.2]), 25)
+    rows = []
     for i, legs in enumerate(steps):
         p, o = scan_legs(legs)
-        _tracker_step(tracker, cfg, 0.1 * i, [p], [o], t_steps, cols)
-    assert len(t_steps) == 25 and set(cols["id"]) == {1}
+        rows.append(_tracker_step(tracker, cfg, 0.1 * i, [p], [o]))
+    assert {r[0] for step in rows for r in step} == {1}
+    _, x, y, observed = rows[-1][0]
     mid = 0.5 * (steps[-1][0] + steps[-1][1])
-    assert np.hypot(cols["x"][-1] - mid[0], cols["y"][-1] - mid[1]) < 0.05
+    assert observed and np.hypot(x - mid[0], y - mid[1]) < 0.05
