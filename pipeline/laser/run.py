@@ -69,6 +69,8 @@ from pipeline.config_model import (
 
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
+from .legs import LegTracker, LegTrackerConfig
+from .legs_detect import detect_legs
 from .registration import choose_poses, register_lasers
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
 from .track_stream import (
@@ -103,7 +105,11 @@ class LaserPipelineConfig:
         blob_gap_m: blob grouping gap (paper: 0.10 m).
         body_radius_m: push-back of surface points to the body centre.
         min_blob_points: smaller blobs are noise.
-        tracker: particle-filter tracker parameters.
+        tracker: particle-filter tracker parameters (the waist-height model).
+        tracker_model: people model: ``"waist"`` (one blob per person,
+            :class:`.tracker.LaserTracker`) or ``"legs"`` (leg-level lasers, ~0.3 m:
+            leg detection and pairing, :class:`.legs.LegTracker`).
+        legs: leg-pairing tracker parameters (used when ``tracker_model`` is ``"legs"``).
         min_track_observed: tracks observed in fewer steps are dropped.
         registration_starts: yaw starts of the background-only scan matching (pairs of
             lasers that share no people).
@@ -127,6 +133,8 @@ class LaserPipelineConfig:
     body_radius_m: NonNegFloat = 0.12
     min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    tracker_model: Literal["waist", "legs"] = "waist"
+    legs: LegTrackerConfig = field(default_factory=LegTrackerConfig)
     min_track_observed: NonNegInt = 15
     registration_starts: PosInt = 12
     registration_windows: PosInt = 6
@@ -219,9 +227,10 @@ def _foreground_stream(
             yield float(t[s]), k, world[cuts[s] : cuts[s + 1]]
 
 
-def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker:
-    """The per-step tracker of the pipeline (``update(t, blobs) -> live tracks``)."""
-    return LaserTracker(cfg.tracker)
+def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker | LegTracker:
+    """The per-step tracker chosen by ``cfg.tracker_model`` (``update(t, detections) ->
+    live tracks``): the waist model on blobs, or the leg-pairing model on leg detections."""
+    return LegTracker(cfg.legs) if cfg.tracker_model == "legs" else LaserTracker(cfg.tracker)
 
 
 def track_laser_dataset(
@@ -308,7 +317,7 @@ def track_laser_dataset(
 
 
 def _tracker_step(
-    tracker: LaserTracker,
+    tracker: LaserTracker | LegTracker,
     cfg: LaserPipelineConfig,
     cur_t: float,
     pts: list[NDArray[np.float64]],
@@ -320,13 +329,16 @@ def _tracker_step(
     if pts:
         p = np.concatenate(pts)
         o = np.concatenate(org)
-        blobs = make_blobs(
-            p,
-            o,
-            gap_m=cfg.blob_gap_m,
-            body_radius_m=cfg.body_radius_m,
-            min_points=cfg.min_blob_points,
-        )
+        if isinstance(tracker, LegTracker):
+            blobs = detect_legs(p, o, cfg.legs.detector)
+        else:
+            blobs = make_blobs(
+                p,
+                o,
+                gap_m=cfg.blob_gap_m,
+                body_radius_m=cfg.body_radius_m,
+                min_points=cfg.min_blob_points,
+            )
     else:
         blobs = []
     if not blobs and not tracker.tracks and not tracker.candidates:
