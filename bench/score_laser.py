@@ -38,7 +38,10 @@ Blocks of the result (times in seconds, distances in metres):
   pairs: a detected pair is correct if the truth has an interaction of those persons
   overlapping a detected interval; precision over detected pairs, recall over truth
   interaction entries; whether the top-ranked pair is the ping-pong pair; count of
-  stationary-pair candidates (the paper's known false positives).
+  stationary-pair candidates (the paper's known false positives). ``co_moving``: the
+  paper's second case, following / walking side by side, scored per kind
+  (:mod:`bench.score_co_moving`: same person pair, time overlap > 0 s; opposite-direction
+  passings found).
 * ``anomaly`` — flagged 5-minute windows vs truth anomalous windows: ``hits`` (truth
   windows overlapped by a flagged window), ``false_flags`` (flagged windows
   overlapping none), ``false_flags_per_hour``.
@@ -61,10 +64,12 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from bench.metrics import tracking_metrics
+from bench.score_co_moving import opposite_passings, score_co_moving
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
 from contracts.io import read_npz, read_run, read_table, read_trajectories
+from pipeline.activity.run import truth_tracks
 from pipeline.laser.scans import laser_infos
 from scenarios.models import activity_classes
 
@@ -558,6 +563,18 @@ def _anomaly(act: Mapping[str, Any], truth: Sequence[Mapping[str, Any]], hours: 
     return out
 
 
+_PASSINGS: dict[str, list[tuple[int, int, float, float]]] = {}
+
+
+def _passings(dataset: Path) -> list[tuple[int, int, float, float]]:
+    """Opposite-direction passings of the truth persons (computed once per dataset)."""
+    key = str(dataset.resolve())
+    if key not in _PASSINGS:
+        _PASSINGS.clear()
+        _PASSINGS[key] = opposite_passings(truth_tracks(dataset))
+    return _PASSINGS[key]
+
+
 def _activity_blocks(
     act: Mapping[str, Any],
     mapping: Mapping[int, int],
@@ -588,6 +605,10 @@ def _activity_blocks(
         seg["non_players"] = _segmentation(act, mapping, spans, cps, None, players)
     out: dict[str, Any] = {"segmentation": seg}
     out["interactions"] = _interactions(act, mapping, inter_truth)
+    co = (act.get("interactions") or {}).get("co_moving")
+    if co is not None:
+        passings = _passings(dataset)
+        out["interactions"]["co_moving"] = score_co_moving(co, mapping, inter_truth, passings)
     out["anomaly"] = _anomaly(act, anomalies, hours)
     out["prediction"] = act.get("prediction")
     return out

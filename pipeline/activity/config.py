@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import field
-from typing import Any, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal
+
+from pydantic import Field
 
 from pipeline.config_model import (
     Fraction,
@@ -31,6 +33,7 @@ __all__ = [
     "ActivityConfig",
     "AnomalyConfig",
     "ClusteringConfig",
+    "CoMovingConfig",
     "InteractionConfig",
     "PredictionConfig",
     "SegmentationConfig",
@@ -69,6 +72,49 @@ class ClusteringConfig:
 
 
 @config_dataclass
+class CoMovingConfig:
+    """The paper's second interaction case, two people moving the same way (§7.2):
+    following each other or side by side (:func:`.interactions.detect_co_moving`).
+
+    Attributes:
+        enabled: detect co-moving pairs (``interactions.co_moving`` of ``activity.json``).
+        step_s: common time grid of the two tracks, s.
+        velocity_window_s: velocities are central differences over this window, s.
+        min_speed: both people move at least this fast, m/s.
+        min_cos: the cosine of the angle between their velocities is at least this.
+        min_speed_ratio: slower speed / faster speed is at least this.
+        max_lag_s: the follower is where the leader was at most this long ago, s.
+        path_m: … within this distance (side by side: lag 0, lateral offset ≤ this), m.
+        max_distance_m: and the two are at most this far apart at the same time, m.
+        side_along_m: an interaction whose median separation along the direction of
+            motion is at most this is ``walking_together``, else ``following``, m.
+        stop_m: two people who both stand (speed < ``min_speed``) at most this far apart
+            are still together: a joint stop extends a co-moving run but never starts
+            one, m.
+        gap_s: runs separated by at most this are one, s.
+        min_duration_s: shortest interaction reported (moving and stopped together), s.
+        min_moving_s: … of which at least this long co-moving, s.
+        max_track_gap_s: a track is not interpolated across a time gap longer than this, s.
+    """
+
+    enabled: bool = True
+    step_s: PosFloat = 0.5
+    velocity_window_s: PosFloat = 2.0
+    min_speed: NonNegFloat = 0.3
+    min_cos: Annotated[float, Field(ge=-1, le=1)] = 0.8
+    min_speed_ratio: Fraction = 0.6
+    max_lag_s: NonNegFloat = 3.0
+    path_m: NonNegFloat = 1.0
+    max_distance_m: NonNegFloat = 4.0
+    side_along_m: NonNegFloat = 0.8
+    stop_m: NonNegFloat = 1.5
+    gap_s: NonNegFloat = 2.0
+    min_duration_s: NonNegFloat = 5.0
+    min_moving_s: NonNegFloat = 2.0
+    max_track_gap_s: PosFloat = 5.0
+
+
+@config_dataclass
 class InteractionConfig:
     """Interaction candidates (paper §7).
 
@@ -78,12 +124,14 @@ class InteractionConfig:
         min_pair_overlap_s: track pairs with at least this much candidate overlap are
             ranked, s.
         max_candidates_listed: candidates written to ``activity.json``.
+        co_moving: the second interaction case (people moving the same way).
     """
 
     kl_bits: NonNegFloat = 0.5
     min_overlap_s: NonNegFloat = 5.0
     min_pair_overlap_s: NonNegFloat = 30.0
     max_candidates_listed: NonNegInt = 50
+    co_moving: CoMovingConfig = field(default_factory=CoMovingConfig)
 
 
 @config_dataclass

@@ -20,21 +20,25 @@ for evaluation: the two people's actual next labels are equal.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Hashable, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .config import CoMovingConfig
 from .distributions import entropy, symmetric_kl
 from .markov import MarkovModel, most_likely_model
 
 __all__ = [
     "ActivitySegment",
+    "CoMovingInteraction",
     "InteractionCandidate",
     "InteractionPrediction",
     "PredictionScore",
     "align_activity_sequences",
+    "co_moving_block",
+    "detect_co_moving",
     "detect_interactions",
     "evaluate_interaction_prediction",
     "predict_interaction",
@@ -292,3 +296,235 @@ def evaluate_interaction_prediction(
                 tn += (not pred) and (not truth)
         scores.append(PredictionScore(int(h), tp, fp, fn, tn))
     return scores
+
+
+# ---------------------------------------------------------------- co-moving pairs (§7.2, 2)
+
+
+@dataclass(frozen=True)
+class CoMovingInteraction:
+    """Two tracks moving together over ``[t_start, t_end]`` (s).
+
+    Attributes:
+        ids: the two track ids, ``(leader, follower)`` — for side by side the one ahead
+            on median first.
+        kind: ``"following"`` or ``"walking_together"``.
+        lag_s: median time by which the follower trails the leader's path, s.
+        along_m: median separation along the direction of motion (≥ 0), m.
+        lateral_m: median separation across it (≥ 0), m.
+        cos: median cosine between the two velocities.
+    """
+
+    ids: tuple[Hashable, Hashable]
+    kind: str
+    t_start: float
+    t_end: float
+    lag_s: float
+    along_m: float
+    lateral_m: float
+    cos: float
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready form (``ids`` as a list, ``duration_s`` added)."""
+        return {
+            "ids": list(self.ids),
+            "kind": self.kind,
+            "t_start": self.t_start,
+            "t_end": self.t_end,
+            "duration_s": self.t_end - self.t_start,
+            "lag_s": self.lag_s,
+            "along_m": self.along_m,
+            "lateral_m": self.lateral_m,
+            "cos": self.cos,
+        }
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """A track sampled on the global grid ``k · step`` for ``k = k0 … k0 + n − 1``:
+    positions ``xy (n, 2)`` and velocities ``v (n, 2)``, NaN where unknown."""
+
+    k0: int
+    xy: NDArray[np.float64]
+    v: NDArray[np.float64]
+
+    @property
+    def k1(self) -> int:
+        return self.k0 + self.xy.shape[0]
+
+    def take(self, k: NDArray[np.int64], arr: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Rows of ``arr`` at global indices ``k`` (NaN outside the track)."""
+        i = k - self.k0
+        ok = (i >= 0) & (i < arr.shape[0])
+        out = np.full((k.size, 2), np.nan)
+        out[ok] = arr[i[ok]]
+        return out
+
+
+def _grid(t: NDArray[np.float64], xy: NDArray[np.float64], p: CoMovingConfig) -> _Grid | None:
+    t = np.asarray(t, dtype=np.float64)
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    ok = np.isfinite(t) & np.isfinite(xy).all(axis=1)
+    t, xy = t[ok], xy[ok]
+    o = np.argsort(t, kind="stable")
+    t, xy = t[o], xy[o]
+    keep = np.concatenate([[True], np.diff(t) > 0]) if t.size else np.zeros(0, bool)
+    t, xy = t[keep], xy[keep]
+    if t.size < 2:
+        return None
+    k0 = int(np.ceil(t[0] / p.step_s - 1e-9))
+    k1 = int(np.floor(t[-1] / p.step_s + 1e-9)) + 1
+    if k1 - k0 < 2:
+        return None
+    tg = np.arange(k0, k1) * p.step_s
+    g = np.stack([np.interp(tg, t, xy[:, 0]), np.interp(tg, t, xy[:, 1])], axis=1)
+    j = np.clip(np.searchsorted(t, tg), 1, t.size - 1)
+    g[(t[j] - t[j - 1]) > p.max_track_gap_s] = np.nan
+    h = max(1, round(0.5 * p.velocity_window_s / p.step_s))
+    v = np.full_like(g, np.nan)
+    if g.shape[0] > 2 * h:
+        v[h:-h] = (g[2 * h :] - g[: -2 * h]) / (2 * h * p.step_s)
+    return _Grid(k0, g, v)
+
+
+def _runs(mask: NDArray[np.bool_], max_gap: int) -> list[tuple[int, int]]:
+    """``[start, end)`` index runs of ``True``; runs separated by ≤ ``max_gap`` False
+    samples are joined."""
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return []
+    brk = np.flatnonzero(np.diff(idx) > max_gap + 1)
+    starts = np.concatenate([[idx[0]], idx[brk + 1]])
+    ends = np.concatenate([idx[brk], [idx[-1]]]) + 1
+    return list(zip(starts.tolist(), ends.tolist(), strict=True))
+
+
+def _pair(
+    ia: Hashable, a: _Grid, ib: Hashable, b: _Grid, p: CoMovingConfig
+) -> list[CoMovingInteraction]:
+    lo, hi = max(a.k0, b.k0), min(a.k1, b.k1)
+    if hi - lo < 2:
+        return []
+    k = np.arange(lo, hi)
+    pa, pb = a.take(k, a.xy), b.take(k, b.xy)
+    va, vb = a.take(k, a.v), b.take(k, b.v)
+    with np.errstate(invalid="ignore"):
+        d0 = np.hypot(*(pb - pa).T)
+        if not np.nanmin(d0, initial=np.inf) <= p.max_distance_m:
+            return []
+        sa, sb = np.hypot(*va.T), np.hypot(*vb.T)
+        cos = np.einsum("ij,ij->i", va, vb) / (sa * sb)
+        fast, slow = np.fmax(sa, sb), np.fmin(sa, sb)
+        moving = (slow >= p.min_speed) & (slow >= p.min_speed_ratio * fast)
+        base = moving & (cos >= p.min_cos) & (d0 <= p.max_distance_m)
+        if not base.any():
+            return []
+        # b behind a: |b(t) − a(t − τ)|; a behind b: |a(t) − b(t − τ)|, τ = 0 … max_lag
+        n_lag = int(np.floor(p.max_lag_s / p.step_s + 1e-9))
+        lags = np.arange(n_lag + 1)
+        d_ba = np.stack([np.hypot(*(pb - a.take(k - j, a.xy)).T) for j in lags])
+        d_ab = np.stack([np.hypot(*(pa - b.take(k - j, b.xy)).T) for j in lags])
+        d_ba[np.isnan(d_ba)] = np.inf
+        d_ab[np.isnan(d_ab)] = np.inf
+        best_ba, best_ab = d_ba.min(axis=0), d_ab.min(axis=0)
+        co = base & (np.fmin(best_ba, best_ab) <= p.path_m)
+        still = (np.fmax(sa, sb) < p.min_speed) & (d0 <= p.stop_m)
+    out = []
+    for s, e in _runs(co | still, round(p.gap_s / p.step_s)):
+        if (e - 1 - s) * p.step_s < p.min_duration_s or co[s:e].sum() * p.step_s < p.min_moving_s:
+            continue
+        m = np.zeros(k.size, bool)
+        m[s:e] = co[s:e]
+        b_behind = np.median(best_ba[m]) <= np.median(best_ab[m])
+        lag = np.argmin((d_ba if b_behind else d_ab)[:, m], axis=0)
+        lead_p, foll_p = (pa, pb) if b_behind else (pb, pa)
+        u = va[m] + vb[m]
+        u /= np.hypot(*u.T)[:, None]
+        rel = lead_p[m] - foll_p[m]
+        along = np.einsum("ij,ij->i", rel, u)
+        lateral = np.abs(u[:, 0] * rel[:, 1] - u[:, 1] * rel[:, 0])
+        med_along = float(np.median(along))
+        leader, follower = (ia, ib) if b_behind else (ib, ia)
+        if med_along < 0:  # side by side, the other one slightly ahead
+            leader, follower, med_along = follower, leader, -med_along
+        kind = "walking_together" if med_along <= p.side_along_m else "following"
+        out.append(
+            CoMovingInteraction(
+                (leader, follower),
+                kind,
+                float(k[s] * p.step_s),
+                float(k[e - 1] * p.step_s),
+                float(np.median(lag) * p.step_s),
+                med_along,
+                float(np.median(lateral)),
+                float(np.median(cos[m])),
+            )
+        )
+    return out
+
+
+def detect_co_moving(
+    tracks: Mapping[Hashable, tuple[ArrayLike, ArrayLike]],
+    params: CoMovingConfig | None = None,
+) -> list[CoMovingInteraction]:
+    """Pairs of tracks moving together: following each other or side by side (paper §7.2,
+    interaction type 2: "two people moving along the corridor in the same direction").
+
+    On a common grid (``step_s``) two tracks co-move at time ``t`` when both move
+    (speed ≥ ``min_speed``, speed ratio ≥ ``min_speed_ratio``), their velocities are
+    aligned (cosine ≥ ``min_cos``: people walking in opposite directions never are),
+    they are at most ``max_distance_m`` apart, and one is within ``path_m`` of where the
+    other was ``τ ∈ [0, max_lag_s]`` ago (side by side: ``τ = 0``; following: the
+    follower walks the leader's path a few seconds later). Co-moving runs with gaps of
+    at most ``gap_s`` are joined; runs of at least ``min_duration_s`` are interactions.
+    The kind is ``walking_together`` when the median separation along the direction of
+    motion is at most ``side_along_m``, else ``following``.
+
+    Args:
+        tracks: ``{id: (t (N,) s, xy (N, 2) m)}``; a track is not interpolated across
+            time gaps longer than ``max_track_gap_s``.
+        params: criteria (defaults: :class:`.config.CoMovingConfig`).
+
+    Returns:
+        Interactions sorted by start time, then ids.
+    """
+    p = params or CoMovingConfig()
+    grids = {}
+    for tid, (t, xy) in tracks.items():
+        g = _grid(np.asarray(t), np.asarray(xy), p)
+        if g is not None:
+            grids[tid] = g
+    order = sorted(grids, key=lambda i: (grids[i].k0, str(i)))
+    out: list[CoMovingInteraction] = []
+    min_len = p.min_duration_s / p.step_s
+    for x, ia in enumerate(order):
+        a = grids[ia]
+        for ib in order[x + 1 :]:
+            b = grids[ib]
+            if b.k0 >= a.k1 - min_len:
+                break
+            if min(a.k1, b.k1) - b.k0 < min_len:
+                continue
+            out.extend(_pair(ia, a, ib, b, p))
+    out.sort(key=lambda c: (c.t_start, str(c.ids)))
+    return out
+
+
+def co_moving_block(
+    tracks: Mapping[Hashable, tuple[ArrayLike, ArrayLike]], config: CoMovingConfig
+) -> dict[str, object] | None:
+    """The ``interactions.co_moving`` block of ``activity.json``: the co-moving pairs of
+    :func:`detect_co_moving` (``None`` when ``config.enabled`` is off) with counts per
+    kind. Each interaction is ``{ids: [leader, follower], kind, t_start, t_end,
+    duration_s, lag_s, along_m, lateral_m, cos}`` (seconds, metres)."""
+    if not config.enabled:
+        return None
+    found = detect_co_moving(tracks, config)
+    kinds = ("following", "walking_together")
+    return {
+        "method": "co-moving tracks: aligned velocities, follower on the leader's path "
+        "within max_lag_s (side by side: lag 0)",
+        "n": len(found),
+        "by_kind": {k: sum(c.kind == k for c in found) for k in kinds},
+        "interactions": [c.as_dict() for c in found],
+    }

@@ -24,7 +24,11 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
    ``"stationary_pair": true`` — the paper's known false positive (two people sitting
    are "similar"). Per track pair the non-stationary candidates are pooled:
    ``score`` = overlap-weighted mean entropy; pairs with at least
-   ``interactions.min_pair_overlap_s`` of candidate overlap are ranked by it;
+   ``interactions.min_pair_overlap_s`` of candidate overlap are ranked by it.
+   The paper's second case, people moving the same way (following, side by side), is
+   found from the tracks themselves (``interactions.co_moving``,
+   :func:`.interactions.detect_co_moving`): aligned velocities, the follower on the
+   leader's path a few seconds later;
 5. **prediction** of the next interaction (indoors, paper §7.3): one Markov model per
    activity sequence (track) of the first ``prediction.train_fraction`` of the session
    (the paper learned its models in one session and tested them on another); in the
@@ -75,6 +79,7 @@ from .distributions import entropy
 from .interactions import (
     ActivitySegment,
     align_activity_sequences,
+    co_moving_block,
     detect_interactions,
     evaluate_interaction_prediction,
 )
@@ -642,6 +647,7 @@ def run_activity(
         by_track.setdefault(s.track, []).append(int(lab))
     doc["markov_models"] = len(by_track)
     doc["interactions"] = _interactions(segs, labels, cfg)
+    doc["interactions"]["co_moving"] = co_moving_block(tracks, cfg.interactions.co_moving)
     if environment == "indoor":
         _add_indoor_prediction(doc, segs, labels, clu.n_clusters, cfg, session)
     else:
