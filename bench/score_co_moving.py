@@ -4,10 +4,14 @@
 detect_co_moving`) lists ``{ids: [leader, follower], kind, t_start, t_end}`` per track
 pair; ``truth/interactions.json`` lists ``{ids, kind, intervals}``.
 
-Matching rule: a detection maps to the person pair of its two tracks (track → person as
-for the other activity blocks: the person a track is matched to most often, per-step
-Hungarian within 0.5 m; a detection with an unmapped track, or whose two tracks map to
-one person, matches nothing). It *matches* a truth interaction of kind ``following`` or
+Matching rule: a detection maps to the person pair of its two tracks *during the
+detection*: each track is the truth person closest to it over ``[t_start, t_end]``
+(median distance on a 0.5-s grid ≤ :data:`PERSON_RADIUS_M`; :func:`interval_persons`) —
+a track whose identity switched between two people is the person it was at that time.
+(``majority_mapping`` repeats recall / precision with the whole-track map of the other
+activity blocks: the person a track is matched to most often.) A detection with an
+unmapped track, or whose two tracks are one person, matches nothing. It *matches* a
+truth interaction of kind ``following`` or
 ``walking_together`` of the same unordered person pair whose interval overlaps
 ``[t_start, t_end]`` (intersection > 0 s). Several detections may match one truth
 interaction (a person split over two tracks). Recall of a kind = truth interactions of
@@ -34,12 +38,16 @@ __all__ = [
     "PASS_MAX_COS",
     "PASS_MIN_SPEED",
     "PASS_RADIUS_M",
+    "PERSON_RADIUS_M",
+    "co_moving_scores",
+    "interval_persons",
     "opposite_passings",
     "score_co_moving",
 ]
 
 CO_MOVING_KINDS = ("following", "walking_together")
 PASS_RADIUS_M = 1.5
+PERSON_RADIUS_M = 0.5
 PASS_MIN_SPEED = 0.3
 PASS_MAX_COS = -0.5
 _STEP_S = 0.5
@@ -106,18 +114,69 @@ def opposite_passings(
     return out
 
 
+def _on_grid(t: np.ndarray, xy: np.ndarray, tg: np.ndarray) -> np.ndarray:
+    """Positions at times ``tg`` (linear), NaN outside the track or across gaps > 5 s."""
+    t = np.asarray(t, float)
+    out = np.full((tg.size, 2), np.nan)
+    if t.size < 2:
+        return out
+    ok = (tg >= t[0]) & (tg <= t[-1])
+    j = np.clip(np.searchsorted(t, tg), 1, t.size - 1)
+    ok &= (t[j] - t[j - 1]) <= 5.0
+    out[ok, 0] = np.interp(tg[ok], t, xy[:, 0])
+    out[ok, 1] = np.interp(tg[ok], t, xy[:, 1])
+    return out
+
+
+def interval_persons(
+    dets: Sequence[Mapping[str, Any]],
+    tracks: Mapping[int, tuple[np.ndarray, np.ndarray]],
+    truth: Mapping[int, tuple[np.ndarray, np.ndarray]],
+) -> list[tuple[int | None, int | None]]:
+    """Per detection, the truth persons its two tracks were during ``[t_start, t_end]``:
+    the person with the smallest median distance to the track on a 0.5-s grid, if
+    ≤ :data:`PERSON_RADIUS_M` (else ``None``). ``tracks``/``truth``: ``{id: (t, xy)}``."""
+    spans = {pid: (float(t[0]), float(t[-1])) for pid, (t, _) in truth.items() if len(t)}
+    out = []
+    for d in dets:
+        t0, t1 = float(d["t_start"]), float(d["t_end"])
+        tg = np.arange(t0, t1 + 1e-9, _STEP_S)
+        alive = [p for p, (a, b) in spans.items() if a <= t1 and t0 <= b]
+        pair = []
+        for tid in d["ids"]:
+            if int(tid) not in tracks:
+                pair.append(None)
+                continue
+            q = _on_grid(*tracks[int(tid)], tg)
+            best, best_d = None, PERSON_RADIUS_M
+            for pid in alive:
+                dd = np.hypot(*(q - _on_grid(*truth[pid], tg)).T)
+                if np.isfinite(dd).any():
+                    m = float(np.nanmedian(dd))
+                    if m <= best_d:
+                        best, best_d = pid, m
+            pair.append(best)
+        out.append((pair[0], pair[1]))
+    return out
+
+
 def score_co_moving(
     block: Mapping[str, Any] | None,
     mapping: Mapping[int, int],
     truth: Sequence[Mapping[str, Any]],
     passings: Sequence[tuple[int, int, float, float]] = (),
+    persons: Sequence[tuple[int | None, int | None]] | None = None,
 ) -> dict[str, Any] | None:
     """Recall per truth kind, precision per detected kind, opposite-direction passings
     found (see module doc). ``block`` is ``activity.json["…"]["interactions"]
-    ["co_moving"]``; ``None`` when the run has none."""
+    ["co_moving"]``; ``None`` when the run has none. ``persons``: per detection its two
+    persons (:func:`interval_persons`); default from ``mapping`` (track → person)."""
     if block is None:
         return None
     dets = block.get("interactions", [])
+    persons_given = persons is not None
+    if persons is None:
+        persons = [tuple(mapping.get(int(i)) for i in d["ids"]) for d in dets]
     want = [(k, e) for k, e in enumerate(truth) if e.get("kind") in CO_MOVING_KINDS]
     by_pair: dict[tuple[int, int], list[tuple[int, Mapping[str, Any]]]] = {}
     for k, e in want:
@@ -126,8 +185,7 @@ def score_co_moving(
     found: set[int] = set()
     per_det = {kind: [0, 0, 0] for kind in CO_MOVING_KINDS}  # n, correct, kind agrees
     pair_of = []
-    for d in dets:
-        pa, pb = (mapping.get(int(i)) for i in d["ids"])
+    for d, (pa, pb) in zip(dets, persons, strict=True):
         pair = tuple(sorted((pa, pb))) if pa is not None and pb is not None and pa != pb else None
         pair_of.append(pair)
         hit, agrees = False, False
@@ -160,7 +218,10 @@ def score_co_moving(
             opp_found += 1
     n_truth = len(want)
     return {
-        "matching": "same person pair, time overlap > 0 s (many detections may match one)",
+        "matching": "same person pair (each track: the truth person nearest it during the "
+        "detection), time overlap > 0 s (many detections may match one)"
+        if persons_given
+        else "same person pair (whole-track map), time overlap > 0 s",
         "n_truth": n_truth,
         "n_detected": n_det,
         "recall": len(found) / n_truth if n_truth else None,
@@ -183,3 +244,26 @@ def score_co_moving(
             if k not in found
         ][:30],
     }
+
+
+def co_moving_scores(
+    block: Mapping[str, Any] | None,
+    mapping: Mapping[int, int],
+    interactions: Sequence[Mapping[str, Any]],
+    truth: Mapping[int, tuple[np.ndarray, np.ndarray]],
+    passings: Sequence[tuple[int, int, float, float]],
+    tracks: Mapping[int, tuple[np.ndarray, np.ndarray]] | None = None,
+) -> dict[str, Any] | None:
+    """The ``co_moving`` score block: with pipeline ``tracks``, detections are mapped to
+    persons per interval (:func:`interval_persons`) and the whole-track ``mapping``
+    result is added as ``majority_mapping``; without (truth input) ``mapping`` is used."""
+    if block is None:
+        return None
+    if tracks is None:
+        return score_co_moving(block, mapping, interactions, passings)
+    persons = interval_persons(block.get("interactions", []), tracks, truth)
+    out = score_co_moving(block, mapping, interactions, passings, persons)
+    maj = score_co_moving(block, mapping, interactions, passings)
+    if out is not None and maj is not None:
+        out["majority_mapping"] = {k: maj[k] for k in ("recall", "precision", "by_truth_kind")}
+    return out

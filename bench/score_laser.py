@@ -64,12 +64,13 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from bench.metrics import tracking_metrics
-from bench.score_co_moving import opposite_passings, score_co_moving
+from bench.score_co_moving import co_moving_scores, opposite_passings
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
 from contracts.io import read_npz, read_run, read_table, read_trajectories
 from pipeline.activity.run import truth_tracks
+from pipeline.laser.run import read_tracks
 from pipeline.laser.scans import laser_infos
 from scenarios.models import activity_classes
 
@@ -563,18 +564,6 @@ def _anomaly(act: Mapping[str, Any], truth: Sequence[Mapping[str, Any]], hours: 
     return out
 
 
-_PASSINGS: dict[str, list[tuple[int, int, float, float]]] = {}
-
-
-def _passings(dataset: Path) -> list[tuple[int, int, float, float]]:
-    """Opposite-direction passings of the truth persons (computed once per dataset)."""
-    key = str(dataset.resolve())
-    if key not in _PASSINGS:
-        _PASSINGS.clear()
-        _PASSINGS[key] = opposite_passings(truth_tracks(dataset))
-    return _PASSINGS[key]
-
-
 def _activity_blocks(
     act: Mapping[str, Any],
     mapping: Mapping[int, int],
@@ -605,13 +594,30 @@ def _activity_blocks(
         seg["non_players"] = _segmentation(act, mapping, spans, cps, None, players)
     out: dict[str, Any] = {"segmentation": seg}
     out["interactions"] = _interactions(act, mapping, inter_truth)
-    co = (act.get("interactions") or {}).get("co_moving")
-    if co is not None:
-        passings = _passings(dataset)
-        out["interactions"]["co_moving"] = score_co_moving(co, mapping, inter_truth, passings)
     out["anomaly"] = _anomaly(act, anomalies, hours)
     out["prediction"] = act.get("prediction")
     return out
+
+
+def _add_co_moving(
+    out: dict[str, Any],
+    act: Mapping[str, Any],
+    mapping: Mapping[int, int],
+    dataset: Path,
+    tracks_file: Path | None,
+) -> None:
+    """Put the co-moving score (:mod:`bench.score_co_moving`) at
+    ``out["interactions"]["co_moving"]``; ``tracks_file``: the run's tracks (detections
+    mapped to persons per interval), ``None`` for truth input (ids are persons)."""
+    block = (act.get("interactions") or {}).get("co_moving")
+    if block is None or "interactions" not in out:
+        return
+    truth = truth_tracks(dataset)
+    inter = _read_json(dataset / paths.INTERACTIONS).get("interactions", [])
+    tracks = read_tracks(tracks_file) if tracks_file is not None else None
+    out["interactions"]["co_moving"] = co_moving_scores(
+        block, mapping, inter, truth, opposite_passings(truth), tracks
+    )
 
 
 def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
@@ -638,6 +644,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
         act = _read_json(act_path)
         if "tracks" in act:
             out.update(_activity_blocks(act["tracks"], mapping, spans, dataset, hours))
+            _add_co_moving(out, act["tracks"], mapping, dataset, run / paths.TRACKS_GROUND)
         if "truth" in act:
             ids = {int(k) for k in act["truth"].get("tracks", {})}
             t_map = {i: i for i in ids}
@@ -646,6 +653,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
                 for i, v in ((int(k), v) for k, v in act["truth"]["tracks"].items())
             }
             out["upper_bound"] = _activity_blocks(act["truth"], t_map, t_spans, dataset, hours)
+            _add_co_moving(out["upper_bound"], act["truth"], t_map, dataset, None)
     reg_path = run / paths.REGISTRATION
     if reg_path.is_file():
         reg = _read_json(reg_path)

@@ -92,7 +92,9 @@ class CoMovingConfig:
             are still together: a joint stop extends a co-moving run but never starts
             one, m.
         gap_s: runs separated by at most this are one, s.
-        min_duration_s: shortest interaction reported (moving and stopped together), s.
+        min_duration_s: shortest interaction reported (moving and stopped together), s;
+            short because a tracker loses one of two people walking close together
+            (tuned on corridor seeds 1–2: 2 s gives recall 0.91, 4 s 0.66).
         min_moving_s: … of which at least this long co-moving, s.
         max_track_gap_s: a track is not interpolated across a time gap longer than this, s.
     """
@@ -109,7 +111,7 @@ class CoMovingConfig:
     side_along_m: NonNegFloat = 0.8
     stop_m: NonNegFloat = 1.5
     gap_s: NonNegFloat = 2.0
-    min_duration_s: NonNegFloat = 5.0
+    min_duration_s: NonNegFloat = 2.0
     min_moving_s: NonNegFloat = 2.0
     max_track_gap_s: PosFloat = 5.0
 

@@ -380,10 +380,11 @@ def _grid(t: NDArray[np.float64], xy: NDArray[np.float64], p: CoMovingConfig) ->
     g = np.stack([np.interp(tg, t, xy[:, 0]), np.interp(tg, t, xy[:, 1])], axis=1)
     j = np.clip(np.searchsorted(t, tg), 1, t.size - 1)
     g[(t[j] - t[j - 1]) > p.max_track_gap_s] = np.nan
+    # central differences over the window, truncated (one-sided) at the track's ends
     h = max(1, round(0.5 * p.velocity_window_s / p.step_s))
-    v = np.full_like(g, np.nan)
-    if g.shape[0] > 2 * h:
-        v[h:-h] = (g[2 * h :] - g[: -2 * h]) / (2 * h * p.step_s)
+    i = np.arange(g.shape[0])
+    hi, lo = np.minimum(i + h, i[-1]), np.maximum(i - h, 0)
+    v = (g[hi] - g[lo]) / ((hi - lo) * p.step_s)[:, None]
     return _Grid(k0, g, v)
 
 
