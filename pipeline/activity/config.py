@@ -150,6 +150,10 @@ class PredictionConfig:
         place_min_s: a track's place is its longest stationary segment if at least this
             long, s.
         place_radius_m: places within this distance are one desk, m.
+        bootstrap_resamples: resamples (over pairs of persons) of the recall / precision
+            intervals (0: none).
+        bootstrap_seed: seed of the bootstrap (``numpy.random.default_rng``).
+        bootstrap_level: coverage of the intervals.
     """
 
     history_lengths: tuple[PosInt, ...] = (7, 8, 9, 10, 11, 12, 13)
@@ -159,6 +163,9 @@ class PredictionConfig:
     sequences: Literal["track", "place"] = "place"
     place_min_s: NonNegFloat = 60.0
     place_radius_m: NonNegFloat = 0.5
+    bootstrap_resamples: NonNegInt = 1000
+    bootstrap_seed: NonNegInt = 0
+    bootstrap_level: Probability = 0.95
 
     def __post_init__(self) -> None:
         if not self.history_lengths:

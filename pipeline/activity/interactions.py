@@ -32,11 +32,14 @@ from .markov import MarkovModel, most_likely_model
 
 __all__ = [
     "ActivitySegment",
+    "BootstrapInterval",
     "CoMovingInteraction",
     "InteractionCandidate",
     "InteractionPrediction",
     "PredictionScore",
     "align_activity_sequences",
+    "bootstrap_prediction",
+    "bootstrap_rows",
     "co_moving_block",
     "detect_co_moving",
     "detect_interactions",
@@ -529,3 +532,116 @@ def co_moving_block(
         "by_kind": {k: sum(c.kind == k for c in found) for k in kinds},
         "interactions": [c.as_dict() for c in found],
     }
+
+
+@dataclass(frozen=True)
+class BootstrapInterval:
+    """Percentile bootstrap of recall and precision over *pairs*, per history length.
+
+    Attributes:
+        history_lengths: ``(H,)`` values of ``h``.
+        recall, precision: ``(H,)`` point estimates over all pairs (NaN when undefined).
+        recall_ci, precision_ci: ``(H, 2)`` lower / upper bounds at ``level``; NaN when
+            the statistic is undefined in more than half of the resamples.
+        level: coverage of the intervals.
+        n_resamples, seed: of the bootstrap.
+        n_pairs: pairs resampled.
+    """
+
+    history_lengths: tuple[int, ...]
+    recall: NDArray[np.float64]
+    precision: NDArray[np.float64]
+    recall_ci: NDArray[np.float64]
+    precision_ci: NDArray[np.float64]
+    level: float
+    n_resamples: int
+    seed: int
+    n_pairs: int
+
+
+def _ratio(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, num / np.where(den > 0, den, 1), np.nan)
+
+
+def bootstrap_prediction(
+    counts: ArrayLike,
+    history_lengths: Sequence[int],
+    *,
+    n_resamples: int = 1000,
+    seed: int = 0,
+    level: float = 0.95,
+) -> BootstrapInterval:
+    """Bootstrap intervals of recall / precision of next-interaction prediction.
+
+    The resampling unit is the *pair of persons* (its predictions are correlated: one
+    pair's sequence gives every window), drawn with replacement ``n_resamples`` times
+    (``numpy.random.default_rng(seed)``); each resample's confusion counts are the sums
+    over its pairs, and the interval is the ``(1 ± level) / 2`` percentiles of the
+    resampled statistics (resamples where it is undefined left out).
+
+    Args:
+        counts: ``(P, H, 4)`` per pair and history length ``[tp, fp, fn, tn]``.
+        history_lengths: the ``H`` values of ``h``.
+    """
+    c = np.asarray(counts, dtype=np.float64)
+    h = tuple(int(x) for x in history_lengths)
+    if c.ndim != 3 or c.shape[1:] != (len(h), 4):
+        raise ValueError(f"counts must have shape (pairs, {len(h)}, 4), got {c.shape}")
+    if not 0 < level < 1:
+        raise ValueError("level must lie in (0, 1)")
+    tot = c.sum(axis=0)
+    recall = _ratio(tot[:, 0], tot[:, 0] + tot[:, 2])
+    precision = _ratio(tot[:, 0], tot[:, 0] + tot[:, 1])
+    n = c.shape[0]
+    nan2 = np.full((len(h), 2), np.nan)
+    if n == 0 or n_resamples < 1:
+        return BootstrapInterval(h, recall, precision, nan2, nan2.copy(), level, n_resamples,
+                                 seed, n)  # fmt: skip
+    rng = np.random.default_rng(seed)
+    draw = rng.integers(0, n, size=(n_resamples, n))
+    flat = (np.arange(n_resamples)[:, None] * n + draw).ravel()
+    mult = np.bincount(flat, minlength=n_resamples * n).reshape(n_resamples, n).astype(float)
+    sums = (mult @ c.reshape(n, -1)).reshape(n_resamples, len(h), 4)
+    q = 100.0 * np.array([(1 - level) / 2, (1 + level) / 2])
+
+    def ci(stat: NDArray[np.float64]) -> NDArray[np.float64]:
+        out = np.full((len(h), 2), np.nan)
+        for j in range(len(h)):
+            s = stat[:, j][np.isfinite(stat[:, j])]
+            if s.size * 2 > n_resamples:
+                out[j] = np.percentile(s, q)
+        return out
+
+    r_ci = ci(_ratio(sums[..., 0], sums[..., 0] + sums[..., 2]))
+    p_ci = ci(_ratio(sums[..., 0], sums[..., 0] + sums[..., 1]))
+    return BootstrapInterval(h, recall, precision, r_ci, p_ci, level, n_resamples, seed, n)
+
+
+def bootstrap_rows(b: BootstrapInterval, counts: ArrayLike) -> list[dict[str, object]]:
+    """JSON rows per history length: pooled counts, recall / precision and intervals
+    (``None`` for NaN). ``counts``: the ``(P, H, 4)`` array given to the bootstrap."""
+    c = np.asarray(counts, dtype=np.int64).reshape(-1, len(b.history_lengths), 4)
+    tot = c.sum(axis=0)
+
+    def num(x: float) -> float | None:
+        return float(x) if np.isfinite(x) else None
+
+    rows = []
+    for j, hl in enumerate(b.history_lengths):
+        rows.append(
+            {
+                "history_length": hl,
+                "tp": int(tot[j, 0]),
+                "fp": int(tot[j, 1]),
+                "fn": int(tot[j, 2]),
+                "tn": int(tot[j, 3]),
+                "n_predictions": int(tot[j].sum()),
+                "n_pairs_with_predictions": int((c[:, j].sum(axis=1) > 0).sum()),
+                "recall": num(b.recall[j]),
+                "recall_ci": [num(v) for v in b.recall_ci[j]],
+                "precision": num(b.precision[j]),
+                "precision_ci": [num(v) for v in b.precision_ci[j]],
+            }
+        )
+    return rows

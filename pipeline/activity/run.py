@@ -34,7 +34,9 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
    (the paper learned its models in one session and tested them on another); in the
    rest, for every pair of *persons* the label sequences are aligned at every activity
    change of either and each history of length ``h`` = 7 … 13 predicts whether the
-   next labels are equal; recall / precision. A person is a track
+   next labels are equal; recall / precision, per pair of persons its counts
+   (``pairs``) and bootstrap intervals over pairs (``bootstrap``,
+   ``prediction.bootstrap_*``). A person is a track
    (``prediction.sequences="track"``, the paper; also a truth trajectory, whose id is kept across
    visits) or, by default (``"place"``), the tracks re-identified by the desk where
    they sit (:func:`place_identities`), since a tracker loses people who leave the
@@ -79,6 +81,8 @@ from .distributions import entropy
 from .interactions import (
     ActivitySegment,
     align_activity_sequences,
+    bootstrap_prediction,
+    bootstrap_rows,
     co_moving_block,
     detect_interactions,
     evaluate_interaction_prediction,
@@ -428,34 +432,55 @@ def _prediction(
     # a sequence cut by the split has not ended: no transition to the end state
     models = [fit_markov_model([v], n_clusters, complete=whole[k]) for k, v in seq.items()]
     ids = sorted(by_person)[: config.prediction.max_tracks]
-    totals = {h: [0, 0, 0, 0] for h in config.prediction.history_lengths}
-    n_pairs = 0
+    hist = config.prediction.history_lengths
+    totals = {h: [0, 0, 0, 0] for h in hist}
     lengths = []
+    pair_rows: list[dict[str, Any]] = []
     for a, b in itertools.combinations(ids, 2):
         la, lb = align_activity_sequences(
             by_person[a], by_person[b], config.prediction.min_interval_s
         )
-        if len(la) <= min(config.prediction.history_lengths) or not models:
+        if len(la) <= min(hist) or not models:
             continue
-        n_pairs += 1
         lengths.append(len(la))
-        for sc in evaluate_interaction_prediction(
-            models, [(la, lb)], config.prediction.history_lengths, entry=False
-        ):
+        row = []
+        for sc in evaluate_interaction_prediction(models, [(la, lb)], hist, entry=False):
             tot = totals[sc.history_length]
-            tot[0] += sc.tp
-            tot[1] += sc.fp
-            tot[2] += sc.fn
-            tot[3] += sc.tn
+            for k, v in enumerate((sc.tp, sc.fp, sc.fn, sc.tn)):
+                tot[k] += v
+            row.append([sc.tp, sc.fp, sc.fn, sc.tn])
+        pair_rows.append({"persons": [int(a), int(b)], "aligned_length": len(la), "counts": row})
     rows = _history_rows(totals)
     return {
         "method": "Markov models (one per activity sequence) of the training period",
         "train_until_s": t_split,
         "n_models": len(models),
         "n_persons": len(by_person),
-        "n_pairs": n_pairs,
+        "n_pairs": len(pair_rows),
         "aligned_length_median": float(np.median(lengths)) if lengths else None,
         "by_history": rows,
+        "bootstrap": _bootstrap(pair_rows, config),
+        "pairs": pair_rows,
+    }
+
+
+def _bootstrap(pair_rows: list[dict[str, Any]], config: ActivityConfig) -> dict[str, Any]:
+    """Bootstrap intervals over pairs (:func:`.interactions.bootstrap_prediction`) of the
+    per-pair ``counts`` ``[tp, fp, fn, tn]`` per history length."""
+    pc = config.prediction
+    counts = np.array([p["counts"] for p in pair_rows], dtype=np.int64).reshape(
+        len(pair_rows), len(pc.history_lengths), 4
+    )
+    b = bootstrap_prediction(
+        counts, pc.history_lengths, n_resamples=pc.bootstrap_resamples,
+        seed=pc.bootstrap_seed, level=pc.bootstrap_level,
+    )  # fmt: skip
+    return {
+        "unit": "pair of persons",
+        "n_resamples": pc.bootstrap_resamples,
+        "seed": pc.bootstrap_seed,
+        "level": pc.bootstrap_level,
+        "by_history": bootstrap_rows(b, counts),
     }
 
 
