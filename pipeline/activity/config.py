@@ -144,6 +144,9 @@ class PredictionConfig:
         history_lengths: label-history lengths ``h`` evaluated (each ≥ 1).
         max_tracks: at most this many persons are paired.
         train_fraction: the Markov models learn from this first fraction of the session.
+        folds: 1 — train on that first part, test on the rest (the paper's protocol);
+            2 — then also train on the rest and test on the first part (2-fold
+            cross-validation: every activity is tested once).
         min_interval_s: activity changes closer than this are one change, s.
         sequences: a person is a ``"track"`` or the tracks re-identified by their
             ``"place"`` (desk).
@@ -159,6 +162,7 @@ class PredictionConfig:
     history_lengths: tuple[PosInt, ...] = (7, 8, 9, 10, 11, 12, 13)
     max_tracks: PosInt = 200
     train_fraction: Probability = 0.5
+    folds: Literal[1, 2] = 2
     min_interval_s: NonNegFloat = 5.0
     sequences: Literal["track", "place"] = "place"
     place_min_s: NonNegFloat = 60.0

@@ -126,6 +126,7 @@ def fit_markov_model(
     smoothing: Smoothing = "witten-bell",
     alpha: float = 1.0,
     complete: bool = True,
+    begun: bool = True,
 ) -> MarkovModel:
     """Estimate a :class:`MarkovModel` from label sequences.
 
@@ -133,11 +134,12 @@ def fit_markov_model(
     or several sequences to pool their counts.
 
     Args:
-        sequences: label sequences (each ``0 … C−1``), each starting on entering.
+        sequences: label sequences (each ``0 … C−1``).
         n_clusters: ``C``.
         smoothing: ``"witten-bell"`` or ``"additive"``.
         alpha: pseudo-count for additive smoothing (> 0).
         complete: the sequences end with the person leaving (count ``s_n → C⊥``).
+        begun: the sequences begin with the person entering (count ``C0 → s_1``).
     """
     if n_clusters < 1:
         raise ValueError("n_clusters must be >= 1")
@@ -149,7 +151,8 @@ def fit_markov_model(
             continue
         if lab.min() < 0 or lab.max() >= c:
             raise ValueError(f"labels must lie in 0..{c - 1}")
-        path = np.concatenate([[0], lab + 1, [c + 1]] if complete else [[0], lab + 1])
+        parts = ([[0]] if begun else []) + [lab + 1] + ([[c + 1]] if complete else [])
+        path = np.concatenate(parts)
         np.add.at(counts, (path[:-1], path[1:]), 1)
 
     trans = np.zeros((c + 2, c + 2), dtype=np.float64)

@@ -36,7 +36,8 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
    change of either and each history of length ``h`` = 7 … 13 predicts whether the
    next labels are equal; recall / precision, per pair of persons its counts
    (``pairs``) and bootstrap intervals over pairs (``bootstrap``,
-   ``prediction.bootstrap_*``). A person is a track
+   ``prediction.bootstrap_*``); with ``prediction.folds = 2`` (default) the two
+   periods then swap roles (2-fold cross-validation). A person is a track
    (``prediction.sequences="track"``, the paper; also a truth trajectory, whose id is kept across
    visits) or, by default (``"place"``), the tracks re-identified by the desk where
    they sit (:func:`place_identities`), since a tracker loses people who leave the
@@ -356,26 +357,30 @@ def _split_at(
     labels: NDArray[np.int64],
     t_split: float,
     person: dict[int, int],
+    reverse: bool = False,
 ) -> tuple[
     dict[tuple[int, int], list[int]],
     dict[tuple[int, int], bool],
     dict[int, list[ActivitySegment]],
 ]:
-    """Split the labelled segments at ``t_split`` (s).
+    """Split the labelled segments at ``t_split`` (s): training before it, test after
+    (``reverse``: training after, test before).
 
     Returns:
         ``(training label sequences by (track, piece), whether each such sequence lies
-        wholly before the split, time-sorted test segments by person)``.
+        wholly in the training period, time-sorted test segments by person)``.
     """
     seq: dict[tuple[int, int], list[int]] = {}
     whole: dict[tuple[int, int], bool] = {}
     by_person: dict[int, list[ActivitySegment]] = {}
     for s, lab in zip(segs, labels, strict=True):
         key = (s.track, s.piece)
-        whole[key] = whole.get(key, True) and s.t_end <= t_split
-        if s.t_end <= t_split:
+        before, after = s.t_end <= t_split, s.t_start >= t_split
+        train, test = (after, before) if reverse else (before, after)
+        whole[key] = whole.get(key, True) and train
+        if train:
             seq.setdefault(key, []).append(int(lab))
-        elif s.t_start >= t_split:
+        elif test:
             pid = person.get(s.track, s.track)
             by_person.setdefault(pid, []).append(
                 ActivitySegment(pid, s.t_start, s.t_end, s.distribution, int(lab))
@@ -424,38 +429,57 @@ def _prediction(
     (:func:`.interactions.align_activity_sequences`, only where both are present;
     changes less than ``prediction_min_interval_s`` apart — the segmentation's minimum
     segment — are one joint change), and each history of ``h`` labels predicts whether
-    the next labels are equal.
+    the next labels are equal. With ``prediction.folds = 2`` the roles of the two
+    periods are then swapped (models from the second, test on the first: 2-fold
+    cross-validation, twice the test data); a pair is a pair of persons in one fold.
     """
     person = person or {}
     t_split = session[0] + config.prediction.train_fraction * (session[1] - session[0])
-    seq, whole, by_person = _split_at(segs, labels, t_split, person)
-    # a sequence cut by the split has not ended: no transition to the end state
-    models = [fit_markov_model([v], n_clusters, complete=whole[k]) for k, v in seq.items()]
-    ids = sorted(by_person)[: config.prediction.max_tracks]
     hist = config.prediction.history_lengths
     totals = {h: [0, 0, 0, 0] for h in hist}
     lengths = []
     pair_rows: list[dict[str, Any]] = []
-    for a, b in itertools.combinations(ids, 2):
-        la, lb = align_activity_sequences(
-            by_person[a], by_person[b], config.prediction.min_interval_s
-        )
-        if len(la) <= min(hist) or not models:
-            continue
-        lengths.append(len(la))
-        row = []
-        for sc in evaluate_interaction_prediction(models, [(la, lb)], hist, entry=False):
-            tot = totals[sc.history_length]
-            for k, v in enumerate((sc.tp, sc.fp, sc.fn, sc.tn)):
-                tot[k] += v
-            row.append([sc.tp, sc.fp, sc.fn, sc.tn])
-        pair_rows.append({"persons": [int(a), int(b)], "aligned_length": len(la), "counts": row})
+    n_models: list[int] = []
+    n_persons: list[int] = []
+    for fold in range(config.prediction.folds):
+        reverse = fold == 1
+        seq, whole, by_person = _split_at(segs, labels, t_split, person, reverse)
+        # a sequence cut by the split has not ended (forward fold: no transition to the
+        # end state) or not begun (reverse fold: no transition from the start state)
+        models = [
+            fit_markov_model([v], n_clusters, complete=whole[k] or reverse,
+                             begun=whole[k] or not reverse)
+            for k, v in seq.items()
+        ]  # fmt: skip
+        n_models.append(len(models))
+        n_persons.append(len(by_person))
+        ids = sorted(by_person)[: config.prediction.max_tracks]
+        for a, b in itertools.combinations(ids, 2):
+            la, lb = align_activity_sequences(
+                by_person[a], by_person[b], config.prediction.min_interval_s
+            )
+            if len(la) <= min(hist) or not models:
+                continue
+            lengths.append(len(la))
+            row = []
+            for sc in evaluate_interaction_prediction(models, [(la, lb)], hist, entry=False):
+                tot = totals[sc.history_length]
+                for k, v in enumerate((sc.tp, sc.fp, sc.fn, sc.tn)):
+                    tot[k] += v
+                row.append([sc.tp, sc.fp, sc.fn, sc.tn])
+            pair_rows.append(
+                {"persons": [int(a), int(b)], "fold": fold, "aligned_length": len(la),
+                 "counts": row}
+            )  # fmt: skip
     rows = _history_rows(totals)
     return {
         "method": "Markov models (one per activity sequence) of the training period",
         "train_until_s": t_split,
-        "n_models": len(models),
-        "n_persons": len(by_person),
+        "folds": config.prediction.folds,
+        "n_models": n_models[0],
+        "n_models_by_fold": n_models,
+        "n_persons": n_persons[0],
+        "n_persons_by_fold": n_persons,
         "n_pairs": len(pair_rows),
         "aligned_length_median": float(np.median(lengths)) if lengths else None,
         "by_history": rows,
