@@ -426,8 +426,11 @@ def _pair(
         # b behind a: |b(t) − a(t − τ)|; a behind b: |a(t) − b(t − τ)|, τ = 0 … max_lag
         n_lag = int(np.floor(p.max_lag_s / p.step_s + 1e-9))
         lags = np.arange(n_lag + 1)
-        d_ba = np.stack([np.hypot(*(pb - a.take(k - j, a.xy)).T) for j in lags])
-        d_ab = np.stack([np.hypot(*(pa - b.take(k - j, b.xy)).T) for j in lags])
+        sel = np.flatnonzero(base)  # only where the other criteria hold
+        d_ba = np.full((lags.size, k.size), np.inf)
+        d_ab = np.full((lags.size, k.size), np.inf)
+        d_ba[:, sel] = [np.hypot(*(pb[sel] - a.take(k[sel] - j, a.xy)).T) for j in lags]
+        d_ab[:, sel] = [np.hypot(*(pa[sel] - b.take(k[sel] - j, b.xy)).T) for j in lags]
         d_ba[np.isnan(d_ba)] = np.inf
         d_ab[np.isnan(d_ab)] = np.inf
         best_ba, best_ab = d_ba.min(axis=0), d_ab.min(axis=0)
