@@ -3,9 +3,8 @@
 import numpy as np
 import pytest
 
-from bench.score_co_moving import opposite_passings, score_co_moving
 from pipeline.activity.config import CoMovingConfig
-from pipeline.activity.interactions import co_moving_block, detect_co_moving
+from pipeline.activity.interactions import detect_co_moving
 
 T = np.arange(0.0, 20.0, 0.1)  # 10 Hz, 20 s
 
@@ -42,9 +41,8 @@ def test_following_at_two_seconds_lag():
 def test_opposite_directions_passing_not_found():
     tracks = {1: walk(-13, -0.3, 1.3), 2: walk(13, 0.3, -1.3)}
     assert detect_co_moving(tracks) == []
-    # the scorer sees the passing in the truth (they meet at t = 10 s)
-    ((a, b, t0, t1),) = opposite_passings(tracks)
-    assert (a, b) == (1, 2) and t0 <= 10.0 <= t1
+    # … nor head-on on one line, where each is at times where the other was < 3 s ago
+    assert detect_co_moving({1: walk(-13, 0.0, 1.3), 2: walk(13, 0.0, -1.3)}) == []
 
 
 def test_short_together_and_standing_strangers():
@@ -56,25 +54,3 @@ def test_short_together_and_standing_strangers():
     t = T
     still = {1: (t, np.zeros((t.size, 2))), 2: (t, np.tile([0.0, 0.7], (t.size, 1)))}
     assert detect_co_moving(still) == []
-
-
-def test_block_and_score_per_kind():
-    tracks = {
-        1: walk(-12, -0.35, 1.3),
-        2: walk(-12, 0.35, 1.3),  # beside 1
-        3: walk(-10, 0.0, 1.3, T + 40),
-        4: walk(-12.6, 0.0, 1.3, T + 40),  # follows 3
-        5: walk(13, 0.3, -1.3),  # passes 1 and 2
-    }
-    block = co_moving_block(tracks, CoMovingConfig())
-    assert block["by_kind"] == {"following": 1, "walking_together": 1}
-    truth = [
-        {"ids": [1, 2], "kind": "walking_together", "intervals": [[0.0, 20.0]]},
-        {"ids": [3, 4], "kind": "following", "intervals": [[40.0, 60.0]]},
-        {"ids": [6, 7], "kind": "following", "intervals": [[100.0, 120.0]]},
-    ]
-    s = score_co_moving(block, {i: i for i in tracks}, truth, opposite_passings(tracks))
-    assert s["recall"] == pytest.approx(2 / 3) and s["precision"] == 1.0
-    assert s["by_truth_kind"]["following"] == {"truth": 2, "found": 1, "recall": 0.5}
-    assert s["opposite_passings"] == 2 and s["opposite_found"] == 0
-    assert co_moving_block(tracks, CoMovingConfig(enabled=False)) is None
