@@ -6,7 +6,8 @@ pair; ``truth/interactions.json`` lists ``{ids, kind, intervals}``.
 
 Matching rule: a detection maps to the person pair of its two tracks *during the
 detection*: each track is the truth person closest to it over ``[t_start, t_end]``
-(median distance on a 0.5-s grid ≤ :data:`PERSON_RADIUS_M`; :func:`interval_persons`) —
+(median distance on a 0.5-s grid ≤ :data:`PERSON_RADIUS_M`, present most of that time;
+:func:`interval_persons`) —
 a track whose identity switched between two people is the person it was at that time.
 (``majority_mapping`` repeats recall / precision with the whole-track map of the other
 activity blocks: the person a track is matched to most often.) A detection with an
@@ -135,7 +136,8 @@ def interval_persons(
 ) -> list[tuple[int | None, int | None]]:
     """Per detection, the truth persons its two tracks were during ``[t_start, t_end]``:
     the person with the smallest median distance to the track on a 0.5-s grid, if
-    ≤ :data:`PERSON_RADIUS_M` (else ``None``). ``tracks``/``truth``: ``{id: (t, xy)}``."""
+    ≤ :data:`PERSON_RADIUS_M`, among the persons present at more than half of the
+    track's grid times there (else ``None``). ``tracks``/``truth``: ``{id: (t, xy)}``."""
     spans = {pid: (float(t[0]), float(t[-1])) for pid, (t, _) in truth.items() if len(t)}
     out = []
     for d in dets:
@@ -148,10 +150,11 @@ def interval_persons(
                 pair.append(None)
                 continue
             q = _on_grid(*tracks[int(tid)], tg)
+            n_q = int(np.isfinite(q[:, 0]).sum())
             best, best_d = None, PERSON_RADIUS_M
             for pid in alive:
                 dd = np.hypot(*(q - _on_grid(*truth[pid], tg)).T)
-                if np.isfinite(dd).any():
+                if 2 * int(np.isfinite(dd).sum()) > n_q:  # present most of the time
                     m = float(np.nanmedian(dd))
                     if m <= best_d:
                         best, best_d = pid, m
