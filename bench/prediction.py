@@ -16,7 +16,8 @@ Usage::
 
     .venv/bin/python -m bench.prediction RUNDIR [RUNDIR ...] --out bench/results/prediction
     # --datasets DS ... --work DIR runs the laser pipeline first (RUNDIR = DIR/<name>)
-    # --refresh recomputes activity.json from the run's tracks (activity stage only)
+    # --refresh recomputes activity.json from the run's tracks (activity stage only),
+    # --history 1-13 with it evaluates those history lengths
 
 Writes ``OUT.json`` (per run and pooled, per input and history length: counts,
 recall / precision and intervals) and ``OUT.md`` (the tables).
@@ -39,16 +40,18 @@ from contracts import paths
 from contracts.io import read_json, write_run_json
 from pipeline.activity.config import ActivityConfig, activity_config
 from pipeline.activity.interactions import bootstrap_prediction, bootstrap_rows
+from pipeline.config_model import override
 
 __all__ = ["main", "pool_prediction", "refresh_activity"]
 
 SOURCES = ("tracks", "truth")
 
 
-def refresh_activity(run: Path) -> None:
+def refresh_activity(run: Path, changes: dict[str, Any] | None = None) -> None:
     """Recompute ``RUN/activity.json`` from the run's tracks (and the truth trajectories
     for the ``truth`` part, if present) with the current activity code and the run's
-    activity config (the laser stages are not rerun)."""
+    activity config, with ``changes`` (nested overrides) applied (the laser stages are
+    not rerun)."""
     from pipeline.activity.run import environment_kind, run_activity, truth_tracks
     from pipeline.laser.run import read_tracks
 
@@ -56,6 +59,8 @@ def refresh_activity(run: Path) -> None:
     ds = Path(doc["dataset"])
     act = read_json(run / paths.ACTIVITY)
     cfg = activity_config((doc.get("config") or {}).get("activity_config") or {})
+    if changes:
+        cfg = override(cfg, changes, "activity")
     span = tuple(act["tracks"]["session"])
     env = environment_kind(ds, cfg)
     new = {"tracks": run_activity(read_tracks(run / paths.TRACKS_GROUND), cfg, environment=env,
@@ -184,6 +189,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--datasets", nargs="*", type=Path, default=[], help="run these first")
     ap.add_argument("--work", type=Path, default=Path("/tmp/vigil-prediction"))
     ap.add_argument("--refresh", action="store_true", help="recompute activity.json first")
+    ap.add_argument(
+        "--history", help="with --refresh: history lengths A-B (default: the run's, 7-13)"
+    )
     ap.add_argument("--out", type=Path, default=Path("bench/results/prediction"))
     args = ap.parse_args(argv)
     runs = list(args.runs) + [_run_pipeline(d, args.work) for d in args.datasets]
@@ -194,7 +202,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{r / paths.ACTIVITY}: missing (not a laser run with activity)", file=sys.stderr)
             return 2
         if args.refresh:
-            refresh_activity(r)
+            changes = None
+            if args.history:
+                lo, _, hi = args.history.partition("-")
+                hs = list(range(int(lo), int(hi or lo) + 1))
+                changes = {"prediction": {"history_lengths": hs}}
+            refresh_activity(r, changes)
     doc: dict[str, Any] = {"runs": {}, "pooled": {}}
     for src in SOURCES:
         entries = [e for r in runs if (e := _run_entry(r, src)) is not None]
