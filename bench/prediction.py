@@ -34,12 +34,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from contracts import paths
 from contracts.io import read_json, write_run_json
 from pipeline.activity.config import ActivityConfig, activity_config
-from pipeline.activity.interactions import bootstrap_prediction, bootstrap_rows
+from pipeline.activity.interactions import bootstrap_prediction, bootstrap_rows, pair_clusters
 from pipeline.config_model import override
 
 __all__ = ["main", "pool_prediction", "refresh_activity"]
@@ -107,10 +105,9 @@ def pool_prediction(
     for e in entries:
         if e["history_lengths"] != hist:
             raise SystemExit(f"{e['run']}: history lengths {e['history_lengths']} != {hist}")
-    pairs = [p for e in entries for p in e["pairs"]]
-    counts = np.array([p["counts"] for p in pairs], dtype=np.int64).reshape(
-        len(pairs), len(hist), 4
-    )
+    pairs = [{**p, "unit": [e["run"], p.get("persons")]} for e in entries for p in e["pairs"]]
+    # the folds of one pair of persons of one run are one resampling unit
+    counts = pair_clusters(pairs, len(hist), key="unit")
     b = bootstrap_prediction(
         counts, hist, n_resamples=pc.bootstrap_resamples, seed=pc.bootstrap_seed,
         level=pc.bootstrap_level,
@@ -118,8 +115,9 @@ def pool_prediction(
     return {
         "n_runs": len(entries),
         "n_pairs": len(pairs),
+        "n_person_pairs": int(counts.shape[0]),
         "bootstrap": {
-            "unit": "pair of persons",
+            "unit": "pair of persons of a run (its folds together)",
             "n_resamples": pc.bootstrap_resamples,
             "seed": pc.bootstrap_seed,
             "level": pc.bootstrap_level,
@@ -141,7 +139,7 @@ def _markdown(doc: dict[str, Any]) -> str:
         "",
         "Markov models learned in one half of each recording, tested on the other (both",
         "ways: 2-fold cross-validation); pairs of persons (per fold) pooled over the runs;",
-        "95 % bootstrap intervals over pairs",
+        "95 % bootstrap intervals over pairs of persons (the two folds of a pair together)",
         f"({doc['pooled']['tracks']['bootstrap']['n_resamples']} resamples, seed "
         f"{doc['pooled']['tracks']['bootstrap']['seed']}).",
         "",
@@ -158,7 +156,8 @@ def _markdown(doc: dict[str, Any]) -> str:
             f"{Path(r['dataset'] or r['run']).name}: {r['n_pairs']}" for r in doc["runs"][src]
         )
         lines += [
-            f"## {what}: {pooled['n_pairs']} pairs ({per_run})",
+            f"## {what}: {pooled['n_pairs']} pairs × folds, {pooled['n_person_pairs']} "
+            f"pairs of persons ({per_run})",
             "",
             "| h | predictions | pairs | TP | FP | FN | recall [95 % CI] | precision [95 % CI] |",
             "|---|---|---|---|---|---|---|---|",

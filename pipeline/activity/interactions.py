@@ -44,6 +44,7 @@ __all__ = [
     "detect_co_moving",
     "detect_interactions",
     "evaluate_interaction_prediction",
+    "pair_clusters",
     "predict_interaction",
 ]
 
@@ -648,3 +649,17 @@ def bootstrap_rows(b: BootstrapInterval, counts: ArrayLike) -> list[dict[str, ob
             }
         )
     return rows
+
+
+def pair_clusters(
+    pair_rows: Sequence[Mapping[str, object]], n_history: int, key: str = "persons"
+) -> NDArray[np.int64]:
+    """``(U, H, 4)`` confusion counts summed per resampling unit: the rows (``{persons,
+    counts (H, 4)}``, e.g. the two folds of one pair) with the same ``key`` value are
+    one unit, in order of first appearance."""
+    units: dict[str, NDArray[np.int64]] = {}
+    for r in pair_rows:
+        c = np.asarray(r["counts"], dtype=np.int64).reshape(n_history, 4)
+        k = repr(r[key])
+        units[k] = units[k] + c if k in units else c
+    return np.array(list(units.values()), dtype=np.int64).reshape(len(units), n_history, 4)

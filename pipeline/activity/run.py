@@ -87,6 +87,7 @@ from .interactions import (
     co_moving_block,
     detect_interactions,
     evaluate_interaction_prediction,
+    pair_clusters,
 )
 from .markov import fit_markov_model
 from .resample import resample_trajectory
@@ -489,18 +490,18 @@ def _prediction(
 
 
 def _bootstrap(pair_rows: list[dict[str, Any]], config: ActivityConfig) -> dict[str, Any]:
-    """Bootstrap intervals over pairs (:func:`.interactions.bootstrap_prediction`) of the
-    per-pair ``counts`` ``[tp, fp, fn, tn]`` per history length."""
+    """Bootstrap intervals over pairs of persons (:func:`.interactions.bootstrap_prediction`)
+    of the per-pair ``counts`` ``[tp, fp, fn, tn]`` per history length; the two folds of
+    one pair are one resampling unit (:func:`.interactions.pair_clusters`)."""
     pc = config.prediction
-    counts = np.array([p["counts"] for p in pair_rows], dtype=np.int64).reshape(
-        len(pair_rows), len(pc.history_lengths), 4
-    )
+    counts = pair_clusters(pair_rows, len(pc.history_lengths))
     b = bootstrap_prediction(
         counts, pc.history_lengths, n_resamples=pc.bootstrap_resamples,
         seed=pc.bootstrap_seed, level=pc.bootstrap_level,
     )  # fmt: skip
     return {
-        "unit": "pair of persons",
+        "unit": "pair of persons (its folds together)",
+        "n_units": int(counts.shape[0]),
         "n_resamples": pc.bootstrap_resamples,
         "seed": pc.bootstrap_seed,
         "level": pc.bootstrap_level,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pipeline.activity.interactions import bootstrap_prediction, bootstrap_rows
+from pipeline.activity.interactions import bootstrap_prediction, bootstrap_rows, pair_clusters
 
 
 def bernoulli_pairs(n: int, p: float, seed: int) -> np.ndarray:
@@ -50,3 +50,13 @@ def test_rows_and_undefined_precision():
     assert rows[1]["recall"] == 0.0 and rows[1]["recall_ci"] == [0.0, 0.0]
     with pytest.raises(ValueError, match="shape"):
         bootstrap_prediction(c, [1, 2, 3])
+
+
+def test_folds_of_one_pair_are_one_unit():
+    rows = [
+        {"persons": [1, 2], "counts": [[1, 0, 0, 1]]},
+        {"persons": [1, 3], "counts": [[0, 0, 1, 1]]},
+        {"persons": [1, 2], "counts": [[2, 1, 0, 0]]},
+    ]
+    c = pair_clusters(rows, 1)
+    np.testing.assert_array_equal(c, [[[3, 1, 0, 1]], [[0, 0, 1, 1]]])
