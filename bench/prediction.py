@@ -105,7 +105,11 @@ def pool_prediction(
     for e in entries:
         if e["history_lengths"] != hist:
             raise SystemExit(f"{e['run']}: history lengths {e['history_lengths']} != {hist}")
-    pairs = [{**p, "unit": [e["run"], p.get("persons")]} for e in entries for p in e["pairs"]]
+    pairs = [
+        {**p, "unit": [e["run"], p.get("persons", i)]}
+        for e in entries
+        for i, p in enumerate(e["pairs"])
+    ]
     # the folds of one pair of persons of one run are one resampling unit
     counts = pair_clusters(pairs, len(hist), key="unit")
     b = bootstrap_prediction(
