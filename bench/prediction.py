@@ -145,7 +145,10 @@ def _markdown(doc: dict[str, Any]) -> str:
         "ways: 2-fold cross-validation); pairs of persons (per fold) pooled over the runs;",
         "95 % bootstrap intervals over pairs of persons (the two folds of a pair together)",
         f"({doc['pooled']['tracks']['bootstrap']['n_resamples']} resamples, seed "
-        f"{doc['pooled']['tracks']['bootstrap']['seed']}).",
+        f"{doc['pooled']['tracks']['bootstrap']['seed']}). Windows: predictions made (one per",
+        "history window of a pair); pairs interacting / predicted: pairs of persons with at",
+        "least one true / predicted next interaction. Intervals are over pairs: when one pair",
+        "makes every prediction, the precision interval collapses to that pair's precision.",
         "",
         "Runs: " + ", ".join(Path(r["dataset"] or r["run"]).name for r in doc["runs"]["tracks"]),
         "",
@@ -163,13 +166,15 @@ def _markdown(doc: dict[str, Any]) -> str:
             f"## {what}: {pooled['n_pairs']} pairs × folds, {pooled['n_person_pairs']} "
             f"pairs of persons ({per_run})",
             "",
-            "| h | predictions | pairs | TP | FP | FN | recall [95 % CI] | precision [95 % CI] |",
-            "|---|---|---|---|---|---|---|---|",
+            "| h | windows | pairs | pairs interacting / predicted | TP | FP | FN "
+            "| recall [95 % CI] | precision [95 % CI] |",
+            "|---|---|---|---|---|---|---|---|---|",
         ]
         for r in pooled["by_history"]:
             lines.append(
                 f"| {r['history_length']} | {r['n_predictions']} | "
-                f"{r['n_pairs_with_predictions']} | {r['tp']} | {r['fp']} | {r['fn']} | "
+                f"{r['n_pairs_with_predictions']} | {r['n_pairs_interacting']} / "
+                f"{r['n_pairs_predicted']} | {r['tp']} | {r['fp']} | {r['fn']} | "
                 f"{_fmt(r['recall'], r['recall_ci'])} | {_fmt(r['precision'], r['precision_ci'])} |"
             )
         lines.append("")

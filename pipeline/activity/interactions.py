@@ -624,7 +624,10 @@ def bootstrap_prediction(
 
 def bootstrap_rows(b: BootstrapInterval, counts: ArrayLike) -> list[dict[str, object]]:
     """JSON rows per history length: pooled counts, recall / precision and intervals
-    (``None`` for NaN). ``counts``: the ``(P, H, 4)`` array given to the bootstrap."""
+    (``None`` for NaN), and how many pairs (units) have windows, true interactions and
+    predicted interactions — an interval over pairs says nothing about variation within
+    a pair, so when one pair makes every prediction the precision interval collapses.
+    ``counts``: the ``(P, H, 4)`` array given to the bootstrap."""
     c = np.asarray(counts, dtype=np.int64).reshape(-1, len(b.history_lengths), 4)
     tot = c.sum(axis=0)
 
@@ -642,6 +645,8 @@ def bootstrap_rows(b: BootstrapInterval, counts: ArrayLike) -> list[dict[str, ob
                 "tn": int(tot[j, 3]),
                 "n_predictions": int(tot[j].sum()),
                 "n_pairs_with_predictions": int((c[:, j].sum(axis=1) > 0).sum()),
+                "n_pairs_interacting": int((c[:, j, 0] + c[:, j, 2] > 0).sum()),
+                "n_pairs_predicted": int((c[:, j, 0] + c[:, j, 1] > 0).sum()),
                 "recall": num(b.recall[j]),
                 "recall_ci": [num(v) for v in b.recall_ci[j]],
                 "precision": num(b.precision[j]),
