@@ -82,7 +82,7 @@ def _run_entry(run: Path, source: str) -> dict[str, Any] | None:
         raise SystemExit(f"{run / paths.ACTIVITY}: prediction.pairs missing (rerun with --refresh)")
     return {
         "run": str(run),
-        "dataset": read_json(run / paths.RUN).get("dataset"),
+        "dataset": Path(str(read_json(run / paths.RUN).get("dataset", ""))).name or None,
         "history_lengths": list(act["config"]["prediction"]["history_lengths"]),
         "n_models": pred.get("n_models"),
         "n_persons": pred.get("n_persons"),
@@ -150,7 +150,7 @@ def _markdown(doc: dict[str, Any]) -> str:
         "least one true / predicted next interaction. Intervals are over pairs: when one pair",
         "makes every prediction, the precision interval collapses to that pair's precision.",
         "",
-        "Runs: " + ", ".join(Path(r["dataset"] or r["run"]).name for r in doc["runs"]["tracks"]),
+        "Runs: " + ", ".join(str(r["dataset"]) for r in doc["runs"]["tracks"]),
         "",
     ]
     for src in SOURCES:
@@ -159,9 +159,7 @@ def _markdown(doc: dict[str, Any]) -> str:
             continue
         what = "pipeline tracks (persons re-identified by desk)" if src == "tracks" else (
             "truth trajectories (upper bound)")  # fmt: skip
-        per_run = ", ".join(
-            f"{Path(r['dataset'] or r['run']).name}: {r['n_pairs']}" for r in doc["runs"][src]
-        )
+        per_run = ", ".join(f"{r['dataset']}: {r['n_pairs']}" for r in doc["runs"][src])
         lines += [
             f"## {what}: {pooled['n_pairs']} pairs × folds, {pooled['n_person_pairs']} "
             f"pairs of persons ({per_run})",
@@ -219,7 +217,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     doc: dict[str, Any] = {"runs": {}, "pooled": {}}
     for src in SOURCES:
         entries = [e for r in runs if (e := _run_entry(r, src)) is not None]
-        doc["runs"][src] = [{k: v for k, v in e.items() if k != "pairs"} for e in entries]
+        # the dataset name, not the run's local path, goes to the results
+        doc["runs"][src] = [
+            {k: v for k, v in e.items() if k not in ("pairs", "run")} for e in entries
+        ]
         if entries:
             doc["pooled"][src] = pool_prediction(entries)
     args.out.parent.mkdir(parents=True, exist_ok=True)
