@@ -20,7 +20,7 @@ for evaluation: the two people's actual next labels are equal.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,15 +37,19 @@ __all__ = [
     "InteractionCandidate",
     "InteractionPrediction",
     "PredictionScore",
+    "TrackGrid",
     "align_activity_sequences",
     "bootstrap_prediction",
     "bootstrap_rows",
     "co_moving_block",
+    "collect_track_grids",
     "detect_co_moving",
+    "detect_co_moving_grids",
     "detect_interactions",
     "evaluate_interaction_prediction",
     "pair_clusters",
     "predict_interaction",
+    "track_grid",
 ]
 
 
@@ -344,7 +348,7 @@ class CoMovingInteraction:
 
 
 @dataclass(frozen=True)
-class _Grid:
+class TrackGrid:
     """A track sampled on the global grid ``k · step`` for ``k = k0 … k0 + n − 1``:
     positions ``xy (n, 2)`` and velocities ``v (n, 2)``, NaN where unknown."""
 
@@ -365,7 +369,10 @@ class _Grid:
         return out
 
 
-def _grid(t: NDArray[np.float64], xy: NDArray[np.float64], p: CoMovingConfig) -> _Grid | None:
+def track_grid(
+    t: NDArray[np.float64], xy: NDArray[np.float64], p: CoMovingConfig
+) -> TrackGrid | None:
+    """A track ``t (N,) s, xy (N, 2) m`` on the co-moving grid (``None``: too short)."""
     t = np.asarray(t, dtype=np.float64)
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     ok = np.isfinite(t) & np.isfinite(xy).all(axis=1)
@@ -389,7 +396,7 @@ def _grid(t: NDArray[np.float64], xy: NDArray[np.float64], p: CoMovingConfig) ->
     i = np.arange(g.shape[0])
     hi, lo = np.minimum(i + h, i[-1]), np.maximum(i - h, 0)
     v = (g[hi] - g[lo]) / ((hi - lo) * p.step_s)[:, None]
-    return _Grid(k0, g, v)
+    return TrackGrid(k0, g, v)
 
 
 def _runs(mask: NDArray[np.bool_], max_gap: int) -> list[tuple[int, int]]:
@@ -405,7 +412,7 @@ def _runs(mask: NDArray[np.bool_], max_gap: int) -> list[tuple[int, int]]:
 
 
 def _pair(
-    ia: Hashable, a: _Grid, ib: Hashable, b: _Grid, p: CoMovingConfig
+    ia: Hashable, a: TrackGrid, ib: Hashable, b: TrackGrid, p: CoMovingConfig
 ) -> list[CoMovingInteraction]:
     lo, hi = max(a.k0, b.k0), min(a.k1, b.k1)
     if hi - lo < 2:
@@ -499,9 +506,34 @@ def detect_co_moving(
     p = params or CoMovingConfig()
     grids = {}
     for tid, (t, xy) in tracks.items():
-        g = _grid(np.asarray(t), np.asarray(xy), p)
+        g = track_grid(np.asarray(t), np.asarray(xy), p)
         if g is not None:
             grids[tid] = g
+    return detect_co_moving_grids(grids, p)
+
+
+def collect_track_grids(
+    tracks: Iterable[tuple[Hashable, tuple[ArrayLike, ArrayLike]]],
+    config: CoMovingConfig,
+    grids: dict[Hashable, TrackGrid],
+) -> Iterator[tuple[Hashable, tuple[ArrayLike, ArrayLike]]]:
+    """Pass tracks ``(id, (t, xy))`` through unchanged, keeping each one's
+    :class:`TrackGrid` in ``grids`` (nothing when ``config.enabled`` is off): co-moving
+    pairs of a stream of tracks without holding the tracks (a grid is 4 floats per
+    ``step_s``)."""
+    for tid, (t, xy) in tracks:
+        if config.enabled:
+            g = track_grid(np.asarray(t), np.asarray(xy), config)
+            if g is not None:
+                grids[tid] = g
+        yield tid, (t, xy)
+
+
+def detect_co_moving_grids(
+    grids: Mapping[Hashable, TrackGrid], params: CoMovingConfig | None = None
+) -> list[CoMovingInteraction]:
+    """:func:`detect_co_moving` of tracks already on the grid (:func:`track_grid`)."""
+    p = params or CoMovingConfig()
     order = sorted(grids, key=lambda i: (grids[i].k0, str(i)))
     out: list[CoMovingInteraction] = []
     min_len = p.min_duration_s / p.step_s
@@ -519,15 +551,22 @@ def detect_co_moving(
 
 
 def co_moving_block(
-    tracks: Mapping[Hashable, tuple[ArrayLike, ArrayLike]], config: CoMovingConfig
+    tracks: Mapping[Hashable, tuple[ArrayLike, ArrayLike]] | None,
+    config: CoMovingConfig,
+    *,
+    grids: Mapping[Hashable, TrackGrid] | None = None,
 ) -> dict[str, object] | None:
     """The ``interactions.co_moving`` block of ``activity.json``: the co-moving pairs of
     :func:`detect_co_moving` (``None`` when ``config.enabled`` is off) with counts per
-    kind. Each interaction is ``{ids: [leader, follower], kind, t_start, t_end,
+    kind; from ``tracks`` or from their ``grids`` (:func:`collect_track_grids`). Each
+    interaction is ``{ids: [leader, follower], kind, t_start, t_end,
     duration_s, lag_s, along_m, lateral_m, cos}`` (seconds, metres)."""
     if not config.enabled:
         return None
-    found = detect_co_moving(tracks, config)
+    if grids is not None:
+        found = detect_co_moving_grids(grids, config)
+    else:
+        found = detect_co_moving(tracks or {}, config)
     kinds = ("following", "walking_together")
     return {
         "method": "co-moving tracks: aligned velocities, follower on the leader's path "

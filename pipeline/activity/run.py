@@ -60,7 +60,7 @@ Times in the output are seconds on the dataset clock.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator
+from collections.abc import Hashable, Iterable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -83,10 +83,12 @@ from .config import ActivityConfig
 from .distributions import entropy
 from .interactions import (
     ActivitySegment,
+    TrackGrid,
     align_activity_sequences,
     bootstrap_prediction,
     bootstrap_rows,
     co_moving_block,
+    collect_track_grids,
     detect_interactions,
     evaluate_interaction_prediction,
     pair_clusters,
@@ -749,6 +751,8 @@ def run_activity_stream(
     cfg = config or ActivityConfig()
     if environment not in ("indoor", "outdoor"):
         raise ValueError(f"environment must be indoor or outdoor, got {environment!r}")
+    grids: dict[Hashable, TrackGrid] = {}  # co-moving pairs need every track's grid
+    tracks = collect_track_grids(tracks, cfg.interactions.co_moving, grids)
     segs, info, n_tracks, span = _segment_stream(tracks, cfg)
     if session is None:
         session = span if span is not None else (0.0, 0.0)
@@ -777,7 +781,9 @@ def run_activity_stream(
         by_track.setdefault(s.track, []).append(int(lab))
     doc["markov_models"] = len(by_track)
     doc["interactions"] = _interactions(segs, labels, cfg)
-    doc["interactions"]["co_moving"] = co_moving_block(tracks, cfg.interactions.co_moving)
+    doc["interactions"]["co_moving"] = co_moving_block(
+        None, cfg.interactions.co_moving, grids=grids
+    )
     if environment == "indoor":
         _add_indoor_prediction(doc, segs, labels, clu.n_clusters, cfg, session)
     else:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pipeline.activity.config import CoMovingConfig
-from pipeline.activity.interactions import detect_co_moving
+from pipeline.activity.interactions import co_moving_block, detect_co_moving
 
 T = np.arange(0.0, 20.0, 0.1)  # 10 Hz, 20 s
 
@@ -54,3 +54,14 @@ def test_short_together_and_standing_strangers():
     t = T
     still = {1: (t, np.zeros((t.size, 2))), 2: (t, np.tile([0.0, 0.7], (t.size, 1)))}
     assert detect_co_moving(still) == []
+
+
+def test_activity_stream_keeps_grids_for_co_moving():
+    from pipeline.activity.run import run_activity, run_activity_stream
+
+    tracks = {1: walk(-12, -0.35, 1.3), 2: walk(-12, 0.35, 1.3), 3: walk(13, 0.3, -1.3)}
+    doc = run_activity_stream(iter(sorted(tracks.items())), environment="outdoor")
+    block = doc["interactions"]["co_moving"]
+    assert block == co_moving_block(tracks, CoMovingConfig())
+    assert [sorted(c["ids"]) for c in block["interactions"]] == [[1, 2]]
+    assert run_activity(tracks, environment="outdoor")["interactions"]["co_moving"] == block
