@@ -38,7 +38,10 @@ Blocks of the result (times in seconds, distances in metres):
   pairs: a detected pair is correct if the truth has an interaction of those persons
   overlapping a detected interval; precision over detected pairs, recall over truth
   interaction entries; whether the top-ranked pair is the ping-pong pair; count of
-  stationary-pair candidates (the paper's known false positives).
+  stationary-pair candidates (the paper's known false positives). ``co_moving``: the
+  paper's second case, following / walking side by side, scored per kind
+  (:mod:`bench.score_co_moving`: same person pair, time overlap > 0 s; opposite-direction
+  passings found).
 * ``anomaly`` — flagged 5-minute windows vs truth anomalous windows: ``hits`` (truth
   windows overlapped by a flagged window), ``false_flags`` (flagged windows
   overlapping none), ``false_flags_per_hour``.
@@ -62,10 +65,13 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from bench.metrics import tracking_metrics
+from bench.score_co_moving import co_moving_scores, opposite_passings
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
 from contracts.io import read_npz, read_run, read_table, read_trajectories
+from pipeline.activity.run import truth_tracks
+from pipeline.laser.run import read_tracks
 from pipeline.laser.scans import laser_infos
 from scenarios.models import activity_classes
 
@@ -616,6 +622,27 @@ def _registration(reg: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
+def _add_co_moving(
+    out: dict[str, Any],
+    act: Mapping[str, Any],
+    mapping: Mapping[int, int],
+    dataset: Path,
+    tracks_file: Path | None,
+) -> None:
+    """Put the co-moving score (:mod:`bench.score_co_moving`) at
+    ``out["interactions"]["co_moving"]``; ``tracks_file``: the run's tracks (detections
+    mapped to persons per interval), ``None`` for truth input (ids are persons)."""
+    block = (act.get("interactions") or {}).get("co_moving")
+    if block is None or "interactions" not in out:
+        return
+    truth = truth_tracks(dataset)
+    inter = _read_json(dataset / paths.INTERACTIONS).get("interactions", [])
+    tracks = read_tracks(tracks_file) if tracks_file is not None else None
+    out["interactions"]["co_moving"] = co_moving_scores(
+        block, mapping, inter, truth, opposite_passings(truth), tracks
+    )
+
+
 def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
     """The ``laser`` block of ``scores.json`` for a laser run directory (see module doc).
 
@@ -640,6 +667,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
         act = _read_json(act_path)
         if "tracks" in act:
             out.update(_activity_blocks(act["tracks"], mapping, spans, dataset, hours))
+            _add_co_moving(out, act["tracks"], mapping, dataset, run / paths.TRACKS_GROUND)
         if "truth" in act:
             ids = {int(k) for k in act["truth"].get("tracks", {})}
             t_map = {i: i for i in ids}
@@ -648,6 +676,7 @@ def score_laser_run(run_dir: str | Path) -> dict[str, Any]:
                 for i, v in ((int(k), v) for k, v in act["truth"]["tracks"].items())
             }
             out["upper_bound"] = _activity_blocks(act["truth"], t_map, t_spans, dataset, hours)
+            _add_co_moving(out["upper_bound"], act["truth"], t_map, dataset, None)
     reg_path = run / paths.REGISTRATION
     if reg_path.is_file():
         out["registration"] = _registration(_read_json(reg_path))

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import field
-from typing import Any, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal
+
+from pydantic import Field
 
 from pipeline.config_model import (
     Fraction,
@@ -31,6 +33,7 @@ __all__ = [
     "ActivityConfig",
     "AnomalyConfig",
     "ClusteringConfig",
+    "CoMovingConfig",
     "InteractionConfig",
     "PredictionConfig",
     "SegmentationConfig",
@@ -69,6 +72,51 @@ class ClusteringConfig:
 
 
 @config_dataclass
+class CoMovingConfig:
+    """The paper's second interaction case, two people moving the same way (§7.2):
+    following each other or side by side (:func:`.interactions.detect_co_moving`).
+
+    Attributes:
+        enabled: detect co-moving pairs (``interactions.co_moving`` of ``activity.json``).
+        step_s: common time grid of the two tracks, s.
+        velocity_window_s: velocities are central differences over this window, s.
+        min_speed: both people move at least this fast, m/s.
+        min_cos: the cosine of the angle between their velocities is at least this.
+        min_speed_ratio: slower speed / faster speed is at least this.
+        max_lag_s: the follower is where the leader was at most this long ago, s.
+        path_m: … within this distance (side by side: lag 0, lateral offset ≤ this), m.
+        max_distance_m: and the two are at most this far apart at the same time, m.
+        side_along_m: an interaction whose median separation along the direction of
+            motion is at most this is ``walking_together``, else ``following``, m.
+        stop_m: two people who both stand (speed < ``min_speed``) at most this far apart
+            are still together: a joint stop extends a co-moving run but never starts
+            one, m.
+        gap_s: runs separated by at most this are one, s.
+        min_duration_s: shortest interaction reported (moving and stopped together), s;
+            short because a tracker loses one of two people walking close together
+            (tuned on corridor seeds 1–2: 2 s gives recall 0.91, 4 s 0.66).
+        min_moving_s: … of which at least this long co-moving, s.
+        max_track_gap_s: a track is not interpolated across a time gap longer than this, s.
+    """
+
+    enabled: bool = True
+    step_s: PosFloat = 0.5
+    velocity_window_s: PosFloat = 2.0
+    min_speed: NonNegFloat = 0.3
+    min_cos: Annotated[float, Field(ge=-1, le=1)] = 0.8
+    min_speed_ratio: Fraction = 0.6
+    max_lag_s: NonNegFloat = 3.0
+    path_m: NonNegFloat = 1.0
+    max_distance_m: NonNegFloat = 4.0
+    side_along_m: NonNegFloat = 0.8
+    stop_m: NonNegFloat = 1.5
+    gap_s: NonNegFloat = 2.0
+    min_duration_s: NonNegFloat = 2.0
+    min_moving_s: NonNegFloat = 2.0
+    max_track_gap_s: PosFloat = 5.0
+
+
+@config_dataclass
 class InteractionConfig:
     """Interaction candidates (paper §7).
 
@@ -78,12 +126,14 @@ class InteractionConfig:
         min_pair_overlap_s: track pairs with at least this much candidate overlap are
             ranked, s.
         max_candidates_listed: candidates written to ``activity.json``.
+        co_moving: the second interaction case (people moving the same way).
     """
 
     kl_bits: NonNegFloat = 0.5
     min_overlap_s: NonNegFloat = 5.0
     min_pair_overlap_s: NonNegFloat = 30.0
     max_candidates_listed: NonNegInt = 50
+    co_moving: CoMovingConfig = field(default_factory=CoMovingConfig)
 
 
 @config_dataclass
@@ -94,21 +144,32 @@ class PredictionConfig:
         history_lengths: label-history lengths ``h`` evaluated (each ≥ 1).
         max_tracks: at most this many persons are paired.
         train_fraction: the Markov models learn from this first fraction of the session.
+        folds: 1 — train on that first part, test on the rest (the paper's protocol);
+            2 — then also train on the rest and test on the first part (2-fold
+            cross-validation: every activity is tested once).
         min_interval_s: activity changes closer than this are one change, s.
         sequences: a person is a ``"track"`` or the tracks re-identified by their
             ``"place"`` (desk).
         place_min_s: a track's place is its longest stationary segment if at least this
             long, s.
         place_radius_m: places within this distance are one desk, m.
+        bootstrap_resamples: resamples (over pairs of persons) of the recall / precision
+            intervals (0: none).
+        bootstrap_seed: seed of the bootstrap (``numpy.random.default_rng``).
+        bootstrap_level: coverage of the intervals.
     """
 
     history_lengths: tuple[PosInt, ...] = (7, 8, 9, 10, 11, 12, 13)
     max_tracks: PosInt = 200
     train_fraction: Probability = 0.5
+    folds: Literal[1, 2] = 2
     min_interval_s: NonNegFloat = 5.0
     sequences: Literal["track", "place"] = "place"
     place_min_s: NonNegFloat = 60.0
     place_radius_m: NonNegFloat = 0.5
+    bootstrap_resamples: NonNegInt = 1000
+    bootstrap_seed: NonNegInt = 0
+    bootstrap_level: Probability = 0.95
 
     def __post_init__(self) -> None:
         if not self.history_lengths:
