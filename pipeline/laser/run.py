@@ -66,9 +66,10 @@ from pipeline.config_model import (
 )
 
 from .background import BackgroundModel, training_indices
-from .blobs import BLOB_GAP_M, make_blobs
+from .blobs import BLOB_GAP_M, Blob, make_blobs
 from .registration import registration_report
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
+from .step_worker import can_fork, iter_in_worker
 from .track_stream import (
     COLUMNS,
     StreamingCleaner,
@@ -99,6 +100,9 @@ class LaserPipelineConfig:
         min_blob_points: smaller blobs are noise.
         tracker: particle-filter tracker parameters.
         min_track_observed: tracks observed in fewer steps are dropped.
+        workers: processes of the tracking stage: 2 = scans are read and blobs found
+            in a second process while this one tracks (same tracks; Linux, ``fork``);
+            1 = everything in this process.
         registration_starts: yaw starts of the global scan matching.
         activity: run the activity modelling (``pipeline.activity.run``).
         activity_truth_upper_bound: also run it on the truth trajectories (an oracle,
@@ -118,6 +122,7 @@ class LaserPipelineConfig:
     min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     min_track_observed: NonNegInt = 15
+    workers: PosInt = 2
     registration_starts: PosInt = 12
     activity: bool = True
     activity_truth_upper_bound: bool = True
@@ -212,6 +217,77 @@ def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker:
     return LaserTracker(cfg.tracker)
 
 
+def _detect(
+    cfg: LaserPipelineConfig, pts: list[NDArray[np.float64]], org: list[NDArray[np.float64]]
+) -> list[Blob]:
+    """Detections of one step: blobs of the step's foreground points ``pts`` (each
+    ``(N_i, 2)`` world m) seen from ``org`` (matching laser origins); [] without points."""
+    if not pts:
+        return []
+    return make_blobs(
+        np.concatenate(pts),
+        np.concatenate(org),
+        gap_m=cfg.blob_gap_m,
+        body_radius_m=cfg.body_radius_m,
+        min_points=cfg.min_blob_points,
+    )
+
+
+def _detections(
+    infos: list[LaserInfo],
+    backgrounds: list[BackgroundModel],
+    poses: list[Pose2D],
+    cfg: LaserPipelineConfig,
+    gaps: list[list[ScanGap]],
+) -> Iterator[tuple[int, float, list[Blob]]]:
+    """``(scans, t, detections)`` per step of the merged scan timeline: the number of
+    scans the step merges, its time (s) and :func:`_detect` of their foreground points.
+    Unreadable scans are skipped and recorded in ``gaps`` (one list per laser)."""
+    streams = [
+        _foreground_stream(info, bg, pose, k, gaps[k])
+        for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
+    ]
+    origins = [np.array([p.x, p.y]) for p in poses]
+    cur_t: float | None = None
+    n = 0
+    pts: list[NDArray[np.float64]] = []
+    org: list[NDArray[np.float64]] = []
+    for t, k, w in heapq.merge(*streams, key=lambda item: (item[0], item[1])):
+        if cur_t is not None and abs(t - cur_t) > 1e-6:
+            yield n, cur_t, _detect(cfg, pts, org)
+            pts, org, n = [], [], 0
+        cur_t = t
+        n += 1
+        if w.shape[0]:
+            pts.append(w)
+            org.append(np.broadcast_to(origins[k], w.shape))
+    if cur_t is not None:
+        yield n, cur_t, _detect(cfg, pts, org)
+
+
+def _step_stream(
+    infos: list[LaserInfo],
+    backgrounds: list[BackgroundModel],
+    poses: list[Pose2D],
+    cfg: LaserPipelineConfig,
+    gaps: list[list[ScanGap]],
+) -> Iterator[tuple[int, float, list[Blob]]]:
+    """:func:`_detections`, in a second process when ``cfg.workers`` > 1 and the
+    platform can fork (:mod:`.step_worker`; same steps either way)."""
+    if cfg.workers < 2 or not can_fork():
+        return _detections(infos, backgrounds, poses, cfg, gaps)
+
+    def make() -> tuple[Iterator[tuple[int, float, list[Blob]]], list[list[ScanGap]]]:
+        mine: list[list[ScanGap]] = [[] for _ in infos]
+        return _detections(infos, backgrounds, poses, cfg, mine), mine
+
+    def on_side(side: list[list[ScanGap]]) -> None:
+        for dst, src in zip(gaps, side, strict=True):
+            dst.extend(src)
+
+    return iter_in_worker(make, on_side)
+
+
 def track_laser_dataset(
     infos: list[LaserInfo],
     backgrounds: list[BackgroundModel],
@@ -222,9 +298,11 @@ def track_laser_dataset(
 ) -> dict[str, Any]:
     """Run blobs + tracker over the merged scan timeline, streaming.
 
-    Scans are read chunk by chunk; the track rows go through the clean-up described in
-    the module docstring step by step (:class:`.track_stream.StreamingCleaner`: only
-    the rows of live tracks not yet decided are held) and on to ``writer``.
+    Scans are read chunk by chunk and the blobs of each step found
+    (:func:`_detections`; in a second process with ``cfg.workers`` = 2); the track rows
+    go through the clean-up described in the module docstring step by step
+    (:class:`.track_stream.StreamingCleaner`: only the rows of live tracks not yet
+    decided are held) and on to ``writer``.
 
     Args:
         gaps: if given, one list per laser that receives the scans that could not be
@@ -240,50 +318,29 @@ def track_laser_dataset(
     """
     if gaps is None:
         gaps = [[] for _ in infos]
-    streams = [
-        _foreground_stream(info, bg, pose, k, gaps[k])
-        for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
-    ]
-    origins = [np.array([p.x, p.y]) for p in poses]
     tracker = _make_tracker(cfg)
     cleaner = StreamingCleaner(cfg.min_track_observed)
     kept: list[dict[str, NDArray[Any]]] = []
     sink = writer.write if writer is not None else kept.append
     n_steps = 0
-    t_first: float | None = None
-    cur_t: float | None = None
-    pts: list[NDArray[np.float64]] = []
-    org: list[NDArray[np.float64]] = []
-
-    def step(t: float) -> None:
-        nonlocal n_steps
-        cleaner.add(n_steps, t, _tracker_step(tracker, cfg, t, pts, org))
-        n_steps += 1
-        for block in cleaner.pop():
-            sink(block)
-
-    merged = heapq.merge(*streams, key=lambda item: (item[0], item[1]))
-    n_scans = sum(info.n_scans for info in infos)
-    for t, k, w in progress.iterate(merged, "track scans", n_scans, "scan"):
-        if cur_t is not None and abs(t - cur_t) > 1e-6:
-            step(cur_t)
-            pts, org = [], []
-        if cur_t is None:
-            t_first = t
-        cur_t = t
-        if w.shape[0]:
-            pts.append(w)
-            org.append(np.broadcast_to(origins[k], w.shape))
-    if cur_t is not None:
-        step(cur_t)
+    span: tuple[float, float] | None = None
+    task = progress.task("track scans", sum(info.n_scans for info in infos), "scan")
+    ok = False
+    try:
+        for n, t, blobs in _step_stream(infos, backgrounds, poses, cfg, gaps):
+            cleaner.add(n_steps, t, _tracker_step(tracker, t, blobs))
+            n_steps += 1
+            span = (span[0] if span is not None else t, t)
+            for block in cleaner.pop():
+                sink(block)
+            task.advance(n)
+        ok = True
+    finally:
+        task.close(ok=ok)
     for block in cleaner.finish():
         sink(block)
 
-    out: dict[str, Any] = {
-        "n_steps": n_steps,
-        "t_span": None if cur_t is None or t_first is None else (t_first, cur_t),
-        "held_rows_max": cleaner.n_held_max,
-    }
+    out: dict[str, Any] = {"n_steps": n_steps, "t_span": span, "held_rows_max": cleaner.n_held_max}
     if writer is None:
         cols = {k: np.concatenate([b[k] for b in kept]) for k in COLUMNS} if kept else None
         out.update(cols if cols is not None else track_arrays({k: [] for k in COLUMNS}))
@@ -296,27 +353,10 @@ def track_laser_dataset(
 
 
 def _tracker_step(
-    tracker: LaserTracker,
-    cfg: LaserPipelineConfig,
-    cur_t: float,
-    pts: list[NDArray[np.float64]],
-    org: list[NDArray[np.float64]],
+    tracker: LaserTracker, cur_t: float, blobs: list[Blob]
 ) -> list[tuple[int, float, float, bool]]:
-    """One step of the merged timeline at time ``cur_t`` (s): blobs from the step's
-    foreground points ``pts`` (each ``(N_i, 2)`` world m) seen from ``org`` (matching
-    laser origins), tracker update; returns ``(id, x, y, observed)`` per live track."""
-    if pts:
-        p = np.concatenate(pts)
-        o = np.concatenate(org)
-        blobs = make_blobs(
-            p,
-            o,
-            gap_m=cfg.blob_gap_m,
-            body_radius_m=cfg.body_radius_m,
-            min_points=cfg.min_blob_points,
-        )
-    else:
-        blobs = []
+    """Tracker update at step time ``cur_t`` (s) with the step's detections; returns
+    ``(id, x, y, observed)`` per live track (world m)."""
     if not blobs and not tracker.tracks and not tracker.candidates:
         tracker.t = cur_t
         return []

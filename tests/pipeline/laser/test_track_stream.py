@@ -222,3 +222,40 @@ def test_chunked_scans_give_the_same_tracks_as_one_chunk(tmp_path):
     assert got["n_rows"] == table.num_rows == ref["n_rows"] > 150
     for k in COLUMNS:
         assert np.array_equal(table.column(k).to_numpy(), ref[k]), k
+
+
+def test_a_detection_worker_gives_the_same_tracks_and_gaps(tmp_path):
+    bg = BackgroundModel(np.full(361, 6.0), 0.15, 0.05)
+    info = _laser(tmp_path / "laser1", 9)
+    (info.root / info.chunks[3]).unlink()  # a lost chunk: a gap, reported either way
+    runs = []
+    for workers in (1, 2):
+        gaps: list[list] = [[]]
+        cfg = LaserPipelineConfig(min_track_observed=5, workers=workers)
+        runs.append((track_laser_dataset([info], [bg], [info.pose], cfg, gaps), gaps))
+    (one, g1), (two, g2) = runs
+    assert one["n_tracks"] == 2 and [g.as_dict() for g in g1[0]] == [g.as_dict() for g in g2[0]]
+    assert g1[0][0].first_scan == 27 and g1[0][0].n_scans == 9
+    for k in COLUMNS:
+        assert np.array_equal(one[k], two[k]), k
+
+
+def test_detections_packed_for_the_worker_come_back_equal():
+    from pipeline.laser.blobs import Blob
+    from pipeline.laser.step_worker import pack, unpack
+
+    rng = np.random.default_rng(7)
+
+    def blob() -> Blob:
+        return Blob(rng.normal(size=2), rng.normal(size=2), int(rng.integers(2, 9)), rng.uniform())
+
+    steps = [(2, 0.1 * i, [blob() for _ in range(i % 3)]) for i in range(9)]
+    back = unpack(pack(steps))
+    assert [(s, t, len(d)) for s, t, d in back] == [(s, t, len(d)) for s, t, d in steps]
+    for (_, _, d0), (_, _, d1) in zip(steps, back, strict=True):
+        for a, b in zip(d0, d1, strict=True):
+            assert np.array_equal(a.centre, b.centre) and np.array_equal(a.mean, b.mean)
+            assert (a.n_points, a.extent_m) == (b.n_points, b.extent_m)
+            assert type(a.n_points) is type(b.n_points)
+    empty = [(1, 0.0, []), (1, 0.1, [])]
+    assert unpack(pack(empty)) == empty
