@@ -18,8 +18,11 @@ the output; ``--quick`` shortens them further):
 4. **laser rays/s**: generation of a short ``courtyard`` session with the numpy
    caster and with pybullet ``rayTestBatch`` (:func:`bench.speed_laser.run_generate`), and
    raw ``rayTestBatch`` throughput (:func:`bench.speed_laser.raw_raytest`);
-5. **laser pipeline** real-time factor: tracking + activity modelling on the numpy-caster
-   session (:func:`bench.speed_laser_pipeline.measure`);
+5. **laser pipeline**: ``vigil run`` (tracking + activity modelling, truth upper bound
+   included) on the numpy-caster session in a child process
+   (:func:`bench.speed_laser_pipeline.measure_cli`): real-time factor, CPU and peak RSS;
+   the 30-min vs 3.5-h boundedness of the peak is ``bench/speed_laser_pipeline.py`` on
+   two datasets (README "Speed");
 6. **end to end** frames/s for one camera, streaming: simulate + render in one process
    (or two render processes), video pipeline in another, then events and scoring
    (:func:`bench.stream.stream_end_to_end`), wall clock including start-up, with the
@@ -378,15 +381,22 @@ def _laser_parts(b: _Bench, cfg: dict[str, Any], work: Path) -> None:
     lp, m = b.part(
         "laser_pipeline",
         "laser pipeline",
-        speed_laser_pipeline.measure,
+        speed_laser_pipeline.measure_cli,
         work / "courtyard-analytic",
         work / "laser-run",
     )
     b.row(
-        "laser pipeline (tracking + activity)",
-        f"courtyard {lp['session_s']:.0f} s",
+        "laser pipeline (vigil run: tracking + activity)",
+        f"courtyard {lp['session_s']:.0f} s, {lp['wall_s']:.1f} s wall, {lp['cpu_s']:.1f} s CPU",
         lp["x_real_time"],
         "× real time",
+        m,
+    )
+    b.row(
+        "laser pipeline peak RSS (largest process)",
+        f"courtyard {lp['session_s']:.0f} s; process tree {lp['peak_tree_rss_mb']:.0f} MB",
+        lp["peak_rss_mb"],
+        "MB",
         m,
     )
 

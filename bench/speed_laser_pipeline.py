@@ -9,7 +9,9 @@ Usage::
 Runs ``vigil run DATASET`` (tracking + activity modelling, with the truth upper bound
 as ``vigil run`` does; ``--no-truth`` leaves it out) in a child process per dataset and
 reports its wall time, CPU time and peak resident memory (``ru_maxrss`` of the child
-from ``wait4``: the pipeline's own high-water mark, imports included), the 1-minute load
+from ``wait4``: the largest high-water mark of the pipeline's processes, imports
+included; and the largest sum of resident memory over the process tree, sampled from
+``/proc`` every 0.5 s), the 1-minute load
 average before and after (the machine may be shared: at load above the core count the
 wall time grows, CPU time and memory do not), the per-stage seconds and resident
 high-water marks of ``timing.json``, and — when the session is shorter than 3.5 h — a
@@ -30,6 +32,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -110,8 +113,11 @@ def measure_cli(
     l0 = _load()
     wall0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=code, env=env, stdout=subprocess.DEVNULL)
+    tree = _TreeSampler(proc.pid)
+    tree.start()
     _, status, ru = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - wall0
+    tree.stop()
     proc.returncode = os.waitstatus_to_exitcode(status)
     if proc.returncode != 0:
         raise RuntimeError(f"vigil run {dataset} failed (exit {proc.returncode})")
@@ -122,12 +128,42 @@ def measure_cli(
         "code": str(code),
         "seed": doc.get("seed"),
         "peak_rss_mb": ru.ru_maxrss / 1024.0,
+        "peak_tree_rss_mb": tree.peak_tree_kb / 1024.0,
+        "peak_rss_by_process_mb": sorted((v / 1024.0 for v in tree.hwm.values()), reverse=True),
         "target_rss_mb": TARGET_RSS_MB,
     }
     report.update(_summary(doc, out, wall, ru.ru_utime + ru.ru_stime))
     report["met_rss"] = report["peak_rss_mb"] <= TARGET_RSS_MB
     report["load"] = [l0, _load()]
     return report
+
+
+class _TreeSampler(threading.Thread):
+    """Samples ``/proc`` every ``period`` s while a process runs: the largest sum of
+    ``VmRSS`` over it and its descendants (``peak_tree_kb``; the detection worker is a
+    fork, so pages it shares with its parent count twice) and each process's last
+    ``VmHWM`` (``hwm``, kB)."""
+
+    def __init__(self, pid: int, period: float = 0.5):
+        super().__init__(daemon=True)
+        self.pid, self.period = pid, period
+        self.peak_tree_kb = 0
+        self.hwm: dict[int, int] = {}
+        self._stop_event = threading.Event()
+
+    def run(self) -> None:
+        from bench.speed_memory import _tree_sample
+
+        while not self._stop_event.is_set():
+            total, hwm = _tree_sample(self.pid)
+            self.peak_tree_kb = max(self.peak_tree_kb, total)
+            for k, v in hwm.items():
+                self.hwm[k] = max(self.hwm.get(k, 0), v)
+            self._stop_event.wait(self.period)
+
+    def stop(self) -> None:
+        self._stop_event.set()
+        self.join()
 
 
 def boundedness(runs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -145,7 +181,10 @@ def boundedness(runs: list[dict[str, Any]]) -> dict[str, Any]:
 
 def _print(report: dict[str, Any]) -> None:
     for r in report["runs"]:
-        rss = f", peak RSS {r['peak_rss_mb']:.0f} MB" if "peak_rss_mb" in r else ""
+        rss = ""
+        if "peak_rss_mb" in r:
+            rss = (f", peak RSS {r['peak_rss_mb']:.0f} MB (process tree "
+                   f"{r['peak_tree_rss_mb']:.0f} MB sampled)")  # fmt: skip
         cpu = f", CPU {r['cpu_s']:.1f} s" if r.get("cpu_s") is not None else ""
         print(
             f"{r['dataset']}: {r['session_s']:.0f} s session, {r['wall_s']:.1f} s wall"
