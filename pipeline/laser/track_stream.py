@@ -54,8 +54,10 @@ __all__ = [
 COLUMNS = ("frame", "t", "id", "x", "y", "observed")
 """Track row columns (``tracks_ground.parquet`` of the laser pipeline minus ``type``)."""
 
-ROW_GROUP_ROWS = 1 << 17
-"""Rows per parquet row group written by :class:`TrackWriter` (131,072 rows ≈ 5 MB)."""
+ROW_GROUP_ROWS = 1 << 14
+"""Rows per parquet row group written by :class:`TrackWriter` (16,384 rows ≈ 0.7 MB of
+columns; writing a row group of 131,072 rows raised the resident memory by 70 MB, one
+of 16,384 by 12 MB: pyarrow's encoder buffers grow with the group)."""
 
 _DTYPES = {"frame": np.int64, "t": np.float64, "id": np.int64, "x": np.float64,
            "y": np.float64, "observed": bool}  # fmt: skip
