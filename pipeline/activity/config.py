@@ -62,10 +62,19 @@ class SegmentationConfig:
 @config_dataclass
 class ClusteringConfig:
     """Clustering of all segments (paper §5): number of clusters indoors (symmetric KL of
-    the segments' distributions, paper 15) and outdoors (spline point distance, paper 20)."""
+    the segments' distributions, paper 15) and outdoors (spline point distance, paper 20).
+
+    Attributes:
+        max_segments: the hierarchical clustering holds an ``(M, M)`` distance matrix
+            (8 bytes × M², twice); with more segments than this, this many (evenly
+            spread in segment order) are clustered and every other segment joins the
+            nearest cluster prototype, so memory stays bounded in long sessions (the
+            3.5-h courtyard has about 1,500 segments).
+    """
 
     indoor_clusters: PosInt = 15
     outdoor_clusters: PosInt = 20
+    max_segments: PosInt = 4000
 
 
 @config_dataclass

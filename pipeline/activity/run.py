@@ -52,6 +52,7 @@ Times in the output are seconds on the dataset clock.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass
@@ -71,7 +72,12 @@ from .anomaly import (
     group_parties,
     window_counts,
 )
-from .clustering import cluster_distributions, cluster_tracks
+from .clustering import (
+    assign_distributions,
+    assign_tracks,
+    cluster_distributions,
+    cluster_tracks,
+)
 from .config import ActivityConfig
 from .distributions import entropy
 from .interactions import (
@@ -604,18 +610,42 @@ def _anomaly(
 
 def _cluster_segments(segs: list[_Seg], cfg: ActivityConfig, environment: str) -> Any:
     """Cluster the segments: KL clustering of their motion-class distributions indoors,
-    spline clustering of their paths outdoors (cluster count capped by ``len(segs)``)."""
+    spline clustering of their paths outdoors (cluster count capped by ``len(segs)``).
+    With more than ``clustering.max_segments`` segments, an evenly spread subset of that
+    size is clustered and the others are assigned to the nearest prototype (bounded
+    memory); the result then carries ``labels`` for all and the subset's tree."""
     n_clu = (
         cfg.clustering.indoor_clusters
         if environment == "indoor"
         else cfg.clustering.outdoor_clusters
     )
     n_clu = min(n_clu, len(segs))
+    m = len(segs)
+    sub = (
+        np.unique(np.linspace(0, m - 1, cfg.clustering.max_segments).round().astype(np.int64))
+        if m > cfg.clustering.max_segments
+        else None
+    )
+    part = segs if sub is None else [segs[i] for i in sub.tolist()]
     if environment == "indoor":
-        clu = cluster_distributions(np.stack([s.distribution for s in segs]), n_clusters=n_clu)
+        clu = cluster_distributions(np.stack([s.distribution for s in part]), n_clusters=n_clu)
     else:
-        clu = cluster_tracks([s.xy for s in segs], n_clusters=n_clu)
-    return clu
+        clu = cluster_tracks([s.xy for s in part], n_clusters=n_clu)
+    if sub is None:
+        return clu
+    rest = np.setdiff1d(np.arange(m), sub)
+    labels = np.empty(m, dtype=np.int64)
+    labels[sub] = clu.labels
+    for a in range(0, rest.size, 4096):  # assignment in blocks: (block, C) distances
+        idx = rest[a : a + 4096]
+        if environment == "indoor":
+            lab, _ = assign_distributions(
+                np.stack([segs[i].distribution for i in idx.tolist()]), clu.prototypes
+            )
+        else:
+            lab, _ = assign_tracks([segs[i].xy for i in idx.tolist()], clu.prototypes)
+        labels[idx] = lab
+    return dataclasses.replace(clu, labels=labels)
 
 
 def _segment_entries(segs: list[_Seg], labels: NDArray[np.int64]) -> list[dict[str, Any]]:

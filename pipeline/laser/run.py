@@ -12,7 +12,8 @@ chunks; ``truth/`` only for the optional oracle upper bound below — and writes
 * ``RUNDIR/activity.json`` — activity modelling (:func:`pipeline.activity.run.run_activity`)
   of the tracks (key ``tracks``) and, as the upper bound, of the truth trajectories
   (key ``truth``; the only place truth is read, clearly an oracle);
-* ``RUNDIR/timing.json`` — seconds per stage; ``RUNDIR/run.json`` — what ran on what.
+* ``RUNDIR/timing.json`` — seconds per stage and the process's resident high-water mark
+  at the end of each (``stages_peak_rss_mb``, MB); ``RUNDIR/run.json`` — what ran on what.
 
 Steps: (1) per-laser background (:class:`.background.BackgroundModel`) from scans spread
 evenly over the whole session (offline, as the paper's analysis); (2) pose estimation
@@ -21,6 +22,18 @@ the world with the chosen poses (``stored`` or ``estimated``), blobs at 10 cm, a
 :class:`.tracker.LaserTracker`; (4) track clean-up: the unobserved tail of each track
 (coasting after the person left the view) is cut, and tracks observed in fewer than
 ``min_track_observed`` steps are dropped as spurious.
+
+Memory is bounded and independent of the session's length (the 3.5-h courtyard peaks
+near the 30-min one): (1) keeps only the chosen training scans of each chunk it reads;
+(3) reads the scans chunk by chunk, and with ``workers`` = 2 a forked second process
+does the reading, foreground and blobs while this one tracks (:mod:`.step_worker`);
+(4) is applied step by step (:class:`.track_stream.StreamingCleaner` holds only the
+rows not yet decided: the coasting tail of a live track, or a young one) and the rows
+go to the parquet file in row groups (:class:`.track_stream.TrackWriter`); the activity
+stage reads the tracks back one at a time (:func:`.track_stream.iter_tracks`) and keeps
+only their segments, and the truth oracle likewise
+(:func:`pipeline.activity.run.iter_truth_tracks`). The outputs are the same bytes as
+with everything in memory at once.
 
 Scans of several lasers at the same time (within 1 µs) form one step; lasers at
 different rates simply contribute to the steps at which they scan.
