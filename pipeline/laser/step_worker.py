@@ -15,12 +15,14 @@ the tracker sees the same input as in one process and the tracks are the same bi
 The generator's side outputs (the gap lists of :func:`.scans.iter_chunks`) are sent
 back at the end and copied into the caller's lists. An exception in the child is
 raised here as a :class:`RuntimeError` naming it (a :class:`~contracts.errors.VigilError`
-keeps its type). Needs the ``fork`` start method (Linux); elsewhere, and with one
-worker, the caller runs the generator itself.
+keeps its type; an interrupt in the child is a :class:`KeyboardInterrupt` here). Needs
+the ``fork`` start method (Linux); elsewhere, and with one worker, the caller runs the
+generator itself.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import multiprocessing as mp
 import pickle
@@ -103,10 +105,13 @@ def _child(conn: Any, make: Callable[[], tuple[Iterator[Step], Any]]) -> None:
         if batch:
             conn.send_bytes(pickle.dumps(("steps", pack(batch)), protocol=5))
         conn.send_bytes(pickle.dumps(("end", side), protocol=5))
-    except BaseException as exc:
+    except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent too
+        with contextlib.suppress(OSError):
+            conn.send_bytes(pickle.dumps(("interrupt", None), protocol=5))
+    except BaseException as exc:  # reported to the parent, which raises it
         try:
             conn.send_bytes(pickle.dumps(("error", exc), protocol=5))
-        except Exception:
+        except Exception:  # an exception that does not pickle
             conn.send_bytes(pickle.dumps(("error", RuntimeError(repr(exc))), protocol=5))
     finally:
         conn.close()
@@ -136,6 +141,8 @@ def iter_in_worker(
             elif kind == "end":
                 on_side(payload)
                 return
+            elif kind == "interrupt":
+                raise KeyboardInterrupt
             else:
                 if isinstance(payload, VigilError):
                     raise payload

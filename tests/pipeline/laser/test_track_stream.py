@@ -259,3 +259,28 @@ def test_detections_packed_for_the_worker_come_back_equal():
             assert type(a.n_points) is type(b.n_points)
     empty = [(1, 0.0, []), (1, 0.1, [])]
     assert unpack(pack(empty)) == empty
+
+
+def test_an_error_in_the_detection_worker_is_raised_here():
+    from contracts.errors import VigilError
+    from pipeline.laser.step_worker import iter_in_worker
+
+    def failing(exc: BaseException):
+        def make():
+            def gen():
+                yield 1, 0.0, []
+                raise exc
+
+            return gen(), None
+
+        return make
+
+    with pytest.raises(VigilError, match="bad chunk"):
+        list(iter_in_worker(failing(VigilError("bad chunk")), lambda side: None))
+    with pytest.raises(RuntimeError, match="ZeroDivisionError"):
+        list(iter_in_worker(failing(ZeroDivisionError("x")), lambda side: None))
+    with pytest.raises(KeyboardInterrupt):
+        list(iter_in_worker(failing(KeyboardInterrupt()), lambda side: None))
+    got: list = []
+    steps = list(iter_in_worker(lambda: (iter([(1, 0.5, [])]), [7]), got.append))
+    assert steps == [(1, 0.5, [])] and got == [[7]]
