@@ -82,7 +82,7 @@ from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, Blob, make_blobs
 from .registration import registration_report
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
-from .step_worker import can_fork, iter_in_worker
+from .step_worker import Deferred, call_in_worker, can_fork, iter_in_worker
 from .track_stream import (
     COLUMNS,
     StreamingCleaner,
@@ -428,19 +428,30 @@ def _activity(
     span: tuple[float, float] | None,
 ) -> dict[str, Any]:
     """Activity modelling of the written tracks, read back one track at a time (and of
-    the truth, as the oracle upper bound, if ``cfg.activity_truth_upper_bound``) →
-    ``activity.json``; returns the doc. ``span``: first and last step time, s."""
+    the truth, as the oracle upper bound, if ``cfg.activity_truth_upper_bound``; with
+    ``cfg.workers`` > 1 in a forked child at the same time) → ``activity.json``;
+    returns the doc. ``span``: first and last step time, s."""
     env = environment_kind(ds, acfg)
     session = (float(span[0]), float(span[1])) if span is not None else (0.0, 0.0)
-    tracks = iter_tracks(out / paths.TRACKS_GROUND)
-    activity_doc = {"tracks": run_activity_stream(tracks, acfg, environment=env, session=session)}
-    activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
+    truth_job: Deferred | None = None
     if cfg.activity_truth_upper_bound:
         # truth ids are exact identities across visits: no re-identification
         tcfg = dataclasses.replace(
             acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
         )
-        truth = run_activity_stream(iter_truth_tracks(ds), tcfg, environment=env, session=session)
+
+        def truth_doc() -> dict[str, Any]:
+            return run_activity_stream(
+                iter_truth_tracks(ds), tcfg, environment=env, session=session
+            )
+
+        # the oracle does not depend on the tracks: with two workers it runs beside them
+        truth_job = call_in_worker(truth_doc) if cfg.workers > 1 and can_fork() else None
+    tracks = iter_tracks(out / paths.TRACKS_GROUND)
+    activity_doc = {"tracks": run_activity_stream(tracks, acfg, environment=env, session=session)}
+    activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
+    if cfg.activity_truth_upper_bound:
+        truth = truth_job.result() if truth_job is not None else truth_doc()
         truth["source"] = f"{paths.TRAJECTORIES} (oracle upper bound)"
         activity_doc["truth"] = truth
     contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)

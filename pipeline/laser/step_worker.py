@@ -33,7 +33,15 @@ import numpy as np
 
 from contracts.errors import VigilError
 
-__all__ = ["BATCH_STEPS", "can_fork", "iter_in_worker", "pack", "unpack"]
+__all__ = [
+    "BATCH_STEPS",
+    "Deferred",
+    "call_in_worker",
+    "can_fork",
+    "iter_in_worker",
+    "pack",
+    "unpack",
+]
 
 BATCH_STEPS = 256
 """Steps sent per message."""
@@ -153,3 +161,59 @@ def iter_in_worker(
         if proc.is_alive():
             proc.kill()
             proc.join()
+
+
+class Deferred:
+    """The result of a function running in a forked child (:func:`call_in_worker`)."""
+
+    def __init__(self, fn: Callable[[], Any]):
+        ctx = mp.get_context("fork")
+        self._recv, send = ctx.Pipe(duplex=False)
+        self._proc = ctx.Process(target=_call_child, args=(send, fn), daemon=True)
+        self._proc.start()
+        send.close()
+
+    def result(self) -> Any:
+        """Wait for the function's return value (its exception is raised here, as in
+        :func:`iter_in_worker`)."""
+        try:
+            kind, payload = pickle.loads(self._recv.recv_bytes())
+        except EOFError:
+            raise RuntimeError(
+                f"worker ended without a result (exit {self._proc.exitcode})"
+            ) from None
+        finally:
+            self._recv.close()
+            self._proc.join(timeout=5)
+            if self._proc.is_alive():
+                self._proc.kill()
+                self._proc.join()
+        if kind == "interrupt":
+            raise KeyboardInterrupt
+        if kind == "error":
+            if isinstance(payload, VigilError):
+                raise payload
+            raise RuntimeError(f"worker failed: {payload!r}") from payload
+        return payload
+
+
+def _call_child(conn: Any, fn: Callable[[], Any]) -> None:
+    """Worker body of :class:`Deferred`: ``("result", fn())`` or the error."""
+    try:
+        conn.send_bytes(pickle.dumps(("result", fn()), protocol=5))
+    except KeyboardInterrupt:
+        with contextlib.suppress(OSError):
+            conn.send_bytes(pickle.dumps(("interrupt", None), protocol=5))
+    except BaseException as exc:  # reported to the parent, which raises it
+        try:
+            conn.send_bytes(pickle.dumps(("error", exc), protocol=5))
+        except Exception:  # an exception that does not pickle
+            conn.send_bytes(pickle.dumps(("error", RuntimeError(repr(exc))), protocol=5))
+    finally:
+        conn.close()
+
+
+def call_in_worker(fn: Callable[[], Any]) -> Deferred:
+    """Start ``fn()`` in a forked child (it sees this process's state at the fork) and
+    return at once; :meth:`Deferred.result` waits for its (picklable) return value."""
+    return Deferred(fn)

@@ -284,3 +284,15 @@ def test_an_error_in_the_detection_worker_is_raised_here():
     got: list = []
     steps = list(iter_in_worker(lambda: (iter([(1, 0.5, [])]), [7]), got.append))
     assert steps == [(1, 0.5, [])] and got == [[7]]
+
+
+def test_a_call_in_a_worker_returns_its_value_or_raises():
+    from contracts.errors import VigilError
+    from pipeline.laser.step_worker import call_in_worker
+
+    def boom():
+        raise VigilError("no truth")
+
+    assert call_in_worker(lambda: {"a": [1, 2.5]}).result() == {"a": [1, 2.5]}
+    with pytest.raises(VigilError, match="no truth"):
+        call_in_worker(boom).result()
