@@ -28,7 +28,7 @@ group by row group and yields a track once its last row group has been read.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -121,15 +121,21 @@ class StreamingCleaner:
     Args:
         min_observed: tracks observed in fewer steps are dropped.
         flush_steps: decided rows are gathered into arrays every this many steps.
+        hold_steps: the last this many steps are never handed out, so that rows of
+            earlier steps (a newly born track's first sightings, ``add(past=...)``)
+            can still join them.
 
     Raises:
         ValueError: from :meth:`add`, when an id comes back after its track ended or
             frames do not increase (the rule needs ids that are never reused).
     """
 
-    def __init__(self, min_observed: int, flush_steps: int = 256):
+    def __init__(self, min_observed: int, flush_steps: int = 256, hold_steps: int = 0):
         self.min_observed = int(min_observed)
         self.flush_steps = max(1, int(flush_steps))
+        self.hold_steps = max(0, int(hold_steps))
+        self._released = 0  # frames before this one have been handed out
+        self._unsorted = False
         self._state: dict[int, _State] = {}
         self._live: set[int] = set()
         self._rows: dict[str, list[Any]] = {k: [] for k in COLUMNS}
@@ -144,9 +150,20 @@ class StreamingCleaner:
         """Rows currently held (undecided, or decided but not yet popped)."""
         return int(self._held["id"].size) + len(self._rows["id"])
 
-    def add(self, frame: int, t: float, rows: list[tuple[int, float, float, bool]]) -> None:
+    def add(
+        self,
+        frame: int,
+        t: float,
+        rows: list[tuple[int, float, float, bool]],
+        past: Sequence[tuple[int, float, int, float, float, bool]] = (),
+    ) -> None:
         """The rows of step ``frame`` (time ``t`` s): ``(id, x, y, observed)`` per live
-        track (world m). Tracks live at the previous step and absent here have ended."""
+        track (world m). Tracks live at the previous step and absent here have ended.
+
+        ``past``: rows ``(frame, t, id, x, y, observed)`` of earlier steps for tracks in
+        ``rows`` (a newly born track's earlier sightings); their frames must not be
+        handed out yet: at most ``hold_steps`` steps back when no other row holds them.
+        """
         if frame <= self._last_frame:
             raise ValueError(f"frames must increase: {frame} after {self._last_frame}")
         now = {r[0] for r in rows}
@@ -155,18 +172,28 @@ class StreamingCleaner:
             st.ended, st.last = True, self._last_frame
         self._last_frame = frame
         self._live = now
+        entries = [(f, tb, i, x, y, o) for f, tb, i, x, y, o in past]
+        for f, *_ in entries:
+            if f < self._released or f >= frame:
+                raise ValueError(
+                    f"a row for frame {f} came at frame {frame}, after that frame was "
+                    f"handed out (raise hold_steps above {self.hold_steps})"
+                )
+        self._unsorted = self._unsorted or bool(entries)
+        entries += [(frame, t, i, x, y, o) for i, x, y, o in sorted(rows, key=lambda r: r[0])]
         cols = self._rows
-        for tid, x, y, obs in sorted(rows, key=lambda r: r[0]):
+        for f, tb, tid, x, y, obs in entries:
             st = self._state.get(tid)
             if st is None:
-                st = self._state[tid] = _State(0, -1, frame)
+                st = self._state[tid] = _State(0, -1, f)
             elif st.ended:
                 raise ValueError(f"track id {tid} came back at frame {frame} after it ended")
+            st.first = min(st.first, f)
             if obs:
                 st.n_obs += 1
-                st.last_obs = frame
-            cols["frame"].append(frame)
-            cols["t"].append(t)
+                st.last_obs = max(st.last_obs, f)
+            cols["frame"].append(f)
+            cols["t"].append(tb)
             cols["id"].append(tid)
             cols["x"].append(x)
             cols["y"].append(y)
@@ -175,7 +202,7 @@ class StreamingCleaner:
 
     def _frontier(self) -> int:
         """First frame with a row that is not decided yet (rows before it are)."""
-        front = self._last_frame + 1
+        front = self._last_frame + 1 - self.hold_steps
         for tid in self._live:
             st = self._state[tid]
             front = min(front, st.last_obs + 1 if st.n_obs >= self.min_observed else st.first)
@@ -187,12 +214,18 @@ class StreamingCleaner:
             new = track_arrays(self._rows)
             self._held = {k: np.concatenate([self._held[k], new[k]]) for k in COLUMNS}
             self._rows = {k: [] for k in COLUMNS}
+        if self._unsorted:  # rows of earlier steps came in: back to frame, id order
+            o = np.lexsort((self._held["id"], self._held["frame"]))
+            self._held = {k: v[o] for k, v in self._held.items()}
+            self._unsorted = False
         self.n_held_max = max(self.n_held_max, int(self._held["id"].size))
 
     def _release(self, front: int) -> dict[str, NDArray[Any]]:
         """Kept rows of the held frames before ``front``; forgets ended tracks whose
         rows are all released."""
         held = self._held
+        front = max(front, self._released)
+        self._released = front
         n = int(np.searchsorted(held["frame"], front, side="left"))
         out = {k: v[:n] for k, v in held.items()}
         self._held = {k: v[n:] for k, v in held.items()}

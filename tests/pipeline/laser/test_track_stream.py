@@ -296,3 +296,39 @@ def test_a_call_in_a_worker_returns_its_value_or_raises():
     assert call_in_worker(lambda: {"a": [1, 2.5]}).result() == {"a": [1, 2.5]}
     with pytest.raises(VigilError, match="no truth"):
         call_in_worker(boom).result()
+
+
+def test_rows_of_earlier_steps_join_within_the_held_steps(steps):
+    """A newly born track's earlier sightings (up to 3 steps back) come with its first
+    row: with hold_steps=3 the result equals the one-shot rule over all rows."""
+    seen: set[int] = set()
+    with_past = []
+    for f, t, rows in steps:
+        past = []
+        for i, x, y, _ in rows:
+            if i not in seen and f >= 3:
+                past += [(f - d, 0.1 * (f - d), i, x - d, y, True) for d in (3, 2, 1)]
+            seen.add(i)
+        with_past.append((f, t, rows, past))
+    cleaner = StreamingCleaner(15, flush_steps=5, hold_steps=3)
+    blocks = []
+    for f, t, rows, past in with_past:
+        cleaner.add(f, t, rows, past)
+        blocks += list(cleaner.pop())
+    blocks += list(cleaner.finish())
+    got = {k: np.concatenate([b[k] for b in blocks]) for k in COLUMNS}
+    # the one-shot reference: each past row belongs to its own frame
+    by_frame: dict[int, list] = {f: list(rows) for f, _, rows in steps}
+    for _, _, _, past in with_past:
+        for pf, _, i, x, y, o in past:
+            by_frame[pf].append((i, x, y, o))
+    ref = _one_shot([(f, 0.1 * f, by_frame[f]) for f, _, _ in steps], 15)
+    assert ref["id"].size > 100
+    for k in COLUMNS:
+        assert np.array_equal(got[k], ref[k]), k
+    with pytest.raises(ValueError, match="hold_steps"):
+        c = StreamingCleaner(1, flush_steps=1)
+        for f in (0, 1):
+            c.add(f, 0.1 * f, [])
+            list(c.pop())
+        c.add(2, 0.2, [(5, 0.0, 0.0, True)], [(0, 0.0, 5, 0.0, 0.0, True)])
