@@ -7,8 +7,9 @@ chunks; ``truth/`` only for the optional oracle upper bound below — and writes
 * ``RUNDIR/tracks_ground.parquet`` — one row per live track per step: ``frame`` (step
   index of the merged scan timeline), ``t`` (s), ``id``, ``type`` (``"human"``),
   ``x``, ``y`` (world m), ``observed`` (False = carried by the kinematic model);
-* ``RUNDIR/registration.json`` — laser poses estimated from the static background vs
-  the stored poses (:mod:`.registration`);
+* ``RUNDIR/registration.json`` — laser poses estimated from the scans alone (people
+  seen by two lasers and the static background) vs the stored poses, its confidence
+  and the poses tracking used (:mod:`.registration`);
 * ``RUNDIR/activity.json`` — activity modelling (:func:`pipeline.activity.run.run_activity`)
   of the tracks (key ``tracks``) and, as the upper bound, of the truth trajectories
   (key ``truth``; the only place truth is read, clearly an oracle);
@@ -17,8 +18,9 @@ chunks; ``truth/`` only for the optional oracle upper bound below — and writes
 
 Steps: (1) per-laser background (:class:`.background.BackgroundModel`) from scans spread
 evenly over the whole session (offline, as the paper's analysis); (2) pose estimation
-from the background points; (3) per step, foreground readings of every laser mapped to
-the world with the chosen poses (``stored`` or ``estimated``), blobs at 10 cm, and
+from the scans (:func:`.registration.register_lasers`; the stored poses when it is not
+confident or ``poses="stored"``); (3) per step, foreground readings of every laser
+mapped to the world with the chosen poses, blobs at 10 cm, and
 :class:`.tracker.LaserTracker`; (4) track clean-up: the unobserved tail of each track
 (coasting after the person left the view) is cut, and tracks observed in fewer than
 ``min_track_observed`` steps are dropped as spurious.
@@ -80,7 +82,9 @@ from pipeline.config_model import (
 
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, Blob, make_blobs
-from .registration import registration_report
+from .legs import LegTracker, LegTrackerConfig
+from .legs_detect import LegDetection, detect_legs
+from .registration import choose_poses, register_lasers
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
 from .step_worker import Deferred, call_in_worker, can_fork, iter_in_worker
 from .track_stream import (
@@ -101,8 +105,12 @@ class LaserPipelineConfig:
     """Laser pipeline parameters (metres, seconds).
 
     Attributes:
-        poses: laser poses used to merge the lasers: ``"stored"`` (dataset metadata) or
-            ``"estimated"`` (scan matching of the backgrounds, laser 0 anchored).
+        poses: laser poses used to merge the lasers: ``"estimated"`` (from the scans
+            alone: people seen by two lasers and the background, relaxed over all
+            lasers, :mod:`.registration`; the rig placed in the world by the first
+            laser's stored pose; falls back to the stored poses when the estimate is
+            not confident, as ``registration.json`` reports) or ``"stored"`` (dataset
+            metadata).
         background_scans: training scans per laser, spread evenly over the session.
         background_chunks: the training scans come from at most this many scan chunks
             (spread evenly), to keep the extra decompression small.
@@ -111,12 +119,21 @@ class LaserPipelineConfig:
         blob_gap_m: blob grouping gap (paper: 0.10 m).
         body_radius_m: push-back of surface points to the body centre.
         min_blob_points: smaller blobs are noise.
-        tracker: particle-filter tracker parameters.
+        tracker: particle-filter tracker parameters (the waist-height model).
+        tracker_model: people model: ``"waist"`` (one blob per person,
+            :class:`.tracker.LaserTracker`) or ``"legs"`` (leg-level lasers, ~0.3 m:
+            leg detection and pairing, :class:`.legs.LegTracker`).
+        legs: leg-pairing tracker parameters (used when ``tracker_model`` is ``"legs"``).
         min_track_observed: tracks observed in fewer steps are dropped.
         workers: processes of the tracking stage: 2 = scans are read and blobs found
-            in a second process while this one tracks (same tracks; Linux, ``fork``);
-            1 = everything in this process.
-        registration_starts: yaw starts of the global scan matching.
+            in a second process while this one tracks (same tracks; Linux, ``fork``),
+            and the truth oracle's activity runs beside the tracks'; 1 = everything in
+            this process.
+        registration_starts: yaw starts of the background-only scan matching (pairs of
+            lasers that share no people).
+        registration_windows: registration reads this many windows of scans, spread
+            evenly over the session.
+        registration_window_s: length of each window, s.
         activity: run the activity modelling (``pipeline.activity.run``).
         activity_truth_upper_bound: also run it on the truth trajectories (an oracle,
             stored separately under ``activity.json["truth"]``).
@@ -125,7 +142,7 @@ class LaserPipelineConfig:
             ``{"activity_config": {"anomaly": {"model": "poisson"}}}``).
     """
 
-    poses: Literal["stored", "estimated"] = "stored"
+    poses: Literal["stored", "estimated"] = "estimated"
     background_scans: PosInt = 2000
     background_chunks: PosInt = 24
     background_percentile: Annotated[float, Field(ge=0, le=100)] = 90.0
@@ -134,9 +151,13 @@ class LaserPipelineConfig:
     body_radius_m: NonNegFloat = 0.12
     min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    tracker_model: Literal["waist", "legs"] = "waist"
+    legs: LegTrackerConfig = field(default_factory=LegTrackerConfig)
     min_track_observed: NonNegInt = 15
     workers: PosInt = 2
     registration_starts: PosInt = 12
+    registration_windows: PosInt = 6
+    registration_window_s: PosFloat = 60.0
     activity: bool = True
     activity_truth_upper_bound: bool = True
     activity_config: ActivityConfig = field(default_factory=ActivityConfig)
@@ -225,21 +246,26 @@ def _foreground_stream(
             yield float(t[s]), k, world[cuts[s] : cuts[s + 1]]
 
 
-def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker:
-    """The per-step tracker of the pipeline (``update(t, blobs) -> live tracks``)."""
-    return LaserTracker(cfg.tracker)
+def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker | LegTracker:
+    """The per-step tracker chosen by ``cfg.tracker_model`` (``update(t, detections) ->
+    live tracks``): the waist model on blobs, or the leg-pairing model on leg detections."""
+    return LegTracker(cfg.legs) if cfg.tracker_model == "legs" else LaserTracker(cfg.tracker)
 
 
 def _detect(
     cfg: LaserPipelineConfig, pts: list[NDArray[np.float64]], org: list[NDArray[np.float64]]
-) -> list[Blob]:
-    """Detections of one step: blobs of the step's foreground points ``pts`` (each
-    ``(N_i, 2)`` world m) seen from ``org`` (matching laser origins); [] without points."""
+) -> list[Blob] | list[LegDetection]:
+    """Detections of one step from its foreground points ``pts`` (each ``(N_i, 2)``
+    world m) seen from ``org`` (matching laser origins): leg detections for
+    ``tracker_model="legs"``, else blobs; [] without points."""
     if not pts:
         return []
+    p, o = np.concatenate(pts), np.concatenate(org)
+    if cfg.tracker_model == "legs":
+        return detect_legs(p, o, cfg.legs.detector)
     return make_blobs(
-        np.concatenate(pts),
-        np.concatenate(org),
+        p,
+        o,
         gap_m=cfg.blob_gap_m,
         body_radius_m=cfg.body_radius_m,
         min_points=cfg.min_blob_points,
@@ -366,10 +392,11 @@ def track_laser_dataset(
 
 
 def _tracker_step(
-    tracker: LaserTracker, cur_t: float, blobs: list[Blob]
+    tracker: LaserTracker | LegTracker, cur_t: float, blobs: list[Any]
 ) -> list[tuple[int, float, float, bool]]:
-    """Tracker update at step time ``cur_t`` (s) with the step's detections; returns
-    ``(id, x, y, observed)`` per live track (world m)."""
+    """Tracker update at step time ``cur_t`` (s) with the step's detections (blobs, or
+    leg detections for the leg tracker); returns ``(id, x, y, observed)`` per live
+    track (world m)."""
     if not blobs and not tracker.tracks and not tracker.candidates:
         tracker.t = cur_t
         return []
@@ -521,23 +548,19 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
 
     t0 = time.perf_counter()
     stored = [info.pose for info in infos]
-    bg_points = [
-        bg.background_points(info.bearings) for bg, info in zip(backgrounds, infos, strict=True)
-    ]
-    estimated, reg = registration_report(
-        bg_points,
-        stored,
-        [i.name for i in infos],
+    relative, reg = register_lasers(
+        infos,
+        backgrounds,
+        n_windows=cfg.registration_windows,
+        window_s=cfg.registration_window_s,
         n_starts=cfg.registration_starts,
-        scans=[(i.bearings, bg.ranges) for i, bg in zip(infos, backgrounds, strict=True)],
     )
-    reg["used_for_tracking"] = cfg.poses
+    poses, used_poses = choose_poses(cfg.poses, stored, relative, reg)
     contracts_io.write_run_json(out / paths.REGISTRATION, reg)
     timing["registration_s"] = time.perf_counter() - t0
     peaks["registration"] = _peak_rss_mb()
 
     t0 = time.perf_counter()
-    poses = stored if cfg.poses == "stored" else estimated
     gaps: list[list[ScanGap]] = [[] for _ in infos]
     with TrackWriter(out / paths.TRACKS_GROUND) as writer:
         tracked = track_laser_dataset(infos, backgrounds, poses, cfg, gaps, writer)
@@ -568,7 +591,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
         "steps": n_steps,
         "t_span": [float(span[0]), float(span[1])] if span is not None else None,
         "n_tracks": int(tracked["n_tracks"]),
-        "poses": cfg.poses,
+        "poses": used_poses,
         "config": config_to_dict(cfg),
         "outputs": [paths.TRACKS_GROUND, paths.REGISTRATION, paths.TIMING]
         + ([paths.ACTIVITY] if activity_doc is not None else []),
