@@ -187,9 +187,10 @@ def test_pipeline_config_chooses_the_tracker():
 
 
 def test_pipeline_step_feeds_leg_detections_to_the_leg_tracker():
-    # run.py's per-step hook: with tracker_model legs the step's points become leg
+    # run.py's per-step hooks: with tracker_model legs the step's points become leg
     # detections (not waist blobs) and the rows written are the person's midpoint
-    from pipeline.laser.run import _tracker_step
+    from pipeline.laser.legs_detect import LegDetection
+    from pipeline.laser.run import _detect, _tracker_step
 
     cfg = override(LaserPipelineConfig(), {"tracker_model": "legs"}, "x")
     tracker = _make_tracker(cfg)
@@ -197,7 +198,9 @@ def test_pipeline_step_feeds_leg_detections_to_the_leg_tracker():
     rows = []
     for i, legs in enumerate(steps):
         p, o = scan_legs(legs)
-        rows.append(_tracker_step(tracker, cfg, 0.1 * i, [p], [o]))
+        dets = _detect(cfg, [p], [o])
+        assert all(isinstance(d, LegDetection) for d in dets)
+        rows.append(_tracker_step(tracker, 0.1 * i, dets))
     assert {r[0] for step in rows for r in step} == {1}
     _, x, y, observed = rows[-1][0]
     mid = 0.5 * (steps[-1][0] + steps[-1][1])
