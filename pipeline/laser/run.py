@@ -13,7 +13,8 @@ chunks; ``truth/`` only for the optional oracle upper bound below — and writes
 * ``RUNDIR/activity.json`` — activity modelling (:func:`pipeline.activity.run.run_activity`)
   of the tracks (key ``tracks``) and, as the upper bound, of the truth trajectories
   (key ``truth``; the only place truth is read, clearly an oracle);
-* ``RUNDIR/timing.json`` — seconds per stage; ``RUNDIR/run.json`` — what ran on what.
+* ``RUNDIR/timing.json`` — seconds per stage and the process's resident high-water mark
+  at the end of each (``stages_peak_rss_mb``, MB); ``RUNDIR/run.json`` — what ran on what.
 
 Steps: (1) per-laser background (:class:`.background.BackgroundModel`) from scans spread
 evenly over the whole session (offline, as the paper's analysis); (2) pose estimation
@@ -23,6 +24,18 @@ mapped to the world with the chosen poses, blobs at 10 cm, and
 :class:`.tracker.LaserTracker`; (4) track clean-up: the unobserved tail of each track
 (coasting after the person left the view) is cut, and tracks observed in fewer than
 ``min_track_observed`` steps are dropped as spurious.
+
+Memory is bounded and independent of the session's length (the 3.5-h courtyard peaks
+near the 30-min one): (1) keeps only the chosen training scans of each chunk it reads;
+(3) reads the scans chunk by chunk, and with ``workers`` = 2 a forked second process
+does the reading, foreground and blobs while this one tracks (:mod:`.step_worker`);
+(4) is applied step by step (:class:`.track_stream.StreamingCleaner` holds only the
+rows not yet decided: the coasting tail of a live track, or a young one) and the rows
+go to the parquet file in row groups (:class:`.track_stream.TrackWriter`); the activity
+stage reads the tracks back one at a time (:func:`.track_stream.iter_tracks`) and keeps
+only their segments, and the truth oracle likewise
+(:func:`pipeline.activity.run.iter_truth_tracks`). The outputs are the same bytes as
+with everything in memory at once.
 
 Scans of several lasers at the same time (within 1 µs) form one step; lasers at
 different rates simply contribute to the steps at which they scan.
@@ -68,11 +81,12 @@ from pipeline.config_model import (
 )
 
 from .background import BackgroundModel, training_indices
-from .blobs import BLOB_GAP_M, make_blobs
+from .blobs import BLOB_GAP_M, Blob, make_blobs
 from .legs import LegTracker, LegTrackerConfig
-from .legs_detect import detect_legs
+from .legs_detect import LegDetection, detect_legs
 from .registration import choose_poses, register_lasers
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
+from .step_worker import Deferred, call_in_worker, can_fork, iter_in_worker
 from .track_stream import (
     COLUMNS,
     StreamingCleaner,
@@ -111,6 +125,10 @@ class LaserPipelineConfig:
             leg detection and pairing, :class:`.legs.LegTracker`).
         legs: leg-pairing tracker parameters (used when ``tracker_model`` is ``"legs"``).
         min_track_observed: tracks observed in fewer steps are dropped.
+        workers: processes of the tracking stage: 2 = scans are read and blobs found
+            in a second process while this one tracks (same tracks; Linux, ``fork``),
+            and the truth oracle's activity runs beside the tracks'; 1 = everything in
+            this process.
         registration_starts: yaw starts of the background-only scan matching (pairs of
             lasers that share no people).
         registration_windows: registration reads this many windows of scans, spread
@@ -136,6 +154,7 @@ class LaserPipelineConfig:
     tracker_model: Literal["waist", "legs"] = "waist"
     legs: LegTrackerConfig = field(default_factory=LegTrackerConfig)
     min_track_observed: NonNegInt = 15
+    workers: PosInt = 2
     registration_starts: PosInt = 12
     registration_windows: PosInt = 6
     registration_window_s: PosFloat = 60.0
@@ -233,6 +252,81 @@ def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker | LegTracker:
     return LegTracker(cfg.legs) if cfg.tracker_model == "legs" else LaserTracker(cfg.tracker)
 
 
+def _detect(
+    cfg: LaserPipelineConfig, pts: list[NDArray[np.float64]], org: list[NDArray[np.float64]]
+) -> list[Blob] | list[LegDetection]:
+    """Detections of one step from its foreground points ``pts`` (each ``(N_i, 2)``
+    world m) seen from ``org`` (matching laser origins): leg detections for
+    ``tracker_model="legs"``, else blobs; [] without points."""
+    if not pts:
+        return []
+    p, o = np.concatenate(pts), np.concatenate(org)
+    if cfg.tracker_model == "legs":
+        return detect_legs(p, o, cfg.legs.detector)
+    return make_blobs(
+        p,
+        o,
+        gap_m=cfg.blob_gap_m,
+        body_radius_m=cfg.body_radius_m,
+        min_points=cfg.min_blob_points,
+    )
+
+
+def _detections(
+    infos: list[LaserInfo],
+    backgrounds: list[BackgroundModel],
+    poses: list[Pose2D],
+    cfg: LaserPipelineConfig,
+    gaps: list[list[ScanGap]],
+) -> Iterator[tuple[int, float, list[Blob]]]:
+    """``(scans, t, detections)`` per step of the merged scan timeline: the number of
+    scans the step merges, its time (s) and :func:`_detect` of their foreground points.
+    Unreadable scans are skipped and recorded in ``gaps`` (one list per laser)."""
+    streams = [
+        _foreground_stream(info, bg, pose, k, gaps[k])
+        for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
+    ]
+    origins = [np.array([p.x, p.y]) for p in poses]
+    cur_t: float | None = None
+    n = 0
+    pts: list[NDArray[np.float64]] = []
+    org: list[NDArray[np.float64]] = []
+    for t, k, w in heapq.merge(*streams, key=lambda item: (item[0], item[1])):
+        if cur_t is not None and abs(t - cur_t) > 1e-6:
+            yield n, cur_t, _detect(cfg, pts, org)
+            pts, org, n = [], [], 0
+        cur_t = t
+        n += 1
+        if w.shape[0]:
+            pts.append(w)
+            org.append(np.broadcast_to(origins[k], w.shape))
+    if cur_t is not None:
+        yield n, cur_t, _detect(cfg, pts, org)
+
+
+def _step_stream(
+    infos: list[LaserInfo],
+    backgrounds: list[BackgroundModel],
+    poses: list[Pose2D],
+    cfg: LaserPipelineConfig,
+    gaps: list[list[ScanGap]],
+) -> Iterator[tuple[int, float, list[Blob]]]:
+    """:func:`_detections`, in a second process when ``cfg.workers`` > 1 and the
+    platform can fork (:mod:`.step_worker`; same steps either way)."""
+    if cfg.workers < 2 or not can_fork():
+        return _detections(infos, backgrounds, poses, cfg, gaps)
+
+    def make() -> tuple[Iterator[tuple[int, float, list[Blob]]], list[list[ScanGap]]]:
+        mine: list[list[ScanGap]] = [[] for _ in infos]
+        return _detections(infos, backgrounds, poses, cfg, mine), mine
+
+    def on_side(side: list[list[ScanGap]]) -> None:
+        for dst, src in zip(gaps, side, strict=True):
+            dst.extend(src)
+
+    return iter_in_worker(make, on_side)
+
+
 def track_laser_dataset(
     infos: list[LaserInfo],
     backgrounds: list[BackgroundModel],
@@ -243,9 +337,11 @@ def track_laser_dataset(
 ) -> dict[str, Any]:
     """Run blobs + tracker over the merged scan timeline, streaming.
 
-    Scans are read chunk by chunk; the track rows go through the clean-up described in
-    the module docstring step by step (:class:`.track_stream.StreamingCleaner`: only
-    the rows of live tracks not yet decided are held) and on to ``writer``.
+    Scans are read chunk by chunk and the blobs of each step found
+    (:func:`_detections`; in a second process with ``cfg.workers`` = 2); the track rows
+    go through the clean-up described in the module docstring step by step
+    (:class:`.track_stream.StreamingCleaner`: only the rows of live tracks not yet
+    decided are held) and on to ``writer``.
 
     Args:
         gaps: if given, one list per laser that receives the scans that could not be
@@ -261,50 +357,29 @@ def track_laser_dataset(
     """
     if gaps is None:
         gaps = [[] for _ in infos]
-    streams = [
-        _foreground_stream(info, bg, pose, k, gaps[k])
-        for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
-    ]
-    origins = [np.array([p.x, p.y]) for p in poses]
     tracker = _make_tracker(cfg)
     cleaner = StreamingCleaner(cfg.min_track_observed)
     kept: list[dict[str, NDArray[Any]]] = []
     sink = writer.write if writer is not None else kept.append
     n_steps = 0
-    t_first: float | None = None
-    cur_t: float | None = None
-    pts: list[NDArray[np.float64]] = []
-    org: list[NDArray[np.float64]] = []
-
-    def step(t: float) -> None:
-        nonlocal n_steps
-        cleaner.add(n_steps, t, _tracker_step(tracker, cfg, t, pts, org))
-        n_steps += 1
-        for block in cleaner.pop():
-            sink(block)
-
-    merged = heapq.merge(*streams, key=lambda item: (item[0], item[1]))
-    n_scans = sum(info.n_scans for info in infos)
-    for t, k, w in progress.iterate(merged, "track scans", n_scans, "scan"):
-        if cur_t is not None and abs(t - cur_t) > 1e-6:
-            step(cur_t)
-            pts, org = [], []
-        if cur_t is None:
-            t_first = t
-        cur_t = t
-        if w.shape[0]:
-            pts.append(w)
-            org.append(np.broadcast_to(origins[k], w.shape))
-    if cur_t is not None:
-        step(cur_t)
+    span: tuple[float, float] | None = None
+    task = progress.task("track scans", sum(info.n_scans for info in infos), "scan")
+    ok = False
+    try:
+        for n, t, blobs in _step_stream(infos, backgrounds, poses, cfg, gaps):
+            cleaner.add(n_steps, t, _tracker_step(tracker, t, blobs))
+            n_steps += 1
+            span = (span[0] if span is not None else t, t)
+            for block in cleaner.pop():
+                sink(block)
+            task.advance(n)
+        ok = True
+    finally:
+        task.close(ok=ok)
     for block in cleaner.finish():
         sink(block)
 
-    out: dict[str, Any] = {
-        "n_steps": n_steps,
-        "t_span": None if cur_t is None or t_first is None else (t_first, cur_t),
-        "held_rows_max": cleaner.n_held_max,
-    }
+    out: dict[str, Any] = {"n_steps": n_steps, "t_span": span, "held_rows_max": cleaner.n_held_max}
     if writer is None:
         cols = {k: np.concatenate([b[k] for b in kept]) for k in COLUMNS} if kept else None
         out.update(cols if cols is not None else track_arrays({k: [] for k in COLUMNS}))
@@ -317,30 +392,11 @@ def track_laser_dataset(
 
 
 def _tracker_step(
-    tracker: LaserTracker | LegTracker,
-    cfg: LaserPipelineConfig,
-    cur_t: float,
-    pts: list[NDArray[np.float64]],
-    org: list[NDArray[np.float64]],
+    tracker: LaserTracker | LegTracker, cur_t: float, blobs: list[Any]
 ) -> list[tuple[int, float, float, bool]]:
-    """One step of the merged timeline at time ``cur_t`` (s): blobs from the step's
-    foreground points ``pts`` (each ``(N_i, 2)`` world m) seen from ``org`` (matching
-    laser origins), tracker update; returns ``(id, x, y, observed)`` per live track."""
-    if pts:
-        p = np.concatenate(pts)
-        o = np.concatenate(org)
-        if isinstance(tracker, LegTracker):
-            blobs = detect_legs(p, o, cfg.legs.detector)
-        else:
-            blobs = make_blobs(
-                p,
-                o,
-                gap_m=cfg.blob_gap_m,
-                body_radius_m=cfg.body_radius_m,
-                min_points=cfg.min_blob_points,
-            )
-    else:
-        blobs = []
+    """Tracker update at step time ``cur_t`` (s) with the step's detections (blobs, or
+    leg detections for the leg tracker); returns ``(id, x, y, observed)`` per live
+    track (world m)."""
     if not blobs and not tracker.tracks and not tracker.candidates:
         tracker.t = cur_t
         return []
@@ -399,19 +455,30 @@ def _activity(
     span: tuple[float, float] | None,
 ) -> dict[str, Any]:
     """Activity modelling of the written tracks, read back one track at a time (and of
-    the truth, as the oracle upper bound, if ``cfg.activity_truth_upper_bound``) →
-    ``activity.json``; returns the doc. ``span``: first and last step time, s."""
+    the truth, as the oracle upper bound, if ``cfg.activity_truth_upper_bound``; with
+    ``cfg.workers`` > 1 in a forked child at the same time) → ``activity.json``;
+    returns the doc. ``span``: first and last step time, s."""
     env = environment_kind(ds, acfg)
     session = (float(span[0]), float(span[1])) if span is not None else (0.0, 0.0)
-    tracks = iter_tracks(out / paths.TRACKS_GROUND)
-    activity_doc = {"tracks": run_activity_stream(tracks, acfg, environment=env, session=session)}
-    activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
+    truth_job: Deferred | None = None
     if cfg.activity_truth_upper_bound:
         # truth ids are exact identities across visits: no re-identification
         tcfg = dataclasses.replace(
             acfg, prediction=dataclasses.replace(acfg.prediction, sequences="track")
         )
-        truth = run_activity_stream(iter_truth_tracks(ds), tcfg, environment=env, session=session)
+
+        def truth_doc() -> dict[str, Any]:
+            return run_activity_stream(
+                iter_truth_tracks(ds), tcfg, environment=env, session=session
+            )
+
+        # the oracle does not depend on the tracks: with two workers it runs beside them
+        truth_job = call_in_worker(truth_doc) if cfg.workers > 1 and can_fork() else None
+    tracks = iter_tracks(out / paths.TRACKS_GROUND)
+    activity_doc = {"tracks": run_activity_stream(tracks, acfg, environment=env, session=session)}
+    activity_doc["tracks"]["source"] = paths.TRACKS_GROUND
+    if cfg.activity_truth_upper_bound:
+        truth = truth_job.result() if truth_job is not None else truth_doc()
         truth["source"] = f"{paths.TRAJECTORIES} (oracle upper bound)"
         activity_doc["truth"] = truth
     contracts_io.write_run_json(out / paths.ACTIVITY, activity_doc)

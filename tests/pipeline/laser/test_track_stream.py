@@ -222,3 +222,113 @@ def test_chunked_scans_give_the_same_tracks_as_one_chunk(tmp_path):
     assert got["n_rows"] == table.num_rows == ref["n_rows"] > 150
     for k in COLUMNS:
         assert np.array_equal(table.column(k).to_numpy(), ref[k]), k
+
+
+def test_a_detection_worker_gives_the_same_tracks_and_gaps(tmp_path):
+    bg = BackgroundModel(np.full(361, 6.0), 0.15, 0.05)
+    info = _laser(tmp_path / "laser1", 9)
+    (info.root / info.chunks[3]).unlink()  # a lost chunk: a gap, reported either way
+    runs = []
+    for workers in (1, 2):
+        gaps: list[list] = [[]]
+        cfg = LaserPipelineConfig(min_track_observed=5, workers=workers)
+        runs.append((track_laser_dataset([info], [bg], [info.pose], cfg, gaps), gaps))
+    (one, g1), (two, g2) = runs
+    assert one["n_tracks"] == 2 and [g.as_dict() for g in g1[0]] == [g.as_dict() for g in g2[0]]
+    assert g1[0][0].first_scan == 27 and g1[0][0].n_scans == 9
+    for k in COLUMNS:
+        assert np.array_equal(one[k], two[k]), k
+
+
+def test_detections_packed_for_the_worker_come_back_equal():
+    from pipeline.laser.blobs import Blob
+    from pipeline.laser.step_worker import pack, unpack
+
+    rng = np.random.default_rng(7)
+
+    def blob() -> Blob:
+        return Blob(rng.normal(size=2), rng.normal(size=2), int(rng.integers(2, 9)), rng.uniform())
+
+    steps = [(2, 0.1 * i, [blob() for _ in range(i % 3)]) for i in range(9)]
+    back = unpack(pack(steps))
+    assert [(s, t, len(d)) for s, t, d in back] == [(s, t, len(d)) for s, t, d in steps]
+    for (_, _, d0), (_, _, d1) in zip(steps, back, strict=True):
+        for a, b in zip(d0, d1, strict=True):
+            assert np.array_equal(a.centre, b.centre) and np.array_equal(a.mean, b.mean)
+            assert (a.n_points, a.extent_m) == (b.n_points, b.extent_m)
+            assert type(a.n_points) is type(b.n_points)
+    empty = [(1, 0.0, []), (1, 0.1, [])]
+    assert unpack(pack(empty)) == empty
+
+
+def test_an_error_in_the_detection_worker_is_raised_here():
+    from contracts.errors import VigilError
+    from pipeline.laser.step_worker import iter_in_worker
+
+    def failing(exc: BaseException):
+        def make():
+            def gen():
+                yield 1, 0.0, []
+                raise exc
+
+            return gen(), None
+
+        return make
+
+    with pytest.raises(VigilError, match="bad chunk"):
+        list(iter_in_worker(failing(VigilError("bad chunk")), lambda side: None))
+    with pytest.raises(RuntimeError, match="ZeroDivisionError"):
+        list(iter_in_worker(failing(ZeroDivisionError("x")), lambda side: None))
+    with pytest.raises(KeyboardInterrupt):
+        list(iter_in_worker(failing(KeyboardInterrupt()), lambda side: None))
+    got: list = []
+    steps = list(iter_in_worker(lambda: (iter([(1, 0.5, [])]), [7]), got.append))
+    assert steps == [(1, 0.5, [])] and got == [[7]]
+
+
+def test_a_call_in_a_worker_returns_its_value_or_raises():
+    from contracts.errors import VigilError
+    from pipeline.laser.step_worker import call_in_worker
+
+    def boom():
+        raise VigilError("no truth")
+
+    assert call_in_worker(lambda: {"a": [1, 2.5]}).result() == {"a": [1, 2.5]}
+    with pytest.raises(VigilError, match="no truth"):
+        call_in_worker(boom).result()
+
+
+def test_rows_of_earlier_steps_join_within_the_held_steps(steps):
+    """A newly born track's earlier sightings (up to 3 steps back) come with its first
+    row: with hold_steps=3 the result equals the one-shot rule over all rows."""
+    seen: set[int] = set()
+    with_past = []
+    for f, t, rows in steps:
+        past = []
+        for i, x, y, _ in rows:
+            if i not in seen and f >= 3:
+                past += [(f - d, 0.1 * (f - d), i, x - d, y, True) for d in (3, 2, 1)]
+            seen.add(i)
+        with_past.append((f, t, rows, past))
+    cleaner = StreamingCleaner(15, flush_steps=5, hold_steps=3)
+    blocks = []
+    for f, t, rows, past in with_past:
+        cleaner.add(f, t, rows, past)
+        blocks += list(cleaner.pop())
+    blocks += list(cleaner.finish())
+    got = {k: np.concatenate([b[k] for b in blocks]) for k in COLUMNS}
+    # the one-shot reference: each past row belongs to its own frame
+    by_frame: dict[int, list] = {f: list(rows) for f, _, rows in steps}
+    for _, _, _, past in with_past:
+        for pf, _, i, x, y, o in past:
+            by_frame[pf].append((i, x, y, o))
+    ref = _one_shot([(f, 0.1 * f, by_frame[f]) for f, _, _ in steps], 15)
+    assert ref["id"].size > 100
+    for k in COLUMNS:
+        assert np.array_equal(got[k], ref[k]), k
+    with pytest.raises(ValueError, match="hold_steps"):
+        c = StreamingCleaner(1, flush_steps=1)
+        for f in (0, 1):
+            c.add(f, 0.1 * f, [])
+            list(c.pop())
+        c.add(2, 0.2, [(5, 0.0, 0.0, True)], [(0, 0.0, 5, 0.0, 0.0, True)])
