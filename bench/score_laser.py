@@ -52,6 +52,7 @@ maps to itself.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -93,23 +94,34 @@ def prf(tp: int, fp: int, fn: int) -> dict[str, Any]:
     return {"TP": tp, "FP": fp, "FN": fn, "precision": p, "recall": r, "F1": f}
 
 
-def match_boundaries(
+def match_pairs(
     truth: Sequence[float], pred: Sequence[float], tol: float = BOUNDARY_TOLERANCE_S
-) -> tuple[int, int, int]:
+) -> list[tuple[int, int]]:
     """One-to-one matching of change times within ``±tol`` s (max matches, then min error).
 
     Returns:
-        ``(TP, FP, FN)``.
+        ``[(i, j)]``: ``truth[i]`` is matched to ``pred[j]``.
     """
     a = np.asarray(truth, dtype=float)
     b = np.asarray(pred, dtype=float)
     if a.size == 0 or b.size == 0:
-        return 0, int(b.size), int(a.size)
+        return []
     d = np.abs(a[:, None] - b[None, :])
     cost = np.where(d <= tol, d, 1e6)
     r, c = linear_sum_assignment(cost)
-    tp = int((d[r, c] <= tol).sum())
-    return tp, int(b.size) - tp, int(a.size) - tp
+    return [(int(i), int(j)) for i, j in zip(r, c, strict=True) if d[i, j] <= tol]
+
+
+def match_boundaries(
+    truth: Sequence[float], pred: Sequence[float], tol: float = BOUNDARY_TOLERANCE_S
+) -> tuple[int, int, int]:
+    """One-to-one matching of change times within ``±tol`` s (:func:`match_pairs`).
+
+    Returns:
+        ``(TP, FP, FN)``.
+    """
+    tp = len(match_pairs(truth, pred, tol))
+    return tp, len(pred) - tp, len(truth) - tp
 
 
 MOTION_CLASSES: dict[str, str] = activity_classes()
@@ -121,11 +133,19 @@ MIN_ACTIVITY_S = 5.0
 minimum segment); see :func:`truth_change_points`."""
 
 
+MIN_EDGE_ACTIVITY_S = 1.0
+"""A first or last activity of a visit shorter than this (two 0.5-s resampled steps: at
+most one displacement symbol) is no activity of its own; see :func:`truth_change_points`
+(``edge_duration_s``). Example: the corridor's 0.6-s ``leave`` through the door a waiting
+person stands beside — the track ends with it, so no method can date that change."""
+
+
 def truth_change_points(
     activities: Sequence[Mapping[str, Any]],
     *,
     classes: Mapping[str, str] | None = None,
     min_duration_s: float = 0.0,
+    edge_duration_s: float = 0.0,
 ) -> dict[int, list[float]]:
     """Per person, the times at which the truth activity changes.
 
@@ -141,19 +161,44 @@ def truth_change_points(
             before);
             if the activities on both sides have the same class, all three become one
             (no change). Contiguous equal classes are then merged again.
+        edge_duration_s: the first (last) activity of a contiguous run shorter than this
+            joins the one after (before) it: a change less than this after the person
+            appears or before they disappear (a 0.6-s ``leave`` through the door after a
+            wait, a 3-s walk in from the door) is no change inside a track, because no
+            segment that short exists on either side of it.
 
     Returns:
         ``{person id: [change times]}`` — the start of every activity but the first of
         each contiguous run of activities.
     """
+    typed = truth_change_types(
+        activities,
+        classes=classes,
+        min_duration_s=min_duration_s,
+        edge_duration_s=edge_duration_s,
+    )
+    return {pid: [t for t, _ in v] for pid, v in typed.items()}
+
+
+def truth_change_types(
+    activities: Sequence[Mapping[str, Any]],
+    *,
+    classes: Mapping[str, str] | None = None,
+    min_duration_s: float = 0.0,
+    edge_duration_s: float = 0.0,
+) -> dict[int, list[tuple[float, str]]]:
+    """:func:`truth_change_points` with the type of every change, ``"A→B"``: ``A`` and
+    ``B`` are the raw labels that last longest in the (merged) activities before and
+    after it (``"play→fetch"``, ``"fetch→play"``, ``"walk→sit"``; a 2-s serve wait that
+    joined the play after it does not name the change)."""
     by: dict[int, list[Mapping[str, Any]]] = {}
     for a in activities:
         by.setdefault(int(a["id"]), []).append(a)
-    out: dict[int, list[float]] = {}
+    out: dict[int, list[tuple[float, str]]] = {}
     for pid, acts in by.items():
         acts = sorted(acts, key=lambda a: a["t_start"])
-        cps: list[float] = []
-        # contiguous runs
+        cps: list[tuple[float, str]] = []
+        # contiguous runs of [t_start, t_end, class, {raw label: duration}]
         runs: list[list[list[Any]]] = []
         for a in acts:
             lab = a["label"]
@@ -161,15 +206,33 @@ def truth_change_points(
                 if lab not in classes:
                     raise ValueError(f"activity label {lab!r} is not in the class map")
                 lab = classes[lab]
-            item = [float(a["t_start"]), float(a["t_end"]), lab]
+            t0, t1 = float(a["t_start"]), float(a["t_end"])
+            item = [t0, t1, lab, {str(a["label"]): t1 - t0}]
             if runs and abs(runs[-1][-1][1] - item[0]) < 1e-3:
                 runs[-1].append(item)
             else:
                 runs.append([item])
         for run in runs:
-            segs = _dissolve_short(_merge_same(run), min_duration_s)
-            cps.extend(a for a, _, _ in segs[1:])
+            segs = _drop_short_edges(
+                _dissolve_short(_merge_same(run), min_duration_s), edge_duration_s
+            )
+            cps.extend(
+                (s[0], f"{_dominant(prev[3])}→{_dominant(s[3])}")
+                for prev, s in itertools.pairwise(segs)
+            )
         out[pid] = cps
+    return out
+
+
+def _dominant(durations: Mapping[str, float]) -> str:
+    """The raw label with the longest total duration (ties: alphabetical)."""
+    return min(durations, key=lambda k: (-durations[k], k))
+
+
+def _add_durations(a: Mapping[str, float], b: Mapping[str, float]) -> dict[str, float]:
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = out.get(k, 0.0) + v
     return out
 
 
@@ -178,10 +241,11 @@ def _dissolve_short(segs: list[list[Any]], min_s: float) -> list[list[Any]]:
     ``min_s`` (a transition: walking 2 s to a rest spot, a 2-s serve): it joins the
     segment after it, so the change is dated at the end of the activity before the
     transition; if the activities on both sides have the same class the stretch and
-    both sides become one segment (no change)."""
+    both sides become one segment (no change). Segments are ``[t_start, t_end, class,
+    {raw label: duration}]``."""
     if len(segs) <= 2 or min_s <= 0:
         return segs
-    short = [0 < i < len(segs) - 1 and b - a < min_s for i, (a, b, _) in enumerate(segs)]
+    short = [0 < i < len(segs) - 1 and s[1] - s[0] < min_s for i, s in enumerate(segs)]
     out: list[list[Any]] = []
     i = 0
     while i < len(segs):
@@ -194,18 +258,35 @@ def _dissolve_short(segs: list[list[Any]], min_s: float) -> list[list[Any]]:
             j += 1
         # segs[i:j] are short, out[-1] is the long segment before, segs[j] the one after:
         # the stretch joins segs[j], so the change is at the end of out[-1]
-        out.append([segs[i][0], segs[j][1], segs[j][2]])
+        durs: dict[str, float] = {}
+        for s in segs[i : j + 1]:
+            durs = _add_durations(durs, s[3])
+        out.append([segs[i][0], segs[j][1], segs[j][2], durs])
         i = j + 1
     return _merge_same(out)
 
 
+def _drop_short_edges(segs: list[list[Any]], min_s: float) -> list[list[Any]]:
+    """Join a first (last) segment shorter than ``min_s`` to the one after (before) it,
+    repeatedly, keeping the neighbour's class."""
+    out = [list(s) for s in segs]
+    while len(out) >= 2 and out[0][1] - out[0][0] < min_s:
+        first = out.pop(0)
+        out[0] = [first[0], out[0][1], out[0][2], _add_durations(first[3], out[0][3])]
+    while len(out) >= 2 and out[-1][1] - out[-1][0] < min_s:
+        last = out.pop()
+        out[-1] = [out[-1][0], last[1], out[-1][2], _add_durations(out[-1][3], last[3])]
+    return out
+
+
 def _merge_same(segs: list[list[Any]]) -> list[list[Any]]:
     out: list[list[Any]] = []
-    for a, b, lab in segs:
+    for a, b, lab, durs in segs:
         if out and out[-1][2] == lab:
             out[-1][1] = b
+            out[-1][3] = _add_durations(out[-1][3], durs)
         else:
-            out.append([a, b, lab])
+            out.append([a, b, lab, dict(durs)])
     return out
 
 
@@ -424,12 +505,15 @@ def _segmentation(
     act: Mapping[str, Any],
     mapping: Mapping[int, int],
     spans: Mapping[int, list[tuple[float, float]]],
-    truth_cps: Mapping[int, list[float]],
+    truth_cps: Mapping[int, list[tuple[float, str]]],
     window: Mapping[int, list[tuple[float, float]]] | None,
     exclude: frozenset[int] = frozenset(),
+    activities: Mapping[int, list[tuple[float, float, str]]] | None = None,
 ) -> dict[str, Any]:
-    """Change-point scores; ``window`` restricts to persons and time spans, ``exclude``
-    leaves persons out (their tracks' change points too)."""
+    """Change-point scores; ``truth_cps`` are typed (:func:`truth_change_types`),
+    ``window`` restricts to persons and time spans, ``exclude`` leaves persons out (their
+    tracks' change points too). With ``activities`` (per person ``(t_start, t_end, raw
+    label)``) the result has ``by_type`` (:func:`_by_type`)."""
     pred: dict[int, list[float]] = {}
     unmapped_fp = 0
     for tid, info in act.get("tracks", {}).items():
@@ -445,16 +529,23 @@ def _segmentation(
     per: dict[str, Any] = {}
     tot = [0, 0, 0]
     uncovered = 0
+    hits: list[tuple[str, bool]] = []
+    false_at: list[tuple[int, float]] = []
     for pid in persons:
         cov = spans.get(pid, [])
-        tc = [c for c in truth_cps.get(pid, []) if _inside(c, cov)]
+        tc = [c for c in truth_cps.get(pid, []) if _inside(c[0], cov)]
         uncovered += len(truth_cps.get(pid, [])) - len(tc)
         pc = sorted(pred.get(pid, []))
         if window is not None:
             w = window[pid]
-            tc = [c for c in tc if _inside(c, w)]
+            tc = [c for c in tc if _inside(c[0], w)]
             pc = [c for c in pc if _inside(c, w)]
-        tp, fp, fn = match_boundaries(tc, pc)
+        pairs = match_pairs([c[0] for c in tc], pc)
+        tp, fp, fn = len(pairs), len(pc) - len(pairs), len(tc) - len(pairs)
+        hit_t = {i for i, _ in pairs}
+        hit_p = {j for _, j in pairs}
+        hits += [(kind, i in hit_t) for i, (_, kind) in enumerate(tc)]
+        false_at += [(pid, c) for j, c in enumerate(pc) if j not in hit_p]
         if tc or pc:
             per[str(pid)] = prf(tp, fp, fn)
         tot[0] += tp
@@ -468,7 +559,41 @@ def _segmentation(
         uncovered_truth=uncovered,
         per_person=per,
     )
+    if activities is not None:
+        out["by_type"] = _by_type(hits, false_at, activities, unmapped_fp)
     return out
+
+
+def _by_type(
+    hits: Sequence[tuple[str, bool]],
+    false_at: Sequence[tuple[int, float]],
+    activities: Mapping[int, list[tuple[float, float, str]]],
+    unmapped_fp: int,
+) -> dict[str, Any]:
+    """Per activity type: ``boundaries`` — per change type (``"play→fetch"``) the truth
+    count, hits and misses; ``false_boundaries`` — unmatched predicted changes by the raw
+    truth activity of the person at that time (``"play"``; ``"wait (<5 s)"`` when that
+    activity is shorter than the minimum segment: a pause such as the serve;
+    ``"no activity"`` between activities; ``"unmapped track"``)."""
+    bounds: dict[str, dict[str, int]] = {}
+    for kind, hit in hits:
+        b = bounds.setdefault(kind, {"truth": 0, "hit": 0, "missed": 0})
+        b["truth"] += 1
+        b["hit" if hit else "missed"] += 1
+    false: dict[str, int] = {}
+    for pid, t in false_at:
+        lab = "no activity"
+        for a0, a1, raw in activities.get(pid, []):
+            if a0 <= t < a1:
+                lab = raw if a1 - a0 >= MIN_ACTIVITY_S else f"{raw} (<{MIN_ACTIVITY_S:g} s)"
+                break
+        false[lab] = false.get(lab, 0) + 1
+    if unmapped_fp:
+        false["unmapped track"] = unmapped_fp
+    return {
+        "boundaries": dict(sorted(bounds.items(), key=lambda kv: (-kv[1]["truth"], kv[0]))),
+        "false_boundaries": dict(sorted(false.items(), key=lambda kv: (-kv[1], kv[0]))),
+    }
 
 
 def _overlaps(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]]) -> bool:
@@ -569,21 +694,34 @@ def _activity_blocks(
     inter_truth = _read_json(dataset / paths.INTERACTIONS).get("interactions", [])
     anom_path = dataset / paths.ANOMALIES
     anomalies = _read_json(anom_path).get("anomalies", []) if anom_path.is_file() else []
-    cps = truth_change_points(acts, classes=MOTION_CLASSES, min_duration_s=MIN_ACTIVITY_S)
-    raw = truth_change_points(acts)
+    cps = truth_change_types(
+        acts,
+        classes=MOTION_CLASSES,
+        min_duration_s=MIN_ACTIVITY_S,
+        edge_duration_s=MIN_EDGE_ACTIVITY_S,
+    )
+    with_edges = truth_change_types(acts, classes=MOTION_CLASSES, min_duration_s=MIN_ACTIVITY_S)
+    raw = truth_change_types(acts)
+    by_person: dict[int, list[tuple[float, float, str]]] = {}
+    for a in acts:
+        by_person.setdefault(int(a["id"]), []).append(
+            (float(a["t_start"]), float(a["t_end"]), str(a["label"]))
+        )
     pp = [e for e in inter_truth if e.get("kind") == "pingpong"]
     seg: dict[str, Any] = {
         "truth": (
             f"motion-class changes; stretches of interior activities < {MIN_ACTIVITY_S:g} s "
-            "are transitions, dated at the end of the activity before them"
+            "are transitions, dated at the end of the activity before them; a first or "
+            f"last activity < {MIN_EDGE_ACTIVITY_S:g} s joins its neighbour"
         ),
-        "session": _segmentation(act, mapping, spans, cps, None),
+        "session": _segmentation(act, mapping, spans, cps, None, activities=by_person),
+        "session_edge_changes_kept": _segmentation(act, mapping, spans, with_edges, None),
         "session_raw_labels": _segmentation(act, mapping, spans, raw, None),
     }
     if pp:
         window = {int(i): [tuple(iv) for iv in pp[0]["intervals"]] for i in pp[0]["ids"]}
         players = frozenset(int(i) for i in pp[0]["ids"])
-        seg["pingpong"] = _segmentation(act, mapping, spans, cps, window)
+        seg["pingpong"] = _segmentation(act, mapping, spans, cps, window, activities=by_person)
         seg["pingpong_raw_labels"] = _segmentation(act, mapping, spans, raw, window)
         seg["non_players"] = _segmentation(act, mapping, spans, cps, None, players)
     out: dict[str, Any] = {"segmentation": seg}

@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
-from bench.score_laser import MOTION_CLASSES, match_boundaries, prf, truth_change_points
+from bench.score_laser import (
+    MIN_EDGE_ACTIVITY_S,
+    MOTION_CLASSES,
+    _by_type,
+    match_boundaries,
+    match_pairs,
+    prf,
+    truth_change_points,
+    truth_change_types,
+)
 
 
 def test_boundary_matching_is_one_to_one_within_tolerance():
@@ -55,3 +64,50 @@ def test_short_transitions_are_dated_at_the_end_of_the_activity_before():
     assert truth_change_points(acts, classes=MOTION_CLASSES)[7] == [
         100.0, 102.0, 130.0, 133.5, 135.5, 200.0, 202.0, 260.0, 271.0, 273.0,
     ]  # fmt: skip
+
+
+def test_change_types_name_the_longest_raw_labels_on_each_side():
+    seq = [
+        ("play", 0.0, 100.0),
+        ("fetch", 100.0, 108.0),
+        ("wait", 108.0, 110.0),  # the serve joins the play after it: not named
+        ("play", 110.0, 200.0),
+        ("wait", 200.0, 212.0),  # the other player's wait while the partner fetches
+        ("play", 212.0, 300.0),
+    ]
+    acts = [{"id": 3, "label": a, "t_start": t0, "t_end": t1} for a, t0, t1 in seq]
+    typed = truth_change_types(acts, classes=MOTION_CLASSES, min_duration_s=5.0)
+    assert typed[3] == [
+        (100.0, "play→fetch"),
+        (108.0, "fetch→play"),
+        (200.0, "play→wait"),
+        (212.0, "wait→play"),
+    ]
+
+
+def test_an_edge_activity_shorter_than_two_steps_is_no_change():
+    # a corridor waiter: 3-s walk in from the door (a real change), a wait, then a 0.6-s
+    # step out of the door: the track ends with it, the change is not counted
+    acts = [
+        {"id": 5, "label": "walk", "t_start": 60.9, "t_end": 63.8},
+        {"id": 5, "label": "wait", "t_start": 63.8, "t_end": 74.3},
+        {"id": 5, "label": "leave", "t_start": 74.3, "t_end": 74.9},
+    ]
+    kw = {"classes": MOTION_CLASSES, "min_duration_s": 5.0}
+    assert truth_change_points(acts, **kw)[5] == [63.8, 74.3]
+    assert truth_change_points(acts, **kw, edge_duration_s=MIN_EDGE_ACTIVITY_S)[5] == [63.8]
+    assert truth_change_points(acts, **kw, edge_duration_s=5.0)[5] == []  # walk too
+
+
+def test_per_type_report_counts_hits_misses_and_false_boundaries_by_activity():
+    assert match_pairs([10, 20, 30], [11, 12, 26, 50], tol=5.0) == [(0, 0), (2, 2)]
+    hits = [("play→fetch", True), ("fetch→play", False), ("play→fetch", False)]
+    acts = {1: [(0.0, 100.0, "play"), (100.0, 102.0, "wait"), (102.0, 150.0, "play")]}
+    rep = _by_type(hits, [(1, 50.0), (1, 101.0), (1, 160.0)], acts, unmapped_fp=2)
+    assert rep["boundaries"] == {
+        "play→fetch": {"truth": 2, "hit": 1, "missed": 1},
+        "fetch→play": {"truth": 1, "hit": 0, "missed": 1},
+    }
+    assert rep["false_boundaries"] == {
+        "no activity": 1, "play": 1, "unmapped track": 2, "wait (<5 s)": 1,
+    }  # fmt: skip
