@@ -24,7 +24,7 @@ from pipeline.config_model import (
 
 from .anomaly import WINDOW_S
 from .resample import RESAMPLE_STEP_S
-from .symbols import STATIONARY_THRESHOLD_M
+from .symbols import FAST_STEP_M, STATIONARY_THRESHOLD_M
 
 __all__ = [
     "MOVED_FIELDS",
@@ -48,15 +48,28 @@ class SegmentationConfig:
             Bernaola-Galván stop) or ``"sliding"``.
         confidence: significance level of the recursive split, in (0, 1).
         min_symbols: shortest segment, symbols.
+        min_edge_symbols: shortest first or last segment of a track (the activity cut
+            short by the person coming into view or leaving it), symbols, at most
+            ``min_symbols``.
         sliding_window: window of the sliding-window variant, symbols.
         sliding_confidence: its significance level, in (0, 1).
+        symbols: the alphabet the change points are found on: ``"motion"`` (speed and
+            turn of each step, the same in every direction,
+            :func:`.symbols.motion_symbols`) or ``"displacement"`` (the paper's nine
+            canonical displacements). The segments' distributions (clustering,
+            interactions) are always those of the canonical displacements.
+        fast_m: a moving step at least this long is fast in the motion alphabet, m per
+            resampled step.
     """
 
     method: Literal["auto", "offline", "sliding"] = "auto"
     confidence: Probability = 0.9
     min_symbols: PosInt = 10
+    min_edge_symbols: PosInt = 6
     sliding_window: PosInt = 400
     sliding_confidence: Probability = 0.999
+    symbols: Literal["motion", "displacement"] = "motion"
+    fast_m: NonNegFloat = FAST_STEP_M
 
 
 @config_dataclass

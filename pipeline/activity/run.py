@@ -80,8 +80,13 @@ from .interactions import (
 )
 from .markov import fit_markov_model
 from .resample import resample_trajectory
-from .segmentation import Segmentation, segment, segment_sliding
-from .symbols import trajectory_symbols
+from .segmentation import (
+    Segmentation,
+    segment,
+    segment_sliding,
+    segmentation_from_change_points,
+)
+from .symbols import motion_symbols, trajectory_symbols
 
 __all__ = [
     "ActivityConfig",
@@ -149,7 +154,11 @@ def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
     method = config.segmentation.method
     if method == "offline" or (method == "auto" and sym.size <= config.segmentation.sliding_window):
         return segment(
-            sym, confidence=config.segmentation.confidence, min_len=config.segmentation.min_symbols
+            sym,
+            confidence=config.segmentation.confidence,
+            min_len=config.segmentation.min_symbols,
+            min_first=config.segmentation.min_edge_symbols,
+            min_last=config.segmentation.min_edge_symbols,
         )
     if method not in ("auto", "sliding"):
         raise ValueError(f"segmentation must be auto, offline or sliding, got {method!r}")
@@ -158,7 +167,19 @@ def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
         config.segmentation.sliding_window,
         min_len=config.segmentation.min_symbols,
         confidence=config.segmentation.sliding_confidence,
+        min_edge=config.segmentation.min_edge_symbols,
     )
+
+
+def _segment_symbols(
+    sym: NDArray[np.int64], xy: NDArray[np.float64], config: ActivityConfig
+) -> Segmentation:
+    """Segmentation of one resampled piece: change points on the configured alphabet
+    (``segmentation.symbols``), distributions of the canonical displacements ``sym``."""
+    if config.segmentation.symbols == "displacement":
+        return _segment(sym, config)
+    moves = motion_symbols(xy, config.stationary_m, config.segmentation.fast_m)
+    return segmentation_from_change_points(sym, _segment(moves, config).change_points)
 
 
 def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], dict[int, Any]]:
@@ -190,7 +211,7 @@ def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], 
             sym = trajectory_symbols(pr, config.stationary_m)
             if sym.size == 0:
                 continue
-            seg = _segment(sym, config)
+            seg = _segment_symbols(sym, pr, config)
             for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
                 segs.append(
                     _Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy(), len(visits))

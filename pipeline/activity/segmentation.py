@@ -98,13 +98,16 @@ class Segmentation:
 
 
 def _best_split_cum(
-    cum: NDArray[np.int32], start: int, stop: int, min_len: int
+    cum: NDArray[np.int32], start: int, stop: int, min_len: int, min_right: int | None = None
 ) -> tuple[int, float]:
-    """Best split of ``[start, stop)`` from the whole sequence's cumulative counts."""
+    """Best split of ``[start, stop)`` from the whole sequence's cumulative counts; the
+    left part has at least ``min_len`` symbols, the right at least ``min_right``
+    (default ``min_len``)."""
+    right = min_len if min_right is None else min_right
     local = cum[start : stop + 1] - cum[start]
     prof = split_profile(local)
     n = stop - start
-    window = prof[min_len - 1 : n - min_len]
+    window = prof[min_len - 1 : n - right]
     j = int(np.argmax(window))
     return start + j + min_len, float(window[j])
 
@@ -128,6 +131,8 @@ def segment(
     constants: BGConstants | None = None,
     n_symbols: int = N_SYMBOLS,
     max_segments: int | None = None,
+    min_first: int | None = None,
+    min_last: int | None = None,
 ) -> Segmentation:
     """Recursive JS segmentation with the Bernaola-Galván significance stop.
 
@@ -136,6 +141,11 @@ def segment(
         confidence: minimum significance to accept a split (paper: 0.9).
         min_len: minimum segment length in symbols (10 symbols = 5 s at 0.5 s steps);
             a part shorter than ``2 · min_len`` is not split.
+        min_first, min_last: minimum length of the first and of the last segment
+            (default ``min_len``). An interior segment shorter than ``min_len`` would be
+            a transition between two activities; the first and last are the activities
+            the person was doing when they came into view or left it, cut short by
+            that (a 3-s walk in from the door before a wait), so they may be shorter.
         constants: Bernaola-Galván constants; default the calibrated ``k = 9`` file
             (:func:`.bernaola_galvan.load_constants`); :data:`.bernaola_galvan.PUBLISHED_K4`
             is the published alternative.
@@ -149,8 +159,10 @@ def segment(
     """
     if not 0.0 < confidence < 1.0:
         raise ValueError("confidence must lie in (0, 1)")
-    if min_len < 1:
-        raise ValueError("min_len must be >= 1")
+    first = min_len if min_first is None else min_first
+    last = min_len if min_last is None else min_last
+    if min(min_len, first, last) < 1:
+        raise ValueError("min_len, min_first and min_last must be >= 1")
     s = _validate(symbols, n_symbols)
     c = _default_constants() if constants is None else constants
     n = s.size
@@ -170,9 +182,11 @@ def segment(
             break
         candidates = []
         for start, stop, depth in pending:
-            if stop - start < 2 * min_len:
+            lo = first if start == 0 else min_len
+            hi = last if stop == n else min_len
+            if stop - start < lo + hi:
                 continue
-            idx, d = _best_split_cum(cum, start, stop, min_len)
+            idx, d = _best_split_cum(cum, start, stop, lo, hi)
             sig = float(significance(d, stop - start, c, n_symbols))
             if sig >= confidence:
                 candidates.append(Split(idx, start, stop, d, sig, depth))
@@ -228,6 +242,10 @@ class OnlineSegmenter:
     inside the window is not lost; those change points are emitted with the same
     ``detected_at``.
 
+    ``min_first`` (``min_last``) is the minimum length of the sequence's first (last)
+    segment, as in :func:`segment`: the first applies while the window still starts at
+    the first symbol, the last only in :meth:`finish`.
+
     A best split at the right edge of the admissible range (exactly ``min_len`` symbols
     after it) is not emitted yet, because with so few post-change symbols the change
     may lie further right; it is re-tested as symbols arrive.
@@ -255,9 +273,15 @@ class OnlineSegmenter:
         constants: BGConstants | None = None,
         n_symbols: int = N_SYMBOLS,
         check_every: int = 1,
+        min_first: int | None = None,
+        min_last: int | None = None,
     ) -> None:
         if min_len < 1 or window < 2 * min_len:
             raise ValueError("need min_len >= 1 and window >= 2 * min_len")
+        self.min_first = min_len if min_first is None else min_first
+        self.min_last = min_len if min_last is None else min_last
+        if not 1 <= self.min_first <= min_len or not 1 <= self.min_last <= min_len:
+            raise ValueError("need 1 <= min_first, min_last <= min_len")
         if check_every < 1:
             raise ValueError("check_every must be >= 1")
         if not 0.0 < confidence < 1.0:
@@ -291,12 +315,13 @@ class OnlineSegmenter:
             drop = len(self._buf) - self.window
             del self._buf[:drop]
             self._start += drop
-        if len(self._buf) < 2 * self.min_len or self._since_check < self.check_every:
+        lo = self.min_first if self._start == 0 else self.min_len
+        if len(self._buf) < lo + self.min_len or self._since_check < self.check_every:
             return []
         self._since_check = 0
         arr = np.asarray(self._buf, dtype=np.int64)
         cum = cumulative_counts(arr, self.n_symbols)
-        j, d = _best_split_cum(cum, 0, arr.size, self.min_len)
+        j, d = _best_split_cum(cum, 0, arr.size, lo, self.min_len)
         if j == arr.size - self.min_len:
             # The best split sits at the right edge of the admissible range: the change
             # may lie further right (too few post-change symbols yet). Wait for more.
@@ -311,6 +336,7 @@ class OnlineSegmenter:
             min_len=self.min_len,
             constants=self.constants,
             n_symbols=self.n_symbols,
+            min_first=lo,
         )
         for sp in sorted(before.splits, key=lambda s: s.index):
             emitted.append(
@@ -341,7 +367,8 @@ class OnlineSegmenter:
         sat down and then left) there is nothing more to wait for. Calling it again
         emits nothing new; symbols fed afterwards start from the last change.
         """
-        if len(self._buf) < 2 * self.min_len:
+        lo = self.min_first if self._start == 0 else self.min_len
+        if len(self._buf) < lo + self.min_last:
             return []
         arr = np.asarray(self._buf, dtype=np.int64)
         rest = segment(
@@ -350,6 +377,8 @@ class OnlineSegmenter:
             min_len=self.min_len,
             constants=self.constants,
             n_symbols=self.n_symbols,
+            min_first=lo,
+            min_last=self.min_last,
         )
         emitted = [
             OnlineChangePoint(
@@ -375,11 +404,13 @@ def segment_online(
     n_symbols: int = N_SYMBOLS,
     check_every: int = 1,
     finish: bool = False,
+    min_edge: int | None = None,
 ) -> list[OnlineChangePoint]:
     """Run :class:`OnlineSegmenter` over a whole sequence; return its change points.
 
     With ``finish`` the sequence is treated as complete and the last window is also
-    segmented offline (:meth:`OnlineSegmenter.finish`).
+    segmented offline (:meth:`OnlineSegmenter.finish`). ``min_edge``: minimum length of
+    the first and last segments (``min_first``, ``min_last``; default ``min_len``).
     """
     seg = OnlineSegmenter(
         window,
@@ -388,6 +419,8 @@ def segment_online(
         constants=constants,
         n_symbols=n_symbols,
         check_every=check_every,
+        min_first=min_edge,
+        min_last=min_edge,
     )
     out = seg.extend(_validate(symbols, n_symbols).tolist())
     if finish:
@@ -421,6 +454,7 @@ def segment_sliding(
     confidence: float = 0.999,
     constants: BGConstants | None = None,
     n_symbols: int = N_SYMBOLS,
+    min_edge: int | None = None,
 ) -> Segmentation:
     """Offline analysis of a complete sequence with the sliding-window variant
     (:class:`OnlineSegmenter` over the whole sequence, then
@@ -447,6 +481,7 @@ def segment_sliding(
         constants=constants,
         n_symbols=n_symbols,
         finish=True,
+        min_edge=min_edge,
     )
     return segmentation_from_change_points(s, [c.index for c in online], n_symbols)
 
@@ -460,6 +495,7 @@ def segment_auto(
     min_len: int = 10,
     constants: BGConstants | None = None,
     n_symbols: int = N_SYMBOLS,
+    min_edge: int | None = None,
 ) -> Segmentation:
     """The recursive method (:func:`segment`, ``confidence``) for sequences of at most
     ``window`` symbols, the sliding window (:func:`segment_sliding`,
@@ -467,7 +503,13 @@ def segment_auto(
     s = _validate(symbols, n_symbols)
     if s.size <= window:
         return segment(
-            s, confidence=confidence, min_len=min_len, constants=constants, n_symbols=n_symbols
+            s,
+            confidence=confidence,
+            min_len=min_len,
+            constants=constants,
+            n_symbols=n_symbols,
+            min_first=min_edge,
+            min_last=min_edge,
         )
     return segment_sliding(
         s,
@@ -476,4 +518,5 @@ def segment_auto(
         confidence=sliding_confidence,
         constants=constants,
         n_symbols=n_symbols,
+        min_edge=min_edge,
     )

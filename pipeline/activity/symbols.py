@@ -12,6 +12,25 @@ is ``[0°, 45°)`` (between +x and the +x/+y diagonal), sector 3 is ``[90°, 135
 at +y), …, sector 8 is ``[315°, 360°)``. A direction exactly on a boundary goes to the
 sector that starts there. ``sector_offset_deg = −22.5`` gives sectors centred on the
 compass directions instead.
+
+Motion symbols (:func:`motion_symbols`, the alphabet the segmenter splits on): what an
+activity is to the scorer — moving, stationary or playing — does not depend on the
+direction someone walks in, only on how they move. The nine canonical displacements
+cut a straight walk whose heading lies near a sector edge (or turns by 20°) into two
+"activities" and a fetch (out and back the same way) at its turning point. The motion
+alphabet keeps the stationary symbol and codes a moving step by its speed and by how
+much it turns from the step before, so it is the same in every direction:
+
+* ``0``: ``r_i < threshold_m`` (stationary, as above);
+* ``1 + 4·fast + turn`` otherwise, ``fast = r_i ≥ fast_m`` (default 0.45 m per step,
+  0.9 m/s at the 0.5 s step: walking and fetching at 1.1–1.4 m/s are fast; the
+  footwork of play is mostly slower), ``turn`` = ``0`` if the previous step was
+  stationary (or there is none: the heading is undefined), else by the angle
+  ``|Δθ|`` between this step and the previous one: ``1`` below 30°, ``2`` 30°–90°,
+  ``3`` from 90° (a reversal).
+
+Nine symbols, as the canonical displacements, so the Bernaola-Galván constants
+calibrated for ``k = 9`` apply unchanged.
 """
 
 from __future__ import annotations
@@ -22,10 +41,12 @@ from numpy.typing import ArrayLike, NDArray
 from .distributions import N_SYMBOLS
 
 __all__ = [
+    "FAST_STEP_M",
     "N_SYMBOLS",
     "STATIONARY",
     "STATIONARY_THRESHOLD_M",
     "displacement_symbols",
+    "motion_symbols",
     "trajectory_symbols",
 ]
 
@@ -34,6 +55,12 @@ STATIONARY = 0
 
 STATIONARY_THRESHOLD_M = 0.2
 """Minimum displacement per time step of a moving person, metres (paper §4)."""
+
+
+FAST_STEP_M = 0.45
+"""Step of a fast move in the motion alphabet, metres per 0.5-s step (0.9 m/s)."""
+
+_TURN_EDGES_DEG = (30.0, 90.0)
 
 
 def displacement_symbols(
@@ -80,3 +107,37 @@ def trajectory_symbols(
     if p.ndim != 2 or p.shape[1] != 2:
         raise ValueError(f"xy must be (M, 2), got {p.shape}")
     return displacement_symbols(np.diff(p, axis=0), threshold_m, sector_offset_deg)
+
+
+def motion_symbols(
+    xy: ArrayLike,
+    threshold_m: float = STATIONARY_THRESHOLD_M,
+    fast_m: float = FAST_STEP_M,
+) -> NDArray[np.int64]:
+    """Direction-free motion symbols of a resampled trajectory (see the module doc).
+
+    Args:
+        xy: ``(M, 2)`` positions at a fixed step, metres, world frame.
+        threshold_m: stationary threshold (metres per step).
+        fast_m: a moving step at least this long is fast (metres per step).
+
+    Returns:
+        ``(M − 1,)`` symbols in ``0 … 8``; symbol ``i`` describes the step from ``xy[i]``
+        to ``xy[i+1]`` and its turn from the step before.
+    """
+    p = np.asarray(xy, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"xy must be (M, 2), got {p.shape}")
+    if not fast_m >= threshold_m:
+        raise ValueError("fast_m must be at least threshold_m")
+    d = np.diff(p, axis=0)
+    r = np.hypot(d[:, 0], d[:, 1])
+    moving = r >= threshold_m
+    theta = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.zeros(d.shape[0], dtype=np.int64)
+    if d.shape[0] > 1:
+        dth = np.degrees(np.abs(np.angle(np.exp(1j * (theta[1:] - theta[:-1])))))
+        t_bin = 1 + np.searchsorted(np.asarray(_TURN_EDGES_DEG), dth, side="right")
+        turn[1:] = np.where(moving[:-1], t_bin, 0)
+    fast = (r >= fast_m).astype(np.int64)
+    return np.where(moving, 1 + 4 * fast + turn, STATIONARY).astype(np.int64)
