@@ -146,6 +146,7 @@ def truth_change_points(
     classes: Mapping[str, str] | None = None,
     min_duration_s: float = 0.0,
     edge_duration_s: float = 0.0,
+    long_transitions: bool = False,
 ) -> dict[int, list[float]]:
     """Per person, the times at which the truth activity changes.
 
@@ -166,6 +167,12 @@ def truth_change_points(
             appears or before they disappear (a 0.6-s ``leave`` through the door after a
             wait, a 3-s walk in from the door) is no change inside a track, because no
             segment that short exists on either side of it.
+        long_transitions: a stretch of short interior activities that lasts at least
+            ``min_duration_s`` *in total* (a 3-s walk back to the table and the 2-s serve
+            after a rest) is an activity of its own (class ``"transition"``, a change at
+            each end) rather than a change at its start: it is as long as the shortest
+            segment and moves unlike both neighbours, so a segmenter that finds where
+            it ends is right.
 
     Returns:
         ``{person id: [change times]}`` — the start of every activity but the first of
@@ -176,6 +183,7 @@ def truth_change_points(
         classes=classes,
         min_duration_s=min_duration_s,
         edge_duration_s=edge_duration_s,
+        long_transitions=long_transitions,
     )
     return {pid: [t for t, _ in v] for pid, v in typed.items()}
 
@@ -186,6 +194,7 @@ def truth_change_types(
     classes: Mapping[str, str] | None = None,
     min_duration_s: float = 0.0,
     edge_duration_s: float = 0.0,
+    long_transitions: bool = False,
 ) -> dict[int, list[tuple[float, str]]]:
     """:func:`truth_change_points` with the type of every change, ``"A→B"``: ``A`` and
     ``B`` are the raw labels that last longest in the (merged) activities before and
@@ -214,7 +223,8 @@ def truth_change_types(
                 runs.append([item])
         for run in runs:
             segs = _drop_short_edges(
-                _dissolve_short(_merge_same(run), min_duration_s), edge_duration_s
+                _dissolve_short(_merge_same(run), min_duration_s, long_transitions),
+                edge_duration_s,
             )
             cps.extend(
                 (s[0], f"{_dominant(prev[3])}→{_dominant(s[3])}")
@@ -236,13 +246,16 @@ def _add_durations(a: Mapping[str, float], b: Mapping[str, float]) -> dict[str, 
     return out
 
 
-def _dissolve_short(segs: list[list[Any]], min_s: float) -> list[list[Any]]:
+def _dissolve_short(
+    segs: list[list[Any]], min_s: float, long_transitions: bool = False
+) -> list[list[Any]]:
     """Dissolve every maximal stretch of consecutive *interior* segments shorter than
     ``min_s`` (a transition: walking 2 s to a rest spot, a 2-s serve): it joins the
     segment after it, so the change is dated at the end of the activity before the
     transition; if the activities on both sides have the same class the stretch and
-    both sides become one segment (no change). Segments are ``[t_start, t_end, class,
-    {raw label: duration}]``."""
+    both sides become one segment (no change). With ``long_transitions`` a stretch
+    lasting at least ``min_s`` in total becomes one segment of class ``"transition"``
+    instead. Segments are ``[t_start, t_end, class, {raw label: duration}]``."""
     if len(segs) <= 2 or min_s <= 0:
         return segs
     short = [0 < i < len(segs) - 1 and s[1] - s[0] < min_s for i, s in enumerate(segs)]
@@ -256,9 +269,15 @@ def _dissolve_short(segs: list[list[Any]], min_s: float) -> list[list[Any]]:
         j = i
         while short[j]:
             j += 1
+        durs: dict[str, float] = {}
+        if long_transitions and segs[j - 1][1] - segs[i][0] >= min_s:
+            for s in segs[i:j]:
+                durs = _add_durations(durs, s[3])
+            out.append([segs[i][0], segs[j - 1][1], "transition", durs])
+            i = j
+            continue
         # segs[i:j] are short, out[-1] is the long segment before, segs[j] the one after:
         # the stretch joins segs[j], so the change is at the end of out[-1]
-        durs: dict[str, float] = {}
         for s in segs[i : j + 1]:
             durs = _add_durations(durs, s[3])
         out.append([segs[i][0], segs[j][1], segs[j][2], durs])
@@ -699,8 +718,9 @@ def _activity_blocks(
         classes=MOTION_CLASSES,
         min_duration_s=MIN_ACTIVITY_S,
         edge_duration_s=MIN_EDGE_ACTIVITY_S,
+        long_transitions=True,
     )
-    with_edges = truth_change_types(acts, classes=MOTION_CLASSES, min_duration_s=MIN_ACTIVITY_S)
+    previous = truth_change_types(acts, classes=MOTION_CLASSES, min_duration_s=MIN_ACTIVITY_S)
     raw = truth_change_types(acts)
     by_person: dict[int, list[tuple[float, float, str]]] = {}
     for a in acts:
@@ -711,11 +731,12 @@ def _activity_blocks(
     seg: dict[str, Any] = {
         "truth": (
             f"motion-class changes; stretches of interior activities < {MIN_ACTIVITY_S:g} s "
-            "are transitions, dated at the end of the activity before them; a first or "
+            "are transitions, dated at the end of the activity before them, unless they "
+            f"last {MIN_ACTIVITY_S:g} s together (then a segment of their own); a first or "
             f"last activity < {MIN_EDGE_ACTIVITY_S:g} s joins its neighbour"
         ),
         "session": _segmentation(act, mapping, spans, cps, None, activities=by_person),
-        "session_edge_changes_kept": _segmentation(act, mapping, spans, with_edges, None),
+        "session_previous_truth_rule": _segmentation(act, mapping, spans, previous, None),
         "session_raw_labels": _segmentation(act, mapping, spans, raw, None),
     }
     if pp:

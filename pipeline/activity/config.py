@@ -53,8 +53,8 @@ class SegmentationConfig:
             ``min_symbols``.
         sliding_window: window of the sliding-window variant, symbols.
         sliding_confidence: its significance level, in (0, 1).
-        symbols: the alphabet the change points are found on: ``"motion"`` (speed and
-            turn of each step, the same in every direction,
+        symbols: the alphabet the change points are found on: ``"motion"`` (length and
+            2-s travel of each step, the same in every direction,
             :func:`.symbols.motion_symbols`) or ``"displacement"`` (the paper's nine
             canonical displacements). The segments' distributions (clustering,
             interactions) are always those of the canonical displacements.

@@ -17,17 +17,21 @@ Motion symbols (:func:`motion_symbols`, the alphabet the segmenter splits on): w
 activity is to the scorer — moving, stationary or playing — does not depend on the
 direction someone walks in, only on how they move. The nine canonical displacements
 cut a straight walk whose heading lies near a sector edge (or turns by 20°) into two
-"activities" and a fetch (out and back the same way) at its turning point. The motion
-alphabet keeps the stationary symbol and codes a moving step by its speed and by how
-much it turns from the step before, so it is the same in every direction:
+"activities", and a ball fetch (out and back the same way) at its turning point. What
+tells walking (or fetching) from the footwork of play is not a single step — both make
+0.2–0.7 m steps — but how far the person gets in a few steps: play stays inside a
+metre-wide box, a walker is metres away after two seconds. The motion alphabet keeps
+the stationary symbol and codes a moving step by its length and by its *travel*:
 
 * ``0``: ``r_i < threshold_m`` (stationary, as above);
-* ``1 + 4·fast + turn`` otherwise, ``fast = r_i ≥ fast_m`` (default 0.45 m per step,
-  0.9 m/s at the 0.5 s step: walking and fetching at 1.1–1.4 m/s are fast; the
-  footwork of play is mostly slower), ``turn`` = ``0`` if the previous step was
-  stationary (or there is none: the heading is undefined), else by the angle
-  ``|Δθ|`` between this step and the previous one: ``1`` below 30°, ``2`` 30°–90°,
-  ``3`` from 90° (a reversal).
+* ``1 + 4·fast + b`` otherwise, ``fast = r_i ≥ fast_m`` (default 0.45 m per step,
+  0.9 m/s at the 0.5 s step), ``b`` the bin of the travel ``T_i`` at the edges
+  ``travel_edges_m`` (0.6, 1.2, 1.8 m): ``b = 0`` below 0.6 m … ``b = 3`` from 1.8 m.
+  ``T_i = max(|p_{i+1} − p_{i+1−h}|, |p_{i+h} − p_i|)`` (``h = horizon`` steps, default
+  4 = 2 s, clipped at the ends), the straight-line distance covered by the ``h`` steps
+  that end with this one or by the ``h`` that start with it: so the first step of a
+  walk and the last one before a stop are already travelling, and the steps either
+  side of a fetch's turning point (out and back) still are.
 
 Nine symbols, as the canonical displacements, so the Bernaola-Galván constants
 calibrated for ``k = 9`` apply unchanged.
@@ -45,6 +49,8 @@ __all__ = [
     "N_SYMBOLS",
     "STATIONARY",
     "STATIONARY_THRESHOLD_M",
+    "TRAVEL_EDGES_M",
+    "TRAVEL_HORIZON",
     "displacement_symbols",
     "motion_symbols",
     "trajectory_symbols",
@@ -60,7 +66,11 @@ STATIONARY_THRESHOLD_M = 0.2
 FAST_STEP_M = 0.45
 """Step of a fast move in the motion alphabet, metres per 0.5-s step (0.9 m/s)."""
 
-_TURN_EDGES_DEG = (30.0, 90.0)
+TRAVEL_HORIZON = 4
+"""Steps over which the travel of a move is measured (2 s at the 0.5 s step)."""
+
+TRAVEL_EDGES_M = (0.6, 1.2, 1.8)
+"""Bin edges of the travel over :data:`TRAVEL_HORIZON` steps, metres."""
 
 
 def displacement_symbols(
@@ -113,6 +123,8 @@ def motion_symbols(
     xy: ArrayLike,
     threshold_m: float = STATIONARY_THRESHOLD_M,
     fast_m: float = FAST_STEP_M,
+    horizon: int = TRAVEL_HORIZON,
+    travel_edges_m: tuple[float, float, float] = TRAVEL_EDGES_M,
 ) -> NDArray[np.int64]:
     """Direction-free motion symbols of a resampled trajectory (see the module doc).
 
@@ -120,24 +132,28 @@ def motion_symbols(
         xy: ``(M, 2)`` positions at a fixed step, metres, world frame.
         threshold_m: stationary threshold (metres per step).
         fast_m: a moving step at least this long is fast (metres per step).
+        horizon: steps of the travel window (≥ 1).
+        travel_edges_m: three increasing travel bin edges, metres.
 
     Returns:
         ``(M − 1,)`` symbols in ``0 … 8``; symbol ``i`` describes the step from ``xy[i]``
-        to ``xy[i+1]`` and its turn from the step before.
+        to ``xy[i+1]``.
     """
     p = np.asarray(xy, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 2:
         raise ValueError(f"xy must be (M, 2), got {p.shape}")
-    if not fast_m >= threshold_m:
-        raise ValueError("fast_m must be at least threshold_m")
+    edges = np.asarray(travel_edges_m, dtype=np.float64)
+    if edges.shape != (3,) or np.any(np.diff(edges) <= 0):
+        raise ValueError("travel_edges_m must be three increasing distances")
+    if horizon < 1:
+        raise ValueError("horizon must be >= 1")
+    n = max(p.shape[0] - 1, 0)
     d = np.diff(p, axis=0)
     r = np.hypot(d[:, 0], d[:, 1])
-    moving = r >= threshold_m
-    theta = np.arctan2(d[:, 1], d[:, 0])
-    turn = np.zeros(d.shape[0], dtype=np.int64)
-    if d.shape[0] > 1:
-        dth = np.degrees(np.abs(np.angle(np.exp(1j * (theta[1:] - theta[:-1])))))
-        t_bin = 1 + np.searchsorted(np.asarray(_TURN_EDGES_DEG), dth, side="right")
-        turn[1:] = np.where(moving[:-1], t_bin, 0)
+    i = np.arange(n)
+    back = p[i + 1] - p[np.maximum(i + 1 - horizon, 0)]
+    ahead = p[np.minimum(i + horizon, n)] - p[i]
+    travel = np.maximum(np.hypot(back[:, 0], back[:, 1]), np.hypot(ahead[:, 0], ahead[:, 1]))
+    b = np.searchsorted(edges, travel, side="right")
     fast = (r >= fast_m).astype(np.int64)
-    return np.where(moving, 1 + 4 * fast + turn, STATIONARY).astype(np.int64)
+    return np.where(r >= threshold_m, 1 + 4 * fast + b, STATIONARY).astype(np.int64)
