@@ -24,7 +24,7 @@ from pipeline.config_model import (
 
 from .anomaly import WINDOW_S
 from .resample import RESAMPLE_STEP_S
-from .symbols import FAST_STEP_M, STATIONARY_THRESHOLD_M
+from .symbols import FAST_STEP_M, STATIONARY_THRESHOLD_M, STILL_STEP_M
 
 __all__ = [
     "MOVED_FIELDS",
@@ -54,12 +54,15 @@ class SegmentationConfig:
         sliding_window: window of the sliding-window variant, symbols.
         sliding_confidence: its significance level, in (0, 1).
         symbols: the alphabet the change points are found on: ``"motion"`` (length and
-            2-s travel of each step, the same in every direction,
+            2-s travel of each step, still or shuffling when stationary, the same in
+            every direction,
             :func:`.symbols.motion_symbols`) or ``"displacement"`` (the paper's nine
             canonical displacements). The segments' distributions (clustering,
             interactions) are always those of the canonical displacements.
         fast_m: a moving step at least this long is fast in the motion alphabet, m per
             resampled step.
+        still_m: a step shorter than this is still in the motion alphabet (longer ones
+            up to ``stationary_m`` are shuffles), m per resampled step.
     """
 
     method: Literal["auto", "offline", "sliding"] = "auto"
@@ -70,6 +73,7 @@ class SegmentationConfig:
     sliding_confidence: Probability = 0.999
     symbols: Literal["motion", "displacement"] = "motion"
     fast_m: NonNegFloat = FAST_STEP_M
+    still_m: NonNegFloat = STILL_STEP_M
 
 
 @config_dataclass

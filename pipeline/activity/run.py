@@ -178,7 +178,8 @@ def _segment_symbols(
     (``segmentation.symbols``), distributions of the canonical displacements ``sym``."""
     if config.segmentation.symbols == "displacement":
         return _segment(sym, config)
-    moves = motion_symbols(xy, config.stationary_m, config.segmentation.fast_m)
+    sc = config.segmentation
+    moves = motion_symbols(xy, config.stationary_m, sc.fast_m, sc.still_m)
     return segmentation_from_change_points(sym, _segment(moves, config).change_points)
 
 

@@ -20,18 +20,26 @@ cut a straight walk whose heading lies near a sector edge (or turns by 20°) int
 "activities", and a ball fetch (out and back the same way) at its turning point. What
 tells walking (or fetching) from the footwork of play is not a single step — both make
 0.2–0.7 m steps — but how far the person gets in a few steps: play stays inside a
-metre-wide box, a walker is metres away after two seconds. The motion alphabet keeps
-the stationary symbol and codes a moving step by its length and by its *travel*:
+metre-wide box, a walker is metres away after two seconds. And what tells waiting
+(the partner's wait while the other fetches the ball) from the pauses of play is that a
+waiting person stands *still*, while a player's "stationary" steps are small shuffles.
+The motion alphabet codes a step by its length ``r_i`` and by its *travel* ``T_i``:
 
-* ``0``: ``r_i < threshold_m`` (stationary, as above);
-* ``1 + 4·fast + b`` otherwise, ``fast = r_i ≥ fast_m`` (default 0.45 m per step,
-  0.9 m/s at the 0.5 s step), ``b`` the bin of the travel ``T_i`` at the edges
-  ``travel_edges_m`` (0.6, 1.2, 1.8 m): ``b = 0`` below 0.6 m … ``b = 3`` from 1.8 m.
-  ``T_i = max(|p_{i+1} − p_{i+1−h}|, |p_{i+h} − p_i|)`` (``h = horizon`` steps, default
-  4 = 2 s, clipped at the ends), the straight-line distance covered by the ``h`` steps
-  that end with this one or by the ``h`` that start with it: so the first step of a
-  walk and the last one before a stop are already travelling, and the steps either
-  side of a fetch's turning point (out and back) still are.
+* ``0``: still, ``r_i < still_m`` (default 0.07 m per step: above the tracker's jitter
+  on a standing person, 90 % of steps < 0.04 m, below most footwork);
+* ``1``: shuffle, ``still_m ≤ r_i < threshold_m`` (0.2 m, the paper's stationary
+  threshold);
+* moving (``r_i ≥ threshold_m``), slow (``r_i < fast_m``, default 0.45 m per step =
+  0.9 m/s): ``2 + b`` with ``b`` the bin of ``T_i`` at ``travel_edges_m`` (0.6, 1.2,
+  1.8 m), ``b = 0 … 3``;
+* moving and fast: ``6 + max(b − 1, 0)`` (a fast step that gets nowhere, ``b = 0``, is
+  footwork like ``b = 1``).
+
+``T_i = max(|p_{i+1} − p_{i+1−h}|, |p_{i+h} − p_i|)`` (``h = horizon`` steps, default
+4 = 2 s, clipped at the ends) is the straight-line distance covered by the ``h`` steps
+that end with this one or by the ``h`` that start with it: so the first step of a walk
+and the last one before a stop already travel, and so do the steps either side of a
+fetch's turning point.
 
 Nine symbols, as the canonical displacements, so the Bernaola-Galván constants
 calibrated for ``k = 9`` apply unchanged.
@@ -49,6 +57,7 @@ __all__ = [
     "N_SYMBOLS",
     "STATIONARY",
     "STATIONARY_THRESHOLD_M",
+    "STILL_STEP_M",
     "TRAVEL_EDGES_M",
     "TRAVEL_HORIZON",
     "displacement_symbols",
@@ -65,6 +74,9 @@ STATIONARY_THRESHOLD_M = 0.2
 
 FAST_STEP_M = 0.45
 """Step of a fast move in the motion alphabet, metres per 0.5-s step (0.9 m/s)."""
+
+STILL_STEP_M = 0.07
+"""Longest step of a still person in the motion alphabet, metres per 0.5-s step."""
 
 TRAVEL_HORIZON = 4
 """Steps over which the travel of a move is measured (2 s at the 0.5 s step)."""
@@ -123,6 +135,7 @@ def motion_symbols(
     xy: ArrayLike,
     threshold_m: float = STATIONARY_THRESHOLD_M,
     fast_m: float = FAST_STEP_M,
+    still_m: float = STILL_STEP_M,
     horizon: int = TRAVEL_HORIZON,
     travel_edges_m: tuple[float, float, float] = TRAVEL_EDGES_M,
 ) -> NDArray[np.int64]:
@@ -130,8 +143,9 @@ def motion_symbols(
 
     Args:
         xy: ``(M, 2)`` positions at a fixed step, metres, world frame.
-        threshold_m: stationary threshold (metres per step).
+        threshold_m: a shorter step is not moving (metres per step).
         fast_m: a moving step at least this long is fast (metres per step).
+        still_m: a step shorter than this is still (metres per step).
         horizon: steps of the travel window (≥ 1).
         travel_edges_m: three increasing travel bin edges, metres.
 
@@ -147,6 +161,8 @@ def motion_symbols(
         raise ValueError("travel_edges_m must be three increasing distances")
     if horizon < 1:
         raise ValueError("horizon must be >= 1")
+    if not 0 <= still_m <= threshold_m <= fast_m:
+        raise ValueError("need 0 <= still_m <= threshold_m <= fast_m")
     n = max(p.shape[0] - 1, 0)
     d = np.diff(p, axis=0)
     r = np.hypot(d[:, 0], d[:, 1])
@@ -155,5 +171,6 @@ def motion_symbols(
     ahead = p[np.minimum(i + horizon, n)] - p[i]
     travel = np.maximum(np.hypot(back[:, 0], back[:, 1]), np.hypot(ahead[:, 0], ahead[:, 1]))
     b = np.searchsorted(edges, travel, side="right")
-    fast = (r >= fast_m).astype(np.int64)
-    return np.where(r >= threshold_m, 1 + 4 * fast + b, STATIONARY).astype(np.int64)
+    moving = np.where(r >= fast_m, 6 + np.maximum(b - 1, 0), 2 + b)
+    out = np.where(r >= threshold_m, moving, np.where(r >= still_m, 1, STATIONARY))
+    return out.astype(np.int64)
