@@ -22,8 +22,19 @@ Blocks of the result (times in seconds, distances in metres):
   :data:`MIN_ACTIVITY_S` (the segmenter's minimum segment, 10 symbols = 5 s: a 2-s walk
   to a rest spot, a 2-s serve) is a transition, not an activity: it joins the activity
   after it, so the change is dated at the end of the activity before it, and vanishes
-  if the activities on both sides are of the same class. Every time is the simulator's
+  if the activities on both sides are of the same class — unless the stretch lasts at
+  least :data:`MIN_ACTIVITY_S` in total (a 3-s walk back to the table and the 2-s
+  serve after a rest): then it is a segment of its own, with a change at each end. A
+  first or last activity of a visit shorter than :data:`MIN_EDGE_ACTIVITY_S` (1 s: the
+  corridor's 0.6-s step out of the door after a wait) is no change: the track ends
+  with it. ``session_previous_truth_rule`` scores against the earlier rule (short
+  stretches always dissolved, edges kept). Every time is the simulator's
   own script time. ``*_raw_labels`` blocks use every change of the raw label instead.
+  ``session.by_type`` and ``pingpong.by_type`` report per activity type what is found:
+  per change type (``"play→fetch"``: the raw labels that last longest either side)
+  truth / hit / missed, and the unmatched predicted changes by the truth activity they
+  fall in (``"play"``, ``"wait (<5 s)"`` for a pause shorter than the minimum segment,
+  ``"unmapped track"``).
   Each pipeline track is mapped to the truth person it is matched to most often
   (per-step Hungarian matching within 0.5 m); a track's change points are attributed
   to its person, those of unmapped tracks are all false positives. Only truth change
