@@ -76,8 +76,9 @@ def test_motion_symbols_do_not_depend_on_the_walking_direction():
     assert segment(moves).n_segments == 1
 
 
-@pytest.mark.parametrize("seed", range(5))
-def test_a_fetch_splits_at_its_start_and_end_not_where_the_player_turns(seed):
+def _fetch_track(seed: int) -> tuple[tuple[np.ndarray, np.ndarray], float, float, float]:
+    """Play 60 s, a 5-m fetch (out, 1.5-s stoop, back), the 2-s serve, play 60 s:
+    ``(track, fetch start s, fetch end s, time at the ball s)``."""
     rng = np.random.default_rng(seed)
     keys: list = [(0.0, 0.0, 0.0)]
     t = _play(rng, keys, 0.0, 60.0)
@@ -85,40 +86,33 @@ def test_a_fetch_splits_at_its_start_and_end_not_where_the_player_turns(seed):
     t += 5.0 / 1.4
     keys.append((t, 5.0, 0.0))
     turn = t + 0.75
-    t = _wait(keys, t, 1.5)
-    keys[-1] = (t, 5.0, 0.0)
+    t += 1.5
+    keys.append((t, 5.0, 0.0))
     t += 5.0 / 1.4
     keys.append((t, 0.0, 0.0))
-    f1 = t
-    t = _wait(keys, t, 2.0)  # the serve
-    t = _play(rng, keys, t, 60.0)
-    _, info = segment_tracks({1: _sample(keys)}, activity_config({}))
+    _play(rng, keys, _wait(keys, t, 2.0), 60.0)
+    return _sample(keys), f0, t, turn
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_fetch_splits_at_its_start_and_end_not_where_the_player_turns(seed):
+    track, f0, f1, turn = _fetch_track(seed)
+    _, info = segment_tracks({1: track}, activity_config({}))
     cps = np.asarray(info[1]["change_times"])
     assert np.abs(cps - f0).min() <= 4.0  # start of the fetch
     assert np.abs(cps - f1).min() <= 4.0  # end of the fetch (back at the table)
     assert np.abs(cps - turn).min() > 3.0  # not at the ball
-    # with the canonical displacements (out and back are opposite sectors) the paper's
-    # alphabet misses the end of the fetch on most seeds; see the next test
 
 
 def test_the_canonical_displacements_miss_fetches_that_motion_symbols_find():
+    # out and back are opposite sectors of the paper's alphabet: its best split is at
+    # the ball, and the end of the fetch is lost
     found = {"motion": 0, "displacement": 0}
     for seed in range(5):
-        rng = np.random.default_rng(seed)
-        keys: list = [(0.0, 0.0, 0.0)]
-        t = _play(rng, keys, 0.0, 60.0)
-        f0 = t
-        t += 5.0 / 1.4
-        keys.append((t, 5.0, 0.0))
-        t += 1.5
-        keys.append((t, 5.0, 0.0))
-        t += 5.0 / 1.4
-        keys.append((t, 0.0, 0.0))
-        f1 = t
-        t = _play(rng, keys, _wait(keys, t, 2.0), 60.0)
+        track, f0, f1, _ = _fetch_track(seed)
         for alphabet in found:
             cfg = activity_config({"segmentation": {"symbols": alphabet}})
-            _, info = segment_tracks({1: _sample(keys)}, cfg)
+            _, info = segment_tracks({1: track}, cfg)
             cps = np.asarray(info[1]["change_times"] or [np.inf])
             found[alphabet] += int(np.abs(cps - f0).min() <= 5.0 and np.abs(cps - f1).min() <= 5.0)
     assert found["motion"] == 5
