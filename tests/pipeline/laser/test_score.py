@@ -111,3 +111,21 @@ def test_per_type_report_counts_hits_misses_and_false_boundaries_by_activity():
     assert rep["false_boundaries"] == {
         "no activity": 1, "play": 1, "unmapped track": 2, "wait (<5 s)": 1,
     }  # fmt: skip
+
+
+def test_a_run_of_short_activities_lasting_the_minimum_segment_is_a_segment():
+    # after a rest: a 3.5-s walk back to the table and the 2-s serve (5.5 s together),
+    # then play; the 2-s walk to the rest spot before it stays a transition
+    seq = [
+        ("play", 0.0, 100.0),
+        ("walk", 100.0, 102.0),
+        ("stand", 102.0, 130.0),
+        ("walk", 130.0, 133.5),
+        ("wait", 133.5, 135.5),
+        ("play", 135.5, 200.0),
+    ]
+    acts = [{"id": 4, "label": a, "t_start": t0, "t_end": t1} for a, t0, t1 in seq]
+    kw = {"classes": MOTION_CLASSES, "min_duration_s": 5.0}
+    assert truth_change_points(acts, **kw)[4] == [100.0, 130.0]
+    typed = truth_change_types(acts, **kw, long_transitions=True)
+    assert typed[4] == [(100.0, "play→stand"), (130.0, "stand→walk"), (135.5, "walk→play")]
