@@ -24,13 +24,20 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
    ``"stationary_pair": true`` — the paper's known false positive (two people sitting
    are "similar"). Per track pair the non-stationary candidates are pooled:
    ``score`` = overlap-weighted mean entropy; pairs with at least
-   ``interactions.min_pair_overlap_s`` of candidate overlap are ranked by it;
+   ``interactions.min_pair_overlap_s`` of candidate overlap are ranked by it.
+   The paper's second case, people moving the same way (following, side by side), is
+   found from the tracks themselves (``interactions.co_moving``,
+   :func:`.interactions.detect_co_moving`): aligned velocities, the follower on the
+   leader's path a few seconds later;
 5. **prediction** of the next interaction (indoors, paper §7.3): one Markov model per
    activity sequence (track) of the first ``prediction.train_fraction`` of the session
    (the paper learned its models in one session and tested them on another); in the
    rest, for every pair of *persons* the label sequences are aligned at every activity
    change of either and each history of length ``h`` = 7 … 13 predicts whether the
-   next labels are equal; recall / precision. A person is a track
+   next labels are equal; recall / precision, per pair of persons its counts
+   (``pairs``) and bootstrap intervals over pairs (``bootstrap``,
+   ``prediction.bootstrap_*``); with ``prediction.folds = 2`` (default) the two
+   periods then swap roles (2-fold cross-validation). A person is a track
    (``prediction.sequences="track"``, the paper; also a truth trajectory, whose id is kept across
    visits) or, by default (``"place"``), the tracks re-identified by the desk where
    they sit (:func:`place_identities`), since a tracker loses people who leave the
@@ -52,16 +59,19 @@ Times in the output are seconds on the dataset clock.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
+from collections.abc import Hashable, Iterable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow.compute as pc
 from numpy.typing import NDArray
 
 from contracts import paths
-from contracts.io import read_json, read_trajectories
+from contracts.io import open_table, read_json, read_row_group
 
 from .anomaly import (
     CompoundPoissonActivityModel,
@@ -69,25 +79,44 @@ from .anomaly import (
     group_parties,
     window_counts,
 )
-from .clustering import cluster_distributions, cluster_tracks
+from .clustering import (
+    assign_distributions,
+    assign_tracks,
+    cluster_distributions,
+    cluster_tracks,
+)
 from .config import ActivityConfig
 from .distributions import entropy
 from .interactions import (
     ActivitySegment,
+    TrackGrid,
     align_activity_sequences,
+    bootstrap_prediction,
+    bootstrap_rows,
+    co_moving_block,
+    collect_track_grids,
     detect_interactions,
     evaluate_interaction_prediction,
+    pair_clusters,
 )
 from .markov import fit_markov_model
 from .resample import resample_trajectory
-from .segmentation import Segmentation, segment, segment_sliding
-from .symbols import trajectory_symbols
+from .segmentation import (
+    Segmentation,
+    segment,
+    segment_sliding,
+    segmentation_from_change_points,
+)
+from .symbols import motion_symbols, trajectory_symbols
 
 __all__ = [
     "ActivityConfig",
     "environment_kind",
+    "iter_truth_tracks",
     "place_identities",
     "run_activity",
+    "run_activity_stream",
+    "segment_track",
     "segment_tracks",
     "truth_tracks",
 ]
@@ -109,22 +138,50 @@ def environment_kind(dataset_dir: str | Path, config: ActivityConfig) -> str:
 
 
 def truth_tracks(dataset_dir: str | Path) -> Tracks:
-    """Truth person trajectories of a dataset (``truth/trajectories.parquet``) as tracks.
+    """Truth person trajectories of a dataset (``truth/trajectories.parquet``) as tracks
+    ``{id: (t (N,) s, xy (N, 2) world m)}``, ids ascending (all at once; see
+    :func:`iter_truth_tracks`).
 
     This is the *oracle* input (upper bound of the activity stage), not sensor data.
     """
-    table = read_trajectories(dataset_dir, columns=["t", "id", "type", "x", "y"])
-    typ = np.asarray(table.column("type").to_pylist())
-    t = table.column("t").to_numpy()
-    ids = table.column("id").to_numpy()
-    xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
-    out: Tracks = {}
-    sel = (typ == "person") & np.isfinite(xy).all(axis=1) & np.isfinite(t)
-    for i in np.unique(ids[sel]):
-        m = sel & (ids == i)
-        o = np.argsort(t[m], kind="stable")
-        out[int(i)] = (t[m][o], xy[m][o])
-    return out
+    return dict(sorted(iter_truth_tracks(dataset_dir), key=lambda item: item[0]))
+
+
+def iter_truth_tracks(
+    dataset_dir: str | Path,
+) -> Iterator[tuple[int, tuple[NDArray[np.float64], NDArray[np.float64]]]]:
+    """The truth person trajectories one at a time, ``(id, (t, xy))`` in time order (rows
+    with a non-finite time or position left out), each as soon as the last row group
+    holding it has been read (a first pass over the ``id`` column finds it): memory is
+    one row group plus the persons that span it, not the session. Oracle input."""
+    path = Path(dataset_dir) / paths.TRAJECTORIES
+    pf = open_table(path, "trajectories", dataset_dir)
+    n_groups = pf.metadata.num_row_groups
+    last_group: dict[int, int] = {}
+    for g in range(n_groups):
+        for i in np.unique(read_row_group(pf, path, g, ["id"]).column("id").to_numpy()).tolist():
+            last_group[int(i)] = g
+    parts: dict[int, list[tuple[NDArray[np.float64], NDArray[np.float64]]]] = {}
+    for g in range(n_groups):
+        table = read_row_group(pf, path, g, ["t", "id", "type", "x", "y"])
+        person = pc.fill_null(pc.equal(table.column("type"), "person"), False).to_numpy(
+            zero_copy_only=False
+        )
+        t = table.column("t").to_numpy()
+        ids = table.column("id").to_numpy()
+        xy = np.stack([table.column("x").to_numpy(), table.column("y").to_numpy()], axis=1)
+        sel = np.flatnonzero(person & np.isfinite(xy).all(axis=1) & np.isfinite(t))
+        order = sel[np.argsort(ids[sel], kind="stable")]
+        cuts = np.flatnonzero(np.diff(ids[order])) + 1
+        for seg in np.split(order, cuts) if order.size else []:
+            parts.setdefault(int(ids[seg[0]]), []).append((t[seg], xy[seg]))
+        del table, t, xy, ids
+        for i in sorted(k for k in parts if last_group[k] == g):
+            got = parts.pop(i)
+            tt = np.concatenate([q[0] for q in got])
+            pp = np.concatenate([q[1] for q in got])
+            o = np.argsort(tt, kind="stable")
+            yield i, (tt[o], pp[o])
 
 
 @dataclass(frozen=True)
@@ -149,7 +206,11 @@ def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
     method = config.segmentation.method
     if method == "offline" or (method == "auto" and sym.size <= config.segmentation.sliding_window):
         return segment(
-            sym, confidence=config.segmentation.confidence, min_len=config.segmentation.min_symbols
+            sym,
+            confidence=config.segmentation.confidence,
+            min_len=config.segmentation.min_symbols,
+            min_first=config.segmentation.min_edge_symbols,
+            min_last=config.segmentation.min_edge_symbols,
         )
     if method not in ("auto", "sliding"):
         raise ValueError(f"segmentation must be auto, offline or sliding, got {method!r}")
@@ -158,7 +219,61 @@ def _segment(sym: NDArray[np.int64], config: ActivityConfig) -> Segmentation:
         config.segmentation.sliding_window,
         min_len=config.segmentation.min_symbols,
         confidence=config.segmentation.sliding_confidence,
+        min_edge=config.segmentation.min_edge_symbols,
     )
+
+
+def segment_track(
+    tid: int, t_all: NDArray[np.float64], xy_all: NDArray[np.float64], config: ActivityConfig
+) -> tuple[list[_Seg], dict[str, Any] | None]:
+    """Resample, symbolise and segment one track ``tid`` (``t (N,)`` s, ``xy (N, 2)``
+    world m; see :func:`segment_tracks`): its segments in time order and its info
+    (None when no piece is long enough)."""
+    segs: list[_Seg] = []
+    dt = config.resample_s
+    keep = np.concatenate([[True], np.diff(t_all) > 0]) if t_all.size else t_all > 0
+    t_all, xy_all = t_all[keep], xy_all[keep]
+    visits: list[list[float]] = []
+    changes: list[float] = []
+    n_sym = 0
+    for sl in _pieces(t_all, config.max_gap_s):
+        t, xy = t_all[sl], xy_all[sl]
+        if t.size < 3 or t[-1] - t[0] < config.min_track_s:
+            continue
+        tr, pr = resample_trajectory(t, xy, dt)
+        sym = trajectory_symbols(pr, config.stationary_m)
+        if sym.size == 0:
+            continue
+        seg = _segment_symbols(sym, pr, config)
+        for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
+            segs.append(
+                _Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy(), len(visits))
+            )
+        visits.append([float(tr[0]), float(tr[-1])])
+        changes += [float(tr[i]) for i in seg.change_points]
+        n_sym += int(sym.size)
+    if not visits:
+        return segs, None
+    info = {
+        "t_start": visits[0][0],
+        "t_end": visits[-1][1],
+        "n_symbols": n_sym,
+        "change_times": changes,
+        "visits": visits,
+    }
+    return segs, info
+
+
+def _segment_symbols(
+    sym: NDArray[np.int64], xy: NDArray[np.float64], config: ActivityConfig
+) -> Segmentation:
+    """Segmentation of one resampled piece: change points on the configured alphabet
+    (``segmentation.symbols``), distributions of the canonical displacements ``sym``."""
+    if config.segmentation.symbols == "displacement":
+        return _segment(sym, config)
+    sc = config.segmentation
+    moves = motion_symbols(xy, config.stationary_m, sc.fast_m, sc.still_m)
+    return segmentation_from_change_points(sym, _segment(moves, config).change_points)
 
 
 def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], dict[int, Any]]:
@@ -172,42 +287,34 @@ def segment_tracks(tracks: Tracks, config: ActivityConfig) -> tuple[list[_Seg], 
         ``(segments in track/time order, per-track info {id: {t_start, t_end,
         n_symbols, change_times, visits}})``.
     """
+    segs, info, _, _ = _segment_stream(((k, tracks[k]) for k in sorted(tracks)), config)
+    return segs, info
+
+
+def _segment_stream(
+    tracks: Iterable[tuple[int, tuple[NDArray[np.float64], NDArray[np.float64]]]],
+    config: ActivityConfig,
+) -> tuple[list[_Seg], dict[int, Any], int, tuple[float, float] | None]:
+    """:func:`segment_track` of tracks that arrive one at a time, in any id order (each
+    track's samples are dropped once segmented). Returns ``(segments in track/time
+    order, info by id (ascending), number of tracks, (first, last) sample time or
+    None)``."""
+    by_id: dict[int, tuple[list[_Seg], dict[str, Any] | None]] = {}
+    t0, t1 = np.inf, -np.inf
+    for tid, (t, xy) in tracks:
+        if tid in by_id:
+            raise ValueError(f"track {tid} given twice")
+        if t.size:
+            t0, t1 = min(t0, float(t[0])), max(t1, float(t[-1]))
+        by_id[tid] = segment_track(tid, t, xy, config)
     segs: list[_Seg] = []
     info: dict[int, Any] = {}
-    dt = config.resample_s
-    for tid in sorted(tracks):
-        t_all, xy_all = tracks[tid]
-        keep = np.concatenate([[True], np.diff(t_all) > 0]) if t_all.size else t_all > 0
-        t_all, xy_all = t_all[keep], xy_all[keep]
-        visits: list[list[float]] = []
-        changes: list[float] = []
-        n_sym = 0
-        for sl in _pieces(t_all, config.max_gap_s):
-            t, xy = t_all[sl], xy_all[sl]
-            if t.size < 3 or t[-1] - t[0] < config.min_track_s:
-                continue
-            tr, pr = resample_trajectory(t, xy, dt)
-            sym = trajectory_symbols(pr, config.stationary_m)
-            if sym.size == 0:
-                continue
-            seg = _segment(sym, config)
-            for (a, b), c, p in zip(seg.bounds, seg.counts, seg.distributions, strict=True):
-                segs.append(
-                    _Seg(tid, float(tr[a]), float(tr[b]), c, p, pr[a : b + 1].copy(), len(visits))
-                )
-            visits.append([float(tr[0]), float(tr[-1])])
-            changes += [float(tr[i]) for i in seg.change_points]
-            n_sym += int(sym.size)
-        if not visits:
-            continue
-        info[tid] = {
-            "t_start": visits[0][0],
-            "t_end": visits[-1][1],
-            "n_symbols": n_sym,
-            "change_times": changes,
-            "visits": visits,
-        }
-    return segs, info
+    for tid in sorted(by_id):
+        s, i = by_id[tid]
+        segs += s
+        if i is not None:
+            info[tid] = i
+    return segs, info, len(by_id), ((t0, t1) if t0 <= t1 else None)
 
 
 def place_identities(
@@ -347,26 +454,30 @@ def _split_at(
     labels: NDArray[np.int64],
     t_split: float,
     person: dict[int, int],
+    reverse: bool = False,
 ) -> tuple[
     dict[tuple[int, int], list[int]],
     dict[tuple[int, int], bool],
     dict[int, list[ActivitySegment]],
 ]:
-    """Split the labelled segments at ``t_split`` (s).
+    """Split the labelled segments at ``t_split`` (s): training before it, test after
+    (``reverse``: training after, test before).
 
     Returns:
         ``(training label sequences by (track, piece), whether each such sequence lies
-        wholly before the split, time-sorted test segments by person)``.
+        wholly in the training period, time-sorted test segments by person)``.
     """
     seq: dict[tuple[int, int], list[int]] = {}
     whole: dict[tuple[int, int], bool] = {}
     by_person: dict[int, list[ActivitySegment]] = {}
     for s, lab in zip(segs, labels, strict=True):
         key = (s.track, s.piece)
-        whole[key] = whole.get(key, True) and s.t_end <= t_split
-        if s.t_end <= t_split:
+        before, after = s.t_end <= t_split, s.t_start >= t_split
+        train, test = (after, before) if reverse else (before, after)
+        whole[key] = whole.get(key, True) and train
+        if train:
             seq.setdefault(key, []).append(int(lab))
-        elif s.t_start >= t_split:
+        elif test:
             pid = person.get(s.track, s.track)
             by_person.setdefault(pid, []).append(
                 ActivitySegment(pid, s.t_start, s.t_end, s.distribution, int(lab))
@@ -415,42 +526,82 @@ def _prediction(
     (:func:`.interactions.align_activity_sequences`, only where both are present;
     changes less than ``prediction_min_interval_s`` apart — the segmentation's minimum
     segment — are one joint change), and each history of ``h`` labels predicts whether
-    the next labels are equal.
+    the next labels are equal. With ``prediction.folds = 2`` the roles of the two
+    periods are then swapped (models from the second, test on the first: 2-fold
+    cross-validation, twice the test data); a pair is a pair of persons in one fold.
     """
     person = person or {}
     t_split = session[0] + config.prediction.train_fraction * (session[1] - session[0])
-    seq, whole, by_person = _split_at(segs, labels, t_split, person)
-    # a sequence cut by the split has not ended: no transition to the end state
-    models = [fit_markov_model([v], n_clusters, complete=whole[k]) for k, v in seq.items()]
-    ids = sorted(by_person)[: config.prediction.max_tracks]
-    totals = {h: [0, 0, 0, 0] for h in config.prediction.history_lengths}
-    n_pairs = 0
+    hist = config.prediction.history_lengths
+    totals = {h: [0, 0, 0, 0] for h in hist}
     lengths = []
-    for a, b in itertools.combinations(ids, 2):
-        la, lb = align_activity_sequences(
-            by_person[a], by_person[b], config.prediction.min_interval_s
-        )
-        if len(la) <= min(config.prediction.history_lengths) or not models:
-            continue
-        n_pairs += 1
-        lengths.append(len(la))
-        for sc in evaluate_interaction_prediction(
-            models, [(la, lb)], config.prediction.history_lengths, entry=False
-        ):
-            tot = totals[sc.history_length]
-            tot[0] += sc.tp
-            tot[1] += sc.fp
-            tot[2] += sc.fn
-            tot[3] += sc.tn
+    pair_rows: list[dict[str, Any]] = []
+    n_models: list[int] = []
+    n_persons: list[int] = []
+    for fold in range(config.prediction.folds):
+        reverse = fold == 1
+        seq, whole, by_person = _split_at(segs, labels, t_split, person, reverse)
+        # a sequence cut by the split has not ended (forward fold: no transition to the
+        # end state) or not begun (reverse fold: no transition from the start state)
+        models = [
+            fit_markov_model([v], n_clusters, complete=whole[k] or reverse,
+                             begun=whole[k] or not reverse)
+            for k, v in seq.items()
+        ]  # fmt: skip
+        n_models.append(len(models))
+        n_persons.append(len(by_person))
+        ids = sorted(by_person)[: config.prediction.max_tracks]
+        for a, b in itertools.combinations(ids, 2):
+            la, lb = align_activity_sequences(
+                by_person[a], by_person[b], config.prediction.min_interval_s
+            )
+            if len(la) <= min(hist) or not models:
+                continue
+            lengths.append(len(la))
+            row = []
+            for sc in evaluate_interaction_prediction(models, [(la, lb)], hist, entry=False):
+                tot = totals[sc.history_length]
+                for k, v in enumerate((sc.tp, sc.fp, sc.fn, sc.tn)):
+                    tot[k] += v
+                row.append([sc.tp, sc.fp, sc.fn, sc.tn])
+            pair_rows.append(
+                {"persons": [int(a), int(b)], "fold": fold, "aligned_length": len(la),
+                 "counts": row}
+            )  # fmt: skip
     rows = _history_rows(totals)
     return {
         "method": "Markov models (one per activity sequence) of the training period",
         "train_until_s": t_split,
-        "n_models": len(models),
-        "n_persons": len(by_person),
-        "n_pairs": n_pairs,
+        "folds": config.prediction.folds,
+        "n_models": n_models[0],
+        "n_models_by_fold": n_models,
+        "n_persons": n_persons[0],
+        "n_persons_by_fold": n_persons,
+        "n_pairs": len(pair_rows),
         "aligned_length_median": float(np.median(lengths)) if lengths else None,
         "by_history": rows,
+        "bootstrap": _bootstrap(pair_rows, config),
+        "pairs": pair_rows,
+    }
+
+
+def _bootstrap(pair_rows: list[dict[str, Any]], config: ActivityConfig) -> dict[str, Any]:
+    """Bootstrap intervals over pairs of persons (:func:`.interactions.bootstrap_prediction`)
+    of the per-pair ``counts`` ``[tp, fp, fn, tn]`` per history length; the two folds of
+    one pair are one resampling unit (:func:`.interactions.pair_clusters`)."""
+    pc = config.prediction
+    counts = pair_clusters(pair_rows, len(pc.history_lengths))
+    b = bootstrap_prediction(
+        counts, pc.history_lengths, n_resamples=pc.bootstrap_resamples,
+        seed=pc.bootstrap_seed, level=pc.bootstrap_level,
+    )  # fmt: skip
+    return {
+        "unit": "pair of persons (its folds together)",
+        "n_units": int(counts.shape[0]),
+        "n_resamples": pc.bootstrap_resamples,
+        "seed": pc.bootstrap_seed,
+        "level": pc.bootstrap_level,
+        "by_history": bootstrap_rows(b, counts),
     }
 
 
@@ -538,18 +689,42 @@ def _anomaly(
 
 def _cluster_segments(segs: list[_Seg], cfg: ActivityConfig, environment: str) -> Any:
     """Cluster the segments: KL clustering of their motion-class distributions indoors,
-    spline clustering of their paths outdoors (cluster count capped by ``len(segs)``)."""
+    spline clustering of their paths outdoors (cluster count capped by ``len(segs)``).
+    With more than ``clustering.max_segments`` segments, an evenly spread subset of that
+    size is clustered and the others are assigned to the nearest prototype (bounded
+    memory); the result then carries ``labels`` for all and the subset's tree."""
     n_clu = (
         cfg.clustering.indoor_clusters
         if environment == "indoor"
         else cfg.clustering.outdoor_clusters
     )
     n_clu = min(n_clu, len(segs))
+    m = len(segs)
+    sub = (
+        np.unique(np.linspace(0, m - 1, cfg.clustering.max_segments).round().astype(np.int64))
+        if m > cfg.clustering.max_segments
+        else None
+    )
+    part = segs if sub is None else [segs[i] for i in sub.tolist()]
     if environment == "indoor":
-        clu = cluster_distributions(np.stack([s.distribution for s in segs]), n_clusters=n_clu)
+        clu = cluster_distributions(np.stack([s.distribution for s in part]), n_clusters=n_clu)
     else:
-        clu = cluster_tracks([s.xy for s in segs], n_clusters=n_clu)
-    return clu
+        clu = cluster_tracks([s.xy for s in part], n_clusters=n_clu)
+    if sub is None:
+        return clu
+    rest = np.setdiff1d(np.arange(m), sub)
+    labels = np.empty(m, dtype=np.int64)
+    labels[sub] = clu.labels
+    for a in range(0, rest.size, 4096):  # assignment in blocks: (block, C) distances
+        idx = rest[a : a + 4096]
+        if environment == "indoor":
+            lab, _ = assign_distributions(
+                np.stack([segs[i].distribution for i in idx.tolist()]), clu.prototypes
+            )
+        else:
+            lab, _ = assign_tracks([segs[i].xy for i in idx.tolist()], clu.prototypes)
+        labels[idx] = lab
+    return dataclasses.replace(clu, labels=labels)
 
 
 def _segment_entries(segs: list[_Seg], labels: NDArray[np.int64]) -> list[dict[str, Any]]:
@@ -610,18 +785,34 @@ def run_activity(
     Returns:
         The JSON-ready ``activity.json`` document.
     """
+    items = ((k, tracks[k]) for k in sorted(tracks))
+    return run_activity_stream(items, config, environment=environment, session=session)
+
+
+def run_activity_stream(
+    tracks: Iterable[tuple[int, tuple[NDArray[np.float64], NDArray[np.float64]]]],
+    config: ActivityConfig | None = None,
+    *,
+    environment: str = "indoor",
+    session: tuple[float, float] | None = None,
+) -> dict[str, Any]:
+    """:func:`run_activity` of tracks ``(id, (t, xy))`` that arrive one at a time, in
+    any id order (e.g. :func:`pipeline.laser.track_stream.iter_tracks`): each track is
+    segmented as it comes and only its segments are kept; the result is the same as
+    :func:`run_activity` of the same tracks."""
     cfg = config or ActivityConfig()
     if environment not in ("indoor", "outdoor"):
         raise ValueError(f"environment must be indoor or outdoor, got {environment!r}")
-    segs, info = segment_tracks(tracks, cfg)
+    grids: dict[Hashable, TrackGrid] = {}  # co-moving pairs need every track's grid
+    tracks = collect_track_grids(tracks, cfg.interactions.co_moving, grids)
+    segs, info, n_tracks, span = _segment_stream(tracks, cfg)
     if session is None:
-        ts = [t for t, _ in tracks.values() if t.size]
-        session = (min(t[0] for t in ts), max(t[-1] for t in ts)) if ts else (0.0, 0.0)
+        session = span if span is not None else (0.0, 0.0)
     doc: dict[str, Any] = {
         "environment": environment,
         "config": asdict(cfg),
         "session": list(session),
-        "n_tracks": len(tracks),
+        "n_tracks": n_tracks,
         "n_tracks_segmented": len(info),
         "n_segments": len(segs),
         "tracks": {str(k): v for k, v in info.items()},
@@ -642,6 +833,9 @@ def run_activity(
         by_track.setdefault(s.track, []).append(int(lab))
     doc["markov_models"] = len(by_track)
     doc["interactions"] = _interactions(segs, labels, cfg)
+    doc["interactions"]["co_moving"] = co_moving_block(
+        None, cfg.interactions.co_moving, grids=grids
+    )
     if environment == "indoor":
         _add_indoor_prediction(doc, segs, labels, clu.n_clusters, cfg, session)
     else:
