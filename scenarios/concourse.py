@@ -37,7 +37,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -45,10 +45,24 @@ from numpy.typing import ArrayLike, NDArray
 from contracts.camera import PinholeCamera
 from contracts.event_rules import TOGETHER_M, in_view
 from scenarios.behaviours import CompiledScenario, _inside_prop, compile_scenario
+from scenarios.detour import _hits_box, _route
 from scenarios.models import Concourse, ScenarioSpec
 
-if TYPE_CHECKING:
-    from scenarios.population import _Gen
+
+class PopulationHost(Protocol):
+    """What a generator block needs of the population expander
+    (:class:`scenarios.population._Gen`): the spec, the seed and session length (s), the
+    population's random stream, new actor ids and a way to add an actor."""
+
+    spec: ScenarioSpec
+    seed: int
+    duration: float
+    rng: np.random.Generator
+
+    def new_id(self) -> int: ...
+
+    def add(self, aid: int, role: str, timeline: list[dict[str, Any]], **kw: Any) -> None: ...
+
 
 #: spawn key of a concourse block's own stream when it has a fixed ``seed``
 CONCOURSE_STREAM = 0x636F6E
@@ -183,7 +197,7 @@ class _Bag:
 class ConcourseGen:
     """Expands one :class:`Concourse` block into the population's actors (``gen``)."""
 
-    def __init__(self, gen: _Gen, g: Concourse):
+    def __init__(self, gen: PopulationHost, g: Concourse):
         self.gen = gen
         self.g = g
         self.spec = gen.spec
@@ -362,7 +376,6 @@ class ConcourseGen:
     def hits_prop(self, a: tuple[float, float], b: tuple[float, float]) -> int | None:
         """Index of the first solid prop (grown by :data:`PROP_CLEARANCE_M`) that the
         segment ``a``–``b`` enters, or None."""
-        from scenarios.population import _hits_box
 
         for i, box in enumerate(self.boxes):
             reach = math.hypot(box[2], box[3]) + PROP_CLEARANCE_M
@@ -375,7 +388,6 @@ class ConcourseGen:
     def detour(self, pts: list[tuple[float, float]]) -> list[tuple[float, float]] | None:
         """``pts`` with detours around the solid props (clearance
         :data:`PROP_CLEARANCE_M`), or None when no clear way on the floor is found."""
-        from scenarios.population import _route
 
         path = list(pts)
         for _ in range(6):

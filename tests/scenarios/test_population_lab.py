@@ -13,7 +13,8 @@ import pytest
 
 from contracts.errors import VigilError
 from scenarios.behaviours import compile_scenario
-from scenarios.population import _hits_box, _path_length, _route, expand_population
+from scenarios.detour import _hits_box, _route
+from scenarios.population import _path_length, expand_population
 from scenarios.registry import resolve
 from scenarios.spec import spec_from_dict
 
