@@ -85,6 +85,10 @@ class LaserPipelineConfig:
         background_percentile: per-beam percentile taken as the background range.
         foreground_margin_m: a reading is foreground if this much shorter.
         blob_gap_m: blob grouping gap (paper: 0.10 m).
+        blob_beam_gap_factor: range-adaptive gap: a reading at range ``r`` links to
+            readings closer than ``max(blob_gap_m, factor·r·Δθ)`` (``Δθ`` the beam step;
+            beyond ~11 m 0.5° beams are more than 10 cm apart on a person); 0 = the
+            paper's fixed gap.
         body_radius_m: push-back of surface points to the body centre.
         min_blob_points: smaller blobs are noise.
         tracker: particle-filter tracker parameters.
@@ -104,6 +108,7 @@ class LaserPipelineConfig:
     background_percentile: Annotated[float, Field(ge=0, le=100)] = 90.0
     foreground_margin_m: NonNegFloat = 0.15
     blob_gap_m: PosFloat = BLOB_GAP_M
+    blob_beam_gap_factor: NonNegFloat = 1.5
     body_radius_m: NonNegFloat = 0.12
     min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
@@ -210,16 +215,17 @@ def track_laser_dataset(
 
     merged = heapq.merge(*streams, key=lambda item: (item[0], item[1]))
     n_scans = sum(info.n_scans for info in infos)
+    step = _angle_step(infos)
     for t, k, w in progress.iterate(merged, "track scans", n_scans, "scan"):
         if cur_t is not None and abs(t - cur_t) > 1e-6:
-            _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols)
+            _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols, step)
             pts, org = [], []
         cur_t = t
         if w.shape[0]:
             pts.append(w)
             org.append(np.broadcast_to(origins[k], w.shape) if w.shape[0] else empty_o)
     if cur_t is not None:
-        _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols)
+        _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols, step)
 
     out = _clean_tracks(_track_arrays(cols), cfg.min_track_observed)
     out["t_steps"] = np.asarray(t_steps)
@@ -234,6 +240,7 @@ def _tracker_step(
     org: list[NDArray[np.float64]],
     t_steps: list[float],
     cols: dict[str, list],
+    angle_step: float = 0.0,
 ) -> None:
     """One step of the merged timeline at time ``cur_t`` (s): blobs from the step's
     foreground points ``pts`` (each ``(N_i, 2)`` world m) seen from ``org`` (matching
@@ -251,6 +258,8 @@ def _tracker_step(
             gap_m=cfg.blob_gap_m,
             body_radius_m=cfg.body_radius_m,
             min_points=cfg.min_blob_points,
+            angle_step=angle_step,
+            beam_gap_factor=cfg.blob_beam_gap_factor,
         )
     else:
         blobs = []
@@ -264,6 +273,12 @@ def _tracker_step(
         cols["x"].append(tr.x)
         cols["y"].append(tr.y)
         cols["observed"].append(tr.observed)
+
+
+def _angle_step(infos: list[LaserInfo]) -> float:
+    """Largest beam step of the lasers, radians (for the range-adaptive blob gap)."""
+    steps = [float(np.abs(np.diff(i.bearings)).max()) for i in infos if i.bearings.size > 1]
+    return max(steps, default=0.0)
 
 
 def _track_arrays(cols: dict[str, list]) -> dict[str, NDArray]:

@@ -12,12 +12,19 @@ Per time step (:meth:`LaserTracker.update`, norfair style, world frame, metres):
    white-acceleration) model over ``dt``: state ``x = (x, y, vx, vy)``,
    ``x ← F x + G a`` with ``F = [[I, dt·I], [0, I]]``, ``G = [dt²/2·I; dt·I]``,
    ``a ~ N(0, accel_sigma² I)`` m/s² per particle.
-2. **Associate** greedily: all (blob, track) pairs closer than ``gate_m`` (blob centre
+2. **Split shared blobs** (crowds): every track claims its nearest blob within
+   ``gate_m``; a blob claimed by two or more tracks whose extent exceeds
+   ``split_min_extent_m`` (wider than one person: a group walking together merged into
+   one blob) is divided among them, each reading to the nearest predicted position
+   (:func:`.blobs.split_blob`). A person hidden from one laser keeps the readings of the
+   other laser, which are usually a blob of their own; if they touch a neighbour's,
+   the split gives them back.
+3. **Associate** greedily: all (blob, track) pairs closer than ``gate_m`` (blob centre
    to predicted track mean) are visited nearest first; an unassigned blob goes to the
    track. A track may take several blobs (one per laser side of a person), but only
    blobs within ``multi_blob_m`` of its first (nearest) blob; a farther blob stays free
    (it may be a new person next to a tracked one).
-3. **Update** each associated track: particle weights ``w ∝ exp(−|p − z|² / 2σ²)`` with
+4. **Update** each associated track: particle weights ``w ∝ exp(−|p − z|² / 2σ²)`` with
    ``z`` the point-weighted mean of its blobs' centres and ``σ = meas_sigma_m``;
    systematic resampling when the effective sample size drops below half the particles
    (:func:`systematic_resample`: the algorithm of
@@ -26,12 +33,14 @@ Per time step (:meth:`LaserTracker.update`, norfair style, world frame, metres):
    global ``numpy.random`` state, which would make runs irreproducible, and loops in
    Python; a test checks both give the same indices for the same offset). A track not
    associated keeps its prediction (coasting through occlusion).
-4. **Birth**: unassociated blobs are merged into candidates (blobs within
+5. **Birth**: unassociated blobs are merged into candidates (blobs within
    ``birth_radius_m`` of each other form one candidate); a candidate seen in
    ``birth_hits`` consecutive steps (each within ``birth_radius_m`` of the previous)
    becomes a track, its velocity the mean candidate velocity. Blobs within
-   ``birth_exclusion_m`` of a live track never start candidates.
-5. **Death**: a track not associated for more than ``max_unseen_s`` is dropped; of two
+   ``birth_exclusion_m`` of a live track never start candidates. A free blob wider than
+   one person (``extent_m > max_person_extent_m``: people entering side by side) is
+   first cut into parts (:func:`.blobs.split_wide`), each a candidate of its own.
+6. **Death**: a track not associated for more than ``max_unseen_s`` is dropped; of two
    tracks closer than ``merge_dist_m`` for more than ``merge_time_s`` (one person
    picked up twice) the one with fewer hits is dropped.
 
@@ -47,7 +56,7 @@ from numpy.typing import NDArray
 
 from pipeline.config_model import NonNegFloat, NonNegInt, PosFloat, PosInt, config_dataclass
 
-from .blobs import Blob
+from .blobs import Blob, split_blob, split_wide
 
 __all__ = [
     "LaserTracker",
@@ -115,6 +124,10 @@ class TrackerConfig:
             give a second track).
         max_unseen_s: a track unseen for longer than this dies.
         merge_dist_m, merge_time_s: duplicate-track suppression.
+        split_min_extent_m: a blob claimed by several tracks is divided among them only
+            if its largest reading-to-mean distance exceeds this (wider than one person).
+        max_person_extent_m: free blobs with a larger extent are cut into parts before
+            birth (0 = never cut).
         seed: seed of the particle noise.
     """
 
@@ -132,6 +145,8 @@ class TrackerConfig:
     max_unseen_s: NonNegFloat = 2.0
     merge_dist_m: NonNegFloat = 0.45
     merge_time_s: NonNegFloat = 1.0
+    split_min_extent_m: NonNegFloat = 0.3
+    max_person_extent_m: NonNegFloat = 0.4
     seed: NonNegInt = 0
 
 
@@ -268,6 +283,31 @@ class LaserTracker:
         self.next_id = 1
         self._close: dict[tuple[int, int], float] = {}
 
+    # ------------------------------------------------------------------ splitting
+    def _split_shared(self, blobs: list[Blob]) -> list[Blob]:
+        """Divide every wide blob that is the nearest blob of several tracks among them."""
+        cfg = self.config
+        nt = len(self.tracks)
+        if nt < 2 or len(blobs) == 0:
+            return blobs
+        c = np.stack([b.centre for b in blobs])
+        p = self._pred
+        d = np.hypot(c[:, None, 0] - p[None, :, 0], c[:, None, 1] - p[None, :, 1])
+        near = np.argmin(d, axis=0)  # (T,) nearest blob of each track
+        ok = d[near, np.arange(nt)] < cfg.gate_m
+        claims = np.bincount(near[ok], minlength=len(blobs))
+        if not (claims >= 2).any():
+            return blobs
+        out: list[Blob] = []
+        for b, blob in enumerate(blobs):
+            if claims[b] < 2 or blob.extent_m <= cfg.split_min_extent_m or blob.pushed is None:
+                out.append(blob)
+                continue
+            ks = np.flatnonzero(ok & (near == b))
+            parts = split_blob(blob, p[ks])
+            out.extend(q for q in parts if q is not None)
+        return out
+
     # ------------------------------------------------------------------ association
     def _associate(self, centres: NDArray[np.float64]) -> tuple[list[list[int]], list[int]]:
         cfg = self.config
@@ -299,6 +339,11 @@ class LaserTracker:
     # ------------------------------------------------------------------ birth
     def _births(self, t: float, blobs: list[Blob], free: list[int]) -> None:
         cfg = self.config
+        if cfg.max_person_extent_m > 0 and free:
+            extra: list[Blob] = []
+            for b in free:
+                extra.extend(split_wide(blobs[b], cfg.max_person_extent_m))
+            blobs, free = extra, list(range(len(extra)))
         if free and len(self._pred):
             c = np.stack([blobs[b].centre for b in free])
             p = self._pred
@@ -402,6 +447,7 @@ class LaserTracker:
         self._pred = self.bank.means()[:, :2] if self.tracks else np.zeros((0, 2))
         for tr in self.tracks:
             tr.observed = False
+        blobs = self._split_shared(blobs)
         centres = (
             np.stack([b.centre for b in blobs]) if blobs else np.zeros((0, 2), dtype=np.float64)
         )
