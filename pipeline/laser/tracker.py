@@ -42,7 +42,10 @@ Per time step (:meth:`LaserTracker.update`, norfair style, world frame, metres):
    first cut into parts (:func:`.blobs.split_wide`), each a candidate of its own.
 6. **Death**: a track not associated for more than ``max_unseen_s`` is dropped; of two
    tracks closer than ``merge_dist_m`` for more than ``merge_time_s`` (one person
-   picked up twice) the one with fewer hits is dropped.
+   picked up twice) the one with fewer hits is dropped — if the younger of the two was
+   born less than ``merge_max_age_s`` before they came close (a duplicate is picked up
+   next to its person; two established tracks that meet are two people standing
+   together, e.g. waiting at the same door).
 
 Randomness comes from one ``np.random.Generator`` seeded by ``TrackerConfig.seed``.
 """
@@ -124,6 +127,8 @@ class TrackerConfig:
             give a second track).
         max_unseen_s: a track unseen for longer than this dies.
         merge_dist_m, merge_time_s: duplicate-track suppression.
+        merge_max_age_s: only a track born less than this before it came close to another
+            is a duplicate (0 = any age).
         split_min_extent_m: a blob claimed by several tracks is divided among them only
             if its largest reading-to-mean distance exceeds this (wider than one person).
         max_person_extent_m: free blobs with a larger extent are cut into parts before
@@ -145,6 +150,7 @@ class TrackerConfig:
     max_unseen_s: NonNegFloat = 2.0
     merge_dist_m: NonNegFloat = 0.45
     merge_time_s: NonNegFloat = 1.0
+    merge_max_age_s: NonNegFloat = 5.0
     split_min_extent_m: NonNegFloat = 0.3
     max_person_extent_m: NonNegFloat = 0.4
     seed: NonNegInt = 0
@@ -281,7 +287,7 @@ class LaserTracker:
         self.candidates: list[_Candidate] = []
         self.t: float | None = None
         self.next_id = 1
-        self._close: dict[tuple[int, int], float] = {}
+        self._close: dict[tuple[int, int], tuple[float, float]] = {}
 
     # ------------------------------------------------------------------ splitting
     def _split_shared(self, blobs: list[Blob]) -> list[Blob]:
@@ -410,14 +416,16 @@ class LaserTracker:
             return
         means = self.bank.means()[:, :2]
         d = np.hypot(means[:, None, 0] - means[None, :, 0], means[:, None, 1] - means[None, :, 1])
-        close: dict[tuple[int, int], float] = {}
+        close: dict[tuple[int, int], tuple[float, float]] = {}
         dead: set[int] = set()
         ii, jj = np.nonzero(np.triu(d < cfg.merge_dist_m, 1))
         for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
             a, b = self.tracks[i], self.tracks[j]
             key = (a.id, b.id)
-            close[key] = self._close.get(key, 0.0) + dt
-            if close[key] > cfg.merge_time_s:
+            since, dur = self._close.get(key, (t, 0.0))
+            close[key] = (since, dur + dt)
+            young = cfg.merge_max_age_s <= 0 or since - max(a.born, b.born) < cfg.merge_max_age_s
+            if dur + dt > cfg.merge_time_s and young:
                 dead.add(b.id if (b.hits, -b.born) < (a.hits, -a.born) else a.id)
         self._close = close
         if dead:
