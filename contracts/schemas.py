@@ -70,8 +70,10 @@ POSTERIORS = pa.schema(
 )
 #: the optional column of ``tracks_ground.parquet`` that the laser pipeline writes
 OBSERVED = pa.field("observed", pa.bool_())
-#: ``tracks_ground.parquet`` as the laser pipeline writes it (with ``observed``)
-TRACKS_GROUND_LASER = TRACKS_GROUND.append(OBSERVED)
+#: the laser pipeline's tracker id of a row (``id`` is then the re-identified person)
+TRACK = pa.field("track", pa.int64())
+#: ``tracks_ground.parquet`` as the laser pipeline writes it (with ``observed``, ``track``)
+TRACKS_GROUND_LASER = TRACKS_GROUND.append(OBSERVED).append(TRACK)
 
 
 @dataclass(frozen=True)
@@ -145,17 +147,19 @@ TABLES: dict[str, TableFormat] = {
         "tracks_ground",
         "tracks_ground.parquet",
         TRACKS_GROUND,
-        optional=(OBSERVED,),
+        optional=(OBSERVED, TRACK),
         summary="Ground-plane tracks of a run (video pipeline: the ground camera's tracks "
         "mapped to the floor; laser pipeline: one row per live track per step).",
         columns={
             "frame": "video: 0-based frame; laser: 0-based step",
             "t": "time, s",
-            "id": "track id",
+            "id": "track id (laser: the person, re-identified across gaps and visits)",
             "type": "`human` or `luggage`",
             "x": "world x, m",
             "y": "world y, m",
             "observed": "(laser only, optional) the track had a measurement at this step",
+            "track": "(laser only, optional) the tracker's own id (one per uninterrupted "
+            "track; several tracks of one person share its `id`)",
         },
     ),
     "posteriors": TableFormat(

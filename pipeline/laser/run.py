@@ -5,8 +5,10 @@ Reads only the dataset's laser files (``manifest.json``, ``<laser>/meta.json``, 
 chunks; ``truth/`` only for the optional oracle upper bound below — and writes:
 
 * ``RUNDIR/tracks_ground.parquet`` — one row per live track per step: ``frame`` (step
-  index of the merged scan timeline), ``t`` (s), ``id``, ``type`` (``"human"``),
-  ``x``, ``y`` (world m), ``observed`` (False = carried by the kinematic model);
+  index of the merged scan timeline), ``t`` (s), ``id`` (the person, re-identified
+  across gaps and visits by :mod:`.reid`), ``type`` (``"human"``), ``x``, ``y`` (world
+  m), ``observed`` (False = carried by the kinematic model), ``track`` (the tracker's
+  own id: one per uninterrupted track);
 * ``RUNDIR/registration.json`` — laser poses estimated from the static background vs
   the stored poses (:mod:`.registration`);
 * ``RUNDIR/activity.json`` — activity modelling (:func:`pipeline.activity.run.run_activity`)
@@ -20,7 +22,8 @@ from the background points; (3) per step, foreground readings of every laser map
 the world with the chosen poses (``stored`` or ``estimated``), blobs at 10 cm, and
 :class:`.tracker.LaserTracker`; (4) track clean-up: the unobserved tail of each track
 (coasting after the person left the view) is cut, and tracks observed in fewer than
-``min_track_observed`` steps are dropped as spurious.
+``min_track_observed`` steps are dropped as spurious; (5) the tracks are chained into
+persons (:func:`.reid.reidentify`: short gaps, and the seat a returning person sits at).
 
 Scans of several lasers at the same time (within 1 µs) form one step; lasers at
 different rates simply contribute to the steps at which they scan.
@@ -66,6 +69,7 @@ from pipeline.config_model import (
 from .background import BackgroundModel, training_indices
 from .blobs import BLOB_GAP_M, make_blobs
 from .registration import registration_report
+from .reid import ReidConfig, reidentify
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
 from .tracker import LaserTracker, TrackerConfig
 
@@ -93,6 +97,8 @@ class LaserPipelineConfig:
         min_blob_points: smaller blobs are noise.
         tracker: particle-filter tracker parameters.
         min_track_observed: tracks observed in fewer steps are dropped.
+        reid: identity across gaps (:class:`.reid.ReidConfig`): the written ``id`` is the
+            re-identified person, ``track`` the tracker's id.
         registration_starts: yaw starts of the global scan matching.
         activity: run the activity modelling (``pipeline.activity.run``).
         activity_truth_upper_bound: also run it on the truth trajectories (an oracle,
@@ -113,6 +119,7 @@ class LaserPipelineConfig:
     min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     min_track_observed: NonNegInt = 15
+    reid: ReidConfig = field(default_factory=ReidConfig)
     registration_starts: PosInt = 12
     activity: bool = True
     activity_truth_upper_bound: bool = True
@@ -227,7 +234,7 @@ def track_laser_dataset(
     if cur_t is not None:
         _tracker_step(tracker, cfg, cur_t, pts, org, t_steps, cols, step)
 
-    out = _clean_tracks(_track_arrays(cols), cfg.min_track_observed)
+    out = reidentify(_clean_tracks(_track_arrays(cols), cfg.min_track_observed), cfg.reid)
     out["t_steps"] = np.asarray(t_steps)
     return out
 
@@ -369,6 +376,7 @@ def _write_tracks(cols: dict[str, NDArray[Any]], path: Path) -> None:
             "x": pa.array(cols["x"], pa.float64()),
             "y": pa.array(cols["y"], pa.float64()),
             "observed": pa.array(cols["observed"], pa.bool_()),
+            "track": pa.array(cols.get("track", cols["id"]), pa.int64()),
         },
         schema=schemas.TRACKS_GROUND_LASER,
     )
