@@ -34,7 +34,8 @@ Per time step (:meth:`LaserTracker.update`, norfair style, world frame, metres):
    Python; a test checks both give the same indices for the same offset). A track not
    associated keeps its prediction (coasting through occlusion).
 5. **Birth**: unassociated blobs are merged into candidates (blobs within
-   ``birth_radius_m`` of each other form one candidate); a candidate seen in
+   ``birth_group_m`` of each other form one candidate: the two sides of one person
+   seen by two lasers; people walking side by side are farther apart); a candidate seen in
    ``birth_hits`` consecutive steps (each within ``birth_radius_m`` of the previous)
    becomes a track, its velocity the mean candidate velocity. Blobs within
    ``birth_exclusion_m`` of a live track never start candidates. A free blob wider than
@@ -121,7 +122,8 @@ class TrackerConfig:
         init_pos_sigma_m, init_vel_sigma: spread of a new track's particles.
         max_speed: particle speeds are clipped to this, m/s.
         birth_hits: consecutive sightings of a candidate before it becomes a track.
-        birth_radius_m: merge radius of unassociated blobs / candidate continuation.
+        birth_radius_m: candidate continuation radius from one step to the next.
+        birth_group_m: unassociated blobs closer than this are one candidate.
         birth_exclusion_m: no candidate within this distance of a live track (the
             blobs of one person split by an occluder — a chair's backrest — must not
             give a second track).
@@ -146,6 +148,7 @@ class TrackerConfig:
     max_speed: PosFloat = 3.0
     birth_hits: PosInt = 3
     birth_radius_m: PosFloat = 0.5
+    birth_group_m: PosFloat = 0.3
     birth_exclusion_m: NonNegFloat = 0.6
     max_unseen_s: NonNegFloat = 2.0
     merge_dist_m: NonNegFloat = 0.45
@@ -360,7 +363,7 @@ class LaserTracker:
         groups: list[list[int]] = []
         for b in free:
             for g in groups:
-                if np.hypot(*(blobs[b].centre - blobs[g[0]].centre)) < cfg.birth_radius_m:
+                if np.hypot(*(blobs[b].centre - blobs[g[0]].centre)) < cfg.birth_group_m:
                     g.append(b)
                     break
             else:
