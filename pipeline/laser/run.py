@@ -274,12 +274,24 @@ def _tracker_step(
         tracker.t = cur_t
         return
     for tr in tracker.update(cur_t, blobs):
+        _backfill(tr, t_steps, cols)
         cols["frame"].append(frame)
         cols["t"].append(cur_t)
         cols["id"].append(tr.id)
         cols["x"].append(tr.x)
         cols["y"].append(tr.y)
         cols["observed"].append(tr.observed)
+
+
+def _backfill(tr: Any, t_steps: list[float], cols: dict[str, list]) -> None:
+    """Rows of a newly born track at the steps of its birth candidate's sightings
+    (``Track.backfill``; observed blob centres)."""
+    for tb, xb, yb in tr.backfill:
+        f = int(np.searchsorted(t_steps, tb - 1e-6))
+        if f < len(t_steps) and abs(t_steps[f] - tb) <= 1e-6:
+            for k, v in (("frame", f), ("t", t_steps[f]), ("id", tr.id), ("x", xb), ("y", yb),
+                         ("observed", True)):  # fmt: skip
+                cols[k].append(v)
 
 
 def _angle_step(infos: list[LaserInfo]) -> float:

@@ -53,7 +53,7 @@ Randomness comes from one ``np.random.Generator`` seeded by ``TrackerConfig.seed
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -149,7 +149,7 @@ class TrackerConfig:
     birth_hits: PosInt = 3
     birth_radius_m: PosFloat = 0.5
     birth_group_m: PosFloat = 0.3
-    birth_exclusion_m: NonNegFloat = 0.6
+    birth_exclusion_m: NonNegFloat = 0.45
     max_unseen_s: NonNegFloat = 2.0
     merge_dist_m: NonNegFloat = 0.45
     merge_time_s: NonNegFloat = 1.0
@@ -240,6 +240,9 @@ class Track:
         hits: number of steps with an association.
         last_seen: time of the last association, seconds.
         born: time of birth, seconds.
+        backfill: at the birth step only, the candidate's earlier sightings
+            ``(t, x, y)`` (s, world m) — the steps before ``birth_hits`` were reached,
+            which a caller may write as observed rows of this track; empty afterwards.
     """
 
     id: int
@@ -251,6 +254,7 @@ class Track:
     hits: int
     last_seen: float
     born: float
+    backfill: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass
@@ -260,6 +264,7 @@ class _Active:
     last_seen: float
     born: float
     observed: bool = False
+    backfill: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass
@@ -269,6 +274,7 @@ class _Candidate:
     first_t: float
     t: float
     hits: int
+    path: list[tuple[float, float, float]] = field(default_factory=list)
 
 
 class LaserTracker:
@@ -386,12 +392,13 @@ class LaserTracker:
             if best < 0:
                 continue
             used[best] = True
+            c.path.append((c.t, float(c.xy[0]), float(c.xy[1])))
             c.xy, c.t, c.hits = obs[best], t, c.hits + 1
             if c.hits >= cfg.birth_hits:
                 span = c.t - c.first_t
                 v = (c.xy - c.first_xy) / span if span > 0 else np.zeros(2)
                 mean = np.array([c.xy[0], c.xy[1], v[0], v[1]])
-                self._spawn(mean, c.hits, t)
+                self._spawn(mean, c.hits, t, tuple(c.path))
             else:
                 keep.append(c)
         for i, z in enumerate(obs):
@@ -402,10 +409,16 @@ class LaserTracker:
                     keep.append(_Candidate(z, z.copy(), t, t, 1))
         self.candidates = keep
 
-    def _spawn(self, mean: NDArray[np.float64], hits: int, t: float) -> None:
+    def _spawn(
+        self,
+        mean: NDArray[np.float64],
+        hits: int,
+        t: float,
+        path: tuple[tuple[float, float, float], ...] = (),
+    ) -> None:
         cfg = self.config
         self.bank.add(mean, cfg.init_pos_sigma_m, cfg.init_vel_sigma)
-        self.tracks.append(_Active(self.next_id, hits, t, t, True))
+        self.tracks.append(_Active(self.next_id, hits, t, t, True, path))
         self.next_id += 1
 
     # ------------------------------------------------------------------ death
@@ -491,6 +504,8 @@ class LaserTracker:
                     tr.hits,
                     tr.last_seen,
                     tr.born,
+                    tr.backfill,
                 )
             )
+            tr.backfill = ()
         return out
