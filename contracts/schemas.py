@@ -72,8 +72,10 @@ POSTERIORS = pa.schema(
 OBSERVED = pa.field("observed", pa.bool_())
 #: the laser pipeline's tracker id of a row (``id`` is then the re-identified person)
 TRACK = pa.field("track", pa.int64())
-#: ``tracks_ground.parquet`` as the laser pipeline writes it (with ``observed``, ``track``)
-TRACKS_GROUND_LASER = TRACKS_GROUND.append(OBSERVED).append(TRACK)
+#: ``tracks_ground.parquet`` with the laser pipeline's ``observed`` column
+TRACKS_GROUND_LASER = TRACKS_GROUND.append(OBSERVED)
+#: ``tracks_ground.parquet`` as the laser pipeline writes it (``observed`` and ``track``)
+TRACKS_GROUND_LASER_PERSONS = TRACKS_GROUND_LASER.append(TRACK)
 
 
 @dataclass(frozen=True)

@@ -86,7 +86,9 @@ class LaserPipelineConfig:
         background_scans: training scans per laser, spread evenly over the session.
         background_chunks: the training scans come from at most this many scan chunks
             (spread evenly), to keep the extra decompression small.
-        background_percentile: per-beam percentile taken as the background range.
+        background_percentile: per-beam percentile taken as the background range (99:
+            a desk worker present 95 % of the session is still foreground; the 90th
+            absorbed them into the background).
         foreground_margin_m: a reading is foreground if this much shorter.
         blob_gap_m: blob grouping gap (paper: 0.10 m).
         blob_beam_gap_factor: range-adaptive gap: a reading at range ``r`` links to
@@ -111,7 +113,7 @@ class LaserPipelineConfig:
     poses: Literal["stored", "estimated"] = "stored"
     background_scans: PosInt = 2000
     background_chunks: PosInt = 24
-    background_percentile: Annotated[float, Field(ge=0, le=100)] = 90.0
+    background_percentile: Annotated[float, Field(ge=0, le=100)] = 99.0
     foreground_margin_m: NonNegFloat = 0.15
     blob_gap_m: PosFloat = BLOB_GAP_M
     blob_beam_gap_factor: NonNegFloat = 1.5
@@ -390,7 +392,7 @@ def _write_tracks(cols: dict[str, NDArray[Any]], path: Path) -> None:
             "observed": pa.array(cols["observed"], pa.bool_()),
             "track": pa.array(cols.get("track", cols["id"]), pa.int64()),
         },
-        schema=schemas.TRACKS_GROUND_LASER,
+        schema=schemas.TRACKS_GROUND_LASER_PERSONS,
     )
     pq.write_table(table, path)
 

@@ -56,7 +56,6 @@ def test_laser_tracks_with_the_schema_keep_their_bytes():
         "x": pa.array([1.0, 1.5], pa.float64()),
         "y": pa.array([2.0, 2.5], pa.float64()),
         "observed": pa.array([True, False], pa.bool_()),
-        "track": pa.array([3, 4], pa.int64()),
     }
     a, b = stdio.BytesIO(), stdio.BytesIO()
     pq.write_table(pa.table(cols), a)
