@@ -230,7 +230,9 @@ def laser_infos(dataset_dir: str | Path) -> list[LaserInfo]:
     return out
 
 
-def _read_chunk(info: LaserInfo, k: int) -> tuple[NDArray[np.float64], NDArray[np.float32]] | str:
+def _read_chunk(
+    info: LaserInfo, k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float32]] | str:
     """Chunk ``k``'s ``(t (S,), ranges (S, B))``, or the problem that makes it unusable."""
     path = info.root / info.chunks[k]
     try:
