@@ -29,14 +29,29 @@ so only the short-gap rule applies to them.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
+from contracts import io as contracts_io
+from contracts import schemas
 from pipeline.config_model import NonNegFloat, PosFloat, config_dataclass
 
-__all__ = ["ReidConfig", "Seat", "TrackSummary", "find_seats", "link_persons", "reidentify"]
+__all__ = [
+    "ReidConfig",
+    "Seat",
+    "TrackSummary",
+    "find_seats",
+    "link_persons",
+    "reidentify",
+    "relabel_tracks",
+    "summarize",
+]
 
 
 @config_dataclass
@@ -122,6 +137,52 @@ def find_seats(
     return out
 
 
+def summarize(
+    tid: int, tt: NDArray[np.float64], xy: NDArray[np.float64], cfg: ReidConfig
+) -> TrackSummary:
+    """:class:`TrackSummary` of one track: times ``tt (N,)`` s in order, ``xy (N, 2)`` m."""
+    w = tt >= tt[-1] - cfg.velocity_window_s
+    v = np.zeros(2)
+    if w.sum() >= 2 and np.ptp(tt[w]) > 0:
+        tc = tt[w] - tt[w].mean()
+        v = (tc[:, None] * (xy[w] - xy[w].mean(axis=0))).sum(axis=0) / (tc * tc).sum()
+    # a seat needs ~1 Hz positions only: subsample long tracks for speed
+    step = max(1, int(tt.size // max(1.0, (tt[-1] - tt[0]))))
+    seats = find_seats(tt[::step], xy[::step], cfg.seat_radius_m, cfg.seat_min_s)
+    return TrackSummary(int(tid), float(tt[0]), float(tt[-1]), xy[0], xy[-1], v, seats)
+
+
+def relabel_tracks(path: str | Path, cfg: ReidConfig) -> dict[int, int]:
+    """Rewrite a laser ``tracks_ground.parquet`` in place with ``id`` = the person and a
+    ``track`` column (the tracker's id), row group by row group (memory: one track at a
+    time for the summaries, one row group for the rewrite). With ``cfg.enabled`` False
+    ``track`` = ``id``. Returns ``{track: person}``."""
+    from .track_stream import iter_tracks
+
+    path = Path(path)
+    tracks = [summarize(tid, t, xy, cfg) for tid, (t, xy) in iter_tracks(path) if t.size]
+    person = link_persons(tracks, cfg) if cfg.enabled else {tr.id: tr.id for tr in tracks}
+    pf = contracts_io.open_table(path, "tracks_ground")
+    tmp = path.with_name(f".{path.name}.reid-{os.getpid()}")
+    n_groups = pf.metadata.num_row_groups
+    try:
+        with pq.ParquetWriter(tmp, schemas.TRACKS_GROUND_LASER_PERSONS) as w:
+            for g in range(n_groups):
+                tab = pf.read_row_group(g)
+                ids = tab.column("id").to_numpy()
+                pid = np.array([person.get(int(i), int(i)) for i in ids], dtype=np.int64)
+                tab = tab.set_column(tab.schema.get_field_index("id"), "id", pa.array(pid))
+                tab = tab.append_column(schemas.TRACK, pa.array(ids, pa.int64()))
+                w.write_table(tab.cast(schemas.TRACKS_GROUND_LASER_PERSONS))
+            if n_groups == 0:
+                w.write_table(pf.read().append_column(schemas.TRACK, pa.array([], pa.int64())))
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return person
+
+
 def _summaries(cols: dict[str, NDArray], cfg: ReidConfig) -> list[TrackSummary]:
     ids, t, x, y = cols["id"], cols["t"], cols["x"], cols["y"]
     order = np.lexsort((t, ids))
@@ -132,17 +193,7 @@ def _summaries(cols: dict[str, NDArray], cfg: ReidConfig) -> list[TrackSummary]:
             continue
         tt = t[seg]
         xy = np.stack([x[seg], y[seg]], axis=1)
-        w = tt >= tt[-1] - cfg.velocity_window_s
-        v = np.zeros(2)
-        if w.sum() >= 2 and np.ptp(tt[w]) > 0:
-            tc = tt[w] - tt[w].mean()
-            v = (tc[:, None] * (xy[w] - xy[w].mean(axis=0))).sum(axis=0) / (tc * tc).sum()
-        # a seat needs ~1 Hz positions only: subsample long tracks for speed
-        step = max(1, int(seg.size // max(1.0, (tt[-1] - tt[0]))))
-        seats = find_seats(tt[::step], xy[::step], cfg.seat_radius_m, cfg.seat_min_s)
-        out.append(
-            TrackSummary(int(ids[seg[0]]), float(tt[0]), float(tt[-1]), xy[0], xy[-1], v, seats)
-        )
+        out.append(summarize(int(ids[seg[0]]), tt, xy, cfg))
     return out
 
 
