@@ -169,13 +169,18 @@ def relabel_tracks(path: str | Path, cfg: ReidConfig) -> dict[int, int]:
         with pq.ParquetWriter(tmp, schemas.TRACKS_GROUND_LASER_PERSONS) as w:
             for g in range(n_groups):
                 tab = pf.read_row_group(g)
+                if "track" in tab.column_names:  # relabelled before: its ids are the tracks
+                    tab = tab.drop_columns(["track"])
                 ids = tab.column("id").to_numpy()
                 pid = np.array([person.get(int(i), int(i)) for i in ids], dtype=np.int64)
                 tab = tab.set_column(tab.schema.get_field_index("id"), "id", pa.array(pid))
                 tab = tab.append_column(schemas.TRACK, pa.array(ids, pa.int64()))
                 w.write_table(tab.cast(schemas.TRACKS_GROUND_LASER_PERSONS))
             if n_groups == 0:
-                w.write_table(pf.read().append_column(schemas.TRACK, pa.array([], pa.int64())))
+                empty = pf.read()
+                if "track" not in empty.column_names:
+                    empty = empty.append_column(schemas.TRACK, pa.array([], pa.int64()))
+                w.write_table(empty.cast(schemas.TRACKS_GROUND_LASER_PERSONS))
         os.replace(tmp, path)
     finally:
         if tmp.exists():

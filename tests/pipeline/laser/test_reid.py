@@ -93,3 +93,24 @@ def test_find_seats():
     assert 42 <= seats[0].t0 <= 50 and 150 <= seats[0].t1 <= 156  # ±0.35 m of the stay
     assert np.hypot(*seats[0].xy) < 0.1
     assert find_seats(t, xy, 0.35, 120.0) == []
+
+
+def test_relabel_rewrites_the_parquet_with_person_ids_and_the_track_column(tmp_path):
+    import pyarrow.parquet as pq
+
+    from pipeline.laser.reid import relabel_tracks
+    from pipeline.laser.track_stream import write_tracks
+
+    t1, xy1 = _visit((2.0, 3.0), 0.0, 120.0)
+    t2, xy2 = _visit((2.0, 3.0), 400.0, 120.0)
+    cols = _cols([(1, t1, xy1), (5, t2, xy2)])
+    order = np.lexsort((cols["id"], cols["frame"]))
+    path = tmp_path / "tracks_ground.parquet"
+    write_tracks({k: v[order] for k, v in cols.items()}, path)
+    assert relabel_tracks(path, ReidConfig()) == {1: 1, 5: 1}
+    tab = pq.read_table(path)
+    assert tab.column_names[-1] == "track"
+    assert set(tab.column("id").to_pylist()) == {1}
+    assert sorted(set(tab.column("track").to_pylist())) == [1, 5]
+    assert tab.num_rows == cols["id"].size
+    relabel_tracks(path, ReidConfig(enabled=False))  # a second pass keeps the file valid
