@@ -23,7 +23,9 @@ confident or ``poses="stored"``); (3) per step, foreground readings of every las
 mapped to the world with the chosen poses, blobs at 10 cm, and
 :class:`.tracker.LaserTracker`; (4) track clean-up: the unobserved tail of each track
 (coasting after the person left the view) is cut, and tracks observed in fewer than
-``min_track_observed`` steps are dropped as spurious.
+``min_track_observed`` steps are dropped as spurious; (5) the tracks are chained into
+persons (:func:`.reid.relabel_tracks`: short gaps, and the seat a returning person sits
+at): the written ``id`` is the person, the added ``track`` column the tracker's id.
 
 Memory is bounded and independent of the session's length (the 3.5-h courtyard peaks
 near the 30-min one): (1) keeps only the chosen training scans of each chunk it reads;
@@ -85,6 +87,7 @@ from .blobs import BLOB_GAP_M, Blob, make_blobs
 from .legs import LegTracker, LegTrackerConfig
 from .legs_detect import LegDetection, detect_legs
 from .registration import choose_poses, register_lasers
+from .reid import ReidConfig, relabel_tracks
 from .scans import LaserInfo, Pose2D, ScanGap, iter_chunks, laser_infos, transform_points
 from .step_worker import Deferred, call_in_worker, can_fork, iter_in_worker
 from .track_stream import (
@@ -114,9 +117,15 @@ class LaserPipelineConfig:
         background_scans: training scans per laser, spread evenly over the session.
         background_chunks: the training scans come from at most this many scan chunks
             (spread evenly), to keep the extra decompression small.
-        background_percentile: per-beam percentile taken as the background range.
+        background_percentile: per-beam percentile taken as the background range (99:
+            a desk worker present 95 % of the session is still foreground; the 90th
+            absorbed them into the background).
         foreground_margin_m: a reading is foreground if this much shorter.
         blob_gap_m: blob grouping gap (paper: 0.10 m).
+        blob_beam_gap_factor: range-adaptive gap: a reading at range ``r`` links to
+            readings closer than ``max(blob_gap_m, factor·r·Δθ)`` (``Δθ`` the beam step;
+            beyond ~11 m 0.5° beams are more than 10 cm apart on a person); 0 = the
+            paper's fixed gap.
         body_radius_m: push-back of surface points to the body centre.
         min_blob_points: smaller blobs are noise.
         tracker: particle-filter tracker parameters (the waist-height model).
@@ -129,6 +138,8 @@ class LaserPipelineConfig:
             in a second process while this one tracks (same tracks; Linux, ``fork``),
             and the truth oracle's activity runs beside the tracks'; 1 = everything in
             this process.
+        reid: identity across gaps (:class:`.reid.ReidConfig`): the written ``id`` is the
+            re-identified person, ``track`` the tracker's id.
         registration_starts: yaw starts of the background-only scan matching (pairs of
             lasers that share no people).
         registration_windows: registration reads this many windows of scans, spread
@@ -145,9 +156,10 @@ class LaserPipelineConfig:
     poses: Literal["stored", "estimated"] = "estimated"
     background_scans: PosInt = 2000
     background_chunks: PosInt = 24
-    background_percentile: Annotated[float, Field(ge=0, le=100)] = 90.0
+    background_percentile: Annotated[float, Field(ge=0, le=100)] = 99.0
     foreground_margin_m: NonNegFloat = 0.15
     blob_gap_m: PosFloat = BLOB_GAP_M
+    blob_beam_gap_factor: NonNegFloat = 1.5
     body_radius_m: NonNegFloat = 0.12
     min_blob_points: PosInt = 2
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
@@ -155,6 +167,7 @@ class LaserPipelineConfig:
     legs: LegTrackerConfig = field(default_factory=LegTrackerConfig)
     min_track_observed: NonNegInt = 15
     workers: PosInt = 2
+    reid: ReidConfig = field(default_factory=ReidConfig)
     registration_starts: PosInt = 12
     registration_windows: PosInt = 6
     registration_window_s: PosFloat = 60.0
@@ -253,11 +266,15 @@ def _make_tracker(cfg: LaserPipelineConfig) -> LaserTracker | LegTracker:
 
 
 def _detect(
-    cfg: LaserPipelineConfig, pts: list[NDArray[np.float64]], org: list[NDArray[np.float64]]
+    cfg: LaserPipelineConfig,
+    pts: list[NDArray[np.float64]],
+    org: list[NDArray[np.float64]],
+    angle_step: float = 0.0,
 ) -> list[Blob] | list[LegDetection]:
     """Detections of one step from its foreground points ``pts`` (each ``(N_i, 2)``
     world m) seen from ``org`` (matching laser origins): leg detections for
-    ``tracker_model="legs"``, else blobs; [] without points."""
+    ``tracker_model="legs"``, else blobs (grouping gap growing with range by the beam
+    step ``angle_step``, rad); [] without points."""
     if not pts:
         return []
     p, o = np.concatenate(pts), np.concatenate(org)
@@ -269,6 +286,8 @@ def _detect(
         gap_m=cfg.blob_gap_m,
         body_radius_m=cfg.body_radius_m,
         min_points=cfg.min_blob_points,
+        angle_step=angle_step,
+        beam_gap_factor=cfg.blob_beam_gap_factor,
     )
 
 
@@ -287,13 +306,14 @@ def _detections(
         for k, (info, bg, pose) in enumerate(zip(infos, backgrounds, poses, strict=True))
     ]
     origins = [np.array([p.x, p.y]) for p in poses]
+    angle_step = _angle_step(infos)
     cur_t: float | None = None
     n = 0
     pts: list[NDArray[np.float64]] = []
     org: list[NDArray[np.float64]] = []
     for t, k, w in heapq.merge(*streams, key=lambda item: (item[0], item[1])):
         if cur_t is not None and abs(t - cur_t) > 1e-6:
-            yield n, cur_t, _detect(cfg, pts, org)
+            yield n, cur_t, _detect(cfg, pts, org, angle_step)
             pts, org, n = [], [], 0
         cur_t = t
         n += 1
@@ -301,7 +321,7 @@ def _detections(
             pts.append(w)
             org.append(np.broadcast_to(origins[k], w.shape))
     if cur_t is not None:
-        yield n, cur_t, _detect(cfg, pts, org)
+        yield n, cur_t, _detect(cfg, pts, org, angle_step)
 
 
 def _step_stream(
@@ -401,6 +421,12 @@ def _tracker_step(
         tracker.t = cur_t
         return []
     return [(tr.id, tr.x, tr.y, tr.observed) for tr in tracker.update(cur_t, blobs)]
+
+
+def _angle_step(infos: list[LaserInfo]) -> float:
+    """Largest beam step of the lasers, radians (for the range-adaptive blob gap)."""
+    steps = [float(np.abs(np.diff(i.bearings)).max()) for i in infos if i.bearings.size > 1]
+    return max(steps, default=0.0)
 
 
 def _clean_tracks(cols: dict[str, NDArray], min_observed: int) -> dict[str, NDArray]:
@@ -564,6 +590,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     gaps: list[list[ScanGap]] = [[] for _ in infos]
     with TrackWriter(out / paths.TRACKS_GROUND) as writer:
         tracked = track_laser_dataset(infos, backgrounds, poses, cfg, gaps, writer)
+    relabel_tracks(out / paths.TRACKS_GROUND, cfg.reid)
     gaps_of = {i.name: g for i, g in zip(infos, gaps, strict=True)}
     span = tracked["t_span"]
     timing["tracking_s"] = time.perf_counter() - t0

@@ -12,12 +12,19 @@ Per time step (:meth:`LaserTracker.update`, norfair style, world frame, metres):
    white-acceleration) model over ``dt``: state ``x = (x, y, vx, vy)``,
    ``x ← F x + G a`` with ``F = [[I, dt·I], [0, I]]``, ``G = [dt²/2·I; dt·I]``,
    ``a ~ N(0, accel_sigma² I)`` m/s² per particle.
-2. **Associate** greedily: all (blob, track) pairs closer than ``gate_m`` (blob centre
+2. **Split shared blobs** (crowds): every track claims its nearest blob within
+   ``gate_m``; a blob claimed by two or more tracks whose extent exceeds
+   ``split_min_extent_m`` (wider than one person: a group walking together merged into
+   one blob) is divided among them, each reading to the nearest predicted position
+   (:func:`.blobs.split_blob`). A person hidden from one laser keeps the readings of the
+   other laser, which are usually a blob of their own; if they touch a neighbour's,
+   the split gives them back.
+3. **Associate** greedily: all (blob, track) pairs closer than ``gate_m`` (blob centre
    to predicted track mean) are visited nearest first; an unassigned blob goes to the
    track. A track may take several blobs (one per laser side of a person), but only
    blobs within ``multi_blob_m`` of its first (nearest) blob; a farther blob stays free
    (it may be a new person next to a tracked one).
-3. **Update** each associated track: particle weights ``w ∝ exp(−|p − z|² / 2σ²)`` with
+4. **Update** each associated track: particle weights ``w ∝ exp(−|p − z|² / 2σ²)`` with
    ``z`` the point-weighted mean of its blobs' centres and ``σ = meas_sigma_m``;
    systematic resampling when the effective sample size drops below half the particles
    (:func:`systematic_resample`: the algorithm of
@@ -26,28 +33,34 @@ Per time step (:meth:`LaserTracker.update`, norfair style, world frame, metres):
    global ``numpy.random`` state, which would make runs irreproducible, and loops in
    Python; a test checks both give the same indices for the same offset). A track not
    associated keeps its prediction (coasting through occlusion).
-4. **Birth**: unassociated blobs are merged into candidates (blobs within
-   ``birth_radius_m`` of each other form one candidate); a candidate seen in
+5. **Birth**: unassociated blobs are merged into candidates (blobs within
+   ``birth_group_m`` of each other form one candidate: the two sides of one person
+   seen by two lasers; people walking side by side are farther apart); a candidate seen in
    ``birth_hits`` consecutive steps (each within ``birth_radius_m`` of the previous)
    becomes a track, its velocity the mean candidate velocity. Blobs within
-   ``birth_exclusion_m`` of a live track never start candidates.
-5. **Death**: a track not associated for more than ``max_unseen_s`` is dropped; of two
+   ``birth_exclusion_m`` of a live track never start candidates. A free blob wider than
+   one person (``extent_m > max_person_extent_m``: people entering side by side) is
+   first cut into parts (:func:`.blobs.split_wide`), each a candidate of its own.
+6. **Death**: a track not associated for more than ``max_unseen_s`` is dropped; of two
    tracks closer than ``merge_dist_m`` for more than ``merge_time_s`` (one person
-   picked up twice) the one with fewer hits is dropped.
+   picked up twice) the one with fewer hits is dropped — if the younger of the two was
+   born less than ``merge_max_age_s`` before they came close (a duplicate is picked up
+   next to its person; two established tracks that meet are two people standing
+   together, e.g. waiting at the same door).
 
 Randomness comes from one ``np.random.Generator`` seeded by ``TrackerConfig.seed``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pipeline.config_model import NonNegFloat, NonNegInt, PosFloat, PosInt, config_dataclass
 
-from .blobs import Blob
+from .blobs import Blob, split_blob, split_wide
 
 __all__ = [
     "LaserTracker",
@@ -109,12 +122,19 @@ class TrackerConfig:
         init_pos_sigma_m, init_vel_sigma: spread of a new track's particles.
         max_speed: particle speeds are clipped to this, m/s.
         birth_hits: consecutive sightings of a candidate before it becomes a track.
-        birth_radius_m: merge radius of unassociated blobs / candidate continuation.
+        birth_radius_m: candidate continuation radius from one step to the next.
+        birth_group_m: unassociated blobs closer than this are one candidate.
         birth_exclusion_m: no candidate within this distance of a live track (the
             blobs of one person split by an occluder — a chair's backrest — must not
             give a second track).
         max_unseen_s: a track unseen for longer than this dies.
         merge_dist_m, merge_time_s: duplicate-track suppression.
+        merge_max_age_s: only a track born less than this before it came close to another
+            is a duplicate (0 = any age).
+        split_min_extent_m: a blob claimed by several tracks is divided among them only
+            if its largest reading-to-mean distance exceeds this (wider than one person).
+        max_person_extent_m: free blobs with a larger extent are cut into parts before
+            birth (0 = never cut).
         seed: seed of the particle noise.
     """
 
@@ -128,10 +148,14 @@ class TrackerConfig:
     max_speed: PosFloat = 3.0
     birth_hits: PosInt = 3
     birth_radius_m: PosFloat = 0.5
-    birth_exclusion_m: NonNegFloat = 0.6
+    birth_group_m: PosFloat = 0.3
+    birth_exclusion_m: NonNegFloat = 0.45
     max_unseen_s: NonNegFloat = 2.0
     merge_dist_m: NonNegFloat = 0.45
     merge_time_s: NonNegFloat = 1.0
+    merge_max_age_s: NonNegFloat = 5.0
+    split_min_extent_m: NonNegFloat = 0.3
+    max_person_extent_m: NonNegFloat = 0.4
     seed: NonNegInt = 0
 
 
@@ -216,6 +240,9 @@ class Track:
         hits: number of steps with an association.
         last_seen: time of the last association, seconds.
         born: time of birth, seconds.
+        backfill: at the birth step only, the candidate's earlier sightings
+            ``(t, x, y)`` (s, world m) — the steps before ``birth_hits`` were reached,
+            which a caller may write as observed rows of this track; empty afterwards.
     """
 
     id: int
@@ -227,6 +254,7 @@ class Track:
     hits: int
     last_seen: float
     born: float
+    backfill: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass
@@ -236,6 +264,7 @@ class _Active:
     last_seen: float
     born: float
     observed: bool = False
+    backfill: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass
@@ -245,6 +274,7 @@ class _Candidate:
     first_t: float
     t: float
     hits: int
+    path: list[tuple[float, float, float]] = field(default_factory=list)
 
 
 class LaserTracker:
@@ -266,7 +296,32 @@ class LaserTracker:
         self.candidates: list[_Candidate] = []
         self.t: float | None = None
         self.next_id = 1
-        self._close: dict[tuple[int, int], float] = {}
+        self._close: dict[tuple[int, int], tuple[float, float]] = {}
+
+    # ------------------------------------------------------------------ splitting
+    def _split_shared(self, blobs: list[Blob]) -> list[Blob]:
+        """Divide every wide blob that is the nearest blob of several tracks among them."""
+        cfg = self.config
+        nt = len(self.tracks)
+        if nt < 2 or len(blobs) == 0:
+            return blobs
+        c = np.stack([b.centre for b in blobs])
+        p = self._pred
+        d = np.hypot(c[:, None, 0] - p[None, :, 0], c[:, None, 1] - p[None, :, 1])
+        near = np.argmin(d, axis=0)  # (T,) nearest blob of each track
+        ok = d[near, np.arange(nt)] < cfg.gate_m
+        claims = np.bincount(near[ok], minlength=len(blobs))
+        if not (claims >= 2).any():
+            return blobs
+        out: list[Blob] = []
+        for b, blob in enumerate(blobs):
+            if claims[b] < 2 or blob.extent_m <= cfg.split_min_extent_m or blob.pushed is None:
+                out.append(blob)
+                continue
+            ks = np.flatnonzero(ok & (near == b))
+            parts = split_blob(blob, p[ks])
+            out.extend(q for q in parts if q is not None)
+        return out
 
     # ------------------------------------------------------------------ association
     def _associate(self, centres: NDArray[np.float64]) -> tuple[list[list[int]], list[int]]:
@@ -299,6 +354,11 @@ class LaserTracker:
     # ------------------------------------------------------------------ birth
     def _births(self, t: float, blobs: list[Blob], free: list[int]) -> None:
         cfg = self.config
+        if cfg.max_person_extent_m > 0 and free:
+            extra: list[Blob] = []
+            for b in free:
+                extra.extend(split_wide(blobs[b], cfg.max_person_extent_m))
+            blobs, free = extra, list(range(len(extra)))
         if free and len(self._pred):
             c = np.stack([blobs[b].centre for b in free])
             p = self._pred
@@ -309,7 +369,7 @@ class LaserTracker:
         groups: list[list[int]] = []
         for b in free:
             for g in groups:
-                if np.hypot(*(blobs[b].centre - blobs[g[0]].centre)) < cfg.birth_radius_m:
+                if np.hypot(*(blobs[b].centre - blobs[g[0]].centre)) < cfg.birth_group_m:
                     g.append(b)
                     break
             else:
@@ -332,12 +392,13 @@ class LaserTracker:
             if best < 0:
                 continue
             used[best] = True
+            c.path.append((c.t, float(c.xy[0]), float(c.xy[1])))
             c.xy, c.t, c.hits = obs[best], t, c.hits + 1
             if c.hits >= cfg.birth_hits:
                 span = c.t - c.first_t
                 v = (c.xy - c.first_xy) / span if span > 0 else np.zeros(2)
                 mean = np.array([c.xy[0], c.xy[1], v[0], v[1]])
-                self._spawn(mean, c.hits, t)
+                self._spawn(mean, c.hits, t, tuple(c.path))
             else:
                 keep.append(c)
         for i, z in enumerate(obs):
@@ -348,10 +409,16 @@ class LaserTracker:
                     keep.append(_Candidate(z, z.copy(), t, t, 1))
         self.candidates = keep
 
-    def _spawn(self, mean: NDArray[np.float64], hits: int, t: float) -> None:
+    def _spawn(
+        self,
+        mean: NDArray[np.float64],
+        hits: int,
+        t: float,
+        path: tuple[tuple[float, float, float], ...] = (),
+    ) -> None:
         cfg = self.config
         self.bank.add(mean, cfg.init_pos_sigma_m, cfg.init_vel_sigma)
-        self.tracks.append(_Active(self.next_id, hits, t, t, True))
+        self.tracks.append(_Active(self.next_id, hits, t, t, True, path))
         self.next_id += 1
 
     # ------------------------------------------------------------------ death
@@ -365,14 +432,16 @@ class LaserTracker:
             return
         means = self.bank.means()[:, :2]
         d = np.hypot(means[:, None, 0] - means[None, :, 0], means[:, None, 1] - means[None, :, 1])
-        close: dict[tuple[int, int], float] = {}
+        close: dict[tuple[int, int], tuple[float, float]] = {}
         dead: set[int] = set()
         ii, jj = np.nonzero(np.triu(d < cfg.merge_dist_m, 1))
         for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
             a, b = self.tracks[i], self.tracks[j]
             key = (a.id, b.id)
-            close[key] = self._close.get(key, 0.0) + dt
-            if close[key] > cfg.merge_time_s:
+            since, dur = self._close.get(key, (t, 0.0))
+            close[key] = (since, dur + dt)
+            young = cfg.merge_max_age_s <= 0 or since - max(a.born, b.born) < cfg.merge_max_age_s
+            if dur + dt > cfg.merge_time_s and young:
                 dead.add(b.id if (b.hits, -b.born) < (a.hits, -a.born) else a.id)
         self._close = close
         if dead:
@@ -402,6 +471,7 @@ class LaserTracker:
         self._pred = self.bank.means()[:, :2] if self.tracks else np.zeros((0, 2))
         for tr in self.tracks:
             tr.observed = False
+        blobs = self._split_shared(blobs)
         centres = (
             np.stack([b.centre for b in blobs]) if blobs else np.zeros((0, 2), dtype=np.float64)
         )
@@ -434,6 +504,8 @@ class LaserTracker:
                     tr.hits,
                     tr.last_seen,
                     tr.born,
+                    tr.backfill,
                 )
             )
+            tr.backfill = ()
         return out
