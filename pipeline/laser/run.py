@@ -54,6 +54,7 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import time
+from collections import deque
 from collections.abc import Iterator
 from dataclasses import field
 from pathlib import Path
@@ -378,7 +379,11 @@ def track_laser_dataset(
     if gaps is None:
         gaps = [[] for _ in infos]
     tracker = _make_tracker(cfg)
-    cleaner = StreamingCleaner(cfg.min_track_observed)
+    # a newly born track's earlier sightings (Track.backfill) are written as its rows of
+    # those steps: the clean-up holds back enough steps to take them
+    hold = cfg.tracker.birth_hits + BACKFILL_MARGIN_STEPS
+    cleaner = StreamingCleaner(cfg.min_track_observed, hold_steps=hold)
+    recent: deque[tuple[float, int]] = deque(maxlen=hold)  # (step time s, step index)
     kept: list[dict[str, NDArray[Any]]] = []
     sink = writer.write if writer is not None else kept.append
     n_steps = 0
@@ -387,7 +392,9 @@ def track_laser_dataset(
     ok = False
     try:
         for n, t, blobs in _step_stream(infos, backgrounds, poses, cfg, gaps):
-            cleaner.add(n_steps, t, _tracker_step(tracker, t, blobs))
+            rows, births = _tracker_births(tracker, t, blobs)
+            cleaner.add(n_steps, t, rows, _backfill_rows(births, recent))
+            recent.append((t, n_steps))
             n_steps += 1
             span = (span[0] if span is not None else t, t)
             for block in cleaner.pop():
@@ -411,6 +418,10 @@ def track_laser_dataset(
     return out
 
 
+#: steps the streaming clean-up holds beyond ``birth_hits`` for a new track's backfill
+BACKFILL_MARGIN_STEPS = 4
+
+
 def _tracker_step(
     tracker: LaserTracker | LegTracker, cur_t: float, blobs: list[Any]
 ) -> list[tuple[int, float, float, bool]]:
@@ -421,6 +432,35 @@ def _tracker_step(
         tracker.t = cur_t
         return []
     return [(tr.id, tr.x, tr.y, tr.observed) for tr in tracker.update(cur_t, blobs)]
+
+
+def _tracker_births(
+    tracker: LaserTracker | LegTracker, cur_t: float, blobs: list[Any]
+) -> tuple[list[tuple[int, float, float, bool]], list[tuple[int, tuple[Any, ...]]]]:
+    """:func:`_tracker_step`, plus the tracks born at this step with their earlier
+    sightings: ``(rows, [(id, ((t, x, y), ...)), ...])`` (s, world m)."""
+    if not blobs and not tracker.tracks and not tracker.candidates:
+        tracker.t = cur_t
+        return [], []
+    tracks = tracker.update(cur_t, blobs)
+    rows = [(tr.id, tr.x, tr.y, tr.observed) for tr in tracks]
+    births = [(tr.id, tr.backfill) for tr in tracks if getattr(tr, "backfill", ())]
+    return rows, births
+
+
+def _backfill_rows(
+    births: list[tuple[int, tuple[Any, ...]]], recent: deque[tuple[float, int]]
+) -> list[tuple[int, float, int, float, float, bool]]:
+    """Rows ``(frame, t, id, x, y, observed=True)`` of new tracks' earlier sightings at
+    the steps in ``recent`` (``(t, step index)`` of the last steps); a sighting at a step
+    no longer held (older than the window) is left out."""
+    out = []
+    for tid, sightings in births:
+        for tb, x, y in sightings:
+            frame = next((f for ts, f in recent if abs(ts - tb) <= 1e-6), None)
+            if frame is not None:
+                out.append((frame, float(tb), tid, float(x), float(y), True))
+    return out
 
 
 def _angle_step(infos: list[LaserInfo]) -> float:
