@@ -32,6 +32,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pyarrow as pa
@@ -68,6 +69,12 @@ class ReidConfig:
         seat_min_s: a seat is a stay of at least this long.
         seat_radius_m: a stay keeps within this of its mean position.
         seat_match_m: two seats closer than this are the same place.
+        seats: the seat rule: ``"on"``, ``"off"``, or ``"auto"`` (the default): on
+            indoors only (the environment as the activity stage decides it,
+            :func:`pipeline.activity.run.environment_kind`). Outdoors people stand and
+            talk for minutes at common spots, so "one person per seat" links strangers:
+            on courtyard seed 1 (3.5 h, a tuning seed) IDF1 is 0.762 with the seat rule
+            and 0.914 without it.
     """
 
     enabled: bool = True
@@ -79,6 +86,7 @@ class ReidConfig:
     seat_min_s: PosFloat = 60.0
     seat_radius_m: PosFloat = 0.35
     seat_match_m: PosFloat = 0.5
+    seats: Literal["auto", "on", "off"] = "auto"
 
 
 @dataclass(frozen=True)
@@ -138,9 +146,14 @@ def find_seats(
 
 
 def summarize(
-    tid: int, tt: NDArray[np.float64], xy: NDArray[np.float64], cfg: ReidConfig
+    tid: int,
+    tt: NDArray[np.float64],
+    xy: NDArray[np.float64],
+    cfg: ReidConfig,
+    seats: bool = True,
 ) -> TrackSummary:
-    """:class:`TrackSummary` of one track: times ``tt (N,)`` s in order, ``xy (N, 2)`` m."""
+    """:class:`TrackSummary` of one track: times ``tt (N,)`` s in order, ``xy (N, 2)`` m;
+    ``seats`` False: none are looked for (the seat rule is off)."""
     w = tt >= tt[-1] - cfg.velocity_window_s
     v = np.zeros(2)
     if w.sum() >= 2 and np.ptp(tt[w]) > 0:
@@ -148,19 +161,28 @@ def summarize(
         v = (tc[:, None] * (xy[w] - xy[w].mean(axis=0))).sum(axis=0) / (tc * tc).sum()
     # a seat needs ~1 Hz positions only: subsample long tracks for speed
     step = max(1, int(tt.size // max(1.0, (tt[-1] - tt[0]))))
-    seats = find_seats(tt[::step], xy[::step], cfg.seat_radius_m, cfg.seat_min_s)
-    return TrackSummary(int(tid), float(tt[0]), float(tt[-1]), xy[0], xy[-1], v, seats)
+    found = find_seats(tt[::step], xy[::step], cfg.seat_radius_m, cfg.seat_min_s) if seats else []
+    return TrackSummary(int(tid), float(tt[0]), float(tt[-1]), xy[0], xy[-1], v, found)
 
 
-def relabel_tracks(path: str | Path, cfg: ReidConfig) -> dict[int, int]:
+def seats_used(cfg: ReidConfig, environment: str) -> bool:
+    """Whether the seat rule applies in ``environment`` (``"indoor"``/``"outdoor"``)."""
+    return cfg.seats == "on" or (cfg.seats == "auto" and environment == "indoor")
+
+
+def relabel_tracks(
+    path: str | Path, cfg: ReidConfig, environment: str = "indoor"
+) -> dict[int, int]:
     """Rewrite a laser ``tracks_ground.parquet`` in place with ``id`` = the person and a
     ``track`` column (the tracker's id), row group by row group (memory: one track at a
     time for the summaries, one row group for the rewrite). With ``cfg.enabled`` False
-    ``track`` = ``id``. Returns ``{track: person}``."""
+    ``track`` = ``id``; the seat rule per :func:`seats_used` of ``environment``.
+    Returns ``{track: person}``."""
     from .track_stream import iter_tracks
 
     path = Path(path)
-    tracks = [summarize(tid, t, xy, cfg) for tid, (t, xy) in iter_tracks(path) if t.size]
+    use = seats_used(cfg, environment)
+    tracks = [summarize(tid, t, xy, cfg, use) for tid, (t, xy) in iter_tracks(path) if t.size]
     person = link_persons(tracks, cfg) if cfg.enabled else {tr.id: tr.id for tr in tracks}
     pf = contracts_io.open_table(path, "tracks_ground")
     tmp = path.with_name(f".{path.name}.reid-{os.getpid()}")
@@ -188,7 +210,7 @@ def relabel_tracks(path: str | Path, cfg: ReidConfig) -> dict[int, int]:
     return person
 
 
-def _summaries(cols: dict[str, NDArray], cfg: ReidConfig) -> list[TrackSummary]:
+def _summaries(cols: dict[str, NDArray], cfg: ReidConfig, seats: bool = True) -> list[TrackSummary]:
     ids, t, x, y = cols["id"], cols["t"], cols["x"], cols["y"]
     order = np.lexsort((t, ids))
     sid = ids[order]
@@ -198,7 +220,7 @@ def _summaries(cols: dict[str, NDArray], cfg: ReidConfig) -> list[TrackSummary]:
             continue
         tt = t[seg]
         xy = np.stack([x[seg], y[seg]], axis=1)
-        out.append(summarize(int(ids[seg[0]]), tt, xy, cfg))
+        out.append(summarize(int(ids[seg[0]]), tt, xy, cfg, seats))
     return out
 
 
@@ -265,14 +287,17 @@ def link_persons(tracks: list[TrackSummary], cfg: ReidConfig) -> dict[int, int]:
     return person_of
 
 
-def reidentify(cols: dict[str, NDArray], cfg: ReidConfig) -> dict[str, NDArray]:
+def reidentify(
+    cols: dict[str, NDArray], cfg: ReidConfig, environment: str = "indoor"
+) -> dict[str, NDArray]:
     """Track columns ``frame, t, id, x, y, observed`` → the same rows with ``id`` the
-    person and a new column ``track`` (the tracker's id)."""
+    person and a new column ``track`` (the tracker's id); the seat rule per
+    :func:`seats_used` of ``environment``."""
     out = dict(cols)
     out["track"] = cols["id"].copy()
     if not cfg.enabled or cols["id"].size == 0:
         return out
-    person = link_persons(_summaries(cols, cfg), cfg)
+    person = link_persons(_summaries(cols, cfg, seats_used(cfg, environment)), cfg)
     ids = cols["id"]
     u, inv = np.unique(ids, return_inverse=True)
     out["id"] = np.array([person[int(k)] for k in u.tolist()], dtype=np.int64)[inv]

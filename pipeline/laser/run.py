@@ -630,7 +630,7 @@ def run_laser(dataset_dir: str | Path, run_dir: str | Path, config: Any = None) 
     gaps: list[list[ScanGap]] = [[] for _ in infos]
     with TrackWriter(out / paths.TRACKS_GROUND) as writer:
         tracked = track_laser_dataset(infos, backgrounds, poses, cfg, gaps, writer)
-    relabel_tracks(out / paths.TRACKS_GROUND, cfg.reid)
+    relabel_tracks(out / paths.TRACKS_GROUND, cfg.reid, environment_kind(ds, cfg.activity_config))
     gaps_of = {i.name: g for i, g in zip(infos, gaps, strict=True)}
     span = tracked["t_span"]
     timing["tracking_s"] = time.perf_counter() - t0

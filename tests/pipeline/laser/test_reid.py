@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.laser.reid import ReidConfig, find_seats, reidentify
+from pipeline.laser.reid import ReidConfig, find_seats, reidentify, seats_used
 
 
 def _cols(tracks):
@@ -54,6 +54,17 @@ def test_a_person_who_returns_to_their_seat_gets_their_identity_back():
     out = reidentify(_cols(tracks), cfg)
     assert _person_of(out) == {1: 1, 2: 1, 3: 3}
     assert out["t"].size == sum(t.size for _, t, _ in tracks)  # rows kept, only relabelled
+
+
+def test_the_seat_rule_is_indoors_only_by_default():
+    assert seats_used(ReidConfig(), "indoor") and not seats_used(ReidConfig(), "outdoor")
+    assert seats_used(ReidConfig(seats="on"), "outdoor")
+    assert not seats_used(ReidConfig(seats="off"), "indoor")
+    t1, xy1 = _visit((2.0, 3.0), 0.0, 600.0)
+    t2, xy2 = _visit((2.05, 2.95), 1500.0, 300.0)  # the same spot 15 min later
+    cols = _cols([(1, t1, xy1), (2, t2, xy2)])
+    assert _person_of(reidentify(cols, ReidConfig(), "indoor")) == {1: 1, 2: 1}
+    assert _person_of(reidentify(cols, ReidConfig(), "outdoor")) == {1: 1, 2: 2}
 
 
 def test_one_who_returns_elsewhere_after_a_long_time_does_not():
