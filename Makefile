@@ -6,6 +6,8 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.setup-stamp
 OUT ?= out
+# pytest-xdist workers of `make test` (one per core of the 2-core CI machine)
+TEST_WORKERS ?= 2
 EGL_PKGS := libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 libgles2 libgl1 mesa-vulkan-drivers
 
 .PHONY: setup test lint demo bench-speed browser clean
@@ -31,7 +33,7 @@ lint: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 demo: $(STAMP)
 	$(BIN)/vigil demo --out $(OUT)/demo

@@ -16,6 +16,9 @@ from hypothesis import HealthCheck, settings
 # off for the CLI subprocesses of the tests; tests/bench/test_cli_progress.py and
 # tests/contracts/test_progress.py switch them on explicitly.
 os.environ.setdefault("VIGIL_PROGRESS", "quiet")
+# rich wraps the CLI's lines at the terminal width (80 without one); the temporary paths of
+# pytest-xdist workers (…/popen-gw1/…) would wrap the lines that tests look for.
+os.environ.setdefault("COLUMNS", "300")
 
 
 @pytest.fixture(scope="session", autouse=True)

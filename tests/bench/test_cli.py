@@ -28,7 +28,7 @@ def test_generate_truth_only(tmp_path):
     assert "dataset written to" in r.stdout
     assert (tmp_path / "s3" / "manifest.json").is_file()
     r = run("verify", str(tmp_path / "s3"))
-    assert r.returncode == 0 and "all files match" in r.stdout
+    assert r.returncode == 0 and "all files match" in " ".join(r.stdout.split())
 
 
 def test_bad_spec_one_line_no_traceback_nothing_written(tmp_path, base_spec):
