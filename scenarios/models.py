@@ -518,15 +518,35 @@ class Appearance(_Strict):
     hair: RGB | None = None
 
 
+#: classes of the non-person movers (:mod:`scenarios.movers`, :mod:`sim.vehicles`)
+PushedKind = Literal["trolley", "pushchair"]
+
+
+class Pushes(_Strict):
+    """A trolley or pushchair an actor pushes: an object of its own (``id``, truth class
+    ``kind``) kept ``ahead_m`` in front of the pusher, facing the pusher's heading."""
+
+    kind: PushedKind
+    id: ObjectId
+    ahead_m: Annotated[float, Field(ge=0.3, le=1.5)] = 0.75
+
+
 class Actor(_Strict):
     """A person with a behaviour timeline.
 
     ``timeline`` is a list of one-key mappings ``{behaviour_name: {params}}``;
     it is parsed into typed steps by :func:`parse_step`.
+
+    ``type``: ``person``, or ``bicycle`` — a cyclist: rider and bicycle are one object of
+    truth class ``bicycle`` (MOTChallenge's "person on vehicle"), moving as the timeline
+    says (walk/run/leave speeds are the riding speed, typically 3–6 m/s).
+    ``pushes``: the person pushes a trolley or pushchair (:class:`Pushes`).
     """
 
     id: ObjectId
-    type: Literal["person"] = "person"
+    type: Literal["person", "bicycle"] = "person"
+    #: (left out of the resolved spec when absent, so specs without movers dump as before)
+    pushes: Pushes | None = Field(None, exclude_if=lambda v: v is None)
     role: str = "passerby"
     height: Annotated[float, Field(ge=1.2, le=2.2)] | None = None
     build: Annotated[float, Field(ge=0.7, le=1.4)] | None = None
@@ -805,8 +825,29 @@ class Concourse(_Strict):
     scripted_clearance_m: NonNegFloat = 1.6
 
 
+class Movers(_Strict):
+    """Non-person movers (:mod:`scenarios.movers`): ``bicycles`` cyclists and people
+    pushing ``trolleys`` / ``pushchairs``, arriving uniformly over the session, each
+    along one of ``routes`` (None: the routes of the spec's ``poisson_routes``
+    generators). ``bicycle_speed`` / ``walk_speed``: (mean, sd) m/s, clipped to
+    ``bicycle_speed_range``; ``seed``: draws from this fixed seed (None: the run's)."""
+
+    kind: Literal["movers"]
+    bicycles: Annotated[int, Field(ge=0, le=500)] = 0
+    trolleys: Annotated[int, Field(ge=0, le=200)] = 0
+    pushchairs: Annotated[int, Field(ge=0, le=200)] = 0
+    routes: list[Route] | None = None
+    bicycle_speed: tuple[PositiveFloat, NonNegFloat] = (4.5, 0.8)
+    bicycle_speed_range: tuple[PositiveFloat, PositiveFloat] = (3.0, 6.0)
+    walk_speed: tuple[PositiveFloat, NonNegFloat] = (1.1, 0.1)
+    lateral_m: NonNegFloat = 0.3
+    t_start: NonNegFloat = 0.0
+    seed: Annotated[int, Field(ge=0)] | None = None
+
+
 Generator = Annotated[
-    PoissonRoutes | Burst | DeskWorkers | Pingpong | Concourse, Field(discriminator="kind")
+    PoissonRoutes | Burst | DeskWorkers | Pingpong | Concourse | Movers,
+    Field(discriminator="kind"),
 ]
 
 

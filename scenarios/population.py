@@ -48,11 +48,13 @@ from scenarios.models import (
     Burst,
     Concourse,
     DeskWorkers,
+    Movers,
     Pingpong,
     PoissonRoutes,
     Route,
     ScenarioSpec,
 )
+from scenarios.movers import expand_movers
 
 #: spawn key of the population's random stream (distinct from the simulation's children)
 POPULATION_STREAM = 0x706F70
@@ -111,6 +113,7 @@ class _Gen:
         self.duration = duration
         self.floor = spec.environment.floor
         used = [a.id for a in spec.actors] + [g.id for g in spec.luggage]
+        used += [a.pushes.id for a in spec.actors if a.pushes is not None]
         self.next_id = max(used, default=0) + 1
         self.out = Expansion()
 
@@ -376,6 +379,10 @@ class _Gen:
                 self.party(t, route, 2, g.speed, g.lateral_m, "passerby", follow_m=fm)
             else:
                 self.party(t, route, 1, g.speed, g.lateral_m, "passerby")
+
+    def movers(self, g: Movers) -> None:
+        """Cyclists and people pushing trolleys/pushchairs (:mod:`scenarios.movers`)."""
+        expand_movers(self, g)
 
     def burst(self, g: Burst) -> None:
         if g.at >= self.duration:

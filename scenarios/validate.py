@@ -14,6 +14,7 @@ from contracts.errors import VigilError
 from scenarios.behaviours import _inside_prop, compile_scenario
 from scenarios.budget import check_session
 from scenarios.models import ScenarioSpec
+from scenarios.movers import check_movers
 from scenarios.population import check_population, with_population
 
 #: A camera must see at least this fraction of a grid laid over the floor.
@@ -70,6 +71,7 @@ def check_semantics(spec: ScenarioSpec) -> None:
                 field=f"{where}.look_at",
             )
     _check_props(spec)
+    check_movers(spec)
     _check_lasers(spec, names)
     if spec.population:
         check_population(spec)

@@ -186,7 +186,7 @@ def box_truth(
         for lg in state.luggage:
             if lg.carried_by == p.id:
                 verts.append(renderer.luggage_vertices[lg.id] @ lg.pose[:3, :3].T + lg.pose[:3, 3])
-        objs.append((p.id, "person", verts))
+        objs.append((p.id, p.kind, verts))
     for lg in state.luggage:
         if lg.carried_by is None:
             verts = [renderer.luggage_vertices[lg.id] @ lg.pose[:3, :3].T + lg.pose[:3, 3]]

@@ -3,8 +3,8 @@
 Truth written (all from simulator state):
 
 * ``truth/trajectories.parquet`` — one row per object per tick: ``t`` (s), ``frame``
-  (camera frame at the first camera's fps, else the tick), ``id``, ``type``
-  (``person``/``luggage``), ``x``, ``y``, ``z`` (world m), ``heading`` (rad),
+  (camera frame at the first camera's fps, else the tick), ``id``, ``type`` (the truth
+  class: ``person``/``luggage``, or a mover's ``bicycle``/``trolley``/``pushchair``), ``x``, ``y``, ``z`` (world m), ``heading`` (rad),
   ``speed`` (m/s), ``posture``, ``activity``, ``carried_by`` and ``owner`` (ids; null
   when not applicable).
 * ``truth/objects.json`` — appearance, size, ownership of every object.
@@ -66,7 +66,7 @@ class _Trajectories(ChunkedParquet):
                 ("t", state.t),
                 ("frame", frame),
                 ("id", p.id),
-                ("type", "person"),
+                ("type", p.kind),
                 ("x", p.x),
                 ("y", p.y),
                 ("z", 0.0),
@@ -258,6 +258,8 @@ def _manifest(
 def _activities(sim: Simulation) -> dict[str, Any]:
     acts = []
     for aid, track in sorted(sim.compiled.tracks.items()):
+        if aid in sim.vehicles:  # a cyclist's timeline is no person's activity
+            continue
         end = min(track.t_exit, sim.duration)
         for t0, t1, label in track.activities:
             if t0 >= end:

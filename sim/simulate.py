@@ -49,6 +49,8 @@ class PersonState:
     posture: str
     activity: str
     poses: np.ndarray | None = None  # (P, 4, 4) part→world, when posed
+    #: truth class: ``person``, or a mover's (``bicycle``, ``trolley``, ``pushchair``)
+    kind: str = "person"
 
 
 @dataclass
@@ -179,8 +181,37 @@ class Simulation:
                 self.luggage_color[lug.id] = tuple(  # type: ignore[assignment]
                     int(np.clip(c + d, 0, 255)) for c, d in zip(lt.color, j, strict=True)
                 )
+        self._add_vehicles(spec)
         self.plans = {aid: self._plan(aid) for aid in self.compiled.tracks}
+        for pid, (aid, ahead) in self.pushed_by.items():
+            self.plans[pid] = _pushed_plan(self.plans[aid], ahead)
         self.world: World | None = None
+
+    def _add_vehicles(self, spec: ScenarioSpec) -> None:
+        """Geometry of the movers (:mod:`sim.vehicles`): a cyclist's parts replace its
+        mannequin's; a pushed trolley or pushchair is an object of its own. Colours come
+        from a stream per object, so the other objects' draws are unchanged."""
+        from sim.vehicles import Vehicle, bicycle, frame_color, pushed
+
+        self.vehicles: dict[int, Vehicle] = {}
+        #: pushed object id → (pusher id, distance ahead m)
+        self.pushed_by: dict[int, tuple[int, float]] = {}
+        for actor in spec.actors:
+            if actor.type == "person" and actor.pushes is None:
+                continue
+            vr = np.random.default_rng(
+                np.random.SeedSequence(self.seed, spawn_key=(VEHICLE_STREAM, actor.id))
+            )
+            if actor.type == "bicycle":
+                v = bicycle(self.appearance[actor.id], frame_color(vr))
+                self.vehicles[actor.id] = v
+                self.parts[actor.id] = v.parts
+            if actor.pushes is not None:
+                pid = actor.pushes.id
+                v = pushed(actor.pushes.kind, vr)
+                self.vehicles[pid] = v
+                self.parts[pid] = v.parts
+                self.pushed_by[pid] = (actor.id, actor.pushes.ahead_m)
 
     def tick_times(self, k0: int, k1: int) -> np.ndarray:
         """Times (s) of ticks ``k0 … k1 - 1``: ``k × dt``, the values a full
@@ -260,12 +291,16 @@ class Simulation:
             out.append(
                 {
                     "id": actor.id,
-                    "type": "person",
+                    "type": actor.type,
                     "role": actor.role,
                     "appearance": self.appearance[actor.id].to_dict(),
                     "carries": list(actor.carries),
                 }
             )
+            if actor.pushes is not None:
+                out.append(
+                    {"id": actor.pushes.id, "type": actor.pushes.kind, "pushed_by": actor.id}
+                )
         for lug in self.spec.luggage:
             lt = self.luggage_type[lug.id]
             out.append(
@@ -354,7 +389,8 @@ class Simulation:
         moved) when ``pose``."""
         plan = self.plans[aid]
         j = k - plan.k0
-        track = self.compiled.tracks[aid]
+        pusher = self.pushed_by.get(aid)
+        track = self.compiled.tracks[aid if pusher is None else pusher[0]]
         posture = track.posture(t)
         ps = PersonState(
             aid,
@@ -366,6 +402,15 @@ class Simulation:
             posture,
             track.activity(t),
         )
+        vehicle = self.vehicles.get(aid)
+        if vehicle is not None:
+            ps.kind = vehicle.kind
+            if pose:
+                stride = STRIDE_PER_HEIGHT * self.appearance[aid].height if pusher is None else 1
+                dist = ps.phase * stride / (2 * np.pi)
+                ps.poses = vehicle.poses(ps.x, ps.y, ps.heading, dist)
+                world.set_person(aid, ps.poses)
+            return ps
         if pose:
             progress = track.posture_progress(t) if posture in FALL_POSTURES else 1.0
             ps.poses = pose_parts(
@@ -396,6 +441,25 @@ class Simulation:
                 p = present_ids[c]
                 pose = carried_pose(lt, p.x, p.y, p.heading, self.appearance[c].height)
                 state.luggage.append(LuggageState(lid, pose, c, owner.get(lid, 0)))
+
+
+#: spawn key of the per-object streams of mover colours
+VEHICLE_STREAM = 0x56454849
+
+
+def _pushed_plan(plan: _PersonPlan, ahead: float) -> _PersonPlan:
+    """The plan of a trolley or pushchair ``ahead`` m in front of its pusher (``plan``),
+    facing the same way, present when the pusher is; it does not walk (phase 0)."""
+    xy = plan.xy + ahead * np.column_stack([np.cos(plan.heading), np.sin(plan.heading)])
+    return _PersonPlan(
+        plan.k0,
+        plan.k1,
+        xy,
+        plan.heading.copy(),
+        plan.speed.copy(),
+        np.zeros_like(plan.phase),
+        list(plan.visits),
+    )
 
 
 class _BagStates:

@@ -53,7 +53,8 @@ class SceneSummary:
         if frame >= self.n_frames:
             return
         for p in state.persons:
-            self.person_xy.setdefault(p.id, {})[frame] = (float(p.x), float(p.y))
+            if p.kind == "person":  # scene events are about people, not movers
+                self.person_xy.setdefault(p.id, {})[frame] = (float(p.x), float(p.y))
         for lg in state.luggage:
             before = self._carrier.get(lg.id, -1)
             now = lg.carried_by

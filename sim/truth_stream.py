@@ -173,7 +173,8 @@ class LeftLuggageSummary:
             self._persons = {}
             self._bags = {}
         for p in state.persons:
-            self._persons[p.id] = (p.x, p.y)
+            if p.kind == "person":  # movers neither attend nor leave bags
+                self._persons[p.id] = (p.x, p.y)
         for lg in state.luggage:
             if lg.carried_by is None:
                 self._bags[lg.id] = (float(lg.pose[0, 3]), float(lg.pose[1, 3]))

@@ -51,11 +51,14 @@ class TruthEvents(Open):
 
 
 class TruthObject(Open):
-    """One object of ``truth/objects.json``: persons carry ``appearance``, ``role`` and
-    ``carries``; luggage ``kind``, ``mass_kg``, ``size_m`` and ``owner``."""
+    """One object of ``truth/objects.json``: persons (and cyclists) carry ``appearance``,
+    ``role`` and ``carries``; luggage ``kind``, ``mass_kg``, ``size_m`` and ``owner``; a
+    trolley or pushchair ``pushed_by`` (its pusher's id)."""
 
     id: int = Field(description="object id (the same in trajectories, masks, boxes)")
-    type: Literal["person", "luggage"]
+    type: Literal["person", "luggage", "bicycle", "trolley", "pushchair"] = Field(
+        description="truth class; `bicycle` is a cyclist (rider and bicycle one object)"
+    )
 
 
 class Objects(Open):
