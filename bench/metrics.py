@@ -39,6 +39,7 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from bench.movers import assign_to_movers, summarise
 from contracts.errors import VigilError
 
 __all__ = [
@@ -346,6 +347,10 @@ class PointSequence:
     frames: Sequence[int]
     dist: Callable[[np.ndarray, np.ndarray], np.ndarray]
     ignored: FrameData | None = None
+    #: per frame truth movers (cyclists, trolleys, pushchairs) and mover id → class
+    #: (:mod:`bench.movers`): distractors whose hypotheses are counted apart
+    movers: FrameData | None = None
+    mover_class: Mapping[int, str] | None = None
 
 
 class PointTracking(Metric):
@@ -360,7 +365,15 @@ class PointTracking(Metric):
 
     def eval_sequence(self, data: PointSequence) -> dict[str, Any]:
         """The :func:`tracking_metrics` dict."""
-        return tracking_metrics(data.truth, data.hyp, data.frames, data.dist, data.ignored)
+        return tracking_metrics(
+            data.truth,
+            data.hyp,
+            data.frames,
+            data.dist,
+            data.ignored,
+            data.movers,
+            data.mover_class,
+        )
 
 
 class LeftLuggage(Metric):
@@ -491,6 +504,8 @@ def tracking_metrics(
     frames: Sequence[int],
     dist: Callable[[np.ndarray, np.ndarray], np.ndarray],
     ignored: FrameData | None = None,
+    movers: FrameData | None = None,
+    mover_class: Mapping[int, str] | None = None,
 ) -> dict[str, Any]:
     """CLEAR-MOT and identity metrics (py-motmetrics) of ``hyp`` against ``truth``.
 
@@ -500,6 +515,10 @@ def tracking_metrics(
             contribute nothing).
         dist: (N, D), (M, D) → (N, M) distances, NaN = cannot match.
         ignored: per frame don't-care objects; hypotheses matching them are removed.
+        movers: per frame truth movers; hypotheses assigned to one in a joint assignment
+            with ``truth`` are removed first and counted (:mod:`bench.movers`).
+        mover_class: mover id → class; with movers present the result has
+            ``tracks_on_movers`` (per class, :func:`bench.movers.summarise`).
 
     Returns:
         ``MOTA = 1 − (FN + FP + IDSW) / GT``, ``MOTP`` (mean distance of matches),
@@ -512,9 +531,20 @@ def tracking_metrics(
     acc = mm.MOTAccumulator(auto_id=False)
     empty = (np.zeros(0, dtype=np.int64), np.zeros((0, 0)))
     n_frames = 0
+    matches: list[tuple[int, int, int]] = []
+    present: set[int] = set()
     for f in frames:
         t_ids, t_val = truth.get(f, empty)
         h_ids, h_val = hyp.get(f, empty)
+        if movers is not None and len(h_ids) and f in movers:
+            m_ids, m_val = movers[f]
+            present.update(int(i) for i in m_ids)
+            keep, mover_of = assign_to_movers(t_val, m_val, h_val, dist)
+            on = np.flatnonzero(mover_of >= 0)
+            matches += [(int(f), int(h_ids[j]), int(m_ids[mover_of[j]])) for j in on]
+            h_ids, h_val = h_ids[keep], h_val[keep]
+        elif movers is not None and f in movers:
+            present.update(int(i) for i in movers[f][0])
         if ignored is not None and len(h_ids):
             _, i_val = ignored.get(f, empty)
             keep = _drop_matched_to_ignored(i_val, h_val, dist)
@@ -535,4 +565,8 @@ def tracking_metrics(
             out["MOTA"] = None
     out["n_track_ids"] = n_hyp_ids
     out["n_frames"] = n_frames
+    if present and mover_class is not None:
+        out["tracks_on_movers"] = summarise(
+            matches, {i: mover_class.get(i, "mover") for i in present}
+        )
     return out

@@ -75,6 +75,7 @@ from bench.metrics import (
     iou_distances,
     tracking_metrics,
 )
+from bench.movers import box_movers_block, frames_of_movers
 from bench.result_files import (
     MOT_LUGGAGE_CLASS,
     read_events,
@@ -96,6 +97,7 @@ from contracts.io import (
     write_scores,
 )
 from contracts.models import EventsReport, TruthEvents
+from scenarios.movers import MOVER_CLASSES
 
 __all__ = [
     "GROUND_RADIUS_M",
@@ -113,6 +115,8 @@ __all__ = [
 ]
 
 CLASSES = ("person", "luggage")
+#: the counts of a ``tracks_on_movers`` class entry (:mod:`bench.movers`)
+_MOVER_KEYS = ("tracks", "matches", "objects", "objects_tracked")
 
 
 @dataclass
@@ -195,6 +199,7 @@ def _image_block(
     → hypotheses); person fields at the top, luggage under ``luggage``."""
     cameras: dict[str, dict[str, Any]] = {}
     seqs: dict[str, dict[str, tuple]] = {c: {} for c in CLASSES}
+    on_movers: dict[str, dict[str, dict[str, int]]] = {}
     for cam, by_class in hyps.items():
         truth = truth_objects(dataset, cam, min_visible)
         if np.isnan(truth.box).any():
@@ -207,6 +212,11 @@ def _image_block(
         for c in CLASSES:  # frames 0 … n − 1 are evaluated (a run may cover fewer)
             t = class_truth(truth, c)
             seqs[c][cam] = (t.select(t.frame < n), by_class[c], n)
+        if np.isin(truth.type, MOVER_CLASSES).any():
+            h = by_class["person"]
+            on_movers[cam] = box_movers_block(
+                truth.frame, truth.id, truth.box, truth.type, h.frame, h.id, h.box, IMAGE_IOU
+            )
     if not seqs["person"]:
         return ({"skipped": "no camera with truth boxes"}, cameras)
     res = {c: score_boxes(seqs[c]) for c in CLASSES}
@@ -216,6 +226,13 @@ def _image_block(
     image = dict(res["person"]["combined"], **{"class": "person"})
     image["luggage"] = res["luggage"]["combined"]
     image["sequences"] = sorted(seqs["person"])
+    if on_movers:
+        for cam, block in on_movers.items():
+            cameras[cam]["tracks_on_movers"] = block
+        image["tracks_on_movers"] = {
+            c: {k: sum(b.get(c, {}).get(k, 0) for b in on_movers.values()) for k in _MOVER_KEYS}
+            for c in sorted({c for b in on_movers.values() for c in b})
+        }
     return image, {k: cameras[k] for k in hyps}
 
 
@@ -223,11 +240,14 @@ def _image_block(
 
 
 def _truth_frames(t: TruthObjects, ground: bool) -> tuple[dict[int, tuple], dict[int, tuple]]:
+    """Per frame the truth objects and the don't-care ones (movers are neither)."""
     vals = np.stack([t.x, t.y], axis=1) if ground else t.box
-    keep = ~t.ignore
+    mover = np.isin(t.type, MOVER_CLASSES)
+    keep = ~t.ignore & ~mover
+    off = t.ignore & ~mover
     return (
         group_frames(t.frame[keep], t.id[keep], vals[keep]),
-        group_frames(t.frame[~keep], t.id[~keep], vals[~keep]),
+        group_frames(t.frame[off], t.id[off], vals[off]),
     )
 
 
@@ -244,7 +264,12 @@ def _ground_block(
     t_frames, t_ignored = _truth_frames(truth, ground=True)
     frame, ids, xy = rows
     h = group_frames(frame.astype(np.int64), ids.astype(np.int64), xy.astype(float))
-    seq = PointSequence(t_frames, h, range(n_frames), euclidean_distances, t_ignored)
+    movers, classes = frames_of_movers(
+        truth.frame, truth.id, truth.type, np.stack([truth.x, truth.y], axis=1)
+    )
+    seq = PointSequence(
+        t_frames, h, range(n_frames), euclidean_distances, t_ignored, movers or None, classes
+    )
     return eval_block("ground", seq)
 
 

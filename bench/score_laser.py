@@ -14,6 +14,9 @@ Blocks of the result (times in seconds, distances in metres):
   is *don't-care* (hypotheses on it are neither credited nor penalised). A person who
   leaves and comes back keeps its truth id, so a new track on re-entry is an identity
   switch; ``per_visit`` repeats MOTA / IDF1 / IDSW with one truth identity per visit.
+  Movers (cyclists, trolleys, pushchairs) are no persons: hypotheses assigned to one
+  (jointly with the persons) are removed and counted as ``tracks_on_movers`` per class
+  (:mod:`bench.movers`; the block is absent in datasets without movers).
 * ``segmentation`` — change points of the activity segmentation vs truth activity
   changes (:func:`truth_change_points`). Primary truth: changes of *motion class*
   (:data:`MOTION_CLASSES`: moving / stationary / playing — labels such as ``walk`` and
@@ -77,6 +80,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from bench.metrics import tracking_metrics
+from bench.movers import frames_of_movers
 from bench.score_co_moving import co_moving_scores, opposite_passings
 from contracts import paths
 from contracts.errors import VigilError
@@ -86,6 +90,7 @@ from pipeline.activity.run import truth_tracks
 from pipeline.laser.run import read_tracks
 from pipeline.laser.scans import laser_infos
 from scenarios.models import activity_classes
+from scenarios.movers import MOVER_CLASSES
 
 __all__ = [
     "BOUNDARY_TOLERANCE_S",
@@ -330,11 +335,29 @@ def _merge_same(segs: list[list[Any]]) -> list[list[Any]]:
 # ---------------------------------------------------------------------------- truth input
 
 
-def _truth_table(dataset: Path) -> dict[str, np.ndarray]:
+def _truth_table(dataset: Path, kinds: tuple[str, ...] = ("person",)) -> dict[str, np.ndarray]:
+    """Trajectory rows of the classes ``kinds``: t, id, x, y and ``type`` (N,) each."""
     table = read_trajectories(dataset, columns=["t", "id", "type", "x", "y"])
     typ = np.asarray(table.column("type").to_pylist())
-    sel = typ == "person"
-    return {k: table.column(k).to_numpy()[sel] for k in ("t", "id", "x", "y")}
+    sel = np.isin(typ, kinds)
+    out = {k: table.column(k).to_numpy()[sel] for k in ("t", "id", "x", "y")}
+    out["type"] = typ[sel]
+    return out
+
+
+def _mover_steps(
+    dataset: Path, step_of: Mapping[float, int]
+) -> tuple[dict[int, tuple[np.ndarray, np.ndarray]] | None, dict[int, str]]:
+    """Per scan step the truth movers (ids, xy (K, 2)) and mover id → class; ``None``
+    when the dataset has no movers (:mod:`bench.movers`)."""
+    mt = _truth_table(dataset, MOVER_CLASSES)
+    if mt["t"].size == 0:
+        return None, {}
+    steps = np.array([step_of.get(float(k), -1) for k in np.round(mt["t"], 6).tolist()])
+    ok = steps >= 0
+    xy = np.stack([mt["x"], mt["y"]], axis=1)
+    frames, classes = frames_of_movers(steps[ok], mt["id"][ok], mt["type"][ok], xy[ok])
+    return frames, classes
 
 
 def _visibility(dataset: Path) -> tuple[np.ndarray, dict[int, dict[int, int]]]:
@@ -431,7 +454,8 @@ def laser_tracking(
         for seg in np.split(order, np.flatnonzero(np.diff(hs)) + 1):
             hyp[int(h_step[seg[0]])] = (h_id[seg], h_xy[seg])
     dist = _dist(TRACK_RADIUS_M)
-    metrics = tracking_metrics(truth, hyp, range(times.size), dist, ignored)
+    movers, mover_class = _mover_steps(dataset, step_of)
+    metrics = tracking_metrics(truth, hyp, range(times.size), dist, ignored, movers, mover_class)
     metrics["threshold_m"] = TRACK_RADIUS_M
     metrics["min_visible_beams"] = MIN_VISIBLE_BEAMS
     starts = _visit_starts(tt["t"], tt["id"])
@@ -447,7 +471,9 @@ def laser_tracking(
                 out[s_] = (ids + (np.asarray(v, dtype=np.int64) << 20), xy)
             return out
 
-        pv = tracking_metrics(per_visit(truth), hyp, range(times.size), dist, per_visit(ignored))
+        pv = tracking_metrics(
+            per_visit(truth), hyp, range(times.size), dist, per_visit(ignored), movers, mover_class
+        )
         metrics["per_visit"] = {k: pv[k] for k in ("MOTA", "IDF1", "IDSW", "GT") if k in pv}
     mapping, spans = _track_persons(truth, ignored, hyp, h_t, h_id, dist)
     metrics["n_tracks_mapped_to_persons"] = len(mapping)

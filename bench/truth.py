@@ -9,6 +9,9 @@ Which truth objects count, per frame (the same filter for the image and the grou
   *don't-care* objects (``ignore == True``, MOTChallenge-style): a hypothesis
   that matches one is removed from that frame before scoring, so a tracker that
   keeps a person through an occlusion is neither rewarded nor penalised;
+* **movers** (cyclists, trolleys, pushchairs; ``type`` their class), with the same
+  visibility flag: never truth persons, they are distractors of the person class whose
+  hypotheses are counted apart as ``tracks_on_movers`` (:mod:`bench.movers`);
 * **luggage once set down**, with the same visibility filter. Carried luggage
   has no separate track (its pixels and box belong to the carrier), so it is
   not a truth object — the box table only lists luggage that is on the floor.
@@ -31,6 +34,7 @@ import numpy as np
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_table, read_trajectories
+from scenarios.movers import MOVER_CLASSES
 
 __all__ = ["DEFAULT_MIN_VISIBLE", "TruthObjects", "truth_objects"]
 
@@ -41,7 +45,8 @@ DEFAULT_MIN_VISIBLE = 0.2
 class TruthObjects:
     """Truth objects of one camera, one row per (frame, id) (all arrays (N,)).
 
-    ``frame`` int, ``id`` int, ``type`` "person"/"luggage", ``box`` (N, 4) visible
+    ``frame`` int, ``id`` int, ``type`` the truth class ("person", "luggage", or a
+    mover's: "bicycle", "trolley", "pushchair"), ``box`` (N, 4) visible
     box (x, y, w, h) px (NaN without a box table), ``x``, ``y`` ground metres,
     ``ignore`` bool: a don't-care object (visible in the image but at most
     ``min_visible``), not a truth object.
@@ -81,7 +86,8 @@ def truth_objects(
     carried_ok = np.array(
         [c is None or (isinstance(c, float) and np.isnan(c)) for c in carried], dtype=bool
     )
-    keep = (kind == "person") | ((kind == "luggage") & carried_ok)
+    mover = np.isin(kind, MOVER_CLASSES)
+    keep = (kind == "person") | mover | ((kind == "luggage") & carried_ok)
     # first tick of each (frame, id)
     order = np.lexsort((traj["t"], tid, frame))
     pairs = np.stack([frame[order], tid[order]], axis=1)
