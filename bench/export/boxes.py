@@ -4,7 +4,8 @@ Rows are those of :func:`bench.truth.truth_objects` (the objects ``vigil score``
 image tracks against), computed vectorised from ``truth/boxes_<cam>.parquet`` and
 ``truth/trajectories.parquet``:
 
-* persons, and luggage that is not carried, at the first simulation tick of each
+* persons, movers (cyclists, trolleys, pushchairs), and luggage that is not carried,
+  at the first simulation tick of each
   camera frame;
 * with at least one visible pixel (``visible_fraction > 0``);
 * ``ignore`` (don't-care) when ``visible_fraction <= min_visible``
@@ -25,6 +26,7 @@ from bench.truth import DEFAULT_MIN_VISIBLE
 from contracts import paths
 from contracts.errors import VigilError
 from contracts.io import read_table, read_trajectories
+from scenarios.movers import MOVER_CLASSES
 
 __all__ = ["BoxTruth", "box_truth"]
 
@@ -43,7 +45,7 @@ class BoxTruth:
     Attributes:
         frame: (N,) int64 camera frame, 0-based.
         id: (N,) int64 object id.
-        type: (N,) str "person" or "luggage".
+        type: (N,) str truth class: "person", "luggage", "bicycle", "trolley", "pushchair".
         full: (N, 4) float64 full-extent box (x, y, w, h) px: projection of the whole
             body (occluded parts included), clipped to the image.
         visible: (N, 4) float64 visible box (x, y, w, h) px: bounding box of the object's
@@ -71,7 +73,7 @@ def _kept_keys(dataset: Path) -> np.ndarray:
     tid = t.column("id").to_numpy().astype(np.int64)
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
     free = t.column("carried_by").is_null().to_numpy(zero_copy_only=False)
-    keep = (kind == "person") | ((kind == "luggage") & free)
+    keep = (kind == "person") | np.isin(kind, MOVER_CLASSES) | ((kind == "luggage") & free)
     order = np.lexsort((t.column("t").to_numpy(), tid, frame))
     keys = frame[order] * _KEY + tid[order]
     first = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])

@@ -9,7 +9,8 @@ Layout::
 Per file: ``images`` (``id`` = dataset frame + 1, ``file_name`` ``<camera>/NNNNNN.jpg``
 relative to ``OUT/images``, ``width``, ``height``, ``frame_id`` = 0-based dataset frame,
 ``video_id`` 1), ``videos`` (one: the sequence), ``categories`` (1 ``person``,
-2 ``luggage``) and ``annotations``: one per object id present in the frame's 16-bit
+2 ``luggage``, 3 ``bicycle`` (a cyclist: rider and bicycle), 4 ``trolley``,
+5 ``pushchair``) and ``annotations``: one per object id present in the frame's 16-bit
 instance mask (``masks/NNNNNN.png``, pixel = object id) with ``segmentation`` the
 compressed RLE of exactly that id's pixels (``pycocotools.mask.encode``; decoding gives
 the mask bit for bit), ``area`` its pixel count, ``bbox`` [x, y, w, h] px its bounding
@@ -40,8 +41,11 @@ __all__ = ["CATEGORIES", "export_coco", "frame_annotations"]
 CATEGORIES = [
     {"id": 1, "name": "person", "supercategory": "person"},
     {"id": 2, "name": "luggage", "supercategory": "accessory"},
+    {"id": 3, "name": "bicycle", "supercategory": "vehicle"},
+    {"id": 4, "name": "trolley", "supercategory": "vehicle"},
+    {"id": 5, "name": "pushchair", "supercategory": "vehicle"},
 ]
-_CAT = {"person": 1, "luggage": 2}
+_CAT = {"person": 1, "luggage": 2, "bicycle": 3, "trolley": 4, "pushchair": 5}
 
 
 def _read_mask(dataset: Path, path: Path) -> np.ndarray:

@@ -9,7 +9,8 @@ One row per object per frame from ``truth/trajectories.parquet`` (its first simu
 tick in that frame, as ``vigil score`` takes it; in every registered scene a frame is one
 tick), sorted by (t, id): ``t`` s since the start, ``frame`` the dataset's 0-based frame index (the
 camera frame in camera scenes, the simulation tick in laser-only scenes; as in the
-trajectories), ``id`` the object id, ``class`` ``person`` or ``luggage``, ``x``, ``y``
+trajectories), ``id`` the object id, ``class`` ``person``, ``luggage`` or a mover's (``bicycle``,
+``trolley``, ``pushchair``), ``x``, ``y``
 the world position (m, z up, the ground-plane origin of the scene). Luggage appears
 only while it is not carried (a carried bag has no track of its own, as in
 ``vigil score``). Floats are written in their shortest round-trip form, so the file
@@ -29,6 +30,7 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 
 from contracts.io import read_trajectories
+from scenarios.movers import MOVER_CLASSES
 
 __all__ = ["GROUND_FILE", "export_ground", "ground_table"]
 
@@ -41,7 +43,7 @@ def ground_table(dataset: Path) -> pa.Table:
     t = read_trajectories(dataset, ["t", "frame", "id", "type", "x", "y", "carried_by"])
     kind = t.column("type").to_numpy(zero_copy_only=False).astype(str)
     free = t.column("carried_by").is_null().to_numpy(zero_copy_only=False)
-    keep = (kind == "person") | ((kind == "luggage") & free)
+    keep = (kind == "person") | np.isin(kind, MOVER_CLASSES) | ((kind == "luggage") & free)
     tid, frame = t.column("id").to_numpy(), t.column("frame").to_numpy().astype(np.int64)
     order = np.lexsort((tid, t.column("t").to_numpy()))
     order = order[keep[order]]
@@ -71,7 +73,11 @@ def export_ground(dataset: Path, manifest: dict[str, Any], tmp: Path) -> dict[st
     t = table.column("t").to_numpy()
     return {
         "file": GROUND_FILE,
-        "rows": {"person": int((cls == "person").sum()), "luggage": int((cls == "luggage").sum())},
+        "rows": {
+            c: int((cls == c).sum())
+            for c in ("person", "luggage", *MOVER_CLASSES)
+            if c in ("person", "luggage") or (cls == c).any()
+        },
         "ids": len(set(table.column("id").to_pylist())),
         "t_s": [float(t.min()), float(t.max())] if t.size else None,
         "tick_hz": manifest.get("tick_hz"),

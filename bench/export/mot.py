@@ -22,7 +22,18 @@ person, visible fraction in (0, 0.2]        0         8      distractor: matched
 luggage on the floor                        0         12     distractor class
                                                              (``reflection``): hypotheses
                                                              on a bag removed, no FN
+cyclist (rider and bicycle, ``bicycle``)    0         2      distractor class
+                                                             (``person_on_vehicle``)
+trolley, pushchair                          0         8      distractor class
 ==========================================  ========  =====  ============================
+
+Movers: MOT17 labels a cyclist "person on vehicle" (2), a distractor class of TrackEval's
+MOT17 preprocessing; its "bicycle" (4) and "non_mot_vehicle" (6) classes are *not*
+distractors there (TrackEval 1.3.0 ``MotChallenge2DBox``: distractors 2, 7, 8, 12; 6 only
+for MOT20), so a tracker box on a class-4 or class-6 object would be a false positive
+under TrackEval but not under ``vigil score``. Trolleys and pushchairs therefore take
+the generic distractor 8; ``export.json`` lists every mover id with its class
+(``movers``), so the class is not lost.
 
 Why distractor and not ``consider 0`` for hardly visible people: TrackEval drops a
 ``consider 0`` pedestrian from the truth but keeps the hypotheses on it, which then
@@ -60,6 +71,13 @@ __all__ = [
 CLASS_PEDESTRIAN = MOT_PERSON_CLASS
 CLASS_DISTRACTOR = 8
 CLASS_LUGGAGE = MOT_LUGGAGE_CLASS
+#: MOT17 class of each mover class (module docstring: distractor classes of TrackEval)
+CLASS_PERSON_ON_VEHICLE = 2
+MOVER_MOT_CLASS = {
+    "bicycle": CLASS_PERSON_ON_VEHICLE,
+    "trolley": CLASS_DISTRACTOR,
+    "pushchair": CLASS_DISTRACTOR,
+}
 #: seqmap path inside the export (TrackEval: BENCHMARK=VIGIL, SPLIT_TO_EVAL=all)
 SEQMAP = "seqmaps/VIGIL-all.txt"
 
@@ -72,6 +90,8 @@ def gt_rows(truth: BoxTruth, boxes: str = "visible") -> np.ndarray:
     cls = np.where(
         person, np.where(truth.ignore, CLASS_DISTRACTOR, CLASS_PEDESTRIAN), CLASS_LUGGAGE
     )
+    for kind, number in MOVER_MOT_CLASS.items():
+        cls = np.where(truth.type == kind, number, cls)
     consider = (cls == CLASS_PEDESTRIAN).astype(np.float64)
     return np.column_stack(
         [truth.frame + 1, truth.id, box, consider, cls, truth.visible_fraction]
@@ -124,6 +144,7 @@ def export_mot(
     """
     linker = FrameLinker(dataset)
     seqs: dict[str, Any] = {}
+    movers: dict[int, str] = {}
     for cam in cameras:
         truth = box_truth(dataset, cam["name"], min_visible)  # fails before any frame
         name = sequence_name(manifest, cam["name"])
@@ -133,15 +154,23 @@ def export_mot(
         (tmp / name / "seqinfo.ini").write_text(seqinfo_ini(name, cam))
         _link_frames(dataset, cam, tmp / name / "img1", linker)
         cls = rows[:, 7].astype(int) if len(rows) else np.zeros(0, int)
+        mover = np.isin(truth.type, list(MOVER_MOT_CLASS))
+        movers.update(
+            {int(i): str(k) for i, k in zip(truth.id[mover], truth.type[mover], strict=True)}
+        )
         seqs[name] = {
             "camera": cam["name"],
             "frames": int(cam["frames"]),
             "gt_rows": {
                 "pedestrian (1)": int((cls == CLASS_PEDESTRIAN).sum()),
-                "distractor person (8)": int((cls == CLASS_DISTRACTOR).sum()),
+                "distractor person (8)": int(((cls == CLASS_DISTRACTOR) & ~mover).sum()),
                 "luggage (12)": int((cls == CLASS_LUGGAGE).sum()),
             },
         }
+        for kind, number in MOVER_MOT_CLASS.items():
+            n = int((truth.type == kind).sum())
+            if n:
+                seqs[name]["gt_rows"][f"{kind} ({number})"] = n
     seqmap = tmp / SEQMAP
     seqmap.parent.mkdir(parents=True)
     seqmap.write_text("name\n" + "".join(f"{s}\n" for s in seqs))
@@ -154,4 +183,7 @@ def export_mot(
         "seqmap": SEQMAP,
         "frames": linker.summary(),
     }  # fmt: skip
+    if movers:
+        doc["classes"].update({k: v for k, v in MOVER_MOT_CLASS.items()})
+        doc["movers"] = {str(i): movers[i] for i in sorted(movers)}
     return doc
