@@ -60,4 +60,16 @@ actors:
       - leave: {via: [[11.5, 7.5]], speed: 1.2}
 population:
   - {kind: concourse, people: 60}
+  # non-person movers (scenarios/movers.py): people pushing luggage trolleys and
+  # pushchairs across the hall, 2 m or more from the bag (truth classes trolley, pushchair)
+  - kind: movers
+    trolleys: 4
+    pushchairs: 3
+    lateral_m: 0.2
+    routes:
+      - {name: north-west-east, path: [[-11.5, 4.0], [0.0, 3.6], [11.5, 4.2]]}
+      - {name: north-east-west, path: [[11.5, 3.2], [0.0, 3.0], [-11.5, 3.4]]}
+      - {name: south-west-east, path: [[-11.5, -5.5], [0.0, -5.8], [11.5, -5.2]]}
+      - {name: west-south-north, path: [[-7.5, -9.5], [-7.5, 0.0], [-7.0, 9.5]]}
+      - {name: east-north-south, path: [[9.0, 9.5], [9.5, 0.0], [9.0, -9.5]]}
 crowd: {steer: generated}
