@@ -110,7 +110,9 @@ TABLES: dict[str, TableFormat] = {
             "t": "time, s from scenario start",
             "frame": "camera frame at the first camera's fps (round(t·fps)), else the tick",
             "id": "object id, as in truth/objects.json",
-            "type": "`person` or `luggage`",
+            "type": "truth class: `person`, `luggage`, or a mover's: `bicycle` (a cyclist, "
+            "rider and bicycle one object), `trolley`, `pushchair` (pushed, ahead of the "
+            "pusher); old datasets hold only `person` and `luggage`",
             "x": "world x, m",
             "y": "world y, m",
             "z": "world z, m (0 for persons: ground contact)",
@@ -131,7 +133,7 @@ TABLES: dict[str, TableFormat] = {
         columns={
             "frame": "0-based frame index",
             "id": "object id (carried luggage is part of its carrier)",
-            "type": "`person` or `luggage`",
+            "type": "truth class, as in truth/trajectories.parquet",
             "full_x0": "full-extent box (projection of the whole body, clipped), left, px",
             "full_y0": "full-extent box top, px",
             "full_x1": "full-extent box right, px",

@@ -4,7 +4,8 @@ Truth written (all from simulator state):
 
 * ``truth/trajectories.parquet`` — one row per object per tick: ``t`` (s), ``frame``
   (camera frame at the first camera's fps, else the tick), ``id``, ``type`` (the truth
-  class: ``person``/``luggage``, or a mover's ``bicycle``/``trolley``/``pushchair``), ``x``, ``y``, ``z`` (world m), ``heading`` (rad),
+  class: ``person``/``luggage``, or a mover's ``bicycle``/``trolley``/``pushchair``),
+  ``x``, ``y``, ``z`` (world m), ``heading`` (rad),
   ``speed`` (m/s), ``posture``, ``activity``, ``carried_by`` and ``owner`` (ids; null
   when not applicable).
 * ``truth/objects.json`` — appearance, size, ownership of every object.

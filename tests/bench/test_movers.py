@@ -25,9 +25,7 @@ def _dist(a, b):
 # person, hypothesis 7 the cyclist in frames 1-3
 TRUTH = _frames({f: [(1, 0.0, 0.0)] for f in range(4)})
 MOVERS = _frames({f: [(9, 3.0, 0.0)] for f in range(4)})
-HYP = _frames(
-    {0: [(5, 0.1, 0.0)], **{f: [(5, 0.1, 0.0), (7, 3.1, 0.0)] for f in (1, 2, 3)}}
-)
+HYP = _frames({0: [(5, 0.1, 0.0)], **{f: [(5, 0.1, 0.0), (7, 3.1, 0.0)] for f in (1, 2, 3)}})
 
 
 def test_a_track_on_a_cyclist_is_counted_not_a_false_positive():

@@ -39,8 +39,13 @@ def _with_movers(base: dict) -> dict:
 
 def test_movers_load_with_their_classes(base_spec, write_spec):
     spec = load_spec(write_spec(_with_movers(base_spec)))
-    assert object_classes(spec) == {101: "luggage", 1: "person", 2: "bicycle", 3: "person",
-                                    4: "trolley"}  # fmt: skip
+    assert object_classes(spec) == {
+        101: "luggage",
+        1: "person",
+        2: "bicycle",
+        3: "person",
+        4: "trolley",
+    }
 
 
 @pytest.mark.parametrize(
@@ -56,10 +61,16 @@ def test_movers_load_with_their_classes(base_spec, write_spec):
             "actors[1].timeline[1].leave.speed",
             "riding speed 20.0 m/s outside",
         ),
-        (lambda s: s["actors"][2]["pushes"].update({"id": 101}), "actors[2].pushes.id",
-         "id 101 is already used by luggage[0]"),  # fmt: skip
-        (lambda s: s["actors"][2]["pushes"].update({"kind": "pram"}), "actors[2].pushes.kind",
-         "'trolley' or 'pushchair'"),  # fmt: skip
+        (
+            lambda s: s["actors"][2]["pushes"].update({"id": 101}),
+            "actors[2].pushes.id",
+            "id 101 is already used by luggage[0]",
+        ),
+        (
+            lambda s: s["actors"][2]["pushes"].update({"kind": "pram"}),
+            "actors[2].pushes.kind",
+            "'trolley' or 'pushchair'",
+        ),
         (lambda s: s["actors"][1].update({"type": "car"}), "actors[1].type", "'person' or"),
         (
             lambda s: s["actors"][2]["timeline"].insert(1, {"fall": {"duration": 2.0}}),
@@ -73,8 +84,11 @@ def test_movers_load_with_their_classes(base_spec, write_spec):
         ),
         (
             lambda s: s.update(
-                {"population": [{"kind": "movers", "bicycles": 2,
-                                 "bicycle_speed_range": [5.0, 3.0]}]}  # fmt: skip
+                {
+                    "population": [
+                        {"kind": "movers", "bicycles": 2, "bicycle_speed_range": [5.0, 3.0]}
+                    ]
+                }
             ),
             "population[0].bicycle_speed_range",
             "must be (low, high)",
