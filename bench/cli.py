@@ -297,6 +297,11 @@ def _scores_table(s: dict[str, Any], title: str) -> Table:
             hota = f" / HOTA {_fmt(v['HOTA'])}" if "HOTA" in v else ""
             table.add_row(f"{view} MOTA / IDF1", f"{_fmt(v['MOTA'])} / {_fmt(v['IDF1'])}{hota}")
             table.add_row(f"{view} FP / FN / IDSW", f"{v['FP']} / {v['FN']} / {v['IDSW']}")
+        for cls, m in ((v or {}).get("tracks_on_movers") or {}).items():
+            table.add_row(
+                f"{view} tracks on {cls}s",
+                f"{m['tracks']} ({m['objects_tracked']} of {m['objects']} {cls}s tracked)",
+            )
     fps = s.get("timing", {}).get("frames_per_s")
     if fps:
         table.add_row("pipeline frames/s", _fmt(fps, 1))
