@@ -152,7 +152,7 @@ def expand_movers(gen: _Gen, g: Movers) -> None:
     arrivals.sort()
     for t, _, kind in arrivals:
         route = routes[int(rng.choice(len(routes), p=w))]
-        path = _jittered(gen, rng, route, g.lateral_m)
+        path = gen.jitter_path(route, g.lateral_m, rng)
         if kind == "bicycle":
             lo, hi = g.bicycle_speed_range
             v = float(np.clip(rng.normal(*g.bicycle_speed), lo, hi))
@@ -181,21 +181,3 @@ def expand_movers(gen: _Gen, g: Movers) -> None:
                 **kw,
             )
         )
-
-
-def _jittered(
-    gen: _Gen, rng: np.random.Generator, route: Route, sigma: float
-) -> list[tuple[float, float]]:
-    """``route``'s points moved by N(0, sigma²) each (kept on the floor, clear of props)."""
-    out = []
-    for p in route.path:
-        q = (float(p[0]), float(p[1]))
-        if sigma > 0:
-            for _ in range(10):
-                dx, dy = rng.normal(0.0, sigma, 2)
-                cand = gen.clip((q[0] + dx, q[1] + dy))
-                if gen.free(cand):
-                    q = cand
-                    break
-        out.append(q)
-    return out

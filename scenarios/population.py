@@ -143,9 +143,13 @@ class _Gen:
             for q in self.spec.environment.props
         )
 
-    def jitter_path(self, route: Route, sigma: float) -> list[tuple[float, float]]:
+    def jitter_path(
+        self, route: Route, sigma: float, rng: np.random.Generator | None = None
+    ) -> list[tuple[float, float]]:
         """The route with every point moved by N(0, sigma²) (kept on the floor and clear
-        of solid props; a point that cannot be moved stays where it is)."""
+        of solid props; a point that cannot be moved stays where it is), drawn from
+        ``rng`` (default: the population's stream)."""
+        rng = self.rng if rng is None else rng
         pts = [(float(p[0]), float(p[1])) for p in route.path]
         if sigma <= 0:
             return pts
@@ -153,7 +157,7 @@ class _Gen:
         for p in pts:
             q = p
             for _ in range(10):
-                dx, dy = self.rng.normal(0.0, sigma, 2)
+                dx, dy = rng.normal(0.0, sigma, 2)
                 cand = self.clip((p[0] + dx, p[1] + dy))
                 if self.free(cand):
                     q = cand
