@@ -10,6 +10,7 @@ Units: seconds, metres, radians; world frame z up.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -156,7 +157,14 @@ class Simulation:
             steered = None
             if spec.crowd.steer == "generated":
                 steered = {a.id for a in self.expansion.actors}
-            apply_social_force(spec, self.compiled, self.duration, steered)
+            # cyclists ride their routes outside the walkers' social force (neither
+            # steered nor obstacles): adding them leaves every person's track unchanged
+            cyclists = {a.id for a in spec.actors if a.type == "bicycle"}
+            walkers = self.compiled
+            if cyclists:
+                tracks = {k: v for k, v in walkers.tracks.items() if k not in cyclists}
+                walkers = dataclasses.replace(walkers, tracks=tracks)
+            apply_social_force(spec, walkers, self.duration, steered)
         if needs is None:
             needs = SimNeeds(pose=pose_people, bodies=pose_people)
         self.needs = needs

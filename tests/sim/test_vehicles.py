@@ -136,3 +136,42 @@ def test_truth_classes_and_trolley_ahead_of_its_pusher(laser_scene):
     objs = json.loads((laser_scene["analytic"] / "truth" / "objects.json").read_text())["objects"]
     assert {o["id"]: o["type"] for o in objs} == {1: "bicycle", 2: "person", 3: "trolley"}
     assert [o["pushed_by"] for o in objs if o["id"] == 3] == [2]
+
+
+def test_cyclists_leave_the_walkers_social_force_unchanged():
+    """Walkers who meet head-on are steered by the social force; a cyclist riding
+    through them changes none of their tracks (cyclists are outside the crowd model)."""
+    import copy
+
+    from scenarios.spec import spec_from_dict
+    from sim.simulate import Simulation
+
+    walkers = {
+        **copy.deepcopy(SCENE),
+        "duration": 8.0,
+        "crowd": {"enabled": True},
+        "sensors": {},
+        "actors": [
+            {"id": 1, "timeline": [{"enter": {"point": [-4.0, 0.0], "at": 0.0}},
+                                   {"leave": {"via": [[4.0, 0.0]], "speed": 1.2}}]},
+            {"id": 2, "timeline": [{"enter": {"point": [4.0, 0.1], "at": 0.0}},
+                                   {"leave": {"via": [[-4.0, 0.1]], "speed": 1.2}}]},
+        ],
+    }  # fmt: skip
+    with_bike = copy.deepcopy(walkers)
+    with_bike["actors"].append(
+        {
+            "id": 3,
+            "type": "bicycle",
+            "timeline": [
+                {"enter": {"point": [0.0, -4.5], "at": 2.5, "heading_deg": 90}},
+                {"leave": {"via": [[0.0, 4.5]], "speed": 4.0}},
+            ],
+        }
+    )
+    a = Simulation(spec_from_dict(walkers), seed=0, pose_people=False)
+    b = Simulation(spec_from_dict(with_bike), seed=0, pose_people=False)
+    assert np.abs(a.plans[1].xy[:, 1]).max() > 0.05  # the two walkers did steer
+    for pid in (1, 2):
+        np.testing.assert_array_equal(a.plans[pid].xy, b.plans[pid].xy)
+    assert b.plans[3].xy[:, 0].max() == pytest.approx(0.0)  # the cyclist rode straight
