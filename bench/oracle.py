@@ -62,7 +62,7 @@ def run_from_truth(
     ground: GroundTracks | None = None
     for cam in cams:
         truth = truth_objects(dataset, cam["name"], min_visible)
-        keep = ~truth.ignore
+        keep = ~truth.ignore & np.isin(truth.type, ("person", "luggage"))  # movers are no tracks
         if not np.isnan(truth.box).any():
             rows = [
                 MotRow(int(f), int(i), tuple(float(v) for v in b), 1.0)  # type: ignore[arg-type]
