@@ -90,3 +90,25 @@ def test_image_boxes_on_movers_at_iou_half():
     hyp = np.array([[20.0, 0, 10, 20], [0.5, 0.5, 9, 9], [5.0, 5, 10, 10]])
     out = box_movers_block(frame, ids, box, kind, np.zeros(3, int), np.array([1, 2, 3]), hyp, 0.5)
     assert out == {"trolley": {"tracks": 1, "matches": 1, "objects": 1, "objects_tracked": 1}}
+
+
+def test_laser_scorer_counts_a_track_on_a_cyclist(tmp_path):
+    """A tiny laser dataset (tests/sim/test_vehicles.py's scene: a cyclist and a pusher
+    with a trolley standing before a laser): a track on the pusher is a match, one on the
+    cyclist and one on the trolley are counted per class, none a false positive."""
+    from bench.score_laser import laser_tracking
+    from scenarios.spec import spec_from_dict
+    from sim.generate import generate
+    from tests.sim.test_vehicles import SCENE
+
+    ds, _ = generate(spec_from_dict(SCENE), tmp_path / "ds", render=False)
+    t = np.repeat(np.arange(11) / 10.0, 3)
+    ids = np.tile([1, 2, 3], 11)
+    xy = np.tile([[-1.7, 0.0], [1.2, 0.05], [1.9, 0.0]], (11, 1))
+    m, mapping, _ = laser_tracking(ds, t, ids, xy)
+    assert (m["FP"], m["FN"], m["GT"]) == (0, 0, 11)
+    assert m["tracks_on_movers"] == {
+        "bicycle": {"tracks": 1, "matches": 11, "objects": 1, "objects_tracked": 1},
+        "trolley": {"tracks": 1, "matches": 11, "objects": 1, "objects_tracked": 1},
+    }
+    assert mapping == {2: 2}
