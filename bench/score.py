@@ -47,6 +47,11 @@ Ground plane (py-motmetrics, unchanged): tracks vs true positions, class-agnosti
 Euclidean distance, a pair matches within 1 m; don't-care objects (same visibility
 filter as the image) remove the hypotheses matched to them first; ``MOTP`` = mean
 distance of matches, m. Undefined values are null.
+
+Movers (cyclists, trolleys, pushchairs: :mod:`bench.movers`) are distractors of the
+person class in the image (the MOTChallenge joint assignment, as bags) and on the ground
+(assigned jointly with the persons, then removed); the hypotheses on them are counted as
+``tracks_on_movers`` per class in ``image``, ``cameras.<cam>`` and ``ground``.
 """
 
 from __future__ import annotations
