@@ -827,7 +827,8 @@ class Concourse(_Strict):
 
 class Movers(_Strict):
     """Non-person movers (:mod:`scenarios.movers`): ``bicycles`` cyclists and people
-    pushing ``trolleys`` / ``pushchairs``, arriving uniformly over the session, each
+    pushing ``trolleys`` / ``pushchairs``, arriving uniformly over the spec's duration
+    (or a longer session; a shorter one keeps those that arrive before its end), each
     along one of ``routes`` (None: the routes of the spec's ``poisson_routes``
     generators). ``bicycle_speed`` / ``walk_speed``: (mean, sd) m/s, clipped to
     ``bicycle_speed_range``; ``seed``: draws from this fixed seed (None: the run's)."""

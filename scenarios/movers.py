@@ -126,7 +126,9 @@ def movers_routes(spec: ScenarioSpec, g: Movers) -> list[Route]:
 def expand_movers(gen: _Gen, g: Movers) -> None:
     """Append the movers of ``g`` to ``gen.out.actors`` (ids from ``gen.new_id``).
 
-    Arrivals are uniform over ``[t_start, duration)`` per kind, each on a route drawn by
+    Arrivals are uniform over ``[t_start, horizon)`` per kind (horizon: the spec's
+    duration, or the session's if longer; those after the session's end are dropped),
+    each on a route drawn by
     ``rate_per_min`` weight (uniform when all are 0), its points moved sideways by
     N(0, ``lateral_m``²). A cyclist enters at the route's first point and leaves along
     the rest at its riding speed; a pusher walks it at ``walk_speed`` with its trolley or
@@ -140,17 +142,21 @@ def expand_movers(gen: _Gen, g: Movers) -> None:
         return
     w = np.array([max(r.rate_per_min, 0.0) for r in routes], float)
     w = w / w.sum() if w.sum() > 0 else np.full(len(routes), 1.0 / len(routes))
-    t_end = gen.duration
+    # arrivals over the spec's duration (or the longer session): a session cut shorter
+    # keeps exactly the movers that arrive before its end, with the same draws and ids
+    horizon = max(float(gen.spec.duration), gen.duration)
     arrivals: list[tuple[float, int, str]] = []
     for order, (kind, n) in enumerate(
         (("bicycle", g.bicycles), ("trolley", g.trolleys), ("pushchair", g.pushchairs))
     ):
-        if n <= 0 or t_end <= g.t_start:
+        if n <= 0 or horizon <= g.t_start:
             continue
-        for t in np.sort(rng.uniform(g.t_start, t_end, n)):
+        for t in np.sort(rng.uniform(g.t_start, horizon, n)):
             arrivals.append((float(t), order, kind))
     arrivals.sort()
     for t, _, kind in arrivals:
+        if t >= gen.duration:
+            break
         route = routes[int(rng.choice(len(routes), p=w))]
         path = gen.jitter_path(route, g.lateral_m, rng)
         if kind == "bicycle":

@@ -118,6 +118,7 @@ def _courtyard(extra: list[dict], duration: float):
     spec, _ = resolve("courtyard")
     d = spec_to_dict(spec)
     d["population"] = d["population"][:1] + extra
+    d["duration"] = duration
     return spec_from_dict(d), duration
 
 
@@ -138,6 +139,15 @@ def test_movers_population_adds_cyclists_and_leaves_the_others_unchanged():
     assert [x.model_dump() for x in again] == [x.model_dump() for x in b]
     other = expand_population(bikes, 4, dur).actors[-9:]
     assert [x.model_dump() for x in other] != [x.model_dump() for x in new]
+
+    # a shorter session keeps the movers that arrive before its end, with the same draws
+    # (their ids follow the walkers generated before them, fewer in a shorter session)
+    def movers(actors):
+        return [(x.type, x.timeline) for x in actors if x.role != "passerby"]
+
+    short = movers(expand_population(bikes, 3, 120.0).actors)
+    assert 0 < len(short) < len(new)
+    assert short == movers(new)[: len(short)]
 
 
 def test_courtyard_bikes_is_registered_with_cyclists():
