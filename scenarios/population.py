@@ -48,11 +48,13 @@ from scenarios.models import (
     Burst,
     Concourse,
     DeskWorkers,
+    Movers,
     Pingpong,
     PoissonRoutes,
     Route,
     ScenarioSpec,
 )
+from scenarios.movers import expand_movers
 
 #: spawn key of the population's random stream (distinct from the simulation's children)
 POPULATION_STREAM = 0x706F70
@@ -111,6 +113,7 @@ class _Gen:
         self.duration = duration
         self.floor = spec.environment.floor
         used = [a.id for a in spec.actors] + [g.id for g in spec.luggage]
+        used += [a.pushes.id for a in spec.actors if a.pushes is not None]
         self.next_id = max(used, default=0) + 1
         self.out = Expansion()
 
@@ -140,9 +143,13 @@ class _Gen:
             for q in self.spec.environment.props
         )
 
-    def jitter_path(self, route: Route, sigma: float) -> list[tuple[float, float]]:
+    def jitter_path(
+        self, route: Route, sigma: float, rng: np.random.Generator | None = None
+    ) -> list[tuple[float, float]]:
         """The route with every point moved by N(0, sigma²) (kept on the floor and clear
-        of solid props; a point that cannot be moved stays where it is)."""
+        of solid props; a point that cannot be moved stays where it is), drawn from
+        ``rng`` (default: the population's stream)."""
+        rng = self.rng if rng is None else rng
         pts = [(float(p[0]), float(p[1])) for p in route.path]
         if sigma <= 0:
             return pts
@@ -150,7 +157,7 @@ class _Gen:
         for p in pts:
             q = p
             for _ in range(10):
-                dx, dy = self.rng.normal(0.0, sigma, 2)
+                dx, dy = rng.normal(0.0, sigma, 2)
                 cand = self.clip((p[0] + dx, p[1] + dy))
                 if self.free(cand):
                     q = cand
@@ -376,6 +383,10 @@ class _Gen:
                 self.party(t, route, 2, g.speed, g.lateral_m, "passerby", follow_m=fm)
             else:
                 self.party(t, route, 1, g.speed, g.lateral_m, "passerby")
+
+    def movers(self, g: Movers) -> None:
+        """Cyclists and people pushing trolleys/pushchairs (:mod:`scenarios.movers`)."""
+        expand_movers(self, g)
 
     def burst(self, g: Burst) -> None:
         if g.at >= self.duration:
