@@ -109,6 +109,14 @@ def generate_cmd(
         ),
     ] = False,
     force_workers: ForceWorkers = False,
+    camera: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--camera",
+            help="camera to write (repeatable; default every camera: PETS scenarios have "
+            "cam3, cam1, cam2, cam4)",
+        ),
+    ] = None,
 ) -> None:
     """Simulate a scenario and write a dataset with exact ground truth."""
     from contracts.outputs import check_output
@@ -121,7 +129,19 @@ def generate_cmd(
         check_duration(duration, field="--duration")
     spec, src = resolve(scenario)
     field = "--duration" if duration is not None else "duration"
-    check_budget(spec, duration, render=not no_render, field=field, lasers=not no_lasers)
+    if camera:
+        names = [c.name for c in spec.sensors.cameras]
+        for name in camera:
+            if name not in names:
+                raise VigilError(
+                    f"no camera named {name!r} in {spec.name} (cameras: "
+                    f"{', '.join(names) or 'none'})",
+                    field="--camera",
+                )
+    check_budget(
+        spec, duration, render=not no_render, field=field, lasers=not no_lasers,
+        cameras=camera or None,
+    )  # fmt: skip
     from sim.generate import generate  # after the checks: a bad request ends before the import
 
     # progress: sim.generate reports the simulated ticks or the rendered frames per camera
@@ -135,6 +155,7 @@ def generate_cmd(
         spec_source=str(src),
         workers=workers,
         lasers=not no_lasers,
+        cameras=camera or None,
     )
     ev = summary["events"]
     tm = summary["timing"]
@@ -149,7 +170,7 @@ def generate_cmd(
         state = "matches" if check["matches_reference"] else "deviates from"
         extra = "" if check["matches_reference"] else ": " + "; ".join(check["deviations"])
         out.print(f"  truth {state} the scenario's reference ({check['source']}){extra}")
-    cams = [c.name for c in spec.sensors.cameras]
+    cams = summary.get("cameras") or [c.name for c in spec.sensors.cameras]
     _result(
         {
             "dataset": str(path),

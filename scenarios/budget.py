@@ -30,7 +30,7 @@ The quantities:
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from contracts.errors import VigilError
@@ -141,17 +141,22 @@ def check_session(
 
 
 def check_rendering(
-    spec: ScenarioSpec, duration: float | None = None, field: str = "duration"
+    spec: ScenarioSpec,
+    duration: float | None = None,
+    field: str = "duration",
+    cameras: Sequence[str] | None = None,
 ) -> None:
-    """Rendered frames × cameras of a session against :data:`MAX_CAMERA_FRAMES`.
+    """Rendered frames × cameras (those named ``cameras``; None: all) of a session
+    against :data:`MAX_CAMERA_FRAMES`.
 
     Raises:
         VigilError: naming ``sensors.cameras``.
     """
     d = check_duration(spec.duration if duration is None else duration, field)
-    frames = sum(tick_count(d, cam.fps) for cam in spec.sensors.cameras)
+    cams = [c for c in spec.sensors.cameras if cameras is None or c.name in cameras]
+    frames = sum(tick_count(d, cam.fps) for cam in cams)
     if frames > MAX_CAMERA_FRAMES:
-        n = len(spec.sensors.cameras)
+        n = len(cams)
         raise VigilError(
             f"{d:g} s with {n} camera(s) is {frames:,} frames to render, more than the limit "
             f"of {MAX_CAMERA_FRAMES:,}; shorten the session, drop cameras or use --no-render",
@@ -186,12 +191,14 @@ def check_budget(
     render: bool = True,
     field: str = "duration",
     lasers: bool = True,
+    cameras: Sequence[str] | None = None,
 ) -> None:
     """Every up-front check of a run: :func:`check_session`, :func:`check_rendering` when
-    ``render`` and :func:`check_lasers` when ``lasers``."""
+    ``render`` (of the cameras named ``cameras``; None: all) and :func:`check_lasers`
+    when ``lasers``."""
     check_session(spec, duration, field)
     if render:
-        check_rendering(spec, duration, field)
+        check_rendering(spec, duration, field, cameras)
     if lasers:
         check_lasers(spec, duration, field)
 

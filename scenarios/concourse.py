@@ -213,9 +213,11 @@ class ConcourseGen:
             if q.solid and q.elevation == 0
         ]
         cams = self.spec.sensors.cameras
-        names = g.cameras
-        self.cams = [c for c in cams if names is None or c.name in names]
-        self.models = [PinholeCamera.from_spec(c) for c in cams]
+        # default: the spec's first camera (the concourse's cam3, the paper's), so that
+        # adding cameras to a spec does not change its population
+        names = g.cameras if g.cameras is not None else [c.name for c in cams[:1]]
+        self.cams = [c for c in cams if c.name in names]
+        self.models = [PinholeCamera.from_spec(c) for c in self.cams]
         compiled = scripted_tracks(self.spec, gen.seed)
         self.bags = self._bags(compiled)
         self.grid = np.arange(0.0, self.spec.duration + SCRIPT_DT_S, SCRIPT_DT_S)

@@ -765,8 +765,9 @@ class Concourse(_Strict):
     * ``luggage_area``: crossing through the luggage area (the points where the script
       sets luggage down), within 3 m of the bag but never nearer than
       ``bag_clearance_m``;
-    * ``between``: crossing the sight line between a camera (``cameras``, default every
-      camera of the spec) and a bag, close enough to the bag to hide it in that view;
+    * ``between``: crossing the sight line between a camera (``cameras``, default the
+      spec's first camera: cam3 in the concourse) and a bag, close enough to the bag to
+      hide it in that view;
     * ``wait``: walk to a spot, stand there ``wait_s`` s (looking at a board), leave;
     * ``loiter``: stand at a few nearby spots in turn for ``loiter_s`` s in total;
     * ``sit``: walk to a seat of a ``bench`` prop, sit ``sit_s`` s, leave.
@@ -800,6 +801,8 @@ class Concourse(_Strict):
     wait_s: tuple[PositiveFloat, PositiveFloat] = (20.0, 90.0)
     loiter_s: tuple[PositiveFloat, PositiveFloat] = (40.0, 150.0)
     sit_s: tuple[PositiveFloat, PositiveFloat] = (30.0, 150.0)
+    #: the cameras whose views count: ``visible`` spots and ``between`` sight lines (None:
+    #: the spec's first camera, cam3 in the concourse)
     cameras: list[str] | None = None
     bag_clearance_m: Annotated[float, Field(ge=0.5, le=5.0)] = 1.5
     scripted_clearance_m: NonNegFloat = 1.6

@@ -16,6 +16,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import time
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -101,8 +102,10 @@ class FrameSink:
 
 
 class FrameRenderer:
-    """Renders the frames of every camera of one simulation (one per process); they are
-    written into ``root`` or, with a ``sink``, handed to it."""
+    """Renders the frames of the cameras of one simulation (one per process); they are
+    written into ``root`` or, with a ``sink``, handed to it. ``cameras``: indices into
+    ``spec.sensors.cameras`` of the cameras rendered (None: all); camera ``ci`` of
+    :meth:`__call__` is the ``ci``-th of them."""
 
     def __init__(
         self,
@@ -111,15 +114,21 @@ class FrameRenderer:
         duration: float | None,
         root: Path,
         sink: FrameSink | None = None,
+        cameras: list[int] | None = None,
     ):
         from sim.render import CameraRenderer
 
         self.sim = Simulation(spec, seed=seed, duration=duration, pose_people=True)
         self.root = Path(root)
         self.sink = sink
-        self.specs = spec.sensors.cameras
+        every = spec.sensors.cameras
+        pick = list(range(len(every))) if cameras is None else list(cameras)
+        self.specs = [every[i] for i in pick]
         self.cams = [PinholeCamera.from_spec(c) for c in self.specs]
-        seeds = camera_noise_seeds(self.sim, len(self.cams))
+        # seeds of every camera of the spec, by its place there: a camera renders the same
+        # bytes whichever cameras are selected with it
+        every_seed = camera_noise_seeds(self.sim, len(every))
+        seeds = [every_seed[i] for i in pick]
         self.renderers = [
             CameraRenderer(cam, self.sim, noise_sigma=cs.noise_sigma, noise_seed=ns)
             for cam, cs, ns in zip(self.cams, self.specs, seeds, strict=True)
@@ -274,10 +283,11 @@ def _init_worker(
     duration: float | None,
     root: str,
     sink: FrameSink | None = None,
+    cameras: list[int] | None = None,
 ) -> None:
     global _WORKER
     spec = ScenarioSpec.model_validate(spec_data)
-    _WORKER = FrameRenderer(spec, seed, duration, Path(root), sink)
+    _WORKER = FrameRenderer(spec, seed, duration, Path(root), sink, cameras)
     # release the EGL context before interpreter teardown (PyOpenGL complains otherwise)
     mp.util.Finalize(None, _WORKER.close, exitpriority=10)
 
@@ -298,6 +308,7 @@ class CameraPool:
         box_files: one :class:`sim.truth_stream.ChunkedParquet` per camera that the box
             truth rows stream into (then :attr:`rows` stays empty); None keeps every row
             in :attr:`rows`.
+        cameras: indices into ``spec.sensors.cameras`` of the cameras rendered (None: all).
     """
 
     MAX_IN_FLIGHT = 48
@@ -311,9 +322,12 @@ class CameraPool:
         workers: int = 1,
         sink: FrameSink | None = None,
         box_files: list[Any] | None = None,
+        cameras: list[int] | None = None,
     ):
         self.spec = spec
-        self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
+        every = spec.sensors.cameras
+        pick = list(range(len(every))) if cameras is None else list(cameras)
+        self.cams = [PinholeCamera.from_spec(every[i]) for i in pick]
         self.box_files = box_files
         self.rows: list[dict[str, list[Any]]] = [
             {k: [] for k in schemas.BOX_FIELDS} for _ in self.cams
@@ -325,7 +339,9 @@ class CameraPool:
         self.counters: list[Any] = []
         self._pending: deque[Any] = deque()
         if self.workers == 1:
-            self._local: FrameRenderer | None = FrameRenderer(spec, seed, duration, root, sink)
+            self._local: FrameRenderer | None = FrameRenderer(
+                spec, seed, duration, root, sink, cameras
+            )
             self._pool = None
         else:
             self._local = None
@@ -336,7 +352,7 @@ class CameraPool:
             self._pool = spawn_pool(
                 self.workers,
                 _init_worker,
-                (spec.model_dump(mode="json"), seed, duration, str(root), sink),
+                (spec.model_dump(mode="json"), seed, duration, str(root), sink, cameras),
             )
 
     def submit(self, state: TickState) -> None:
@@ -388,7 +404,8 @@ class CameraPool:
 class CameraSensor:
     """The cameras of a scene as one :class:`sim.sensors.Sensor`.
 
-    Rendered (``render``): people posed at every tick, every due frame rendered by a
+    Only the cameras named in ``ctx.cameras`` (None: every camera of the spec), in the
+    spec's order. Rendered (``render``): people posed at every tick, every due frame rendered by a
     :class:`CameraPool`, the box truth streamed to ``truth/boxes_<cam>.parquet``
     (:data:`contracts.schemas.BOXES`). Not rendered: needs nothing, writes only the
     calibrations (manifest ``frames`` 0).
@@ -402,7 +419,9 @@ class CameraSensor:
     def __init__(self, spec: ScenarioSpec, ctx: Any):
         self.spec = spec
         self.ctx = ctx
-        self.cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
+        #: indices into ``spec.sensors.cameras`` of the cameras written (``ctx.cameras``)
+        self.picked = camera_indices(spec, getattr(ctx, "cameras", None))
+        self.cams = [PinholeCamera.from_spec(spec.sensors.cameras[i]) for i in self.picked]
         self.render = bool(ctx.render)
         self.pool: CameraPool | None = None
         self.box_files: list[Any] = []
@@ -435,6 +454,7 @@ class CameraSensor:
             workers=self.ctx.workers,
             sink=self.ctx.frame_sink,
             box_files=self.box_files,
+            cameras=self.picked,
         )
         # progress: the parent counts each camera's frames as the renderers return them
         n_ticks, hz = sim.n_ticks, self.spec.tick_hz
@@ -496,6 +516,28 @@ class CameraSensor:
         return {"frames": list(self.frames_done)}
 
 
+def camera_indices(spec: ScenarioSpec, names: Sequence[str] | None) -> list[int]:
+    """Indices into ``spec.sensors.cameras`` of the cameras ``names`` (None: all), in the
+    spec's order.
+
+    Raises:
+        VigilError: a name the spec has no camera of (field ``cameras``), or none given.
+    """
+    every = [c.name for c in spec.sensors.cameras]
+    if names is None:
+        return list(range(len(every)))
+    for name in names:
+        if name not in every:
+            raise VigilError(
+                f"no camera named {name!r} in {spec.name} (cameras: {', '.join(every) or 'none'})",
+                field="cameras",
+            )
+    if not names:
+        raise VigilError("no camera selected", field="cameras")
+    return [i for i, n in enumerate(every) if n in set(names)]
+
+
 def camera_sensors(spec: ScenarioSpec, ctx: Any) -> list[CameraSensor]:
-    """The cameras of ``spec`` as one sensor (none without cameras)."""
+    """The cameras of ``spec`` (those of ``ctx.cameras``) as one sensor (none without
+    cameras)."""
     return [CameraSensor(spec, ctx)] if spec.sensors.cameras else []

@@ -27,7 +27,7 @@ from __future__ import annotations
 import contextlib
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +40,7 @@ from scenarios.budget import check_budget
 from scenarios.registry import portable_source
 from scenarios.spec import ScenarioSpec, spec_to_dict
 from sim.camera import PinholeCamera
+from sim.camera_job import camera_indices
 from sim.dataset import DatasetWriter, software_versions
 from sim.sensors import GenerateContext, build_sensors, combine_needs
 from sim.simulate import Simulation, TickState
@@ -113,6 +114,7 @@ def generate(
     lasers: bool = True,
     laser_caster: str | None = None,
     frame_sink: Any = None,
+    cameras: Sequence[str] | None = None,
 ) -> tuple[Path, dict[str, Any]]:
     """Simulate ``spec`` with ``seed`` and write the dataset to ``out`` atomically.
 
@@ -124,6 +126,10 @@ def generate(
     (a :class:`sim.camera_job.FrameSink`) rendered frames go to it instead of into the
     dataset, whose camera entries then say ``"streamed": true`` and how the box truth
     was made (``"box_truth"``: "mask" or "projected").
+
+    ``cameras`` names the cameras written (None: every camera of the spec; PETS specs have
+    four, cam3 first). The selection changes nothing else: the truth is that of the whole
+    spec and every selected camera's frames are the bytes it has in a full generation.
 
     Truth is streamed (trajectory and box rows in row groups, the left-luggage truth from
     a compact per-bag summary): memory does not grow with the duration.
@@ -137,8 +143,12 @@ def generate(
         (dataset path, timing/summary dict).
     """
     t_start = time.perf_counter()
-    check_budget(spec, duration, render, lasers=lasers)  # before anything is allocated
-    ctx = GenerateContext(seed, duration, render, lasers, workers, laser_caster, frame_sink)
+    picked = tuple(cameras) if cameras is not None else None
+    camera_indices(spec, picked)  # a bad name fails before anything runs
+    check_budget(spec, duration, render, lasers=lasers, cameras=picked)  # before allocating
+    ctx = GenerateContext(
+        seed, duration, render, lasers, workers, laser_caster, frame_sink, picked
+    )
     sensors = build_sensors(spec, ctx)
     sim = Simulation(spec, seed=seed, duration=duration, needs=combine_needs(
         [s.needs() for s in sensors]
@@ -170,7 +180,8 @@ def generate(
         timing["total_s"] = time.perf_counter() - t_start
         path = w.commit(_manifest(spec, sim, seed, render, entries, spec_source))
     summary: dict[str, Any] = {"timing": timing, "ticks": sim.n_ticks, "events": events}
-    summary["frames"] = [0 for _ in cams]
+    summary["frames"] = [0 for _ in camera_indices(spec, picked)]
+    summary["cameras"] = [spec.sensors.cameras[i].name for i in camera_indices(spec, picked)]
     for sensor in sensors:
         summary.update(sensor.summary())
     return path, summary

@@ -61,6 +61,10 @@ class RenderedFrame:
     mask: np.ndarray  # (H, W) uint16 object ids, 0 = background
 
 
+#: off-screen renderers alive in this process (see :meth:`CameraRenderer.close`)
+_LIVE_RENDERERS = 0
+
+
 class CameraRenderer:
     """Renders one camera of a simulation.
 
@@ -91,6 +95,8 @@ class CameraRenderer:
         W, H = cam.width, cam.height
         try:
             self.renderer = pr.OffscreenRenderer(W, H)
+            global _LIVE_RENDERERS
+            _LIVE_RENDERERS += 1
         except Exception as exc:  # pragma: no cover - depends on the machine
             raise VigilError(
                 f"cannot create an off-screen renderer ({exc}); {_RENDER_HINT}"
@@ -398,6 +404,9 @@ class CameraRenderer:
         import cv2
 
         pr = self.pyrender
+        # the skin uploads below are raw GL calls: with several cameras in one process the
+        # current context may be another renderer's
+        self.renderer._platform.make_current()
         self._pose_scene(state)
         for sk in (*self.person_meshes.values(), *self.luggage_meshes.values()):
             sk.upload()
@@ -451,7 +460,29 @@ class CameraRenderer:
         return (depth > 0) & ((self.bg_depth <= 0) | (depth < self.bg_depth - 0.005))
 
     def close(self) -> None:
-        self.renderer.delete()
+        """Free the renderer. Every EGL renderer of a process shares one EGL display and
+        pyrender terminates it when any renderer is deleted, which breaks the others
+        (several cameras in one process): all but the last live renderer destroy only
+        their own context."""
+        global _LIVE_RENDERERS
+        if self.renderer is None:
+            return
+        _LIVE_RENDERERS -= 1
+        plat = getattr(self.renderer, "_platform", None)
+        if _LIVE_RENDERERS > 0 and hasattr(plat, "_egl_display"):
+            from OpenGL.EGL import eglDestroyContext
+
+            plat.make_current()
+            self.renderer._renderer.delete()
+            if plat._egl_context is not None:
+                eglDestroyContext(plat._egl_display, plat._egl_context)
+                plat._egl_context = None
+            plat._egl_display = None  # so that no later delete() terminates the display
+            self.renderer._renderer = None
+            self.renderer._platform = None  # pyrender's __del__ then does nothing
+        else:
+            self.renderer.delete()
+        self.renderer = None
 
 
 @dataclass(frozen=True)

@@ -131,6 +131,7 @@ class GenerateContext:
         render: camera frames are rendered; lasers: laser scans are written.
         workers: camera rendering processes; laser_caster: caster override or None.
         frame_sink: a :class:`sim.camera_job.FrameSink` or None.
+        cameras: names of the cameras written (None: every camera of the spec).
     """
 
     seed: int
@@ -140,6 +141,7 @@ class GenerateContext:
     workers: int = 1
     laser_caster: str | None = None
     frame_sink: Any = None
+    cameras: tuple[str, ...] | None = None
 
 
 #: spec ``sensors`` field → ``"module:factory"``; a factory ``(spec, GenerateContext)``

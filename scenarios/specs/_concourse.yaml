@@ -1,4 +1,4 @@
-# Shared layout of the PETS-2006-like railway concourse and its camera 3.
+# Shared layout of the PETS-2006-like railway concourse and its four cameras.
 # World frame: metres, z up; the origin lies where PETS 2006 put its ground-plane
 # origin, so that luggage locations compare with Table 1 of the left-luggage paper.
 duration: 120
@@ -26,8 +26,14 @@ lighting:
   shadow_strength: 0.45
   shadow_blur_px: 5
 sensors:
+  # Four synchronised, calibrated cameras like PETS 2006's, all 720x576 at 25 fps.
+  # cam3 comes first: it is the left-luggage paper's camera and the default wherever one
+  # camera is used (the first camera of a spec: the video pipeline's ground camera, the
+  # scene-event truth, streaming); its parameters and rendered bytes are those of the
+  # one-camera concourse. Bearings are from the luggage area near (0.3, -0.5).
   cameras:
-    # Like PETS camera 3: elevated, looking across the concourse at the luggage area.
+    # Like PETS camera 3: elevated, looking across the concourse at the luggage area
+    # (south-east, 9.4 m away, 5.5 m up).
     - name: cam3
       width: 720
       height: 576
@@ -36,6 +42,41 @@ sensors:
       fy: 900
       position: [7.0, -7.0, 5.5]
       look_at: [-1.0, 1.5, 0.0]
+      noise_sigma: 2.5
+      jpeg_quality: 85
+    # Like PETS camera 1: high on the west side, looking along the concourse
+    # (west-south-west, 12.6 m away, 7 m up; wider lens).
+    - name: cam1
+      width: 720
+      height: 576
+      fps: 25
+      fx: 720
+      fy: 720
+      position: [-11.0, -6.0, 7.0]
+      look_at: [0.5, 0.0, 0.0]
+      noise_sigma: 2.5
+      jpeg_quality: 85
+    # Like PETS camera 2: high on the opposite (north) side (10 m away, 7.5 m up).
+    - name: cam2
+      width: 720
+      height: 576
+      fps: 25
+      fx: 720
+      fy: 720
+      position: [1.5, 9.3, 7.5]
+      look_at: [0.0, -1.5, 0.0]
+      noise_sigma: 2.5
+      jpeg_quality: 85
+    # Like PETS camera 4: close and low, south of the luggage area (5.1 m away,
+    # 2.6 m up; wide lens).
+    - name: cam4
+      width: 720
+      height: 576
+      fps: 25
+      fx: 560
+      fy: 560
+      position: [-0.8, -5.5, 2.6]
+      look_at: [0.4, -0.2, 0.3]
       noise_sigma: 2.5
       jpeg_quality: 85
 jitter: {position_m: 0.15, time_s: 0.6, speed_frac: 0.05}
