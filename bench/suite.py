@@ -8,6 +8,7 @@ A suite is a YAML file (``bench/suites/<name>.yaml`` for the built-in ones)::
     seeds: [0]
     duration: 20            # optional: override every scenario's length (s)
     render: true            # optional: camera frames (default true)
+    cameras: [cam3]         # optional: cameras to render (default every camera: PETS has 4)
     variants:               # difficulty knobs (bench/variants.py); default: one plain variant
       - {name: default}
       - {name: noisy, knobs: {noise_sigma: 8}}
@@ -102,6 +103,10 @@ class Suite(_Strict):
     seeds: list[Annotated[int, Field(ge=0)]] = Field(default=[0], min_length=1)
     duration: Duration | None = None
     render: bool = True
+    #: cameras generated (by name, e.g. ``[cam3]``; None: every camera of each scenario)
+    cameras: list[Annotated[str, Field(pattern=r"^[A-Za-z0-9_-]+$")]] | None = Field(
+        default=None, min_length=1
+    )
     variants: list[Variant] = Field(default=[Variant(name="default")], min_length=1)
     pipelines: list[PipelineSpec] = Field(default=[PipelineSpec(name="default")], min_length=1)
     #: where external methods run (the suite file's directory; None: the current one)
@@ -216,8 +221,16 @@ def _check_budgets(suite: Suite, specs: list[Any]) -> None:
         field = f"scenarios[{i}].duration" if own is not None else "duration"
         for j, v in enumerate(suite.variants):
             cell_spec = apply_knobs(spec, v.knobs) if v.knobs else spec
+            cams = _cell_cameras(cell_spec, tuple(suite.cameras) if suite.cameras else None)
+            for name in cams or ():
+                have = [c.name for c in cell_spec.sensors.cameras]
+                if name not in have:
+                    raise VigilError(
+                        f"{spec.name} has no camera named {name!r} (cameras: {', '.join(have)})",
+                        field="cameras",
+                    )
             try:
-                check_budget(cell_spec, duration, render=suite.render, field=field)
+                check_budget(cell_spec, duration, render=suite.render, field=field, cameras=cams)
             except VigilError as exc:
                 where = f"variants[{j}].knobs" if v.knobs else field
                 what = exc.problem if exc.field in (field, None) else exc.message
@@ -256,6 +269,7 @@ class Cell:
     duration: float | None
     render: bool
     workdir: str | None = None  # where an external method runs (the suite's directory)
+    cameras: tuple[str, ...] | None = None  # cameras generated (None: all of the scenario)
 
     @property
     def cell_id(self) -> str:
@@ -294,7 +308,16 @@ def expand(suite: Suite) -> list[Cell]:
         e if isinstance(e, ScenarioEntry) else ScenarioEntry(name=e) for e in suite.scenarios
     ]
     return [
-        Cell(e.name, seed, v, p, e.duration or suite.duration, suite.render, str(suite.base_dir))
+        Cell(
+            e.name,
+            seed,
+            v,
+            p,
+            e.duration or suite.duration,
+            suite.render,
+            str(suite.base_dir),
+            tuple(suite.cameras) if suite.cameras else None,
+        )
         for e in entries
         for v in suite.variants
         for seed in suite.seeds
@@ -303,12 +326,19 @@ def expand(suite: Suite) -> list[Cell]:
 
 
 def dataset_key(
-    spec_dict: dict[str, Any], seed: int, duration: float | None, render: bool, version: str
+    spec_dict: dict[str, Any],
+    seed: int,
+    duration: float | None,
+    render: bool,
+    version: str,
+    cameras: tuple[str, ...] | None = None,
 ) -> str:
-    blob = json.dumps(
-        {"spec": spec_dict, "seed": seed, "duration": duration, "render": render, "code": version},
-        sort_keys=True,
-    )
+    doc: dict[str, Any] = {
+        "spec": spec_dict, "seed": seed, "duration": duration, "render": render, "code": version
+    }  # fmt: skip
+    if cameras is not None:  # (absent: the keys of every camera stay as they were)
+        doc["cameras"] = list(cameras)
+    blob = json.dumps(doc, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
@@ -327,6 +357,12 @@ def recorded_generation_s(out_dir: str | Path, key: str) -> float | None:
     return None if rec is None else float(rec["generate_s"])
 
 
+def _cell_cameras(spec: Any, cameras: tuple[str, ...] | None) -> tuple[str, ...] | None:
+    """The suite's camera selection for a scenario: None for a scenario without cameras
+    (laser scenes) or without a selection."""
+    return cameras if cameras is not None and spec.sensors.cameras else None
+
+
 def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, float]:
     """Generate the cell's dataset unless the cache has it; returns (path, key, seconds of
     this call: the generation, or the cache lookup). A generation also writes its time to
@@ -340,7 +376,10 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
     t0 = time.perf_counter()
     spec, _ = resolve(cell.scenario)
     spec = apply_knobs(spec, cell.variant.knobs)
-    key = dataset_key(spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version)
+    cams = _cell_cameras(spec, cell.cameras)
+    key = dataset_key(
+        spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version, cams
+    )
     ds = Path(out_dir) / paths.bench_dataset(key)
     if not (ds / "manifest.json").is_file():
         _, summary = generate(
@@ -351,6 +390,7 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
             render=cell.render,
             force=True,
             workers=1,
+            cameras=cams,
         )
         stages = summary.get("timing", {})
         rec = {"generate_s": time.perf_counter() - t0, "stages_s": stages}

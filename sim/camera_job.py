@@ -441,9 +441,7 @@ class CameraSensor:
 
         # the layout of one pq.write_table of every row (as before streaming)
         self.box_files = [
-            ChunkedParquet(
-                writer.path(paths.boxes(c.name)), schemas.BOXES, WRITE_TABLE_ROWS, True
-            )
+            ChunkedParquet(writer.path(paths.boxes(c.name)), schemas.BOXES, WRITE_TABLE_ROWS, True)
             for c in self.cams
         ]
         self.pool = CameraPool(

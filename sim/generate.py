@@ -146,9 +146,7 @@ def generate(
     picked = tuple(cameras) if cameras is not None else None
     camera_indices(spec, picked)  # a bad name fails before anything runs
     check_budget(spec, duration, render, lasers=lasers, cameras=picked)  # before allocating
-    ctx = GenerateContext(
-        seed, duration, render, lasers, workers, laser_caster, frame_sink, picked
-    )
+    ctx = GenerateContext(seed, duration, render, lasers, workers, laser_caster, frame_sink, picked)
     sensors = build_sensors(spec, ctx)
     sim = Simulation(spec, seed=seed, duration=duration, needs=combine_needs(
         [s.needs() for s in sensors]

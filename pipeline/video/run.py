@@ -71,6 +71,7 @@ from pipeline.video.box_refine import RefineConfig, refine_to_foreground
 from pipeline.video.combine import CombineConfig, CombinedTracks, combine_trajectories
 from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, RegionDetector
 from pipeline.video.frames import FrameSource
+from pipeline.video.fusion import FusionConfig, fuse_ground_tracks
 from pipeline.video.ground_plane import GroundPlaneMapper, away_offsets, smooth_track
 from pipeline.video.human_tracker import HumanTracker, HumanTrackerConfig
 from pipeline.video.mot_io import rows_from_frames, write_mot
@@ -101,6 +102,7 @@ __all__ = [
     "ground_tracks_from_combined",
     "interpolate_trajectory",
     "run_video",
+    "tracked_cameras",
     "write_ground_tracks",
     "write_run",
 ]
@@ -204,7 +206,14 @@ class VideoPipelineConfig:
             25 frames/s) after its last detection are dropped (:func:`cut_tail`).
         min_track_frames: combined tracks with fewer frames are dropped.
         max_frames: process only the first N frames (None = all).
-        ground_camera: camera whose ground tracks feed the event layer (None = first).
+        ground_camera: camera whose ground tracks feed the event layer (None = the
+            dataset's first camera: cam3, the paper's, in the PETS scenes); the reference
+            camera of the fusion.
+        cameras: cameras tracked (names; None = the ground camera only, as in the paper,
+            or with ``fusion.enabled`` every camera of the dataset). Each tracked camera
+            writes its MOT boxes.
+        fusion: multi-view fusion of the tracked cameras' ground tracks into the tracks
+            the event layer reads (:mod:`pipeline.video.fusion`; off by default).
         events: left-luggage event models.
     """
 
@@ -232,6 +241,8 @@ class VideoPipelineConfig:
     min_track_frames: NonNegInt = 10
     max_frames: PosInt | None = None
     ground_camera: str | None = None
+    cameras: list[str] | None = None
+    fusion: FusionConfig = field(default_factory=FusionConfig)
     events: LeftLuggageConfig = field(default_factory=LeftLuggageConfig)
 
     def __post_init__(self) -> None:
@@ -246,6 +257,35 @@ class VideoPipelineConfig:
 def camera_sensors(manifest: Mapping[str, Any]) -> list[dict[str, Any]]:
     """The camera entries of a manifest's ``sensors`` list."""
     return [dict(s) for s in manifest.get("sensors", []) if s.get("type", "camera") == "camera"]
+
+
+def tracked_cameras(
+    cams: list[dict[str, Any]], cfg: VideoPipelineConfig, ground_name: str
+) -> list[dict[str, Any]]:
+    """The manifest camera entries the pipeline tracks, in the dataset's order:
+    ``cfg.cameras``, else every camera with fusion on, else the ground camera alone.
+
+    Raises:
+        VigilError: a named camera the dataset lacks, or a selection without the ground
+            camera (field ``config.cameras``).
+    """
+    names = [c["name"] for c in cams]
+    if cfg.cameras is not None:
+        for k, name in enumerate(cfg.cameras):
+            if name not in names:
+                raise VigilError(
+                    f"no camera named {name!r} in the dataset (cameras: {', '.join(names)})",
+                    field=f"config.cameras[{k}]",
+                )
+        if ground_name not in cfg.cameras:
+            raise VigilError(
+                f"the ground camera {ground_name!r} is not tracked (set ground_camera)",
+                field="config.cameras",
+            )
+        return [c for c in cams if c["name"] in cfg.cameras]
+    if cfg.fusion.enabled:
+        return list(cams)
+    return [c for c in cams if c["name"] == ground_name]
 
 
 def cut_tail(traj: Trajectory, last_detected: int | None, tail: int) -> Trajectory:
@@ -597,11 +637,13 @@ def write_run(
     """
     ground_name = cfg.ground_camera or cameras[0].cam["name"]
     ground: GroundTracks | None = None
+    per_camera: dict[str, GroundTracks] = {}
+    fuse = cfg.fusion.enabled and len(cameras) > 1
     for c in cameras:
         t0 = time.perf_counter()
         write_mot(out / paths.mot_tracks(c.cam["name"]), rows_from_frames(c.combined.frames))
         timer.add("write", time.perf_counter() - t0)
-        if c.cam["name"] == ground_name:
+        if c.cam["name"] == ground_name or fuse:
             t0 = time.perf_counter()
             fps = float(c.calibration.get("fps", c.cam.get("fps", 25.0)))
             ground = ground_tracks_from_combined(
@@ -614,9 +656,17 @@ def write_run(
                 cfg.person_offset_m,
                 cfg.person_offset_away_m,
             )
+            per_camera[c.cam["name"]] = ground
             timer.add("ground_plane", time.perf_counter() - t0)
-    if ground is None:
+    if ground_name not in per_camera:
         raise VigilError(f"no camera named {ground_name!r}", field="config.ground_camera")
+    ground = per_camera[ground_name]
+    fusion_doc: dict[str, Any] | None = None
+    if fuse:
+        t0 = time.perf_counter()
+        ground, fusion_report = fuse_ground_tracks(per_camera, ground_name, cfg.fusion)
+        fusion_doc = dataclasses.asdict(fusion_report)
+        timer.add("fusion", time.perf_counter() - t0)
     reports = [c.report for c in cameras]
     n_processed = sum(r["processed"] for r in reports)
     t0 = time.perf_counter()
@@ -652,6 +702,8 @@ def write_run(
         "versions": _versions(),
         "cameras": reports,
         "ground_camera": ground_name,
+        "tracked_cameras": [c.cam["name"] for c in cameras],
+        "fusion": fusion_doc,
         "n_gaps": sum(r["n_gaps"] for r in reports),
         "events": {"n": len(events["events"]), "persons_involved": events["persons_involved"]},
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
@@ -692,7 +744,7 @@ def run_video(
     if ground_name not in {c["name"] for c in cams}:
         raise VigilError(f"no camera named {ground_name!r}", field="config.ground_camera")
     runs = []
-    for cam in cams:
+    for cam in tracked_cameras(cams, cfg, ground_name):
         calib = _load_calibration(dataset, cam)
         mapper = ground_mapper(calib, dataset / paths.calibration(cam["name"]))
         combined, report = _track_camera(dataset, cam, cfg, timer, mapper)
