@@ -5,6 +5,7 @@ scenarios:
   - pets-s1
   - {name: lab-pingpong, duration: 600}
 seeds: [0]
+cameras: [cam3]  # the paper's camera (the pipeline's default); PETS scenes have cam1-cam4
 variants:
   - {name: default}
 pipelines:

@@ -5,6 +5,7 @@ description: one 12-second pets-s1 clip through generate, run and score
 scenarios: [pets-s1]
 seeds: [0]
 duration: 12
+cameras: [cam3]  # the paper's camera (the pipeline's default); PETS scenes have cam1-cam4
 variants:
   - {name: default}
 pipelines:

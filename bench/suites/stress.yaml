@@ -4,6 +4,7 @@ name: stress
 description: difficulty sweeps (crowd, lighting, noise, camera height, clutter) on pets-s7
 scenarios: [pets-s7]
 seeds: [3]
+cameras: [cam3]  # the paper's camera (the pipeline's default); PETS scenes have cam1-cam4
 variants:
   - {name: default}
   - {name: crowd-4, knobs: {crowd: 4}}

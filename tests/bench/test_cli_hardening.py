@@ -95,7 +95,7 @@ def _default_signals() -> None:
 def _interrupt(tmp_path: Path, sig: int) -> None:
     out = tmp_path / "ds"
     p = subprocess.Popen(
-        [*VIGIL, "generate", "pets-s1", "--out", str(out), "--workers", "1"],
+        [*VIGIL, "generate", "pets-s1", "--out", str(out), "--workers", "1", "--camera", "cam3"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -191,7 +191,8 @@ def test_force_replaces_a_dataset_and_run_force_refuses_documents(truth_ds, tmp_
 @pytest.mark.render
 def test_two_concurrent_generates_never_both_succeed(tmp_path):
     out = tmp_path / "ds"
-    cmd = [*VIGIL, "generate", "pets-s1", "--duration", "6", "--workers", "1", "--out", str(out)]
+    cmd = [*VIGIL, "generate", "pets-s1", "--duration", "6", "--workers", "1", "--camera", "cam3",
+           "--out", str(out)]  # fmt: skip
     a = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.5)
     b = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

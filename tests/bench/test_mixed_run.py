@@ -23,7 +23,8 @@ def mixed_run(tmp_path_factory):
     spec, _ = resolve("pets-s1")
     d = spec_to_dict(spec)
     d.update(name="mixed-concourse", duration=3.0)
-    cam = d["sensors"]["cameras"][0]
+    cam = d["sensors"]["cameras"][0]  # cam3 alone
+    d["sensors"]["cameras"] = [cam]
     cam.update(width=360, height=288, fx=cam["fx"] / 2, fy=cam["fy"] / 2)
     d["sensors"]["laser_caster"] = "analytic"
     laser = {"height": 0.9, "rate_hz": 12.5}

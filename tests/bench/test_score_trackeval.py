@@ -29,7 +29,8 @@ def pets(tmp_path_factory) -> tuple[Path, Path, Path]:
 
     root = tmp_path_factory.mktemp("pets")
     spec, _ = resolve("pets-s1")
-    ds, _ = generate(spec, root / "pets-s1", seed=0, duration=10.0, render=True, workers=1)
+    ds, _ = generate(spec, root / "pets-s1", seed=0, duration=10.0, render=True, workers=1,
+                     cameras=["cam3"])  # fmt: skip
     export_dataset(ds, "mot", root / "mot")
     run_video(ds, root / "run", VideoPipelineConfig(n_background=60))
     return ds, root / "mot", root / "run"

@@ -76,6 +76,7 @@ def _tiny_suite() -> Suite:
         seeds=[0, 1],
         duration=3.0,
         render=True,
+        cameras=["cam3"],
         pipelines=[{"name": "oracle", "from_truth": True}],
     )
 

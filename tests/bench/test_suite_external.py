@@ -25,7 +25,7 @@ from contracts.errors import VigilError
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 VIGIL = [sys.executable, "-c", "from bench.cli import main; main()"]
-CLIP = {"scenarios": ["pets-s1"], "seeds": [0], "duration": 8}
+CLIP = {"scenarios": ["pets-s1"], "seeds": [0], "duration": 8, "cameras": ["cam3"]}
 SORT_CMD = "{python} -m sort_tracker {dataset} {out}"
 
 pytestmark = pytest.mark.render

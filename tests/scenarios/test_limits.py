@@ -101,11 +101,14 @@ def test_ticks_limit_is_exact() -> None:
 
 
 def test_frames_times_cameras() -> None:
-    spec, _ = resolve("pets-s1")  # one 25 fps camera
-    check_budget(spec, (MAX_CAMERA_FRAMES - 1) / 25.0, render=True)
+    spec, _ = resolve("pets-s1")  # four 25 fps cameras; cam3 alone when selected
+    check_budget(spec, (MAX_CAMERA_FRAMES - 1) / 25.0, render=True, cameras=["cam3"])
     with pytest.raises(VigilError) as info:
-        check_budget(spec, MAX_CAMERA_FRAMES / 25.0, render=True)
+        check_budget(spec, MAX_CAMERA_FRAMES / 25.0, render=True, cameras=["cam3"])
     assert info.value.field == "sensors.cameras"
+    check_budget(spec, (MAX_CAMERA_FRAMES / 4 - 1) / 25.0, render=True)
+    with pytest.raises(VigilError, match="with 4 camera"):
+        check_budget(spec, MAX_CAMERA_FRAMES / 4 / 25.0, render=True)
     check_budget(spec, MAX_CAMERA_FRAMES / 25.0, render=False)  # --no-render: no frames
 
 

@@ -20,7 +20,7 @@ def pets_clip(tmp_path_factory) -> Path:
     spec, _ = resolve("pets-s1")
     out, _ = generate(
         spec, tmp_path_factory.mktemp("pets") / "pets-s1", seed=0, duration=PETS_CLIP_S,
-        render=True, workers=1,
+        render=True, workers=1, cameras=["cam3"],
     )  # fmt: skip
     return out
 

@@ -23,6 +23,7 @@ def bench(tmp_path_factory):
         seeds=[0],
         duration=3.0,
         render=True,
+        cameras=["cam3"],
         variants=[{"name": "default"}, {"name": "noise-9", "knobs": {"noise_sigma": 9}}],
         pipelines=[{"name": "oracle", "from_truth": True}],
     )
