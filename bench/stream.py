@@ -1,4 +1,4 @@
-"""Streaming end to end on one camera: simulate + render → video pipeline → events → score.
+"""Streaming end to end on one or more cameras: simulate + render → video pipeline → events → score.
 
 Nothing goes through the disk but the truth. Two sides, in separate processes so that
 they use both cores:
@@ -57,8 +57,8 @@ STREAM_BACKGROUND_FRAMES = 100
 def _consume(
     frames: Any,
     results: Any,
-    cam: dict[str, Any],
-    calib: dict[str, Any],
+    cams: list[dict[str, Any]],
+    calibs: list[dict[str, Any]],
     n_frames: int,
     config: Any,
     run_dir: str,
@@ -67,39 +67,44 @@ def _consume(
     threads: int,
     profile: str | None = None,
 ) -> None:
-    """Consumer process: frames from ``frames`` until None, then the run directory."""
+    """Consumer process: frames from ``frames`` until None (``(camera index, frame,
+    payload)``, one :class:`~pipeline.video.stream.StreamingVideoRun` per camera), then
+    the run directory."""
     prof = _profiler(profile)
     ended = False
     try:
         import cv2
 
         cv2.setNumThreads(threads)
-        from pipeline.video.stream import StreamingVideoRun
+        from pipeline.video.stream import StreamingVideoRun, finish_streams
 
-        run = StreamingVideoRun(cam, calib, n_frames, config)
+        runs = [
+            StreamingVideoRun(c, k, n_frames, config) for c, k in zip(cams, calibs, strict=True)
+        ]
         results.put(("ready", time.time()))
-        pending: dict[int, Any] = {}
-        nxt = 0
+        pending: list[dict[int, Any]] = [{} for _ in runs]
+        nxt = [0 for _ in runs]
         first: float | None = None
         clock = time.perf_counter
         while True:
             t0 = clock()
             item = frames.get()
-            run.timer.add("wait", clock() - t0)
+            runs[0].timer.add("wait", clock() - t0)
             if item is None:
                 ended = True
                 break
             if first is None:
                 first = time.time()
-            _, f, payload = item
-            pending[f] = payload
-            while nxt in pending:  # render workers may finish frames out of order
-                run.push(nxt, pending.pop(nxt))
-                nxt += 1
-        for f in sorted(pending):
-            run.push(f, pending.pop(f))
+            ci, f, payload = item
+            pending[ci][f] = payload
+            while nxt[ci] in pending[ci]:  # render workers may finish frames out of order
+                runs[ci].push(nxt[ci], pending[ci].pop(nxt[ci]))
+                nxt[ci] += 1
+        for ci, run in enumerate(runs):
+            for f in sorted(pending[ci]):
+                run.push(f, pending[ci].pop(f))
         t_end_stream = time.time()
-        doc = run.finish(run_dir, dataset, manifest)
+        doc = finish_streams(runs, run_dir, dataset, manifest)
         if prof is not None:
             prof.disable()
             prof.dump_stats(profile)
@@ -225,10 +230,45 @@ def _stop_profiler(prof: Any, profs: dict[str, str]) -> None:
         prof.dump_stats(profs["producer"])
 
 
+def _camera_setup(
+    scenario: str, duration: float | None, cameras: list[str] | None
+) -> tuple[Any, Any, list[Any], float, int, list[dict[str, Any]]]:
+    """Resolve ``scenario`` and pick the streamed cameras (``cameras``; None: the first).
+
+    Returns:
+        ``(spec, spec source, PinholeCameras, duration s, frames per camera, manifest
+        sensor entries of the cameras)``.
+
+    Raises:
+        ValueError: the scenario has no camera, or none of that name.
+    """
+    from scenarios.registry import resolve
+    from sim.camera import PinholeCamera
+    from sim.camera_job import frame_count
+
+    spec, source = resolve(scenario)
+    if not spec.sensors.cameras:
+        raise ValueError(f"{scenario} has no camera")
+    names = cameras or [spec.sensors.cameras[0].name]
+    by_name = {c.name: c for c in spec.sensors.cameras}
+    missing = [n for n in names if n not in by_name]
+    if missing:
+        raise ValueError(f"{scenario} has no camera {missing[0]!r}")
+    # in the spec's order (the order of the frame sink's camera indices)
+    cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras if c.name in names]
+    d = float(duration if duration is not None else spec.duration)
+    n_ticks = int(d * spec.tick_hz + 1e-9) + 1
+    n_frames = frame_count(n_ticks, spec.tick_hz, cams[0].fps)
+    entries = [{"name": cam.name, "type": "camera", "width": cam.width, "height": cam.height,
+                "fps": cam.fps, "frames": n_frames} for cam in cams]  # fmt: skip
+    return spec, source, cams, d, n_frames, entries
+
+
 def _one_camera_setup(
     scenario: str, duration: float | None
 ) -> tuple[Any, Any, Any, float, int, dict[str, Any]]:
-    """Resolve ``scenario`` and keep its first camera only.
+    """Resolve ``scenario`` and keep its first camera only (the spec is cut to it: used by
+    :mod:`bench.heldout`, whose datasets then hold cam3 alone).
 
     Returns:
         ``(spec, spec source, PinholeCamera, duration s, camera frames, manifest sensor
@@ -291,7 +331,7 @@ def _stream_summary(
     spec: Any,
     seed: int,
     d: float,
-    cam: Any,
+    cams: list[Any],
     render_workers: int,
     encoding: str,
     truth_masks: bool,
@@ -324,7 +364,10 @@ def _stream_summary(
         "seed": seed,
         "duration_s": d,
         "frames": n,
-        "resolution": [cam.width, cam.height],
+        "cameras": [c.name for c in cams],
+        "ticks": n // len(cams),
+        "ticks_per_s": n / len(cams) / wall,
+        "resolution": [cams[0].width, cams[0].height],
         "render_workers": render_workers,
         "encoding": encoding,
         "truth": "masks" if truth_masks else "projected",
@@ -382,11 +425,12 @@ def stream_end_to_end(
     consumer_threads: int = 1,
     queue_frames: int = 256,
     profile_dir: str | Path | None = None,
+    cameras: list[str] | None = None,
 ) -> dict[str, Any]:
     """Run the streaming end-to-end path once (module docstring) and time it.
 
     Args:
-        scenario: registered name or spec file (one camera is used: the first).
+        scenario: registered name or spec file.
         out: directory for ``truth-dataset/`` and ``run/`` (replaced if present).
         seed, duration: the scenario's seed and length (s; None = the spec's).
         render_workers: render processes (1 = render in this process).
@@ -400,12 +444,19 @@ def stream_end_to_end(
         queue_frames: frames the queue holds before the producer waits.
         profile_dir: write cProfile statistics (CPU time) of the producer (this process)
             and the consumer here (``producer.prof``, ``consumer.prof``; ``python -m pstats``).
+        cameras: the cameras streamed, by name (None: the spec's first, cam3 in PETS
+            scenes). All of them are rendered and tracked, each by its own
+            :class:`~pipeline.video.stream.StreamingVideoRun` in the one consumer process;
+            events (and scores) are those of the config's ground camera (the first), or
+            fused with ``config.fusion.enabled``.
 
     Returns:
-        Timing and score summary: ``frames``, ``wall_s``, ``frames_per_s`` (wall clock,
-        everything included), ``stream_frames_per_s`` (first to last frame received),
-        ``startup_s``, ``tail_s`` (last frame to scores), producer and consumer stage
-        times, load averages, and the scores' events / tracking summary.
+        Timing and score summary: ``frames`` (camera frames, summed over the cameras),
+        ``ticks`` and ``ticks_per_s`` (synchronised frame sets), ``wall_s``,
+        ``frames_per_s`` (wall clock, everything included), ``stream_frames_per_s``
+        (first to last frame received), ``startup_s``, ``tail_s`` (last frame to
+        scores), producer and consumer stage times, load averages, and the scores'
+        events / tracking summary.
     """
     import cv2
 
@@ -415,7 +466,7 @@ def stream_end_to_end(
     load0 = os.getloadavg()
     out = _fresh_dir(out)
     dataset, run_dir = out / "truth-dataset", out / "run"
-    spec, source, cam, d, n_frames, cam_entry = _one_camera_setup(scenario, duration)
+    spec, source, cams, d, n_frames, cam_entries = _camera_setup(scenario, duration, cameras)
     cfg = _stream_config(config, background_frames)
 
     profs = _profile_paths(profile_dir)
@@ -423,7 +474,8 @@ def stream_end_to_end(
     frames_q = ctx.Queue(maxsize=queue_frames)
     results_q = ctx.Queue()
     consumer = _start_consumer(
-        ctx, (frames_q, results_q, cam_entry, cam.to_dict(), n_frames, cfg, str(run_dir),
+        ctx, (frames_q, results_q, cam_entries, [c.to_dict() for c in cams], n_frames, cfg,
+              str(run_dir),
               str(dataset), {"scenario": spec.name, "seed": seed}, consumer_threads,
               profs.get("consumer")),
     )  # fmt: skip
@@ -436,7 +488,8 @@ def stream_end_to_end(
     try:
         _, summary = generate(spec, dataset, seed=seed, duration=d, render=True,
                               workers=render_workers, lasers=False, frame_sink=sink,
-                              spec_source=str(source))  # fmt: skip
+                              spec_source=str(source),
+                              cameras=[c.name for c in cams])  # fmt: skip
         t_produced = time.time()
         producer_cpu = _cpu_s() - cpu0
         _stop_profiler(prof, profs)
@@ -445,7 +498,7 @@ def stream_end_to_end(
         _shut_down(stop, threads0, consumer, frames_q)
     t_done = time.time()
     return _stream_summary(
-        spec, seed, d, cam, render_workers, encoding, truth_masks, cfg, summary, status,
+        spec, seed, d, cams, render_workers, encoding, truth_masks, cfg, summary, status,
         scores, run_dir, dataset, load0, producer_cpu,
         {"call": t_call, "produced": t_produced, "run": t_run, "done": t_done},
     )  # fmt: skip

@@ -49,7 +49,7 @@ from pipeline.video.run import (
     write_run,
 )
 
-__all__ = ["StreamingVideoRun"]
+__all__ = ["StreamingVideoRun", "finish_streams"]
 
 Frame = bytes | np.ndarray | None
 
@@ -179,6 +179,11 @@ class StreamingVideoRun:
         Returns:
             The ``run.json`` document (with ``streamed: true`` and the warm-up delay).
         """
+        return finish_streams([self], run_dir, dataset, manifest, extra)
+
+    def camera_run(self) -> CameraRun:
+        """End of this camera's stream: stage 5, its :class:`CameraRun` for
+        :func:`~pipeline.video.run.write_run`."""
         if self._tracker is None:  # shorter stream than announced: train on what came
             if not self._warmup:
                 raise VigilError(f"no frame arrived from camera {self.cam['name']!r}")
@@ -202,15 +207,34 @@ class StreamingVideoRun:
             "n_gaps": len(self.gaps),
             **counts,
         }
-        out = Path(run_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        runs = [CameraRun(self.cam, self.calibration, self.mapper, combined, report)]
-        info = {
-            "streamed": True,
-            "background_delay_frames": self.delay_frames,
-            "tracking_started_at_frame": self.started_at,
-            **(extra or {}),
-        }
-        return write_run(
-            out, Path(dataset), manifest, self.cfg, runs, self.timer, self.t_start, info
-        )
+        return CameraRun(self.cam, self.calibration, self.mapper, combined, report)
+
+
+def finish_streams(
+    streams: list[StreamingVideoRun],
+    run_dir: str | Path,
+    dataset: str | Path,
+    manifest: Mapping[str, Any],
+    extra: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """End of several synchronised cameras' streams (the first one's config): stage 5 of
+    each, then stage 6, events (the config's ``ground_camera``, else the first stream's
+    camera; fused if ``fusion.enabled``) and one run directory, as
+    :meth:`StreamingVideoRun.finish` for one camera. Stage times are summed over the
+    cameras; the wall time starts with the earliest stream."""
+    runs = [s.camera_run() for s in streams]
+    first = streams[0]
+    timer = StageTimer()
+    for s in streams:
+        for k, v in s.timer.s.items():
+            timer.add(k, v)
+    out = Path(run_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    info = {
+        "streamed": True,
+        "background_delay_frames": first.delay_frames,
+        "tracking_started_at_frame": first.started_at,
+        **(extra or {}),
+    }
+    t_start = min(s.t_start for s in streams)
+    return write_run(out, Path(dataset), manifest, first.cfg, runs, timer, t_start, info)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import shutil
 from pathlib import Path
@@ -86,3 +87,29 @@ def test_stream_end_to_end_matches_generate_then_run(base_spec, write_spec, tmp_
     assert a[["frame", "id", "full_x0", "full_y1"]].equals(b[["frame", "id", "full_x0", "full_y1"]])
     manifest = json.loads((tmp_path / "e2e" / "truth-dataset" / "manifest.json").read_text())
     assert manifest["sensors"][0]["streamed"] and manifest["sensors"][0]["box_truth"] == "projected"
+
+
+def test_two_camera_stream_matches_the_offline_two_camera_run(base_spec, write_spec, tmp_path):
+    """Frames of two cameras interleaved on one queue reach their own camera's pipeline:
+    the streamed tracks of both equal ``run_video`` tracking both cameras."""
+    from bench.stream import stream_end_to_end
+    from scenarios.spec import spec_from_dict
+    from sim.generate import generate
+
+    spec = copy.deepcopy(base_spec)
+    spec["duration"] = 4.0
+    other = {**spec["sensors"]["cameras"][0], "name": "camb", "position": [4.5, 0.5, 3.0]}
+    spec["sensors"]["cameras"].append(other)
+    cfg = override(VideoPipelineConfig(), TINY)
+    cfg = dataclasses.replace(cfg, cameras=["cam", "camb"])
+    res = stream_end_to_end(
+        str(write_spec(spec)), tmp_path / "e2e", config=cfg, background_frames=None,
+        cameras=["cam", "camb"],
+    )  # fmt: skip
+    assert res["cameras"] == ["cam", "camb"] and res["frames"] == 2 * 101 and res["ticks"] == 101
+    ds, _ = generate(spec_from_dict(spec), tmp_path / "ds", seed=0, render=True)
+    run_video(ds, tmp_path / "offline", cfg)
+    _same_run(tmp_path / "offline", tmp_path / "e2e" / "run")
+    for cam in ("cam", "camb"):
+        a, b = (d / cam / "tracks.txt" for d in (tmp_path / "offline", tmp_path / "e2e" / "run"))
+        assert a.read_text() == b.read_text() and a.read_text()
