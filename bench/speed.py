@@ -44,7 +44,12 @@ the output; ``--quick`` shortens them further):
    :func:`bench.speed_memory.memory_flatness`): ``courtyard --no-render`` for 600 s and
    3600 s, rendered ``pets-s1`` for 20 s and 60 s (``--quick``: half as long); peak RSS
    of the largest process and of the whole process tree (CLI + render workers), and how
-   much the long session's peak exceeds the short one's. ``--memory-only`` runs just this.
+   much the long session's peak exceeds the short one's. ``--memory-only`` runs just this;
+10. **end to end, four cameras** (:func:`_stream4_part`): the streaming path of 6 with
+    pets-s1's four cameras (cam3, cam1, cam2, cam4) rendered by the producer and tracked
+    by four pipelines in the consumer, in synchronised four-camera frame sets per second
+    (budget ≥ 12.5, half of real time) and the rate the CPU times allow;
+    ``--e2e4-only S`` runs just this on the first S s (``--e2e4-workers``).
 
 The 1-minute load average is recorded before and after every measurement: the
 machine may be shared, and the numbers are only comparable at similar load.
@@ -470,6 +475,48 @@ def _stream_part(
     )
 
 
+#: the PETS concourse's four cameras, in the spec's order (cam3 first)
+FOUR_CAMERAS = ["cam3", "cam1", "cam2", "cam4"]
+
+
+def _stream4_part(b: _Bench, work: Path, clip: float, bg: int, workers: int) -> None:
+    """Part 10: end to end, streaming, the four PETS cameras (budget: ≥ 12.5 frames/s,
+    i.e. synchronised four-camera frame sets per second, half of real time). One
+    producer (simulation; rendering in ``workers`` processes, 1 = in the producer), one
+    consumer tracking the four cameras; events from cam3."""
+    from bench.stream import stream_end_to_end
+
+    key = f"e2e4-w{workers}"
+    e, m = b.part(
+        key.replace("-", "_"),
+        f"end to end, four cameras, {workers} render process(es)",
+        stream_end_to_end,
+        "pets-s1",
+        work / key,
+        duration=clip,
+        render_workers=workers,
+        background_frames=bg,
+        cameras=FOUR_CAMERAS,
+    )
+    plural = "es" if workers > 1 else ""
+    b.row(
+        f"end to end, streaming, four cameras: sim + render ({workers} process{plural}) "
+        "→ 4 × video pipeline → events → score",
+        f"pets-s1 first {clip:.0f} s, {e['ticks']} × 4 frames, wall clock incl. "
+        f"{e['startup_s']:.1f} s start-up",
+        e["ticks_per_s"],
+        "frames/s (4-camera sets)",
+        m,
+    )
+    cpu = e["cpu_ms_per_frame"]
+    b.row("  CPU per camera frame: producer", "", cpu["producer"], "ms", m)
+    b.row("  CPU per camera frame: consumer", "", cpu["consumer"], "ms", m)
+    bound = e["cpu_bound_frames_per_s"]
+    for k, label in (("one_core_each", "each side on its own core"),
+                     ("all_cores", "work spread over all cores")):  # fmt: skip
+        b.row("  4-camera sets/s the CPU times allow", label, bound[k] / 4, "frames/s", m)
+
+
 def run_all(
     quick: bool,
     work: Path,
@@ -520,6 +567,7 @@ def run_all(
     )
     for variant in cfg["e2e"]:
         _stream_part(b, variant, work, clip, bg, offline_run, profile)
+    _stream4_part(b, work, clip, bg, 1)
     _memory_rows(b, work, quick)
     return _report(b, cfg, quick)
 
@@ -632,6 +680,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--memory-only", action="store_true", help="only part 9, the memory of generation"
     )
+    ap.add_argument(
+        "--e2e4-only",
+        type=float,
+        metavar="S",
+        help="only part 10: end to end, streaming, four cameras, on pets-s1's first S s",
+    )
+    ap.add_argument(
+        "--e2e4-workers", type=int, default=1, help="render processes of part 10 (default 1)"
+    )
     args = ap.parse_args(argv)
     if args.score_only and args.score_dataset is None:
         ap.error("--score-only needs --score-dataset")
@@ -641,7 +698,14 @@ def main(argv: list[str] | None = None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     try:
-        if args.memory_only or args.score_only or args.export_only:
+        if args.e2e4_only:
+            from bench.stream import STREAM_BACKGROUND_FRAMES
+
+            b = _Bench()
+            bg = args.e2e_background or STREAM_BACKGROUND_FRAMES
+            _stream4_part(b, work, args.e2e4_only, bg, args.e2e4_workers)
+            report = _report(b, {"e2e4_s": args.e2e4_only, "workers": args.e2e4_workers}, False)
+        elif args.memory_only or args.score_only or args.export_only:
             b = _Bench()
             if args.score_only:
                 _score_part(b, args.score_dataset, args.score_tracks, work / "score")
