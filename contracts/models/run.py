@@ -68,6 +68,14 @@ class RunDoc(Open):
     config: dict[str, object] | None = Field(None, description="pipeline parameters used")
     cameras: list[CameraReport] | None = Field(None, description="per camera (video, oracle)")
     ground_camera: Name | None = Field(None, description="camera whose tracks are on the floor")
+    tracked_cameras: list[Name] | None = Field(
+        None, description="cameras the video pipeline tracked (dataset order)"
+    )
+    fusion: dict[str, object] | None = Field(
+        None,
+        description="multi-view fusion of the tracked cameras' ground tracks (null: off): "
+        "tracks_in per camera, groups, multi_view, unseen_by_reference, dropped_single_view",
+    )
     lasers: list[LaserReport] | None = Field(None, description="per laser (laser)")
     n_gaps: Count = Field(0, description="frames or scans skipped")
     events: dict[str, object] | None = Field(None, description="{n, persons_involved}")
