@@ -33,7 +33,7 @@ sensors:
   # one-camera concourse. Bearings are from the luggage area near (0.3, -0.5).
   cameras:
     # Like PETS camera 3: elevated, looking across the concourse at the luggage area
-    # (south-east, 9.4 m away, 5.5 m up).
+    # (south-east, 9.3 m away, 5.5 m up).
     - name: cam3
       width: 720
       height: 576
@@ -56,7 +56,7 @@ sensors:
       look_at: [0.5, 0.0, 0.0]
       noise_sigma: 2.5
       jpeg_quality: 85
-    # Like PETS camera 2: high on the opposite (north) side (10 m away, 7.5 m up).
+    # Like PETS camera 2: high on the opposite (north) side (9.9 m away, 7.5 m up).
     - name: cam2
       width: 720
       height: 576
