@@ -19,6 +19,7 @@ do not depend on which cameras are rendered with it). This script
     python -m bench.fusion_eval merge CAM3_DATASET OTHERS_DATASET OUT
     python -m bench.fusion_eval track OUT CAM [DATASET]
     python -m bench.fusion_eval combine OUT
+    python -m bench.fusion_eval oracle TRUTH_DATASET OUT   # occlusion oracle, no pixels
 """
 
 from __future__ import annotations
@@ -32,7 +33,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["combine", "merge", "track"]
+import numpy as np
+
+from pipeline.events.tracks import GroundTracks
+
+__all__ = ["combine", "merge", "oracle", "oracle_tracks", "track", "visible_fraction"]
 
 
 def _link_tree(src: Path, dst: Path) -> None:
@@ -150,12 +155,157 @@ def main(argv: list[str]) -> int:
         print(merge(Path(argv[1]), Path(argv[2]), Path(argv[3])))
     elif argv[:1] == ["track"] and len(argv) in (3, 4):
         print(track(Path(argv[1]), argv[2], Path(argv[3]) if len(argv) == 4 else None))
+    elif argv[:1] == ["oracle"] and len(argv) == 3:
+        print(json.dumps(oracle(Path(argv[1]), Path(argv[2])), default=str))
     elif argv[:1] == ["combine"] and len(argv) == 2:
         print(json.dumps(combine(Path(argv[1])), indent=1, default=str))
     else:
         print(__doc__.split("\n\n")[-1], file=sys.stderr)
         return 2
     return 0
+
+
+# ----------------------------------------------------------------- occlusion oracle
+
+#: person model of the occlusion oracle: a vertical cylinder (m) sampled at these heights
+PERSON_RADIUS_M = 0.22
+SAMPLE_HEIGHTS_M = (0.3, 0.6, 0.9, 1.2, 1.5)
+
+
+def visible_fraction(cam: Any, xy: np.ndarray, present: np.ndarray) -> np.ndarray:
+    """(P, F) fraction of each person's axis samples (:data:`SAMPLE_HEIGHTS_M`) that
+    project into the image and whose sight line from the camera misses every other
+    present person's cylinder (:data:`PERSON_RADIUS_M`, 2-D test on the floor plan,
+    counted only if the occluder stands between camera and person). ``xy`` (P, F, 2) m,
+    ``present`` (P, F) bool."""
+    P, F = present.shape
+    c = cam.center[:2]
+    out = np.zeros((P, F))
+    for k, h in enumerate(SAMPLE_HEIGHTS_M):
+        pts = np.concatenate([xy, np.full((P, F, 1), h)], axis=2).reshape(-1, 3)
+        uv, ok = cam.project(np.nan_to_num(pts))
+        inside = ok & (uv[:, 0] >= 0) & (uv[:, 0] < cam.width) & (uv[:, 1] >= 0)
+        inside &= uv[:, 1] < cam.height
+        out += inside.reshape(P, F) / len(SAMPLE_HEIGHTS_M)
+        del k
+    d = xy - c  # (P, F, 2) camera → person
+    dist = np.linalg.norm(d, axis=2)
+    blocked = np.zeros((P, F), bool)
+    for q in range(P):
+        w = xy[q] - c  # (F, 2) camera → occluder
+        along = np.einsum("pfi,fi->pf", d, w) / np.maximum(dist, 1e-9)  # occluder along ray
+        perp = np.abs(d[..., 0] * w[None, :, 1] - d[..., 1] * w[None, :, 0]) / np.maximum(
+            dist, 1e-9
+        )
+        hit = (perp < PERSON_RADIUS_M) & (along > 0) & (along < dist - 0.3)
+        hit &= present[q][None, :] & present
+        hit[q] = False
+        blocked |= hit
+    return np.where(blocked, 0.0, out) * present
+
+
+def oracle_tracks(
+    cam: Any,
+    traj: dict[str, np.ndarray],
+    fps: float,
+    rng: np.random.Generator,
+    min_visible: float = 0.5,
+    lost_frames: int = 10,
+    bias_m: float = 0.2,
+    noise_m: float = 0.05,
+) -> GroundTracks:
+    """One camera's "perfect tracker" under occlusion: truth positions of people while
+    visible (:func:`visible_fraction` ≥ ``min_visible``), a new track id after a gap of
+    more than ``lost_frames`` (an occluded person is lost and re-acquired), moved
+    ``bias_m`` towards the camera (box bottoms read nearer) plus ``noise_m`` Gaussian
+    noise; set-down luggage is kept whole (its visibility is not what is tested)."""
+    ids = np.unique(traj["id"][traj["type"] == "person"])
+    frames = np.arange(int(traj["frame"].max()) + 1)
+    xy = np.full((ids.size, frames.size, 2), np.nan)
+    for i, pid in enumerate(ids):
+        sel = (traj["id"] == pid) & (traj["type"] == "person")
+        xy[i, traj["frame"][sel]] = np.stack([traj["x"][sel], traj["y"][sel]], 1)
+    present = np.isfinite(xy[..., 0])
+    vis = visible_fraction(cam, xy, present) >= min_visible
+    cols: dict[str, list] = {k: [] for k in ("frame", "id", "kind", "x", "y")}
+    next_id = 1
+    towards = cam.center[:2] - np.nan_to_num(xy)
+    towards /= np.maximum(np.linalg.norm(towards, axis=2, keepdims=True), 1e-9)
+    for i in range(ids.size):
+        f = np.flatnonzero(vis[i])
+        if not f.size:
+            continue
+        cuts = np.flatnonzero(np.diff(f) > lost_frames) + 1
+        for seg in np.split(f, cuts):
+            if seg.size < 10:
+                continue
+            p = xy[i, seg] + bias_m * towards[i, seg] + rng.normal(0, noise_m, (seg.size, 2))
+            cols["frame"] += seg.tolist()
+            cols["id"] += [next_id] * seg.size
+            cols["kind"] += ["human"] * seg.size
+            cols["x"] += p[:, 0].tolist()
+            cols["y"] += p[:, 1].tolist()
+            next_id += 1
+    lug = (traj["type"] == "luggage") & (traj["carried_by"] < 0)
+    for lid in np.unique(traj["id"][lug]):
+        sel = lug & (traj["id"] == lid)
+        f = traj["frame"][sel]
+        cols["frame"] += f.tolist()
+        cols["id"] += [next_id] * f.size
+        cols["kind"] += ["luggage"] * f.size
+        cols["x"] += traj["x"][sel].tolist()
+        cols["y"] += traj["y"][sel].tolist()
+        next_id += 1
+    frame = np.asarray(cols["frame"], dtype=np.int64)
+    return GroundTracks(frame, frame / fps, np.asarray(cols["id"], dtype=np.int64),
+                        np.asarray(cols["kind"], dtype=str), np.asarray(cols["x"], float),
+                        np.asarray(cols["y"], float), fps)  # fmt: skip
+
+
+def oracle(dataset: Path, out: Path, seed: int = 0) -> dict[str, Any]:
+    """The occlusion oracle on a truth-only dataset (``--no-render`` is enough: only the
+    trajectories and calibrations are read): persons involved and events from cam3's
+    oracle tracks alone and fused over the four cameras."""
+    import pyarrow.parquet as pq
+
+    from contracts import io as contracts_io
+    from contracts.camera import PinholeCamera
+    from pipeline.events.left_luggage import LeftLuggageConfig
+    from pipeline.events.run import run_events
+    from pipeline.video.fusion import FusionConfig, fuse_ground_tracks
+
+    manifest = contracts_io.read_manifest(dataset)
+    t = pq.read_table(dataset / "truth" / "trajectories.parquet").to_pydict()
+    # one row per object per frame (the last tick of a frame), as the 25-Hz tracks
+    traj = {k: np.asarray(v) for k, v in t.items()}
+    traj["carried_by"] = np.where(pd_isna(traj["carried_by"]), -1, traj["carried_by"])
+    _, last = np.unique(np.stack([traj["id"], traj["frame"]], 1)[::-1], axis=0, return_index=True)
+    keep = np.sort(traj["frame"].size - 1 - last)
+    traj = {k: v[keep] for k, v in traj.items()}
+    cams = [s for s in manifest["sensors"] if s.get("type", "camera") == "camera"]
+    rng = np.random.default_rng(seed)
+    per = {}
+    for c in cams:
+        cam = PinholeCamera.from_dict(json.loads((dataset / c["calibration"]).read_text()))
+        per[c["name"]] = oracle_tracks(cam, traj, float(c["fps"]), rng)
+    truth = json.loads((dataset / "truth" / "events.json").read_text())
+    doc: dict[str, Any] = {"scenario": manifest["scenario"], "seed": manifest["seed"],
+                           "truth": {"persons_involved": truth["persons_involved"],
+                                     "events": [(e["type"], e["frame"])
+                                                for e in truth["events"]]}}  # fmt: skip
+    fused, rep = fuse_ground_tracks(per, "cam3", FusionConfig(enabled=True))
+    for name, g in (("cam3", per["cam3"]), ("fused", fused)):
+        ev = run_events(g, out / name, LeftLuggageConfig())
+        doc[name] = {"persons_involved": ev["persons_involved"],
+                     "events": [(e["type"], e["frame"]) for e in ev["events"]],
+                     "tracks": int(np.unique(g.id).size)}  # fmt: skip
+    doc["fused"]["fusion"] = dataclasses.asdict(rep)
+    return doc
+
+
+def pd_isna(a: np.ndarray) -> np.ndarray:
+    """Missing entries of an object/float column (None or NaN)."""
+    return np.array([v is None or (isinstance(v, float) and v != v) for v in a])
 
 
 if __name__ == "__main__":
