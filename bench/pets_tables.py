@@ -7,7 +7,8 @@ Layout expected under ``--runs`` (what ``--make`` produces)::
 
 each scored (``scores.json``). Usage::
 
-    # generate datasets first: vigil generate pets-sN --seed S --out DATA/pets-sN-seedS
+    # generate datasets first (cam3, the paper's camera, is what the tables use):
+    #   vigil generate pets-sN --seed S --camera cam3 --out DATA/pets-sN-seedS
     .venv/bin/python -m bench.pets_tables --data DATA --runs RUNS --seeds 0 3 --make
     .venv/bin/python -m bench.pets_tables --runs RUNS --seeds 0 3      # tables only
 
