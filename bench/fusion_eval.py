@@ -136,7 +136,7 @@ def combine(out: Path) -> dict[str, Any]:
             runs[pkl.stem] = pickle.load(fh)[0]
     order = [s["name"] for s in manifest["sensors"] if s["name"] in runs]
     base = VideoPipelineConfig()
-    fused_cfg = dataclasses.replace(base, fusion=FusionConfig(enabled=True), cameras=order)
+    fused_cfg = dataclasses.replace(base, fusion=FusionConfig(enabled=True), cameras=tuple(order))
     doc: dict[str, Any] = {"scenario": manifest["scenario"], "seed": manifest["seed"],
                            "cameras": order, "tracking_s": {k: r.report.get("wall_s")
                                                             for k, r in runs.items()}}  # fmt: skip

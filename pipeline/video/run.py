@@ -241,7 +241,7 @@ class VideoPipelineConfig:
     min_track_frames: NonNegInt = 10
     max_frames: PosInt | None = None
     ground_camera: str | None = None
-    cameras: list[str] | None = None
+    cameras: tuple[str, ...] | None = None
     fusion: FusionConfig = field(default_factory=FusionConfig)
     events: LeftLuggageConfig = field(default_factory=LeftLuggageConfig)
 

@@ -101,7 +101,7 @@ def test_two_camera_stream_matches_the_offline_two_camera_run(base_spec, write_s
     other = {**spec["sensors"]["cameras"][0], "name": "camb", "position": [4.5, 0.5, 3.0]}
     spec["sensors"]["cameras"].append(other)
     cfg = override(VideoPipelineConfig(), TINY)
-    cfg = dataclasses.replace(cfg, cameras=["cam", "camb"])
+    cfg = dataclasses.replace(cfg, cameras=("cam", "camb"))
     res = stream_end_to_end(
         str(write_spec(spec)), tmp_path / "e2e", config=cfg, background_frames=None,
         cameras=["cam", "camb"],

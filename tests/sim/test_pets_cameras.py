@@ -166,3 +166,23 @@ def test_mot_and_coco_export_one_sequence_per_camera(four_cam_clip, tmp_path) ->
     coco = export_dataset(four_cam_clip, "coco", tmp_path / "coco")
     assert sorted(coco["cameras"]) == ["cam1", "cam2", "cam3", "cam4"]
     assert all(v["images"] == 51 for v in coco["cameras"].values())
+
+
+def test_video_pipeline_tracks_cam3_by_default_and_every_camera_when_fusing(
+    four_cam_clip, tmp_path
+) -> None:
+    from pipeline.config import override
+    from pipeline.video.run import VideoPipelineConfig, run_video
+
+    tiny = {"n_background": 50, "bridge_size": [3, 5], "min_blob_area": 10, "detect_every": 0}
+    doc = run_video(four_cam_clip, tmp_path / "one", override(VideoPipelineConfig(), tiny))
+    assert doc["tracked_cameras"] == ["cam3"] and doc["ground_camera"] == "cam3"
+    assert doc["fusion"] is None and not (tmp_path / "one" / "cam1").exists()
+    fused = override(VideoPipelineConfig(), {**tiny, "fusion": {"enabled": True}})
+    doc = run_video(four_cam_clip, tmp_path / "four", fused)
+    assert doc["tracked_cameras"] == ["cam3", "cam1", "cam2", "cam4"]
+    assert sorted(doc["fusion"]["tracks_in"]) == ["cam1", "cam2", "cam3", "cam4"]
+    assert all((tmp_path / "four" / c / "tracks.txt").is_file() for c in doc["tracked_cameras"])
+    assert (tmp_path / "four" / "tracks_ground.parquet").is_file()
+    with pytest.raises(VigilError, match="not tracked"):
+        run_video(four_cam_clip, tmp_path / "bad", override(fused, {"cameras": ["cam1"]}))
