@@ -115,3 +115,21 @@ def test_damaged_cached_scores_fail_the_cell_in_one_line(tmp_path):
     res = run_suite(suite, tmp_path / "b")
     (f,) = res.failures
     assert "scores.json: invalid JSON" in f["error"], f
+
+
+def test_suite_camera_selection_checked_and_keyed() -> None:
+    """``cameras`` names cameras every camera scenario has, travels with each cell, and
+    enters the dataset key only when given (keys without it are unchanged)."""
+    from bench.suite import check_suite
+    from contracts.errors import VigilError
+
+    good = Suite(name="c", scenarios=["pets-s1"], cameras=["cam3"], render=False)
+    check_suite(good)
+    assert {c.cameras for c in expand(good)} == {("cam3",)}
+    bad = Suite(name="c", scenarios=["pets-s1"], cameras=["cam9"], render=False)
+    with pytest.raises(VigilError, match="no camera named 'cam9'") as info:
+        check_suite(bad)
+    assert info.value.field == "cameras"
+    d = {"name": "x"}
+    assert dataset_key(d, 0, None, True, "v") == dataset_key(d, 0, None, True, "v", None)
+    assert dataset_key(d, 0, None, True, "v") != dataset_key(d, 0, None, True, "v", ("cam3",))
