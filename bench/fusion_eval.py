@@ -1,0 +1,312 @@
+"""Does multi-view fusion fix the one-camera occlusion losses? One PETS cell, four cameras.
+
+The held-out cells (:mod:`bench.heldout`) hold cam3 alone; rendering the other three
+cameras of the same scenario and seed (``vigil generate pets-sN --seed S --camera cam1
+--camera cam2 --camera cam4``) gives their frames with the same truth (a camera's bytes
+do not depend on which cameras are rendered with it). This script
+
+1. ``merge``: makes one four-camera dataset from the two (files hard-linked: cam3 and its
+   box truth from the first, everything else from the second; the manifest lists cam3
+   first, as a four-camera generation does);
+2. ``track CAM``: tracks one camera (stages 1–5 of :func:`pipeline.video.run.run_video`,
+   default configuration) and keeps the result in ``OUT/tracks/CAM.pkl`` (run the four in
+   parallel processes);
+3. ``combine``: writes two runs from the same tracks, ``OUT/cam3`` (the paper's one
+   camera) and ``OUT/fused`` (:mod:`pipeline.video.fusion` over the four), scores both
+   (:func:`bench.score.score_run`) and prints / writes ``OUT/summary.json``: persons
+   involved, events and their frame errors, ground MOTA / IDF1.
+
+    python -m bench.fusion_eval merge CAM3_DATASET OTHERS_DATASET OUT
+    python -m bench.fusion_eval track OUT CAM [DATASET]
+    python -m bench.fusion_eval combine OUT
+    python -m bench.fusion_eval oracle TRUTH_DATASET OUT   # occlusion oracle, no pixels
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import pickle
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.events.tracks import GroundTracks
+
+__all__ = ["combine", "merge", "oracle", "oracle_tracks", "track", "visible_fraction"]
+
+
+def _link_tree(src: Path, dst: Path) -> None:
+    """Hard-link every file under ``src`` into ``dst`` (same tree)."""
+    for root, _, files in os.walk(src):
+        r = Path(root)
+        (dst / r.relative_to(src)).mkdir(parents=True, exist_ok=True)
+        for f in files:
+            target = dst / r.relative_to(src) / f
+            if not target.exists():
+                os.link(r / f, target)
+
+
+def merge(cam3_ds: Path, others_ds: Path, out: Path) -> Path:
+    """The four-camera dataset ``OUT/dataset`` (step 1 of the module docstring)."""
+    ds = out / "dataset"
+    if (ds / "manifest.json").is_file():
+        return ds
+    a = json.loads((cam3_ds / "manifest.json").read_text())
+    b = json.loads((others_ds / "manifest.json").read_text())
+    if (a["scenario"], a["seed"]) != (b["scenario"], b["seed"]):
+        cells = f"{a['scenario']}/{a['seed']}, {b['scenario']}/{b['seed']}"
+        raise SystemExit(f"different cells: {cells}")
+    ds.mkdir(parents=True, exist_ok=True)
+    for sub in sorted(p.name for p in others_ds.iterdir() if p.is_dir()):
+        _link_tree(others_ds / sub, ds / sub)
+    _link_tree(cam3_ds / "cam3", ds / "cam3")
+    os.link(cam3_ds / "truth" / "boxes_cam3.parquet", ds / "truth" / "boxes_cam3.parquet")
+    os.link(others_ds / "spec.json", ds / "spec.json")
+    cam3 = [s for s in a["sensors"] if s.get("name") == "cam3"]
+    b["sensors"] = cam3 + [s for s in b["sensors"] if s.get("name") != "cam3"]
+    (ds / "manifest.json").write_text(json.dumps(b, indent=1))
+    return ds
+
+
+def track(out: Path, cam_name: str, dataset: Path | None = None) -> Path:
+    """Stages 1–5 of one camera into ``OUT/tracks/CAM.pkl`` (step 2), from ``dataset``
+    (default ``OUT/dataset``; cam3 can be tracked from its own dataset before the merge)."""
+    from contracts import io as contracts_io
+    from contracts import paths
+    from pipeline.video.run import (
+        CameraRun,
+        StageTimer,
+        VideoPipelineConfig,
+        _load_calibration,
+        _track_camera,
+        camera_sensors,
+        ground_mapper,
+    )
+
+    ds = dataset or out / "dataset"
+    manifest = contracts_io.read_manifest(ds)
+    cam = next(c for c in camera_sensors(manifest) if c["name"] == cam_name)
+    cfg = VideoPipelineConfig()
+    timer = StageTimer()
+    t0 = time.perf_counter()
+    calib = _load_calibration(ds, cam)
+    mapper = ground_mapper(calib, ds / paths.calibration(cam_name))
+    combined, report = _track_camera(ds, cam, cfg, timer, mapper)
+    report["wall_s"] = time.perf_counter() - t0
+    report["load_end"] = os.getloadavg()[0]
+    dst = out / "tracks" / f"{cam_name}.pkl"
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    with open(dst, "wb") as fh:
+        pickle.dump((CameraRun(cam, calib, mapper, combined, report), timer.s), fh)
+    return dst
+
+
+def _summary(scores: dict[str, Any], run: dict[str, Any]) -> dict[str, Any]:
+    ev = scores.get("events") or {}
+    ground = (scores.get("tracking") or {}).get("ground") or {}
+    return {
+        "persons_involved": scores.get("persons_involved"),
+        "events": [(m["type"], m["error_frames"]) for m in ev.get("matched", [])],
+        "missed": ev.get("missed"),
+        "false": ev.get("false"),
+        "luggage_xy_error_m": scores.get("luggage_xy_error_m"),
+        "ground_MOTA": ground.get("MOTA"),
+        "ground_IDF1": ground.get("IDF1"),
+        "fusion": run.get("fusion"),
+    }
+
+
+def combine(out: Path) -> dict[str, Any]:
+    """Step 3: the cam3 and the fused run from the same tracks, scored."""
+    from bench.score import score_run
+    from contracts import io as contracts_io
+    from pipeline.video.fusion import FusionConfig
+    from pipeline.video.run import StageTimer, VideoPipelineConfig, write_run
+
+    ds = out / "dataset"
+    manifest = contracts_io.read_manifest(ds)
+    runs = {}
+    for pkl in sorted((out / "tracks").glob("*.pkl")):
+        with open(pkl, "rb") as fh:
+            runs[pkl.stem] = pickle.load(fh)[0]
+    order = [s["name"] for s in manifest["sensors"] if s["name"] in runs]
+    base = VideoPipelineConfig()
+    fused_cfg = dataclasses.replace(base, fusion=FusionConfig(enabled=True), cameras=tuple(order))
+    doc: dict[str, Any] = {"scenario": manifest["scenario"], "seed": manifest["seed"],
+                           "cameras": order, "tracking_s": {k: r.report.get("wall_s")
+                                                            for k, r in runs.items()}}  # fmt: skip
+    for name, cfg, cams in (("cam3", base, ["cam3"]), ("fused", fused_cfg, order)):
+        rd = out / name
+        rd.mkdir(parents=True, exist_ok=True)
+        run = write_run(rd, ds, manifest, cfg, [runs[c] for c in cams], StageTimer(),
+                        time.perf_counter())  # fmt: skip
+        doc[name] = _summary(score_run(rd), run)
+    (out / "summary.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
+    return doc
+
+
+def main(argv: list[str]) -> int:
+    if argv[:1] == ["merge"] and len(argv) == 4:
+        print(merge(Path(argv[1]), Path(argv[2]), Path(argv[3])))
+    elif argv[:1] == ["track"] and len(argv) in (3, 4):
+        print(track(Path(argv[1]), argv[2], Path(argv[3]) if len(argv) == 4 else None))
+    elif argv[:1] == ["oracle"] and len(argv) == 3:
+        print(json.dumps(oracle(Path(argv[1]), Path(argv[2])), default=str))
+    elif argv[:1] == ["combine"] and len(argv) == 2:
+        print(json.dumps(combine(Path(argv[1])), indent=1, default=str))
+    else:
+        print(__doc__.split("\n\n")[-1], file=sys.stderr)
+        return 2
+    return 0
+
+
+# ----------------------------------------------------------------- occlusion oracle
+
+#: person model of the occlusion oracle: a vertical cylinder (m) sampled at these heights
+PERSON_RADIUS_M = 0.22
+SAMPLE_HEIGHTS_M = (0.3, 0.6, 0.9, 1.2, 1.5)
+
+
+def visible_fraction(cam: Any, xy: np.ndarray, present: np.ndarray) -> np.ndarray:
+    """(P, F) fraction of each person's axis samples (:data:`SAMPLE_HEIGHTS_M`) that
+    project into the image and whose sight line from the camera misses every other
+    present person's cylinder (:data:`PERSON_RADIUS_M`, 2-D test on the floor plan,
+    counted only if the occluder stands between camera and person). ``xy`` (P, F, 2) m,
+    ``present`` (P, F) bool."""
+    P, F = present.shape
+    c = cam.center[:2]
+    out = np.zeros((P, F))
+    for k, h in enumerate(SAMPLE_HEIGHTS_M):
+        pts = np.concatenate([xy, np.full((P, F, 1), h)], axis=2).reshape(-1, 3)
+        uv, ok = cam.project(np.nan_to_num(pts))
+        inside = ok & (uv[:, 0] >= 0) & (uv[:, 0] < cam.width) & (uv[:, 1] >= 0)
+        inside &= uv[:, 1] < cam.height
+        out += inside.reshape(P, F) / len(SAMPLE_HEIGHTS_M)
+        del k
+    d = xy - c  # (P, F, 2) camera → person
+    dist = np.linalg.norm(d, axis=2)
+    blocked = np.zeros((P, F), bool)
+    for q in range(P):
+        w = xy[q] - c  # (F, 2) camera → occluder
+        along = np.einsum("pfi,fi->pf", d, w) / np.maximum(dist, 1e-9)  # occluder along ray
+        perp = np.abs(d[..., 0] * w[None, :, 1] - d[..., 1] * w[None, :, 0]) / np.maximum(
+            dist, 1e-9
+        )
+        hit = (perp < PERSON_RADIUS_M) & (along > 0) & (along < dist - 0.3)
+        hit &= present[q][None, :] & present
+        hit[q] = False
+        blocked |= hit
+    return np.where(blocked, 0.0, out) * present
+
+
+def oracle_tracks(
+    cam: Any,
+    traj: dict[str, np.ndarray],
+    fps: float,
+    rng: np.random.Generator,
+    min_visible: float = 0.5,
+    lost_frames: int = 10,
+    bias_m: float = 0.2,
+    noise_m: float = 0.05,
+) -> GroundTracks:
+    """One camera's "perfect tracker" under occlusion: truth positions of people while
+    visible (:func:`visible_fraction` ≥ ``min_visible``), a new track id after a gap of
+    more than ``lost_frames`` (an occluded person is lost and re-acquired), moved
+    ``bias_m`` towards the camera (box bottoms read nearer) plus ``noise_m`` Gaussian
+    noise; set-down luggage is kept whole (its visibility is not what is tested)."""
+    ids = np.unique(traj["id"][traj["type"] == "person"])
+    frames = np.arange(int(traj["frame"].max()) + 1)
+    xy = np.full((ids.size, frames.size, 2), np.nan)
+    for i, pid in enumerate(ids):
+        sel = (traj["id"] == pid) & (traj["type"] == "person")
+        xy[i, traj["frame"][sel]] = np.stack([traj["x"][sel], traj["y"][sel]], 1)
+    present = np.isfinite(xy[..., 0])
+    vis = visible_fraction(cam, xy, present) >= min_visible
+    cols: dict[str, list] = {k: [] for k in ("frame", "id", "kind", "x", "y")}
+    next_id = 1
+    towards = cam.center[:2] - np.nan_to_num(xy)
+    towards /= np.maximum(np.linalg.norm(towards, axis=2, keepdims=True), 1e-9)
+    for i in range(ids.size):
+        f = np.flatnonzero(vis[i])
+        if not f.size:
+            continue
+        cuts = np.flatnonzero(np.diff(f) > lost_frames) + 1
+        for seg in np.split(f, cuts):
+            if seg.size < 10:
+                continue
+            p = xy[i, seg] + bias_m * towards[i, seg] + rng.normal(0, noise_m, (seg.size, 2))
+            cols["frame"] += seg.tolist()
+            cols["id"] += [next_id] * seg.size
+            cols["kind"] += ["human"] * seg.size
+            cols["x"] += p[:, 0].tolist()
+            cols["y"] += p[:, 1].tolist()
+            next_id += 1
+    lug = (traj["type"] == "luggage") & (traj["carried_by"] < 0)
+    for lid in np.unique(traj["id"][lug]):
+        sel = lug & (traj["id"] == lid)
+        f = traj["frame"][sel]
+        cols["frame"] += f.tolist()
+        cols["id"] += [next_id] * f.size
+        cols["kind"] += ["luggage"] * f.size
+        cols["x"] += traj["x"][sel].tolist()
+        cols["y"] += traj["y"][sel].tolist()
+        next_id += 1
+    frame = np.asarray(cols["frame"], dtype=np.int64)
+    return GroundTracks(frame, frame / fps, np.asarray(cols["id"], dtype=np.int64),
+                        np.asarray(cols["kind"], dtype=str), np.asarray(cols["x"], float),
+                        np.asarray(cols["y"], float), fps)  # fmt: skip
+
+
+def oracle(dataset: Path, out: Path, seed: int = 0) -> dict[str, Any]:
+    """The occlusion oracle on a truth-only dataset (``--no-render`` is enough: only the
+    trajectories and calibrations are read): persons involved and events from cam3's
+    oracle tracks alone and fused over the four cameras."""
+    import pyarrow.parquet as pq
+
+    from contracts import io as contracts_io
+    from contracts.camera import PinholeCamera
+    from pipeline.events.left_luggage import LeftLuggageConfig
+    from pipeline.events.run import run_events
+    from pipeline.video.fusion import FusionConfig, fuse_ground_tracks
+
+    manifest = contracts_io.read_manifest(dataset)
+    t = pq.read_table(dataset / "truth" / "trajectories.parquet").to_pydict()
+    # one row per object per frame (the last tick of a frame), as the 25-Hz tracks
+    traj = {k: np.asarray(v) for k, v in t.items()}
+    traj["carried_by"] = np.where(pd_isna(traj["carried_by"]), -1, traj["carried_by"])
+    _, last = np.unique(np.stack([traj["id"], traj["frame"]], 1)[::-1], axis=0, return_index=True)
+    keep = np.sort(traj["frame"].size - 1 - last)
+    traj = {k: v[keep] for k, v in traj.items()}
+    cams = [s for s in manifest["sensors"] if s.get("type", "camera") == "camera"]
+    rng = np.random.default_rng(seed)
+    per = {}
+    for c in cams:
+        cam = PinholeCamera.from_dict(json.loads((dataset / c["calibration"]).read_text()))
+        per[c["name"]] = oracle_tracks(cam, traj, float(c["fps"]), rng)
+    truth = json.loads((dataset / "truth" / "events.json").read_text())
+    doc: dict[str, Any] = {"scenario": manifest["scenario"], "seed": manifest["seed"],
+                           "truth": {"persons_involved": truth["persons_involved"],
+                                     "events": [(e["type"], e["frame"])
+                                                for e in truth["events"]]}}  # fmt: skip
+    fused, rep = fuse_ground_tracks(per, "cam3", FusionConfig(enabled=True))
+    for name, g in (("cam3", per["cam3"]), ("fused", fused)):
+        ev = run_events(g, out / name, LeftLuggageConfig())
+        doc[name] = {"persons_involved": ev["persons_involved"],
+                     "events": [(e["type"], e["frame"]) for e in ev["events"]],
+                     "tracks": int(np.unique(g.id).size)}  # fmt: skip
+    doc["fused"]["fusion"] = dataclasses.asdict(rep)
+    return doc
+
+
+def pd_isna(a: np.ndarray) -> np.ndarray:
+    """Missing entries of an object/float column (None or NaN)."""
+    return np.array([v is None or (isinstance(v, float) and v != v) for v in a])
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
