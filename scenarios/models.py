@@ -94,6 +94,12 @@ class Prop(_Strict):
         "door",
         "cabinet",
         "pingpong_table",
+        # scene dressing (see :mod:`sim.props`): glass drawn transparent, the rest as boxes
+        "glass_panel",
+        "balustrade",
+        "sign",
+        "bin",
+        "ticket_machine",
     ]
     center: Vec2
     size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
@@ -127,10 +133,18 @@ class Environment(_Strict):
 LuggageKind = Literal["rucksack", "backpack", "suitcase", "briefcase", "ski_gear_carrier"]
 
 
+#: how a bag is carried (see :data:`sim.luggage.CARRY_STYLES`): ``hand`` hangs from the
+#: right hand, ``shoulder`` hangs at the left hip from a shoulder strap, ``pull`` is rolled
+#: behind on its wheels (tilted back, one corner on the floor); ``None`` keeps the kind's
+#: own pose (on the back for rucksacks, beside the right leg for a suitcase)
+CarryStyle = Literal["hand", "shoulder", "pull"]
+
+
 class Luggage(_Strict):
     id: ObjectId
     kind: LuggageKind
     color: RGB | None = None
+    carry: CarryStyle | None = None
 
 
 # ----------------------------------------------------------------------------- behaviours
@@ -560,6 +574,31 @@ class Camera(_Strict):
     look_at: Vec3
     noise_sigma: NonNegFloat = 2.5
     jpeg_quality: Annotated[int, Field(ge=10, le=100)] = 85
+    #: camera shake: each frame the image (and its exact truth: masks and boxes) is shifted
+    #: by a whole-pixel offset of at most this many px per axis, a smooth seeded function of
+    #: the frame index (see :mod:`sim.look`); 0 = a fixed camera
+    jitter_px: Annotated[float, Field(ge=0, le=20)] = 0.0
+
+
+class LightDrift(_Strict):
+    """Exposure and white-balance drift: per-frame gains ``exposure(t) · wb_c(t)`` applied
+    to the whole image, smooth seeded functions of time (sums of sines with periods
+    around ``period_s``); see :mod:`sim.look`."""
+
+    exposure: Annotated[float, Field(ge=0, le=0.5)] = 0.08  # ± relative gain
+    white_balance: Annotated[float, Field(ge=0, le=0.3)] = 0.04  # ± relative gain per channel
+    period_s: Annotated[float, Field(gt=0, le=3600)] = 40.0
+
+
+class SunPatch(_Strict):
+    """A rectangle of sunlight on the floor ``[x_min, y_min, x_max, y_max]`` (m, world
+    frame), brightening the floor by up to ``strength`` (relative), modulated by passing
+    clouds between ``1 - flicker`` and 1 of it over ``period_s``; edges soft."""
+
+    area: tuple[float, float, float, float]
+    strength: Annotated[float, Field(gt=0, le=1.5)] = 0.45
+    flicker: Annotated[float, Field(ge=0, le=1)] = 0.6
+    period_s: Annotated[float, Field(gt=0, le=3600)] = 25.0
 
 
 class Lighting(_Strict):
@@ -570,6 +609,10 @@ class Lighting(_Strict):
     ambient: Annotated[float, Field(ge=0, le=1)] = 0.38
     shadow_strength: Annotated[float, Field(ge=0, le=1)] = 0.45
     shadow_blur_px: NonNegFloat = 5.0
+    #: slow exposure and white-balance drift of the camera (None = constant)
+    drift: LightDrift | None = None
+    #: patches of sunlight on the floor whose brightness varies as clouds pass
+    sun_patches: list[SunPatch] = []
 
 
 class Laser(_Strict):
@@ -832,6 +875,27 @@ MAX_DURATION_S = 1e6
 MAX_TICK_HZ = 1000.0
 
 
+class AppearanceStyle(_Strict):
+    """``plain``: single-colour clothes, five skin tones (the look of earlier sessions,
+    kept byte for byte). ``varied``: procedural clothing textures (stripes, checks,
+    prints), a continuous range of skin tones, hair styles, body shapes and carried
+    accessories, drawn per person from the scenario seed (see :mod:`scenarios.appearance`
+    and :mod:`sim.texture`)."""
+
+    style: Literal["plain", "varied"] = "plain"
+    #: share of people in the varied style who carry a bag of their own (drawn as part
+    #: of the person: it is no luggage object and has no truth of its own)
+    accessories: Annotated[float, Field(ge=0, le=1)] = 0.5
+
+
+class Scene(_Strict):
+    """Named sets of extra props (``dressings``) and the one in use (``dressing``); the
+    chosen set joins ``environment.props`` when the spec is loaded."""
+
+    dressing: str | None = None
+    dressings: dict[str, list[Prop]] = {}
+
+
 class ScenarioSpec(_Strict):
     name: str
     description: str
@@ -850,6 +914,32 @@ class ScenarioSpec(_Strict):
     #: (see :mod:`scenarios.population`)
     population: list[Generator] = []
     crowd: Crowd | None = None
+    #: how people look (``plain``: the single-colour mannequins of earlier sessions)
+    appearance: AppearanceStyle = AppearanceStyle()
+    #: extra scene props, chosen by name (see :class:`Scene`)
+    scene: Scene = Scene()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _dress(cls, data: Any) -> Any:
+        """Move the props of the chosen ``scene.dressing`` into ``environment.props`` (once:
+        the set is then dropped from ``scene.dressings``, so a saved spec reloads the same)."""
+        if not isinstance(data, dict):
+            return data
+        scene = data.get("scene")
+        if not isinstance(scene, dict) or not scene.get("dressing"):
+            return data
+        sets = scene.get("dressings") or {}
+        name = scene["dressing"]
+        if not isinstance(sets, dict) or name not in sets:
+            if sets:
+                raise ValueError(
+                    f"scene.dressing {name!r} is not one of scene.dressings ({', '.join(sets)})"
+                )
+            return data  # already applied
+        env = dict(data.get("environment") or {})
+        env["props"] = [*(env.get("props") or []), *(sets[name] or [])]
+        return {**data, "environment": env, "scene": {"dressing": name, "dressings": {}}}
 
 
 # ----------------------------------------------------------------------------- steps

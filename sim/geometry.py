@@ -43,16 +43,20 @@ def _colored(mesh: trimesh.Trimesh, color: tuple[int, int, int]) -> trimesh.Trim
     return mesh
 
 
-def part_mesh(part: PartShape) -> trimesh.Trimesh:
-    """A trimesh of a body part in the part frame (joint at the origin)."""
+def part_mesh(part: PartShape, detail: int = 0) -> trimesh.Trimesh:
+    """A trimesh of a body part in the part frame (joint at the origin); ``detail`` 1
+    tessellates finer (icospheres of 642 rather than 162 vertices, capsules of 16 × 12
+    rather than 10 × 10 segments) for smoother silhouettes."""
+    sub = 3 if detail else 2
     if part.kind == "ellipsoid":
-        m = trimesh.creation.icosphere(subdivisions=2)
+        m = trimesh.creation.icosphere(subdivisions=sub)
         m.apply_scale(part.dims)
     elif part.kind == "sphere":
-        m = trimesh.creation.icosphere(subdivisions=2, radius=part.dims[0])
+        m = trimesh.creation.icosphere(subdivisions=sub, radius=part.dims[0])
     elif part.kind == "capsule":
         r, length = part.dims
-        m = trimesh.creation.capsule(height=length, radius=r, count=[10, 10])
+        count = [16, 12] if detail else [10, 10]
+        m = trimesh.creation.capsule(height=length, radius=r, count=count)
         m.apply_translation([0.0, 0.0, -length / 2])
     elif part.kind == "box":
         m = trimesh.creation.box(extents=2 * np.asarray(part.dims))

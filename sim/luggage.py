@@ -75,12 +75,54 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return Rz @ Ry @ Rx
 
 
-def carried_pose(lt: LuggageType, x: float, y: float, heading: float, height: float) -> np.ndarray:
-    """Bag→world pose (4, 4) of a bag carried by a person at (x, y) facing ``heading``."""
-    s = height / 1.75
-    ox, oy, oz = lt.carry_offset
+#: tilt (rad) of a bag rolled behind on its wheels (``pull``), back from upright
+PULL_TILT = 0.6
+
+
+def carry_placement(
+    lt: LuggageType, style: str | None, height: float
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """Bag centre (x fwd, y left, z up; m) and roll/pitch/yaw (rad) in the carrier's frame
+    for carry ``style`` (the spec's ``Luggage.carry``; None = the kind's own pose):
+
+    * ``hand``: upright, long side along the walk, its top 5 cm under the right hand
+      (hand height ≈ 0.47 × body height);
+    * ``shoulder``: hanging at the left hip from a shoulder strap (top at 0.6 × height);
+    * ``pull``: rolled behind and to the right, its top tilted towards the carrier by
+      :data:`PULL_TILT`, the lower rear edge on the floor (the handle is not drawn).
+    """
+    sx, _, sz = lt.size
+    if style is None:
+        ox, oy, oz = lt.carry_offset
+        s = height / 1.75
+        return (ox, oy, oz * s if oz > 0.6 else oz), lt.carry_rpy
+    if style == "hand":
+        top = 0.47 * height - 0.05
+        return (0.0, -0.3 - sx / 2, top - sz / 2), (0.0, 0.0, 0.0)
+    if style == "shoulder":
+        top = 0.6 * height
+        return (0.0, 0.24 + sx / 2, top - sz / 2), (0.0, 0.0, 0.0)
+    # pull: pitched forward about y by PULL_TILT (the top, where the handle is, towards
+    # the carrier), the lower rear edge on the floor, the top 0.3 m behind the body
+    c, s_ = math.cos(PULL_TILT), math.sin(PULL_TILT)
+    cx = -0.3 - s_ * sz / 2
+    cz = s_ * sx / 2 + c * sz / 2
+    return (cx, -0.25, cz), (0.0, PULL_TILT, 0.0)
+
+
+def carried_pose(
+    lt: LuggageType,
+    x: float,
+    y: float,
+    heading: float,
+    height: float,
+    style: str | None = None,
+) -> np.ndarray:
+    """Bag→world pose (4, 4) of a bag carried by a person at (x, y) facing ``heading``
+    (carry ``style``, see :func:`carry_placement`)."""
+    (ox, oy, oz), rpy = carry_placement(lt, style, height)
     R_p = rpy_matrix(0.0, 0.0, heading)
     T = np.eye(4)
-    T[:3, :3] = R_p @ rpy_matrix(*lt.carry_rpy)
-    T[:3, 3] = np.array([x, y, 0.0]) + R_p @ np.array([ox, oy, oz * s if oz > 0.6 else oz])
+    T[:3, :3] = R_p @ rpy_matrix(*rpy)
+    T[:3, 3] = np.array([x, y, 0.0]) + R_p @ np.array([ox, oy, oz])
     return T

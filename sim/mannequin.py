@@ -40,19 +40,41 @@ class PartShape:
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # part centre relative to joint
 
 
+#: hair part of each hair style: half extents and centre offset, both × height/1.75
+_HAIR = {
+    "short": ((0.1, 0.09, 0.07), (0.0, 0.0, 0.0)),
+    "long": ((0.105, 0.095, 0.14), (-0.025, 0.0, -0.06)),
+    "bald": ((0.094, 0.084, 0.06), (0.004, 0.0, -0.01)),
+    "bun": ((0.085, 0.085, 0.085), (-0.045, 0.0, 0.0)),
+}
+
+
 def body_parts(a: Appearance) -> list[PartShape]:
-    """The parts of a mannequin of appearance ``a`` (sizes scale with height and build)."""
+    """The parts of a mannequin of appearance ``a`` (sizes scale with height and build;
+    in the varied style also with shoulders and girth), followed by the parts of its
+    accessory (see :data:`ACCESSORY_PARENT`)."""
     H, b = a.height, a.build
     s = H / 1.75
     leg_r, arm_r = 0.068 * s * b, 0.042 * s * b
     thigh, shin = 0.245 * H, 0.235 * H
     upper, fore = 0.17 * H, 0.165 * H
+    if a.varied:
+        g, sh = a.girth, a.shoulders
+        hd, ho = _HAIR[a.hair_style]
+        hair = PartShape("hair", "ellipsoid", tuple(s * d for d in hd), a.hair,
+                         tuple(s * o for o in ho))  # fmt: skip
+        pelvis = (0.12 * s * b * g, 0.175 * s * b, 0.10 * s)
+        torso = (0.13 * s * b * g, 0.2 * s * b * sh, 0.19 * s)
+    else:
+        hair = PartShape("hair", "ellipsoid", (0.1 * s, 0.09 * s, 0.07 * s), a.hair)
+        pelvis = (0.12 * s * b, 0.175 * s * b, 0.10 * s)
+        torso = (0.13 * s * b, 0.2 * s * b, 0.19 * s)
     return [
-        PartShape("pelvis", "ellipsoid", (0.12 * s * b, 0.175 * s * b, 0.10 * s), a.trousers),
-        PartShape("torso", "ellipsoid", (0.13 * s * b, 0.2 * s * b, 0.19 * s), a.shirt),
+        PartShape("pelvis", "ellipsoid", pelvis, a.trousers),
+        PartShape("torso", "ellipsoid", torso, a.shirt),
         PartShape("neck", "capsule", (0.05 * s, 0.06 * s), a.skin),
         PartShape("head", "ellipsoid", (0.095 * s, 0.085 * s, 0.115 * s), a.skin),
-        PartShape("hair", "ellipsoid", (0.1 * s, 0.09 * s, 0.07 * s), a.hair),
+        hair,
         PartShape("thigh_l", "capsule", (leg_r, thigh), a.trousers),
         PartShape("thigh_r", "capsule", (leg_r, thigh), a.trousers),
         PartShape("shin_l", "capsule", (leg_r * 0.8, shin), a.trousers),
@@ -67,7 +89,30 @@ def body_parts(a: Appearance) -> list[PartShape]:
         PartShape("upper_arm_r", "capsule", (arm_r, upper), a.shirt),
         PartShape("forearm_l", "capsule", (arm_r * 0.85, fore), a.skin),
         PartShape("forearm_r", "capsule", (arm_r * 0.85, fore), a.skin),
+        *_accessory_parts(a, fore),
     ]
+
+
+#: the body part (index in :func:`body_parts`) each accessory hangs from: a rucksack on
+#: the torso's back, a shoulder bag at the left hip (on the pelvis), a hand bag from the
+#: right hand (on the forearm, so it swings with the arm)
+ACCESSORY_PARENT = {"rucksack": 1, "shoulder_bag": 0, "handbag": 14}
+
+
+def _accessory_parts(a: Appearance, fore: float) -> list[PartShape]:
+    """The box of ``a``'s own bag in its parent part's frame (none without one)."""
+    if a.accessory is None:
+        return []
+    s, b = a.height / 1.75, a.build
+    if a.accessory == "rucksack":
+        back = 0.13 * s * b * a.girth
+        dims, off = (0.07, 0.15, 0.2), (-(back + 0.06), 0.0, 0.01)
+    elif a.accessory == "shoulder_bag":
+        side = 0.175 * s * b + 0.035
+        dims, off = (0.13, 0.035, 0.11), (0.02, side, 0.02)
+    else:  # handbag, below the right hand
+        dims, off = (0.12, 0.035, 0.1), (0.0, 0.0, -(fore + 0.1))
+    return [PartShape(a.accessory, "box", dims, a.accessory_color, off)]
 
 
 def _rot_y(a: float) -> np.ndarray:
@@ -229,7 +274,28 @@ def pose_parts(
     progress: float = 1.0,
     running: bool = False,
 ) -> np.ndarray:
-    """Part→world poses (P, 4, 4) in the order of :func:`body_parts`.
+    """Part→world poses (P, 4, 4) in the order of :func:`body_parts`: the body's
+    (:func:`_body_poses`, which documents the arguments), then an accessory's, which
+    moves with its parent part (:data:`ACCESSORY_PARENT`)."""
+    poses = _body_poses(a, x, y, heading, phase, speed, posture, seat_height, progress, running)
+    if a.accessory is None:
+        return poses
+    return np.concatenate([poses, poses[ACCESSORY_PARENT[a.accessory]][None]])
+
+
+def _body_poses(
+    a: Appearance,
+    x: float,
+    y: float,
+    heading: float,
+    phase: float,
+    speed: float,
+    posture: str = "stand",
+    seat_height: float = 0.45,
+    progress: float = 1.0,
+    running: bool = False,
+) -> np.ndarray:
+    """Part→world poses (P, 4, 4) of the body parts (the first 15 of :func:`body_parts`).
 
     Args:
         a: appearance (sizes).
@@ -289,7 +355,7 @@ _ARMS = [11, 12, 13, 14]
 def _fallen(a: Appearance, x: float, y: float, heading: float, tilt: float) -> np.ndarray:
     """The upright standing body tilted backwards by ``tilt`` rad about the feet, then
     slid so that at π/2 the pelvis is above the root and the back rests on the floor."""
-    upright = pose_parts(a, 0.0, 0.0, 0.0, 0.0, 0.0, "stand")
+    upright = _body_poses(a, 0.0, 0.0, 0.0, 0.0, 0.0, "stand")
     s = a.height / 1.75
     pelvis_z = 0.245 * a.height + 0.235 * a.height + 0.065 * s
     st = math.sin(tilt)

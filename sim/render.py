@@ -163,9 +163,13 @@ class CameraRenderer:
         self.seg_map: dict[Any, Any] = {}
         self.person_meshes: dict[int, _SkinnedMesh] = {}
         self.part_vertices: dict[int, list[np.ndarray]] = {}
+        varied = sim.spec.appearance.style == "varied"
         for aid, parts in sim.parts.items():
-            meshes = [part_mesh(p) for p in parts]
-            sk = _SkinnedMesh(pr, meshes, self.shading)
+            meshes = [part_mesh(p, detail=int(varied)) for p in parts]
+            if varied:
+                sk = _textured_person(pr, sim, aid, parts, meshes, self.shading)
+            else:
+                sk = _SkinnedMesh(pr, meshes, self.shading)
             sk.node = scene.add(sk.mesh, pose=np.eye(4))
             self.seg_map[sk.node] = _id_color(aid)
             self.person_meshes[aid] = sk
@@ -480,8 +484,20 @@ class _SkinnedMesh:
     place, which is far cheaper in pyrender than one node per part.
     """
 
-    def __init__(self, pr: Any, meshes: list[Any], shading: _Shading, face_normals: bool = False):
+    def __init__(
+        self,
+        pr: Any,
+        meshes: list[Any],
+        shading: _Shading,
+        face_normals: bool = False,
+        uv: np.ndarray | None = None,
+        texture: Any = None,
+    ):
+        """``uv`` (V, 2) texture coordinates of the concatenated vertices and ``texture``
+        (a pyrender Texture) make a textured mesh: its vertex colours are then the
+        lighting only and the texture is the albedo."""
         self.shading = shading
+        self.uv = None if uv is None else np.asarray(uv, np.float32)
         self.base_v = [np.asarray(m.vertices, np.float64) for m in meshes]
         if face_normals:
             self.base_n = [
@@ -494,16 +510,21 @@ class _SkinnedMesh:
             faces.append(np.asarray(m.faces) + off)
             off += len(m.vertices)
         colors = np.concatenate([np.asarray(m.visual.vertex_colors) for m in meshes])
+        if texture is not None:
+            colors = np.full_like(colors, 255)
         self.albedo = colors[:, :3].astype(np.float32) / 255.0
+        extra = {} if texture is None else {"baseColorTexture": texture}
         mat = pr.MetallicRoughnessMaterial(
             alphaMode="OPAQUE",
             baseColorFactor=[1.0, 1.0, 1.0, 1.0],
             metallicFactor=0.2,
             roughnessFactor=0.8,
+            **extra,
         )
         self.prim = pr.Primitive(
             positions=np.concatenate(self.base_v),
             normals=np.concatenate(self.base_n),
+            texcoord_0=self.uv,
             color_0=colors,
             indices=np.concatenate(faces),
             material=mat,
@@ -524,7 +545,10 @@ class _SkinnedMesh:
         n = np.concatenate(ns)
         lit = self.shading.shade(self.albedo, n)
         rgba = np.concatenate([lit, np.ones((len(lit), 1), np.float32)], axis=1)
-        data = np.hstack([np.concatenate(vs), n, rgba])
+        if self.uv is None:
+            data = np.hstack([np.concatenate(vs), n, rgba])
+        else:  # pyrender's interleaved layout: position, normal, texcoord_0, colour
+            data = np.hstack([np.concatenate(vs), n, self.uv, rgba])
         self._pending = np.ascontiguousarray(data, dtype=np.float32)
         self.positions = self._pending[:, :3]
 
@@ -544,6 +568,48 @@ class _SkinnedMesh:
         glBindBuffer(GL_ARRAY_BUFFER, self.prim._buffers[0])
         glBufferSubData(GL_ARRAY_BUFFER, 0, data.nbytes, data)
         glBindBuffer(GL_ARRAY_BUFFER, 0)
+
+
+class _PartMesh:
+    """A part mesh re-indexed for texturing: vertices, normals, colours and faces."""
+
+    def __init__(self, vertices: np.ndarray, normals: np.ndarray, colors: np.ndarray, faces):
+        self.vertices = vertices
+        self.vertex_normals = normals
+        self.faces = faces
+
+        class _Visual:
+            vertex_colors = colors
+
+        self.visual = _Visual()
+
+
+def _textured_person(
+    pr: Any, sim: Simulation, aid: int, parts: list[Any], meshes: list[Any], shading: _Shading
+) -> _SkinnedMesh:
+    """The varied look's mannequin: one mesh with cylindrical texture coordinates per part
+    (:func:`sim.texture.part_uv`) and the person's procedural atlas
+    (:func:`sim.texture.atlas`, drawn from the scenario seed and the person's id)."""
+    from OpenGL.GL import GL_LINEAR
+
+    from sim import texture as tx
+
+    rng = np.random.default_rng([sim.seed, aid, 0x7E47])
+    img = tx.atlas(sim.appearance[aid], rng)
+    remeshed, uvs = [], []
+    for part, m in zip(parts, meshes, strict=True):
+        idx, uv, faces = tx.part_uv(
+            np.asarray(m.vertices), np.asarray(m.faces), tx.band_of(part.name)
+        )
+        v = np.asarray(m.vertices)[idx]
+        n = np.asarray(m.vertex_normals)[idx]
+        c = np.asarray(m.visual.vertex_colors)[idx]
+        remeshed.append(_PartMesh(v, n, c, faces))
+        uvs.append(uv)
+    sampler = pr.Sampler(magFilter=GL_LINEAR, minFilter=GL_LINEAR, wrapS=10497, wrapT=33071)
+    # GL puts the first row of the image at the top of the texture (v = 1): flip it
+    tex = pr.Texture(source=img[::-1].copy(), source_channels="RGB", sampler=sampler)
+    return _SkinnedMesh(pr, remeshed, shading, uv=np.concatenate(uvs), texture=tex)
 
 
 def _merge_windows(

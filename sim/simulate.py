@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from contracts.errors import VigilError
+from scenarios.appearance import look_rng, vary
 from scenarios.behaviours import CompiledScenario, compile_scenario
 from scenarios.budget import check_duration, check_object_ticks, check_session, tick_count
 from scenarios.spec import ScenarioSpec
@@ -165,10 +166,14 @@ class Simulation:
         self.parts: dict[int, list[PartShape]] = {}
         for actor in spec.actors:
             a = random_appearance(self.rng_appearance, actor.appearance, actor.height, actor.build)
+            if spec.appearance.style == "varied":  # its own generator: plain draws unchanged
+                rng = look_rng(self.seed, actor.id)
+                a = vary(a, rng, spec.appearance.accessories, actor.appearance)
             self.appearance[actor.id] = a
             self.parts[actor.id] = body_parts(a)
         self.luggage_type: dict[int, LuggageType] = {}
         self.luggage_color: dict[int, tuple[int, int, int]] = {}
+        self.luggage_carry = {lug.id: lug.carry for lug in spec.luggage}
         for lug in spec.luggage:
             lt = LUGGAGE_TYPES[lug.kind]
             self.luggage_type[lug.id] = lt
@@ -394,7 +399,9 @@ class Simulation:
                 )
             elif c is not None and c in present_ids:
                 p = present_ids[c]
-                pose = carried_pose(lt, p.x, p.y, p.heading, self.appearance[c].height)
+                pose = carried_pose(
+                    lt, p.x, p.y, p.heading, self.appearance[c].height, self.luggage_carry[lid]
+                )
                 state.luggage.append(LuggageState(lid, pose, c, owner.get(lid, 0)))
 
 

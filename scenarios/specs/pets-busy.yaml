@@ -10,7 +10,7 @@ duration: 100
 targets: {source: "PETS 2006 ground truth, Table 1 of the left-luggage paper",
           warning_frame: 2317, alarm_frame: 2349, luggage_xy: [0.35, -0.58], luggage: 1}
 luggage:
-  - {id: 101, kind: suitcase}
+  - {id: 101, kind: suitcase, carry: pull}
 actors:
   - id: 1
     role: owner
@@ -61,3 +61,5 @@ actors:
 population:
   - {kind: concourse, people: 60}
 crowd: {steer: generated}
+# The varied look (opt-in: the other PETS scenarios keep the plain one byte for byte)
+appearance: {style: varied}
