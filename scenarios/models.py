@@ -576,8 +576,9 @@ class Camera(_Strict):
     jpeg_quality: Annotated[int, Field(ge=10, le=100)] = 85
     #: camera shake: each frame the image (and its exact truth: masks and boxes) is shifted
     #: by a whole-pixel offset of at most this many px per axis, a smooth seeded function of
-    #: the frame index (see :mod:`sim.look`); 0 = a fixed camera
-    jitter_px: Annotated[float, Field(ge=0, le=20)] = 0.0
+    #: the frame index (see :mod:`sim.look`); 0 = a fixed camera; None = the scene's
+    #: ``scene.camera_jitter_px``
+    jitter_px: Annotated[float, Field(ge=0, le=20)] | None = None
 
 
 class LightDrift(_Strict):
@@ -894,6 +895,8 @@ class Scene(_Strict):
 
     dressing: str | None = None
     dressings: dict[str, list[Prop]] = {}
+    #: camera shake (px) of every camera that does not set its own ``jitter_px``
+    camera_jitter_px: Annotated[float, Field(ge=0, le=20)] = 0.0
 
 
 class ScenarioSpec(_Strict):
@@ -939,7 +942,7 @@ class ScenarioSpec(_Strict):
             return data  # already applied
         env = dict(data.get("environment") or {})
         env["props"] = [*(env.get("props") or []), *(sets[name] or [])]
-        return {**data, "environment": env, "scene": {"dressing": name, "dressings": {}}}
+        return {**data, "environment": env, "scene": {**scene, "dressings": {}}}
 
 
 # ----------------------------------------------------------------------------- steps

@@ -38,8 +38,12 @@ def static_boxes(env: Environment) -> list[StaticBox]:
         StaticBox("wall", (f.x_min - w / 2, cy, h / 2), (w, ly, h), 0.0, col, False),
     ]
     from sim.furniture import furniture_boxes, is_legged
+    from sim.props import DRESSING_KINDS, dressing_boxes
 
     for p in env.props:
+        if p.kind in DRESSING_KINDS:
+            boxes.extend(dressing_boxes(p))
+            continue
         if is_legged(p):
             boxes.extend(furniture_boxes(p))
             continue

@@ -27,6 +27,8 @@ class StaticBox:
     yaw: float
     color: tuple[int, int, int]
     occluder: bool  # drawn in the per-frame pass because it can hide people
+    #: ``matte`` (opaque) or ``glass`` (drawn transparent, hides nothing; see sim.props)
+    material: str = "matte"
 
     def transform(self) -> np.ndarray:
         c, s = np.cos(self.yaw), np.sin(self.yaw)

@@ -28,6 +28,7 @@ from contracts.errors import VigilError
 from sim.camera import PinholeCamera
 from sim.environment import static_boxes
 from sim.geometry import box_mesh, part_mesh, tiled_floor_mesh
+from sim.look import Drift, Jitter, shift_image, sun_level
 from sim.simulate import Simulation, TickState
 
 _RENDER_HINT = (
@@ -105,6 +106,7 @@ class CameraRenderer:
         self._render_static(cam_pose, light_pose, amb)
         self._build_dynamic_scene(cam_pose, light_pose, amb)
         self._make_noise_bank(noise_sigma, noise_seed)
+        self._setup_variation()
         self._maps = self._distortion_maps() if cam.has_distortion else None
 
         # --- per-frame read-back of only the windows people and bags can cover ------------
@@ -133,7 +135,10 @@ class CameraRenderer:
             )
         )
         boxes = static_boxes(env)
+        glass = [b for b in boxes if b.material == "glass"]
         for b in boxes:
+            if b.material == "glass":
+                continue  # drawn as an overlay (_render_glass): it hides nothing
             static.add(
                 pr.Mesh.from_trimesh(box_mesh(b.size, b.color), smooth=False), pose=b.transform()
             )
@@ -145,6 +150,107 @@ class CameraRenderer:
         self.bg_rgb = np.ascontiguousarray(color[:, :, :3])
         self.bg_depth = depth.astype(np.float32)
         self.floor_px = self._floor_pixels()
+        self.glass_depth: np.ndarray | None = None
+        if glass:
+            self._render_glass(glass, cam_pose, light_pose, amb)
+
+    def _render_glass(
+        self, glass: list[Any], cam_pose: np.ndarray, light_pose: np.ndarray, amb: list
+    ) -> None:
+        """The glass overlay: ``glass_depth`` (H, W) float32 m of the nearest pane (0 where
+        none is in front of the static scene), ``glass_alpha`` (H, W) float32 its opacity
+        (0.22–0.42: a faint tint plus diagonal reflection streaks) and ``glass_rgb``
+        (H, W, 3) float32 its colour (the pane's lit tint, brighter in the streaks); the static image is blended
+        once here, dynamic pixels behind a pane per frame (:meth:`_glass_blend`)."""
+        pr = self.pyrender
+        light = self.sim.spec.lighting
+        scene = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
+        for b in glass:
+            scene.add(
+                pr.Mesh.from_trimesh(box_mesh(b.size, b.color), smooth=False), pose=b.transform()
+            )
+        scene.add(self.pr_cam, pose=cam_pose)
+        scene.add(pr.DirectionalLight(color=np.ones(3), intensity=light.intensity), pose=light_pose)
+        color, depth = self.renderer.render(scene)
+        d = depth.astype(np.float32)
+        front = (d > 0) & ((self.bg_depth <= 0) | (d < self.bg_depth))
+        H, W = d.shape
+        v, u = np.mgrid[0:H, 0:W].astype(np.float32)
+        streak = 0.5 + 0.5 * np.sin((u + 0.6 * v) / 23.0) * np.sin((u + 0.6 * v) / 61.0)
+        self.glass_depth = np.where(front, d, 0.0).astype(np.float32)
+        self.glass_alpha = np.where(front, 0.22 + 0.2 * streak, 0.0).astype(np.float32)
+        self.glass_rgb = color[:, :, :3].astype(np.float32) * (0.7 + 0.5 * streak)[:, :, None]
+        self.bg_rgb = self._glass_blend(self.bg_rgb, front, (0, H, 0, W))
+
+    def _glass_blend(
+        self, rgb: np.ndarray, where: np.ndarray, win: tuple[int, int, int, int]
+    ) -> np.ndarray:
+        """``rgb`` (h, w, 3) uint8 of image window ``win`` seen through the glass at the
+        pixels ``where`` (h, w) bool: ``(1 - alpha) · rgb + alpha · glass``."""
+        y0, y1, x0, x1 = win
+        a = self.glass_alpha[y0:y1, x0:x1][where][:, None]
+        g = self.glass_rgb[y0:y1, x0:x1][where]
+        out = rgb.copy()
+        out[where] = np.clip((1.0 - a) * rgb[where] + a * g + 0.5, 0, 255).astype(np.uint8)
+        return out
+
+    def _setup_variation(self) -> None:
+        """Light and camera that vary (:mod:`sim.look`): exposure / white-balance drift and
+        camera jitter keyed by this camera's noise seed, sunlight patches by the scenario
+        seed (the same clouds for every camera)."""
+        spec = self.sim.spec
+        light = spec.lighting
+        self.drift = Drift(light.drift, self.noise_seed) if light.drift is not None else None
+        cs = next((c for c in spec.sensors.cameras if c.name == self.cam.name), None)
+        amp = cs.jitter_px if cs is not None and cs.jitter_px is not None else None
+        if amp is None:
+            amp = spec.scene.camera_jitter_px
+        self.jitter = Jitter(amp, self.noise_seed) if amp > 0 else None
+        self.sun: list[tuple[int, Any, np.ndarray, tuple[int, int, int, int]]] = []
+        for k, patch in enumerate(light.sun_patches):
+            m = self._sun_mask(patch.area)
+            if m is not None:
+                self.sun.append((k, patch, *m))
+
+    def _sun_mask(
+        self, area: tuple[float, float, float, float]
+    ) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
+        """Soft mask (h, w) float32 in [0, 1] of a floor rectangle ``area`` (m) on the
+        floor pixels, with its window (y0, y1, x0, x1); None if it is out of view."""
+        import cv2
+
+        H, W = self.cam.height, self.cam.width
+        x0, y0, x1, y1 = area
+        n = 24  # points per edge
+        t = np.linspace(0, 1, n)
+        edge = np.concatenate(
+            [
+                np.stack([x0 + (x1 - x0) * t, np.full(n, y0)], 1),
+                np.stack([np.full(n, x1), y0 + (y1 - y0) * t], 1),
+                np.stack([x1 - (x1 - x0) * t, np.full(n, y1)], 1),
+                np.stack([np.full(n, x0), y1 - (y1 - y0) * t], 1),
+            ]
+        )
+        X = np.concatenate([edge, np.zeros((len(edge), 1))], 1)
+        uv, front = self.cam.project(X, distort=False)
+        if not front.all():
+            return None
+        mask = np.zeros((H, W), np.uint8)
+        cv2.fillPoly(mask, [np.round(uv).astype(np.int32)], 255)
+        mask = cv2.GaussianBlur(mask, (15, 15), 0)
+        m = (mask.astype(np.float32) / 255.0) * self.floor_px
+        ys, xs = np.nonzero(m > 0)
+        if not len(ys):
+            return None
+        win = (int(ys.min()), int(ys.max()) + 1, int(xs.min()), int(xs.max()) + 1)
+        return np.ascontiguousarray(m[win[0] : win[1], win[2] : win[3]]), win
+
+    def image_shift(self, frame_index: int) -> tuple[int, int]:
+        """Camera-jitter offset ``(dx, dy)`` (px) of frame ``frame_index``: the image, its
+        mask and its boxes are all moved by it; (0, 0) without jitter."""
+        if self.jitter is None:
+            return 0, 0
+        return self.jitter.offset(frame_index / self.cam.fps)
 
     def _build_dynamic_scene(self, cam_pose: np.ndarray, light_pose: np.ndarray, amb: list) -> None:
         """Build the per-frame scene: only people and luggage; static occlusion by depth test.
@@ -414,6 +520,11 @@ class CameraRenderer:
             finally:
                 self._windows = None
         out = self.bg_rgb.copy()
+        t = frame_index / self.cam.fps
+        for k, patch, m, (y0, y1, x0, x1) in self.sun:
+            level = sun_level(patch, self.sim.seed, k, t)
+            win = out[y0:y1, x0:x1]
+            win[:] = np.clip(win * (1.0 + level * m)[:, :, None], 0, 255).astype(np.uint8)
         shadow = self._shadow_mask(state) if self.shadow_strength > 0 else None
         if shadow is not None:
             shade, (y0, y1, x0, x1) = shadow
@@ -424,9 +535,18 @@ class CameraRenderer:
         for win, color, raw in layers:
             y0, y1, x0, x1 = win
             dyn = self._in_front_raw(raw, win)
+            if self.glass_depth is not None:
+                behind = dyn & self._behind_glass(raw, win)
+                if behind.any():
+                    color = self._glass_blend(color, behind, win)
             np.copyto(out[y0:y1, x0:x1], color, where=dyn[:, :, None])
         if self._maps is not None:
             out = cv2.remap(out, self._maps[0], self._maps[1], cv2.INTER_LINEAR)
+        if self.drift is not None:
+            out = cv2.LUT(out, self.drift.lut(t))
+        jit = self.image_shift(frame_index)
+        if jit != (0, 0):
+            out = np.ascontiguousarray(shift_image(out, *jit, fill_edge=True))
         if self.noise_sigma > 0:
             rng = np.random.default_rng([self.noise_seed, int(frame_index)])
             k = int(rng.integers(len(self.noise_pos)))
@@ -448,7 +568,23 @@ class CameraRenderer:
             mask[~self._in_front(seg_depth)] = 0
             if self._maps is not None:
                 mask = cv2.remap(mask, self._maps[0], self._maps[1], cv2.INTER_NEAREST)
+            if jit != (0, 0):
+                mask = shift_image(mask, *jit, fill_edge=False)
         return RenderedFrame(out, mask)
+
+    def _behind_glass(self, raw: np.ndarray, win: tuple[int, int, int, int]) -> np.ndarray:
+        """(h, w) bool: the per-frame surface in window ``win`` (raw depth ``raw``) lies
+        behind a glass pane (farther than :attr:`glass_depth`)."""
+        y0, y1, x0, x1 = win
+        gd = self.glass_depth[y0:y1, x0:x1]  # type: ignore[index]
+        out = np.zeros(raw.shape, bool)
+        ys, xs = np.nonzero((raw < 1.0) & (gd > 0))
+        if len(ys):
+            zn, zf = self.pr_cam.znear, self.pr_cam.zfar
+            d = 2.0 * raw[ys, xs] - 1.0
+            z = (2.0 * zn * zf) / (zf + zn - d * (zf - zn))
+            out[ys, xs] = z > gd[ys, xs]
+        return out
 
     def _in_front(self, depth: np.ndarray) -> np.ndarray:
         """(H, W) bool: a dynamic surface is drawn here and lies in front of the static scene."""

@@ -19,6 +19,22 @@ environment:
     - {kind: bench, center: [1.5, 4.5], size: [2.0, 0.5, 0.45], yaw_deg: 90, color: [92, 70, 52]}
     - {kind: kiosk, center: [-8.0, 7.5], size: [1.0, 0.6, 1.8], color: [60, 80, 140]}
     - {kind: kiosk, center: [8.5, 8.0], size: [2.4, 1.2, 2.4], color: [150, 52, 48]}
+# Scene dressing (opt-in with `scene: {dressing: pets}`, as in pets-busy): a glass screen
+# and a balustrade (glass hides nothing in the truth), hanging signs, bins and ticket
+# machines, placed off the scripted PETS paths (see sim/props.py).
+scene:
+  dressings:
+    pets:
+      - {kind: glass_panel, center: [-3.5, 4.8], size: [3.0, 0.06, 2.2], color: [120, 124, 130]}
+      - {kind: balustrade, center: [-8.25, 3.2], size: [3.5, 0.08, 1.05], color: [150, 152, 158]}
+      - {kind: sign, center: [-1.0, 2.5], size: [0.06, 1.8, 0.45], yaw_deg: -45, elevation: 2.6,
+         color: [24, 50, 120], solid: false}
+      - {kind: sign, center: [-6.0, 5.5], size: [0.06, 1.5, 0.4], yaw_deg: -45, elevation: 2.4,
+         color: [200, 160, 20], solid: false}
+      - {kind: bin, center: [2.0, -3.4], size: [0.45, 0.45, 0.85], color: [60, 66, 70]}
+      - {kind: bin, center: [-4.5, 2.5], size: [0.45, 0.45, 0.85], color: [60, 66, 70]}
+      - {kind: ticket_machine, center: [-11.55, 5.0], size: [0.6, 0.9, 1.75], color: [178, 40, 36]}
+      - {kind: ticket_machine, center: [-11.55, 6.2], size: [0.6, 0.9, 1.75], color: [178, 40, 36]}
 lighting:
   direction: [-0.35, 0.45, -1.0]
   intensity: 2.4

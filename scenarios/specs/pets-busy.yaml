@@ -63,3 +63,9 @@ population:
 crowd: {steer: generated}
 # The varied look (opt-in: the other PETS scenarios keep the plain one byte for byte)
 appearance: {style: varied}
+scene: {dressing: pets, camera_jitter_px: 1.5}
+lighting:
+  drift: {exposure: 0.08, white_balance: 0.04, period_s: 40}
+  sun_patches:
+    - {area: [-9.0, -1.5, -6.0, 0.0], strength: 0.5, flicker: 0.6, period_s: 25}
+    - {area: [-5.0, 5.8, -2.0, 7.0], strength: 0.4, flicker: 0.5, period_s: 31}
