@@ -175,6 +175,13 @@ def box_truth(
 
     W, H = cam.width, cam.height
     counts = np.bincount(mask.ravel(), minlength=1) if mask is not None else None
+    # camera jitter moves the image and its mask: the boxes move with them
+    dx, dy = renderer.image_shift(frame) if hasattr(renderer, "image_shift") else (0, 0)
+    bg_depth = renderer.bg_depth
+    if mask is None and (dx or dy):  # the static depth as the shifted image sees it
+        from sim.look import shift_image
+
+        bg_depth = shift_image(bg_depth, dx, dy, fill_edge=True)
     objs: list[tuple[int, str, list[np.ndarray]]] = []
     for p in state.persons:
         if p.poses is None:
@@ -202,6 +209,9 @@ def box_truth(
         if not projected:
             continue
         uv = np.concatenate(projected)
+        if dx or dy:
+            uv = uv + np.array([dx, dy])
+            projected = [q + np.array([dx, dy]) for q in projected]
         x0, y0 = np.clip(uv.min(0), 0, [W, H])
         x1, y1 = np.clip(uv.max(0), 0, [W, H])
         if x1 <= x0 or y1 <= y0:
@@ -216,7 +226,7 @@ def box_truth(
         n_sil = int(sil.sum())
         if mask is None or counts is None:
             z = float(cam.world_to_camera(np.concatenate(parts).mean(0, keepdims=True))[0, 2])
-            n_vis, vb = _visible_projected(sil, renderer.bg_depth, (ix0, iy0, ix1, iy1), z)
+            n_vis, vb = _visible_projected(sil, bg_depth, (ix0, iy0, ix1, iy1), z)
         else:
             n_vis, vb = _visible_masked(mask, counts, oid)
         values = (

@@ -160,8 +160,9 @@ class CameraRenderer:
         """The glass overlay: ``glass_depth`` (H, W) float32 m of the nearest pane (0 where
         none is in front of the static scene), ``glass_alpha`` (H, W) float32 its opacity
         (0.22–0.42: a faint tint plus diagonal reflection streaks) and ``glass_rgb``
-        (H, W, 3) float32 its colour (the pane's lit tint, brighter in the streaks); the static image is blended
-        once here, dynamic pixels behind a pane per frame (:meth:`_glass_blend`)."""
+        (H, W, 3) float32 its colour (the pane's lit tint, brighter in the streaks); the
+        static image is blended once here, dynamic pixels behind a pane per frame
+        (:meth:`_glass_blend`)."""
         pr = self.pyrender
         light = self.sim.spec.lighting
         scene = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
@@ -353,12 +354,44 @@ class CameraRenderer:
 
     # -- per frame ---------------------------------------------------------------------------
 
+    def _off_view(self, state: TickState) -> tuple[set[int], set[int]]:
+        """Ids of the people whose body (``in_body``) and whose floor shadow
+        (``in_shadow``) certainly fall outside the image, from one projection of every
+        person's bounding box (±:data:`BODY_REACH_M` around the root, up to
+        :data:`BODY_TOP_M`) and of that box slid along the light onto the floor. Culling
+        them changes no pixel: their meshes and shadow polygons would be clipped away.
+        A box that reaches behind the camera is never culled."""
+        ps = [p for p in state.persons if p.poses is not None]
+        if not ps or self._maps is not None:  # distortion moves pixels: cull nothing
+            return set(), set()
+        r, top = BODY_REACH_M, BODY_TOP_M
+        corners = np.array([[dx, dy, z] for dx in (-r, r) for dy in (-r, r) for z in (0.0, top)])
+        roots = np.array([[p.x, p.y, 0.0] for p in ps])
+        X = (roots[:, None, :] + corners[None]).reshape(-1, 3)
+        L = self.light_dir
+        G = X - (X[:, 2:3] / L[2]) * L
+        G[:, 2] = 0.0
+        W, H = self.cam.width, self.cam.height
+        out: list[set[int]] = []
+        for P in (X, G):
+            uv, front = self.cam.project(P, distort=False)
+            uv = uv.reshape(len(ps), 8, 2)
+            front = front.reshape(len(ps), 8).all(1)
+            lo, hi = uv.min(1), uv.max(1)
+            m = 4.0  # px: truncating the half-resolution shadow raster never reaches in
+            off = front & (
+                (hi[:, 0] < -m) | (hi[:, 1] < -m) | (lo[:, 0] > W + m) | (lo[:, 1] > H + m)
+            )
+            out.append({p.id for p, o in zip(ps, off, strict=True) if o})
+        return out[0], out[1]
+
     def _pose_scene(self, state: TickState) -> None:
         present = {p.id: p for p in state.persons}
+        self._culled_body, self._culled_shadow = self._off_view(state)
         for aid, sk in self.person_meshes.items():
             p = present.get(aid)
-            sk.mesh.is_visible = p is not None
-            if p is not None and p.poses is not None:
+            sk.mesh.is_visible = p is not None and aid not in self._culled_body
+            if sk.mesh.is_visible and p is not None and p.poses is not None:
                 sk.update(p.poses)
         lug = {lg.id: lg for lg in state.luggage}
         for lid, node in self.luggage_nodes.items():
@@ -385,8 +418,9 @@ class CameraRenderer:
         mask = np.zeros((H // s, W // s), np.uint8)
         L = self.light_dir
         polys: list[np.ndarray] = []
+        culled = getattr(self, "_culled_shadow", set())
         for p in state.persons:
-            if p.poses is not None:
+            if p.poses is not None and p.id not in culled:
                 polys += [_transform(p.poses[k], v) for k, v in enumerate(self.part_vertices[p.id])]
         for lg in state.luggage:
             polys.append(_transform(lg.pose, self.luggage_vertices[lg.id]))
@@ -592,6 +626,13 @@ class CameraRenderer:
 
     def close(self) -> None:
         self.renderer.delete()
+
+
+#: half width (m) of the box around a person's root that holds the whole body, arms,
+#: own bag and a fallen posture (used only to cull people out of view)
+BODY_REACH_M = 1.4
+#: height (m) of that box
+BODY_TOP_M = 2.5
 
 
 @dataclass(frozen=True)
