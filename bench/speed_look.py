@@ -26,7 +26,7 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -56,7 +56,7 @@ def busy_spec(people: int, look: str) -> Any:
 class _Stages:
     """Main-thread CPU seconds per renderer stage (wrapped bound methods)."""
 
-    NAMES = {
+    NAMES: ClassVar[dict[str, str]] = {
         "_pose_scene": "skinning + CPU lighting",
         "_dynamic_windows": "windows",
         "_shadow_mask": "planar shadows",

@@ -80,8 +80,8 @@ def pattern_band(base: tuple[int, int, int], pat: Pattern | None, rng: np.random
             second = (vm / p) % 1.0 < 0.5
         elif pat.kind == "vstripes":
             second = (um / _wrap_period(p)) % 1.0 < 0.5
-        elif pat.kind == "checks":
-            pu = _wrap_period(p)
+        elif pat.kind == "checks":  # an even number of squares around: no seam
+            pu = _wrap_period(2 * p) / 2
             second = (np.floor(vm / p) + np.floor(um / pu)) % 2 == 1
         elif pat.kind == "print":
             pu = _wrap_period(p)
