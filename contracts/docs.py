@@ -64,7 +64,12 @@ DATASET: tuple[Entry | str, ...] = (
         paths.mask("<cam>", 0).replace("000000", "NNNNNN"),
         (),
         "16-bit single-channel PNG, same size as the frame: pixel = object id, "
-        "0 = background; carried luggage carries its carrier's id.",
+        "0 = background; carried luggage (in hand, on the shoulder, on the back or "
+        "pulled on its wheels) carries its carrier's id until it is set down, and so does "
+        "a person's own bag of the varied look (it is no luggage object). Glass panes "
+        "hide nothing: a person behind glass keeps every pixel (their frames, rails and "
+        "posts are opaque and do hide). With camera jitter the mask and the boxes move "
+        "with the image.",
     ),
     (
         "Laser metadata",

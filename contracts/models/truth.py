@@ -52,7 +52,11 @@ class TruthEvents(Open):
 
 class TruthObject(Open):
     """One object of ``truth/objects.json``: persons carry ``appearance``, ``role`` and
-    ``carries``; luggage ``kind``, ``mass_kg``, ``size_m`` and ``owner``."""
+    ``carries``; luggage ``kind``, ``mass_kg``, ``size_m`` and ``owner``. In the varied
+    look (spec ``appearance.style: varied``) a person's ``appearance`` also holds
+    ``top``/``bottom`` (clothing pattern: ``kind``, ``second`` colour, ``period_m``, or
+    null), ``hair_style``, ``shoulders``, ``girth``, ``accessory`` (an own bag, part of
+    the person) and ``accessory_color``."""
 
     id: int = Field(description="object id (the same in trajectories, masks, boxes)")
     type: Literal["person", "luggage"]
