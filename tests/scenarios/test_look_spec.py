@@ -80,3 +80,20 @@ def test_carry_styles_place_the_bag_where_it_is_carried():
     assert (
         carried_pose(lt, 1, 2, 0.3, 1.8).tolist() == carried_pose(lt, 1, 2, 0.3, 1.8, None).tolist()
     )
+
+
+def test_look_knob_level_zero_is_a_no_op_and_one_turns_everything_on():
+    from scenarios.look import apply_look
+    from scenarios.registry import resolve
+
+    spec, _ = resolve("pets-s7")
+    d = spec_to_dict(spec)
+    before = copy.deepcopy(d)
+    apply_look(d, 0)
+    assert d == before
+    apply_look(d, 1.0)
+    on = spec_from_dict(d)
+    assert on.appearance.style == "varied" and on.scene.dressing == "pets"
+    assert len(on.environment.props) > len(spec.environment.props)
+    assert on.lighting.drift is not None and len(on.lighting.sun_patches) == 2
+    assert on.scene.camera_jitter_px == 1.0
