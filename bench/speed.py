@@ -73,6 +73,7 @@ __all__ = ["main", "run_all"]
 #: scene lengths: (default, --quick)
 SETTINGS = {
     "render_frames": (150, 50),
+    "crowd_frames": (50, 20),
     "camera_clip_s": (30.0, 12.0),
     "laser_session_s": (300.0, 120.0),
     # end-to-end variants: render processes, and ":raw" = frames sent uncompressed
@@ -305,6 +306,8 @@ def _generation_parts(b: _Bench, cfg: dict[str, Any], ds: Path) -> None:
         m,
     )
 
+    _crowd_rows(b, cfg)
+
     clip = cfg["camera_clip_s"]
     g, m = b.part(
         "generate", "offline generation", speed_generate.generation_speed, "pets-s1", clip, 2, ds
@@ -316,6 +319,25 @@ def _generation_parts(b: _Bench, cfg: dict[str, Any], ds: Path) -> None:
         "frames/s",
         m,
     )
+
+
+def _crowd_rows(b: _Bench, cfg: dict[str, Any]) -> None:
+    """Budget lines 1–2 of issue 14 (:mod:`bench.speed_look`): cam3 with about 28 people
+    in view, the varied look and the plain one, with and without exact masks."""
+    from bench import speed_look
+
+    for look in ("varied", "plain"):
+        r, m = b.part(
+            f"crowd_{look}", f"crowd render ({look})", speed_look.measure, 160,
+            cfg["crowd_frames"], look,
+        )  # fmt: skip
+        setting = f"{r['scenario']}, {r['people_in_view']:.1f} people in view, {r['frames']} frames"
+        for mode, what in (
+            ("render", "crowd render"),
+            ("render_masks", "crowd render + masks + box truth"),
+        ):
+            b.row(f"{what} ({look})", setting, r[mode]["frames_per_s"], "frames/s", m)
+            b.row("  CPU per frame", "", r[mode]["cpu_ms_per_frame"], "ms", m)
 
 
 def _video_part(b: _Bench, ds: Path, work: Path) -> None:
