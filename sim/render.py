@@ -28,6 +28,7 @@ from contracts.errors import VigilError
 from sim.camera import PinholeCamera
 from sim.environment import static_boxes
 from sim.geometry import box_mesh, part_mesh, tiled_floor_mesh
+from sim.look import Drift, Jitter, shift_image, sun_level
 from sim.simulate import Simulation, TickState
 
 _RENDER_HINT = (
@@ -111,6 +112,7 @@ class CameraRenderer:
         self._render_static(cam_pose, light_pose, amb)
         self._build_dynamic_scene(cam_pose, light_pose, amb)
         self._make_noise_bank(noise_sigma, noise_seed)
+        self._setup_variation()
         self._maps = self._distortion_maps() if cam.has_distortion else None
 
         # --- per-frame read-back of only the windows people and bags can cover ------------
@@ -139,7 +141,10 @@ class CameraRenderer:
             )
         )
         boxes = static_boxes(env)
+        glass = [b for b in boxes if b.material == "glass"]
         for b in boxes:
+            if b.material == "glass":
+                continue  # drawn as an overlay (_render_glass): it hides nothing
             static.add(
                 pr.Mesh.from_trimesh(box_mesh(b.size, b.color), smooth=False), pose=b.transform()
             )
@@ -151,6 +156,108 @@ class CameraRenderer:
         self.bg_rgb = np.ascontiguousarray(color[:, :, :3])
         self.bg_depth = depth.astype(np.float32)
         self.floor_px = self._floor_pixels()
+        self.glass_depth: np.ndarray | None = None
+        if glass:
+            self._render_glass(glass, cam_pose, light_pose, amb)
+
+    def _render_glass(
+        self, glass: list[Any], cam_pose: np.ndarray, light_pose: np.ndarray, amb: list
+    ) -> None:
+        """The glass overlay: ``glass_depth`` (H, W) float32 m of the nearest pane (0 where
+        none is in front of the static scene), ``glass_alpha`` (H, W) float32 its opacity
+        (0.22–0.42: a faint tint plus diagonal reflection streaks) and ``glass_rgb``
+        (H, W, 3) float32 its colour (the pane's lit tint, brighter in the streaks); the
+        static image is blended once here, dynamic pixels behind a pane per frame
+        (:meth:`_glass_blend`)."""
+        pr = self.pyrender
+        light = self.sim.spec.lighting
+        scene = pr.Scene(ambient_light=amb, bg_color=[0.0, 0.0, 0.0, 0.0])
+        for b in glass:
+            scene.add(
+                pr.Mesh.from_trimesh(box_mesh(b.size, b.color), smooth=False), pose=b.transform()
+            )
+        scene.add(self.pr_cam, pose=cam_pose)
+        scene.add(pr.DirectionalLight(color=np.ones(3), intensity=light.intensity), pose=light_pose)
+        color, depth = self.renderer.render(scene)
+        d = depth.astype(np.float32)
+        front = (d > 0) & ((self.bg_depth <= 0) | (d < self.bg_depth))
+        H, W = d.shape
+        v, u = np.mgrid[0:H, 0:W].astype(np.float32)
+        streak = 0.5 + 0.5 * np.sin((u + 0.6 * v) / 23.0) * np.sin((u + 0.6 * v) / 61.0)
+        self.glass_depth = np.where(front, d, 0.0).astype(np.float32)
+        self.glass_alpha = np.where(front, 0.22 + 0.2 * streak, 0.0).astype(np.float32)
+        self.glass_rgb = color[:, :, :3].astype(np.float32) * (0.7 + 0.5 * streak)[:, :, None]
+        self.bg_rgb = self._glass_blend(self.bg_rgb, front, (0, H, 0, W))
+
+    def _glass_blend(
+        self, rgb: np.ndarray, where: np.ndarray, win: tuple[int, int, int, int]
+    ) -> np.ndarray:
+        """``rgb`` (h, w, 3) uint8 of image window ``win`` seen through the glass at the
+        pixels ``where`` (h, w) bool: ``(1 - alpha) · rgb + alpha · glass``."""
+        y0, y1, x0, x1 = win
+        a = self.glass_alpha[y0:y1, x0:x1][where][:, None]
+        g = self.glass_rgb[y0:y1, x0:x1][where]
+        out = rgb.copy()
+        out[where] = np.clip((1.0 - a) * rgb[where] + a * g + 0.5, 0, 255).astype(np.uint8)
+        return out
+
+    def _setup_variation(self) -> None:
+        """Light and camera that vary (:mod:`sim.look`): exposure / white-balance drift and
+        camera jitter keyed by this camera's noise seed, sunlight patches by the scenario
+        seed (the same clouds for every camera)."""
+        spec = self.sim.spec
+        light = spec.lighting
+        self.drift = Drift(light.drift, self.noise_seed) if light.drift is not None else None
+        cs = next((c for c in spec.sensors.cameras if c.name == self.cam.name), None)
+        amp = cs.jitter_px if cs is not None and cs.jitter_px is not None else None
+        if amp is None:
+            amp = spec.scene.camera_jitter_px
+        self.jitter = Jitter(amp, self.noise_seed) if amp > 0 else None
+        self.sun: list[tuple[int, Any, np.ndarray, tuple[int, int, int, int]]] = []
+        for k, patch in enumerate(light.sun_patches):
+            m = self._sun_mask(patch.area)
+            if m is not None:
+                self.sun.append((k, patch, *m))
+
+    def _sun_mask(
+        self, area: tuple[float, float, float, float]
+    ) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
+        """Soft mask (h, w) float32 in [0, 1] of a floor rectangle ``area`` (m) on the
+        floor pixels, with its window (y0, y1, x0, x1); None if it is out of view."""
+        import cv2
+
+        H, W = self.cam.height, self.cam.width
+        x0, y0, x1, y1 = area
+        n = 24  # points per edge
+        t = np.linspace(0, 1, n)
+        edge = np.concatenate(
+            [
+                np.stack([x0 + (x1 - x0) * t, np.full(n, y0)], 1),
+                np.stack([np.full(n, x1), y0 + (y1 - y0) * t], 1),
+                np.stack([x1 - (x1 - x0) * t, np.full(n, y1)], 1),
+                np.stack([np.full(n, x0), y1 - (y1 - y0) * t], 1),
+            ]
+        )
+        X = np.concatenate([edge, np.zeros((len(edge), 1))], 1)
+        uv, front = self.cam.project(X, distort=False)
+        if not front.all():
+            return None
+        mask = np.zeros((H, W), np.uint8)
+        cv2.fillPoly(mask, [np.round(uv).astype(np.int32)], 255)
+        mask = cv2.GaussianBlur(mask, (15, 15), 0)
+        m = (mask.astype(np.float32) / 255.0) * self.floor_px
+        ys, xs = np.nonzero(m > 0)
+        if not len(ys):
+            return None
+        win = (int(ys.min()), int(ys.max()) + 1, int(xs.min()), int(xs.max()) + 1)
+        return np.ascontiguousarray(m[win[0] : win[1], win[2] : win[3]]), win
+
+    def image_shift(self, frame_index: int) -> tuple[int, int]:
+        """Camera-jitter offset ``(dx, dy)`` (px) of frame ``frame_index``: the image, its
+        mask and its boxes are all moved by it; (0, 0) without jitter."""
+        if self.jitter is None:
+            return 0, 0
+        return self.jitter.offset(frame_index / self.cam.fps)
 
     def _build_dynamic_scene(self, cam_pose: np.ndarray, light_pose: np.ndarray, amb: list) -> None:
         """Build the per-frame scene: only people and luggage; static occlusion by depth test.
@@ -169,13 +276,20 @@ class CameraRenderer:
         self.seg_map: dict[Any, Any] = {}
         self.person_meshes: dict[int, _SkinnedMesh] = {}
         self.part_vertices: dict[int, list[np.ndarray]] = {}
+        varied = sim.spec.appearance.style == "varied"
         for aid, parts in sim.parts.items():
-            meshes = [part_mesh(p) for p in parts]
-            sk = _SkinnedMesh(pr, meshes, self.shading)
+            meshes = [part_mesh(p, detail=int(varied)) for p in parts]
+            if varied:
+                sk = _textured_person(pr, sim, aid, parts, meshes, self.shading)
+            else:
+                sk = _SkinnedMesh(pr, meshes, self.shading)
             sk.node = scene.add(sk.mesh, pose=np.eye(4))
             self.seg_map[sk.node] = _id_color(aid)
             self.person_meshes[aid] = sk
-            self.part_vertices[aid] = [np.asarray(m.convex_hull.vertices) for m in meshes]
+            # shadows and projected boxes use the standard tessellation's hulls (within
+            # 0.3 px of the finer varied surface at cam3's distances, 4x fewer vertices)
+            coarse = [part_mesh(p) for p in parts] if varied else meshes
+            self.part_vertices[aid] = [np.asarray(m.convex_hull.vertices) for m in coarse]
         self.luggage_nodes: dict[int, Any] = {}
         self.luggage_vertices: dict[int, np.ndarray] = {}
         self.luggage_meshes: dict[int, _SkinnedMesh] = {}
@@ -249,12 +363,44 @@ class CameraRenderer:
 
     # -- per frame ---------------------------------------------------------------------------
 
+    def _off_view(self, state: TickState) -> tuple[set[int], set[int]]:
+        """Ids of the people whose body (``in_body``) and whose floor shadow
+        (``in_shadow``) certainly fall outside the image, from one projection of every
+        person's bounding box (±:data:`BODY_REACH_M` around the root, up to
+        :data:`BODY_TOP_M`) and of that box slid along the light onto the floor. Culling
+        them changes no pixel: their meshes and shadow polygons would be clipped away.
+        A box that reaches behind the camera is never culled."""
+        ps = [p for p in state.persons if p.poses is not None]
+        if not ps or self._maps is not None:  # distortion moves pixels: cull nothing
+            return set(), set()
+        r, top = BODY_REACH_M, BODY_TOP_M
+        corners = np.array([[dx, dy, z] for dx in (-r, r) for dy in (-r, r) for z in (0.0, top)])
+        roots = np.array([[p.x, p.y, 0.0] for p in ps])
+        X = (roots[:, None, :] + corners[None]).reshape(-1, 3)
+        L = self.light_dir
+        G = X - (X[:, 2:3] / L[2]) * L
+        G[:, 2] = 0.0
+        W, H = self.cam.width, self.cam.height
+        out: list[set[int]] = []
+        for P in (X, G):
+            uv, front = self.cam.project(P, distort=False)
+            uv = uv.reshape(len(ps), 8, 2)
+            front = front.reshape(len(ps), 8).all(1)
+            lo, hi = uv.min(1), uv.max(1)
+            m = 4.0  # px: truncating the half-resolution shadow raster never reaches in
+            off = front & (
+                (hi[:, 0] < -m) | (hi[:, 1] < -m) | (lo[:, 0] > W + m) | (lo[:, 1] > H + m)
+            )
+            out.append({p.id for p, o in zip(ps, off, strict=True) if o})
+        return out[0], out[1]
+
     def _pose_scene(self, state: TickState) -> None:
         present = {p.id: p for p in state.persons}
+        self._culled_body, self._culled_shadow = self._off_view(state)
         for aid, sk in self.person_meshes.items():
             p = present.get(aid)
-            sk.mesh.is_visible = p is not None
-            if p is not None and p.poses is not None:
+            sk.mesh.is_visible = p is not None and aid not in self._culled_body
+            if sk.mesh.is_visible and p is not None and p.poses is not None:
                 sk.update(p.poses)
         lug = {lg.id: lg for lg in state.luggage}
         for lid, node in self.luggage_nodes.items():
@@ -281,8 +427,9 @@ class CameraRenderer:
         mask = np.zeros((H // s, W // s), np.uint8)
         L = self.light_dir
         polys: list[np.ndarray] = []
+        culled = getattr(self, "_culled_shadow", set())
         for p in state.persons:
-            if p.poses is not None:
+            if p.poses is not None and p.id not in culled:
                 polys += [_transform(p.poses[k], v) for k, v in enumerate(self.part_vertices[p.id])]
         for lg in state.luggage:
             polys.append(_transform(lg.pose, self.luggage_vertices[lg.id]))
@@ -419,6 +566,11 @@ class CameraRenderer:
             finally:
                 self._windows = None
         out = self.bg_rgb.copy()
+        t = frame_index / self.cam.fps
+        for k, patch, m, (y0, y1, x0, x1) in self.sun:
+            level = sun_level(patch, self.sim.seed, k, t)
+            win = out[y0:y1, x0:x1]
+            win[:] = np.clip(win * (1.0 + level * m)[:, :, None], 0, 255).astype(np.uint8)
         shadow = self._shadow_mask(state) if self.shadow_strength > 0 else None
         if shadow is not None:
             shade, (y0, y1, x0, x1) = shadow
@@ -429,9 +581,18 @@ class CameraRenderer:
         for win, color, raw in layers:
             y0, y1, x0, x1 = win
             dyn = self._in_front_raw(raw, win)
+            if self.glass_depth is not None:
+                behind = dyn & self._behind_glass(raw, win)
+                if behind.any():
+                    color = self._glass_blend(color, behind, win)
             np.copyto(out[y0:y1, x0:x1], color, where=dyn[:, :, None])
         if self._maps is not None:
             out = cv2.remap(out, self._maps[0], self._maps[1], cv2.INTER_LINEAR)
+        if self.drift is not None:
+            out = cv2.LUT(out, self.drift.lut(t))
+        jit = self.image_shift(frame_index)
+        if jit != (0, 0):
+            out = np.ascontiguousarray(shift_image(out, *jit, fill_edge=True))
         if self.noise_sigma > 0:
             rng = np.random.default_rng([self.noise_seed, int(frame_index)])
             k = int(rng.integers(len(self.noise_pos)))
@@ -453,7 +614,23 @@ class CameraRenderer:
             mask[~self._in_front(seg_depth)] = 0
             if self._maps is not None:
                 mask = cv2.remap(mask, self._maps[0], self._maps[1], cv2.INTER_NEAREST)
+            if jit != (0, 0):
+                mask = shift_image(mask, *jit, fill_edge=False)
         return RenderedFrame(out, mask)
+
+    def _behind_glass(self, raw: np.ndarray, win: tuple[int, int, int, int]) -> np.ndarray:
+        """(h, w) bool: the per-frame surface in window ``win`` (raw depth ``raw``) lies
+        behind a glass pane (farther than :attr:`glass_depth`)."""
+        y0, y1, x0, x1 = win
+        gd = self.glass_depth[y0:y1, x0:x1]  # type: ignore[index]
+        out = np.zeros(raw.shape, bool)
+        ys, xs = np.nonzero((raw < 1.0) & (gd > 0))
+        if len(ys):
+            zn, zf = self.pr_cam.znear, self.pr_cam.zfar
+            d = 2.0 * raw[ys, xs] - 1.0
+            z = (2.0 * zn * zf) / (zf + zn - d * (zf - zn))
+            out[ys, xs] = z > gd[ys, xs]
+        return out
 
     def _in_front(self, depth: np.ndarray) -> np.ndarray:
         """(H, W) bool: a dynamic surface is drawn here and lies in front of the static scene."""
@@ -485,6 +662,13 @@ class CameraRenderer:
         self.renderer = None
 
 
+#: half width (m) of the box around a person's root that holds the whole body, arms,
+#: own bag and a fallen posture (used only to cull people out of view)
+BODY_REACH_M = 1.4
+#: height (m) of that box
+BODY_TOP_M = 2.5
+
+
 @dataclass(frozen=True)
 class _Shading:
     """Per-vertex lighting: ``albedo * (ambient + diffuse * max(0, n . to_light))``.
@@ -511,8 +695,20 @@ class _SkinnedMesh:
     place, which is far cheaper in pyrender than one node per part.
     """
 
-    def __init__(self, pr: Any, meshes: list[Any], shading: _Shading, face_normals: bool = False):
+    def __init__(
+        self,
+        pr: Any,
+        meshes: list[Any],
+        shading: _Shading,
+        face_normals: bool = False,
+        uv: np.ndarray | None = None,
+        texture: Any = None,
+    ):
+        """``uv`` (V, 2) texture coordinates of the concatenated vertices and ``texture``
+        (a pyrender Texture) make a textured mesh: its vertex colours are then the
+        lighting only and the texture is the albedo."""
         self.shading = shading
+        self.uv = None if uv is None else np.asarray(uv, np.float32)
         self.base_v = [np.asarray(m.vertices, np.float64) for m in meshes]
         if face_normals:
             self.base_n = [
@@ -525,16 +721,21 @@ class _SkinnedMesh:
             faces.append(np.asarray(m.faces) + off)
             off += len(m.vertices)
         colors = np.concatenate([np.asarray(m.visual.vertex_colors) for m in meshes])
+        if texture is not None:
+            colors = np.full_like(colors, 255)
         self.albedo = colors[:, :3].astype(np.float32) / 255.0
+        extra = {} if texture is None else {"baseColorTexture": texture}
         mat = pr.MetallicRoughnessMaterial(
             alphaMode="OPAQUE",
             baseColorFactor=[1.0, 1.0, 1.0, 1.0],
             metallicFactor=0.2,
             roughnessFactor=0.8,
+            **extra,
         )
         self.prim = pr.Primitive(
             positions=np.concatenate(self.base_v),
             normals=np.concatenate(self.base_n),
+            texcoord_0=self.uv,
             color_0=colors,
             indices=np.concatenate(faces),
             material=mat,
@@ -555,7 +756,10 @@ class _SkinnedMesh:
         n = np.concatenate(ns)
         lit = self.shading.shade(self.albedo, n)
         rgba = np.concatenate([lit, np.ones((len(lit), 1), np.float32)], axis=1)
-        data = np.hstack([np.concatenate(vs), n, rgba])
+        if self.uv is None:
+            data = np.hstack([np.concatenate(vs), n, rgba])
+        else:  # pyrender's interleaved layout: position, normal, texcoord_0, colour
+            data = np.hstack([np.concatenate(vs), n, self.uv, rgba])
         self._pending = np.ascontiguousarray(data, dtype=np.float32)
         self.positions = self._pending[:, :3]
 
@@ -575,6 +779,48 @@ class _SkinnedMesh:
         glBindBuffer(GL_ARRAY_BUFFER, self.prim._buffers[0])
         glBufferSubData(GL_ARRAY_BUFFER, 0, data.nbytes, data)
         glBindBuffer(GL_ARRAY_BUFFER, 0)
+
+
+class _PartMesh:
+    """A part mesh re-indexed for texturing: vertices, normals, colours and faces."""
+
+    def __init__(self, vertices: np.ndarray, normals: np.ndarray, colors: np.ndarray, faces):
+        self.vertices = vertices
+        self.vertex_normals = normals
+        self.faces = faces
+
+        class _Visual:
+            vertex_colors = colors
+
+        self.visual = _Visual()
+
+
+def _textured_person(
+    pr: Any, sim: Simulation, aid: int, parts: list[Any], meshes: list[Any], shading: _Shading
+) -> _SkinnedMesh:
+    """The varied look's mannequin: one mesh with cylindrical texture coordinates per part
+    (:func:`sim.texture.part_uv`) and the person's procedural atlas
+    (:func:`sim.texture.atlas`, drawn from the scenario seed and the person's id)."""
+    from OpenGL.GL import GL_LINEAR
+
+    from sim import texture as tx
+
+    rng = np.random.default_rng([sim.seed, aid, 0x7E47])
+    img = tx.atlas(sim.appearance[aid], rng)
+    remeshed, uvs = [], []
+    for part, m in zip(parts, meshes, strict=True):
+        idx, uv, faces = tx.part_uv(
+            np.asarray(m.vertices), np.asarray(m.faces), tx.band_of(part.name)
+        )
+        v = np.asarray(m.vertices)[idx]
+        n = np.asarray(m.vertex_normals)[idx]
+        c = np.asarray(m.visual.vertex_colors)[idx]
+        remeshed.append(_PartMesh(v, n, c, faces))
+        uvs.append(uv)
+    sampler = pr.Sampler(magFilter=GL_LINEAR, minFilter=GL_LINEAR, wrapS=10497, wrapT=33071)
+    # GL puts the first row of the image at the top of the texture (v = 1): flip it
+    tex = pr.Texture(source=img[::-1].copy(), source_channels="RGB", sampler=sampler)
+    return _SkinnedMesh(pr, remeshed, shading, uv=np.concatenate(uvs), texture=tex)
 
 
 def _merge_windows(

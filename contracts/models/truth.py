@@ -53,7 +53,11 @@ class TruthEvents(Open):
 class TruthObject(Open):
     """One object of ``truth/objects.json``: persons (and cyclists) carry ``appearance``,
     ``role`` and ``carries``; luggage ``kind``, ``mass_kg``, ``size_m`` and ``owner``; a
-    trolley or pushchair ``pushed_by`` (its pusher's id)."""
+    trolley or pushchair ``pushed_by`` (its pusher's id). In the varied look (spec
+    ``appearance.style: varied``) a person's ``appearance`` also holds ``top``/``bottom``
+    (clothing pattern: ``kind``, ``second`` colour, ``period_m``, or null), ``hair_style``,
+    ``shoulders``, ``girth``, ``accessory`` (an own bag, part of the person) and
+    ``accessory_color``."""
 
     id: int = Field(description="object id (the same in trajectories, masks, boxes)")
     type: Literal["person", "luggage", "bicycle", "trolley", "pushchair"] = Field(

@@ -10,7 +10,7 @@ duration: 100
 targets: {source: "PETS 2006 ground truth, Table 1 of the left-luggage paper",
           warning_frame: 2317, alarm_frame: 2349, luggage_xy: [0.35, -0.58], luggage: 1}
 luggage:
-  - {id: 101, kind: suitcase}
+  - {id: 101, kind: suitcase, carry: pull}
 actors:
   - id: 1
     role: owner
@@ -73,3 +73,11 @@ population:
       - {name: west-south-north, path: [[-7.5, -9.5], [-7.5, 0.0], [-7.0, 9.5]]}
       - {name: east-north-south, path: [[9.0, 9.5], [9.5, 0.0], [9.0, -9.5]]}
 crowd: {steer: generated}
+# The varied look (opt-in: the other PETS scenarios keep the plain one byte for byte)
+appearance: {style: varied}
+scene: {dressing: pets, camera_jitter_px: 1.5}
+lighting:
+  drift: {exposure: 0.08, white_balance: 0.04, period_s: 40}
+  sun_patches:
+    - {area: [-9.0, -1.5, -6.0, 0.0], strength: 0.5, flicker: 0.6, period_s: 25}
+    - {area: [-5.0, 5.8, -2.0, 7.0], strength: 0.4, flicker: 0.5, period_s: 31}
