@@ -11,6 +11,7 @@ A suite is a YAML file (``bench/suites/<name>.yaml`` for the built-in ones)::
     variants:               # difficulty knobs (bench/variants.py); default: one plain variant
       - {name: default}
       - {name: noisy, knobs: {noise_sigma: 8}}
+      - {name: tall, knobs: {camera_height: 12}, scenarios: [pets-s1]}  # only there
     pipelines:              # pipeline configs (overrides of the default config)
       - {name: default}
       - {name: sort, command: "{python} -m sort_tracker {dataset} {out}"}  # a user's method
@@ -46,7 +47,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
 
 from contracts import progress as progress_out
 from contracts.errors import VigilError
@@ -66,16 +67,26 @@ Duration = Annotated[float, Field(gt=0, le=1e6)]
 
 
 class Variant(_Strict):
+    """Knobs applied to a scenario (:mod:`bench.variants`); ``scenarios`` (suite scenario
+    names) restricts the variant to those scenarios (None: every scenario)."""
+
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     knobs: dict[str, Any] = {}
+    scenarios: list[str] | None = Field(default=None, min_length=1)
+
+    def applies_to(self, scenario: str) -> bool:
+        """Whether the variant has cells for suite scenario ``scenario``."""
+        return self.scenarios is None or scenario in self.scenarios
 
 
 class PipelineSpec(_Strict):
     """vigil's pipeline (``config`` overrides, ``from_truth``) or a user's method:
     ``command`` (placeholders ``{dataset}``, ``{out}``, ``{camera}``, ``{seed}``,
-    ``{python}``) or ``module`` (``"pkg.mod:function"``), with ``timeout`` in seconds."""
+    ``{python}``) or ``module`` (``"pkg.mod:function"``), with ``timeout`` in seconds;
+    ``scenarios`` (suite scenario names) restricts it to those scenarios (None: all)."""
 
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    scenarios: list[str] | None = Field(default=None, min_length=1)
     config: dict[str, Any] = {}
     from_truth: bool = False
     command: str | None = Field(default=None, min_length=1)
@@ -87,12 +98,38 @@ class PipelineSpec(_Strict):
         """True for a user's method (``command`` or ``module``)."""
         return self.command is not None or self.module is not None
 
+    def applies_to(self, scenario: str) -> bool:
+        """Whether the pipeline has cells for suite scenario ``scenario``."""
+        return self.scenarios is None or scenario in self.scenarios
+
 
 class ScenarioEntry(_Strict):
-    """A scenario of a suite with its own length (s), overriding the suite's ``duration``."""
+    """A scenario of a suite with its own length (s), overriding the suite's ``duration``,
+    or a ``clip: [start, end]`` (s into the scenario): the dataset holds only those
+    seconds, frame 0 at ``start`` (:mod:`sim.clip`; camera scenes)."""
 
     name: str
     duration: Duration | None = None
+    clip: tuple[Annotated[float, Field(ge=0)], Duration] | None = None
+
+    @model_validator(mode="after")
+    def _one_length(self) -> ScenarioEntry:
+        if self.clip is not None:
+            if self.duration is not None:
+                raise ValueError("give duration or clip, not both")
+            if not self.clip[0] < self.clip[1]:
+                raise ValueError(f"clip start {self.clip[0]:g} must be before its end")
+        return self
+
+    @property
+    def start(self) -> float:
+        """Clip start, s (0: the scenario's start)."""
+        return float(self.clip[0]) if self.clip is not None else 0.0
+
+    @property
+    def end(self) -> float | None:
+        """The length to simulate, s into the scenario (clip end or ``duration``)."""
+        return float(self.clip[1]) if self.clip is not None else self.duration
 
 
 class Suite(_Strict):
@@ -177,9 +214,16 @@ def check_suite(suite: Suite) -> None:
                 check_knob(name, value)
             except VigilError as exc:
                 raise VigilError(exc.problem, field=f"variants[{i}].{exc.field}") from None
+        for name in v.scenarios or []:
+            if name not in entries:
+                raise VigilError(
+                    f"{name!r} is not one of the suite's scenarios", field=f"variants[{i}].scenarios"
+                )
         if not v.knobs:
             continue
-        for spec in specs:
+        for name, spec in zip(entries, specs, strict=True):
+            if not v.applies_to(name):
+                continue
             try:
                 apply_knobs(spec, v.knobs)
             except VigilError as exc:
@@ -189,6 +233,12 @@ def check_suite(suite: Suite) -> None:
 
     kinds = {_pipeline_of(spec) for spec in specs}
     for i, pl in enumerate(suite.pipelines):
+        for name in pl.scenarios or []:
+            if name not in entries:
+                raise VigilError(
+                    f"{name!r} is not one of the suite's scenarios",
+                    field=f"pipelines[{i}].scenarios",
+                )
         try:
             check_pipeline(pl, suite.base_dir)
         except VigilError as exc:
@@ -211,10 +261,20 @@ def _check_budgets(suite: Suite, specs: list[Any]) -> None:
     from scenarios.budget import check_budget
 
     for i, (entry, spec) in enumerate(zip(suite.scenarios, specs, strict=True)):
-        own = None if isinstance(entry, str) else entry.duration
+        e = entry if isinstance(entry, ScenarioEntry) else ScenarioEntry(name=entry)
+        own = e.end
         duration = own if own is not None else suite.duration
-        field = f"scenarios[{i}].duration" if own is not None else "duration"
+        key = "clip" if e.clip is not None else "duration"
+        field = f"scenarios[{i}].{key}" if own is not None else "duration"
+        if e.clip is not None and e.clip[1] > spec.duration:
+            raise VigilError(
+                f"clip end {e.clip[1]:g} s is past {spec.name}'s {spec.duration:g} s", field=field
+            )
+        if e.clip is not None and e.start > 0 and spec.sensors.lasers:
+            raise VigilError("a clip start is for camera scenes only (not lasers)", field=field)
         for j, v in enumerate(suite.variants):
+            if not v.applies_to(e.name):
+                continue
             cell_spec = apply_knobs(spec, v.knobs) if v.knobs else spec
             try:
                 check_budget(cell_spec, duration, render=suite.render, field=field)
@@ -256,6 +316,7 @@ class Cell:
     duration: float | None
     render: bool
     workdir: str | None = None  # where an external method runs (the suite's directory)
+    start: float = 0.0  # clip start, s into the scenario (``duration`` is then its end)
 
     @property
     def cell_id(self) -> str:
@@ -294,21 +355,39 @@ def expand(suite: Suite) -> list[Cell]:
         e if isinstance(e, ScenarioEntry) else ScenarioEntry(name=e) for e in suite.scenarios
     ]
     return [
-        Cell(e.name, seed, v, p, e.duration or suite.duration, suite.render, str(suite.base_dir))
+        Cell(
+            e.name,
+            seed,
+            v,
+            p,
+            e.end or suite.duration,
+            suite.render,
+            str(suite.base_dir),
+            e.start,
+        )
         for e in entries
         for v in suite.variants
+        if v.applies_to(e.name)
         for seed in suite.seeds
         for p in suite.pipelines
+        if p.applies_to(e.name)
     ]
 
 
 def dataset_key(
-    spec_dict: dict[str, Any], seed: int, duration: float | None, render: bool, version: str
+    spec_dict: dict[str, Any],
+    seed: int,
+    duration: float | None,
+    render: bool,
+    version: str,
+    start: float = 0.0,
 ) -> str:
-    blob = json.dumps(
-        {"spec": spec_dict, "seed": seed, "duration": duration, "render": render, "code": version},
-        sort_keys=True,
-    )
+    """Cache key of a dataset (``start`` enters only when non-zero, so the keys of whole
+    runs are the ones earlier benches wrote)."""
+    doc = {"spec": spec_dict, "seed": seed, "duration": duration, "render": render, "code": version}
+    if start:
+        doc["start"] = float(start)
+    blob = json.dumps(doc, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
@@ -340,7 +419,9 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
     t0 = time.perf_counter()
     spec, _ = resolve(cell.scenario)
     spec = apply_knobs(spec, cell.variant.knobs)
-    key = dataset_key(spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version)
+    key = dataset_key(
+        spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version, cell.start
+    )
     ds = Path(out_dir) / paths.bench_dataset(key)
     if not (ds / "manifest.json").is_file():
         _, summary = generate(
@@ -351,6 +432,7 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
             render=cell.render,
             force=True,
             workers=1,
+            start=cell.start,
         )
         stages = summary.get("timing", {})
         rec = {"generate_s": time.perf_counter() - t0, "stages_s": stages}
@@ -523,9 +605,9 @@ def _run_cells(
     clean_partials(out)
     # Phase 1: each distinct dataset once (cells that share one never race to write it).
     todo = [c for c in cells if not (out / "cells" / c.cell_id / "scores.json").is_file()]
-    firsts: dict[tuple[str, int, str, float | None], Cell] = {}
+    firsts: dict[tuple[str, int, str, float | None, float], Cell] = {}
     for c in todo:
-        firsts.setdefault((c.scenario, c.seed, c.variant.name, c.duration), c)
+        firsts.setdefault((c.scenario, c.seed, c.variant.name, c.duration, c.start), c)
     _map(_prepare_task, list(firsts.values()), str(out), version, workers, ray_address)
     # Phase 2: run and score every cell.
     if ray_address is not None:

@@ -24,7 +24,21 @@ knob                meaning                                                unit
 ``laser_height``    scan-plane height of every laser (0.3 = leg level,     m
                     :data:`LEG_LEVEL_HEIGHT_M`, what ROS leg trackers
                     expect; the specs' default 0.9 is waist level)
+``shadow_strength`` ``lighting.shadow_strength``: how much a cast shadow   fraction
+                    darkens the floor (0 none, 1 black; concourse 0.45)
+``merge_offset``    a companion walks beside the scenario's owner from     m
+                    its entry to its exit, this far to its right (centre
+                    to centre): two people merged in one blob from the
+                    start (left-luggage paper, Fig. 5)
+``meet_distance``   the distance of every ``meet`` step (S4's second       m
+                    person stops this far from the owner; S4: 1.3)
+``seated_owner``    how far from a seated owner's seat the bag is set      m
+                    down (``pets-seated``: 0.91; the owner stays within
+                    2 m, so no truth event)
 ==================  =====================================================  ==========
+
+The validity suite (``bench/suites/validity.yaml``) sweeps one knob per failure mode of
+issue 14's table; README "Benchmark validity".
 """
 
 from __future__ import annotations
@@ -135,6 +149,89 @@ def _laser_height(d: dict[str, Any], z: float, _rng: np.random.Generator) -> Non
         las["height"] = float(z)
 
 
+def _shadow_strength(d: dict[str, Any], v: float, _rng: np.random.Generator) -> None:
+    d.setdefault("lighting", {})["shadow_strength"] = float(v)
+
+
+def _owner(d: dict[str, Any]) -> dict[str, Any]:
+    """The scenario's owner actor (role ``owner``, else the first actor)."""
+    actors = d.get("actors") or []
+    if not actors:
+        raise VigilError("needs a scripted actor to walk beside")
+    return next((a for a in actors if a.get("role") == "owner"), actors[0])
+
+
+def _merge_offset(d: dict[str, Any], v: float, _rng: np.random.Generator) -> None:
+    """A companion (next free id, role ``companion``) that enters with the owner ``v`` m to
+    its right and walks with it (``walk_with``, no end: it leaves when the owner leaves)."""
+    owner = _owner(d)
+    steps = owner.get("timeline") or []
+    enter = dict((steps[0] if steps else {}).get("enter") or {})
+    if not enter:
+        raise VigilError("the owner's first step must be an enter")
+    px, py = enter["point"]
+    heading = enter.get("heading_deg")
+    if heading is None:  # towards the first waypoint
+        nxt = next((st["walk"]["to"][0] for st in steps[1:] if "walk" in st), [px + 1.0, py])
+        heading = math.degrees(math.atan2(nxt[1] - py, nxt[0] - px))
+    h = math.radians(float(heading))
+    right = (math.sin(h), -math.cos(h))  # leader frame y is left: right = -y
+    enter["point"] = [round(px + v * right[0], 6), round(py + v * right[1], 6)]
+    enter["heading_deg"] = float(heading)
+    ids = [a["id"] for a in d["actors"]] + [lg["id"] for lg in d.get("luggage") or []]
+    d["actors"].append(
+        {
+            "id": max(ids) + 1,
+            "role": "companion",
+            "timeline": [
+                {"enter": enter},
+                {"walk_with": {"actor": owner["id"], "offset": [0.0, -float(v)]}},
+            ],
+        }
+    )
+
+
+def _meet_distance(d: dict[str, Any], v: float, _rng: np.random.Generator) -> None:
+    n = 0
+    for a in d.get("actors") or []:
+        for st in a.get("timeline") or []:
+            if "meet" in st:
+                st["meet"]["distance"] = float(v)
+                n += 1
+    if not n:
+        raise VigilError("meet_distance needs a scenario with a meet step (e.g. pets-s4)")
+
+
+def _seated(d: dict[str, Any]) -> tuple[dict[str, Any], list[float], list[float]]:
+    """(the set_down step's body, seat point, bag point) of the first actor that sits after
+    setting a bag down (the seat: the last walk target before the ``sit``)."""
+    for a in d.get("actors") or []:
+        steps = a.get("timeline") or []
+        sit = next((i for i, st in enumerate(steps) if "sit" in st), None)
+        drop = next((i for i, st in enumerate(steps) if "set_down" in st), None)
+        if sit is None or drop is None or drop > sit:
+            continue
+        walks = [st["walk"]["to"][-1] for st in steps[drop:sit] if "walk" in st]
+        point = steps[drop]["set_down"].get("point")
+        if walks and point is not None:
+            return steps[drop]["set_down"], list(walks[-1]), list(point)
+    raise VigilError("seated_owner needs an owner who sets a bag down and sits (pets-seated)")
+
+
+def seated_owner_distance(d: dict[str, Any]) -> float:
+    """Seat-to-bag distance (m) of a spec dict with a seated owner (:func:`_seated`)."""
+    _, seat, bag = _seated(d)
+    return math.dist(seat, bag)
+
+
+def _seated_owner(d: dict[str, Any], v: float, _rng: np.random.Generator) -> None:
+    """The bag set down ``v`` m from the seat, in the scripted direction from it."""
+    body, seat, bag = _seated(d)
+    r = math.dist(seat, bag) or 1.0
+    ux, uy = (bag[0] - seat[0]) / r, (bag[1] - seat[1]) / r
+    body["point"] = [round(seat[0] + v * ux, 6), round(seat[1] + v * uy, 6)]
+
+
 KNOBS: dict[str, KnobFn] = {
     "crowd": _crowd,
     "lighting": _lighting,
@@ -144,6 +241,10 @@ KNOBS: dict[str, KnobFn] = {
     "laser_noise": _laser_noise,
     "n_lasers": _n_lasers,
     "laser_height": _laser_height,
+    "shadow_strength": _shadow_strength,
+    "merge_offset": _merge_offset,
+    "meet_distance": _meet_distance,
+    "seated_owner": _seated_owner,
 }
 
 
@@ -157,6 +258,10 @@ KNOB_RANGES: dict[str, tuple[bool, float, float]] = {
     "laser_noise": (False, 0.0, 1.0),
     "n_lasers": (True, 1, 64),
     "laser_height": (False, 0.05, 3.0),
+    "shadow_strength": (False, 0.0, 1.0),
+    "merge_offset": (False, 0.2, 3.0),
+    "meet_distance": (False, 0.3, 5.0),
+    "seated_owner": (False, 0.2, 3.0),
 }
 
 

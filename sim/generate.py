@@ -39,7 +39,9 @@ from contracts.schemas import TRAJECTORIES as TRAJ_SCHEMA
 from scenarios.budget import check_budget
 from scenarios.registry import portable_source
 from scenarios.spec import ScenarioSpec, spec_to_dict
+from contracts.errors import VigilError
 from sim.camera import PinholeCamera
+from sim.clip import ClipNeeds, Origin, clip_origin, shift_activities, shift_events
 from sim.dataset import DatasetWriter, software_versions
 from sim.sensors import GenerateContext, build_sensors, combine_needs
 from sim.simulate import Simulation, TickState
@@ -113,6 +115,7 @@ def generate(
     lasers: bool = True,
     laser_caster: str | None = None,
     frame_sink: Any = None,
+    start: float = 0.0,
 ) -> tuple[Path, dict[str, Any]]:
     """Simulate ``spec`` with ``seed`` and write the dataset to ``out`` atomically.
 
@@ -127,6 +130,11 @@ def generate(
 
     Truth is streamed (trajectory and box rows in row groups, the left-luggage truth from
     a compact per-bag summary): memory does not grow with the duration.
+
+    ``start`` (s) > 0 makes a clip of ``[start, duration]`` (:mod:`sim.clip`): simulated
+    from 0, seen by the sensors from the first frame at or after ``start``; the dataset's
+    times and frames count from there, the truth is the full scenario's shifted (camera
+    scenes only).
 
     Progress (:mod:`contracts.progress`, shown only if configured) is reported under
     ``generate <scenario>``: the frames of each rendered camera as they come back from
@@ -145,6 +153,7 @@ def generate(
     ))  # fmt: skip
     cams = [PinholeCamera.from_spec(c) for c in spec.sensors.cameras]
     fps = cams[0].fps if cams else spec.tick_hz
+    origin = _clip(spec, sim, start, fps, lasers)
     timing: dict[str, float] = {"simulate_s": 0.0, "render_s": 0.0, "encode_s": 0.0}
     with progress_out.group(f"generate {spec.name}"), DatasetWriter(out, force=force) as w:
         traj = _Trajectories(w.path(paths.TRAJECTORIES))
@@ -156,7 +165,7 @@ def generate(
             # rendered: the cameras count their frames; else the ticks are counted here
             ticks = None if render and cams else progress_out.task("simulate", sim.n_ticks, "tick")
             with ticks or contextlib.nullcontext():
-                _simulate(sim, sensors, traj, left, fps, timing, progress, ticks, scene)
+                _simulate(sim, sensors, traj, left, fps, timing, progress, ticks, scene, origin)
             entries = [e for sensor in sensors for e in sensor.finish(w)]
         except BaseException:
             for sensor in sensors:
@@ -166,14 +175,34 @@ def generate(
         for sensor in sensors:
             timing.update(sensor.timing())
         scene_ev = scene_events(scene, cams[0], sim.compiled.initial_carrier) if scene else None
-        events = _write_truth(w, sim, spec, left, fps, scene_ev)
+        events = _write_truth(w, sim, spec, left, fps, scene_ev, origin)
         timing["total_s"] = time.perf_counter() - t_start
-        path = w.commit(_manifest(spec, sim, seed, render, entries, spec_source))
-    summary: dict[str, Any] = {"timing": timing, "ticks": sim.n_ticks, "events": events}
+        path = w.commit(_manifest(spec, sim, seed, render, entries, spec_source, origin))
+    summary: dict[str, Any] = {
+        "timing": timing,
+        "ticks": sim.n_ticks - origin.k0,
+        "events": events,
+    }
     summary["frames"] = [0 for _ in cams]
     for sensor in sensors:
         summary.update(sensor.summary())
     return path, summary
+
+
+def _clip(spec: ScenarioSpec, sim: Simulation, start: float, fps: float, lasers: bool) -> Origin:
+    """The clip origin of ``start`` (:func:`sim.clip.clip_origin`); with ``start > 0`` the
+    simulation poses people only from there on.
+
+    Raises:
+        VigilError: ``start`` out of range, or ``start > 0`` in a scene with lasers.
+    """
+    if not start:
+        return Origin(0, 0, 0.0)
+    if lasers and spec.sensors.lasers:
+        raise VigilError("a clip start is for camera scenes only (not lasers)", field="start")
+    origin = clip_origin(float(start), sim.duration, fps, spec.tick_hz)
+    sim.needs = ClipNeeds(sim.needs, origin.k0)  # type: ignore[assignment]
+    return origin
 
 
 def _simulate(
@@ -186,20 +215,31 @@ def _simulate(
     progress: ProgressFn | None,
     ticks: progress_out.Task | None = None,
     scene: SceneSummary | None = None,
+    origin: Origin | None = None,
 ) -> None:
     """Run every tick: truth rows, the left-luggage and scene summaries, then every sensor
-    (``ticks`` counts the ticks)."""
+    (``ticks`` counts the ticks). With a clip ``origin`` the summaries see every tick in
+    scenario frames; truth rows and sensors only the clip's ticks, in clip time."""
     owner = sim.compiled.initial_carrier
     n = sim.n_ticks
+    k0, f0 = (origin.k0, origin.start_frame) if origin is not None else (0, 0)
     t0 = time.perf_counter()
     for state in sim.ticks():
         interrupt.check()  # a Ctrl-C / SIGTERM swallowed inside a C callback stops here
         frame = round(state.t * fps)
-        traj.add(state, frame, owner)
         if left.luggage_ids:
             left.add(state, frame)
         if scene is not None:
             scene.add(state, frame)
+        if state.tick < k0:
+            timing["simulate_s"] += time.perf_counter() - t0
+            t0 = time.perf_counter()
+            continue
+        if k0:  # the clip's clock: (k - k0)·dt, bit for bit a run that starts there
+            kc = state.tick - k0
+            state = TickState(kc, float(kc * sim.dt), state.persons, state.luggage)
+            frame -= f0
+        traj.add(state, frame, owner)
         timing["simulate_s"] += time.perf_counter() - t0
         for sensor in sensors:
             sensor.on_tick(state)
@@ -217,15 +257,23 @@ def _write_truth(
     left: LeftLuggageSummary,
     fps: float,
     scene: list[dict[str, Any]] | None = None,
+    origin: Origin | None = None,
 ) -> dict[str, Any]:
-    """The JSON truth files and ``spec.json``; returns the events document."""
+    """The JSON truth files and ``spec.json``; returns the events document (with a clip
+    ``origin``: moved to the clip's frames and clock, :mod:`sim.clip`)."""
     from sim.truth_laser import anomalies_document, interactions_document
 
     w.write_json(paths.INTERACTIONS, interactions_document(sim))
     w.write_json(paths.ANOMALIES, anomalies_document(sim))
     w.write_json(paths.OBJECTS, {"objects": sim.object_table()})
-    w.write_json(paths.ACTIVITIES, _activities(sim))
+    acts = _activities(sim)
     events = _events(sim, left, fps, scene)
+    if origin is not None and origin.k0:
+        length = round(sim.duration - origin.t0, 9)
+        acts["activities"] = shift_activities(acts["activities"], origin.t0, length)
+        acts["units"] = f"seconds from the clip start ({origin.t0:g} s into the scenario)"
+        events = shift_events(events, origin.start_frame, round(length * fps) + 1)
+    w.write_json(paths.ACTIVITIES, acts)
     w.write_json(paths.TRUTH_EVENTS, events)
     w.write_json(paths.SPEC, spec_to_dict(spec))
     return events
@@ -238,21 +286,27 @@ def _manifest(
     render: bool,
     sensors: list[dict[str, Any]],
     spec_source: str,
+    origin: Origin | None = None,
 ) -> dict[str, Any]:
-    """The manifest fields besides ``format_version`` and ``files``."""
-    return {
+    """The manifest fields besides ``format_version`` and ``files`` (``clip_start_s`` only
+    for a clip, so the manifests of whole runs keep their bytes)."""
+    k0, t0 = (origin.k0, origin.t0) if origin is not None else (0, 0.0)
+    man: dict[str, Any] = {
         "scenario": spec.name,
         "description": spec.description,
         "seed": int(seed),
         "jittered": sim.jittered,
-        "duration_s": sim.duration,
+        "duration_s": round(sim.duration - t0, 9) if k0 else sim.duration,
         "tick_hz": spec.tick_hz,
-        "ticks": sim.n_ticks,
+        "ticks": sim.n_ticks - k0,
         "rendered": render,
         "sensors": sensors,
         "spec_source": portable_source(spec_source),
         "software": software_versions(),
     }
+    if k0:
+        man["clip_start_s"] = t0
+    return man
 
 
 def _activities(sim: Simulation) -> dict[str, Any]:

@@ -42,7 +42,8 @@ def _event_frames(scores: dict[str, Any]) -> dict[str, tuple[Any, Any]]:
 
 def clip_of(record: dict[str, Any]) -> tuple[int | None, bool]:
     """``(frames in the cell's clip, the clip is the whole registered scenario)`` from the
-    cell's dataset manifest; ``(None, False)`` when the dataset cannot be read."""
+    cell's dataset manifest; ``(None, False)`` when the dataset cannot be read or is a
+    clip that starts at an offset (its frames count from the clip's start)."""
     from contracts.errors import VigilError
     from contracts.io import read_manifest
 
@@ -52,6 +53,8 @@ def clip_of(record: dict[str, Any]) -> tuple[int | None, bool]:
     try:
         man = read_manifest(ds)
     except VigilError:
+        return None, False
+    if man.get("clip_start_s"):  # a clip's frames are not the paper's (sim/clip.py)
         return None, False
     cams = [s for s in man.get("sensors", []) if s.get("type") == "camera"]
     fps = cams[0]["fps"] if cams else man["tick_hz"]

@@ -51,7 +51,12 @@ class Manifest(Open):
     description: str = Field("", description="scenario description")
     seed: Count = Field(description="seed (0 = the canonical script)")
     jittered: bool = Field(description="the seed jittered the script")
-    duration_s: Positive = Field(description="simulated duration, s")
+    duration_s: Positive = Field(description="simulated duration, s (a clip's length)")
+    clip_start_s: Annotated[Finite, Field(ge=0)] = Field(
+        0.0,
+        description="a clip: where its frame 0 lies in the scenario, s (absent: 0); every "
+        "time and frame of the dataset counts from there (`sim/clip.py`)",
+    )
     tick_hz: Positive = Field(description="simulation ticks per second")
     ticks: Count = Field(description="ticks simulated")
     rendered: bool = Field(description="cameras were rendered")
