@@ -217,7 +217,8 @@ def check_suite(suite: Suite) -> None:
         for name in v.scenarios or []:
             if name not in entries:
                 raise VigilError(
-                    f"{name!r} is not one of the suite's scenarios", field=f"variants[{i}].scenarios"
+                    f"{name!r} is not one of the suite's scenarios",
+                    field=f"variants[{i}].scenarios",
                 )
         if not v.knobs:
             continue

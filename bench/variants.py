@@ -35,6 +35,11 @@ knob                meaning                                                unit
 ``seated_owner``    how far from a seated owner's seat the bag is set      m
                     down (``pets-seated``: 0.91; the owner stays within
                     2 m, so no truth event)
+``bicycles``        bicycles on the scene's routes: a ``movers``           bicycles
+                    population block (helper movers' interface, COORD.md;
+                    needs the ``Movers`` model of ``scenarios.models``;
+                    laser scenes take the routes of their Poisson
+                    generators, e.g. ``courtyard``)
 ==================  =====================================================  ==========
 
 The validity suite (``bench/suites/validity.yaml``) sweeps one knob per failure mode of
@@ -232,6 +237,16 @@ def _seated_owner(d: dict[str, Any], v: float, _rng: np.random.Generator) -> Non
     body["point"] = [round(seat[0] + v * ux, 6), round(seat[1] + v * uy, 6)]
 
 
+def _bicycles(d: dict[str, Any], n: int, rng: np.random.Generator) -> None:
+    """``n`` bicycles: a ``{kind: movers, bicycles: n}`` population block, its draws from a
+    seed of this variant (the scene's other people are unchanged)."""
+    if int(n) == 0:
+        return
+    d.setdefault("population", []).append(
+        {"kind": "movers", "bicycles": int(n), "seed": int(rng.integers(2**31))}
+    )
+
+
 KNOBS: dict[str, KnobFn] = {
     "crowd": _crowd,
     "lighting": _lighting,
@@ -245,6 +260,7 @@ KNOBS: dict[str, KnobFn] = {
     "merge_offset": _merge_offset,
     "meet_distance": _meet_distance,
     "seated_owner": _seated_owner,
+    "bicycles": _bicycles,
 }
 
 
@@ -262,6 +278,7 @@ KNOB_RANGES: dict[str, tuple[bool, float, float]] = {
     "merge_offset": (False, 0.2, 3.0),
     "meet_distance": (False, 0.3, 5.0),
     "seated_owner": (False, 0.2, 3.0),
+    "bicycles": (True, 0, 200),
 }
 
 

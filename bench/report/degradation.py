@@ -42,7 +42,32 @@ DEFAULT_FROM_SPEC: dict[str, Callable[[dict[str, Any]], float | None]] = {
     "laser_noise": lambda s: _first([la.get("noise_sigma_m") for la in _lasers(s)]),
     "n_lasers": lambda s: float(len(_lasers(s))) if _lasers(s) else None,
     "laser_height": lambda s: _first([la.get("height") for la in _lasers(s)]),
+    "shadow_strength": lambda s: _num((s.get("lighting") or {}).get("shadow_strength", 0.45)),
+    "meet_distance": lambda s: _first(
+        [st["meet"].get("distance", 1.0) for st in _steps(s) if "meet" in st]
+    ),
+    "seated_owner": lambda s: _seated_default(s),
+    "bicycles": lambda s: 0.0,
+    # merge_offset: no default (without the knob nobody walks beside the owner)
 }
+
+
+def _num(v: Any) -> float | None:
+    return float(v) if isinstance(v, int | float) and not isinstance(v, bool) else None
+
+
+def _steps(spec: dict[str, Any]) -> list[dict[str, Any]]:
+    return [st for a in spec.get("actors") or [] for st in a.get("timeline") or []]
+
+
+def _seated_default(spec: dict[str, Any]) -> float | None:
+    from bench.variants import seated_owner_distance
+    from contracts.errors import VigilError
+
+    try:
+        return seated_owner_distance(spec)
+    except VigilError:
+        return None
 
 
 def _cams(spec: dict[str, Any]) -> list[dict[str, Any]]:
@@ -192,6 +217,17 @@ def degradation_series(
     return out
 
 
+def y_limits(metric: str, ys: list[float]) -> tuple[float, float]:
+    """The y range of a panel: every value of ``ys`` inside, with 12 % of the spread (or
+    0.05 when all are equal) either side — never a fixed floor, so a MOTA of −2 shows;
+    event counts (:data:`COUNT_METRICS`) get ± half a count."""
+    lo, hi = min(ys), max(ys)
+    if metric in COUNT_METRICS:
+        return lo - 0.5, hi + 0.5
+    pad = 0.12 * (hi - lo) if hi > lo else 0.05
+    return lo - pad, hi + pad
+
+
 def degradation_plot(knob: str, series: list[Series], fig_dir: Path) -> Plot:
     """One figure of ``knob``: a panel per metric with at least :data:`MIN_KNOB_VALUES`
     distinct values in some series."""
@@ -222,11 +258,12 @@ def degradation_plot(knob: str, series: list[Series], fig_dir: Path) -> Plot:
                 ax.plot(*s.default, "o", ms=10, mfc="none", mec="black", mew=1.4)
         ax.set_title(metric)
         ax.set_xlabel(knob)
-        ax.margins(x=0.06, y=0.12)
-        if metric in COUNT_METRICS:  # whole numbers: integer ticks, ± half a count
+        ax.margins(x=0.06)
+        ax.set_ylim(
+            *y_limits(metric, [y for s in usable if s.metric == metric for _, y in s.points])
+        )
+        if metric in COUNT_METRICS:  # whole numbers: integer ticks
             ax.yaxis.get_major_locator().set_params(integer=True)
-            ys = [y for s in usable if s.metric == metric for _, y in s.points]
-            ax.set_ylim(min(ys) - 0.5, max(ys) + 0.5)
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(metrics) :]:
         ax.set_visible(False)

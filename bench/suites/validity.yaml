@@ -3,10 +3,13 @@
 # benchmark shows the condition even where vigil's own pipeline survives it.
 #   a  two people merged in one blob from the start   merge_offset on pets-s1
 #   b  detector misses at large tilt                  camera_height on the pets-s7 clip
-#   c  the S7 group of three hides a person           the pets-s7 clip itself (+ crowd)
+#   c  the S7 group of three hides a person           the pets-s7 clip itself
 #   d  shadows taken for foreground                   shadow_strength on the pets-s7 clip
-#   e  S4's second person taken for the owner         meet_distance on pets-s4 (events)
+#   e  S4's second person taken for the owner         meet_distance on pets-s4 (events):
+#                                                     in the full suite below, commented
+#                                                     out (2 x 2,751 frames; see README)
 #   f  a seated owner beside the bag: false alarm     seated_owner on pets-seated (events)
+#   g, h (laser)                                      not in this suite yet (README)
 # Tracking cells are 20-22 s clips (clip: [start, end], s into the scenario; frame 0 at
 # start, truth shifted, sim/clip.py); the event cells start at 0 s, because the pipeline
 # learns its background from a clip's first 500 frames and the bag must be set down in
@@ -18,7 +21,7 @@ description: one knob per failure mode (a-f of issue 14), built-in pipeline vs. 
 scenarios:
   - {name: pets-s1, clip: [6, 26]}
   - {name: pets-s7, clip: [64, 86]}
-  - {name: pets-s4}
+  # - {name: pets-s4}
   - {name: pets-seated, clip: [0, 55]}
 seeds: [3]
 variants:
@@ -29,8 +32,8 @@ variants:
   - {name: cam-20m, knobs: {camera_height: 20.0}, scenarios: [pets-s7]}
   - {name: shadow-0.7, knobs: {shadow_strength: 0.7}, scenarios: [pets-s7]}
   - {name: shadow-0.85, knobs: {shadow_strength: 0.85}, scenarios: [pets-s7]}
-  - {name: crowd-45, knobs: {crowd: 45}, scenarios: [pets-s7]}
-  - {name: meet-0.6, knobs: {meet_distance: 0.6}, scenarios: [pets-s4]}
+  # - {name: crowd-45, knobs: {crowd: 45}, scenarios: [pets-s7]}
+  # - {name: meet-0.6, knobs: {meet_distance: 0.6}, scenarios: [pets-s4]}
   - {name: seated-1.6, knobs: {seated_owner: 1.6}, scenarios: [pets-seated]}
 pipelines:
   - {name: vigil}
@@ -42,5 +45,5 @@ pipelines:
       {dataset} {out}
     timeout: 1800
   - name: no-plausibility
-    scenarios: [pets-s4, pets-seated]
+    scenarios: [pets-seated]  # and pets-s4
     config: {plausibility: {enabled: false}}

@@ -16,11 +16,16 @@ from scenarios.registry import resolve
 
 
 def test_builtin_suites_load_and_expand():
-    for name in ("smoke", "pets", "stress", "laser", "laser-stress", "demo"):
+    for name in ("smoke", "pets", "stress", "laser", "laser-stress", "demo", "validity"):
         suite, _ = load_suite(name)
         cells = expand(suite)
-        assert len(cells) == (
-            len(suite.scenarios) * len(suite.seeds) * len(suite.variants) * len(suite.pipelines)
+        names = [e if isinstance(e, str) else e.name for e in suite.scenarios]
+        assert len(cells) == len(suite.seeds) * sum(
+            1
+            for sc in names
+            for v in suite.variants
+            for p in suite.pipelines
+            if v.applies_to(sc) and p.applies_to(sc)
         )
         assert len({c.cell_id for c in cells}) == len(cells)
 
@@ -91,9 +96,13 @@ def test_run_resume_and_report(tmp_path):
 
 
 def test_ray_matches_local(tmp_path):
+    """A real local Ray instance (one start, ≈ 7 s) renders, runs and scores like the local
+    path; one seed of 2 s (the start count: tests/bench/test_suite_ray_once.py)."""
     pytest.importorskip("ray")
-    local = run_suite(_tiny_suite(), tmp_path / "local")
-    remote = run_suite(_tiny_suite(), tmp_path / "ray", ray_address="local")
+    suite = _tiny_suite().model_copy(update={"seeds": [1], "duration": 2.0})
+    local = run_suite(suite, tmp_path / "local")
+    remote = run_suite(suite, tmp_path / "ray", ray_address="local")
+    assert len(local.records) == 1 and not local.failures and not remote.failures
 
     def strip(rec):
         s = dict(rec["scores"])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from bench.report.degradation import (
     MIN_KNOB_VALUES,
     Series,
@@ -104,3 +106,24 @@ def test_laser_cells_use_laser_metrics_not_the_empty_event_block():
     ]
     (only,) = degradation_series(recs, lambda k, r: None).values()
     assert {s.metric for s in only} == {"laser MOTA", "laser IDF1", "segmentation F1"}
+
+
+def test_y_limits_fit_the_data_with_no_fixed_floor():
+    from bench.report.degradation import y_limits
+
+    lo, hi = y_limits("image MOTA", [-2.0, 0.5, 0.9])
+    assert lo == pytest.approx(-2.0 - 0.12 * 2.9) and hi == pytest.approx(0.9 + 0.12 * 2.9)
+    assert y_limits("ground IDF1", [0.7, 0.7]) == pytest.approx((0.65, 0.75))
+    assert y_limits("false events", [0.0, 3.0]) == (-0.5, 3.5)
+
+
+def test_new_knob_defaults_come_from_the_spec():
+    from scenarios.registry import resolve
+
+    s4 = resolve("pets-s4")[0].model_dump(mode="json")
+    seated = resolve("pets-seated")[0].model_dump(mode="json")
+    assert default_value("meet_distance", s4) == 1.3
+    assert default_value("shadow_strength", s4) == s4["lighting"]["shadow_strength"]
+    assert default_value("seated_owner", seated) == pytest.approx(0.9124, abs=1e-4)
+    assert default_value("seated_owner", s4) is None  # nobody sits in S4
+    assert default_value("merge_offset", s4) is None  # no companion without the knob

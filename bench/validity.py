@@ -1,0 +1,219 @@
+"""The validity table (issue 14 item 6): per failure mode, its knob, the effect on vigil's
+pipeline and on a baseline, from a ``vigil bench validity`` directory.
+
+    python -m bench.validity BENCH_DIR --out bench/results/validity
+
+writes ``validity.json`` (every cell's headline metrics, by failure mode, pipeline and
+knob value) and ``validity.md`` (the table). Each failure mode names the scenario and
+knob of ``bench/suites/validity.yaml`` and the metrics that show it; a value is the
+cell's score (image metrics: the person class on cam3 boxes; ground: all classes on the
+floor plane; events: PETS warnings and alarms). The default variant sits at the
+scenario's own value of the knob (:func:`bench.report.degradation.default_value`);
+``merge_offset`` has none (nobody walks beside the owner without it: shown as "none").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from bench.report.degradation import _spec_of, default_value
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One failure mode: its letter, what it is, where it is (scenario, knob; knob None =
+    the scenario's default itself) and the metrics that show it."""
+
+    key: str
+    what: str
+    scenario: str
+    knob: str | None
+    metrics: tuple[str, ...]
+
+
+#: the failure modes of issue 14's table, as the validity suite reproduces them
+MODES: tuple[Mode, ...] = (
+    Mode("a", "two people merged in one blob from the start", "pets-s1", "merge_offset",
+         ("image MOTA", "image IDF1", "image FN", "ground MOTA")),
+    Mode("b", "detector misses at large tilt", "pets-s7", "camera_height",
+         ("image MOTA", "image IDF1", "image FN", "ground MOTA")),
+    Mode("c", "S7's group of three hides a person", "pets-s7", None,
+         ("image MOTA", "image FN", "image IDSW", "ground IDF1")),
+    Mode("d", "shadows taken for foreground", "pets-s7", "shadow_strength",
+         ("image MOTA", "image FP", "image HOTA", "ground MOTA")),
+    Mode("e", "S4's second person taken for the owner", "pets-s4", "meet_distance",
+         ("missed events", "false events", "alarm error (frames)", "ground IDF1")),
+    Mode("f", "a seated owner beside the bag: false alarm", "pets-seated", "seated_owner",
+         ("false events", "luggage HOTA", "ground MOTA", "image MOTA")),
+)  # fmt: skip
+
+
+def _get(d: Any, *keys: str) -> float | None:
+    for k in keys:
+        d = d.get(k) if isinstance(d, dict) else None
+    return float(d) if isinstance(d, int | float) and not isinstance(d, bool) else None
+
+
+def metric(scores: dict[str, Any], name: str) -> float | None:
+    """A headline metric of a cell's ``scores.json`` by its table name."""
+    img = (scores.get("tracking") or {}).get("image") or {}
+    if name.startswith("image "):
+        return _get(img, name.split(" ", 1)[1])
+    if name.startswith("ground "):
+        return _get(scores, "tracking", "ground", name.split(" ", 1)[1])
+    if name == "luggage HOTA":
+        return _get(img, "luggage", "HOTA")
+    ev = scores.get("events") or {}
+    if name in ("missed events", "false events"):
+        return _get(ev, name.split()[0])
+    if name.endswith("error (frames)"):
+        etype = name.split()[0]
+        errs = [m["error_frames"] for m in ev.get("matched", []) if m.get("type") == etype]
+        return float(sum(errs) / len(errs)) if errs else None
+    raise KeyError(name)
+
+
+def collect(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per failure mode and pipeline: the knob values (default first) and each metric's
+    value at them (None where the cell lacks it, e.g. events of a tracker that writes
+    none)."""
+    out = []
+    for mode in MODES:
+        recs = [r for r in records if r["scenario"] == mode.scenario]
+        if not recs:
+            continue
+        rows = []
+        for pl in sorted({r["pipeline"] for r in recs}):
+            pts = []
+            for r in recs:
+                if r["pipeline"] != pl:
+                    continue
+                knobs = r.get("knobs") or {}
+                if knobs and (mode.knob is None or set(knobs) != {mode.knob}):
+                    continue
+                x = knobs.get(mode.knob) if knobs else None
+                if not knobs and mode.knob is not None:
+                    x = default_value(mode.knob, _spec_of(r))
+                pts.append(
+                    {
+                        "variant": r["variant"],
+                        "default": not knobs,
+                        "value": x,
+                        "cell": r["cell"],
+                        "metrics": {m: metric(r["scores"], m) for m in mode.metrics},
+                    }
+                )
+            pts.sort(key=lambda p: (not p["default"], p["value"] if p["value"] is not None else 0))
+            rows.append({"pipeline": pl, "points": pts})
+        out.append(
+            {
+                "mode": mode.key,
+                "what": mode.what,
+                "scenario": mode.scenario,
+                "knob": mode.knob,
+                "metrics": list(mode.metrics),
+                "pipelines": rows,
+            }
+        )
+    return out
+
+
+def _fmt(v: float | None) -> str:
+    if v is None:
+        return "—"
+    return (
+        f"{v:.0f}" if float(v).is_integer() and abs(v) >= 1 else f"{v:.3f}".rstrip("0").rstrip(".")
+    )
+
+
+def _effect(row: dict[str, Any], metrics: list[str]) -> str:
+    """``metric a → b → c`` along the knob values (default first)."""
+    parts = []
+    for m in metrics:
+        vals = [p["metrics"][m] for p in row["points"]]
+        if all(v is None for v in vals):
+            continue
+        parts.append(f"{m} {' → '.join(_fmt(v) for v in vals)}")
+    return "; ".join(parts) or "—"
+
+
+def _values(mode: dict[str, Any]) -> str:
+    if mode["knob"] is None:
+        return "default scenario"
+    pts = mode["pipelines"][0]["points"]
+    vals = [("none" if p["value"] is None else _fmt(p["value"])) + (" (default)" * p["default"])
+            for p in pts]  # fmt: skip
+    return f"`{mode['knob']}` {' → '.join(vals)}"
+
+
+def table(modes: list[dict[str, Any]], baselines: dict[str, str]) -> list[str]:
+    """The markdown table: failure mode, knob (values in order), effect on vigil's
+    pipeline, effect on the baseline (``baselines``: scenario → pipeline name)."""
+    lines = [
+        "| failure mode | scenario, knob | effect on the pipeline (vigil) "
+        "| effect on the baseline |",
+        "|---|---|---|---|",
+    ]
+    for m in modes:
+        by = {r["pipeline"]: r for r in m["pipelines"]}
+        own = by.get("vigil")
+        base_name = baselines.get(m["scenario"])
+        base = by.get(base_name) if base_name else None
+        lines.append(
+            f"| {m['mode']}. {m['what']} | {m['scenario']}, {_values(m)} | "
+            f"{_effect(own, m['metrics']) if own else '—'} | "
+            f"{(base_name + ': ' + _effect(base, m['metrics'])) if base else '—'} |"
+        )
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("bench_dir", type=Path)
+    ap.add_argument("--out", type=Path, required=True, help="path stem: writes .md and .json")
+    ap.add_argument("--note", default="", help="a line under the table (seeds, load, wall)")
+    a = ap.parse_args(argv)
+    from contracts.io import read_json
+
+    doc = read_json(a.bench_dir / "results.json")
+    modes = collect(doc["cells"])
+    baselines = {}
+    for m in modes:
+        others = [r["pipeline"] for r in m["pipelines"] if r["pipeline"] != "vigil"]
+        if others:
+            baselines[m["scenario"]] = others[0]
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "suite": doc["suite"]["name"],
+        "seeds": doc["suite"]["seeds"],
+        "wall_s": doc["wall_s"],
+        "workers": doc["workers"],
+        "code_version": doc["code_version"],
+        "note": a.note,
+    }
+    a.out.with_suffix(".json").write_text(
+        json.dumps({**meta, "modes": modes}, indent=2, sort_keys=True) + "\n"
+    )
+    md = [
+        f"# Validity suite (`vigil bench validity`, seed(s) {doc['suite']['seeds']})",
+        "",
+        *table(modes, baselines),
+        "",
+        "Values in knob order, the default variant first; image = person class on cam3 "
+        "boxes (TrackEval), ground = all classes on the floor plane (1 m), events = PETS "
+        "warnings and alarms. `python -m bench.validity BENCH_DIR --out STEM`.",
+    ]
+    if a.note:
+        md += ["", a.note]
+    a.out.with_suffix(".md").write_text("\n".join(md) + "\n")
+    print("\n".join(md))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
