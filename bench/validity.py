@@ -131,11 +131,21 @@ def _fmt(v: float | None) -> str:
     )
 
 
-def _effect(row: dict[str, Any], metrics: list[str]) -> str:
-    """``metric a → b → c`` along the knob values (default first)."""
+def _key(p: dict[str, Any]) -> tuple[bool, float | None]:
+    return (p["default"], p["value"])
+
+
+def _axis(mode: dict[str, Any]) -> list[dict[str, Any]]:
+    """The knob values of a mode's table row: the points of its pipeline with most."""
+    return max((r["points"] for r in mode["pipelines"]), key=len, default=[])
+
+
+def _effect(row: dict[str, Any], metrics: list[str], axis: list[dict[str, Any]]) -> str:
+    """``metric a → b → c`` at the knob values of ``axis`` (— where the row has no cell)."""
+    at = {_key(p): p for p in row["points"]}
     parts = []
     for m in metrics:
-        vals = [p["metrics"][m] for p in row["points"]]
+        vals = [at[_key(p)]["metrics"][m] if _key(p) in at else None for p in axis]
         if all(v is None for v in vals):
             continue
         parts.append(f"{m} {' → '.join(_fmt(v) for v in vals)}")
@@ -145,9 +155,10 @@ def _effect(row: dict[str, Any], metrics: list[str]) -> str:
 def _values(mode: dict[str, Any]) -> str:
     if mode["knob"] is None:
         return "default scenario"
-    pts = mode["pipelines"][0]["points"]
-    vals = [("none" if p["value"] is None else _fmt(p["value"])) + (" (default)" * p["default"])
-            for p in pts]  # fmt: skip
+    vals = [
+        ("none" if p["value"] is None else _fmt(p["value"])) + (" (default)" * p["default"])
+        for p in _axis(mode)
+    ]
     return f"`{mode['knob']}` {' → '.join(vals)}"
 
 
@@ -166,10 +177,35 @@ def table(modes: list[dict[str, Any]], baselines: dict[str, str]) -> list[str]:
         base = by.get(base_name) if base_name else None
         lines.append(
             f"| {m['mode']}. {m['what']} | {m['scenario']}, {_values(m)} | "
-            f"{_effect(own, m['metrics']) if own else '—'} | "
-            f"{(base_name + ': ' + _effect(base, m['metrics'])) if base else '—'} |"
+            f"{_effect(own, m['metrics'], _axis(m)) if own else '—'} | "
+            f"{(base_name + ': ' + _effect(base, m['metrics'], _axis(m))) if base else '—'} |"
         )
     return lines
+
+
+def bench_records(bench_dir: Path) -> dict[str, Any]:
+    """``results.json`` of a finished bench; of one still running (or stopped), the same
+    document built from the cells done so far (``cells/<id>/scores.json``), the suite
+    named by ``bench.json``, ``wall_s`` None."""
+    from contracts.io import read_json
+
+    if (bench_dir / "results.json").is_file():
+        return read_json(bench_dir / "results.json")
+    from bench.suite import _record, code_version, expand, load_suite
+
+    suite, _ = load_suite(read_json(bench_dir / "bench.json")["suite"])
+    cells = []
+    for c in expand(suite):
+        p = bench_dir / "cells" / c.cell_id / "scores.json"
+        if p.is_file():
+            cells.append(_record(c, read_json(p), cached=True))
+    return {
+        "suite": suite.model_dump(mode="json"),
+        "cells": cells,
+        "wall_s": None,
+        "workers": None,
+        "code_version": code_version(),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -178,9 +214,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, required=True, help="path stem: writes .md and .json")
     ap.add_argument("--note", default="", help="a line under the table (seeds, load, wall)")
     a = ap.parse_args(argv)
-    from contracts.io import read_json
-
-    doc = read_json(a.bench_dir / "results.json")
+    doc = bench_records(a.bench_dir)
     modes = collect(doc["cells"])
     baselines = {}
     for m in modes:
