@@ -1,5 +1,8 @@
-# Sweeps of the camera difficulty knobs on pets-s7 (the busiest scenario), short clips
-# around the abandonment, so that each cell stays a couple of minutes.
+# Sweeps of the camera difficulty knobs on pets-s7 (the busiest scenario), whole scenario
+# (2,501 frames): its events need the bag set down in view and the 30 s after the owner
+# leaves, and the pipeline learns its background from a clip's first 500 frames, so an
+# event clip cannot start late. Short tracking-only clips (clip: [start, end]) are in
+# validity.yaml.
 name: stress
 description: difficulty sweeps (crowd, lighting, noise, camera height, clutter) on pets-s7
 scenarios: [pets-s7]
