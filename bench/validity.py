@@ -43,7 +43,7 @@ MODES: tuple[Mode, ...] = (
     Mode("b", "detector misses at large tilt", "pets-s7", "camera_height",
          ("image MOTA", "image IDF1", "image FN", "ground MOTA")),
     Mode("c", "S7's group of three hides a person", "pets-s7", None,
-         ("image MOTA", "image FN", "image IDSW", "ground IDF1")),
+         ("image MOTA", "image FN", "image MT", "image PT", "image IDSW")),
     Mode("d", "shadows taken for foreground", "pets-s7", "shadow_strength",
          ("image MOTA", "image FP", "image HOTA", "ground MOTA")),
     Mode("e", "S4's second person taken for the owner", "pets-s4", "meet_distance",

@@ -64,7 +64,7 @@ def clip_origin(start: float, duration: float, fps: float, tick_hz: float) -> Or
     while True:  # ticks on a frame: k·dt·fps whole (at most tick_hz/fps steps)
         f = k * dt * fps
         if abs(f - round(f)) < 1e-6:
-            return Origin(k, int(round(f)), k * dt)
+            return Origin(k, round(f), k * dt)
         k += 1
 
 

@@ -35,11 +35,11 @@ import numpy as np
 
 from contracts import interrupt, paths
 from contracts import progress as progress_out
+from contracts.errors import VigilError
 from contracts.schemas import TRAJECTORIES as TRAJ_SCHEMA
 from scenarios.budget import check_budget
 from scenarios.registry import portable_source
 from scenarios.spec import ScenarioSpec, spec_to_dict
-from contracts.errors import VigilError
 from sim.camera import PinholeCamera
 from sim.clip import ClipNeeds, Origin, clip_origin, shift_activities, shift_events
 from sim.dataset import DatasetWriter, software_versions
