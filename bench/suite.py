@@ -12,6 +12,7 @@ A suite is a YAML file (``bench/suites/<name>.yaml`` for the built-in ones)::
     variants:               # difficulty knobs (bench/variants.py); default: one plain variant
       - {name: default}
       - {name: noisy, knobs: {noise_sigma: 8}}
+      - {name: tall, knobs: {camera_height: 12}, scenarios: [pets-s1]}  # only there
     pipelines:              # pipeline configs (overrides of the default config)
       - {name: default}
       - {name: sort, command: "{python} -m sort_tracker {dataset} {out}"}  # a user's method
@@ -47,7 +48,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
 
 from contracts import progress as progress_out
 from contracts.errors import VigilError
@@ -67,16 +68,26 @@ Duration = Annotated[float, Field(gt=0, le=1e6)]
 
 
 class Variant(_Strict):
+    """Knobs applied to a scenario (:mod:`bench.variants`); ``scenarios`` (suite scenario
+    names) restricts the variant to those scenarios (None: every scenario)."""
+
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     knobs: dict[str, Any] = {}
+    scenarios: list[str] | None = Field(default=None, min_length=1)
+
+    def applies_to(self, scenario: str) -> bool:
+        """Whether the variant has cells for suite scenario ``scenario``."""
+        return self.scenarios is None or scenario in self.scenarios
 
 
 class PipelineSpec(_Strict):
     """vigil's pipeline (``config`` overrides, ``from_truth``) or a user's method:
     ``command`` (placeholders ``{dataset}``, ``{out}``, ``{camera}``, ``{seed}``,
-    ``{python}``) or ``module`` (``"pkg.mod:function"``), with ``timeout`` in seconds."""
+    ``{python}``) or ``module`` (``"pkg.mod:function"``), with ``timeout`` in seconds;
+    ``scenarios`` (suite scenario names) restricts it to those scenarios (None: all)."""
 
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    scenarios: list[str] | None = Field(default=None, min_length=1)
     config: dict[str, Any] = {}
     from_truth: bool = False
     command: str | None = Field(default=None, min_length=1)
@@ -88,12 +99,38 @@ class PipelineSpec(_Strict):
         """True for a user's method (``command`` or ``module``)."""
         return self.command is not None or self.module is not None
 
+    def applies_to(self, scenario: str) -> bool:
+        """Whether the pipeline has cells for suite scenario ``scenario``."""
+        return self.scenarios is None or scenario in self.scenarios
+
 
 class ScenarioEntry(_Strict):
-    """A scenario of a suite with its own length (s), overriding the suite's ``duration``."""
+    """A scenario of a suite with its own length (s), overriding the suite's ``duration``,
+    or a ``clip: [start, end]`` (s into the scenario): the dataset holds only those
+    seconds, frame 0 at ``start`` (:mod:`sim.clip`; camera scenes)."""
 
     name: str
     duration: Duration | None = None
+    clip: tuple[Annotated[float, Field(ge=0)], Duration] | None = None
+
+    @model_validator(mode="after")
+    def _one_length(self) -> ScenarioEntry:
+        if self.clip is not None:
+            if self.duration is not None:
+                raise ValueError("give duration or clip, not both")
+            if not self.clip[0] < self.clip[1]:
+                raise ValueError(f"clip start {self.clip[0]:g} must be before its end")
+        return self
+
+    @property
+    def start(self) -> float:
+        """Clip start, s (0: the scenario's start)."""
+        return float(self.clip[0]) if self.clip is not None else 0.0
+
+    @property
+    def end(self) -> float | None:
+        """The length to simulate, s into the scenario (clip end or ``duration``)."""
+        return float(self.clip[1]) if self.clip is not None else self.duration
 
 
 class Suite(_Strict):
@@ -182,9 +219,17 @@ def check_suite(suite: Suite) -> None:
                 check_knob(name, value)
             except VigilError as exc:
                 raise VigilError(exc.problem, field=f"variants[{i}].{exc.field}") from None
+        for name in v.scenarios or []:
+            if name not in entries:
+                raise VigilError(
+                    f"{name!r} is not one of the suite's scenarios",
+                    field=f"variants[{i}].scenarios",
+                )
         if not v.knobs:
             continue
-        for spec in specs:
+        for name, spec in zip(entries, specs, strict=True):
+            if not v.applies_to(name):
+                continue
             try:
                 apply_knobs(spec, v.knobs)
             except VigilError as exc:
@@ -194,6 +239,12 @@ def check_suite(suite: Suite) -> None:
 
     kinds = {_pipeline_of(spec) for spec in specs}
     for i, pl in enumerate(suite.pipelines):
+        for name in pl.scenarios or []:
+            if name not in entries:
+                raise VigilError(
+                    f"{name!r} is not one of the suite's scenarios",
+                    field=f"pipelines[{i}].scenarios",
+                )
         try:
             check_pipeline(pl, suite.base_dir)
         except VigilError as exc:
@@ -216,10 +267,20 @@ def _check_budgets(suite: Suite, specs: list[Any]) -> None:
     from scenarios.budget import check_budget
 
     for i, (entry, spec) in enumerate(zip(suite.scenarios, specs, strict=True)):
-        own = None if isinstance(entry, str) else entry.duration
+        e = entry if isinstance(entry, ScenarioEntry) else ScenarioEntry(name=entry)
+        own = e.end
         duration = own if own is not None else suite.duration
-        field = f"scenarios[{i}].duration" if own is not None else "duration"
+        key = "clip" if e.clip is not None else "duration"
+        field = f"scenarios[{i}].{key}" if own is not None else "duration"
+        if e.clip is not None and e.clip[1] > spec.duration:
+            raise VigilError(
+                f"clip end {e.clip[1]:g} s is past {spec.name}'s {spec.duration:g} s", field=field
+            )
+        if e.clip is not None and e.start > 0 and spec.sensors.lasers:
+            raise VigilError("a clip start is for camera scenes only (not lasers)", field=field)
         for j, v in enumerate(suite.variants):
+            if not v.applies_to(e.name):
+                continue
             cell_spec = apply_knobs(spec, v.knobs) if v.knobs else spec
             cams = _cell_cameras(cell_spec, tuple(suite.cameras) if suite.cameras else None)
             for name in cams or ():
@@ -270,6 +331,7 @@ class Cell:
     render: bool
     workdir: str | None = None  # where an external method runs (the suite's directory)
     cameras: tuple[str, ...] | None = None  # cameras generated (None: all of the scenario)
+    start: float = 0.0  # clip start, s into the scenario (``duration`` is then its end)
 
     @property
     def cell_id(self) -> str:
@@ -313,15 +375,18 @@ def expand(suite: Suite) -> list[Cell]:
             seed,
             v,
             p,
-            e.duration or suite.duration,
+            e.end or suite.duration,
             suite.render,
             str(suite.base_dir),
             tuple(suite.cameras) if suite.cameras else None,
+            e.start,
         )
         for e in entries
         for v in suite.variants
+        if v.applies_to(e.name)
         for seed in suite.seeds
         for p in suite.pipelines
+        if p.applies_to(e.name)
     ]
 
 
@@ -332,12 +397,17 @@ def dataset_key(
     render: bool,
     version: str,
     cameras: tuple[str, ...] | None = None,
+    start: float = 0.0,
 ) -> str:
+    """Cache key of a dataset (``cameras`` and ``start`` enter only when given / non-zero,
+    so the keys of whole runs on every camera are the ones earlier benches wrote)."""
     doc: dict[str, Any] = {
         "spec": spec_dict, "seed": seed, "duration": duration, "render": render, "code": version
     }  # fmt: skip
-    if cameras is not None:  # (absent: the keys of every camera stay as they were)
+    if cameras is not None:
         doc["cameras"] = list(cameras)
+    if start:
+        doc["start"] = float(start)
     blob = json.dumps(doc, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -378,7 +448,8 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
     spec = apply_knobs(spec, cell.variant.knobs)
     cams = _cell_cameras(spec, cell.cameras)
     key = dataset_key(
-        spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version, cams
+        spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version, cams,
+        cell.start,
     )
     ds = Path(out_dir) / paths.bench_dataset(key)
     if not (ds / "manifest.json").is_file():
@@ -391,6 +462,7 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
             force=True,
             workers=1,
             cameras=cams,
+            start=cell.start,
         )
         stages = summary.get("timing", {})
         rec = {"generate_s": time.perf_counter() - t0, "stages_s": stages}
@@ -563,9 +635,9 @@ def _run_cells(
     clean_partials(out)
     # Phase 1: each distinct dataset once (cells that share one never race to write it).
     todo = [c for c in cells if not (out / "cells" / c.cell_id / "scores.json").is_file()]
-    firsts: dict[tuple[str, int, str, float | None], Cell] = {}
+    firsts: dict[tuple[str, int, str, float | None, float], Cell] = {}
     for c in todo:
-        firsts.setdefault((c.scenario, c.seed, c.variant.name, c.duration), c)
+        firsts.setdefault((c.scenario, c.seed, c.variant.name, c.duration, c.start), c)
     _map(_prepare_task, list(firsts.values()), str(out), version, workers, ray_address)
     # Phase 2: run and score every cell.
     if ray_address is not None:
