@@ -75,6 +75,13 @@ TARGETS = {
     "luggage_xy_m": 0.15,
 }
 MODES = ("pixels", "oracle")
+LEFT_LUGGAGE = ("warning", "alarm")  # the events the left-luggage aggregates score
+#: the camera every cell is rendered from and run on (PETS view 3; more cameras may be
+#: defined in the scene, the held-out cells stay single-camera)
+CAMERA = "cam3"
+#: the frame tolerances of issue 15's scene targets (frames at 25 fps)
+THEFT_WITHIN_FRAMES = 25  # 1 s
+LOITER_WITHIN_FRAMES = 50  # 2 s
 RENDER_ONLY = "render"  # the --cell tag that only renders
 
 
@@ -124,7 +131,8 @@ def cell_record(
     matched = list(ev.get("matched") or [])
     errors = []
     pool = [dict(m) for m in matched]
-    for t in sorted(truth.get("events", []), key=lambda e: (int(e["frame"]), e["type"])):
+    left = [e for e in truth.get("events", []) if e["type"] in LEFT_LUGGAGE]
+    for t in sorted(left, key=lambda e: (int(e["frame"]), e["type"])):
         hit = next(
             (m for m in pool if m["type"] == t["type"] and int(m["gt_frame"]) == int(t["frame"])),
             None,
@@ -155,7 +163,25 @@ def cell_record(
         "luggage_xy_error_m": scores.get("luggage_xy_error_m"),
         "ground_mota": ground.get("MOTA"),
         "ground_idf1": ground.get("IDF1"),
+        "scene": _scene_block(scores.get("event_types") or {}),
     }
+
+
+def _scene_block(event_types: dict[str, Any]) -> dict[str, Any]:
+    """Per scene event type of a ``scores.json`` ``event_types`` block: ``{truth,
+    predicted, missed, false, errors}`` (``errors``: predicted − truth frame of each
+    matched event, in truth frame order)."""
+    out = {}
+    for kind, b in sorted(event_types.items()):
+        matched = sorted(b.get("matched") or [], key=lambda m: int(m["gt_frame"]))
+        out[kind] = {
+            "truth": int(b.get("truth", 0) or 0),
+            "predicted": int(b.get("predicted", 0) or 0),
+            "missed": int(b.get("missed", 0) or 0),
+            "false": int(b.get("false", 0) or 0),
+            "errors": [int(m["error_frames"]) for m in matched],
+        }
+    return out
 
 
 def _abs_errors(cells: Iterable[dict[str, Any]]) -> list[float]:
@@ -195,6 +221,46 @@ def aggregate(cells: Sequence[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+def scene_aggregate(cells: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Scene event types over a list of cell records (one scenario): per type the truth,
+    predicted, matched, missed and false counts, the |frame errors| (median, worst) and
+    the cells whose every truth event of the type matched within the issue's tolerance
+    (theft 1 s, loitering 2 s: ``within``/``of``); plus the left-luggage warnings and
+    alarms raised where the truth has none (``left_luggage_false``)."""
+    ok = [c for c in cells if "error" not in c]
+    tol = {"theft": THEFT_WITHIN_FRAMES, "loitering": LOITER_WITHIN_FRAMES}
+    types: dict[str, Any] = {}
+    for kind in sorted({k for c in ok for k in (c.get("scene") or {})}):
+        blocks = [(c, c["scene"][kind]) for c in ok if kind in (c.get("scene") or {})]
+        errs = [abs(e) for _, b in blocks for e in b["errors"]]
+        entry = {
+            "truth": sum(b["truth"] for _, b in blocks),
+            "predicted": sum(b["predicted"] for _, b in blocks),
+            "matched": len(errs),
+            "missed": sum(b["missed"] for _, b in blocks),
+            "false": sum(b["false"] for _, b in blocks),
+            "median_abs_error_frames": float(np.median(errs)) if errs else None,
+            "max_abs_error_frames": max(errs) if errs else None,
+        }
+        if kind in tol:
+            with_truth = [(c, b) for c, b in blocks if b["truth"]]
+            good = [
+                c["seed"]
+                for c, b in with_truth
+                if not b["missed"] and all(abs(e) <= tol[kind] for e in b["errors"])
+            ]
+            entry.update(within_frames=tol[kind], within=len(good), of=len(with_truth),
+                         within_seeds=sorted(good))  # fmt: skip
+        types[kind] = entry
+    return {
+        "cells": len(ok),
+        "seeds": sorted(c["seed"] for c in ok),
+        "types": types,
+        "left_luggage_false": sum(c["false"] for c in ok),
+        "left_luggage_false_seeds": sorted(c["seed"] for c in ok if c["false"]),
+    }
+
+
 def done_check(agg: dict[str, Any]) -> dict[str, bool]:
     """Issue 15's targets against one aggregate (all scenarios together)."""
     e = agg["abs_error_frames"]
@@ -213,12 +279,27 @@ def done_check(agg: dict[str, Any]) -> dict[str, bool]:
 # ------------------------------------------------------------------ running cells
 
 
-def _cell_dir(work: Path, mode: str, n: int, seed: int) -> Path:
-    return work / mode / f"pets-s{n}-seed{seed}"
+def scenario_name(text: str | int) -> str:
+    """The registered scenario of a ``--scenarios`` entry: ``3`` → ``pets-s3``,
+    ``theft`` → ``pets-theft``, a full name unchanged."""
+    t = str(text)
+    if t.isdigit():
+        return f"pets-s{t}"
+    return t if t.startswith("pets-") else f"pets-{t}"
 
 
-def _cell_file(work: Path, mode: str, n: int, seed: int, tag: str) -> Path:
-    return _cell_dir(work, mode, n, seed) / f"result-{tag}.json"
+def scenario_label(name: str) -> str:
+    """Table label: ``S3`` for ``pets-s3``, else the scenario name."""
+    tail = name.removeprefix("pets-s")
+    return f"S{tail}" if tail.isdigit() else name
+
+
+def _cell_dir(work: Path, mode: str, name: str | int, seed: int) -> Path:
+    return work / mode / f"{scenario_name(name)}-seed{seed}"
+
+
+def _cell_file(work: Path, mode: str, name: str | int, seed: int, tag: str) -> Path:
+    return _cell_dir(work, mode, name, seed) / f"result-{tag}.json"
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -250,25 +331,103 @@ class _DiskQueue:
         (self.dir / self._paths.frame_name(fidx)).write_bytes(payload)
 
 
-def pipeline_tag(root: Path | None = None) -> str:
-    """12 hex digits of the SHA-256 of every ``pipeline/**/*.py`` file (path and bytes):
-    a pixel cell's result is cached per pipeline version, its rendered frames once."""
+#: packages of ``pipeline/`` the video stage's tracks do not depend on (the event layer
+#: runs on the tracks; the laser and activity pipelines are not imported by it)
+NOT_VIDEO = ("pipeline/events/", "pipeline/laser/", "pipeline/activity/")
+VIDEO_TAG_FILE = "video_tag.txt"  # in a run directory: the video tag of its tracks
+
+
+def pipeline_tag(root: Path | None = None, exclude: Sequence[str] = ()) -> str:
+    """12 hex digits of the SHA-256 of every ``pipeline/**/*.py`` file (path and bytes)
+    whose path does not start with one of ``exclude``: a pixel cell's result is cached
+    per pipeline version, its rendered frames once."""
     import hashlib
 
     root = root or Path(__file__).resolve().parent.parent
     h = hashlib.sha256()
     for f in sorted((root / "pipeline").rglob("*.py")):
-        h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+        rel = f.relative_to(root).as_posix()
+        if rel.startswith(tuple(exclude)):
+            continue
+        h.update(rel.encode() + b"\0" + f.read_bytes() + b"\0")
     return h.hexdigest()[:12]
 
 
-def _render_cell(n: int, seed: int, cell: Path) -> Path:
-    """The cell's dataset with rendered frames (made once): the streaming path's producer
-    (:mod:`bench.stream`: first camera only, no segmentation pass, projected box truth)
-    with its frames written to disk instead of queued."""
+def video_tag(root: Path | None = None) -> str:
+    """The hash of the video stage's code (:func:`pipeline_tag` without
+    :data:`NOT_VIDEO`): a run whose tracks were made by the same code needs only the
+    event layer run again (:func:`_events_again`)."""
+    return pipeline_tag(root, NOT_VIDEO)
+
+
+def _camera_setup(name: str) -> tuple[Any, Any, Any, float]:
+    """``(spec with camera :data:`CAMERA` only, spec source, PinholeCamera, duration s)``
+    of scenario ``name``.
+
+    Raises:
+        ValueError: the scenario has no camera of that name.
+    """
+    from scenarios.registry import resolve
+    from sim.camera import PinholeCamera
+
+    spec, source = resolve(name)
+    cams = [c for c in spec.sensors.cameras if c.name == CAMERA]
+    if not cams:
+        raise ValueError(f"{name}: no camera named {CAMERA!r}")
+    spec = spec.model_copy(update={"sensors": spec.sensors.model_copy(update={"cameras": cams})})
+    return spec, source, PinholeCamera.from_spec(cams[0]), float(spec.duration)
+
+
+def _refresh_truth(name: str, seed: int, ds: Path) -> bool:
+    """Make a cached cell's truth that of the current simulator, or fail.
+
+    Truth-only generation of the same spec and seed (seconds) into ``ds/../truth-check``;
+    its ``trajectories.parquet`` must equal the cached one byte for byte (the frames
+    were rendered from those states; otherwise the render is stale and the cell must be
+    deleted and rendered again). Truth files that differ (e.g. ``events.json`` after
+    new event types were added to the truth writer) replace the cached ones, and the
+    manifest's digests follow. Returns whether anything was replaced.
+
+    Raises:
+        ValueError: the trajectories differ (stale render).
+    """
     import shutil
 
-    from bench.stream import _one_camera_setup
+    from contracts.io import sha256_file
+    from sim.generate import generate
+
+    spec, source, _, d = _camera_setup(name)
+    check = ds.parent / "truth-check"
+    generate(spec, check, seed=seed, duration=d, render=False, force=True, workers=1,
+             lasers=False, spec_source=str(source))  # fmt: skip
+    old, new = ds / "truth", check / "truth"
+    if (old / "trajectories.parquet").read_bytes() != (new / "trajectories.parquet").read_bytes():
+        raise ValueError(
+            f"{ds}: rendered from other simulator states (truth/trajectories.parquet "
+            "differs from a fresh truth-only run): delete the cell to render it again"
+        )
+    manifest_path = ds / "manifest.json"
+    manifest = json.loads(manifest_path.read_text())
+    changed = False
+    for f in sorted(new.iterdir()):
+        if not (old / f.name).is_file() or (old / f.name).read_bytes() != f.read_bytes():
+            shutil.copyfile(f, old / f.name)
+            manifest["files"][f"truth/{f.name}"] = sha256_file(old / f.name)
+            changed = True
+    if changed:
+        tmp = manifest_path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        os.replace(tmp, manifest_path)
+    shutil.rmtree(check)
+    return changed
+
+
+def _render_cell(name: str | int, seed: int, cell: Path) -> Path:
+    """The cell's dataset with rendered frames (made once): the streaming path's producer
+    (:mod:`bench.stream`: one camera, :data:`CAMERA`, no segmentation pass, projected box
+    truth) with its frames written to disk instead of queued."""
+    import shutil
+
     from contracts import paths
     from sim.camera_job import FrameSink
     from sim.generate import generate
@@ -276,7 +435,7 @@ def _render_cell(n: int, seed: int, cell: Path) -> Path:
     ds = cell / "dataset"
     if (cell / "rendered").is_file():
         return ds
-    spec, source, cam, d, _, _ = _one_camera_setup(f"pets-s{n}", None)
+    spec, source, cam, d = _camera_setup(scenario_name(name))
     staging = cell / "frames.partial"
     if staging.exists():
         shutil.rmtree(staging)
@@ -288,30 +447,71 @@ def _render_cell(n: int, seed: int, cell: Path) -> Path:
     return ds
 
 
-def _run_pixels(n: int, seed: int, cell: Path, tag: str) -> dict[str, Any]:
-    """Render (once) and run the video pipeline as the streaming path does (background
-    from the first :data:`bench.stream.STREAM_BACKGROUND_FRAMES` frames; the streamed
-    tracks equal the offline ones on the same JPEG frames), then score."""
+def _video_run(cell: Path, vtag: str) -> Path | None:
+    """A run directory of this cell whose tracks were made by video code ``vtag``
+    (its :data:`VIDEO_TAG_FILE`), or None."""
+    for run in sorted(cell.glob("run-*")):
+        marker = run / VIDEO_TAG_FILE
+        if marker.is_file() and marker.read_text().strip() == vtag:
+            return run
+    return None
+
+
+def _events_again(src: Path, run: Path, config: Any) -> None:
+    """``run`` = a copy of run directory ``src`` with the event layer run again on its
+    ``tracks_ground.parquet`` (what :func:`pipeline.video.run.run_video` does after the
+    ground plane)."""
+    import shutil
+
+    from contracts import paths
+    from pipeline.events.run import run_events
+    from pipeline.events.tracks import read_ground_tracks
+
+    if run.exists():
+        shutil.rmtree(run)
+    shutil.copytree(src, run)
+    for name in (paths.EVENTS, paths.EVENTS_NO_CONTEXT, paths.POSTERIORS, "scores.json"):
+        (run / name).unlink(missing_ok=True)
+    run_events(read_ground_tracks(run / paths.TRACKS_GROUND), run, config.events)
+
+
+def _run_pixels(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
+    """Render (once), refresh the truth (:func:`_refresh_truth`), run the video pipeline
+    as the streaming path does (background from the first
+    :data:`bench.stream.STREAM_BACKGROUND_FRAMES` frames; the streamed tracks equal the
+    offline ones on the same JPEG frames) — or only the event layer on the tracks of a
+    run made by the same video code (:func:`video_tag`) — then score."""
     from bench.score import score_run
     from bench.stream import STREAM_BACKGROUND_FRAMES, _stream_config
     from pipeline.video.run import run_video
 
-    ds = _render_cell(n, seed, cell)
+    ds = _render_cell(name, seed, cell)
+    refreshed = _refresh_truth(name, seed, ds)
     run = cell / f"run-{tag}"
+    vtag = video_tag()
+    cfg = _stream_config(None, STREAM_BACKGROUND_FRAMES)
     t0 = time.perf_counter()
-    run_video(ds, run, _stream_config(None, STREAM_BACKGROUND_FRAMES))
+    src = _video_run(cell, vtag)
+    if src is not None and src != run:
+        _events_again(src, run, cfg)
+    else:
+        run_video(ds, run, cfg)
+        (run / VIDEO_TAG_FILE).write_text(vtag + "\n")
     scores = score_run(run)
     truth = _read_json(ds / "truth" / "events.json")
-    rec = cell_record(f"S{n}", seed, "pixels", scores, truth)
+    rec = cell_record(scenario_label(name), seed, "pixels", scores, truth)
     rec.update(
         frames=(scores.get("timing") or {}).get("frames"),
         pipeline_s=round(time.perf_counter() - t0, 1),
         pipeline_tag=tag,
+        video_tag=vtag,
+        tracks_from=None if src is None or src == run else src.name,
+        truth_refreshed=refreshed,
     )
     return rec
 
 
-def _run_oracle(n: int, seed: int, cell: Path, tag: str) -> dict[str, Any]:
+def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     """Truth-only dataset, the event layer on its truth trajectories, event scores
     (``tag`` is recorded by :func:`run_cell`)."""
     from bench.metrics import eval_block
@@ -321,7 +521,7 @@ def _run_oracle(n: int, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     from scenarios.registry import resolve
     from sim.generate import generate
 
-    spec, src = resolve(f"pets-s{n}")
+    spec, src = resolve(name)
     ds, run = cell / "dataset", cell / "run"
     t0 = time.perf_counter()
     generate(spec, ds, seed=seed, render=False, force=True, spec_source=str(src), lasers=False)
@@ -329,28 +529,30 @@ def _run_oracle(n: int, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     truth_model = read_model(ds / "truth" / "events.json", TruthEvents)
     pred = read_model(run / "events.json", EventsReport)
     scores = eval_block("events", {"pred": pred, "truth": truth_model})
-    rec = cell_record(f"S{n}", seed, "oracle", scores, _read_json(ds / "truth" / "events.json"))
+    truth = _read_json(ds / "truth" / "events.json")
+    rec = cell_record(scenario_label(name), seed, "oracle", scores, truth)
     rec["wall_s"] = round(time.perf_counter() - t0, 1)
     return rec
 
 
-def run_cell(mode: str, n: int, seed: int, work: Path, tag: str) -> dict[str, Any]:
+def run_cell(mode: str, name: str, seed: int, work: Path, tag: str) -> dict[str, Any]:
     """Run one cell in this process and write its ``result-<tag>.json`` (a failure is
     recorded with its one-line error instead of raised)."""
-    cell = _cell_dir(work, mode, n, seed)
+    name = scenario_name(name)
+    cell = _cell_dir(work, mode, name, seed)
     cell.mkdir(parents=True, exist_ok=True)
     try:
         runner = _run_pixels if mode == "pixels" else _run_oracle
-        rec = runner(n, seed, cell, tag)
+        rec = runner(name, seed, cell, tag)
     except Exception as exc:  # a cell's failure is a result
         msg = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
-        rec = {"scenario": f"S{n}", "seed": int(seed), "mode": mode, "error": msg}
+        rec = {"scenario": scenario_label(name), "seed": int(seed), "mode": mode, "error": msg}
     rec["pipeline_tag"] = tag
-    _write_cell(_cell_file(work, mode, n, seed, tag), rec)
+    _write_cell(_cell_file(work, mode, name, seed, tag), rec)
     return rec
 
 
-def _cached(work: Path, mode: str, n: int, seed: int, tag: str) -> dict[str, Any] | None:
+def _cached(work: Path, mode: str, n: str, seed: int, tag: str) -> dict[str, Any] | None:
     path = _cell_file(work, mode, n, seed, tag)
     if not path.is_file():
         return None
@@ -361,7 +563,7 @@ def _cached(work: Path, mode: str, n: int, seed: int, tag: str) -> dict[str, Any
 
 
 def _subprocess_cell(
-    mode: str, n: int, seed: int, work: Path, tag: str, nice: int
+    mode: str, n: str, seed: int, work: Path, tag: str, nice: int
 ) -> dict[str, Any]:
     cmd = [sys.executable, "-m", "bench.heldout", "--cell", mode, str(n), str(seed), tag]
     cmd += ["--work", str(work)]
@@ -375,7 +577,8 @@ def _subprocess_cell(
     rec = _cached(work, mode, n, seed, tag)
     if rec is None:
         tail = " ".join(log.read_text().splitlines()[-3:])[:500]
-        rec = {"scenario": f"S{n}", "seed": seed, "mode": mode, "pipeline_tag": tag,
+        rec = {"scenario": scenario_label(scenario_name(n)), "seed": seed, "mode": mode,
+               "pipeline_tag": tag,
                "error": f"cell process exited {proc.returncode}: {tail}"}  # fmt: skip
         _write_cell(_cell_file(work, mode, n, seed, tag), rec)
     return rec
@@ -383,7 +586,7 @@ def _subprocess_cell(
 
 def run_cells(
     mode: str,
-    keys: Sequence[tuple[int, int]],
+    keys: Sequence[tuple[str, int]],
     work: Path,
     tag: str,
     workers: int = 1,
@@ -391,11 +594,11 @@ def run_cells(
     nice: int = 0,
     log: Any = sys.stderr,
 ) -> list[dict[str, Any]]:
-    """The records of the (scenario number, seed) cells ``keys``, in that order (give
+    """The records of the (scenario name, seed) cells ``keys``, in that order (give
     them seed-major, so that an interrupted run has whole seeds); cached ones are read
     back, the others run."""
-    todo: list[tuple[int, int]] = []
-    done: dict[tuple[int, int], dict[str, Any]] = {}
+    todo: list[tuple[str, int]] = []
+    done: dict[tuple[str, int], dict[str, Any]] = {}
     for n, seed in keys:
         rec = _cached(work, mode, n, seed, tag)
         if rec is not None and not (retry_failed and "error" in rec):
@@ -403,7 +606,7 @@ def run_cells(
         else:
             todo.append((n, seed))
 
-    def one(key: tuple[int, int]) -> dict[str, Any]:
+    def one(key: tuple[str, int]) -> dict[str, Any]:
         n, seed = key
         t0 = time.time()
         if mode == "oracle" and workers <= 1:  # cheap cells: no process start-up each
@@ -411,7 +614,8 @@ def run_cells(
         else:
             rec = _subprocess_cell(mode, n, seed, work, tag, nice)
         state = rec.get("error") or _one_line(rec)
-        print(f"[{mode}] S{n} seed {seed} ({time.time() - t0:.0f} s): {state}", file=log,
+        took = time.time() - t0
+        print(f"[{mode}] {scenario_name(n)} seed {seed} ({took:.0f} s): {state}", file=log,
               flush=True)  # fmt: skip
         return rec
 
@@ -421,7 +625,7 @@ def run_cells(
     return [done[key] for key in keys]
 
 
-def render_cells(scenarios: Sequence[int], seeds: Sequence[int], work: Path, nice: int = 0) -> None:
+def render_cells(scenarios: Sequence[str], seeds: Sequence[int], work: Path, nice: int = 0) -> None:
     """Render the frames of every pixel cell not yet rendered (one subprocess each,
     seed-major)."""
     for seed in seeds:
@@ -438,7 +642,7 @@ def render_cells(scenarios: Sequence[int], seeds: Sequence[int], work: Path, nic
                     cmd, stdout=fh, stderr=subprocess.STDOUT, check=False,
                     preexec_fn=(lambda: os.nice(nice)) if nice else None,
                 ).returncode  # fmt: skip
-            print(f"[render] S{n} seed {seed}: exit {rc} ({time.time() - t0:.0f} s)",
+            print(f"[render] {scenario_name(n)} seed {seed}: exit {rc} ({time.time() - t0:.0f} s)",
                   file=sys.stderr, flush=True)  # fmt: skip
 
 
@@ -487,6 +691,7 @@ def summary(cells: Sequence[dict[str, Any]], mode: str) -> dict[str, Any]:
         "mode": mode,
         "targets": TARGETS,
         "scenarios": {s: aggregate(v) for s, v in sorted(by.items())},
+        "scene": {s: scene_aggregate(v) for s, v in sorted(by.items())},
         "all": overall,
         "done": done_check(overall),
         "cells": list(cells),
@@ -508,6 +713,36 @@ def _cell_cell(c: dict[str, Any]) -> str:
     if c["has_luggage"] and (lug is None or lug > TARGETS["luggage_xy_m"]):
         extra.append(f"L{_fmt(lug, 2)}")
     return " ".join([errs or "silent", *extra])
+
+
+def _scene_markdown(doc: dict[str, Any]) -> list[str]:
+    """The scene event types table of a :func:`summary` document (empty without any)."""
+    rows = []
+    for name, sc in (doc.get("scene") or {}).items():
+        for kind, e in sc["types"].items():
+            if not (e["truth"] or e["predicted"]):
+                continue
+            within = f"{e['within']}/{e['of']}" if "within" in e else "—"
+            rows.append(
+                f"| {name} | {kind} | {e['truth']} | {e['matched']} | {e['missed']} | "
+                f"{e['false']} | {_fmt(e['median_abs_error_frames'])} | "
+                f"{_fmt(e['max_abs_error_frames'])} | {within} |"
+            )
+    if not rows:
+        return []
+    ll = ", ".join(f"{name} {sc['left_luggage_false']}" for name, sc in doc["scene"].items())
+    return [
+        "",
+        "Scene event types (PETS 2007; matched within 10 s, theft/swap also within 1.5 m; "
+        "within = cells whose every truth event of the type is within 25 frames (theft) "
+        "/ 50 frames (loitering)):",
+        "",
+        "| scenario | type | truth | matched | missed | false | median | worst | within |",
+        "|---|---|---|---|---|---|---|---|---|",
+        *rows,
+        "",
+        f"Left-luggage warnings/alarms where the truth has none (false): {ll}.",
+    ]
 
 
 def render_markdown(doc: dict[str, Any], command: str = "") -> str:
@@ -572,6 +807,7 @@ def render_markdown(doc: dict[str, Any], command: str = "") -> str:
         lines += [f"Cells not exact: {len(bad)} of {len(doc['cells'])}", ""]
         lines += [f"* {c['scenario']} seed {c['seed']}: {c.get('error') or _cell_cell(c)}"
                   for c in bad]  # fmt: skip
+    lines += _scene_markdown(doc)
     failed = [c for c in doc["cells"] if "error" in c]
     if failed:
         lines += ["", "Failed cells:", ""]
@@ -582,7 +818,8 @@ def render_markdown(doc: dict[str, Any], command: str = "") -> str:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description="left-luggage events over held-out seeds")
     ap.add_argument("--mode", choices=MODES, default="pixels")
-    ap.add_argument("--scenarios", type=int, nargs="+", default=list(range(1, 8)))
+    ap.add_argument("--scenarios", nargs="+", default=[str(i) for i in range(1, 8)],
+                    help="1-7 (pets-s1..s7) or names: theft, seated, loiter, ...")  # fmt: skip
     ap.add_argument("--seeds", nargs="+", default=["3-12"], help="e.g. 3-12 or 0 3 5")
     ap.add_argument("--workers", type=int, default=1, help="cells at a time")
     ap.add_argument("--nice", type=int, default=10, help="niceness of the cell processes")
@@ -605,19 +842,19 @@ def main(argv: list[str] | None = None) -> None:
     if args.cell:
         mode, n, seed, tag = args.cell
         if tag == RENDER_ONLY:
-            _render_cell(int(n), int(seed), _cell_dir(args.work, "pixels", int(n), int(seed)))
+            _render_cell(n, int(seed), _cell_dir(args.work, "pixels", n, int(seed)))
             return
-        rec = run_cell(mode, int(n), int(seed), args.work, tag)
+        rec = run_cell(mode, n, int(seed), args.work, tag)
         print(json.dumps(_finite(rec)))
         return
     seeds = parse_seeds(args.seeds)
     if args.render_only:
-        render_cells(args.scenarios, seeds, args.work, args.nice)
+        render_cells([scenario_name(n) for n in args.scenarios], seeds, args.work, args.nice)
         return
     tag = args.tag or pipeline_tag()
     if args.nice and args.mode == "oracle" and args.workers <= 1:
         os.nice(args.nice)
-    scen_seeds = [(n, s) for s in seeds for n in args.scenarios]
+    scen_seeds = [(scenario_name(n), s) for s in seeds for n in args.scenarios]
     if args.rendered_only:
         scen_seeds = [
             (n, s)

@@ -98,6 +98,11 @@ class LeftLuggageConfig:
     #: a person is involved only after this long (s, in total) within the radius: track
     #: fragments of a few frames are not people (the truth, without fragments, uses 0)
     involved_min_s: NonNegFloat = 1.0
+    #: the owner is chosen among the drop-off persons whose track existed this long (s)
+    #: before the drop-off frame (a carrier brought the bag in; a track born with the
+    #: luggage is a piece of a silhouette that split with it); all of them when none
+    #: did (0 = any drop-off person)
+    carrier_min_s: NonNegFloat = 1.0
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 
@@ -227,6 +232,22 @@ def _lagged(values: np.ndarray, lag: int, fill: float) -> np.ndarray:
     return out
 
 
+def _carriers(
+    grid: TrackGrid, humans: np.ndarray, candidates: np.ndarray, before: int
+) -> np.ndarray:
+    """The drop-off candidates (indices into ``humans``) that could have carried the bag
+    in: those whose track had begun by frame index ``before``
+    (:attr:`LeftLuggageConfig.carrier_min_s` before the drop-off). A person track born
+    with the luggage is a piece of a silhouette that split off with it (pets-s6 seed 12:
+    the companion's 1.3-s track, born 2 frames before the bag's, was named owner, and
+    the owner's clocks started when it ended). All candidates when none qualifies."""
+    if before < 0:
+        return candidates
+    born = np.array([grid.span(int(humans[c]))[0] for c in candidates], dtype=int)
+    old = candidates[born <= before]
+    return old if old.size else candidates
+
+
 def _drop_offs(
     grid: TrackGrid,
     dist: np.ndarray,
@@ -253,7 +274,8 @@ def _drop_offs(
         if cols.size == 0:
             continue
         f = int(cols[0])
-        candidates = np.flatnonzero(high[:, f])
+        before = f - frames_for(cfg.carrier_min_s, grid.fps)
+        candidates = _carriers(grid, humans, np.flatnonzero(high[:, f]), before)
         owner = int(candidates[np.argmin(dist[li, candidates, f])])
         found[int(lrow)] = (int(humans[owner]), f)
         records.append(

@@ -14,8 +14,13 @@ from bench.heldout import (
     done_check,
     parse_seeds,
     percentiles,
+    pipeline_tag,
     render_markdown,
+    scenario_label,
+    scenario_name,
+    scene_aggregate,
     summary,
+    video_tag,
 )
 
 
@@ -88,3 +93,43 @@ def test_summary_is_strict_json_and_renders():
     assert '"worst": "inf"' in text
     md = render_markdown(doc, "cmd")
     assert "| S2 | 1 (3–3) | missed |" in md and "| 3 | +0/m |" in md
+
+
+def test_scenario_names_and_labels():
+    assert [scenario_name(x) for x in ("3", 3, "theft", "pets-seated")] == [
+        "pets-s3", "pets-s3", "pets-theft", "pets-seated"
+    ]  # fmt: skip
+    assert scenario_label("pets-s7") == "S7" and scenario_label("pets-theft") == "pets-theft"
+
+
+def test_scene_events_are_kept_apart_from_the_left_luggage_errors():
+    truth = {"events": [*TRUTH["events"], {"type": "loitering", "frame": 150}],
+             "luggage": TRUTH["luggage"]}  # fmt: skip
+    s = _scores([{"type": "warning", "frame": 100, "gt_frame": 100, "error_frames": 0},
+                 {"type": "alarm", "frame": 201, "gt_frame": 200, "error_frames": 1}])  # fmt: skip
+    s["event_types"] = {
+        "loitering": {"truth": 1, "predicted": 1, "missed": 0, "false": 0,
+                      "matched": [{"frame": 190, "gt_frame": 150, "error_frames": 40}]},
+        "theft": {"truth": 1, "predicted": 2, "missed": 0, "false": 1,
+                  "matched": [{"frame": 330, "gt_frame": 300, "error_frames": 30}]},
+    }  # fmt: skip
+    rec = cell_record("pets-theft", 3, "pixels", s, truth)
+    assert [e["type"] for e in rec["errors"]] == ["warning", "alarm"]  # loitering not missed
+    assert rec["missed"] == 0
+    agg = scene_aggregate([rec])
+    theft, loiter = agg["types"]["theft"], agg["types"]["loitering"]
+    assert (theft["within"], theft["of"], theft["false"]) == (0, 1, 1)  # 30 > 25 frames
+    assert (loiter["within"], loiter["of"], loiter["max_abs_error_frames"]) == (1, 1, 40)
+    md = render_markdown(summary([rec], "pixels"))
+    assert "| pets-theft | theft | 1 | 1 | 0 | 1 | 30 | 30 | 0/1 |" in md
+
+
+def test_video_tag_ignores_the_event_layer(tmp_path):
+    for rel, text in (("pipeline/video/a.py", "x = 1"), ("pipeline/events/b.py", "y = 1")):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(text)
+    v, p = video_tag(tmp_path), pipeline_tag(tmp_path)
+    (tmp_path / "pipeline/events/b.py").write_text("y = 2")
+    assert video_tag(tmp_path) == v and pipeline_tag(tmp_path) != p
+    (tmp_path / "pipeline/video/a.py").write_text("x = 2")
+    assert video_tag(tmp_path) != v

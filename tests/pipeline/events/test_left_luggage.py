@@ -181,6 +181,29 @@ def test_closest_person_is_the_owner(make_tracks, pw) -> None:
     assert result.persons_involved == 2
 
 
+def test_a_track_born_with_the_bag_is_not_its_owner(make_tracks, pw) -> None:
+    # a piece of silhouette split off with the bag: born 2 frames before it, closer to it
+    # than the carrier (0.3 m vs the owner's 0.5 m), gone after 1.3 s
+    piece_f = np.arange(98, 131)
+    piece = ("human", piece_f, np.tile([0.0, 0.3], (piece_f.size, 1)))
+    tracks = scene(make_tracks, {4: piece}, pw=pw)
+    result = detect_left_luggage(tracks)
+    assert [d["owner_id"] for d in result.drop_offs] == [1]
+    assert events_of(result) == [("warning", 238 + N), ("alarm", 263 + N)]
+    # without the rule the piece is the owner: it is gone at frame 131, the clocks start
+    old = detect_left_luggage(tracks, LeftLuggageConfig(carrier_min_s=0.0))
+    assert [d["owner_id"] for d in old.drop_offs] == [4]
+    assert events_of(old)[0][1] < 238 + N
+    # when every candidate is young (the carrier's track began 0.4 s before the bag's),
+    # the closest one is still the owner
+    f = np.arange(90, 2000)
+    lf = np.arange(100, 2000)
+    young = make_tracks(
+        {1: ("human", f, owner_leaving(f, pw)), 7: ("luggage", lf, luggage(lf))}, fps=FPS
+    )
+    assert [d["owner_id"] for d in detect_left_luggage(young).drop_offs] == [1]
+
+
 def test_nobody_close_at_appearance_means_no_drop_off(make_tracks, pw) -> None:
     f = np.arange(2000)
     far_owner = np.tile([1.8, 0.0], (f.size, 1))
