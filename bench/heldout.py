@@ -475,6 +475,30 @@ def _events_again(src: Path, run: Path, config: Any) -> None:
     run_events(read_ground_tracks(run / paths.TRACKS_GROUND), run, config.events)
 
 
+def _rescore_events(run: Path, ds: Path, scores: dict[str, Any]) -> dict[str, Any]:
+    """``scores`` (the ``scores.json`` of the run whose tracks ``run`` reuses) with the
+    event blocks scored again as :func:`bench.score.score_video` does (``events``,
+    ``luggage_xy_error_m``, ``persons_involved``, ``event_types``,
+    ``events_no_context``); the tracking blocks are kept (same tracks, same truth
+    trajectories and boxes: :func:`_refresh_truth`). Written to ``run/scores.json``."""
+    from bench.metrics import eval_block
+    from bench.score import _event_types
+    from contracts.io import read_model
+    from contracts.models import EventsReport, TruthEvents
+
+    truth = read_model(ds / "truth" / "events.json", TruthEvents)
+    pred = read_model(run / "events.json", EventsReport)
+    out = dict(scores)
+    out.update(eval_block("events", {"pred": pred, "truth": truth}))
+    out["event_types"] = _event_types(pred, truth)
+    nc = _read_json(run / "events_no_context.json")
+    out["events_no_context"] = eval_block("events", {"pred": nc, "truth": truth})
+    out["events_no_context"]["counts"] = nc.get("counts")
+    out["tracking_from"] = "scores.json of the run whose tracks these are"
+    _write_cell(run / "scores.json", out)
+    return out
+
+
 def _run_pixels(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     """Render (once), refresh the truth (:func:`_refresh_truth`), run the video pipeline
     as the streaming path does (background from the first
@@ -492,12 +516,13 @@ def _run_pixels(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     cfg = _stream_config(None, STREAM_BACKGROUND_FRAMES)
     t0 = time.perf_counter()
     src = _video_run(cell, vtag)
-    if src is not None and src != run:
+    if src is not None and src != run and (src / "scores.json").is_file():
         _events_again(src, run, cfg)
+        scores = _rescore_events(run, ds, _read_json(src / "scores.json"))
     else:
         run_video(ds, run, cfg)
         (run / VIDEO_TAG_FILE).write_text(vtag + "\n")
-    scores = score_run(run)
+        scores = score_run(run)
     truth = _read_json(ds / "truth" / "events.json")
     rec = cell_record(scenario_label(name), seed, "pixels", scores, truth)
     rec.update(
@@ -572,7 +597,7 @@ def _subprocess_cell(
     with log.open("w") as fh:
         proc = subprocess.run(
             cmd, stdout=fh, stderr=subprocess.STDOUT, check=False,
-            preexec_fn=(lambda: os.nice(nice)) if nice else None,
+            preexec_fn=(lambda: _nice_to(nice)) if nice else None,
         )  # fmt: skip
     rec = _cached(work, mode, n, seed, tag)
     if rec is None:
@@ -640,10 +665,18 @@ def render_cells(scenarios: Sequence[str], seeds: Sequence[int], work: Path, nic
             with (cell / "render_log.txt").open("w") as fh:
                 rc = subprocess.run(
                     cmd, stdout=fh, stderr=subprocess.STDOUT, check=False,
-                    preexec_fn=(lambda: os.nice(nice)) if nice else None,
+                    preexec_fn=(lambda: _nice_to(nice)) if nice else None,
                 ).returncode  # fmt: skip
             print(f"[render] {scenario_name(n)} seed {seed}: exit {rc} ({time.time() - t0:.0f} s)",
                   file=sys.stderr, flush=True)  # fmt: skip
+
+
+def _nice_to(level: int) -> None:
+    """Raise this process's niceness to ``level`` (absolute: a cell started from a
+    process run under ``nice -n 10`` with ``--nice 10`` runs at 10, not 20)."""
+    current = os.nice(0)
+    if level > current:
+        os.nice(level - current)
 
 
 def _one_line(rec: dict[str, Any]) -> str:
@@ -822,7 +855,8 @@ def main(argv: list[str] | None = None) -> None:
                     help="1-7 (pets-s1..s7) or names: theft, seated, loiter, ...")  # fmt: skip
     ap.add_argument("--seeds", nargs="+", default=["3-12"], help="e.g. 3-12 or 0 3 5")
     ap.add_argument("--workers", type=int, default=1, help="cells at a time")
-    ap.add_argument("--nice", type=int, default=10, help="niceness of the cell processes")
+    ap.add_argument("--nice", type=int, default=10,
+                    help="niceness of the cell processes (absolute)")  # fmt: skip
     ap.add_argument("--work", type=Path, default=Path("/tmp/vigil-heldout"),
                     help="cell cache (datasets, runs, cell.json)")  # fmt: skip
     ap.add_argument("--out", type=Path, default=Path("bench/results/heldout"),
@@ -853,7 +887,7 @@ def main(argv: list[str] | None = None) -> None:
         return
     tag = args.tag or pipeline_tag()
     if args.nice and args.mode == "oracle" and args.workers <= 1:
-        os.nice(args.nice)
+        _nice_to(args.nice)
     scen_seeds = [(scenario_name(n), s) for s in seeds for n in args.scenarios]
     if args.rendered_only:
         scen_seeds = [
