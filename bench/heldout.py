@@ -16,11 +16,23 @@ Two modes, one cell per (scenario, seed):
   scores. An exact event layer gives error 0 on every event, no missed, no false, the
   true persons involved and luggage error 0.
 
-Every finished cell writes ``WORK/<mode>/pets-s<N>-seed<S>/result-<TAG>.json`` (a failed
+Every finished cell writes ``WORK/<mode>/<scenario>-seed<S>/result-<TAG>.json`` (a failed
 cell too, with its one-line error), ``TAG`` being :func:`pipeline_tag` (a hash of the
 ``pipeline/`` code) unless ``--tag`` names one: a rerun after a crash continues where it
 stopped, and a rerun after a pipeline change re-runs the pipeline but renders nothing
-again. ``--retry-failed`` reruns the failed cells, ``--render-only`` only renders,
+again. A pixel cell's run also records :func:`video_tag` (the hash of the video stage's
+code, without the event layer): when only the event layer changed, the tracks of a run
+with the same video tag are reused, the event layer runs again on them and only the
+event blocks are scored again (``tracks_from`` in the record). Before a cached render
+is used its truth is regenerated truth-only and compared (:func:`_refresh_truth`): the
+trajectories must be byte-identical, newer truth files (e.g. ``events.json`` with the
+scene event types) replace the cached ones.
+
+Scenarios: ``--scenarios 1 … 7`` are pets-s1…s7, names (``theft``, ``seated``,
+``loiter``, …) the PETS 2007 scenes; every cell is rendered from and run on camera
+:data:`CAMERA` only. The left-luggage aggregates use the warnings and alarms; the scene
+event types are scored per type (:func:`scene_aggregate`: theft within 1 s, loitering
+within 2 s, false events, left-luggage alarms where the truth has none). ``--retry-failed`` reruns the failed cells, ``--render-only`` only renders,
 ``--rendered-only`` runs only cells already rendered, ``--report-only`` only tabulates.
 The summary goes to ``OUT.json`` (every cell and the per-scenario aggregates) and
 ``OUT.md``.
@@ -671,6 +683,13 @@ def render_cells(scenarios: Sequence[str], seeds: Sequence[int], work: Path, nic
                   file=sys.stderr, flush=True)  # fmt: skip
 
 
+def paths_tracks_ground() -> str:
+    """``tracks_ground.parquet`` (:data:`contracts.paths.TRACKS_GROUND`)."""
+    from contracts import paths
+
+    return paths.TRACKS_GROUND
+
+
 def _nice_to(level: int) -> None:
     """Raise this process's niceness to ``level`` (absolute: a cell started from a
     process run under ``nice -n 10`` with ``--nice 10`` runs at 10, not 20)."""
@@ -870,6 +889,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--report-only", action="store_true", help="tables from cached cells only")
     ap.add_argument("--tag", help="pipeline version of the cached results to use "
                     "(default: the hash of the current pipeline/ code)")  # fmt: skip
+    ap.add_argument("--same-video-as", metavar="TAG",
+                    help="pixels: declare the cached runs of pipeline TAG made by the current "
+                    "video code (check one cell first: same tracks_ground.parquet bytes); "
+                    "their tracks are then reused and only the event layer runs")  # fmt: skip
     ap.add_argument("--cell", nargs=4, metavar=("MODE", "N", "SEED", "TAG"),
                     help=argparse.SUPPRESS)  # fmt: skip
     args = ap.parse_args(argv)
@@ -889,6 +912,12 @@ def main(argv: list[str] | None = None) -> None:
     if args.nice and args.mode == "oracle" and args.workers <= 1:
         _nice_to(args.nice)
     scen_seeds = [(scenario_name(n), s) for s in seeds for n in args.scenarios]
+    if args.same_video_as:
+        vtag = video_tag()
+        for n, s in scen_seeds:
+            old = _cell_dir(args.work, "pixels", n, s) / f"run-{args.same_video_as}"
+            if (old / paths_tracks_ground()).is_file():
+                (old / VIDEO_TAG_FILE).write_text(vtag + "\n")
     if args.rendered_only:
         scen_seeds = [
             (n, s)
