@@ -32,7 +32,9 @@ Scenarios: ``--scenarios 1 … 7`` are pets-s1…s7, names (``theft``, ``seated`
 ``loiter``, …) the PETS 2007 scenes; every cell is rendered from and run on camera
 :data:`CAMERA` only. The left-luggage aggregates use the warnings and alarms; the scene
 event types are scored per type (:func:`scene_aggregate`: theft within 1 s, loitering
-within 2 s, false events, left-luggage alarms where the truth has none). ``--retry-failed`` reruns the failed cells, ``--render-only`` only renders,
+within 2 s, false events, left-luggage alarms where the truth has none).
+
+``--retry-failed`` reruns the failed cells, ``--render-only`` only renders,
 ``--rendered-only`` runs only cells already rendered, ``--report-only`` only tabulates.
 The summary goes to ``OUT.json`` (every cell and the per-scenario aggregates) and
 ``OUT.md``.
