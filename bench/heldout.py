@@ -395,7 +395,8 @@ def _camera_setup(name: str) -> tuple[Any, Any, Any, float]:
 def _refresh_truth(name: str, seed: int, ds: Path) -> bool:
     """Make a cached cell's truth that of the current simulator, or fail.
 
-    Truth-only generation of the same spec and seed (seconds) into ``ds/../truth-check``;
+    Truth-only generation of the same spec, seed and duration (the manifest's
+    ``duration_s``; seconds of CPU) into ``ds/../truth-check``;
     its ``trajectories.parquet`` must equal the cached one byte for byte (the frames
     were rendered from those states; otherwise the render is stale and the cell must be
     deleted and rendered again). Truth files that differ (e.g. ``events.json`` after
@@ -411,6 +412,9 @@ def _refresh_truth(name: str, seed: int, ds: Path) -> bool:
     from sim.generate import generate
 
     spec, source, _, d = _camera_setup(name)
+    manifest_path = ds / "manifest.json"
+    manifest = json.loads(manifest_path.read_text())
+    d = float(manifest.get("duration_s", d))
     check = ds.parent / "truth-check"
     generate(spec, check, seed=seed, duration=d, render=False, force=True, workers=1,
              lasers=False, spec_source=str(source))  # fmt: skip
@@ -420,8 +424,6 @@ def _refresh_truth(name: str, seed: int, ds: Path) -> bool:
             f"{ds}: rendered from other simulator states (truth/trajectories.parquet "
             "differs from a fresh truth-only run): delete the cell to render it again"
         )
-    manifest_path = ds / "manifest.json"
-    manifest = json.loads(manifest_path.read_text())
     changed = False
     for f in sorted(new.iterdir()):
         if not (old / f.name).is_file() or (old / f.name).read_bytes() != f.read_bytes():

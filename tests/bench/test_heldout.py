@@ -133,3 +133,24 @@ def test_video_tag_ignores_the_event_layer(tmp_path):
     assert video_tag(tmp_path) == v and pipeline_tag(tmp_path) != p
     (tmp_path / "pipeline/video/a.py").write_text("x = 2")
     assert video_tag(tmp_path) != v
+
+
+def test_refresh_truth_replaces_newer_truth_files_and_refuses_other_states(tmp_path):
+    from bench.heldout import _camera_setup, _refresh_truth
+    from sim.generate import generate
+
+    spec, source, _, _ = _camera_setup("pets-theft")
+    ds = tmp_path / "cell" / "dataset"
+    generate(spec, ds, seed=3, duration=0.2, render=False, force=True, workers=1,
+             lasers=False, spec_source=str(source))  # fmt: skip
+    events = ds / "truth" / "events.json"
+    good = events.read_bytes()
+    events.write_text('{"events": []}')  # an older truth writer's file
+    assert _refresh_truth("pets-theft", 3, ds) is True and events.read_bytes() == good
+    manifest = json.loads((ds / "manifest.json").read_text())
+    from contracts.io import sha256_file
+
+    assert manifest["files"]["truth/events.json"] == sha256_file(events)
+    (ds / "truth" / "trajectories.parquet").write_bytes(b"other states")
+    with pytest.raises(ValueError, match="render it again"):
+        _refresh_truth("pets-theft", 3, ds)
