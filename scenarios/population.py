@@ -60,6 +60,11 @@ POPULATION_STREAM = 0x706F70
 GROUP_OFFSETS = ((0.0, 0.6), (0.0, -0.6), (-0.8, 0.3), (-0.8, -0.3), (-0.8, 0.9))
 #: margin (m) kept from the floor edges when jittering route points
 EDGE_MARGIN_M = 0.12
+#: least distance (m) between the centres of two people waiting by the same door at the
+#: same time (a person is about 0.45 m wide) and the rings of spots tried beside a door
+WAIT_SPACING_M = 0.55
+WAIT_RINGS = 4
+WAIT_ANGLES = 12
 
 
 @dataclass
@@ -113,6 +118,9 @@ class _Gen:
         used = [a.id for a in spec.actors] + [g.id for g in spec.luggage]
         self.next_id = max(used, default=0) + 1
         self.out = Expansion()
+        #: spots (x m, y m, t0 s, t1 s) where people wait by a door, so a later waiter
+        #: stands beside the earlier ones instead of in the same place
+        self.wait_spots: list[tuple[float, float, float, float]] = []
 
     # -- helpers ----------------------------------------------------------------------------
 
@@ -175,23 +183,22 @@ class _Gen:
         }
 
     def side_offset(self, path: list[tuple[float, float]], k: int) -> tuple[float, float]:
-        """Offset of the k-th group member, on the side with more room for a pair."""
-        off = GROUP_OFFSETS[k % len(GROUP_OFFSETS)]
-        if k == 0:
-            _, mid = _point_at(path, 0.5)
-            i, _ = _point_at(path, 0.5)
-            a, b = path[i - 1], path[i]
-            h = math.atan2(b[1] - a[1], b[0] - a[0])
-            left = (mid[0] - 0.6 * math.sin(h), mid[1] + 0.6 * math.cos(h))
-            right = (mid[0] + 0.6 * math.sin(h), mid[1] - 0.6 * math.cos(h))
-            f = self.floor
+        """Offset (m, leader frame) of the k-th group member. The first member goes on the
+        side with more room for a pair; the whole formation is mirrored with it, so no two
+        members share a place (a person is about 0.45 m wide; places are >= 0.6 m apart)."""
+        ox, oy = GROUP_OFFSETS[k % len(GROUP_OFFSETS)]
+        _, mid = _point_at(path, 0.5)
+        i, _ = _point_at(path, 0.5)
+        a, b = path[i - 1], path[i]
+        h = math.atan2(b[1] - a[1], b[0] - a[0])
+        left = (mid[0] - 0.6 * math.sin(h), mid[1] + 0.6 * math.cos(h))
+        right = (mid[0] + 0.6 * math.sin(h), mid[1] - 0.6 * math.cos(h))
+        f = self.floor
 
-            def room(p: tuple[float, float]) -> float:
-                return min(p[0] - f.x_min, f.x_max - p[0], p[1] - f.y_min, f.y_max - p[1])
+        def room(p: tuple[float, float]) -> float:
+            return min(p[0] - f.x_min, f.x_max - p[0], p[1] - f.y_min, f.y_max - p[1])
 
-            if room(right) > room(left):
-                off = (0.0, -0.6)
-        return off
+        return (ox, -oy) if room(right) > room(left) else (ox, oy)
 
     # -- crossings --------------------------------------------------------------------------
 
@@ -220,7 +227,7 @@ class _Gen:
         if talk_s is not None and members:
             t_talk0, t_talk1, talk_q = self._talk_on_the_way(tl, t, path, v, members, talk_s)
         elif route.wait_s is not None:
-            self._wait_at_door(tl, path, v, route.wait_s)
+            self._wait_at_door(tl, path, v, route.wait_s, t, len(members))
         else:
             tl.append({"leave": {"via": [list(p) for p in path[1:]], "speed": v}})
         look = self.appearance()
@@ -289,9 +296,13 @@ class _Gen:
         path: list[tuple[float, float]],
         v: float,
         wait_s: tuple[float, float],
+        t: float,
+        n_members: int = 0,
     ) -> None:
-        """Append to ``tl`` a walk along ``path`` (speed ``v`` m/s) to 0.5 m in front of
-        its last point, a random wait (``wait_s`` range, s) facing it, and the leave."""
+        """Append to ``tl`` (an arrival at ``t`` s) a walk along ``path`` (speed ``v``
+        m/s) to 0.5 m in front of its last point (or the nearest spot beside it clear of
+        those waiting there then, with room for ``n_members`` companions at their group
+        places), a random wait (``wait_s`` range, s) facing it, and the leave."""
         if len(path) > 2:
             tl.append({"walk": {"to": [list(p) for p in path[1:-1]], "speed": v}})
         last = path[-1]
@@ -304,10 +315,50 @@ class _Gen:
                 before[0] + f * (last[0] - before[0]),
                 before[1] + f * (last[1] - before[1]),
             )
+        w = max(float(self.rng.uniform(*sorted(wait_s))), 0.5)
+        t_arrive = t + _path_length([*path[:-1], stop]) / v
+        h = math.atan2(stop[1] - before[1], stop[0] - before[0])
+        rel = [(0.0, 0.0)] + [
+            (ox * math.cos(h) - oy * math.sin(h), ox * math.sin(h) + oy * math.cos(h))
+            for ox, oy in (self.side_offset(path, k) for k in range(n_members))
+        ]
+        t_leave = t_arrive + w + math.dist(stop, last) / 0.8
+        stop = self._free_wait_spot(stop, t_arrive, t_leave, rel)
         tl.append({"walk": {"to": [list(stop)], "speed": v}})
-        w = float(self.rng.uniform(*sorted(wait_s)))
-        tl.append({"wait": {"duration": max(w, 0.5), "face": list(last)}})
+        tl.append({"wait": {"duration": w, "face": list(last)}})
         tl.append({"leave": {"via": [list(last)], "speed": 0.8}})
+
+    def _free_wait_spot(
+        self,
+        stop: tuple[float, float],
+        t0: float,
+        t1: float,
+        rel: list[tuple[float, float]],
+    ) -> tuple[float, float]:
+        """The spot nearest ``stop`` (m) whose party (people at ``rel``, m from the spot)
+        keeps :data:`WAIT_SPACING_M` from everyone waiting during [t0, t1] s (rings of
+        spots around it; the leader's spot on the floor and clear of props); the party's
+        places are reserved for [t0, t1]. No randomness: the seed's stream is untouched."""
+        busy = [(x, y) for x, y, a, b in self.wait_spots if a < t1 and b > t0]
+        cands = [stop]
+        for r in range(1, WAIT_RINGS + 1):
+            for j in range(WAIT_ANGLES):
+                ang = 2 * math.pi * j / WAIT_ANGLES
+                rr = r * WAIT_SPACING_M
+                cands.append((stop[0] + rr * math.cos(ang), stop[1] + rr * math.sin(ang)))
+        f, m = self.floor, 0.25
+        best = stop
+        for c in cands:
+            on = f.x_min + m <= c[0] <= f.x_max - m and f.y_min + m <= c[1] <= f.y_max - m
+            if not (on and self.free(c, 0.3)):
+                continue
+            party = [(c[0] + dx, c[1] + dy) for dx, dy in rel]
+            if all(math.dist(p, q) >= WAIT_SPACING_M for p in party for q in busy):
+                best = c
+                break
+        for dx, dy in rel:
+            self.wait_spots.append((best[0] + dx, best[1] + dy, t0, t1))
+        return best
 
     def _member_timeline(
         self,
