@@ -1021,17 +1021,14 @@ class _Builder:
         pxy = place(ts)
         px, py = pxy[:, 0], pxy[:, 1]
         t0 = self.t
-        kt, kxy = [t0], [self.xy]
         for ti, x, y in zip(ts, px, py, strict=True):
             p = (
                 float(np.clip(x, self.floor.x_min, self.floor.x_max)),
                 float(np.clip(y, self.floor.y_min, self.floor.y_max)),
             )
             self.key(float(ti), p)
-            kt.append(float(ti))
-            kxy.append(p)
-        for a, b, moving in _group_stretches(np.array(kt), np.array(kxy)):
-            self.activity(a, b, "group" if moving else "stand")
+        for a, b, label in _companion_stretches(t0, self.t, leader.activities):
+            self.activity(a, b, label)
         self.track.interactions.append((t0, self.t, "walking_together", s.actor))
         if len(pxy) > 1:  # face the way the group walked when it ends
             d = pxy[-1] - pxy[-2]
@@ -1073,34 +1070,24 @@ class _Builder:
             self.track.visits[-1] = (self.track.visits[-1][0], self.t)
 
 
-#: a companion slower than this (m/s) for at least GROUP_STAND_S s stands (its leader
-#: waits or stops): truth labels that stretch ``stand``, not the moving ``group``
-GROUP_STAND_SPEED = 0.15
-GROUP_STAND_S = 1.0
-
-
-def _group_stretches(t: np.ndarray, xy: np.ndarray) -> list[tuple[float, float, bool]]:
-    """Split a companion's keyframes (times ``t`` s, shape (n,); places ``xy`` m, shape
-    (n, 2)) into ``(t0, t1, moving)`` stretches: standing where its speed stays below
-    :data:`GROUP_STAND_SPEED` for at least :data:`GROUP_STAND_S`, moving elsewhere."""
-    if len(t) < 2:
-        return []
-    dt = np.diff(t)
-    v = np.hypot(*np.diff(xy, axis=0).T) / np.maximum(dt, 1e-9)
-    slow = v < GROUP_STAND_SPEED
-    out: list[tuple[float, float, bool]] = []
-    i = 0
-    while i < len(slow):
-        j = i
-        while j + 1 < len(slow) and slow[j + 1] == slow[i]:
-            j += 1
-        stand = bool(slow[i]) and t[j + 1] - t[i] >= GROUP_STAND_S
-        a, b = float(t[i]), float(t[j + 1])
-        if out and out[-1][2] == (not stand):
-            out[-1] = (out[-1][0], b, out[-1][2])
-        else:
-            out.append((a, b, not stand))
-        i = j + 1
+def _companion_stretches(
+    t0: float, t1: float, leader_acts: list[tuple[float, float, str]]
+) -> list[tuple[float, float, str]]:
+    """Truth labels of a companion walking with a leader over [t0, t1] s: ``wait``
+    while the leader waits (a ``wait`` step: the group stands by a door), ``group``
+    elsewhere. Leader activities are ``(t0 s, t1 s, label)``."""
+    out: list[tuple[float, float, str]] = []
+    t = t0
+    for a, b, label in sorted(leader_acts):
+        if label != "wait" or b <= t or a >= t1:
+            continue
+        a, b = max(a, t), min(b, t1)
+        if a > t:
+            out.append((t, a, "group"))
+        out.append((a, b, "wait"))
+        t = b
+    if t1 > t:
+        out.append((t, t1, "group"))
     return out
 
 

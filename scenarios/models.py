@@ -442,7 +442,8 @@ class WalkWith(_Step):
     """
 
     ACTOR_REFS: ClassVar[tuple[str, ...]] = ("actor",)
-    ACTIVITIES: ClassVar[dict[str, str]] = {"group": "moving"}
+    #: ``wait`` while the leader waits (a ``wait`` step), ``group`` elsewhere
+    ACTIVITIES: ClassVar[dict[str, str]] = {"group": "moving", "wait": "stationary"}
 
     actor: ObjectId
     offset: Vec2 = (0.0, 0.7)
