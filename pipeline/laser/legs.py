@@ -33,7 +33,8 @@ model: constant velocity, white acceleration, world frame, metres). Per step
    one. A person who stands still from the moment they appear (vigil's walkers stand
    for a second where they enter) is born after ``birth_static_s`` if their two legs
    were seen at most ``birth_stance_max_m`` apart in ``birth_hits`` sightings.
-5. **Death** and duplicate suppression as in the waist model.
+5. **Death** and duplicate suppression as in the waist model (shared:
+   :class:`.particles.PeopleTracker`).
 
 Output: the :class:`.tracker.Track` snapshots of the waist model, so the pipeline
 (:mod:`.run`, ``tracker_model: legs``) writes the same ``tracks_ground.parquet``.
@@ -51,7 +52,7 @@ from scipy.optimize import linear_sum_assignment
 from pipeline.config_model import NonNegFloat, NonNegInt, PosFloat, PosInt, config_dataclass
 
 from .legs_detect import LegDetection, LegDetectorConfig
-from .tracker import ParticleBank, Track
+from .particles import PeopleTracker, Track
 
 __all__ = ["LegTracker", "LegTrackerConfig"]
 
@@ -86,6 +87,8 @@ class LegTrackerConfig:
         birth_exclusion_m: free legs this close to a person start no candidate.
         max_unseen_s: a person unseen for longer than this dies.
         merge_dist_m, merge_time_s: duplicate-track suppression.
+        merge_max_age_s: only a person born less than this before it came close to
+            another is a duplicate (0 = any age, as the leg tracker was tuned).
         seed: seed of the particle noise.
     """
 
@@ -110,16 +113,8 @@ class LegTrackerConfig:
     max_unseen_s: NonNegFloat = 2.0
     merge_dist_m: NonNegFloat = 0.35
     merge_time_s: NonNegFloat = 1.0
+    merge_max_age_s: NonNegFloat = 0.0
     seed: NonNegInt = 0
-
-
-@dataclass
-class _Person:
-    id: int
-    hits: int
-    last_seen: float
-    born: float
-    observed: bool = False
 
 
 @dataclass
@@ -138,8 +133,9 @@ def _lone_centre(det: LegDetection, push: float) -> NDArray[np.float64]:
     return det.centre + push * det.ray / n if n > 0.5 else det.centre
 
 
-class LegTracker:
-    """Per-step people tracker from leg detections (see module docstring).
+class LegTracker(PeopleTracker):
+    """Per-step people tracker from leg detections (see module docstring; the
+    prediction, deaths and snapshots are :class:`.particles.PeopleTracker`'s).
 
     Usage::
 
@@ -148,16 +144,11 @@ class LegTracker:
             tracks = tracker.update(t, legs)
     """
 
+    config: LegTrackerConfig
+    candidates: list[_Candidate]
+
     def __init__(self, config: LegTrackerConfig | None = None):
-        self.config = config or LegTrackerConfig()
-        self.rng = np.random.default_rng(self.config.seed)
-        self.tracks: list[_Person] = []
-        self.bank = ParticleBank(self.config.n_particles, self.rng)
-        self._pred = np.zeros((0, 2))
-        self.candidates: list[_Candidate] = []
-        self.t: float | None = None
-        self.next_id = 1
-        self._close: dict[tuple[int, int], float] = {}
+        super().__init__(config or LegTrackerConfig())
 
     # ------------------------------------------------------------------ association
     def _associate(self, legs: list[LegDetection]) -> tuple[list[list[int]], list[int]]:
@@ -268,40 +259,6 @@ class LegTracker:
                 keep.append(c)
         self.candidates = keep
 
-    def _spawn(self, mean: NDArray[np.float64], hits: int, t: float) -> None:
-        cfg = self.config
-        self.bank.add(mean, cfg.init_pos_sigma_m, cfg.init_vel_sigma)
-        self.tracks.append(_Person(self.next_id, hits, t, t, True))
-        self.next_id += 1
-
-    # ------------------------------------------------------------------ death
-    def _deaths(self, t: float, dt: float) -> None:
-        cfg = self.config
-        alive = np.array([t - p.last_seen <= cfg.max_unseen_s for p in self.tracks], bool)
-        if not alive.all():
-            self._drop(alive)
-        if len(self.tracks) < 2:
-            self._close.clear()
-            return
-        m = self.bank.means()[:, :2]
-        d = np.hypot(m[:, None, 0] - m[None, :, 0], m[:, None, 1] - m[None, :, 1])
-        close: dict[tuple[int, int], float] = {}
-        dead: set[int] = set()
-        ii, jj = np.nonzero(np.triu(d < cfg.merge_dist_m, 1))
-        for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
-            a, b = self.tracks[i], self.tracks[j]
-            key = (a.id, b.id)
-            close[key] = self._close.get(key, 0.0) + dt
-            if close[key] > cfg.merge_time_s:
-                dead.add(b.id if (b.hits, -b.born) < (a.hits, -a.born) else a.id)
-        self._close = close
-        if dead:
-            self._drop(np.array([p.id not in dead for p in self.tracks], bool))
-
-    def _drop(self, keep: NDArray[np.bool_]) -> None:
-        self.tracks = [p for p, k in zip(self.tracks, keep.tolist(), strict=True) if k]
-        self.bank.keep(keep)
-
     # ------------------------------------------------------------------ public
     def update(self, t: float, legs: list[LegDetection]) -> list[Track]:
         """Advance to time ``t`` (seconds) with this step's leg detections.
@@ -314,14 +271,7 @@ class LegTracker:
             Every live person (observed this step or coasting), oldest first.
         """
         cfg = self.config
-        dt = 0.0 if self.t is None else float(t - self.t)
-        if dt < 0:
-            raise ValueError(f"time went backwards: {t} < {self.t}")
-        self.t = float(t)
-        self.bank.predict(dt, cfg.accel_sigma, cfg.max_speed)
-        self._pred = self.bank.means()[:, :2] if self.tracks else np.zeros((0, 2))
-        for p in self.tracks:
-            p.observed = False
+        dt = self._predict(t)
         assigned, free = self._associate(legs)
         groups: dict[bool, tuple[list[int], list[NDArray]]] = {True: ([], []), False: ([], [])}
         for k, (person, got) in enumerate(zip(self.tracks, assigned, strict=True)):
@@ -330,17 +280,11 @@ class LegTracker:
             z, two = self._measure(legs, got)
             groups[two][0].append(k)
             groups[two][1].append(z)
-            person.observed = True
-            person.hits += 1
-            person.last_seen = self.t
+            self._seen(person)
         for two, sigma in ((True, cfg.meas_sigma_two_m), (False, cfg.meas_sigma_one_m)):
             which, zs = groups[two]
             if which:
                 self.bank.update(np.array(which, np.int64), np.stack(zs), sigma)
-        self._births(self.t, legs, free)
-        self._deaths(self.t, dt)
-        means = self.bank.means() if self.tracks else np.zeros((0, 4))
-        return [
-            Track(p.id, m[0], m[1], m[2], m[3], p.observed, p.hits, p.last_seen, p.born)
-            for p, m in zip(self.tracks, means.tolist(), strict=True)
-        ]
+        self._births(float(t), legs, free)
+        self._deaths(float(t), dt)
+        return self._snapshots()
