@@ -73,6 +73,8 @@ class ParticleBank:
         self.rng = rng
         self.particles = np.zeros((0, n_particles, 4))
         self.weights = np.zeros((0, n_particles))
+        #: cached :meth:`means` of the current state (None: stale)
+        self._means: NDArray[np.float64] | None = None
 
     def __len__(self) -> int:
         return int(self.particles.shape[0])
@@ -83,16 +85,20 @@ class ParticleBank:
         p = np.asarray(mean, dtype=np.float64) + self.rng.standard_normal((self.n, 4)) * sig
         self.particles = np.concatenate([self.particles, p[None]])
         self.weights = np.concatenate([self.weights, np.full((1, self.n), 1.0 / self.n)])
+        self._means = None
 
     def keep(self, mask: NDArray[np.bool_]) -> None:
         """Keep only the filters where ``mask (T,)`` is True."""
         self.particles = self.particles[mask]
         self.weights = self.weights[mask]
+        if self._means is not None:  # each row's mean is its own: the kept rows stay valid
+            self._means = self._means[mask]
 
     def predict(self, dt: float, accel_sigma: float, max_speed: float) -> None:
         """Constant-velocity step with white acceleration over ``dt`` seconds, all filters."""
         if dt <= 0 or len(self) == 0:
             return
+        self._means = None
         p = self.particles
         a = self.rng.standard_normal((*p.shape[:2], 2)) * accel_sigma
         p[..., :2] += p[..., 2:] * dt + (0.5 * dt * dt) * a
@@ -107,6 +113,7 @@ class ParticleBank:
         each filter whose effective sample size falls below ``N/2`` is resampled."""
         if which.size == 0:
             return
+        self._means = None
         pp = self.particles[which, :, :2]
         d2 = ((pp - z[:, None, :]) ** 2).sum(axis=2)
         logw = np.log(np.maximum(self.weights[which], 1e-300)) - 0.5 * d2 / (sigma * sigma)
@@ -123,8 +130,11 @@ class ParticleBank:
             self.weights[f] = 1.0 / self.n
 
     def means(self) -> NDArray[np.float64]:
-        """``(T, 4)`` weighted mean states."""
-        return np.einsum("tn,tnk->tk", self.weights, self.particles)
+        """``(T, 4)`` weighted mean states (computed once per state: the array is shared,
+        do not modify it)."""
+        if self._means is None:
+            self._means = np.einsum("tn,tnk->tk", self.weights, self.particles)
+        return self._means
 
 
 @dataclass
