@@ -1027,7 +1027,8 @@ class _Builder:
                 float(np.clip(y, self.floor.y_min, self.floor.y_max)),
             )
             self.key(float(ti), p)
-        self.activity(t0, self.t, "group")
+        for a, b, label in _companion_stretches(t0, self.t, leader.activities):
+            self.activity(a, b, label)
         self.track.interactions.append((t0, self.t, "walking_together", s.actor))
         if len(pxy) > 1:  # face the way the group walked when it ends
             d = pxy[-1] - pxy[-2]
@@ -1067,6 +1068,27 @@ class _Builder:
         self.track.t_exit = self.t
         if self.track.visits:
             self.track.visits[-1] = (self.track.visits[-1][0], self.t)
+
+
+def _companion_stretches(
+    t0: float, t1: float, leader_acts: list[tuple[float, float, str]]
+) -> list[tuple[float, float, str]]:
+    """Truth labels of a companion walking with a leader over [t0, t1] s: ``wait``
+    while the leader waits (a ``wait`` step: the group stands by a door), ``group``
+    elsewhere. Leader activities are ``(t0 s, t1 s, label)``."""
+    out: list[tuple[float, float, str]] = []
+    t = t0
+    for a, b, label in sorted(leader_acts):
+        if label != "wait" or b <= t or a >= t1:
+            continue
+        a, b = max(a, t), min(b, t1)
+        if a > t:
+            out.append((t, a, "group"))
+        out.append((a, b, "wait"))
+        t = b
+    if t1 > t:
+        out.append((t, t1, "group"))
+    return out
 
 
 def _push_out(p: tuple[float, float], prop: object, clearance: float) -> tuple[float, float]:
