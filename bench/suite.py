@@ -448,7 +448,12 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
     spec = apply_knobs(spec, cell.variant.knobs)
     cams = _cell_cameras(spec, cell.cameras)
     key = dataset_key(
-        spec.model_dump(mode="json"), cell.seed, cell.duration, cell.render, version, cams,
+        spec.model_dump(mode="json"),
+        cell.seed,
+        cell.duration,
+        cell.render,
+        version,
+        cams,
         cell.start,
     )
     ds = Path(out_dir) / paths.bench_dataset(key)

@@ -41,7 +41,7 @@ def test_cam3_is_the_one_camera_concourse_camera() -> None:
     assert c == {"name": "cam3", "width": 720, "height": 576, "fps": 25.0, "fx": 900.0,
                  "fy": 900.0, "cx": None, "cy": None, "dist": (0.0,) * 5,
                  "position": (7.0, -7.0, 5.5), "look_at": (-1.0, 1.5, 0.0),
-                 "noise_sigma": 2.5, "jpeg_quality": 85}  # fmt: skip
+                 "noise_sigma": 2.5, "jpeg_quality": 85, "jitter_px": None}  # fmt: skip
 
 
 def test_heights_distances_and_bearings_differ_one_close() -> None:
