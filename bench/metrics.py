@@ -39,6 +39,7 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from bench.box_iou import EPS, box_iou
 from bench.movers import assign_to_movers, summarise
 from contracts.errors import VigilError
 
@@ -73,7 +74,7 @@ VALID, DISTRACTOR, OTHER = 1, 2, 0
 #: frame → (ids (N,), values (N, D)); D = 4 for boxes (x, y, w, h) px, 2 for ground (x, y) m
 FrameData = Mapping[int, tuple[np.ndarray, np.ndarray]]
 
-_EPS = np.finfo("float").eps
+_EPS = EPS
 
 
 def _trackeval_metrics() -> Any:
@@ -90,26 +91,6 @@ def _trackeval_metrics() -> Any:
 
 
 # ------------------------------------------------------------------ distances and grouping
-
-
-def box_iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(N, M) IoU of (N, 4) and (M, 4) boxes (x, y, w, h) px, exactly as TrackEval's
-    ``_calculate_box_ious`` (zero for empty boxes and empty unions)."""
-    a = np.asarray(a, dtype=float).reshape(-1, 4)
-    b = np.asarray(b, dtype=float).reshape(-1, 4)
-    a = np.concatenate([a[:, :2], a[:, :2] + a[:, 2:]], axis=1)
-    b = np.concatenate([b[:, :2], b[:, :2] + b[:, 2:]], axis=1)
-    lo = np.minimum(a[:, None, :], b[None, :, :])
-    hi = np.maximum(a[:, None, :], b[None, :, :])
-    inter = np.maximum(lo[..., 2] - hi[..., 0], 0) * np.maximum(lo[..., 3] - hi[..., 1], 0)
-    area1 = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1])
-    area2 = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-    union = area1[:, None] + area2[None, :] - inter
-    inter[area1 <= _EPS, :] = 0
-    inter[:, area2 <= _EPS] = 0
-    inter[union <= _EPS] = 0
-    union[union <= _EPS] = 1
-    return inter / union
 
 
 def iou_distances(truth: np.ndarray, hyp: np.ndarray, min_iou: float = IMAGE_IOU) -> np.ndarray:

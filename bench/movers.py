@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from bench.box_iou import box_iou
 from scenarios.movers import MOVER_CLASSES
 
 FrameData = Mapping[int, tuple[np.ndarray, np.ndarray]]
@@ -121,8 +122,6 @@ def box_movers_block(
     :func:`bench.metrics.box_sequence` (all truth boxes, IoU ≥ ``iou_min``, maximal IoU),
     counting hypotheses assigned to mover boxes. Arrays: truth (N,) / (N, 4) (x, y, w, h
     px) with class ``kind``; hypotheses (M,) / (M, 4)."""
-    from bench.metrics import box_iou
-
     _, present = frames_of_movers(frame, ids, kind, box)
     matches: list[Match] = []
     if present:

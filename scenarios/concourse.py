@@ -519,25 +519,26 @@ class ConcourseGen:
         returns the number of people added (0 when the party enters after the end)."""
         t_enter = float(timeline[0]["enter"]["at"])
         ids = [self.gen.new_id() for _ in range(size)]  # whether kept or not: the same
-        if t_enter >= self.gen.duration:  # person has the same id in every session length
-            return size
-        leader = ids[0]
-        self.gen.add(leader, "passenger", timeline)
         c, s = math.cos(heading), math.sin(heading)
-        n = 1
+        companions: list[tuple[int, float, float, tuple[float, float]]] = []
         for k in range(size - 1):
             ox, oy = COMPANION_OFFSETS[k % len(COMPANION_OFFSETS)]
             p = (start[0] + ox * c - oy * s, start[1] + ox * s + oy * c)
-            if not (self.on_floor(p, 0.2) and self.free(p, 0.1)):
-                continue
-            mid = ids[k + 1]
+            if self.on_floor(p, 0.2) and self.free(p, 0.1):
+                companions.append((ids[k + 1], ox, oy, p))
+        # a party that enters after the end counts as the people it would have had, so
+        # that the planning (and every later id) is the same in every session length
+        if t_enter >= self.gen.duration:
+            return 1 + len(companions)
+        leader = ids[0]
+        self.gen.add(leader, "passenger", timeline)
+        for mid, ox, oy, p in companions:
             tl = [
                 {"enter": {"point": _xy(p), "at": t_enter, "heading_deg": math.degrees(heading)}},
                 {"walk_with": {"actor": leader, "offset": [ox, oy]}},
             ]
             self.gen.add(mid, "passenger", tl)
-            n += 1
-        return n
+        return 1 + len(companions)
 
     def _walk_through(self, path: list[tuple[float, float]], t: float, v: float, size: int) -> int:
         """A party walking ``path`` at ``v`` m/s, at its first point at ``t`` s (when

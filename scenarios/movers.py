@@ -19,7 +19,7 @@ Units: seconds, metres, m/s; world frame.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -27,8 +27,23 @@ from contracts.errors import VigilError
 from scenarios.appearance import random_appearance
 from scenarios.models import Actor, Appearance, Movers, PoissonRoutes, Pushes, Route, ScenarioSpec
 
-if TYPE_CHECKING:  # pragma: no cover
-    from scenarios.population import _Gen
+
+class MoversHost(Protocol):
+    """What :func:`expand_movers` needs of the population expander
+    (:class:`scenarios.population._Gen`; a protocol, so that this module does not import
+    it): the spec, the run's seed and session length (s), new actor ids, the expansion
+    it appends to, and its route jitter."""
+
+    spec: ScenarioSpec
+    seed: int
+    duration: float
+    out: Any  # scenarios.population.Expansion: ``.actors`` is a list of Actor
+
+    def new_id(self) -> int: ...
+
+    def jitter_path(
+        self, route: Route, sigma: float, rng: np.random.Generator | None = None
+    ) -> list[tuple[float, float]]: ...
 
 #: truth classes of objects that are not persons or luggage
 MOVER_CLASSES = ("trolley", "pushchair", "bicycle")
@@ -123,7 +138,7 @@ def movers_routes(spec: ScenarioSpec, g: Movers) -> list[Route]:
     return [r for p in spec.population if isinstance(p, PoissonRoutes) for r in p.routes]
 
 
-def expand_movers(gen: _Gen, g: Movers) -> None:
+def expand_movers(gen: MoversHost, g: Movers) -> None:
     """Append the movers of ``g`` to ``gen.out.actors`` (ids from ``gen.new_id``).
 
     Arrivals are uniform over ``[t_start, horizon)`` per kind (horizon: the spec's

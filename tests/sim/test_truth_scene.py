@@ -22,7 +22,7 @@ def _camera() -> PinholeCamera:
 
 
 def _person(pid: int, x: float, y: float = 0.0) -> SimpleNamespace:
-    return SimpleNamespace(id=pid, x=x, y=y)
+    return SimpleNamespace(id=pid, x=x, y=y, kind="person")
 
 
 def _bag(lid: int, x: float, carried_by: int | None) -> SimpleNamespace:

@@ -61,7 +61,7 @@ def test_row_groups_of_fixed_size(tmp_path, monkeypatch, batch):
 
 def _state(persons, bags):
     """A TickState-like object: persons (id, x, y), bags (id, x, y, carried_by)."""
-    ps = [SimpleNamespace(id=i, x=x, y=y) for i, x, y in persons]
+    ps = [SimpleNamespace(id=i, x=x, y=y, kind="person") for i, x, y in persons]
     lgs = []
     for i, x, y, c in bags:
         pose = np.eye(4)
