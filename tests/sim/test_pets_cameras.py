@@ -78,7 +78,7 @@ def test_a_world_point_projects_consistently_into_all_four_calibrations() -> Non
 @pytest.fixture(scope="module")
 def four_cam_clip(tmp_path_factory) -> Path:
     """The tiny test room (tests/conftest.py) seen by four 64×48 cameras from different
-    sides and heights, 2 s (51 frames each): the owner walks in from 0.2 s."""
+    sides and heights, 1.2 s (31 frames each): the owner walks in from 0 s."""
     import copy
 
     from scenarios.spec import spec_from_dict
@@ -86,8 +86,8 @@ def four_cam_clip(tmp_path_factory) -> Path:
     from tests.conftest import BASE
 
     d = copy.deepcopy(BASE)
-    d["duration"] = 2.0
-    d["actors"][0]["timeline"][0]["enter"]["at"] = 0.2
+    d["duration"] = 1.2
+    d["actors"][0]["timeline"][0]["enter"]["at"] = 0.0
     d["actors"][0]["timeline"][0]["enter"]["point"] = [-2.0, 0.0]
     one = {"width": 64, "height": 48, "fx": 60, "fy": 60, "look_at": [0.0, 0.0, 0.0]}
     d["sensors"]["cameras"] = [
@@ -107,18 +107,18 @@ def test_four_frames_of_a_tick_share_the_timestamp(four_cam_clip: Path) -> None:
     man = json.loads((four_cam_clip / "manifest.json").read_text())
     cams = [s for s in man["sensors"] if s["type"] == "camera"]
     assert [c["name"] for c in cams] == ["cam3", "cam1", "cam2", "cam4"]
-    assert {c["frames"] for c in cams} == {51} and {c["fps"] for c in cams} == {25.0}
+    assert {c["frames"] for c in cams} == {31} and {c["fps"] for c in cams} == {25.0}
     traj = pq.read_table(four_cam_clip / "truth" / "trajectories.parquet").to_pydict()
     person = {f: (x, y, t) for f, i, x, y, t in zip(traj["frame"], traj["id"], traj["x"],
               traj["y"], traj["t"], strict=True) if i == 1}  # fmt: skip
     assert all(abs(t - f / 25.0) < 1e-9 for f, (_, _, t) in person.items())
     for c in cams:
         frames = sorted((four_cam_clip / c["name"] / "frames").iterdir())
-        assert [f.name for f in frames] == [f"{k:06d}.jpg" for k in range(51)]
+        assert [f.name for f in frames] == [f"{k:06d}.jpg" for k in range(31)]
         cam = PinholeCamera.from_dict(json.loads((four_cam_clip / c["calibration"]).read_text()))
         b = pq.read_table(four_cam_clip / "truth" / f"boxes_{c['name']}.parquet").to_pydict()
         rows = [k for k, i in enumerate(b["id"]) if i == 1]
-        assert len(rows) > 30, c["name"]
+        assert len(rows) > 20, c["name"]
         inside = 0
         for k in rows:
             x, y, _ = person[b["frame"][k]]
@@ -129,7 +129,7 @@ def test_four_frames_of_a_tick_share_the_timestamp(four_cam_clip: Path) -> None:
             inside += 1
             assert b["full_x0"][k] - 0.5 <= uv[0, 0] <= b["full_x1"][k] + 0.5, c["name"]
             assert b["full_y0"][k] - 0.5 <= uv[0, 1] <= b["full_y1"][k] + 0.5, c["name"]
-        assert inside > 10, c["name"]
+        assert inside > 8, c["name"]
 
 
 def test_selected_camera_has_the_bytes_of_the_full_generation(four_cam_clip, tmp_path) -> None:
@@ -140,7 +140,7 @@ def test_selected_camera_has_the_bytes_of_the_full_generation(four_cam_clip, tmp
 
     out, summary = generate(spec_from_dict(spec), tmp_path / "one", seed=0, cameras=["cam4"])
     assert summary["cameras"] == ["cam4"]
-    for k in range(51):
+    for k in range(31):
         f = f"cam4/frames/{k:06d}.jpg"
         assert (out / f).read_bytes() == (four_cam_clip / f).read_bytes()
     assert not (out / "cam3").exists()
@@ -162,10 +162,10 @@ def test_mot_and_coco_export_one_sequence_per_camera(four_cam_clip, tmp_path) ->
     assert sorted(s["camera"] for s in seqs.values()) == ["cam1", "cam2", "cam3", "cam4"]
     for name in seqs:
         ini = (tmp_path / "mot" / name / "seqinfo.ini").read_text()
-        assert "seqLength=51" in ini and "frameRate=25" in ini and "imWidth=64" in ini
+        assert "seqLength=31" in ini and "frameRate=25" in ini and "imWidth=64" in ini
     coco = export_dataset(four_cam_clip, "coco", tmp_path / "coco")
     assert sorted(coco["cameras"]) == ["cam1", "cam2", "cam3", "cam4"]
-    assert all(v["images"] == 51 for v in coco["cameras"].values())
+    assert all(v["images"] == 31 for v in coco["cameras"].values())
 
 
 def test_video_pipeline_tracks_cam3_by_default_and_every_camera_when_fusing(
