@@ -67,7 +67,8 @@ def test_json_generate(tmp_path, where):
         "dataset", "scenario", "seed", "ticks", "frames", "seconds", "events", "reference_check"
     }  # fmt: skip
     assert doc["dataset"] == str(out) and doc["scenario"] == "pets-s3" and doc["seed"] == 0
-    assert doc["ticks"] == 76 and doc["frames"] == {"cam3": 0} and doc["seconds"] > 0
+    assert doc["ticks"] == 76 and doc["seconds"] > 0
+    assert doc["frames"] == {"cam3": 0, "cam1": 0, "cam2": 0, "cam4": 0}  # the four cameras
     assert any(TICKS.match(ln) for ln in r.stderr.splitlines())  # progress stays on stderr
     # verify --json on the dataset just written
     v = vigil("verify", str(out), "--json", "--quiet")
