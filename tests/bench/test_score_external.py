@@ -24,7 +24,8 @@ def truth_only(tmp_path_factory) -> Path:
     from sim.generate import generate
 
     spec, _ = resolve("pets-s1")
-    out, _ = generate(spec, tmp_path_factory.mktemp("ds") / "d", duration=4.0, render=False)
+    out, _ = generate(spec, tmp_path_factory.mktemp("ds") / "d", duration=4.0, render=False,
+                      cameras=["cam3"])  # fmt: skip
     return out
 
 
