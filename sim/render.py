@@ -597,12 +597,21 @@ class CameraRenderer:
                     cv2.add(dst, pos[:, a:b], dst=dst)
                     cv2.subtract(dst, neg[:, a:b], dst=dst)
         mask = np.zeros(out.shape[:2], np.uint16)
-        if with_mask and (state.persons or state.luggage):
-            seg, seg_depth = self.renderer.render(
-                self.scene, flags=pr.RenderFlags.SEG, seg_node_map=self.seg_map
-            )
-            mask = seg[:, :, 0].astype(np.uint16) | (seg[:, :, 1].astype(np.uint16) << 8)
-            mask[~self._in_front(seg_depth)] = 0
+        if with_mask and (state.persons or state.luggage) and windows:
+            # the segmentation pass draws the same meshes as the colour pass: read back only
+            # its windows too (outside them nothing is drawn, so the mask is 0 there either
+            # way; bit-identical to the full read-back, checked on 160-person crowds)
+            self._windows = windows
+            try:
+                seg_layers = self.renderer.render(
+                    self.scene, flags=pr.RenderFlags.SEG, seg_node_map=self.seg_map
+                )
+            finally:
+                self._windows = None
+            for win, seg, raw in seg_layers:
+                y0, y1, x0, x1 = win
+                ids = seg[:, :, 0].astype(np.uint16) | (seg[:, :, 1].astype(np.uint16) << 8)
+                np.copyto(mask[y0:y1, x0:x1], ids, where=self._in_front_raw(raw, win))
             if self._maps is not None:
                 mask = cv2.remap(mask, self._maps[0], self._maps[1], cv2.INTER_NEAREST)
             if jit != (0, 0):
