@@ -601,7 +601,9 @@ class CameraRenderer:
             # the segmentation pass draws the same meshes as the colour pass: read back only
             # its windows too (outside them nothing is drawn, so the mask is 0 there either
             # way; bit-identical to the full read-back, checked on 160-person crowds)
-            self._windows = windows
+            area = sum((y1 - y0) * (x1 - x0) for y0, y1, x0, x1 in windows)
+            full = area > 0.6 * out.shape[0] * out.shape[1]  # then one read is cheaper
+            self._windows = [(0, out.shape[0], 0, out.shape[1])] if full else windows
             try:
                 seg_layers = self.renderer.render(
                     self.scene, flags=pr.RenderFlags.SEG, seg_node_map=self.seg_map
