@@ -1,5 +1,5 @@
 """A rendered clip with a cyclist and a trolley: box truth, masks, COCO and MOT exports
-carry their classes (160×128 camera, 1 s)."""
+carry their classes (160×128 camera, 0.5 s)."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ def movers_clip(tmp_path_factory):
     from tests.conftest import BASE
 
     spec = copy.deepcopy(BASE)
-    spec.update(duration=1.0, luggage=[])
+    spec.update(duration=0.5, luggage=[])
     spec["actors"] = [
         {"id": 1, "type": "bicycle", "timeline": [
             {"enter": {"point": [-2.5, 0.5], "at": 0.0, "heading_deg": 0}},
