@@ -397,6 +397,7 @@ def dataset_key(
     render: bool,
     version: str,
     cameras: tuple[str, ...] | None = None,
+    *,
     start: float = 0.0,
 ) -> str:
     """Cache key of a dataset (``cameras`` and ``start`` enter only when given / non-zero,
@@ -453,8 +454,8 @@ def prepare_dataset(cell: Cell, out_dir: str, version: str) -> tuple[Path, str, 
         cell.duration,
         cell.render,
         version,
-        cams,
-        cell.start,
+        cameras=cams,
+        start=cell.start,
     )
     ds = Path(out_dir) / paths.bench_dataset(key)
     if not (ds / "manifest.json").is_file():

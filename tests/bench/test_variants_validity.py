@@ -101,8 +101,8 @@ def test_clip_gives_the_cell_its_start_and_end_and_its_own_dataset():
     s1 = next(c for c in expand(_suite()) if c.scenario == "pets-s1")
     assert (s1.start, s1.duration) == (6.0, 26.0)
     d = resolve("pets-s1")[0].model_dump(mode="json")
-    assert dataset_key(d, 3, 26.0, True, "v") != dataset_key(d, 3, 26.0, True, "v", 6.0)
-    assert dataset_key(d, 3, 26.0, True, "v") == dataset_key(d, 3, 26.0, True, "v", 0.0)
+    assert dataset_key(d, 3, 26.0, True, "v") != dataset_key(d, 3, 26.0, True, "v", start=6.0)
+    assert dataset_key(d, 3, 26.0, True, "v") == dataset_key(d, 3, 26.0, True, "v", start=0.0)
     with pytest.raises(ValueError, match="before its end"):
         ScenarioEntry(name="pets-s1", clip=(10, 5))
     with pytest.raises(ValueError, match="not both"):
