@@ -39,7 +39,9 @@ def test_pycocotools_loads_and_masks_decode_exactly(clip, cam, request, tmp_path
     out = tmp_path / "coco"
     doc = export_dataset(ds, "coco", out)
     coco = COCO(str(out / doc["cameras"][cam]["file"]))
-    assert [c["name"] for c in coco.loadCats(coco.getCatIds())] == ["person", "luggage"]
+    # every truth class is a category (movers' too), whether or not the clip has one
+    names = [c["name"] for c in coco.loadCats(coco.getCatIds())]
+    assert names == ["person", "luggage", "bicycle", "trolley", "pushchair"]
     boxes = pq.read_table(ds / "truth" / f"boxes_{cam}.parquet").to_pandas()
     vis = {(int(r.frame), int(r.id)): r for r in boxes.itertuples()}
     n_ann = 0
