@@ -39,7 +39,8 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from bench.box_iou import EPS, box_iou
+from bench.box_iou import EPS as _EPS
+from bench.box_iou import box_iou
 from bench.movers import assign_to_movers, summarise
 from contracts.errors import VigilError
 
@@ -74,7 +75,6 @@ VALID, DISTRACTOR, OTHER = 1, 2, 0
 #: frame → (ids (N,), values (N, D)); D = 4 for boxes (x, y, w, h) px, 2 for ground (x, y) m
 FrameData = Mapping[int, tuple[np.ndarray, np.ndarray]]
 
-_EPS = EPS
 
 
 def _trackeval_metrics() -> Any:

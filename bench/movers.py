@@ -126,11 +126,16 @@ def box_movers_block(
     matches: list[Match] = []
     if present:
         is_mover = np.isin(np.asarray(kind, dtype=str), MOVER_CLASSES)
+        # rows sorted by frame once; each frame's rows are then one slice (a mask over
+        # every row per frame was O(frames × rows))
+        go = np.argsort(frame, kind="stable")
+        ho = np.argsort(hyp_frame, kind="stable")
+        gf, hf = np.asarray(frame)[go], np.asarray(hyp_frame)[ho]
         for f in np.unique(frame[is_mover]).tolist():
-            g = frame == f
-            h = hyp_frame == f
-            if not h.any():
+            h = ho[np.searchsorted(hf, f, "left") : np.searchsorted(hf, f, "right")]
+            if not h.size:
                 continue
+            g = go[np.searchsorted(gf, f, "left") : np.searchsorted(gf, f, "right")]
             sim = box_iou(box[g], hyp_box[h])
             score = np.where(sim < iou_min - 1e-9, 0.0, sim)
             rows, cols = linear_sum_assignment(-score)

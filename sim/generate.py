@@ -153,7 +153,7 @@ def generate(
     """
     t_start = time.perf_counter()
     picked = tuple(cameras) if cameras is not None else None
-    camera_indices(spec, picked)  # a bad name fails before anything runs
+    chosen = camera_indices(spec, picked)  # a bad name fails before anything runs
     check_budget(spec, duration, render, lasers=lasers, cameras=picked)  # before allocating
     ctx = GenerateContext(seed, duration, render, lasers, workers, laser_caster, frame_sink, picked)
     sensors = build_sensors(spec, ctx)
@@ -192,8 +192,8 @@ def generate(
         "ticks": sim.n_ticks - origin.k0,
         "events": events,
     }
-    summary["frames"] = [0 for _ in camera_indices(spec, picked)]
-    summary["cameras"] = [spec.sensors.cameras[i].name for i in camera_indices(spec, picked)]
+    summary["frames"] = [0 for _ in chosen]
+    summary["cameras"] = [spec.sensors.cameras[i].name for i in chosen]
     for sensor in sensors:
         summary.update(sensor.summary())
     return path, summary
