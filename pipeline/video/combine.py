@@ -5,6 +5,14 @@ from the blob tracker, the first trajectory supersedes the second one"; the
 blob tracker adds the objects the human tracker misses (luggage, and people
 the detector does not fire on).
 
+Before the combination, :func:`split_identity_switches` cuts the human tracks that
+jump from one person to another: a human track that follows one blob track (the
+blob tracker's own identities, before the luggage classification cuts static spells
+out of them) for a while and then another, while both blob tracks live on either side
+of the change — the person it followed goes on, the one it follows next was there
+before (the colour tracker slides onto a companion who comes close) — is cut at the
+change, and each piece is combined on its own.
+
 Rules implemented by :func:`combine_trajectories` (offline, over whole
 trajectories, because "largely overlaps" is a property of trajectories):
 
@@ -35,6 +43,7 @@ Output identities are renumbered 1, 2, … in order of first appearance
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal, NamedTuple
@@ -52,6 +61,7 @@ __all__ = [
     "combine_trajectories",
     "mean_inside",
     "mean_iou",
+    "split_identity_switches",
 ]
 
 CombinedKind = Literal["human", "luggage"]
@@ -80,6 +90,14 @@ class CombineConfig:
             blob box to be explained by the human tracker in that frame.
         fill_gaps: give a superseded blob's extra frames to the human track.
         min_blob_frames: blob-only tracks with fewer output frames are dropped (noise).
+        switch_min_frames: :func:`split_identity_switches` — a human track is cut where
+            the blob track it follows changes, if it followed each of the two for at
+            least this many frames and each of the two blob tracks lives at least this
+            long on the other side of the change (0 = off). 25 frames = 1 s at 25
+            frames/s: a colour model caught by a passer-by for less is not told from a
+            merge.
+        switch_iou: :func:`split_identity_switches` — the blob track a human box follows
+            in a frame is the non-luggage blob box of highest IoU with it, if at least this.
     """
 
     supersede_iou: NonNegFloat = 0.5
@@ -88,6 +106,8 @@ class CombineConfig:
     contain_fraction: NonNegFloat = 0.8
     fill_gaps: bool = True
     min_blob_frames: NonNegInt = 5
+    switch_min_frames: NonNegInt = 25
+    switch_iou: NonNegFloat = 0.3
 
 
 @dataclass
@@ -140,6 +160,80 @@ def mean_inside(part: Trajectory, whole: Trajectory) -> tuple[float, int]:
     y1 = np.minimum(bp[:, 1] + bp[:, 3], bw[:, 1] + bw[:, 3])
     inter = np.clip(x1 - x0, 0, None) * np.clip(y1 - y0, 0, None)
     return float(np.mean(inter / np.maximum(bp[:, 2] * bp[:, 3], 1e-9))), len(common)
+
+
+def _followed_runs(
+    htraj: Trajectory, blob: Mapping[int, Trajectory], min_iou: float
+) -> list[tuple[int | None, int, int, int]]:
+    """Runs ``(blob id | None, first frame, last frame, frames)`` of the blob track each
+    box of ``htraj`` follows (highest IoU among the non-luggage blob boxes of its frame,
+    at least ``min_iou``; None: none), in frame order."""
+    by_frame: dict[int, list[tuple[int, Box]]] = {}
+    for bid, btraj in blob.items():
+        if btraj.kind == "luggage":
+            continue
+        for f, box in btraj.boxes.items():
+            by_frame.setdefault(f, []).append((bid, box))
+    runs: list[tuple[int | None, int, int, int]] = []
+    for f in htraj.frames:
+        cands = by_frame.get(f, [])
+        label: int | None = None
+        if cands:
+            ious = iou_matrix([htraj.boxes[f]], [b for _, b in cands])[0]
+            k = int(np.argmax(ious))
+            if ious[k] >= min_iou:
+                label = cands[k][0]
+        if runs and runs[-1][0] == label:
+            lab, f0, _, n = runs[-1]
+            runs[-1] = (lab, f0, f, n + 1)
+        else:
+            runs.append((label, f, f, 1))
+    return runs
+
+
+def split_identity_switches(
+    human: Mapping[int, Trajectory], blob: Mapping[int, Trajectory], cfg: CombineConfig
+) -> tuple[dict[int, Trajectory], dict[int, list[int]]]:
+    """Identity switches (module docstring): cut human tracks where the blob track they follow
+    changes from ``a`` to ``b`` — each followed for ≥ ``switch_min_frames`` frames
+    (runs shorter than that, or following no blob, are ignored), ``a`` living on for
+    ≥ ``switch_min_frames`` frames after the cut and ``b`` having begun as many frames
+    before it. The later pieces get new ids above every human id, in order.
+
+    Returns:
+        The human trajectories (cut ones replaced by their pieces) and, per cut track
+        id, the ids of its later pieces.
+    """
+    n_min = cfg.switch_min_frames
+    out = dict(human)
+    if n_min <= 0 or not human:
+        return out, {}
+    next_id = max(human) + 1
+    cuts: dict[int, list[int]] = {}
+    for hid in sorted(human):
+        htraj = human[hid]
+        runs = [r for r in _followed_runs(htraj, blob, cfg.switch_iou) if r[0] is not None]
+        runs = [r for r in runs if r[3] >= n_min]
+        at: list[int] = []
+        for (a, _, _, _), (b, f_b, _, _) in itertools.pairwise(runs):
+            if a == b:
+                continue
+            a_frames, b_frames = blob[a].frames, blob[b].frames  # type: ignore[index]
+            a_after = len(a_frames) - int(np.searchsorted(a_frames, f_b))
+            b_before = int(np.searchsorted(b_frames, f_b))
+            if a_after >= n_min and b_before >= n_min:
+                at.append(f_b)
+        if not at:
+            continue
+        edges = [*at, max(htraj.frames) + 1]
+        out[hid] = Trajectory(hid, {f: x for f, x in htraj.boxes.items() if f < at[0]}, htraj.kind)
+        cuts[hid] = []
+        for lo, hi in itertools.pairwise(edges):
+            boxes = {f: x for f, x in htraj.boxes.items() if lo <= f < hi}
+            out[next_id] = Trajectory(next_id, boxes, htraj.kind)
+            cuts[hid].append(next_id)
+            next_id += 1
+    return out, cuts
 
 
 def _superseded(

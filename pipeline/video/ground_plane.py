@@ -69,16 +69,18 @@ class GroundPlaneMapper:
         rays_cam = np.concatenate([norm, np.ones((len(norm), 1))], axis=1)
         return rays_cam @ self.R  # row-wise Rᵀ · d
 
-    def image_to_ground(self, pixels: ArrayLike) -> NDArray[np.float64]:
-        """Map (N, 2) pixels to ground-plane world (x, y), (N, 2) metres.
+    def image_to_ground(self, pixels: ArrayLike, z: float = 0.0) -> NDArray[np.float64]:
+        """Map (N, 2) pixels to world (x, y), (N, 2) metres, on the horizontal plane at
+        height ``z`` (m; 0 = the ground plane): the ground position of the points at
+        that height the pixels see.
 
-        Rays that are parallel to the ground or hit it behind the camera
+        Rays that are parallel to the plane or hit it behind the camera
         (pixels at or above the horizon) give NaN.
         """
         d = self.pixels_to_rays(pixels)
         c = self.centre
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = -c[2] / d[:, 2]
+            s = (float(z) - c[2]) / d[:, 2]
         xy = c[None, :2] + s[:, None] * d[:, :2]
         bad = ~np.isfinite(s) | (s <= 0)
         xy[bad] = np.nan

@@ -17,8 +17,9 @@ would run unchanged on real recordings in the same layout. Per camera:
    mean shift) on those frames; its boxes are linearly interpolated in between.
    All frame counts in :class:`~pipeline.video.human_tracker.HumanTrackerConfig`
    therefore count *detector* frames;
-5. **snapping** of human boxes to single-person blob boxes, then **combination** of
-   both trackers (human tracks supersede overlapping blob tracks),
+5. **snapping** of human boxes to single-person blob boxes, human tracks cut where
+   they jump from one blob track to another (an identity switch), then
+   **combination** of both trackers (human tracks supersede overlapping blob tracks),
    then a **plausibility** filter: human boxes too small or too large for a person
    standing at their ground point, or lying inside another human box, are dropped,
    and human fragments that continue one another on the ground are joined;
@@ -68,7 +69,12 @@ from pipeline.video.background import BackgroundConfig, MedianBackground
 from pipeline.video.blob_tracker import BlobTracker, BlobTrackerConfig
 from pipeline.video.blobs import BlobExtractor
 from pipeline.video.box_refine import RefineConfig, refine_to_foreground
-from pipeline.video.combine import CombineConfig, CombinedTracks, combine_trajectories
+from pipeline.video.combine import (
+    CombineConfig,
+    CombinedTracks,
+    combine_trajectories,
+    split_identity_switches,
+)
 from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, RegionDetector
 from pipeline.video.frames import FrameSource
 from pipeline.video.fusion import FusionConfig, fuse_ground_tracks
@@ -202,6 +208,14 @@ class VideoPipelineConfig:
             constant 0.2 m the slowly leaving pets-s7 seed-1 owner read 0.07–0.18 m
             ahead of himself (−3 frames at 0.8 m/s; −2 with this), the pets-s2 owner
             −5 / −5 (−2 / −3 with this).
+        flat_luggage_height_m: height (m) of luggage lying flat (a luggage box at least as
+            wide as tall in the image: skis, a bag on its side); its ground point is where
+            the ray of its box centre meets the plane at half this height
+            (:func:`ground_tracks_from_combined`). 0.2 m is a prior from the luggage
+            sizes (the smallest extent of a ski carrier 0.2 m, of a suitcase 0.24 m, of a
+            briefcase 0.1 m), not fitted; 0 puts the box centre on the floor (pets-s5
+            held-out seeds 11/12: the skis read 0.155/0.158 m beyond their centre, the
+            ray of a point 0.1 m up meeting the floor that much farther away).
         meanshift_tail_frames: a human track's frames more than this many frames (0.4 s at
             25 frames/s) after its last detection are dropped (:func:`cut_tail`).
         min_track_frames: combined tracks with fewer frames are dropped.
@@ -237,6 +251,7 @@ class VideoPipelineConfig:
     luggage_offset_m: float = 0.1
     person_offset_m: float = 0.2
     person_offset_away_m: NonNegFloat = 0.08
+    flat_luggage_height_m: NonNegFloat = 0.2
     meanshift_tail_frames: NonNegInt = 10
     min_track_frames: NonNegInt = 10
     max_frames: PosInt | None = None
@@ -322,6 +337,7 @@ def ground_tracks_from_combined(
     luggage_offset_m: float = 0.0,
     person_offset_m: float = 0.0,
     person_offset_away_m: float = 0.0,
+    flat_luggage_height_m: float = 0.0,
 ) -> GroundTracks:
     """Ground-plane tracks of combined image tracks: bottom-centre of each box mapped to
     z = 0 (m, world frame), per-track median filter over the track's samples; samples
@@ -330,16 +346,19 @@ def ground_tracks_from_combined(
     (horizontally), except for luggage lying
     flat: a luggage box at least as wide as it is tall (skis, a bag on its side — bags
     standing upright are taller than wide in the image) is an object whose image extent
-    is its footprint, and its ground point is the ground image of the box centre. The
-    person offset shrinks by up to ``person_offset_away_m`` for people moving away from
-    the camera (:func:`~pipeline.video.ground_plane.away_offsets`)."""
+    is its footprint, and its ground point is where the ray of the box centre meets the
+    plane at half ``flat_luggage_height_m`` (the box centre is the image of the object's
+    centre, half its height above the floor, not of a floor point). The person offset
+    shrinks by up to ``person_offset_away_m`` for people moving away from the camera
+    (:func:`~pipeline.video.ground_plane.away_offsets`)."""
     cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
     for tid, traj in sorted(combined.trajectories().items()):
         frames, boxes = traj.as_arrays()
         kind = "luggage" if traj.kind == "luggage" else "human"
         flat = kind == "luggage" and float(np.median(boxes[:, 2] / boxes[:, 3])) >= 1.0
         if flat:
-            xy = mapper.image_to_ground(boxes[:, :2] + boxes[:, 2:] / 2.0)
+            centres = boxes[:, :2] + boxes[:, 2:] / 2.0
+            xy = mapper.image_to_ground(centres, z=flat_luggage_height_m / 2.0)
         else:
             xy = mapper.boxes_to_ground(boxes)
         ok = np.all(np.isfinite(xy), axis=1)
@@ -530,8 +549,10 @@ class CameraTracker:
         }
         blob = classify_luggage(self.blob_tracker.history, mapper, cfg.luggage)
         human, n_snapped = snap_to_blobs(human, blob, mapper, cfg.snap)
+        human, cuts = split_identity_switches(human, self.blob_tracker.history, cfg.combine)
         combined = combine_trajectories(human, blob, cfg.combine)
         n_combined = len(combined.sources)
+        switches = {str(i): v for i, v in sorted(cuts.items())}
         combined, duplicates = merge_duplicates(combined, mapper, cfg.stitch)
         combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
         combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
@@ -542,6 +563,7 @@ class CameraTracker:
             "human_tracks": len(self.human_tracker.history),
             "snapped_boxes": n_snapped,
             "combined_tracks": n_combined,
+            "identity_switches_cut": switches,
             "duplicates_merged": {str(i): v for i, v in sorted(duplicates.items())},
             "plausibility_dropped": dropped,
             "stitched": {str(i): v for i, v in sorted(stitched.items())},
@@ -655,6 +677,7 @@ def write_run(
                 cfg.luggage_offset_m,
                 cfg.person_offset_m,
                 cfg.person_offset_away_m,
+                cfg.flat_luggage_height_m,
             )
             per_camera[c.cam["name"]] = ground
             timer.add("ground_plane", time.perf_counter() - t0)

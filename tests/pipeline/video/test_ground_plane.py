@@ -121,3 +121,16 @@ def test_away_offsets_shrink_for_people_moving_away_from_the_camera() -> None:
     assert size[-1] == pytest.approx(0.2, abs=0.005)  # walking across (cos ≈ 0.04)
     plain = away_offsets(frames, xy, [0.0, 0.0, 5.0], base_m=0.2)
     assert np.allclose(np.linalg.norm(plain, axis=1), 0.2)
+
+
+def test_pixels_map_onto_a_raised_plane() -> None:
+    # A world point at height z projects to a pixel whose ray meets the plane z there.
+    m = GroundPlaneMapper(_oblique())
+    pts = np.array([[0.5, 3.0, 0.1], [-1.0, 6.0, 0.3]])
+    px = m.world_to_image(pts)
+    for p, q in zip(pts, px, strict=True):
+        np.testing.assert_allclose(m.image_to_ground([q], z=p[2])[0], p[:2], atol=1e-6)
+    # on the floor the same ray lands farther from the camera, by z · d / (h − z)
+    far = m.image_to_ground(px[:1])[0]
+    d = np.hypot(*(pts[0, :2] - m.centre[:2]))
+    assert np.hypot(*(far - pts[0, :2])) == pytest.approx(0.1 * d / (4.0 - 0.1), rel=1e-6)

@@ -1,0 +1,48 @@
+"""Human tracks cut where they jump from one blob track to another
+(:func:`pipeline.video.combine.split_identity_switches`)."""
+
+from __future__ import annotations
+
+from pipeline.video.combine import CombineConfig, split_identity_switches
+from pipeline.video.trajectory import Trajectory
+
+A = (100.0, 100.0, 40.0, 100.0)  # person a stands here
+B = (200.0, 100.0, 40.0, 100.0)  # person b
+
+
+def _blob(tid: int, box, frames, kind: str = "mobile") -> Trajectory:
+    return Trajectory(tid, {f: box for f in frames}, kind)
+
+
+def test_a_track_that_jumps_to_a_companion_is_cut_where_it_jumps() -> None:
+    # a is there 0–199, b 50–199; the human track follows a until 99, then b
+    blob = {1: _blob(1, A, range(200)), 2: _blob(2, B, range(50, 200))}
+    h = Trajectory(7, {f: A if f < 100 else B for f in range(200)}, "human")
+    out, cuts = split_identity_switches({7: h}, blob, CombineConfig())
+    assert cuts == {7: [8]}
+    assert out[7].frames == list(range(100)) and out[8].frames == list(range(100, 200))
+    assert set(out[8].boxes.values()) == {B}
+
+
+def test_no_cut_when_the_first_blob_ends_or_the_second_begins_at_the_change() -> None:
+    cfg = CombineConfig()
+    h = Trajectory(1, {f: A if f < 100 else B for f in range(200)}, "human")
+    # a blob track broken in two (its first piece ends at the change) is not a switch
+    ends = {1: _blob(1, A, range(100)), 2: _blob(2, B, range(50, 200))}
+    assert split_identity_switches({1: h}, ends, cfg)[1] == {}
+    # nor is a person the blob tracker gives a new id at the change
+    begins = {1: _blob(1, A, range(200)), 2: _blob(2, B, range(100, 200))}
+    assert split_identity_switches({1: h}, begins, cfg)[1] == {}
+
+
+def test_short_excursions_and_the_off_switch_keep_the_track_whole() -> None:
+    blob = {1: _blob(1, A, range(200)), 2: _blob(2, B, range(200))}
+    # 10 frames on b (< switch_min_frames) and back: one track
+    h = Trajectory(1, {f: B if 90 <= f < 100 else A for f in range(200)}, "human")
+    assert split_identity_switches({1: h}, blob, CombineConfig())[1] == {}
+    jump = Trajectory(1, {f: A if f < 100 else B for f in range(200)}, "human")
+    assert split_identity_switches({1: jump}, blob, CombineConfig(switch_min_frames=0))[1] == {}
+    # two jumps (a → b → a) give two cuts
+    back = Trajectory(1, {f: B if 60 <= f < 120 else A for f in range(200)}, "human")
+    out, cuts = split_identity_switches({1: back}, blob, CombineConfig())
+    assert cuts == {1: [2, 3]} and out[3].frames[0] == 120
