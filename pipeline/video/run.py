@@ -79,6 +79,7 @@ from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, Region
 from pipeline.video.frames import FrameSource
 from pipeline.video.fusion import FusionConfig, fuse_ground_tracks
 from pipeline.video.ground_plane import GroundPlaneMapper, away_offsets, smooth_track
+from pipeline.video.hidden_feet import HiddenFeetConfig, head_ground_points, hidden_mask
 from pipeline.video.human_tracker import HumanTracker, HumanTrackerConfig
 from pipeline.video.mot_io import rows_from_frames, write_mot
 from pipeline.video.plausibility import (
@@ -216,6 +217,8 @@ class VideoPipelineConfig:
             briefcase 0.1 m), not fitted; 0 puts the box centre on the floor (pets-s5
             held-out seeds 11/12: the skis read 0.155/0.158 m beyond their centre, the
             ray of a point 0.1 m up meeting the floor that much farther away).
+        hidden_feet: the ground point of a person whose feet a bag or a nearer person
+            hides comes from the head (:mod:`pipeline.video.hidden_feet`).
         meanshift_tail_frames: a human track's frames more than this many frames (0.4 s at
             25 frames/s) after its last detection are dropped (:func:`cut_tail`).
         min_track_frames: combined tracks with fewer frames are dropped.
@@ -252,6 +255,7 @@ class VideoPipelineConfig:
     person_offset_m: float = 0.2
     person_offset_away_m: NonNegFloat = 0.08
     flat_luggage_height_m: NonNegFloat = 0.2
+    hidden_feet: HiddenFeetConfig = field(default_factory=HiddenFeetConfig)
     meanshift_tail_frames: NonNegInt = 10
     min_track_frames: NonNegInt = 10
     max_frames: PosInt | None = None
@@ -338,6 +342,7 @@ def ground_tracks_from_combined(
     person_offset_m: float = 0.0,
     person_offset_away_m: float = 0.0,
     flat_luggage_height_m: float = 0.0,
+    hidden_feet: HiddenFeetConfig | None = None,
 ) -> GroundTracks:
     """Ground-plane tracks of combined image tracks: bottom-centre of each box mapped to
     z = 0 (m, world frame), per-track median filter over the track's samples; samples
@@ -350,8 +355,11 @@ def ground_tracks_from_combined(
     plane at half ``flat_luggage_height_m`` (the box centre is the image of the object's
     centre, half its height above the floor, not of a floor point). The person offset
     shrinks by up to ``person_offset_away_m`` for people moving away from the camera
-    (:func:`~pipeline.video.ground_plane.away_offsets`)."""
+    (:func:`~pipeline.video.ground_plane.away_offsets`). With ``hidden_feet``, a person
+    whose feet another object's box hides takes the head-based ground point in those
+    frames (:mod:`pipeline.video.hidden_feet`)."""
     cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
+    per_frame = {f: [(o.track_id, o.box) for o in objs] for f, objs in combined.frames.items()}
     for tid, traj in sorted(combined.trajectories().items()):
         frames, boxes = traj.as_arrays()
         kind = "luggage" if traj.kind == "luggage" else "human"
@@ -359,6 +367,9 @@ def ground_tracks_from_combined(
         if flat:
             centres = boxes[:, :2] + boxes[:, 2:] / 2.0
             xy = mapper.image_to_ground(centres, z=flat_luggage_height_m / 2.0)
+        elif kind == "human" and hidden_feet is not None and hidden_feet.enabled:
+            hidden = hidden_mask(tid, frames, boxes, per_frame, hidden_feet)
+            xy = head_ground_points(mapper, boxes, hidden, hidden_feet)
         else:
             xy = mapper.boxes_to_ground(boxes)
         ok = np.all(np.isfinite(xy), axis=1)
@@ -678,6 +689,7 @@ def write_run(
                 cfg.person_offset_m,
                 cfg.person_offset_away_m,
                 cfg.flat_luggage_height_m,
+                cfg.hidden_feet,
             )
             per_camera[c.cam["name"]] = ground
             timer.add("ground_plane", time.perf_counter() - t0)

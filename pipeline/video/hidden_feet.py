@@ -1,0 +1,135 @@
+"""Ground points of people whose feet the camera does not see (a bag or a nearer person
+in front of them).
+
+A person's ground point is the bottom-centre of their box (:mod:`.ground_plane`). When
+something nearer the camera stands in front of their feet — their bag, or a companion
+walking beside them — the box (the blob of both, or a box snapped to it) ends at the
+bottom of that object, and the ground point slides towards it: an owner leaving
+beside a companion stays "at the bag" (pets-s2 held-out seed 7: the warning 15
+frames late).
+
+Such frames are recognised from the other boxes of the frame (:func:`feet_hidden`): a
+box of another object whose bottom reaches the person box's bottom (within
+``bottom_tol`` of its height), that lies under the box's central column, and whose
+top is well below the person's top (``lower_top`` of its height: a bag, or the lower
+part of a nearer person). There the ground point comes from the head instead: the
+ray of the box's top-centre meets the horizontal plane at the person's own image
+height above the floor (:func:`head_ground_points`), the height being measured on the
+track's frames whose feet are seen (the height above the foot point at which the
+top-centre ray passes over it; median over those frames). The ground point so made
+is the same point of the body as the bottom-centre one (the head is over the feet as
+the box's top-centre is over its bottom-centre), so the person offsets apply to both
+alike. A track with fewer than ``min_seen_frames`` seen frames keeps its bottom points.
+
+Boxes are (x, y, w, h) full-frame px; heights in metres.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pipeline.config_model import NonNegFloat, NonNegInt, config_dataclass
+from pipeline.video.ground_plane import GroundPlaneMapper, box_bottom_centres
+
+__all__ = [
+    "HiddenFeetConfig",
+    "feet_hidden",
+    "head_ground_points",
+    "head_heights",
+    "hidden_mask",
+]
+
+
+@config_dataclass
+class HiddenFeetConfig:
+    """Parameters of the head-based ground point (module docstring).
+
+    Attributes:
+        enabled: False keeps the bottom-centre ground point everywhere.
+        bottom_tol: another object's box hides the feet if its bottom is at most this
+            fraction of the person box's height above the person box's bottom.
+        lower_top: ... and its top at least this fraction of the person box's height
+            below the person box's top (it is a bag, or the lower part of someone
+            nearer — not the same person's box, nor a person beside them).
+        min_seen_frames: frames with seen feet needed to measure the person's height;
+            a track with fewer keeps its bottom-centre points.
+    """
+
+    enabled: bool = True
+    bottom_tol: NonNegFloat = 0.05
+    lower_top: NonNegFloat = 0.3
+    min_seen_frames: NonNegInt = 25
+
+
+def feet_hidden(
+    box: Sequence[float], others: Sequence[Sequence[float]], cfg: HiddenFeetConfig
+) -> bool:
+    """True when one of ``others`` (boxes of other objects in the same frame) stands in
+    front of the feet of the person in ``box`` (module docstring)."""
+    x, y, w, h = (float(v) for v in box)
+    bottom, cx = y + h, x + w / 2.0
+    for ox, oy, ow, oh in others:
+        if not (ox <= cx <= ox + ow):
+            continue
+        if oy + oh >= bottom - cfg.bottom_tol * h and oy >= y + cfg.lower_top * h:
+            return True
+    return False
+
+
+def head_heights(mapper: GroundPlaneMapper, boxes: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(N,) height (m) above each (N, 4) box's bottom-centre ground point at which the
+    ray of its top-centre passes over that point (closest horizontally); NaN where the
+    bottom does not meet the ground."""
+    b = np.asarray(boxes, dtype=float).reshape(-1, 4)
+    foot = mapper.image_to_ground(box_bottom_centres(b))
+    d = mapper.pixels_to_rays(np.stack([b[:, 0] + b[:, 2] / 2.0, b[:, 1]], axis=1))
+    c = mapper.centre
+    dxy = d[:, :2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = ((foot - c[None, :2]) * dxy).sum(axis=1) / (dxy * dxy).sum(axis=1)
+    return c[2] + s * d[:, 2]
+
+
+def head_ground_points(
+    mapper: GroundPlaneMapper,
+    boxes: NDArray[np.float64],
+    hidden: NDArray[np.bool_],
+    cfg: HiddenFeetConfig,
+) -> NDArray[np.float64]:
+    """(N, 2) ground points (m) of one person's (N, 4) boxes: the bottom-centre ground
+    point where the feet are seen, the head-based one where ``hidden`` (N,) — if the
+    track has at least ``min_seen_frames`` seen frames to measure the height from."""
+    b = np.asarray(boxes, dtype=float).reshape(-1, 4)
+    xy = mapper.boxes_to_ground(b)
+    hidden = np.asarray(hidden, dtype=bool)
+    if not cfg.enabled or not hidden.any():
+        return xy
+    heights = head_heights(mapper, b[~hidden])
+    heights = heights[np.isfinite(heights)]
+    if heights.size < max(cfg.min_seen_frames, 1):
+        return xy
+    height = float(np.median(heights))
+    tops = np.stack([b[hidden, 0] + b[hidden, 2] / 2.0, b[hidden, 1]], axis=1)
+    xy[hidden] = mapper.image_to_ground(tops, z=height)
+    return xy
+
+
+def hidden_mask(
+    tid: int,
+    frames: NDArray[np.int64],
+    boxes: NDArray[np.float64],
+    per_frame: Mapping[int, Sequence[tuple[int, Sequence[float]]]],
+    cfg: HiddenFeetConfig,
+) -> NDArray[np.bool_]:
+    """(N,) feet-hidden flags of track ``tid``'s boxes (N, 4) at ``frames`` (N,), the
+    other objects of each frame taken from ``per_frame`` (frame → (track id, box))."""
+    out = np.zeros(len(frames), dtype=bool)
+    if not cfg.enabled:
+        return out
+    for k, (f, box) in enumerate(zip(frames.tolist(), boxes, strict=True)):
+        others = [ob for oid, ob in per_frame.get(int(f), ()) if oid != tid]
+        out[k] = bool(others) and feet_hidden(box, others, cfg)
+    return out

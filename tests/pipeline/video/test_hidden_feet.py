@@ -1,0 +1,81 @@
+"""Head-based ground points where a bag or a nearer person hides the feet
+(:mod:`pipeline.video.hidden_feet`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.video.ground_plane import GroundPlaneMapper
+from pipeline.video.hidden_feet import (
+    HiddenFeetConfig,
+    feet_hidden,
+    head_ground_points,
+    head_heights,
+)
+
+
+def _camera() -> GroundPlaneMapper:
+    """Camera 5.5 m up at (7, −7), looking at the origin."""
+    C = np.array([7.0, -7.0, 5.5])
+    z = -C / np.linalg.norm(C)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    R = np.stack([x, np.cross(z, x), z])
+    K = [[800, 0, 360], [0, 800, 288], [0, 0, 1]]
+    return GroundPlaneMapper({"K": K, "R": R.tolist(), "t": (-R @ C).tolist()})
+
+
+def _person_box(m: GroundPlaneMapper, xy, height: float, width_px: float = 30.0):
+    """Box (x, y, w, h) px whose bottom-centre is the ground point ``xy`` and whose
+    top-centre is the image of the point ``height`` above it."""
+    foot = m.world_to_image([[xy[0], xy[1], 0.0]])[0]
+    head = m.world_to_image([[xy[0], xy[1], height]])[0]
+    return (foot[0] - width_px / 2, head[1], width_px, foot[1] - head[1])
+
+
+def test_feet_hidden_by_a_bag_in_front_not_by_a_person_beside() -> None:
+    cfg = HiddenFeetConfig()
+    person = (100.0, 100.0, 40.0, 100.0)
+    bag = (110.0, 170.0, 20.0, 32.0)  # its bottom 2 px below the person's
+    assert feet_hidden(person, [bag], cfg)
+    beside = (130.0, 98.0, 40.0, 104.0)  # a person beside: top as high
+    assert not feet_hidden(person, [beside], cfg)
+    aside = (150.0, 170.0, 20.0, 32.0)  # a bag not under the central column
+    assert not feet_hidden(person, [aside], cfg)
+    higher = (110.0, 150.0, 20.0, 20.0)  # ends 30 px above the feet
+    assert not feet_hidden(person, [higher], cfg)
+
+
+def test_head_heights_recover_the_height_above_the_feet() -> None:
+    m = _camera()
+    boxes = np.array([_person_box(m, (x, y), 1.7) for x, y in [(0, 0), (-2, 3), (1, 1)]])
+    np.testing.assert_allclose(head_heights(m, boxes), 1.7, atol=0.02)
+
+
+def test_a_hidden_foot_point_comes_from_the_head() -> None:
+    m = _camera()
+    path = [(-2.0 + 0.05 * k, 1.0) for k in range(40)]
+    boxes = np.array([_person_box(m, p, 1.8) for p in path])
+    hidden = np.zeros(len(boxes), dtype=bool)
+    hidden[30:] = True
+    # in the hidden frames the box ends lower (at the bottom of the bag in front)
+    boxes[30:, 3] += 25.0
+    xy = head_ground_points(m, boxes, hidden, HiddenFeetConfig())
+    # (the box top-centre is over the foot in the image, not the image of the head:
+    # a few cm off away from the image centre)
+    np.testing.assert_allclose(xy, np.array(path), atol=0.05)
+    plain = m.boxes_to_ground(boxes)
+    assert np.hypot(*(plain[35] - path[35])) > 0.3  # the bottom point slides to the bag
+    # too few seen frames to measure the height: the bottom points stay
+    few = head_ground_points(m, boxes, hidden, HiddenFeetConfig(min_seen_frames=31))
+    np.testing.assert_allclose(few, plain)
+
+
+def test_disabled_keeps_the_bottom_points() -> None:
+    m = _camera()
+    boxes = np.array([_person_box(m, (0.0, 0.0), 1.7)] * 30)
+    hidden = np.ones(30, dtype=bool)
+    hidden[:26] = False
+    boxes[26:, 3] += 20
+    out = head_ground_points(m, boxes, hidden, HiddenFeetConfig(enabled=False))
+    np.testing.assert_allclose(out, m.boxes_to_ground(boxes))
