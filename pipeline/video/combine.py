@@ -51,7 +51,14 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from pipeline.config_model import NonNegFloat, NonNegInt, config_dataclass
-from pipeline.video.boxes import Box, intersection_matrix, iou_matrix, paired_iou
+from pipeline.video.boxes import (
+    Box,
+    as_boxes,
+    box_area,
+    intersection_matrix,
+    iou_matrix,
+    paired_iou,
+)
 from pipeline.video.trajectory import Trajectory
 
 __all__ = [
@@ -98,6 +105,10 @@ class CombineConfig:
             merge.
         switch_iou: :func:`split_identity_switches` — the blob track a human box follows
             in a frame is the non-luggage blob box of highest IoU with it, if at least this.
+        switch_overlap: :func:`split_identity_switches` — the two blob tracks must have
+            overlapped less than this before the change (mean intersection over the
+            smaller box): two blob tracks of one person (torso and legs, overlapping
+            about half) do not make a switch.
     """
 
     supersede_iou: NonNegFloat = 0.5
@@ -108,6 +119,7 @@ class CombineConfig:
     min_blob_frames: NonNegInt = 5
     switch_min_frames: NonNegInt = 25
     switch_iou: NonNegFloat = 0.3
+    switch_overlap: NonNegFloat = 0.3
 
 
 @dataclass
@@ -192,13 +204,28 @@ def _followed_runs(
 
 
 def split_identity_switches(
-    human: Mapping[int, Trajectory], blob: Mapping[int, Trajectory], cfg: CombineConfig
+    human: Mapping[int, Trajectory],
+    blob: Mapping[int, Trajectory],
+    cfg: CombineConfig,
+    people: Mapping[int, Trajectory] | None = None,
 ) -> tuple[dict[int, Trajectory], dict[int, list[int]]]:
-    """Identity switches (module docstring): cut human tracks where the blob track they follow
-    changes from ``a`` to ``b`` — each followed for ≥ ``switch_min_frames`` frames
-    (runs shorter than that, or following no blob, are ignored), ``a`` living on for
-    ≥ ``switch_min_frames`` frames after the cut and ``b`` having begun as many frames
-    before it. The later pieces get new ids above every human id, in order.
+    """Identity switches (module docstring): cut human tracks where the blob track they
+    follow (``blob``: the blob tracker's own tracks) changes from ``a`` to ``b`` — each
+    followed for ≥ ``switch_min_frames`` frames (runs shorter than that, or following
+    no blob, are ignored) — if
+
+    * ``a`` lives on for ≥ ``switch_min_frames`` frames after the cut as a person:
+      frames of ``people[a]`` (the blob tracks after the luggage classification, whose
+      static bag-like spells are no longer ``a``) not labelled luggage; ``blob[a]``
+      without ``people``;
+    * ``b`` began ≥ ``switch_min_frames`` frames before the cut;
+    * ``a`` and ``b`` were two objects before the cut: the mean over their common frames
+      before it of the intersection of their boxes over the smaller box is below
+      ``switch_overlap`` (not one person followed twice, e.g. as legs and torso).
+
+    A blob track that goes on as a ghost on a bag, or two blob tracks of one person,
+    then do not cut a human track that stays on its person while the blob tracker's
+    identities swap. The later pieces get new ids above every human id, in order.
 
     Returns:
         The human trajectories (cut ones replaced by their pieces) and, per cut track
@@ -216,12 +243,9 @@ def split_identity_switches(
         runs = [r for r in runs if r[3] >= n_min]
         at: list[int] = []
         for (a, _, _, _), (b, f_b, _, _) in itertools.pairwise(runs):
-            if a == b:
+            if a is None or b is None or a == b:
                 continue
-            a_frames, b_frames = blob[a].frames, blob[b].frames  # type: ignore[index]
-            a_after = len(a_frames) - int(np.searchsorted(a_frames, f_b))
-            b_before = int(np.searchsorted(b_frames, f_b))
-            if a_after >= n_min and b_before >= n_min:
+            if _is_switch(blob, people, a, b, f_b, n_min, cfg.switch_overlap):
                 at.append(f_b)
         if not at:
             continue
@@ -234,6 +258,42 @@ def split_identity_switches(
             cuts[hid].append(next_id)
             next_id += 1
     return out, cuts
+
+
+def _is_switch(
+    blob: Mapping[int, Trajectory],
+    people: Mapping[int, Trajectory] | None,
+    a: int,
+    b: int,
+    at: int,
+    n_min: int,
+    max_overlap: float,
+) -> bool:
+    """The conditions of :func:`split_identity_switches` for a change from blob track
+    ``a`` to ``b`` at frame ``at``."""
+    if people is not None:
+        pa = people.get(a)
+        a_after = 0 if pa is None or pa.kind == "luggage" else sum(f >= at for f in pa.boxes)
+    else:
+        a_after = sum(f >= at for f in blob[a].boxes)
+    b_before = sum(f < at for f in blob[b].boxes)
+    if a_after < n_min or b_before < n_min:
+        return False
+    common = sorted(f for f in blob[a].boxes if f < at and f in blob[b].boxes)
+    if not common:
+        return True
+    ba = as_boxes([blob[a].boxes[f] for f in common])
+    bb = as_boxes([blob[b].boxes[f] for f in common])
+    inter = _paired_inter(ba, bb)
+    smaller = np.maximum(np.minimum(box_area(ba), box_area(bb)), 1e-9)
+    return float(np.mean(inter / smaller)) < max_overlap
+
+
+def _paired_inter(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N,) intersection areas of row k of ``a`` with row k of ``b`` ((N, 4) boxes)."""
+    w = np.minimum(a[:, 0] + a[:, 2], b[:, 0] + b[:, 2]) - np.maximum(a[:, 0], b[:, 0])
+    h = np.minimum(a[:, 1] + a[:, 3], b[:, 1] + b[:, 3]) - np.maximum(a[:, 1], b[:, 1])
+    return np.clip(w, 0, None) * np.clip(h, 0, None)
 
 
 def _superseded(

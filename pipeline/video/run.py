@@ -560,7 +560,8 @@ class CameraTracker:
         }
         blob = classify_luggage(self.blob_tracker.history, mapper, cfg.luggage)
         human, n_snapped = snap_to_blobs(human, blob, mapper, cfg.snap)
-        human, cuts = split_identity_switches(human, self.blob_tracker.history, cfg.combine)
+        raw_blob = self.blob_tracker.history
+        human, cuts = split_identity_switches(human, raw_blob, cfg.combine, people=blob)
         combined = combine_trajectories(human, blob, cfg.combine)
         n_combined = len(combined.sources)
         switches = {str(i): v for i, v in sorted(cuts.items())}

@@ -46,3 +46,18 @@ def test_short_excursions_and_the_off_switch_keep_the_track_whole() -> None:
     back = Trajectory(1, {f: B if 60 <= f < 120 else A for f in range(200)}, "human")
     out, cuts = split_identity_switches({1: back}, blob, CombineConfig())
     assert cuts == {1: [2, 3]} and out[3].frames[0] == 120
+
+
+def test_no_cut_when_the_blob_tracker_swaps_or_follows_one_person_twice() -> None:
+    cfg = CombineConfig()
+    h = Trajectory(1, {f: A if f < 100 else B for f in range(200)}, "human")
+    blob = {1: _blob(1, A, range(200)), 2: _blob(2, B, range(50, 200))}
+    # a goes on only as a static ghost on a bag (the luggage classification took it)
+    people = {1: _blob(1, A, range(100)), 9: _blob(9, A, range(100, 200), "luggage")}
+    assert split_identity_switches({1: h}, blob, cfg, people=people)[1] == {}
+    assert split_identity_switches({1: h}, blob, cfg, people=blob)[1] == {1: [2]}
+    # a and b overlap by half before the change: legs and torso of one person
+    torso = (100.0, 50.0, 40.0, 100.0)
+    twice = {1: _blob(1, A, range(200)), 2: _blob(2, torso, range(50, 200))}
+    h2 = Trajectory(1, {f: A if f < 100 else torso for f in range(200)}, "human")
+    assert split_identity_switches({1: h2}, twice, cfg)[1] == {}
