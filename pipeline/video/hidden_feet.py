@@ -12,7 +12,9 @@ Such frames are recognised from the other boxes of the frame (:func:`feet_hidden
 box of another object whose bottom reaches the person box's bottom (within
 ``bottom_tol`` of its height), that lies under the box's central column, and whose
 top is well below the person's top (``lower_top`` of its height: a bag, or the lower
-part of a nearer person). There the ground point comes from the head instead: the
+part of a nearer person) — or where the box is too tall for the person
+(``tall_ratio``: it is the blob of the person and someone nearer, who has no box of
+their own there). There the ground point comes from the head instead: the
 ray of the box's top-centre meets the horizontal plane at the person's own image
 height above the floor (:func:`head_ground_points`), the height being measured on the
 track's frames whose feet are seen (the height above the foot point at which the
@@ -56,12 +58,18 @@ class HiddenFeetConfig:
             nearer — not the same person's box, nor a person beside them).
         min_seen_frames: frames with seen feet needed to measure the person's height;
             a track with fewer keeps its bottom-centre points.
+        tall_ratio: a box whose height above its bottom-centre ground point (the height
+            at which its top-centre ray passes over it) exceeds this × the track's
+            median is taken to end at someone else's feet (the blob of the person and a
+            companion nearer the camera, who has no box of their own there): its ground
+            point comes from the head too (0 = off). Detector boxes vary by about ±10 %.
     """
 
     enabled: bool = True
     bottom_tol: NonNegFloat = 0.05
     lower_top: NonNegFloat = 0.3
     min_seen_frames: NonNegInt = 25
+    tall_ratio: NonNegFloat = 1.25
 
 
 def feet_hidden(
@@ -100,18 +108,28 @@ def head_ground_points(
     cfg: HiddenFeetConfig,
 ) -> NDArray[np.float64]:
     """(N, 2) ground points (m) of one person's (N, 4) boxes: the bottom-centre ground
-    point where the feet are seen, the head-based one where ``hidden`` (N,) — if the
-    track has at least ``min_seen_frames`` seen frames to measure the height from."""
+    point where the feet are seen, the head-based one where ``hidden`` (N,) or where
+    the box is more than ``tall_ratio`` × the track's median height tall at its bottom
+    point (its bottom is someone nearer's feet: the blob of both) — if the track has at
+    least ``min_seen_frames`` seen frames to measure the height from."""
     b = np.asarray(boxes, dtype=float).reshape(-1, 4)
     xy = mapper.boxes_to_ground(b)
-    hidden = np.asarray(hidden, dtype=bool)
-    if not cfg.enabled or not hidden.any():
+    hidden = np.asarray(hidden, dtype=bool).copy()
+    if not cfg.enabled or len(b) == 0:
         return xy
-    heights = head_heights(mapper, b[~hidden])
-    heights = heights[np.isfinite(heights)]
-    if heights.size < max(cfg.min_seen_frames, 1):
+    implied = head_heights(mapper, b)
+    seen = ~hidden & np.isfinite(implied)
+    if seen.sum() < max(cfg.min_seen_frames, 1):
         return xy
-    height = float(np.median(heights))
+    if cfg.tall_ratio > 0:
+        with np.errstate(invalid="ignore"):
+            hidden |= implied > cfg.tall_ratio * float(np.median(implied[seen]))
+        seen = ~hidden & np.isfinite(implied)
+        if seen.sum() < max(cfg.min_seen_frames, 1) or not hidden.any():
+            return xy
+    if not hidden.any():
+        return xy
+    height = float(np.median(implied[seen]))
     tops = np.stack([b[hidden, 0] + b[hidden, 2] / 2.0, b[hidden, 1]], axis=1)
     xy[hidden] = mapper.image_to_ground(tops, z=height)
     return xy
