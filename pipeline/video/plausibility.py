@@ -12,7 +12,8 @@ above it), so per frame and per human box:
   the feet either, and the ground point would be wrong) or above
   ``max_height_ratio · H_exp`` (a ghost);
 * **growth**: a box whose area exceeds ``max_area_growth`` × the median box area of
-  its track is dropped (a Kalman prediction coasting with a runaway size rate);
+  its track (areas divided by ``H_exp²`` with ``growth_per_scale``) is dropped (a
+  Kalman prediction coasting with a runaway size rate);
 * **on a bag**: a blob-tracker human box whose ground point is within
   ``on_luggage_m`` of a luggage box's ground point in the same frame is dropped —
   nobody stands on a bag's footprint; such a box is the bag plus a fragment of the
@@ -70,13 +71,24 @@ __all__ = [
 
 @config_dataclass
 class PlausibilityConfig:
-    """Thresholds of :func:`filter_implausible` (``enabled=False`` keeps everything)."""
+    """Thresholds of :func:`filter_implausible` (``enabled=False`` keeps everything;
+    the others are described in the module docstring).
+
+    Attributes:
+        growth_per_scale: the growth test compares box areas divided by the square of
+            the image height ``H_exp`` of a person standing at the box's ground point,
+            so that a person walking towards the camera does not "grow" (pets-s4
+            held-out seed 7: the owner entering near the camera with a suitcase, 3 × the
+            area of his track's median — far away, without the bag — for 2 s, which
+            broke his stay and made loitering 73 frames late); False compares raw areas.
+    """
 
     enabled: bool = True
     person_height_m: PosFloat = 1.75
     min_height_ratio: PosFloat = 0.45
     max_height_ratio: PosFloat = 1.5
     max_area_growth: PosFloat = 2.5
+    growth_per_scale: bool = True
     contain_fraction: NonNegFloat = 0.6
     duplicate_iou: NonNegFloat = 0.4
     on_luggage_m: NonNegFloat = 0.3
@@ -322,7 +334,7 @@ def filter_implausible(
     }
     if not config.enabled:
         return combined, stats
-    median_area = _median_areas(combined)
+    median_area = _median_areas(combined, mapper, config)
     kept: dict[int, list[CombinedObject]] = {}
     for f, objs in combined.frames.items():
         out = _filter_frame(objs, combined, mapper, config, median_area, stats)
@@ -331,13 +343,33 @@ def filter_implausible(
     return _drop_short_tracks(combined, kept, config, stats), stats
 
 
-def _median_areas(combined: CombinedTracks) -> dict[int, float]:
-    """Median box area (pixels²) of every track over all its frames, by track id."""
-    areas: dict[int, list[float]] = {}
+def _growth_areas(
+    boxes: list, mapper: GroundPlaneMapper, config: PlausibilityConfig
+) -> np.ndarray:
+    """(N,) areas of the growth test: pixels², divided by ``H_exp²`` (pixels²) with
+    ``config.growth_per_scale`` where ``H_exp`` is defined (raw area elsewhere)."""
+    b = as_boxes(boxes)
+    area = b[:, 2] * b[:, 3]
+    if not config.growth_per_scale or len(b) == 0:
+        return area
+    exp = expected_person_heights(mapper, b, config.person_height_m)
+    ok = np.isfinite(exp) & (exp > 0)
+    return np.where(ok, area / np.where(ok, exp, 1.0) ** 2, area)
+
+
+def _median_areas(
+    combined: CombinedTracks, mapper: GroundPlaneMapper, config: PlausibilityConfig
+) -> dict[int, float]:
+    """Median growth-test area (:func:`_growth_areas`) of every human track over all
+    its frames, by track id."""
+    boxes: dict[int, list] = {}
     for objs in combined.frames.values():
         for o in objs:
-            areas.setdefault(o.track_id, []).append(o.box[2] * o.box[3])
-    return {tid: float(np.median(a)) for tid, a in areas.items()}
+            if o.kind == "human":
+                boxes.setdefault(o.track_id, []).append(o.box)
+    return {
+        tid: float(np.median(_growth_areas(b, mapper, config))) for tid, b in boxes.items()
+    }
 
 
 def _filter_frame(
@@ -351,10 +383,10 @@ def _filter_frame(
     """One frame's surviving objects (unsorted: non-humans first, then kept humans);
     updates the counters in ``stats``."""
     humans = []
-    for o in objs:
-        if o.kind != "human":
-            continue
-        if o.box[2] * o.box[3] > config.max_area_growth * median_area[o.track_id]:
+    cands = [o for o in objs if o.kind == "human"]
+    areas = _growth_areas([o.box for o in cands], mapper, config) if cands else []
+    for o, area in zip(cands, areas, strict=True):
+        if area > config.max_area_growth * median_area[o.track_id]:
             stats["grown"] += 1
             continue
         humans.append(o)

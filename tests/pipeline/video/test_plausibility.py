@@ -262,3 +262,29 @@ def test_a_fragment_alternating_with_a_track_inside_its_span_takes_its_identity(
     out, mapping = join_hole_fragments(_combined(frames, {1: ("human", 1), 2: ("human", 2)}),
                                        m, StitchConfig())  # fmt: skip
     assert mapping == {2: 1} and sorted(out.trajectories()[1].boxes) == list(range(100))
+
+
+def test_growth_is_measured_per_scale_so_a_near_person_does_not_grow() -> None:
+    m = _mapper()
+    # a person walking from far away (y = 8 m) to near the camera (y = −3 m): near the
+    # camera their box is many times the track's median area, but not per H_exp²
+    frames = {
+        f: [CombinedObject(1, "human", _box(m, 0.0, 8.0 - 0.1 * f, 1.75, 0.0))]
+        for f in range(110)
+    }
+    for f, objs in frames.items():  # a width of a quarter of the height (+ a bag early on)
+        x, y, _, h = objs[0].box
+        w = h * (0.5 if f >= 100 else 0.25)
+        frames[f] = [CombinedObject(1, "human", (x - w / 2, y, w, h))]
+    tracks = CombinedTracks(frames=frames, sources={1: ("human", 1)})
+    kept, stats = filter_implausible(tracks, m, PlausibilityConfig())
+    assert stats["grown"] == 0 and len(kept.trajectories()[1].frames) == 110
+    raw, stats = filter_implausible(tracks, m, PlausibilityConfig(growth_per_scale=False))
+    assert stats["grown"] >= 10
+    # a runaway box (3 × the area at its own scale) is still dropped
+    x, y, w, h = frames[50][0].box
+    frames[50] = [CombinedObject(1, "human", (x - w, y, 3 * w, h))]
+    _, stats = filter_implausible(
+        CombinedTracks(frames=frames, sources={1: ("human", 1)}), m, PlausibilityConfig()
+    )
+    assert stats["grown"] == 1
