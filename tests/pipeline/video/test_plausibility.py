@@ -279,7 +279,7 @@ def test_growth_is_measured_per_scale_so_a_near_person_does_not_grow() -> None:
     tracks = CombinedTracks(frames=frames, sources={1: ("human", 1)})
     kept, stats = filter_implausible(tracks, m, PlausibilityConfig())
     assert stats["grown"] == 0 and len(kept.trajectories()[1].frames) == 110
-    raw, stats = filter_implausible(tracks, m, PlausibilityConfig(growth_per_scale=False))
+    _, stats = filter_implausible(tracks, m, PlausibilityConfig(growth_per_scale=False))
     assert stats["grown"] >= 10
     # a runaway box (3 × the area at its own scale) is still dropped
     x, y, w, h = frames[50][0].box
