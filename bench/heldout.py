@@ -56,6 +56,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
@@ -552,26 +553,64 @@ def _run_pixels(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     return rec
 
 
-def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
-    """Truth-only dataset, the event layer on its truth trajectories, event scores
-    (``tag`` is recorded by :func:`run_cell`)."""
-    from bench.metrics import eval_block
-    from bench.oracle import run_from_truth
-    from contracts.io import read_model
-    from contracts.models import EventsReport, TruthEvents
+#: what truth-only generation depends on (paths under the repository root): a cached
+#: oracle dataset is reused while the hash of these files is unchanged (:func:`truth_tag`)
+TRUTH_SOURCES = ("sim", "scenarios", "contracts")
+TRUTH_TAG_FILE = "truth_tag.txt"  # in an oracle cell's dataset: the truth tag it was made by
+
+
+@functools.lru_cache(maxsize=4)
+def truth_tag(root: Path | None = None) -> str:
+    """12 hex digits of the SHA-256 of every ``*.py`` / ``*.yaml`` file (path and bytes)
+    under :data:`TRUTH_SOURCES`: the code and specs a truth-only dataset is made by
+    (computed once per process)."""
+    import hashlib
+
+    root = root or Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    files = [f for d in TRUTH_SOURCES for ext in ("*.py", "*.yaml") for f in (root / d).rglob(ext)]
+    for f in sorted(files):
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def _oracle_dataset(name: str, seed: int, cell: Path) -> Path:
+    """The cell's truth-only dataset, generated unless the cached one was made by the
+    current :func:`truth_tag` (the event layer alone changed: seconds saved per cell)."""
     from scenarios.registry import resolve
     from sim.generate import generate
 
+    ds = cell / "dataset"
+    tag = truth_tag()
+    marker = ds / TRUTH_TAG_FILE
+    if marker.is_file() and marker.read_text().strip() == tag:
+        return ds
     spec, src = resolve(name)
-    ds, run = cell / "dataset", cell / "run"
-    t0 = time.perf_counter()
     generate(spec, ds, seed=seed, render=False, force=True, spec_source=str(src), lasers=False)
+    marker.write_text(tag + "\n")
+    return ds
+
+
+def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
+    """Truth-only dataset (:func:`_oracle_dataset`), the event layer on its truth
+    trajectories, event scores (left luggage and the scene event types; ``tag`` is
+    recorded by :func:`run_cell`)."""
+    from bench.metrics import eval_block
+    from bench.oracle import run_from_truth
+    from bench.score import _event_types
+    from contracts.io import read_model
+    from contracts.models import EventsReport, TruthEvents
+
+    t0 = time.perf_counter()
+    ds, run = _oracle_dataset(name, seed, cell), cell / "run"
     run_from_truth(ds, run, force=True)
     truth_model = read_model(ds / "truth" / "events.json", TruthEvents)
     pred = read_model(run / "events.json", EventsReport)
     scores = eval_block("events", {"pred": pred, "truth": truth_model})
+    scores["event_types"] = _event_types(pred, truth_model)
     truth = _read_json(ds / "truth" / "events.json")
     rec = cell_record(scenario_label(name), seed, "oracle", scores, truth)
+    rec["truth_tag"] = truth_tag()
     rec["wall_s"] = round(time.perf_counter() - t0, 1)
     return rec
 

@@ -10,8 +10,10 @@ metres, world frame):
    E1 = "the luggage track did not exist ``lag_s`` (0.1 s) ago", E2 = "the luggage
    exists now", E3 = person–luggage distance (m), true when <= ``d_dropoff_m``
    (1.5 m); P(D) = 0.5, P(E_i | D) = 0.99, P(E_i | ¬D) = 0.5. The first frame at
-   which some pair's posterior exceeds ``drop_off_threshold`` is the drop-off; the
-   closest of the persons above the threshold is the owner. With all three pieces
+   which some pair's posterior exceeds ``drop_off_threshold`` is the drop-off; of the
+   persons above the threshold (those whose track began ``carrier_min_s`` before), the
+   one with the smallest median distance to the bag over ``owner_window_s`` either
+   side of that frame is the owner. With all three pieces
    of evidence true the posterior is 0.99³/(0.99³ + 0.5³) ≈ 0.886, with one false
    at most ≈ 0.80, so the default threshold 0.8 requires all three. Before the
    start of the recording E1 is unknown (missing evidence), so luggage already
@@ -60,6 +62,7 @@ from contracts.pets_rules import (
 from pipeline.config_model import NonNegFloat, PosFloat, PosInt, Probability, config_dataclass
 from pipeline.events.distributions import Threshold
 from pipeline.events.features import pairwise_distance
+from pipeline.events.identity import Handoff, chain_distance, owner_chain
 from pipeline.events.model_file import EventModel
 from pipeline.events.tracks import GroundTracks, TrackGrid, grid_tracks
 
@@ -103,6 +106,19 @@ class LeftLuggageConfig:
     #: luggage is a piece of a silhouette that split with it); all of them when none
     #: did (0 = any drop-off person)
     carrier_min_s: NonNegFloat = 1.0
+    #: the owner is the drop-off person (of those above) whose median distance (m) to the
+    #: luggage's drop-off position over this long (s) either side of the drop-off frame is
+    #: the smallest — not the closest on the one frame, where a companion standing beside
+    #: the carrier can be a few centimetres closer for a moment (pets-s6) (0 = that frame)
+    owner_window_s: NonNegFloat = 2.0
+    #: owner chain (:mod:`pipeline.events.identity`): a person track segment that starts
+    #: within this distance (m, plus ``handoff_speed_m_s`` × the gap) of where a segment of
+    #: the owner's ended continues the owner — for the owner's distance to the bag and
+    #: for who picks it up (a fragmented owner is no thief); 0 = off (track ids only)
+    handoff_m: NonNegFloat = 1.0
+    handoff_speed_m_s: NonNegFloat = 1.5  #: owner chain: walking speed over a gap (m/s)
+    handoff_gap_s: NonNegFloat = 1.0  #: owner chain: longest gap (s) before a continuation
+    handoff_overlap_s: NonNegFloat = 0.5  #: owner chain: how long (s) it may start before the end
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 
@@ -147,6 +163,14 @@ class LeftLuggageConfig:
                     f"{name} = {getattr(self, name)} can never be exceeded: with all "
                     f"{n_evidence} pieces of evidence true the posterior is {best:.4f}"
                 )
+
+    def handoff(self) -> Handoff | None:
+        """The owner-chain parameters (:class:`~pipeline.events.identity.Handoff`), or
+        None when ``handoff_m`` is 0."""
+        if self.handoff_m <= 0:
+            return None
+        return Handoff(self.handoff_m, self.handoff_speed_m_s, self.handoff_gap_s,
+                       self.handoff_overlap_s)  # fmt: skip
 
     def max_posterior(self, n_evidence: int) -> float:
         """Eq. 4 posterior when all ``n_evidence`` pieces of evidence are true."""
@@ -248,6 +272,17 @@ def _carriers(
     return old if old.size else candidates
 
 
+def _window_distance(grid: TrackGrid, rows: np.ndarray, lrow: int, f: int, w: int) -> np.ndarray:
+    """(len(rows),) median distance (m) of each person row to luggage row ``lrow``'s
+    position at frame index ``f`` over the frames ``f − w .. f + w``
+    (:attr:`LeftLuggageConfig.owner_window_s`), +inf on frames where the person is
+    absent (a track fragment present on a few of them is not the carrier); ties keep
+    ``rows`` order."""
+    lo, hi = max(0, f - w), min(grid.frames.size, f + w + 1)
+    d = np.hypot(*np.moveaxis(grid.xy[rows, lo:hi] - grid.xy[lrow, f], -1, 0))  # (R, W)
+    return np.median(np.where(np.isfinite(d), d, np.inf), axis=1)
+
+
 def _drop_offs(
     grid: TrackGrid,
     dist: np.ndarray,
@@ -276,7 +311,8 @@ def _drop_offs(
         f = int(cols[0])
         before = f - frames_for(cfg.carrier_min_s, grid.fps)
         candidates = _carriers(grid, humans, np.flatnonzero(high[:, f]), before)
-        owner = int(candidates[np.argmin(dist[li, candidates, f])])
+        w = frames_for(cfg.owner_window_s, grid.fps)
+        owner = int(candidates[np.argmin(_window_distance(grid, humans[candidates], lrow, f, w))])
         found[int(lrow)] = (int(humans[owner]), f)
         records.append(
             {
@@ -426,6 +462,9 @@ def detect_left_luggage(
         others = np.delete(attend[li], hi, axis=0)
         second = others.any(axis=0) if others.size else np.zeros(n_f, dtype=bool)
         owner_d = dist[li, hi]
+        if cfg.contextual_rule and cfg.handoff() is not None:  # the owner's fragments too
+            owner_d = chain_distance(grid, owner_chain(grid, int(humans[hi]), start, cfg.handoff()),
+                                     lrow)  # fmt: skip
         a_dist = np.where(second, 0.0, owner_d)
         first_alarm: int | None = None
         for level in LEVELS:

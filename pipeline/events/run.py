@@ -133,7 +133,7 @@ def run_events(
         scene_grid = grid
         if scene_tracks is not None and len(scene_tracks):
             scene_grid = grid_tracks(scene_tracks, cfg.smoothing_frames, max_gap)
-        scene = detect_scene_events(scene_grid, owners)
+        scene = detect_scene_events(scene_grid, owners, handoff=cfg.handoff())
         reports[True]["events"] = sort_events([*reports[True]["events"], *scene])
     reports[True]["event_types"] = [*LEFT_LUGGAGE_TYPES, *SCENE_TYPES]
     write_events(out / paths.EVENTS, reports[True])

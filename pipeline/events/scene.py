@@ -32,6 +32,7 @@ from contracts import event_rules as rules
 from contracts.pets_rules import frames_for
 from pipeline.events.event_types import EventType, shipped_event_types
 from pipeline.events.features import pairwise_distance
+from pipeline.events.identity import Handoff, in_chain, owner_chain
 from pipeline.events.tracks import TrackGrid
 
 __all__ = ["FEATURES", "detect_scene_events", "evaluate", "subject_features"]
@@ -146,12 +147,17 @@ def _pairs(grid: TrackGrid, et: EventType) -> list[dict[str, Any]]:
     return out
 
 
-def pick_ups(grid: TrackGrid, et: EventType, owners: Mapping[int, int]) -> list[rules.PickUp]:
+def pick_ups(
+    grid: TrackGrid, et: EventType, owners: Mapping[int, int], handoff: Handoff | None = None
+) -> list[rules.PickUp]:
     """The pick-ups the model finds: per luggage track the first frame in the pick-up
     state; the picker is the candidate in that state with the highest posterior there
     (e.g. the one who stood still to pick the bag up, not a passer-by), ties by the
     smallest distance ``lag_s`` ago; ``frame`` is the video frame number, ``owners`` maps
-    luggage track id → owner track id."""
+    luggage track id → owner track id. A picker whose track segment ``lag_s`` before the
+    pick-up continues the owner's (the owner chain from the luggage's first frame,
+    :func:`pipeline.events.identity.owner_chain` with ``handoff``) is the owner: its
+    pick-up carries the picker's id as ``owner_id``."""
     by_luggage: dict[int, list[tuple[int, float, float, int]]] = {}
     dist_e = next(e for e, (feat, _) in et.features.items() if feat == "distance")
     for s in _subjects(grid, "luggage_person"):
@@ -165,14 +171,22 @@ def pick_ups(grid: TrackGrid, et: EventType, owners: Mapping[int, int]) -> list[
     for lrow, cands in sorted(by_luggage.items()):
         f, _, _, hrow = min(cands)
         lid = int(grid.ids[lrow])
-        _, last = grid.span(lrow)
-        out.append(rules.PickUp(lid, int(grid.frames[f]), int(grid.ids[hrow]), owners.get(lid),
+        first, last = grid.span(lrow)
+        owner = owners.get(lid)
+        if handoff is not None and owner is not None and owner in grid.ids:
+            chain = owner_chain(grid, grid.row(owner), first, handoff)
+            lag = max(1, frames_for(et.features[dist_e][1], grid.fps))
+            if in_chain(chain, hrow, f) or in_chain(chain, hrow, max(0, f - lag)):
+                owner = int(grid.ids[hrow])
+        out.append(rules.PickUp(lid, int(grid.frames[f]), int(grid.ids[hrow]), owner,
                                 tuple(float(v) for v in grid.xy[lrow, last])))  # type: ignore[arg-type]  # fmt: skip
     return out
 
 
-def _removals(grid: TrackGrid, et: EventType, owners: Mapping[int, int]) -> list[dict[str, Any]]:
-    found = rules.removal_events(pick_ups(grid, et, owners), grid.fps, **et.params)
+def _removals(
+    grid: TrackGrid, et: EventType, owners: Mapping[int, int], handoff: Handoff | None
+) -> list[dict[str, Any]]:
+    found = rules.removal_events(pick_ups(grid, et, owners, handoff), grid.fps, **et.params)
     return [e for e in found if e["type"] == et.rule]
 
 
@@ -180,10 +194,12 @@ def detect_scene_events(
     grid: TrackGrid,
     owners: Mapping[int, int] | None = None,
     event_types: Sequence[EventType] | None = None,
+    handoff: Handoff | None = None,
 ) -> list[dict[str, Any]]:
     """Every scene event the event types find on ``grid`` (default: the shipped types,
     :func:`pipeline.events.event_types.shipped_event_types`), in frame order.
-    ``owners``: luggage track id → owner track id (from the drop-off model)."""
+    ``owners``: luggage track id → owner track id (from the drop-off model);
+    ``handoff``: the owner chain's parameters for the pick-ups (None: track ids only)."""
     types = shipped_event_types() if event_types is None else event_types
     owners = dict(owners or {})
     events: list[dict[str, Any]] = []
@@ -193,5 +209,5 @@ def detect_scene_events(
         elif et.rule in ("meeting", "group_split"):
             events += _pairs(grid, et)
         else:
-            events += _removals(grid, et, owners)
+            events += _removals(grid, et, owners, handoff)
     return rules.sort_events(events)

@@ -191,7 +191,7 @@ def test_a_track_born_with_the_bag_is_not_its_owner(make_tracks, pw) -> None:
     assert [d["owner_id"] for d in result.drop_offs] == [1]
     assert events_of(result) == [("warning", 238 + N), ("alarm", 263 + N)]
     # without the rule the piece is the owner: it is gone at frame 131, the clocks start
-    old = detect_left_luggage(tracks, LeftLuggageConfig(carrier_min_s=0.0))
+    old = detect_left_luggage(tracks, LeftLuggageConfig(carrier_min_s=0.0, owner_window_s=0.0))
     assert [d["owner_id"] for d in old.drop_offs] == [4]
     assert events_of(old)[0][1] < 238 + N
     # when every candidate is young (the carrier's track began 0.4 s before the bag's),
@@ -378,3 +378,16 @@ def test_shipped_model_files_match_the_code_models() -> None:
         load_event_model(model_path("abandon")).posterior_array(ev2),
         abandon_model(cfg, 3.0).posterior_array(ev2),
     )
+
+
+def test_a_companion_closer_for_a_moment_is_not_the_owner(make_tracks) -> None:
+    # carrier 1 stands 0.5 m from the bag; companion 2 stands 0.8 m from it but steps to
+    # 0.3 m for the 10 frames around the drop-off (frame 100)
+    f, lf = np.arange(0, 400), np.arange(100, 400)
+    comp = np.where(np.abs(f - 100)[:, None] <= 5, [0.0, 0.3], [0.0, 0.8])
+    tracks = make_tracks(
+        {1: ("human", f, np.tile([0.5, 0.0], (f.size, 1))), 2: ("human", f, comp),
+         7: ("luggage", lf, np.zeros((lf.size, 2)))}, fps=FPS)  # fmt: skip
+    assert [d["owner_id"] for d in detect_left_luggage(tracks).drop_offs] == [1]
+    one_frame = detect_left_luggage(tracks, LeftLuggageConfig(owner_window_s=0.0))
+    assert [d["owner_id"] for d in one_frame.drop_offs] == [2]

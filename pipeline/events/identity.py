@@ -1,0 +1,117 @@
+"""The owner's identity across track fragments: the owner chain of a bag.
+
+A tracker that loses a person (a seated owner merging with a bench, an owner hidden
+by a companion) often goes on with a *new* track, or an old id re-used, that starts
+where the owner's track ended. Left to the track ids, the owner then "leaves" (the
+left-luggage clocks start) and later "someone else" picks the bag up (a theft).
+
+The **owner chain** of a bag (:func:`owner_chain`) is the owner's track segments from
+the drop-off on, plus every segment that continues one of them (:func:`continuation`):
+a track segment of another person track that begins within ``gap_s`` after (or
+``overlap_s`` before) a chain segment ends, at most ``reach_m + speed_m_s · gap``
+from where it ended (``gap`` the time between the end and the start, s, 0 when they
+overlap); of several, the closest start; chained transitively. A *segment* is a
+maximal run of frames on which a track is present on the grid (gaps longer than the
+grid's ``max_gap`` split a track into segments).
+
+Frames are indices into :attr:`TrackGrid.frames`; positions ground-plane metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from contracts.pets_rules import bool_runs, frames_for
+from pipeline.events.tracks import TrackGrid
+
+__all__ = ["Handoff", "Segment", "chain_distance", "continuation", "in_chain", "owner_chain",
+           "segments"]  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Handoff:
+    """When a segment continues another (module docstring): ``reach_m`` (m) plus
+    ``speed_m_s`` (m/s) times the gap, ``gap_s`` and ``overlap_s`` (s)."""
+
+    reach_m: float = 1.0
+    speed_m_s: float = 1.5
+    gap_s: float = 1.0
+    overlap_s: float = 0.5
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Grid row ``row`` present on frame indices ``start`` … ``stop`` (inclusive)."""
+
+    row: int
+    start: int
+    stop: int
+
+
+def segments(grid: TrackGrid, rows: np.ndarray) -> list[Segment]:
+    """Every segment of the grid rows ``rows``, ordered by start, then row."""
+    out = []
+    for r in np.asarray(rows, dtype=int).tolist():
+        starts, stops = bool_runs(grid.present[r])
+        out += [Segment(r, int(a), int(b) - 1) for a, b in zip(starts, stops, strict=True)]
+    return sorted(out, key=lambda s: (s.start, s.row))
+
+
+def continuation(
+    grid: TrackGrid, end: Segment, pool: list[Segment], handoff: Handoff
+) -> Segment | None:
+    """The segment of ``pool`` (other rows than ``end``'s) that continues ``end``, or
+    None: its start lies in ``end.stop − overlap .. end.stop + gap`` (and after
+    ``end.start``), within ``reach_m + speed_m_s · gap`` of ``end``'s last position;
+    the closest such start."""
+    gap_f, over_f = frames_for(handoff.gap_s, grid.fps), frames_for(handoff.overlap_s, grid.fps)
+    p = grid.xy[end.row, end.stop]
+    best: tuple[float, Segment] | None = None
+    for s in pool:
+        if s.row == end.row or not (end.stop - over_f <= s.start <= end.stop + gap_f):
+            continue
+        if s.start <= end.start:
+            continue
+        gap = max(0, s.start - end.stop) / grid.fps
+        d = float(np.hypot(*(grid.xy[s.row, s.start] - p)))
+        if d <= handoff.reach_m + handoff.speed_m_s * gap and (best is None or d < best[0]):
+            best = (d, s)
+    return None if best is None else best[1]
+
+
+def owner_chain(
+    grid: TrackGrid, owner_row: int, start: int, handoff: Handoff | None
+) -> list[Segment]:
+    """The owner chain (module docstring) from frame index ``start`` (the drop-off):
+    the owner row's segments that end at or after ``start``, and their continuations
+    (none when ``handoff`` is None), ordered by start."""
+    own = [s for s in segments(grid, [owner_row]) if s.stop >= start]
+    if handoff is None:
+        return own
+    pool = [s for s in segments(grid, grid.rows("human")) if s.row != owner_row and s.stop >= start]
+    chain, todo = list(own), list(own)
+    while todo:
+        nxt = continuation(grid, todo.pop(0), pool, handoff)
+        if nxt is not None and nxt not in chain:
+            chain.append(nxt)
+            todo.append(nxt)
+            pool.remove(nxt)
+    return sorted(chain, key=lambda s: (s.start, s.row))
+
+
+def in_chain(chain: list[Segment], row: int, f: int) -> bool:
+    """Whether grid row ``row`` on frame index ``f`` is a segment of ``chain``."""
+    return any(s.row == row and s.start <= f <= s.stop for s in chain)
+
+
+def chain_distance(grid: TrackGrid, chain: list[Segment], lrow: int) -> np.ndarray:
+    """(F,) distance (m) from luggage row ``lrow`` to the nearest chain segment present
+    on each frame; +inf where none is (or the luggage is absent)."""
+    out = np.full(grid.frames.size, np.inf)
+    for s in chain:
+        sl = slice(s.start, s.stop + 1)
+        d = np.hypot(*np.moveaxis(grid.xy[s.row, sl] - grid.xy[lrow, sl], -1, 0))
+        out[sl] = np.fmin(out[sl], np.where(np.isfinite(d), d, np.inf))
+    return out

@@ -1,0 +1,105 @@
+"""The owner chain across track fragments (closed-form cases) and its use by the theft
+rule and the left-luggage owner distance."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.events.identity import (
+    Handoff,
+    chain_distance,
+    continuation,
+    in_chain,
+    owner_chain,
+    segments,
+)
+from pipeline.events.left_luggage import LeftLuggageConfig, detect_left_luggage
+from pipeline.events.scene import detect_scene_events
+from pipeline.events.tracks import grid_tracks
+
+from .conftest import build_tracks
+
+FPS = 25.0
+
+
+def _still(frames: np.ndarray, x: float, y: float) -> np.ndarray:
+    return np.stack([np.full(frames.size, x), np.full(frames.size, y)], axis=1)
+
+
+def _grid(tracks: dict) -> object:
+    return grid_tracks(build_tracks(tracks, FPS), smoothing_frames=1, max_gap_frames=50)
+
+
+def _fragmented_owner(start_xy: tuple[float, float], gap: int = 2) -> dict:
+    """Owner 1 sets bag 9 down at (0, 0) at frame 100 and sits at (0.5, 0); its track
+    ends at frame 300; track 2 starts ``gap`` frames later at ``start_xy``, walks to
+    (0.4, 0) by frame 590 and picks the bag up (the bag's track ends at frame 599)."""
+    f1, f2, fl = np.arange(0, 301), np.arange(300 + gap, 900), np.arange(100, 600)
+    walk = np.stack([np.interp(f2, [f2[0], 590], [start_xy[0], 0.4]),
+                     np.interp(f2, [f2[0], 590], [start_xy[1], 0.0])], axis=1)  # fmt: skip
+    return {1: ("human", f1, _still(f1, 0.5, 0.0)), 2: ("human", f2, walk),
+            9: ("luggage", fl, _still(fl, 0.0, 0.0))}  # fmt: skip
+
+
+def test_segments_split_at_long_gaps() -> None:
+    f = np.concatenate([np.arange(0, 10), np.arange(100, 120)])  # gap of 90 > 50 frames
+    g = _grid({1: ("human", f, _still(f, 0, 0))})
+    assert [(s.start, s.stop) for s in segments(g, [0])] == [(0, 9), (100, 119)]
+
+
+def _continues(tracks: dict) -> bool:
+    """Whether track 2's first segment continues track 1's (default :class:`Handoff`)."""
+    g = _grid(tracks)
+    own, other = segments(g, [g.row(1)]), segments(g, [g.row(2)])
+    return continuation(g, own[0], other, Handoff()) == other[0]
+
+
+def test_continuation_near_the_end_within_the_gap() -> None:
+    assert _continues(_fragmented_owner((0.6, 0.0)))
+    # 2 frames later the reach is 1.0 + 1.5 * 0.08 = 1.12 m: 1.1 m continues, 1.2 m not
+    assert _continues(_fragmented_owner((1.6, 0.0)))
+    assert not _continues(_fragmented_owner((1.7, 0.0)))
+    # a start 1.5 s after the end (gap_s 1.0) is no continuation, however close
+    assert not _continues(_fragmented_owner((0.5, 0.0), gap=38))
+
+
+def test_chain_distance_is_the_nearest_chain_segment() -> None:
+    g = _grid(_fragmented_owner((0.3, 0.0)))
+    chain = owner_chain(g, g.row(1), 100, Handoff())
+    assert [g.ids[s.row] for s in chain] == [1, 2]
+    assert in_chain(chain, g.row(2), 400) and not in_chain(chain, g.row(1), 400)
+    d = chain_distance(g, chain, g.row(9))
+    assert d[200] == 0.5 and d[301] == np.inf and d[302] == 0.3 and d[650] == np.inf
+    assert owner_chain(g, g.row(1), 100, None) == segments(g, [g.row(1)])
+
+
+def test_fragmented_owner_picking_up_is_no_theft_a_stranger_is() -> None:
+    g = _grid(_fragmented_owner((0.6, 0.0)))
+    owners = {9: 1}
+    cfg = LeftLuggageConfig()
+    thefts = [e for e in detect_scene_events(g, owners, handoff=cfg.handoff())
+              if e["type"] == "theft"]  # fmt: skip
+    assert thefts == []
+    # track ids only: the owner's fragment is "someone else"
+    ids_only = [e for e in detect_scene_events(g, owners) if e["type"] == "theft"]
+    assert [(e["frame"], e["person_id"]) for e in ids_only] == [(600, 2)]
+    # a stranger who starts 3 m away is no continuation: a theft
+    s = _grid(_fragmented_owner((3.0, 0.0)))
+    thefts = [e for e in detect_scene_events(s, owners, handoff=cfg.handoff())
+              if e["type"] == "theft"]  # fmt: skip
+    assert [(e["frame"], e["person_id"]) for e in thefts] == [(600, 2)]
+
+
+def test_seated_owner_fragment_keeps_the_bag_attended() -> None:
+    # the owner sits 1.5 m from the bag (beyond second-party reach, within the warning
+    # distance): its track ends at frame 300 and goes on as track 2 on the same seat
+    # until the bag is taken at frame 1600
+    f1, f2, fl = np.arange(0, 301), np.arange(302, 1700), np.arange(100, 1600)
+    tracks = {1: ("human", f1, _still(f1, 1.5, 0.0)), 2: ("human", f2, _still(f2, 1.5, 0.0)),
+              9: ("luggage", fl, _still(fl, 0.0, 0.0))}  # fmt: skip
+    g = _grid(tracks)
+    assert [d["owner_id"] for d in detect_left_luggage(g).drop_offs] == [1]
+    assert detect_left_luggage(g).events == []
+    # track ids only: the owner is gone from frame 301, both clocks run out 30 s later
+    off = detect_left_luggage(g, LeftLuggageConfig(handoff_m=0.0))
+    assert [(e["type"], e["frame"]) for e in off.events] == [("warning", 1051), ("alarm", 1051)]
