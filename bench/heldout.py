@@ -296,17 +296,42 @@ def done_check(agg: dict[str, Any]) -> dict[str, bool]:
 
 def scenario_name(text: str | int) -> str:
     """The registered scenario of a ``--scenarios`` entry: ``3`` → ``pets-s3``,
-    ``theft`` → ``pets-theft``, a full name unchanged."""
-    t = str(text)
+    ``theft`` → ``pets-theft``, a full name unchanged; a variant keeps its knobs
+    (``theft@bag_shift_x=2`` → ``pets-theft@bag_shift_x=2``, :func:`resolve_variant`)."""
+    t, at, knobs = str(text).partition("@")
     if t.isdigit():
-        return f"pets-s{t}"
-    return t if t.startswith("pets-") else f"pets-{t}"
+        t = f"pets-s{t}"
+    elif not t.startswith("pets-"):
+        t = f"pets-{t}"
+    return t + at + knobs
+
+
+def resolve_variant(name: str) -> tuple[Any, Any]:
+    """``(spec, source)`` of a scenario name with optional knobs of
+    :mod:`bench.variants` after ``@``: ``pets-theft@bag_shift_x=2,layout_mirror=1``
+    (comma-separated ``knob=value``)."""
+    from bench.variants import apply_knobs
+    from scenarios.registry import resolve
+
+    base, _, text = name.partition("@")
+    spec, source = resolve(base)
+    if not text:
+        return spec, source
+    knobs: dict[str, Any] = {}
+    for item in text.split(","):
+        k, eq, v = item.partition("=")
+        if not eq:
+            raise ValueError(f"{name}: knob {item!r} is not knob=value")
+        knobs[k] = float(v) if any(c in v for c in ".eE") else int(v)
+    return apply_knobs(spec, knobs), source
 
 
 def scenario_label(name: str) -> str:
-    """Table label: ``S3`` for ``pets-s3``, else the scenario name."""
-    tail = name.removeprefix("pets-s")
-    return f"S{tail}" if tail.isdigit() else name
+    """Table label: ``S3`` for ``pets-s3`` (``S3@knob=v`` for a variant), else the
+    scenario name."""
+    base, at, knobs = name.partition("@")
+    tail = base.removeprefix("pets-s")
+    return (f"S{tail}" if tail.isdigit() else base) + at + knobs
 
 
 def _cell_dir(work: Path, mode: str, name: str | int, seed: int) -> Path:
@@ -382,10 +407,9 @@ def _camera_setup(name: str) -> tuple[Any, Any, Any, float]:
     Raises:
         ValueError: the scenario has no camera of that name.
     """
-    from scenarios.registry import resolve
     from sim.camera import PinholeCamera
 
-    spec, source = resolve(name)
+    spec, source = resolve_variant(name)
     cams = [c for c in spec.sensors.cameras if c.name == CAMERA]
     if not cams:
         raise ValueError(f"{name}: no camera named {CAMERA!r}")
@@ -577,15 +601,19 @@ def truth_tag(root: Path | None = None) -> str:
 def _oracle_dataset(name: str, seed: int, cell: Path) -> Path:
     """The cell's truth-only dataset, generated unless the cached one was made by the
     current :func:`truth_tag` (the event layer alone changed: seconds saved per cell)."""
-    from scenarios.registry import resolve
     from sim.generate import generate
 
     ds = cell / "dataset"
     tag = truth_tag()
+    if "@" in name:  # a variant: the knobs' code too
+        import hashlib
+
+        knobs = (Path(__file__).resolve().parent / "variants.py").read_bytes()
+        tag += "-" + hashlib.sha256(knobs).hexdigest()[:12]
     marker = ds / TRUTH_TAG_FILE
     if marker.is_file() and marker.read_text().strip() == tag:
         return ds
-    spec, src = resolve(name)
+    spec, src = resolve_variant(name)
     generate(spec, ds, seed=seed, render=False, force=True, spec_source=str(src), lasers=False)
     marker.write_text(tag + "\n")
     return ds
@@ -610,7 +638,7 @@ def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     scores["event_types"] = _event_types(pred, truth_model)
     truth = _read_json(ds / "truth" / "events.json")
     rec = cell_record(scenario_label(name), seed, "oracle", scores, truth)
-    rec["truth_tag"] = truth_tag()
+    rec["truth_tag"] = (ds / TRUTH_TAG_FILE).read_text().strip()
     rec["wall_s"] = round(time.perf_counter() - t0, 1)
     return rec
 

@@ -321,3 +321,179 @@ def apply_knobs(spec: ScenarioSpec, knobs: dict[str, Any]) -> ScenarioSpec:
         return spec_from_dict(d, file=f"<{spec.name} with {knobs}>")
     except VigilError as exc:
         raise VigilError(f"knobs {knobs} make the scenario invalid: {exc.message}") from None
+
+
+# ------------------------------------------------------------------ layout knobs (issue 15)
+#
+# ``bag_shift_x`` / ``bag_shift_y`` (m) move the event script — every scripted point of
+# the actors whose role is not ``background`` (entries, waypoints, set-down points, faced
+# points, wander areas, ``walk_with`` end points) and the benches those actors sit on —
+# by a vector; ``layout_mirror`` (1 = on, 0 = off) mirrors it about the line y = y_bag
+# through the first set-down point (headings and ``walk_with`` sides flip), so a
+# companion walks on the other side and the actors come from the other half of the
+# concourse. With a shift, points within :data:`EDGE_M` of the floor's edge (where
+# people enter and leave) slide along that edge instead of leaving the floor; every
+# moved point is kept :data:`FLOOR_MARGIN_M` inside it. The moved set-down points
+# must stay inside the floor and in view of the scene's first camera (cam3 in the PETS
+# scenes), else one line names the knob. Background passers-by and the rest of the
+# scene stay as they are.
+
+#: points this close (m) to the floor's edge are entries/exits: they slide along it
+EDGE_M = 1.0
+#: moved points keep this far (m) inside the floor
+FLOOR_MARGIN_M = 0.3
+#: a bench (or chair) whose centre lies this close (m) to where an event actor sits moves
+#: with the script
+SEAT_RADIUS_M = 1.2
+#: the roles whose script the layout knobs leave where it is
+STATIC_ROLES = ("background",)
+
+
+def _event_actors(d: dict[str, Any]) -> list[dict[str, Any]]:
+    return [a for a in d.get("actors") or [] if a.get("role") not in STATIC_ROLES]
+
+
+def _bag_point(d: dict[str, Any]) -> list[float] | None:
+    """The first set-down point of the event script (None: no bag is set down)."""
+    pts = _set_down_points(d)
+    return [float(pts[0][0]), float(pts[0][1])] if pts else None
+
+
+def _seats(d: dict[str, Any]) -> list[list[float]]:
+    """Where the event actors sit: the last walk target before each ``sit`` step."""
+    out = []
+    for a in _event_actors(d):
+        last = None
+        for st in a.get("timeline") or []:
+            if "walk" in st:
+                last = st["walk"]["to"][-1]
+            if "sit" in st and last is not None:
+                out.append(list(last))
+    return out
+
+
+def _map_script(d: dict[str, Any], point: Callable[[list[float]], list[float]],
+                mirror: bool) -> None:  # fmt: skip
+    """Apply ``point`` to every scripted point of the event actors (and to the benches
+    they sit on); with ``mirror`` also flip headings, ``walk_with`` sides, area corners
+    and bench yaws."""
+    seats = _seats(d)
+    for a in _event_actors(d):
+        for st in a.get("timeline") or []:
+            (kind, body), = st.items()
+            if not isinstance(body, dict):
+                continue
+            for key in ("point", "face", "until_at", "home"):
+                if body.get(key) is not None:
+                    body[key] = point(list(body[key]))
+            for key in ("to", "via"):
+                v = body.get(key)
+                if isinstance(v, list) and v and isinstance(v[0], list | tuple):
+                    body[key] = [point(list(p)) for p in v]
+                elif isinstance(v, list) and len(v) == 2:
+                    body[key] = point(list(v))
+            if body.get("area") is not None:
+                x0, y0, x1, y1 = body["area"]
+                (ax, ay), (bx, by) = point([x0, y0]), point([x1, y1])
+                body["area"] = [min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)]
+            if mirror:
+                if body.get("heading_deg") is not None:
+                    body["heading_deg"] = -float(body["heading_deg"])
+                if kind == "walk_with" and body.get("offset") is not None:
+                    body["offset"] = [body["offset"][0], -body["offset"][1]]
+    for prop in d.get("environment", {}).get("props") or []:
+        if prop.get("kind") in ("bench", "chair") and any(
+            math.dist(prop["center"][:2], s) <= SEAT_RADIUS_M for s in seats
+        ):
+            prop["center"] = point(list(prop["center"][:2])) + list(prop["center"][2:])
+            if mirror:
+                prop["yaw_deg"] = -float(prop.get("yaw_deg", 0.0))
+
+
+def _edge_aware(d: dict[str, Any], move: Callable[[float, float], tuple[float, float]],
+                slide: bool) -> Callable[[list[float]], list[float]]:  # fmt: skip
+    """``move`` for interior points; with ``slide`` a point within :data:`EDGE_M` of an
+    edge keeps its coordinate across that edge (it slides along it); every result is
+    clamped :data:`FLOOR_MARGIN_M` inside the floor."""
+    f = _floor(d)
+
+    def point(p: list[float]) -> list[float]:
+        x, y = float(p[0]), float(p[1])
+        nx, ny = move(x, y)
+        if slide and min(x - f["x_min"], f["x_max"] - x) <= EDGE_M:
+            nx = x
+        if slide and min(y - f["y_min"], f["y_max"] - y) <= EDGE_M:
+            ny = y
+        m = FLOOR_MARGIN_M
+        nx = min(max(nx, f["x_min"] + m), f["x_max"] - m)
+        ny = min(max(ny, f["y_min"] + m), f["y_max"] - m)
+        return [round(nx, 6), round(ny, 6)]
+
+    return point
+
+
+def _check_drop_points(d: dict[str, Any], knob: str, value: Any) -> None:
+    """Every set-down point of the moved script inside the floor (not clamped) and in
+    view of the first camera."""
+    from contracts.camera import PinholeCamera
+    from contracts.event_rules import in_view
+
+    f = _floor(d)
+    cams = d.get("sensors", {}).get("cameras") or []
+    cam = PinholeCamera.from_spec(spec_from_dict(d).sensors.cameras[0]) if cams else None
+    for a in _event_actors(d):
+        for st in a.get("timeline") or []:
+            p = (st.get("set_down") or {}).get("point")
+            if p is None:
+                continue
+            inside = (f["x_min"] + EDGE_M < p[0] < f["x_max"] - EDGE_M
+                      and f["y_min"] + EDGE_M < p[1] < f["y_max"] - EDGE_M)  # fmt: skip
+            if not inside:
+                raise VigilError(f"{value!r} moves actor {a['id']}'s bag to {p}, off the floor",
+                                 field=f"knobs.{knob}")  # fmt: skip
+            if cam is not None and not in_view(cam, [p])[0]:
+                raise VigilError(f"{value!r} moves actor {a['id']}'s bag to {p}, out of view "
+                                 f"of {cams[0]['name']}", field=f"knobs.{knob}")  # fmt: skip
+
+
+def _bag_shift(axis: int) -> KnobFn:
+    knob = ("bag_shift_x", "bag_shift_y")[axis]
+
+    def shift(d: dict[str, Any], v: float, _rng: np.random.Generator) -> None:
+        """Move the event script (block comment above) by ``v`` m along x (or y)."""
+        if not float(v):
+            return
+        dv = (float(v), 0.0) if axis == 0 else (0.0, float(v))
+        before = [list(p) for p in _set_down_points(d)]
+        _map_script(d, _edge_aware(d, lambda x, y: (x + dv[0], y + dv[1]), True), False)
+        for old, new in zip(before, _set_down_points(d), strict=True):
+            want = [round(old[0] + dv[0], 6), round(old[1] + dv[1], 6)]
+            if [round(new[0], 6), round(new[1], 6)] != want:
+                raise VigilError(f"{v!r} moves a bag from {old} off the floor",
+                                 field=f"knobs.{knob}")  # fmt: skip
+        _check_drop_points(d, knob, v)
+
+    return shift
+
+
+def _set_down_points(d: dict[str, Any]) -> list[list[float]]:
+    return [st["set_down"]["point"] for a in _event_actors(d) for st in a.get("timeline") or []
+            if (st.get("set_down") or {}).get("point") is not None]  # fmt: skip
+
+
+def _layout_mirror(d: dict[str, Any], v: int, _rng: np.random.Generator) -> None:
+    """Mirror the event script about y = y of the first set-down point (the floor's
+    middle without one; comment above); entries near an edge go to the opposite one."""
+    if not int(v):
+        return
+    bag, f = _bag_point(d), _floor(d)
+    yb = bag[1] if bag is not None else (f["y_min"] + f["y_max"]) / 2
+    _map_script(d, _edge_aware(d, lambda x, y: (x, 2 * yb - y), False), True)
+    _check_drop_points(d, "layout_mirror", v)
+
+
+#: the layout knobs run first (clutter and crowds then avoid the moved script)
+KNOBS = {"bag_shift_x": _bag_shift(0), "bag_shift_y": _bag_shift(1),
+         "layout_mirror": _layout_mirror, **KNOBS}  # fmt: skip
+KNOB_RANGES.update(bag_shift_x=(False, -10.0, 10.0), bag_shift_y=(False, -10.0, 10.0),
+                   layout_mirror=(True, 0, 1))  # fmt: skip

@@ -10,7 +10,9 @@ the drop-off on, plus every segment that continues one of them (:func:`continuat
 a track segment of another person track that begins within ``gap_s`` after (or
 ``overlap_s`` before) a chain segment ends, at most ``reach_m + speed_m_s · gap``
 from where it ended (``gap`` the time between the end and the start, s, 0 when they
-overlap); of several, the closest start; chained transitively. A *segment* is a
+overlap), moving as it did (velocities within ``velocity_m_s``: not someone who
+enters the view where the owner leaves it); of several, the closest start; chained
+transitively. A *segment* is a
 maximal run of frames on which a track is present on the grid (gaps longer than the
 grid's ``max_gap`` split a track into segments).
 
@@ -27,18 +29,26 @@ from contracts.pets_rules import bool_runs, frames_for
 from pipeline.events.tracks import TrackGrid
 
 __all__ = ["Handoff", "Segment", "chain_distance", "continuation", "in_chain", "owner_chain",
-           "segments"]  # fmt: skip
+           "segments", "velocity"]  # fmt: skip
+
+
+#: the time (s) over which a segment's velocity at its start or end is measured
+VELOCITY_S = 0.5
 
 
 @dataclass(frozen=True)
 class Handoff:
     """When a segment continues another (module docstring): ``reach_m`` (m) plus
-    ``speed_m_s`` (m/s) times the gap, ``gap_s`` and ``overlap_s`` (s)."""
+    ``speed_m_s`` (m/s) times the gap, ``gap_s`` and ``overlap_s`` (s), and
+    ``velocity_m_s``: the continuation's velocity over its first :data:`VELOCITY_S`
+    differs from the ending segment's over its last by at most this (m/s) — someone
+    entering the view where the owner leaves it walks the other way."""
 
     reach_m: float = 1.0
     speed_m_s: float = 1.5
     gap_s: float = 1.0
     overlap_s: float = 0.5
+    velocity_m_s: float = 1.5
 
 
 @dataclass(frozen=True)
@@ -59,13 +69,24 @@ def segments(grid: TrackGrid, rows: np.ndarray) -> list[Segment]:
     return sorted(out, key=lambda s: (s.start, s.row))
 
 
+def velocity(grid: TrackGrid, seg: Segment, at_start: bool) -> np.ndarray:
+    """(2,) mean velocity (m/s) over the first (``at_start``) or last :data:`VELOCITY_S`
+    of ``seg`` (zero for a one-frame segment)."""
+    k = min(seg.stop - seg.start, max(1, frames_for(VELOCITY_S, grid.fps)))
+    if k <= 0:
+        return np.zeros(2)
+    a, b = (seg.start, seg.start + k) if at_start else (seg.stop - k, seg.stop)
+    return (grid.xy[seg.row, b] - grid.xy[seg.row, a]) * grid.fps / k
+
+
 def continuation(
     grid: TrackGrid, end: Segment, pool: list[Segment], handoff: Handoff
 ) -> Segment | None:
     """The segment of ``pool`` (other rows than ``end``'s) that continues ``end``, or
     None: its start lies in ``end.stop − overlap .. end.stop + gap`` (and after
-    ``end.start``), within ``reach_m + speed_m_s · gap`` of ``end``'s last position;
-    the closest such start."""
+    ``end.start``), within ``reach_m + speed_m_s · gap`` of ``end``'s last position,
+    moving as ``end`` did (:func:`velocity`, within ``velocity_m_s``); the closest such
+    start."""
     gap_f, over_f = frames_for(handoff.gap_s, grid.fps), frames_for(handoff.overlap_s, grid.fps)
     p = grid.xy[end.row, end.stop]
     best: tuple[float, Segment] | None = None
@@ -76,7 +97,10 @@ def continuation(
             continue
         gap = max(0, s.start - end.stop) / grid.fps
         d = float(np.hypot(*(grid.xy[s.row, s.start] - p)))
-        if d <= handoff.reach_m + handoff.speed_m_s * gap and (best is None or d < best[0]):
+        if d > handoff.reach_m + handoff.speed_m_s * gap or (best is not None and d >= best[0]):
+            continue
+        dv = velocity(grid, end, at_start=False) - velocity(grid, s, at_start=True)
+        if float(np.hypot(*dv)) <= handoff.velocity_m_s:
             best = (d, s)
     return None if best is None else best[1]
 

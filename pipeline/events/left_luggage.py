@@ -119,6 +119,9 @@ class LeftLuggageConfig:
     handoff_speed_m_s: NonNegFloat = 1.5  #: owner chain: walking speed over a gap (m/s)
     handoff_gap_s: NonNegFloat = 1.0  #: owner chain: longest gap (s) before a continuation
     handoff_overlap_s: NonNegFloat = 0.5  #: owner chain: how long (s) it may start before the end
+    #: owner chain: a continuation's velocity over its first 0.5 s differs from the
+    #: owner's over its last 0.5 s by at most this (m/s)
+    handoff_velocity_m_s: NonNegFloat = 1.5
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 
@@ -170,7 +173,7 @@ class LeftLuggageConfig:
         if self.handoff_m <= 0:
             return None
         return Handoff(self.handoff_m, self.handoff_speed_m_s, self.handoff_gap_s,
-                       self.handoff_overlap_s)  # fmt: skip
+                       self.handoff_overlap_s, self.handoff_velocity_m_s)  # fmt: skip
 
     def max_posterior(self, n_evidence: int) -> float:
         """Eq. 4 posterior when all ``n_evidence`` pieces of evidence are true."""
