@@ -619,6 +619,17 @@ def _oracle_dataset(name: str, seed: int, cell: Path) -> Path:
     return ds
 
 
+def oracle_config() -> Any:
+    """The pipeline config of the oracle cells: the defaults, but the ground tracks are
+    not median-smoothed (``events.smoothing_frames = 1``): the smoothing is for tracker
+    noise, and on exact positions it moves a path's corners by up to two frames
+    (pets-split: two companions 1.5 m apart, the together threshold, turn away)."""
+    from pipeline.events.left_luggage import LeftLuggageConfig
+    from pipeline.video.run import VideoPipelineConfig
+
+    return VideoPipelineConfig(events=LeftLuggageConfig(smoothing_frames=1))
+
+
 def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     """Truth-only dataset (:func:`_oracle_dataset`), the event layer on its truth
     trajectories, event scores (left luggage and the scene event types; ``tag`` is
@@ -631,7 +642,7 @@ def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
 
     t0 = time.perf_counter()
     ds, run = _oracle_dataset(name, seed, cell), cell / "run"
-    run_from_truth(ds, run, force=True)
+    run_from_truth(ds, run, force=True, config=oracle_config())
     truth_model = read_model(ds / "truth" / "events.json", TruthEvents)
     pred = read_model(run / "events.json", EventsReport)
     scores = eval_block("events", {"pred": pred, "truth": truth_model})

@@ -29,6 +29,7 @@ DEFAULT_SCENARIOS = ("pets-s1", "pets-s2", "pets-s3", "pets-s4", "pets-s5", "pet
 
 def one_cell(scenario: str, seed: int, work: Path) -> dict[str, Any]:
     """Generate, run the oracle and score one (scenario, seed); returns the cell's scores."""
+    from bench.heldout import oracle_config
     from bench.oracle import run_from_truth
     from pipeline.events.scoring import score_event_types, score_events
     from scenarios.registry import resolve
@@ -38,7 +39,7 @@ def one_cell(scenario: str, seed: int, work: Path) -> dict[str, Any]:
     ds, _ = generate(spec, work / f"{scenario}-{seed}", seed=seed, render=False, force=True,
                      spec_source=str(src), lasers=False)  # fmt: skip
     run = work / f"{scenario}-{seed}-oracle"
-    run_from_truth(ds, run, force=True)
+    run_from_truth(ds, run, force=True, config=oracle_config())
     pred = json.loads((run / "events.json").read_text())
     truth = json.loads((Path(ds) / "truth" / "events.json").read_text())
     ll = score_events(pred, truth)
