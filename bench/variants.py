@@ -378,6 +378,15 @@ def _map_script(d: dict[str, Any], point: Callable[[list[float]], list[float]],
     they sit on); with ``mirror`` also flip headings, ``walk_with`` sides, area corners
     and bench yaws."""
     seats = _seats(d)
+    props = d.get("environment", {}).get("props") or []
+    for prop in props:
+        if prop.get("kind") in ("bench", "chair") and any(
+            math.dist(prop["center"][:2], s) <= SEAT_RADIUS_M for s in seats
+        ):
+            prop["center"] = point(list(prop["center"][:2])) + list(prop["center"][2:])
+            if mirror:
+                prop["yaw_deg"] = -float(prop.get("yaw_deg", 0.0))
+    point = _off_props(point, props)
     for a in _event_actors(d):
         for st in a.get("timeline") or []:
             (kind, body), = st.items()
@@ -401,13 +410,37 @@ def _map_script(d: dict[str, Any], point: Callable[[list[float]], list[float]],
                     body["heading_deg"] = -float(body["heading_deg"])
                 if kind == "walk_with" and body.get("offset") is not None:
                     body["offset"] = [body["offset"][0], -body["offset"][1]]
-    for prop in d.get("environment", {}).get("props") or []:
-        if prop.get("kind") in ("bench", "chair") and any(
-            math.dist(prop["center"][:2], s) <= SEAT_RADIUS_M for s in seats
-        ):
-            prop["center"] = point(list(prop["center"][:2])) + list(prop["center"][2:])
-            if mirror:
-                prop["yaw_deg"] = -float(prop.get("yaw_deg", 0.0))
+
+
+#: a moved point closer than this (m) to a prop's footprint is pushed out ...
+PROP_INSIDE_M = 0.1
+#: ... to this far (m) outside the footprint's nearest side
+PROP_CLEAR_M = 0.4
+
+
+def _off_props(point: Callable[[list[float]], list[float]],
+               props: list[dict[str, Any]]) -> Callable[[list[float]], list[float]]:  # fmt: skip
+    """``point`` followed by a push out of every prop footprint it lands in (within
+    :data:`PROP_INSIDE_M`): to :data:`PROP_CLEAR_M` beyond the footprint's nearest side."""
+
+    def moved(p: list[float]) -> list[float]:
+        x, y = point(p)
+        for prop in props:
+            cx, cy = prop["center"][:2]
+            sx, sy = prop["size"][0] / 2, prop["size"][1] / 2
+            a = math.radians(float(prop.get("yaw_deg", 0.0)))
+            c, s_ = math.cos(a), math.sin(a)
+            lx, ly = (x - cx) * c + (y - cy) * s_, -(x - cx) * s_ + (y - cy) * c
+            if abs(lx) >= sx + PROP_INSIDE_M or abs(ly) >= sy + PROP_INSIDE_M:
+                continue
+            if sx - abs(lx) < sy - abs(ly):  # nearest side: push along local x
+                lx = math.copysign(sx + PROP_CLEAR_M, lx or 1.0)
+            else:
+                ly = math.copysign(sy + PROP_CLEAR_M, ly or 1.0)
+            x, y = cx + lx * c - ly * s_, cy + lx * s_ + ly * c
+        return [round(x, 6), round(y, 6)]
+
+    return moved
 
 
 def _edge_aware(d: dict[str, Any], move: Callable[[float, float], tuple[float, float]],
@@ -437,10 +470,11 @@ def _check_drop_points(d: dict[str, Any], knob: str, value: Any) -> None:
     view of the first camera."""
     from contracts.camera import PinholeCamera
     from contracts.event_rules import in_view
+    from scenarios.models import Camera
 
     f = _floor(d)
     cams = d.get("sensors", {}).get("cameras") or []
-    cam = PinholeCamera.from_spec(spec_from_dict(d).sensors.cameras[0]) if cams else None
+    cam = PinholeCamera.from_spec(Camera.model_validate(cams[0])) if cams else None
     for a in _event_actors(d):
         for st in a.get("timeline") or []:
             p = (st.get("set_down") or {}).get("point")
@@ -469,7 +503,7 @@ def _bag_shift(axis: int) -> KnobFn:
         for old, new in zip(before, _set_down_points(d), strict=True):
             want = [round(old[0] + dv[0], 6), round(old[1] + dv[1], 6)]
             if [round(new[0], 6), round(new[1], 6)] != want:
-                raise VigilError(f"{v!r} moves a bag from {old} off the floor",
+                raise VigilError(f"{v!r} moves a bag from {old} off the floor or onto a prop",
                                  field=f"knobs.{knob}")  # fmt: skip
         _check_drop_points(d, knob, v)
 
