@@ -60,6 +60,7 @@ import functools
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -289,6 +290,91 @@ def done_check(agg: dict[str, Any]) -> dict[str, bool]:
         "luggage_ok_fraction": agg["luggage_cells"] == 0
         or agg["luggage_ok"] / agg["luggage_cells"] >= TARGETS["luggage_ok_fraction"],
     }
+
+
+def _base(c: dict[str, Any]) -> str:
+    """A cell's scenario label without its variant knobs."""
+    return str(c["scenario"]).partition("@")[0]
+
+
+def _scene(c: dict[str, Any], kind: str) -> dict[str, Any]:
+    return (c.get("scene") or {}).get(kind) or {"truth": 0, "missed": 0, "false": 0,
+                                                 "errors": []}  # fmt: skip
+
+
+def _within(cells: Sequence[dict[str, Any]], kind: str, tol: int) -> tuple[int, int]:
+    """(cells whose every ``kind`` truth event matched within ``tol`` frames, cells with
+    ``kind`` truth)."""
+    with_truth = [_scene(c, kind) for c in cells if _scene(c, kind)["truth"]]
+    good = [b for b in with_truth if not b["missed"] and all(abs(e) <= tol for e in b["errors"])]
+    return len(good), len(with_truth)
+
+
+def _exact(c: dict[str, Any]) -> bool:
+    """An oracle cell is exact: every left-luggage and scene event at its truth frame,
+    nothing missed or false, the persons involved right, the luggage where it is."""
+    lug = c.get("luggage_xy_error_m")
+    return (
+        all(e["error_frames"] == 0 for e in c["errors"])
+        and not c["missed"]
+        and not c["false"]
+        and bool(c["persons_right"])
+        and (lug is None or lug <= 1e-3)
+        and all(not b["missed"] and not b["false"] and not any(b["errors"])
+                for b in (c.get("scene") or {}).values())
+    )  # fmt: skip
+
+
+def done_when(cells: Sequence[dict[str, Any]], mode: str) -> list[dict[str, Any]]:
+    """Every "Done when" line of issue 15 that these cells measure: ``{line, value,
+    met}`` (``met`` None when no cell measures it). The S1–S7 lines use the S1–S7
+    cells (variants included); theft, seated and loitering lines every cell with such
+    truth (any scenario); the oracle line (oracle mode) every cell."""
+    ok = [c for c in cells if "error" not in c]
+    pets = [c for c in ok if re.fullmatch(r"S\d+", _base(c))]
+    agg = aggregate(pets)
+    e, n = agg["abs_error_frames"], max(agg["cells"], 1)
+    lines: list[dict[str, Any]] = []
+
+    def add(line: str, value: str, met: bool | None) -> None:
+        lines.append({"line": line, "value": value, "met": met})
+
+    if pets:
+        add("S1–S7: median |frame error| ≤ 3", _fmt(e["median"]),
+            e["median"] is not None and e["median"] <= TARGETS["median_abs_error_frames"])
+        add("S1–S7: 95th percentile ≤ 10", _fmt(e["p95"], 1),
+            e["p95"] is not None and e["p95"] <= TARGETS["p95_abs_error_frames"])
+        add("S1–S7: worst |frame error| (reported)", _fmt(e["worst"]), None)
+        add("S1–S7: missed events (reported)", str(agg["missed"]), None)
+        add("S1–S7: 0 false alarms", str(agg["false"]), agg["false"] == 0)
+        add("S1–S7: persons involved right in ≥ 95 %", f"{agg['persons_right']}/{agg['cells']}",
+            agg["persons_right"] / n >= TARGETS["persons_right_fraction"])
+        add("S1–S7: luggage error ≤ 0.15 m in ≥ 95 %",
+            f"{agg['luggage_ok']}/{agg['luggage_cells']}",
+            agg["luggage_cells"] == 0
+            or agg["luggage_ok"] / agg["luggage_cells"] >= TARGETS["luggage_ok_fraction"])
+    if mode == "oracle":
+        exact = [c for c in ok if _exact(c)]
+        seeds = sorted({c["seed"] for c in ok})
+        add(f"oracle exact ({len(seeds)} seeds)", f"{len(exact)}/{len(ok)} cells",
+            bool(ok) and len(exact) == len(ok) and len(cells) == len(ok))
+    good, of = _within(ok, "theft", THEFT_WITHIN_FRAMES)
+    thefts = [c for c in ok if _scene(c, "theft")["truth"]]
+    if of:
+        add("thefts within 1 s of the pick-up in ≥ 95 % of seeds", f"{good}/{of}",
+            good / of >= 0.95)
+        ll = sum(c["false"] for c in thefts)
+        add("no left-luggage alarm when the bag is taken before 30 s",
+            f"{ll} warnings/alarms in {len(thefts)} theft cells", ll == 0)
+    good, of = _within(ok, "loitering", LOITER_WITHIN_FRAMES)
+    if of:
+        add("loitering within 2 s of the 60-s mark", f"{good}/{of}", good == of)
+    seated = [c for c in ok if _base(c).startswith("pets-seated")]
+    if seated:
+        false = sum(c["false"] + _scene(c, "theft")["false"] for c in seated)
+        add("no false alarm where the owner sits beside the bag",
+            f"{false} false in {len(seated)} seated cells", false == 0)
+    return lines
 
 
 # ------------------------------------------------------------------ running cells
@@ -786,10 +872,17 @@ def _one_line(rec: dict[str, Any]) -> str:
         for e in rec["errors"]
     )
     lug = rec["luggage_xy_error_m"]
+    scene = ", ".join(
+        f"{k} " + "/".join(f"{e:+d}" for e in b["errors"])
+        + (f" {b['missed']}m" if b["missed"] else "") + (f" {b['false']}F" if b["false"] else "")
+        for k, b in sorted((rec.get("scene") or {}).items())
+        if b["truth"] or b["false"]
+    )  # fmt: skip
     return (
         f"{errs or 'no truth events'}; false {rec['false']}; persons "
         f"{rec['persons_detected']}/{rec['persons_truth']}; luggage "
         f"{'—' if lug is None else f'{lug:.2f} m'}; MOTA {rec.get('ground_mota')}"
+        + (f"; {scene}" if scene else "")
     )
 
 
@@ -828,6 +921,7 @@ def summary(cells: Sequence[dict[str, Any]], mode: str) -> dict[str, Any]:
         "scene": {s: scene_aggregate(v) for s, v in sorted(by.items())},
         "all": overall,
         "done": done_check(overall),
+        "done_when": done_when(cells, mode),
         "cells": list(cells),
     }
 
@@ -847,6 +941,18 @@ def _cell_cell(c: dict[str, Any]) -> str:
     if c["has_luggage"] and (lug is None or lug > TARGETS["luggage_xy_m"]):
         extra.append(f"L{_fmt(lug, 2)}")
     return " ".join([errs or "silent", *extra])
+
+
+def _scene_cell(c: dict[str, Any]) -> str:
+    """``; theft +0, loitering m`` — the scene events of a cell that are not exact."""
+    parts = []
+    for kind, b in sorted((c.get("scene") or {}).items()):
+        if b["missed"] or b["false"] or any(b["errors"]):
+            errs = "/".join(f"{e:+d}" for e in b["errors"])
+            extra = (f" {b['missed']} missed" if b["missed"] else "") + (
+                f" {b['false']} false" if b["false"] else "")
+            parts.append(f"{kind} {errs}{extra}".rstrip())
+    return "; " + ", ".join(parts) if parts else ""
 
 
 def _scene_markdown(doc: dict[str, Any]) -> list[str]:
@@ -919,9 +1025,11 @@ def render_markdown(doc: dict[str, Any], command: str = "") -> str:
             f"{a['persons_right']}/{a['cells']} | {a['luggage_ok']}/{a['luggage_cells']} | "
             f"{_fmt(a['luggage_max_m'], 3)} | {mota} |"
         )
-    lines += ["", "Targets (issue 15, all scenarios together): "
-              + ", ".join(f"{k} {'met' if v else 'MISSED'}" for k, v in doc["done"].items()),
-              ""]  # fmt: skip
+    lines += ["", "Done when (issue 15):", "", "| line | value | met |", "|---|---|---|"]
+    lines += [f"| {d['line']} | {d['value']} | "
+              f"{'—' if d['met'] is None else ('yes' if d['met'] else 'NO')} |"
+              for d in doc.get("done_when") or done_when(doc["cells"], mode)]  # fmt: skip
+    lines += [""]
     seeds = sorted({c["seed"] for c in doc["cells"]})
     scen = sorted({c["scenario"] for c in doc["cells"]})
     if len(seeds) <= 20:
@@ -937,10 +1045,10 @@ def render_markdown(doc: dict[str, Any], command: str = "") -> str:
             cells = [index.get((sc, s)) for sc in scen]
             lines.append(f"| {s} | " + " | ".join(_cell_cell(c) if c else "" for c in cells) + " |")
     else:
-        bad = [c for c in doc["cells"] if _cell_cell(c) not in ("+0/+0", "silent")]
+        bad = [c for c in doc["cells"] if "error" in c or not _exact(c)]
         lines += [f"Cells not exact: {len(bad)} of {len(doc['cells'])}", ""]
         lines += [f"* {c['scenario']} seed {c['seed']}: {c.get('error') or _cell_cell(c)}"
-                  for c in bad]  # fmt: skip
+                  + _scene_cell(c) for c in bad]  # fmt: skip
     lines += _scene_markdown(doc)
     failed = [c for c in doc["cells"] if "error" in c]
     if failed:

@@ -154,3 +154,33 @@ def test_refresh_truth_replaces_newer_truth_files_and_refuses_other_states(tmp_p
     (ds / "truth" / "trajectories.parquet").write_bytes(b"other states")
     with pytest.raises(ValueError, match="render it again"):
         _refresh_truth("pets-theft", 3, ds)
+
+
+def test_done_when_lines_theft_loitering_seated_and_oracle():
+    from bench.heldout import done_when
+
+    def cell(scen, seed, scene, false=0, err=0):
+        return {"scenario": scen, "seed": seed, "mode": "oracle", "false": false, "missed": 0,
+                "errors": [{"type": "alarm", "gt_frame": 9, "frame": 9 + err,
+                            "error_frames": err}],
+                "persons_right": True, "persons_detected": 1, "persons_truth": 1,
+                "has_luggage": True, "luggage_xy_error_m": 0.0, "ground_mota": None,
+                "scene": scene}  # fmt: skip
+
+    def blk(errors, truth=1, false=0):
+        return {"truth": truth, "predicted": len(errors) + false, "missed": truth - len(errors),
+                "false": false, "errors": errors}  # fmt: skip
+
+    cells = [cell("S1", 0, {"loitering": blk([50])}), cell("S1", 1, {"loitering": blk([51])}),
+             cell("pets-theft", 0, {"theft": blk([25])}),
+             cell("pets-theft@bag_shift_x=2", 0, {"theft": blk([-26])}, false=1),
+             cell("pets-seated", 0, {"theft": blk([], truth=0, false=1)}),
+             cell("S2", 0, {})]  # fmt: skip
+    got = {d["line"].split(" (")[0]: (d["value"], d["met"]) for d in done_when(cells, "oracle")}
+    assert got["S1–S7: median |frame error| ≤ 3"] == ("0", True)
+    assert got["thefts within 1 s of the pick-up in ≥ 95 % of seeds"] == ("1/2", False)
+    assert got["no left-luggage alarm when the bag is taken before 30 s"][1] is False
+    assert got["loitering within 2 s of the 60-s mark"] == ("1/2", False)
+    assert got["no false alarm where the owner sits beside the bag"] == (
+        "1 false in 1 seated cells", False)
+    assert got["oracle exact"] == ("1/6 cells", False)
