@@ -531,3 +531,54 @@ KNOBS = {"bag_shift_x": _bag_shift(0), "bag_shift_y": _bag_shift(1),
          "layout_mirror": _layout_mirror, **KNOBS}  # fmt: skip
 KNOB_RANGES.update(bag_shift_x=(False, -10.0, 10.0), bag_shift_y=(False, -10.0, 10.0),
                    layout_mirror=(True, 0, 1))  # fmt: skip
+
+
+def variant_yaml(name: str, knobs: dict[str, Any]) -> str:
+    """The spec YAML of registered scenario ``name`` with ``knobs`` applied (every field
+    written out): ``vigil generate FILE`` generates the variant."""
+    import yaml
+
+    from scenarios.registry import resolve
+
+    spec, _ = resolve(name)
+    doc = apply_knobs(spec, knobs).model_dump(mode="json", exclude_none=True)
+    head = f"# {name} with knobs {knobs} (python -m bench.variants)\n"
+    return head + yaml.safe_dump(doc, sort_keys=False, width=100)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m bench.variants SCENARIO knob=value ... [--out FILE]``: write the variant's
+    spec YAML (stdout by default); bad input is one line on stderr, exit 2."""
+    import argparse
+    import sys
+
+    ap = argparse.ArgumentParser(description="write a scenario variant's spec YAML")
+    ap.add_argument("scenario", help="registered name, e.g. pets-theft")
+    ap.add_argument("knobs", nargs="*", help="knob=value, e.g. bag_shift_x=2 layout_mirror=1")
+    ap.add_argument("--out", help="file to write (default stdout)")
+    args = ap.parse_args(argv)
+    try:
+        knobs: dict[str, Any] = {}
+        for item in args.knobs:
+            k, eq, v = item.partition("=")
+            if not eq:
+                raise VigilError(f"{item!r} is not knob=value", field="knobs")
+            try:
+                knobs[k] = int(v) if v.lstrip("-").isdigit() else float(v)
+            except ValueError:
+                raise VigilError(f"{v!r} is not a number", field=f"knobs.{k}") from None
+        text = variant_yaml(args.scenario, knobs)
+    except VigilError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.out:
+        from pathlib import Path
+
+        Path(args.out).write_text(text)
+    else:
+        print(text, end="")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

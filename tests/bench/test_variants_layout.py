@@ -69,3 +69,14 @@ def test_heldout_variant_names() -> None:
     assert scenario_label("pets-s1@layout_mirror=1") == "S1@layout_mirror=1"
     spec, _ = resolve_variant("pets-theft@bag_shift_x=1.5,layout_mirror=1")
     assert _step(spec, 1, "set_down")["point"] == [2.0, -0.5]
+
+
+def test_variant_yaml_round_trips(tmp_path) -> None:
+    from bench.variants import main
+
+    out = tmp_path / "v.yaml"
+    assert main(["pets-theft", "bag_shift_x=2", "bag_shift_y=-1.5", "--out", str(out)]) == 0
+    spec, _ = resolve(str(out))
+    base, _ = resolve("pets-theft")
+    assert spec == apply_knobs(base, {"bag_shift_x": 2, "bag_shift_y": -1.5})
+    assert main(["pets-theft", "bag_shift_x=40"]) == 2
