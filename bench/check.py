@@ -26,12 +26,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bench.variants import resolve_variant
 from contracts import paths as layout
 from contracts import progress
 from contracts.check import check_dataset
 from contracts.errors import VigilError
 from contracts.io import read_json
-from scenarios.registry import resolve
 from sim.generate import generate
 
 __all__ = ["SeedCheck", "check_scenario", "check_seed", "dataset_problems"]
@@ -104,14 +104,15 @@ def check_seed(
 def check_scenario(
     scenario: str, seeds: list[int] | range, duration: float | None = None
 ) -> list[SeedCheck]:
-    """:func:`check_seed` for every seed of a registered scenario (or spec path).
+    """:func:`check_seed` for every seed of a registered scenario (or spec path), or of
+    a variant ``SCENARIO@knob=value,...`` (:func:`bench.variants.resolve_variant`).
 
     Raises:
         VigilError: the scenario does not resolve, or ``duration`` is not positive.
     """
     if duration is not None and not 0 < duration < float("inf"):
         raise VigilError(f"must be positive (got {duration})", field="--duration")
-    spec, src = resolve(scenario)
+    spec, src = resolve_variant(scenario)
     with tempfile.TemporaryDirectory(prefix="vigil-check-") as tmp:
         seeds = list(seeds)
         bar = progress.iterate(seeds, f"check {spec.name}", len(seeds), "seed")

@@ -393,23 +393,11 @@ def scenario_name(text: str | int) -> str:
 
 
 def resolve_variant(name: str) -> tuple[Any, Any]:
-    """``(spec, source)`` of a scenario name with optional knobs of
-    :mod:`bench.variants` after ``@``: ``pets-theft@bag_shift_x=2,layout_mirror=1``
-    (comma-separated ``knob=value``)."""
-    from bench.variants import apply_knobs
-    from scenarios.registry import resolve
+    """``(spec, source)`` of a scenario name with optional knobs after ``@``
+    (:func:`bench.variants.resolve_variant`)."""
+    from bench.variants import resolve_variant as resolve
 
-    base, _, text = name.partition("@")
-    spec, source = resolve(base)
-    if not text:
-        return spec, source
-    knobs: dict[str, Any] = {}
-    for item in text.split(","):
-        k, eq, v = item.partition("=")
-        if not eq:
-            raise ValueError(f"{name}: knob {item!r} is not knob=value")
-        knobs[k] = float(v) if any(c in v for c in ".eE") else int(v)
-    return apply_knobs(spec, knobs), source
+    return resolve(name)
 
 
 def scenario_label(name: str) -> str:

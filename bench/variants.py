@@ -533,6 +533,32 @@ KNOB_RANGES.update(bag_shift_x=(False, -10.0, 10.0), bag_shift_y=(False, -10.0, 
                    layout_mirror=(True, 0, 1))  # fmt: skip
 
 
+def resolve_variant(name: str) -> tuple[Any, Any]:
+    """``(spec, source)`` of a registered scenario (or spec path) with optional knobs
+    after ``@``: ``pets-theft@bag_shift_x=2,layout_mirror=1`` (comma-separated
+    ``knob=value``; :func:`apply_knobs`).
+
+    Raises:
+        VigilError: the scenario does not resolve, or a knob is malformed or invalid.
+    """
+    from scenarios.registry import resolve
+
+    base, _, text = name.partition("@")
+    spec, source = resolve(base)
+    if not text:
+        return spec, source
+    knobs: dict[str, Any] = {}
+    for item in text.split(","):
+        k, eq, v = item.partition("=")
+        if not eq:
+            raise VigilError(f"{name}: knob {item!r} is not knob=value", field="knobs")
+        try:
+            knobs[k] = int(v) if v.lstrip("-").isdigit() else float(v)
+        except ValueError:
+            raise VigilError(f"{name}: {v!r} is not a number", field=f"knobs.{k}") from None
+    return apply_knobs(spec, knobs), source
+
+
 def variant_yaml(name: str, knobs: dict[str, Any]) -> str:
     """The spec YAML of registered scenario ``name`` with ``knobs`` applied (every field
     written out): ``vigil generate FILE`` generates the variant."""

@@ -80,3 +80,10 @@ def test_variant_yaml_round_trips(tmp_path) -> None:
     base, _ = resolve("pets-theft")
     assert spec == apply_knobs(base, {"bag_shift_x": 2, "bag_shift_y": -1.5})
     assert main(["pets-theft", "bag_shift_x=40"]) == 2
+
+
+def test_seed_checker_takes_variants() -> None:
+    from bench.check import check_scenario
+
+    res = check_scenario("pets-theft@bag_shift_x=2,layout_mirror=1", [3], 0.5)
+    assert [r.ok for r in res] == [True]
