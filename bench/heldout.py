@@ -56,9 +56,11 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -290,22 +292,120 @@ def done_check(agg: dict[str, Any]) -> dict[str, bool]:
     }
 
 
+def _base(c: dict[str, Any]) -> str:
+    """A cell's scenario label without its variant knobs."""
+    return str(c["scenario"]).partition("@")[0]
+
+
+def _scene(c: dict[str, Any], kind: str) -> dict[str, Any]:
+    return (c.get("scene") or {}).get(kind) or {"truth": 0, "missed": 0, "false": 0,
+                                                 "errors": []}  # fmt: skip
+
+
+def _within(cells: Sequence[dict[str, Any]], kind: str, tol: int) -> tuple[int, int]:
+    """(cells whose every ``kind`` truth event matched within ``tol`` frames, cells with
+    ``kind`` truth)."""
+    with_truth = [_scene(c, kind) for c in cells if _scene(c, kind)["truth"]]
+    good = [b for b in with_truth if not b["missed"] and all(abs(e) <= tol for e in b["errors"])]
+    return len(good), len(with_truth)
+
+
+def _exact(c: dict[str, Any]) -> bool:
+    """An oracle cell is exact: every left-luggage and scene event at its truth frame,
+    nothing missed or false, the persons involved right, the luggage where it is."""
+    lug = c.get("luggage_xy_error_m")
+    return (
+        all(e["error_frames"] == 0 for e in c["errors"])
+        and not c["missed"]
+        and not c["false"]
+        and bool(c["persons_right"])
+        and (lug is None or lug <= 1e-3)
+        and all(not b["missed"] and not b["false"] and not any(b["errors"])
+                for b in (c.get("scene") or {}).values())
+    )  # fmt: skip
+
+
+def done_when(cells: Sequence[dict[str, Any]], mode: str) -> list[dict[str, Any]]:
+    """Every "Done when" line of issue 15 that these cells measure: ``{line, value,
+    met}`` (``met`` None when no cell measures it). The S1–S7 lines use the S1–S7
+    cells (variants included); theft, seated and loitering lines every cell with such
+    truth (any scenario); the oracle line (oracle mode) every cell."""
+    ok = [c for c in cells if "error" not in c]
+    pets = [c for c in ok if re.fullmatch(r"S\d+", _base(c))]
+    agg = aggregate(pets)
+    e, n = agg["abs_error_frames"], max(agg["cells"], 1)
+    lines: list[dict[str, Any]] = []
+
+    def add(line: str, value: str, met: bool | None) -> None:
+        lines.append({"line": line, "value": value, "met": met})
+
+    if pets:
+        add("S1–S7: median |frame error| ≤ 3", _fmt(e["median"]),
+            e["median"] is not None and e["median"] <= TARGETS["median_abs_error_frames"])
+        add("S1–S7: 95th percentile ≤ 10", _fmt(e["p95"], 1),
+            e["p95"] is not None and e["p95"] <= TARGETS["p95_abs_error_frames"])
+        add("S1–S7: worst |frame error| (reported)", _fmt(e["worst"]), None)
+        add("S1–S7: missed events (reported)", str(agg["missed"]), None)
+        add("S1–S7: 0 false alarms", str(agg["false"]), agg["false"] == 0)
+        add("S1–S7: persons involved right in ≥ 95 %", f"{agg['persons_right']}/{agg['cells']}",
+            agg["persons_right"] / n >= TARGETS["persons_right_fraction"])
+        add("S1–S7: luggage error ≤ 0.15 m in ≥ 95 %",
+            f"{agg['luggage_ok']}/{agg['luggage_cells']}",
+            agg["luggage_cells"] == 0
+            or agg["luggage_ok"] / agg["luggage_cells"] >= TARGETS["luggage_ok_fraction"])
+    if mode == "oracle":
+        exact = [c for c in ok if _exact(c)]
+        seeds = sorted({c["seed"] for c in ok})
+        add(f"oracle exact ({len(seeds)} seeds)", f"{len(exact)}/{len(ok)} cells",
+            bool(ok) and len(exact) == len(ok) and len(cells) == len(ok))
+    good, of = _within(ok, "theft", THEFT_WITHIN_FRAMES)
+    thefts = [c for c in ok if _scene(c, "theft")["truth"]]
+    if of:
+        add("thefts within 1 s of the pick-up in ≥ 95 % of seeds", f"{good}/{of}",
+            good / of >= 0.95)
+        ll = sum(c["false"] for c in thefts)
+        add("no left-luggage alarm when the bag is taken before 30 s",
+            f"{ll} warnings/alarms in {len(thefts)} theft cells", ll == 0)
+    good, of = _within(ok, "loitering", LOITER_WITHIN_FRAMES)
+    if of:
+        add("loitering within 2 s of the 60-s mark", f"{good}/{of}", good == of)
+    seated = [c for c in ok if _base(c).startswith("pets-seated")]
+    if seated:
+        false = sum(c["false"] + _scene(c, "theft")["false"] for c in seated)
+        add("no false alarm where the owner sits beside the bag",
+            f"{false} false in {len(seated)} seated cells", false == 0)
+    return lines
+
+
 # ------------------------------------------------------------------ running cells
 
 
 def scenario_name(text: str | int) -> str:
     """The registered scenario of a ``--scenarios`` entry: ``3`` → ``pets-s3``,
-    ``theft`` → ``pets-theft``, a full name unchanged."""
-    t = str(text)
+    ``theft`` → ``pets-theft``, a full name unchanged; a variant keeps its knobs
+    (``theft@bag_shift_x=2`` → ``pets-theft@bag_shift_x=2``, :func:`resolve_variant`)."""
+    t, at, knobs = str(text).partition("@")
     if t.isdigit():
-        return f"pets-s{t}"
-    return t if t.startswith("pets-") else f"pets-{t}"
+        t = f"pets-s{t}"
+    elif not t.startswith("pets-"):
+        t = f"pets-{t}"
+    return t + at + knobs
+
+
+def resolve_variant(name: str) -> tuple[Any, Any]:
+    """``(spec, source)`` of a scenario name with optional knobs after ``@``
+    (:func:`bench.variants.resolve_variant`)."""
+    from bench.variants import resolve_variant as resolve
+
+    return resolve(name)
 
 
 def scenario_label(name: str) -> str:
-    """Table label: ``S3`` for ``pets-s3``, else the scenario name."""
-    tail = name.removeprefix("pets-s")
-    return f"S{tail}" if tail.isdigit() else name
+    """Table label: ``S3`` for ``pets-s3`` (``S3@knob=v`` for a variant), else the
+    scenario name."""
+    base, at, knobs = name.partition("@")
+    tail = base.removeprefix("pets-s")
+    return (f"S{tail}" if tail.isdigit() else base) + at + knobs
 
 
 def _cell_dir(work: Path, mode: str, name: str | int, seed: int) -> Path:
@@ -381,10 +481,9 @@ def _camera_setup(name: str) -> tuple[Any, Any, Any, float]:
     Raises:
         ValueError: the scenario has no camera of that name.
     """
-    from scenarios.registry import resolve
     from sim.camera import PinholeCamera
 
-    spec, source = resolve(name)
+    spec, source = resolve_variant(name)
     cams = [c for c in spec.sensors.cameras if c.name == CAMERA]
     if not cams:
         raise ValueError(f"{name}: no camera named {CAMERA!r}")
@@ -552,26 +651,79 @@ def _run_pixels(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
     return rec
 
 
-def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
-    """Truth-only dataset, the event layer on its truth trajectories, event scores
-    (``tag`` is recorded by :func:`run_cell`)."""
-    from bench.metrics import eval_block
-    from bench.oracle import run_from_truth
-    from contracts.io import read_model
-    from contracts.models import EventsReport, TruthEvents
-    from scenarios.registry import resolve
+#: what truth-only generation depends on (paths under the repository root): a cached
+#: oracle dataset is reused while the hash of these files is unchanged (:func:`truth_tag`)
+TRUTH_SOURCES = ("sim", "scenarios", "contracts")
+TRUTH_TAG_FILE = "truth_tag.txt"  # in an oracle cell's dataset: the truth tag it was made by
+
+
+@functools.lru_cache(maxsize=4)
+def truth_tag(root: Path | None = None) -> str:
+    """12 hex digits of the SHA-256 of every ``*.py`` / ``*.yaml`` file (path and bytes)
+    under :data:`TRUTH_SOURCES`: the code and specs a truth-only dataset is made by
+    (computed once per process)."""
+    import hashlib
+
+    root = root or Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    files = [f for d in TRUTH_SOURCES for ext in ("*.py", "*.yaml") for f in (root / d).rglob(ext)]
+    for f in sorted(files):
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def _oracle_dataset(name: str, seed: int, cell: Path) -> Path:
+    """The cell's truth-only dataset, generated unless the cached one was made by the
+    current :func:`truth_tag` (the event layer alone changed: seconds saved per cell)."""
     from sim.generate import generate
 
-    spec, src = resolve(name)
-    ds, run = cell / "dataset", cell / "run"
-    t0 = time.perf_counter()
+    ds = cell / "dataset"
+    tag = truth_tag()
+    if "@" in name:  # a variant: the knobs' code too
+        import hashlib
+
+        knobs = (Path(__file__).resolve().parent / "variants.py").read_bytes()
+        tag += "-" + hashlib.sha256(knobs).hexdigest()[:12]
+    marker = ds / TRUTH_TAG_FILE
+    if marker.is_file() and marker.read_text().strip() == tag:
+        return ds
+    spec, src = resolve_variant(name)
     generate(spec, ds, seed=seed, render=False, force=True, spec_source=str(src), lasers=False)
-    run_from_truth(ds, run, force=True)
+    marker.write_text(tag + "\n")
+    return ds
+
+
+def oracle_config() -> Any:
+    """The pipeline config of the oracle cells: the defaults, but the ground tracks are
+    not median-smoothed (``events.smoothing_frames = 1``): the smoothing is for tracker
+    noise, and on exact positions it moves a path's corners by up to two frames
+    (pets-split: two companions 1.5 m apart, the together threshold, turn away)."""
+    from pipeline.events.left_luggage import LeftLuggageConfig
+    from pipeline.video.run import VideoPipelineConfig
+
+    return VideoPipelineConfig(events=LeftLuggageConfig(smoothing_frames=1))
+
+
+def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
+    """Truth-only dataset (:func:`_oracle_dataset`), the event layer on its truth
+    trajectories, event scores (left luggage and the scene event types; ``tag`` is
+    recorded by :func:`run_cell`)."""
+    from bench.metrics import eval_block
+    from bench.oracle import run_from_truth
+    from bench.score import _event_types
+    from contracts.io import read_model
+    from contracts.models import EventsReport, TruthEvents
+
+    t0 = time.perf_counter()
+    ds, run = _oracle_dataset(name, seed, cell), cell / "run"
+    run_from_truth(ds, run, force=True, config=oracle_config())
     truth_model = read_model(ds / "truth" / "events.json", TruthEvents)
     pred = read_model(run / "events.json", EventsReport)
     scores = eval_block("events", {"pred": pred, "truth": truth_model})
+    scores["event_types"] = _event_types(pred, truth_model)
     truth = _read_json(ds / "truth" / "events.json")
     rec = cell_record(scenario_label(name), seed, "oracle", scores, truth)
+    rec["truth_tag"] = (ds / TRUTH_TAG_FILE).read_text().strip()
     rec["wall_s"] = round(time.perf_counter() - t0, 1)
     return rec
 
@@ -708,10 +860,17 @@ def _one_line(rec: dict[str, Any]) -> str:
         for e in rec["errors"]
     )
     lug = rec["luggage_xy_error_m"]
+    scene = ", ".join(
+        f"{k} " + "/".join(f"{e:+d}" for e in b["errors"])
+        + (f" {b['missed']}m" if b["missed"] else "") + (f" {b['false']}F" if b["false"] else "")
+        for k, b in sorted((rec.get("scene") or {}).items())
+        if b["truth"] or b["false"]
+    )  # fmt: skip
     return (
         f"{errs or 'no truth events'}; false {rec['false']}; persons "
         f"{rec['persons_detected']}/{rec['persons_truth']}; luggage "
         f"{'—' if lug is None else f'{lug:.2f} m'}; MOTA {rec.get('ground_mota')}"
+        + (f"; {scene}" if scene else "")
     )
 
 
@@ -750,6 +909,7 @@ def summary(cells: Sequence[dict[str, Any]], mode: str) -> dict[str, Any]:
         "scene": {s: scene_aggregate(v) for s, v in sorted(by.items())},
         "all": overall,
         "done": done_check(overall),
+        "done_when": done_when(cells, mode),
         "cells": list(cells),
     }
 
@@ -769,6 +929,18 @@ def _cell_cell(c: dict[str, Any]) -> str:
     if c["has_luggage"] and (lug is None or lug > TARGETS["luggage_xy_m"]):
         extra.append(f"L{_fmt(lug, 2)}")
     return " ".join([errs or "silent", *extra])
+
+
+def _scene_cell(c: dict[str, Any]) -> str:
+    """``; theft +0, loitering m`` — the scene events of a cell that are not exact."""
+    parts = []
+    for kind, b in sorted((c.get("scene") or {}).items()):
+        if b["missed"] or b["false"] or any(b["errors"]):
+            errs = "/".join(f"{e:+d}" for e in b["errors"])
+            extra = (f" {b['missed']} missed" if b["missed"] else "") + (
+                f" {b['false']} false" if b["false"] else "")
+            parts.append(f"{kind} {errs}{extra}".rstrip())
+    return "; " + ", ".join(parts) if parts else ""
 
 
 def _scene_markdown(doc: dict[str, Any]) -> list[str]:
@@ -841,9 +1013,11 @@ def render_markdown(doc: dict[str, Any], command: str = "") -> str:
             f"{a['persons_right']}/{a['cells']} | {a['luggage_ok']}/{a['luggage_cells']} | "
             f"{_fmt(a['luggage_max_m'], 3)} | {mota} |"
         )
-    lines += ["", "Targets (issue 15, all scenarios together): "
-              + ", ".join(f"{k} {'met' if v else 'MISSED'}" for k, v in doc["done"].items()),
-              ""]  # fmt: skip
+    lines += ["", "Done when (issue 15):", "", "| line | value | met |", "|---|---|---|"]
+    lines += [f"| {d['line']} | {d['value']} | "
+              f"{'—' if d['met'] is None else ('yes' if d['met'] else 'NO')} |"
+              for d in doc.get("done_when") or done_when(doc["cells"], mode)]  # fmt: skip
+    lines += [""]
     seeds = sorted({c["seed"] for c in doc["cells"]})
     scen = sorted({c["scenario"] for c in doc["cells"]})
     if len(seeds) <= 20:
@@ -859,10 +1033,10 @@ def render_markdown(doc: dict[str, Any], command: str = "") -> str:
             cells = [index.get((sc, s)) for sc in scen]
             lines.append(f"| {s} | " + " | ".join(_cell_cell(c) if c else "" for c in cells) + " |")
     else:
-        bad = [c for c in doc["cells"] if _cell_cell(c) not in ("+0/+0", "silent")]
+        bad = [c for c in doc["cells"] if "error" in c or not _exact(c)]
         lines += [f"Cells not exact: {len(bad)} of {len(doc['cells'])}", ""]
         lines += [f"* {c['scenario']} seed {c['seed']}: {c.get('error') or _cell_cell(c)}"
-                  for c in bad]  # fmt: skip
+                  + _scene_cell(c) for c in bad]  # fmt: skip
     lines += _scene_markdown(doc)
     failed = [c for c in doc["cells"] if "error" in c]
     if failed:
