@@ -447,6 +447,16 @@ class CameraRenderer:
                 hull = cv2.convexHull(uv[start : start + n]).astype(np.int32)
                 cv2.fillConvexPoly(mask, hull, 255)
             start += n
+        return self._soft_shadow(mask)
+
+    def _soft_shadow(self, mask: np.ndarray) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
+        """Blur the half-resolution shadow coverage ``mask`` (H/2, W/2) uint8 and return
+        it at full resolution, in [0, 1] (float32), over the window where it is
+        non-zero (y0, y1, x0, x1); None when it is empty."""
+        import cv2
+
+        H, W = self.cam.height, self.cam.width
+        s = 2
         if self.shadow_blur > 0:
             k = int(2 * round(self.shadow_blur) + 1)
             mask = cv2.GaussianBlur(mask, (k, k), 0)
@@ -548,7 +558,6 @@ class CameraRenderer:
 
     def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
         """Render the scene state ``state`` as camera frame ``frame_index``."""
-        import cv2
 
         pr = self.pyrender
         # the skin uploads below are raw GL calls: with several cameras in one process the
@@ -566,18 +575,8 @@ class CameraRenderer:
             finally:
                 self._windows = None
         out = self.bg_rgb.copy()
-        t = frame_index / self.cam.fps
-        for k, patch, m, (y0, y1, x0, x1) in self.sun:
-            level = sun_level(patch, self.sim.seed, k, t)
-            win = out[y0:y1, x0:x1]
-            win[:] = np.clip(win * (1.0 + level * m)[:, :, None], 0, 255).astype(np.uint8)
-        shadow = self._shadow_mask(state) if self.shadow_strength > 0 else None
-        if shadow is not None:
-            shade, (y0, y1, x0, x1) = shadow
-            shade *= self.floor_px[y0:y1, x0:x1]
-            factor = 1.0 - self.shadow_strength * shade
-            win = out[y0:y1, x0:x1]
-            win[:] = (win.astype(np.float32) * factor[:, :, None]).astype(np.uint8)
+        self._sun(out, frame_index / self.cam.fps)
+        self._apply_shadow(out, self._shadow_mask(state) if self.shadow_strength > 0 else None)
         for win, color, raw in layers:
             y0, y1, x0, x1 = win
             dyn = self._in_front_raw(raw, win)
@@ -586,6 +585,57 @@ class CameraRenderer:
                 if behind.any():
                     color = self._glass_blend(color, behind, win)
             np.copyto(out[y0:y1, x0:x1], color, where=dyn[:, :, None])
+        mask = np.zeros(out.shape[:2], np.uint16)
+        if with_mask and (state.persons or state.luggage) and windows:
+            # the segmentation pass draws the same meshes as the colour pass: read back only
+            # its windows too (outside them nothing is drawn, so the mask is 0 there either
+            # way; bit-identical to the full read-back, checked on 160-person crowds)
+            area = sum((y1 - y0) * (x1 - x0) for y0, y1, x0, x1 in windows)
+            full = area > 0.6 * out.shape[0] * out.shape[1]  # then one read is cheaper
+            self._windows = [(0, out.shape[0], 0, out.shape[1])] if full else windows
+            try:
+                seg_layers = self.renderer.render(
+                    self.scene, flags=pr.RenderFlags.SEG, seg_node_map=self.seg_map
+                )
+            finally:
+                self._windows = None
+            for win, seg, raw in seg_layers:
+                y0, y1, x0, x1 = win
+                ids = seg[:, :, 0].astype(np.uint16) | (seg[:, :, 1].astype(np.uint16) << 8)
+                np.copyto(mask[y0:y1, x0:x1], ids, where=self._in_front_raw(raw, win))
+        out, mask = self._finish(out, mask, frame_index, with_mask)
+        return RenderedFrame(out, mask)
+
+    def _apply_shadow(
+        self, out: np.ndarray, shadow: tuple[np.ndarray, tuple[int, int, int, int]] | None
+    ) -> None:
+        """Darken the floor pixels of ``out`` (H, W, 3) uint8 in place by a soft shadow
+        (:meth:`_soft_shadow`'s result, or None for none)."""
+        if shadow is None:
+            return
+        shade, (y0, y1, x0, x1) = shadow
+        shade *= self.floor_px[y0:y1, x0:x1]
+        factor = 1.0 - self.shadow_strength * shade
+        win = out[y0:y1, x0:x1]
+        win[:] = (win.astype(np.float32) * factor[:, :, None]).astype(np.uint8)
+
+    def _sun(self, out: np.ndarray, t: float) -> None:
+        """Brighten the sunlight patches of ``out`` (H, W, 3) uint8 in place at time ``t``
+        (s)."""
+        for k, patch, m, (y0, y1, x0, x1) in self.sun:
+            level = sun_level(patch, self.sim.seed, k, t)
+            win = out[y0:y1, x0:x1]
+            win[:] = np.clip(win * (1.0 + level * m)[:, :, None], 0, 255).astype(np.uint8)
+
+    def _finish(
+        self, out: np.ndarray, mask: np.ndarray, frame_index: int, with_mask: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The camera's tail on a composited frame ``out`` (H, W, 3) uint8 and its
+        instance ``mask`` (H, W) uint16: lens distortion, exposure / white-balance drift,
+        jitter (image and mask) and sensor noise (image)."""
+        import cv2
+
+        t = frame_index / self.cam.fps
         if self._maps is not None:
             out = cv2.remap(out, self._maps[0], self._maps[1], cv2.INTER_LINEAR)
         if self.drift is not None:
@@ -605,29 +655,12 @@ class CameraRenderer:
                 if b > a:
                     cv2.add(dst, pos[:, a:b], dst=dst)
                     cv2.subtract(dst, neg[:, a:b], dst=dst)
-        mask = np.zeros(out.shape[:2], np.uint16)
-        if with_mask and (state.persons or state.luggage) and windows:
-            # the segmentation pass draws the same meshes as the colour pass: read back only
-            # its windows too (outside them nothing is drawn, so the mask is 0 there either
-            # way; bit-identical to the full read-back, checked on 160-person crowds)
-            area = sum((y1 - y0) * (x1 - x0) for y0, y1, x0, x1 in windows)
-            full = area > 0.6 * out.shape[0] * out.shape[1]  # then one read is cheaper
-            self._windows = [(0, out.shape[0], 0, out.shape[1])] if full else windows
-            try:
-                seg_layers = self.renderer.render(
-                    self.scene, flags=pr.RenderFlags.SEG, seg_node_map=self.seg_map
-                )
-            finally:
-                self._windows = None
-            for win, seg, raw in seg_layers:
-                y0, y1, x0, x1 = win
-                ids = seg[:, :, 0].astype(np.uint16) | (seg[:, :, 1].astype(np.uint16) << 8)
-                np.copyto(mask[y0:y1, x0:x1], ids, where=self._in_front_raw(raw, win))
+        if with_mask and mask.any():  # an empty mask stays empty
             if self._maps is not None:
                 mask = cv2.remap(mask, self._maps[0], self._maps[1], cv2.INTER_NEAREST)
             if jit != (0, 0):
                 mask = shift_image(mask, *jit, fill_edge=False)
-        return RenderedFrame(out, mask)
+        return out, mask
 
     def _behind_glass(self, raw: np.ndarray, win: tuple[int, int, int, int]) -> np.ndarray:
         """(h, w) bool: the per-frame surface in window ``win`` (raw depth ``raw``) lies
