@@ -63,6 +63,9 @@ class _Stages:
         "_read_windows": "GL pass wait + read-back",
         "_in_front_raw": "depth composite",
         "_behind_glass": "glass",
+        "_upload_transforms": "transform upload (fast)",
+        "_gpu_shadow": "GPU shadow pass + blur (fast)",
+        "_finish": "distortion, drift, jitter, noise",
     }
 
     def __init__(self, r: Any):
@@ -89,19 +92,22 @@ def measure(
     frames: int = 50,
     look: str = "varied",
     reflection: bool = False,
+    profile: str = "default",
 ) -> dict[str, Any]:
-    """See the module docstring; returns one dict per mode with rates, CPU and load."""
+    """See the module docstring; returns one dict per mode with rates, CPU and load.
+    ``profile`` is the render profile (:data:`sim.render_fast.PROFILES`)."""
     from contracts import schemas
     from sim.camera import PinholeCamera
     from sim.camera_job import box_truth
-    from sim.render import CameraRenderer, encode_png
+    from sim.render import encode_png
+    from sim.render_fast import make_renderer
     from sim.simulate import Simulation
 
     spec = busy_spec(people, look)
     sim = Simulation(spec, seed=0, duration=frames / spec.tick_hz + 1.0)
     cs = spec.sensors.cameras[0]
     cam = PinholeCamera.from_spec(cs)
-    r = CameraRenderer(cam, sim, noise_sigma=cs.noise_sigma)
+    r = make_renderer(profile, cam, sim, noise_sigma=cs.noise_sigma)
     states = [s for s in sim.ticks() if s.tick < frames]
     in_view = []
     for s in states:
@@ -115,6 +121,7 @@ def measure(
         r.render(s, s.tick, with_mask=True)
     out: dict[str, Any] = {
         "scenario": f"pets-busy, concourse people {people}, look {look}",
+        "render_profile": profile,
         "camera": cs.name,
         "resolution": [cam.width, cam.height],
         "frames": len(states),
@@ -183,9 +190,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=50)
     ap.add_argument("--look", choices=["plain", "varied"], default="varied")
     ap.add_argument("--reflection", action="store_true")
+    ap.add_argument("--render-profile", choices=["default", "fast"], default="default")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
-    res = measure(a.people, a.frames, a.look, a.reflection)
+    res = measure(a.people, a.frames, a.look, a.reflection, a.render_profile)
     text = json.dumps(res, indent=2)
     print(text)
     if a.json:

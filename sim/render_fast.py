@@ -130,6 +130,9 @@ class FastCameraRenderer(CameraRenderer):
     :class:`sim.render.CameraRenderer`, so box truth and the camera jobs use either."""
 
     profile = "fast"
+    #: people shorter than this on the image (px, 1.8 m at the root's depth) are drawn
+    #: with the low-polygon parts (:func:`_low_poly`); shadows always use those
+    LOD_PX = 100.0
 
     # -- set-up ----------------------------------------------------------------------------
 
@@ -153,8 +156,11 @@ class FastCameraRenderer(CameraRenderer):
         self._person_slots: dict[int, int] = {}
         self._draw: dict[int, tuple[int, int]] = {}
         self._shadow_draw: dict[int, tuple[int, int]] = {}
+        self._draw_low: dict[int, tuple[int, int]] = {}
         self.part_vertices: dict[int, list[np.ndarray]] = {}
         n_idx = 0
+        if varied:
+            from sim import texture as tx
 
         def add(v: np.ndarray, f: np.ndarray) -> tuple[int, int]:
             nonlocal n_vert, n_idx
@@ -168,37 +174,16 @@ class FastCameraRenderer(CameraRenderer):
         for aid, parts in sim.parts.items():
             self._person_slots[aid] = slot
             coarse = [part_mesh(p) for p in parts]
-            meshes = [part_mesh(p, detail=1) for p in parts] if varied else coarse
+            full = [part_mesh(p, detail=1) for p in parts] if varied else coarse
             layer = -1.0
             if varied:
-                from sim import texture as tx
-
                 rng = np.random.default_rng([sim.seed, aid, 0x7E47])
                 atlases.append(tx.atlas(sim.appearance[aid], rng))
                 layer = float(len(atlases) - 1)
-            vs, fs, off = [], [], 0
-            for k, (part, m) in enumerate(zip(parts, meshes, strict=True)):
-                v, n = np.asarray(m.vertices), np.asarray(m.vertex_normals)
-                c = np.asarray(m.visual.vertex_colors)[:, :3] / 255.0
-                f = np.asarray(m.faces)
-                uv = np.zeros((len(v), 2))
-                if varied:
-                    idx, uv, f = tx.part_uv(v, f, tx.band_of(part.name))
-                    v, n, c = v[idx], n[idx], np.ones((len(idx), 3))
-                vs.append(_vertices(v, n, c, uv, slot + k, layer))
-                fs.append(np.asarray(f) + off)
-                off += len(v)
-            self._draw[aid] = add(np.concatenate(vs), np.concatenate(fs))
-            if varied:  # shadows from the standard tessellation (as the default's)
-                vs, fs, off = [], [], 0
-                for k, m in enumerate(coarse):
-                    v = np.asarray(m.vertices)
-                    vs.append(_vertices(v, v, v, np.zeros((len(v), 2)), slot + k, -1.0))
-                    fs.append(np.asarray(m.faces) + off)
-                    off += len(v)
-                self._shadow_draw[aid] = add(np.concatenate(vs), np.concatenate(fs))
-            else:
-                self._shadow_draw[aid] = self._draw[aid]
+            low = [_low_poly(p, m) for p, m in zip(parts, coarse, strict=True)]
+            ranges = [add(*_person_vertices(parts, ms, slot, layer)) for ms in (full, low)]
+            self._draw[aid] = ranges[0]
+            self._draw_low[aid] = self._shadow_draw[aid] = ranges[1]
             self.part_vertices[aid] = [np.asarray(m.convex_hull.vertices) for m in coarse]
             slot += len(parts)
         self._lug_slot: dict[int, int] = {}
@@ -344,33 +329,38 @@ class FastCameraRenderer(CameraRenderer):
 
     # -- per frame ---------------------------------------------------------------------------
 
-    def _upload_transforms(self, state: TickState) -> tuple[list[int], list[int]]:
+    def _upload_transforms(
+        self, state: TickState
+    ) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
         """Write every present person's and bag's part→world matrices (row 3 = mask id)
-        into the transform texture; returns the draw keys of the colour pass and of the
+        into the transform texture; returns the index ranges of the colour pass and of the
         shadow pass (people out of view culled as in the default)."""
         from OpenGL import GL as gl
 
         self._culled_body, self._culled_shadow = self._off_view(state)
         mats = self._mats
         body, shadow = [], []
-        for p in state.persons:
-            if p.poses is None:
-                continue
+        posed = [p for p in state.persons if p.poses is not None]
+        if posed:  # projected standing height, px, of each person (at the root's depth)
+            X = np.array([[p.x, p.y, 0.9] for p in posed])
+            z = np.maximum(self.cam.world_to_camera(X)[:, 2], 1e-3)
+            tall = self.cam.K[1, 1] * 1.8 / z >= self.LOD_PX
+        for i, p in enumerate(posed):
             s = self._person_slots[p.id]
             k = len(p.poses)
             mats[s : s + k] = p.poses
             mats[s : s + k, 3] = (p.id, 0.0, 0.0, 1.0)
             if p.id not in self._culled_body:
-                body.append(p.id)
+                body.append(self._draw[p.id] if tall[i] else self._draw_low[p.id])
             if p.id not in self._culled_shadow:
-                shadow.append(p.id)
+                shadow.append(self._shadow_draw[p.id])
         for lg in state.luggage:
             s = self._lug_slot[lg.id]
             mats[s] = lg.pose
             carrier = lg.carried_by if lg.carried_by is not None else lg.id
             mats[s, 3] = (carrier, 0.0, 0.0, 1.0)
-            body.append(-1 - lg.id)
-            shadow.append(-1 - lg.id)
+            body.append(self._draw[-1 - lg.id])
+            shadow.append(self._draw[-1 - lg.id])
         if body or shadow:
             gl.glActiveTexture(gl.GL_TEXTURE0)
             gl.glBindTexture(gl.GL_TEXTURE_2D, self._mat_tex)
@@ -379,7 +369,7 @@ class FastCameraRenderer(CameraRenderer):
         return body, shadow
 
     def _draw_ranges(self, ranges: list[tuple[int, int]]) -> None:
-        """Draw index ranges ``(first, count)``, adjacent ones in one call."""
+        """Draw index ranges ``(first, count)`` in one call (adjacent ones merged)."""
         from OpenGL import GL as gl
 
         merged: list[list[int]] = []
@@ -388,12 +378,18 @@ class FastCameraRenderer(CameraRenderer):
                 merged[-1][1] += n
             else:
                 merged.append([a, n])
-        for a, n in merged:
-            gl.glDrawElements(gl.GL_TRIANGLES, n, gl.GL_UNSIGNED_INT, ctypes.c_void_p(4 * a))
+        if not merged:
+            return
+        m = np.asarray(merged, np.int64)
+        counts = np.ascontiguousarray(m[:, 1], np.int32)
+        offsets = (ctypes.c_void_p * len(m))(*(4 * int(a) for a in m[:, 0]))
+        gl.glMultiDrawElements(gl.GL_TRIANGLES, counts, gl.GL_UNSIGNED_INT, offsets, len(m))
 
-    def _gpu_shadow(self, keys: list[int]) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
+    def _gpu_shadow(
+        self, keys: list[tuple[int, int]]
+    ) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
         """The soft planar shadow (as :meth:`CameraRenderer._shadow_mask` returns it) of
-        the draw keys ``keys``, rasterised on the GPU at half resolution."""
+        the index ranges ``keys``, rasterised on the GPU at half resolution."""
         from OpenGL import GL as gl
 
         if not keys:
@@ -405,7 +401,7 @@ class FastCameraRenderer(CameraRenderer):
         gl.glDisable(gl.GL_CULL_FACE)
         gl.glClearBufferfv(gl.GL_COLOR, 0, (0.0, 0.0, 0.0, 0.0))
         gl.glUniform1i(self._u_shadow, 1)
-        self._draw_ranges([self._shadow_draw[k] for k in keys])
+        self._draw_ranges(keys)
         gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0)
         raw = gl.glReadPixels(0, 0, W, H, gl.GL_RED, gl.GL_UNSIGNED_BYTE)
         mask = np.frombuffer(raw, np.uint8).reshape(H, W)[::-1].copy()
@@ -437,7 +433,9 @@ class FastCameraRenderer(CameraRenderer):
             gl.glClearBufferuiv(gl.GL_COLOR, 1, (0, 0, 0, 0))
             gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
             gl.glUniform1i(self._u_shadow, 0)
-            self._draw_ranges([self._draw[k] for k in body])
+            gl.glEnable(gl.GL_CULL_FACE)  # closed meshes: back faces are hidden anyway
+            self._draw_ranges(body)
+            gl.glDisable(gl.GL_CULL_FACE)
             gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0)
             c = gl.glReadPixels(0, 0, W, H, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE)
             color = np.frombuffer(c, np.uint8).reshape(H, W, 4)[::-1]
@@ -452,6 +450,50 @@ class FastCameraRenderer(CameraRenderer):
         gl.glUseProgram(0)
         out, mask = self._finish(out, mask, frame_index, with_mask)
         return RenderedFrame(out, mask)
+
+
+def _low_poly(part: Any, ref: Any) -> Any:
+    """A low-polygon mesh of body part ``part`` (icospheres of 42 vertices, capsules of
+    8 × 6 segments; boxes as they are) in the part frame, coloured like ``ref`` (the
+    standard :func:`sim.geometry.part_mesh`)."""
+    import trimesh
+
+    if part.kind in ("ellipsoid", "sphere"):
+        m = trimesh.creation.icosphere(subdivisions=1)
+        m.apply_scale(part.dims if part.kind == "ellipsoid" else part.dims[0])
+    elif part.kind == "capsule":
+        r, length = part.dims
+        m = trimesh.creation.capsule(height=length, radius=r, count=[8, 6])
+        m.apply_translation([0.0, 0.0, -length / 2])
+    else:
+        return ref
+    m.apply_translation(part.offset)
+    color = np.asarray(ref.visual.vertex_colors)[0]
+    m.visual.vertex_colors = np.tile(color, (len(m.vertices), 1))
+    return m
+
+
+def _person_vertices(
+    parts: list[Any], meshes: list[Any], slot: int, layer: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex rows (V, 13) and faces (F, 3) of one person's part ``meshes`` (part frame),
+    part ``k`` skinned by transform slot ``slot + k``; ``layer`` ≥ 0 is the person's
+    atlas layer (cylindrical texture coordinates per part, white albedo), -1 none."""
+    from sim import texture as tx
+
+    vs, fs, off = [], [], 0
+    for k, (part, m) in enumerate(zip(parts, meshes, strict=True)):
+        v, n = np.asarray(m.vertices), np.asarray(m.vertex_normals)
+        c = np.asarray(m.visual.vertex_colors)[:, :3] / 255.0
+        f = np.asarray(m.faces)
+        uv = np.zeros((len(v), 2))
+        if layer >= 0:
+            idx, uv, f = tx.part_uv(v, f, tx.band_of(part.name))
+            v, n, c = v[idx], n[idx], np.ones((len(idx), 3))
+        vs.append(_vertices(v, n, c, uv, slot + k, layer))
+        fs.append(np.asarray(f) + off)
+        off += len(v)
+    return np.concatenate(vs), np.concatenate(fs)
 
 
 def _vertices(
