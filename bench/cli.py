@@ -117,6 +117,14 @@ def generate_cmd(
             "cam3, cam1, cam2, cam4)",
         ),
     ] = None,
+    render_profile: Annotated[
+        str,
+        typer.Option(
+            "--render-profile",
+            help="camera renderer: default (byte-stable frames) or fast (one draw call, "
+            "no multisampling; recorded in the manifest)",
+        ),
+    ] = "default",
 ) -> None:
     """Simulate a scenario and write a dataset with exact ground truth."""
     from contracts.outputs import check_output
@@ -156,6 +164,7 @@ def generate_cmd(
         workers=workers,
         lasers=not no_lasers,
         cameras=camera or None,
+        render_profile=render_profile,
     )
     ev = summary["events"]
     tm = summary["timing"]

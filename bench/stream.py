@@ -426,6 +426,7 @@ def stream_end_to_end(
     queue_frames: int = 256,
     profile_dir: str | Path | None = None,
     cameras: list[str] | None = None,
+    render_profile: str = "default",
 ) -> dict[str, Any]:
     """Run the streaming end-to-end path once (module docstring) and time it.
 
@@ -449,6 +450,7 @@ def stream_end_to_end(
             :class:`~pipeline.video.stream.StreamingVideoRun` in the one consumer process;
             events (and scores) are those of the config's ground camera (the first), or
             fused with ``config.fusion.enabled``.
+        render_profile: the producer's camera renderer (:data:`sim.render_fast.PROFILES`).
 
     Returns:
         Timing and score summary: ``frames`` (camera frames, summed over the cameras),
@@ -489,7 +491,8 @@ def stream_end_to_end(
         _, summary = generate(spec, dataset, seed=seed, duration=d, render=True,
                               workers=render_workers, lasers=False, frame_sink=sink,
                               spec_source=str(source),
-                              cameras=[c.name for c in cams])  # fmt: skip
+                              cameras=[c.name for c in cams],
+                              render_profile=render_profile)  # fmt: skip
         t_produced = time.time()
         producer_cpu = _cpu_s() - cpu0
         _stop_profiler(prof, profs)

@@ -399,9 +399,11 @@ def dataset_key(
     cameras: tuple[str, ...] | None = None,
     *,
     start: float = 0.0,
+    render_profile: str = "default",
 ) -> str:
-    """Cache key of a dataset (``cameras`` and ``start`` enter only when given / non-zero,
-    so the keys of whole runs on every camera are the ones earlier benches wrote)."""
+    """Cache key of a dataset (``cameras``, ``start`` and ``render_profile`` enter only
+    when given / non-zero / not "default", so the keys of whole runs on every camera are
+    the ones earlier benches wrote)."""
     doc: dict[str, Any] = {
         "spec": spec_dict, "seed": seed, "duration": duration, "render": render, "code": version
     }  # fmt: skip
@@ -409,6 +411,8 @@ def dataset_key(
         doc["cameras"] = list(cameras)
     if start:
         doc["start"] = float(start)
+    if render_profile != "default":
+        doc["render_profile"] = render_profile
     blob = json.dumps(doc, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 

@@ -115,8 +115,9 @@ class FrameRenderer:
         root: Path,
         sink: FrameSink | None = None,
         cameras: list[int] | None = None,
+        render_profile: str = "default",
     ):
-        from sim.render import CameraRenderer
+        from sim.render_fast import make_renderer
 
         self.sim = Simulation(spec, seed=seed, duration=duration, pose_people=True)
         self.root = Path(root)
@@ -130,7 +131,7 @@ class FrameRenderer:
         every_seed = camera_noise_seeds(self.sim, len(every))
         seeds = [every_seed[i] for i in pick]
         self.renderers = [
-            CameraRenderer(cam, self.sim, noise_sigma=cs.noise_sigma, noise_seed=ns)
+            make_renderer(render_profile, cam, self.sim, noise_sigma=cs.noise_sigma, noise_seed=ns)
             for cam, cs, ns in zip(self.cams, self.specs, seeds, strict=True)
         ]
 
@@ -294,10 +295,11 @@ def _init_worker(
     root: str,
     sink: FrameSink | None = None,
     cameras: list[int] | None = None,
+    render_profile: str = "default",
 ) -> None:
     global _WORKER
     spec = ScenarioSpec.model_validate(spec_data)
-    _WORKER = FrameRenderer(spec, seed, duration, Path(root), sink, cameras)
+    _WORKER = FrameRenderer(spec, seed, duration, Path(root), sink, cameras, render_profile)
     # release the EGL context before interpreter teardown (PyOpenGL complains otherwise)
     mp.util.Finalize(None, _WORKER.close, exitpriority=10)
 
@@ -333,6 +335,7 @@ class CameraPool:
         sink: FrameSink | None = None,
         box_files: list[Any] | None = None,
         cameras: list[int] | None = None,
+        render_profile: str = "default",
     ):
         self.spec = spec
         every = spec.sensors.cameras
@@ -350,7 +353,7 @@ class CameraPool:
         self._pending: deque[Any] = deque()
         if self.workers == 1:
             self._local: FrameRenderer | None = FrameRenderer(
-                spec, seed, duration, root, sink, cameras
+                spec, seed, duration, root, sink, cameras, render_profile
             )
             self._pool = None
         else:
@@ -362,7 +365,15 @@ class CameraPool:
             self._pool = spawn_pool(
                 self.workers,
                 _init_worker,
-                (spec.model_dump(mode="json"), seed, duration, str(root), sink, cameras),
+                (
+                    spec.model_dump(mode="json"),
+                    seed,
+                    duration,
+                    str(root),
+                    sink,
+                    cameras,
+                    render_profile,
+                ),
             )
 
     def submit(self, state: TickState) -> None:
@@ -433,6 +444,8 @@ class CameraSensor:
         self.picked = camera_indices(spec, getattr(ctx, "cameras", None))
         self.cams = [PinholeCamera.from_spec(spec.sensors.cameras[i]) for i in self.picked]
         self.render = bool(ctx.render)
+        #: camera render profile (:mod:`sim.render_fast`); in the manifest when not "default"
+        self.profile = str(getattr(ctx, "render_profile", "default"))
         self.pool: CameraPool | None = None
         self.box_files: list[Any] = []
         self.frames_done = [0 for _ in self.cams]
@@ -463,6 +476,7 @@ class CameraSensor:
             sink=self.ctx.frame_sink,
             box_files=self.box_files,
             cameras=self.picked,
+            render_profile=self.profile,
         )
         # progress: the parent counts each camera's frames as the renderers return them
         n_ticks, hz = sim.n_ticks, self.spec.tick_hz
@@ -503,6 +517,11 @@ class CameraSensor:
                     **(
                         {"streamed": True, "box_truth": "mask" if sink.masks else "projected"}
                         if sink is not None and self.render
+                        else {}
+                    ),
+                    **(
+                        {"render_profile": self.profile}
+                        if self.render and self.profile != "default"
                         else {}
                     ),
                 }

@@ -45,6 +45,7 @@ from sim.camera import PinholeCamera
 from sim.camera_job import camera_indices
 from sim.clip import ClipNeeds, Origin, clip_origin, shift_activities, shift_events
 from sim.dataset import DatasetWriter, software_versions
+from sim.render_fast import PROFILES
 from sim.sensors import GenerateContext, build_sensors, combine_needs
 from sim.simulate import Simulation, TickState
 from sim.truth_events import events_document
@@ -119,6 +120,7 @@ def generate(
     frame_sink: Any = None,
     cameras: Sequence[str] | None = None,
     start: float = 0.0,
+    render_profile: str = "default",
 ) -> tuple[Path, dict[str, Any]]:
     """Simulate ``spec`` with ``seed`` and write the dataset to ``out`` atomically.
 
@@ -143,6 +145,11 @@ def generate(
     times and frames count from there, the truth is the full scenario's shifted (camera
     scenes only).
 
+    ``render_profile`` picks the camera renderer (:data:`sim.render_fast.PROFILES`):
+    "default" (the byte-stable frames) or the opt-in "fast" (:mod:`sim.render_fast`); a
+    non-default profile is recorded in the manifest (``render_profile``, top level and
+    in each camera entry).
+
     Progress (:mod:`contracts.progress`, shown only if configured) is reported under
     ``generate <scenario>``: the frames of each rendered camera as they come back from
     the renderers, or the simulated ticks when nothing is rendered. ``progress`` is
@@ -155,7 +162,14 @@ def generate(
     picked = tuple(cameras) if cameras is not None else None
     chosen = camera_indices(spec, picked)  # a bad name fails before anything runs
     check_budget(spec, duration, render, lasers=lasers, cameras=picked)  # before allocating
-    ctx = GenerateContext(seed, duration, render, lasers, workers, laser_caster, frame_sink, picked)
+    if render_profile not in PROFILES:
+        raise VigilError(
+            f"unknown render profile {render_profile!r} (one of {', '.join(PROFILES)})",
+            field="render_profile",
+        )
+    ctx = GenerateContext(
+        seed, duration, render, lasers, workers, laser_caster, frame_sink, picked, render_profile
+    )
     sensors = build_sensors(spec, ctx)
     sim = Simulation(spec, seed=seed, duration=duration, needs=combine_needs(
         [s.needs() for s in sensors]
@@ -186,7 +200,10 @@ def generate(
         scene_ev = scene_events(scene, cams[0], sim.compiled.initial_carrier) if scene else None
         events = _write_truth(w, sim, spec, left, fps, scene_ev, origin)
         timing["total_s"] = time.perf_counter() - t_start
-        path = w.commit(_manifest(spec, sim, seed, render, entries, spec_source, origin))
+        man = _manifest(spec, sim, seed, render, entries, spec_source, origin)
+        if render and render_profile != "default":
+            man["render_profile"] = render_profile
+        path = w.commit(man)
     summary: dict[str, Any] = {
         "timing": timing,
         "ticks": sim.n_ticks - origin.k0,

@@ -132,6 +132,8 @@ class GenerateContext:
         workers: camera rendering processes; laser_caster: caster override or None.
         frame_sink: a :class:`sim.camera_job.FrameSink` or None.
         cameras: names of the cameras written (None: every camera of the spec).
+        render_profile: the camera render profile (:data:`sim.render_fast.PROFILES`):
+            "default" (byte-stable) or "fast" (opt-in, :mod:`sim.render_fast`).
     """
 
     seed: int
@@ -142,6 +144,7 @@ class GenerateContext:
     laser_caster: str | None = None
     frame_sink: Any = None
     cameras: tuple[str, ...] | None = None
+    render_profile: str = "default"
 
 
 #: spec ``sensors`` field → ``"module:factory"``; a factory ``(spec, GenerateContext)``
