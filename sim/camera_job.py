@@ -185,6 +185,7 @@ def box_truth(
 
     W, H = cam.width, cam.height
     counts = np.bincount(mask.ravel(), minlength=1) if mask is not None else None
+    boxes = _mask_boxes(mask) if mask is not None else {}
     # camera jitter moves the image and its mask: the boxes move with them
     dx, dy = renderer.image_shift(frame) if hasattr(renderer, "image_shift") else (0, 0)
     bg_depth = renderer.bg_depth
@@ -192,9 +193,12 @@ def box_truth(
         from sim.look import shift_image
 
         bg_depth = shift_image(bg_depth, dx, dy, fill_edge=True)
+    # people the renderer knows to be out of view (their body box projects outside the
+    # image by a margin) would be skipped below: skip them before the work
+    off = renderer._off_view(state)[0] if not (dx or dy) and hasattr(renderer, "_off_view") else ()
     objs: list[tuple[int, str, list[np.ndarray]]] = []
     for p in state.persons:
-        if p.poses is None:
+        if p.poses is None or p.id in off:
             continue
         verts = [
             v @ p.poses[k][:3, :3].T + p.poses[k][:3, 3]
@@ -210,12 +214,10 @@ def box_truth(
             objs.append((lg.id, "luggage", verts))
     for oid, kind, parts in objs:
         uv_all, front_all = cam.project(np.concatenate(parts))  # one projection per object
-        cuts = np.cumsum([len(P) for P in parts])[:-1]
-        projected = [
-            uv
-            for uv, front in zip(np.split(uv_all, cuts), np.split(front_all, cuts), strict=True)
-            if front.all()
-        ]
+        ends = np.cumsum([len(P) for P in parts]).tolist()
+        starts = [0, *ends[:-1]]
+        whole = np.logical_and.reduceat(front_all, starts)  # every vertex of the part in front
+        projected = [uv_all[a:b] for a, b, ok in zip(starts, ends, whole, strict=True) if ok]
         if not projected:
             continue
         uv = np.concatenate(projected)
@@ -238,7 +240,7 @@ def box_truth(
             z = float(cam.world_to_camera(np.concatenate(parts).mean(0, keepdims=True))[0, 2])
             n_vis, vb = _visible_projected(sil, bg_depth, (ix0, iy0, ix1, iy1), z)
         else:
-            n_vis, vb = _visible_masked(mask, counts, oid)
+            n_vis, vb = _visible_masked(counts, boxes, oid)
         values = (
             frame,
             oid,
@@ -256,16 +258,33 @@ def box_truth(
             rows[k].append(v)
 
 
+def _mask_boxes(mask: np.ndarray) -> dict[int, tuple[int, int, int, int]]:
+    """Box (x0, y0, x1, y1), px (ends exclusive), of every non-zero id of the (H, W)
+    instance ``mask``, from one pass over its pixels."""
+    ys, xs = np.nonzero(mask)
+    if not len(ys):
+        return {}
+    ids = mask[ys, xs]
+    order = np.argsort(ids, kind="stable")
+    ids, ys, xs = ids[order], ys[order], xs[order]
+    starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+    bounds = [np.minimum.reduceat(xs, starts), np.minimum.reduceat(ys, starts),
+              np.maximum.reduceat(xs, starts) + 1, np.maximum.reduceat(ys, starts) + 1]  # fmt: skip
+    return {
+        int(i): (int(a), int(b), int(c), int(d))
+        for i, a, b, c, d in zip(ids[starts], *bounds, strict=True)
+    }
+
+
 def _visible_masked(
-    mask: np.ndarray, counts: np.ndarray, oid: int
+    counts: np.ndarray, boxes: dict[int, tuple[int, int, int, int]], oid: int
 ) -> tuple[int, tuple[int, int, int, int]]:
-    """Visible pixel count and box (x0, y0, x1, y1), px, of object ``oid`` in the (H, W)
-    instance ``mask`` (``counts``: its bincount)."""
+    """Visible pixel count and box (x0, y0, x1, y1), px, of object ``oid`` of an instance
+    mask (``counts``: its bincount; ``boxes``: :func:`_mask_boxes`)."""
     n_vis = int(counts[oid]) if oid < len(counts) else 0
     if not n_vis:
         return 0, (0, 0, 0, 0)
-    ys, xs = np.nonzero(mask == oid)
-    return n_vis, (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
+    return n_vis, boxes[oid]
 
 
 def _visible_projected(
