@@ -49,7 +49,13 @@ the output; ``--quick`` shortens them further):
     pets-s1's four cameras (cam3, cam1, cam2, cam4) rendered by the producer and tracked
     by four pipelines in the consumer, in synchronised four-camera frame sets per second
     (budget ≥ 12.5, half of real time) and the rate the CPU times allow;
-    ``--e2e4-only S`` runs just this on the first S s (``--e2e4-workers``).
+    ``--e2e4-only S`` runs just this on the first S s (``--e2e4-workers``,
+    ``--e2e4-profile``);
+11. **issue 14's budget lines** for both render profiles (``default`` and the opt-in
+    ``fast``, :mod:`sim.render_fast`): rows 1 and 10 and the crowd rows of 1 are also
+    measured with ``[fast]``; ``--budget-only`` runs only the budget lines
+    (:func:`_budget_rows`: render at 5 and 30 people, with masks, four cameras end to
+    end; ``--budget-frames``, ``--budget-clip``).
 
 The 1-minute load average is recorded before and after every measurement: the
 machine may be shared, and the numbers are only comparable at similar load.
@@ -312,6 +318,7 @@ def _generation_parts(b: _Bench, cfg: dict[str, Any], ds: Path) -> None:
     )
 
     _crowd_rows(b, cfg)
+    _crowd_rows(b, cfg, "fast")
 
     clip = cfg["camera_clip_s"]
     g, m = b.part(
@@ -326,23 +333,60 @@ def _generation_parts(b: _Bench, cfg: dict[str, Any], ds: Path) -> None:
     )
 
 
-def _crowd_rows(b: _Bench, cfg: dict[str, Any]) -> None:
+def _crowd_rows(b: _Bench, cfg: dict[str, Any], profile: str = "default") -> None:
     """Budget lines 1–2 of issue 14 (:mod:`bench.speed_look`): cam3 with about 28 people
-    in view, the varied look and the plain one, with and without exact masks."""
+    in view, the varied look and the plain one, with and without exact masks, in render
+    profile ``profile`` (:mod:`sim.render_fast`; rows say ``[fast]`` for it)."""
     from bench import speed_look
 
+    tag = "" if profile == "default" else f" [{profile}]"
+    key = "" if profile == "default" else f"_{profile}"
     for look in ("varied", "plain"):
-        r, m = b.part(
-            f"crowd_{look}", f"crowd render ({look})", speed_look.measure, 160,
-            cfg["crowd_frames"], look,
+        r, _m = b.part(
+            f"crowd_{look}{key}", f"crowd render ({look}){tag}", speed_look.measure, 160,
+            cfg["crowd_frames"], look, profile=profile,
         )  # fmt: skip
         setting = f"{r['scenario']}, {r['people_in_view']:.1f} people in view, {r['frames']} frames"
         for mode, what in (
             ("render", "crowd render"),
             ("render_masks", "crowd render + masks + box truth"),
         ):
-            b.row(f"{what} ({look})", setting, r[mode]["frames_per_s"], "frames/s", m)
-            b.row("  CPU per frame", "", r[mode]["cpu_ms_per_frame"], "ms", m)
+            meta = {"load_start": r[mode]["load_before"], "load_end": r[mode]["load_after"]}
+            b.row(f"{what} ({look}){tag}", setting, r[mode]["frames_per_s"], "frames/s", meta)
+            b.row("  CPU per frame", "", r[mode]["cpu_ms_per_frame"], "ms", meta)
+
+
+def _budget_rows(b: _Bench, work: Path, frames: int, clip: float, bg: int) -> None:
+    """Issue 14's three budget lines, for both render profiles (``--budget-only``):
+
+    1. render 720×576, ≥ 25 frames/s per camera in one process: pets-s7's busiest
+       stretch (about 5 people) and the 30-person crowd (:func:`_crowd_rows`);
+    2. generation with exact masks, ≥ 20 camera-frames/s per process: the same with the
+       segmentation (id) pass, the mask PNG (and, for the crowd, the box truth);
+    3. end to end, streaming, four cameras, ≥ 12.5 frames/s (:func:`_stream4_part`).
+
+    Every row carries the 1-minute load average before and after, and a CPU-ms row
+    (robust under load)."""
+    from bench import speed_generate
+
+    for profile in ("default", "fast"):
+        tag = "" if profile == "default" else f" [{profile}]"
+        r, _m = b.part(
+            f"render_5p_{profile}", f"render, 5 people{tag}", speed_generate.render_speed,
+            frames, profile=profile,
+        )  # fmt: skip
+        setting = f"{r['scenario']} from {r['start_s']:.0f} s, {r['people_in_view']:.1f} people"
+        for key, fps, what in (
+            ("mask0_jpeg0", "render_lit_noise_fps", "budget 1 (≥ 25): render"),
+            ("mask1_jpeg1", "render_jpeg_masks_fps", "budget 2 (≥ 20): render + JPEG + masks"),
+        ):
+            lo = r["load"][key]
+            meta = {"load_start": lo[0], "load_end": lo[1]}
+            b.row(f"{what}{tag}", setting, r[fps], "frames/s", meta)
+            b.row("  CPU per frame", "", r["cpu_ms_per_frame"][key], "ms", meta)
+        _crowd_rows(b, {"crowd_frames": frames}, profile)
+    for profile in ("default", "fast"):
+        _stream4_part(b, work, clip, bg, 1, profile)
 
 
 def _video_part(b: _Bench, ds: Path, work: Path) -> None:
@@ -501,17 +545,21 @@ def _stream_part(
 FOUR_CAMERAS = ["cam3", "cam1", "cam2", "cam4"]
 
 
-def _stream4_part(b: _Bench, work: Path, clip: float, bg: int, workers: int) -> None:
+def _stream4_part(
+    b: _Bench, work: Path, clip: float, bg: int, workers: int, profile: str = "default"
+) -> None:
     """Part 10: end to end, streaming, the four PETS cameras (budget: ≥ 12.5 frames/s,
     i.e. synchronised four-camera frame sets per second, half of real time). One
-    producer (simulation; rendering in ``workers`` processes, 1 = in the producer), one
-    consumer tracking the four cameras; events from cam3."""
+    producer (simulation; rendering in ``workers`` processes, 1 = in the producer, with
+    render profile ``profile``), one consumer tracking the four cameras; events from
+    cam3."""
     from bench.stream import stream_end_to_end
 
-    key = f"e2e4-w{workers}"
+    tag = "" if profile == "default" else f" [{profile}]"
+    key = f"e2e4-w{workers}" + ("" if profile == "default" else f"-{profile}")
     e, m = b.part(
         key.replace("-", "_"),
-        f"end to end, four cameras, {workers} render process(es)",
+        f"end to end, four cameras, {workers} render process(es){tag}",
         stream_end_to_end,
         "pets-s1",
         work / key,
@@ -519,11 +567,12 @@ def _stream4_part(b: _Bench, work: Path, clip: float, bg: int, workers: int) -> 
         render_workers=workers,
         background_frames=bg,
         cameras=FOUR_CAMERAS,
+        render_profile=profile,
     )
     plural = "es" if workers > 1 else ""
     b.row(
         f"end to end, streaming, four cameras: sim + render ({workers} process{plural}) "
-        "→ 4 × video pipeline → events → score",
+        f"→ 4 × video pipeline → events → score{tag}",
         f"pets-s1 first {clip:.0f} s, {e['ticks']} × 4 frames, wall clock incl. "
         f"{e['startup_s']:.1f} s start-up",
         e["ticks_per_s"],
@@ -590,6 +639,7 @@ def run_all(
     for variant in cfg["e2e"]:
         _stream_part(b, variant, work, clip, bg, offline_run, profile)
     _stream4_part(b, work, clip, bg, 1)
+    _stream4_part(b, work, clip, bg, 1, "fast")
     _memory_rows(b, work, quick)
     return _report(b, cfg, quick)
 
@@ -711,6 +761,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--e2e4-workers", type=int, default=1, help="render processes of part 10 (default 1)"
     )
+    ap.add_argument(
+        "--e2e4-profile",
+        choices=["default", "fast"],
+        default="default",
+        help="render profile of part 10 with --e2e4-only (default: default)",
+    )
+    ap.add_argument(
+        "--budget-only",
+        action="store_true",
+        help="only issue 14's three budget lines, both render profiles (render at 5 and 30 "
+        "people, with masks, four cameras end to end on pets-s1's first --budget-clip s)",
+    )
+    ap.add_argument("--budget-frames", type=int, default=50, help="frames per render row")
+    ap.add_argument("--budget-clip", type=float, default=12.0, help="seconds of the e2e rows")
     args = ap.parse_args(argv)
     if args.score_only and args.score_dataset is None:
         ap.error("--score-only needs --score-dataset")
@@ -725,8 +789,18 @@ def main(argv: list[str] | None = None) -> int:
 
             b = _Bench()
             bg = args.e2e_background or STREAM_BACKGROUND_FRAMES
-            _stream4_part(b, work, args.e2e4_only, bg, args.e2e4_workers)
-            report = _report(b, {"e2e4_s": args.e2e4_only, "workers": args.e2e4_workers}, False)
+            _stream4_part(b, work, args.e2e4_only, bg, args.e2e4_workers, args.e2e4_profile)
+            cfg4 = {"e2e4_s": args.e2e4_only, "workers": args.e2e4_workers,
+                    "render_profile": args.e2e4_profile}  # fmt: skip
+            report = _report(b, cfg4, False)
+        elif args.budget_only:
+            from bench.stream import STREAM_BACKGROUND_FRAMES
+
+            b = _Bench()
+            bg = args.e2e_background or STREAM_BACKGROUND_FRAMES
+            _budget_rows(b, work, args.budget_frames, args.budget_clip, bg)
+            cfgb = {"budget_frames": args.budget_frames, "budget_clip_s": args.budget_clip}
+            report = _report(b, cfgb, False)
         elif args.memory_only or args.score_only or args.export_only:
             b = _Bench()
             if args.score_only:

@@ -45,22 +45,28 @@ def truth_only_speed(scenario: str = "pets-s1") -> dict[str, float]:
 
 
 def render_speed(
-    frames: int = 150, scenario: str = "pets-s7", start_s: float = 78.0
+    frames: int = 150,
+    scenario: str = "pets-s7",
+    start_s: float = 78.0,
+    profile: str = "default",
 ) -> dict[str, Any]:
     """Frames/s of one camera's :class:`~sim.render.CameraRenderer` (the generator's render
     path) over ``frames`` consecutive frames from ``start_s`` (pets-s7 at 78 s: the busiest
     stretch, owner, passers-by and a group): lit + soft shadows + noise, then + JPEG
-    encoding, then + the segmentation pass and the mask PNG. Set-up is not counted."""
+    encoding, then + the segmentation pass and the mask PNG. Set-up is not counted.
+    ``profile``: the render profile (:data:`sim.render_fast.PROFILES`). The box truth
+    is not timed here (:func:`bench.speed_look.measure` times it)."""
     from scenarios.registry import resolve
     from sim.camera import PinholeCamera
-    from sim.render import CameraRenderer, encode_jpeg, encode_png
+    from sim.render import encode_jpeg, encode_png
+    from sim.render_fast import make_renderer
     from sim.simulate import Simulation
 
     spec, _ = resolve(scenario)
     sim = Simulation(spec, seed=0, duration=start_s + frames / spec.tick_hz + 1.0)
     cs = spec.sensors.cameras[0]
     cam = PinholeCamera.from_spec(cs)
-    r = CameraRenderer(cam, sim, noise_sigma=cs.noise_sigma)
+    r = make_renderer(profile, cam, sim, noise_sigma=cs.noise_sigma)
     start = int(start_s * spec.tick_hz)
     states = [s for s in sim.ticks() if start <= s.tick < start + frames]
     n_people = float(np.mean([len(s.persons) for s in states]))
@@ -68,8 +74,10 @@ def render_speed(
         r.render(s, s.tick, with_mask=False)
 
     cpu_ms: dict[str, float] = {}
+    loads: dict[str, list[float]] = {}
 
     def timed(mask: bool, jpeg: bool) -> float:
+        l0 = round(os.getloadavg()[0], 2)
         t0, c0 = time.perf_counter(), time.process_time()
         for s in states:
             fr = r.render(s, s.tick, with_mask=mask)
@@ -78,10 +86,12 @@ def render_speed(
             if mask:
                 encode_png(fr.mask)
         cpu_ms[f"mask{int(mask)}_jpeg{int(jpeg)}"] = 1000 * (time.process_time() - c0) / len(states)
+        loads[f"mask{int(mask)}_jpeg{int(jpeg)}"] = [l0, round(os.getloadavg()[0], 2)]
         return len(states) / (time.perf_counter() - t0)
 
     out = {
         "scenario": scenario,
+        "render_profile": profile,
         "start_s": start_s,
         "frames": len(states),
         "resolution": [cam.width, cam.height],
@@ -91,6 +101,7 @@ def render_speed(
         "render_plus_jpeg_fps": timed(False, True),
         "render_jpeg_masks_fps": timed(True, True),
         "cpu_ms_per_frame": cpu_ms,  # this process (llvmpipe's raster thread included)
+        "load": loads,  # 1-min load average before and after each measurement
     }
     r.close()
     return out
