@@ -11,7 +11,11 @@ changes how the per-frame people and bags are drawn:
   and the index of its part's transform. Per frame only the transforms move: a
   (slots, 4, 4) float32 texture of part→world matrices (row 3 carries the object id the
   mask reports, so a carried bag takes its carrier's id) is uploaded, and the vertex
-  shader skins, lights (the default's per-vertex Lambert + ambient) and projects;
+  shader skins, lights (the default's per-vertex Lambert + ambient) and projects. The
+  varied look's textured people are left unshaded (texture colour only), because that
+  is how the default renders them (measured: its per-vertex lighting does not reach
+  the textured meshes; with it the two profiles differ by 4.8 grey levels per pixel,
+  without it by 1.1);
 * **colour and instance id in the same pass** (two render targets): the mask is exactly
   the pixels the image shows, from the same triangles; no second segmentation pass;
 * **static occlusion in the fragment shader**: a fragment behind the static scene's
@@ -74,6 +78,8 @@ void main() {
     vec3 n = vec3(dot(r0.xyz, a_nrm), dot(r1.xyz, a_nrm), dot(r2.xyz, a_nrm));
     float k = u_ambient + u_diffuse * max(dot(n, u_to_light), 0.0);
     v_col = clamp(a_col * k, 0.0, 1.0);
+    // textured (varied look) people show their atlas unshaded, as the default draws them
+    if (a_layer >= 0.0) v_col = vec3(1.0);
     v_uv = a_uv;
     v_layer = a_layer;
     v_id = uint(r3.x + 0.5);
@@ -271,7 +277,9 @@ class FastCameraRenderer(CameraRenderer):
             gl.glTexParameteri(gl.GL_TEXTURE_2D_ARRAY, gl.GL_TEXTURE_WRAP_S, gl.GL_REPEAT)
             gl.glTexParameteri(gl.GL_TEXTURE_2D_ARRAY, gl.GL_TEXTURE_WRAP_T, gl.GL_CLAMP_TO_EDGE)
             n, h, w, _ = atlas.shape
-            data = np.ascontiguousarray(atlas[:, ::-1])  # GL: the first image row at v = 1
+            # the default's texture ends up with the atlas's first row at v = 0 (pyrender
+            # flips the image sim.render hands it, already flipped): so here as it is
+            data = np.ascontiguousarray(atlas)
             gl.glTexImage3D(gl.GL_TEXTURE_2D_ARRAY, 0, gl.GL_RGB8, w, h, n, 0, gl.GL_RGB,
                             gl.GL_UNSIGNED_BYTE, data)  # fmt: skip
         glass = self.glass_depth is not None
