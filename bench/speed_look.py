@@ -64,7 +64,8 @@ class _Stages:
         "_in_front_raw": "depth composite",
         "_behind_glass": "glass",
         "_upload_transforms": "transform upload (fast)",
-        "_gpu_shadow": "GPU shadow pass + blur (fast)",
+        "_read_shadow": "shadow read-back + blur (fast)",
+        "_read_people": "GL wait + read-back + composite (fast)",
         "_finish": "distortion, drift, jitter, noise",
     }
 

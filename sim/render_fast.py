@@ -393,67 +393,90 @@ class FastCameraRenderer(CameraRenderer):
         offsets = (ctypes.c_void_p * len(m))(*(4 * int(a) for a in m[:, 0]))
         gl.glMultiDrawElements(gl.GL_TRIANGLES, counts, gl.GL_UNSIGNED_INT, offsets, len(m))
 
-    def _gpu_shadow(
-        self, keys: list[tuple[int, int]]
-    ) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
-        """The soft planar shadow (as :meth:`CameraRenderer._shadow_mask` returns it) of
-        the index ranges ``keys``, rasterised on the GPU at half resolution."""
+    def _draw_shadow(self, keys: list[tuple[int, int]]) -> bool:
+        """Queue the planar shadow of the index ranges ``keys``: the parts flattened along
+        the light onto the floor, into the half-resolution coverage buffer; False when
+        there is nothing to draw (read it with :meth:`_read_shadow`)."""
         from OpenGL import GL as gl
 
         if not keys:
-            return None
-        W, H = self.cam.width // 2, self.cam.height // 2
+            return False
         gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self._sfbo)
-        gl.glViewport(0, 0, W, H)
+        gl.glViewport(0, 0, self.cam.width // 2, self.cam.height // 2)
         gl.glDisable(gl.GL_DEPTH_TEST)
         gl.glDisable(gl.GL_CULL_FACE)
         gl.glClearBufferfv(gl.GL_COLOR, 0, (0.0, 0.0, 0.0, 0.0))
         gl.glUniform1i(self._u_shadow, 1)
         self._draw_ranges(keys)
+        return True
+
+    def _read_shadow(self) -> tuple[np.ndarray, tuple[int, int, int, int]] | None:
+        """The soft shadow (as :meth:`CameraRenderer._shadow_mask` returns it) of the
+        coverage :meth:`_draw_shadow` drew."""
+        from OpenGL import GL as gl
+
+        W, H = self.cam.width // 2, self.cam.height // 2
+        gl.glBindFramebuffer(gl.GL_READ_FRAMEBUFFER, self._sfbo)
         gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0)
         raw = gl.glReadPixels(0, 0, W, H, gl.GL_RED, gl.GL_UNSIGNED_BYTE)
         mask = np.frombuffer(raw, np.uint8).reshape(H, W)[::-1].copy()
         return self._soft_shadow(mask)
 
+    def _draw_people(self, body: list[tuple[int, int]]) -> None:
+        """Queue the colour + id pass of the index ranges ``body``."""
+        from OpenGL import GL as gl
+
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self._fbo)
+        gl.glViewport(0, 0, self.cam.width, self.cam.height)
+        gl.glEnable(gl.GL_DEPTH_TEST)
+        gl.glDepthFunc(gl.GL_LESS)
+        gl.glClearBufferfv(gl.GL_COLOR, 0, (0.0, 0.0, 0.0, 0.0))
+        gl.glClearBufferuiv(gl.GL_COLOR, 1, (0, 0, 0, 0))
+        gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
+        gl.glUniform1i(self._u_shadow, 0)
+        gl.glEnable(gl.GL_CULL_FACE)  # closed meshes: back faces are hidden anyway
+        self._draw_ranges(body)
+        gl.glDisable(gl.GL_CULL_FACE)
+
+    def _read_people(self, out: np.ndarray, mask: np.ndarray | None) -> None:
+        """Composite the colour pass over ``out`` (H, W, 3) uint8 where it drew, and read
+        its ids into ``mask`` (H, W) uint16 unless None."""
+        from OpenGL import GL as gl
+
+        H, W = self.cam.height, self.cam.width
+        gl.glBindFramebuffer(gl.GL_READ_FRAMEBUFFER, self._fbo)
+        gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0)
+        c = gl.glReadPixels(0, 0, W, H, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE)
+        color = np.frombuffer(c, np.uint8).reshape(H, W, 4)[::-1]
+        np.copyto(out, color[:, :, :3], where=color[:, :, 3:] > 0)
+        if mask is not None:
+            gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT1)
+            ids = gl.glReadPixels(0, 0, W, H, gl.GL_RED_INTEGER, gl.GL_UNSIGNED_INT)
+            mask[:] = np.frombuffer(ids, np.uint32).reshape(H, W)[::-1]
+
     def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
         """Render ``state`` as frame ``frame_index`` (module docstring); the mask is read
-        back only ``with_mask`` (it is drawn either way)."""
+        back only ``with_mask`` (it is drawn either way). Both passes are queued before
+        the shadow is read, so the rasteriser draws the people while this thread blurs
+        the shadow and lights the background."""
         from OpenGL import GL as gl
 
         self.renderer._platform.make_current()
-        H, W = self.cam.height, self.cam.width
         gl.glUseProgram(self._prog)
         gl.glBindVertexArray(self._vao)
         body, shadow_keys = self._upload_transforms(state)
-        shadow = None
-        if self.shadow_strength > 0:
-            shadow = self._gpu_shadow(shadow_keys)
+        shadowed = self.shadow_strength > 0 and self._draw_shadow(shadow_keys)
+        if body:
+            self._draw_people(body)
+        gl.glFlush()  # hand the queued passes to the rasteriser thread now
         out = self.bg_rgb.copy()
         self._sun(out, frame_index / self.cam.fps)
-        self._apply_shadow(out, shadow)
-        mask = np.zeros((H, W), np.uint16)
+        if shadowed:
+            self._apply_shadow(out, self._read_shadow())
+        mask = np.zeros((self.cam.height, self.cam.width), np.uint16)
         if body:
-            gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self._fbo)
-            gl.glViewport(0, 0, W, H)
-            gl.glEnable(gl.GL_DEPTH_TEST)
-            gl.glDepthFunc(gl.GL_LESS)
-            gl.glClearBufferfv(gl.GL_COLOR, 0, (0.0, 0.0, 0.0, 0.0))
-            gl.glClearBufferuiv(gl.GL_COLOR, 1, (0, 0, 0, 0))
-            gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
-            gl.glUniform1i(self._u_shadow, 0)
-            gl.glEnable(gl.GL_CULL_FACE)  # closed meshes: back faces are hidden anyway
-            self._draw_ranges(body)
-            gl.glDisable(gl.GL_CULL_FACE)
-            gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0)
-            c = gl.glReadPixels(0, 0, W, H, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE)
-            color = np.frombuffer(c, np.uint8).reshape(H, W, 4)[::-1]
-            drawn = color[:, :, 3] > 0
-            np.copyto(out, color[:, :, :3], where=drawn[:, :, None])
-            if with_mask:
-                gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT1)
-                ids = gl.glReadPixels(0, 0, W, H, gl.GL_RED_INTEGER, gl.GL_UNSIGNED_INT)
-                mask[:] = np.frombuffer(ids, np.uint32).reshape(H, W)[::-1]
-            gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
+            self._read_people(out, mask if with_mask else None)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
         gl.glBindVertexArray(0)
         gl.glUseProgram(0)
         out, mask = self._finish(out, mask, frame_index, with_mask)
