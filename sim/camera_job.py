@@ -115,8 +115,9 @@ class FrameRenderer:
         root: Path,
         sink: FrameSink | None = None,
         cameras: list[int] | None = None,
+        render_profile: str = "default",
     ):
-        from sim.render import CameraRenderer
+        from sim.render_fast import make_renderer
 
         self.sim = Simulation(spec, seed=seed, duration=duration, pose_people=True)
         self.root = Path(root)
@@ -130,7 +131,7 @@ class FrameRenderer:
         every_seed = camera_noise_seeds(self.sim, len(every))
         seeds = [every_seed[i] for i in pick]
         self.renderers = [
-            CameraRenderer(cam, self.sim, noise_sigma=cs.noise_sigma, noise_seed=ns)
+            make_renderer(render_profile, cam, self.sim, noise_sigma=cs.noise_sigma, noise_seed=ns)
             for cam, cs, ns in zip(self.cams, self.specs, seeds, strict=True)
         ]
 
@@ -184,6 +185,7 @@ def box_truth(
 
     W, H = cam.width, cam.height
     counts = np.bincount(mask.ravel(), minlength=1) if mask is not None else None
+    boxes = _mask_boxes(mask) if mask is not None else {}
     # camera jitter moves the image and its mask: the boxes move with them
     dx, dy = renderer.image_shift(frame) if hasattr(renderer, "image_shift") else (0, 0)
     bg_depth = renderer.bg_depth
@@ -191,9 +193,12 @@ def box_truth(
         from sim.look import shift_image
 
         bg_depth = shift_image(bg_depth, dx, dy, fill_edge=True)
+    # people the renderer knows to be out of view (their body box projects outside the
+    # image by a margin) would be skipped below: skip them before the work
+    off = renderer._off_view(state)[0] if not (dx or dy) and hasattr(renderer, "_off_view") else ()
     objs: list[tuple[int, str, list[np.ndarray]]] = []
     for p in state.persons:
-        if p.poses is None:
+        if p.poses is None or p.id in off:
             continue
         verts = [
             v @ p.poses[k][:3, :3].T + p.poses[k][:3, 3]
@@ -209,12 +214,10 @@ def box_truth(
             objs.append((lg.id, "luggage", verts))
     for oid, kind, parts in objs:
         uv_all, front_all = cam.project(np.concatenate(parts))  # one projection per object
-        cuts = np.cumsum([len(P) for P in parts])[:-1]
-        projected = [
-            uv
-            for uv, front in zip(np.split(uv_all, cuts), np.split(front_all, cuts), strict=True)
-            if front.all()
-        ]
+        ends = np.cumsum([len(P) for P in parts]).tolist()
+        starts = [0, *ends[:-1]]
+        whole = np.logical_and.reduceat(front_all, starts)  # every vertex of the part in front
+        projected = [uv_all[a:b] for a, b, ok in zip(starts, ends, whole, strict=True) if ok]
         if not projected:
             continue
         uv = np.concatenate(projected)
@@ -237,7 +240,7 @@ def box_truth(
             z = float(cam.world_to_camera(np.concatenate(parts).mean(0, keepdims=True))[0, 2])
             n_vis, vb = _visible_projected(sil, bg_depth, (ix0, iy0, ix1, iy1), z)
         else:
-            n_vis, vb = _visible_masked(mask, counts, oid)
+            n_vis, vb = _visible_masked(counts, boxes, oid)
         values = (
             frame,
             oid,
@@ -255,16 +258,33 @@ def box_truth(
             rows[k].append(v)
 
 
+def _mask_boxes(mask: np.ndarray) -> dict[int, tuple[int, int, int, int]]:
+    """Box (x0, y0, x1, y1), px (ends exclusive), of every non-zero id of the (H, W)
+    instance ``mask``, from one pass over its pixels."""
+    ys, xs = np.nonzero(mask)
+    if not len(ys):
+        return {}
+    ids = mask[ys, xs]
+    order = np.argsort(ids, kind="stable")
+    ids, ys, xs = ids[order], ys[order], xs[order]
+    starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+    bounds = [np.minimum.reduceat(xs, starts), np.minimum.reduceat(ys, starts),
+              np.maximum.reduceat(xs, starts) + 1, np.maximum.reduceat(ys, starts) + 1]  # fmt: skip
+    return {
+        int(i): (int(a), int(b), int(c), int(d))
+        for i, a, b, c, d in zip(ids[starts], *bounds, strict=True)
+    }
+
+
 def _visible_masked(
-    mask: np.ndarray, counts: np.ndarray, oid: int
+    counts: np.ndarray, boxes: dict[int, tuple[int, int, int, int]], oid: int
 ) -> tuple[int, tuple[int, int, int, int]]:
-    """Visible pixel count and box (x0, y0, x1, y1), px, of object ``oid`` in the (H, W)
-    instance ``mask`` (``counts``: its bincount)."""
+    """Visible pixel count and box (x0, y0, x1, y1), px, of object ``oid`` of an instance
+    mask (``counts``: its bincount; ``boxes``: :func:`_mask_boxes`)."""
     n_vis = int(counts[oid]) if oid < len(counts) else 0
     if not n_vis:
         return 0, (0, 0, 0, 0)
-    ys, xs = np.nonzero(mask == oid)
-    return n_vis, (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
+    return n_vis, boxes[oid]
 
 
 def _visible_projected(
@@ -294,10 +314,11 @@ def _init_worker(
     root: str,
     sink: FrameSink | None = None,
     cameras: list[int] | None = None,
+    render_profile: str = "default",
 ) -> None:
     global _WORKER
     spec = ScenarioSpec.model_validate(spec_data)
-    _WORKER = FrameRenderer(spec, seed, duration, Path(root), sink, cameras)
+    _WORKER = FrameRenderer(spec, seed, duration, Path(root), sink, cameras, render_profile)
     # release the EGL context before interpreter teardown (PyOpenGL complains otherwise)
     mp.util.Finalize(None, _WORKER.close, exitpriority=10)
 
@@ -333,6 +354,7 @@ class CameraPool:
         sink: FrameSink | None = None,
         box_files: list[Any] | None = None,
         cameras: list[int] | None = None,
+        render_profile: str = "default",
     ):
         self.spec = spec
         every = spec.sensors.cameras
@@ -350,7 +372,7 @@ class CameraPool:
         self._pending: deque[Any] = deque()
         if self.workers == 1:
             self._local: FrameRenderer | None = FrameRenderer(
-                spec, seed, duration, root, sink, cameras
+                spec, seed, duration, root, sink, cameras, render_profile
             )
             self._pool = None
         else:
@@ -362,7 +384,15 @@ class CameraPool:
             self._pool = spawn_pool(
                 self.workers,
                 _init_worker,
-                (spec.model_dump(mode="json"), seed, duration, str(root), sink, cameras),
+                (
+                    spec.model_dump(mode="json"),
+                    seed,
+                    duration,
+                    str(root),
+                    sink,
+                    cameras,
+                    render_profile,
+                ),
             )
 
     def submit(self, state: TickState) -> None:
@@ -433,6 +463,8 @@ class CameraSensor:
         self.picked = camera_indices(spec, getattr(ctx, "cameras", None))
         self.cams = [PinholeCamera.from_spec(spec.sensors.cameras[i]) for i in self.picked]
         self.render = bool(ctx.render)
+        #: camera render profile (:mod:`sim.render_fast`); in the manifest when not "default"
+        self.profile = str(getattr(ctx, "render_profile", "default"))
         self.pool: CameraPool | None = None
         self.box_files: list[Any] = []
         self.frames_done = [0 for _ in self.cams]
@@ -463,6 +495,7 @@ class CameraSensor:
             sink=self.ctx.frame_sink,
             box_files=self.box_files,
             cameras=self.picked,
+            render_profile=self.profile,
         )
         # progress: the parent counts each camera's frames as the renderers return them
         n_ticks, hz = sim.n_ticks, self.spec.tick_hz
@@ -503,6 +536,11 @@ class CameraSensor:
                     **(
                         {"streamed": True, "box_truth": "mask" if sink.masks else "projected"}
                         if sink is not None and self.render
+                        else {}
+                    ),
+                    **(
+                        {"render_profile": self.profile}
+                        if self.render and self.profile != "default"
                         else {}
                     ),
                 }
