@@ -279,7 +279,7 @@ class CameraRenderer:
         varied = sim.spec.appearance.style == "varied"
         for aid, parts in sim.parts.items():
             meshes = [part_mesh(p, detail=int(varied)) for p in parts]
-            if varied:
+            if varied and aid in sim.appearance:  # pushed trolleys/pushchairs: no atlas
                 sk = _textured_person(pr, sim, aid, parts, meshes, self.shading)
             else:
                 sk = _SkinnedMesh(pr, meshes, self.shading)
