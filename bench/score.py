@@ -56,7 +56,7 @@ person class in the image (the MOTChallenge joint assignment, as bags) and on th
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -90,6 +90,7 @@ from bench.result_files import (
 )
 from bench.score_laser import laser_tracking, scan_time_span, score_laser_run
 from bench.truth import DEFAULT_MIN_VISIBLE, TruthObjects, truth_objects
+from bench.truth_views import views_truth
 from contracts import paths, progress
 from contracts.errors import VigilError
 from contracts.io import read_json as _read_json
@@ -258,14 +259,27 @@ def _truth_frames(t: TruthObjects, ground: bool) -> tuple[dict[int, tuple], dict
 
 def _ground_block(
     dataset: Path,
-    camera: str,
+    cameras: str | Sequence[str],
     rows: tuple[np.ndarray, np.ndarray, np.ndarray],
     n_frames: int,
     min_visible: float,
 ) -> dict[str, Any]:
     """Ground-plane metrics of ``rows`` = (frame (N,), id (N,), xy (N, 2) m) against the
-    truth of ``camera``'s view (class-agnostic, module docstring)."""
-    truth = truth_objects(dataset, camera, min_visible)
+    truth of one camera's view, or of the union of several cameras' views (a fused run:
+    :mod:`bench.truth_views`); class-agnostic, module docstring. The block records the
+    cameras as ``views``."""
+    views = [cameras] if isinstance(cameras, str) else list(cameras)
+    block = ground_metrics(views_truth(dataset, views, min_visible), rows, n_frames)
+    block["views"] = views
+    return block
+
+
+def ground_metrics(
+    truth: TruthObjects, rows: tuple[np.ndarray, np.ndarray, np.ndarray], n_frames: int
+) -> dict[str, Any]:
+    """Ground-plane metrics of ``rows`` = (frame (N,), id (N,), xy (N, 2) m) against
+    ``truth`` on frames ``0 … n_frames − 1`` (1-m match radius, don't-care and mover rules
+    of the module docstring)."""
     t_frames, t_ignored = _truth_frames(truth, ground=True)
     frame, ids, xy = rows
     h = group_frames(frame.astype(np.int64), ids.astype(np.int64), xy.astype(float))
@@ -305,6 +319,18 @@ def _run_hypotheses(
     return out
 
 
+def fused_views(doc: Mapping[str, Any]) -> list[str]:
+    """The cameras whose union of views a run's ground tracks are scored against
+    (:mod:`bench.truth_views`): every tracked camera of a run that fused them
+    (``run.json`` ``fusion`` report and ``tracked_cameras``), else the ground camera."""
+    cams = [str(c["name"]) for c in doc.get("cameras", [])]
+    ground = doc.get("ground_camera") or (cams[0] if cams else None)
+    tracked = [str(c) for c in doc.get("tracked_cameras") or []]
+    if isinstance(doc.get("fusion"), dict) and len(tracked) > 1:
+        return [ground, *[c for c in tracked if c != ground]] if ground in tracked else tracked
+    return [str(ground)] if ground is not None else []
+
+
 def _run_tracking(
     run: Path,
     dataset: Path,
@@ -336,9 +362,13 @@ def _run_tracking(
             luggage_ids = {int(i) for i in np.unique(col["id"][typ == "luggage"])}
         xy = np.stack([col["x"], col["y"]], axis=1)
         n = int(cams[ground_name].get("frames", 0))
-        tracking["ground"] = _ground_block(
-            dataset, ground_name, (col["frame"], col["id"], xy), n, min_visible
-        )
+        rows = (col["frame"], col["id"], xy)
+        views = fused_views(doc)
+        tracking["ground"] = _ground_block(dataset, views, rows, n, min_visible)
+        if len(views) > 1:  # a fused run: also against the reference view alone
+            tracking["ground_reference"] = _ground_block(
+                dataset, ground_name, rows, n, min_visible
+            )
     if stage is not None:
         stage.advance(1, note="ground plane")
     n_frames = {k: int(c.get("frames", 0)) for k, c in cams.items()}
