@@ -64,13 +64,17 @@ def assign_to_movers(
 
 
 def summarise(
-    matches: Iterable[Match], present: Mapping[int, str], classes: Iterable[str] | None = None
+    matches: Iterable[tuple[int, Any, int]],
+    present: Mapping[int, str],
+    classes: Iterable[str] | None = None,
 ) -> dict[str, dict[str, int]]:
-    """``tracks_on_movers`` per class from the assignments and the movers present
-    (mover id → class); every class present or given appears, also with zero counts."""
+    """``tracks_on_movers`` per class from the assignments (frame, hypothesis key, mover
+    id; the key is any hashable: a camera's hypothesis id, or (camera, id)) and the movers
+    present (mover id → class); every class present or given appears, also with zero
+    counts."""
     out: dict[str, dict[str, int]] = {}
     names = sorted(set(present.values()) | set(classes or ()))
-    tracks: dict[str, set[int]] = {c: set() for c in names}
+    tracks: dict[str, set[Any]] = {c: set() for c in names}
     tracked: dict[str, set[int]] = {c: set() for c in names}
     n_match: dict[str, int] = dict.fromkeys(names, 0)
     for _, hid, mid in matches:
@@ -122,6 +126,36 @@ def box_movers_block(
     :func:`bench.metrics.box_sequence` (all truth boxes, IoU ≥ ``iou_min``, maximal IoU),
     counting hypotheses assigned to mover boxes. Arrays: truth (N,) / (N, 4) (x, y, w, h
     px) with class ``kind``; hypotheses (M,) / (M, 4)."""
+    return summarise(*box_mover_matches(frame, ids, box, kind, hyp_frame, hyp_id, hyp_box, iou_min))
+
+
+def combine_cameras(
+    per_camera: Mapping[str, tuple[list[Match], dict[int, str]]],
+) -> dict[str, dict[str, int]]:
+    """``tracks_on_movers`` over several cameras from each camera's
+    (:func:`box_mover_matches`) assignments: ``tracks`` and ``matches`` add up (each
+    camera's tracker has its own hypotheses), while ``objects`` and ``objects_tracked``
+    count **distinct** movers (a mover seen, or tracked, by two cameras is one mover)."""
+    matches: list[tuple[int, Any, int]] = []
+    present: dict[int, str] = {}
+    for cam, (m, p) in sorted(per_camera.items()):
+        matches += [(f, (cam, h), mid) for f, h, mid in m]
+        present.update(p)
+    return summarise(matches, present)
+
+
+def box_mover_matches(
+    frame: np.ndarray,
+    ids: np.ndarray,
+    box: np.ndarray,
+    kind: np.ndarray,
+    hyp_frame: np.ndarray,
+    hyp_id: np.ndarray,
+    hyp_box: np.ndarray,
+    iou_min: float,
+) -> tuple[list[Match], dict[int, str]]:
+    """The assignments of :func:`box_movers_block` (frame, hypothesis id, mover id) and the
+    movers present (id → class), before they are counted."""
     _, present = frames_of_movers(frame, ids, kind, box)
     matches: list[Match] = []
     if present:
@@ -143,4 +177,4 @@ def box_movers_block(
             for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
                 if score[r, c] > 1e-9 and gm[r]:
                     matches.append((int(f), int(hid[c]), int(gid[r])))
-    return summarise(matches, present)
+    return matches, present

@@ -5,7 +5,9 @@ A result directory (``result_files_in``) may hold any subset of::
     <camera>/tracks.txt   MOTChallenge results, no header, 1-based frames:
                           frame,id,bb_left,bb_top,bb_width,bb_height[,conf[,x,y,z]]
     ground.csv            header frame,id,x,y [,t] [,class]: ground-plane tracks, world metres,
-                          frame = the dataset's 0-based frame index
+                          frame = the dataset's 0-based frame index; class any truth
+                          class (person, luggage, trolley, pushchair, bicycle; aliases
+                          pedestrian, human, cyclist, bike, stroller, pram, cart)
     events.json           {"events": [{"type": "warning"|"alarm", "frame": int,
                           "luggage_id": int}], "luggage"?: [{"id": int, "xy": [x, y]}],
                           "persons_involved"?: int}   (frames 0-based, as truth/events.json);
@@ -38,6 +40,7 @@ import numpy as np
 from bench.metrics import BoxRows
 from contracts.errors import VigilError
 from contracts.event_rules import EVENT_FIELDS
+from scenarios.movers import TRUTH_CLASSES
 
 __all__ = [
     "MOT_LUGGAGE_CLASS",
@@ -173,7 +176,8 @@ class PointTracks:
     """Tracks in world metres, one row per object per time step (arrays (N,)).
 
     ``key`` is the frame (ground.csv) or the time in seconds (laser_tracks.csv); ``cls``
-    is "person"/"luggage" or "" when the file has no class column."""
+    is a truth class (:data:`scenarios.movers.TRUTH_CLASSES`: person, luggage, trolley,
+    pushchair, bicycle) or "" when the file has no class column."""
 
     key: np.ndarray
     id: np.ndarray
@@ -218,13 +222,26 @@ def _read_csv(path: Path, required: tuple[str, ...], optional: tuple[str, ...]) 
     return header, rows
 
 
-_CLASSES = {"person": "person", "pedestrian": "person", "human": "person", "luggage": "luggage"}
+#: ground.csv class names → truth class (every class of
+#: :data:`scenarios.movers.TRUTH_CLASSES`, plus common aliases)
+_CLASSES = {
+    **{c: c for c in TRUTH_CLASSES},
+    "pedestrian": "person",
+    "human": "person",
+    "cyclist": "bicycle",
+    "bike": "bicycle",
+    "stroller": "pushchair",
+    "pram": "pushchair",
+    "cart": "trolley",
+}
 
 
 def _class_of(text: str, path: Path, where: str) -> str:
     c = _CLASSES.get(text.lower())
     if c is None:
-        raise VigilError(f"class {text!r} must be person or luggage", file=path, field=where)
+        raise VigilError(
+            f"class {text!r} must be one of {', '.join(TRUTH_CLASSES)}", file=path, field=where
+        )
     return c
 
 

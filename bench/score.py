@@ -80,7 +80,8 @@ from bench.metrics import (
     iou_distances,
     tracking_metrics,
 )
-from bench.movers import box_movers_block, frames_of_movers
+from bench.movers import box_mover_matches, combine_cameras, frames_of_movers
+from bench.movers import summarise as summarise_movers
 from bench.result_files import (
     MOT_LUGGAGE_CLASS,
     read_events,
@@ -121,8 +122,6 @@ __all__ = [
 ]
 
 CLASSES = ("person", "luggage")
-#: the counts of a ``tracks_on_movers`` class entry (:mod:`bench.movers`)
-_MOVER_KEYS = ("tracks", "matches", "objects", "objects_tracked")
 
 
 @dataclass
@@ -205,7 +204,7 @@ def _image_block(
     → hypotheses); person fields at the top, luggage under ``luggage``."""
     cameras: dict[str, dict[str, Any]] = {}
     seqs: dict[str, dict[str, tuple]] = {c: {} for c in CLASSES}
-    on_movers: dict[str, dict[str, dict[str, int]]] = {}
+    on_movers: dict[str, tuple[list[Any], dict[int, str]]] = {}
     for cam, by_class in hyps.items():
         truth = truth_objects(dataset, cam, min_visible)
         if np.isnan(truth.box).any():
@@ -220,7 +219,7 @@ def _image_block(
             seqs[c][cam] = (t.select(t.frame < n), by_class[c], n)
         if np.isin(truth.type, MOVER_CLASSES).any():
             h = by_class["person"]
-            on_movers[cam] = box_movers_block(
+            on_movers[cam] = box_mover_matches(
                 truth.frame, truth.id, truth.box, truth.type, h.frame, h.id, h.box, IMAGE_IOU
             )
     if not seqs["person"]:
@@ -233,12 +232,10 @@ def _image_block(
     image["luggage"] = res["luggage"]["combined"]
     image["sequences"] = sorted(seqs["person"])
     if on_movers:
-        for cam, block in on_movers.items():
-            cameras[cam]["tracks_on_movers"] = block
-        image["tracks_on_movers"] = {
-            c: {k: sum(b.get(c, {}).get(k, 0) for b in on_movers.values()) for k in _MOVER_KEYS}
-            for c in sorted({c for b in on_movers.values() for c in b})
-        }
+        for cam, (matches, present) in on_movers.items():
+            cameras[cam]["tracks_on_movers"] = summarise_movers(matches, present)
+        # tracks and matches add up over cameras; objects count distinct movers
+        image["tracks_on_movers"] = combine_cameras(on_movers)
     return image, {k: cameras[k] for k in hyps}
 
 

@@ -172,7 +172,8 @@ EXTERNAL: tuple[Entry | str, ...] = (
         (models.ExternalEvents, m_run.ExternalEvent),
         "Results of another method, scored with `vigil score DATASET --events …`. Also "
         "`OUT/<camera>/tracks.txt` (as above), `OUT/ground.csv` (header `frame,id,x,y`, "
-        "optional `t`, `class`; world m) and `OUT/laser_tracks.csv` (header `t,id,x,y`; t "
+        "optional `t`, `class`: any truth class, person, luggage, trolley, pushchair or bicycle; "
+        "world m) and `OUT/laser_tracks.csv` (header `t,id,x,y`; t "
         "in s, world m).",
     ),
 )

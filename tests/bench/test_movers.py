@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from bench.metrics import euclidean_distances, tracking_metrics
-from bench.movers import assign_to_movers, box_movers_block, frames_of_movers, summarise
+from bench.movers import (
+    assign_to_movers,
+    box_movers_block,
+    combine_cameras,
+    frames_of_movers,
+    summarise,
+)
 
 
 def _frames(rows: dict[int, list[tuple[int, float, float]]]) -> dict:
@@ -68,6 +74,17 @@ def test_summarise_counts_per_class():
         "bicycle": {"tracks": 2, "matches": 3, "objects": 1, "objects_tracked": 1},
         "pushchair": {"tracks": 0, "matches": 0, "objects": 0, "objects_tracked": 0},
         "trolley": {"tracks": 1, "matches": 1, "objects": 2, "objects_tracked": 1},
+    }
+
+
+def test_a_mover_seen_by_two_cameras_is_one_mover():
+    """Cyclist 9 tracked by hypothesis 7 of cam3 and by hypothesis 7 of cam1 (different
+    trackers), trolley 10 seen only by cam1, untracked: two tracks, two movers."""
+    cam3 = ([(0, 7, 9), (1, 7, 9)], {9: "bicycle"})
+    cam1 = ([(0, 7, 9)], {9: "bicycle", 10: "trolley"})
+    assert combine_cameras({"cam3": cam3, "cam1": cam1}) == {
+        "bicycle": {"tracks": 2, "matches": 3, "objects": 1, "objects_tracked": 1},
+        "trolley": {"tracks": 0, "matches": 0, "objects": 1, "objects_tracked": 0},
     }
 
 

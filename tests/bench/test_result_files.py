@@ -39,6 +39,11 @@ def test_ground_laser_and_events_read(tmp_path):
         [1.5],
         ["luggage"],
     )
+    g.write_text("frame,id,x,y,class\n0,1,0,0,bicycle\n0,2,1,0,Cyclist\n1,3,0,1,pram\n")
+    assert read_ground_csv(g, 5).cls.tolist() == ["bicycle", "bicycle", "pushchair"]
+    g.write_text("frame,id,x,y,class\n0,1,0,0,dog\n")
+    with pytest.raises(VigilError, match=r"line 2.*'dog' must be one of person, luggage"):
+        read_ground_csv(g, 5)
     lt = tmp_path / "l.csv"
     lt.write_text("t,id,x,y\n0.1,2,0,1\n")
     assert read_laser_tracks(lt, (0.0, 1.0)).key.tolist() == [0.1]
