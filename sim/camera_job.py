@@ -45,6 +45,12 @@ def frame_count(n_ticks: int, tick_hz: float, fps: float) -> int:
     return max(due) + 1 if due else 0
 
 
+def clip_frame_count(n_ticks: int, k0: int, tick_hz: float, fps: float) -> int:
+    """Frames a ``fps`` camera records over ticks ``k0 … n_ticks − 1`` (a clip starting at
+    tick ``k0``, :mod:`sim.clip`; ``k0 = 0`` is :func:`frame_count`)."""
+    return frame_count(n_ticks, tick_hz, fps) - frame_count(k0, tick_hz, fps)
+
+
 def camera_noise_seeds(sim: Simulation, n: int) -> list[int]:
     """One noise seed per camera, drawn from the simulation's sensor generator."""
     ss = np.random.SeedSequence(int(sim.rng_sensors.integers(2**63)))
@@ -465,9 +471,11 @@ class CameraSensor:
             cameras=self.picked,
         )
         # progress: the parent counts each camera's frames as the renderers return them
+        # (a clip renders only the frames from its first tick k0 on: sim.clip.ClipNeeds)
         n_ticks, hz = sim.n_ticks, self.spec.tick_hz
+        k0 = int(getattr(sim.needs, "k0", 0))
         self.pool.counters = [
-            progress.task(f"render {c.name}", frame_count(n_ticks, hz, c.fps), "frame")
+            progress.task(f"render {c.name}", clip_frame_count(n_ticks, k0, hz, c.fps), "frame")
             for c in self.cams
         ]
 

@@ -12,6 +12,7 @@ import pytest
 
 from contracts.errors import VigilError
 from scenarios.spec import spec_from_dict
+from sim.camera_job import clip_frame_count, frame_count
 from sim.clip import ClipNeeds, clip_origin, shift_activities, shift_events
 from sim.generate import generate
 from sim.sensors import SimNeeds
@@ -27,6 +28,15 @@ def test_origin_is_the_first_tick_on_a_frame():
         with pytest.raises(VigilError) as info:
             clip_origin(bad, 20.0, 25.0, 25.0)
         assert info.value.field == "start"
+
+
+def test_a_clip_progress_bar_counts_the_clip_frames():
+    # 20 s at 50 Hz ticks, 25 fps: 500 frames in all; a clip from 6.04 s (tick 302,
+    # frame 151) renders 349 of them
+    o = clip_origin(6.01, 20.0, 25.0, 50.0)
+    assert frame_count(1000, 50.0, 25.0) == 500
+    assert clip_frame_count(1000, o.k0, 50.0, 25.0) == 500 - o.start_frame == 349
+    assert clip_frame_count(1000, 0, 50.0, 25.0) == 500
 
 
 def test_clip_needs_pose_from_k0_with_the_clip_strides():
