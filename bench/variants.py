@@ -40,6 +40,11 @@ knob                meaning                                                unit
                     needs the ``Movers`` model of ``scenarios.models``;
                     laser scenes take the routes of their Poisson
                     generators, e.g. ``courtyard``)
+``companion_at_drop`` S4's second person (the actor with a ``meet``        m
+                    step) is already at the bag when it is set down,
+                    this far from it on the far side from the owner
+                    (owner ≈ 0.5 m), for 6 s: failure mode e, the
+                    second person taken for the owner
 ==================  =====================================================  ==========
 
 The validity suite (``bench/suites/validity.yaml``) sweeps one knob per failure mode of
@@ -207,6 +212,69 @@ def _meet_distance(d: dict[str, Any], v: float, _rng: np.random.Generator) -> No
         raise VigilError("meet_distance needs a scenario with a meet step (e.g. pets-s4)")
 
 
+#: how long (s) after the drop-off :func:`_companion_at_drop`'s companion stays at the bag
+COMPANION_HOLD_S = 6.0
+
+
+def drop_off_time(d: dict[str, Any]) -> tuple[float, dict[str, Any]]:
+    """(time s, set_down body) of the first set-down of a spec dict, from its scripted
+    tracks without per-seed jitter (:func:`scenarios.behaviours.compile_scenario`)."""
+    from scenarios.behaviours import compile_scenario
+
+    spec = spec_from_dict(d)
+    compiled = compile_scenario(spec, np.random.default_rng(spec.canonical_seed), jitter=False)
+    ev = next((e for e in compiled.luggage_events if e.kind == "set_down"), None)
+    if ev is None:
+        raise VigilError("companion_at_drop needs a scenario whose owner sets a bag down")
+    for a in d.get("actors") or []:
+        for st in a.get("timeline") or []:
+            body = st.get("set_down")
+            if body is not None and body.get("luggage") == ev.luggage_id:
+                return float(ev.t), body
+    raise VigilError("companion_at_drop: no set_down step for the first drop-off")
+
+
+def _companion_at_drop(d: dict[str, Any], v: float, _rng: np.random.Generator) -> None:
+    """The actor with a ``meet`` step (S4's second person) enters at 0 s, walks to its
+    first waypoint and on to a point ``v`` m from the bag's set-down point on the far side
+    from the owner (so at the drop-off it stands ``v`` m from the bag, the owner about
+    0.5 m), stays until :data:`COMPANION_HOLD_S` after the drop-off, walks back to its
+    first waypoint and goes on as scripted (``meet`` the owner, …). Below the owner's
+    distance it is the person closest to the bag at the drop-off: failure mode e, the
+    second person taken for the owner (the paper's E3: the closest person is the owner).
+    The truth is unchanged in kind: the owner leaves as scripted, and the companion is
+    back at its meeting point, more than 1 m from the bag, long before."""
+    who = next(
+        (a for a in d.get("actors") or [] if any("meet" in st for st in a.get("timeline") or [])),
+        None,
+    )
+    if who is None:
+        raise VigilError("companion_at_drop needs a scenario with a meet step (e.g. pets-s4)")
+    t_drop, body = drop_off_time(d)
+    owner = next(a for a in d["actors"] if any(st.get("set_down") is body for st in a["timeline"]))
+    walks = [st["walk"]["to"][-1] for st in owner["timeline"] if "walk" in st]
+    bag = body.get("point")
+    if bag is None or not walks:
+        raise VigilError("companion_at_drop needs the set-down point and the owner's walk")
+    ox, oy = walks[-1]
+    r = math.dist((ox, oy), bag) or 1.0
+    p = [round(bag[0] + v * (bag[0] - ox) / r, 6), round(bag[1] + v * (bag[1] - oy) / r, 6)]
+    steps = who["timeline"]
+    enter = dict(steps[0]["enter"])
+    first = next(i for i, st in enumerate(steps) if "walk" in st)
+    walk = steps[first]["walk"]
+    way = walk["to"][0]
+    speed = walk.get("speed", 1.1)
+    enter["at"] = 0.0
+    who["timeline"] = [
+        {"enter": enter},
+        {"walk": {"to": [way, p], "speed": speed}},
+        {"stand": {"until": round(t_drop + COMPANION_HOLD_S, 3)}},
+        {"walk": {"to": [way], "speed": speed}},
+        *steps[first + 1 :],
+    ]
+
+
 def _seated(d: dict[str, Any]) -> tuple[dict[str, Any], list[float], list[float]]:
     """(the set_down step's body, seat point, bag point) of the first actor that sits after
     setting a bag down (the seat: the last walk target before the ``sit``)."""
@@ -261,6 +329,7 @@ KNOBS: dict[str, KnobFn] = {
     "meet_distance": _meet_distance,
     "seated_owner": _seated_owner,
     "bicycles": _bicycles,
+    "companion_at_drop": _companion_at_drop,
 }
 
 
@@ -279,6 +348,7 @@ KNOB_RANGES: dict[str, tuple[bool, float, float]] = {
     "meet_distance": (False, 0.3, 5.0),
     "seated_owner": (False, 0.2, 3.0),
     "bicycles": (True, 0, 200),
+    "companion_at_drop": (False, 0.1, 5.0),
 }
 
 

@@ -152,6 +152,10 @@ class InteractionConfig:
         min_pair_overlap_s: track pairs with at least this much candidate overlap are
             ranked, s.
         max_candidates_listed: candidates written to ``activity.json``.
+        stationary_filter: leave candidates whose two segments are both stationary out
+            of the pair ranking (the paper's known false positive: two people sitting
+            are "similar"); False ranks them like the others (the paper's method, the
+            baseline of failure mode g in the validity suite).
         co_moving: the second interaction case (people moving the same way).
     """
 
@@ -159,6 +163,7 @@ class InteractionConfig:
     min_overlap_s: NonNegFloat = 5.0
     min_pair_overlap_s: NonNegFloat = 30.0
     max_candidates_listed: NonNegInt = 50
+    stationary_filter: bool = True
     co_moving: CoMovingConfig = field(default_factory=CoMovingConfig)
 
 

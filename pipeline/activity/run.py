@@ -22,7 +22,9 @@ tracker, or the truth trajectories as an upper bound (:func:`truth_tracks`) — 
    ``interactions.kl_bits``, ranked by mean entropy. A candidate whose two segments are
    both stationary (``p(0) ≥ stationary_p0``) is kept but marked
    ``"stationary_pair": true`` — the paper's known false positive (two people sitting
-   are "similar"). Per track pair the non-stationary candidates are pooled:
+   are "similar"), and left out of the ranking unless
+   ``interactions.stationary_filter`` is off. Per track pair the non-stationary
+   candidates are pooled:
    ``score`` = overlap-weighted mean entropy; pairs with at least
    ``interactions.min_pair_overlap_s`` of candidate overlap are ranked by it.
    The paper's second case, people moving the same way (following, side by side), is
@@ -416,7 +418,8 @@ def _interactions(
         )  # fmt: skip
         if stationary:
             p["stationary_overlap_s"] += c.overlap_s
-            continue
+            if config.interactions.stationary_filter:
+                continue
         p["overlap_s"] += c.overlap_s
         p["weighted_entropy"] += c.overlap_s * c.entropy_bits
         p["n_candidates"] += 1

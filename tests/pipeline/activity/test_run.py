@@ -56,6 +56,13 @@ def test_lab_like_tracks_rank_the_players_first_and_flag_stationary_pairs(lab_tr
     assert doc["anomaly"]["note"]
 
 
+def test_without_the_stationary_filter_the_sitters_are_ranked(lab_tracks):
+    cfg = activity_config({"interactions": {"stationary_filter": False}})
+    inter = run_activity(lab_tracks, cfg, environment="indoor")["interactions"]
+    assert any(p["ids"] == [3, 4] for p in inter["ranked_pairs"])
+    assert all(p["ids"] != [3, 4] for p in inter["stationary_false_positive_pairs"])
+
+
 def test_poisson_anomaly_flags_a_burst_window():
     rng = np.random.default_rng(5)
     tracks = {}
