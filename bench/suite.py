@@ -237,8 +237,9 @@ def check_suite(suite: Suite) -> None:
     _check_budgets(suite, specs)
     from bench.external import check_pipeline
 
-    kinds = {_pipeline_of(spec) for spec in specs}
     for i, pl in enumerate(suite.pipelines):
+        # the config is checked against the pipelines of the scenarios it runs on
+        kinds = {_pipeline_of(sp) for n, sp in zip(entries, specs, strict=True) if pl.applies_to(n)}
         for name in pl.scenarios or []:
             if name not in entries:
                 raise VigilError(

@@ -46,10 +46,17 @@ MODES: tuple[Mode, ...] = (
          ("image MOTA", "image FN", "image MT", "image PT", "image IDSW")),
     Mode("d", "shadows taken for foreground", "pets-s7", "shadow_strength",
          ("image MOTA", "image FP", "image HOTA", "ground MOTA")),
-    Mode("e", "S4's second person taken for the owner", "pets-s4", "meet_distance",
+    Mode("c2", "S7 at PETS density (45 more people)", "pets-s7", "crowd",
+         ("image MOTA", "image IDF1", "image FN", "image FP", "ground MOTA")),
+    Mode("e", "S4's second person taken for the owner", "pets-s4", "companion_at_drop",
          ("missed events", "false events", "alarm error (frames)", "ground IDF1")),
     Mode("f", "a seated owner beside the bag: false alarm", "pets-seated", "seated_owner",
          ("false events", "luggage HOTA", "ground MOTA", "image MOTA")),
+    Mode("g", "stationary laser pairs flagged as interacting", "lab-pingpong", None,
+         ("ranked pairs", "false pairs", "interaction precision", "interaction recall",
+          "stationary candidates")),
+    Mode("h", "bicycles taken for people (courtyard lasers)", "courtyard", "bicycles",
+         ("tracks on bicycles", "bicycles tracked", "bicycles", "laser IDF1", "laser MOTA")),
 )  # fmt: skip
 
 
@@ -59,8 +66,41 @@ def _get(d: Any, *keys: str) -> float | None:
     return float(d) if isinstance(d, int | float) and not isinstance(d, bool) else None
 
 
+def _laser_metric(scores: dict[str, Any], name: str) -> float | None:
+    """Laser metrics: tracking (``laser MOTA``/``IDF1``, bicycles: distinct truth
+    bicycles, those tracked, tracks on them) and the interaction ranking (ranked pairs,
+    false pairs = ranked pairs that match no truth interaction)."""
+    las = scores.get("laser") or {}
+    if name.startswith("laser "):
+        return _get(las, "tracking", name.split(" ", 1)[1])
+    bikes = ((las.get("tracking") or {}).get("tracks_on_movers") or {}).get("bicycle")
+    if name in ("tracks on bicycles", "bicycles tracked", "bicycles"):
+        key = {"tracks on bicycles": "tracks", "bicycles tracked": "objects_tracked"}
+        return _get(bikes or {"objects": 0, "tracks": 0, "objects_tracked": 0},
+                    key.get(name, "objects"))  # fmt: skip
+    inter = las.get("interactions") or {}
+    n = _get(inter, "n_detected_pairs")
+    if name == "ranked pairs":
+        return n
+    if name == "false pairs":
+        prec = _get(inter, "precision")
+        return None if n is None else float(round(n * (1.0 - (prec or 0.0)))) if n else 0.0
+    if name == "stationary candidates":
+        return _get(inter, "stationary_candidates")
+    return _get(inter, name.split(" ", 1)[1])  # interaction precision / recall
+
+
+LASER_METRICS = (
+    "laser MOTA", "laser IDF1", "tracks on bicycles", "bicycles tracked", "bicycles",
+    "ranked pairs", "false pairs", "interaction precision", "interaction recall",
+    "stationary candidates",
+)  # fmt: skip
+
+
 def metric(scores: dict[str, Any], name: str) -> float | None:
     """A headline metric of a cell's ``scores.json`` by its table name."""
+    if name in LASER_METRICS:
+        return _laser_metric(scores, name)
     img = (scores.get("tracking") or {}).get("image") or {}
     if name.startswith("image "):
         return _get(img, name.split(" ", 1)[1])
