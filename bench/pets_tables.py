@@ -66,20 +66,38 @@ def _entry(run: Path) -> dict[str, Any] | None:
     }
 
 
-def collect(runs: Path, seeds: list[int], scenarios: list[int]) -> dict[str, Any]:
-    """Read every ``RUNS/pets-s<N>-seed<S>/{video,truth}`` into one dict."""
+#: scenarios named rather than numbered: name → (table label, the paper's sequence whose
+#: Table 1 row is its reference); ``pets-busy`` is the S7 script in a busy concourse
+NAMED = {"busy": ("busy (S7)", "S7")}
+
+
+def scenario_dir(n: int | str) -> str:
+    """The dataset / run directory stem of a scenario argument: ``3`` → ``pets-s3``,
+    ``busy`` → ``pets-busy``."""
+    return f"pets-{n}" if str(n) in NAMED else f"pets-s{n}"
+
+
+def _label(n: int | str) -> tuple[str, str]:
+    """(table label, reference sequence) of a scenario argument."""
+    return NAMED.get(str(n), (f"S{n}", f"S{n}"))
+
+
+def collect(runs: Path, seeds: list[int], scenarios: list[int | str]) -> dict[str, Any]:
+    """Read every ``RUNS/pets-s<N>-seed<S>/{video,truth}`` (``pets-busy-seed<S>`` for
+    ``busy``) into one dict."""
     ref = json.loads(REFERENCE.read_text())
     out: dict[str, Any] = {"reference": ref, "seeds": {}}
     for seed in seeds:
         rows = {}
         for n in scenarios:
-            base = runs / f"pets-s{n}-seed{seed}"
+            base = runs / f"{scenario_dir(n)}-seed{seed}"
             video, oracle = _entry(base / "video"), _entry(base / "truth")
             if video is None and oracle is None:
                 continue
             any_run = (video or oracle)["run"]  # type: ignore[index]
             truth = _load(Path(any_run["dataset"]) / "truth" / "events.json") if any_run else None
-            rows[f"S{n}"] = {"video": video, "oracle": oracle, "truth": truth}
+            label, ref_seq = _label(n)
+            rows[label] = {"video": video, "oracle": oracle, "truth": truth, "ref": ref_seq}
         out["seeds"][str(seed)] = rows
     return out
 
@@ -256,7 +274,7 @@ def _table1_lines(rows: dict[str, Any], ref: dict[str, Any]) -> list[str]:
     ]
     for sname, row in rows.items():
         truth = row["truth"]
-        paper = ref["paper_result"].get(sname, {})
+        paper = ref["paper_result"].get(row.get("ref", sname), {})
         cells = [sname]
         for kind in ("warning", "alarm"):
             tf = _frames(truth, kind)
@@ -279,7 +297,7 @@ def _luggage_lines(rows: dict[str, Any], ref: dict[str, Any]) -> list[str]:
     ]
     for sname, row in rows.items():
         truth = row["truth"] or {}
-        paper = ref["paper_result"].get(sname, {})
+        paper = ref["paper_result"].get(row.get("ref", sname), {})
         txy = truth["luggage"][0]["xy"] if truth.get("luggage") else None
         v = row["video"]
         verr = v["scores"]["luggage_xy_error_m"] if v else None
@@ -354,7 +372,7 @@ def _table2_lines(rows: dict[str, Any], ref: dict[str, Any]) -> list[str]:
             "warning_events",
             "alarm_events",
         )
-        cells.append("/".join(str(t2[k].get(sname, "—")) for k in paper_keys))
+        cells.append("/".join(str(t2[k].get(row.get("ref", sname), "—")) for k in paper_keys))
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
@@ -475,15 +493,15 @@ def _summary_json(data: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _make(data_dir: Path, runs: Path, seeds: list[int], scenarios: list[int]) -> None:
+def _make(data_dir: Path, runs: Path, seeds: list[int], scenarios: list[int | str]) -> None:
     vigil = [sys.executable, "-c", "from bench.cli import main; main()"]
     for seed in seeds:
         for n in scenarios:
-            ds = data_dir / f"pets-s{n}-seed{seed}"
+            ds = data_dir / f"{scenario_dir(n)}-seed{seed}"
             if not (ds / "manifest.json").is_file():
                 print(f"skipping {ds}: no dataset", file=sys.stderr)
                 continue
-            base = runs / f"pets-s{n}-seed{seed}"
+            base = runs / f"{scenario_dir(n)}-seed{seed}"
             for sub, extra in (("video", []), ("truth", ["--from-truth"])):
                 out = base / sub
                 subprocess.run(
@@ -492,12 +510,26 @@ def _make(data_dir: Path, runs: Path, seeds: list[int], scenarios: list[int]) ->
                 subprocess.run([*vigil, "score", str(out)], check=True)
 
 
+def _scenario_arg(text: str) -> int | str:
+    if text in NAMED:
+        return text
+    if text.isdigit() and 1 <= int(text) <= 7:
+        return int(text)
+    raise argparse.ArgumentTypeError(f"{text!r}: a PETS sequence 1-7 or one of {sorted(NAMED)}")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description="PETS Table 1/2 style tables from run dirs")
     ap.add_argument("--runs", type=Path, required=True)
     ap.add_argument("--data", type=Path, help="dataset root (for --make)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
-    ap.add_argument("--scenarios", type=int, nargs="+", default=list(range(1, 8)))
+    ap.add_argument(
+        "--scenarios",
+        type=_scenario_arg,
+        nargs="+",
+        default=list(range(1, 8)),
+        help="PETS sequence numbers 1-7, or busy (pets-busy, referenced to S7)",
+    )
     ap.add_argument("--make", action="store_true", help="run and score the pipelines first")
     ap.add_argument("--out", type=Path, default=Path("bench/results/pets_table1.md"))
     args = ap.parse_args(argv)
