@@ -116,11 +116,15 @@ LASER_METRICS: dict[str, Callable[[dict[str, Any]], float | None]] = {
     "segmentation F1": lambda s: _path(s, "laser", "segmentation", "session", "F1"),
     "interaction precision": lambda s: _path(s, "laser", "interactions", "precision"),
     "interaction recall": lambda s: _path(s, "laser", "interactions", "recall"),
+    # failure mode h: laser tracks on truth bicycles (only in a scene with movers)
+    "tracks on bicycles": lambda s: _path(
+        s, "laser", "tracking", "tracks_on_movers", "bicycle", "tracks"
+    ),
 }
 
 
 #: metrics that count events (integer axis)
-COUNT_METRICS = ("missed events", "false events")
+COUNT_METRICS = ("missed events", "false events", "tracks on bicycles")
 
 
 def _metrics_of(scores: dict[str, Any]) -> dict[str, float]:

@@ -40,6 +40,24 @@ def test_metric_reads_the_headline_blocks():
     assert metric(s, "alarm error (frames)") == -4.0 and metric(s, "warning error (frames)") is None
 
 
+def test_laser_metrics_bicycles_and_false_interaction_pairs():
+    s = {
+        "source": "laser",
+        "laser": {
+            "tracking": {"IDF1": 0.9, "tracks_on_movers": {"bicycle": {"tracks": 5,
+                         "matches": 40, "objects": 9, "objects_tracked": 3}}},
+            "interactions": {"n_detected_pairs": 4, "precision": 0.25, "recall": 1.0,
+                             "stationary_candidates": 7},
+        },
+    }  # fmt: skip
+    assert metric(s, "tracks on bicycles") == 5 and metric(s, "bicycles tracked") == 3
+    assert metric(s, "bicycles") == 9 and metric(s, "laser IDF1") == 0.9
+    assert metric(s, "ranked pairs") == 4 and metric(s, "false pairs") == 3
+    assert metric(s, "interaction precision") == 0.25 and metric(s, "stationary candidates") == 7
+    del s["laser"]["tracking"]["tracks_on_movers"]
+    assert metric(s, "tracks on bicycles") == 0 and metric(s, "bicycles") == 0
+
+
 def test_collect_orders_default_first_then_by_value():
     (a,) = [m for m in collect(RECS) if m["mode"] == "a"]
     by = {r["pipeline"]: r for r in a["pipelines"]}
@@ -60,8 +78,8 @@ def test_table_row_names_knob_values_and_both_pipelines(tmp_path):
     (bench / "results.json").write_text(json.dumps({**doc, "workers": 2, "code_version": "x"}))
     assert main([str(bench), "--out", str(tmp_path / "out" / "validity")]) == 0
     out = json.loads((tmp_path / "out" / "validity.json").read_text())
-    assert [m["mode"] for m in out["modes"]] == ["a", "b", "c", "d"]
-    assert (tmp_path / "out" / "validity.md").read_text().count("\n| ") == 5
+    assert [m["mode"] for m in out["modes"]] == ["a", "b", "c", "c2", "d"]
+    assert (tmp_path / "out" / "validity.md").read_text().count("\n| ") == 6
 
 
 def test_records_of_a_bench_still_running_come_from_its_cells(tmp_path):
