@@ -106,9 +106,29 @@ def track(out: Path, cam_name: str, dataset: Path | None = None) -> Path:
     return dst
 
 
+_GROUND_KEYS = (
+    "MOTA",
+    "IDF1",
+    "FP",
+    "FN",
+    "IDSW",
+    "GT",
+    "MT",
+    "ML",
+    "recall",
+    "n_truth_ids",
+    "views",
+)
+
+
+def _ground(block: dict[str, Any] | None) -> dict[str, Any] | None:
+    return {k: block.get(k) for k in _GROUND_KEYS} if block else None
+
+
 def _summary(scores: dict[str, Any], run: dict[str, Any]) -> dict[str, Any]:
     ev = scores.get("events") or {}
-    ground = (scores.get("tracking") or {}).get("ground") or {}
+    tracking = scores.get("tracking") or {}
+    ground = tracking.get("ground") or {}
     return {
         "persons_involved": scores.get("persons_involved"),
         "events": [(m["type"], m["error_frames"]) for m in ev.get("matched", [])],
@@ -117,8 +137,28 @@ def _summary(scores: dict[str, Any], run: dict[str, Any]) -> dict[str, Any]:
         "luggage_xy_error_m": scores.get("luggage_xy_error_m"),
         "ground_MOTA": ground.get("MOTA"),
         "ground_IDF1": ground.get("IDF1"),
+        # truth: the union of the run's fused views (bench.truth_views), or its camera's
+        "ground": _ground(ground),
+        "ground_reference_view": _ground(tracking.get("ground_reference")),
         "fusion": run.get("fusion"),
     }
+
+
+def union_score(run_dir: Path, dataset: Path, cameras: list[str]) -> dict[str, Any] | None:
+    """Ground metrics of a run's ``tracks_ground.parquet`` against the union of the views
+    of ``cameras`` (:mod:`bench.truth_views`): the one-camera run scored on the truth a
+    fused run is scored on (what the reference camera alone misses of it)."""
+    from bench.score import _ground_block
+    from bench.truth import DEFAULT_MIN_VISIBLE
+    from contracts import paths
+    from contracts.io import read_run, read_table
+
+    doc = read_run(run_dir)
+    n = int(next(c["frames"] for c in doc["cameras"] if c["name"] == doc["ground_camera"]))
+    t = read_table(run_dir / paths.TRACKS_GROUND, "tracks_ground")
+    col = {k: t.column(k).to_numpy(zero_copy_only=False) for k in ("frame", "id", "x", "y")}
+    rows = (col["frame"], col["id"], np.stack([col["x"], col["y"]], axis=1))
+    return _ground(_ground_block(dataset, cameras, rows, n, DEFAULT_MIN_VISIBLE))
 
 
 def combine(out: Path) -> dict[str, Any]:
@@ -146,6 +186,7 @@ def combine(out: Path) -> dict[str, Any]:
         run = write_run(rd, ds, manifest, cfg, [runs[c] for c in cams], StageTimer(),
                         time.perf_counter())  # fmt: skip
         doc[name] = _summary(score_run(rd), run)
+    doc["cam3"]["ground_on_union_of_views"] = union_score(out / "cam3", ds, order)
     (out / "summary.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
     return doc
 
