@@ -32,6 +32,7 @@ scenarios:
   - {name: lab-pingpong, duration: 900}
   - {name: courtyard, duration: 300}
 seeds: [3]
+cameras: [cam3]  # the paper's camera (the pipeline's default); PETS scenes have cam1-cam4
 variants:
   - {name: default}
   - {name: merge-0.45, knobs: {merge_offset: 0.45}, scenarios: [pets-s1]}
