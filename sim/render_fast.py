@@ -21,9 +21,10 @@ changes how the per-frame people and bags are drawn:
 * **static occlusion in the fragment shader**: a fragment behind the static scene's
   depth (less 5 mm, like the default's composite) is discarded, and one behind a glass
   pane is blended with the pane as in the default;
-* **planar shadows on the GPU**: the standard-tessellation parts are flattened along the
-  light onto the floor into a half-resolution coverage buffer (the union of a closed
-  part's projected triangles is its shadow), then blurred and applied as in the default;
+* **planar shadows on the GPU**: the standard-tessellation parts (the default's) are
+  flattened along the light onto the floor into a half-resolution coverage buffer (the
+  union of a closed part's projected triangles is its shadow), then blurred and applied
+  as in the default;
 * **no multisampling** (single-sample buffers; edges are aliased).
 
 Frames of the two profiles differ (edges, sub-pixel coverage), so a dataset records
@@ -137,7 +138,7 @@ class FastCameraRenderer(CameraRenderer):
 
     profile = "fast"
     #: people shorter than this on the image (px, 1.8 m at the root's depth) are drawn
-    #: with the low-polygon parts (:func:`_low_poly`); shadows always use those
+    #: with the low-polygon parts (:func:`_low_poly`)
     LOD_PX = 100.0
 
     # -- set-up ----------------------------------------------------------------------------
@@ -188,8 +189,12 @@ class FastCameraRenderer(CameraRenderer):
                 layer = float(len(atlases) - 1)
             low = [_low_poly(p, m) for p, m in zip(parts, coarse, strict=True)]
             ranges = [add(*_person_vertices(parts, ms, slot, layer)) for ms in (full, low)]
-            self._draw[aid] = ranges[0]
-            self._draw_low[aid] = self._shadow_draw[aid] = ranges[1]
+            self._draw[aid], self._draw_low[aid] = ranges
+            # shadows from the standard tessellation, as the default casts them (its
+            # parts' hulls); for the plain look that is the mesh drawn
+            self._shadow_draw[aid] = (
+                add(*_person_vertices(parts, coarse, slot, -1.0)) if varied else ranges[0]
+            )
             self.part_vertices[aid] = [np.asarray(m.convex_hull.vertices) for m in coarse]
             slot += len(parts)
         self._lug_slot: dict[int, int] = {}
