@@ -358,6 +358,7 @@ class FastCameraRenderer(CameraRenderer):
             X = np.array([[p.x, p.y, 0.9] for p in posed])
             z = np.maximum(self.cam.world_to_camera(X)[:, 2], 1e-3)
             tall = self.cam.K[1, 1] * 1.8 / z >= self.LOD_PX
+        self._boxes: list[np.ndarray] = []  # (8, 3) world corners of every drawn object
         for i, p in enumerate(posed):
             s = self._person_slots[p.id]
             k = len(p.poses)
@@ -365,6 +366,7 @@ class FastCameraRenderer(CameraRenderer):
             mats[s : s + k, 3] = (p.id, 0.0, 0.0, 1.0)
             if p.id not in self._culled_body:
                 body.append(self._draw[p.id] if tall[i] else self._draw_low[p.id])
+                self._boxes.append(np.array([p.x, p.y, 0.0]) + _BODY_BOX)
             if p.id not in self._culled_shadow:
                 shadow.append(self._shadow_draw[p.id])
         for lg in state.luggage:
@@ -374,6 +376,7 @@ class FastCameraRenderer(CameraRenderer):
             mats[s, 3] = (carrier, 0.0, 0.0, 1.0)
             body.append(self._draw[-1 - lg.id])
             shadow.append(self._draw[-1 - lg.id])
+            self._boxes.append(_transform_box(lg.pose, self.luggage_vertices[lg.id]))
         if body or shadow:
             gl.glActiveTexture(gl.GL_TEXTURE0)
             gl.glBindTexture(gl.GL_TEXTURE_2D, self._mat_tex)
@@ -443,21 +446,47 @@ class FastCameraRenderer(CameraRenderer):
         self._draw_ranges(body)
         gl.glDisable(gl.GL_CULL_FACE)
 
-    def _read_people(self, out: np.ndarray, mask: np.ndarray | None) -> None:
-        """Composite the colour pass over ``out`` (H, W, 3) uint8 where it drew, and read
-        its ids into ``mask`` (H, W) uint16 unless None."""
-        from OpenGL import GL as gl
+    def _people_windows(self) -> list[tuple[int, int, int, int]]:
+        """Image windows ``(y0, y1, x0, x1)`` (px, ends exclusive) holding every pixel the
+        colour pass can draw: the projections of the drawn objects' boxes (a person's
+        ±:data:`sim.render.BODY_REACH_M` box up to :data:`sim.render.BODY_TOP_M`, a bag's
+        own box) plus 2 px, merged like the default's; the whole image when a box reaches
+        behind the camera."""
+        from sim.render import _merge_windows
 
         H, W = self.cam.height, self.cam.width
+        if not self._boxes:
+            return []
+        X = np.concatenate(self._boxes)
+        uv, front = self.cam.project(X, distort=False)
+        if not front.all():
+            return [(0, H, 0, W)]
+        uv = uv.reshape(-1, 8, 2)
+        lo, hi = np.floor(uv.min(1)).astype(int) - 2, np.ceil(uv.max(1)).astype(int) + 3
+        boxes = [
+            (max(0, a[1]), min(H, b[1]), max(0, a[0]), min(W, b[0]))
+            for a, b in zip(lo, hi, strict=True)
+            if b[0] > 0 and b[1] > 0 and a[0] < W and a[1] < H
+        ]
+        return _merge_windows(boxes)
+
+    def _read_people(self, out: np.ndarray, mask: np.ndarray | None) -> None:
+        """Composite the colour pass over ``out`` (H, W, 3) uint8 where it drew, and read
+        its ids into ``mask`` (H, W) uint16 unless None; only inside :meth:`_people_windows`."""
+        from OpenGL import GL as gl
+
+        H = self.cam.height
         gl.glBindFramebuffer(gl.GL_READ_FRAMEBUFFER, self._fbo)
-        gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0)
-        c = gl.glReadPixels(0, 0, W, H, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE)
-        color = np.frombuffer(c, np.uint8).reshape(H, W, 4)[::-1]
-        np.copyto(out, color[:, :, :3], where=color[:, :, 3:] > 0)
-        if mask is not None:
-            gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT1)
-            ids = gl.glReadPixels(0, 0, W, H, gl.GL_RED_INTEGER, gl.GL_UNSIGNED_INT)
-            mask[:] = np.frombuffer(ids, np.uint32).reshape(H, W)[::-1]
+        for y0, y1, x0, x1 in self._people_windows():
+            h, w = y1 - y0, x1 - x0
+            gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0)
+            c = gl.glReadPixels(x0, H - y1, w, h, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE)
+            color = np.frombuffer(c, np.uint8).reshape(h, w, 4)[::-1]
+            np.copyto(out[y0:y1, x0:x1], color[:, :, :3], where=color[:, :, 3:] > 0)
+            if mask is not None:
+                gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT1)
+                ids = gl.glReadPixels(x0, H - y1, w, h, gl.GL_RED_INTEGER, gl.GL_UNSIGNED_INT)
+                mask[y0:y1, x0:x1] = np.frombuffer(ids, np.uint32).reshape(h, w)[::-1]
 
     def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
         """Render ``state`` as frame ``frame_index`` (module docstring); the mask is read
@@ -486,6 +515,31 @@ class FastCameraRenderer(CameraRenderer):
         gl.glUseProgram(0)
         out, mask = self._finish(out, mask, frame_index, with_mask)
         return RenderedFrame(out, mask)
+
+
+def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """(8, 3) corners of the axis-aligned box [lo, hi]."""
+    return np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+
+
+def _body_box() -> np.ndarray:
+    from sim.render import BODY_REACH_M, BODY_TOP_M
+
+    r = BODY_REACH_M
+    return _corners(np.array([-r, -r, 0.0]), np.array([r, r, BODY_TOP_M]))
+
+
+#: (8, 3) corners of the box around a person's root that holds the whole body (m)
+_BODY_BOX = _body_box()
+
+
+def _transform_box(T: np.ndarray, verts: np.ndarray) -> np.ndarray:
+    """(8, 3) world corners of the bounding box of ``verts`` (object frame) under pose
+    ``T`` (4, 4)."""
+    w = verts @ T[:3, :3].T + T[:3, 3]
+    return _corners(w.min(0), w.max(0))
 
 
 def _low_poly(part: Any, ref: Any) -> Any:
