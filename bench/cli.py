@@ -150,6 +150,11 @@ def generate_cmd(
         spec, duration, render=not no_render, field=field, lasers=not no_lasers,
         cameras=camera or None,
     )  # fmt: skip
+    if render_profile not in ("default", "fast"):  # sim.render_fast.PROFILES
+        raise VigilError(
+            f"unknown render profile {render_profile!r} (one of default, fast)",
+            field="--render-profile",
+        )
     from sim.generate import generate  # after the checks: a bad request ends before the import
 
     # progress: sim.generate reports the simulated ticks or the rendered frames per camera
