@@ -158,8 +158,9 @@ class FastCameraRenderer(CameraRenderer):
         n_vert = 0
         slot = 0
         atlases: list[np.ndarray] = []
-        #: id → (first slot, draw ranges (first index, count) of the colour pass, of the
-        #: shadow pass)
+        # person id → its first transform slot; id (a bag: -1 - id) → index range
+        # (first, count) of the full-detail colour pass, of the shadow pass, of the
+        # low-polygon colour pass
         self._person_slots: dict[int, int] = {}
         self._draw: dict[int, tuple[int, int]] = {}
         self._shadow_draw: dict[int, tuple[int, int]] = {}
