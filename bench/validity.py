@@ -223,17 +223,18 @@ def table(modes: list[dict[str, Any]], baselines: dict[str, str]) -> list[str]:
     return lines
 
 
-def bench_records(bench_dir: Path) -> dict[str, Any]:
-    """``results.json`` of a finished bench; of one still running (or stopped), the same
-    document built from the cells done so far (``cells/<id>/scores.json``), the suite
-    named by ``bench.json``, ``wall_s`` None."""
+def bench_records(bench_dir: Path, suite_name: str | None = None) -> dict[str, Any]:
+    """``results.json`` of a finished bench; of one still running (or stopped), or with
+    ``suite_name`` given, the same document built from the cells of that suite done so
+    far (``cells/<id>/scores.json``; the suite named by ``bench.json`` by default),
+    ``wall_s`` None."""
     from contracts.io import read_json
 
-    if (bench_dir / "results.json").is_file():
+    if suite_name is None and (bench_dir / "results.json").is_file():
         return read_json(bench_dir / "results.json")
     from bench.suite import _record, code_version, expand, load_suite
 
-    suite, _ = load_suite(read_json(bench_dir / "bench.json")["suite"])
+    suite, _ = load_suite(suite_name or read_json(bench_dir / "bench.json")["suite"])
     cells = []
     for c in expand(suite):
         p = bench_dir / "cells" / c.cell_id / "scores.json"
@@ -253,8 +254,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("bench_dir", type=Path)
     ap.add_argument("--out", type=Path, required=True, help="path stem: writes .md and .json")
     ap.add_argument("--note", default="", help="a line under the table (seeds, load, wall)")
+    ap.add_argument(
+        "--suite",
+        help="read the cells of this suite from BENCH_DIR/cells (a bench still running, or "
+        "one whose cells were run by several suite files)",
+    )
     a = ap.parse_args(argv)
-    doc = bench_records(a.bench_dir)
+    doc = bench_records(a.bench_dir, a.suite)
     modes = collect(doc["cells"])
     baselines = {}
     for m in modes:

@@ -39,7 +39,9 @@ knob                meaning                                                unit
                     population block (helper movers' interface, COORD.md;
                     needs the ``Movers`` model of ``scenarios.models``;
                     laser scenes take the routes of their Poisson
-                    generators, e.g. ``courtyard``)
+                    generators, e.g. ``courtyard``); they arrive over
+                    the spec's duration, so a shorter session keeps
+                    only those that arrive before its end
 ``companion_at_drop`` S4's second person (the actor with a ``meet``        m
                     step) is already at the bag when it is set down,
                     this far from it on the far side from the owner

@@ -12,7 +12,9 @@
 #   g  stationary laser pairs flagged as interacting  lab-pingpong, 900 s: the interaction
 #                                                     ranking with and without its
 #                                                     stationary filter
-#   h  bicycles taken for people (courtyard lasers)   bicycles on courtyard, 300 s
+#   h  bicycles taken for people (courtyard lasers)   bicycles on courtyard, 900 s (the knob
+#                                                     counts bicycles over the spec's 3.5 h:
+#                                                     100 and 200 put 7 and 14 in 900 s)
 # Tracking cells are 20-22 s clips (clip: [start, end], s into the scenario; frame 0 at
 # start, truth shifted, sim/clip.py); the event cells start at 0 s, because the pipeline
 # learns its background from a clip's first 500 frames and the bag must be set down in
@@ -30,7 +32,7 @@ scenarios:
   - {name: pets-s4}
   - {name: pets-seated, clip: [0, 55]}
   - {name: lab-pingpong, duration: 900}
-  - {name: courtyard, duration: 300}
+  - {name: courtyard, duration: 900}
 seeds: [3]
 cameras: [cam3]  # the paper's camera (the pipeline's default); PETS scenes have cam1-cam4
 variants:
@@ -44,8 +46,8 @@ variants:
   - {name: crowd-45, knobs: {crowd: 45}, scenarios: [pets-s7]}
   - {name: companion-0.3, knobs: {companion_at_drop: 0.3}, scenarios: [pets-s4]}
   - {name: seated-1.6, knobs: {seated_owner: 1.6}, scenarios: [pets-seated]}
-  - {name: bikes-10, knobs: {bicycles: 10}, scenarios: [courtyard]}
-  - {name: bikes-30, knobs: {bicycles: 30}, scenarios: [courtyard]}
+  - {name: bikes-100, knobs: {bicycles: 100}, scenarios: [courtyard]}
+  - {name: bikes-200, knobs: {bicycles: 200}, scenarios: [courtyard]}
 pipelines:
   - {name: vigil}
   - name: sort
