@@ -96,3 +96,7 @@ def test_records_of_a_bench_still_running_come_from_its_cells(tmp_path):
     (rec,) = doc["cells"]
     assert (rec["scenario"], rec["variant"], rec["pipeline"]) == ("pets-s1", "default", "vigil")
     assert doc["wall_s"] is None and doc["suite"]["name"] == "validity"
+    # a results.json of another suite file run on the same directory: --suite reads cells
+    (tmp_path / "results.json").write_text(json.dumps({"cells": []}))
+    assert bench_records(tmp_path)["cells"] == []
+    assert len(bench_records(tmp_path, "validity")["cells"]) == 1
