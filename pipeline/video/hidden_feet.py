@@ -10,7 +10,9 @@ frames late).
 
 Such frames are recognised from the other boxes of the frame (:func:`feet_hidden`): a
 box of another object whose bottom reaches the person box's bottom (within
-``bottom_tol`` of its height), that lies under the box's central column, and whose
+``bottom_tol`` of its height) and whose top is above it (it overlaps the feet; a bag
+wholly below them lies in front of a person who stands behind it, feet seen), that
+lies under the box's central column, and whose
 top is well below the person's top (``lower_top`` of its height: a bag, or the lower
 part of a nearer person) — or where the box is too tall for the person
 (``tall_ratio``: it is the blob of the person and someone nearer, who has no box of
@@ -18,10 +20,12 @@ their own there). There the ground point comes from the head instead: the
 ray of the box's top-centre meets the horizontal plane at the person's own image
 height above the floor (:func:`head_ground_points`), the height being measured on the
 track's frames whose feet are seen (the height above the foot point at which the
-top-centre ray passes over it; median over those frames). The ground point so made
-is the same point of the body as the bottom-centre one (the head is over the feet as
-the box's top-centre is over its bottom-centre), so the person offsets apply to both
-alike. A track with fewer than ``min_seen_frames`` seen frames keeps its bottom points.
+top-centre ray passes over it; median over the ``height_frames`` seen frames nearest
+in time: what the person carries on a shoulder, or how they walk, changes it). The
+ground point so made is the same point of the body as the bottom-centre one (the
+head is over the feet as the box's top-centre is over its bottom-centre), so the
+person offsets apply to both alike. A track with fewer than ``min_seen_frames`` seen
+frames keeps its bottom points.
 
 Boxes are (x, y, w, h) full-frame px; heights in metres.
 """
@@ -58,6 +62,8 @@ class HiddenFeetConfig:
             nearer — not the same person's box, nor a person beside them).
         min_seen_frames: frames with seen feet needed to measure the person's height;
             a track with fewer keeps its bottom-centre points.
+        height_frames: the person's height for a hidden frame is the median over this
+            many seen frames nearest it (in the track's order).
         tall_ratio: a box whose height above its bottom-centre ground point (the height
             at which its top-centre ray passes over it) exceeds this × the track's
             median is taken to end at someone else's feet (the blob of the person and a
@@ -69,6 +75,7 @@ class HiddenFeetConfig:
     bottom_tol: NonNegFloat = 0.05
     lower_top: NonNegFloat = 0.3
     min_seen_frames: NonNegInt = 25
+    height_frames: NonNegInt = 50
     tall_ratio: NonNegFloat = 1.25
 
 
@@ -82,7 +89,8 @@ def feet_hidden(
     for ox, oy, ow, oh in others:
         if not (ox <= cx <= ox + ow):
             continue
-        if oy + oh >= bottom - cfg.bottom_tol * h and oy >= y + cfg.lower_top * h:
+        in_front = oy < bottom and oy + oh >= bottom - cfg.bottom_tol * h
+        if in_front and oy >= y + cfg.lower_top * h:
             return True
     return False
 
@@ -129,9 +137,14 @@ def head_ground_points(
             return xy
     if not hidden.any():
         return xy
-    height = float(np.median(implied[seen]))
-    tops = np.stack([b[hidden, 0] + b[hidden, 2] / 2.0, b[hidden, 1]], axis=1)
-    xy[hidden] = mapper.image_to_ground(tops, z=height)
+    seen_idx = np.flatnonzero(seen)
+    k = max(min(cfg.height_frames, seen_idx.size), 1)
+    for i in np.flatnonzero(hidden):
+        pos = int(np.searchsorted(seen_idx, i))
+        lo = max(0, min(pos - k // 2, seen_idx.size - k))
+        height = float(np.median(implied[seen_idx[lo : lo + k]]))
+        top = [[b[i, 0] + b[i, 2] / 2.0, b[i, 1]]]
+        xy[i] = mapper.image_to_ground(top, z=height)[0]
     return xy
 
 

@@ -44,6 +44,8 @@ def test_feet_hidden_by_a_bag_in_front_not_by_a_person_beside() -> None:
     assert not feet_hidden(person, [aside], cfg)
     higher = (110.0, 150.0, 20.0, 20.0)  # ends 30 px above the feet
     assert not feet_hidden(person, [higher], cfg)
+    below = (110.0, 205.0, 20.0, 30.0)  # a bag wholly below the feet: in front, not over
+    assert not feet_hidden(person, [below], cfg)
 
 
 def test_head_heights_recover_the_height_above_the_feet() -> None:
@@ -69,6 +71,19 @@ def test_a_hidden_foot_point_comes_from_the_head() -> None:
     # too few seen frames to measure the height: the bottom points stay
     few = head_ground_points(m, boxes, hidden, HiddenFeetConfig(min_seen_frames=31))
     np.testing.assert_allclose(few, plain)
+
+
+def test_the_height_is_measured_near_the_hidden_frames() -> None:
+    # 1.95 m tall boxes early on (skis on the shoulder), 1.75 m later: the hidden
+    # frames at the end take the later height
+    m = _camera()
+    path = [(-1.0 + 0.01 * k, 1.0 - 0.01 * k) for k in range(120)]
+    boxes = np.array([_person_box(m, p, 1.95 if k < 60 else 1.75) for k, p in enumerate(path)])
+    hidden = np.zeros(len(boxes), dtype=bool)
+    hidden[110:] = True
+    boxes[110:, 3] += 25.0
+    xy = head_ground_points(m, boxes, hidden, HiddenFeetConfig())
+    np.testing.assert_allclose(xy[110:], np.array(path[110:]), atol=0.05)
 
 
 def test_disabled_keeps_the_bottom_points() -> None:
