@@ -66,6 +66,7 @@ __all__ = [
     "CombinedObject",
     "CombinedTracks",
     "combine_trajectories",
+    "join_through_blobs",
     "mean_inside",
     "mean_iou",
     "split_identity_switches",
@@ -105,6 +106,8 @@ class CombineConfig:
             merge.
         switch_iou: :func:`split_identity_switches` — the blob track a human box follows
             in a frame is the non-luggage blob box of highest IoU with it, if at least this.
+        join_blobs: join human tracks that never coexist but claim one person-sized blob
+            track (:func:`join_through_blobs`).
         switch_overlap: :func:`split_identity_switches` — the two blob tracks must have
             overlapped less than this before the change (mean intersection over the
             smaller box): two blob tracks of one person (torso and legs, overlapping
@@ -120,6 +123,7 @@ class CombineConfig:
     switch_min_frames: NonNegInt = 25
     switch_iou: NonNegFloat = 0.3
     switch_overlap: NonNegFloat = 0.3
+    join_blobs: bool = True
 
 
 @dataclass
@@ -294,6 +298,56 @@ def _paired_inter(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     w = np.minimum(a[:, 0] + a[:, 2], b[:, 0] + b[:, 2]) - np.maximum(a[:, 0], b[:, 0])
     h = np.minimum(a[:, 1] + a[:, 3], b[:, 1] + b[:, 3]) - np.maximum(a[:, 1], b[:, 1])
     return np.clip(w, 0, None) * np.clip(h, 0, None)
+
+
+def join_through_blobs(
+    human: Mapping[int, Trajectory],
+    blob: Mapping[int, Trajectory],
+    cfg: CombineConfig,
+    person_blobs: set[int],
+) -> tuple[dict[int, Trajectory], dict[int, list[int]]]:
+    """Join human tracks that one person-sized blob track links: a blob track (id in
+    ``person_blobs``, not luggage) that two human tracks claim — one supersedes it by
+    IoU (rule 1), or it lies inside one as a part (``part_fraction``) — while those two
+    never coexist, is one person seen by the detector twice, the blob tracker following
+    them in between (pets-seated held-out seed 3: the owner's detections end when he
+    sits down, the blob of his torso follows him seated, the detector finds him again
+    when he stands up and takes his bag — two identities, a false theft). The later
+    track's boxes go to the earlier one (``join_blobs`` off: nothing joined).
+
+    Returns:
+        The human trajectories (joined ones merged into the earliest) and, per kept
+        id, the ids joined into it.
+    """
+    out = {hid: Trajectory(hid, dict(t.boxes), t.kind) for hid, t in human.items()}
+    joins: dict[int, list[int]] = {}
+    if not cfg.join_blobs or len(human) < 2:
+        return out, joins
+    for bid in sorted(person_blobs):
+        btraj = blob.get(bid)
+        if btraj is None or btraj.kind == "luggage":
+            continue
+        claims = []
+        for hid, htraj in out.items():
+            miou, n = mean_iou(btraj, htraj)
+            inside, n_in = mean_inside(btraj, htraj)
+            ok_iou = n >= cfg.min_common_frames and miou >= cfg.supersede_iou
+            ok_part = n_in >= cfg.min_common_frames and inside >= cfg.part_fraction
+            if ok_iou or ok_part:
+                claims.append(hid)
+        claims.sort(key=lambda h: (min(out[h].boxes), h))
+        for later in claims[1:]:
+            first = claims[0]
+            if (
+                later not in out
+                or first not in out
+                or set(out[first].boxes) & set(out[later].boxes)
+            ):
+                continue
+            out[first].boxes.update(out.pop(later).boxes)
+            out[first].boxes = dict(sorted(out[first].boxes.items()))
+            joins.setdefault(first, []).append(later)
+    return out, joins
 
 
 def _superseded(

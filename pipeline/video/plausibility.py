@@ -343,9 +343,7 @@ def filter_implausible(
     return _drop_short_tracks(combined, kept, config, stats), stats
 
 
-def _growth_areas(
-    boxes: list, mapper: GroundPlaneMapper, config: PlausibilityConfig
-) -> np.ndarray:
+def _growth_areas(boxes: list, mapper: GroundPlaneMapper, config: PlausibilityConfig) -> np.ndarray:
     """(N,) areas of the growth test: pixels², divided by ``H_exp²`` (pixels²) with
     ``config.growth_per_scale`` where ``H_exp`` is defined (raw area elsewhere)."""
     b = as_boxes(boxes)
@@ -367,9 +365,7 @@ def _median_areas(
         for o in objs:
             if o.kind == "human":
                 boxes.setdefault(o.track_id, []).append(o.box)
-    return {
-        tid: float(np.median(_growth_areas(b, mapper, config))) for tid, b in boxes.items()
-    }
+    return {tid: float(np.median(_growth_areas(b, mapper, config))) for tid, b in boxes.items()}
 
 
 def _filter_frame(

@@ -18,7 +18,8 @@ would run unchanged on real recordings in the same layout. Per camera:
    All frame counts in :class:`~pipeline.video.human_tracker.HumanTrackerConfig`
    therefore count *detector* frames;
 5. **snapping** of human boxes to single-person blob boxes, human tracks cut where
-   they jump from one blob track to another (an identity switch), then
+   they jump from one blob track to another (an identity switch) and joined where one
+   person-sized blob track links two that never coexist, then
    **combination** of both trackers (human tracks supersede overlapping blob tracks),
    then a **plausibility** filter: human boxes too small or too large for a person
    standing at their ground point, or lying inside another human box, are dropped,
@@ -73,6 +74,7 @@ from pipeline.video.combine import (
     CombineConfig,
     CombinedTracks,
     combine_trajectories,
+    join_through_blobs,
     split_identity_switches,
 )
 from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, RegionDetector
@@ -87,6 +89,7 @@ from pipeline.video.plausibility import (
     PlausibilityConfig,
     StitchConfig,
     classify_luggage,
+    expected_person_heights,
     filter_implausible,
     join_hole_fragments,
     merge_duplicates,
@@ -562,6 +565,7 @@ class CameraTracker:
         human, n_snapped = snap_to_blobs(human, blob, mapper, cfg.snap)
         raw_blob = self.blob_tracker.history
         human, cuts = split_identity_switches(human, raw_blob, cfg.combine, people=blob)
+        human, joins = join_through_blobs(human, blob, cfg.combine, person_sized(blob, mapper, cfg))
         combined = combine_trajectories(human, blob, cfg.combine)
         n_combined = len(combined.sources)
         switches = {str(i): v for i, v in sorted(cuts.items())}
@@ -576,6 +580,7 @@ class CameraTracker:
             "snapped_boxes": n_snapped,
             "combined_tracks": n_combined,
             "identity_switches_cut": switches,
+            "joined_through_blobs": {str(i): v for i, v in sorted(joins.items())},
             "duplicates_merged": {str(i): v for i, v in sorted(duplicates.items())},
             "plausibility_dropped": dropped,
             "stitched": {str(i): v for i, v in sorted(stitched.items())},
@@ -584,6 +589,24 @@ class CameraTracker:
             "track_sources": {str(i): list(v) for i, v in combined.sources.items()},
         }
         return combined, counts
+
+
+def person_sized(
+    blob: Mapping[int, Trajectory], mapper: GroundPlaneMapper, cfg: VideoPipelineConfig
+) -> set[int]:
+    """Ids of the blob tracks whose median box height is more than
+    ``luggage.max_height_ratio`` × the image height of a person standing at their ground
+    point: taller than any bag (the luggage classification's bag-size limit)."""
+    out = set()
+    for bid, traj in blob.items():
+        if traj.kind == "luggage" or not traj.boxes:
+            continue
+        _, boxes = traj.as_arrays()
+        exp = expected_person_heights(mapper, boxes, cfg.plausibility.person_height_m)
+        ratio = boxes[:, 3] / np.where(np.isfinite(exp) & (exp > 0), exp, np.nan)
+        if np.isfinite(ratio).any() and float(np.nanmedian(ratio)) > cfg.luggage.max_height_ratio:
+            out.add(bid)
+    return out
 
 
 def _track_camera(

@@ -61,3 +61,23 @@ def test_no_cut_when_the_blob_tracker_swaps_or_follows_one_person_twice() -> Non
     twice = {1: _blob(1, A, range(200)), 2: _blob(2, torso, range(50, 200))}
     h2 = Trajectory(1, {f: A if f < 100 else torso for f in range(200)}, "human")
     assert split_identity_switches({1: h2}, twice, cfg)[1] == {}
+
+
+def test_a_person_sized_blob_joins_two_detections_of_one_person() -> None:
+    from pipeline.video.combine import join_through_blobs
+
+    cfg = CombineConfig()
+    # the detector sees the person 0–49 and 150–199; their blob track goes on throughout
+    blob = {3: _blob(3, A, range(200))}
+    early = Trajectory(1, {f: A for f in range(50)}, "human")
+    late = Trajectory(2, {f: A for f in range(150, 200)}, "human")
+    out, joins = join_through_blobs({1: early, 2: late}, blob, cfg, person_blobs={3})
+    assert joins == {1: [2]} and sorted(out) == [1]
+    assert out[1].frames == [*range(50), *range(150, 200)]
+    # not a person-sized blob (a bag carried by one, then by another): kept apart
+    assert join_through_blobs({1: early, 2: late}, blob, cfg, person_blobs=set())[1] == {}
+    # two tracks that coexist are two people
+    both = Trajectory(2, {f: A for f in range(40, 200)}, "human")
+    assert join_through_blobs({1: early, 2: both}, blob, cfg, person_blobs={3})[1] == {}
+    off = CombineConfig(join_blobs=False)
+    assert join_through_blobs({1: early, 2: late}, blob, off, person_blobs={3})[1] == {}

@@ -269,8 +269,7 @@ def test_growth_is_measured_per_scale_so_a_near_person_does_not_grow() -> None:
     # a person walking from far away (y = 8 m) to near the camera (y = −3 m): near the
     # camera their box is many times the track's median area, but not per H_exp²
     frames = {
-        f: [CombinedObject(1, "human", _box(m, 0.0, 8.0 - 0.1 * f, 1.75, 0.0))]
-        for f in range(110)
+        f: [CombinedObject(1, "human", _box(m, 0.0, 8.0 - 0.1 * f, 1.75, 0.0))] for f in range(110)
     }
     for f, objs in frames.items():  # a width of a quarter of the height (+ a bag early on)
         x, y, _, h = objs[0].box
