@@ -343,29 +343,48 @@ def filter_implausible(
     return _drop_short_tracks(combined, kept, config, stats), stats
 
 
-def _growth_areas(boxes: list, mapper: GroundPlaneMapper, config: PlausibilityConfig) -> np.ndarray:
-    """(N,) areas of the growth test: pixels², divided by ``H_exp²`` (pixels²) with
-    ``config.growth_per_scale`` where ``H_exp`` is defined (raw area elsewhere)."""
+def _growth_areas(
+    boxes: list, mapper: GroundPlaneMapper, config: PlausibilityConfig
+) -> tuple[np.ndarray, np.ndarray]:
+    """(N,) areas and (N,) heights of the growth test: pixels² and pixels, divided by
+    ``H_exp²`` and ``H_exp`` with ``config.growth_per_scale`` where ``H_exp`` is defined
+    (raw elsewhere)."""
     b = as_boxes(boxes)
-    area = b[:, 2] * b[:, 3]
+    area, height = b[:, 2] * b[:, 3], b[:, 3].copy()
     if not config.growth_per_scale or len(b) == 0:
-        return area
+        return area, height
     exp = expected_person_heights(mapper, b, config.person_height_m)
     ok = np.isfinite(exp) & (exp > 0)
-    return np.where(ok, area / np.where(ok, exp, 1.0) ** 2, area)
+    e = np.where(ok, exp, 1.0)
+    return np.where(ok, area / e**2, area), np.where(ok, height / e, height)
 
 
 def _median_areas(
     combined: CombinedTracks, mapper: GroundPlaneMapper, config: PlausibilityConfig
-) -> dict[int, float]:
-    """Median growth-test area (:func:`_growth_areas`) of every human track over all
-    its frames, by track id."""
+) -> dict[int, tuple[float, float]]:
+    """Median growth-test area and height (:func:`_growth_areas`) of every human track
+    over all its frames, by track id."""
     boxes: dict[int, list] = {}
     for objs in combined.frames.values():
         for o in objs:
             if o.kind == "human":
                 boxes.setdefault(o.track_id, []).append(o.box)
-    return {tid: float(np.median(_growth_areas(b, mapper, config))) for tid, b in boxes.items()}
+    out = {}
+    for tid, bx in boxes.items():
+        area, height = _growth_areas(bx, mapper, config)
+        out[tid] = (float(np.median(area)), float(np.median(height)))
+    return out
+
+
+def _grown(
+    area: float, height: float, median: tuple[float, float], config: PlausibilityConfig
+) -> bool:
+    """The growth test of one box (module docstring): with ``growth_per_scale`` the
+    height (per scale) must have grown by ``sqrt(max_area_growth)`` too — a box only
+    wider than its track's (a person pulling a suitcase) has not run away."""
+    if area <= config.max_area_growth * median[0]:
+        return False
+    return not config.growth_per_scale or height > np.sqrt(config.max_area_growth) * median[1]
 
 
 def _filter_frame(
@@ -373,16 +392,16 @@ def _filter_frame(
     combined: CombinedTracks,
     mapper: GroundPlaneMapper,
     config: PlausibilityConfig,
-    median_area: dict[int, float],
+    median_area: dict[int, tuple[float, float]],
     stats: dict[str, int],
 ) -> list[CombinedObject]:
     """One frame's surviving objects (unsorted: non-humans first, then kept humans);
     updates the counters in ``stats``."""
     humans = []
     cands = [o for o in objs if o.kind == "human"]
-    areas = _growth_areas([o.box for o in cands], mapper, config) if cands else []
-    for o, area in zip(cands, areas, strict=True):
-        if area > config.max_area_growth * median_area[o.track_id]:
+    areas, heights = _growth_areas([o.box for o in cands], mapper, config)
+    for o, area, height in zip(cands, areas, heights, strict=True):
+        if _grown(float(area), float(height), median_area[o.track_id], config):
             stats["grown"] += 1
             continue
         humans.append(o)

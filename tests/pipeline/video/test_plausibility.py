@@ -280,9 +280,15 @@ def test_growth_is_measured_per_scale_so_a_near_person_does_not_grow() -> None:
     assert stats["grown"] == 0 and len(kept.trajectories()[1].frames) == 110
     _, stats = filter_implausible(tracks, m, PlausibilityConfig(growth_per_scale=False))
     assert stats["grown"] >= 10
-    # a runaway box (3 × the area at its own scale) is still dropped
+    # a box only 3 × as wide is not a runaway (a suitcase pulled beside); one twice as
+    # wide and tall (4 × the area at its own scale) is dropped
     x, y, w, h = frames[50][0].box
     frames[50] = [CombinedObject(1, "human", (x - w, y, 3 * w, h))]
+    _, stats = filter_implausible(
+        CombinedTracks(frames=frames, sources={1: ("human", 1)}), m, PlausibilityConfig()
+    )
+    assert stats["grown"] == 0
+    frames[50] = [CombinedObject(1, "human", (x - w / 2, y - h, 2 * w, 2 * h))]
     _, stats = filter_implausible(
         CombinedTracks(frames=frames, sources={1: ("human", 1)}), m, PlausibilityConfig()
     )
