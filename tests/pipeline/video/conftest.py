@@ -51,3 +51,18 @@ def scene_blobs(background_image: np.ndarray, trained_median: MedianBackground) 
         return out
 
     return run
+
+
+@pytest.fixture(scope="session")
+def pets_mapper():
+    """Ground-plane mapper of a camera 5.5 m up at (7, −7) looking at the origin (like
+    PETS cam3), 800 px focal length, no distortion."""
+    from pipeline.video.ground_plane import GroundPlaneMapper
+
+    c = np.array([7.0, -7.0, 5.5])
+    z = -c / np.linalg.norm(c)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    r = np.stack([x, np.cross(z, x), z])
+    k = [[800, 0, 360], [0, 800, 288], [0, 0, 1]]
+    return GroundPlaneMapper({"K": k, "R": r.tolist(), "t": (-r @ c).tolist()})

@@ -11,17 +11,6 @@ from pipeline.video.combine import CombinedObject, CombinedTracks
 from pipeline.video.ground_plane import GroundPlaneMapper
 
 
-def _camera() -> GroundPlaneMapper:
-    """Camera 5.5 m up at (7, −7), looking at the origin (like PETS cam3)."""
-    C = np.array([7.0, -7.0, 5.5])
-    z = -C / np.linalg.norm(C)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    R = np.stack([x, np.cross(z, x), z])
-    K = [[800, 0, 360], [0, 800, 288], [0, 0, 1]]
-    return GroundPlaneMapper({"K": K, "R": R.tolist(), "t": (-R @ C).tolist()})
-
-
 def _image_box(m: GroundPlaneMapper, centre, size) -> tuple[float, float, float, float]:
     """Image bounding box (x, y, w, h) px of an axis-aligned 3-D box on the floor."""
     (cx, cy), (sx, sy, sz) = centre, size
@@ -36,10 +25,10 @@ def _image_box(m: GroundPlaneMapper, centre, size) -> tuple[float, float, float,
 
 
 @pytest.mark.parametrize("size", [(0.22, 1.8, 0.2), (1.8, 0.22, 0.2), (0.45, 0.62, 0.24)])
-def test_flat_luggage_ground_point_is_its_centre(size) -> None:
+def test_flat_luggage_ground_point_is_its_centre(size, pets_mapper) -> None:
     from pipeline.video.run import ground_tracks_from_combined
 
-    m = _camera()
+    m = pets_mapper
     centre = (0.43, -0.41)
     box = _image_box(m, centre, size)
     assert box[2] >= box[3]  # lying flat: wider than tall in the image

@@ -14,17 +14,6 @@ from pipeline.video.hidden_feet import (
 )
 
 
-def _camera() -> GroundPlaneMapper:
-    """Camera 5.5 m up at (7, −7), looking at the origin."""
-    C = np.array([7.0, -7.0, 5.5])
-    z = -C / np.linalg.norm(C)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    R = np.stack([x, np.cross(z, x), z])
-    K = [[800, 0, 360], [0, 800, 288], [0, 0, 1]]
-    return GroundPlaneMapper({"K": K, "R": R.tolist(), "t": (-R @ C).tolist()})
-
-
 def _person_box(m: GroundPlaneMapper, xy, height: float, width_px: float = 30.0):
     """Box (x, y, w, h) px whose bottom-centre is the ground point ``xy`` and whose
     top-centre is the image of the point ``height`` above it."""
@@ -48,14 +37,14 @@ def test_feet_hidden_by_a_bag_in_front_not_by_a_person_beside() -> None:
     assert not feet_hidden(person, [below], cfg)
 
 
-def test_head_heights_recover_the_height_above_the_feet() -> None:
-    m = _camera()
+def test_head_heights_recover_the_height_above_the_feet(pets_mapper) -> None:
+    m = pets_mapper
     boxes = np.array([_person_box(m, (x, y), 1.7) for x, y in [(0, 0), (-2, 3), (1, 1)]])
     np.testing.assert_allclose(head_heights(m, boxes), 1.7, atol=0.02)
 
 
-def test_a_hidden_foot_point_comes_from_the_head() -> None:
-    m = _camera()
+def test_a_hidden_foot_point_comes_from_the_head(pets_mapper) -> None:
+    m = pets_mapper
     path = [(-2.0 + 0.05 * k, 1.0) for k in range(40)]
     boxes = np.array([_person_box(m, p, 1.8) for p in path])
     hidden = np.zeros(len(boxes), dtype=bool)
@@ -73,10 +62,10 @@ def test_a_hidden_foot_point_comes_from_the_head() -> None:
     np.testing.assert_allclose(few, plain)
 
 
-def test_the_height_is_measured_near_the_hidden_frames() -> None:
+def test_the_height_is_measured_near_the_hidden_frames(pets_mapper) -> None:
     # 1.95 m tall boxes early on (skis on the shoulder), 1.75 m later: the hidden
     # frames at the end take the later height
-    m = _camera()
+    m = pets_mapper
     path = [(-1.0 + 0.01 * k, 1.0 - 0.01 * k) for k in range(120)]
     boxes = np.array([_person_box(m, p, 1.95 if k < 60 else 1.75) for k, p in enumerate(path)])
     hidden = np.zeros(len(boxes), dtype=bool)
@@ -86,8 +75,8 @@ def test_the_height_is_measured_near_the_hidden_frames() -> None:
     np.testing.assert_allclose(xy[110:], np.array(path[110:]), atol=0.05)
 
 
-def test_disabled_keeps_the_bottom_points() -> None:
-    m = _camera()
+def test_disabled_keeps_the_bottom_points(pets_mapper) -> None:
+    m = pets_mapper
     boxes = np.array([_person_box(m, (0.0, 0.0), 1.7)] * 30)
     hidden = np.ones(30, dtype=bool)
     hidden[:26] = False
