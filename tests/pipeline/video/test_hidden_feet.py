@@ -83,3 +83,15 @@ def test_disabled_keeps_the_bottom_points(pets_mapper) -> None:
     boxes[26:, 3] += 20
     out = head_ground_points(m, boxes, hidden, HiddenFeetConfig(enabled=False))
     np.testing.assert_allclose(out, m.boxes_to_ground(boxes))
+
+
+def test_objects_in_front_count_only_when_switched_on() -> None:
+    from pipeline.video.hidden_feet import hidden_mask
+
+    person, bag = (100.0, 100.0, 40.0, 100.0), (110.0, 170.0, 20.0, 32.0)
+    frames = np.array([0, 1])
+    boxes = np.array([person, person])
+    per_frame = {0: [(1, person), (2, bag)], 1: [(1, person)]}
+    assert not hidden_mask(1, frames, boxes, per_frame, HiddenFeetConfig()).any()
+    on = hidden_mask(1, frames, boxes, per_frame, HiddenFeetConfig(in_front=True))
+    assert on.tolist() == [True, False]
