@@ -362,13 +362,12 @@ def _growth_areas(
 def _median_areas(
     combined: CombinedTracks, mapper: GroundPlaneMapper, config: PlausibilityConfig
 ) -> dict[int, tuple[float, float]]:
-    """Median growth-test area and height (:func:`_growth_areas`) of every human track
-    over all its frames, by track id."""
+    """Median growth-test area and height (:func:`_growth_areas`) of every track over
+    all its frames (of either kind), by track id."""
     boxes: dict[int, list] = {}
     for objs in combined.frames.values():
         for o in objs:
-            if o.kind == "human":
-                boxes.setdefault(o.track_id, []).append(o.box)
+            boxes.setdefault(o.track_id, []).append(o.box)
     out = {}
     for tid, bx in boxes.items():
         area, height = _growth_areas(bx, mapper, config)
