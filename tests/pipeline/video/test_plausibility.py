@@ -269,8 +269,7 @@ def test_growth_is_measured_per_scale_so_a_near_person_does_not_grow() -> None:
     # a person walking from far away (y = 8 m) to near the camera (y = −3 m): near the
     # camera their box is many times the track's median area, but not per H_exp²
     frames = {
-        f: [CombinedObject(1, "human", _box(m, 0.0, 8.0 - 0.1 * f, 1.75, 0.0))]
-        for f in range(110)
+        f: [CombinedObject(1, "human", _box(m, 0.0, 8.0 - 0.1 * f, 1.75, 0.0))] for f in range(110)
     }
     for f, objs in frames.items():  # a width of a quarter of the height (+ a bag early on)
         x, y, _, h = objs[0].box
@@ -281,9 +280,15 @@ def test_growth_is_measured_per_scale_so_a_near_person_does_not_grow() -> None:
     assert stats["grown"] == 0 and len(kept.trajectories()[1].frames) == 110
     _, stats = filter_implausible(tracks, m, PlausibilityConfig(growth_per_scale=False))
     assert stats["grown"] >= 10
-    # a runaway box (3 × the area at its own scale) is still dropped
+    # a box only 3 × as wide is not a runaway (a suitcase pulled beside); one twice as
+    # wide and tall (4 × the area at its own scale) is dropped
     x, y, w, h = frames[50][0].box
     frames[50] = [CombinedObject(1, "human", (x - w, y, 3 * w, h))]
+    _, stats = filter_implausible(
+        CombinedTracks(frames=frames, sources={1: ("human", 1)}), m, PlausibilityConfig()
+    )
+    assert stats["grown"] == 0
+    frames[50] = [CombinedObject(1, "human", (x - w / 2, y - h, 2 * w, 2 * h))]
     _, stats = filter_implausible(
         CombinedTracks(frames=frames, sources={1: ("human", 1)}), m, PlausibilityConfig()
     )
