@@ -11,8 +11,11 @@ a track segment of another person track that begins within ``gap_s`` after (or
 ``overlap_s`` before) a chain segment ends, at most ``reach_m + speed_m_s · gap``
 from where it ended (``gap`` the time between the end and the start, s, 0 when they
 overlap), moving as it did (velocities within ``velocity_m_s``: not someone who
-enters the view where the owner leaves it); of several, the closest start; chained
-transitively. A *segment* is a
+enters the view where the owner leaves it); of several, the closest start. Failing that, a
+*takeover*: when the owner stood still at the end, a track already present that stands
+still within ``takeover_m`` of that spot on the next frame continues him from there (a
+passer-by's track that latched onto a seated owner as it passed; pets-seated with the
+bag moved, seed 4). Chained transitively. A *segment* is a
 maximal run of frames on which a track is present on the grid (gaps longer than the
 grid's ``max_gap`` split a track into segments).
 
@@ -42,13 +45,16 @@ class Handoff:
     ``speed_m_s`` (m/s) times the gap, ``gap_s`` and ``overlap_s`` (s), and
     ``velocity_m_s``: the continuation's velocity over its first :data:`VELOCITY_S`
     differs from the ending segment's over its last by at most this (m/s) — someone
-    entering the view where the owner leaves it walks the other way."""
+    entering the view where the owner leaves it walks the other way; ``takeover_m``
+    (m, 0 = off) and ``still_m_s`` (m/s): a *takeover* (module docstring)."""
 
     reach_m: float = 1.0
     speed_m_s: float = 1.5
     gap_s: float = 1.0
     overlap_s: float = 0.5
     velocity_m_s: float = 1.5
+    takeover_m: float = 0.75
+    still_m_s: float = 0.3
 
 
 @dataclass(frozen=True)
@@ -102,6 +108,33 @@ def continuation(
         dv = velocity(grid, end, at_start=False) - velocity(grid, s, at_start=True)
         if float(np.hypot(*dv)) <= handoff.velocity_m_s:
             best = (d, s)
+    if best is None and handoff.takeover_m > 0:
+        return _takeover(grid, end, pool, handoff)
+    return None if best is None else best[1]
+
+
+def _takeover(
+    grid: TrackGrid, end: Segment, pool: list[Segment], handoff: Handoff
+) -> Segment | None:
+    """The rest of a segment of ``pool`` that takes over a still owner: on the frame
+    after ``end`` a track already present (a segment begun before ``end.stop −
+    overlap``) stands within ``takeover_m`` of where ``end`` stood still — both
+    slower than ``still_m_s`` over :data:`VELOCITY_S` — e.g. a passer-by's track that
+    latched onto a seated owner; the closest; None if none."""
+    if float(np.hypot(*velocity(grid, end, at_start=False))) > handoff.still_m_s:
+        return None
+    f, over_f = end.stop + 1, frames_for(handoff.overlap_s, grid.fps)
+    p = grid.xy[end.row, end.stop]
+    best: tuple[float, Segment] | None = None
+    for s in pool:
+        if s.row == end.row or not (s.start < end.stop - over_f and f <= s.stop):
+            continue
+        rest = Segment(s.row, f, s.stop)
+        d = float(np.hypot(*(grid.xy[s.row, f] - p)))
+        if d > handoff.takeover_m or (best is not None and d >= best[0]):
+            continue
+        if float(np.hypot(*velocity(grid, rest, at_start=True))) <= handoff.still_m_s:
+            best = (d, rest)
     return None if best is None else best[1]
 
 
@@ -121,7 +154,7 @@ def owner_chain(
         if nxt is not None and nxt not in chain:
             chain.append(nxt)
             todo.append(nxt)
-            pool.remove(nxt)
+            pool = [s for s in pool if not (s.row == nxt.row and s.start <= nxt.start <= s.stop)]
     return sorted(chain, key=lambda s: (s.start, s.row))
 
 

@@ -122,6 +122,11 @@ class LeftLuggageConfig:
     #: owner chain: a continuation's velocity over its first 0.5 s differs from the
     #: owner's over its last 0.5 s by at most this (m/s)
     handoff_velocity_m_s: NonNegFloat = 1.5
+    #: owner chain takeover: a track already present that stands still within this
+    #: distance (m) of where a still owner's track ended continues him (0 = off)
+    handoff_takeover_m: NonNegFloat = 0.75
+    #: owner chain takeover: "still" is slower than this (m/s) over 0.5 s
+    handoff_still_m_s: NonNegFloat = 0.3
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 
@@ -173,7 +178,8 @@ class LeftLuggageConfig:
         if self.handoff_m <= 0:
             return None
         return Handoff(self.handoff_m, self.handoff_speed_m_s, self.handoff_gap_s,
-                       self.handoff_overlap_s, self.handoff_velocity_m_s)  # fmt: skip
+                       self.handoff_overlap_s, self.handoff_velocity_m_s,
+                       self.handoff_takeover_m, self.handoff_still_m_s)  # fmt: skip
 
     def max_posterior(self, n_evidence: int) -> float:
         """Eq. 4 posterior when all ``n_evidence`` pieces of evidence are true."""

@@ -103,3 +103,20 @@ def test_seated_owner_fragment_keeps_the_bag_attended() -> None:
     # track ids only: the owner is gone from frame 301, both clocks run out 30 s later
     off = detect_left_luggage(g, LeftLuggageConfig(handoff_m=0.0))
     assert [(e["type"], e["frame"]) for e in off.events] == [("warning", 1051), ("alarm", 1051)]
+
+
+def test_a_track_already_there_takes_over_a_still_owner() -> None:
+    # owner 1 sits still at (0.5, 0) until frame 300; passer-by track 2 walks up from
+    # x = -5 (frames 200-290), stops 0.4 m from the seat and stays: it took the owner over
+    f1, f2, fl = np.arange(0, 301), np.arange(200, 900), np.arange(100, 600)
+    walk = np.stack([np.interp(f2, [200, 290], [-5.0, 0.1]), np.zeros(f2.size)], axis=1)
+    g = _grid({1: ("human", f1, _still(f1, 0.5, 0.0)), 2: ("human", f2, walk),
+               9: ("luggage", fl, _still(fl, 0.0, 0.0))})  # fmt: skip
+    chain = owner_chain(g, g.row(1), 100, Handoff())
+    assert [(int(g.ids[s.row]), s.start, s.stop) for s in chain] == [(1, 0, 300), (2, 301, 899)]
+    assert owner_chain(g, g.row(1), 100, Handoff(takeover_m=0.0)) == chain[:1]
+    # a walker passing through at that moment is no takeover
+    walk2 = np.stack([np.interp(f2, [200, 400], [-5.0, 5.8]), np.zeros(f2.size)], axis=1)
+    g2 = _grid({1: ("human", f1, _still(f1, 0.5, 0.0)), 2: ("human", f2, walk2),
+                9: ("luggage", fl, _still(fl, 0.0, 0.0))})  # fmt: skip
+    assert len(owner_chain(g2, g2.row(1), 100, Handoff())) == 1
