@@ -190,8 +190,11 @@ def test_a_track_born_with_the_bag_is_not_its_owner(make_tracks, pw) -> None:
     result = detect_left_luggage(tracks)
     assert [d["owner_id"] for d in result.drop_offs] == [1]
     assert events_of(result) == [("warning", 238 + N), ("alarm", 263 + N)]
-    # without the rule the piece is the owner: it is gone at frame 131, the clocks start
-    old = detect_left_luggage(tracks, LeftLuggageConfig(carrier_min_s=0.0, owner_window_s=0.0))
+    # without the rule (nor the owner window and chain) the piece is the owner: it is
+    # gone at frame 131, the clocks start
+    old = detect_left_luggage(
+        tracks, LeftLuggageConfig(carrier_min_s=0.0, owner_window_s=0.0, handoff_m=0.0)
+    )
     assert [d["owner_id"] for d in old.drop_offs] == [4]
     assert events_of(old)[0][1] < 238 + N
     # when every candidate is young (the carrier's track began 0.4 s before the bag's),
