@@ -547,16 +547,26 @@ def resolve_variant(name: str) -> tuple[Any, Any]:
     spec, source = resolve(base)
     if not text:
         return spec, source
+    return apply_knobs(spec, parse_knobs(text.split(","))), source
+
+
+def parse_knobs(items: list[str]) -> dict[str, Any]:
+    """``["bag_shift_x=2", "layout_mirror=1"]`` → ``{"bag_shift_x": 2, ...}`` (whole
+    numbers as int, others float; the knobs are checked by :func:`apply_knobs`).
+
+    Raises:
+        VigilError: an item is not ``knob=value`` or its value not a number.
+    """
     knobs: dict[str, Any] = {}
-    for item in text.split(","):
+    for item in items:
         k, eq, v = item.partition("=")
         if not eq:
-            raise VigilError(f"{name}: knob {item!r} is not knob=value", field="knobs")
+            raise VigilError(f"{item!r} is not knob=value", field="knobs")
         try:
             knobs[k] = int(v) if v.lstrip("-").isdigit() else float(v)
         except ValueError:
-            raise VigilError(f"{name}: {v!r} is not a number", field=f"knobs.{k}") from None
-    return apply_knobs(spec, knobs), source
+            raise VigilError(f"{v!r} is not a number", field=f"knobs.{k}") from None
+    return knobs
 
 
 def variant_yaml(name: str, knobs: dict[str, Any]) -> str:
@@ -584,16 +594,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", help="file to write (default stdout)")
     args = ap.parse_args(argv)
     try:
-        knobs: dict[str, Any] = {}
-        for item in args.knobs:
-            k, eq, v = item.partition("=")
-            if not eq:
-                raise VigilError(f"{item!r} is not knob=value", field="knobs")
-            try:
-                knobs[k] = int(v) if v.lstrip("-").isdigit() else float(v)
-            except ValueError:
-                raise VigilError(f"{v!r} is not a number", field=f"knobs.{k}") from None
-        text = variant_yaml(args.scenario, knobs)
+        text = variant_yaml(args.scenario, parse_knobs(args.knobs))
     except VigilError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
