@@ -694,14 +694,27 @@ def _oracle_dataset(name: str, seed: int, cell: Path) -> Path:
 
 
 def oracle_config() -> Any:
-    """The pipeline config of the oracle cells: the defaults, but the ground tracks are
-    not median-smoothed (``events.smoothing_frames = 1``): the smoothing is for tracker
-    noise, and on exact positions it moves a path's corners by up to two frames
-    (pets-split: two companions 1.5 m apart, the together threshold, turn away)."""
+    """The pipeline config of the oracle cells: the defaults, but without the two
+    guards against tracker noise, which exact tracks do not have: the ground tracks are
+    not median-smoothed (``events.smoothing_frames = 1``; on exact positions the filter
+    moves a path's corners by up to two frames: pets-split, two companions 1.5 m apart,
+    the together threshold, turn away), and a person counts as involved after one frame
+    within 3 m (``involved_min_s = 0``, the truth's rule; the 1-s minimum drops track
+    fragments: pets-s7 seed 28, a passer-by 0.6 s within 3 m)."""
     from pipeline.events.left_luggage import LeftLuggageConfig
     from pipeline.video.run import VideoPipelineConfig
 
-    return VideoPipelineConfig(events=LeftLuggageConfig(smoothing_frames=1))
+    return VideoPipelineConfig(events=LeftLuggageConfig(smoothing_frames=1, involved_min_s=0.0))
+
+
+def oracle_tag() -> str:
+    """:func:`pipeline_tag` plus 6 hex digits of :func:`oracle_config`'s event settings:
+    the oracle cells' cache key."""
+    import dataclasses
+    import hashlib
+
+    cfg = json.dumps(dataclasses.asdict(oracle_config().events), sort_keys=True)
+    return pipeline_tag() + "-" + hashlib.sha256(cfg.encode()).hexdigest()[:6]
 
 
 def _run_oracle(name: str, seed: int, cell: Path, tag: str) -> dict[str, Any]:
@@ -1086,7 +1099,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.render_only:
         render_cells([scenario_name(n) for n in args.scenarios], seeds, args.work, args.nice)
         return
-    tag = args.tag or pipeline_tag()
+    tag = args.tag or (oracle_tag() if args.mode == "oracle" else pipeline_tag())
     if args.nice and args.mode == "oracle" and args.workers <= 1:
         _nice_to(args.nice)
     scen_seeds = [(scenario_name(n), s) for s in seeds for n in args.scenarios]
