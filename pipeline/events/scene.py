@@ -32,7 +32,7 @@ from contracts import event_rules as rules
 from contracts.pets_rules import frames_for
 from pipeline.events.event_types import EventType, shipped_event_types
 from pipeline.events.features import pairwise_distance
-from pipeline.events.identity import Handoff, in_chain, owner_chain
+from pipeline.events.identity import Handoff, Segment, in_chain, owner_chain
 from pipeline.events.tracks import TrackGrid
 
 __all__ = ["FEATURES", "detect_scene_events", "evaluate", "subject_features"]
@@ -150,6 +150,13 @@ def _pairs(grid: TrackGrid, et: EventType) -> list[dict[str, Any]]:
 def pick_ups(
     grid: TrackGrid, et: EventType, owners: Mapping[int, int], handoff: Handoff | None = None
 ) -> list[rules.PickUp]:
+    """The pick-ups of :func:`pick_ups_and_ties` (without the tied candidates)."""
+    return [p for p, _ in pick_ups_and_ties(grid, et, owners, handoff)]
+
+
+def pick_ups_and_ties(
+    grid: TrackGrid, et: EventType, owners: Mapping[int, int], handoff: Handoff | None = None
+) -> list[tuple[rules.PickUp, tuple[rules.PickUp, ...]]]:
     """The pick-ups the model finds: per luggage track the first frame in the pick-up
     state; the picker is the candidate in that state with the highest posterior there
     (e.g. the one who stood still to pick the bag up, not a passer-by), ties by the
@@ -157,7 +164,9 @@ def pick_ups(
     luggage track id → owner track id. A picker whose track segment ``lag_s`` before the
     pick-up continues the owner's (the owner chain from the luggage's first frame,
     :func:`pipeline.events.identity.owner_chain` with ``handoff``) is the owner: its
-    pick-up carries the picker's id as ``owner_id``."""
+    pick-up carries the picker's id as ``owner_id``. Each pick-up comes with the same
+    pick-up by every other candidate tied with the picker (same frame and posterior,
+    farther: e.g. two people standing by the bag)."""
     by_luggage: dict[int, list[tuple[int, float, float, int]]] = {}
     dist_e = next(e for e, (feat, _) in et.features.items() if feat == "distance")
     for s in _subjects(grid, "luggage_person"):
@@ -168,25 +177,69 @@ def pick_ups(
             d = subject_features(grid, et, s)[dist_e][f]
             by_luggage.setdefault(s[0], []).append((f, -round(float(post[f]), 9), float(d), s[1]))
     out = []
+    lag = max(1, frames_for(et.features[dist_e][1], grid.fps))
     for lrow, cands in sorted(by_luggage.items()):
-        f, _, _, hrow = min(cands)
+        cands = sorted(cands)
         lid = int(grid.ids[lrow])
         first, last = grid.span(lrow)
-        owner = owners.get(lid)
-        if handoff is not None and owner is not None and owner in grid.ids:
-            chain = owner_chain(grid, grid.row(owner), first, handoff)
-            lag = max(1, frames_for(et.features[dist_e][1], grid.fps))
-            if in_chain(chain, hrow, f) or in_chain(chain, hrow, max(0, f - lag)):
-                owner = int(grid.ids[hrow])
-        out.append(rules.PickUp(lid, int(grid.frames[f]), int(grid.ids[hrow]), owner,
-                                tuple(float(v) for v in grid.xy[lrow, last])))  # type: ignore[arg-type]  # fmt: skip
+        base = owners.get(lid)
+        chain = None
+        if handoff is not None and base is not None and base in grid.ids:
+            chain = owner_chain(grid, grid.row(base), first, handoff)
+        xy = tuple(float(v) for v in grid.xy[lrow, last])
+
+        args = (grid, lid, base, chain, lag, xy)
+        f, p0 = cands[0][0], cands[0][1]
+        ties = tuple(_pick(*args, c[0], c[3]) for c in cands[1:] if c[0] == f and c[1] == p0)
+        out.append((_pick(*args, f, cands[0][3]), ties))
     return out
+
+
+def _pick(
+    grid: TrackGrid, lid: int, base: int | None, chain: list[Segment] | None, lag: int,
+    xy: tuple[float, ...], f: int, hrow: int,
+) -> rules.PickUp:
+    """Luggage ``lid`` picked up on frame index ``f`` by grid row ``hrow``; the owner is
+    ``base`` unless the picker is in the owner ``chain`` on ``f`` or ``f − lag``."""
+    owner = base
+    if chain is not None and (in_chain(chain, hrow, f) or in_chain(chain, hrow, max(0, f - lag))):
+        owner = int(grid.ids[hrow])
+    return rules.PickUp(lid, int(grid.frames[f]), int(grid.ids[hrow]), owner, xy)  # type: ignore[arg-type]
+
+
+def _swap_ties(
+    found: list[tuple[rules.PickUp, tuple[rules.PickUp, ...]]], fps: float, window_s: float
+) -> list[rules.PickUp]:
+    """The pick-ups, with a tied candidate taken instead of the picker where that makes
+    two pick-ups a bag swap (each takes the other's bag, within ``window_s``) that the
+    pickers alone do not: in a swap both people stand by both bags, and the owner of the
+    bag taken can be the closer one."""
+    picks = [p for p, _ in found]
+    window = frames_for(window_s, fps)
+
+    def swap(u: rules.PickUp, v: rules.PickUp) -> bool:
+        return (u.luggage_id != v.luggage_id and u.person_id == v.owner_id
+                and v.person_id == u.owner_id and u.person_id != u.owner_id
+                and abs(u.frame - v.frame) <= window)  # fmt: skip
+
+    for i in range(len(picks)):
+        for j in range(len(picks)):
+            if i == j or swap(picks[i], picks[j]):
+                continue
+            for u in (picks[i], *found[i][1]):
+                v = next((v for v in (picks[j], *found[j][1]) if swap(u, v)), None)
+                if v is not None:
+                    picks[i], picks[j] = u, v
+                    break
+    return picks
 
 
 def _removals(
     grid: TrackGrid, et: EventType, owners: Mapping[int, int], handoff: Handoff | None
 ) -> list[dict[str, Any]]:
-    found = rules.removal_events(pick_ups(grid, et, owners, handoff), grid.fps, **et.params)
+    picks = _swap_ties(pick_ups_and_ties(grid, et, owners, handoff), grid.fps,
+                       et.params["swap_window_s"])  # fmt: skip
+    found = rules.removal_events(picks, grid.fps, **et.params)
     return [e for e in found if e["type"] == et.rule]
 
 

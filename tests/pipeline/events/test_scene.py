@@ -159,3 +159,20 @@ def test_the_picker_is_who_stood_still_not_a_nearer_passer_by() -> None:
     g = _grid(tracks)
     ev = [e for e in detect_scene_events(g, {101: 1}) if e["type"] == "theft"]
     assert [(e["frame"], e["person_id"]) for e in ev] == [(600, 2)]
+
+
+def test_bag_swap_when_the_owner_stands_closer_to_the_bag_taken() -> None:
+    # bags 101 (owner 1) at (0, 0) and 102 (owner 2) at (1, 0); both people stand still
+    # between them, 1 at (0.45, 0) and 2 at (0.7, 0): 101 is taken at frame 400 (by 2,
+    # but 1 stands closer: a tie of the pick-up model), 102 at frame 420 (by 1)
+    f, lf, l2 = np.arange(0, 800), np.arange(50, 400), np.arange(60, 420)
+    tracks = {1: ("human", f, _still(f, 0.45, 0.0)), 2: ("human", f, _still(f, 0.7, 0.0)),
+              101: ("luggage", lf, _still(lf, 0.0, 0.0)),
+              102: ("luggage", l2, _still(l2, 1.0, 0.0))}  # fmt: skip
+    g = _grid(tracks)
+    ev = detect_scene_events(g, {101: 1, 102: 2})
+    assert _types([e for e in ev if e["type"] in ("theft", "bag_swap")]) == [("bag_swap", 420)]
+    # without the tie, a lone pick-up by the closer owner stays his own (no theft)
+    alone = _grid({1: ("human", f, _still(f, 0.45, 0.0)), 2: ("human", f, _still(f, 0.7, 0.0)),
+                   101: ("luggage", lf, _still(lf, 0.0, 0.0))})  # fmt: skip
+    assert [e for e in detect_scene_events(alone, {101: 1}) if e["type"] == "theft"] == []
