@@ -8,9 +8,17 @@ truth feeds them exact per-frame masks, the pipeline the masks its Bayesian mode
 (``pipeline/events/models/<type>.yaml``) decide.
 
 Frames are indices 0..F−1 sampled at ``fps``; positions are ground-plane metres (world
-frame); a person is *present* on a frame when it is in the scene — in the truth: its
-root point lies inside the image of the scene's first camera (the *ground camera*,
-:func:`in_view`); in the pipeline: it has a track there. Definitions:
+frame); a person is *present* on a frame when it is in the scene — in the truth: the scene's
+first camera (the *ground camera*) films it (:func:`filmed`: more than
+:data:`FILMED_MIN_FRACTION` (20 %) of its :func:`body_points` — 7 heights up to its
+posture's height (:data:`POSTURE_HEIGHT`) × 3 points across the line of sight —
+project inside the image and are not hidden from the camera centre by an opaque static
+prop, :func:`hidden_by_boxes`; other people hide nobody from the scene), with runs
+shorter than :data:`GLIMPSE_S` (0.5 s) dropped (:func:`drop_glimpses`); in the
+pipeline: it has a track there. (Until session 8 the truth counted a person once its
+root point projected into the image, props ignored: :func:`in_view`; a person entering
+behind a pillar then "loitered" up to 3 s before the camera could see them.)
+Definitions:
 
 * **stay** (:func:`stays`): a maximal run of present frames, where absences of at most
   :data:`PRESENCE_GAP_S` (2 s: an occlusion, a step out of view) are bridged;
@@ -60,6 +68,8 @@ from contracts.pets_rules import bool_runs, frames_for
 __all__ = [
     "APART_MIN_S",
     "EVENT_FIELDS",
+    "FILMED_MIN_FRACTION",
+    "GLIMPSE_S",
     "LEFT_LUGGAGE_TYPES",
     "LOITER_S",
     "PRESENCE_GAP_S",
@@ -70,13 +80,18 @@ __all__ = [
     "TOGETHER_M",
     "TOGETHER_MIN_S",
     "PickUp",
+    "body_points",
     "describe",
+    "drop_glimpses",
     "fill_gaps",
+    "filmed",
     "first_onsets",
+    "hidden_by_boxes",
     "in_view",
     "loitering_frames",
     "loitering_mask",
     "meeting_frames",
+    "posture_height",
     "removal_events",
     "split_frames",
     "stay_seconds",
@@ -146,6 +161,122 @@ def in_view(camera: Any, xy: ArrayLike) -> NDArray[np.bool_]:
     u, v = uv[:, 0], uv[:, 1]
     out[ok] = front & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
     return out
+
+
+#: a person is filmed when more than this fraction of its body points are seen (the
+#: tracking truth's visibility threshold: an object counts when more than 20 % visible)
+FILMED_MIN_FRACTION = 0.2
+#: runs of filmed frames shorter than this (s) are glimpses, not presence
+GLIMPSE_S = 0.5
+#: heights of the body points, as fractions of the person's (posture-scaled) height
+BODY_HEIGHT_FRACTIONS = (0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95)
+#: sideways offsets of the body points (m), across the camera's line of sight
+BODY_SIDE_OFFSETS_M = (-0.15, 0.0, 0.15)
+#: height of a posture as a fraction of the standing height (others: 1)
+POSTURE_HEIGHT = {"sit": 0.7, "fall": 0.6, "get_up": 0.6, "lie": 0.25}
+#: the boxes of :func:`filmed`: (B, 7) rows ``cx, cy, cz, sx, sy, sz, yaw`` (world m,
+#: full sizes, rad about z)
+N_BOX_FIELDS = 7
+
+
+def body_points(
+    xy: ArrayLike, height: ArrayLike, camera_center: ArrayLike
+) -> NDArray[np.float64]:
+    """(N, K, 3) world points (m) of N persons: K = 7 × 3 points, at
+    :data:`BODY_HEIGHT_FRACTIONS` of ``height`` (N,) (m) above the floor point ``xy``
+    (N, 2) and :data:`BODY_SIDE_OFFSETS_M` sideways, across the ground direction from
+    ``camera_center`` (3,) to the person (any direction when they coincide)."""
+    p = np.asarray(xy, dtype=float).reshape(-1, 2)
+    h = np.broadcast_to(np.asarray(height, dtype=float), (p.shape[0],))
+    c = np.asarray(camera_center, dtype=float)
+    d = p - c[:2]
+    n = np.hypot(d[:, 0], d[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        side = np.where(n[:, None] > 1e-9, np.stack([-d[:, 1], d[:, 0]], 1) / n[:, None], [1, 0])
+    zf = np.asarray(BODY_HEIGHT_FRACTIONS)
+    off = np.asarray(BODY_SIDE_OFFSETS_M)
+    pts = np.empty((p.shape[0], zf.size, off.size, 3))
+    pts[..., 0] = p[:, None, None, 0] + off[None, None, :] * side[:, None, None, 0]
+    pts[..., 1] = p[:, None, None, 1] + off[None, None, :] * side[:, None, None, 1]
+    pts[..., 2] = h[:, None, None] * zf[None, :, None]
+    return pts.reshape(p.shape[0], -1, 3)
+
+
+def hidden_by_boxes(
+    origin: ArrayLike, points: ArrayLike, boxes: ArrayLike
+) -> NDArray[np.bool_]:
+    """(M,) bool: the segment from ``origin`` (3,) to each of ``points`` (M, 3) passes
+    through one of ``boxes`` (B, :data:`N_BOX_FIELDS`) before reaching the point (exact
+    slab test in each box's frame; a point inside a box is hidden)."""
+    o = np.asarray(origin, dtype=float)
+    q = np.asarray(points, dtype=float).reshape(-1, 3)
+    hidden = np.zeros(q.shape[0], dtype=bool)
+    for b in np.asarray(boxes, dtype=float).reshape(-1, N_BOX_FIELDS):
+        c, s = np.cos(b[6]), np.sin(b[6])
+        R = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])  # world → box
+        lo = R @ (o - b[:3])
+        d = (q - b[:3]) @ R.T - lo
+        half = b[3:6] / 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1 = (-half - lo) / d
+            t2 = (half - lo) / d
+        tmin = np.where(d == 0, np.where(np.abs(lo) <= half, -np.inf, np.inf), np.minimum(t1, t2))
+        tmax = np.where(d == 0, np.where(np.abs(lo) <= half, np.inf, -np.inf), np.maximum(t1, t2))
+        enter, leave = tmin.max(axis=1), tmax.min(axis=1)
+        hidden |= (enter <= leave) & (leave >= 0) & (enter <= 1)
+    return hidden
+
+
+def filmed(
+    camera: Any,
+    xy: ArrayLike,
+    height: ArrayLike,
+    boxes: ArrayLike | None = None,
+    min_fraction: float = FILMED_MIN_FRACTION,
+) -> NDArray[np.bool_]:
+    """(N,) bool: the camera films the person — more than ``min_fraction`` of its
+    :func:`body_points` project inside the image of ``camera`` (a
+    :class:`contracts.camera.PinholeCamera`), in front of it, and are not hidden from
+    its centre by a static prop (``boxes``, :func:`hidden_by_boxes`; other people hide
+    nobody from the scene). ``xy`` (N, 2) floor points (m, NaN = absent), ``height``
+    (N,) or scalar, m (already scaled by the posture, :data:`POSTURE_HEIGHT`)."""
+    p = np.asarray(xy, dtype=float).reshape(-1, 2)
+    out = np.zeros(p.shape[0], dtype=bool)
+    ok = np.isfinite(p).all(axis=1)
+    if not ok.any():
+        return out
+    h = np.broadcast_to(np.asarray(height, dtype=float), (p.shape[0],))[ok]
+    pts = body_points(p[ok], h, camera.center)
+    n, k = pts.shape[:2]
+    flat = pts.reshape(-1, 3)
+    uv, front = camera.project(flat)
+    seen = front & (uv[:, 0] >= 0) & (uv[:, 0] < camera.width)
+    seen &= (uv[:, 1] >= 0) & (uv[:, 1] < camera.height)
+    if boxes is not None and np.asarray(boxes).size and seen.any():
+        idx = np.flatnonzero(seen)
+        seen[idx] = ~hidden_by_boxes(camera.center, flat[idx], boxes)
+    out[ok] = seen.reshape(n, k).sum(axis=1) > min_fraction * k
+    return out
+
+
+def drop_glimpses(mask: ArrayLike, fps: float, glimpse_s: float = GLIMPSE_S) -> NDArray[np.bool_]:
+    """``mask`` (F,) with every run of True shorter than ``glimpse_s`` (``frames_for``:
+    12 frames at 25 fps) set to False:
+    a glimpse (a few body points seen at an image edge or past a pillar's edge for a
+    frame or two) does not put a person in the scene."""
+    m = np.asarray(mask, dtype=bool).copy()
+    n = frames_for(glimpse_s, fps)
+    starts, stops = bool_runs(m)
+    for a, b in zip(starts.tolist(), stops.tolist(), strict=True):
+        if b - a < n:
+            m[a:b] = False
+    return m
+
+
+def posture_height(height: float, posture: str) -> float:
+    """The height (m) of a person of standing ``height`` in ``posture``
+    (:data:`POSTURE_HEIGHT`)."""
+    return float(height) * POSTURE_HEIGHT.get(str(posture), 1.0)
 
 
 def fill_gaps(mask: ArrayLike, max_gap: int) -> NDArray[np.bool_]:

@@ -49,7 +49,7 @@ from sim.render_fast import PROFILES
 from sim.sensors import GenerateContext, build_sensors, combine_needs
 from sim.simulate import Simulation, TickState
 from sim.truth_events import events_document
-from sim.truth_scene import SceneSummary, scene_events
+from sim.truth_scene import SceneSummary, scene_events, scene_inputs
 from sim.truth_stream import ChunkedParquet, LeftLuggageSummary
 
 ProgressFn = Callable[[int, int], None]
@@ -197,7 +197,11 @@ def generate(
         traj.close()
         for sensor in sensors:
             timing.update(sensor.timing())
-        scene_ev = scene_events(scene, cams[0], sim.compiled.initial_carrier) if scene else None
+        scene_ev = (
+            scene_events(scene, cams[0], sim.compiled.initial_carrier, **scene_inputs(sim))
+            if scene
+            else None
+        )
         events = _write_truth(w, sim, spec, left, fps, scene_ev, origin)
         timing["total_s"] = time.perf_counter() - t_start
         man = _manifest(spec, sim, seed, render, entries, spec_source, origin)

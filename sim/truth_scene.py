@@ -3,9 +3,17 @@
 The rules are :mod:`contracts.event_rules` (shared with the pipeline's decision layer);
 this module builds their inputs from the simulator's state:
 
-* **in the scene**: a person's root point (the floor point between the feet) projects
-  inside the image of the scene's first camera (:func:`contracts.event_rules.in_view`)
-  — the scene is what the camera films, as in PETS; occlusion by props is ignored;
+* **in the scene**: the scene's first camera films the person
+  (:func:`contracts.event_rules.filmed`): more than 20 % of 21 points on its body (7
+  heights up to its posture's height, 3 across the line of sight) project inside the
+  image and are not hidden from the camera by a static prop (an exact ray–box test
+  against the opaque boxes of :func:`occluder_boxes`; glass hides nothing, other
+  people hide nobody from the scene), for at least 0.5 s (shorter runs are glimpses:
+  a few points at an image edge or past a pillar's edge) — the scene is what the
+  camera films, as in PETS, and a person walking behind a pillar or a kiosk is not in
+  it yet. The rule needs
+  only simulator state (positions, postures, heights, the props), so truth-only
+  generation has it;
 * **pick-ups**: the ticks at which a bag that lay on the floor becomes carried
   (``LuggageState.carried_by`` turns from None to a person id: that person is the
   picker); the owner is the bag's first carrier;
@@ -25,7 +33,29 @@ import numpy as np
 
 from contracts import event_rules as rules
 
-__all__ = ["SceneSummary", "scene_events"]
+__all__ = ["SceneSummary", "occluder_boxes", "presence", "scene_events", "scene_inputs"]
+
+
+def occluder_boxes(env: Any) -> np.ndarray:
+    """(B, 7) the opaque static boxes of environment ``env`` (walls, props; not glass)
+    as :func:`contracts.event_rules.filmed` takes them."""
+    from sim.environment import static_boxes
+
+    rows = [
+        (*b.center, *b.size, b.yaw) for b in static_boxes(env) if b.material != "glass"
+    ]
+    return np.asarray(rows, dtype=float).reshape(-1, rules.N_BOX_FIELDS)
+
+
+def scene_inputs(sim: Any) -> dict[str, Any]:
+    """The keyword arguments of :func:`scene_events` that come from a
+    :class:`~sim.simulate.Simulation`: standing heights and the occluding props."""
+    heights = {int(k): float(a.height) for k, a in sim.appearance.items()}
+    return {"heights": heights, "boxes": occluder_boxes(sim.spec.environment)}
+
+
+#: standing height (m) of a person whose height the caller did not give
+DEFAULT_HEIGHT_M = 1.75
 
 
 class SceneSummary:
@@ -43,6 +73,8 @@ class SceneSummary:
         self.fps = float(fps)
         #: person id → frame → (x, y), m
         self.person_xy: dict[int, dict[int, tuple[float, float]]] = {}
+        #: person id → frame → posture height factor (:data:`contracts.event_rules.POSTURE_HEIGHT`)
+        self.person_scale: dict[int, dict[int, float]] = {}
         #: (luggage id, frame, picker id, (x, y) of the bag on the floor just before)
         self.pickups: list[tuple[int, int, int, tuple[float, float]]] = []
         self._carrier: dict[int, int | None] = {}
@@ -55,6 +87,8 @@ class SceneSummary:
         for p in state.persons:
             if p.kind == "person":  # scene events are about people, not movers
                 self.person_xy.setdefault(p.id, {})[frame] = (float(p.x), float(p.y))
+                posture = getattr(p, "posture", "stand")
+                self.person_scale.setdefault(p.id, {})[frame] = rules.posture_height(1.0, posture)
         for lg in state.luggage:
             before = self._carrier.get(lg.id, -1)
             now = lg.carried_by
@@ -75,13 +109,46 @@ class SceneSummary:
                 xy[k, f] = np.array(list(fr.values()), dtype=float)
         return ids, xy
 
+    def scales(self, ids: list[int]) -> np.ndarray:
+        """(P, F) posture height factors of ``ids`` (1 where absent)."""
+        out = np.ones((len(ids), self.n_frames))
+        for k, pid in enumerate(ids):
+            fr = self.person_scale.get(pid) or {}
+            if fr:
+                f = np.fromiter(fr, dtype=np.int64, count=len(fr))
+                out[k, f] = np.fromiter(fr.values(), dtype=float, count=len(fr))
+        return out
+
 
 def _xy(v: np.ndarray) -> list[float]:
     return [round(float(v[0]), 4), round(float(v[1]), 4)]
 
 
+def presence(
+    camera: Any,
+    xy: np.ndarray,
+    heights: np.ndarray,
+    boxes: np.ndarray | None,
+    fps: float,
+) -> np.ndarray:
+    """(P, F) bool: person k is in the scene on frame f — filmed by ``camera``
+    (:func:`contracts.event_rules.filmed`), glimpses shorter than
+    :data:`contracts.event_rules.GLIMPSE_S` dropped (:func:`~contracts.event_rules.drop_glimpses`);
+    ``xy`` (P, F, 2) floor points (NaN absent), ``heights`` (P, F) posture heights, m."""
+    if not xy.shape[0]:
+        return np.zeros(xy.shape[:2], dtype=bool)
+    return np.stack([
+        rules.drop_glimpses(rules.filmed(camera, xy[k], heights[k], boxes), fps)
+        for k in range(xy.shape[0])
+    ])  # fmt: skip
+
+
 def scene_events(
-    summary: SceneSummary, camera: Any, owners: dict[int, int]
+    summary: SceneSummary,
+    camera: Any,
+    owners: dict[int, int],
+    heights: dict[int, float] | None = None,
+    boxes: np.ndarray | None = None,
 ) -> list[dict[str, Any]]:
     """The scene event records of a session (frames are camera frames).
 
@@ -89,12 +156,13 @@ def scene_events(
         summary: the session's :class:`SceneSummary`.
         camera: the ground camera (:class:`contracts.camera.PinholeCamera`).
         owners: bag id → owner (first carrier) id.
+        heights: person id → standing height, m (missing: :data:`DEFAULT_HEIGHT_M`).
+        boxes: the occluding props (:func:`occluder_boxes`; None: nothing occludes).
     """
     fps = summary.fps
     ids, xy = summary.positions()
-    present = np.stack(
-        [rules.in_view(camera, xy[k]) for k in range(len(ids))]
-    ) if ids else np.zeros((0, summary.n_frames), dtype=bool)  # fmt: skip
+    h = np.array([(heights or {}).get(pid, DEFAULT_HEIGHT_M) for pid in ids], dtype=float)
+    present = presence(camera, xy, h[:, None] * summary.scales(ids), boxes, fps)
     events: list[dict[str, Any]] = []
     d = rules.RULE_DEFAULTS
     loiter = d["loitering"]

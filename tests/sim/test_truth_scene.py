@@ -84,3 +84,16 @@ def test_document_keeps_left_luggage_records_and_lists_types() -> None:
     assert old["events"] == [] and old["event_types"] == ["warning", "alarm"]
     assert new["events"] == scene and "theft" in new["event_types"]
     assert new["events_format"] == 2
+
+
+def test_a_prop_between_camera_and_person_delays_the_stay() -> None:
+    """Person 1 stands behind a tall box (between it and the camera above) for 100
+    frames, then steps out: the stay starts when the camera films them."""
+    box = np.array([[0.0, 0.0, 10.0, 3.0, 3.0, 2.0, 0.0]])  # a roof over the origin
+    states = [([_person(1, 0.0 if f < 100 else 5.0)], []) for f in range(1700)]
+    s = SceneSummary(len(states), FPS)
+    for f, (persons, bags) in enumerate(states):
+        s.add(SimpleNamespace(persons=persons, luggage=bags), f)
+    ev = scene_events(s, _camera(), {}, heights={1: 1.8}, boxes=box)
+    assert [(e["type"], e["frame"], e["start_frame"]) for e in ev] == [("loitering", 1600, 100)]
+    assert scene_events(s, _camera(), {}, heights={1: 1.8})[0]["start_frame"] == 0
