@@ -45,7 +45,12 @@ DATASET: tuple[Entry | str, ...] = (
         "group_split) on true positions; the rule modules document them exactly. Format 2 "
         "(`events_format: 2`) adds the scene types to `events` and lists the types the "
         "truth was written for in `event_types` (scenes with a camera: all seven; without: "
-        "warning and alarm); the warning and alarm records are those of format 1.",
+        "warning and alarm); the warning and alarm records are those of format 1. A person "
+        "is in the scene (loitering, meeting, group split) while the ground camera films "
+        "it: more than 20 % of its body points inside the image and not hidden by a "
+        "static prop, glimpses under 0.5 s dropped (`contracts.event_rules.filmed`; since "
+        "session 8, before: its root point in the image). The truth of a dataset made "
+        "before is re-derived without rendering by `python -m sim.truth_scene DATASET`.",
     ),
     ("Objects", paths.OBJECTS, (models.Objects, m_truth.TruthObject), ""),
     ("Activities", paths.ACTIVITIES, (models.Activities, m_truth.Activity), ""),

@@ -5,6 +5,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from contracts.camera import PinholeCamera, look_at_rotation
 from sim.truth_events import events_document
@@ -97,3 +98,28 @@ def test_a_prop_between_camera_and_person_delays_the_stay() -> None:
     ev = scene_events(s, _camera(), {}, heights={1: 1.8}, boxes=box)
     assert [(e["type"], e["frame"], e["start_frame"]) for e in ev] == [("loitering", 1600, 100)]
     assert scene_events(s, _camera(), {}, heights={1: 1.8})[0]["start_frame"] == 0
+
+
+def test_rederive_rewrites_only_the_events_of_a_dataset(tmp_path, base_spec) -> None:
+    import json
+
+    from contracts.errors import VigilError
+    from scenarios.spec import spec_from_dict
+    from sim.generate import generate
+    from sim.truth_scene import rederive
+
+    spec = spec_from_dict({**base_spec, "duration": 2.0})
+    ds, _ = generate(spec, tmp_path / "ds", seed=0, render=False, lasers=False)
+    events = ds / "truth" / "events.json"
+    good = events.read_bytes()
+    events.write_text(json.dumps({**json.loads(good), "events": []}))
+    traj = (ds / "truth" / "trajectories.parquet").read_bytes()
+    assert rederive(ds) is True and events.read_bytes() == good
+    assert (ds / "truth" / "trajectories.parquet").read_bytes() == traj
+    man = json.loads((ds / "manifest.json").read_text())
+    from contracts.io import sha256_file
+
+    assert man["files"]["truth/events.json"] == sha256_file(events)
+    (ds / "truth" / "trajectories.parquet").write_bytes(traj[:-1] + b"x")
+    with pytest.raises(VigilError, match="trajectories"):
+        rederive(ds)
