@@ -14,6 +14,11 @@ One engine evaluates every event-type file (:mod:`pipeline.events.event_types`) 
 4. the **rule** of :mod:`contracts.event_rules` named by the file turns the states into
    events — the same rule functions the truth writer applies to the exact states.
 
+Loitering runs on **person chains** (:func:`person_chains`): a tracker that loses someone
+(behind a pillar, in a crowd) and goes on with a new track leaves fragments, and the
+person's time in the scene is that of the fragments chained
+(:func:`pipeline.events.identity.continuation`, gaps up to the rule's ``gap_s``).
+
 The pick-up rules (theft, bag swap) also need each luggage track's owner: the
 drop-off model's owner (:func:`pipeline.events.left_luggage.detect_left_luggage`).
 Event records: ``type``, ``frame`` (video frame number), ``xy`` and the ids of the type
@@ -22,6 +27,7 @@ Event records: ``type``, ``frame`` (video frame number), ``xy`` and the ids of t
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from itertools import combinations
 from typing import Any
@@ -32,10 +38,18 @@ from contracts import event_rules as rules
 from contracts.pets_rules import frames_for
 from pipeline.events.event_types import EventType, shipped_event_types
 from pipeline.events.features import pairwise_distance
-from pipeline.events.identity import Handoff, Segment, in_chain, owner_chain
+from pipeline.events.identity import (
+    Handoff,
+    Segment,
+    continuation,
+    in_chain,
+    owner_chain,
+    segments,
+)
 from pipeline.events.tracks import TrackGrid
 
-__all__ = ["FEATURES", "detect_scene_events", "evaluate", "subject_features"]
+__all__ = ["FEATURES", "chain_grid", "detect_scene_events", "evaluate", "person_chains",
+           "subject_features"]
 
 Subject = tuple[int, ...]  # grid rows: (person,), (person, person), (luggage, person)
 
@@ -121,7 +135,57 @@ def _xy(v: np.ndarray) -> list[float] | None:
     return None if not np.isfinite(v).all() else [round(float(v[0]), 4), round(float(v[1]), 4)]
 
 
-def _loitering(grid: TrackGrid, et: EventType) -> list[dict[str, Any]]:
+def person_chains(grid: TrackGrid, handoff: Handoff) -> list[list[Segment]]:
+    """The person tracks' segments linked into one chain per person: in start order, a
+    segment not yet continued from heads a chain, which follows
+    :func:`~pipeline.events.identity.continuation` (a fragment that starts where the
+    last one ended, moving the same way; no takeover) as long as one is found; each
+    segment joins one chain. A tracker that loses someone behind a pillar or in a
+    crowd and goes on with a new id leaves fragments; the person's time in the scene
+    is that of the chain."""
+    link = dataclasses.replace(handoff, takeover_m=0.0)
+    segs = segments(grid, grid.rows("human"))
+    free = list(segs)
+    used: set[Segment] = set()
+    chains = []
+    for head in segs:
+        if head in used:
+            continue
+        chain = [head]
+        used.add(head)
+        free = [s for s in free if s not in used]
+        while (nxt := continuation(grid, chain[-1], free, link)) is not None:
+            chain.append(nxt)
+            used.add(nxt)
+            free = [s for s in free if s != nxt]
+        chains.append(chain)
+    return chains
+
+
+def chain_grid(grid: TrackGrid, chains: Sequence[Sequence[Segment]]) -> TrackGrid:
+    """A grid with one human row per chain (id: its first segment's track id; present
+    and positioned where one of its segments is, the later one where two overlap)."""
+    n = len(chains)
+    xy = np.full((n, grid.frames.size, 2), np.nan)
+    present = np.zeros((n, grid.frames.size), dtype=bool)
+    for k, chain in enumerate(chains):
+        for seg in chain:
+            sl = slice(seg.start, seg.stop + 1)
+            xy[k, sl] = grid.xy[seg.row, sl]
+            present[k, sl] = True
+    ids = np.array([int(grid.ids[c[0].row]) for c in chains], dtype=grid.ids.dtype)
+    kinds = np.full(n, grid.kinds[grid.rows("human")[0]] if n else "human", dtype=grid.kinds.dtype)
+    return TrackGrid(grid.frames, ids, kinds, xy, present, grid.fps)
+
+
+def _loitering(
+    grid: TrackGrid, et: EventType, handoff: Handoff | None = None
+) -> list[dict[str, Any]]:
+    """Loitering events; with ``handoff`` on the person chains (:func:`person_chains`,
+    continuation gaps up to the rule's ``gap_s``), else on the track ids."""
+    if handoff is not None and grid.rows("human").size:
+        link = dataclasses.replace(handoff, gap_s=max(handoff.gap_s, et.params["gap_s"]))
+        grid = chain_grid(grid, person_chains(grid, link))
     out = []
     for s in _subjects(grid, "person"):
         _, state = evaluate(grid, et, s)
@@ -258,7 +322,7 @@ def detect_scene_events(
     events: list[dict[str, Any]] = []
     for et in types:
         if et.rule == "loitering":
-            events += _loitering(grid, et)
+            events += _loitering(grid, et, handoff)
         elif et.rule in ("meeting", "group_split"):
             events += _pairs(grid, et)
         else:
