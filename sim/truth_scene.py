@@ -3,9 +3,17 @@
 The rules are :mod:`contracts.event_rules` (shared with the pipeline's decision layer);
 this module builds their inputs from the simulator's state:
 
-* **in the scene**: a person's root point (the floor point between the feet) projects
-  inside the image of the scene's first camera (:func:`contracts.event_rules.in_view`)
-  — the scene is what the camera films, as in PETS; occlusion by props is ignored;
+* **in the scene**: the scene's first camera films the person
+  (:func:`contracts.event_rules.filmed`): more than 20 % of 21 points on its body (7
+  heights up to its posture's height, 3 across the line of sight) project inside the
+  image and are not hidden from the camera by a static prop (an exact ray–box test
+  against the opaque boxes of :func:`occluder_boxes`; glass hides nothing, other
+  people hide nobody from the scene), for at least 0.5 s (shorter runs are glimpses:
+  a few points at an image edge or past a pillar's edge) — the scene is what the
+  camera films, as in PETS, and a person walking behind a pillar or a kiosk is not in
+  it yet. The rule needs
+  only simulator state (positions, postures, heights, the props), so truth-only
+  generation has it;
 * **pick-ups**: the ticks at which a bag that lay on the floor becomes carried
   (``LuggageState.carried_by`` turns from None to a person id: that person is the
   picker); the owner is the bag's first carrier;
@@ -19,13 +27,36 @@ person per frame of the session, the same order as the session's box truth.
 from __future__ import annotations
 
 from itertools import combinations
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from contracts import event_rules as rules
 
-__all__ = ["SceneSummary", "scene_events"]
+__all__ = ["SceneSummary", "occluder_boxes", "presence", "rederive", "scene_events", "scene_inputs"]
+
+
+def occluder_boxes(env: Any) -> np.ndarray:
+    """(B, 7) the opaque static boxes of environment ``env`` (walls, props; not glass)
+    as :func:`contracts.event_rules.filmed` takes them."""
+    from sim.environment import static_boxes
+
+    rows = [
+        (*b.center, *b.size, b.yaw) for b in static_boxes(env) if b.material != "glass"
+    ]
+    return np.asarray(rows, dtype=float).reshape(-1, rules.N_BOX_FIELDS)
+
+
+def scene_inputs(sim: Any) -> dict[str, Any]:
+    """The keyword arguments of :func:`scene_events` that come from a
+    :class:`~sim.simulate.Simulation`: standing heights and the occluding props."""
+    heights = {int(k): float(a.height) for k, a in sim.appearance.items()}
+    return {"heights": heights, "boxes": occluder_boxes(sim.spec.environment)}
+
+
+#: standing height (m) of a person whose height the caller did not give
+DEFAULT_HEIGHT_M = 1.75
 
 
 class SceneSummary:
@@ -43,6 +74,8 @@ class SceneSummary:
         self.fps = float(fps)
         #: person id → frame → (x, y), m
         self.person_xy: dict[int, dict[int, tuple[float, float]]] = {}
+        #: person id → frame → posture height factor (:data:`contracts.event_rules.POSTURE_HEIGHT`)
+        self.person_scale: dict[int, dict[int, float]] = {}
         #: (luggage id, frame, picker id, (x, y) of the bag on the floor just before)
         self.pickups: list[tuple[int, int, int, tuple[float, float]]] = []
         self._carrier: dict[int, int | None] = {}
@@ -55,6 +88,8 @@ class SceneSummary:
         for p in state.persons:
             if p.kind == "person":  # scene events are about people, not movers
                 self.person_xy.setdefault(p.id, {})[frame] = (float(p.x), float(p.y))
+                posture = getattr(p, "posture", "stand")
+                self.person_scale.setdefault(p.id, {})[frame] = rules.posture_height(1.0, posture)
         for lg in state.luggage:
             before = self._carrier.get(lg.id, -1)
             now = lg.carried_by
@@ -75,13 +110,46 @@ class SceneSummary:
                 xy[k, f] = np.array(list(fr.values()), dtype=float)
         return ids, xy
 
+    def scales(self, ids: list[int]) -> np.ndarray:
+        """(P, F) posture height factors of ``ids`` (1 where absent)."""
+        out = np.ones((len(ids), self.n_frames))
+        for k, pid in enumerate(ids):
+            fr = self.person_scale.get(pid) or {}
+            if fr:
+                f = np.fromiter(fr, dtype=np.int64, count=len(fr))
+                out[k, f] = np.fromiter(fr.values(), dtype=float, count=len(fr))
+        return out
+
 
 def _xy(v: np.ndarray) -> list[float]:
     return [round(float(v[0]), 4), round(float(v[1]), 4)]
 
 
+def presence(
+    camera: Any,
+    xy: np.ndarray,
+    heights: np.ndarray,
+    boxes: np.ndarray | None,
+    fps: float,
+) -> np.ndarray:
+    """(P, F) bool: person k is in the scene on frame f — filmed by ``camera``
+    (:func:`contracts.event_rules.filmed`), glimpses shorter than
+    :data:`contracts.event_rules.GLIMPSE_S` dropped (:func:`~contracts.event_rules.drop_glimpses`);
+    ``xy`` (P, F, 2) floor points (NaN absent), ``heights`` (P, F) posture heights, m."""
+    if not xy.shape[0]:
+        return np.zeros(xy.shape[:2], dtype=bool)
+    return np.stack([
+        rules.drop_glimpses(rules.filmed(camera, xy[k], heights[k], boxes), fps)
+        for k in range(xy.shape[0])
+    ])  # fmt: skip
+
+
 def scene_events(
-    summary: SceneSummary, camera: Any, owners: dict[int, int]
+    summary: SceneSummary,
+    camera: Any,
+    owners: dict[int, int],
+    heights: dict[int, float] | None = None,
+    boxes: np.ndarray | None = None,
 ) -> list[dict[str, Any]]:
     """The scene event records of a session (frames are camera frames).
 
@@ -89,12 +157,13 @@ def scene_events(
         summary: the session's :class:`SceneSummary`.
         camera: the ground camera (:class:`contracts.camera.PinholeCamera`).
         owners: bag id → owner (first carrier) id.
+        heights: person id → standing height, m (missing: :data:`DEFAULT_HEIGHT_M`).
+        boxes: the occluding props (:func:`occluder_boxes`; None: nothing occludes).
     """
     fps = summary.fps
     ids, xy = summary.positions()
-    present = np.stack(
-        [rules.in_view(camera, xy[k]) for k in range(len(ids))]
-    ) if ids else np.zeros((0, summary.n_frames), dtype=bool)  # fmt: skip
+    h = np.array([(heights or {}).get(pid, DEFAULT_HEIGHT_M) for pid in ids], dtype=float)
+    present = presence(camera, xy, h[:, None] * summary.scales(ids), boxes, fps)
     events: list[dict[str, Any]] = []
     d = rules.RULE_DEFAULTS
     loiter = d["loitering"]
@@ -138,3 +207,83 @@ def scene_events(
     ]
     events += rules.removal_events(pickups, fps, **d["theft"])
     return rules.sort_events(events)
+
+
+def rederive(dataset: str | Path, work: str | Path | None = None) -> bool:
+    """Re-derive ``truth/events.json`` of an already generated (rendered) dataset with
+    the current truth rules, without rendering: a truth-only generation of the dataset's
+    own ``spec.json``, seed and duration (seconds of CPU) into ``work`` (default: a
+    ``.rederive`` directory beside the dataset, removed after). Its
+    ``truth/trajectories.parquet`` must equal the dataset's byte for byte (the frames were
+    rendered from those states); then the dataset's ``truth/events.json`` is replaced and
+    the manifest's digest of it follows. Nothing else is written. Returns whether
+    ``events.json`` changed.
+
+    Raises:
+        VigilError: no manifest or spec, a clip, or trajectories that differ.
+    """
+    import json
+    import os
+    import shutil
+
+    from contracts import paths
+    from contracts.errors import VigilError
+    from contracts.io import sha256_file
+    from scenarios.spec import spec_from_dict
+    from sim.generate import generate
+
+    ds = Path(dataset)
+    man_path, spec_path = ds / "manifest.json", ds / paths.SPEC
+    for p in (man_path, spec_path):
+        if not p.is_file():
+            raise VigilError(f"{p}: missing (not a dataset)", field="dataset")
+    manifest = json.loads(man_path.read_text())
+    if manifest.get("clip_start_s"):
+        raise VigilError(f"{man_path}: clip_start_s: a clip cannot be re-derived", field="dataset")
+    spec = spec_from_dict(json.loads(spec_path.read_text()), spec_path)
+    tmp = Path(work) if work is not None else ds.parent / f".{ds.name}.rederive"
+    try:
+        generate(spec, tmp, seed=int(manifest["seed"]), duration=float(manifest["duration_s"]),
+                 render=False, force=True, workers=1, lasers=False)  # fmt: skip
+        old, new = ds / paths.TRAJECTORIES, tmp / paths.TRAJECTORIES
+        if old.read_bytes() != new.read_bytes():
+            raise VigilError(
+                f"{old}: differs from a fresh truth-only run (other simulator states): "
+                "render the dataset again", field="trajectories",
+            )
+        target, fresh = ds / paths.TRUTH_EVENTS, tmp / paths.TRUTH_EVENTS
+        if target.is_file() and target.read_bytes() == fresh.read_bytes():
+            return False
+        shutil.copyfile(fresh, target)
+        manifest["files"][paths.TRUTH_EVENTS] = sha256_file(target)
+        part = man_path.with_suffix(".tmp")
+        part.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        os.replace(part, man_path)
+        return True
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m sim.truth_scene DATASET [DATASET ...]``: :func:`rederive` each; one
+    line per dataset (``changed`` / ``unchanged``); a bad dataset: one line, exit 2."""
+    import argparse
+    import sys
+
+    from contracts.errors import VigilError
+
+    ap = argparse.ArgumentParser(prog="python -m sim.truth_scene", description=main.__doc__)
+    ap.add_argument("datasets", nargs="+", type=Path)
+    args = ap.parse_args(argv)
+    for ds in args.datasets:
+        try:
+            changed = rederive(ds)
+        except (VigilError, OSError, KeyError, ValueError) as exc:
+            print(f"{ds}: {exc}", file=sys.stderr)
+            return 2
+        print(f"{ds}: {'changed' if changed else 'unchanged'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -5,6 +5,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from contracts.camera import PinholeCamera, look_at_rotation
 from sim.truth_events import events_document
@@ -84,3 +85,41 @@ def test_document_keeps_left_luggage_records_and_lists_types() -> None:
     assert old["events"] == [] and old["event_types"] == ["warning", "alarm"]
     assert new["events"] == scene and "theft" in new["event_types"]
     assert new["events_format"] == 2
+
+
+def test_a_prop_between_camera_and_person_delays_the_stay() -> None:
+    """Person 1 stands behind a tall box (between it and the camera above) for 100
+    frames, then steps out: the stay starts when the camera films them."""
+    box = np.array([[0.0, 0.0, 10.0, 3.0, 3.0, 2.0, 0.0]])  # a roof over the origin
+    states = [([_person(1, 0.0 if f < 100 else 5.0)], []) for f in range(1700)]
+    s = SceneSummary(len(states), FPS)
+    for f, (persons, bags) in enumerate(states):
+        s.add(SimpleNamespace(persons=persons, luggage=bags), f)
+    ev = scene_events(s, _camera(), {}, heights={1: 1.8}, boxes=box)
+    assert [(e["type"], e["frame"], e["start_frame"]) for e in ev] == [("loitering", 1600, 100)]
+    assert scene_events(s, _camera(), {}, heights={1: 1.8})[0]["start_frame"] == 0
+
+
+def test_rederive_rewrites_only_the_events_of_a_dataset(tmp_path, base_spec) -> None:
+    import json
+
+    from contracts.errors import VigilError
+    from scenarios.spec import spec_from_dict
+    from sim.generate import generate
+    from sim.truth_scene import rederive
+
+    spec = spec_from_dict({**base_spec, "duration": 2.0})
+    ds, _ = generate(spec, tmp_path / "ds", seed=0, render=False, lasers=False)
+    events = ds / "truth" / "events.json"
+    good = events.read_bytes()
+    events.write_text(json.dumps({**json.loads(good), "events": []}))
+    traj = (ds / "truth" / "trajectories.parquet").read_bytes()
+    assert rederive(ds) is True and events.read_bytes() == good
+    assert (ds / "truth" / "trajectories.parquet").read_bytes() == traj
+    man = json.loads((ds / "manifest.json").read_text())
+    from contracts.io import sha256_file
+
+    assert man["files"]["truth/events.json"] == sha256_file(events)
+    (ds / "truth" / "trajectories.parquet").write_bytes(traj[:-1] + b"x")
+    with pytest.raises(VigilError, match="trajectories"):
+        rederive(ds)
