@@ -5,7 +5,11 @@ scene state is handed to a :class:`CameraPool`. With ``workers > 1`` the pool
 runs that many spawned processes, each with its own pyrender context (EGL
 renderers are per process), writing frames straight into the partial dataset
 directory. Sensor noise is keyed by (camera seed, frame index), so the frames
-are byte-identical whatever the number of workers.
+are byte-identical whatever the number of workers. The one per-process state of the
+default renderer, its first drawn frame (:meth:`sim.render.CameraRenderer.render`,
+``warm``), is made the camera's: until a camera's first drawn frame has come back the
+pool renders that camera's frames one at a time, and every later frame is rendered
+``warm``, in whichever worker takes it.
 
 With a :class:`FrameSink` the frames go to a queue instead of the disk (the
 streaming end-to-end path of ``bench/stream.py``); the box truth is still written.
@@ -142,14 +146,21 @@ class FrameRenderer:
         ]
 
     def __call__(
-        self, ci: int, fidx: int, state: TickState
-    ) -> tuple[int, dict[str, list[Any]], float, float]:
+        self, ci: int, fidx: int, state: TickState, warm: bool = False
+    ) -> tuple[int, dict[str, list[Any]], float, float, bool]:
+        """Render, write (or hand over) and box frame ``fidx`` of camera ``ci``; ``warm``:
+        an earlier frame of the camera was drawn (:meth:`sim.render.CameraRenderer.render`).
+
+        Returns:
+            (ci, box truth rows, render s, encode and write s, whether the frame drew
+            anything: :attr:`sim.render.RenderedFrame.drawn`).
+        """
         from sim.render import encode_jpeg, encode_png
 
         cam, r = self.cams[ci], self.renderers[ci]
         with_mask = self.sink is None or self.sink.masks
         ta = time.perf_counter()
-        fr = r.render(state, fidx, with_mask=with_mask)
+        fr = r.render(state, fidx, with_mask=with_mask, warm=warm)
         tb = time.perf_counter()
         if self.sink is not None:
             self.sink.put(ci, fidx, fr.rgb, self.specs[ci].jpeg_quality)
@@ -163,7 +174,7 @@ class FrameRenderer:
             mask.write_bytes(encode_png(fr.mask))
         rows: dict[str, list[Any]] = {k: [] for k in schemas.BOX_FIELDS}
         box_truth(cam, r, state, fidx, fr.mask if with_mask else None, rows)
-        return ci, rows, tb - ta, time.perf_counter() - tb
+        return ci, rows, tb - ta, time.perf_counter() - tb, fr.drawn
 
     def close(self) -> None:
         for r in self.renderers:
@@ -329,9 +340,11 @@ def _init_worker(
     mp.util.Finalize(None, _WORKER.close, exitpriority=10)
 
 
-def _work(ci: int, fidx: int, state: TickState) -> tuple[int, dict[str, list[Any]], float, float]:
+def _work(
+    ci: int, fidx: int, state: TickState, warm: bool
+) -> tuple[int, dict[str, list[Any]], float, float, bool]:
     assert _WORKER is not None
-    return _WORKER(ci, fidx, state)
+    return _WORKER(ci, fidx, state, warm)
 
 
 class CameraPool:
@@ -346,6 +359,12 @@ class CameraPool:
             truth rows stream into (then :attr:`rows` stays empty); None keeps every row
             in :attr:`rows`.
         cameras: indices into ``spec.sensors.cameras`` of the cameras rendered (None: all).
+
+    With workers, a camera's frames up to its first drawn one are rendered one at a time
+    (each waits for the one before; they draw nothing, so they are cheap), and the rest
+    ``warm`` (:meth:`sim.render.CameraRenderer.render`): the drawn frame that uploads
+    the meshes is then the camera's first, as in one process, whichever worker takes a
+    frame and whenever it starts.
     """
 
     MAX_IN_FLIGHT = 48
@@ -371,6 +390,8 @@ class CameraPool:
             {k: [] for k in schemas.BOX_FIELDS} for _ in self.cams
         ]
         self.frames_done = [0] * len(self.cams)
+        #: per camera: a frame of it has drawn something (its later frames render warm)
+        self.warm = [False] * len(self.cams)
         self.timing = {"render_s": 0.0, "encode_s": 0.0}
         self.workers = max(1, int(workers))
         #: one :class:`contracts.progress.Task` per camera, advanced as frames come back
@@ -408,16 +429,27 @@ class CameraPool:
             if fidx is None or fidx < self.frames_done[ci]:
                 continue
             self.frames_done[ci] = fidx + 1
-            if self._local is not None:
+            if self._local is not None:  # one process: its own history is the camera's
                 self._collect(self._local(ci, fidx, state))
-            else:
-                assert self._pool is not None
-                self._pending.append(self._pool.apply_async(_work, (ci, fidx, state)))
-                while len(self._pending) > self.MAX_IN_FLIGHT:
+                continue
+            assert self._pool is not None
+            job = self._pool.apply_async(_work, (ci, fidx, state, self.warm[ci]))
+            if not self.warm[ci]:
+                # the camera's first drawn frame may be this one: it must be drawn by a
+                # worker that drew none of this camera's frames, and every later frame
+                # must know it was drawn, so wait for it (and, to keep each camera's box
+                # rows in frame order, for everything queued before it)
+                while self._pending:
                     self._collect(self._pending.popleft().get())
+                self._collect(job.get())
+                continue
+            self._pending.append(job)
+            while len(self._pending) > self.MAX_IN_FLIGHT:
+                self._collect(self._pending.popleft().get())
 
-    def _collect(self, result: tuple[int, dict[str, list[Any]], float, float]) -> None:
-        ci, rows, t_render, t_encode = result
+    def _collect(self, result: tuple[int, dict[str, list[Any]], float, float, bool]) -> None:
+        ci, rows, t_render, t_encode, drawn = result
+        self.warm[ci] = self.warm[ci] or drawn
         target = self.box_files[ci].cols if self.box_files is not None else self.rows[ci]
         for k, v in rows.items():
             target[k].extend(v)

@@ -60,6 +60,9 @@ class RenderedFrame:
 
     rgb: np.ndarray  # (H, W, 3) uint8, after noise (before JPEG)
     mask: np.ndarray  # (H, W) uint16 object ids, 0 = background
+    #: the per-frame pass drew meshes (False: nothing dynamic in view, the frame is the
+    #: static image and the camera's tail); renderers without a first-draw state say True
+    drawn: bool = True
 
 
 #: off-screen renderers alive in this process (see :meth:`CameraRenderer.close`)
@@ -556,8 +559,21 @@ class CameraRenderer:
         mask[ys[ok], xs[ok]] = True
         return mask
 
-    def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
-        """Render the scene state ``state`` as camera frame ``frame_index``."""
+    def render(
+        self, state: TickState, frame_index: int, with_mask: bool = True, warm: bool = False
+    ) -> RenderedFrame:
+        """Render the scene state ``state`` as camera frame ``frame_index``.
+
+        The first frame this renderer draws anything in uploads the meshes into its GL
+        context, and that upload carries the meshes' unshaded vertex colours (every later
+        frame writes the shaded ones): a renderer's first drawn frame shows its people and
+        bags unshaded. That is the frozen bytes of every dataset's first drawn frame, so
+        it stays; but it makes a frame depend on the frames its process drew before.
+        ``warm`` says that an earlier frame of this camera was drawn (by this process or
+        by another render worker, :class:`sim.camera_job.CameraPool`): meshes then enter
+        the context shaded, as in a renderer that drew the earlier frames itself, and the
+        frame's bytes no longer depend on which process renders it.
+        """
 
         pr = self.pyrender
         # the skin uploads below are raw GL calls: with several cameras in one process the
@@ -565,7 +581,7 @@ class CameraRenderer:
         self.renderer._platform.make_current()
         self._pose_scene(state)
         for sk in (*self.person_meshes.values(), *self.luggage_meshes.values()):
-            sk.upload()
+            sk.upload(shaded_first=warm)
         windows = self._dynamic_windows()
         layers: list[Any] = []
         if windows:  # nothing dynamic in view: no pass at all
@@ -604,7 +620,7 @@ class CameraRenderer:
                 ids = seg[:, :, 0].astype(np.uint16) | (seg[:, :, 1].astype(np.uint16) << 8)
                 np.copyto(mask[y0:y1, x0:x1], ids, where=self._in_front_raw(raw, win))
         out, mask = self._finish(out, mask, frame_index, with_mask)
-        return RenderedFrame(out, mask)
+        return RenderedFrame(out, mask, drawn=bool(windows))
 
     def _apply_shadow(
         self, out: np.ndarray, shadow: tuple[np.ndarray, tuple[int, int, int, int]] | None
@@ -807,9 +823,14 @@ class _SkinnedMesh:
         self._pending = np.ascontiguousarray(data, dtype=np.float32)
         self.positions = self._pending[:, :3]
 
-    def upload(self) -> None:
+    def upload(self, shaded_first: bool = False) -> None:
         """Write the pending vertices into the GL buffer (or into the primitive before its
-        first upload); call with the renderer's context current."""
+        first upload); call with the renderer's context current.
+
+        Before the first upload pyrender builds the buffer from the primitive: positions
+        and normals are the pending ones, the colours stay the unshaded vertex colours
+        unless ``shaded_first`` (then the pending shaded colours, the buffer every later
+        upload writes: see :meth:`CameraRenderer.render`'s ``warm``)."""
         if self._pending is None:
             return
         data = self._pending
@@ -817,6 +838,8 @@ class _SkinnedMesh:
         if self.prim._vaid is None:  # not yet in the GL context: pyrender uploads it
             self.prim.positions = data[:, :3].copy()
             self.prim.normals = data[:, 3:6].copy()
+            if shaded_first:
+                self.prim.color_0 = data[:, -4:].copy()
             return
         from OpenGL.GL import GL_ARRAY_BUFFER, glBindBuffer, glBufferSubData
 

@@ -489,9 +489,14 @@ class FastCameraRenderer(CameraRenderer):
                 ids = gl.glReadPixels(x0, H - y1, w, h, gl.GL_RED_INTEGER, gl.GL_UNSIGNED_INT)
                 mask[y0:y1, x0:x1] = np.frombuffer(ids, np.uint32).reshape(h, w)[::-1]
 
-    def render(self, state: TickState, frame_index: int, with_mask: bool = True) -> RenderedFrame:
+    def render(
+        self, state: TickState, frame_index: int, with_mask: bool = True, warm: bool = False
+    ) -> RenderedFrame:
         """Render ``state`` as frame ``frame_index`` (module docstring); the mask is read
-        back only ``with_mask`` (it is drawn either way). Both passes are queued before
+        back only ``with_mask`` (it is drawn either way). ``warm`` is accepted for
+        :meth:`sim.render.CameraRenderer.render`'s sake and changes nothing: the static
+        vertex buffer holds every colour from the start, so no frame depends on the
+        frames drawn before it. Both passes are queued before
         the shadow is read, so the rasteriser draws the people while this thread blurs
         the shadow and lights the background."""
         from OpenGL import GL as gl
