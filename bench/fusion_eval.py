@@ -19,7 +19,11 @@ do not depend on which cameras are rendered with it). This script
     python -m bench.fusion_eval merge CAM3_DATASET OTHERS_DATASET OUT
     python -m bench.fusion_eval track OUT CAM [DATASET]
     python -m bench.fusion_eval combine OUT
+    python -m bench.fusion_eval report RESULTS OUT_A/summary.json …   # RESULTS.md / .json
     python -m bench.fusion_eval oracle TRUTH_DATASET OUT   # occlusion oracle, no pixels
+
+``combine`` also measures, in scenarios of :data:`MIDDLE_WALKER` (pets-s7), how much of
+the walker a group hides each run finds (:func:`walker_coverage`).
 """
 
 from __future__ import annotations
@@ -37,7 +41,16 @@ import numpy as np
 
 from pipeline.events.tracks import GroundTracks
 
-__all__ = ["combine", "merge", "oracle", "oracle_tracks", "track", "visible_fraction"]
+__all__ = [
+    "combine",
+    "merge",
+    "oracle",
+    "oracle_tracks",
+    "report",
+    "track",
+    "visible_fraction",
+    "walker_coverage",
+]
 
 
 def _link_tree(src: Path, dst: Path) -> None:
@@ -161,6 +174,65 @@ def union_score(run_dir: Path, dataset: Path, cameras: list[str]) -> dict[str, A
     return _ground(_ground_block(dataset, cameras, rows, n, DEFAULT_MIN_VISIBLE))
 
 
+#: scenario → truth id of the walker a group hides in cam3 (pets-s7: id 3, the middle of
+#: the three abreast, ids 4 and 5 walk 0.75 m to either side of it)
+MIDDLE_WALKER = {"pets-s7": 3}
+
+
+def walker_coverage(
+    run_dir: Path, dataset: Path, person_id: int, views: list[str], gate_m: float = 1.0
+) -> dict[str, Any]:
+    """How much of truth person ``person_id`` a run's ground person tracks find.
+
+    On every frame the truth persons that count in the union of ``views``
+    (:mod:`bench.truth_views`; one name: that camera's truth) and the run's person tracks
+    are matched one to one (Hungarian on ground distance, at most ``gate_m`` m), so a
+    track between two walkers of a group is given to one of them only.
+
+    Returns:
+        ``frames``: frames the person counts in the views; ``matched``: frames one track
+        is matched to it; ``share``: their ratio (None without frames); ``track_ids``:
+        distinct track ids matched to it; ``first_frame`` / ``last_frame`` of its
+        counted frames.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    from bench.truth import DEFAULT_MIN_VISIBLE
+    from bench.truth_views import views_truth
+    from contracts import paths
+    from contracts.io import read_table
+
+    truth = views_truth(dataset, views, DEFAULT_MIN_VISIBLE)
+    keep = ~truth.ignore & (truth.type == "person")
+    tf, tid = truth.frame[keep], truth.id[keep]
+    txy = np.stack([truth.x[keep], truth.y[keep]], axis=1)
+    t = read_table(run_dir / paths.TRACKS_GROUND, "tracks_ground")
+    col = {k: t.column(k).to_numpy(zero_copy_only=False) for k in ("frame", "id", "type", "x", "y")}
+    person = col["type"] != "luggage"  # "human" (the pipeline's person class)
+    hf, hid = col["frame"][person].astype(np.int64), col["id"][person].astype(np.int64)
+    hxy = np.stack([col["x"][person], col["y"][person]], axis=1).astype(float)
+    frames = np.unique(tf[tid == person_id])
+    matched, ids = 0, set()
+    for f in frames:
+        ti, hi = np.flatnonzero(tf == f), np.flatnonzero(hf == f)
+        if not hi.size:
+            continue
+        d = np.linalg.norm(txy[ti][:, None] - hxy[hi][None], axis=2)
+        rows, cols = linear_sum_assignment(np.where(d <= gate_m, d, 1e6))
+        for r, c in zip(rows, cols, strict=True):
+            if tid[ti[r]] == person_id and d[r, c] <= gate_m:
+                matched += 1
+                ids.add(int(hid[hi[c]]))
+    return {
+        "frames": int(frames.size),
+        "matched": matched,
+        "share": matched / frames.size if frames.size else None,
+        "track_ids": sorted(ids),
+        "first_frame": int(frames[0]) if frames.size else None,
+        "last_frame": int(frames[-1]) if frames.size else None,
+    }
+
+
 def combine(out: Path) -> dict[str, Any]:
     """Step 3: the cam3 and the fused run from the same tracks, scored."""
     from bench.score import score_run
@@ -187,8 +259,76 @@ def combine(out: Path) -> dict[str, Any]:
                         time.perf_counter())  # fmt: skip
         doc[name] = _summary(score_run(rd), run)
     doc["cam3"]["ground_on_union_of_views"] = union_score(out / "cam3", ds, order)
+    walker = MIDDLE_WALKER.get(str(manifest["scenario"]))
+    if walker is not None:
+        for name in ("cam3", "fused"):
+            doc[name]["middle_walker"] = {
+                "id": walker,
+                "cam3_view": walker_coverage(out / name, ds, walker, ["cam3"]),
+                "union_of_views": walker_coverage(out / name, ds, walker, order),
+            }
     (out / "summary.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
     return doc
+
+
+def _f(x: Any, nd: int = 3) -> str:
+    return "–" if x is None else f"{x:.{nd}f}" if isinstance(x, float) else str(x)
+
+
+def _events_cell(run: dict[str, Any]) -> str:
+    errs = ", ".join(f"{t} {e:+d}" for t, e in run["events"]) or "none"
+    extra = [f"{run[k]} {k}" for k in ("missed", "false") if run.get(k)]
+    return "; ".join([errs, *extra])
+
+
+def _walker_cell(run: dict[str, Any], view: str) -> str:
+    w = (run.get("middle_walker") or {}).get(view)
+    if not w or not w["frames"]:
+        return "–"
+    return f"{w['matched']}/{w['frames']} ({w['share']:.0%}), {len(w['track_ids'])} ids"
+
+
+def report(summaries: list[Path], out: Path, note: str = "") -> dict[str, Any]:
+    """``OUT.json`` (the ``summary.json`` of every cell) and ``OUT.md`` (one row per cell and
+    run: events, persons involved, luggage error, ground MOTA / IDF1 on the union of the
+    views and on cam3's view, and how much of the middle walker each run finds)."""
+    cells = [json.loads(p.read_text()) for p in summaries]
+    out.with_suffix(".json").write_text(json.dumps({"note": note, "cells": cells}, indent=1) + "\n")
+    head = ("| seed | run | events (frame error) | persons (truth) | luggage error m | "
+            "ground MOTA / IDF1, union of views | ground MOTA / IDF1, cam3's view | "
+            "middle walker matched, union | middle walker matched, cam3's view |")  # fmt: skip
+    lines = [head, "|" + "---|" * 9]
+    for c in cells:
+        for name in ("cam3", "fused"):
+            r = c[name]
+            union = r["ground"] if name == "fused" else r.get("ground_on_union_of_views")
+            own = r.get("ground_reference_view") if name == "fused" else r["ground"]
+            pi = r["persons_involved"] or {}
+            row = [str(c["seed"]), name, _events_cell(r),
+                   f"{pi.get('detected')} ({pi.get('truth')})", _f(r["luggage_xy_error_m"], 2),
+                   f"{_f((union or {}).get('MOTA'))} / {_f((union or {}).get('IDF1'))}",
+                   f"{_f((own or {}).get('MOTA'))} / {_f((own or {}).get('IDF1'))}",
+                   _walker_cell(r, "union_of_views"), _walker_cell(r, "cam3_view")]  # fmt: skip
+            lines.append("| " + " | ".join(row) + " |")
+    fus = ["", "| seed | tracks in (per camera) | groups | of several views | unseen by cam3 |",
+           "|---|---|---|---|---|"]  # fmt: skip
+    for c in cells:
+        f = c["fused"].get("fusion") or {}
+        tin = ", ".join(f"{k} {v}" for k, v in (f.get("tracks_in") or {}).items())
+        fus.append(f"| {c['seed']} | {tin} | {f.get('groups')} | {f.get('multi_view')} | "
+                   f"{f.get('unseen_by_reference')} |")  # fmt: skip
+    md = ["# Four-camera fusion on pets-s7 from pixels (`bench/fusion_eval.py`)", "",
+          "Regenerate (per seed S; seed 0's cam3 from `vigil generate pets-s7 --seed 0 "
+          "--camera cam3`, held-out seeds' from `bench.heldout --mode pixels`):", "",
+          "    vigil generate pets-s7 --seed S --camera cam1 --camera cam2 --camera cam4 "
+          "--workers 1 --out OTHERS",
+          "    python -m bench.fusion_eval merge CAM3_DATASET OTHERS OUT",
+          "    for c in cam3 cam1 cam2 cam4; do python -m bench.fusion_eval track OUT $c; done",
+          "    python -m bench.fusion_eval combine OUT",
+          "    python -m bench.fusion_eval report bench/results/fusion_s7 OUT_0/summary.json …",
+          "", note, "", *lines, *fus, ""]  # fmt: skip
+    out.with_suffix(".md").write_text("\n".join(md))
+    return {"cells": cells}
 
 
 def main(argv: list[str]) -> int:
@@ -200,6 +340,9 @@ def main(argv: list[str]) -> int:
         print(json.dumps(oracle(Path(argv[1]), Path(argv[2])), default=str))
     elif argv[:1] == ["combine"] and len(argv) == 2:
         print(json.dumps(combine(Path(argv[1])), indent=1, default=str))
+    elif argv[:1] == ["report"] and len(argv) >= 3:
+        note = os.environ.get("FUSION_NOTE", "")
+        report([Path(a) for a in argv[2:]], Path(argv[1]), note)
     else:
         print(__doc__.split("\n\n")[-1], file=sys.stderr)
         return 2
@@ -268,7 +411,7 @@ def oracle_tracks(
         xy[i, traj["frame"][sel]] = np.stack([traj["x"][sel], traj["y"][sel]], 1)
     present = np.isfinite(xy[..., 0])
     vis = visible_fraction(cam, xy, present) >= min_visible
-    cols: dict[str, list] = {k: [] for k in ("frame", "id", "kind", "x", "y")}
+    cols: dict[str, list] = {k: [] for k in ("frame", "id", "type", "x", "y")}
     next_id = 1
     towards = cam.center[:2] - np.nan_to_num(xy)
     towards /= np.maximum(np.linalg.norm(towards, axis=2, keepdims=True), 1e-9)
