@@ -437,10 +437,9 @@ class CameraPool:
             if not self.warm[ci]:
                 # the camera's first drawn frame may be this one: it must be drawn by a
                 # worker that drew none of this camera's frames, and every later frame
-                # must know it was drawn, so wait for it (and, to keep each camera's box
-                # rows in frame order, for everything queued before it)
-                while self._pending:
-                    self._collect(self._pending.popleft().get())
+                # must know it was drawn, so wait for it (the camera's earlier frames are
+                # all back, so its box rows stay in frame order; other cameras' frames
+                # stay queued, their rows go to their own files)
                 self._collect(job.get())
                 continue
             self._pending.append(job)
