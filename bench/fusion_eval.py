@@ -43,6 +43,7 @@ from pipeline.events.tracks import GroundTracks
 
 __all__ = [
     "combine",
+    "coverage",
     "merge",
     "oracle",
     "oracle_tracks",
@@ -182,47 +183,59 @@ MIDDLE_WALKER = {"pets-s7": 3}
 def walker_coverage(
     run_dir: Path, dataset: Path, person_id: int, views: list[str], gate_m: float = 1.0
 ) -> dict[str, Any]:
-    """How much of truth person ``person_id`` a run's ground person tracks find.
-
-    On every frame the truth persons that count in the union of ``views``
-    (:mod:`bench.truth_views`; one name: that camera's truth) and the run's person tracks
-    are matched one to one (Hungarian on ground distance, at most ``gate_m`` m), so a
-    track between two walkers of a group is given to one of them only.
-
-    Returns:
-        ``frames``: frames the person counts in the views; ``matched``: frames one track
-        is matched to it; ``share``: their ratio (None without frames); ``track_ids``:
-        distinct track ids matched to it; ``first_frame`` / ``last_frame`` of its
-        counted frames.
-    """
-    from scipy.optimize import linear_sum_assignment
-
+    """:func:`coverage` of truth person ``person_id`` by a run's ground person tracks
+    (``tracks_ground.parquet``), against the truth of the union of ``views``
+    (:mod:`bench.truth_views`; one name: that camera's truth)."""
     from bench.truth import DEFAULT_MIN_VISIBLE
     from bench.truth_views import views_truth
     from contracts import paths
     from contracts.io import read_table
 
-    truth = views_truth(dataset, views, DEFAULT_MIN_VISIBLE)
-    keep = ~truth.ignore & (truth.type == "person")
-    tf, tid = truth.frame[keep], truth.id[keep]
-    txy = np.stack([truth.x[keep], truth.y[keep]], axis=1)
     t = read_table(run_dir / paths.TRACKS_GROUND, "tracks_ground")
     col = {k: t.column(k).to_numpy(zero_copy_only=False) for k in ("frame", "id", "type", "x", "y")}
     person = col["type"] != "luggage"  # "human" (the pipeline's person class)
-    hf, hid = col["frame"][person].astype(np.int64), col["id"][person].astype(np.int64)
-    hxy = np.stack([col["x"][person], col["y"][person]], axis=1).astype(float)
+    rows = (col["frame"][person].astype(np.int64), col["id"][person].astype(np.int64),
+            np.stack([col["x"][person], col["y"][person]], axis=1).astype(float))  # fmt: skip
+    return coverage(views_truth(dataset, views, DEFAULT_MIN_VISIBLE), rows, person_id, gate_m)
+
+
+def coverage(
+    truth: Any,
+    rows: tuple[np.ndarray, np.ndarray, np.ndarray],
+    person_id: int,
+    gate_m: float = 1.0,
+) -> dict[str, Any]:
+    """How much of truth person ``person_id`` the person tracks ``rows`` = (frame (N,),
+    id (N,), xy (N, 2) m) find.
+
+    On every frame the truth persons that count (``truth``: a
+    :class:`bench.truth.TruthObjects`, don't-care rows left out) and the tracks are
+    matched one to one (Hungarian on ground distance, at most ``gate_m`` m), so the track
+    of a neighbour in a group is not counted for the person between them.
+
+    Returns:
+        ``frames``: frames the person counts; ``matched``: frames a track is matched to
+        it; ``share``: their ratio (None without frames); ``track_ids``: distinct track
+        ids matched to it; ``first_frame`` / ``last_frame`` of its counted frames.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    keep = ~truth.ignore & (truth.type == "person")
+    tf, tid = truth.frame[keep], truth.id[keep]
+    txy = np.stack([truth.x[keep], truth.y[keep]], axis=1)
+    hf, hid, hxy = rows
     frames = np.unique(tf[tid == person_id])
     matched, ids = 0, set()
-    for f in frames:
+    for f in frames.tolist():
         ti, hi = np.flatnonzero(tf == f), np.flatnonzero(hf == f)
         if not hi.size:
             continue
         d = np.linalg.norm(txy[ti][:, None] - hxy[hi][None], axis=2)
-        rows, cols = linear_sum_assignment(np.where(d <= gate_m, d, 1e6))
-        for r, c in zip(rows, cols, strict=True):
-            if tid[ti[r]] == person_id and d[r, c] <= gate_m:
-                matched += 1
-                ids.add(int(hid[hi[c]]))
+        r, c = linear_sum_assignment(np.where(d <= gate_m, d, 1e6))
+        hit = [k for k in range(r.size) if tid[ti[r[k]]] == person_id and d[r[k], c[k]] <= gate_m]
+        if hit:
+            matched += 1
+            ids.add(int(hid[hi[c[hit[0]]]]))
     return {
         "frames": int(frames.size),
         "matched": matched,
