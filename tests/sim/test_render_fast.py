@@ -26,25 +26,36 @@ def _states(sim, times: tuple[float, ...]):
     return [s for s in sim.ticks() if s.tick in want]
 
 
-@pytest.mark.render
-def test_fast_masks_agree_with_default_and_bag_takes_carrier_id(base_spec):
-    """Per object, the fast mask covers the default's pixels (IoU ≥ 0.9); a carried bag
-    is in its carrier's id, a set-down one in its own; the images differ little."""
+@pytest.fixture(scope="module")
+def renderers():
+    """(states at 2.0 s and 6.5 s, default renderer, fast renderer) of the small scene,
+    without noise; one pair for the module (each renderer starts a GL context)."""
+    import copy
+
     from sim.render import CameraRenderer
     from sim.render_fast import FastCameraRenderer
     from sim.simulate import Simulation
+    from tests.conftest import BASE
 
-    spec = _small(base_spec)
+    spec = _small(copy.deepcopy(BASE))
     sim = Simulation(spec, seed=0, duration=7.0)
     cam = PinholeCamera.from_spec(spec.sensors.cameras[0])
     states = _states(sim, (2.0, 6.5))
     rd = CameraRenderer(cam, sim, noise_sigma=0.0)
     rf = FastCameraRenderer(cam, sim, noise_sigma=0.0)
     try:
-        frames = [(s, rd.render(s, s.tick), rf.render(s, s.tick)) for s in states]
+        yield states, rd, rf
     finally:
         rf.close()
         rd.close()
+
+
+@pytest.mark.render
+def test_fast_masks_agree_with_default_and_bag_takes_carrier_id(renderers):
+    """Per object, the fast mask covers the default's pixels (IoU ≥ 0.9); a carried bag
+    is in its carrier's id, a set-down one in its own; the images differ little."""
+    states, rd, rf = renderers
+    frames = [(s, rd.render(s, s.tick), rf.render(s, s.tick)) for s in states]
     carried_seen = down_seen = False
     for s, a, b in frames:
         ids = set(np.unique(a.mask)) - {0}
@@ -63,23 +74,17 @@ def test_fast_masks_agree_with_default_and_bag_takes_carrier_id(base_spec):
 
 
 @pytest.mark.render
-def test_fast_mask_is_where_the_image_shows_people(base_spec):
+def test_fast_mask_is_where_the_image_shows_people(renderers):
     """Without shadows or noise, every pixel the fast frame changes from the static
     image is in its mask (truth from the same pass as the image)."""
-    from sim.render_fast import FastCameraRenderer
-    from sim.simulate import Simulation
-
-    spec = _small(base_spec, shadows=False)
-    sim = Simulation(spec, seed=0, duration=3.0)
-    cam = PinholeCamera.from_spec(spec.sensors.cameras[0])
-    (s,) = _states(sim, (2.0,))
-    r = FastCameraRenderer(cam, sim, noise_sigma=0.0)
+    states, _, r = renderers
+    s, strength = states[0], r.shadow_strength
+    r.shadow_strength = 0.0  # the people's shadows off (the static image keeps its own)
     try:
         fr = r.render(s, s.tick)
-        bg = r.bg_rgb
     finally:
-        r.close()
-    changed = (fr.rgb != bg).any(axis=2)
+        r.shadow_strength = strength
+    changed = (fr.rgb != r.bg_rgb).any(axis=2)
     assert changed.sum() > 30
     assert not (changed & (fr.mask == 0)).any()
     assert changed[fr.mask > 0].mean() > 0.9
@@ -125,7 +130,7 @@ def test_manifest_records_fast_profile(base_spec, tmp_path):
     from sim.generate import generate
 
     spec = _small(base_spec)
-    path, _ = generate(spec, tmp_path / "ds", seed=0, duration=0.5, render_profile="fast")
+    path, _ = generate(spec, tmp_path / "ds", seed=0, duration=0.1, render_profile="fast")
     man = json.loads((path / "manifest.json").read_text())
     assert man["render_profile"] == "fast"
     assert all(s.get("render_profile") == "fast" for s in man["sensors"] if s["type"] == "camera")
