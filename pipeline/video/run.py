@@ -84,6 +84,7 @@ from pipeline.video.ground_plane import GroundPlaneMapper, away_offsets, smooth_
 from pipeline.video.hidden_feet import HiddenFeetConfig, head_ground_points, hidden_mask
 from pipeline.video.human_tracker import HumanTracker, HumanTrackerConfig
 from pipeline.video.mot_io import rows_from_frames, write_mot
+from pipeline.video.parts import PartsConfig, merge_stacked_parts
 from pipeline.video.plausibility import (
     LuggageConfig,
     PlausibilityConfig,
@@ -187,6 +188,8 @@ class VideoPipelineConfig:
             that blob is one standing person's silhouette (:mod:`pipeline.video.snap`):
             the blob is measured every frame, the detector every ``detect_every``-th.
         combine: blob/human combination thresholds.
+        parts: join two human tracks that are the stacked torso and legs of one person
+            (:mod:`pipeline.video.parts`), their union box kept.
         plausibility: drop human boxes whose size does not fit a person standing at
             their ground point, and fragments inside another human box
             (:mod:`pipeline.video.plausibility`).
@@ -250,6 +253,7 @@ class VideoPipelineConfig:
     human_tracker: HumanTrackerConfig = field(default_factory=HumanTrackerConfig)
     snap: SnapConfig = field(default_factory=SnapConfig)
     combine: CombineConfig = field(default_factory=CombineConfig)
+    parts: PartsConfig = field(default_factory=PartsConfig)
     luggage: LuggageConfig = field(default_factory=LuggageConfig)
     plausibility: PlausibilityConfig = field(default_factory=PlausibilityConfig)
     stitch: StitchConfig = field(default_factory=StitchConfig)
@@ -569,6 +573,7 @@ class CameraTracker:
         combined = combine_trajectories(human, blob, cfg.combine)
         n_combined = len(combined.sources)
         switches = {str(i): v for i, v in sorted(cuts.items())}
+        combined, parts = merge_stacked_parts(combined, mapper, cfg.parts)
         combined, duplicates = merge_duplicates(combined, mapper, cfg.stitch)
         combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
         combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
@@ -581,6 +586,7 @@ class CameraTracker:
             "combined_tracks": n_combined,
             "identity_switches_cut": switches,
             "joined_through_blobs": {str(i): v for i, v in sorted(joins.items())},
+            "stacked_parts_merged": {str(i): v for i, v in sorted(parts.items())},
             "duplicates_merged": {str(i): v for i, v in sorted(duplicates.items())},
             "plausibility_dropped": dropped,
             "stitched": {str(i): v for i, v in sorted(stitched.items())},
