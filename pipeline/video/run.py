@@ -573,9 +573,9 @@ class CameraTracker:
         combined = combine_trajectories(human, blob, cfg.combine)
         n_combined = len(combined.sources)
         switches = {str(i): v for i, v in sorted(cuts.items())}
-        combined, parts = merge_stacked_parts(combined, mapper, cfg.parts)
         combined, duplicates = merge_duplicates(combined, mapper, cfg.stitch)
         combined, dropped = filter_implausible(combined, mapper, cfg.plausibility)
+        combined, parts = merge_stacked_parts(combined, mapper, cfg.parts)
         combined, stitched = stitch_tracks(combined, mapper, cfg.stitch)
         combined, holes = join_hole_fragments(combined, mapper, cfg.stitch)
         self.timer.add("combine", time.perf_counter() - t0)
