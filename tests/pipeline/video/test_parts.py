@@ -10,19 +10,6 @@ from pipeline.video.parts import PartsConfig, merge_stacked_parts, stacked_frame
 from pipeline.video.trajectory import Trajectory
 
 
-def _mapper() -> GroundPlaneMapper:
-    """Camera at (1, −8, 4) m looking at (0, 2, 0), no distortion."""
-    c = np.array([1.0, -8.0, 4.0])
-    z = np.array([0.0, 2.0, 0.0]) - c
-    z /= np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    r = np.stack([x, np.cross(z, x), z])
-    return GroundPlaneMapper(
-        {"K": [[800, 0, 360], [0, 800, 288], [0, 0, 1]], "R": r.tolist(), "t": (-r @ c).tolist()}
-    )
-
-
 def _span(m: GroundPlaneMapper, x: float, y: float, z0: float, z1: float, w: float):
     """Image box (x, y, w, h) px from height ``z0`` to ``z1`` (m) above ground point (x, y)."""
     lo, hi = m.world_to_image(np.array([[x, y, z0], [x, y, z1]]))
@@ -37,8 +24,10 @@ def _tracks(*tracks: tuple[int, dict[int, tuple[float, float, float, float]]]) -
     return CombinedTracks(frames, {tid: ("human", tid) for tid, _ in tracks}, {})
 
 
-def test_legs_and_torso_of_one_walker_become_one_track_with_the_whole_box() -> None:
-    m = _mapper()
+def test_legs_and_torso_of_one_walker_become_one_track_with_the_whole_box(
+    pets_mapper: GroundPlaneMapper,
+) -> None:
+    m = pets_mapper
     x = {f: -2.0 + 0.04 * f for f in range(60)}
     legs = {f: _span(m, x[f], 2.0, 0.0, 0.8, 30.0) for f in range(0, 60)}
     torso = {f: _span(m, x[f], 2.0, 0.9, 1.75, 34.0) for f in range(10, 50)}
@@ -55,16 +44,25 @@ def test_legs_and_torso_of_one_walker_become_one_track_with_the_whole_box() -> N
     assert off == {}
 
 
-def test_two_people_one_behind_the_other_stay_two() -> None:
-    m = _mapper()
-    near = {f: _span(m, -1.0, 1.0, 0.0, 1.75, 30.0) for f in range(40)}
-    far = {f: _span(m, -1.0, 3.0, 0.0, 1.75, 24.0) for f in range(40)}  # 2 m further
+def test_two_people_one_behind_the_other_stay_two(pets_mapper: GroundPlaneMapper) -> None:
+    m = pets_mapper
+    near = {f: _span(m, 0.5, -0.5, 0.0, 1.75, 30.0) for f in range(40)}
+    far = {f: _span(m, -0.5, 0.5, 0.0, 1.75, 24.0) for f in range(40)}  # 1.4 m behind on the ray
     _, mapping = merge_stacked_parts(_tracks((1, near), (2, far)), m, PartsConfig())
-    assert mapping == {}  # the lower box is a whole person, not legs
+    assert mapping == {}  # their union is 1.3 persons tall
+    # a lower box that is a whole person is no legs, even where the union would fit
+    above = {f: _span(m, 0.5, -0.5, 1.5, 2.05, 24.0) for f in range(40)}
+    _, mapping = merge_stacked_parts(_tracks((1, near), (2, above)), m, PartsConfig())
+    assert mapping == {}
+    loose = PartsConfig(max_part_ratio=1.1)
+    _, mapping = merge_stacked_parts(_tracks((1, near), (2, above)), m, loose)
+    assert mapping == {2: 1}
 
 
-def test_parts_side_by_side_or_too_few_frames_are_not_joined() -> None:
-    m = _mapper()
+def test_parts_side_by_side_or_too_few_frames_are_not_joined(
+    pets_mapper: GroundPlaneMapper,
+) -> None:
+    m = pets_mapper
     legs = {f: _span(m, 0.0, 2.0, 0.0, 0.8, 30.0) for f in range(40)}
     aside = {f: _span(m, 1.0, 2.0, 0.9, 1.75, 30.0) for f in range(40)}  # 1 m to the side
     common, ok, _ = stacked_frames(Trajectory(1, legs), Trajectory(2, aside), m, PartsConfig())
