@@ -5,7 +5,8 @@ metres, world frame):
 
 1. every track is median-smoothed and put on one frame grid
    (:func:`pipeline.events.tracks.grid_tracks`), interpolated over gaps of at most
-   ``max_gap_s`` (2 s) and absent inside longer ones;
+   ``max_gap_s`` (2 s) and absent inside longer ones; a human track's detached runs
+   shorter than ``ghost_s`` (0.5 s) are dropped first (ghosts);
 2. **drop-off D** (Eq. 4), for every luggage–human pair and frame f, with
    E1 = "the luggage track did not exist ``lag_s`` (0.1 s) ago", E2 = "the luggage
    exists now", E3 = person–luggage distance (m), true when <= ``d_dropoff_m``
@@ -85,6 +86,16 @@ class LeftLuggageConfig:
     #: a track is interpolated over gaps of at most this long (s) and absent inside
     #: longer ones (0 = interpolate over any gap)
     max_gap_s: NonNegFloat = 2.0
+    #: a human track's run of samples shorter than this (s), cut off from the rest of
+    #: the track by gaps longer than ``ghost_gap_s`` and either beyond ``max_gap_s`` of
+    #: it or out of reach at ``ghost_jump_m_s``, is a ghost and dropped
+    #: (:func:`pipeline.events.tracks.ghost_pieces`: a lost owner's id re-acquired
+    #: for a few frames on his bag); 0 = keep every sample
+    ghost_s: NonNegFloat = 0.5
+    ghost_gap_s: NonNegFloat = 0.2  #: see ``ghost_s``: the gap (s) that cuts a track
+    #: see ``ghost_s``: a piece farther from its neighbour than this speed (m/s) times
+    #: the gap between them is out of reach (a brisk walk is about 1.7 m/s)
+    ghost_jump_m_s: PosFloat = 2.0
     lag_s: PosFloat = 0.1  #: "a small time ago" for E1 of both models
     d_dropoff_m: PosFloat = 1.5  #: E3 of drop-off
     prior: Probability = 0.5  #: P(D) and P(A)
@@ -171,6 +182,15 @@ class LeftLuggageConfig:
                     f"{name} = {getattr(self, name)} can never be exceeded: with all "
                     f"{n_evidence} pieces of evidence true the posterior is {best:.4f}"
                 )
+
+    def grid(self, tracks: GroundTracks) -> TrackGrid:
+        """``tracks`` on the frame grid (:func:`~pipeline.events.tracks.grid_tracks`)
+        with this config's smoothing, gap and ghost settings."""
+        fps = tracks.fps
+        max_gap = frames_for(self.max_gap_s, fps) if self.max_gap_s else None
+        ghost, ghost_gap = frames_for(self.ghost_s, fps), frames_for(self.ghost_gap_s, fps)
+        return grid_tracks(tracks, self.smoothing_frames, max_gap, ghost, ghost_gap,
+                           self.ghost_jump_m_s)  # fmt: skip
 
     def handoff(self) -> Handoff | None:
         """The owner-chain parameters (:class:`~pipeline.events.identity.Handoff`), or
@@ -430,11 +450,7 @@ def detect_left_luggage(
     ``config.smoothing_frames``) or an already built :class:`TrackGrid`.
     """
     cfg = config if config is not None else LeftLuggageConfig()
-    if isinstance(tracks, TrackGrid):
-        grid = tracks
-    else:
-        max_gap = frames_for(cfg.max_gap_s, tracks.fps) if cfg.max_gap_s else None
-        grid = grid_tracks(tracks, cfg.smoothing_frames, max_gap)
+    grid = tracks if isinstance(tracks, TrackGrid) else cfg.grid(tracks)
     fps = grid.fps
     lag = max(1, frames_for(cfg.lag_s, fps))
     n_frames = frames_for(cfg.unattended_s, fps)

@@ -30,10 +30,9 @@ import pyarrow.parquet as pq
 from contracts import paths, schemas
 from contracts.event_rules import LEFT_LUGGAGE_TYPES, SCENE_TYPES, sort_events
 from contracts.io import write_events
-from contracts.pets_rules import frames_for
 from pipeline.events.left_luggage import LeftLuggageConfig, LeftLuggageResult, detect_left_luggage
 from pipeline.events.scene import detect_scene_events
-from pipeline.events.tracks import GroundTracks, grid_tracks
+from pipeline.events.tracks import GroundTracks
 
 __all__ = ["event_counts", "posterior_table", "run_events"]
 
@@ -105,9 +104,8 @@ def run_events(
     reports: dict[bool, dict[str, Any]] = {}
     result_ctx: LeftLuggageResult | None = None
     grid = None
-    max_gap = frames_for(cfg.max_gap_s, tracks.fps) if cfg.max_gap_s else None
     if len(tracks):
-        grid = grid_tracks(tracks, cfg.smoothing_frames, max_gap)
+        grid = cfg.grid(tracks)
     for ctx in (True, False):
         c = dataclasses.replace(cfg, contextual_rule=ctx)
         if len(tracks) == 0:
@@ -132,7 +130,7 @@ def run_events(
         owners = {int(d["luggage_id"]): int(d["owner_id"]) for d in result_ctx.drop_offs}
         scene_grid = grid
         if scene_tracks is not None and len(scene_tracks):
-            scene_grid = grid_tracks(scene_tracks, cfg.smoothing_frames, max_gap)
+            scene_grid = cfg.grid(scene_tracks)
         scene = detect_scene_events(scene_grid, owners, handoff=cfg.handoff())
         reports[True]["events"] = sort_events([*reports[True]["events"], *scene])
     reports[True]["event_types"] = [*LEFT_LUGGAGE_TYPES, *SCENE_TYPES]

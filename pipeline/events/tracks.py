@@ -17,7 +17,14 @@ import numpy as np
 
 from pipeline.events.features import median_smooth
 
-__all__ = ["KINDS", "GroundTracks", "TrackGrid", "grid_tracks", "read_ground_tracks"]
+__all__ = [
+    "KINDS",
+    "GroundTracks",
+    "TrackGrid",
+    "ghost_pieces",
+    "grid_tracks",
+    "read_ground_tracks",
+]
 
 #: object kinds the left-luggage models distinguish
 KINDS = ("human", "luggage")
@@ -165,13 +172,74 @@ class TrackGrid:
         return int(idx[0]), int(idx[-1])
 
 
+def ghost_pieces(
+    frames: np.ndarray,
+    xy: np.ndarray,
+    min_frames: int,
+    gap_frames: int,
+    apart_frames: int | None,
+    jump_m_s: float,
+    fps: float,
+) -> np.ndarray:
+    """(N,) bool: the samples of one track (sorted ``frames``, (N,) int; ``xy``, (N, 2)
+    ground positions, m) that lie in a *ghost piece*.
+
+    A *piece* is a run of samples cut off from the rest of the track by more than
+    ``gap_frames`` missing frames. A piece of fewer than ``min_frames`` samples (not the
+    track's longest) is a ghost when every neighbouring piece it has (before, after) is
+    either *apart* from it — more than ``apart_frames`` missing frames between them
+    (the grid's ``max_gap``: the track is absent there; None = never) — or *too far*
+    for the gap: reaching it needs more than ``jump_m_s`` (m/s) between the facing
+    samples. 0 for ``min_frames`` = no ghosts.
+
+    Why: a person tracker that has lost someone re-acquires the id for a few frames
+    on whatever still blob is left where they stood — their bag. pets-s7 held-out
+    seed 9: the owner's id came back on the bag for 2 frames 13 s after he left;
+    pets-s5 seed 6: for 2 frames 1 s after, 2.6 m behind him. Those frames read as
+    "the owner is back at the bag". A still person detected on and off (a piece where
+    the neighbours are) is no ghost."""
+    n = frames.size
+    ghost = np.zeros(n, dtype=bool)
+    if min_frames <= 0 or n == 0:
+        return ghost
+    cuts = np.flatnonzero(np.diff(frames) - 1 > gap_frames) + 1  # first index of each new run
+    starts = np.concatenate([[0], cuts])
+    stops = np.concatenate([cuts, [n]])  # exclusive
+    if starts.size == 1:
+        return ghost
+    longest = int(np.argmax(stops - starts))
+
+    def detached(i: int, j: int) -> bool:  # sample i of the piece, j of its neighbour
+        missing = abs(int(frames[j]) - int(frames[i])) - 1
+        if apart_frames is not None and missing > apart_frames:
+            return True
+        dt = (missing + 1) / fps
+        return float(np.hypot(*(xy[j] - xy[i]))) > jump_m_s * dt
+
+    for k, (a, b) in enumerate(zip(starts, stops, strict=True)):
+        if k == longest or b - a >= min_frames:
+            continue
+        before = k == 0 or detached(a, a - 1)
+        after = k == starts.size - 1 or detached(b - 1, b)
+        ghost[a:b] = before and after
+    return ghost
+
+
 def grid_tracks(
-    tracks: GroundTracks, smoothing_frames: int = 5, max_gap_frames: int | None = None
+    tracks: GroundTracks,
+    smoothing_frames: int = 5,
+    max_gap_frames: int | None = None,
+    ghost_frames: int = 0,
+    ghost_gap_frames: int = 0,
+    ghost_jump_m_s: float = 2.0,
 ) -> TrackGrid:
     """Smooth each track with a median filter of ``smoothing_frames`` samples (odd,
     1 = off) and place it on the contiguous frame grid of the whole recording.
 
-    Smoothing runs over each track's own samples in frame order (edges use the
+    First the *ghost pieces* of every human track are dropped (:func:`ghost_pieces`
+    with ``ghost_frames``, ``ghost_gap_frames``, ``max_gap_frames`` and
+    ``ghost_jump_m_s``, on the raw positions; ``ghost_frames`` 0 = none). Smoothing runs over
+    each track's own samples in frame order (edges use the
     nearest sample, see :func:`pipeline.events.features.median_smooth`); frames
     missing inside a track are then linearly interpolated, across gaps of at most
     ``max_gap_frames`` frames (None = any gap); inside longer gaps the track is absent.
@@ -187,6 +255,10 @@ def grid_tracks(
     for k, tid in enumerate(ids):
         sel = np.flatnonzero(tracks.id == tid)
         sel = sel[np.argsort(tracks.frame[sel], kind="stable")]
+        if tracks.kind[sel[0]] == "human":
+            raw = np.stack([tracks.x[sel], tracks.y[sel]], axis=1)
+            sel = sel[~ghost_pieces(tracks.frame[sel], raw, ghost_frames, ghost_gap_frames,
+                                    max_gap_frames, ghost_jump_m_s, tracks.fps)]  # fmt: skip
         fr = tracks.frame[sel]
         pos = median_smooth(np.stack([tracks.x[sel], tracks.y[sel]], axis=1), smoothing_frames)
         kinds[k] = tracks.kind[sel[0]]
