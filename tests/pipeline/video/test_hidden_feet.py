@@ -95,3 +95,23 @@ def test_objects_in_front_count_only_when_switched_on() -> None:
     assert not hidden_mask(1, frames, boxes, per_frame, HiddenFeetConfig()).any()
     on = hidden_mask(1, frames, boxes, per_frame, HiddenFeetConfig(in_front=True))
     assert on.tolist() == [True, False]
+
+
+def test_a_tall_box_keeps_the_end_that_continues_the_track(pets_mapper) -> None:
+    # a walk with 1.8 m boxes; from frame 30 on the box is 60 px taller
+    m = pets_mapper
+    path = [(-2.0 + 0.05 * k, 1.0) for k in range(40)]
+    base = np.array([_person_box(m, p, 1.8) for p in path])
+    none = np.zeros(len(base), dtype=bool)
+    below = base.copy()  # someone nearer: the extra height is their feet below
+    below[30:, 3] += 60.0
+    xy = head_ground_points(m, below, none, HiddenFeetConfig())
+    np.testing.assert_allclose(xy, np.array(path), atol=0.05)
+    above = base.copy()  # someone farther: the extra height is their head above
+    above[30:, 1] -= 60.0
+    above[30:, 3] += 60.0
+    xy = head_ground_points(m, above, none, HiddenFeetConfig())
+    np.testing.assert_allclose(xy, np.array(path), atol=0.05)
+    # the head alone (tall_continuity off) puts that walk more than 1 m too far
+    head = head_ground_points(m, above, none, HiddenFeetConfig(tall_continuity=False))
+    assert np.hypot(*(head[35] - path[35])) > 1.0
