@@ -45,6 +45,7 @@ __all__ = [
     "MedianBackground",
     "Mog2Background",
     "clean_mask",
+    "enclosed_shadow",
 ]
 
 
@@ -66,6 +67,10 @@ class BackgroundConfig:
             bounds of a cast shadow (shadows are darker: ratio below 1).
         shadow_chroma_max: maximum chromaticity distortion
             ``|I - alpha B| / |B|`` of a shadow pixel (dimensionless).
+        shadow_fill_rows: a shadow-test pixel with foreground above and below it in its
+            column, the gap at most this many rows (processing resolution), is
+            foreground (:func:`enclosed_shadow`: a pale shirt, not a cast shadow);
+            0 = off.
         open_size, close_size: square kernel sizes (px at processing
             resolution) of the morphological opening (speckle removal) and
             closing (hole filling); 0 disables the step.
@@ -78,6 +83,7 @@ class BackgroundConfig:
     noise_k: NonNegFloat = 4.0
     shadow_ratio_min: Fraction = 0.4
     shadow_ratio_max: Fraction = 0.92
+    shadow_fill_rows: NonNegInt = 30
     shadow_chroma_max: Fraction = 0.08
     open_size: NonNegInt = 3
     close_size: NonNegInt = 5
@@ -130,6 +136,36 @@ def clean_mask(mask: NDArray[np.uint8], open_size: int, close_size: int) -> NDAr
         k = np.ones((close_size, close_size), np.uint8)
         out = cv2.morphologyEx(out, cv2.MORPH_CLOSE, k)
     return out
+
+
+def enclosed_shadow(
+    solid: NDArray[np.bool_], shadow: NDArray[np.bool_], max_rows: int
+) -> NDArray[np.bool_]:
+    """(H, W) bool: the ``shadow`` pixels that lie in a column between two ``solid``
+    (foreground, not shadow) pixels — above and below — with only shadow pixels
+    between them, the whole gap at most ``max_rows`` rows (0 = none).
+
+    A cast shadow lies on the floor around the feet, so in the image it has no object
+    of its own below *and* above it in the same column; a pale, unsaturated shirt in
+    front of a bright floor passes the brightness/chromaticity shadow test, but has
+    the head above it and the legs or a bag below (pets-s2 held-out seed 10, pets-s5
+    seed 5: the standing owner's torso was "shadow", the person was lost, the head
+    became a "bag"). Those pixels are foreground."""
+    h = solid.shape[0]
+    if max_rows <= 0 or h == 0:
+        return np.zeros_like(shadow)
+    big = np.int32(max_rows + 1)
+    up = np.empty(solid.shape, np.int32)  # rows to the nearest solid pixel above, via shadow
+    down = np.empty(solid.shape, np.int32)
+    prev = np.full(solid.shape[1], big, np.int32)
+    for r in range(h):
+        prev = np.where(solid[r], 0, np.where(shadow[r], np.minimum(prev + 1, big), big))
+        up[r] = prev
+    prev = np.full(solid.shape[1], big, np.int32)
+    for r in range(h - 1, -1, -1):
+        prev = np.where(solid[r], 0, np.where(shadow[r], np.minimum(prev + 1, big), big))
+        down[r] = prev
+    return shadow & (up + down - 1 <= max_rows)
 
 
 def _work_size(shape: tuple[int, ...], scale: float) -> tuple[int, int]:
@@ -260,6 +296,7 @@ class MedianBackground:
             & (alpha <= cfg.shadow_ratio_max)
             & (chroma2 <= cfg.shadow_chroma_max**2)
         )
+        shadow &= ~enclosed_shadow(fg & ~shadow, shadow, cfg.shadow_fill_rows)
         small = ((fg & ~shadow).astype(np.uint8)) * np.uint8(255)
         small = clean_mask(small, cfg.open_size, cfg.close_size)
         return _to_full_res(small, shadow, frame.shape)
