@@ -72,6 +72,7 @@ __all__ = [
     "GLIMPSE_S",
     "LEFT_LUGGAGE_TYPES",
     "LOITER_S",
+    "PRESENCE_DEFINITION",
     "PRESENCE_GAP_S",
     "RULE_DEFAULTS",
     "SCENE_TYPES",
@@ -174,6 +175,18 @@ BODY_HEIGHT_FRACTIONS = (0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95)
 BODY_SIDE_OFFSETS_M = (-0.15, 0.0, 0.15)
 #: height of a posture as a fraction of the standing height (others: 1)
 POSTURE_HEIGHT = {"sit": 0.7, "fall": 0.6, "get_up": 0.6, "lie": 0.25}
+#: the "in the scene" rule's constants, as ``truth/events.json`` states them
+#: (``definitions.scene_presence``)
+PRESENCE_DEFINITION: dict[str, object] = {
+    "rule": "filmed by the ground camera: more than filmed_min_fraction of the body points "
+    "inside the image and not hidden by an opaque static prop; runs shorter than glimpse_s "
+    "dropped (contracts/event_rules.py: filmed, drop_glimpses)",
+    "filmed_min_fraction": FILMED_MIN_FRACTION,
+    "glimpse_s": GLIMPSE_S,
+    "body_height_fractions": list(BODY_HEIGHT_FRACTIONS),
+    "body_side_offsets_m": list(BODY_SIDE_OFFSETS_M),
+    "posture_height": dict(POSTURE_HEIGHT),
+}
 #: the boxes of :func:`filmed`: (B, 7) rows ``cx, cy, cz, sx, sy, sz, yaw`` (world m,
 #: full sizes, rad about z)
 N_BOX_FIELDS = 7

@@ -38,7 +38,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contracts.event_rules import LEFT_LUGGAGE_TYPES, RULE_DEFAULTS, SCENE_TYPES, sort_events
+from contracts.event_rules import (
+    LEFT_LUGGAGE_TYPES,
+    PRESENCE_DEFINITION,
+    RULE_DEFAULTS,
+    SCENE_TYPES,
+    sort_events,
+)
 from contracts.pets_rules import (
     ALARM_M,
     ATTEND_MIN_S,
@@ -189,6 +195,7 @@ def events_document(
             "distance, no second party within 1 m for 2 s) for 30 consecutive seconds; "
             "the scene event types: contracts/event_rules.py",
             "scene_rules": {k: dict(v) for k, v in RULE_DEFAULTS.items()},
+            "scene_presence": PRESENCE_DEFINITION,
         },
     }
     if targets:
