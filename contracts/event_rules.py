@@ -215,28 +215,47 @@ def body_points(
     return pts.reshape(p.shape[0], -1, 3)
 
 
+def _wrap(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Angles ``a`` (rad) wrapped into [−π, π)."""
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
 def hidden_by_boxes(
     origin: ArrayLike, points: ArrayLike, boxes: ArrayLike
 ) -> NDArray[np.bool_]:
     """(M,) bool: the segment from ``origin`` (3,) to each of ``points`` (M, 3) passes
     through one of ``boxes`` (B, :data:`N_BOX_FIELDS`) before reaching the point (exact
-    slab test in each box's frame; a point inside a box is hidden)."""
+    slab test in each box's frame; a point inside a box is hidden). Only the points
+    whose bearing from ``origin`` lies within a box's bearing interval are tested
+    against it (the rest cannot be behind it)."""
     o = np.asarray(origin, dtype=float)
     q = np.asarray(points, dtype=float).reshape(-1, 3)
     hidden = np.zeros(q.shape[0], dtype=bool)
+    bearing = np.arctan2(q[:, 1] - o[1], q[:, 0] - o[0])
     for b in np.asarray(boxes, dtype=float).reshape(-1, N_BOX_FIELDS):
         c, s = np.cos(b[6]), np.sin(b[6])
+        half = b[3:6] / 2
+        idx = np.flatnonzero(~hidden)
+        a0 = np.arctan2(b[1] - o[1], b[0] - o[0])
+        ox, oy = c * (o[0] - b[0]) + s * (o[1] - b[1]), -s * (o[0] - b[0]) + c * (o[1] - b[1])
+        if abs(ox) > half[0] or abs(oy) > half[1]:  # seen from outside: a bearing span < π
+            sx, sy = np.array([1, 1, -1, -1]) * half[0], np.array([1, -1, 1, -1]) * half[1]
+            cx, cy = b[0] + c * sx - s * sy - o[0], b[1] + s * sx + c * sy - o[1]
+            rel = _wrap(np.arctan2(cy, cx) - a0)
+            prel = _wrap(bearing[idx] - a0)
+            idx = idx[(prel >= rel.min() - 1e-9) & (prel <= rel.max() + 1e-9)]
+        if not idx.size:
+            continue
         R = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])  # world → box
         lo = R @ (o - b[:3])
-        d = (q - b[:3]) @ R.T - lo
-        half = b[3:6] / 2
+        d = (q[idx] - b[:3]) @ R.T - lo
         with np.errstate(divide="ignore", invalid="ignore"):
             t1 = (-half - lo) / d
             t2 = (half - lo) / d
         tmin = np.where(d == 0, np.where(np.abs(lo) <= half, -np.inf, np.inf), np.minimum(t1, t2))
         tmax = np.where(d == 0, np.where(np.abs(lo) <= half, np.inf, -np.inf), np.maximum(t1, t2))
         enter, leave = tmin.max(axis=1), tmax.min(axis=1)
-        hidden |= (enter <= leave) & (leave >= 0) & (enter <= 1)
+        hidden[idx] |= (enter <= leave) & (leave >= 0) & (enter <= 1)
     return hidden
 
 
