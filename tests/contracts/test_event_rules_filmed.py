@@ -62,3 +62,32 @@ def test_glimpses_shorter_than_half_a_second_are_dropped() -> None:
 
 def test_posture_height() -> None:
     assert posture_height(1.8, "stand") == 1.8 and np.isclose(posture_height(1.8, "sit"), 1.26)
+
+
+def _brute(origin: np.ndarray, pts: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """The segment–box test by sampling each segment densely (no culling)."""
+    t = np.linspace(0.0, 1.0, 2001)
+    out = np.zeros(len(pts), dtype=bool)
+    for b in boxes:
+        c, s = np.cos(b[6]), np.sin(b[6])
+        for k, p in enumerate(pts):
+            seg = origin + t[:, None] * (p - origin) - b[:3]
+            lx, ly = c * seg[:, 0] + s * seg[:, 1], -s * seg[:, 0] + c * seg[:, 1]
+            inside = (np.abs(lx) < b[3] / 2) & (np.abs(ly) < b[4] / 2)
+            inside &= np.abs(seg[:, 2]) < b[5] / 2
+            out[k] |= bool(inside.any())
+    return out
+
+
+def test_bearing_culling_agrees_with_sampled_segments() -> None:
+    rng = np.random.default_rng(7)
+    origin = np.array([0.3, -0.2, 4.0])
+    boxes = np.column_stack([rng.uniform(-4, 4, (6, 2)), rng.uniform(0.2, 1.5, 6),
+                             rng.uniform(0.3, 1.5, (6, 2)), rng.uniform(0.4, 3.0, 6),
+                             rng.uniform(-np.pi, np.pi, 6)])  # fmt: skip
+    boxes[0, :2] = origin[:2]  # the camera above a box: no culling for that one
+    pts = np.column_stack([rng.uniform(-6, 6, (60, 2)), rng.uniform(0.0, 2.0, 60)])
+    got = hidden_by_boxes(origin, pts, boxes)
+    want = _brute(origin, pts, boxes)
+    assert got.any() and (~got).any()
+    np.testing.assert_array_equal(got, want)
