@@ -50,8 +50,11 @@ def occluder_boxes(env: Any) -> np.ndarray:
 
 def scene_inputs(sim: Any) -> dict[str, Any]:
     """The keyword arguments of :func:`scene_events` that come from a
-    :class:`~sim.simulate.Simulation`: standing heights and the occluding props."""
-    heights = {int(k): float(a.height) for k, a in sim.appearance.items()}
+    :class:`~sim.simulate.Simulation`: standing heights (m, as ``truth/objects.json``
+    records them) and the occluding props."""
+    # the height as truth/objects.json records it (4 decimals), so that a reader of the
+    # dataset (the oracle, bench.oracle_scene) decides presence on the same numbers
+    heights = {int(k): float(a.to_dict()["height"]) for k, a in sim.appearance.items()}
     return {"heights": heights, "boxes": occluder_boxes(sim.spec.environment)}
 
 
