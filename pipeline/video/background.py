@@ -70,7 +70,10 @@ class BackgroundConfig:
         shadow_fill_rows: a shadow-test pixel with foreground above and below it in its
             column, the gap at most this many rows (processing resolution), is
             foreground (:func:`enclosed_shadow`: a pale shirt, not a cast shadow);
-            0 = off.
+            0 = off (the default). 30 fixed pets-s2 held-out seed 10 (the standing
+            owner kept: both events found, MOTA 0.48 → 0.97) but broke seed 6
+            (−7/−23 → −167/−180 frames: the fill joins only the column under the
+            head, so a pale torso becomes a thin strip and the person splits).
         open_size, close_size: square kernel sizes (px at processing
             resolution) of the morphological opening (speckle removal) and
             closing (hole filling); 0 disables the step.
@@ -83,7 +86,7 @@ class BackgroundConfig:
     noise_k: NonNegFloat = 4.0
     shadow_ratio_min: Fraction = 0.4
     shadow_ratio_max: Fraction = 0.92
-    shadow_fill_rows: NonNegInt = 30
+    shadow_fill_rows: NonNegInt = 0
     shadow_chroma_max: Fraction = 0.08
     open_size: NonNegInt = 3
     close_size: NonNegInt = 5
