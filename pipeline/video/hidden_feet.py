@@ -124,14 +124,17 @@ def head_ground_points(
     boxes: NDArray[np.float64],
     hidden: NDArray[np.bool_],
     cfg: HiddenFeetConfig,
+    covered: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.float64]:
     """(N, 2) ground points (m) of one person's (N, 4) boxes: the bottom-centre ground
     point where the feet are seen, the head-based one where ``hidden`` (N,) or where
     the box is more than ``tall_ratio`` × the track's median height tall at its bottom
     point (its bottom is someone nearer's feet: the blob of both; with
     ``tall_continuity`` the bottom-centre one instead when it is nearer the previous
-    frame's point, :func:`_nearer`) — if the track has at least ``min_seen_frames``
-    seen frames to measure the height from. Boxes in frame order."""
+    frame's point, :func:`_nearer`, unless ``covered`` (N,) says another object's box
+    stands over the box's bottom there, :func:`feet_hidden`: then the bottom is that
+    object's) — if the track has at least ``min_seen_frames`` seen frames to measure
+    the height from. Boxes in frame order."""
     b = np.asarray(boxes, dtype=float).reshape(-1, 4)
     xy = mapper.boxes_to_ground(b)
     hidden = np.asarray(hidden, dtype=bool).copy()
@@ -160,7 +163,7 @@ def head_ground_points(
         height = float(np.median(implied[seen_idx[lo : lo + k]]))
         top = [[b[i, 0] + b[i, 2] / 2.0, b[i, 1]]]
         xy[i] = mapper.image_to_ground(top, z=height)[0]
-        if tall[i] and i > 0 and cfg.tall_continuity:
+        if tall[i] and i > 0 and cfg.tall_continuity and not (covered is not None and covered[i]):
             xy[i] = _nearer(xy[i - 1], xy[i], bottom[i])
     return xy
 
@@ -186,11 +189,14 @@ def hidden_mask(
     boxes: NDArray[np.float64],
     per_frame: Mapping[int, Sequence[tuple[int, Sequence[float]]]],
     cfg: HiddenFeetConfig,
+    always: bool = False,
 ) -> NDArray[np.bool_]:
     """(N,) feet-hidden flags of track ``tid``'s boxes (N, 4) at ``frames`` (N,), the
-    other objects of each frame taken from ``per_frame`` (frame → (track id, box))."""
+    other objects of each frame taken from ``per_frame`` (frame → (track id, box));
+    all False unless ``cfg.in_front`` or ``always`` (the ``covered`` mask of
+    :func:`head_ground_points`)."""
     out = np.zeros(len(frames), dtype=bool)
-    if not cfg.enabled or not cfg.in_front:
+    if not cfg.enabled or not (cfg.in_front or always):
         return out
     for k, (f, box) in enumerate(zip(frames.tolist(), boxes, strict=True)):
         others = [ob for oid, ob in per_frame.get(int(f), ()) if oid != tid]

@@ -372,7 +372,8 @@ def ground_tracks_from_combined(
             xy = mapper.image_to_ground(centres, z=flat_luggage_height_m / 2.0)
         elif kind == "human" and hidden_feet is not None and hidden_feet.enabled:
             hidden = hidden_mask(tid, frames, boxes, per_frame, hidden_feet)
-            xy = head_ground_points(mapper, boxes, hidden, hidden_feet)
+            covered = hidden_mask(tid, frames, boxes, per_frame, hidden_feet, always=True)
+            xy = head_ground_points(mapper, boxes, hidden, hidden_feet, covered)
         else:
             xy = mapper.boxes_to_ground(boxes)
         ok = np.all(np.isfinite(xy), axis=1)
