@@ -115,3 +115,23 @@ def test_a_tall_box_keeps_the_end_that_continues_the_track(pets_mapper) -> None:
     # the head alone (tall_continuity off) puts that walk more than 1 m too far
     head = head_ground_points(m, above, none, HiddenFeetConfig(tall_continuity=False))
     assert np.hypot(*(head[35] - path[35])) > 1.0
+    # a box whose bottom slides down over a bag in front: the bottom is the bag's, and
+    # where that bag's box covers it the head is kept although the bottom point drifts
+    # with no jump
+    slide = base.copy()
+    slide[:, 3] += np.clip(np.arange(len(slide)) - 20, 0, None) * 6.0
+    covered = np.arange(len(slide)) >= 20
+    xy = head_ground_points(m, slide, none, HiddenFeetConfig(), covered)
+    np.testing.assert_allclose(xy[30:], np.array(path[30:]), atol=0.05)
+    drift = head_ground_points(m, slide, none, HiddenFeetConfig())
+    assert np.hypot(*(drift[39] - path[39])) > 0.5
+
+
+def test_the_covered_mask_ignores_the_in_front_switch() -> None:
+    from pipeline.video.hidden_feet import hidden_mask
+
+    person, bag = (100.0, 100.0, 40.0, 100.0), (110.0, 170.0, 20.0, 32.0)
+    frames, boxes = np.array([0, 1]), np.array([person, person])
+    per_frame = {0: [(1, person), (2, bag)], 1: [(1, person)]}
+    out = hidden_mask(1, frames, boxes, per_frame, HiddenFeetConfig(), always=True)
+    assert out.tolist() == [True, False]
