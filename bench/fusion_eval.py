@@ -44,6 +44,7 @@ from pipeline.events.tracks import GroundTracks
 __all__ = [
     "combine",
     "coverage",
+    "fp_sources",
     "merge",
     "oracle",
     "oracle_tracks",
@@ -246,6 +247,60 @@ def coverage(
     }
 
 
+def _person_rows(run_dir: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from contracts import paths
+    from contracts.io import read_table
+
+    t = read_table(run_dir / paths.TRACKS_GROUND, "tracks_ground")
+    c = {k: t.column(k).to_numpy(zero_copy_only=False) for k in ("frame", "id", "type", "x", "y")}
+    m = c["type"] != "luggage"
+    return c["frame"][m], c["id"][m], np.stack([c["x"][m], c["y"][m]], 1).astype(float)
+
+
+def fp_sources(out: Path, gate_m: float = 1.0) -> dict[str, int]:
+    """Where the fused run's person positions come from and which of them match: each
+    fused row (``OUT/fused``) is ``ref`` when the cam3 run (``OUT/cam3``) has a track
+    within 1 cm on that frame (the reference camera's position), else ``other`` (the
+    other views' offset-corrected mean); it is ``matched`` when the per-frame Hungarian
+    match to the union-of-views truth (≤ ``gate_m``) takes it, else unmatched at its
+    distance to the nearest truth object (counting or don't-care): ``≤1 m`` (a
+    duplicate, or a don't-care object), ``1-2 m``, ``>2 m``. Keys ``SOURCE/CLASS``."""
+    from scipy.optimize import linear_sum_assignment
+
+    from bench.truth_views import views_truth
+
+    ds = out / "dataset"
+    manifest = json.loads((ds / "manifest.json").read_text())
+    views = [s["name"] for s in manifest["sensors"] if s.get("type", "camera") == "camera"]
+    tr = views_truth(ds, views)
+    keep = ~tr.ignore & (tr.type == "person")
+    tf, txy = tr.frame[keep], np.stack([tr.x[keep], tr.y[keep]], 1)
+    af, axy = tr.frame, np.stack([tr.x, tr.y], 1)
+    ff, _, fxy = _person_rows(out / "fused")
+    cf, _, cxy = _person_rows(out / "cam3")
+    counts: dict[str, int] = {}
+    for f in np.unique(ff).tolist():
+        hi, ti, ci = np.flatnonzero(ff == f), np.flatnonzero(tf == f), np.flatnonzero(cf == f)
+        ref = np.zeros(hi.size, bool)
+        if ci.size:
+            ref = np.linalg.norm(fxy[hi][:, None] - cxy[ci][None], axis=2).min(1) < 0.01
+        hit = np.zeros(hi.size, bool)
+        if ti.size:
+            d = np.linalg.norm(fxy[hi][:, None] - txy[ti][None], axis=2)
+            r, c = linear_sum_assignment(np.where(d <= gate_m, d, 1e6))
+            hit[r[d[r, c] <= gate_m]] = True
+        ai = np.flatnonzero(af == f)
+        for k in range(hi.size):
+            if hit[k]:
+                cls = "matched"
+            else:
+                dn = np.linalg.norm(axy[ai] - fxy[hi[k]], axis=1).min() if ai.size else np.inf
+                cls = "≤1 m" if dn <= 1 else "1-2 m" if dn <= 2 else ">2 m"
+            key = f"{'ref' if ref[k] else 'other'}/{cls}"
+            counts[key] = counts.get(key, 0) + 1
+    return dict(sorted(counts.items()))
+
+
 def combine(out: Path) -> dict[str, Any]:
     """Step 3: the cam3 and the fused run from the same tracks, scored."""
     from bench.score import score_run
@@ -280,6 +335,7 @@ def combine(out: Path) -> dict[str, Any]:
                 "cam3_view": walker_coverage(out / name, ds, walker, ["cam3"]),
                 "union_of_views": walker_coverage(out / name, ds, walker, order),
             }
+    doc["fused"]["position_sources"] = fp_sources(out)
     (out / "summary.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
     return doc
 
@@ -330,6 +386,14 @@ def report(summaries: list[Path], out: Path, note: str = "") -> dict[str, Any]:
         tin = ", ".join(f"{k} {v}" for k, v in (f.get("tracks_in") or {}).items())
         fus.append(f"| {c['seed']} | {tin} | {f.get('groups')} | {f.get('multi_view')} | "
                    f"{f.get('unseen_by_reference')} |")  # fmt: skip
+    keys = sorted({k for c in cells for k in (c["fused"].get("position_sources") or {})})
+    src = ["", "Fused person rows by source and match (`fp_sources`; ref = cam3's position, "
+           "other = the other views'; unmatched rows by distance to the nearest truth object):",
+           "", "| seed | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]  # fmt: skip
+    for c in cells:
+        ps = c["fused"].get("position_sources") or {}
+        src.append(f"| {c['seed']} | " + " | ".join(str(ps.get(k, 0)) for k in keys) + " |")
+    fus += src
     md = ["# Four-camera fusion on pets-s7 from pixels (`bench/fusion_eval.py`)", "",
           "Regenerate (per seed S; seed 0's cam3 from `vigil generate pets-s7 --seed 0 "
           "--camera cam3`, held-out seeds' from `bench.heldout --mode pixels`):", "",
