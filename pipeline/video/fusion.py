@@ -17,7 +17,10 @@ close together on the frames they share. :func:`fuse_ground_tracks` associates t
    layer's ``ground_camera``, cam3 in PETS scenes) when one of its tracks covers the
    frame, else the mean over the other cameras of their positions corrected by the
    camera's median offset from the reference on the frames both saw the object (so the
-   fused track does not jump when the reference view loses it);
+   fused track does not jump when the reference view loses it); such a position is
+   dropped when reaching it from the group's previous position would take more than
+   ``max_speed_mps`` (plus ``gate_m`` of slack): a view's track that slid onto someone
+   else once the person left would otherwise put the person back, say, beside their bag;
 4. a group the reference camera never saw is kept only if ``min_views`` cameras saw it
    (a false track of one camera does not become a person); groups of the reference
    camera are always kept, so with a single camera the fusion returns its tracks.
@@ -58,6 +61,10 @@ class FusionConfig:
         min_views: cameras that must see an object the reference camera never saw.
         luggage: ``reference`` (luggage tracks of the reference camera only) or
             ``fused`` (grouped across cameras like people).
+        max_speed_mps: fastest ground speed, m/s, from a group's previous position to a
+            position of the other views (frames the reference camera does not see): a
+            farther one is dropped (module docstring, step 3); 3 m/s, a run, as the laser
+            tracker's limit.
     """
 
     enabled: bool = False
@@ -67,6 +74,7 @@ class FusionConfig:
     luggage: Literal["reference", "fused"] = "reference"
     #: minimum length (frames) of a kept group
     min_frames: NonNegInt = 10
+    max_speed_mps: PosFloat = 3.0
 
 
 @dataclass
@@ -156,8 +164,12 @@ def _group(tracks: list[_Track], cfg: FusionConfig) -> list[list[int]]:
     return [sorted(m) for _, m in sorted(members.items())]
 
 
-def _fused_path(group: list[_Track], reference: str) -> tuple[np.ndarray, np.ndarray]:
-    """Frames (n,) and positions (n, 2) of one group (module docstring, step 3)."""
+def _fused_path(
+    group: list[_Track], reference: str, fps: float, max_speed_mps: float, slack_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frames (n,) and positions (n, 2) m of one group (module docstring, step 3): the
+    other views' positions that the group could not reach from its previous position at
+    ``max_speed_mps`` (m/s, frames at ``fps``) plus ``slack_m`` are left out."""
     ref = [t for t in group if t.cam == reference]
     others = [t for t in group if t.cam != reference]
     ref_pos: dict[int, np.ndarray] = {}
@@ -180,12 +192,17 @@ def _fused_path(group: list[_Track], reference: str) -> tuple[np.ndarray, np.nda
         for f, p in zip(t.frames.tolist(), t.xy, strict=True):
             if f not in ref_pos:
                 sums.setdefault(f, []).append(p + offset[t.cam])
-    frames = np.asarray(sorted(set(ref_pos) | set(sums)), dtype=np.int64)
-    xy = np.asarray(
-        [ref_pos[f] if f in ref_pos else np.mean(sums[f], axis=0) for f in frames.tolist()],
-        dtype=float,
-    ).reshape(-1, 2)
-    return frames, xy
+    kept_f: list[int] = []
+    kept_xy: list[np.ndarray] = []
+    for f in sorted(set(ref_pos) | set(sums)):
+        p = ref_pos[f] if f in ref_pos else np.mean(sums[f], axis=0)
+        if f not in ref_pos and kept_f:
+            reach = max_speed_mps * (f - kept_f[-1]) / fps + slack_m
+            if float(np.linalg.norm(p - kept_xy[-1])) > reach:
+                continue
+        kept_f.append(f)
+        kept_xy.append(p)
+    return np.asarray(kept_f, dtype=np.int64), np.asarray(kept_xy, dtype=float).reshape(-1, 2)
 
 
 def fuse_ground_tracks(
@@ -228,7 +245,7 @@ def fuse_ground_tracks(
         if reference not in cams and len(cams) < cfg.min_views:
             dropped += 1
             continue
-        frames, xy = _fused_path(g, reference)
+        frames, xy = _fused_path(g, reference, fps, cfg.max_speed_mps, cfg.gate_m)
         if frames.size < max(cfg.min_frames, 1):
             dropped += 1
             continue

@@ -119,3 +119,21 @@ def test_other_views_luggage_ignored_by_default() -> None:
 def test_bad_reference_raises() -> None:
     with pytest.raises(ValueError, match="reference camera"):
         fuse_ground_tracks({"cam1": tracks()}, "cam3")
+
+
+def test_another_views_jump_after_the_reference_lost_the_person_is_dropped() -> None:
+    """The reference sees A on frames 0-49; cam1 follows A on 0-79 and then, on frames
+    100-104, has the person 10 m back (its track slid onto someone else): faster than
+    ``max_speed_mps``, so those frames are left out; frames 50-79 are kept."""
+    ref = tracks((1, "human", 0, 49, (0, 0), (0.04, 0)))
+    c1 = tracks((5, "human", 0, 79, (0.2, 0), (0.04, 0)))
+    jump = tracks((5, "human", 100, 104, (-7.0, 0), (0, 0)))
+    c1 = GroundTracks(*(np.concatenate([getattr(c1, k), getattr(jump, k)])
+                        for k in ("frame", "t", "id", "kind", "x", "y")))  # fmt: skip
+    out, _ = fuse_ground_tracks({"cam3": ref, "cam1": c1}, "cam3")
+    ((f, xy),) = by_id(out).values()
+    assert f.tolist() == list(range(80))
+    assert np.allclose(xy[50:, 0], 0.04 * np.arange(50, 80))  # cam1 corrected by its offset
+    slow = FusionConfig(enabled=True, max_speed_mps=100.0)
+    ((f, _),) = by_id(fuse_ground_tracks({"cam3": ref, "cam1": c1}, "cam3", slow)[0]).values()
+    assert f.tolist() == [*range(80), *range(100, 105)]
