@@ -8,7 +8,7 @@ streaming path's event settings and the drop-off owners of
 ``dataset/truth/events.json`` (:func:`pipeline.events.scoring.score_event_types`: within
 10 s; theft, bag swap also within 1.5 m). Seconds per cell, no rendering, no video
 stage, no tracking scores: for a change to the scene layer or to the truth rule (re-derive
-the truth first: ``python -m sim.truth_scene CELL/dataset``). ``--run NAME`` picks the run
+the truth first: ``python -m sim.rederive_truth CELL/dataset``). ``--run NAME`` picks the run
 directory (default: the first ``run-*`` with tracks). Prints one line per cell and a table
 per scenario and type: truth, missed, false, median and worst |frame error|, and the cells
 whose every truth event is within 50 frames (loitering, 2 s) / 25 frames (theft, 1 s).

@@ -50,7 +50,7 @@ DATASET: tuple[Entry | str, ...] = (
         "it: more than 20 % of its body points inside the image and not hidden by a "
         "static prop, glimpses under 0.5 s dropped (`contracts.event_rules.filmed`; since "
         "session 8, before: its root point in the image). The truth of a dataset made "
-        "before is re-derived without rendering by `python -m sim.truth_scene DATASET`.",
+        "before is re-derived without rendering by `python -m sim.rederive_truth DATASET`.",
     ),
     ("Objects", paths.OBJECTS, (models.Objects, m_truth.TruthObject), ""),
     ("Activities", paths.ACTIVITIES, (models.Activities, m_truth.Activity), ""),

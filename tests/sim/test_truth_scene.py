@@ -106,7 +106,7 @@ def test_rederive_rewrites_only_the_events_of_a_dataset(tmp_path, base_spec) -> 
     from contracts.errors import VigilError
     from scenarios.spec import spec_from_dict
     from sim.generate import generate
-    from sim.truth_scene import rederive
+    from sim.rederive_truth import rederive
 
     spec = spec_from_dict({**base_spec, "duration": 2.0})
     ds, _ = generate(spec, tmp_path / "ds", seed=0, render=False, lasers=False)
