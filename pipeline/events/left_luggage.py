@@ -96,6 +96,13 @@ class LeftLuggageConfig:
     #: see ``ghost_s``: a piece farther from its neighbour than this speed (m/s) times
     #: the gap between them is out of reach (a brisk walk is about 1.7 m/s)
     ghost_jump_m_s: PosFloat = 2.0
+    #: a human track's short piece (``ghost_s``) cut off by gaps or by jumps beyond
+    #: ``ghost_jump_m_s`` plus ``ghost_slack_m``, lying within this (m) of a luggage
+    #: track's median position, is a ghost too
+    #: (:func:`pipeline.events.tracks.bag_ghosts`: the id re-acquired on the bag a frame
+    #: or two after the owner's last sample); 0 = off
+    ghost_bag_m: NonNegFloat = 0.5
+    ghost_slack_m: NonNegFloat = 0.5  #: see ``ghost_bag_m``: ground-point noise, m
     lag_s: PosFloat = 0.1  #: "a small time ago" for E1 of both models
     d_dropoff_m: PosFloat = 1.5  #: E3 of drop-off
     prior: Probability = 0.5  #: P(D) and P(A)
@@ -190,7 +197,7 @@ class LeftLuggageConfig:
         max_gap = frames_for(self.max_gap_s, fps) if self.max_gap_s else None
         ghost, ghost_gap = frames_for(self.ghost_s, fps), frames_for(self.ghost_gap_s, fps)
         return grid_tracks(tracks, self.smoothing_frames, max_gap, ghost, ghost_gap,
-                           self.ghost_jump_m_s)  # fmt: skip
+                           self.ghost_jump_m_s, self.ghost_bag_m, self.ghost_slack_m)  # fmt: skip
 
     def handoff(self) -> Handoff | None:
         """The owner-chain parameters (:class:`~pipeline.events.identity.Handoff`), or

@@ -8,6 +8,7 @@ median-smoothed, with detection gaps inside a track linearly interpolated.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ __all__ = [
     "KINDS",
     "GroundTracks",
     "TrackGrid",
+    "bag_ghosts",
     "ghost_pieces",
     "grid_tracks",
     "read_ground_tracks",
@@ -225,6 +227,72 @@ def ghost_pieces(
     return ghost
 
 
+def bag_ghosts(
+    frames: np.ndarray,
+    xy: np.ndarray,
+    min_frames: int,
+    gap_frames: int,
+    apart_frames: int | None,
+    jump_m_s: float,
+    fps: float,
+    bags: list[tuple[int, int, float, float]],
+    near_m: float,
+    slack_m: float,
+) -> np.ndarray:
+    """(N,) bool: the samples of one human track (as :func:`ghost_pieces`) in a short
+    piece that lies *on a bag* and is cut off from the rest of the track by gaps or by
+    jumps no person makes.
+
+    Pieces are cut where more than ``gap_frames`` frames are missing, and also where
+    consecutive samples are farther apart than ``jump_m_s`` (m/s) times their time step
+    plus ``slack_m`` (m, the ground point's noise). A piece of fewer than ``min_frames``
+    samples (not the track's longest) whose mean position is within ``near_m`` (m) of a
+    bag — ``bags``: (first frame, last frame, x, y) of each luggage track, its median
+    position, m — during that bag's life, and whose neighbours (before, after) are
+    apart (more than ``apart_frames`` missing) or out of reach (the same speed plus
+    slack), is a ghost. 0 for ``min_frames`` or ``near_m`` = none.
+
+    Why: the gap rule of :func:`ghost_pieces` misses a re-acquisition that follows the
+    owner's last sample after only a frame or two. pets-s2 seed 0: the leaving owner's
+    track is 1.1 m from the bag at frame 1527, on the bag (0.04–0.19 m) at 1530–1540,
+    then 3.7 m away at 1552, so both clocks started 17 frames late."""
+    n = frames.size
+    ghost = np.zeros(n, dtype=bool)
+    if min_frames <= 0 or near_m <= 0 or n < 2 or not bags:
+        return ghost
+    df = np.diff(frames)
+    step = np.hypot(*np.diff(xy, axis=0).T)
+    jump = step > jump_m_s * df / fps + slack_m
+    cuts = np.flatnonzero((df - 1 > gap_frames) | jump) + 1
+    starts = np.concatenate([[0], cuts])
+    stops = np.concatenate([cuts, [n]])  # exclusive
+    if starts.size == 1:
+        return ghost
+    longest = int(np.argmax(stops - starts))
+
+    def detached(i: int, j: int) -> bool:
+        missing = abs(int(frames[j]) - int(frames[i])) - 1
+        if apart_frames is not None and missing > apart_frames:
+            return True
+        reach = jump_m_s * (missing + 1) / fps + slack_m
+        return float(np.hypot(*(xy[j] - xy[i]))) > reach
+
+    for k, (a, b) in enumerate(zip(starts, stops, strict=True)):
+        if k == longest or b - a >= min_frames:
+            continue
+        cx, cy = xy[a:b].mean(axis=0)
+        on_bag = any(
+            f0 <= frames[a] and frames[b - 1] <= f1 and math.hypot(cx - x, cy - y) <= near_m
+            for f0, f1, x, y in bags
+        )
+        if not on_bag:
+            continue
+        before = k == 0 or detached(a, a - 1)
+        after = k == starts.size - 1 or detached(b - 1, b)
+        ghost[a:b] = before and after
+    return ghost
+
+
 def grid_tracks(
     tracks: GroundTracks,
     smoothing_frames: int = 5,
@@ -232,13 +300,17 @@ def grid_tracks(
     ghost_frames: int = 0,
     ghost_gap_frames: int = 0,
     ghost_jump_m_s: float = 2.0,
+    ghost_bag_m: float = 0.0,
+    ghost_slack_m: float = 0.5,
 ) -> TrackGrid:
     """Smooth each track with a median filter of ``smoothing_frames`` samples (odd,
     1 = off) and place it on the contiguous frame grid of the whole recording.
 
     First the *ghost pieces* of every human track are dropped (:func:`ghost_pieces`
     with ``ghost_frames``, ``ghost_gap_frames``, ``max_gap_frames`` and
-    ``ghost_jump_m_s``, on the raw positions; ``ghost_frames`` 0 = none). Smoothing runs over
+    ``ghost_jump_m_s``, on the raw positions; ``ghost_frames`` 0 = none), then the pieces
+    on a bag (:func:`bag_ghosts`, ``ghost_bag_m`` m of a luggage track's median position,
+    ``ghost_slack_m`` m of ground-point noise; ``ghost_bag_m`` 0 = none). Smoothing runs over
     each track's own samples in frame order (edges use the
     nearest sample, see :func:`pipeline.events.features.median_smooth`); frames
     missing inside a track are then linearly interpolated, across gaps of at most
@@ -252,13 +324,25 @@ def grid_tracks(
     xy = np.full((ids.size, frames.size, 2), np.nan)
     present = np.zeros((ids.size, frames.size), dtype=bool)
     kinds = np.empty(ids.size, dtype=object)
+    bags: list[tuple[int, int, float, float]] = []
+    if ghost_bag_m > 0:
+        for tid in ids:
+            s_ = tracks.id == tid
+            if tracks.kind[s_][0] == "luggage":
+                fr = tracks.frame[s_]
+                mx, my = float(np.median(tracks.x[s_])), float(np.median(tracks.y[s_]))
+                bags.append((int(fr.min()), int(fr.max()), mx, my))
     for k, tid in enumerate(ids):
         sel = np.flatnonzero(tracks.id == tid)
         sel = sel[np.argsort(tracks.frame[sel], kind="stable")]
         if tracks.kind[sel[0]] == "human":
             raw = np.stack([tracks.x[sel], tracks.y[sel]], axis=1)
-            sel = sel[~ghost_pieces(tracks.frame[sel], raw, ghost_frames, ghost_gap_frames,
-                                    max_gap_frames, ghost_jump_m_s, tracks.fps)]  # fmt: skip
+            drop = ghost_pieces(tracks.frame[sel], raw, ghost_frames, ghost_gap_frames,
+                                max_gap_frames, ghost_jump_m_s, tracks.fps)  # fmt: skip
+            drop |= bag_ghosts(tracks.frame[sel], raw, ghost_frames, ghost_gap_frames,
+                               max_gap_frames, ghost_jump_m_s, tracks.fps, bags,
+                               ghost_bag_m, ghost_slack_m)  # fmt: skip
+            sel = sel[~drop]
         fr = tracks.frame[sel]
         pos = median_smooth(np.stack([tracks.x[sel], tracks.y[sel]], axis=1), smoothing_frames)
         kinds[k] = tracks.kind[sel[0]]
