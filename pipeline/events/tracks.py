@@ -200,31 +200,54 @@ def ghost_pieces(
     pets-s5 seed 6: for 2 frames 1 s after, 2.6 m behind him. Those frames read as
     "the owner is back at the bag". A still person detected on and off (a piece where
     the neighbours are) is no ghost."""
-    n = frames.size
-    ghost = np.zeros(n, dtype=bool)
-    if min_frames <= 0 or n == 0:
+    ghost = np.zeros(frames.size, dtype=bool)
+    if min_frames <= 0 or frames.size < 2:
         return ghost
-    cuts = np.flatnonzero(np.diff(frames) - 1 > gap_frames) + 1  # first index of each new run
+    cut = np.diff(frames) - 1 > gap_frames
+    for a, b in _detached_pieces(frames, xy, cut, min_frames, apart_frames, jump_m_s, fps, 0.0):
+        ghost[a:b] = True
+    return ghost
+
+
+def _detached_pieces(
+    frames: np.ndarray,
+    xy: np.ndarray,
+    cut: np.ndarray,
+    min_frames: int,
+    apart_frames: int | None,
+    jump_m_s: float,
+    fps: float,
+    slack_m: float,
+) -> list[tuple[int, int]]:
+    """(start, stop) sample indices (stop exclusive) of the pieces of a track cut where
+    ``cut`` ((N - 1,) bool, between sample i and i + 1) is set that are shorter than
+    ``min_frames``, not the longest, and detached from each neighbouring piece: more
+    than ``apart_frames`` missing frames (None = never) or farther than ``jump_m_s``
+    (m/s) times the time between the facing samples plus ``slack_m`` (m)."""
+    n = frames.size
+    cuts = np.flatnonzero(cut) + 1  # first index of each new run
     starts = np.concatenate([[0], cuts])
     stops = np.concatenate([cuts, [n]])  # exclusive
     if starts.size == 1:
-        return ghost
+        return []
     longest = int(np.argmax(stops - starts))
 
     def detached(i: int, j: int) -> bool:  # sample i of the piece, j of its neighbour
         missing = abs(int(frames[j]) - int(frames[i])) - 1
         if apart_frames is not None and missing > apart_frames:
             return True
-        dt = (missing + 1) / fps
-        return float(np.hypot(*(xy[j] - xy[i]))) > jump_m_s * dt
+        reach = jump_m_s * (missing + 1) / fps + slack_m
+        return float(np.hypot(*(xy[j] - xy[i]))) > reach
 
-    for k, (a, b) in enumerate(zip(starts, stops, strict=True)):
+    out = []
+    for k, (a, b) in enumerate(zip(starts.tolist(), stops.tolist(), strict=True)):
         if k == longest or b - a >= min_frames:
             continue
         before = k == 0 or detached(a, a - 1)
         after = k == starts.size - 1 or detached(b - 1, b)
-        ghost[a:b] = before and after
-    return ghost
+        if before and after:
+            out.append((a, b))
+    return out
 
 
 def bag_ghosts(
@@ -256,40 +279,20 @@ def bag_ghosts(
     owner's last sample after only a frame or two. pets-s2 seed 0: the leaving owner's
     track is 1.1 m from the bag at frame 1527, on the bag (0.04–0.19 m) at 1530–1540,
     then 3.7 m away at 1552, so both clocks started 17 frames late."""
-    n = frames.size
-    ghost = np.zeros(n, dtype=bool)
-    if min_frames <= 0 or near_m <= 0 or n < 2 or not bags:
+    ghost = np.zeros(frames.size, dtype=bool)
+    if min_frames <= 0 or near_m <= 0 or frames.size < 2 or not bags:
         return ghost
     df = np.diff(frames)
     step = np.hypot(*np.diff(xy, axis=0).T)
-    jump = step > jump_m_s * df / fps + slack_m
-    cuts = np.flatnonzero((df - 1 > gap_frames) | jump) + 1
-    starts = np.concatenate([[0], cuts])
-    stops = np.concatenate([cuts, [n]])  # exclusive
-    if starts.size == 1:
-        return ghost
-    longest = int(np.argmax(stops - starts))
-
-    def detached(i: int, j: int) -> bool:
-        missing = abs(int(frames[j]) - int(frames[i])) - 1
-        if apart_frames is not None and missing > apart_frames:
-            return True
-        reach = jump_m_s * (missing + 1) / fps + slack_m
-        return float(np.hypot(*(xy[j] - xy[i]))) > reach
-
-    for k, (a, b) in enumerate(zip(starts, stops, strict=True)):
-        if k == longest or b - a >= min_frames:
-            continue
+    cut = (df - 1 > gap_frames) | (step > jump_m_s * df / fps + slack_m)
+    pieces = _detached_pieces(frames, xy, cut, min_frames, apart_frames, jump_m_s, fps, slack_m)
+    for a, b in pieces:
         cx, cy = xy[a:b].mean(axis=0)
         on_bag = any(
             f0 <= frames[a] and frames[b - 1] <= f1 and math.hypot(cx - x, cy - y) <= near_m
             for f0, f1, x, y in bags
         )
-        if not on_bag:
-            continue
-        before = k == 0 or detached(a, a - 1)
-        after = k == starts.size - 1 or detached(b - 1, b)
-        ghost[a:b] = before and after
+        ghost[a:b] = on_bag
     return ghost
 
 
