@@ -24,18 +24,21 @@ from typing import Any
 
 __all__ = ["cell_scores", "main"]
 
-#: frames within which every truth event of a cell counts as "within" (issue 15)
-WITHIN = {"theft": 25, "loitering": 50}
+def _within() -> dict[str, int]:
+    """Frames within which every truth event of a cell counts as "within" (issue 15):
+    :mod:`bench.heldout`'s tolerances."""
+    from bench.heldout import LOITER_WITHIN_FRAMES, THEFT_WITHIN_FRAMES
+
+    return {"theft": THEFT_WITHIN_FRAMES, "loitering": LOITER_WITHIN_FRAMES}
 
 
 def cell_scores(cell: Path, run: str | None = None) -> dict[str, Any] | None:
     """``score_event_types`` of the scene events on ``cell``'s cached tracks (None: no run)."""
     from bench.stream import STREAM_BACKGROUND_FRAMES, _stream_config
-    from contracts.pets_rules import frames_for
     from pipeline.events.left_luggage import detect_left_luggage
     from pipeline.events.scene import detect_scene_events
     from pipeline.events.scoring import score_event_types
-    from pipeline.events.tracks import grid_tracks, read_ground_tracks
+    from pipeline.events.tracks import read_ground_tracks
 
     runs = [cell / run] if run else sorted(cell.glob("run-*"))
     src = next((r for r in runs if (r / "tracks_ground.parquet").is_file()), None)
@@ -43,8 +46,7 @@ def cell_scores(cell: Path, run: str | None = None) -> dict[str, Any] | None:
         return None
     cfg = _stream_config(None, STREAM_BACKGROUND_FRAMES).events
     tracks = read_ground_tracks(src / "tracks_ground.parquet")
-    gap = frames_for(cfg.max_gap_s, tracks.fps) if cfg.max_gap_s else None
-    grid = grid_tracks(tracks, cfg.smoothing_frames, gap)
+    grid = cfg.grid(tracks)  # the event layer's own grid: smoothing, gaps, ghosts
     owners = {int(d["luggage_id"]): int(d["owner_id"])
               for d in detect_left_luggage(grid, cfg).drop_offs}  # fmt: skip
     scene = detect_scene_events(grid, owners, handoff=cfg.handoff())
@@ -57,6 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("cells", nargs="+", type=Path)
     ap.add_argument("--run", help="run directory name inside each cell")
     args = ap.parse_args(argv)
+    within_frames = _within()
     agg: dict[tuple[str, str], dict[str, Any]] = {}
     for cell in args.cells:
         sc = cell_scores(cell, args.run)
@@ -72,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
                 a[k] += b[k]
             a["errs"] += errs
             if b["truth"]:
-                tol = WITHIN.get(kind, 250)
+                tol = within_frames.get(kind, 250)
                 a["cells"] += 1
                 a["within"] += int(b["missed"] == 0 and all(abs(e) <= tol for e in errs))
             if b["truth"] or b["false"]:
@@ -86,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
             e = [abs(x) for x in a["errs"]]
             med = f"{statistics.median(e):g}" if e else "—"
             worst = str(max(e)) if e else "—"
-            within = f"{a['within']}/{a['cells']}" if kind in WITHIN else "—"
+            within = f"{a['within']}/{a['cells']}" if kind in within_frames else "—"
             print(f"| {name} | {kind} | {a['truth']} | {a['missed']} | {a['false']} | {med} "
                   f"| {worst} | {within} |")
     return 0
