@@ -81,7 +81,7 @@ def raw_raytest(name: str, duration: float, seconds: float = 1.5) -> dict[str, f
         if st.tick == k_busy:
             world = sim.world
             assert world is not None
-            pb.performCollisionDetection(physicsClientId=world.client)
+            ray = world.prepare_rays()
             big_f = np.tile(frm, (16_383 // len(frm) + 1, 1))[:16_383]
             big_t = np.tile(to, (16_383 // len(to) + 1, 1))[:16_383]
             for label, (f, t) in {
@@ -91,7 +91,7 @@ def raw_raytest(name: str, duration: float, seconds: float = 1.5) -> dict[str, f
                 for threads in (1, 2):
                     n, t0 = 0, time.perf_counter()
                     while time.perf_counter() - t0 < seconds:
-                        pb.rayTestBatch(f, t, numThreads=threads, physicsClientId=world.client)
+                        pb.rayTestBatch(f, t, numThreads=threads, physicsClientId=ray)
                         n += len(f)
                     out[f"rays_per_s_{label}_threads{threads}"] = n / (time.perf_counter() - t0)
             break

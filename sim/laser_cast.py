@@ -12,9 +12,11 @@ first surface, ``inf`` when nothing is hit within ``range_max`` — and ``label`
 no hit.
 
 * :class:`PybulletCaster` casts against every collision shape of the
-  :class:`~sim.world.World` (walls, props, furniture, kinematic body parts, free
-  luggage) with ``rayTestBatch`` (≤ 16,383 rays per call, ``numThreads``), after
-  ``performCollisionDetection()`` so moved bodies are seen.
+  :class:`~sim.world.World`'s ray world (walls, props, furniture, kinematic body parts,
+  copies of the free luggage) with ``rayTestBatch`` (≤ 16,383 rays per call,
+  ``numThreads``), after :meth:`~sim.world.World.prepare_rays` (bag copies moved,
+  ``performCollisionDetection()`` so moved bodies are seen); the physics world is never
+  touched.
 * :class:`AnalyticCaster` intersects the same geometry exactly in numpy: boxes
   (slabs), capsules (cylinder + two spheres), spheres and ellipsoids (the
   mannequin's true quadrics; pybullet holds them as convex hulls of 112 surface
@@ -48,16 +50,15 @@ class Caster(Protocol):
 
 
 class PybulletCaster:
-    """Rays against the pybullet world (``world.body_label`` maps uid → object id)."""
+    """Rays against the pybullet ray world (:meth:`sim.world.World.prepare_rays`;
+    ``world.body_label`` maps uid → object id)."""
 
     def __init__(self, world: object, num_threads: int = 2):
         self.world = world
         self.num_threads = num_threads
 
     def prepare(self, state: object) -> None:
-        from sim.world import pb
-
-        pb.performCollisionDetection(physicsClientId=self.world.client)  # type: ignore[attr-defined]
+        self.world.prepare_rays()  # type: ignore[attr-defined]
 
     def cast(
         self, origin: np.ndarray, dirs: np.ndarray, range_max: float
@@ -77,7 +78,7 @@ class PybulletCaster:
                 frm[a:b].tolist(),
                 to[a:b].tolist(),
                 numThreads=self.num_threads,
-                physicsClientId=w.client,  # type: ignore[attr-defined]
+                physicsClientId=w.ray_client,  # type: ignore[attr-defined]
             )
             for i, r in enumerate(res):
                 uid = r[0]

@@ -74,15 +74,16 @@ def combine_needs(needs: Sequence[SensorNeeds]) -> SimNeeds:
     """One :class:`SimNeeds` from every sensor's needs.
 
     Posing: at every tick if one posing sensor needs every tick, else at the union of
-    the strides. Bodies: ``True`` if some sensor needs them, else ``False`` if some sensor
-    refuses them, else whether anyone poses (posed people get bodies by default).
+    the strides. Bodies: only if some sensor needs them (``True``; the pybullet laser
+    caster). A camera poses people but casts no pybullet rays, so it gets none (they
+    would only cost the ticks' body moves; they live in the ray world and never touch
+    the physics, :mod:`sim.world`).
     """
     posing = [n for n in needs if n.pose]
     strides: tuple[int, ...] | None = None
     if posing and all(n.pose_strides is not None for n in posing):
         strides = tuple(sorted({s for n in posing for s in n.pose_strides or ()}))
-    wants = [n.bodies for n in needs if n.bodies is not None]
-    bodies = True in wants if wants else bool(posing)
+    bodies = any(n.bodies is True for n in needs)
     return SimNeeds(pose=bool(posing), pose_strides=strides, bodies=bodies)
 
 

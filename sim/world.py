@@ -1,11 +1,28 @@
-"""The pybullet world (DIRECT mode): static environment, kinematic people, physical luggage.
+"""The pybullet worlds (DIRECT mode): static environment, kinematic people, physical luggage.
 
-People are kinematic: each body part is a massless pybullet body moved with
-``resetBasePositionAndOrientation`` from the scripted motion. Luggage is
-dynamic once set down and settles on the floor under gravity; while carried
-it is parked out of the world (its pose then comes from the carrier).
-People and luggage do not collide with each other (collision filter), so a
-passer-by never kicks a bag; rays still hit both.
+Two pybullet clients, so that what a sensor needs never changes the physics:
+
+* the **physics world** (:attr:`World.client`): the floor, the static props and the
+  luggage, nothing else. Luggage is dynamic once set down and settles on the floor under
+  gravity; while carried it is parked out of the world (its pose then comes from the
+  carrier). Only this world is ever stepped.
+* the **ray world** (:attr:`World.ray_client`, built on first use): the same floor and
+  props, the people's kinematic body parts (each a massless pybullet body moved with
+  ``resetBasePositionAndOrientation`` from the scripted motion) and a kinematic copy of
+  every bag, moved to the physics world's pose before rays are cast
+  (:meth:`World.prepare_rays`). It is never stepped.
+
+Why apart: Bullet's contact solver is order-dependent. Body parts in the same broadphase
+as a bag (even with collision filters that keep them from ever touching it) change the
+order in which the bag's overlapping pairs are found; when a bag touches two static
+bodies (the floor and a bench) the order of their contact manifolds changes and the
+solver's result moves by ~1e-7 m. Posing people for a renderer or a laser, or running
+``performCollisionDetection`` for rays, therefore changed the luggage trajectories of a
+rendered run against a truth-only run of the same scenario and seed. With the worlds
+apart the physics world holds the same bodies in the same order in every run.
+
+People and luggage never collide (people are not in the physics world at all), so a
+passer-by never kicks a bag; rays hit both.
 
 Frames: world frame, metres, z up. Orientations are pybullet quaternions (x, y, z, w).
 """
@@ -76,13 +93,18 @@ def _quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
 
 
 class World:
-    """One pybullet client holding the environment, the people and the luggage.
+    """The physics world and the ray world of one simulation (see the module doc).
 
     Args:
         env: environment layout from the spec.
         tick_hz: simulation tick rate (Hz); physics substeps at :data:`PHYSICS_HZ`.
-        with_people: create collision bodies for people (needed by lasers, not by
-            truth-only camera scenes).
+        with_people: create collision bodies for people in the ray world (needed by the
+            pybullet laser caster, not by cameras or truth).
+
+    Attributes:
+        body_label: ray-world body uid → object id (0 = background).
+        person_bodies: person id → its parts' ray-world uids.
+        luggage_bodies: bag id → its physics-world uid.
     """
 
     def __init__(self, env: Environment, tick_hz: float, with_people: bool = True):
@@ -90,55 +112,64 @@ class World:
         self.tick_hz = tick_hz
         self.with_people = with_people
         self.substeps = max(1, round(PHYSICS_HZ / tick_hz))
-        #: pybullet body uid → object id (0 = background)
         self.body_label: dict[int, int] = {}
         self.person_bodies: dict[int, list[int]] = {}
         self.luggage_bodies: dict[int, int] = {}
         self.luggage_types: dict[int, LuggageType] = {}
         self._luggage_free: dict[int, bool] = {}
+        #: bag id → uid of its kinematic copy in the ray world
+        self._ray_luggage: dict[int, int] = {}
         self._client: int | None = None
+        self._ray: int | None = None
         self._closed = False
 
     @property
     def client(self) -> int:
-        """The pybullet client id. The physics world (floor and static props) is built on
-        first use — a bag, a person body or a ray cast — so a truth-only scene without
-        luggage never starts pybullet (the physics only ever steps while a bag is free,
-        so when it starts changes nothing). None after :meth:`close`."""
+        """The physics world's pybullet client id (floor, static props, luggage). Built
+        on first use (a bag), so a truth-only scene without luggage never starts
+        pybullet (the physics only ever steps while a bag is free, so when it starts
+        changes nothing). None after :meth:`close`."""
         if self._client is None and not self._closed:
-            self._connect()
+            self._client = c = pb.connect(pb.DIRECT)
+            pb.setGravity(0, 0, -9.81, physicsClientId=c)
+            pb.setTimeStep(1.0 / (self.tick_hz * self.substeps), physicsClientId=c)
+            self._static_bodies(c, label=False)
         return self._client  # type: ignore[return-value]
 
-    def _connect(self) -> None:
-        self._client = c = pb.connect(pb.DIRECT)
-        pb.setGravity(0, 0, -9.81, physicsClientId=c)
-        pb.setTimeStep(1.0 / (self.tick_hz * self.substeps), physicsClientId=c)
+    @property
+    def ray_client(self) -> int:
+        """The ray world's pybullet client id (floor, static props, people, copies of
+        the bags); built on first use (a person body or a ray cast). Cast rays only
+        after :meth:`prepare_rays`. None after :meth:`close`."""
+        if self._ray is None and not self._closed:
+            self._ray = c = pb.connect(pb.DIRECT)
+            self._static_bodies(c, label=True)
+            for lid in self.luggage_bodies:
+                self._add_ray_luggage(lid)
+        return self._ray  # type: ignore[return-value]
+
+    def _static_bodies(self, c: int, label: bool) -> None:
+        """The floor and the static props, in client ``c`` (labelled 0 in
+        :attr:`body_label` when ``label``: the ray world)."""
         env = self.env
         f = env.floor
         half = ((f.x_max - f.x_min) / 2 + 1, (f.y_max - f.y_min) / 2 + 1, 0.05)
-        floor = self._static_box(
-            ((f.x_min + f.x_max) / 2, (f.y_min + f.y_max) / 2, -0.05), half, 0.0
-        )
+        floor = _static_box(c, ((f.x_min + f.x_max) / 2, (f.y_min + f.y_max) / 2, -0.05), half, 0.0)
         pb.changeDynamics(floor, -1, lateralFriction=0.9, physicsClientId=c)
+        uids = [floor]
         for b in static_boxes(env):
-            self._static_box(b.center, tuple(s / 2 for s in b.size), b.yaw)
-
-    def _static_box(self, center: tuple[float, ...], half: tuple[float, ...], yaw: float) -> int:
-        c = self.client
-        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=c)
-        uid = pb.createMultiBody(
-            0, col, -1, center, pb.getQuaternionFromEuler((0, 0, yaw)), physicsClientId=c
-        )
-        pb.setCollisionFilterGroupMask(uid, -1, _G_STATIC, _G_LUGGAGE | _G_RAY, physicsClientId=c)
-        self.body_label[uid] = 0
-        return uid
+            uids.append(_static_box(c, b.center, tuple(s / 2 for s in b.size), b.yaw))
+        if label:
+            self.body_label.update(dict.fromkeys(uids, 0))
 
     # -- people ---------------------------------------------------------------------------
 
     def add_person(self, pid: int, parts: list[PartShape]) -> None:
+        """Give person ``pid`` kinematic bodies in the ray world (parked until
+        :meth:`set_person`); a no-op without ``with_people`` or if it has them."""
         if not self.with_people or pid in self.person_bodies:
             return
-        c = self.client
+        c = self.ray_client
         uids = []
         for part in parts:
             if part.kind == "capsule":
@@ -170,10 +201,6 @@ class World:
                 col = pb.createCollisionShape(pb.GEOM_MESH, vertices=pts, physicsClientId=c)
             uid = pb.createMultiBody(0, col, -1, (0, 0, _PARK_Z), physicsClientId=c)
             pb.setCollisionFilterGroupMask(uid, -1, _G_PERSON, _G_RAY, physicsClientId=c)
-            # belt and braces: people never push bags (the group/mask filter alone let a
-            # standing owner's limbs shove a freshly set-down bag)
-            for lug in self.luggage_bodies.values():
-                pb.setCollisionFilterPair(uid, lug, -1, -1, 0, physicsClientId=c)
             self.body_label[uid] = pid
             uids.append(uid)
         self.person_bodies[pid] = uids
@@ -181,7 +208,7 @@ class World:
     def remove_person(self, pid: int) -> None:
         """Delete person ``pid``'s bodies (it has left the scene); a no-op if it has none."""
         for uid in self.person_bodies.pop(pid, []):
-            pb.removeBody(uid, physicsClientId=self.client)
+            pb.removeBody(uid, physicsClientId=self.ray_client)
             self.body_label.pop(uid, None)
 
     def set_person(self, pid: int, poses: np.ndarray | None) -> None:
@@ -189,7 +216,7 @@ class World:
         uids = self.person_bodies.get(pid)
         if uids is None:
             return
-        c = self.client
+        c = self.ray_client
         for k, uid in enumerate(uids):
             if poses is None:
                 pb.resetBasePositionAndOrientation(
@@ -204,14 +231,13 @@ class World:
     # -- luggage ---------------------------------------------------------------------------
 
     def add_luggage(self, lid: int, lt: LuggageType) -> None:
+        """Add bag ``lid`` (parked: carried) to the physics world, and its kinematic copy
+        to the ray world if that exists."""
         c = self.client
         col = pb.createCollisionShape(
             pb.GEOM_BOX, halfExtents=[s / 2 for s in lt.size], physicsClientId=c
         )
         uid = pb.createMultiBody(lt.mass, col, -1, (lid * 3.0, 0, _PARK_Z), physicsClientId=c)
-        for parts in self.person_bodies.values():
-            for part in parts:
-                pb.setCollisionFilterPair(uid, part, -1, -1, 0, physicsClientId=c)
         pb.changeDynamics(
             uid,
             -1,
@@ -222,11 +248,24 @@ class World:
             physicsClientId=c,
         )
         pb.setCollisionFilterGroupMask(uid, -1, _G_LUGGAGE, _G_STATIC, physicsClientId=c)
-        self.body_label[uid] = lid
         self.luggage_bodies[lid] = uid
         self.luggage_types[lid] = lt
         self._luggage_free[lid] = False
         self._park(lid)
+        if self._ray is not None:
+            self._add_ray_luggage(lid)
+
+    def _add_ray_luggage(self, lid: int) -> None:
+        """The kinematic copy of bag ``lid`` in the ray world (parked)."""
+        c = self._ray
+        lt = self.luggage_types[lid]
+        col = pb.createCollisionShape(
+            pb.GEOM_BOX, halfExtents=[s / 2 for s in lt.size], physicsClientId=c
+        )
+        uid = pb.createMultiBody(0, col, -1, (lid * 3.0, 0, _PARK_Z), physicsClientId=c)
+        pb.setCollisionFilterGroupMask(uid, -1, _G_LUGGAGE, _G_STATIC, physicsClientId=c)
+        self.body_label[uid] = lid
+        self._ray_luggage[lid] = uid
 
     def _park(self, lid: int) -> None:
         uid = self.luggage_bodies[lid]
@@ -256,7 +295,7 @@ class World:
         self._park(lid)
 
     def luggage_pose(self, lid: int) -> np.ndarray:
-        """Bag→world pose (4, 4) of a free bag."""
+        """Bag→world pose (4, 4) of a free bag (physics world)."""
         pos, q = pb.getBasePositionAndOrientation(
             self.luggage_bodies[lid], physicsClientId=self.client
         )
@@ -266,13 +305,45 @@ class World:
         return T
 
     def step(self) -> None:
-        """Advance one tick (``substeps`` physics steps) if any bag is free."""
+        """Advance the physics world one tick (``substeps`` physics steps) if any bag is
+        free."""
         if any(self._luggage_free.values()):
             for _ in range(self.substeps):
                 pb.stepSimulation(physicsClientId=self.client)
 
+    # -- rays ------------------------------------------------------------------------------
+
+    def prepare_rays(self) -> int:
+        """Bring the ray world up to date for casting: every bag's copy to the physics
+        world's pose (free bags) or parked (carried), then collision detection so moved
+        bodies are seen. Returns the ray world's client id (for ``rayTestBatch``)."""
+        c = self.ray_client
+        for lid, uid in self._ray_luggage.items():
+            if self._luggage_free[lid]:
+                pos, q = pb.getBasePositionAndOrientation(
+                    self.luggage_bodies[lid], physicsClientId=self.client
+                )
+            else:
+                pos, q = (lid * 3.0, 0, _PARK_Z), (0, 0, 0, 1)
+            pb.resetBasePositionAndOrientation(uid, pos, q, physicsClientId=c)
+        pb.performCollisionDetection(physicsClientId=c)
+        return c
+
     def close(self) -> None:
-        if self._client is not None and pb.isConnected(self._client):
-            pb.disconnect(self._client)
-        self._client = None
+        """Disconnect both worlds."""
+        for cid in (self._client, self._ray):
+            if cid is not None and pb.isConnected(cid):
+                pb.disconnect(cid)
+        self._client = self._ray = None
         self._closed = True
+
+
+def _static_box(c: int, center: tuple[float, ...], half: tuple[float, ...], yaw: float) -> int:
+    """A static box body (``half`` extents, m; ``yaw``, rad) in client ``c``; it collides
+    with luggage and is hit by rays."""
+    col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=c)
+    uid = pb.createMultiBody(
+        0, col, -1, center, pb.getQuaternionFromEuler((0, 0, yaw)), physicsClientId=c
+    )
+    pb.setCollisionFilterGroupMask(uid, -1, _G_STATIC, _G_LUGGAGE | _G_RAY, physicsClientId=c)
+    return uid

@@ -83,4 +83,4 @@ def test_rendered_mode_does_not_move_the_bag():
                     last = lg.pose[:3, 3].copy()
         ends.append(last)
     assert ends[0] is not None
-    assert abs(ends[0] - ends[1]).max() < 1e-9
+    assert ends[0].tobytes() == ends[1].tobytes()

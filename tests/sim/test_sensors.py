@@ -28,7 +28,7 @@ LASER_AN = SensorNeeds(pose=True, pose_strides=(2,), bodies=False)
     [
         ([], SimNeeds(pose=False, pose_strides=None, bodies=False)),
         ([OFF], SimNeeds(pose=False, pose_strides=None, bodies=False)),
-        ([CAM], SimNeeds(pose=True, pose_strides=None, bodies=True)),
+        ([CAM], SimNeeds(pose=True, pose_strides=None, bodies=False)),
         ([CAM, LASER_PB], SimNeeds(pose=True, pose_strides=None, bodies=True)),
         ([CAM, LASER_AN], SimNeeds(pose=True, pose_strides=None, bodies=False)),
         ([OFF, LASER_AN], SimNeeds(pose=True, pose_strides=(2,), bodies=False)),
@@ -40,8 +40,8 @@ LASER_AN = SensorNeeds(pose=True, pose_strides=(2,), bodies=False)
     ],
 )
 def test_combine_needs(needs, want):
-    """The generator's posing and body rules (cameras: every tick; lasers: scan ticks,
-    bodies only for the pybullet caster; nobody posing: nothing)."""
+    """The generator's posing and body rules (cameras: every tick, no bodies; lasers:
+    scan ticks, bodies only for the pybullet caster; nobody posing: nothing)."""
     assert combine_needs(needs) == want
 
 
