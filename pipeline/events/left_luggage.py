@@ -13,8 +13,10 @@ metres, world frame):
    (1.5 m); P(D) = 0.5, P(E_i | D) = 0.99, P(E_i | ¬D) = 0.5. The first frame at
    which some pair's posterior exceeds ``drop_off_threshold`` is the drop-off; of the
    persons above the threshold (those whose track began ``carrier_min_s`` before), the
-   one with the smallest median distance to the bag over ``owner_window_s`` either
-   side of that frame is the owner. With all three pieces
+   ones who stood still while it was set down (within ``setdown_still_m`` of their
+   own spot over ``setdown_s`` either side), the one with the smallest median
+   distance to the bag over ``owner_window_s`` either side of that frame is the
+   owner. With all three pieces
    of evidence true the posterior is 0.99³/(0.99³ + 0.5³) ≈ 0.886, with one false
    at most ≈ 0.80, so the default threshold 0.8 requires all three. Before the
    start of the recording E1 is unknown (missing evidence), so luggage already
@@ -129,6 +131,14 @@ class LeftLuggageConfig:
     #: the smallest — not the closest on the one frame, where a companion standing beside
     #: the carrier can be a few centimetres closer for a moment (pets-s6) (0 = that frame)
     owner_window_s: NonNegFloat = 2.0
+    #: the owner is chosen among the drop-off persons (of those above) who stood still
+    #: while the bag was set down: within this distance (m) of their own median position
+    #: over ``setdown_s`` either side of the drop-off frame. A companion swept past the
+    #: spot (pets-s6: walking beside the carrier, he swings round him at 1.4–7.5 m/s as
+    #: the carrier turns to put the bag down) is not the one setting it down; all of them
+    #: when none stood still (0 = off)
+    setdown_still_m: NonNegFloat = 0.5
+    setdown_s: NonNegFloat = 0.5  #: see ``setdown_still_m`` (s)
     #: owner chain (:mod:`pipeline.events.identity`): a person track segment that starts
     #: within this distance (m, plus ``handoff_speed_m_s`` × the gap) of where a segment of
     #: the owner's ended continues the owner — for the owner's distance to the bag and
@@ -308,6 +318,25 @@ def _carriers(
     return old if old.size else candidates
 
 
+def _still(
+    grid: TrackGrid, humans: np.ndarray, candidates: np.ndarray, f: int, w: int, limit: float
+) -> np.ndarray:
+    """The drop-off candidates (indices into ``humans``) that stood still while the bag
+    was set down: every position over the frame indices ``f − w .. f + w`` within
+    ``limit`` m of the person's median position there
+    (:attr:`LeftLuggageConfig.setdown_still_m`); all candidates when none did or
+    ``limit`` is 0."""
+    if limit <= 0:
+        return candidates
+    lo, hi = max(0, f - w), min(grid.frames.size, f + w + 1)
+    xy = grid.xy[humans[candidates], lo:hi]  # (C, W, 2), NaN where absent
+    with np.errstate(invalid="ignore"):
+        med = np.nanmedian(xy, axis=1, keepdims=True)
+        dev = np.hypot(*np.moveaxis(xy - med, -1, 0))  # (C, W)
+        ok = ~(dev > limit).any(axis=1)
+    return candidates[ok] if ok.any() else candidates
+
+
 def _window_distance(grid: TrackGrid, rows: np.ndarray, lrow: int, f: int, w: int) -> np.ndarray:
     """(len(rows),) median distance (m) of each person row to luggage row ``lrow``'s
     position at frame index ``f`` over the frames ``f − w .. f + w``
@@ -347,6 +376,8 @@ def _drop_offs(
         f = int(cols[0])
         before = f - frames_for(cfg.carrier_min_s, grid.fps)
         candidates = _carriers(grid, humans, np.flatnonzero(high[:, f]), before)
+        candidates = _still(grid, humans, candidates, f, frames_for(cfg.setdown_s, grid.fps),
+                            cfg.setdown_still_m)  # fmt: skip
         w = frames_for(cfg.owner_window_s, grid.fps)
         owner = int(candidates[np.argmin(_window_distance(grid, humans[candidates], lrow, f, w))])
         found[int(lrow)] = (int(humans[owner]), f)

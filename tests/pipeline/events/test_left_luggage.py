@@ -394,3 +394,26 @@ def test_a_companion_closer_for_a_moment_is_not_the_owner(make_tracks) -> None:
     assert [d["owner_id"] for d in detect_left_luggage(tracks).drop_offs] == [1]
     one_frame = detect_left_luggage(tracks, LeftLuggageConfig(owner_window_s=0.0))
     assert [d["owner_id"] for d in one_frame.drop_offs] == [2]
+
+
+def test_a_companion_swept_past_the_drop_is_not_the_owner(make_tracks) -> None:
+    # carrier 1 stands still 0.7 m east of the bag the whole time; companion 2 stands
+    # 0.5 m north of it (closer) but swings 1 m east and back over the 0.8 s
+    # around the drop-off (frame 100), as a walk-with companion does while the carrier
+    # turns to set the bag down (pets-s6 seeds 5, 17, 28, 30, 34)
+    f, lf = np.arange(0, 400), np.arange(100, 400)
+    k = np.clip((f - 90) / 20.0, 0.0, 1.0)  # 0 → 1 over frames 90–110
+    swing = np.sin(np.pi * k)  # out and back, m (the bag stays within 1.5 m of both)
+    comp = np.stack([swing, np.full(f.size, 0.5)], axis=1)
+    tracks = make_tracks(
+        {1: ("human", f, np.tile([0.7, 0.0], (f.size, 1))), 2: ("human", f, comp),
+         7: ("luggage", lf, np.zeros((lf.size, 2)))}, fps=FPS)  # fmt: skip
+    assert [d["owner_id"] for d in detect_left_luggage(tracks).drop_offs] == [1]
+    # without the rule the companion is the owner: his median distance over ±2 s is 0.5 m
+    off = detect_left_luggage(tracks, LeftLuggageConfig(setdown_still_m=0.0))
+    assert [d["owner_id"] for d in off.drop_offs] == [2]
+    # both swept (nobody stood still): the closest one over the window, as before
+    both = make_tracks(
+        {1: ("human", f, np.stack([np.full(f.size, 0.7), -swing], axis=1)),
+         2: ("human", f, comp), 7: ("luggage", lf, np.zeros((lf.size, 2)))}, fps=FPS)  # fmt: skip
+    assert [d["owner_id"] for d in detect_left_luggage(both).drop_offs] == [2]
