@@ -142,12 +142,20 @@ def person_chains(grid: TrackGrid, handoff: Handoff) -> list[list[Segment]]:
     last one ended, moving the same way; no takeover) as long as one is found; each
     segment joins one chain. A tracker that loses someone behind a pillar or in a
     crowd and goes on with a new id leaves fragments; the person's time in the scene
-    is that of the chain."""
+    is that of the chain.
+
+    Chains that hold segments of the same track are one chain (in start order): a
+    track id is the tracker's own statement that its segments are one person, as in
+    the owner chain (:func:`~pipeline.events.identity.owner_chain`, which holds every
+    segment of the owner's track). pets-s2 seed 6: the owner's track 1 hands over to
+    track 2 (chained), whose end slides onto the arriving companion while track 1
+    picks the owner up again 0.6 s before it ends, too early for a continuation; 1 and
+    2 together cover his 60 s."""
     link = dataclasses.replace(handoff, takeover_m=0.0)
     segs = segments(grid, grid.rows("human"))
     free = list(segs)
     used: set[Segment] = set()
-    chains = []
+    chains: list[list[Segment]] = []
     for head in segs:
         if head in used:
             continue
@@ -159,7 +167,31 @@ def person_chains(grid: TrackGrid, handoff: Handoff) -> list[list[Segment]]:
             used.add(nxt)
             free = [s for s in free if s != nxt]
         chains.append(chain)
-    return chains
+    return _merge_by_row(chains)
+
+
+def _merge_by_row(chains: list[list[Segment]]) -> list[list[Segment]]:
+    """``chains`` with every group of chains that share a grid row (a track) united
+    into one, segments in start order; order of first appearance kept."""
+    parent = list(range(len(chains)))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    owner: dict[int, int] = {}
+    for i, chain in enumerate(chains):
+        for seg in chain:
+            j = owner.setdefault(seg.row, i)
+            a, b = find(i), find(j)
+            if a != b:
+                parent[max(a, b)] = min(a, b)
+    groups: dict[int, list[Segment]] = {}
+    for i, chain in enumerate(chains):
+        groups.setdefault(find(i), []).extend(chain)
+    return [sorted(g, key=lambda s: (s.start, s.row)) for _, g in sorted(groups.items())]
 
 
 def chain_grid(grid: TrackGrid, chains: Sequence[Sequence[Segment]]) -> TrackGrid:

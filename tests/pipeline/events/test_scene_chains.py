@@ -40,3 +40,22 @@ def test_a_fragment_elsewhere_or_after_a_long_gap_is_someone_else() -> None:
     for g in (_fragments(gap=30, second_x0=6.0), _fragments(gap=75)):  # 12 m off; 3 s
         ev = [e for e in detect_scene_events(g, handoff=Handoff()) if e["type"] == "loitering"]
         assert ev == []
+
+
+def test_segments_of_one_track_are_one_chain() -> None:
+    """A person stands at the origin for 62 s: track 1 has him over frames 0–299, track 2
+    (a continuation) over 300–899, sliding 3 m off him over its last 20 frames, and track
+    1 again over 880–1549, 0.8 s before track 2 ends (too early for a continuation). Track
+    1's two segments are one person (the tracker says so): one chain, loitering at 60 s."""
+    a, b, c = np.arange(0, 300), np.arange(300, 900), np.arange(880, 1550)
+    slide = np.clip((b - 880) / 20.0, 0.0, 1.0) * 3.0
+    two = np.stack([slide, np.zeros(b.size)], axis=1)
+    tracks = {1: ("human", np.concatenate([a, c]), np.zeros((a.size + c.size, 2))),
+              2: ("human", b, two)}  # fmt: skip
+    g = grid_tracks(build_tracks(tracks, FPS), smoothing_frames=1, max_gap_frames=50)
+    chains = person_chains(g, Handoff(gap_s=2.0, takeover_m=0.0))
+    assert [[(int(g.ids[s.row]), s.start, s.stop) for s in ch] for ch in chains] == [
+        [(1, 0, 299), (2, 300, 899), (1, 880, 1549)]
+    ]
+    ev = [e for e in detect_scene_events(g, handoff=Handoff()) if e["type"] == "loitering"]
+    assert [(e["frame"], e["person_id"], e["start_frame"]) for e in ev] == [(1500, 1, 0)]
