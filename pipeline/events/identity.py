@@ -6,18 +6,19 @@ where the owner's track ended. Left to the track ids, the owner then "leaves" (t
 left-luggage clocks start) and later "someone else" picks the bag up (a theft).
 
 The **owner chain** of a bag (:func:`owner_chain`) is the owner's track segments from
-the drop-off on, plus every segment that continues one of them (:func:`continuation`):
-a track segment of another person track that begins within ``gap_s`` after (or
-``overlap_s`` before) a chain segment ends, at most ``reach_m + speed_m_s · gap``
-from where it ended (``gap`` the time between the end and the start, s, 0 when they
-overlap), moving as it did (velocities within ``velocity_m_s``: not someone who
-enters the view where the owner leaves it); of several, the closest start. Failing that, a
-*takeover*: when the owner stood still at the end, a track already present that stands
-still within ``takeover_m`` of that spot on the next frame continues him from there (a
-passer-by's track that latched onto a seated owner as it passed; pets-seated with the
-bag moved, seed 4). Chained transitively. A *segment* is a
-maximal run of frames on which a track is present on the grid (gaps longer than the
-grid's ``max_gap`` split a track into segments).
+the drop-off on, plus every segment that continues one of them (:func:`continuation`): a
+track segment of another person track that begins within ``gap_s`` after (or
+``overlap_s`` before) a chain segment ends, at most ``reach_m + speed_m_s · gap`` from
+where it was over its last :data:`SLIDE_S` (``gap`` the time between the end and the
+start, s, 0 when they overlap; not only its last position: a tracker's box slides off a
+person before the track dies), moving as it did there (velocities within
+``velocity_m_s``: not someone who enters the view where the owner leaves it); of
+several, the closest start. Failing that, a *takeover*: when the owner stood still at
+the end, a track already present that stands still within ``takeover_m`` of that spot on
+the next frame continues him from there (a passer-by's track that latched onto a seated
+owner as it passed; pets-seated with the bag moved, seed 4). Chained transitively. A
+*segment* is a maximal run of frames on which a track is present on the grid (gaps
+longer than the grid's ``max_gap`` split a track into segments).
 
 Frames are indices into :attr:`TrackGrid.frames`; positions ground-plane metres.
 """
@@ -37,6 +38,10 @@ __all__ = ["Handoff", "Segment", "chain_distance", "continuation", "in_chain", "
 
 #: the time (s) over which a segment's velocity at its start or end is measured
 VELOCITY_S = 0.5
+#: a continuation may start near where the ending segment was over its last this many
+#: seconds (not only its last position): a tracker's box slides off a person before
+#: the track dies (pets-s5 seed 8: 1.8 m in the last 0.8 s, the person standing)
+SLIDE_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -90,11 +95,11 @@ def continuation(
 ) -> Segment | None:
     """The segment of ``pool`` (other rows than ``end``'s) that continues ``end``, or
     None: its start lies in ``end.stop − overlap .. end.stop + gap`` (and after
-    ``end.start``), within ``reach_m + speed_m_s · gap`` of ``end``'s last position,
-    moving as ``end`` did (:func:`velocity`, within ``velocity_m_s``); the closest such
-    start."""
+    ``end.start``), within ``reach_m + speed_m_s · gap`` of ``end``'s nearest position
+    over its last :data:`SLIDE_S`, moving as ``end`` did up to that position
+    (:func:`velocity`, within ``velocity_m_s``); the closest such start."""
     gap_f, over_f = frames_for(handoff.gap_s, grid.fps), frames_for(handoff.overlap_s, grid.fps)
-    p = grid.xy[end.row, end.stop]
+    slide_f = frames_for(SLIDE_S, grid.fps)
     best: tuple[float, Segment] | None = None
     for s in pool:
         if s.row == end.row or not (end.stop - over_f <= s.start <= end.stop + gap_f):
@@ -102,10 +107,16 @@ def continuation(
         if s.start <= end.start:
             continue
         gap = max(0, s.start - end.stop) / grid.fps
-        d = float(np.hypot(*(grid.xy[s.row, s.start] - p)))
+        # where ``end`` was over its last SLIDE_S: a box that slid off the person before
+        # its track died leaves the person where the slide began
+        tail = np.arange(max(end.start, end.stop - slide_f), end.stop + 1)
+        dd = np.hypot(*np.moveaxis(grid.xy[end.row, tail] - grid.xy[s.row, s.start], -1, 0))
+        r = int(tail[int(np.argmin(dd))]) if np.isfinite(dd).any() else end.stop
+        d = float(dd[r - tail[0]]) if np.isfinite(dd).any() else np.inf
         if d > handoff.reach_m + handoff.speed_m_s * gap or (best is not None and d >= best[0]):
             continue
-        dv = velocity(grid, end, at_start=False) - velocity(grid, s, at_start=True)
+        ref = Segment(end.row, end.start, r)
+        dv = velocity(grid, ref, at_start=False) - velocity(grid, s, at_start=True)
         if float(np.hypot(*dv)) <= handoff.velocity_m_s:
             best = (d, s)
     if best is None and handoff.takeover_m > 0:

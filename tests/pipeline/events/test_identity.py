@@ -63,6 +63,18 @@ def test_continuation_near_the_end_within_the_gap() -> None:
     assert not _continues(_fragmented_owner((0.5, 0.0), gap=38))
 
 
+def test_continuation_where_a_sliding_box_left_the_person() -> None:
+    """Track 1 stands at (0.5, 0) but its box slides 2 m away over its last 20 frames
+    (281–300, 2.5 m/s, the person still there); track 2 starts at (0.5, 0) at frame 297:
+    it continues track 1 from where the slide began (pets-s5 seed 8). A start 1.2 m from
+    every point of track 1's last second is still no continuation."""
+    f1, f2 = np.arange(0, 301), np.arange(297, 900)
+    slide = np.clip((f1 - 280) / 20.0, 0.0, 1.0) * 2.0
+    one = np.stack([0.5 + slide, np.zeros(f1.size)], axis=1)
+    assert _continues({1: ("human", f1, one), 2: ("human", f2, _still(f2, 0.5, 0.0))})
+    assert not _continues({1: ("human", f1, one), 2: ("human", f2, _still(f2, 0.5, 1.2))})
+
+
 def test_chain_distance_is_the_nearest_chain_segment() -> None:
     g = _grid(_fragmented_owner((0.3, 0.0)))
     chain = owner_chain(g, g.row(1), 100, Handoff())
