@@ -53,6 +53,7 @@ from pipeline.config_model import (
 from pipeline.video.boxes import as_boxes, intersection_matrix, iou_matrix
 from pipeline.video.combine import CombinedObject, CombinedTracks, mean_iou
 from pipeline.video.ground_plane import GroundPlaneMapper
+from pipeline.video.still_person import PieceTrack, still_person_boxes, still_person_runs
 from pipeline.video.trajectory import Trajectory
 
 __all__ = [
@@ -124,6 +125,17 @@ class LuggageConfig:
             are one bag (a bag does not move, so the same place is the same bag) and
             become one track: the blob tracker loses and re-creates the bag's track
             whenever a person's blob touches it; 0 = off.
+        person_union_ratio: a static, bag-sized stretch is a still (seated) person, not
+            luggage, when in ``person_fraction`` of its frames it and another bag-sized
+            blob box stacked on it (:mod:`pipeline.video.still_person`: the legs and the
+            head of a seated person whose shirt the background absorbed) span at least
+            this × ``H_exp`` at the lower one's ground point (sitting ≈ 0.75; a bag with
+            its top face ≤ 0.45); 0 = off.
+        person_fraction: see ``person_union_ratio``.
+        stack_x_overlap: stacked pieces overlap horizontally by at least this fraction
+            of the narrower width.
+        stack_gap_ratio: the vertical gap between stacked pieces (the missing torso) is
+            at most this × ``H_exp``.
     """
 
     enabled: bool = True
@@ -135,6 +147,10 @@ class LuggageConfig:
     backtrack_skip: NonNegInt = 25
     forward_contain: NonNegFloat = 0.9
     merge_iou: NonNegFloat = 0.5
+    person_union_ratio: NonNegFloat = 0.6
+    person_fraction: NonNegFloat = 0.5
+    stack_x_overlap: NonNegFloat = 0.2
+    stack_gap_ratio: NonNegFloat = 0.3
 
 
 def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
@@ -198,13 +214,22 @@ def classify_luggage(
     out: dict[int, Trajectory] = {}
     next_id = max(trajectories, default=0) + 1
     last_frame = max(by_frame, default=-1)
+    pieces: dict[int, PieceTrack] = {}
+    static: dict[int, list[tuple[int, int]]] = {}
     for tid in sorted(trajectories):
-        traj = trajectories[tid]
-        frames, boxes = traj.as_arrays()
-        h_exp = expected_person_heights(mapper, boxes, person_height_m)
-        runs = _static_runs(boxes, h_exp, config)
+        frames, boxes = trajectories[tid].as_arrays()
+        pieces[tid] = (frames, boxes, expected_person_heights(mapper, boxes, person_height_m))
+        static[tid] = _static_runs(boxes, pieces[tid][2], config)
+    people, index = still_person_runs(pieces, static, config)
+    bag_runs = {t: [r for r in rs if r not in people.get(t, [])] for t, rs in static.items()}
+    bag_frames = {
+        t: {int(f) for a, b in rs for f in pieces[t][0][a:b]} for t, rs in bag_runs.items()
+    }
+    override = still_person_boxes(pieces, people, bag_frames, index)
+    for tid in sorted(trajectories):
+        frames, boxes, _ = pieces[tid]
         rest = np.ones(len(frames), dtype=bool)
-        for a, b in runs:
+        for a, b in bag_runs[tid]:
             rest[a:b] = False
             seg = {int(f): tuple(bx) for f, bx in zip(frames[a:b], boxes[a:b], strict=True)}
             _backtrack(seg, by_frame, config.backtrack_contain, config.backtrack_skip)
@@ -213,12 +238,13 @@ def classify_luggage(
             out[lid] = Trajectory(lid, seg, "luggage")  # type: ignore[arg-type]
             if lid == next_id:
                 next_id += 1
-        if rest.any():
-            out[tid] = Trajectory(
-                tid,
-                {int(f): tuple(bx) for f, bx in zip(frames[rest], boxes[rest], strict=True)},
-                "mobile",
-            )
+        mobile = {
+            int(f): override.get((tid, int(f)), tuple(bx))
+            for f, bx in zip(frames[rest], boxes[rest], strict=True)
+        }
+        mobile = {f: bx for f, bx in mobile.items() if bx is not None}
+        if mobile:
+            out[tid] = Trajectory(tid, mobile, "mobile")  # type: ignore[arg-type]
     return merge_colocated_luggage(out, config.merge_iou)
 
 

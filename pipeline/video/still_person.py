@@ -1,0 +1,174 @@
+"""A still (seated) person seen as stacked, bag-sized foreground pieces is a person.
+
+A person sitting on a bench is still for minutes, and the background model often sees
+only pieces of him: trousers darker than the seat, the head, an arm, while a pale shirt
+in front of a pale floor is absorbed into the background (or taken for a cast shadow).
+Each piece is static and, measured against the image height ``H_exp`` of a person
+standing at its ground point, bag-sized, so the mobility test of
+:func:`~pipeline.video.plausibility.classify_luggage` would call each of them luggage
+(held-out pets-seated seeds 6 and 8: the legs, 26 × 40 px at ``H_exp`` ≈ 112 px, and the
+head or upper body above them, alarmed as left luggage 30 s after the owner sat down).
+
+Two blob boxes of one frame are *stacked pieces of one person* when
+
+* they overlap horizontally by at least ``stack_x_overlap`` of the narrower width;
+* the lower one (whose bottom is lower in the image) has its ground point at the feet,
+  and with ``H`` the height of a standing person there (``H_exp`` of the lower box), the
+  vertical gap between the upper box's bottom and the lower box's top is at most
+  ``stack_gap_ratio`` · ``H`` (the missing torso), and the upper box's top lies above
+  the lower box's top;
+* both are bag-sized (at most ``max_height_ratio`` · ``H``: pieces, not a standing person
+  behind a bag) and their union spans at least ``person_union_ratio`` · ``H`` — a sitting
+  person is about 0.75 of his standing height, taller than any bag (a 0.62-m suitcase is
+  at most about 0.45 ``H`` with its top face).
+
+A static, bag-sized stretch of a blob track is a *still person* when at least
+``person_fraction`` of its frames are stacked (:func:`still_person_runs`). The still
+person is then given one box per frame (:func:`still_person_boxes`): over the span from
+the first to the last still-person stretch of a track, in every stacked frame the lower
+piece's box becomes the union (its bottom — the feet — stays the ground point) and the
+upper piece's box is dropped; so the person the event layer sees sits where his feet
+are, at person size, instead of disappearing (pieces are too small for a person) or
+becoming luggage. Boxes are (x, y, w, h) px.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+__all__ = ["PieceTrack", "stack_union", "still_person_boxes", "still_person_runs"]
+
+#: one blob track's (frames (T,), boxes (T, 4) px, H_exp (T,) px)
+PieceTrack = tuple[np.ndarray, np.ndarray, np.ndarray]
+#: (partner track id, union box (x, y, w, h), True when the piece is the lower one)
+Stack = tuple[int, tuple[float, float, float, float], bool]
+
+
+def stack_union(
+    a: np.ndarray,
+    h_a: float,
+    b: np.ndarray,
+    h_b: float,
+    *,
+    x_overlap: float,
+    gap_ratio: float,
+    piece_ratio: float,
+    union_ratio: float,
+) -> tuple[tuple[float, float, float, float], bool] | None:
+    """The union box of boxes ``a`` and ``b`` (x, y, w, h) px and whether ``a`` is the
+    lower piece, if they are stacked pieces of one person (module docstring; ``h_a``,
+    ``h_b`` = ``H_exp`` px at each box's ground point, the lower one's is used), else
+    None."""
+    lower_is_a = a[1] + a[3] >= b[1] + b[3]
+    lo, up = (a, b) if lower_is_a else (b, a)
+    h = h_a if lower_is_a else h_b
+    if not (np.isfinite(h) and h > 0):
+        return None
+    overlap = min(lo[0] + lo[2], up[0] + up[2]) - max(lo[0], up[0])
+    if overlap < x_overlap * min(lo[2], up[2]) or overlap <= 0:
+        return None
+    if up[1] >= lo[1] or lo[1] - (up[1] + up[3]) > gap_ratio * h:
+        return None
+    if max(lo[3], up[3]) > piece_ratio * h:
+        return None
+    top, bottom = float(up[1]), float(lo[1] + lo[3])
+    if bottom - top < union_ratio * h:
+        return None
+    x0 = float(min(lo[0], up[0]))
+    x1 = float(max(lo[0] + lo[2], up[0] + up[2]))
+    return (x0, top, x1 - x0, bottom - top), bool(lower_is_a)
+
+
+class _Frames:
+    """Per frame, the boxes and ``H_exp`` of every track present (for stacking tests)."""
+
+    def __init__(self, tracks: Mapping[int, PieceTrack], cfg) -> None:
+        self.cfg = cfg
+        self.at: dict[int, list[tuple[int, np.ndarray, float]]] = {}
+        for tid in sorted(tracks):
+            frames, boxes, h_exp = tracks[tid]
+            for f, bx, h in zip(frames.tolist(), boxes, h_exp, strict=True):
+                self.at.setdefault(int(f), []).append((tid, bx, float(h)))
+        self._memo: dict[tuple[int, int], Stack | None] = {}
+
+    def stack(self, tid: int, frame: int) -> Stack | None:
+        """The best stacking partner of track ``tid``'s box at ``frame`` (the largest
+        horizontal overlap fraction, then the smallest id), or None."""
+        key = (tid, frame)
+        if key in self._memo:
+            return self._memo[key]
+        here = self.at.get(frame, [])
+        mine = [(bx, h) for t, bx, h in here if t == tid]
+        best: tuple[float, int, Stack] | None = None
+        if mine:
+            bx, h = mine[0]
+            c = self.cfg
+            for t, ob, oh in here:
+                if t == tid:
+                    continue
+                got = stack_union(bx, h, ob, oh, x_overlap=c.stack_x_overlap,
+                                  gap_ratio=c.stack_gap_ratio, piece_ratio=c.max_height_ratio,
+                                  union_ratio=c.person_union_ratio)  # fmt: skip
+                if got is None:
+                    continue
+                ov = min(bx[0] + bx[2], ob[0] + ob[2]) - max(bx[0], ob[0])
+                score = -ov / max(min(bx[2], ob[2]), 1e-9)
+                if best is None or (score, t) < best[:2]:
+                    best = (score, t, (t, got[0], got[1]))
+        out = None if best is None else best[2]
+        self._memo[key] = out
+        return out
+
+
+def still_person_runs(
+    tracks: Mapping[int, PieceTrack],
+    runs: Mapping[int, list[tuple[int, int]]],
+    cfg,
+) -> tuple[dict[int, list[tuple[int, int]]], _Frames]:
+    """Of every track's static, bag-sized stretches ``runs`` (index ranges [a, b) into its
+    frames), those that are still persons (module docstring; ``cfg`` a
+    :class:`~pipeline.video.plausibility.LuggageConfig`); ``person_union_ratio <= 0``
+    = none. Also returns the frame index for :func:`still_person_boxes`."""
+    index = _Frames(tracks, cfg)
+    out: dict[int, list[tuple[int, int]]] = {}
+    if cfg.person_union_ratio <= 0:
+        return out, index
+    for tid in sorted(runs):
+        frames = tracks[tid][0]
+        for a, b in runs[tid]:
+            n = sum(index.stack(tid, int(f)) is not None for f in frames[a:b].tolist())
+            if n >= cfg.person_fraction * (b - a):
+                out.setdefault(tid, []).append((a, b))
+    return out, index
+
+
+def still_person_boxes(
+    tracks: Mapping[int, PieceTrack],
+    person_runs: Mapping[int, list[tuple[int, int]]],
+    luggage_frames: Mapping[int, set[int]],
+    index: _Frames,
+) -> dict[tuple[int, int], tuple[float, float, float, float] | None]:
+    """Box overrides {(track id, frame): union box, or None = drop the box} for the
+    still persons (module docstring): over each track's span from its first to its last
+    still-person stretch, every stacked frame outside luggage (``luggage_frames``: per
+    track, the frames that stay luggage) gives the lower piece the union box and drops
+    the upper piece."""
+    out: dict[tuple[int, int], tuple[float, float, float, float] | None] = {}
+    for tid in sorted(person_runs):
+        frames = tracks[tid][0]
+        lo = int(frames[min(a for a, _ in person_runs[tid])])
+        hi = int(frames[max(b for _, b in person_runs[tid]) - 1])
+        mine = luggage_frames.get(tid, set())
+        for f in frames[(frames >= lo) & (frames <= hi)].tolist():
+            s = index.stack(tid, int(f))
+            if s is None or f in mine:
+                continue
+            partner, union, lower = s
+            if f in luggage_frames.get(partner, set()):
+                continue
+            low, up = (tid, partner) if lower else (partner, tid)
+            out[(low, int(f))] = union
+            out[(up, int(f))] = None
+    return out
