@@ -19,7 +19,13 @@ above it), so per frame and per human box:
   nobody stands on a bag's footprint; such a box is the bag plus a fragment of the
   person next to it (the blob tracker's appearance split of a person + bag blob),
   and after the person leaves it would linger on the bag as a ghost attendant.
-  Human-tracker boxes (shape-verified by the detector) are exempt;
+  Human-tracker boxes (shape-verified by the detector) are exempt. Before that test,
+  a human box that holds a luggage box of the same frame (at least
+  ``contain_fraction`` of the bag's area) with at least ``trim_luggage_width`` ×
+  ``H_exp`` of box beside it on one side is cut at the bag's edge (the wider side kept):
+  the blob of a person and the bag beside him (an owner walking from his bag to a seat
+  a step away, in one blob with it) has its bottom-centre between the two, and the
+  cut box's is the person's;
 * **containment**: a human box that lies for at least ``contain_fraction`` of
   its area inside a larger human box of another track in the same frame is a
   fragment of that person and is dropped; of two human boxes overlapping by IoU ≥
@@ -93,6 +99,7 @@ class PlausibilityConfig:
     contain_fraction: NonNegFloat = 0.6
     duplicate_iou: NonNegFloat = 0.4
     on_luggage_m: NonNegFloat = 0.3
+    trim_luggage_width: NonNegFloat = 0.2
     luggage_float: NonNegFloat = 0.2
     min_frames: NonNegInt = 10
 
@@ -132,8 +139,9 @@ class LuggageConfig:
             this × ``H_exp`` at the lower one's ground point (sitting ≈ 0.75; a bag with
             its top face ≤ 0.45); 0 = off.
         person_fraction: see ``person_union_ratio``.
-        stack_x_overlap: stacked pieces overlap horizontally by at least this fraction
-            of the narrower width.
+        stack_x_gap: stacked pieces overlap horizontally or leave a gap of at most this
+            × ``H_exp`` (knees ahead of the head of a person sitting in profile); of
+            several lower pieces an upper one stacks on the one it overlaps most.
         stack_gap_ratio: the vertical gap between stacked pieces (the missing torso) is
             at most this × ``H_exp``.
     """
@@ -149,7 +157,7 @@ class LuggageConfig:
     merge_iou: NonNegFloat = 0.5
     person_union_ratio: NonNegFloat = 0.6
     person_fraction: NonNegFloat = 0.5
-    stack_x_overlap: NonNegFloat = 0.2
+    stack_x_gap: NonNegFloat = 0.1
     stack_gap_ratio: NonNegFloat = 0.3
 
 
@@ -354,6 +362,7 @@ def filter_implausible(
         "too_large": 0,
         "grown": 0,
         "on_luggage": 0,
+        "trimmed_luggage": 0,
         "floating_luggage": 0,
         "contained": 0,
         "tracks_removed": 0,
@@ -460,6 +469,12 @@ def _drop_on_luggage(
         for k, o in enumerate(humans)
         if combined.sources.get(o.track_id, ("blob", 0))[0] != "human"
     ]
+    if config.trim_luggage_width > 0:
+        for k in range(len(humans)):
+            cut = _trim_luggage(humans[k].box, bags, mapper, config)
+            if cut is not None:
+                humans[k] = humans[k]._replace(box=cut)
+                stats["trimmed_luggage"] += 1
     if blob_made:
         g_h = mapper.boxes_to_ground([humans[k].box for k in blob_made])
         g_b = mapper.boxes_to_ground(bags)
@@ -469,6 +484,30 @@ def _drop_on_luggage(
         stats["on_luggage"] += len(drop)
         humans = [o for k, o in enumerate(humans) if k not in drop]
     return humans
+
+
+def _trim_luggage(
+    box: tuple[float, ...], bags: list, mapper: GroundPlaneMapper, config: PlausibilityConfig
+) -> tuple[float, float, float, float] | None:
+    """``box`` (x, y, w, h) px cut at the edge of a luggage box of ``bags`` that lies in it
+    (at least ``contain_fraction`` of the bag's area) with the rest on one side only at
+    least ``trim_luggage_width`` × ``H_exp`` wide: the person's part of a blob that holds
+    him and the bag beside him; the wider side is kept. None when no bag is cut off."""
+    b = as_boxes(bags)
+    inside = intersection_matrix([box], b)[0] >= config.contain_fraction * np.maximum(
+        b[:, 2] * b[:, 3], 1e-9
+    )
+    x0, x1 = float(box[0]), float(box[0] + box[2])
+    cut = None
+    for bx in b[inside]:
+        left, right = float(bx[0]) - x0, x1 - float(bx[0] + bx[2])
+        lo, hi = (x0, float(bx[0])) if left >= right else (float(bx[0] + bx[2]), x1)
+        part = (lo, float(box[1]), hi - lo, float(box[3]))
+        h_exp = expected_person_heights(mapper, [part], config.person_height_m)[0]
+        if np.isfinite(h_exp) and hi - lo >= config.trim_luggage_width * h_exp:
+            cut = part
+            x0, x1 = lo, hi
+    return cut
 
 
 def _drop_bad_heights(

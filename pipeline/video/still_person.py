@@ -11,7 +11,8 @@ head or upper body above them, alarmed as left luggage 30 s after the owner sat 
 
 Two blob boxes of one frame are *stacked pieces of one person* when
 
-* they overlap horizontally by at least ``stack_x_overlap`` of the narrower width;
+* they overlap horizontally, or leave a gap of at most ``stack_x_gap`` · ``H`` (a
+  person sitting in profile has his knees ahead of his head);
 * the lower one (whose bottom is lower in the image) has its ground point at the feet,
   and with ``H`` the height of a standing person there (``H_exp`` of the lower box), the
   vertical gap between the upper box's bottom and the lower box's top is at most
@@ -52,7 +53,7 @@ def stack_union(
     b: np.ndarray,
     h_b: float,
     *,
-    x_overlap: float,
+    x_gap: float,
     gap_ratio: float,
     piece_ratio: float,
     union_ratio: float,
@@ -66,8 +67,8 @@ def stack_union(
     h = h_a if lower_is_a else h_b
     if not (np.isfinite(h) and h > 0):
         return None
-    overlap = min(lo[0] + lo[2], up[0] + up[2]) - max(lo[0], up[0])
-    if overlap < x_overlap * min(lo[2], up[2]) or overlap <= 0:
+    overlap = min(lo[0] + lo[2], up[0] + up[2]) - max(lo[0], up[0])  # < 0: a gap
+    if overlap < -x_gap * h:
         return None
     if up[1] >= lo[1] or lo[1] - (up[1] + up[3]) > gap_ratio * h:
         return None
@@ -82,7 +83,7 @@ def stack_union(
 
 
 class _Frames:
-    """Per frame, the boxes and ``H_exp`` of every track present (for stacking tests)."""
+    """Per frame, the boxes and ``H_exp`` of every track present, and the stacked pairs."""
 
     def __init__(self, tracks: Mapping[int, PieceTrack], cfg) -> None:
         self.cfg = cfg
@@ -91,35 +92,43 @@ class _Frames:
             frames, boxes, h_exp = tracks[tid]
             for f, bx, h in zip(frames.tolist(), boxes, h_exp, strict=True):
                 self.at.setdefault(int(f), []).append((tid, bx, float(h)))
-        self._memo: dict[tuple[int, int], Stack | None] = {}
+        self._pairs: dict[int, dict[int, Stack]] = {}
 
-    def stack(self, tid: int, frame: int) -> Stack | None:
-        """The best stacking partner of track ``tid``'s box at ``frame`` (the largest
-        horizontal overlap fraction, then the smallest id), or None."""
-        key = (tid, frame)
-        if key in self._memo:
-            return self._memo[key]
+    def _frame_pairs(self, frame: int) -> dict[int, Stack]:
+        """{track id: its stack} of one frame: every stacked pair of boxes, one partner per
+        box, assigned greedily by horizontal overlap / ``H_exp`` (a gap counts negative;
+        ties by ids): one upper piece is the head of one person, so of a seated person's
+        legs and his bag beside them the nearer in x takes the head."""
+        if frame in self._pairs:
+            return self._pairs[frame]
+        c = self.cfg
         here = self.at.get(frame, [])
-        mine = [(bx, h) for t, bx, h in here if t == tid]
-        best: tuple[float, int, Stack] | None = None
-        if mine:
-            bx, h = mine[0]
-            c = self.cfg
-            for t, ob, oh in here:
-                if t == tid:
-                    continue
-                got = stack_union(bx, h, ob, oh, x_overlap=c.stack_x_overlap,
+        cands = []
+        for i in range(len(here)):
+            ti, bi, hi = here[i]
+            for j in range(i + 1, len(here)):
+                tj, bj, hj = here[j]
+                got = stack_union(bi, hi, bj, hj, x_gap=c.stack_x_gap,
                                   gap_ratio=c.stack_gap_ratio, piece_ratio=c.max_height_ratio,
                                   union_ratio=c.person_union_ratio)  # fmt: skip
                 if got is None:
                     continue
-                ov = min(bx[0] + bx[2], ob[0] + ob[2]) - max(bx[0], ob[0])
-                score = -ov / max(min(bx[2], ob[2]), 1e-9)
-                if best is None or (score, t) < best[:2]:
-                    best = (score, t, (t, got[0], got[1]))
-        out = None if best is None else best[2]
-        self._memo[key] = out
+                union, i_lower = got
+                h = hi if i_lower else hj
+                ov = min(bi[0] + bi[2], bj[0] + bj[2]) - max(bi[0], bj[0])
+                cands.append((-ov / h, ti, tj, union, i_lower))
+        out: dict[int, Stack] = {}
+        for _, ti, tj, union, i_lower in sorted(cands, key=lambda k: k[:3]):
+            if ti in out or tj in out:
+                continue
+            out[ti] = (tj, union, i_lower)
+            out[tj] = (ti, union, not i_lower)
+        self._pairs[frame] = out
         return out
+
+    def stack(self, tid: int, frame: int) -> Stack | None:
+        """Track ``tid``'s stacking partner at ``frame`` (:meth:`_frame_pairs`), or None."""
+        return self._frame_pairs(frame).get(tid)
 
 
 def still_person_runs(
