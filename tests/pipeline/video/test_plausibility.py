@@ -293,3 +293,35 @@ def test_growth_is_measured_per_scale_so_a_near_person_does_not_grow() -> None:
         CombinedTracks(frames=frames, sources={1: ("human", 1)}), m, PlausibilityConfig()
     )
     assert stats["grown"] == 1
+
+
+def test_a_blob_of_a_person_and_the_bag_beside_him_is_cut_at_the_bag() -> None:
+    """The owner's blob still holds his bag as he steps from it to a seat: the box is cut
+    at the bag's edge, so its ground point is his, not half-way to the bag."""
+    m = _mapper()
+    bag = _box(m, 0.6, 2.0, 0.5, 24.0)
+    person = _box(m, 0.0, 2.0, 1.75, 30.0)
+    x0, x1 = person[0], bag[0] + bag[2]
+    merged = (x0, person[1], x1 - x0, bag[1] + bag[3] - person[1])
+    lone = _box(m, 0.6, 2.0, 0.55, 28.0)  # a blob on the bag only: nothing beside it
+    frames = {
+        f: [
+            CombinedObject(1, "luggage", bag),
+            CombinedObject(2, "human", merged),
+            CombinedObject(3, "human", lone),
+        ]
+        for f in range(12)
+    }
+    sources = {1: ("blob", 1), 2: ("blob", 2), 3: ("blob", 3)}
+    cfg = PlausibilityConfig(min_height_ratio=0.2, duplicate_iou=1.1)
+    out, stats = filter_implausible(_combined(frames, sources), m, cfg)
+    (cut,) = [o.box for o in out.frames[0] if o.track_id == 2]
+    assert np.isclose(cut[0], x0) and np.isclose(cut[0] + cut[2], bag[0])
+    assert 3 not in {o.track_id for o in out.frames[0]}  # still dropped as on the bag
+    assert stats["trimmed_luggage"] == 12
+    g = m.boxes_to_ground([cut, merged])
+    assert abs(g[0, 0]) < abs(g[1, 0])  # nearer the person's x = 0 than the merged box
+    off = PlausibilityConfig(min_height_ratio=0.2, duplicate_iou=1.1, trim_luggage_width=0.0)
+    out, stats = filter_implausible(_combined(frames, sources), m, off)
+    assert [o.box for o in out.frames[0] if o.track_id == 2] == [merged]
+    assert stats["trimmed_luggage"] == 0
