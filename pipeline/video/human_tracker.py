@@ -8,7 +8,13 @@ position, size and colour (:class:`Affinity`), with the Hungarian algorithm.
   of its ``T − 1`` consecutive response pairs (colour, shape and position
   cues). If ``InitConf > θ_init`` the hypothesis becomes a track (its ``T``
   boxes are written to the track's history); otherwise its oldest response is
-  dropped and it keeps trying. A hypothesis that misses a frame is discarded.
+  dropped and it keeps trying. A hypothesis that misses more than
+  ``hypothesis_max_miss`` frames in a row is discarded (the paper: any miss); while it
+  misses, its box is extrapolated at the velocity of its last two responses. A person
+  walking in the middle of a group is hidden in part by the others and the detector
+  misses them on about one frame in five: with the paper's rule a hypothesis of ``T = 5``
+  consecutive responses rarely forms and such a person is never tracked (pets-s7 seed 1's
+  and held-out seeds' middle walker of three).
 * **Tracking.** A track associated with a detection is corrected by it
   (constant-velocity Kalman filter on the box). When the detector misses, a
   colour mean-shift tracker follows the person: the track's hue–saturation
@@ -158,6 +164,11 @@ class HumanTrackerConfig:
         theta_init: θ_init, InitConf threshold in [0, 1].
         theta_end: θ_end, EndConf threshold in [0, 1].
         gate: minimum affinity for a detection to be associated.
+        hypothesis_max_miss: frames in a row a hypothesis may go without a response
+            before it is discarded (0 = the paper's rule: every frame must respond).
+            Its ``T`` responses then span up to ``T + (T − 1) · hypothesis_max_miss``
+            frames; the missed frames of a confirmed hypothesis are filled in its
+            history by linear interpolation between the responses around them.
         duplicate_iou: a leftover detection overlapping a track by more than this
             IoU does not start a hypothesis.
         max_lost: hard limit on consecutive frames followed by mean shift only.
@@ -181,6 +192,7 @@ class HumanTrackerConfig:
     theta_init: Fraction = 0.5
     theta_end: Fraction = 0.5
     gate: NonNegFloat = 0.2
+    hypothesis_max_miss: NonNegInt = 1
     duplicate_iou: NonNegFloat = 0.5
     max_lost: NonNegInt = 250
     min_visible: Fraction = 0.3
@@ -233,22 +245,39 @@ class _Hypothesis:
     hists: list[NDArray[np.float32]]
     scores: list[float]
     updated: bool = True
+    missed: int = 0
 
-    def predicted(self) -> Box:
+    def predicted(self, frame: int) -> Box:
+        """The box at ``frame``: the last response moved at the velocity (px per frame)
+        of the last two responses; the last response itself when there is only one."""
         if len(self.boxes) < 2:
             return self.boxes[-1]
         (x0, y0, _, _), (x1, y1, w1, h1) = self.boxes[-2], self.boxes[-1]
-        return (2 * x1 - x0, 2 * y1 - y0, w1, h1)
+        f0, f1 = self.frames[-2], self.frames[-1]
+        k = (frame - f1) / max(f1 - f0, 1)
+        return (x1 + k * (x1 - x0), y1 + k * (y1 - y0), w1, h1)
+
+    def steps(self, unit: int) -> list[int]:
+        """Tracker steps between successive responses (1 = consecutive responses), a
+        step being ``unit`` frames (the interval between the tracker's updates)."""
+        unit = max(int(unit), 1)
+        return [max(round(int(g) / unit), 1) for g in np.diff(self.frames)]
 
 
 class _Track:
     def __init__(
-        self, track_id: int, hyp: _Hypothesis, init_conf: float, cfg: HumanTrackerConfig
+        self,
+        track_id: int,
+        hyp: _Hypothesis,
+        init_conf: float,
+        cfg: HumanTrackerConfig,
+        unit: int = 1,
     ) -> None:
         self.track_id = track_id
         self.kf = BoxKalman(hyp.boxes[0], cfg.kalman)
-        for b in hyp.boxes[1:]:
-            self.kf.predict()
+        for b, n in zip(hyp.boxes[1:], hyp.steps(unit), strict=True):
+            for _ in range(n):
+                self.kf.predict()
             self.kf.update(b)
         hist = np.mean(np.stack(hyp.hists), axis=0).astype(np.float32)
         self.hist = hist
@@ -285,6 +314,8 @@ class HumanTracker:
         self._hyps: list[_Hypothesis] = []
         self._next_id = 1
         self._frame = -1
+        #: frames between successive updates (the detector interval), smallest seen
+        self._step = 0
         self.history: dict[int, Trajectory] = {}
         #: track id → last frame on which a detection was associated with it
         self.last_detected: dict[int, int] = {}
@@ -313,7 +344,11 @@ class HumanTracker:
         Returns:
             Confirmed, live tracks sorted by ``track_id``.
         """
-        self._frame = self._frame + 1 if frame_index is None else int(frame_index)
+        new = self._frame + 1 if frame_index is None else int(frame_index)
+        if self._frame >= 0 and new > self._frame:
+            gap = new - self._frame
+            self._step = gap if self._step == 0 else min(self._step, gap)
+        self._frame = new
         cfg = self.config
         hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
         fg = None if fg_mask is None else np.where(fg_mask > 0, np.uint8(255), np.uint8(0))
@@ -364,11 +399,15 @@ class HumanTracker:
         free: list[int],
     ) -> None:
         """Step 2: hypotheses ↔ remaining detections (indices in ``free``, updated);
-        hypotheses left unmatched are dropped."""
+        hypotheses left unmatched more than ``hypothesis_max_miss`` frames in a row are
+        dropped."""
         for h in self._hyps:
             h.updated = False
         pairs = self._associate(
-            [(h.predicted(), h.hists[-1]) for h in self._hyps], detections, det_hists, free
+            [(h.predicted(self._frame), h.hists[-1]) for h in self._hyps],
+            detections,
+            det_hists,
+            free,
         )
         for hi, di in pairs:
             h = self._hyps[hi]
@@ -378,8 +417,12 @@ class HumanTracker:
             h.hists.append(det_hists[di])
             h.scores.append(d.score)
             h.updated = True
+            h.missed = 0
             free.remove(di)
-        self._hyps = [h for h in self._hyps if h.updated]
+        for h in self._hyps:
+            if not h.updated:
+                h.missed += 1
+        self._hyps = [h for h in self._hyps if h.missed <= self.config.hypothesis_max_miss]
 
     def _spawn_hypotheses(
         self,
@@ -500,13 +543,20 @@ class HumanTracker:
         return vis[2] * vis[3] < cfg.min_visible * max(w * h, 1.0)
 
     def _start_track(self, h: _Hypothesis, conf: float) -> None:
-        t = _Track(self._next_id, h, conf, self.config)
+        t = _Track(self._next_id, h, conf, self.config, self._step)
         self._next_id += 1
         self._tracks.append(t)
         traj = self.history[t.track_id] = Trajectory(t.track_id, kind="human")
         self.last_detected[t.track_id] = self._frame
-        for f, b in zip(h.frames[:-1], h.boxes[:-1], strict=True):
+        steps = h.steps(self._step)
+        for k, (f, b) in enumerate(zip(h.frames[:-1], h.boxes[:-1], strict=True)):
             traj.add(f, b)
+            n = steps[k]
+            if n > 1:  # missed detector frames: linear interpolation between the responses
+                f1, b0, b1 = h.frames[k + 1], np.asarray(b), np.asarray(h.boxes[k + 1])
+                for j in range(1, n):
+                    fj = f + round(j * (f1 - f) / n)
+                    traj.add(fj, tuple(float(v) for v in b0 + (b1 - b0) * (j / n)))
 
     def _report(self) -> list[HumanTrack]:
         out = []

@@ -34,12 +34,64 @@ def test_track_starts_after_exactly_t_consistent_responses(background_image) -> 
 
 
 def test_fewer_than_t_responses_never_start_a_track(background_image) -> None:
+    """The paper's rule (no miss allowed): a miss every T frames never lets a hypothesis
+    collect T responses."""
     person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
     frames = _frames(background_image, [person], 20)
-    tracker = HumanTracker(HumanTrackerConfig(window=T))
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=0))
     for f in range(20):
         dets = [Detection(person.box_at(f), 1.0)] if f % T != T - 1 else []  # gap every T
         assert tracker.update(dets, frames[f]) == []
+
+
+def test_a_hypothesis_survives_single_misses(background_image) -> None:
+    """With one miss allowed, the same responses (a miss every T frames) start a track on
+    the T-th response (frame T: responses at 0–3 and 5), and the missed frame of the
+    hypothesis is in the history, interpolated between the responses around it."""
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
+    frames = _frames(background_image, [person], 20)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=1))
+    started = None
+    for f in range(20):
+        dets = [Detection(person.box_at(f), 1.0)] if f % T != T - 1 else []
+        if tracker.update(dets, frames[f]) and started is None:
+            started = f
+    assert started == T
+    hist = tracker.history[1]
+    assert hist.frames[: T + 1] == list(range(T + 1))
+    # Frame 4 (missed) is halfway between the responses of frames 3 and 5: x = 20 + 2·4.
+    assert hist.boxes[T - 1][0] == pytest.approx(20 + 2 * (T - 1))
+
+
+def test_two_misses_in_a_row_end_a_hypothesis(background_image) -> None:
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
+    frames = _frames(background_image, [person], 21)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=1))
+    for f in range(21):
+        dets = [Detection(person.box_at(f), 1.0)] if f % 6 < 4 else []  # 4 on, 2 off
+        assert tracker.update(dets, frames[f]) == []
+
+
+def test_hypothesis_spans_a_missed_update(background_image) -> None:
+    """Detector every 5th frame, the update of frame 15 without a response: the
+    hypothesis predicts across the 10-frame gap, starts on its T-th response (frame 25),
+    its history has the missed update's box halfway between its neighbours, and the
+    Kalman filter of the started track was stepped once per update (it then follows the
+    walker, 1 px/frame, without lag)."""
+    person = MovingRect((20, 40, 16, 36), (1, 0.0), GREEN)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=1))
+    started = None
+    for f in range(0, 60, 5):
+        dets = [] if f == 15 else [Detection(person.box_at(f), 1.0)]
+        frame = render_frame(background_image, [person], f, rng=np.random.default_rng(f))
+        if tracker.update(dets, frame, frame_index=f) and started is None:
+            started = f
+    assert started == 25
+    hist = tracker.history[1]
+    assert hist.frames[:6] == [0, 5, 10, 15, 20, 25]
+    assert hist.boxes[15][0] == pytest.approx(20 + 15)
+    (track,) = tracker._tracks
+    assert track.kf.box[0] == pytest.approx(person.box_at(55)[0], abs=1.5)
 
 
 @pytest.mark.parametrize(("theta_init", "starts"), [(0.3, True), (0.97, False)])
