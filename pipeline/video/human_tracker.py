@@ -64,9 +64,41 @@ __all__ = [
     "HumanTracker",
     "HumanTrackerConfig",
     "bhattacharyya",
+    "colour_offset",
 ]
 
 TrackSource = Literal["detector", "meanshift"]
+
+
+def colour_offset(
+    hist: NDArray[np.float32],
+    hsv: NDArray[np.uint8],
+    fg: NDArray[np.uint8] | None,
+    box: Box,
+    colour: ColourModel,
+) -> tuple[float, float] | None:
+    """Where the colour model's pixels sit in ``box``: (centroid − box centre) of the
+    back-projection of ``hist`` (masked by ``colour``'s usable pixels and ``fg``) inside
+    the box, as fractions of its (w, h); None when no pixel of the box carries weight.
+    This is the point :func:`cv2.meanShift` centres its window on."""
+    fh, fw = hsv.shape[:2]
+    bx, by, bw, bh = clip_box(box, fw, fh)
+    x0, y0 = int(bx), int(by)
+    x1, y1 = math.ceil(bx + bw), math.ceil(by + bh)
+    if x1 - x0 < 1 or y1 - y0 < 1 or hist.max() <= 0 or box[2] <= 0 or box[3] <= 0:
+        return None
+    crop = hsv[y0:y1, x0:x1]
+    model = (hist * (255.0 / hist.max())).astype(np.float32)
+    bp = cv2.calcBackProject([crop], [0, 1], model, [0, 180, 0, 256], 1)
+    bp = cv2.bitwise_and(bp, colour.pixel_mask(crop))
+    if fg is not None:
+        bp = cv2.bitwise_and(bp, fg[y0:y1, x0:x1])
+    m = cv2.moments(bp, binaryImage=False)
+    if m["m00"] <= 0:
+        return None
+    cx, cy = x0 + m["m10"] / m["m00"] + 0.5, y0 + m["m01"] / m["m00"] + 0.5
+    x, y, w, h = box
+    return ((cx - (x + w / 2.0)) / w, (cy - (y + h / 2.0)) / h)
 
 
 def bhattacharyya(p: NDArray[np.float32], q: NDArray[np.float32]) -> float:
@@ -179,6 +211,16 @@ class HumanTrackerConfig:
             its size on every side.
         meanshift_iters: mean-shift iteration cap (epsilon 1 px).
         meanshift_r_scale: measurement-noise multiplier for mean-shift boxes.
+        meanshift_offset: mean shift centres its window on the centroid of the
+            back-projected colour, which is where the coloured part of the person is (a
+            shirt), not the body's centre (dark trousers and hair fall below
+            ``colour.min_value``): a full-body window jumps up by the difference, and the
+            box of a person standing undetected stays there with its bottom above the
+            feet (pets-s3 held-out seed 10: 54 px above the feet of a 140 px person for
+            600 frames, the ground point 1–2 m behind him). With this on, the centroid's
+            offset from the box centre (as a fraction of the box size) is measured in
+            every detected box and the mean-shift box is placed with the centroid at that
+            offset.
         affinity: association / InitConf affinity.
         colour: colour-model parameters.
         kalman: Kalman noise parameters.
@@ -200,6 +242,7 @@ class HumanTrackerConfig:
     search_margin: NonNegFloat = 0.5
     meanshift_iters: NonNegInt = 10
     meanshift_r_scale: PosFloat = 1.0
+    meanshift_offset: bool = True
     affinity: Affinity = field(default_factory=Affinity)
     colour: ColourModel = field(default_factory=ColourModel)
     kalman: BoxKalmanParams = field(default_factory=BoxKalmanParams)
@@ -291,6 +334,8 @@ class _Track:
         self.predicted: Box = self.kf.box
         self.size: tuple[float, float] = (float(hyp.boxes[-1][2]), float(hyp.boxes[-1][3]))
         self.measured: Box | None = hyp.boxes[-1]  # this frame's detection, if any
+        #: colour centroid − box centre at the last detection, fractions of (w, h)
+        self.offset: tuple[float, float] = (0.0, 0.0)
 
 
 class HumanTracker:
@@ -382,6 +427,12 @@ class HumanTracker:
         matched_tracks = set()
         for ti, di in pairs:
             self._correct(self._tracks[ti], detections[di], det_hists[di])
+            if self.config.meanshift_offset:
+                off = colour_offset(
+                    self._tracks[ti].hist, hsv, fg, detections[di].box, self.config.colour
+                )
+                if off is not None:
+                    self._tracks[ti].offset = off
             matched_tracks.add(ti)
             free.remove(di)
         survivors = []
@@ -524,7 +575,8 @@ class HumanTracker:
             wy = int(np.clip(round(y) - y0, 0, y1 - y0 - wh))
             crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, cfg.meanshift_iters, 1.0)
             _, (nx, ny, _, _) = cv2.meanShift(bp, (wx, wy, ww, wh), crit)
-            moved = (nx + x0 + (ww - w) / 2.0, ny + y0 + (wh - h) / 2.0, w, h)
+            ox, oy = t.offset if cfg.meanshift_offset else (0.0, 0.0)
+            moved = (nx + x0 + (ww - w) / 2.0 - ox * w, ny + y0 + (wh - h) / 2.0 - oy * h, w, h)
             t.kf.update(moved, r_scale=cfg.meanshift_r_scale)
             hist = cfg.colour.histogram(hsv, t.kf.box, fg)
             sim = bhattacharyya(t.hist, hist) if hist.sum() > 0 else 0.0

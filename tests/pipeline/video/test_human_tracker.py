@@ -1,10 +1,17 @@
 import math
 
+import cv2
 import numpy as np
 import pytest
 
 from pipeline.video.detector import Detection
-from pipeline.video.human_tracker import Affinity, HumanTracker, HumanTrackerConfig
+from pipeline.video.human_tracker import (
+    Affinity,
+    ColourModel,
+    HumanTracker,
+    HumanTrackerConfig,
+    colour_offset,
+)
 from pipeline.video.synthetic import MovingRect, render_frame
 
 GREEN = (30, 200, 40)
@@ -240,3 +247,46 @@ def test_config_validation() -> None:
         HumanTrackerConfig(window=1)
     with pytest.raises(ValueError):
         HumanTrackerConfig(theta_init=1.5)
+
+
+DARK = (12, 12, 12)  # below ColourModel.min_value: no usable hue (dark trousers)
+
+
+def _shirt_and_trousers(x: float, y: float) -> list[MovingRect]:
+    """A 16 × 36 px standing person: green upper half, dark lower half."""
+    return [MovingRect((x, y, 16, 18), colour=GREEN), MovingRect((x, y + 18, 16, 18), colour=DARK)]
+
+
+def test_colour_offset_is_the_coloured_half(background_image) -> None:
+    """Only the upper half carries the model's colour: its centroid is a quarter of the
+    box height above the box centre, on the centre column."""
+    rng = np.random.default_rng(2)
+    frame = render_frame(background_image, _shirt_and_trousers(40, 30), 0, rng=rng)
+    hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
+    box = (40.0, 30.0, 16.0, 36.0)
+    colour = ColourModel()
+    fg = np.zeros(frame.shape[:2], np.uint8)
+    fg[30:66, 40:56] = 255
+    off = colour_offset(colour.histogram(hsv, box, fg), hsv, fg, box, colour)
+    assert off is not None
+    assert off[0] == pytest.approx(0.0, abs=0.03)
+    assert off[1] == pytest.approx(-0.25, abs=0.03)
+    assert colour_offset(np.zeros((1, 1), np.float32), hsv, fg, box, colour) is None
+
+
+@pytest.mark.parametrize(("offset", "stays"), [(True, True), (False, False)])
+def test_meanshift_box_keeps_the_feet(background_image, offset: bool, stays: bool) -> None:
+    """A person standing still, detected for 10 frames, then not: mean shift centres its
+    window on the green shirt; without the offset the box jumps up by a quarter of its
+    height (its bottom, the ground point, above the feet), with it the box stays."""
+    box = (40.0, 30.0, 16.0, 36.0)
+    fg = np.zeros(background_image.shape[:2], np.uint8)
+    fg[30:66, 40:56] = 255
+    rng = np.random.default_rng(4)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, meanshift_offset=offset))
+    for f in range(20):
+        frame = render_frame(background_image, _shirt_and_trousers(40, 30), 0, rng=rng)
+        out = tracker.update([Detection(box, 1.0)] if f < 10 else [], frame, fg_mask=fg)
+    (t,) = out
+    assert t.source == "meanshift"
+    assert (abs(t.box[1] - box[1]) < 1.5) is stays
