@@ -65,7 +65,6 @@ __all__ = [
     "HumanTrackerConfig",
     "bhattacharyya",
     "colour_offset",
-    "offset_mean_shift",
 ]
 
 TrackSource = Literal["detector", "meanshift"]
@@ -100,48 +99,6 @@ def colour_offset(
     cx, cy = x0 + m["m10"] / m["m00"] + 0.5, y0 + m["m01"] / m["m00"] + 0.5
     x, y, w, h = box
     return ((cx - (x + w / 2.0)) / w, (cy - (y + h / 2.0)) / h)
-
-
-def offset_mean_shift(
-    weights: NDArray[np.uint8],
-    window: tuple[int, int, int, int],
-    offset: tuple[float, float],
-    iters: int,
-    eps: float = 1.0,
-) -> tuple[float, float]:
-    """Mean shift that puts the weights' centroid at ``offset`` from the window centre.
-
-    Each step moves the (w, h) window by (centroid − centre − offset · (w, h)), the
-    centroid taken over the weights inside the window, until the move is under ``eps``
-    px or after ``iters`` steps; the window stays inside ``weights``. With offset (0, 0)
-    this is :func:`cv2.meanShift` (but in float px).
-
-    Args:
-        weights: (H, W) back-projection of the search region.
-        window: (x, y, w, h) integer px in ``weights``.
-        offset: the centroid's place relative to the window centre, fractions of (w, h).
-        iters: step cap.
-
-    Returns:
-        The final window's (x, y), px in ``weights``.
-    """
-    hh, ww = weights.shape[:2]
-    x, y, w, h = (float(v) for v in window)
-    for _ in range(max(int(iters), 1)):
-        xi, yi = round(x), round(y)
-        sub = weights[yi : yi + int(h), xi : xi + int(w)]
-        m = cv2.moments(sub, binaryImage=False)
-        if m["m00"] <= 0:
-            break
-        dx = m["m10"] / m["m00"] + 0.5 - w / 2.0 - offset[0] * w
-        dy = m["m01"] / m["m00"] + 0.5 - h / 2.0 - offset[1] * h
-        nx = float(np.clip(xi + dx, 0.0, max(ww - w, 0.0)))
-        ny = float(np.clip(yi + dy, 0.0, max(hh - h, 0.0)))
-        moved = math.hypot(nx - x, ny - y)
-        x, y = nx, ny
-        if moved < eps:
-            break
-    return x, y
 
 
 def bhattacharyya(p: NDArray[np.float32], q: NDArray[np.float32]) -> float:
@@ -262,8 +219,8 @@ class HumanTrackerConfig:
             feet (pets-s3 held-out seed 10: 54 px above the feet of a 140 px person for
             600 frames, the ground point 1–2 m behind him). With this on, the centroid's
             offset from the box centre (as a fraction of the box size) is measured in
-            every detected box and mean shift moves the box until the centroid of the
-            colour inside it is at that offset (:func:`offset_mean_shift`).
+            every detected box and the mean-shift box is placed with the centroid at that
+            offset.
         affinity: association / InitConf affinity.
         colour: colour-model parameters.
         kalman: Kalman noise parameters.
@@ -616,12 +573,10 @@ class HumanTracker:
             wh = max(1, min(round(h), y1 - y0))
             wx = int(np.clip(round(x) - x0, 0, x1 - x0 - ww))
             wy = int(np.clip(round(y) - y0, 0, y1 - y0 - wh))
-            if cfg.meanshift_offset:
-                nx, ny = offset_mean_shift(bp, (wx, wy, ww, wh), t.offset, cfg.meanshift_iters)
-            else:
-                crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, cfg.meanshift_iters, 1.0)
-                _, (nx, ny, _, _) = cv2.meanShift(bp, (wx, wy, ww, wh), crit)
-            moved = (nx + x0 + (ww - w) / 2.0, ny + y0 + (wh - h) / 2.0, w, h)
+            crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, cfg.meanshift_iters, 1.0)
+            _, (nx, ny, _, _) = cv2.meanShift(bp, (wx, wy, ww, wh), crit)
+            ox, oy = t.offset if cfg.meanshift_offset else (0.0, 0.0)
+            moved = (nx + x0 + (ww - w) / 2.0 - ox * w, ny + y0 + (wh - h) / 2.0 - oy * h, w, h)
             t.kf.update(moved, r_scale=cfg.meanshift_r_scale)
             hist = cfg.colour.histogram(hsv, t.kf.box, fg)
             sim = bhattacharyya(t.hist, hist) if hist.sum() > 0 else 0.0

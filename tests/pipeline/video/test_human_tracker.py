@@ -11,7 +11,6 @@ from pipeline.video.human_tracker import (
     HumanTracker,
     HumanTrackerConfig,
     colour_offset,
-    offset_mean_shift,
 )
 from pipeline.video.synthetic import MovingRect, render_frame
 
@@ -291,15 +290,3 @@ def test_meanshift_box_keeps_the_feet(background_image, offset: bool, stays: boo
     (t,) = out
     assert t.source == "meanshift"
     assert (abs(t.box[1] - box[1]) < 1.5) is stays
-
-
-def test_offset_mean_shift_puts_the_centroid_at_the_offset() -> None:
-    """Weights only in rows 20–29 of a 10-wide column: a 10 × 40 window whose centroid
-    must sit a quarter of its height above its centre, from row 10, ends with its top at row 15
-    (centroid 25 = 15 + 20 − 10); with offset 0 it centres on the weights (top at 5)."""
-    w = np.zeros((80, 30), np.uint8)
-    w[20:30, 10:20] = 200
-    x, y = offset_mean_shift(w, (10, 10, 10, 40), (0.0, -0.25), 20)
-    assert (x, y) == (pytest.approx(10.0), pytest.approx(15.0, abs=1.0))
-    _, y0 = offset_mean_shift(w, (10, 10, 10, 40), (0.0, 0.0), 20)
-    assert y0 == pytest.approx(5.0, abs=1.0)
