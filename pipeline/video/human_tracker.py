@@ -12,9 +12,9 @@ position, size and colour (:class:`Affinity`), with the Hungarian algorithm.
   ``hypothesis_max_miss`` frames in a row is discarded (the paper: any miss); while it
   misses, its box is extrapolated at the velocity of its last two responses. A person
   walking in the middle of a group is hidden in part by the others and the detector
-  misses them on about one frame in five: with the paper's rule a hypothesis of ``T = 5``
-  consecutive responses rarely forms and such a person is never tracked (pets-s7 seed 1's
-  and held-out seeds' middle walker of three).
+  misses them on about one detector frame in four, sometimes two in a row: with the
+  paper's rule a hypothesis of ``T = 5`` consecutive responses rarely forms and such a
+  person is never tracked (pets-s7 seed 1's and held-out seeds' middle walker of three).
 * **Tracking.** A track associated with a detection is corrected by it
   (constant-velocity Kalman filter on the box). When the detector misses, a
   colour mean-shift tracker follows the person: the track's hue–saturation
@@ -234,7 +234,7 @@ class HumanTrackerConfig:
     theta_init: Fraction = 0.5
     theta_end: Fraction = 0.5
     gate: NonNegFloat = 0.2
-    hypothesis_max_miss: NonNegInt = 1
+    hypothesis_max_miss: NonNegInt = 2
     duplicate_iou: NonNegFloat = 0.5
     max_lost: NonNegInt = 250
     min_visible: Fraction = 0.3
