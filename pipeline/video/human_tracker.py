@@ -20,7 +20,10 @@ position, size and colour (:class:`Affinity`), with the Hungarian algorithm.
   colour mean-shift tracker follows the person: the track's hue–saturation
   histogram is back-projected (``cv2.calcBackProject``) in a search window
   around the predicted centre, with the last detected size, and ``cv2.meanShift``
-  moves the box (position only: its size stays the last detected one).
+  moves the box (position only: its size stays the last detected one). Mean shift
+  centres its window on the colour, which sits off the body's centre (a shirt above dark
+  trousers); the box is put back by the colour centroid's offset from the centre of the
+  last detected box (``meanshift_offset``), so that its bottom stays at the feet.
 * **Termination.** Once a track has been lost by the detector for ``T``
   frames, ``EndConf = 1 − mean(s)`` over those last ``T`` frames, ``s`` being
   the Bhattacharyya similarity between the track's colour model and the
