@@ -1,10 +1,17 @@
 import math
 
+import cv2
 import numpy as np
 import pytest
 
 from pipeline.video.detector import Detection
-from pipeline.video.human_tracker import Affinity, HumanTracker, HumanTrackerConfig
+from pipeline.video.human_tracker import (
+    Affinity,
+    ColourModel,
+    HumanTracker,
+    HumanTrackerConfig,
+    colour_offset,
+)
 from pipeline.video.synthetic import MovingRect, render_frame
 
 GREEN = (30, 200, 40)
@@ -34,12 +41,64 @@ def test_track_starts_after_exactly_t_consistent_responses(background_image) -> 
 
 
 def test_fewer_than_t_responses_never_start_a_track(background_image) -> None:
+    """The paper's rule (no miss allowed): a miss every T frames never lets a hypothesis
+    collect T responses."""
     person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
     frames = _frames(background_image, [person], 20)
-    tracker = HumanTracker(HumanTrackerConfig(window=T))
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=0))
     for f in range(20):
         dets = [Detection(person.box_at(f), 1.0)] if f % T != T - 1 else []  # gap every T
         assert tracker.update(dets, frames[f]) == []
+
+
+def test_a_hypothesis_survives_single_misses(background_image) -> None:
+    """With one miss allowed, the same responses (a miss every T frames) start a track on
+    the T-th response (frame T: responses at 0–3 and 5), and the missed frame of the
+    hypothesis is in the history, interpolated between the responses around it."""
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
+    frames = _frames(background_image, [person], 20)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=1))
+    started = None
+    for f in range(20):
+        dets = [Detection(person.box_at(f), 1.0)] if f % T != T - 1 else []
+        if tracker.update(dets, frames[f]) and started is None:
+            started = f
+    assert started == T
+    hist = tracker.history[1]
+    assert hist.frames[: T + 1] == list(range(T + 1))
+    # Frame 4 (missed) is halfway between the responses of frames 3 and 5: x = 20 + 2·4.
+    assert hist.boxes[T - 1][0] == pytest.approx(20 + 2 * (T - 1))
+
+
+def test_two_misses_in_a_row_end_a_hypothesis(background_image) -> None:
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
+    frames = _frames(background_image, [person], 21)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=1))
+    for f in range(21):
+        dets = [Detection(person.box_at(f), 1.0)] if f % 6 < 4 else []  # 4 on, 2 off
+        assert tracker.update(dets, frames[f]) == []
+
+
+def test_hypothesis_spans_a_missed_update(background_image) -> None:
+    """Detector every 5th frame, the update of frame 15 without a response: the
+    hypothesis predicts across the 10-frame gap, starts on its T-th response (frame 25),
+    its history has the missed update's box halfway between its neighbours, and the
+    Kalman filter of the started track was stepped once per update (it then follows the
+    walker, 1 px/frame, without lag)."""
+    person = MovingRect((20, 40, 16, 36), (1, 0.0), GREEN)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, hypothesis_max_miss=1))
+    started = None
+    for f in range(0, 60, 5):
+        dets = [] if f == 15 else [Detection(person.box_at(f), 1.0)]
+        frame = render_frame(background_image, [person], f, rng=np.random.default_rng(f))
+        if tracker.update(dets, frame, frame_index=f) and started is None:
+            started = f
+    assert started == 25
+    hist = tracker.history[1]
+    assert hist.frames[:6] == [0, 5, 10, 15, 20, 25]
+    assert hist.boxes[15][0] == pytest.approx(20 + 15)
+    (track,) = tracker._tracks
+    assert track.kf.box[0] == pytest.approx(person.box_at(55)[0], abs=1.5)
 
 
 @pytest.mark.parametrize(("theta_init", "starts"), [(0.3, True), (0.97, False)])
@@ -188,3 +247,46 @@ def test_config_validation() -> None:
         HumanTrackerConfig(window=1)
     with pytest.raises(ValueError):
         HumanTrackerConfig(theta_init=1.5)
+
+
+DARK = (12, 12, 12)  # below ColourModel.min_value: no usable hue (dark trousers)
+
+
+def _shirt_and_trousers(x: float, y: float) -> list[MovingRect]:
+    """A 16 × 36 px standing person: green upper half, dark lower half."""
+    return [MovingRect((x, y, 16, 18), colour=GREEN), MovingRect((x, y + 18, 16, 18), colour=DARK)]
+
+
+def test_colour_offset_is_the_coloured_half(background_image) -> None:
+    """Only the upper half carries the model's colour: its centroid is a quarter of the
+    box height above the box centre, on the centre column."""
+    rng = np.random.default_rng(2)
+    frame = render_frame(background_image, _shirt_and_trousers(40, 30), 0, rng=rng)
+    hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
+    box = (40.0, 30.0, 16.0, 36.0)
+    colour = ColourModel()
+    fg = np.zeros(frame.shape[:2], np.uint8)
+    fg[30:66, 40:56] = 255
+    off = colour_offset(colour.histogram(hsv, box, fg), hsv, fg, box, colour)
+    assert off is not None
+    assert off[0] == pytest.approx(0.0, abs=0.03)
+    assert off[1] == pytest.approx(-0.25, abs=0.03)
+    assert colour_offset(np.zeros((1, 1), np.float32), hsv, fg, box, colour) is None
+
+
+@pytest.mark.parametrize(("offset", "stays"), [(True, True), (False, False)])
+def test_meanshift_box_keeps_the_feet(background_image, offset: bool, stays: bool) -> None:
+    """A person standing still, detected for 10 frames, then not: mean shift centres its
+    window on the green shirt; without the offset the box jumps up by a quarter of its
+    height (its bottom, the ground point, above the feet), with it the box stays."""
+    box = (40.0, 30.0, 16.0, 36.0)
+    fg = np.zeros(background_image.shape[:2], np.uint8)
+    fg[30:66, 40:56] = 255
+    rng = np.random.default_rng(4)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, meanshift_offset=offset))
+    for f in range(20):
+        frame = render_frame(background_image, _shirt_and_trousers(40, 30), 0, rng=rng)
+        out = tracker.update([Detection(box, 1.0)] if f < 10 else [], frame, fg_mask=fg)
+    (t,) = out
+    assert t.source == "meanshift"
+    assert (abs(t.box[1] - box[1]) < 1.5) is stays
