@@ -8,7 +8,10 @@ with the same per-frame entry point ``update(frame) -> ForegroundMask``:
   ``n_train`` frames, a per-pixel noise scale from the same samples, a
   colour-distance foreground test, and a brightness/chromaticity shadow test
   (Horprasert-style: a shadow pixel is the background scaled by a ratio in
-  ``[shadow_ratio_min, shadow_ratio_max]`` with small chromaticity distortion).
+  ``[shadow_ratio_min, shadow_ratio_max]`` with small chromaticity distortion)
+  and a texture-consistency test (:func:`shadow_texture`: a cast shadow scales the
+  floor smoothly and so keeps its texture; a pale shirt adds its own shading and
+  hides the floor's tile edges).
   The model is frozen after training (abandoned luggage must not be absorbed).
 * :class:`Mog2Background` — OpenCV MOG2 trained on the first ``n_train``
   frames with its own shadow detector, learning frozen (or slow) afterwards.
@@ -45,7 +48,7 @@ __all__ = [
     "MedianBackground",
     "Mog2Background",
     "clean_mask",
-    "enclosed_shadow",
+    "shadow_texture",
 ]
 
 
@@ -67,13 +70,15 @@ class BackgroundConfig:
             bounds of a cast shadow (shadows are darker: ratio below 1).
         shadow_chroma_max: maximum chromaticity distortion
             ``|I - alpha B| / |B|`` of a shadow pixel (dimensionless).
-        shadow_fill_rows: a shadow-test pixel with foreground above and below it in its
-            column, the gap at most this many rows (processing resolution), is
-            foreground (:func:`enclosed_shadow`: a pale shirt, not a cast shadow);
-            0 = off (the default). 30 fixed pets-s2 held-out seed 10 (the standing
-            owner kept: both events found, MOTA 0.48 → 0.97) but broke seed 6
-            (−7/−23 → −167/−180 frames: the fill joins only the column under the
-            head, so a pale torso becomes a thin strip and the person splits).
+        shadow_texture_size: side (px at processing resolution, odd) of the window over
+            which a shadow candidate's texture is compared with the background's
+            (:func:`shadow_texture`); 0 = off (brightness and chromaticity only).
+        shadow_texture_max: a shadow candidate whose texture measure (the rms, over the
+            window, of the brightness ratio ``alpha`` minus its 3×3 mean: dimensionless,
+            the same units as ``alpha``) exceeds this is foreground. Tuned on seeds 1–2
+            (pets-s1/s2/s7): the candidates on the floor away from people have a median
+            0.01–0.02 (JPEG noise, the soft shadow edge), the candidates on a person's
+            torso 0.08–0.13 (95 % above 0.03).
         open_size, close_size: square kernel sizes (px at processing
             resolution) of the morphological opening (speckle removal) and
             closing (hole filling); 0 disables the step.
@@ -86,8 +91,9 @@ class BackgroundConfig:
     noise_k: NonNegFloat = 4.0
     shadow_ratio_min: Fraction = 0.4
     shadow_ratio_max: Fraction = 0.92
-    shadow_fill_rows: NonNegInt = 0
     shadow_chroma_max: Fraction = 0.08
+    shadow_texture_size: NonNegInt = 5
+    shadow_texture_max: NonNegFloat = 0.03
     open_size: NonNegInt = 3
     close_size: NonNegInt = 5
 
@@ -100,6 +106,8 @@ class BackgroundConfig:
             raise ValueError("scale must be in (0, 1]")
         if not 0.0 < self.shadow_ratio_min < self.shadow_ratio_max <= 1.0:
             raise ValueError("need 0 < shadow_ratio_min < shadow_ratio_max ≤ 1")
+        if self.shadow_texture_size and self.shadow_texture_size % 2 == 0:
+            raise ValueError("shadow_texture_size must be odd (or 0 = off)")
 
 
 @dataclass(frozen=True)
@@ -141,34 +149,36 @@ def clean_mask(mask: NDArray[np.uint8], open_size: int, close_size: int) -> NDAr
     return out
 
 
-def enclosed_shadow(
-    solid: NDArray[np.bool_], shadow: NDArray[np.bool_], max_rows: int
-) -> NDArray[np.bool_]:
-    """(H, W) bool: the ``shadow`` pixels that lie in a column between two ``solid``
-    (foreground, not shadow) pixels — above and below — with only shadow pixels
-    between them, the whole gap at most ``max_rows`` rows (0 = none).
+def shadow_texture(
+    alpha: NDArray[np.float32], solid: NDArray[np.bool_], size: int
+) -> NDArray[np.float32]:
+    """(H, W) float32: the texture of the brightness-ratio image that the background
+    does not explain, per pixel — the rms over a ``size`` × ``size`` window of
+    ``alpha`` minus its 3×3 mean (dimensionless, the units of ``alpha``).
 
-    A cast shadow lies on the floor around the feet, so in the image it has no object
-    of its own below *and* above it in the same column; a pale, unsaturated shirt in
-    front of a bright floor passes the brightness/chromaticity shadow test, but has
-    the head above it and the legs or a bag below (pets-s2 held-out seed 10, pets-s5
-    seed 5: the standing owner's torso was "shadow", the person was lost, the head
-    became a "bag"). Those pixels are foreground."""
-    h = solid.shape[0]
-    if max_rows <= 0 or h == 0:
-        return np.zeros_like(shadow)
-    big = np.int32(max_rows + 1)
-    up = np.empty(solid.shape, np.int32)  # rows to the nearest solid pixel above, via shadow
-    down = np.empty(solid.shape, np.int32)
-    prev = np.full(solid.shape[1], big, np.int32)
-    for r in range(h):
-        prev = np.where(solid[r], 0, np.where(shadow[r], np.minimum(prev + 1, big), big))
-        up[r] = prev
-    prev = np.full(solid.shape[1], big, np.int32)
-    for r in range(h - 1, -1, -1):
-        prev = np.where(solid[r], 0, np.where(shadow[r], np.minimum(prev + 1, big), big))
-        down[r] = prev
-    return shadow & (up + down - 1 <= max_rows)
+    ``alpha`` (H, W) is the brightness ratio ``<I, B> / |B|²`` of the frame ``I`` to the
+    background ``B``; ``solid`` (H, W) marks the foreground pixels that are certainly not
+    shadow (they are left out of both means, normalised convolution, so a shadow beside
+    a foot or a bag is judged by the floor around it, not by the object).
+
+    A cast shadow multiplies the floor by a factor that varies slowly (its soft edge
+    is a ramp, which a 3×3 mean reproduces): ``I = alpha B`` keeps the background's
+    texture, and ``alpha`` has none of its own beyond the noise (texture consistency
+    as in Jacques et al. 2005 and the "large-region texture" family of Sanin et al.
+    2012, here on the ratio image so that a textureless floor tile counts too). A
+    pale, unsaturated shirt that happens to pass the brightness/chromaticity test
+    has its own shading and folds and hides the floor's tile edges, so its ratio image
+    is rough. Cost: five box filters at processing resolution."""
+    w = (~solid).astype(np.float32)
+    a = alpha.astype(np.float32, copy=False)
+    eps = np.float32(1e-6)
+    n3 = cv2.boxFilter(w, -1, (3, 3), normalize=False, borderType=cv2.BORDER_REPLICATE)
+    m3 = cv2.boxFilter(a * w, -1, (3, 3), normalize=False, borderType=cv2.BORDER_REPLICATE)
+    hf = a - m3 / np.maximum(n3, eps)
+    k = (size, size)
+    n = cv2.boxFilter(w, -1, k, normalize=False, borderType=cv2.BORDER_REPLICATE)
+    e = cv2.boxFilter(hf * hf * w, -1, k, normalize=False, borderType=cv2.BORDER_REPLICATE)
+    return np.sqrt(e / np.maximum(n, eps))
 
 
 def _work_size(shape: tuple[int, ...], scale: float) -> tuple[int, int]:
@@ -299,7 +309,9 @@ class MedianBackground:
             & (alpha <= cfg.shadow_ratio_max)
             & (chroma2 <= cfg.shadow_chroma_max**2)
         )
-        shadow &= ~enclosed_shadow(fg & ~shadow, shadow, cfg.shadow_fill_rows)
+        if cfg.shadow_texture_size > 0:
+            rough = shadow_texture(alpha, fg & ~shadow, cfg.shadow_texture_size)
+            shadow &= rough <= cfg.shadow_texture_max
         small = ((fg & ~shadow).astype(np.uint8)) * np.uint8(255)
         small = clean_mask(small, cfg.open_size, cfg.close_size)
         return _to_full_res(small, shadow, frame.shape)

@@ -98,23 +98,3 @@ def test_median_ignores_objects_moving_during_training(background_image: np.ndar
     bg = MedianBackground(BackgroundConfig(n_train=30, max_samples=30)).fit(train)
     empty = render_frame(background_image, [], 0, rng=rng)
     assert (bg.apply(empty).mask > 0).mean() < 0.005
-
-
-def test_shadow_between_foreground_above_and_below_is_foreground() -> None:
-    from pipeline.video.background import enclosed_shadow
-
-    # one column: head (solid) rows 0-2, pale shirt (shadow test) rows 3-8, legs 9-12,
-    # then the cast shadow on the floor rows 13-16 with nothing below
-    solid = np.zeros((17, 3), bool)
-    shadow = np.zeros((17, 3), bool)
-    solid[0:3, 0], shadow[3:9, 0], solid[9:13, 0], shadow[13:17, 0] = True, True, True, True
-    # column 1: the same gap, but a background pixel breaks it; column 2: gap too long
-    solid[0:3, 1], shadow[3:9, 1], solid[9:13, 1] = True, True, True
-    shadow[5, 1] = False
-    solid[0, 2], shadow[1:12, 2], solid[12, 2] = True, True, True
-    out = enclosed_shadow(solid, shadow, 6)
-    assert np.flatnonzero(out[:, 0]).tolist() == list(range(3, 9))
-    assert not out[:, 1].any()
-    assert not out[:, 2].any()
-    assert np.flatnonzero(enclosed_shadow(solid, shadow, 11)[:, 2]).tolist() == list(range(1, 12))
-    assert not enclosed_shadow(solid, shadow, 0).any()
