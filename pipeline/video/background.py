@@ -75,10 +75,14 @@ class BackgroundConfig:
             (:func:`shadow_texture`); 0 = off (brightness and chromaticity only).
         shadow_texture_max: a shadow candidate whose texture measure (the rms, over the
             window, of the brightness ratio ``alpha`` minus its 3×3 mean: dimensionless,
-            the same units as ``alpha``) exceeds this is foreground. Tuned on seeds 1–2
-            (pets-s1/s2/s7): the candidates on the floor away from people have a median
-            0.01–0.02 (JPEG noise, the soft shadow edge), the candidates on a person's
-            torso 0.08–0.13 (95 % above 0.03).
+            the same units as ``alpha``) exceeds this is foreground. Chosen on tuning
+            seed 1 (pets-s1/s2/s7, 9 frames each): candidates outside the upper 80 % of
+            the people's boxes (cast shadows on the floor, outlines) have a median
+            0.012–0.023, candidates on the torsos (15–50 % of the box height) a median
+            0.11–0.13 and 95–100 % of them above 0.03. A soft shadow edge (the
+            renderer's: Gaussian σ ≈ 2 px at processing resolution) stays below it; a
+            hard one (σ ≲ 1 px) does not, so a rim of about 3 px inside a sharp shadow
+            becomes foreground.
         open_size, close_size: square kernel sizes (px at processing
             resolution) of the morphological opening (speckle removal) and
             closing (hole filling); 0 disables the step.

@@ -53,11 +53,14 @@ class MovingRect:
 @dataclass(frozen=True)
 class ShadowRegion:
     """Background darkened by ``ratio`` inside an ellipse inscribed in ``box``
-    (follows a rectangle when ``follow`` is its index: offset added to its box corner)."""
+    (follows a rectangle when ``follow`` is its index: offset added to its box corner);
+    ``blur`` > 0 softens its edge by a Gaussian of that σ (px), as the renderer's soft
+    shadows (0 = a hard edge)."""
 
     box: Box
     ratio: float = 0.6
     follow: int | None = None
+    blur: float = 0.0
 
 
 def textured_background(width: int, height: int, seed: int) -> NDArray[np.uint8]:
@@ -90,7 +93,11 @@ def render_frame(
         ell = np.zeros(background.shape[:2], np.uint8)
         centre = (round(x + w / 2), round(y + h / 2))
         cv2.ellipse(ell, centre, (round(w / 2), round(h / 2)), 0, 0, 360, 1, -1)
-        img[ell > 0] *= sh.ratio
+        if sh.blur > 0:
+            soft = cv2.GaussianBlur(ell.astype(np.float32), (0, 0), sh.blur)
+            img *= (1.0 - (1.0 - sh.ratio) * soft)[..., None]
+        else:
+            img[ell > 0] *= sh.ratio
     for r in rects:
         b = r.box_at(frame)
         if b is None:

@@ -1,18 +1,29 @@
+import cv2
 import numpy as np
 import pytest
 
-from pipeline.video.background import BackgroundConfig, MedianBackground, Mog2Background
+from pipeline.video.background import (
+    BackgroundConfig,
+    MedianBackground,
+    Mog2Background,
+    shadow_texture,
+)
 from pipeline.video.synthetic import MovingRect, ShadowRegion, render_frame
 
 RECT = MovingRect((40, 30, 30, 50), colour=(40, 40, 220))
 SHADOW = ShadowRegion((90, 70, 50, 30), ratio=0.6)
+SOFT_SHADOW = ShadowRegion(SHADOW.box, SHADOW.ratio, blur=4.0)  # the renderer's soft edge
 
 
-def _scene(background_image: np.ndarray, seed: int) -> tuple[list[np.ndarray], np.ndarray]:
+def _scene(
+    background_image: np.ndarray, seed: int, hard: bool = False
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """Training frames and a test frame with RECT and SHADOW's ellipse, soft-edged (as the
+    renderer draws shadows) unless ``hard``."""
     rng = np.random.default_rng(seed)
     train = [render_frame(background_image, [], f, rng=rng) for f in range(30)]
-    test = render_frame(background_image, [RECT], 0, [SHADOW], rng=rng)
-    return train, test
+    shadow = SHADOW if hard else SOFT_SHADOW
+    return train, render_frame(background_image, [RECT], 0, [shadow], rng=rng)
 
 
 def _rect_mask(shape: tuple[int, ...]) -> np.ndarray:
@@ -98,3 +109,85 @@ def test_median_ignores_objects_moving_during_training(background_image: np.ndar
     bg = MedianBackground(BackgroundConfig(n_train=30, max_samples=30)).fit(train)
     empty = render_frame(background_image, [], 0, rng=rng)
     assert (bg.apply(empty).mask > 0).mean() < 0.005
+
+
+def test_shadow_texture_closed_form() -> None:
+    """Flat and linear ratio images have no texture; a 3×3-mean residual is exact."""
+    yy, xx = np.mgrid[:9, :11].astype(np.float32)
+    none = np.zeros((9, 11), bool)
+    assert np.allclose(shadow_texture(np.full((9, 11), 0.6, np.float32), none, 5), 0.0)
+    ramp = 0.5 + 0.04 * xx + 0.01 * yy  # a soft shadow edge: a ramp
+    assert shadow_texture(ramp, none, 5)[3:-3, 3:-3].max() < 1e-5  # (the border replicates)
+    # one bright pixel (+0.09) in a flat 0.6 field: residual 0.08 at it, -0.01 at its 8
+    # neighbours, so over the 3×3 window around it the rms is sqrt((0.08² + 8·0.01²) / 9)
+    spot = np.full((9, 11), 0.6, np.float32)
+    spot[4, 5] += 0.09
+    expect = np.sqrt((0.08**2 + 8 * 0.01**2) / 9)
+    assert shadow_texture(spot, none, 3)[4, 5] == pytest.approx(expect, abs=1e-6)
+    # solid foreground pixels are left out: wild values there change nothing
+    solid = np.zeros((9, 11), bool)
+    solid[:, :3] = True
+    wild = spot.copy()
+    wild[:, :3] = np.float32(7.0)
+    assert np.allclose(shadow_texture(wild, solid, 3)[:, 4:], shadow_texture(spot, solid, 3)[:, 4:])
+
+
+def _grey_floor(seed: int) -> np.ndarray:
+    """(60, 80, 3) uint8 grey floor: a smooth random shading (grey 140–180) and a fixed
+    per-pixel grain (σ 10 grey levels), the texture a cast shadow keeps."""
+    rng = np.random.default_rng(seed)
+    coarse = rng.uniform(140, 180, size=(8, 10)).astype(np.float32)
+    g = cv2.resize(coarse, (80, 60), interpolation=cv2.INTER_CUBIC)
+    g = g + rng.normal(0, 10, size=g.shape).astype(np.float32)
+    return np.repeat(np.clip(g, 0, 255)[..., None], 3, axis=2).astype(np.uint8)
+
+
+@pytest.mark.parametrize("size", [5, 0])
+def test_textured_floor_darkened_is_shadow_flat_pale_patch_is_foreground(size: int) -> None:
+    """A grey textured floor: a soft-edged darkened patch keeps the floor's texture (shadow);
+    a flat grey patch of the same mean brightness passes the brightness/chromaticity
+    test too (grey on grey), but hides the texture: foreground — only with the texture
+    test on (``size`` 0 = off)."""
+    floor = _grey_floor(3)
+    rng = np.random.default_rng(4)
+    train = [
+        np.clip(floor + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8) for _ in range(10)
+    ]
+    cfg = BackgroundConfig(n_train=10, scale=1.0, shadow_texture_size=size)
+    bg = MedianBackground(cfg).fit(train)
+    box = np.zeros(floor.shape[:2], np.float32)
+    box[15:45, 8:32] = 1.0
+    factor = 1.0 - 0.4 * cv2.GaussianBlur(box, (0, 0), 2.0)
+    frame = floor * factor[..., None]
+    pale = np.zeros(floor.shape[:2], bool)
+    pale[15:45, 48:72] = True
+    frame[pale] = 0.7 * floor[pale].mean()
+    frame = np.clip(frame + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8)
+    fg = bg.apply(frame)
+    mask = fg.mask > 0
+    inner = np.zeros_like(pale)
+    inner[18:42, 11:29] = True
+    assert mask[inner].mean() < 0.02
+    assert fg.shadow[inner].mean() > 0.95
+    if size:
+        assert mask[pale].mean() > 0.9
+        assert fg.shadow[pale].mean() < 0.05
+    else:
+        assert fg.shadow[pale].mean() > 0.5  # the brightness test alone takes it for shadow
+
+
+def test_hard_shadow_keeps_its_interior_and_loses_a_thin_rim(background_image: np.ndarray) -> None:
+    """A hard-edged shadow (a step in the brightness ratio) is still shadow inside; only a
+    rim at most 3 px deep at its edge fails the texture test (documented limitation)."""
+    train, frame = _scene(background_image, seed=6, hard=True)
+    bg = MedianBackground(BackgroundConfig(n_train=30, max_samples=15, scale=1.0)).fit(train)
+    fg = bg.apply(frame)
+    ell = _shadow_mask(frame.shape).astype(np.uint8)
+    interior = cv2.erode(ell, np.ones((7, 7), np.uint8)) > 0  # 3 px in from the edge
+    assert (fg.mask > 0)[interior].mean() < 0.02
+    assert (fg.mask > 0)[ell > 0].mean() > 0.05  # the rim is there (the test is not vacuous)
+
+
+def test_texture_window_must_be_odd() -> None:
+    with pytest.raises(ValueError):
+        BackgroundConfig(shadow_texture_size=4)
