@@ -172,7 +172,8 @@ def shadow_texture(
     2012, here on the ratio image so that a textureless floor tile counts too). A
     pale, unsaturated shirt that happens to pass the brightness/chromaticity test
     has its own shading and folds and hides the floor's tile edges, so its ratio image
-    is rough. Cost: five box filters at processing resolution."""
+    is rough. Cost: five box filters (:meth:`MedianBackground.apply` runs them only
+    over the candidates' bounding box)."""
     w = (~solid).astype(np.float32)
     a = alpha.astype(np.float32, copy=False)
     eps = np.float32(1e-6)
@@ -183,6 +184,21 @@ def shadow_texture(
     n = cv2.boxFilter(w, -1, k, normalize=False, borderType=cv2.BORDER_REPLICATE)
     e = cv2.boxFilter(hf * hf * w, -1, k, normalize=False, borderType=cv2.BORDER_REPLICATE)
     return np.sqrt(e / np.maximum(n, eps))
+
+
+def _reach_window(sel: NDArray[np.bool_], margin: int) -> tuple[slice, slice]:
+    """(rows, cols) slices of the bounding box of the True pixels of ``sel`` (H, W),
+    widened by ``margin`` px and clipped to the image (``sel`` must have a True pixel).
+    A window measure that reaches at most ``margin`` px gives the same values on the
+    selected pixels inside it as on the whole image (at the image border both replicate
+    the same pixels)."""
+    rows = np.flatnonzero(sel.any(axis=1))
+    cols = np.flatnonzero(sel.any(axis=0))
+    h, w = sel.shape
+    return (
+        slice(max(int(rows[0]) - margin, 0), min(int(rows[-1]) + 1 + margin, h)),
+        slice(max(int(cols[0]) - margin, 0), min(int(cols[-1]) + 1 + margin, w)),
+    )
 
 
 def _work_size(shape: tuple[int, ...], scale: float) -> tuple[int, int]:
@@ -313,9 +329,11 @@ class MedianBackground:
             & (alpha <= cfg.shadow_ratio_max)
             & (chroma2 <= cfg.shadow_chroma_max**2)
         )
-        if cfg.shadow_texture_size > 0:
-            rough = shadow_texture(alpha, fg & ~shadow, cfg.shadow_texture_size)
-            shadow &= rough <= cfg.shadow_texture_max
+        if cfg.shadow_texture_size > 0 and shadow.any():
+            # only over the candidates' bounding box, widened by the measure's reach
+            win = _reach_window(shadow, cfg.shadow_texture_size // 2 + 1)
+            rough = shadow_texture(alpha[win], (fg & ~shadow)[win], cfg.shadow_texture_size)
+            shadow[win] &= rough <= cfg.shadow_texture_max
         small = ((fg & ~shadow).astype(np.uint8)) * np.uint8(255)
         small = clean_mask(small, cfg.open_size, cfg.close_size)
         return _to_full_res(small, shadow, frame.shape)

@@ -191,3 +191,17 @@ def test_hard_shadow_keeps_its_interior_and_loses_a_thin_rim(background_image: n
 def test_texture_window_must_be_odd() -> None:
     with pytest.raises(ValueError):
         BackgroundConfig(shadow_texture_size=4)
+
+
+def test_texture_over_the_candidates_window_equals_the_whole_image() -> None:
+    from pipeline.video.background import _reach_window
+
+    rng = np.random.default_rng(8)
+    alpha = rng.uniform(0.4, 1.0, (40, 50)).astype(np.float32)
+    solid = rng.random((40, 50)) < 0.2
+    for sel_box in ((slice(10, 14), slice(20, 31)), (slice(0, 3), slice(45, 50))):
+        sel = np.zeros((40, 50), bool)
+        sel[sel_box] = True
+        win = _reach_window(sel, 5 // 2 + 1)
+        part = shadow_texture(alpha[win], solid[win], 5)[sel[win]]
+        np.testing.assert_allclose(part, shadow_texture(alpha, solid, 5)[sel], atol=1e-5)
