@@ -25,7 +25,10 @@ above it), so per frame and per human box:
   ``H_exp`` of box beside it on one side is cut at the bag's edge (the wider side kept):
   the blob of a person and the bag beside him (an owner walking from his bag to a seat
   a step away, in one blob with it) has its bottom-centre between the two, and the
-  cut box's is the person's;
+  cut box's is the person's. A human box of any track that overlaps a luggage box of the
+  same frame by IoU ≥ ``bag_iou`` is the bag, not a person, and is dropped too (a
+  human track's last frames, filled from the blob that the person left on his bag,
+  would end him on the bag); ``bag_iou > 1`` = off;
 * **containment**: a human box that lies for at least ``contain_fraction`` of
   its area inside a larger human box of another track in the same frame is a
   fragment of that person and is dropped; of two human boxes overlapping by IoU ≥
@@ -100,6 +103,7 @@ class PlausibilityConfig:
     duplicate_iou: NonNegFloat = 0.4
     on_luggage_m: NonNegFloat = 0.3
     trim_luggage_width: NonNegFloat = 0.2
+    bag_iou: NonNegFloat = 0.5
     luggage_float: NonNegFloat = 0.2
     min_frames: NonNegInt = 10
 
@@ -370,12 +374,27 @@ def filter_implausible(
     if not config.enabled:
         return combined, stats
     median_area = _median_areas(combined, mapper, config)
+    spans = _luggage_spans(combined)
     kept: dict[int, list[CombinedObject]] = {}
     for f, objs in combined.frames.items():
-        out = _filter_frame(objs, combined, mapper, config, median_area, stats)
+        here = {o.track_id for o in objs}
+        absent = [bx for t, (a, b, bx) in spans.items() if a <= f <= b and t not in here]
+        out = _filter_frame(objs, combined, mapper, config, median_area, stats, absent)
         if out:
             kept[f] = sorted(out, key=lambda o: o.track_id)
     return _drop_short_tracks(combined, kept, config, stats), stats
+
+
+def _luggage_spans(combined: CombinedTracks) -> dict[int, tuple[int, int, tuple[float, ...]]]:
+    """{luggage track id: (first frame, last frame, median box)}: a bag does not move, so
+    it is at its median box on the frames of its span where the combination dropped its
+    box for a human box that coincides with it."""
+    out = {}
+    for tid, tr in combined.trajectories().items():
+        if tr.kind == "luggage" and tr.boxes:
+            fr, bx = tr.as_arrays()
+            out[tid] = (int(fr[0]), int(fr[-1]), tuple(float(v) for v in np.median(bx, axis=0)))
+    return out
 
 
 def _growth_areas(
@@ -428,9 +447,12 @@ def _filter_frame(
     config: PlausibilityConfig,
     median_area: dict[int, tuple[float, float]],
     stats: dict[str, int],
+    absent_bags: list | None = None,
 ) -> list[CombinedObject]:
     """One frame's surviving objects (unsorted: non-humans first, then kept humans);
-    updates the counters in ``stats``."""
+    updates the counters in ``stats``. ``absent_bags``: boxes of luggage tracks whose span
+    holds the frame but whose box the frame lacks (:func:`_luggage_spans`), for the
+    on-a-bag tests."""
     humans = []
     cands = [o for o in objs if o.kind == "human"]
     areas, heights = _growth_areas([o.box for o in cands], mapper, config)
@@ -440,8 +462,8 @@ def _filter_frame(
             continue
         humans.append(o)
     bags = [o.box for o in objs if o.kind == "luggage"]
-    if bags and humans and config.on_luggage_m > 0:
-        humans = _drop_on_luggage(humans, bags, combined, mapper, config, stats)
+    if (bags or absent_bags) and humans and config.on_luggage_m > 0:
+        humans = _drop_on_luggage(humans, bags, absent_bags or [], combined, mapper, config, stats)
     keep_h = set(range(len(humans)))
     if humans:
         boxes = as_boxes([o.box for o in humans])
@@ -457,30 +479,39 @@ def _filter_frame(
 def _drop_on_luggage(
     humans: list[CombinedObject],
     bags: list,
+    absent_bags: list,
     combined: CombinedTracks,
     mapper: GroundPlaneMapper,
     config: PlausibilityConfig,
     stats: dict[str, int],
 ) -> list[CombinedObject]:
     """``humans`` without the blob-made ones standing within ``config.on_luggage_m``
-    metres (ground plane) of a luggage box in ``bags``; counts them in ``stats``."""
+    metres (ground plane) of a luggage box in ``bags`` and without those that coincide
+    with a bag of ``bags`` or ``absent_bags`` (IoU ≥ ``config.bag_iou``), after cutting
+    bags off the side of boxes that hold them (``config.trim_luggage_width``); counts them
+    in ``stats``."""
     blob_made = [
         k
         for k, o in enumerate(humans)
         if combined.sources.get(o.track_id, ("blob", 0))[0] != "human"
     ]
-    if config.trim_luggage_width > 0:
+    if config.trim_luggage_width > 0 and bags:
         for k in range(len(humans)):
             cut = _trim_luggage(humans[k].box, bags, mapper, config)
             if cut is not None:
                 humans[k] = humans[k]._replace(box=cut)
                 stats["trimmed_luggage"] += 1
-    if blob_made:
+    drop: set[int] = set()
+    if config.bag_iou <= 1.0 and bags + absent_bags:
+        iou = iou_matrix([o.box for o in humans], bags + absent_bags)
+        drop = {int(k) for k in np.flatnonzero(np.any(iou >= config.bag_iou, axis=1))}
+    if blob_made and bags:
         g_h = mapper.boxes_to_ground([humans[k].box for k in blob_made])
         g_b = mapper.boxes_to_ground(bags)
         d = np.linalg.norm(g_h[:, None, :] - g_b[None, :, :], axis=2)
         near = np.any(d <= config.on_luggage_m, axis=1)  # NaN (no ground) → False
-        drop = {blob_made[k] for k in np.flatnonzero(near)}
+        drop |= {blob_made[k] for k in np.flatnonzero(near)}
+    if drop:
         stats["on_luggage"] += len(drop)
         humans = [o for k, o in enumerate(humans) if k not in drop]
     return humans
