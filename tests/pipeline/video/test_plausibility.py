@@ -325,3 +325,25 @@ def test_a_blob_of_a_person_and_the_bag_beside_him_is_cut_at_the_bag() -> None:
     out, stats = filter_implausible(_combined(frames, sources), m, off)
     assert [o.box for o in out.frames[0] if o.track_id == 2] == [merged]
     assert stats["trimmed_luggage"] == 0
+
+
+def test_a_human_box_that_is_the_bag_is_dropped_even_where_the_bag_box_is_missing() -> None:
+    """A human track's last frames filled from the blob its person left on the bag: where
+    the combination kept that box instead of the bag's, the bag's median box still stands
+    there, and the box coinciding with it (IoU ≥ bag_iou) is no person."""
+    m = _mapper()
+    bag = _box(m, 0.6, 2.0, 0.5, 24.0)
+    person = _box(m, -1.0, 2.0, 1.75, 30.0)
+    on_bag = (bag[0] - 2.0, bag[1] - 6.0, bag[2] + 4.0, bag[3] + 6.0)  # IoU ≈ 0.7
+    frames = {f: [CombinedObject(1, "luggage", bag), CombinedObject(2, "human", person)]
+              for f in range(20)}  # fmt: skip
+    for f in range(20, 24):  # the bag's box dropped for the coinciding human box
+        frames[f] = [CombinedObject(2, "human", on_bag)]
+    frames[24] = [CombinedObject(1, "luggage", bag)]
+    sources = {1: ("blob", 1), 2: ("human", 1)}
+    cfg = PlausibilityConfig(min_height_ratio=0.2, duplicate_iou=1.1)
+    out, stats = filter_implausible(_combined(frames, sources), m, cfg)
+    assert all(f not in out.frames for f in range(20, 24)) and stats["on_luggage"] == 4
+    off = PlausibilityConfig(min_height_ratio=0.2, duplicate_iou=1.1, bag_iou=1.1)
+    out, _ = filter_implausible(_combined(frames, sources), m, off)
+    assert [o.box for o in out.frames[21]] == [on_bag]
