@@ -8,19 +8,7 @@ from pipeline.video.ground_plane import GroundPlaneMapper
 from pipeline.video.plausibility import LuggageConfig, classify_luggage, expected_person_heights
 from pipeline.video.still_person import stack_union
 from pipeline.video.trajectory import Trajectory
-
-
-def _mapper() -> GroundPlaneMapper:
-    """Camera at (1, −8, 4) m looking at (0, 2, 0), no distortion."""
-    c = np.array([1.0, -8.0, 4.0])
-    z = np.array([0.0, 2.0, 0.0]) - c
-    z /= np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    r = np.stack([x, np.cross(z, x), z])
-    return GroundPlaneMapper(
-        {"K": [[800, 0, 360], [0, 800, 288], [0, 0, 1]], "R": r.tolist(), "t": (-r @ c).tolist()}
-    )
+from tests.pipeline.video.test_plausibility import _mapper
 
 
 def _piece(m: GroundPlaneMapper, x: float, y: float, z0: float, z1: float, width_px: float):
