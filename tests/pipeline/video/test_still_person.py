@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from pipeline.video.ground_plane import GroundPlaneMapper
 from pipeline.video.plausibility import LuggageConfig, classify_luggage, expected_person_heights
@@ -43,11 +44,16 @@ def test_legs_and_head_of_a_sitter_stack_but_a_bag_beside_him_does_not() -> None
     assert stack_union(legs, h, low, h, **KW) is None  # union 0.8 m < 0.6 · 1.75 m
 
 
-def test_a_seated_owner_is_one_person_and_his_bag_stays_luggage() -> None:
+@pytest.mark.parametrize("bag_x", [0.8, 0.38])
+def test_a_seated_owner_is_one_person_and_his_bag_stays_luggage(bag_x: float) -> None:
+    """At 0.38 m the bag could stack with the head too; the legs, under it, take it."""
     m = _mapper()
     legs = _piece(m, 0.0, 2.0, 0.0, 0.5, 20.0)
     head = _piece(m, 0.0, 2.0, 0.8, 1.3, 16.0)
-    bag = _piece(m, 0.8, 2.0, 0.0, 0.5, 20.0)
+    bag = _piece(m, bag_x, 2.0, 0.0, 0.5, 20.0)
+    h = float(expected_person_heights(m, [bag], 1.75)[0])
+    near = stack_union(np.array(bag), h, np.array(head), h, **KW) is not None
+    assert near == (bag_x < 0.5)
     trajs = {
         1: Trajectory(1, {f: legs for f in range(100)}),
         2: Trajectory(2, {f: head for f in range(100)}),
