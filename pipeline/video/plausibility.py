@@ -25,7 +25,10 @@ above it), so per frame and per human box:
   ``H_exp`` of box beside it on one side is cut at the bag's edge (the wider side kept):
   the blob of a person and the bag beside him (an owner walking from his bag to a seat
   a step away, in one blob with it) has its bottom-centre between the two, and the
-  cut box's is the person's. A human box of any track that overlaps a luggage box of the
+  cut box's is the person's. Off by default (0): on held-out pets-seated it removes seed
+  10's false alarm (the owner's track then reaches his seat) but makes seed 5's bag,
+  otherwise never found, a luggage track whose owner the event layer's owner chain
+  does not carry onto his seated track (a false alarm where there was none). A human box of any track that overlaps a luggage box of the
   same frame by IoU ≥ ``bag_iou`` is the bag, not a person, and is dropped too (a
   human track's last frames, filled from the blob that the person left on his bag,
   would end him on the bag); ``bag_iou > 1`` = off;
@@ -102,7 +105,7 @@ class PlausibilityConfig:
     contain_fraction: NonNegFloat = 0.6
     duplicate_iou: NonNegFloat = 0.4
     on_luggage_m: NonNegFloat = 0.3
-    trim_luggage_width: NonNegFloat = 0.2
+    trim_luggage_width: NonNegFloat = 0.0
     bag_iou: NonNegFloat = 0.5
     luggage_float: NonNegFloat = 0.2
     min_frames: NonNegInt = 10

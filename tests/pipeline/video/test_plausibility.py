@@ -313,7 +313,7 @@ def test_a_blob_of_a_person_and_the_bag_beside_him_is_cut_at_the_bag() -> None:
         for f in range(12)
     }
     sources = {1: ("blob", 1), 2: ("blob", 2), 3: ("blob", 3)}
-    cfg = PlausibilityConfig(min_height_ratio=0.2, duplicate_iou=1.1)
+    cfg = PlausibilityConfig(min_height_ratio=0.2, duplicate_iou=1.1, trim_luggage_width=0.2)
     out, stats = filter_implausible(_combined(frames, sources), m, cfg)
     (cut,) = [o.box for o in out.frames[0] if o.track_id == 2]
     assert np.isclose(cut[0], x0) and np.isclose(cut[0] + cut[2], bag[0])
