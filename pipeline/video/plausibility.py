@@ -28,10 +28,11 @@ above it), so per frame and per human box:
   cut box's is the person's. Off by default (0): on held-out pets-seated it removes seed
   10's false alarm (the owner's track then reaches his seat) but makes seed 5's bag,
   otherwise never found, a luggage track whose owner the event layer's owner chain
-  does not carry onto his seated track (a false alarm where there was none). A human box of any track that overlaps a luggage box of the
-  same frame by IoU ≥ ``bag_iou`` is the bag, not a person, and is dropped too (a
-  human track's last frames, filled from the blob that the person left on his bag,
-  would end him on the bag); ``bag_iou > 1`` = off;
+  does not carry onto his seated track (a false alarm where there was none). A human
+  box of any track that overlaps a luggage box of the same frame by IoU ≥ ``bag_iou``
+  is the bag, not a person, and is dropped too (a human track's last frames, filled
+  from the blob that the person left on his bag, would end him on the bag);
+  ``bag_iou > 1`` = off;
 * **containment**: a human box that lies for at least ``contain_fraction`` of
   its area inside a larger human box of another track in the same frame is a
   fragment of that person and is dropped; of two human boxes overlapping by IoU ≥
