@@ -220,6 +220,12 @@ def classify_luggage(
     stretch is then extended back over the frames in which some blob box still
     contains the bag's median box (``backtrack_contain``), with that median box: the
     luggage track starts when the bag was put down, next to its owner.
+
+    A static stretch that is a piece of a still (seated) person — stacked with another
+    bag-sized piece into a person-sized union (:mod:`pipeline.video.still_person`,
+    ``person_union_ratio``) — is no luggage: it stays mobile, and over the track's
+    still-person span the lower piece carries the union box while the upper piece's
+    boxes are dropped.
     """
     if not config.enabled:
         return dict(trajectories)
