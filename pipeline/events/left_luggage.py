@@ -145,7 +145,10 @@ class LeftLuggageConfig:
     #: for who picks it up (a fragmented owner is no thief); 0 = off (track ids only)
     handoff_m: NonNegFloat = 1.0
     handoff_speed_m_s: NonNegFloat = 1.5  #: owner chain: walking speed over a gap (m/s)
-    handoff_gap_s: NonNegFloat = 1.0  #: owner chain: longest gap (s) before a continuation
+    #: owner chain: longest gap (s) before a continuation — the 2 s the truth's "in the
+    #: scene" rule and the loitering person chains bridge (a seated owner is lost for
+    #: 1.8 s while he sits down beside the bag: pets-seated seed 10)
+    handoff_gap_s: NonNegFloat = 2.0
     handoff_overlap_s: NonNegFloat = 0.5  #: owner chain: how long (s) it may start before the end
     #: owner chain: a continuation's velocity over its first 0.5 s differs from the
     #: owner's over its last 0.5 s by at most this (m/s)

@@ -117,6 +117,18 @@ def test_seated_owner_fragment_keeps_the_bag_attended() -> None:
     assert [(e["type"], e["frame"]) for e in off.events] == [("warning", 1051), ("alarm", 1051)]
 
 
+def test_owner_lost_while_sitting_down_is_continued_up_to_two_seconds() -> None:
+    # the owner's track ends at frame 300 at (1.5, 0) as he sits down; his seated track
+    # starts ``gap`` frames later 0.8 m on (reach 1.0 + 1.5 * gap s): 46 frames (1.84 s,
+    # pets-seated seed 10) continue him, 51 frames (2.04 s) are over handoff_gap_s = 2 s
+    for gap, attended in ((46, True), (51, False)):
+        f1, f2, fl = np.arange(0, 301), np.arange(300 + gap, 1700), np.arange(100, 1600)
+        tracks = {1: ("human", f1, _still(f1, 1.5, 0.0)), 2: ("human", f2, _still(f2, 1.5, 0.8)),
+                  9: ("luggage", fl, _still(fl, 0.0, 0.0))}  # fmt: skip
+        g = _grid(tracks)
+        assert (detect_left_luggage(g).events == []) is attended, gap
+
+
 def test_a_track_already_there_takes_over_a_still_owner() -> None:
     # owner 1 sits still at (0.5, 0) until frame 300; passer-by track 2 walks up from
     # x = -5 (frames 200-290), stops 0.4 m from the seat and stays: it took the owner over
