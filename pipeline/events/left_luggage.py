@@ -40,10 +40,11 @@ metres, world frame):
    within 30 s). Exactly the rule of :mod:`contracts.pets_rules`, which
    defines the truth; each event type fires at most once per (luggage, owner)
    pair unless ``refire=True`` (then once per completed 30 s run);
-6. **persons involved**: the owner plus every other person within
+6. **persons involved**: the owner plus every other person track within
    ``involved_radius_m`` (3 m) of the luggage for at least ``involved_min_s`` (1 s)
    between its start frame and its first alarm (or the luggage's last frame without
-   alarm), united over all pairs
+   alarm), not counting the frames on which that track is a segment of the owner
+   chain (a fragment of the owner is the owner), united over all pairs
    that went to abandon; **luggage location**: the median of its smoothed
    positions from its start frame on.
 """
@@ -65,7 +66,7 @@ from contracts.pets_rules import (
 from pipeline.config_model import NonNegFloat, PosFloat, PosInt, Probability, config_dataclass
 from pipeline.events.distributions import Threshold
 from pipeline.events.features import pairwise_distance
-from pipeline.events.identity import Handoff, chain_distance, owner_chain
+from pipeline.events.identity import Handoff, Segment, chain_distance, owner_chain
 from pipeline.events.model_file import EventModel
 from pipeline.events.tracks import GroundTracks, TrackGrid, grid_tracks
 
@@ -528,9 +529,10 @@ def detect_left_luggage(
         others = np.delete(attend[li], hi, axis=0)
         second = others.any(axis=0) if others.size else np.zeros(n_f, dtype=bool)
         owner_d = dist[li, hi]
+        chain: list[Segment] = []
         if cfg.contextual_rule and cfg.handoff() is not None:  # the owner's fragments too
-            owner_d = chain_distance(grid, owner_chain(grid, int(humans[hi]), start, cfg.handoff()),
-                                     lrow)  # fmt: skip
+            chain = owner_chain(grid, int(humans[hi]), start, cfg.handoff())
+            owner_d = chain_distance(grid, chain, lrow)
         a_dist = np.where(second, 0.0, owner_d)
         first_alarm: int | None = None
         for level in LEVELS:
@@ -544,7 +546,8 @@ def detect_left_luggage(
                 first_alarm = idx[0]
         end = first_alarm if first_alarm is not None else stop
         min_frames = max(1, frames_for(cfg.involved_min_s, fps)) if cfg.involved_min_s else 1
-        near = involved_mask(dist[li], start, end, cfg.involved_radius_m, min_frames)
+        near = involved_mask(_off_chain(dist[li], humans, chain), start, end,
+                             cfg.involved_radius_m, min_frames)  # fmt: skip
         near[hi] = True
         involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
 
@@ -560,3 +563,16 @@ def detect_left_luggage(
         drop_off_posterior=drop_post,
         abandon_posterior=abandon_post,
     )
+
+
+def _off_chain(dist: np.ndarray, humans: np.ndarray, chain: list[Segment]) -> np.ndarray:
+    """(H, F) person–luggage distances ``dist`` (m) with +inf where the person track is a
+    segment of the owner's ``chain``: a fragment of the owner is the owner, not another
+    person involved."""
+    out = dist.copy()
+    row_of = {int(r): h for h, r in enumerate(humans)}
+    for seg in chain:
+        h = row_of.get(seg.row)
+        if h is not None:
+            out[h, seg.start : seg.stop + 1] = np.inf
+    return out

@@ -112,6 +112,12 @@ def test_seated_owner_fragment_keeps_the_bag_attended() -> None:
     g = _grid(tracks)
     assert [d["owner_id"] for d in detect_left_luggage(g).drop_offs] == [1]
     assert detect_left_luggage(g).events == []
+    # track 2 is the owner chain's continuation, so it is the owner: one person involved
+    assert detect_left_luggage(g).persons_involved == 1
+    # a stranger standing 2 m from the bag for 2 s is another person
+    f3 = np.arange(500, 550)
+    g3 = _grid({**tracks, 3: ("human", f3, _still(f3, -2.0, 0.0))})
+    assert detect_left_luggage(g3).persons_involved == 2
     # track ids only: the owner is gone from frame 301, both clocks run out 30 s later
     off = detect_left_luggage(g, LeftLuggageConfig(handoff_m=0.0))
     assert [(e["type"], e["frame"]) for e in off.events] == [("warning", 1051), ("alarm", 1051)]
