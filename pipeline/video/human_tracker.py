@@ -301,7 +301,8 @@ class _Hypothesis:
         (x0, y0, _, _), (x1, y1, w1, h1) = self.boxes[-2], self.boxes[-1]
         f0, f1 = self.frames[-2], self.frames[-1]
         k = (frame - f1) / max(f1 - f0, 1)
-        return (x1 + k * (x1 - x0), y1 + k * (y1 - y0), w1, h1)
+        # (1 + k)·x1 − k·x0: for the next frame (k = 1) bit for bit the paper's 2·x1 − x0
+        return ((1 + k) * x1 - k * x0, (1 + k) * y1 - k * y0, w1, h1)
 
     def steps(self, unit: int) -> list[int]:
         """Tracker steps between successive responses (1 = consecutive responses), a
