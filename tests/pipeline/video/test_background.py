@@ -205,3 +205,27 @@ def test_texture_over_the_candidates_window_equals_the_whole_image() -> None:
         win = _reach_window(sel, 5 // 2 + 1)
         part = shadow_texture(alpha[win], solid[win], 5)[sel[win]]
         np.testing.assert_allclose(part, shadow_texture(alpha, solid, 5)[sel], atol=1e-5)
+
+
+def test_thin_rough_rim_of_a_solid_object_stays_shadow() -> None:
+    """A dark square whose 1-px anti-aliased rim mixes it with the grey floor (55 % floor):
+    the rim is grey, in the brightness band and rough (floor on one side), but thinner
+    than ``shadow_texture_open``, so it stays shadow and the object's mask is the square
+    (as without the texture test); with the opening off the rim becomes foreground."""
+    floor = _grey_floor(5)
+    rng = np.random.default_rng(6)
+    train = [
+        np.clip(floor + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8) for _ in range(10)
+    ]
+    frame = floor.astype(np.float32)
+    frame[20:40, 30:50] = 15.0
+    rim = np.zeros(floor.shape[:2], bool)
+    rim[19:41, 29:51] = True
+    rim[20:40, 30:50] = False
+    frame[rim] = 0.55 * floor[rim] + 0.45 * 15.0  # grey, α ≈ 0.59: a shadow candidate
+    frame = np.clip(frame + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8)
+    for opening, rim_fg in ((3, False), (0, True)):
+        cfg = BackgroundConfig(n_train=10, scale=1.0, shadow_texture_open=opening, open_size=0)
+        mask = MedianBackground(cfg).fit(train).apply(frame).mask > 0
+        assert mask[20:40, 30:50].all()
+        assert (mask[rim].mean() > 0.5) == rim_fg
