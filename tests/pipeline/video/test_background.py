@@ -142,6 +142,12 @@ def _grey_floor(seed: int) -> np.ndarray:
     return np.repeat(np.clip(g, 0, 255)[..., None], 3, axis=2).astype(np.uint8)
 
 
+def _noisy(floor: np.ndarray, rng: np.random.Generator, n: int) -> list[np.ndarray]:
+    """``n`` copies of ``floor`` with Gaussian pixel noise (σ 1.5 grey levels)."""
+    noise = [rng.normal(0, 1.5, floor.shape) for _ in range(n)]
+    return [np.clip(floor + e, 0, 255).astype(np.uint8) for e in noise]
+
+
 @pytest.mark.parametrize("size", [5, 0])
 def test_textured_floor_darkened_is_shadow_flat_pale_patch_is_foreground(size: int) -> None:
     """A grey textured floor: a soft-edged darkened patch keeps the floor's texture (shadow);
@@ -150,9 +156,7 @@ def test_textured_floor_darkened_is_shadow_flat_pale_patch_is_foreground(size: i
     test on (``size`` 0 = off)."""
     floor = _grey_floor(3)
     rng = np.random.default_rng(4)
-    train = [
-        np.clip(floor + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8) for _ in range(10)
-    ]
+    train = _noisy(floor, rng, 10)
     cfg = BackgroundConfig(n_train=10, scale=1.0, shadow_texture_size=size)
     bg = MedianBackground(cfg).fit(train)
     box = np.zeros(floor.shape[:2], np.float32)
@@ -214,9 +218,7 @@ def test_thin_rough_rim_of_a_solid_object_stays_shadow() -> None:
     (as without the texture test); with the opening off the rim becomes foreground."""
     floor = _grey_floor(5)
     rng = np.random.default_rng(6)
-    train = [
-        np.clip(floor + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8) for _ in range(10)
-    ]
+    train = _noisy(floor, rng, 10)
     frame = floor.astype(np.float32)
     frame[20:40, 30:50] = 15.0
     rim = np.zeros(floor.shape[:2], bool)
