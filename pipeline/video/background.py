@@ -83,14 +83,17 @@ class BackgroundConfig:
             renderer's: Gaussian σ ≈ 2 px at processing resolution) stays below it; a
             hard one (σ ≲ 1 px) does not, so a rim of about 3 px inside a sharp shadow
             becomes foreground.
-        shadow_texture_open: the rough candidates are foreground only where they fill a
-            square of this side (px at processing resolution; a morphological opening;
-            0 or 1 = every rough candidate). Thinner rough strips stay shadow: the 1–2-px
-            anti-aliased rim of a solid object (a bag's edge: turning it into foreground
-            moved the luggage ground points of tuning seed 1 by 0.05–0.08 m — pets-s3
-            0.084 → 0.168 m, pets-s4 0.119 → 0.165 m from the truth —, the blob boxes
-            grown by the rim the luggage offset prior was not made for) and a sharp
-            shadow's edge.
+        shadow_texture_below: a rough candidate is foreground only when the same column
+            has solid foreground (not shadow) at or below it within this many rows (px at
+            processing resolution; 0 = no such condition): a shirt has the trousers
+            below it; the rough rim where an object meets the floor (a bag's
+            anti-aliased bottom edge, the dark contact shadow at the feet) has only floor
+            below. Without it the rims became foreground and moved the luggage ground
+            points of tuning seed 1 by 0.05–0.08 m (pets-s3 0.084 → 0.168 m, pets-s4
+            0.119 → 0.165 m from the truth) and the standing owner's box bottom of
+            pets-s2 held-out seed 10 by 6 px. 20 rows ≈ the torso of a person near the
+            camera. It never turns a pixel into foreground by itself (unlike a fill
+            between foreground above and below, which split people).
         open_size, close_size: square kernel sizes (px at processing
             resolution) of the morphological opening (speckle removal) and
             closing (hole filling); 0 disables the step.
@@ -106,7 +109,7 @@ class BackgroundConfig:
     shadow_chroma_max: Fraction = 0.08
     shadow_texture_size: NonNegInt = 5
     shadow_texture_max: NonNegFloat = 0.03
-    shadow_texture_open: NonNegInt = 3
+    shadow_texture_below: NonNegInt = 20
     open_size: NonNegInt = 3
     close_size: NonNegInt = 5
 
@@ -342,11 +345,13 @@ class MedianBackground:
             # only over the candidates' bounding box, widened by the measure's reach
             win = _reach_window(shadow, cfg.shadow_texture_size // 2 + 1)
             tex = shadow_texture(alpha[win], (fg & ~shadow)[win], cfg.shadow_texture_size)
-            rough = (shadow[win] & (tex > cfg.shadow_texture_max)).astype(np.uint8)
-            if cfg.shadow_texture_open > 1:
-                k = np.ones((cfg.shadow_texture_open, cfg.shadow_texture_open), np.uint8)
-                rough = cv2.morphologyEx(rough, cv2.MORPH_OPEN, k)
-            shadow[win] &= rough == 0
+            rough = shadow[win] & (tex > cfg.shadow_texture_max)
+            if cfg.shadow_texture_below > 0:
+                # solid foreground at or below, within shadow_texture_below rows
+                col = np.ones((cfg.shadow_texture_below + 1, 1), np.uint8)
+                solid = (fg[win] & ~shadow[win]).astype(np.uint8)
+                rough &= cv2.dilate(solid, col, anchor=(0, 0)) > 0
+            shadow[win] &= ~rough
         small = ((fg & ~shadow).astype(np.uint8)) * np.uint8(255)
         small = clean_mask(small, cfg.open_size, cfg.close_size)
         return _to_full_res(small, shadow, frame.shape)

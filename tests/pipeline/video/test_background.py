@@ -151,9 +151,9 @@ def _noisy(floor: np.ndarray, rng: np.random.Generator, n: int) -> list[np.ndarr
 @pytest.mark.parametrize("size", [5, 0])
 def test_textured_floor_darkened_is_shadow_flat_pale_patch_is_foreground(size: int) -> None:
     """A grey textured floor: a soft-edged darkened patch keeps the floor's texture (shadow);
-    a flat grey patch of the same mean brightness passes the brightness/chromaticity
-    test too (grey on grey), but hides the texture: foreground — only with the texture
-    test on (``size`` 0 = off)."""
+    a flat grey "shirt" above dark "trousers" passes the brightness/chromaticity test too
+    (grey on grey), but hides the texture: foreground — only with the texture test on
+    (``size`` 0 = off)."""
     floor = _grey_floor(3)
     rng = np.random.default_rng(4)
     train = _noisy(floor, rng, 10)
@@ -164,8 +164,9 @@ def test_textured_floor_darkened_is_shadow_flat_pale_patch_is_foreground(size: i
     factor = 1.0 - 0.4 * cv2.GaussianBlur(box, (0, 0), 2.0)
     frame = floor * factor[..., None]
     pale = np.zeros(floor.shape[:2], bool)
-    pale[15:45, 48:72] = True
+    pale[22:40, 48:72] = True  # 18 rows: within shadow_texture_below of the trousers
     frame[pale] = 0.7 * floor[pale].mean()
+    frame[40:55, 48:72] = 20.0  # dark trousers below the shirt
     frame = np.clip(frame + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8)
     fg = bg.apply(frame)
     mask = fg.mask > 0
@@ -180,16 +181,19 @@ def test_textured_floor_darkened_is_shadow_flat_pale_patch_is_foreground(size: i
         assert fg.shadow[pale].mean() > 0.5  # the brightness test alone takes it for shadow
 
 
-def test_hard_shadow_keeps_its_interior_and_loses_a_thin_rim(background_image: np.ndarray) -> None:
-    """A hard-edged shadow (a step in the brightness ratio) is still shadow inside; only a
-    rim at most 3 px deep at its edge fails the texture test (documented limitation)."""
+def test_hard_shadow_on_the_floor_stays_shadow(background_image: np.ndarray) -> None:
+    """A hard-edged shadow (a step in the brightness ratio): its edge is rough, but with
+    nothing solid below it in its columns it stays shadow (``shadow_texture_below``);
+    without that condition a rim about 3 px deep becomes foreground."""
     train, frame = _scene(background_image, seed=6, hard=True)
-    bg = MedianBackground(BackgroundConfig(n_train=30, max_samples=15, scale=1.0)).fit(train)
-    fg = bg.apply(frame)
     ell = _shadow_mask(frame.shape).astype(np.uint8)
     interior = cv2.erode(ell, np.ones((7, 7), np.uint8)) > 0  # 3 px in from the edge
-    assert (fg.mask > 0)[interior].mean() < 0.02
-    assert (fg.mask > 0)[ell > 0].mean() > 0.05  # the rim is there (the test is not vacuous)
+    fit = MedianBackground(BackgroundConfig(n_train=30, max_samples=15, scale=1.0)).fit(train)
+    assert (fit.apply(frame).mask > 0)[ell > 0].mean() < 0.02
+    cfg = BackgroundConfig(n_train=30, max_samples=15, scale=1.0, shadow_texture_below=0)
+    mask = MedianBackground(cfg).fit(train).apply(frame).mask > 0
+    assert mask[interior].mean() < 0.02
+    assert mask[ell > 0].mean() > 0.05  # the rim
 
 
 def test_texture_window_must_be_odd() -> None:
@@ -211,11 +215,12 @@ def test_texture_over_the_candidates_window_equals_the_whole_image() -> None:
         np.testing.assert_allclose(part, shadow_texture(alpha, solid, 5)[sel], atol=1e-5)
 
 
-def test_thin_rough_rim_of_a_solid_object_stays_shadow() -> None:
+def test_rough_rim_of_a_solid_object_over_the_floor_stays_shadow() -> None:
     """A dark square whose 1-px anti-aliased rim mixes it with the grey floor (55 % floor):
-    the rim is grey, in the brightness band and rough (floor on one side), but thinner
-    than ``shadow_texture_open``, so it stays shadow and the object's mask is the square
-    (as without the texture test); with the opening off the rim becomes foreground."""
+    the rim is grey, in the brightness band and rough (floor on one side). Its bottom and
+    side pixels have only floor below them (``shadow_texture_below``), so they stay
+    shadow and the object's mask does not grow there (as without the texture test);
+    without that condition the whole rim becomes foreground."""
     floor = _grey_floor(5)
     rng = np.random.default_rng(6)
     train = _noisy(floor, rng, 10)
@@ -226,8 +231,9 @@ def test_thin_rough_rim_of_a_solid_object_stays_shadow() -> None:
     rim[20:40, 30:50] = False
     frame[rim] = 0.55 * floor[rim] + 0.45 * 15.0  # grey, α ≈ 0.59: a shadow candidate
     frame = np.clip(frame + rng.normal(0, 1.5, floor.shape), 0, 255).astype(np.uint8)
-    for opening, rim_fg in ((3, False), (0, True)):
-        cfg = BackgroundConfig(n_train=10, scale=1.0, shadow_texture_open=opening, open_size=0)
+    for below, rim_fg in ((20, False), (0, True)):
+        cfg = BackgroundConfig(n_train=10, scale=1.0, shadow_texture_below=below, open_size=0)
         mask = MedianBackground(cfg).fit(train).apply(frame).mask > 0
         assert mask[20:40, 30:50].all()
         assert (mask[rim].mean() > 0.5) == rim_fg
+        assert mask[40, 30:50].any() == rim_fg  # the bottom rim
