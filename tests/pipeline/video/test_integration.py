@@ -26,8 +26,7 @@ def test_person_drops_bag(background_image, tmp_path) -> None:
     person = MovingRect((10, 30, 16, 50), (2, 0), (40, 40, 220), start=n_train)
     bag = MovingRect((0, 66, 10, 14), (2, 0), (40, 200, 40), start=n_train, end=n_train + 14)
     dropped = MovingRect((30, 66, 10, 14), (0, 0), (40, 200, 40), start=n_train + 15)
-    # under the person's feet, soft-edged as the renderer's (a hard rim fails the texture test)
-    shadow = ShadowRegion((4, 46, 24, 8), ratio=0.6, follow=0, blur=3.0)
+    shadow = ShadowRegion((4, 46, 24, 8), ratio=0.6, follow=0)  # under the person's feet
     rects = [person, bag, dropped]
     rng = np.random.default_rng(9)
     bg = MedianBackground(BackgroundConfig(n_train=n_train, scale=0.5))
