@@ -25,15 +25,18 @@ Frames are indices into :attr:`TrackGrid.frames`; positions ground-plane metres.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from contracts.pets_rules import bool_runs, frames_for
 from pipeline.events.tracks import TrackGrid
 
 __all__ = ["Handoff", "Segment", "chain_distance", "continuation", "in_chain", "owner_chain",
-           "segments", "velocity"]  # fmt: skip
+           "person_chains", "segments", "velocity"]  # fmt: skip
 
 
 #: the time (s) over which a segment's velocity at its start or end is measured
@@ -183,3 +186,58 @@ def chain_distance(grid: TrackGrid, chain: list[Segment], lrow: int) -> np.ndarr
         d = np.hypot(*np.moveaxis(grid.xy[s.row, sl] - grid.xy[lrow, sl], -1, 0))
         out[sl] = np.fmin(out[sl], np.where(np.isfinite(d), d, np.inf))
     return out
+
+
+def person_chains(grid: TrackGrid, handoff: Handoff) -> list[list[Segment]]:
+    """The person tracks' segments linked into one chain per person: in start order, a
+    segment not yet continued from heads a chain, which follows
+    :func:`continuation` (a fragment that starts where the
+    last one ended, moving the same way; no takeover) as long as one is found; each
+    segment joins one chain. A tracker that loses someone behind a pillar or in a
+    crowd and goes on with a new id leaves fragments; the person's time in the scene
+    is that of the chain.
+
+    Chains that hold segments of the same track are one chain (in start order): a
+    track id is the tracker's own statement that its segments are one person, as in
+    the owner chain (:func:`owner_chain`, which holds every
+    segment of the owner's track). pets-s2 seed 6: the owner's track 1 hands over to
+    track 2 (chained), whose end slides onto the arriving companion while track 1
+    picks the owner up again 0.6 s before it ends, too early for a continuation; 1 and
+    2 together cover his 60 s."""
+    link = dataclasses.replace(handoff, takeover_m=0.0)
+    segs = segments(grid, grid.rows("human"))
+    free = list(segs)
+    used: set[Segment] = set()
+    chains: list[list[Segment]] = []
+    for head in segs:
+        if head in used:
+            continue
+        chain = [head]
+        used.add(head)
+        free = [s for s in free if s not in used]
+        while (nxt := continuation(grid, chain[-1], free, link)) is not None:
+            chain.append(nxt)
+            used.add(nxt)
+            free = [s for s in free if s != nxt]
+        chains.append(chain)
+    return _merge_by_row(chains)
+
+
+def _merge_by_row(chains: list[list[Segment]]) -> list[list[Segment]]:
+    """``chains`` with every group of chains that share a grid row (a track) united
+    into one, segments in start order; groups in order of their first chain. The
+    groups are the connected components of the graph that links each chain to the
+    first chain holding a segment of the same row."""
+    n = len(chains)
+    if n == 0:
+        return []
+    first: dict[int, int] = {}
+    edges = [(i, first.setdefault(seg.row, i)) for i, chain in enumerate(chains) for seg in chain]
+    a, b = np.array(edges, dtype=np.intp).T
+    graph = coo_matrix((np.ones(a.size, dtype=np.int8), (a, b)), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    groups: dict[int, list[Segment]] = {}
+    for i in np.argsort(labels, kind="stable").tolist():  # chain order inside a group
+        groups.setdefault(int(labels[i]), []).extend(chains[i])
+    order = sorted(groups, key=lambda k: int(np.flatnonzero(labels == k)[0]))
+    return [sorted(groups[k], key=lambda s: (s.start, s.row)) for k in order]

@@ -41,10 +41,9 @@ from pipeline.events.features import pairwise_distance
 from pipeline.events.identity import (
     Handoff,
     Segment,
-    continuation,
     in_chain,
     owner_chain,
-    segments,
+    person_chains,
 )
 from pipeline.events.tracks import TrackGrid
 
@@ -133,65 +132,6 @@ def _subjects(grid: TrackGrid, subject: str) -> list[Subject]:
 
 def _xy(v: np.ndarray) -> list[float] | None:
     return None if not np.isfinite(v).all() else [round(float(v[0]), 4), round(float(v[1]), 4)]
-
-
-def person_chains(grid: TrackGrid, handoff: Handoff) -> list[list[Segment]]:
-    """The person tracks' segments linked into one chain per person: in start order, a
-    segment not yet continued from heads a chain, which follows
-    :func:`~pipeline.events.identity.continuation` (a fragment that starts where the
-    last one ended, moving the same way; no takeover) as long as one is found; each
-    segment joins one chain. A tracker that loses someone behind a pillar or in a
-    crowd and goes on with a new id leaves fragments; the person's time in the scene
-    is that of the chain.
-
-    Chains that hold segments of the same track are one chain (in start order): a
-    track id is the tracker's own statement that its segments are one person, as in
-    the owner chain (:func:`~pipeline.events.identity.owner_chain`, which holds every
-    segment of the owner's track). pets-s2 seed 6: the owner's track 1 hands over to
-    track 2 (chained), whose end slides onto the arriving companion while track 1
-    picks the owner up again 0.6 s before it ends, too early for a continuation; 1 and
-    2 together cover his 60 s."""
-    link = dataclasses.replace(handoff, takeover_m=0.0)
-    segs = segments(grid, grid.rows("human"))
-    free = list(segs)
-    used: set[Segment] = set()
-    chains: list[list[Segment]] = []
-    for head in segs:
-        if head in used:
-            continue
-        chain = [head]
-        used.add(head)
-        free = [s for s in free if s not in used]
-        while (nxt := continuation(grid, chain[-1], free, link)) is not None:
-            chain.append(nxt)
-            used.add(nxt)
-            free = [s for s in free if s != nxt]
-        chains.append(chain)
-    return _merge_by_row(chains)
-
-
-def _merge_by_row(chains: list[list[Segment]]) -> list[list[Segment]]:
-    """``chains`` with every group of chains that share a grid row (a track) united
-    into one, segments in start order; order of first appearance kept."""
-    parent = list(range(len(chains)))
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    owner: dict[int, int] = {}
-    for i, chain in enumerate(chains):
-        for seg in chain:
-            j = owner.setdefault(seg.row, i)
-            a, b = find(i), find(j)
-            if a != b:
-                parent[max(a, b)] = min(a, b)
-    groups: dict[int, list[Segment]] = {}
-    for i, chain in enumerate(chains):
-        groups.setdefault(find(i), []).extend(chain)
-    return [sorted(g, key=lambda s: (s.start, s.row)) for _, g in sorted(groups.items())]
 
 
 def chain_grid(grid: TrackGrid, chains: Sequence[Sequence[Segment]]) -> TrackGrid:
