@@ -66,7 +66,7 @@ from contracts.pets_rules import (
 from pipeline.config_model import NonNegFloat, PosFloat, PosInt, Probability, config_dataclass
 from pipeline.events.distributions import Threshold
 from pipeline.events.features import pairwise_distance
-from pipeline.events.identity import Handoff, Segment, chain_distance, owner_chain
+from pipeline.events.identity import Handoff, Segment, chain_distance, owner_chain, person_chains
 from pipeline.events.model_file import EventModel
 from pipeline.events.tracks import GroundTracks, TrackGrid, grid_tracks
 
@@ -159,6 +159,14 @@ class LeftLuggageConfig:
     handoff_takeover_m: NonNegFloat = 0.75
     #: owner chain takeover: "still" is slower than this (m/s) over 0.5 s
     handoff_still_m_s: NonNegFloat = 0.3
+    #: persons involved are counted over person chains
+    #: (:func:`pipeline.events.identity.person_chains`, with the owner chain's handoff
+    #: settings, no takeover): a person's track fragments (a new track continuing where
+    #: one ended, moving the same way; the segments of one track id) are one person, and
+    #: the chain holding the owner's track is the owner; a chain is involved when its
+    #: segments are within ``involved_radius_m`` on ``involved_min_s`` in total. False =
+    #: one person per track id (needs ``handoff_m`` > 0)
+    involved_chains: bool = True
     contextual_rule: bool = True  #: False = every luggage–human pair goes to abandon
     refire: bool = False  #: fire again after an interruption and a new full run
 
@@ -519,7 +527,10 @@ def detect_left_luggage(
 
     events: list[dict[str, Any]] = []
     abandon_post: dict[tuple[str, int, int], np.ndarray] = {}
-    involved: set[int] = set()
+    involved: set[int] = set()  # track ids, or person-chain indices (``persons``)
+    persons: np.ndarray | None = None  # (H,) person chain of each human row's frames
+    if cfg.involved_chains and cfg.contextual_rule and cfg.handoff() is not None and candidates:
+        persons = _person_labels(grid, humans, cfg.handoff())
     luggage_start: dict[int, int] = {}
     for li, hi, start in candidates:
         lrow = int(luggage[li])
@@ -546,10 +557,14 @@ def detect_left_luggage(
                 first_alarm = idx[0]
         end = first_alarm if first_alarm is not None else stop
         min_frames = max(1, frames_for(cfg.involved_min_s, fps)) if cfg.involved_min_s else 1
-        near = involved_mask(_off_chain(dist[li], humans, chain), start, end,
-                             cfg.involved_radius_m, min_frames)  # fmt: skip
-        near[hi] = True
-        involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
+        off = _off_chain(dist[li], humans, chain)
+        if persons is None:
+            near = involved_mask(off, start, end, cfg.involved_radius_m, min_frames)
+            near[hi] = True
+            involved.update(int(grid.ids[humans[h]]) for h in np.flatnonzero(near))
+        else:
+            involved.update(_involved_persons(persons, humans, off, hi, start, end,
+                                              cfg.involved_radius_m, min_frames))  # fmt: skip
 
     luggage_out = _luggage_locations(grid, luggage, luggage_start)
 
@@ -575,4 +590,45 @@ def _off_chain(dist: np.ndarray, humans: np.ndarray, chain: list[Segment]) -> np
         h = row_of.get(seg.row)
         if h is not None:
             out[h, seg.start : seg.stop + 1] = np.inf
+    return out
+
+
+def _person_labels(grid: TrackGrid, humans: np.ndarray, handoff: Handoff) -> np.ndarray:
+    """(H, F) int: the person chain (:func:`~pipeline.events.identity.person_chains`,
+    no takeover) that human row ``humans[h]`` belongs to on each frame index, −1 where
+    the row is absent."""
+    labels = np.full((humans.size, grid.frames.size), -1, dtype=int)
+    row_of = {int(r): h for h, r in enumerate(humans)}
+    for k, chain in enumerate(person_chains(grid, handoff)):
+        for seg in chain:
+            labels[row_of[seg.row], seg.start : seg.stop + 1] = k
+    return labels
+
+
+def _involved_persons(
+    persons: np.ndarray,
+    humans: np.ndarray,
+    dist: np.ndarray,
+    owner: int,
+    start: int,
+    end: int,
+    radius_m: float,
+    min_frames: int,
+) -> set[int]:
+    """Person-chain indices of the owner (human index ``owner``'s chain at ``start``, or
+    the first chain it is on from then) and of every person chain whose segments are
+    within ``radius_m`` of the luggage on at least ``min_frames`` frame indices of
+    ``start..end`` in total. ``persons``: (H, F) chain labels (:func:`_person_labels`);
+    ``dist``: (H, F) person–luggage distances (m), +inf on the owner chain's frames
+    (:func:`_off_chain`). The chain that holds the owner's track is the owner, not one
+    more person."""
+    lab = persons[:, start : end + 1]
+    with np.errstate(invalid="ignore"):
+        near = (dist[:, start : end + 1] <= radius_m) & (lab >= 0)
+    own = persons[owner, start:][persons[owner, start:] >= 0]
+    out = {int(own[0])} if own.size else set()
+    # frames (not samples) within reach per chain: two of its tracks on one frame count once
+    pairs = np.unique(np.stack([lab[near], np.nonzero(near)[1]]), axis=1)
+    ks, counts = np.unique(pairs[0], return_counts=True)
+    out.update(int(k) for k, c in zip(ks, counts, strict=True) if c >= min_frames)
     return out
