@@ -40,13 +40,17 @@ metres, world frame):
    within 30 s). Exactly the rule of :mod:`contracts.pets_rules`, which
    defines the truth; each event type fires at most once per (luggage, owner)
    pair unless ``refire=True`` (then once per completed 30 s run);
-6. **persons involved**: the owner plus every other person track within
+6. **persons involved**: the owner plus every other person within
    ``involved_radius_m`` (3 m) of the luggage for at least ``involved_min_s`` (1 s)
    between its start frame and its first alarm (or the luggage's last frame without
-   alarm), not counting the frames on which that track is a segment of the owner
+   alarm), not counting the frames on which a track is a segment of the owner
    chain (a fragment of the owner is the owner), united over all pairs
-   that went to abandon; **luggage location**: the median of its smoothed
-   positions from its start frame on.
+   that went to abandon. A person is a *person chain*
+   (:func:`pipeline.events.identity.person_chains`, ``involved_chains``): track
+   fragments continued by one another, and every segment of one track id, are one
+   person, near the bag for the frames of all of them together; the chain holding the
+   owner's track is the owner (``involved_chains=False``: one person per track id);
+   **luggage location**: the median of its smoothed positions from its start frame on.
 """
 
 from __future__ import annotations
