@@ -55,7 +55,7 @@ from pipeline.config_model import (
     config_dataclass,
 )
 from pipeline.video.blobs import HistogramSpec
-from pipeline.video.boxes import Box, clip_box, iou_matrix
+from pipeline.video.boxes import Box, clip_box, iou_matrix, overlap_min_matrix
 from pipeline.video.detector import Detection
 from pipeline.video.kalman import BoxKalman, BoxKalmanParams
 from pipeline.video.trajectory import Trajectory
@@ -206,6 +206,19 @@ class HumanTrackerConfig:
             history by linear interpolation between the responses around them.
         duplicate_iou: a leftover detection overlapping a track by more than this
             IoU does not start a hypothesis.
+        absorb_overlap: a hypothesis is absorbed by a live track (discarded, never
+            confirmed) when at least half of its ``T`` responses overlap that track's
+            box of the same frame by more than this fraction of the smaller box
+            (``Area(a ∩ b) / min(Area(a), Area(b))``); > 1 turns it off. The detector
+            often returns two boxes on one person that survive its NMS (the whole body
+            and the upper body, or a box reaching the shadow), and once refined to the
+            silhouette their IoU is about 0.4: below ``duplicate_iou``, so the second
+            box starts a hypothesis; with ``hypothesis_max_miss`` the hypothesis
+            collects its ``T`` responses and became a second track on the person, which
+            later took his detections (pets-s2 held-out seed 3: the second box lay 0.76
+            inside the first on average, IoU 0.47). Two people side by side overlap
+            far less (0.1–0.3 on pets-s7's group), and a person behind another is
+            rarely mostly inside the front person's box (his head is above it).
         max_lost: hard limit on consecutive frames followed by mean shift only.
         min_visible: a track whose box has less than this fraction inside the
             image is ended.
@@ -239,6 +252,7 @@ class HumanTrackerConfig:
     gate: NonNegFloat = 0.2
     hypothesis_max_miss: NonNegInt = 2
     duplicate_iou: NonNegFloat = 0.5
+    absorb_overlap: NonNegFloat = 0.6
     max_lost: NonNegInt = 250
     min_visible: Fraction = 0.3
     hist_rate: Fraction = 0.1
@@ -502,6 +516,8 @@ class HumanTracker:
         remaining = []
         for h in self._hyps:
             if len(h.boxes) >= cfg.window:
+                if self._absorbed(h):
+                    continue
                 conf = self.init_conf(h.boxes[-cfg.window :], h.hists[-cfg.window :])
                 if conf > cfg.theta_init:
                     self._start_track(h, conf)
@@ -510,6 +526,25 @@ class HumanTracker:
                     del lst[0]
             remaining.append(h)
         self._hyps = remaining
+
+    def _absorbed(self, h: _Hypothesis) -> bool:
+        """True when at least half of the last ``window`` responses of ``h`` lie more than
+        ``absorb_overlap`` inside (of the smaller box) one live track's box of the same
+        frame (its history; this frame: its detection or filtered box)."""
+        cfg = self.config
+        if cfg.absorb_overlap > 1.0 or not self._tracks:
+            return False
+        frames, boxes = h.frames[-cfg.window :], h.boxes[-cfg.window :]
+        for t in self._tracks:
+            past = self.history[t.track_id].boxes
+            hits = 0
+            for f, b in zip(frames, boxes, strict=True):
+                tb = (t.measured or t.kf.box) if f == self._frame else past.get(f)
+                if tb is not None and overlap_min_matrix([b], [tb])[0, 0] > cfg.absorb_overlap:
+                    hits += 1
+            if 2 * hits >= len(frames):
+                return True
+        return False
 
     # ------------------------------------------------------------------ pieces
     def init_conf(self, boxes: Sequence[Box], hists: Sequence[NDArray[np.float32]]) -> float:

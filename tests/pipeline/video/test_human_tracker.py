@@ -290,3 +290,38 @@ def test_meanshift_box_keeps_the_feet(background_image, offset: bool, stays: boo
     (t,) = out
     assert t.source == "meanshift"
     assert (abs(t.box[1] - box[1]) < 1.5) is stays
+
+
+def _upper(box, fraction=0.45):
+    x, y, w, h = box
+    return (x, y, w, h * fraction)
+
+
+@pytest.mark.parametrize(("absorb", "tracks"), [(0.6, 1), (2.0, 2)])
+def test_a_second_box_inside_a_track_is_absorbed(background_image, absorb, tracks) -> None:
+    """From frame 3 on the detector also returns an upper-body box on the tracked person
+    (IoU 0.45 with the body box: below ``duplicate_iou``, so it starts a hypothesis; it
+    lies wholly inside the body box). It is absorbed by the track; with the rule off
+    (> 1) it becomes a second track on the same person."""
+    person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
+    frames = _frames(background_image, [person], 20)
+    tracker = HumanTracker(HumanTrackerConfig(window=T, absorb_overlap=absorb))
+    for f in range(20):
+        box = person.box_at(f)
+        dets = [Detection(box, 1.0)] + ([Detection(_upper(box), 0.5)] if f >= 3 else [])
+        out = tracker.update(dets, frames[f])
+    assert len(out) == tracks
+    assert len(tracker.history) == tracks
+
+
+def test_a_person_beside_a_track_is_not_absorbed(background_image) -> None:
+    """A second person appearing beside a tracked one, their boxes overlapping by a third
+    of a box (a group walking side by side), gets a track of their own."""
+    a = MovingRect((20, 40, 16, 36), (1, 0), GREEN)
+    b = MovingRect((31, 40, 16, 36), (1, 0), (200, 40, 40))  # 5 of 16 px in common
+    frames = _frames(background_image, [a, b], 16)
+    tracker = HumanTracker(HumanTrackerConfig(window=T))
+    for f in range(16):
+        dets = [Detection(a.box_at(f), 1.0)] + ([Detection(b.box_at(f), 1.0)] if f >= 4 else [])
+        out = tracker.update(dets, frames[f])
+    assert len(out) == 2
