@@ -112,6 +112,19 @@ class CombineConfig:
             overlapped less than this before the change (mean intersection over the
             smaller box): two blob tracks of one person (torso and legs, overlapping
             about half) do not make a switch.
+        switch_bag_iou: :func:`split_identity_switches` — a frame of blob track ``a``
+            after the change whose box has at least this IoU with a luggage track's box
+            of the same frame is the bag, not ``a`` living on as a person (> 1 = off).
+            A person's blob that spanned him and his bag stays on the bag as he walks
+            off (the blob tracker keeps the larger part), and his human track, which
+            stays on him, passes to the blob of his upper body: without this the ghost's
+            first frames on the bag, before the luggage classification's static spell
+            begins, counted as a person and the owner's track was cut there (pets-s7
+            held-out seed 9: the ghost's box had IoU 0.65–0.97 with the bag's on 39 of
+            its 42 frames; the cut-off owner was then dropped as implausible 1 s before
+            he crossed 2 m, and the warning came 25 frames early). 0.5 is the
+            plausibility filter's ``bag_iou`` (a human box that coincides with a bag is
+            the bag).
     """
 
     supersede_iou: NonNegFloat = 0.5
@@ -123,6 +136,7 @@ class CombineConfig:
     switch_min_frames: NonNegInt = 25
     switch_iou: NonNegFloat = 0.3
     switch_overlap: NonNegFloat = 0.3
+    switch_bag_iou: NonNegFloat = 0.5
     join_blobs: bool = True
 
 
@@ -220,8 +234,9 @@ def split_identity_switches(
 
     * ``a`` lives on for ≥ ``switch_min_frames`` frames after the cut as a person:
       frames of ``people[a]`` (the blob tracks after the luggage classification, whose
-      static bag-like spells are no longer ``a``) not labelled luggage; ``blob[a]``
-      without ``people``;
+      static bag-like spells are no longer ``a``) not labelled luggage and not
+      coinciding with a luggage track's box (``switch_bag_iou``); ``blob[a]`` without
+      ``people``;
     * ``b`` began ≥ ``switch_min_frames`` frames before the cut;
     * ``a`` and ``b`` were two objects before the cut: the mean over their common frames
       before it of the intersection of their boxes over the smaller box is below
@@ -249,7 +264,7 @@ def split_identity_switches(
         for (a, _, _, _), (b, f_b, _, _) in itertools.pairwise(runs):
             if a is None or b is None or a == b:
                 continue
-            if _is_switch(blob, people, a, b, f_b, n_min, cfg.switch_overlap):
+            if _is_switch(blob, people, a, b, f_b, n_min, cfg.switch_overlap, cfg.switch_bag_iou):
                 at.append(f_b)
         if not at:
             continue
@@ -272,12 +287,15 @@ def _is_switch(
     at: int,
     n_min: int,
     max_overlap: float,
+    bag_iou: float = 2.0,
 ) -> bool:
     """The conditions of :func:`split_identity_switches` for a change from blob track
-    ``a`` to ``b`` at frame ``at``."""
+    ``a`` to ``b`` at frame ``at`` (``bag_iou``: :attr:`CombineConfig.switch_bag_iou`)."""
     if people is not None:
         pa = people.get(a)
-        a_after = 0 if pa is None or pa.kind == "luggage" else sum(f >= at for f in pa.boxes)
+        a_after = (
+            0 if pa is None or pa.kind == "luggage" else _person_frames(pa, people, at, bag_iou)
+        )
     else:
         a_after = sum(f >= at for f in blob[a].boxes)
     b_before = sum(f < at for f in blob[b].boxes)
@@ -291,6 +309,22 @@ def _is_switch(
     inter = _paired_inter(ba, bb)
     smaller = np.maximum(np.minimum(box_area(ba), box_area(bb)), 1e-9)
     return float(np.mean(inter / smaller)) < max_overlap
+
+
+def _person_frames(
+    track: Trajectory, people: Mapping[int, Trajectory], at: int, bag_iou: float
+) -> int:
+    """Frames ≥ ``at`` of ``track`` whose box does not coincide with a luggage track's
+    box of ``people`` in that frame (IoU < ``bag_iou``)."""
+    bags = [t for t in people.values() if t.kind == "luggage"]
+    n = 0
+    for f, box in track.boxes.items():
+        if f < at:
+            continue
+        here = [t.boxes[f] for t in bags if f in t.boxes] if bag_iou <= 1.0 else []
+        if not here or float(iou_matrix([box], here).max()) < bag_iou:
+            n += 1
+    return n
 
 
 def _paired_inter(a: np.ndarray, b: np.ndarray) -> np.ndarray:

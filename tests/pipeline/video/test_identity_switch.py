@@ -81,3 +81,21 @@ def test_a_person_sized_blob_joins_two_detections_of_one_person() -> None:
     assert join_through_blobs({1: early, 2: both}, blob, cfg, person_blobs={3})[1] == {}
     off = CombineConfig(join_blobs=False)
     assert join_through_blobs({1: early, 2: late}, blob, off, person_blobs={3})[1] == {}
+
+
+def test_no_cut_when_the_first_blob_stays_on_a_bag_beside_the_luggage_track() -> None:
+    """The owner's blob (a: him and his bag) stays on the bag as he walks off, while a
+    separate luggage track already holds the bag; the human track, on him, passes to b.
+    a's frames after the change coincide with the bag's box (IoU 0.76), so a does not
+    live on as a person: no cut. With the rule off (> 1) the track is cut."""
+    bag = (100.0, 170.0, 42.0, 30.0)
+    ghost = (98.0, 166.0, 46.0, 36.0)  # a's box on the bag, IoU 1260 / 1656 = 0.76
+    h = Trajectory(1, {f: A if f < 100 else B for f in range(200)}, "human")
+    blob = {
+        1: Trajectory(1, {f: A if f < 100 else ghost for f in range(200)}, "mobile"),
+        2: _blob(2, B, range(50, 200)),
+    }
+    people = {**blob, 9: _blob(9, bag, range(60, 200), "luggage")}
+    assert split_identity_switches({1: h}, blob, CombineConfig(), people=people)[1] == {}
+    off = CombineConfig(switch_bag_iou=1.5)
+    assert split_identity_switches({1: h}, blob, off, people=people)[1] == {1: [2]}
