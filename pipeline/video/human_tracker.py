@@ -207,7 +207,7 @@ class HumanTrackerConfig:
         duplicate_iou: a leftover detection overlapping a track by more than this
             IoU does not start a hypothesis.
         absorb_overlap: a hypothesis is absorbed by a live track (discarded, never
-            confirmed) when at least half of its ``T`` responses overlap that track's
+            confirmed) when every one of its ``T`` responses overlaps that track's
             box of the same frame by more than this fraction of the smaller box
             (``Area(a ∩ b) / min(Area(a), Area(b))``); > 1 turns it off. The detector
             often returns two boxes on one person that survive its NMS (the whole body
@@ -215,10 +215,12 @@ class HumanTrackerConfig:
             silhouette their IoU is about 0.4: below ``duplicate_iou``, so the second
             box starts a hypothesis; with ``hypothesis_max_miss`` the hypothesis
             collects its ``T`` responses and became a second track on the person, which
-            later took his detections (pets-s2 held-out seed 3: the second box lay 0.76
-            inside the first on average, IoU 0.47). Two people side by side overlap
-            far less (0.1–0.3 on pets-s7's group), and a person behind another is
-            rarely mostly inside the front person's box (his head is above it).
+            later took his detections (pets-s2 held-out seed 3: the second box lay
+            0.68–0.75 inside the first on all five responses, IoU 0.47). Two people side
+            by side overlap far less (0.2–0.35 on pets-s7's group); a track that flips
+            between two walkers of a group overlaps a new hypothesis on one of them only
+            while it sits on him (pets-s7 tuning seed 1: 2 of 5 responses), hence
+            "every response".
         max_lost: hard limit on consecutive frames followed by mean shift only.
         min_visible: a track whose box has less than this fraction inside the
             image is ended.
@@ -528,7 +530,7 @@ class HumanTracker:
         self._hyps = remaining
 
     def _absorbed(self, h: _Hypothesis) -> bool:
-        """True when at least half of the last ``window`` responses of ``h`` lie more than
+        """True when each of the last ``window`` responses of ``h`` lies more than
         ``absorb_overlap`` inside (of the smaller box) one live track's box of the same
         frame (its history; this frame: its detection or filtered box)."""
         cfg = self.config
@@ -542,7 +544,7 @@ class HumanTracker:
                 tb = (t.measured or t.kf.box) if f == self._frame else past.get(f)
                 if tb is not None and overlap_min_matrix([b], [tb])[0, 0] > cfg.absorb_overlap:
                     hits += 1
-            if 2 * hits >= len(frames):
+            if hits == len(frames):
                 return True
         return False
 
