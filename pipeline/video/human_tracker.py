@@ -209,7 +209,11 @@ class HumanTrackerConfig:
         absorb_overlap: a hypothesis is absorbed by a live track (discarded, never
             confirmed) when every one of its ``T`` responses overlaps that track's
             box of the same frame by more than this fraction of the smaller box
-            (``Area(a ∩ b) / min(Area(a), Area(b))``); > 1 turns it off. The detector
+            (``Area(a ∩ b) / min(Area(a), Area(b))``) and the two heights are close
+            enough to be associated (the affinity's size term ≥ ``gate``: a ratio of
+            at least 0.58); > 1 turns it off. A box over two people of a group, twice a
+            person's height, holds a new walker's box but does not absorb it (pets-s7
+            held-out seed 3: a 187 px track box around persons 3 and 4). The detector
             often returns two boxes on one person that survive its NMS (the whole body
             and the upper body, or a box reaching the shadow), and once refined to the
             silhouette their IoU is about 0.4: below ``duplicate_iou``, so the second
@@ -532,7 +536,8 @@ class HumanTracker:
     def _absorbed(self, h: _Hypothesis) -> bool:
         """True when each of the last ``window`` responses of ``h`` lies more than
         ``absorb_overlap`` inside (of the smaller box) one live track's box of the same
-        frame (its history; this frame: its detection or filtered box)."""
+        frame (its history; this frame: its detection or filtered box), with heights
+        that pass the association's size cue (``affinity`` size term ≥ ``gate``)."""
         cfg = self.config
         if cfg.absorb_overlap > 1.0 or not self._tracks:
             return False
@@ -542,7 +547,10 @@ class HumanTracker:
             hits = 0
             for f, b in zip(frames, boxes, strict=True):
                 tb = (t.measured or t.kf.box) if f == self._frame else past.get(f)
-                if tb is not None and overlap_min_matrix([b], [tb])[0, 0] > cfg.absorb_overlap:
+                if tb is None or overlap_min_matrix([b], [tb])[0, 0] <= cfg.absorb_overlap:
+                    continue
+                ratio = math.log(max(b[3], 1.0) / max(tb[3], 1.0)) / cfg.affinity.size_sigma
+                if math.exp(-0.5 * ratio**2) >= cfg.gate:  # the affinity's size term
                     hits += 1
             if hits == len(frames):
                 return True

@@ -292,17 +292,18 @@ def test_meanshift_box_keeps_the_feet(background_image, offset: bool, stays: boo
     assert (abs(t.box[1] - box[1]) < 1.5) is stays
 
 
-def _upper(box, fraction=0.45):
+def _upper(box, fraction=0.75, width=0.6):
     x, y, w, h = box
-    return (x, y, w, h * fraction)
+    return (x + w * (1 - width) / 2, y, w * width, h * fraction)
 
 
 @pytest.mark.parametrize(("absorb", "tracks"), [(0.6, 1), (2.0, 2)])
 def test_a_second_box_inside_a_track_is_absorbed(background_image, absorb, tracks) -> None:
     """From frame 3 on the detector also returns an upper-body box on the tracked person
-    (IoU 0.45 with the body box: below ``duplicate_iou``, so it starts a hypothesis; it
-    lies wholly inside the body box). It is absorbed by the track; with the rule off
-    (> 1) it becomes a second track on the same person."""
+    (0.75 of its height, 0.6 of its width: IoU 0.45 with the body box, below
+    ``duplicate_iou``, so it starts a hypothesis; it lies wholly inside the body box).
+    It is absorbed by the track; with the rule off (> 1) it becomes a second track on
+    the same person."""
     person = MovingRect((20, 40, 16, 36), (2, 0.5), GREEN)
     frames = _frames(background_image, [person], 20)
     tracker = HumanTracker(HumanTrackerConfig(window=T, absorb_overlap=absorb))
@@ -323,5 +324,18 @@ def test_a_person_beside_a_track_is_not_absorbed(background_image) -> None:
     tracker = HumanTracker(HumanTrackerConfig(window=T))
     for f in range(16):
         dets = [Detection(a.box_at(f), 1.0)] + ([Detection(b.box_at(f), 1.0)] if f >= 4 else [])
+        out = tracker.update(dets, frames[f])
+    assert len(out) == 2
+
+
+def test_a_box_twice_the_height_does_not_absorb(background_image) -> None:
+    """A track box over two people (twice a person's height) holds a new walker's box
+    wholly, but the heights are too far apart to be one person: he gets his own track."""
+    big = MovingRect((20, 20, 32, 72), (0, 0), GREEN)
+    small = (28.0, 50.0, 16.0, 36.0)  # inside the big box, half its height
+    frames = _frames(background_image, [big], 16)
+    tracker = HumanTracker(HumanTrackerConfig(window=T))
+    for f in range(16):
+        dets = [Detection(big.box_at(f), 1.0)] + ([Detection(small, 1.0)] if f >= 4 else [])
         out = tracker.update(dets, frames[f])
     assert len(out) == 2
