@@ -27,6 +27,16 @@ head is over the feet as the box's top-centre is over its bottom-centre), so the
 person offsets apply to both alike. A track with fewer than ``min_seen_frames`` seen
 frames keeps its bottom points.
 
+A static luggage box over the bottom of a person box (``on_luggage``,
+:func:`on_luggage_mask`) hides the feet too, whatever the box's height: a person
+standing behind their bag has it in front of their feet, and a person walking off from
+a bag keeps it in their box (the blob of both, the box snapped to it) for a second or
+two, its bottom at the bag's while the head is already away — pets-s2 held-out seeds
+3, 5, 6, 9, 10 and 12: where the owner crosses 2 m from the bag the bottom point is
+1.1–1.2 m from it, the warning 6–11 frames late. The bag need not lie under the box's
+central column there (the box is the union of the walker and the bag): it counts when it
+overlaps the box horizontally by ``luggage_overlap`` of the narrower of the two widths.
+
 Boxes are (x, y, w, h) full-frame px; heights in metres.
 """
 
@@ -46,6 +56,8 @@ __all__ = [
     "head_ground_points",
     "head_heights",
     "hidden_mask",
+    "on_luggage_mask",
+    "person_ground_points",
 ]
 
 
@@ -77,6 +89,15 @@ class HiddenFeetConfig:
             bottom-centre ground points is nearer the track's previous one: the extra
             height can be someone nearer's feet below (head right) or someone
             farther's head above (feet right). False = always the head.
+        on_luggage: take the head-based ground point wherever a luggage track's box
+            covers the bottom of the person box (:func:`on_luggage_mask`; the
+            ``bottom_tol`` / ``lower_top`` tests of :func:`feet_hidden`), on any box,
+            not only tall ones. False = the session-9 rule (luggage boxes only
+            disable ``tall_continuity``).
+        luggage_overlap: a luggage box covers the bottom when it overlaps the person
+            box horizontally by at least this fraction of the narrower of the two
+            widths (0 = only when under the box's central column, as in
+            :func:`feet_hidden`).
     """
 
     enabled: bool = True
@@ -87,17 +108,27 @@ class HiddenFeetConfig:
     height_frames: NonNegInt = 50
     tall_ratio: NonNegFloat = 1.25
     tall_continuity: bool = True
+    on_luggage: bool = True
+    luggage_overlap: NonNegFloat = 0.5
 
 
 def feet_hidden(
-    box: Sequence[float], others: Sequence[Sequence[float]], cfg: HiddenFeetConfig
+    box: Sequence[float],
+    others: Sequence[Sequence[float]],
+    cfg: HiddenFeetConfig,
+    min_overlap: float = 0.0,
 ) -> bool:
     """True when one of ``others`` (boxes of other objects in the same frame) stands in
-    front of the feet of the person in ``box`` (module docstring)."""
+    front of the feet of the person in ``box`` (module docstring): under the box's
+    central column, or (``min_overlap`` > 0) overlapping it horizontally by at least
+    that fraction of the narrower width."""
     x, y, w, h = (float(v) for v in box)
     bottom, cx = y + h, x + w / 2.0
     for ox, oy, ow, oh in others:
-        if not (ox <= cx <= ox + ow):
+        if min_overlap > 0:
+            if min(x + w, ox + ow) - max(x, ox) < min_overlap * min(w, ow):
+                continue
+        elif not (ox <= cx <= ox + ow):
             continue
         in_front = oy < bottom and oy + oh >= bottom - cfg.bottom_tol * h
         if in_front and oy >= y + cfg.lower_top * h:
@@ -202,3 +233,42 @@ def hidden_mask(
         others = [ob for oid, ob in per_frame.get(int(f), ()) if oid != tid]
         out[k] = bool(others) and feet_hidden(box, others, cfg)
     return out
+
+
+def on_luggage_mask(
+    frames: NDArray[np.int64],
+    boxes: NDArray[np.float64],
+    luggage: Mapping[int, Sequence[Sequence[float]]],
+    cfg: HiddenFeetConfig,
+) -> NDArray[np.bool_]:
+    """(N,) flags of a person's boxes (N, 4) at ``frames`` (N,) whose bottom a luggage
+    box of the same frame covers (``luggage``: frame → luggage boxes; the tests of
+    :func:`feet_hidden` with ``cfg.luggage_overlap``); all False unless
+    ``cfg.on_luggage``."""
+    out = np.zeros(len(frames), dtype=bool)
+    if not (cfg.enabled and cfg.on_luggage):
+        return out
+    for k, (f, box) in enumerate(zip(frames.tolist(), boxes, strict=True)):
+        bags = luggage.get(int(f), ())
+        out[k] = bool(bags) and feet_hidden(box, bags, cfg, cfg.luggage_overlap)
+    return out
+
+
+def person_ground_points(
+    mapper: GroundPlaneMapper,
+    tid: int,
+    frames: NDArray[np.int64],
+    boxes: NDArray[np.float64],
+    per_frame: Mapping[int, Sequence[tuple[int, Sequence[float]]]],
+    luggage: Mapping[int, Sequence[Sequence[float]]],
+    cfg: HiddenFeetConfig,
+) -> NDArray[np.float64]:
+    """(N, 2) ground points (m) of person track ``tid``'s boxes (N, 4) at ``frames``
+    (N,) (:func:`head_ground_points`): hidden where another object stands in front of
+    the feet (``in_front``, :func:`hidden_mask`) or a luggage box covers the bottom
+    (``on_luggage``, :func:`on_luggage_mask`); ``per_frame``: frame → (track id, box)
+    of every object, ``luggage``: frame → the luggage tracks' boxes."""
+    bag = on_luggage_mask(frames, boxes, luggage, cfg)
+    hidden = hidden_mask(tid, frames, boxes, per_frame, cfg) | bag
+    covered = hidden_mask(tid, frames, boxes, per_frame, cfg, always=True) | bag
+    return head_ground_points(mapper, boxes, hidden, cfg, covered)

@@ -81,7 +81,7 @@ from pipeline.video.detector import HogPeopleDetector, MultiViewDetector, Region
 from pipeline.video.frames import FrameSource
 from pipeline.video.fusion import FusionConfig, fuse_ground_tracks
 from pipeline.video.ground_plane import GroundPlaneMapper, away_offsets, smooth_track
-from pipeline.video.hidden_feet import HiddenFeetConfig, head_ground_points, hidden_mask
+from pipeline.video.hidden_feet import HiddenFeetConfig, person_ground_points
 from pipeline.video.human_tracker import HumanTracker, HumanTrackerConfig
 from pipeline.video.mot_io import rows_from_frames, write_mot
 from pipeline.video.parts import PartsConfig, merge_stacked_parts
@@ -367,7 +367,10 @@ def ground_tracks_from_combined(
     frames (:mod:`pipeline.video.hidden_feet`)."""
     cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
     per_frame = {f: [(o.track_id, o.box) for o in objs] for f, objs in combined.frames.items()}
-    for tid, traj in sorted(combined.trajectories().items()):
+    trajectories = combined.trajectories()
+    luggage_ids = {tid for tid, traj in trajectories.items() if traj.kind == "luggage"}
+    luggage = {f: [b for i, b in objs if i in luggage_ids] for f, objs in per_frame.items()}
+    for tid, traj in sorted(trajectories.items()):
         frames, boxes = traj.as_arrays()
         kind = "luggage" if traj.kind == "luggage" else "human"
         flat = kind == "luggage" and float(np.median(boxes[:, 2] / boxes[:, 3])) >= 1.0
@@ -375,9 +378,7 @@ def ground_tracks_from_combined(
             centres = boxes[:, :2] + boxes[:, 2:] / 2.0
             xy = mapper.image_to_ground(centres, z=flat_luggage_height_m / 2.0)
         elif kind == "human" and hidden_feet is not None and hidden_feet.enabled:
-            hidden = hidden_mask(tid, frames, boxes, per_frame, hidden_feet)
-            covered = hidden_mask(tid, frames, boxes, per_frame, hidden_feet, always=True)
-            xy = head_ground_points(mapper, boxes, hidden, hidden_feet, covered)
+            xy = person_ground_points(mapper, tid, frames, boxes, per_frame, luggage, hidden_feet)
         else:
             xy = mapper.boxes_to_ground(boxes)
         ok = np.all(np.isfinite(xy), axis=1)
