@@ -27,15 +27,20 @@ head is over the feet as the box's top-centre is over its bottom-centre), so the
 person offsets apply to both alike. A track with fewer than ``min_seen_frames`` seen
 frames keeps its bottom points.
 
-A static luggage box over the bottom of a person box (``on_luggage``,
+A static upright luggage box over the bottom of a person box (``on_luggage``,
 :func:`on_luggage_mask`) hides the feet too, whatever the box's height: a person
 standing behind their bag has it in front of their feet, and a person walking off from
 a bag keeps it in their box (the blob of both, the box snapped to it) for a second or
-two, its bottom at the bag's while the head is already away — pets-s2 held-out seeds
-3, 5, 6, 9, 10 and 12: where the owner crosses 2 m from the bag the bottom point is
-1.1–1.2 m from it, the warning 6–11 frames late. The bag need not lie under the box's
-central column there (the box is the union of the walker and the bag): it counts when it
+two, its bottom at the bag's while the head is already away (pets-s2 held-out seeds
+3, 5, 6, 9, 10 and 12, session 9: where the owner crosses 2 m from the bag the bottom
+point was 1.1–1.2 m from it, the warning 6–11 frames late; with the rule the owner's
+distance follows the truth's within 0.1 m up to 2 m on seeds 5 and 6). The bag need not
+lie under the box's central column there (the box is the union of the walker and the
+bag: pets-s2 tuning seed 1, the box centre 8 px beside the bag): it counts when it
 overlaps the box horizontally by ``luggage_overlap`` of the narrower of the two widths.
+The head-based point is as good as the box top: a box that has slid down onto the bag
+(its top below the head) or that stays too tall after the bag leaves it (the tall-box
+rule then follows the drifting end nearer the previous point) still misplaces him.
 
 Boxes are (x, y, w, h) full-frame px; heights in metres.
 """
@@ -93,7 +98,12 @@ class HiddenFeetConfig:
             covers the bottom of the person box (:func:`on_luggage_mask`; the
             ``bottom_tol`` / ``lower_top`` tests of :func:`feet_hidden`), on any box,
             not only tall ones. False = the session-9 rule (luggage boxes only
-            disable ``tall_continuity``).
+            disable ``tall_continuity``). Only upright luggage counts (the caller's
+            ``luggage`` boxes): the box of a bag lying flat is its footprint, mostly
+            floor (pets-s5 tuning seed 1: the owner standing beside his skis, feet
+            seen, the head point's median error 0.14 m against the bottom's 0.04 m).
+            On pets-s2 tuning seed 1 the head point's median error on the covered
+            frames is 0.10 m against the bottom's 0.24 m.
         luggage_overlap: a luggage box covers the bottom when it overlaps the person
             box horizontally by at least this fraction of the narrower of the two
             widths (0 = only when under the box's central column, as in
@@ -267,7 +277,8 @@ def person_ground_points(
     (N,) (:func:`head_ground_points`): hidden where another object stands in front of
     the feet (``in_front``, :func:`hidden_mask`) or a luggage box covers the bottom
     (``on_luggage``, :func:`on_luggage_mask`); ``per_frame``: frame → (track id, box)
-    of every object, ``luggage``: frame → the luggage tracks' boxes."""
+    of every object, ``luggage``: frame → the boxes of the luggage tracks that can stand
+    in front of feet (upright bags)."""
     bag = on_luggage_mask(frames, boxes, luggage, cfg)
     hidden = hidden_mask(tid, frames, boxes, per_frame, cfg) | bag
     covered = hidden_mask(tid, frames, boxes, per_frame, cfg, always=True) | bag

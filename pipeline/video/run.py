@@ -368,12 +368,14 @@ def ground_tracks_from_combined(
     cols: dict[str, list[Any]] = {k: [] for k in ("frame", "t", "id", "kind", "x", "y")}
     per_frame = {f: [(o.track_id, o.box) for o in objs] for f, objs in combined.frames.items()}
     trajectories = combined.trajectories()
-    luggage_ids = {tid for tid, traj in trajectories.items() if traj.kind == "luggage"}
-    luggage = {f: [b for i, b in objs if i in luggage_ids] for f, objs in per_frame.items()}
+    flat_ids = {i for i, t in trajectories.items() if t.kind == "luggage" and _lies_flat(t)}
+    upright = {i for i, t in trajectories.items() if t.kind == "luggage"} - flat_ids
+    # upright bags can stand in front of feet; a flat one's box is mostly floor
+    luggage = {f: [b for i, b in objs if i in upright] for f, objs in per_frame.items()}
     for tid, traj in sorted(trajectories.items()):
         frames, boxes = traj.as_arrays()
         kind = "luggage" if traj.kind == "luggage" else "human"
-        flat = kind == "luggage" and float(np.median(boxes[:, 2] / boxes[:, 3])) >= 1.0
+        flat = tid in flat_ids
         if flat:
             centres = boxes[:, :2] + boxes[:, 2:] / 2.0
             xy = mapper.image_to_ground(centres, z=flat_luggage_height_m / 2.0)
@@ -405,6 +407,13 @@ def ground_tracks_from_combined(
         y=np.asarray(cols["y"], dtype=float),
         fps=fps,
     )
+
+
+def _lies_flat(traj: Trajectory) -> bool:
+    """Whether a luggage track's boxes are at least as wide as tall (median): the bag
+    lies flat (skis, a bag on its side), its box is its footprint."""
+    _, boxes = traj.as_arrays()
+    return float(np.median(boxes[:, 2] / boxes[:, 3])) >= 1.0
 
 
 def write_ground_tracks(tracks: GroundTracks, path: str | Path) -> None:
