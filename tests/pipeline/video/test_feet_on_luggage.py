@@ -107,3 +107,31 @@ def test_a_person_leaving_his_bag_keeps_his_ground_point(pets_mapper) -> None:
     old = error(dataclasses.replace(cfg, on_luggage=False))
     assert old[:40].max() < 0.06
     assert old[40:].min() > 0.5
+
+
+def test_a_bag_lying_flat_hides_no_feet(pets_mapper) -> None:
+    from pipeline.video.run import ground_tracks_from_combined
+
+    m = pets_mapper
+    path = [(-1.0 + 0.02 * k, 0.5) for k in range(50)]
+    boxes = np.array([_person_box(m, p) for p in path])
+    boxes[1::2, 1] += 8.0  # a box top that jitters: the head point is not the foot point
+    boxes[1::2, 3] -= 8.0
+    skis = _bag_box(m, (-0.5, 0.4), (1.8, 0.22, 0.2))  # lying flat beside his feet
+    x, y, w, h = boxes[40]
+    upright = (x, y + 0.6 * h, w, 0.42 * h)  # an upright bag over his bottom at frame 40
+    foot = m.boxes_to_ground(boxes)
+
+    def ground(bag) -> np.ndarray:  # the bag is set down at frame 30
+        frames = {k: [CombinedObject(1, "human", tuple(boxes[k]))] for k in range(len(path))}
+        for k in range(30, len(path)):
+            frames[k].append(CombinedObject(2, "luggage", bag))
+        tracks = CombinedTracks(frames=frames, sources={1: ("human", 1), 2: ("blob", 2)})
+        g = ground_tracks_from_combined(tracks, m, 25.0, hidden_feet=HiddenFeetConfig())
+        return np.stack([g.x[g.id == 1], g.y[g.id == 1]], axis=1)
+
+    bags = {k: [skis] for k in range(30, len(path))}
+    covered = on_luggage_mask(np.arange(len(path)), boxes, bags, HiddenFeetConfig())
+    assert covered.tolist() == [k >= 30 for k in range(len(path))]  # its box is over his bottom
+    np.testing.assert_allclose(ground(skis), foot, atol=1e-9)
+    assert np.abs(ground(upright) - foot).max() > 0.05
