@@ -34,13 +34,16 @@ a bag keeps it in their box (the blob of both, the box snapped to it) for a seco
 two, its bottom at the bag's while the head is already away (pets-s2 held-out seeds
 3, 5, 6, 9, 10 and 12, session 9: where the owner crosses 2 m from the bag the bottom
 point was 1.1–1.2 m from it, the warning 6–11 frames late; with the rule the owner's
-distance follows the truth's within 0.1 m up to 2 m on seeds 5 and 6). The bag need not
-lie under the box's central column there (the box is the union of the walker and the
-bag: pets-s2 tuning seed 1, the box centre 8 px beside the bag): it counts when it
-overlaps the box horizontally by ``luggage_overlap`` of the narrower of the two widths.
+distance follows the truth's within 0.15 m up to 2 m on seeds 5 and 6, the warnings
+−2..+3 frames on seeds 3, 5, 6, 10, 12). The bag need not lie under the box's central
+column there (the box is the union of the walker and the bag: pets-s2 tuning seed 1, the
+box centre 8 px beside the bag): it counts when it overlaps the box horizontally by
+``luggage_overlap`` of the narrower of the two widths.
 The head-based point is as good as the box top: a box that has slid down onto the bag
-(its top below the head) or that stays too tall after the bag leaves it (the tall-box
-rule then follows the drifting end nearer the previous point) still misplaces him.
+(its top below the head: seed 9, +9) or that stays too tall after the bag leaves it
+(the tall-box rule then follows the end nearer the previous point, the head, as the box
+top drifts up: seeds 5 and 6, the alarm 10–12 frames early) still misplaces him, as does
+a head-only box after a gap (seed 12, the alarm −8).
 
 Boxes are (x, y, w, h) full-frame px; heights in metres.
 """
