@@ -28,17 +28,20 @@ person offsets apply to both alike. A track with fewer than ``min_seen_frames`` 
 frames keeps its bottom points.
 
 A static upright luggage box over the bottom of a person box (``on_luggage``,
-:func:`on_luggage_mask`) hides the feet too, whatever the box's height: a person
+:func:`on_luggage_mask`) hides the feet too where the box ends below him, on any box,
+not only a tall one: a person
 standing behind their bag has it in front of their feet, and a person walking off from
 a bag keeps it in their box (the blob of both, the box snapped to it) for a second or
 two, its bottom at the bag's while the head is already away (pets-s2 held-out seeds
 3, 5, 6, 9, 10 and 12, session 9: where the owner crosses 2 m from the bag the bottom
 point was 1.1–1.2 m from it, the warning 6–11 frames late; with the rule the owner's
 distance follows the truth's within 0.15 m up to 2 m on seeds 5 and 6, the warnings
-−2..+3 frames on seeds 3, 5, 6, 10, 12). The bag need not lie under the box's central
+0..+4 frames on seeds 3, 5, 6, 10, 12). The bag need not lie under the box's central
 column there (the box is the union of the walker and the bag: pets-s2 tuning seed 1, the
 box centre 8 px beside the bag): it counts when it overlaps the box horizontally by
-``luggage_overlap`` of the narrower of the two widths.
+``luggage_overlap`` of the narrower of the two widths, and where the box is
+taller than the person (``luggage_ratio``): a box that ends at his own feet beside the
+bag keeps its bottom point.
 The head-based point is as good as the box top: a box that has slid down onto the bag
 (its top below the head: seed 9, +9) or that stays too tall after the bag leaves it
 (the tall-box rule then follows the end nearer the previous point, the head, as the box
@@ -106,11 +109,18 @@ class HiddenFeetConfig:
             floor (pets-s5 tuning seed 1: the owner standing beside his skis, feet
             seen, the head point's median error 0.14 m against the bottom's 0.04 m).
             On pets-s2 tuning seed 1 the head point's median error on the covered
-            frames is 0.10 m against the bottom's 0.24 m.
+            frames (``luggage_ratio`` 0) is 0.10 m against the bottom's 0.24 m.
         luggage_overlap: a luggage box covers the bottom when it overlaps the person
             box horizontally by at least this fraction of the narrower of the two
             widths (0 = only when under the box's central column, as in
             :func:`feet_hidden`).
+        luggage_ratio: ... and only where the box is more than this × the track's
+            median height (over the frames no bag covers) tall at its bottom point: it
+            ends below him, at the bag's bottom. A box no taller than the person ends at
+            his own feet beside the bag (pets-s4 held-out seed 4: the owner standing
+            beside his bag for 40 s, the head point 0.05 m worse, the meeting and the
+            group split lost); detector boxes vary by about ±10 %. 0 = every covered
+            box.
     """
 
     enabled: bool = True
@@ -123,6 +133,7 @@ class HiddenFeetConfig:
     tall_continuity: bool = True
     on_luggage: bool = True
     luggage_overlap: NonNegFloat = 0.5
+    luggage_ratio: NonNegFloat = 1.1
 
 
 def feet_hidden(
@@ -169,6 +180,7 @@ def head_ground_points(
     hidden: NDArray[np.bool_],
     cfg: HiddenFeetConfig,
     covered: NDArray[np.bool_] | None = None,
+    on_bag: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.float64]:
     """(N, 2) ground points (m) of one person's (N, 4) boxes: the bottom-centre ground
     point where the feet are seen, the head-based one where ``hidden`` (N,) or where
@@ -177,8 +189,10 @@ def head_ground_points(
     ``tall_continuity`` the bottom-centre one instead when it is nearer the previous
     frame's point, :func:`_nearer`, unless ``covered`` (N,) says another object's box
     stands over the box's bottom there, :func:`feet_hidden`: then the bottom is that
-    object's) — if the track has at least ``min_seen_frames`` seen frames to measure
-    the height from. Boxes in frame order."""
+    object's), or where ``on_bag`` (N,) says a luggage box covers the bottom of a box
+    more than ``luggage_ratio`` × that median tall (the median is taken over the frames
+    ``on_bag`` does not flag) — if the track has at least ``min_seen_frames`` seen
+    frames to measure the height from. Boxes in frame order."""
     b = np.asarray(boxes, dtype=float).reshape(-1, 4)
     xy = mapper.boxes_to_ground(b)
     hidden = np.asarray(hidden, dtype=bool).copy()
@@ -188,10 +202,17 @@ def head_ground_points(
     seen = ~hidden & np.isfinite(implied)
     if seen.sum() < max(cfg.min_seen_frames, 1):
         return xy
+    bag = np.zeros(len(b), dtype=bool) if on_bag is None else np.asarray(on_bag, dtype=bool)
+    if (seen & ~bag).sum() < max(cfg.min_seen_frames, 1):
+        return xy
+    median = float(np.median(implied[seen & ~bag]))  # over the frames no bag covers
+    with np.errstate(invalid="ignore"):
+        hidden |= bag & (implied > cfg.luggage_ratio * median)
+    seen = ~hidden & np.isfinite(implied)
     tall = np.zeros(len(b), dtype=bool)
     if cfg.tall_ratio > 0:
         with np.errstate(invalid="ignore"):
-            tall = ~hidden & (implied > cfg.tall_ratio * float(np.median(implied[seen])))
+            tall = ~hidden & (implied > cfg.tall_ratio * median)
         hidden |= tall
         seen = ~hidden & np.isfinite(implied)
         if seen.sum() < max(cfg.min_seen_frames, 1) or not hidden.any():
@@ -283,6 +304,6 @@ def person_ground_points(
     of every object, ``luggage``: frame → the boxes of the luggage tracks that can stand
     in front of feet (upright bags)."""
     bag = on_luggage_mask(frames, boxes, luggage, cfg)
-    hidden = hidden_mask(tid, frames, boxes, per_frame, cfg) | bag
+    hidden = hidden_mask(tid, frames, boxes, per_frame, cfg)
     covered = hidden_mask(tid, frames, boxes, per_frame, cfg, always=True) | bag
-    return head_ground_points(mapper, boxes, hidden, cfg, covered)
+    return head_ground_points(mapper, boxes, hidden, cfg, covered, bag)

@@ -71,7 +71,7 @@ def _walk_off(m: GroundPlaneMapper):
     40: from then on his box is the union of him and the bag in front of his feet.
     Returns (path (N, 2) m, combined tracks: person 1, bag 2)."""
     away = np.array([-1.0, 1.0]) / np.sqrt(2.0)
-    path = np.array([(-0.5, -0.5) + (k - 40) * 0.05 * away for k in range(N)]) + 0.3 * away
+    path = np.array([(-0.5, -0.5) + (k - 40) * 0.05 * away for k in range(N)]) + 0.35 * away
     bag = _bag_box(m, (-0.5, -0.5))
     frames: dict[int, list[CombinedObject]] = {}
     for k, p in enumerate(path):
@@ -90,7 +90,9 @@ def test_a_person_leaving_his_bag_keeps_his_ground_point(pets_mapper) -> None:
     path, tracks = _walk_off(m)
     boxes = np.array([tracks.frames[k][0].box for k in range(N)])
     ratio = head_heights(m, boxes) / 1.8
-    assert ratio[40:].max() < HiddenFeetConfig().tall_ratio  # not the tall-box rule
+    hf = HiddenFeetConfig()
+    assert ratio[40:].max() < hf.tall_ratio  # not the tall-box rule
+    assert ratio[40:].min() > hf.luggage_ratio  # but taller than he is: it ends below him
     cfg = VideoPipelineConfig().hidden_feet
 
     def error(hf: HiddenFeetConfig) -> np.ndarray:
@@ -109,7 +111,7 @@ def test_a_person_leaving_his_bag_keeps_his_ground_point(pets_mapper) -> None:
     assert old[40:].min() > 0.5
 
 
-def test_a_bag_lying_flat_hides_no_feet(pets_mapper) -> None:
+def test_a_bag_lying_flat_or_beside_him_hides_no_feet(pets_mapper) -> None:
     from pipeline.video.run import ground_tracks_from_combined
 
     m = pets_mapper
@@ -119,12 +121,14 @@ def test_a_bag_lying_flat_hides_no_feet(pets_mapper) -> None:
     boxes[1::2, 3] -= 8.0
     skis = _bag_box(m, (-0.5, 0.4), (1.8, 0.22, 0.2))  # lying flat beside his feet
     x, y, w, h = boxes[40]
-    upright = (x, y + 0.6 * h, w, 0.42 * h)  # an upright bag over his bottom at frame 40
+    upright = (x, y + 0.6 * h, w, 0.4 * h + 20.0)  # upright, in front of his feet at frame 40
     foot = m.boxes_to_ground(boxes)
 
-    def ground(bag) -> np.ndarray:  # the bag is set down at frame 30
+    def ground(bag, union: bool = False) -> np.ndarray:  # the bag is set down at frame 30
         frames = {k: [CombinedObject(1, "human", tuple(boxes[k]))] for k in range(len(path))}
         for k in range(30, len(path)):
+            if union:  # the blob of him and the bag: his box ends at the bag's bottom
+                frames[k] = [CombinedObject(1, "human", _union(boxes[k], bag))]
             frames[k].append(CombinedObject(2, "luggage", bag))
         tracks = CombinedTracks(frames=frames, sources={1: ("human", 1), 2: ("blob", 2)})
         g = ground_tracks_from_combined(tracks, m, 25.0, hidden_feet=HiddenFeetConfig())
@@ -134,4 +138,7 @@ def test_a_bag_lying_flat_hides_no_feet(pets_mapper) -> None:
     covered = on_luggage_mask(np.arange(len(path)), boxes, bags, HiddenFeetConfig())
     assert covered.tolist() == [k >= 30 for k in range(len(path))]  # its box is over his bottom
     np.testing.assert_allclose(ground(skis), foot, atol=1e-9)
-    assert np.abs(ground(upright) - foot).max() > 0.05
+    # an upright bag beside him, his box no taller than he is: his feet are seen
+    np.testing.assert_allclose(ground(upright), foot, atol=1e-9)
+    # his box spanning it down to its bottom: the feet are the bag's, the head is his
+    assert np.abs(ground(upright, union=True) - foot).max() > 0.05
