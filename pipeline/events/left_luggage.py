@@ -5,8 +5,11 @@ metres, world frame):
 
 1. every track is median-smoothed and put on one frame grid
    (:func:`pipeline.events.tracks.grid_tracks`), interpolated over gaps of at most
-   ``max_gap_s`` (2 s) and absent inside longer ones; a human track's detached runs
-   shorter than ``ghost_s`` (0.5 s) are dropped first (ghosts);
+   ``max_gap_s`` (2 s) and absent inside longer ones — except a luggage track's gap
+   that ends within ``luggage_hold_m`` (0.5 m) of where it began, which is an
+   occlusion (the bag is held present there; its drop-off evidence E1 reads only the
+   observed frames); a human track's detached runs shorter than ``ghost_s`` (0.5 s)
+   are dropped first (ghosts);
 2. **drop-off D** (Eq. 4), for every luggage–human pair and frame f, with
    E1 = "the luggage track did not exist ``lag_s`` (0.1 s) ago", E2 = "the luggage
    exists now", E3 = person–luggage distance (m), true when <= ``d_dropoff_m``
@@ -93,6 +96,11 @@ class LeftLuggageConfig:
     #: a track is interpolated over gaps of at most this long (s) and absent inside
     #: longer ones (0 = interpolate over any gap)
     max_gap_s: NonNegFloat = 2.0
+    #: a luggage track stays present across a gap of any length that ends within this
+    #: (m) of where it began (a bag unobserved behind someone standing in front of it
+    #: has not moved; :func:`pipeline.events.tracks.grid_tracks`); 0 = off (the bag is
+    #: absent inside gaps longer than ``max_gap_s`` like any track)
+    luggage_hold_m: NonNegFloat = 0.5
     #: a human track's run of samples shorter than this (s), cut off from the rest of
     #: the track by gaps longer than ``ghost_gap_s`` and either beyond ``max_gap_s`` of
     #: it or out of reach at ``ghost_jump_m_s``, is a ghost and dropped
@@ -223,7 +231,8 @@ class LeftLuggageConfig:
         max_gap = frames_for(self.max_gap_s, fps) if self.max_gap_s else None
         ghost, ghost_gap = frames_for(self.ghost_s, fps), frames_for(self.ghost_gap_s, fps)
         return grid_tracks(tracks, self.smoothing_frames, max_gap, ghost, ghost_gap,
-                           self.ghost_jump_m_s, self.ghost_bag_m, self.ghost_slack_m)  # fmt: skip
+                           self.ghost_jump_m_s, self.ghost_bag_m, self.ghost_slack_m,
+                           self.luggage_hold_m)  # fmt: skip
 
     def handoff(self) -> Handoff | None:
         """The owner-chain parameters (:class:`~pipeline.events.identity.Handoff`), or
@@ -378,7 +387,7 @@ def _drop_offs(
     posteriors: dict[tuple[int, int], np.ndarray] = {}
     found: dict[int, tuple[int, int]] = {}
     for li, lrow in enumerate(luggage):
-        present = grid.present[lrow].astype(float)
+        present = grid.observed(lrow).astype(float)  # a held occlusion is no appearance
         e1 = 1.0 - _lagged(present, lag, np.nan)  # NaN before the recording: unknown
         post = np.zeros((humans.size, grid.frames.size))  # (H, F)
         for hi in range(humans.size):

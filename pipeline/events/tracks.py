@@ -148,6 +148,10 @@ class TrackGrid:
     positions in metres (world frame), NaN outside a track's lifetime;
     ``present``: (K, F) bool, True from a track's first to its last frame
     (a track exists over its whole lifetime; gaps are interpolated).
+    ``held``: (K, F) bool or None, True on the frames where a luggage track is present
+    only because it was held across an occlusion (``luggage_hold_m`` of
+    :func:`grid_tracks`): there the bag is assumed but was not observed, so evidence
+    about its *appearance* (the drop-off's E1) reads ``present & ~held``.
     """
 
     frames: np.ndarray
@@ -156,6 +160,13 @@ class TrackGrid:
     xy: np.ndarray
     present: np.ndarray
     fps: float
+    held: np.ndarray | None = None
+
+    def observed(self, row: int) -> np.ndarray:
+        """(F,) bool: frames on which track ``row`` is present and not only held."""
+        if self.held is None:
+            return self.present[row]
+        return self.present[row] & ~self.held[row]
 
     def row(self, track_id: int) -> int:
         """Row index of ``track_id``; KeyError if absent."""
@@ -305,6 +316,7 @@ def grid_tracks(
     ghost_jump_m_s: float = 2.0,
     ghost_bag_m: float = 0.0,
     ghost_slack_m: float = 0.5,
+    luggage_hold_m: float = 0.0,
 ) -> TrackGrid:
     """Smooth each track with a median filter of ``smoothing_frames`` samples (odd,
     1 = off) and place it on the contiguous frame grid of the whole recording.
@@ -317,7 +329,11 @@ def grid_tracks(
     each track's own samples in frame order (edges use the
     nearest sample, see :func:`pipeline.events.features.median_smooth`); frames
     missing inside a track are then linearly interpolated, across gaps of at most
-    ``max_gap_frames`` frames (None = any gap); inside longer gaps the track is absent.
+    ``max_gap_frames`` frames (None = any gap); inside longer gaps the track is absent,
+    except that a *luggage* track stays present (at its interpolated position) across a
+    gap of any length whose samples on either side lie within ``luggage_hold_m`` m of
+    each other (0 = off): a bag does not move while it is unobserved, so a gap that ends
+    where it began is an occlusion — someone standing in front of it — not an absence.
     """
     if len(tracks) == 0:
         raise ValueError("GroundTracks is empty")
@@ -326,6 +342,7 @@ def grid_tracks(
     ids = tracks.ids()
     xy = np.full((ids.size, frames.size, 2), np.nan)
     present = np.zeros((ids.size, frames.size), dtype=bool)
+    held = np.zeros((ids.size, frames.size), dtype=bool)
     kinds = np.empty(ids.size, dtype=object)
     bags: list[tuple[int, int, float, float]] = []
     if ghost_bag_m > 0:
@@ -353,10 +370,18 @@ def grid_tracks(
         if max_gap_frames is not None:
             # keep the frames that lie in a gap of at most max_gap_frames
             nxt = np.searchsorted(fr, span)  # index of the first sample >= frame
-            missing = fr[nxt] - fr[np.maximum(nxt - 1, 0)] - 1  # frames missing in the gap
-            span = span[(fr[nxt] == span) | (missing <= max_gap_frames)]
+            prv = np.maximum(nxt - 1, 0)
+            missing = fr[nxt] - fr[prv] - 1  # frames missing in the gap
+            keep = (fr[nxt] == span) | (missing <= max_gap_frames)
+            if luggage_hold_m > 0 and kinds[k] == "luggage":
+                moved = np.hypot(*(pos[nxt] - pos[prv]).T)  # m between the gap's ends
+                hold = ~keep & (moved <= luggage_hold_m)
+                held[k, span[hold] - f0] = True
+                keep |= hold
+            span = span[keep]
         cols = span - f0
         xy[k, cols, 0] = np.interp(span, fr, pos[:, 0])
         xy[k, cols, 1] = np.interp(span, fr, pos[:, 1])
         present[k, cols] = True
-    return TrackGrid(frames, ids, kinds.astype(str), xy, present, tracks.fps)
+    return TrackGrid(frames, ids, kinds.astype(str), xy, present, tracks.fps,
+                     held if held.any() else None)
