@@ -196,7 +196,11 @@ class BlobTracker:
             tracks = tracker.update(blobs)   # list[BlobTrack]
 
     ``history`` holds the trajectory of every confirmed track (including the
-    frames it spent tentative).
+    frames it spent tentative); ``parts`` holds, per track id and frame, the boxes of
+    the separate blobs (or blob segments) a *merge* update joined into the track's box
+    (case 4; only frames with at least two): a bag set down beside its carrier who then
+    stays near it (sits down a step away) is one such part, static inside the carrier's
+    box (:func:`~pipeline.video.plausibility.classify_luggage` finds it there).
     """
 
     def __init__(self, config: BlobTrackerConfig | None = None) -> None:
@@ -205,6 +209,7 @@ class BlobTracker:
         self._next_id = 1
         self._frame = -1
         self.history: dict[int, Trajectory] = {}
+        self.parts: dict[int, dict[int, list[Box]]] = {}
 
     @property
     def frame_index(self) -> int:
@@ -296,6 +301,8 @@ class BlobTracker:
             elif not p.shared:
                 rejected.append(p.blob_index)
         ps[:] = accepted
+        if len(accepted) > 1:
+            self.parts.setdefault(track.track_id, {})[self._frame] = [p.box for p in accepted]
         any_shared = any(p.shared for p in accepted)
         track.kf.update(union)
         track.after_measurement()

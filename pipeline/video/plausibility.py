@@ -49,7 +49,7 @@ Boxes are (x, y, w, h) px; heights in metres.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -63,7 +63,8 @@ from pipeline.config_model import (
     PosInt,
     config_dataclass,
 )
-from pipeline.video.boxes import as_boxes, intersection_matrix, iou_matrix
+from pipeline.video.blob_parts import part_chains, union_without
+from pipeline.video.boxes import Box, as_boxes, intersection_matrix, iou_matrix
 from pipeline.video.combine import CombinedObject, CombinedTracks, mean_iou
 from pipeline.video.ground_plane import GroundPlaneMapper
 from pipeline.video.still_person import PieceTrack, still_person_boxes, still_person_runs
@@ -152,6 +153,18 @@ class LuggageConfig:
             several lower pieces an upper one stacks on the one it overlaps most.
         stack_gap_ratio: the vertical gap between stacked pieces (the missing torso) is
             at most this × ``H_exp``.
+        inside_fraction: a bag-sized piece left without a stacking partner that lies for
+            at least this fraction of its area inside a stacked pair's union is a piece of
+            that person too (an arm or a torso piece between a sitter's legs and head: each
+            piece stacks with one other); 0 = off.
+        part_link_iou: the separate blobs that a merge update joined into one blob track
+            (:attr:`~pipeline.video.blob_tracker.BlobTracker.parts`) are followed as piece
+            tracks (:mod:`pipeline.video.blob_parts`: a part continues the piece it
+            overlaps by at least this IoU, at most ``window`` frames later) and tested like
+            blob tracks: a bag set down beside its owner who sits down a step away stays
+            inside his track's box (two blobs within its merge guard) and is found as such
+            a piece (held-out pets-seated seeds 6 and 8); the track's box is then the union
+            of its other parts over the bag's frames. 0 = off.
     """
 
     enabled: bool = True
@@ -167,6 +180,8 @@ class LuggageConfig:
     person_fraction: NonNegFloat = 0.5
     stack_x_gap: NonNegFloat = 0.1
     stack_gap_ratio: NonNegFloat = 0.3
+    inside_fraction: NonNegFloat = 0.6
+    part_link_iou: NonNegFloat = 0.5
 
 
 def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
@@ -204,6 +219,7 @@ def classify_luggage(
     mapper: GroundPlaneMapper,
     config: LuggageConfig,
     person_height_m: float = 1.75,
+    parts: Mapping[int, Mapping[int, Sequence[Box]]] | None = None,
 ) -> dict[int, Trajectory]:
     """Blob trajectories with luggage split out ("a luggage seldom moves after the start of
     its track", paper §2.1).
@@ -226,6 +242,11 @@ def classify_luggage(
     ``person_union_ratio``) — is no luggage: it stays mobile, and over the track's
     still-person span the lower piece carries the union box while the upper piece's
     boxes are dropped.
+
+    ``parts`` {track id: {frame: boxes}}: the separate blobs of the track's merge updates
+    (:attr:`~pipeline.video.blob_tracker.BlobTracker.parts`); their piece tracks
+    (``part_link_iou``) are luggage candidates too, tested and stacked like blob tracks;
+    over a piece's luggage frames its track's box is the union of its other parts.
     """
     if not config.enabled:
         return dict(trajectories)
@@ -242,12 +263,22 @@ def classify_luggage(
         frames, boxes = trajectories[tid].as_arrays()
         pieces[tid] = (frames, boxes, expected_person_heights(mapper, boxes, person_height_m))
         static[tid] = _static_runs(boxes, pieces[tid][2], config)
-    people, index = still_person_runs(pieces, static, config)
+    groups = _part_pieces(parts or {}, pieces, static, mapper, person_height_m, config)
+    for pid, (_, bx, he) in list(pieces.items()):
+        if pid in groups:
+            static[pid] = _static_runs(bx, he, config)
+    people, index = still_person_runs(pieces, static, config, groups)
     bag_runs = {t: [r for r in rs if r not in people.get(t, [])] for t, rs in static.items()}
     bag_frames = {
         t: {int(f) for a, b in rs for f in pieces[t][0][a:b]} for t, rs in bag_runs.items()
     }
     override = still_person_boxes(pieces, people, bag_frames, index)
+    for pid in sorted(groups, reverse=True):  # the bag's frames: its track without it
+        tid, (frames, boxes, _) = groups[pid], pieces[pid]
+        for a, b in bag_runs[pid]:
+            for f, bx in zip(frames[a:b].tolist(), boxes[a:b], strict=True):
+                if (tid, f) not in override:
+                    override[(tid, f)] = union_without(parts[tid][f], tuple(bx))  # type: ignore[index]
     for tid in sorted(trajectories):
         frames, boxes, _ = pieces[tid]
         rest = np.ones(len(frames), dtype=bool)
@@ -267,7 +298,46 @@ def classify_luggage(
         mobile = {f: bx for f, bx in mobile.items() if bx is not None}
         if mobile:
             out[tid] = Trajectory(tid, mobile, "mobile")  # type: ignore[arg-type]
+    for pid in sorted(groups, reverse=True):  # merge parts that are bags
+        frames, boxes, _ = pieces[pid]
+        for a, b in bag_runs[pid]:
+            seg = {int(f): tuple(bx) for f, bx in zip(frames[a:b], boxes[a:b], strict=True)}
+            _backtrack(seg, by_frame, config.backtrack_contain, config.backtrack_skip)
+            _forward(seg, by_frame, config.forward_contain, config.backtrack_skip, last_frame)
+            out[next_id] = Trajectory(next_id, seg, "luggage")  # type: ignore[arg-type]
+            next_id += 1
     return merge_colocated_luggage(out, config.merge_iou)
+
+
+def _part_pieces(
+    parts: Mapping[int, Mapping[int, Sequence[Box]]],
+    pieces: dict[int, PieceTrack],
+    static: dict[int, list[tuple[int, int]]],
+    mapper: GroundPlaneMapper,
+    person_height_m: float,
+    config: LuggageConfig,
+) -> dict[int, int]:
+    """Add the merge parts' piece tracks (:func:`~pipeline.video.blob_parts.part_chains`)
+    of every blob track in ``pieces`` to ``pieces``, with ids −1, −2, … (tracks in id
+    order), leaving out the frames of the track's own static stretches ``static`` (there
+    the track's box is tested itself) and pieces shorter than ``config.min_frames``.
+    Returns {piece id: blob track id}; ``part_link_iou <= 0`` = none."""
+    groups: dict[int, int] = {}
+    if config.part_link_iou <= 0:
+        return groups
+    pid = -1
+    for tid in sorted(t for t in parts if t in pieces):
+        frames = pieces[tid][0]
+        own = {int(f) for a, b in static.get(tid, []) for f in frames[a:b]}
+        for chain in part_chains(parts[tid], config.part_link_iou, config.window):
+            fr = np.array(sorted(f for f in chain if f not in own), dtype=int)
+            if fr.size < max(config.min_frames, 1):
+                continue
+            bx = as_boxes([chain[int(f)] for f in fr])
+            pieces[pid] = (fr, bx, expected_person_heights(mapper, bx, person_height_m))
+            groups[pid] = tid
+            pid -= 1
+    return groups
 
 
 def merge_colocated_luggage(

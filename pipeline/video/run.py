@@ -566,7 +566,9 @@ class CameraTracker:
             )
             for tid, tr in self.human_tracker.history.items()
         }
-        blob = classify_luggage(self.blob_tracker.history, mapper, cfg.luggage)
+        blob = classify_luggage(
+            self.blob_tracker.history, mapper, cfg.luggage, parts=self.blob_tracker.parts
+        )
         human, n_snapped = snap_to_blobs(human, blob, mapper, cfg.snap)
         raw_blob = self.blob_tracker.history
         human, cuts = split_identity_switches(human, raw_blob, cfg.combine, people=blob)

@@ -83,16 +83,27 @@ def stack_union(
 
 
 class _Frames:
-    """Per frame, the boxes and ``H_exp`` of every track present, and the stacked pairs."""
+    """Per frame, the boxes and ``H_exp`` of every track present, and the stacked pairs.
 
-    def __init__(self, tracks: Mapping[int, PieceTrack], cfg) -> None:
+    ``groups`` {piece track id: blob track id} names the piece tracks that are merge parts
+    of a blob track (:mod:`pipeline.video.blob_parts`): a part never stacks with the box
+    of its own blob track (that box is the union of its parts)."""
+
+    def __init__(
+        self, tracks: Mapping[int, PieceTrack], cfg, groups: Mapping[int, int] | None = None
+    ) -> None:
         self.cfg = cfg
+        self.groups = dict(groups or {})
         self.at: dict[int, list[tuple[int, np.ndarray, float]]] = {}
         for tid in sorted(tracks):
             frames, boxes, h_exp = tracks[tid]
             for f, bx, h in zip(frames.tolist(), boxes, h_exp, strict=True):
                 self.at.setdefault(int(f), []).append((tid, bx, float(h)))
         self._pairs: dict[int, dict[int, Stack]] = {}
+
+    def _own(self, a: int, b: int) -> bool:
+        """True when one of tracks ``a``, ``b`` is a merge part of the other."""
+        return self.groups.get(a) == b or self.groups.get(b) == a
 
     def _frame_pairs(self, frame: int) -> dict[int, Stack]:
         """{track id: its stack} of one frame: every stacked pair of boxes, one partner per
@@ -108,6 +119,8 @@ class _Frames:
             ti, bi, hi = here[i]
             for j in range(i + 1, len(here)):
                 tj, bj, hj = here[j]
+                if self._own(ti, tj):
+                    continue
                 got = stack_union(bi, hi, bj, hj, x_gap=c.stack_x_gap,
                                   gap_ratio=c.stack_gap_ratio, piece_ratio=c.max_height_ratio,
                                   union_ratio=c.person_union_ratio)  # fmt: skip
@@ -123,8 +136,33 @@ class _Frames:
                 continue
             out[ti] = (tj, union, i_lower)
             out[tj] = (ti, union, not i_lower)
+        self._join_inside(here, out)
         self._pairs[frame] = out
         return out
+
+    def _join_inside(
+        self, here: list[tuple[int, np.ndarray, float]], out: dict[int, Stack]
+    ) -> None:
+        """Give a box left without a partner, bag-sized and lying for at least
+        ``inside_fraction`` of its area inside a stacked pair's union, to that person as
+        an upper piece (an arm or a torso piece between the legs and the head: the pair
+        took one partner each); in place."""
+        frac = getattr(self.cfg, "inside_fraction", 0.0)
+        if frac <= 0 or not out:
+            return
+        persons = sorted((t, p, u) for t, (p, u, low) in out.items() if low)  # t the lower
+        for tid, bx, h in here:
+            if tid in out or not (np.isfinite(h) and bx[3] <= self.cfg.max_height_ratio * h):
+                continue
+            area = max(float(bx[2] * bx[3]), 1e-9)
+            for lower, upper, u in persons:
+                if self._own(tid, lower) or self._own(tid, upper):
+                    continue
+                ix = min(bx[0] + bx[2], u[0] + u[2]) - max(bx[0], u[0])
+                iy = min(bx[1] + bx[3], u[1] + u[3]) - max(bx[1], u[1])
+                if ix > 0 and iy > 0 and ix * iy >= frac * area:
+                    out[tid] = (lower, u, False)
+                    break
 
     def stack(self, tid: int, frame: int) -> Stack | None:
         """Track ``tid``'s stacking partner at ``frame`` (:meth:`_frame_pairs`), or None."""
@@ -135,12 +173,14 @@ def still_person_runs(
     tracks: Mapping[int, PieceTrack],
     runs: Mapping[int, list[tuple[int, int]]],
     cfg,
+    groups: Mapping[int, int] | None = None,
 ) -> tuple[dict[int, list[tuple[int, int]]], _Frames]:
     """Of every track's static, bag-sized stretches ``runs`` (index ranges [a, b) into its
     frames), those that are still persons (module docstring; ``cfg`` a
     :class:`~pipeline.video.plausibility.LuggageConfig`); ``person_union_ratio <= 0``
-    = none. Also returns the frame index for :func:`still_person_boxes`."""
-    index = _Frames(tracks, cfg)
+    = none. ``groups``: the merge-part piece tracks among ``tracks`` (:class:`_Frames`).
+    Also returns the frame index for :func:`still_person_boxes`."""
+    index = _Frames(tracks, cfg, groups)
     out: dict[int, list[tuple[int, int]]] = {}
     if cfg.person_union_ratio <= 0:
         return out, index
@@ -163,9 +203,10 @@ def still_person_boxes(
     still persons (module docstring): over each track's span from its first to its last
     still-person stretch, every stacked frame outside luggage (``luggage_frames``: per
     track, the frames that stay luggage) gives the lower piece the union box and drops
-    the upper piece."""
+    the upper piece. Merge-part piece tracks (the index's groups) get no overrides, nor
+    do the pieces they stack with: a part's box is inside its blob track's box."""
     out: dict[tuple[int, int], tuple[float, float, float, float] | None] = {}
-    for tid in sorted(person_runs):
+    for tid in sorted(t for t in person_runs if t not in index.groups):
         frames = tracks[tid][0]
         lo = int(frames[min(a for a, _ in person_runs[tid])])
         hi = int(frames[max(b for _, b in person_runs[tid]) - 1])
@@ -175,7 +216,7 @@ def still_person_boxes(
             if s is None or f in mine:
                 continue
             partner, union, lower = s
-            if f in luggage_frames.get(partner, set()):
+            if partner in index.groups or f in luggage_frames.get(partner, set()):
                 continue
             low, up = (tid, partner) if lower else (partner, tid)
             out[(low, int(f))] = union
