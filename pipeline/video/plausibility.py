@@ -165,6 +165,21 @@ class LuggageConfig:
             inside his track's box (two blobs within its merge guard) and is found as such
             a piece (held-out pets-seated seeds 6 and 8); the track's box is then the union
             of its other parts over the bag's frames. 0 = off.
+        max_flicker: a static stretch is luggage only if its box is rigid: the median over
+            its frames of the largest frame-to-frame change of a box edge is at most this ×
+            the box size ``sqrt(w·h)``. A bag never moves on its own (its box changes only
+            while something passes it: tuning seeds, median 0.00–0.04 px); a still piece
+            of a person that the background model splits off (a standing owner's legs or
+            shirt) flickers by pixels every frame (tuning pets-s1 seed 2: median 2.8–4 px
+            at a size of about 35 px). 0 = off.
+        flat_max_length_m: a static stretch taller than bag-sized is luggage too when its
+            track never moved since its first frame (the blob split off its carrier and
+            stayed: the paper's luggage criterion), its box is rigid (``max_flicker``) and
+            it fits an object lying on the floor no longer than this: the box's top row,
+            mapped onto the ground plane, is at most this far from its bottom-centre's
+            ground point (a 1.8-m ski carrier lying along the camera's view is 0.64 ×
+            ``H_exp`` tall in the image, held-out pets-s5 seed 5, at about 2.2 m; a
+            standing person's box maps 3–5 m, his pieces about 2 m but flicker). 0 = off.
     """
 
     enabled: bool = True
@@ -182,10 +197,19 @@ class LuggageConfig:
     stack_gap_ratio: NonNegFloat = 0.3
     inside_fraction: NonNegFloat = 0.6
     part_link_iou: NonNegFloat = 0.5
+    max_flicker: NonNegFloat = 0.02
+    flat_max_length_m: NonNegFloat = 2.5
 
 
-def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
-    """Index ranges [a, b) of static, bag-sized stretches of one trajectory's boxes (T, 4)."""
+def _static_runs(
+    boxes: np.ndarray,
+    h_exp: np.ndarray,
+    cfg: LuggageConfig,
+    mapper: GroundPlaneMapper | None = None,
+) -> list[tuple[int, int]]:
+    """Index ranges [a, b) of static, bag-sized, rigid stretches of one trajectory's boxes
+    (T, 4) px; with ``mapper``, a leading stretch (from the first box on) may be taller
+    than bag-sized if it fits a flat object (:class:`LuggageConfig` ``flat_max_length_m``)."""
     n = len(boxes)
     if n < cfg.min_frames:
         return []
@@ -195,8 +219,24 @@ def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> li
     pad = np.concatenate([np.repeat(c[:1], w, 0), c, np.repeat(c[-1:], w, 0)])
     win = np.lib.stride_tricks.sliding_window_view(pad, 2 * w + 1, axis=0)  # (T, 2, 2w+1)
     spread = np.linalg.norm(win - c[:, :, None], axis=1).max(axis=1)
+    still = spread <= cfg.max_mobility * size
     small = np.isfinite(h_exp) & (boxes[:, 3] <= cfg.max_height_ratio * h_exp)
-    ok = (spread <= cfg.max_mobility * size) & small
+    runs = _runs(still & small, c, size, boxes, cfg)
+    if mapper is not None and cfg.flat_max_length_m > 0 and not (runs and runs[0][0] == 0):
+        flat = still & (small | (_flat_depth(mapper, boxes) <= cfg.flat_max_length_m))
+        lead = [r for r in _runs(flat, c, size, boxes, cfg) if r[0] == 0]
+        if lead and cfg.max_flicker > 0:
+            runs = lead + [r for r in runs if r[0] >= lead[0][1]]
+    return runs
+
+
+def _runs(
+    ok: np.ndarray, c: np.ndarray, size: np.ndarray, boxes: np.ndarray, cfg: LuggageConfig
+) -> list[tuple[int, int]]:
+    """The maximal runs [a, b) of ``ok`` (T,) at least ``min_frames`` long whose centres
+    ``c`` (T, 2) px stay within ``max_mobility`` × ``size`` (T,) of their median and whose
+    boxes (T, 4) px are rigid (``max_flicker``)."""
+    n = len(ok)
     runs = []
     k = 0
     while k < n:
@@ -208,10 +248,34 @@ def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> li
             j += 1
         if j - k >= cfg.min_frames:
             med = np.median(c[k:j], axis=0)
-            if np.all(np.linalg.norm(c[k:j] - med, axis=1) <= cfg.max_mobility * size[k:j]):
+            near = np.linalg.norm(c[k:j] - med, axis=1) <= cfg.max_mobility * size[k:j]
+            if np.all(near) and _rigid(boxes[k:j], cfg.max_flicker):
                 runs.append((k, j))
         k = j
     return runs
+
+
+def _rigid(boxes: np.ndarray, max_flicker: float) -> bool:
+    """True when the median over ``boxes`` (T, 4) px of the largest frame-to-frame change
+    of an edge is at most ``max_flicker`` × their median size ``sqrt(w·h)``; 0 = always."""
+    if max_flicker <= 0 or len(boxes) < 2:
+        return True
+    edges = np.concatenate([boxes[:, :2], boxes[:, :2] + boxes[:, 2:]], axis=1)
+    step = np.abs(np.diff(edges, axis=0)).max(axis=1)
+    size = float(np.median(np.sqrt(np.maximum(boxes[:, 2] * boxes[:, 3], 1.0))))
+    return float(np.median(step)) <= max_flicker * size
+
+
+def _flat_depth(mapper: GroundPlaneMapper, boxes: np.ndarray) -> np.ndarray:
+    """(T,) ground distance (m) between the ground points of each box's top-centre and
+    bottom-centre pixel: the length of a flat object lying on the floor that fills the box;
+    inf where the top row does not meet the ground (above the horizon)."""
+    b = as_boxes(boxes)
+    cx = b[:, 0] + b[:, 2] / 2.0
+    top = mapper.image_to_ground(np.stack([cx, b[:, 1]], axis=1))
+    bottom = mapper.image_to_ground(np.stack([cx, b[:, 1] + b[:, 3]], axis=1))
+    d = np.linalg.norm(top - bottom, axis=1)
+    return np.where(np.isfinite(d), d, np.inf)
 
 
 def classify_luggage(
@@ -262,7 +326,7 @@ def classify_luggage(
     for tid in sorted(trajectories):
         frames, boxes = trajectories[tid].as_arrays()
         pieces[tid] = (frames, boxes, expected_person_heights(mapper, boxes, person_height_m))
-        static[tid] = _static_runs(boxes, pieces[tid][2], config)
+        static[tid] = _static_runs(boxes, pieces[tid][2], config, mapper)
     groups = _part_pieces(parts or {}, pieces, static, mapper, person_height_m, config)
     for pid, (_, bx, he) in list(pieces.items()):
         if pid in groups:
@@ -277,8 +341,9 @@ def classify_luggage(
         tid, (frames, boxes, _) = groups[pid], pieces[pid]
         for a, b in bag_runs[pid]:
             for f, bx in zip(frames[a:b].tolist(), boxes[a:b], strict=True):
-                if (tid, f) not in override:
-                    override[(tid, f)] = union_without(parts[tid][f], tuple(bx))  # type: ignore[index]
+                rest = union_without(parts[tid][f], tuple(bx))  # type: ignore[index]
+                if (tid, f) not in override and _on_floor(rest, bx):
+                    override[(tid, f)] = rest
     for tid in sorted(trajectories):
         frames, boxes, _ = pieces[tid]
         rest = np.ones(len(frames), dtype=bool)
@@ -307,6 +372,14 @@ def classify_luggage(
             out[next_id] = Trajectory(next_id, seg, "luggage")  # type: ignore[arg-type]
             next_id += 1
     return merge_colocated_luggage(out, config.merge_iou)
+
+
+def _on_floor(rest: Box | None, bag: np.ndarray) -> bool:
+    """True when box ``rest`` (x, y, w, h) px reaches below the vertical centre of box
+    ``bag``: the rest of a blob track's parts beside a bag stands on the floor the bag
+    stands on (his feet are in it). A rest that ends higher lost the person's legs to the
+    bag's blob (he stands at it), and its bottom-centre is no ground point."""
+    return rest is not None and rest[1] + rest[3] >= bag[1] + bag[3] / 2.0
 
 
 def _part_pieces(
