@@ -80,10 +80,14 @@ def test_split_object_is_merged_into_one_box(scene_blobs) -> None:
     cut = MovingRect((36, 20, 20, 60), (2, 0), GREEN, start=8, stripe=(26, 8))
     frames = scene_blobs([whole, cut], 20)
     assert len(frames[10]) == 2  # the object really is two blobs
-    out = _run(BlobTracker(), frames)
+    tracker = BlobTracker()
+    out = _run(tracker, frames)
     for o in out[8:]:
         assert [t.track_id for t in o] == [1]
         assert o[0].event == "merge"
+    # the merge's separate blobs are recorded as the track's parts, the frames before not
+    assert sorted(tracker.parts) == [1] and min(tracker.parts[1]) >= 8
+    assert sorted(map(tuple, tracker.parts[1][10])) == sorted(b.box for b in frames[10])
     w, h = out[-1][0].box[2:]
     assert (w, h) == pytest.approx((20, 60), abs=1.5)
     np.testing.assert_allclose(_centre(out[-1][0].box), _centre(cut.box_at(19)), atol=1.5)
