@@ -341,9 +341,8 @@ def classify_luggage(
         tid, (frames, boxes, _) = groups[pid], pieces[pid]
         for a, b in bag_runs[pid]:
             for f, bx in zip(frames[a:b].tolist(), boxes[a:b], strict=True):
-                rest = union_without(parts[tid][f], tuple(bx))  # type: ignore[index]
-                if (tid, f) not in override and _on_floor(rest, bx):
-                    override[(tid, f)] = rest
+                if (tid, f) not in override:
+                    override[(tid, f)] = union_without(parts[tid][f], tuple(bx))  # type: ignore[index]
     for tid in sorted(trajectories):
         frames, boxes, _ = pieces[tid]
         rest = np.ones(len(frames), dtype=bool)
@@ -372,14 +371,6 @@ def classify_luggage(
             out[next_id] = Trajectory(next_id, seg, "luggage")  # type: ignore[arg-type]
             next_id += 1
     return merge_colocated_luggage(out, config.merge_iou)
-
-
-def _on_floor(rest: Box | None, bag: np.ndarray) -> bool:
-    """True when box ``rest`` (x, y, w, h) px reaches below the vertical centre of box
-    ``bag``: the rest of a blob track's parts beside a bag stands on the floor the bag
-    stands on (his feet are in it). A rest that ends higher lost the person's legs to the
-    bag's blob (he stands at it), and its bottom-centre is no ground point."""
-    return rest is not None and rest[1] + rest[3] >= bag[1] + bag[3] / 2.0
 
 
 def _part_pieces(
