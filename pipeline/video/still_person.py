@@ -23,6 +23,12 @@ Two blob boxes of one frame are *stacked pieces of one person* when
   person is about 0.75 of his standing height, taller than any bag (a 0.62-m suitcase is
   at most about 0.45 ``H`` with its top face).
 
+Each box takes one partner (greedily, by horizontal overlap); a bag-sized box left over
+that lies for at least ``inside_fraction`` of its area inside a stacked pair's union (an
+arm or a torso piece between the legs and the head) is a piece of that person too. The
+merge parts of a blob track (:mod:`pipeline.video.blob_parts`) stack like blob tracks,
+but never with their own track's box (the union of them).
+
 A static, bag-sized stretch of a blob track is a *still person* when at least
 ``person_fraction`` of its frames are stacked (:func:`still_person_runs`). The still
 person is then given one box per frame (:func:`still_person_boxes`): over the span from
