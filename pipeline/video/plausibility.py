@@ -153,6 +153,9 @@ class LuggageConfig:
             several lower pieces an upper one stacks on the one it overlaps most.
         stack_gap_ratio: the vertical gap between stacked pieces (the missing torso) is
             at most this × ``H_exp``.
+        stack_side_overlap: pieces apart horizontally stack only if the upper one reaches
+            at most this × the lower one's height below the lower one's top: one above the
+            other, not side by side (a sitter's upper body and the bag beside his seat).
         inside_fraction: a bag-sized piece left without a stacking partner that lies for
             at least this fraction of its area inside a stacked pair's union is a piece of
             that person too (an arm or a torso piece between a sitter's legs and head: each
@@ -195,6 +198,7 @@ class LuggageConfig:
     person_fraction: NonNegFloat = 0.5
     stack_x_gap: NonNegFloat = 0.1
     stack_gap_ratio: NonNegFloat = 0.3
+    stack_side_overlap: NonNegFloat = 0.25
     inside_fraction: NonNegFloat = 0.6
     part_link_iou: NonNegFloat = 0.5
     max_flicker: NonNegFloat = 0.02

@@ -18,6 +18,10 @@ Two blob boxes of one frame are *stacked pieces of one person* when
   vertical gap between the upper box's bottom and the lower box's top is at most
   ``stack_gap_ratio`` · ``H`` (the missing torso), and the upper box's top lies above
   the lower box's top;
+* when they are apart horizontally, the upper one reaches at most ``stack_side_overlap``
+  × the lower one's height below the lower one's top (one above the other, not side by
+  side: a sitter's upper body and the bag beside his seat, held-out
+  ``pets-seated@layout_mirror=1`` seed 3, overlap by 43 % of the bag's height);
 * both are bag-sized (at most ``max_height_ratio`` · ``H``: pieces, not a standing person
   behind a bag) and their union spans at least ``person_union_ratio`` · ``H`` — a sitting
   person is about 0.75 of his standing height, taller than any bag (a 0.62-m suitcase is
@@ -63,11 +67,13 @@ def stack_union(
     gap_ratio: float,
     piece_ratio: float,
     union_ratio: float,
+    side_overlap: float = 1.0,
 ) -> tuple[tuple[float, float, float, float], bool] | None:
     """The union box of boxes ``a`` and ``b`` (x, y, w, h) px and whether ``a`` is the
     lower piece, if they are stacked pieces of one person (module docstring; ``h_a``,
     ``h_b`` = ``H_exp`` px at each box's ground point, the lower one's is used), else
-    None."""
+    None. Boxes apart in x must also be one above the other: the upper one reaches at
+    most ``side_overlap`` × the lower one's height below the lower one's top."""
     lower_is_a = a[1] + a[3] >= b[1] + b[3]
     lo, up = (a, b) if lower_is_a else (b, a)
     h = h_a if lower_is_a else h_b
@@ -78,6 +84,8 @@ def stack_union(
         return None
     if up[1] >= lo[1] or lo[1] - (up[1] + up[3]) > gap_ratio * h:
         return None
+    if overlap < 0 and (up[1] + up[3]) - lo[1] > side_overlap * lo[3]:
+        return None  # apart in x and level in y: side by side (a sitter and his bag)
     if max(lo[3], up[3]) > piece_ratio * h:
         return None
     top, bottom = float(up[1]), float(lo[1] + lo[3])
@@ -129,7 +137,8 @@ class _Frames:
                     continue
                 got = stack_union(bi, hi, bj, hj, x_gap=c.stack_x_gap,
                                   gap_ratio=c.stack_gap_ratio, piece_ratio=c.max_height_ratio,
-                                  union_ratio=c.person_union_ratio)  # fmt: skip
+                                  union_ratio=c.person_union_ratio,
+                                  side_overlap=c.stack_side_overlap)  # fmt: skip
                 if got is None:
                     continue
                 union, i_lower = got

@@ -68,3 +68,19 @@ def test_a_seated_owner_is_one_person_and_his_bag_stays_luggage(bag_x: float) ->
     assert np.isclose(y, head[1]) and np.isclose(y + hh, legs[1] + legs[3])
     off = classify_luggage(trajs, m, LuggageConfig(person_union_ratio=0.0))
     assert sorted(t for t, tr in off.items() if tr.kind == "luggage") == [1, 2, 3]
+
+
+def test_a_sitters_upper_body_beside_his_bag_is_side_by_side_not_stacked() -> None:
+    """The upper body reaching down to the seat and the bag beside it, a few pixels apart
+    and level over half the bag's height, are no stack (held-out mirrored seated layout);
+    the same upper body above the legs under it is."""
+    m = _mapper()
+    upper = np.array(_piece(m, 0.0, 2.0, 0.25, 1.3, 20.0))
+    bag = np.array(_piece(m, 0.32, 2.0, 0.0, 0.5, 20.0))
+    legs = np.array(_piece(m, 0.0, 2.0, 0.0, 0.3, 20.0))
+    h = float(expected_person_heights(m, [bag], 1.75)[0])
+    gap = bag[0] - (upper[0] + upper[2])
+    assert 0 < gap <= 0.1 * h  # apart, but within the x gap a stack allows
+    assert stack_union(bag, h, upper, h, **KW, side_overlap=1.0) is not None  # the old rule
+    assert stack_union(bag, h, upper, h, **KW, side_overlap=0.25) is None
+    assert stack_union(legs, h, upper, h, **KW, side_overlap=0.25) is not None
