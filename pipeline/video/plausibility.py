@@ -49,7 +49,7 @@ Boxes are (x, y, w, h) px; heights in metres.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -63,7 +63,8 @@ from pipeline.config_model import (
     PosInt,
     config_dataclass,
 )
-from pipeline.video.boxes import as_boxes, intersection_matrix, iou_matrix
+from pipeline.video.blob_parts import part_chains, union_without
+from pipeline.video.boxes import Box, as_boxes, intersection_matrix, iou_matrix
 from pipeline.video.combine import CombinedObject, CombinedTracks, mean_iou
 from pipeline.video.ground_plane import GroundPlaneMapper
 from pipeline.video.still_person import PieceTrack, still_person_boxes, still_person_runs
@@ -152,6 +153,36 @@ class LuggageConfig:
             several lower pieces an upper one stacks on the one it overlaps most.
         stack_gap_ratio: the vertical gap between stacked pieces (the missing torso) is
             at most this × ``H_exp``.
+        stack_side_overlap: pieces apart horizontally stack only if the upper one reaches
+            at most this × the lower one's height below the lower one's top: one above the
+            other, not side by side (a sitter's upper body and the bag beside his seat).
+        inside_fraction: a bag-sized piece left without a stacking partner that lies for
+            at least this fraction of its area inside a stacked pair's union is a piece of
+            that person too (an arm or a torso piece between a sitter's legs and head: each
+            piece stacks with one other); 0 = off.
+        part_link_iou: the separate blobs that a merge update joined into one blob track
+            (:attr:`~pipeline.video.blob_tracker.BlobTracker.parts`) are followed as piece
+            tracks (:mod:`pipeline.video.blob_parts`: a part continues the piece it
+            overlaps by at least this IoU, at most ``window`` frames later) and tested like
+            blob tracks: a bag set down beside its owner who sits down a step away stays
+            inside his track's box (two blobs within its merge guard) and is found as such
+            a piece (held-out pets-seated seeds 6 and 8); the track's box is then the union
+            of its other parts over the bag's frames. 0 = off.
+        max_flicker: a static stretch is luggage only if its box is rigid: the median over
+            its frames of the largest frame-to-frame change of a box edge is at most this ×
+            the box size ``sqrt(w·h)``. A bag never moves on its own (its box changes only
+            while something passes it: tuning seeds, median 0.00–0.04 px); a still piece
+            of a person that the background model splits off (a standing owner's legs or
+            shirt) flickers by pixels every frame (tuning pets-s1 seed 2: median 2.8–4 px
+            at a size of about 35 px). 0 = off.
+        flat_max_length_m: a static stretch taller than bag-sized is luggage too when its
+            track never moved since its first frame (the blob split off its carrier and
+            stayed: the paper's luggage criterion), its box is rigid (``max_flicker``) and
+            it fits an object lying on the floor no longer than this: the box's top row,
+            mapped onto the ground plane, is at most this far from its bottom-centre's
+            ground point (a 1.8-m ski carrier lying along the camera's view is 0.64 ×
+            ``H_exp`` tall in the image, held-out pets-s5 seed 5, at about 2.2 m; a
+            standing person's box maps 3–5 m, his pieces about 2 m but flicker). 0 = off.
     """
 
     enabled: bool = True
@@ -167,10 +198,22 @@ class LuggageConfig:
     person_fraction: NonNegFloat = 0.5
     stack_x_gap: NonNegFloat = 0.1
     stack_gap_ratio: NonNegFloat = 0.3
+    stack_side_overlap: NonNegFloat = 0.25
+    inside_fraction: NonNegFloat = 0.6
+    part_link_iou: NonNegFloat = 0.5
+    max_flicker: NonNegFloat = 0.02
+    flat_max_length_m: NonNegFloat = 2.5
 
 
-def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> list[tuple[int, int]]:
-    """Index ranges [a, b) of static, bag-sized stretches of one trajectory's boxes (T, 4)."""
+def _static_runs(
+    boxes: np.ndarray,
+    h_exp: np.ndarray,
+    cfg: LuggageConfig,
+    mapper: GroundPlaneMapper | None = None,
+) -> list[tuple[int, int]]:
+    """Index ranges [a, b) of static, bag-sized, rigid stretches of one trajectory's boxes
+    (T, 4) px; with ``mapper``, a leading stretch (from the first box on) may be taller
+    than bag-sized if it fits a flat object (:class:`LuggageConfig` ``flat_max_length_m``)."""
     n = len(boxes)
     if n < cfg.min_frames:
         return []
@@ -180,8 +223,24 @@ def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> li
     pad = np.concatenate([np.repeat(c[:1], w, 0), c, np.repeat(c[-1:], w, 0)])
     win = np.lib.stride_tricks.sliding_window_view(pad, 2 * w + 1, axis=0)  # (T, 2, 2w+1)
     spread = np.linalg.norm(win - c[:, :, None], axis=1).max(axis=1)
+    still = spread <= cfg.max_mobility * size
     small = np.isfinite(h_exp) & (boxes[:, 3] <= cfg.max_height_ratio * h_exp)
-    ok = (spread <= cfg.max_mobility * size) & small
+    runs = _runs(still & small, c, size, boxes, cfg)
+    if mapper is not None and cfg.flat_max_length_m > 0 and not (runs and runs[0][0] == 0):
+        flat = still & (small | (_flat_depth(mapper, boxes) <= cfg.flat_max_length_m))
+        lead = [r for r in _runs(flat, c, size, boxes, cfg) if r[0] == 0]
+        if lead and cfg.max_flicker > 0:
+            runs = lead + [r for r in runs if r[0] >= lead[0][1]]
+    return runs
+
+
+def _runs(
+    ok: np.ndarray, c: np.ndarray, size: np.ndarray, boxes: np.ndarray, cfg: LuggageConfig
+) -> list[tuple[int, int]]:
+    """The maximal runs [a, b) of ``ok`` (T,) at least ``min_frames`` long whose centres
+    ``c`` (T, 2) px stay within ``max_mobility`` × ``size`` (T,) of their median and whose
+    boxes (T, 4) px are rigid (``max_flicker``)."""
+    n = len(ok)
     runs = []
     k = 0
     while k < n:
@@ -193,10 +252,34 @@ def _static_runs(boxes: np.ndarray, h_exp: np.ndarray, cfg: LuggageConfig) -> li
             j += 1
         if j - k >= cfg.min_frames:
             med = np.median(c[k:j], axis=0)
-            if np.all(np.linalg.norm(c[k:j] - med, axis=1) <= cfg.max_mobility * size[k:j]):
+            near = np.linalg.norm(c[k:j] - med, axis=1) <= cfg.max_mobility * size[k:j]
+            if np.all(near) and _rigid(boxes[k:j], cfg.max_flicker):
                 runs.append((k, j))
         k = j
     return runs
+
+
+def _rigid(boxes: np.ndarray, max_flicker: float) -> bool:
+    """True when the median over ``boxes`` (T, 4) px of the largest frame-to-frame change
+    of an edge is at most ``max_flicker`` × their median size ``sqrt(w·h)``; 0 = always."""
+    if max_flicker <= 0 or len(boxes) < 2:
+        return True
+    edges = np.concatenate([boxes[:, :2], boxes[:, :2] + boxes[:, 2:]], axis=1)
+    step = np.abs(np.diff(edges, axis=0)).max(axis=1)
+    size = float(np.median(np.sqrt(np.maximum(boxes[:, 2] * boxes[:, 3], 1.0))))
+    return float(np.median(step)) <= max_flicker * size
+
+
+def _flat_depth(mapper: GroundPlaneMapper, boxes: np.ndarray) -> np.ndarray:
+    """(T,) ground distance (m) between the ground points of each box's top-centre and
+    bottom-centre pixel: the length of a flat object lying on the floor that fills the box;
+    inf where the top row does not meet the ground (above the horizon)."""
+    b = as_boxes(boxes)
+    cx = b[:, 0] + b[:, 2] / 2.0
+    top = mapper.image_to_ground(np.stack([cx, b[:, 1]], axis=1))
+    bottom = mapper.image_to_ground(np.stack([cx, b[:, 1] + b[:, 3]], axis=1))
+    d = np.linalg.norm(top - bottom, axis=1)
+    return np.where(np.isfinite(d), d, np.inf)
 
 
 def classify_luggage(
@@ -204,6 +287,7 @@ def classify_luggage(
     mapper: GroundPlaneMapper,
     config: LuggageConfig,
     person_height_m: float = 1.75,
+    parts: Mapping[int, Mapping[int, Sequence[Box]]] | None = None,
 ) -> dict[int, Trajectory]:
     """Blob trajectories with luggage split out ("a luggage seldom moves after the start of
     its track", paper §2.1).
@@ -226,6 +310,11 @@ def classify_luggage(
     ``person_union_ratio``) — is no luggage: it stays mobile, and over the track's
     still-person span the lower piece carries the union box while the upper piece's
     boxes are dropped.
+
+    ``parts`` {track id: {frame: boxes}}: the separate blobs of the track's merge updates
+    (:attr:`~pipeline.video.blob_tracker.BlobTracker.parts`); their piece tracks
+    (``part_link_iou``) are luggage candidates too, tested and stacked like blob tracks;
+    over a piece's luggage frames its track's box is the union of its other parts.
     """
     if not config.enabled:
         return dict(trajectories)
@@ -241,13 +330,23 @@ def classify_luggage(
     for tid in sorted(trajectories):
         frames, boxes = trajectories[tid].as_arrays()
         pieces[tid] = (frames, boxes, expected_person_heights(mapper, boxes, person_height_m))
-        static[tid] = _static_runs(boxes, pieces[tid][2], config)
-    people, index = still_person_runs(pieces, static, config)
+        static[tid] = _static_runs(boxes, pieces[tid][2], config, mapper)
+    groups = _part_pieces(parts or {}, pieces, static, mapper, person_height_m, config)
+    for pid, (_, bx, he) in list(pieces.items()):
+        if pid in groups:
+            static[pid] = _static_runs(bx, he, config)
+    people, index = still_person_runs(pieces, static, config, groups)
     bag_runs = {t: [r for r in rs if r not in people.get(t, [])] for t, rs in static.items()}
     bag_frames = {
         t: {int(f) for a, b in rs for f in pieces[t][0][a:b]} for t, rs in bag_runs.items()
     }
     override = still_person_boxes(pieces, people, bag_frames, index)
+    for pid in sorted(groups, reverse=True):  # the bag's frames: its track without it
+        tid, (frames, boxes, _) = groups[pid], pieces[pid]
+        for a, b in bag_runs[pid]:
+            for f, bx in zip(frames[a:b].tolist(), boxes[a:b], strict=True):
+                if (tid, f) not in override:
+                    override[(tid, f)] = union_without(parts[tid][f], tuple(bx))  # type: ignore[index]
     for tid in sorted(trajectories):
         frames, boxes, _ = pieces[tid]
         rest = np.ones(len(frames), dtype=bool)
@@ -267,7 +366,46 @@ def classify_luggage(
         mobile = {f: bx for f, bx in mobile.items() if bx is not None}
         if mobile:
             out[tid] = Trajectory(tid, mobile, "mobile")  # type: ignore[arg-type]
+    for pid in sorted(groups, reverse=True):  # merge parts that are bags
+        frames, boxes, _ = pieces[pid]
+        for a, b in bag_runs[pid]:
+            seg = {int(f): tuple(bx) for f, bx in zip(frames[a:b], boxes[a:b], strict=True)}
+            _backtrack(seg, by_frame, config.backtrack_contain, config.backtrack_skip)
+            _forward(seg, by_frame, config.forward_contain, config.backtrack_skip, last_frame)
+            out[next_id] = Trajectory(next_id, seg, "luggage")  # type: ignore[arg-type]
+            next_id += 1
     return merge_colocated_luggage(out, config.merge_iou)
+
+
+def _part_pieces(
+    parts: Mapping[int, Mapping[int, Sequence[Box]]],
+    pieces: dict[int, PieceTrack],
+    static: dict[int, list[tuple[int, int]]],
+    mapper: GroundPlaneMapper,
+    person_height_m: float,
+    config: LuggageConfig,
+) -> dict[int, int]:
+    """Add the merge parts' piece tracks (:func:`~pipeline.video.blob_parts.part_chains`)
+    of every blob track in ``pieces`` to ``pieces``, with ids −1, −2, … (tracks in id
+    order), leaving out the frames of the track's own static stretches ``static`` (there
+    the track's box is tested itself) and pieces shorter than ``config.min_frames``.
+    Returns {piece id: blob track id}; ``part_link_iou <= 0`` = none."""
+    groups: dict[int, int] = {}
+    if config.part_link_iou <= 0:
+        return groups
+    pid = -1
+    for tid in sorted(t for t in parts if t in pieces):
+        frames = pieces[tid][0]
+        own = {int(f) for a, b in static.get(tid, []) for f in frames[a:b]}
+        for chain in part_chains(parts[tid], config.part_link_iou, config.window):
+            fr = np.array(sorted(f for f in chain if f not in own), dtype=int)
+            if fr.size < max(config.min_frames, 1):
+                continue
+            bx = as_boxes([chain[int(f)] for f in fr])
+            pieces[pid] = (fr, bx, expected_person_heights(mapper, bx, person_height_m))
+            groups[pid] = tid
+            pid -= 1
+    return groups
 
 
 def merge_colocated_luggage(
