@@ -316,12 +316,14 @@ def _person_frames(
 ) -> int:
     """Frames ≥ ``at`` of ``track`` whose box does not coincide with a luggage track's
     box of ``people`` in that frame (IoU < ``bag_iou``)."""
+    if bag_iou > 1.0:
+        return sum(f >= at for f in track.boxes)
     bags = [t for t in people.values() if t.kind == "luggage"]
     n = 0
     for f, box in track.boxes.items():
         if f < at:
             continue
-        here = [t.boxes[f] for t in bags if f in t.boxes] if bag_iou <= 1.0 else []
+        here = [t.boxes[f] for t in bags if f in t.boxes]
         if not here or float(iou_matrix([box], here).max()) < bag_iou:
             n += 1
     return n

@@ -49,6 +49,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from pipeline.video.boxes import intersection_matrix
+
 __all__ = ["PieceTrack", "stack_union", "still_person_boxes", "still_person_runs"]
 
 #: one blob track's (frames (T,), boxes (T, 4) px, H_exp (T,) px)
@@ -173,9 +175,7 @@ class _Frames:
             for lower, upper, u in persons:
                 if self._own(tid, lower) or self._own(tid, upper):
                     continue
-                ix = min(bx[0] + bx[2], u[0] + u[2]) - max(bx[0], u[0])
-                iy = min(bx[1] + bx[3], u[1] + u[3]) - max(bx[1], u[1])
-                if ix > 0 and iy > 0 and ix * iy >= frac * area:
+                if intersection_matrix([bx], [u])[0, 0] >= frac * area:
                     out[tid] = (lower, u, False)
                     break
 
