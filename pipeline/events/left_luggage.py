@@ -50,7 +50,8 @@ metres, world frame):
    chain (a fragment of the owner is the owner), united over all pairs
    that went to abandon. A person is a *person chain*
    (:func:`pipeline.events.identity.person_chains`, ``involved_chains``): track
-   fragments continued by one another, and every segment of one track id, are one
+   fragments continued by one another, every segment of one track id, and two tracks
+   that stay on one spot together (``colocated_m``: a duplicate box) are one
    person, near the bag for the frames of all of them together; the chain holding the
    owner's track is the owner (``involved_chains=False``: one person per track id);
    **luggage location**: the median of its smoothed positions from its start frame on.
@@ -171,6 +172,13 @@ class LeftLuggageConfig:
     handoff_takeover_m: NonNegFloat = 0.75
     #: owner chain takeover: "still" is slower than this (m/s) over 0.5 s
     handoff_still_m_s: NonNegFloat = 0.3
+    #: person chains (persons involved, loitering): two person tracks present together
+    #: for ``colocated_s`` whose ground points are a median of at most this (m) apart are
+    #: one person — two people's centres stay a body's width (≈ 0.4 m) apart; a
+    #: duplicate box on one person is not a second person involved
+    #: (:func:`pipeline.events.identity.colocated`; 0 = off)
+    colocated_m: NonNegFloat = 0.4
+    colocated_s: NonNegFloat = 0.4  #: person chains: see ``colocated_m`` (s)
     #: persons involved are counted over person chains
     #: (:func:`pipeline.events.identity.person_chains`, with the owner chain's handoff
     #: settings, no takeover): a person's track fragments (a new track continuing where
@@ -241,7 +249,8 @@ class LeftLuggageConfig:
             return None
         return Handoff(self.handoff_m, self.handoff_speed_m_s, self.handoff_gap_s,
                        self.handoff_overlap_s, self.handoff_velocity_m_s,
-                       self.handoff_takeover_m, self.handoff_still_m_s)  # fmt: skip
+                       self.handoff_takeover_m, self.handoff_still_m_s,
+                       self.colocated_m, self.colocated_s)  # fmt: skip
 
     def max_posterior(self, n_evidence: int) -> float:
         """Eq. 4 posterior when all ``n_evidence`` pieces of evidence are true."""

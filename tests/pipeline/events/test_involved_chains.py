@@ -5,7 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.events.identity import Segment, _merge_by_row
+from pipeline.events.identity import (
+    Handoff,
+    Segment,
+    _merge_by_row,
+    colocated,
+    person_chains,
+    segments,
+)
 from pipeline.events.left_luggage import LeftLuggageConfig, detect_left_luggage
 from pipeline.events.tracks import grid_tracks
 
@@ -119,3 +126,48 @@ def test_merge_by_row_equals_union_find() -> None:
                    for a in rng.integers(0, 100, size=int(rng.integers(1, 4)))]
                   for _ in range(n)]  # fmt: skip
         assert _merge_by_row(chains) == _union_find(chains)
+
+
+def _duplicate_on_owner(offset_m: float, frames: int = 33) -> dict:
+    """Owner 1 stands 0.5 m from bag 9 (frames 0–900, bag from 100). Companion 2 stands
+    2 m from the bag all along. A second track 3 is born on the owner at frame 100 for
+    ``frames`` frames, ``offset_m`` from him (pets-s6 held-out seed 10: a tight box on
+    the owner beside the box over the pair, 0.09 m apart)."""
+    f1, fl, f3 = np.arange(0, 901), np.arange(100, 901), np.arange(100, 100 + frames)
+    return {
+        1: ("human", f1, _still(f1, 0.5, 0.0)),
+        2: ("human", f1, _still(f1, -2.0, 0.0)),
+        9: ("luggage", fl, _still(fl, 0.0, 0.0)),
+        3: ("human", f3, _still(f3, 0.5 + offset_m, 0.0)),
+    }
+
+
+def test_a_second_track_on_the_owners_spot_is_the_owner() -> None:
+    off = LeftLuggageConfig(colocated_m=0.0)
+    assert _persons(_duplicate_on_owner(0.1), off) == 3  # track 3 counted as a third person
+    assert _persons(_duplicate_on_owner(0.1)) == 2
+    assert _persons(_duplicate_on_owner(0.4)) == 2  # at the limit (median ≤ 0.4 m)
+    # a person 0.6 m from the owner is someone else; a 9-frame duplicate (< 0.4 s
+    # together) is not linked, and counts only if it lasts involved_min_s (it does not)
+    assert _persons(_duplicate_on_owner(0.6)) == 3
+    assert _persons(_duplicate_on_owner(0.1, frames=9)) == 2
+    assert _persons(_duplicate_on_owner(0.1, frames=30), off) == 3
+
+
+def test_colocated_pairs_closed_form() -> None:
+    # two tracks at 0.3 m on frames 10–29 (20 frames = 0.8 s together), a third 1 m away
+    f = np.arange(0, 40)
+    g = grid_tracks(build_tracks({
+        1: ("human", f, _still(f, 0.0, 0.0)),
+        2: ("human", f[10:30], _still(f[10:30], 0.3, 0.0)),
+        3: ("human", f, _still(f, 0.0, 1.0)),
+    }, FPS), smoothing_frames=1, max_gap_frames=50)  # fmt: skip
+    segs = segments(g, g.rows("human"))
+    near = Handoff(colocated_m=0.4, colocated_s=0.4)
+    pairs = {(int(g.ids[a.row]), int(g.ids[b.row])) for a, b in colocated(g, segs, near)}
+    assert pairs == {(1, 2)}
+    assert colocated(g, segs, Handoff(colocated_m=0.29)) == []  # 0.3 m apart: too far
+    assert colocated(g, segs, Handoff(colocated_m=0.4, colocated_s=0.84)) == []  # 20 < 21 frames
+    chains = person_chains(g, near)
+    assert sorted(sorted(int(g.ids[s.row]) for s in c) for c in chains) == [[1, 2], [3]]
+    assert len(person_chains(g, Handoff())) == 3  # off by default in Handoff
