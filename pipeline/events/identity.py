@@ -54,11 +54,7 @@ class Handoff:
     ``velocity_m_s``: the continuation's velocity over its first :data:`VELOCITY_S`
     differs from the ending segment's over its last by at most this (m/s) — someone
     entering the view where the owner leaves it walks the other way; ``takeover_m``
-    (m, 0 = off) and ``still_m_s`` (m/s): a *takeover* (module docstring).
-    ``colocated_m`` (m, 0 = off) and ``colocated_s`` (s): in :func:`person_chains`, two
-    segments present together for at least ``colocated_s`` whose ground points are a
-    median of at most ``colocated_m`` apart over those frames are one person
-    (:func:`colocated`); the owner chain does not use them."""
+    (m, 0 = off) and ``still_m_s`` (m/s): a *takeover* (module docstring)."""
 
     reach_m: float = 1.0
     speed_m_s: float = 1.5
@@ -67,8 +63,6 @@ class Handoff:
     velocity_m_s: float = 1.5
     takeover_m: float = 0.75
     still_m_s: float = 0.3
-    colocated_m: float = 0.0
-    colocated_s: float = 0.4
 
 
 @dataclass(frozen=True)
@@ -226,55 +220,45 @@ def person_chains(grid: TrackGrid, handoff: Handoff) -> list[list[Segment]]:
             used.add(nxt)
             free = [s for s in free if s != nxt]
         chains.append(chain)
-    links = colocated(grid, segs, handoff) if handoff.colocated_m > 0 else []
-    return _merge_by_row(chains, links)
+    return _merge_by_row(chains)
 
 
 def colocated(
-    grid: TrackGrid, segs: list[Segment], handoff: Handoff
-) -> list[tuple[Segment, Segment]]:
-    """Pairs of ``segs`` (of different rows) that are one person standing or walking in
-    one place: present together on at least ``handoff.colocated_s`` of frames, their
-    ground points a median of at most ``handoff.colocated_m`` (m) apart over those
-    frames. Two people's centres cannot come closer than about a body's width (≈ 0.4 m
-    at the shoulders), so two tracks that stay on one spot together are a duplicate of
-    one person: a second tracker box on the owner for 1.3 s at the set-down (pets-s6
-    held-out seed 10, 0.09 m apart), two tracks on one walker for 5 s (pets-s7 seed 5,
-    0.25 m), a fragment born 0.6 s before its predecessor dies, too early for a
-    continuation (pets-s7 seed 7, 0.36 m). Tracks on *different* persons measured
-    ≥ 0.58 m apart except where a box flips between two walkers (pets-s7 seed 8,
-    0.25 m: both boxes are on the pair)."""
-    min_f = max(1, frames_for(handoff.colocated_s, grid.fps))
-    out: list[tuple[Segment, Segment]] = []
+    grid: TrackGrid, segs: list[Segment], max_m: float, min_frames: int
+) -> list[tuple[Segment, Segment, int, int]]:
+    """``(a, b, lo, hi)`` for every pair of ``segs`` (in start order, of different rows)
+    present together on frame indices ``lo … hi`` (at least ``min_frames`` of them) with
+    ground points a median of at most ``max_m`` (m) apart there: two tracks on one
+    spot at once. People's centres stay about a body's width apart (≈ 0.4 m at the
+    shoulders), so such a pair is two boxes on one person — or one box over two people
+    beside the other's own box (pets-s6 tuning seed 1: 0.32 m), which is why
+    :func:`pipeline.events.left_luggage.detect_left_luggage` only stops counting the
+    shorter one's frames instead of taking the two for one person."""
+    out: list[tuple[Segment, Segment, int, int]] = []
     for i, a in enumerate(segs):
         for b in segs[i + 1 :]:
             if b.start > a.stop:
-                break  # segs are in start order: no later one overlaps a
+                break  # in start order: no later segment overlaps a
             lo, hi = b.start, min(a.stop, b.stop)
-            if b.row == a.row or hi - lo + 1 < min_f:
+            if b.row == a.row or hi - lo + 1 < min_frames:
                 continue
             dxy = grid.xy[a.row, lo : hi + 1] - grid.xy[b.row, lo : hi + 1]
             d = np.hypot(dxy[:, 0], dxy[:, 1])
-            if np.isfinite(d).any() and float(np.nanmedian(d)) <= handoff.colocated_m:
-                out.append((a, b))
+            if np.isfinite(d).any() and float(np.nanmedian(d)) <= max_m:
+                out.append((a, b, lo, hi))
     return out
 
 
-def _merge_by_row(
-    chains: list[list[Segment]], links: list[tuple[Segment, Segment]] | None = None
-) -> list[list[Segment]]:
-    """``chains`` with every group of chains that share a grid row (a track), or hold
-    the two segments of a pair of ``links``, united into one, segments in start order;
-    groups in order of their first chain. The groups are the connected components of
-    the graph that links each chain to the first chain holding a segment of the same
-    row, and the chains of each linked pair."""
+def _merge_by_row(chains: list[list[Segment]]) -> list[list[Segment]]:
+    """``chains`` with every group of chains that share a grid row (a track) united
+    into one, segments in start order; groups in order of their first chain. The
+    groups are the connected components of the graph that links each chain to the
+    first chain holding a segment of the same row."""
     n = len(chains)
     if n == 0:
         return []
     first: dict[int, int] = {}
     edges = [(i, first.setdefault(seg.row, i)) for i, chain in enumerate(chains) for seg in chain]
-    where = {seg: i for i, chain in enumerate(chains) for seg in chain}
-    edges += [(where[a], where[b]) for a, b in links or () if a in where and b in where]
     a, b = np.array(edges, dtype=np.intp).T
     graph = coo_matrix((np.ones(a.size, dtype=np.int8), (a, b)), shape=(n, n))
     _, labels = connected_components(graph, directed=False)

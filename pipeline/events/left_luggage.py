@@ -74,7 +74,15 @@ from contracts.pets_rules import (
 from pipeline.config_model import NonNegFloat, PosFloat, PosInt, Probability, config_dataclass
 from pipeline.events.distributions import Threshold
 from pipeline.events.features import pairwise_distance
-from pipeline.events.identity import Handoff, Segment, chain_distance, owner_chain, person_chains
+from pipeline.events.identity import (
+    Handoff,
+    Segment,
+    chain_distance,
+    colocated,
+    owner_chain,
+    person_chains,
+    segments,
+)
 from pipeline.events.model_file import EventModel
 from pipeline.events.tracks import GroundTracks, TrackGrid, grid_tracks
 
@@ -172,13 +180,13 @@ class LeftLuggageConfig:
     handoff_takeover_m: NonNegFloat = 0.75
     #: owner chain takeover: "still" is slower than this (m/s) over 0.5 s
     handoff_still_m_s: NonNegFloat = 0.3
-    #: person chains (persons involved, loitering): two person tracks present together
-    #: for ``colocated_s`` whose ground points are a median of at most this (m) apart are
-    #: one person — two people's centres stay a body's width (≈ 0.4 m) apart; a
-    #: duplicate box on one person is not a second person involved
+    #: persons involved: of two person tracks present together for ``colocated_s`` whose
+    #: ground points are a median of at most this (m) apart, the shorter one's frames
+    #: together with the other do not count — two people's centres stay a body's width
+    #: (≈ 0.4 m) apart, so a duplicate box on someone is not one more person involved
     #: (:func:`pipeline.events.identity.colocated`; 0 = off)
     colocated_m: NonNegFloat = 0.4
-    colocated_s: NonNegFloat = 0.4  #: person chains: see ``colocated_m`` (s)
+    colocated_s: NonNegFloat = 0.4  #: persons involved: see ``colocated_m`` (s)
     #: persons involved are counted over person chains
     #: (:func:`pipeline.events.identity.person_chains`, with the owner chain's handoff
     #: settings, no takeover): a person's track fragments (a new track continuing where
@@ -249,8 +257,7 @@ class LeftLuggageConfig:
             return None
         return Handoff(self.handoff_m, self.handoff_speed_m_s, self.handoff_gap_s,
                        self.handoff_overlap_s, self.handoff_velocity_m_s,
-                       self.handoff_takeover_m, self.handoff_still_m_s,
-                       self.colocated_m, self.colocated_s)  # fmt: skip
+                       self.handoff_takeover_m, self.handoff_still_m_s)  # fmt: skip
 
     def max_posterior(self, n_evidence: int) -> float:
         """Eq. 4 posterior when all ``n_evidence`` pieces of evidence are true."""
@@ -580,6 +587,8 @@ def detect_left_luggage(
         end = first_alarm if first_alarm is not None else stop
         min_frames = max(1, frames_for(cfg.involved_min_s, fps)) if cfg.involved_min_s else 1
         off = _off_chain(dist[li], humans, chain)
+        if cfg.colocated_m > 0:
+            off = _off_duplicates(off, grid, humans, cfg)
         if persons is None:
             near = involved_mask(off, start, end, cfg.involved_radius_m, min_frames)
             near[hi] = True
@@ -612,6 +621,25 @@ def _off_chain(dist: np.ndarray, humans: np.ndarray, chain: list[Segment]) -> np
         h = row_of.get(seg.row)
         if h is not None:
             out[h, seg.start : seg.stop + 1] = np.inf
+    return out
+
+
+def _off_duplicates(
+    dist: np.ndarray, grid: TrackGrid, humans: np.ndarray, cfg: LeftLuggageConfig
+) -> np.ndarray:
+    """(H, F) person–luggage distances ``dist`` (m) with +inf on the frames where a human
+    segment is the shorter of a co-located pair (:func:`~pipeline.events.identity.colocated`:
+    ``colocated_m``, ``colocated_s``; ties: the later start) — a second box on someone
+    already tracked. pets-s6 held-out seed 10: a tight box on the owner beside the box over
+    owner and companion, 0.09 m apart for 1.3 s at the set-down; pets-s7 seed 5: two
+    tracks on one walker for 5 s, 0.25 m apart; seed 7: a fragment born 0.6 s before its
+    successor took over (too early for a continuation), 0.36 m apart."""
+    out = dist.copy()
+    row_of = {int(r): h for h, r in enumerate(humans)}
+    min_f = max(1, frames_for(cfg.colocated_s, grid.fps))
+    for a, b, lo, hi in colocated(grid, segments(grid, humans), cfg.colocated_m, min_f):
+        dup = b if (b.stop - b.start) <= (a.stop - a.start) else a
+        out[row_of[dup.row], lo : hi + 1] = np.inf
     return out
 
 

@@ -5,21 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.events.identity import (
-    Handoff,
-    Segment,
-    _merge_by_row,
-    colocated,
-    person_chains,
-    segments,
-)
+from pipeline.events.identity import Segment, _merge_by_row, colocated, segments
 from pipeline.events.left_luggage import LeftLuggageConfig, detect_left_luggage
 from pipeline.events.tracks import grid_tracks
 
 from .conftest import build_tracks
 
 FPS = 25.0
-OFF = LeftLuggageConfig(involved_chains=False)  # one person per track id (session 9)
+#: one person per track id, duplicates counted (session 9)
+OFF = LeftLuggageConfig(involved_chains=False, colocated_m=0.0)
 
 
 def _still(frames: np.ndarray, x: float, y: float) -> np.ndarray:
@@ -56,6 +50,8 @@ def test_a_track_that_continued_the_owner_is_the_owner_on_its_later_frames() -> 
     tracks = _owner_handed_over_and_back()
     assert _persons(tracks, OFF) == 2  # track 1's second segment counted as someone else
     assert _persons(tracks) == 1
+    # per track id, but the second segment 0.1 m from track 2: a duplicate, not counted
+    assert _persons(tracks, LeftLuggageConfig(involved_chains=False)) == 1
     # a real second person, 2 m from the bag for 2 s, still counts
     f3 = np.arange(500, 551)
     assert _persons({**tracks, 3: ("human", f3, _still(f3, -2.0, 0.0))}) == 2
@@ -155,7 +151,7 @@ def test_a_second_track_on_the_owners_spot_is_the_owner() -> None:
 
 
 def test_colocated_pairs_closed_form() -> None:
-    # two tracks at 0.3 m on frames 10–29 (20 frames = 0.8 s together), a third 1 m away
+    # two tracks 0.3 m apart on frames 10–29 (20 frames = 0.8 s together), a third 1 m away
     f = np.arange(0, 40)
     g = grid_tracks(build_tracks({
         1: ("human", f, _still(f, 0.0, 0.0)),
@@ -163,11 +159,23 @@ def test_colocated_pairs_closed_form() -> None:
         3: ("human", f, _still(f, 0.0, 1.0)),
     }, FPS), smoothing_frames=1, max_gap_frames=50)  # fmt: skip
     segs = segments(g, g.rows("human"))
-    near = Handoff(colocated_m=0.4, colocated_s=0.4)
-    pairs = {(int(g.ids[a.row]), int(g.ids[b.row])) for a, b in colocated(g, segs, near)}
-    assert pairs == {(1, 2)}
-    assert colocated(g, segs, Handoff(colocated_m=0.29)) == []  # 0.3 m apart: too far
-    assert colocated(g, segs, Handoff(colocated_m=0.4, colocated_s=0.84)) == []  # 20 < 21 frames
-    chains = person_chains(g, near)
-    assert sorted(sorted(int(g.ids[s.row]) for s in c) for c in chains) == [[1, 2], [3]]
-    assert len(person_chains(g, Handoff())) == 3  # off by default in Handoff
+    pairs = [(int(g.ids[a.row]), int(g.ids[b.row]), lo, hi)
+             for a, b, lo, hi in colocated(g, segs, 0.4, 10)]  # fmt: skip
+    assert pairs == [(1, 2, 10, 29)]
+    assert colocated(g, segs, 0.29, 10) == []  # 0.3 m apart: too far
+    assert colocated(g, segs, 0.4, 21) == []  # 20 frames together < 21
+
+
+def test_a_box_over_two_people_does_not_make_them_one() -> None:
+    # owner 1 at 0.5 m from bag 9 and companion 2 at 0.5 m beside him (0.8 m apart), a
+    # box 3 over both (0.4 m from each) from frame 100 on: 3 is the shorter of both of its
+    # co-located pairs, so it is not counted; owner and companion are two people
+    f1, fl, f3 = np.arange(0, 901), np.arange(100, 901), np.arange(100, 700)
+    tracks = {
+        1: ("human", f1, _still(f1, 0.5, 0.0)),
+        2: ("human", f1, _still(f1, 0.5, 0.8)),
+        3: ("human", f3, _still(f3, 0.5, 0.4)),
+        9: ("luggage", fl, _still(fl, 0.0, 0.0)),
+    }
+    assert _persons(tracks, LeftLuggageConfig(colocated_m=0.0)) == 3
+    assert _persons(tracks) == 2
