@@ -50,10 +50,11 @@ metres, world frame):
    chain (a fragment of the owner is the owner), united over all pairs
    that went to abandon. A person is a *person chain*
    (:func:`pipeline.events.identity.person_chains`, ``involved_chains``): track
-   fragments continued by one another, every segment of one track id, and two tracks
-   that stay on one spot together (``colocated_m``: a duplicate box) are one
+   fragments continued by one another, and every segment of one track id, are one
    person, near the bag for the frames of all of them together; the chain holding the
-   owner's track is the owner (``involved_chains=False``: one person per track id);
+   owner's track is the owner (``involved_chains=False``: one person per track id); the
+   shorter of two tracks on one spot at once (``colocated_m``: a duplicate box) does
+   not count on the frames they share;
    **luggage location**: the median of its smoothed positions from its start frame on.
 """
 
@@ -560,6 +561,7 @@ def detect_left_luggage(
     persons: np.ndarray | None = None  # (H,) person chain of each human row's frames
     if cfg.involved_chains and cfg.contextual_rule and cfg.handoff() is not None and candidates:
         persons = _person_labels(grid, humans, cfg.handoff())
+    duplicate = _duplicate_frames(grid, humans, cfg)  # (H, F): not counted as involved
     luggage_start: dict[int, int] = {}
     for li, hi, start in candidates:
         lrow = int(luggage[li])
@@ -587,8 +589,7 @@ def detect_left_luggage(
         end = first_alarm if first_alarm is not None else stop
         min_frames = max(1, frames_for(cfg.involved_min_s, fps)) if cfg.involved_min_s else 1
         off = _off_chain(dist[li], humans, chain)
-        if cfg.colocated_m > 0:
-            off = _off_duplicates(off, grid, humans, cfg)
+        off[duplicate] = np.inf
         if persons is None:
             near = involved_mask(off, start, end, cfg.involved_radius_m, min_frames)
             near[hi] = True
@@ -624,22 +625,23 @@ def _off_chain(dist: np.ndarray, humans: np.ndarray, chain: list[Segment]) -> np
     return out
 
 
-def _off_duplicates(
-    dist: np.ndarray, grid: TrackGrid, humans: np.ndarray, cfg: LeftLuggageConfig
-) -> np.ndarray:
-    """(H, F) person–luggage distances ``dist`` (m) with +inf on the frames where a human
-    segment is the shorter of a co-located pair (:func:`~pipeline.events.identity.colocated`:
-    ``colocated_m``, ``colocated_s``; ties: the later start) — a second box on someone
-    already tracked. pets-s6 held-out seed 10: a tight box on the owner beside the box over
-    owner and companion, 0.09 m apart for 1.3 s at the set-down; pets-s7 seed 5: two
-    tracks on one walker for 5 s, 0.25 m apart; seed 7: a fragment born 0.6 s before its
-    successor took over (too early for a continuation), 0.36 m apart."""
-    out = dist.copy()
+def _duplicate_frames(grid: TrackGrid, humans: np.ndarray, cfg: LeftLuggageConfig) -> np.ndarray:
+    """(H, F) bool: the frames where human row ``humans[h]`` is the shorter segment of a
+    co-located pair (:func:`~pipeline.events.identity.colocated`: ``colocated_m``,
+    ``colocated_s``; ties: the later start) — a second box on someone already tracked;
+    all False when ``colocated_m`` is 0. pets-s6 held-out seed 10: a tight box on the
+    owner beside the box over owner and companion, 0.09 m apart for 1.3 s at the
+    set-down; pets-s7 seed 5: two tracks on one walker for 5 s, 0.25 m apart; seed 7: a
+    fragment born 0.6 s before its successor took over (too early for a continuation),
+    0.36 m apart."""
+    out = np.zeros((humans.size, grid.frames.size), dtype=bool)
+    if cfg.colocated_m <= 0:
+        return out
     row_of = {int(r): h for h, r in enumerate(humans)}
     min_f = max(1, frames_for(cfg.colocated_s, grid.fps))
     for a, b, lo, hi in colocated(grid, segments(grid, humans), cfg.colocated_m, min_f):
         dup = b if (b.stop - b.start) <= (a.stop - a.start) else a
-        out[row_of[dup.row], lo : hi + 1] = np.inf
+        out[row_of[dup.row], lo : hi + 1] = True
     return out
 
 
