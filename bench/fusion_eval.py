@@ -394,15 +394,17 @@ def report(summaries: list[Path], out: Path, note: str = "") -> dict[str, Any]:
         ps = c["fused"].get("position_sources") or {}
         src.append(f"| {c['seed']} | " + " | ".join(str(ps.get(k, 0)) for k in keys) + " |")
     fus += src
-    md = ["# Four-camera fusion on pets-s7 from pixels (`bench/fusion_eval.py`)", "",
-          "Regenerate (per seed S; seed 0's cam3 from `vigil generate pets-s7 --seed 0 "
-          "--camera cam3`, held-out seeds' from `bench.heldout --mode pixels`):", "",
-          "    vigil generate pets-s7 --seed S --camera cam1 --camera cam2 --camera cam4 "
+    scen = ", ".join(dict.fromkeys(str(c.get("scenario", "?")) for c in cells))
+    first = str(cells[0].get("scenario", "SCENARIO")) if cells else "SCENARIO"
+    md = [f"# Four-camera fusion on {scen} from pixels (`bench/fusion_eval.py`)", "",
+          "Regenerate (per seed S; the cam3 dataset from `vigil generate SCENARIO --seed S "
+          "--camera cam3` or a held-out cell of `bench.heldout --mode pixels`):", "",
+          f"    vigil generate {first} --seed S --camera cam1 --camera cam2 --camera cam4 "
           "--workers 1 --out OTHERS",
           "    python -m bench.fusion_eval merge CAM3_DATASET OTHERS OUT",
           "    for c in cam3 cam1 cam2 cam4; do python -m bench.fusion_eval track OUT $c; done",
           "    python -m bench.fusion_eval combine OUT",
-          "    python -m bench.fusion_eval report bench/results/fusion_s7 OUT_0/summary.json …",
+          f"    python -m bench.fusion_eval report {out} OUT_S/summary.json …",
           "", note, "", *lines, *fus, ""]  # fmt: skip
     out.with_suffix(".md").write_text("\n".join(md))
     return {"cells": cells}
