@@ -790,6 +790,17 @@ def _usage_error(exc: Exception) -> int:
     return 2
 
 
+def _stopping(exc: BaseException) -> bool:
+    """True when ``exc`` is how a requested stop (Ctrl-C, SIGTERM) surfaced: the signal
+    handler's :class:`KeyboardInterrupt` raised inside a C call is wrapped by it — ctypes
+    reports it as ``ArgumentError('argument 3: _Terminated: ', ...)`` when SIGTERM lands
+    while a GL call converts its arguments — so any exception escaping a command after a
+    stop was requested (:func:`contracts.interrupt.requested`) is that stop."""
+    from contracts import interrupt
+
+    return interrupt.requested() is not None and isinstance(exc, Exception)
+
+
 def _exit_status(exc: BaseException) -> int:
     """Map an exception escaping a command to an exit status, printing one line."""
     from typer._click.exceptions import ClickException
@@ -799,7 +810,7 @@ def _exit_status(exc: BaseException) -> int:
         return int(getattr(exc, "exit_code", 2))
     if isinstance(exc, typer.Exit):
         return int(exc.exit_code)
-    if isinstance(exc, typer.Abort | KeyboardInterrupt):
+    if isinstance(exc, typer.Abort | KeyboardInterrupt) or _stopping(exc):
         console.print("aborted", highlight=False)
         return 130
     if isinstance(exc, ClickException):

@@ -424,3 +424,21 @@ def test_score_refuses_truth_linked_out_of_the_dataset(clip, tmp_path):
     shutil.move(traj, elsewhere)
     os.symlink(elsewhere, traj)
     one_line(vigil("score", str(run)), 2, "symbolic link out of the dataset")
+
+
+def test_an_error_escaping_after_a_stop_request_is_the_stop(monkeypatch) -> None:
+    """SIGTERM landing inside a ctypes call (a GL upload) surfaces as ``ArgumentError``
+    wrapping the handler's exception: still "aborted" and 130, not an internal error."""
+    import ctypes
+
+    from bench import cli
+    from contracts import interrupt
+
+    monkeypatch.delenv("VIGIL_DEBUG", raising=False)
+    wrapped = ctypes.ArgumentError("argument 3: _Terminated: ")
+    assert cli._exit_status(wrapped) == 1  # no stop requested: a bug, one line, status 1
+    interrupt.request(signal.SIGTERM)
+    try:
+        assert cli._exit_status(wrapped) == 130
+    finally:
+        interrupt.clear()
