@@ -105,6 +105,9 @@ class CameraRenderer:
             raise VigilError(
                 f"cannot create an off-screen renderer ({exc}); {_RENDER_HINT}"
             ) from None
+        # pyrender draws its mesh nodes in an order taken from a set (nondeterministic
+        # across processes); a fixed order keeps coincident surfaces' pixels byte-stable
+        self.renderer._renderer._sorted_mesh_nodes = _draw_order
         K = cam.K
         # pyrender's IntrinsicsCamera maps pixel-centre coordinates like OpenCV.
         self.pr_cam = pr.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2], K[1, 2], znear=0.2, zfar=200.0)
@@ -888,6 +891,32 @@ def _textured_person(
     # GL puts the first row of the image at the top of the texture (v = 1): flip it
     tex = pr.Texture(source=img[::-1].copy(), source_channels="RGB", sampler=sampler)
     return _SkinnedMesh(pr, remeshed, shading, uv=np.concatenate(uvs), texture=tex)
+
+
+def _draw_order(scene: Any) -> list[Any]:
+    """Stand-in for pyrender's ``Renderer._sorted_mesh_nodes``: the mesh nodes of
+    ``scene`` in draw order, opaque ones first, each group back to front by the distance
+    of the node's origin from the camera, as pyrender sorts them, but with ties kept in
+    the order the nodes were added to the scene.
+
+    pyrender sorts ``scene.mesh_nodes``, a set of nodes hashed by their memory address,
+    with a stable sort: tied nodes (every person and bag of the per-frame scene sits at
+    the identity pose, so all of them tie) are drawn in the set's iteration order, which
+    differs from process to process. Where two meshes' fragments have the same 24-bit
+    depth at a sample (people walking close together) the one drawn first wins
+    (``GL_LESS``), so the frame's bytes depended on the process (pets-s2 seed 4, cam3:
+    frames 1544, 1550 and 1554, one or two pixels before JPEG). The scene graph keeps
+    insertion order (a networkx graph, dict-ordered): that order breaks the ties."""
+    cam_loc = scene.get_pose(scene.main_camera_node)[:3, 3]
+    meshes = scene.mesh_nodes
+    nodes = [n for n in scene._digraph.nodes if n in meshes]  # insertion order
+
+    def far_first(n: Any) -> float:
+        return -np.linalg.norm(scene.get_pose(n)[:3, 3] - cam_loc)
+
+    solid = sorted((n for n in nodes if not n.mesh.is_transparent), key=far_first)
+    trans = sorted((n for n in nodes if n.mesh.is_transparent), key=far_first)
+    return solid + trans
 
 
 def _merge_windows(
