@@ -8,8 +8,10 @@ metres, world frame):
    ``max_gap_s`` (2 s) and absent inside longer ones — except a luggage track's gap
    that ends within ``luggage_hold_m`` (0.5 m) of where it began, which is an
    occlusion (the bag is held present there; its drop-off evidence E1 reads only the
-   observed frames); a human track's detached runs shorter than ``ghost_s`` (0.5 s)
-   are dropped first (ghosts);
+   observed frames) — and a human track's gap that ends within ``person_hold_m``
+   (0.5 m) of where he stood still before it (a lost seated owner found again on his
+   seat); a human track's detached runs shorter than ``ghost_s`` (0.5 s) are dropped
+   first (ghosts);
 2. **drop-off D** (Eq. 4), for every luggage–human pair and frame f, with
    E1 = "the luggage track did not exist ``lag_s`` (0.1 s) ago", E2 = "the luggage
    exists now", E3 = person–luggage distance (m), true when <= ``d_dropoff_m``
@@ -111,6 +113,13 @@ class LeftLuggageConfig:
     #: has not moved; :func:`pipeline.events.tracks.grid_tracks`); 0 = off (the bag is
     #: absent inside gaps longer than ``max_gap_s`` like any track)
     luggage_hold_m: NonNegFloat = 0.5
+    #: a person track stays present across a gap of any length that ends within this
+    #: (m) of where it began, when the person stood still before it (slower than
+    #: ``person_still_m_s`` over 0.5 s): a seated or standing owner the detector lost and
+    #: the tracker found again on the same spot never left his bag
+    #: (:func:`pipeline.events.tracks.grid_tracks`); 0 = off
+    person_hold_m: NonNegFloat = 0.5
+    person_still_m_s: NonNegFloat = 0.3  #: see ``person_hold_m`` (m/s)
     #: a human track's run of samples shorter than this (s), cut off from the rest of
     #: the track by gaps longer than ``ghost_gap_s`` and either beyond ``max_gap_s`` of
     #: it or out of reach at ``ghost_jump_m_s``, is a ghost and dropped
@@ -249,7 +258,8 @@ class LeftLuggageConfig:
         ghost, ghost_gap = frames_for(self.ghost_s, fps), frames_for(self.ghost_gap_s, fps)
         return grid_tracks(tracks, self.smoothing_frames, max_gap, ghost, ghost_gap,
                            self.ghost_jump_m_s, self.ghost_bag_m, self.ghost_slack_m,
-                           self.luggage_hold_m)  # fmt: skip
+                           self.luggage_hold_m, self.person_hold_m,
+                           self.person_still_m_s)  # fmt: skip
 
     def handoff(self) -> Handoff | None:
         """The owner-chain parameters (:class:`~pipeline.events.identity.Handoff`), or

@@ -26,6 +26,7 @@ __all__ = [
     "ghost_pieces",
     "grid_tracks",
     "read_ground_tracks",
+    "still_before",
 ]
 
 #: object kinds the left-luggage models distinguish
@@ -148,10 +149,11 @@ class TrackGrid:
     positions in metres (world frame), NaN outside a track's lifetime;
     ``present``: (K, F) bool, True from a track's first to its last frame
     (a track exists over its whole lifetime; gaps are interpolated).
-    ``held``: (K, F) bool or None, True on the frames where a luggage track is present
-    only because it was held across an occlusion (``luggage_hold_m`` of
-    :func:`grid_tracks`): there the bag is assumed but was not observed, so evidence
-    about its *appearance* (the drop-off's E1) reads ``present & ~held``.
+    ``held``: (K, F) bool or None, True on the frames where a track is present only
+    because it was held across an occlusion (``luggage_hold_m`` and ``person_hold_m`` of
+    :func:`grid_tracks`): there the bag or the still person is assumed but was not
+    observed, so evidence about a bag's *appearance* (the drop-off's E1) reads
+    ``present & ~held``.
     """
 
     frames: np.ndarray
@@ -307,6 +309,24 @@ def bag_ghosts(
     return ghost
 
 
+#: the time (s) over which a person's speed before a gap is measured (``person_hold_m``)
+HOLD_STILL_S = 0.5
+
+
+def still_before(frames: np.ndarray, xy: np.ndarray, fps: float, limit_m_s: float) -> np.ndarray:
+    """(N,) bool: for each sample of one track (sorted ``frames``, (N,) int; ``xy``,
+    (N, 2) ground positions, m), whether the track moved slower than ``limit_m_s`` (m/s)
+    from its sample :data:`HOLD_STILL_S` earlier (the first sample at or after
+    ``frame − HOLD_STILL_S · fps``) to it; False where no earlier sample lies in that
+    window (a speed needs two samples)."""
+    k = max(1, round(HOLD_STILL_S * fps))
+    j = np.searchsorted(frames, frames - k)  # first sample at or after frame − k
+    dt = (frames - frames[j]) / fps
+    moved = np.hypot(*(xy - xy[j]).T)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (dt > 0) & (moved < limit_m_s * dt)
+
+
 def grid_tracks(
     tracks: GroundTracks,
     smoothing_frames: int = 5,
@@ -317,6 +337,8 @@ def grid_tracks(
     ghost_bag_m: float = 0.0,
     ghost_slack_m: float = 0.5,
     luggage_hold_m: float = 0.0,
+    person_hold_m: float = 0.0,
+    person_still_m_s: float = 0.3,
 ) -> TrackGrid:
     """Smooth each track with a median filter of ``smoothing_frames`` samples (odd,
     1 = off) and place it on the contiguous frame grid of the whole recording.
@@ -334,6 +356,12 @@ def grid_tracks(
     gap of any length whose samples on either side lie within ``luggage_hold_m`` m of
     each other (0 = off): a bag does not move while it is unobserved, so a gap that ends
     where it began is an occlusion — someone standing in front of it — not an absence.
+    A *human* track is held the same way across a gap whose ends lie within
+    ``person_hold_m`` m of each other (0 = off) when the person stood still before it
+    (slower than ``person_still_m_s`` m/s over the last :data:`HOLD_STILL_S` of samples,
+    :func:`still_before`): a seated or standing person the detector lost, and whom the
+    tracker picks up again on the same spot, never left it (pets-seated mirrored, seed
+    7: the seated owner's track lost for 68 s and resumed 0.17 m from where it ended).
     """
     if len(tracks) == 0:
         raise ValueError("GroundTracks is empty")
@@ -373,9 +401,12 @@ def grid_tracks(
             prv = np.maximum(nxt - 1, 0)
             missing = fr[nxt] - fr[prv] - 1  # frames missing in the gap
             keep = (fr[nxt] == span) | (missing <= max_gap_frames)
-            if luggage_hold_m > 0 and kinds[k] == "luggage":
+            hold_m = luggage_hold_m if kinds[k] == "luggage" else person_hold_m
+            if hold_m > 0:
                 moved = np.hypot(*(pos[nxt] - pos[prv]).T)  # m between the gap's ends
-                hold = ~keep & (moved <= luggage_hold_m)
+                hold = ~keep & (moved <= hold_m)
+                if kinds[k] != "luggage" and hold.any():
+                    hold &= still_before(fr, pos, tracks.fps, person_still_m_s)[prv]
                 held[k, span[hold] - f0] = True
                 keep |= hold
             span = span[keep]

@@ -2,8 +2,9 @@
 
 A bag does not move while someone standing in front of it hides it from the camera:
 a luggage track's gap that ends where it began is bridged (the bag is present, at its
-interpolated position), while the same gap in a person's track, or a luggage track
-that comes back elsewhere, stays a gap. 25 fps; ``max_gap_s`` 2 s = 50 frames.
+interpolated position), while the same gap in a walking person's track, or a luggage
+track that comes back elsewhere, stays a gap (a *still* person's is held too:
+``test_person_hold.py``). 25 fps; ``max_gap_s`` 2 s = 50 frames.
 """
 
 from __future__ import annotations
@@ -16,10 +17,14 @@ FPS = 25.0
 N = 750  # 30 s
 
 
-def _gap_track(kind: str, after_xy: tuple[float, float]) -> tuple[str, np.ndarray, np.ndarray]:
-    """Frames 0-99 at the origin, unseen for 300 frames (12 s), frames 400-499 at ``after_xy``."""
+def _gap_track(
+    kind: str, after_xy: tuple[float, float], walk_m_s: float = 0.0
+) -> tuple[str, np.ndarray, np.ndarray]:
+    """Frames 0-99 ending at the origin (walking along +x at ``walk_m_s`` up to it),
+    unseen for 300 frames (12 s), frames 400-499 at ``after_xy``."""
     fr = np.r_[0:100, 400:500]
     xy = np.zeros((fr.size, 2))
+    xy[:100, 0] = (fr[:100] - 99) * walk_m_s / FPS
     xy[100:] = after_xy
     return kind, fr, xy
 
@@ -27,7 +32,8 @@ def _gap_track(kind: str, after_xy: tuple[float, float]) -> tuple[str, np.ndarra
 def test_a_bag_unseen_where_it_stays_is_held_a_person_is_not(make_tracks) -> None:
     tracks = make_tracks({7: _gap_track("luggage", (0.1, 0.0)),
                           8: _gap_track("luggage", (2.0, 0.0)),
-                          1: _gap_track("human", (0.1, 0.0))}, fps=FPS)  # fmt: skip
+                          1: _gap_track("human", (0.1, 0.0), walk_m_s=1.0)},
+                         fps=FPS)  # fmt: skip
     grid = LeftLuggageConfig().grid(tracks)
     bag, moved, person = grid.row(7), grid.row(8), grid.row(1)
     assert grid.present[bag].all() and grid.held is not None
@@ -67,6 +73,6 @@ def test_a_bag_hidden_behind_a_companion_stays_attended(make_tracks) -> None:
     result = detect_left_luggage(cfg.grid(tracks), cfg)
     assert [d["frame"] for d in result.drop_offs] == [100]  # the held gaps are no appearance
     assert _events(result) == [("warning", 1543 + N), ("alarm", 1568 + N)]
-    off = LeftLuggageConfig(luggage_hold_m=0.0)
-    # without the hold the unseen bag is unattended from the owner's last frame (299)
+    off = LeftLuggageConfig(luggage_hold_m=0.0, person_hold_m=0.0)
+    # without the holds the unseen bag is unattended from the owner's last frame (299)
     assert _events(detect_left_luggage(off.grid(tracks), off))[0] == ("warning", 300 + N)
