@@ -43,6 +43,18 @@ def piecewise(frames: np.ndarray, knots: list[tuple[int, float]]) -> np.ndarray:
     return np.interp(frames, kf, kv)
 
 
+def gap_track(
+    kind: str, after_xy: tuple[float, float], walk_m_s: float = 0.0, fps: float = 25.0
+) -> TrackSpec:
+    """Frames 0-99 ending at the origin (walking along +x at ``walk_m_s`` m/s up to it),
+    unseen for 300 frames (12 s at 25 fps), frames 400-499 at ``after_xy`` (m)."""
+    fr = np.r_[0:100, 400:500]
+    xy = np.zeros((fr.size, 2))
+    xy[:100, 0] = (fr[:100] - 99) * walk_m_s / fps
+    xy[100:] = after_xy
+    return kind, fr, xy
+
+
 @pytest.fixture
 def make_tracks() -> Callable[..., GroundTracks]:
     return build_tracks

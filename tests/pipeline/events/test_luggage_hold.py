@@ -12,27 +12,16 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.events.left_luggage import LeftLuggageConfig, detect_left_luggage
+from tests.pipeline.events.conftest import gap_track
 
 FPS = 25.0
 N = 750  # 30 s
 
 
-def _gap_track(
-    kind: str, after_xy: tuple[float, float], walk_m_s: float = 0.0
-) -> tuple[str, np.ndarray, np.ndarray]:
-    """Frames 0-99 ending at the origin (walking along +x at ``walk_m_s`` up to it),
-    unseen for 300 frames (12 s), frames 400-499 at ``after_xy``."""
-    fr = np.r_[0:100, 400:500]
-    xy = np.zeros((fr.size, 2))
-    xy[:100, 0] = (fr[:100] - 99) * walk_m_s / FPS
-    xy[100:] = after_xy
-    return kind, fr, xy
-
-
 def test_a_bag_unseen_where_it_stays_is_held_a_person_is_not(make_tracks) -> None:
-    tracks = make_tracks({7: _gap_track("luggage", (0.1, 0.0)),
-                          8: _gap_track("luggage", (2.0, 0.0)),
-                          1: _gap_track("human", (0.1, 0.0), walk_m_s=1.0)},
+    tracks = make_tracks({7: gap_track("luggage", (0.1, 0.0)),
+                          8: gap_track("luggage", (2.0, 0.0)),
+                          1: gap_track("human", (0.1, 0.0), walk_m_s=1.0)},
                          fps=FPS)  # fmt: skip
     grid = LeftLuggageConfig().grid(tracks)
     bag, moved, person = grid.row(7), grid.row(8), grid.row(1)

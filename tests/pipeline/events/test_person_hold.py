@@ -14,6 +14,7 @@ import numpy as np
 
 from pipeline.events.left_luggage import LeftLuggageConfig, detect_left_luggage
 from pipeline.events.tracks import still_before
+from tests.pipeline.events.conftest import gap_track
 
 FPS = 25.0
 N = 750  # 30 s
@@ -29,19 +30,9 @@ def test_still_before_measures_the_speed_over_the_last_half_second() -> None:
     assert got.tolist() == [False, True, True, True, True, True, False, False, False, False]
 
 
-def _person(after_xy: tuple[float, float], walk_m_s: float = 0.0):
-    """Frames 0-99 ending at the origin (walking along +x at ``walk_m_s`` up to it),
-    unseen for 300 frames (12 s), frames 400-499 at ``after_xy``."""
-    fr = np.r_[0:100, 400:500]
-    xy = np.zeros((fr.size, 2))
-    xy[:100, 0] = (fr[:100] - 99) * walk_m_s / FPS
-    xy[100:] = after_xy
-    return "human", fr, xy
-
-
 def test_a_still_person_found_again_on_his_spot_is_held(make_tracks) -> None:
-    tracks = make_tracks({1: _person((0.1, 0.0)), 2: _person((0.8, 0.0)),
-                          3: _person((0.1, 0.0), walk_m_s=1.0)}, fps=FPS)  # fmt: skip
+    tracks = make_tracks({1: gap_track("human", (0.1, 0.0)), 2: gap_track("human", (0.8, 0.0)),
+                          3: gap_track("human", (0.1, 0.0), walk_m_s=1.0)}, fps=FPS)  # fmt: skip
     grid = LeftLuggageConfig().grid(tracks)
     still, away, walker = grid.row(1), grid.row(2), grid.row(3)
     assert grid.present[still].all() and grid.held is not None
