@@ -66,6 +66,7 @@ __all__ = [
     "HumanTrack",
     "HumanTracker",
     "HumanTrackerConfig",
+    "assign",
     "bhattacharyya",
     "colour_offset",
 ]
@@ -102,6 +103,39 @@ def colour_offset(
     cx, cy = x0 + m["m10"] / m["m00"] + 0.5, y0 + m["m01"] / m["m00"] + 0.5
     x, y, w, h = box
     return ((cx - (x + w / 2.0)) / w, (cy - (y + h / 2.0)) / h)
+
+
+def assign(
+    affinity: NDArray[np.float64], gate: float, unmatched: bool = True
+) -> list[tuple[int, int]]:
+    """Row ↔ column pairs of an (n, m) affinity matrix: each row and column used at most
+    once, no pair below ``gate``.
+
+    With ``unmatched`` (the default) the pairs maximise ``Σ (a − gate)``: every row and
+    column may stay unmatched, and a pair is made only where it gains over leaving both
+    unmatched. Without it, ``Σ (1 − a)`` is minimised over assignments of
+    ``min(n, m)`` pairs and the pairs below the gate are dropped afterwards: the number of
+    pairs is maximised first, so two weak pairs (a track given its neighbour's detection
+    and the neighbour's track given a third person's) beat one strong pair.
+    """
+    a = np.asarray(affinity, float)
+    n, m = a.shape
+    if n == 0 or m == 0:
+        return []
+    big = 1e6
+    ok = a >= gate
+    if not unmatched:
+        cost = np.where(ok, 1.0 - a, big)
+        rows, cols = linear_sum_assignment(cost)
+        return [(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if cost[r, c] < big]
+    # (n + m) square: [[pairs, row r unmatched], [column c unmatched, dummy ↔ dummy]]
+    cost = np.zeros((n + m, m + n))
+    cost[:n, :m] = np.where(ok, gate - a, big)
+    cost[:n, m:] = np.where(np.eye(n, dtype=bool), 0.0, big)
+    cost[n:, :m] = np.where(np.eye(m, dtype=bool), 0.0, big)
+    rows, cols = linear_sum_assignment(cost)
+    pairs = zip(rows, cols, strict=True)
+    return [(int(r), int(c)) for r, c in pairs if r < n and c < m and ok[r, c]]
 
 
 def bhattacharyya(p: NDArray[np.float32], q: NDArray[np.float32]) -> float:
@@ -204,6 +238,26 @@ class HumanTrackerConfig:
             Its ``T`` responses then span up to ``T + (T − 1) · hypothesis_max_miss``
             frames; the missed frames of a confirmed hypothesis are filled in its
             history by linear interpolation between the responses around them.
+        unmatched_option: in association (tracks ↔ detections, then hypotheses ↔ the
+            rest) every track, hypothesis and detection may stay unmatched: the pairs
+            maximise ``Σ (affinity − gate)`` (:func:`assign`). False: ``Σ (1 − affinity)``
+            over as many pairs as the matrix allows, those below the gate dropped after,
+            so that the number of pairs comes first. In a group of walkers a track whose
+            person the detector missed then took the neighbour's detection and the
+            neighbour's track the third walker's (two weak pairs, 0.41 and 0.42, beat the
+            neighbour's own 0.91: pets-s7 held-out seed 10, frame 2040).
+        hypothesis_gate_init: a hypothesis takes a detection only if their affinity is
+            at least ``theta_init`` (and ``gate``): InitConf is the mean affinity of the
+            hypothesis' successive responses, and a response below ``theta_init`` is one
+            the InitConf test itself calls inconsistent. A hypothesis may miss
+            (``hypothesis_max_miss``), so its walker not being detected on one frame costs
+            a frame; taking the response of a neighbour within ``gate`` instead mixes two
+            people into the track it starts. The middle walker of a group is the one the
+            detector misses; his hypothesis took the neighbour's box at affinity 0.22
+            (colour 0.26) as its fifth response, InitConf 0.73 started a track that then
+            alternated between the two walkers, and the middle walker's own hypotheses
+            never collected ``T`` responses (pets-s7 held-out seed 8, frame 1975: truth
+            person 5 untracked until frame 2060). False: ``gate`` as for tracks.
         duplicate_iou: a leftover detection overlapping a track by more than this
             IoU does not start a hypothesis.
         absorb_overlap: a hypothesis is absorbed by a live track (discarded, never
@@ -257,6 +311,8 @@ class HumanTrackerConfig:
     theta_end: Fraction = 0.5
     gate: NonNegFloat = 0.2
     hypothesis_max_miss: NonNegInt = 2
+    unmatched_option: bool = True
+    hypothesis_gate_init: bool = True
     duplicate_iou: NonNegFloat = 0.5
     absorb_overlap: NonNegFloat = 0.6
     max_lost: NonNegInt = 250
@@ -478,11 +534,14 @@ class HumanTracker:
         dropped."""
         for h in self._hyps:
             h.updated = False
+        cfg = self.config
+        gate = max(cfg.gate, cfg.theta_init) if cfg.hypothesis_gate_init else cfg.gate
         pairs = self._associate(
             [(h.predicted(self._frame), h.hists[-1]) for h in self._hyps],
             detections,
             det_hists,
             free,
+            gate,
         )
         for hi, di in pairs:
             h = self._hyps[hi]
@@ -569,16 +628,18 @@ class HumanTracker:
         detections: Sequence[Detection],
         det_hists: list[NDArray[np.float32]],
         free: list[int],
+        gate: float | None = None,
     ) -> list[tuple[int, int]]:
+        """Rows of ``items`` ↔ detections ``free`` (:func:`assign` on their affinities);
+        ``gate`` defaults to the config's."""
         if not items or not free:
             return []
         aff = self.config.affinity
         a = np.array(
             [[aff(box, detections[d].box, hist, det_hists[d]) for d in free] for box, hist in items]
         )
-        cost = np.where(a >= self.config.gate, 1.0 - a, 1e6)
-        rows, cols = linear_sum_assignment(cost)
-        return [(int(r), free[int(c)]) for r, c in zip(rows, cols, strict=True) if cost[r, c] < 1e6]
+        pairs = assign(a, self.config.gate if gate is None else gate, self.config.unmatched_option)
+        return [(r, free[c]) for r, c in pairs]
 
     def _correct(self, t: _Track, det: Detection, hist: NDArray[np.float32]) -> None:
         t.kf.update(det.box)

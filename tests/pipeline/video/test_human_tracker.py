@@ -10,6 +10,7 @@ from pipeline.video.human_tracker import (
     ColourModel,
     HumanTracker,
     HumanTrackerConfig,
+    assign,
     colour_offset,
 )
 from pipeline.video.synthetic import MovingRect, render_frame
@@ -339,3 +340,79 @@ def test_a_box_twice_the_height_does_not_absorb(background_image) -> None:
         dets = [Detection(big.box_at(f), 1.0)] + ([Detection(small, 1.0)] if f >= 4 else [])
         out = tracker.update(dets, frames[f])
     assert len(out) == 2
+
+
+def test_assign_does_not_trade_a_strong_pair_for_two_weak_ones() -> None:
+    """Track 0 lost its person; its neighbour's detection (column 0) is within the gate of
+    both tracks, a third person's (column 1) only of track 1. Maximising the number of
+    pairs first gives track 0 the neighbour's detection and track 1 the third person's
+    (0.41 + 0.42 above a 0.2 gate); maximising Σ (a − gate) keeps the strong pair and
+    leaves track 0 unmatched (0.71 > 0.21 + 0.22)."""
+    a = np.array([[0.41, 0.11], [0.91, 0.42]])
+    assert assign(a, 0.2) == [(1, 0)]
+    assert sorted(assign(a, 0.2, unmatched=False)) == [(0, 0), (1, 1)]
+    # a pair below the gate is never made; an empty side gives no pair
+    assert assign(np.array([[0.19]]), 0.2) == []
+    assert assign(np.zeros((0, 3)), 0.2) == []
+    # rows and columns that all pass: the best total, one pair per row and column
+    assert sorted(assign(np.array([[0.9, 0.8], [0.85, 0.3]]), 0.2)) == [(0, 1), (1, 0)]
+
+
+def _beside(x: float, f: int) -> tuple[float, float, float, float]:
+    return (x, 40.0, 16.0, 36.0)
+
+
+@pytest.mark.parametrize(("unmatched", "switched"), [(True, False), (False, True)])
+def test_a_track_without_its_detection_does_not_take_its_neighbours(
+    background_image, unmatched: bool, switched: bool
+) -> None:
+    """Three people in a row, 26 px (0.72 box heights) apart: neighbours' affinity
+    exp(−½ (26 / 18)²) = 0.35 (colour off), above the 0.2 gate; 52 px apart, 0.015.
+    The left and the middle one are tracked; on frame 8 the left one is not detected and
+    the right one appears. Neither track switches (the left one falls back to mean
+    shift); pairing as many as possible gives the left track the middle person and the
+    middle track the right one."""
+    xs = (20.0, 46.0, 72.0)
+    people = [MovingRect(_beside(x, 0), (0, 0), GREEN) for x in xs]
+    frames = _frames(background_image, people, 10)
+    cfg = HumanTrackerConfig(
+        window=T, unmatched_option=unmatched, affinity=Affinity(colour_weight=0.0)
+    )
+    tracker = HumanTracker(cfg)
+    for f in range(8):
+        out = tracker.update([Detection(_beside(x, f), 1.0) for x in xs[:2]], frames[f])
+    assert [round(t.box[0]) for t in out] == [20, 46]
+    out = tracker.update([Detection(_beside(x, 8), 1.0) for x in xs[1:]], frames[8])
+    left, middle = out
+    assert (tracker.history[left.track_id].boxes[8][0] == xs[1]) is switched
+    assert (tracker.history[middle.track_id].boxes[8][0] == xs[2]) is switched
+    assert (left.source == "meanshift") is not switched
+
+
+@pytest.mark.parametrize(("gate_init", "taken"), [(True, False), (False, True)])
+def test_a_hypothesis_does_not_take_a_neighbours_response(
+    background_image, gate_init: bool, taken: bool
+) -> None:
+    """A walker with four responses (frames 0–3) is not detected on frame 4, where a
+    neighbour appears 26 px beside his extrapolated box (affinity 0.35, colour off:
+    within the 0.2 gate, below θ_init = 0.5). The hypothesis misses that frame and
+    starts a track on the walker alone with his response of frame 5; with the plain gate
+    it takes the neighbour's box as its fifth response and starts a track with it."""
+    walker = MovingRect((20, 40, 16, 36), (2, 0), GREEN)
+    frames = _frames(background_image, [walker], 8)
+    cfg = HumanTrackerConfig(
+        window=T, hypothesis_gate_init=gate_init, affinity=Affinity(colour_weight=0.0)
+    )
+    tracker = HumanTracker(cfg)
+    for f in range(6):
+        if f == 4:
+            x, y, w, h = walker.box_at(4)
+            dets = [Detection((x + 26.0, y, w, h), 1.0)]
+        else:
+            dets = [Detection(walker.box_at(f), 1.0)]
+        tracker.update(dets, frames[f])
+    first = tracker.history[1].boxes
+    assert (first[4][0] == walker.box_at(4)[0] + 26.0) is taken
+    if not taken:
+        assert first[4][0] == pytest.approx(walker.box_at(4)[0])  # interpolated
+        assert 1 in tracker.history and tracker.history[1].frames[-1] == 5
