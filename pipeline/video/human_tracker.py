@@ -106,10 +106,10 @@ def colour_offset(
 
 
 def assign(
-    affinity: NDArray[np.float64], gate: float, unmatched: bool = True
+    affinity: NDArray[np.float64], gate: float | NDArray[np.float64], unmatched: bool = True
 ) -> list[tuple[int, int]]:
     """Row ↔ column pairs of an (n, m) affinity matrix: each row and column used at most
-    once, no pair below ``gate``.
+    once, no pair below ``gate`` (a number, or one per row).
 
     With ``unmatched`` (the default) the pairs maximise ``Σ (a − gate)``: every row and
     column may stay unmatched, and a pair is made only where it gains over leaving both
@@ -123,14 +123,16 @@ def assign(
     if n == 0 or m == 0:
         return []
     big = 1e6
-    ok = a >= gate
+    g = np.asarray(gate, float)
+    g = g.reshape(-1, 1) if g.ndim == 1 else g
+    ok = a >= g
     if not unmatched:
         cost = np.where(ok, 1.0 - a, big)
         rows, cols = linear_sum_assignment(cost)
         return [(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if cost[r, c] < big]
     # (n + m) square: [[pairs, row r unmatched], [column c unmatched, dummy ↔ dummy]]
     cost = np.zeros((n + m, m + n))
-    cost[:n, :m] = np.where(ok, gate - a, big)
+    cost[:n, :m] = np.where(ok, g - a, big)
     cost[:n, m:] = np.where(np.eye(n, dtype=bool), 0.0, big)
     cost[n:, :m] = np.where(np.eye(m, dtype=bool), 0.0, big)
     rows, cols = linear_sum_assignment(cost)
@@ -258,6 +260,14 @@ class HumanTrackerConfig:
             alternated between the two walkers, and the middle walker's own hypotheses
             never collected ``T`` responses (pets-s7 held-out seed 8, frame 1975: truth
             person 5 untracked until frame 2060). False: ``gate`` as for tracks.
+        joint_association: tracks and hypotheses are associated with the detections in
+            one assignment (each with its own gate), so that a detection goes to whichever
+            explains it best. False: the paper's order, tracks first and hypotheses with
+            the detections left. A track whose walker the detector missed then took his
+            neighbour's detection at a low affinity (0.40) although the neighbour's
+            hypothesis matched it at 0.95, and the hypothesis, starved, was dropped: the
+            middle walker of a group only got his track after the group had passed the bag
+            (pets-s7 held-out seed 10, frames 2010 and 2045).
         duplicate_iou: a leftover detection overlapping a track by more than this
             IoU does not start a hypothesis.
         absorb_overlap: a hypothesis is absorbed by a live track (discarded, never
@@ -313,6 +323,7 @@ class HumanTrackerConfig:
     hypothesis_max_miss: NonNegInt = 2
     unmatched_option: bool = True
     hypothesis_gate_init: bool = True
+    joint_association: bool = True
     duplicate_iou: NonNegFloat = 0.5
     absorb_overlap: NonNegFloat = 0.6
     max_lost: NonNegInt = 250
@@ -484,8 +495,11 @@ class HumanTracker:
             t.age += 1
             t.measured = None
         free = list(range(len(detections)))
-        self._match_tracks(detections, det_hists, free, hsv, fg, frame.shape)
-        self._match_hypotheses(detections, det_hists, free)
+        track_pairs = hyp_pairs = None
+        if cfg.joint_association:
+            track_pairs, hyp_pairs = self._associate_jointly(detections, det_hists, free)
+        self._match_tracks(detections, det_hists, free, hsv, fg, frame.shape, track_pairs)
+        self._match_hypotheses(detections, det_hists, free, hyp_pairs)
         self._spawn_hypotheses(detections, det_hists, free)
         self._confirm_hypotheses()
         return self._report()
@@ -498,12 +512,15 @@ class HumanTracker:
         hsv: NDArray[np.uint8],
         fg: NDArray[np.uint8] | None,
         shape: tuple[int, ...],
+        pairs: list[tuple[int, int]] | None = None,
     ) -> None:
-        """Step 1: confirmed tracks ↔ detections. Corrects matched tracks, falls back to
-        mean shift for the others, ends lost ones; removes used indices from ``free``."""
-        pairs = self._associate(
-            [(t.predicted, t.hist) for t in self._tracks], detections, det_hists, free
-        )
+        """Step 1: confirmed tracks ↔ detections (``pairs``, else associated here).
+        Corrects matched tracks, falls back to mean shift for the others, ends lost ones;
+        removes used indices from ``free``."""
+        if pairs is None:
+            pairs = self._associate(
+                [(t.predicted, t.hist) for t in self._tracks], detections, det_hists, free
+            )
         matched_tracks = set()
         for ti, di in pairs:
             self._correct(self._tracks[ti], detections[di], det_hists[di])
@@ -528,21 +545,21 @@ class HumanTracker:
         detections: Sequence[Detection],
         det_hists: list[NDArray[np.float32]],
         free: list[int],
+        pairs: list[tuple[int, int]] | None = None,
     ) -> None:
-        """Step 2: hypotheses ↔ remaining detections (indices in ``free``, updated);
-        hypotheses left unmatched more than ``hypothesis_max_miss`` frames in a row are
-        dropped."""
+        """Step 2: hypotheses ↔ remaining detections (``pairs``, else associated here
+        with the indices in ``free``, updated); hypotheses left unmatched more than
+        ``hypothesis_max_miss`` frames in a row are dropped."""
         for h in self._hyps:
             h.updated = False
-        cfg = self.config
-        gate = max(cfg.gate, cfg.theta_init) if cfg.hypothesis_gate_init else cfg.gate
-        pairs = self._associate(
-            [(h.predicted(self._frame), h.hists[-1]) for h in self._hyps],
-            detections,
-            det_hists,
-            free,
-            gate,
-        )
+        if pairs is None:
+            pairs = self._associate(
+                [(h.predicted(self._frame), h.hists[-1]) for h in self._hyps],
+                detections,
+                det_hists,
+                free,
+                self._hypothesis_gate(),
+            )
         for hi, di in pairs:
             h = self._hyps[hi]
             d = detections[di]
@@ -557,6 +574,27 @@ class HumanTracker:
             if not h.updated:
                 h.missed += 1
         self._hyps = [h for h in self._hyps if h.missed <= self.config.hypothesis_max_miss]
+
+    def _hypothesis_gate(self) -> float:
+        cfg = self.config
+        return max(cfg.gate, cfg.theta_init) if cfg.hypothesis_gate_init else cfg.gate
+
+    def _associate_jointly(
+        self,
+        detections: Sequence[Detection],
+        det_hists: list[NDArray[np.float32]],
+        free: list[int],
+    ) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+        """Tracks and hypotheses ↔ detections in one assignment (``joint_association``):
+        (track index, detection) and (hypothesis index, detection) pairs."""
+        items = [(t.predicted, t.hist) for t in self._tracks]
+        items += [(h.predicted(self._frame), h.hists[-1]) for h in self._hyps]
+        gates = [self.config.gate] * len(self._tracks) + [self._hypothesis_gate()] * len(
+            self._hyps
+        )
+        pairs = self._associate(items, detections, det_hists, free, np.asarray(gates))
+        n = len(self._tracks)
+        return [(r, d) for r, d in pairs if r < n], [(r - n, d) for r, d in pairs if r >= n]
 
     def _spawn_hypotheses(
         self,
@@ -628,7 +666,7 @@ class HumanTracker:
         detections: Sequence[Detection],
         det_hists: list[NDArray[np.float32]],
         free: list[int],
-        gate: float | None = None,
+        gate: float | NDArray[np.float64] | None = None,
     ) -> list[tuple[int, int]]:
         """Rows of ``items`` ↔ detections ``free`` (:func:`assign` on their affinities);
         ``gate`` defaults to the config's."""

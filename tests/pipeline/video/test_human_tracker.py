@@ -416,3 +416,29 @@ def test_a_hypothesis_does_not_take_a_neighbours_response(
     if not taken:
         assert first[4][0] == pytest.approx(walker.box_at(4)[0])  # interpolated
         assert 1 in tracker.history and tracker.history[1].frames[-1] == 5
+
+
+@pytest.mark.parametrize(("joint", "taken"), [(True, False), (False, True)])
+def test_a_track_does_not_take_a_detection_its_neighbours_hypothesis_explains(
+    background_image, joint: bool, taken: bool
+) -> None:
+    """A tracked walker and, from frame 6, a neighbour 26 px beside him (affinity 0.35 to
+    the track, colour off) whose hypothesis has three responses. On frame 9 the walker is
+    not detected: in one assignment the neighbour's detection goes to his hypothesis
+    (affinity 1) and the track falls back to mean shift; tracks first, the track takes
+    it (0.35 > gate) and the hypothesis misses."""
+    walker = (20.0, 40.0, 16.0, 36.0)
+    neighbour = (46.0, 40.0, 16.0, 36.0)
+    people = [MovingRect(walker, (0, 0), GREEN), MovingRect(neighbour, (0, 0), GREEN)]
+    frames = _frames(background_image, people, 10)
+    cfg = HumanTrackerConfig(
+        window=T, joint_association=joint, affinity=Affinity(colour_weight=0.0)
+    )
+    tracker = HumanTracker(cfg)
+    for f in range(9):
+        dets = [Detection(walker, 1.0)] + ([Detection(neighbour, 1.0)] if f >= 6 else [])
+        out = tracker.update(dets, frames[f])
+    assert len(out) == 1
+    (track,) = tracker.update([Detection(neighbour, 1.0)], frames[9])
+    assert (tracker.history[track.track_id].boxes[9] == neighbour) is taken
+    assert (track.source == "meanshift") is not taken
