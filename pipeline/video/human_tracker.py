@@ -322,7 +322,7 @@ class HumanTrackerConfig:
     gate: NonNegFloat = 0.2
     hypothesis_max_miss: NonNegInt = 2
     unmatched_option: bool = True
-    hypothesis_gate_init: bool = True
+    hypothesis_gate_init: bool = False
     joint_association: bool = True
     duplicate_iou: NonNegFloat = 0.5
     absorb_overlap: NonNegFloat = 0.6
