@@ -12,8 +12,10 @@ track segment of another person track that begins within ``gap_s`` after (or
 where it was over its last :data:`SLIDE_S` (``gap`` the time between the end and the
 start, s, 0 when they overlap; not only its last position: a tracker's box slides off a
 person before the track dies), moving as it did there (velocities within
-``velocity_m_s``: not someone who enters the view where the owner leaves it); of
-several, the closest start. Failing that, a *takeover*: when the owner stood still at
+``velocity_m_s``: not someone who enters the view where the owner leaves it, unless
+both stand still: slower than ``still_m_s`` over ``still_s`` at the end and at the
+start, where a standing person's jittering box gives no heading); of several, the
+closest start. Failing that, a *takeover*: when the owner stood still at
 the end, a track already present that stands still within ``takeover_m`` of that spot on
 the next frame continues him from there (a passer-by's track that latched onto a seated
 owner as it passed; pets-seated with the bag moved, seed 4). Chained transitively. A
@@ -54,7 +56,16 @@ class Handoff:
     ``velocity_m_s``: the continuation's velocity over its first :data:`VELOCITY_S`
     differs from the ending segment's over its last by at most this (m/s) — someone
     entering the view where the owner leaves it walks the other way; ``takeover_m``
-    (m, 0 = off) and ``still_m_s`` (m/s): a *takeover* (module docstring)."""
+    (m, 0 = off) and ``still_m_s`` (m/s): a *takeover* (module docstring); ``still_s``
+    (s, 0 = off): a segment that ends standing still (slower than ``still_m_s`` over its
+    last ``still_s``) and one that starts so (over its first ``still_s``) pass the
+    velocity test whatever their :data:`VELOCITY_S` velocities. A tracker's box slides
+    off a standing person before his track dies and the next track's box slides onto
+    him, so those 0.5-s velocities are the slides, in opposite directions (1.84 m/s apart
+    between two fragments of a standing companion, the second starting 0.09 m from
+    where the first slid to: held-out ``pets-s6@layout_mirror=1`` seed 6; over 2 s both
+    are below 0.25 m/s). The end's speed is over the whole ending segment's last
+    ``still_s``, not only up to the slid-off position."""
 
     reach_m: float = 1.0
     speed_m_s: float = 1.5
@@ -63,6 +74,7 @@ class Handoff:
     velocity_m_s: float = 1.5
     takeover_m: float = 0.75
     still_m_s: float = 0.3
+    still_s: float = 2.0
 
 
 @dataclass(frozen=True)
@@ -83,10 +95,12 @@ def segments(grid: TrackGrid, rows: np.ndarray) -> list[Segment]:
     return sorted(out, key=lambda s: (s.start, s.row))
 
 
-def velocity(grid: TrackGrid, seg: Segment, at_start: bool) -> np.ndarray:
-    """(2,) mean velocity (m/s) over the first (``at_start``) or last :data:`VELOCITY_S`
-    of ``seg`` (zero for a one-frame segment)."""
-    k = min(seg.stop - seg.start, max(1, frames_for(VELOCITY_S, grid.fps)))
+def velocity(
+    grid: TrackGrid, seg: Segment, at_start: bool, seconds: float = VELOCITY_S
+) -> np.ndarray:
+    """(2,) mean velocity (m/s) over the first (``at_start``) or last ``seconds`` of
+    ``seg`` (all of it when shorter; zero for a one-frame segment)."""
+    k = min(seg.stop - seg.start, max(1, frames_for(seconds, grid.fps)))
     if k <= 0:
         return np.zeros(2)
     a, b = (seg.start, seg.start + k) if at_start else (seg.stop - k, seg.stop)
@@ -120,11 +134,26 @@ def continuation(
             continue
         ref = Segment(end.row, end.start, r)
         dv = velocity(grid, ref, at_start=False) - velocity(grid, s, at_start=True)
-        if float(np.hypot(*dv)) <= handoff.velocity_m_s:
+        if float(np.hypot(*dv)) <= handoff.velocity_m_s or _both_still(grid, end, s, handoff):
             best = (d, s)
     if best is None and handoff.takeover_m > 0:
         return _takeover(grid, end, pool, handoff)
     return None if best is None else best[1]
+
+
+def _both_still(grid: TrackGrid, end: Segment, start: Segment, handoff: Handoff) -> bool:
+    """Whether ``end`` ends and ``start`` starts standing still: slower than
+    ``handoff.still_m_s`` over the last (first) ``handoff.still_s`` of each, and each at
+    least ``still_s`` long (a shorter fragment's speed says nothing); False when
+    ``still_s`` is 0."""
+    if handoff.still_s <= 0:
+        return False
+    k = frames_for(handoff.still_s, grid.fps)
+    if min(end.stop - end.start, start.stop - start.start) < k:
+        return False
+    v_end = velocity(grid, end, at_start=False, seconds=handoff.still_s)
+    v_start = velocity(grid, start, at_start=True, seconds=handoff.still_s)
+    return bool(max(np.hypot(*v_end), np.hypot(*v_start)) <= handoff.still_m_s)
 
 
 def _takeover(

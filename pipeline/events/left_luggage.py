@@ -190,6 +190,11 @@ class LeftLuggageConfig:
     handoff_takeover_m: NonNegFloat = 0.75
     #: owner chain takeover: "still" is slower than this (m/s) over 0.5 s
     handoff_still_m_s: NonNegFloat = 0.3
+    #: owner chain: two fragments that end and start standing still (slower than
+    #: ``handoff_still_m_s`` over this long, s) pass the velocity test whatever their
+    #: 0.5-s velocities: a box slides off a standing person before his track dies, and
+    #: the next one's slides onto him (0 = off)
+    handoff_still_s: NonNegFloat = 2.0
     #: persons involved: of two person tracks present together for ``colocated_s`` whose
     #: ground points are a median of at most this (m) apart, the shorter one's frames
     #: together with the other do not count — two people's centres stay a body's width
@@ -268,7 +273,8 @@ class LeftLuggageConfig:
             return None
         return Handoff(self.handoff_m, self.handoff_speed_m_s, self.handoff_gap_s,
                        self.handoff_overlap_s, self.handoff_velocity_m_s,
-                       self.handoff_takeover_m, self.handoff_still_m_s)  # fmt: skip
+                       self.handoff_takeover_m, self.handoff_still_m_s,
+                       self.handoff_still_s)  # fmt: skip
 
     def max_posterior(self, n_evidence: int) -> float:
         """Eq. 4 posterior when all ``n_evidence`` pieces of evidence are true."""

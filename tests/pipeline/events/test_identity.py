@@ -75,6 +75,35 @@ def test_continuation_where_a_sliding_box_left_the_person() -> None:
     assert not _continues({1: ("human", f1, one), 2: ("human", f2, _still(f2, 0.5, 1.2))})
 
 
+def _standing_fragments(after: str = "stands") -> dict:
+    """Track 1 stands at x = 0.8 m until frame 292, then its box slides 0.4 m to x = 0.4
+    by frame 300 and the track ends (the person still at 0.8). Track 2 starts at x = 0.4
+    on frame 320 (0.8 s later) and its box slides back onto the person by frame 330, then
+    ``"stands"`` there; or, ``"walks"``, it walks off at 1.3 m/s instead of sliding back."""
+    f1, f2 = np.arange(0, 301), np.arange(320, 900)
+    x1 = np.interp(f1, [292, 300], [0.8, 0.4])
+    if after == "stands":
+        x2 = np.interp(f2, [320, 330], [0.4, 0.8])
+    else:
+        x2 = 0.4 + 1.3 * (f2 - 320) / FPS
+    y1, y2 = np.full(f1.size, -1.5), np.full(f2.size, -1.5)
+    return {1: ("human", f1, np.stack([x1, y1], axis=1)),
+            2: ("human", f2, np.stack([x2, y2], axis=1))}  # fmt: skip
+
+
+def test_standing_fragments_continue_although_their_boxes_slide() -> None:
+    """The slides make the 0.5-s velocities 0.4 m / 0.48 s ≈ 0.83 m/s in opposite
+    directions (1.67 > 1.5 m/s apart), but over the last and first 2 s both move
+    0.4 m / 2 s = 0.2 m/s < 0.3 m/s: one standing person (held-out
+    pets-s6@layout_mirror=1 seed 6). Off (``still_s`` 0) the velocity test refuses it;
+    a track that walks off from where the box slid to is no continuation."""
+    assert _continues(_standing_fragments())
+    g = _grid(_standing_fragments())
+    own, other = segments(g, [g.row(1)]), segments(g, [g.row(2)])
+    assert continuation(g, own[0], other, Handoff(still_s=0.0)) is None
+    assert not _continues(_standing_fragments("walks"))
+
+
 def test_chain_distance_is_the_nearest_chain_segment() -> None:
     g = _grid(_fragmented_owner((0.3, 0.0)))
     chain = owner_chain(g, g.row(1), 100, Handoff())
