@@ -358,7 +358,8 @@ def test_assign_does_not_trade_a_strong_pair_for_two_weak_ones() -> None:
     assert sorted(assign(np.array([[0.9, 0.8], [0.85, 0.3]]), 0.2)) == [(0, 1), (1, 0)]
 
 
-def _beside(x: float, f: int) -> tuple[float, float, float, float]:
+def _beside(x: float) -> tuple[float, float, float, float]:
+    """A still 16 × 36 px person box at column ``x`` px."""
     return (x, 40.0, 16.0, 36.0)
 
 
@@ -373,16 +374,16 @@ def test_a_track_without_its_detection_does_not_take_its_neighbours(
     shift); pairing as many as possible gives the left track the middle person and the
     middle track the right one."""
     xs = (20.0, 46.0, 72.0)
-    people = [MovingRect(_beside(x, 0), (0, 0), GREEN) for x in xs]
+    people = [MovingRect(_beside(x), (0, 0), GREEN) for x in xs]
     frames = _frames(background_image, people, 10)
     cfg = HumanTrackerConfig(
         window=T, unmatched_option=unmatched, affinity=Affinity(colour_weight=0.0)
     )
     tracker = HumanTracker(cfg)
     for f in range(8):
-        out = tracker.update([Detection(_beside(x, f), 1.0) for x in xs[:2]], frames[f])
+        out = tracker.update([Detection(_beside(x), 1.0) for x in xs[:2]], frames[f])
     assert [round(t.box[0]) for t in out] == [20, 46]
-    out = tracker.update([Detection(_beside(x, 8), 1.0) for x in xs[1:]], frames[8])
+    out = tracker.update([Detection(_beside(x), 1.0) for x in xs[1:]], frames[8])
     left, middle = out
     assert (tracker.history[left.track_id].boxes[8][0] == xs[1]) is switched
     assert (tracker.history[middle.track_id].boxes[8][0] == xs[2]) is switched
